@@ -1,0 +1,41 @@
+/**
+ * Every failure the core reports is a RelightError with a stable `code`, so the element can dispatch
+ * it, the CLI can map it to an exit status and tests can assert on it without matching message text.
+ */
+export type RelightErrorCode =
+  // PLY header and body
+  | 'ply-not-ply'
+  | 'ply-missing-end-header'
+  | 'ply-unknown-format'
+  | 'ply-malformed-header'
+  | 'ply-unknown-type'
+  | 'ply-list-in-vertex'
+  | 'ply-no-vertex-element'
+  | 'ply-missing-property'
+  | 'ply-bad-sh-count'
+  | 'ply-truncated'
+  | 'ply-malformed-body'
+  | 'ply-too-many-splats'
+  | 'ply-empty'
+  // loading in general
+  | 'fetch-failed'
+  | 'aborted'
+  // GPU
+  | 'webgpu-unavailable'
+  | 'device-lost'
+  // a bug, not bad input
+  | 'internal';
+
+export class RelightError extends Error {
+  readonly code: RelightErrorCode;
+
+  constructor(code: RelightErrorCode, message: string) {
+    super(message);
+    this.name = 'RelightError';
+    this.code = code;
+  }
+}
+
+export function isRelightError(value: unknown): value is RelightError {
+  return value instanceof RelightError;
+}

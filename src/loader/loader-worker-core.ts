@@ -1,0 +1,95 @@
+import { RelightError, isRelightError } from '../errors.ts';
+import { DepthSorter } from './depth-sort.ts';
+import { chunksOf, fetchSource, runLoadPipeline, type ByteSource } from './load-pipeline.ts';
+import type { FromWorker, LoadedScene, ToWorker } from './messages.ts';
+
+export type Post = (message: FromWorker, transfer: Transferable[]) => void;
+
+/** Minimum time between progress messages, so a fast local load does not flood the main thread. */
+const PROGRESS_INTERVAL_MS = 32;
+
+/**
+ * Everything the loader worker does, without touching `self`: the worker entry wires it to postMessage,
+ * tests drive it directly. Holds at most one scene: the latest load request wins.
+ */
+export class LoaderWorkerCore {
+  private readonly post: Post;
+  private active: { requestId: number; abort: AbortController } | null = null;
+  private scene: { requestId: number; sorter: DepthSorter } | null = null;
+
+  constructor(post: Post) {
+    this.post = post;
+  }
+
+  handle(message: ToWorker): Promise<void> | void {
+    switch (message.command) {
+      case 'load':
+        return this.load(message);
+      case 'cancel':
+        if (this.active?.requestId === message.requestId) this.active.abort.abort();
+        return;
+      case 'sort':
+        return this.sort(message);
+    }
+  }
+
+  private async load(message: Extract<ToWorker, { command: 'load' }>): Promise<void> {
+    this.active?.abort.abort();
+    const abort = new AbortController();
+    const { requestId } = message;
+    this.active = { requestId, abort };
+    let lastProgress = -Infinity;
+    try {
+      const source: ByteSource = 'url' in message.source
+        ? await fetchSource(message.source.url, { signal: abort.signal, credentials: message.source.credentials ?? 'same-origin' })
+        : { totalBytes: message.source.bytes.byteLength, chunks: chunksOf(new Uint8Array(message.source.bytes)) };
+      const result = await runLoadPipeline(source, message.options, (p) => {
+        const now = performance.now();
+        if (now - lastProgress < PROGRESS_INTERVAL_MS && p.loadedBytes !== p.totalBytes) return;
+        lastProgress = now;
+        this.post({ type: 'progress', requestId, ...p }, []);
+      }, abort.signal);
+      if (abort.signal.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
+      const { packed } = result;
+      // The worker keeps the float centres for sorting; only the GPU streams cross to the main thread.
+      this.scene = { requestId, sorter: new DepthSorter(packed.streams.centers.data) };
+      const records = packed.streams.records.data.buffer as ArrayBuffer;
+      const shRest = (packed.streams.shRest?.data.buffer ?? null) as ArrayBuffer | null;
+      const scene: LoadedScene = {
+        kind: packed.kind,
+        count: packed.count,
+        shDegree: packed.shDegree,
+        upAxis: result.upAxis,
+        quantization: packed.quantization,
+        bounds: packed.bounds,
+        dropped: packed.dropped,
+        saturatedLogits: packed.saturatedLogits,
+        records,
+        shRest,
+        sourceBytes: result.sourceBytes,
+      };
+      this.post({ type: 'loaded', requestId, scene, timings: result.timings }, shRest ? [records, shRest] : [records]);
+    } catch (e) {
+      const error = isRelightError(e)
+        ? e
+        : abort.signal.aborted
+          ? new RelightError('aborted', 'load cancelled by a newer request')
+          : new RelightError('internal', `unexpected loader failure: ${e instanceof Error ? e.message : String(e)}`);
+      this.post({ type: 'error', requestId, code: error.code, message: error.message }, []);
+    } finally {
+      if (this.active?.requestId === requestId) this.active = null;
+    }
+  }
+
+  private sort(message: Extract<ToWorker, { command: 'sort' }>): void {
+    const { requestId, version, indices } = message;
+    const scene = this.scene;
+    const t0 = performance.now();
+    let visible = 0;
+    // A sort for a scene that has since been replaced still returns its buffer, so none is lost.
+    if (scene && scene.requestId === requestId && indices.byteLength >= scene.sorter.splatCount * 4) {
+      visible = scene.sorter.sort(message.view, message.precision, new Uint32Array(indices), message.near).visible;
+    }
+    this.post({ type: 'sorted', requestId, version, indices, visible, milliseconds: performance.now() - t0 }, [indices]);
+  }
+}

@@ -1,0 +1,72 @@
+import type { RelightErrorCode } from '../errors.ts';
+import type { SortPrecision } from './depth-sort.ts';
+import type { SplatKind } from './splat-kind.ts';
+import type { DroppedCounts } from './splat-cloud.ts';
+import type { Vec3Tuple } from './packed-splats.ts';
+import type { UpAxis } from './up-axis.ts';
+
+/**
+ * The loader worker's protocol: a discriminated union on `command` (to the worker) and `type` (back).
+ * Every buffer crosses as a transferable ArrayBuffer; nothing relies on SharedArrayBuffer, which host shop
+ * pages (not cross-origin isolated) do not have.
+ */
+export type LoadSource =
+  | { readonly url: string; readonly credentials?: RequestCredentials }
+  | { readonly bytes: ArrayBuffer };
+
+export interface LoadOptions {
+  readonly maxSplats?: number;
+  readonly maxShDegree?: number;
+}
+
+export type ToWorker =
+  | { readonly command: 'load'; readonly requestId: number; readonly source: LoadSource; readonly options: LoadOptions }
+  | { readonly command: 'cancel'; readonly requestId: number }
+  | {
+      readonly command: 'sort';
+      readonly requestId: number;
+      /** Increases with every request; results come back tagged with it. */
+      readonly version: number;
+      /** Column-major view matrix. */
+      readonly view: Float32Array;
+      readonly precision: SortPrecision;
+      readonly near: number;
+      /** Buffer to fill (transferred in, transferred back); at least count × 4 bytes. */
+      readonly indices: ArrayBuffer;
+    };
+
+/** GPU-ready scene as it crosses from the worker: the uploadable streams only. */
+export interface LoadedScene {
+  readonly kind: SplatKind;
+  readonly count: number;
+  readonly shDegree: number;
+  readonly upAxis: UpAxis;
+  readonly quantization: { readonly min: Vec3Tuple; readonly extent: Vec3Tuple };
+  readonly bounds: { readonly min: Vec3Tuple; readonly max: Vec3Tuple };
+  readonly dropped: DroppedCounts;
+  readonly saturatedLogits: number;
+  /** Packed records, splat-layout.ts. */
+  readonly records: ArrayBuffer;
+  /** f16 higher-order SH, or null at degree 0. */
+  readonly shRest: ArrayBuffer | null;
+  readonly sourceBytes: number;
+}
+
+export type FromWorker =
+  | { readonly type: 'progress'; readonly requestId: number; readonly loadedBytes: number; readonly totalBytes: number | null; readonly splats: number }
+  | { readonly type: 'loaded'; readonly requestId: number; readonly scene: LoadedScene; readonly timings: LoadTimings }
+  | { readonly type: 'error'; readonly requestId: number; readonly code: RelightErrorCode; readonly message: string }
+  | {
+      readonly type: 'sorted';
+      readonly requestId: number;
+      readonly version: number;
+      readonly indices: ArrayBuffer;
+      readonly visible: number;
+      readonly milliseconds: number;
+    };
+
+export interface LoadTimings {
+  readonly fetchAndParseMs: number;
+  readonly packMs: number;
+  readonly reorderMs: number;
+}

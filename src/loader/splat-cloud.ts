@@ -1,0 +1,219 @@
+import type { SplatFieldMap, SplatKind } from './splat-kind.ts';
+
+/** SH band-0 constant: Y_0^0 = 1 / (2√π). */
+export const SH_C0 = 0.28209479177387814;
+
+export interface SplatMaterial {
+  /** sigmoid(refl_strength), [0, 1]. */
+  readonly reflectance: Float32Array;
+  /** sigmoid(roughness), [0, 1]. */
+  readonly roughness: Float32Array;
+  /** sigmoid(ori_color_0..2), RGB per splat, [0, 1]; the F0 tint. */
+  readonly albedo: Float32Array;
+}
+
+export interface DroppedCounts {
+  /**
+   * Splats with a NaN in a property the renderer uses, or an infinite value where no activation makes it
+   * finite (position, SH, log-scale overflow, rotation).
+   */
+  nan: number;
+  /** Splats whose quaternion has zero length. */
+  zeroQuaternion: number;
+}
+
+/**
+ * Activated splats, one flat array per attribute, holding only what the renderer uses.
+ * Activations follow the reference (refgaussian.md §1): opacity sigmoid, scale exp,
+ * quaternion L2-normalised (w first), colour = 0.5 + C0·f_dc (no clamp yet: higher SH bands add to it).
+ */
+export interface SplatCloud {
+  readonly kind: SplatKind;
+  readonly count: number;
+  readonly shDegree: number;
+  /** xyz per splat. */
+  readonly positions: Float32Array;
+  /** 3 per splat for 3DGS, 2 for surfels. */
+  readonly scaleComponents: 2 | 3;
+  readonly scales: Float32Array;
+  /** w, x, y, z per splat, unit length. */
+  readonly rotations: Float32Array;
+  readonly opacities: Float32Array;
+  /** Degree-0 colour per splat (RGB). */
+  readonly colors: Float32Array;
+  /** Higher SH bands: per splat, coefficient-major RGB triplets [k][c]; null at degree 0. */
+  readonly shRest: Float32Array | null;
+  readonly material: SplatMaterial | null;
+  readonly dropped: DroppedCounts;
+  /** Kept splats that had an infinite logit (an exact 0 or 1 after sigmoid). */
+  readonly saturatedLogits: number;
+}
+
+const sigmoid = (x: number): number => 1 / (1 + Math.exp(-x));
+
+/**
+ * Collects activated splats from raw property values. The parser reads the properties listed in
+ * `propertyOrder` into a scratch array and calls `add`, so the builder alone knows the field roles.
+ */
+export class SplatCloudBuilder {
+  readonly propertyOrder: readonly number[];
+  readonly map: SplatFieldMap;
+  private capacity: number;
+  private count = 0;
+  private readonly scaleN: 2 | 3;
+  private readonly restN: number;
+  private positions: Float32Array;
+  private scales: Float32Array;
+  private rotations: Float32Array;
+  private opacities: Float32Array;
+  private colors: Float32Array;
+  private shRest: Float32Array | null;
+  private reflectance: Float32Array | null;
+  private roughness: Float32Array | null;
+  private albedo: Float32Array | null;
+  readonly dropped: DroppedCounts = { nan: 0, zeroQuaternion: 0 };
+  /** Kept splats with an infinite logit (opacity or material exactly 0 or 1). */
+  private saturatedLogits = 0;
+  /** 1 where propertyOrder[i] is a sigmoid-activated (logit) property. */
+  private readonly logitField: Uint8Array;
+
+  /** `exactCapacity` is the header's vertex count when the file size has been checked against it. */
+  constructor(map: SplatFieldMap, exactCapacity: number | null) {
+    this.map = map;
+    this.scaleN = map.scale.length === 3 ? 3 : 2;
+    this.restN = map.shRest.length;
+    const m = map.material;
+    this.propertyOrder = [
+      ...map.position, ...map.dc, map.opacity, ...map.scale, ...map.rotation,
+      ...(m ? [m.reflectance, m.roughness, ...m.albedo] : []),
+      ...map.shRest,
+    ];
+    this.logitField = new Uint8Array(this.propertyOrder.length);
+    this.logitField[6] = 1;
+    if (m) this.logitField.fill(1, 11 + this.scaleN, 16 + this.scaleN); // after pos, dc, opacity, scales, rotation
+    this.capacity = exactCapacity ?? 65536;
+    this.positions = new Float32Array(this.capacity * 3);
+    this.scales = new Float32Array(this.capacity * this.scaleN);
+    this.rotations = new Float32Array(this.capacity * 4);
+    this.opacities = new Float32Array(this.capacity);
+    this.colors = new Float32Array(this.capacity * 3);
+    this.shRest = this.restN > 0 ? new Float32Array(this.capacity * this.restN) : null;
+    this.reflectance = m ? new Float32Array(this.capacity) : null;
+    this.roughness = m ? new Float32Array(this.capacity) : null;
+    this.albedo = m ? new Float32Array(this.capacity * 3) : null;
+  }
+
+  get size(): number {
+    return this.count;
+  }
+
+  /** `v` holds the raw values of `propertyOrder`, in that order. */
+  add(v: Float64Array): void {
+    const n = this.propertyOrder.length;
+    let saturated = false;
+    for (let i = 0; i < n; i++) {
+      const x = v[i];
+      if (Number.isFinite(x)) continue;
+      // ±Inf in a sigmoid-activated property is its exact limit (0 or 1): real files have it
+      // (guitar.ply stores opacity +Inf for fully opaque splats). Anything else non-finite is garbage.
+      if (x === x && this.logitField[i] === 1) {
+        saturated = true;
+        continue;
+      }
+      this.dropped.nan++;
+      return;
+    }
+    const s = this.scaleN;
+    const r = 7 + s;
+    const qw = v[r], qx = v[r + 1], qy = v[r + 2], qz = v[r + 3];
+    const qn2 = qw * qw + qx * qx + qy * qy + qz * qz;
+    if (!(qn2 > 1e-30)) {
+      this.dropped.zeroQuaternion++;
+      return;
+    }
+    if (saturated) this.saturatedLogits++;
+    // Activated values must stay finite in float32 (e.g. exp of a huge log-scale overflows).
+    const scale0 = Math.exp(v[7]), scale1 = Math.exp(v[8]), scale2 = s === 3 ? Math.exp(v[9]) : 1;
+    if (!(scale0 < 3.4e38 && scale1 < 3.4e38 && scale2 < 3.4e38)) {
+      this.dropped.nan++;
+      return;
+    }
+    if (this.count === this.capacity) this.grow();
+    const i = this.count++;
+    this.positions[i * 3] = v[0];
+    this.positions[i * 3 + 1] = v[1];
+    this.positions[i * 3 + 2] = v[2];
+    this.colors[i * 3] = 0.5 + SH_C0 * v[3];
+    this.colors[i * 3 + 1] = 0.5 + SH_C0 * v[4];
+    this.colors[i * 3 + 2] = 0.5 + SH_C0 * v[5];
+    this.opacities[i] = sigmoid(v[6]);
+    this.scales[i * s] = scale0;
+    this.scales[i * s + 1] = scale1;
+    if (s === 3) this.scales[i * 3 + 2] = scale2;
+    const inv = 1 / Math.sqrt(qn2);
+    this.rotations[i * 4] = qw * inv;
+    this.rotations[i * 4 + 1] = qx * inv;
+    this.rotations[i * 4 + 2] = qy * inv;
+    this.rotations[i * 4 + 3] = qz * inv;
+    let next = r + 4;
+    if (this.reflectance && this.roughness && this.albedo) {
+      this.reflectance[i] = sigmoid(v[next]);
+      this.roughness[i] = sigmoid(v[next + 1]);
+      this.albedo[i * 3] = sigmoid(v[next + 2]);
+      this.albedo[i * 3 + 1] = sigmoid(v[next + 3]);
+      this.albedo[i * 3 + 2] = sigmoid(v[next + 4]);
+      next += 5;
+    }
+    const rest = this.shRest;
+    if (rest) {
+      // File order is channel-major (c * K + k); store coefficient-major RGB triplets (k * 3 + c).
+      const k = this.restN / 3;
+      const base = i * this.restN;
+      for (let c = 0; c < 3; c++) {
+        for (let j = 0; j < k; j++) rest[base + j * 3 + c] = v[next + c * k + j];
+      }
+    }
+  }
+
+  private grow(): void {
+    const cap = this.capacity * 2;
+    const grow = (a: Float32Array, per: number): Float32Array => {
+      const b = new Float32Array(cap * per);
+      b.set(a);
+      return b;
+    };
+    this.positions = grow(this.positions, 3);
+    this.scales = grow(this.scales, this.scaleN);
+    this.rotations = grow(this.rotations, 4);
+    this.opacities = grow(this.opacities, 1);
+    this.colors = grow(this.colors, 3);
+    if (this.shRest) this.shRest = grow(this.shRest, this.restN);
+    if (this.reflectance) this.reflectance = grow(this.reflectance, 1);
+    if (this.roughness) this.roughness = grow(this.roughness, 1);
+    if (this.albedo) this.albedo = grow(this.albedo, 3);
+    this.capacity = cap;
+  }
+
+  build(): SplatCloud {
+    const n = this.count;
+    const trim = (a: Float32Array, per: number): Float32Array =>
+      a.length === n * per ? a : a.slice(0, n * per);
+    return {
+      kind: this.map.kind,
+      count: n,
+      shDegree: this.map.shDegree,
+      positions: trim(this.positions, 3),
+      scaleComponents: this.scaleN,
+      scales: trim(this.scales, this.scaleN),
+      rotations: trim(this.rotations, 4),
+      opacities: trim(this.opacities, 1),
+      colors: trim(this.colors, 3),
+      shRest: this.shRest ? trim(this.shRest, this.restN) : null,
+      material: this.reflectance && this.roughness && this.albedo
+        ? { reflectance: trim(this.reflectance, 1), roughness: trim(this.roughness, 1), albedo: trim(this.albedo, 3) }
+        : null,
+      dropped: { ...this.dropped },
+      saturatedLogits: this.saturatedLogits,
+    };
+  }
+}

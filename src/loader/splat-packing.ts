@@ -1,0 +1,200 @@
+import type { SplatCloud } from './splat-cloud.ts';
+import type { PackedSplats, Vec3Tuple } from './packed-splats.ts';
+import { POSITION_BITS, RECORD_WORDS, WORD, shRestPerChannel, shWords } from './splat-layout.ts';
+import { fromHalf, toHalf, HALF_MAX } from './half.ts';
+
+export interface PackOptions {
+  /** Drop SH bands above this degree (default: keep what the file has). */
+  readonly maxShDegree?: number;
+}
+
+const SQRT2 = Math.SQRT2;
+const ROT_MAX = 1023;
+
+const clamp01 = (x: number): number => (x < 0 ? 0 : x > 1 ? 1 : x);
+const unorm16 = (x: number): number => Math.round(clamp01(x) * 65535);
+const unorm8 = (x: number): number => Math.round(clamp01(x) * 255);
+const half = (x: number): number => toHalf(Math.min(HALF_MAX, Math.max(-HALF_MAX, x)));
+
+/** Highest SH band with any non-zero coefficient; bands of zeros are not worth uploading. */
+export function usedShDegree(cloud: SplatCloud): number {
+  const rest = cloud.shRest;
+  if (!rest) return 0;
+  const perSplat = rest.length / cloud.count;
+  let highest = 0;
+  for (let i = 0; i < cloud.count; i++) {
+    const base = i * perSplat;
+    for (let k = perSplat / 3 - 1; k >= 0; k--) {
+      const j = base + k * 3;
+      if (rest[j] !== 0 || rest[j + 1] !== 0 || rest[j + 2] !== 0) {
+        const degree = Math.floor(Math.sqrt(k + 1)); // rest index k belongs to band ⌊√(k+1)⌋
+        if (degree > highest) highest = degree;
+        break;
+      }
+    }
+    if (highest === cloud.shDegree) break;
+  }
+  return highest;
+}
+
+/** Smallest-three quaternion code: 2-bit index of the largest |component|, then three 10-bit components. */
+export function packQuaternion(w: number, x: number, y: number, z: number): number {
+  const q = [w, x, y, z];
+  let big = 0;
+  for (let i = 1; i < 4; i++) if (Math.abs(q[i]) > Math.abs(q[big])) big = i;
+  const sign = q[big] < 0 ? -1 : 1; // q and −q are the same rotation; make the dropped one positive
+  let code = big;
+  let shift = 2;
+  for (let i = 0; i < 4; i++) {
+    if (i === big) continue;
+    const v = clamp01((sign * q[i] * SQRT2 + 1) / 2);
+    code |= Math.round(v * ROT_MAX) << shift;
+    shift += 10;
+  }
+  return code >>> 0;
+}
+
+export function unpackQuaternion(code: number): [number, number, number, number] {
+  const big = code & 3;
+  const q = [0, 0, 0, 0];
+  let shift = 2;
+  let sum = 0;
+  for (let i = 0; i < 4; i++) {
+    if (i === big) continue;
+    const v = (((code >>> shift) & ROT_MAX) / ROT_MAX * 2 - 1) / SQRT2;
+    q[i] = v;
+    sum += v * v;
+    shift += 10;
+  }
+  q[big] = Math.sqrt(Math.max(0, 1 - sum));
+  return [q[0], q[1], q[2], q[3]];
+}
+
+/** Packs activated splats into GPU records (layout: splat-layout.ts), in file order. */
+export function packSplats(cloud: SplatCloud, options: PackOptions = {}): PackedSplats {
+  const n = cloud.count;
+  const { positions } = cloud;
+  const min: Vec3Tuple = [Infinity, Infinity, Infinity];
+  const max: Vec3Tuple = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < n; i++) {
+    for (let a = 0; a < 3; a++) {
+      const v = positions[i * 3 + a];
+      if (v < min[a]) min[a] = v;
+      if (v > max[a]) max[a] = v;
+    }
+  }
+  // A flat or single-splat scene still needs a non-zero box to divide by.
+  const extent: Vec3Tuple = [0, 1, 2].map((a) => Math.max(max[a] - min[a], 1e-6 * Math.max(1, Math.abs(min[a])))) as Vec3Tuple;
+  const qMax = POSITION_BITS.map((b) => 2 ** b - 1);
+  const degree = Math.min(options.maxShDegree ?? cloud.shDegree, usedShDegree(cloud));
+
+  const stride = RECORD_WORDS[cloud.kind];
+  const records = new Uint32Array(n * stride);
+  const s = cloud.scaleComponents;
+  const mat = cloud.material;
+  for (let i = 0; i < n; i++) {
+    const o = i * stride;
+    const qx = Math.round(((positions[i * 3] - min[0]) / extent[0]) * qMax[0]);
+    const qy = Math.round(((positions[i * 3 + 1] - min[1]) / extent[1]) * qMax[1]);
+    const qz = Math.round(((positions[i * 3 + 2] - min[2]) / extent[2]) * qMax[2]);
+    records[o + WORD.positionLo] = (qx | ((qy & 0x7ff) << 21)) >>> 0;
+    records[o + WORD.positionHi] = ((qy >>> 11) | (qz << 10)) >>> 0;
+    const r = i * 4;
+    records[o + WORD.rotation] = packQuaternion(cloud.rotations[r], cloud.rotations[r + 1], cloud.rotations[r + 2], cloud.rotations[r + 3]);
+    records[o + WORD.scale01] = (half(cloud.scales[i * s]) | (half(cloud.scales[i * s + 1]) << 16)) >>> 0;
+    records[o + WORD.colorRg] = (half(cloud.colors[i * 3]) | (half(cloud.colors[i * 3 + 1]) << 16)) >>> 0;
+    records[o + WORD.colorBOpacity] = (half(cloud.colors[i * 3 + 2]) | (unorm16(cloud.opacities[i]) << 16)) >>> 0;
+    if (cloud.kind === '3dgs') records[o + WORD.scale2] = half(cloud.scales[i * 3 + 2]);
+    if (mat) {
+      records[o + WORD.material] = (unorm16(mat.reflectance[i]) | (unorm16(mat.roughness[i]) << 16)) >>> 0;
+      records[o + WORD.albedo] = (unorm8(mat.albedo[i * 3]) | (unorm8(mat.albedo[i * 3 + 1]) << 8) | (unorm8(mat.albedo[i * 3 + 2]) << 16)) >>> 0;
+    }
+  }
+
+  const streams: PackedSplats['streams'] = {
+    records: { data: records, stride },
+    centers: { data: positions.slice(), stride: 3 },
+    sourceIndex: { data: Uint32Array.from({ length: n }, (_, i) => i), stride: 1 },
+  };
+  if (degree > 0 && cloud.shRest) {
+    const keep = 3 * shRestPerChannel(degree);
+    const fileStride = cloud.shRest.length / n;
+    const words = shWords(degree);
+    const sh = new Uint32Array(n * words);
+    const rest = cloud.shRest;
+    for (let i = 0; i < n; i++) {
+      for (let j = 0; j < keep; j += 2) {
+        const lo = half(rest[i * fileStride + j]);
+        const hi = j + 1 < keep ? half(rest[i * fileStride + j + 1]) : 0;
+        sh[i * words + j / 2] = (lo | (hi << 16)) >>> 0;
+      }
+    }
+    streams.shRest = { data: sh, stride: words };
+  }
+  return {
+    kind: cloud.kind,
+    count: n,
+    shDegree: degree,
+    quantization: { min: [...min], extent },
+    bounds: { min, max },
+    dropped: { ...cloud.dropped },
+    saturatedLogits: cloud.saturatedLogits,
+    streams,
+  };
+}
+
+/** One splat decoded back to floats, the way the WGSL decoder reads it. */
+export interface DecodedSplat {
+  position: Vec3Tuple;
+  /** w, x, y, z */
+  rotation: [number, number, number, number];
+  scale: number[];
+  color: Vec3Tuple;
+  opacity: number;
+  shRest: number[];
+  material: null | { reflectance: number; roughness: number; albedo: Vec3Tuple };
+}
+
+export function unpackSplat(packed: PackedSplats, i: number): DecodedSplat {
+  const { records, shRest } = packed.streams;
+  const o = i * records.stride;
+  const w = records.data;
+  const { min, extent } = packed.quantization;
+  const qMax = POSITION_BITS.map((b) => 2 ** b - 1);
+  const lo = w[o + WORD.positionLo], hi = w[o + WORD.positionHi];
+  const qx = lo & 0x1fffff;
+  const qy = (lo >>> 21) | ((hi & 0x3ff) << 11);
+  const qz = hi >>> 10;
+  const h = (word: number, upper: boolean): number => fromHalf(upper ? word >>> 16 : word & 0xffff);
+  const scale = [h(w[o + WORD.scale01], false), h(w[o + WORD.scale01], true)];
+  if (packed.kind === '3dgs') scale.push(h(w[o + WORD.scale2], false));
+  const rest: number[] = [];
+  if (shRest) {
+    const k3 = 3 * shRestPerChannel(packed.shDegree);
+    for (let j = 0; j < k3; j++) rest.push(h(shRest.data[i * shRest.stride + (j >> 1)], (j & 1) === 1));
+  }
+  return {
+    position: [
+      min[0] + (qx / qMax[0]) * extent[0],
+      min[1] + (qy / qMax[1]) * extent[1],
+      min[2] + (qz / qMax[2]) * extent[2],
+    ],
+    rotation: unpackQuaternion(w[o + WORD.rotation]),
+    scale,
+    color: [h(w[o + WORD.colorRg], false), h(w[o + WORD.colorRg], true), h(w[o + WORD.colorBOpacity], false)],
+    opacity: (w[o + WORD.colorBOpacity] >>> 16) / 65535,
+    shRest: rest,
+    material: packed.kind === 'ref-gaussian'
+      ? {
+          reflectance: (w[o + WORD.material] & 0xffff) / 65535,
+          roughness: (w[o + WORD.material] >>> 16) / 65535,
+          albedo: [(w[o + WORD.albedo] & 0xff) / 255, ((w[o + WORD.albedo] >>> 8) & 0xff) / 255, ((w[o + WORD.albedo] >>> 16) & 0xff) / 255],
+        }
+      : null,
+  };
+}
+
+/** Surfel normal: the rotation's local +Z axis (refgaussian.md §1.3). */
+export function quaternionNormal(w: number, x: number, y: number, z: number): Vec3Tuple {
+  return [2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)];
+}

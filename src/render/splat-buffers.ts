@@ -1,0 +1,94 @@
+import type { SplatKind } from '../loader/splat-kind.ts';
+import type { Vec3Tuple } from '../loader/packed-splats.ts';
+import { RECORD_WORDS, shWords } from '../loader/splat-layout.ts';
+
+/** What the GPU needs of a loaded scene: the worker's LoadedScene and a PackedSplats both fit. */
+export interface UploadableSplats {
+  readonly kind: SplatKind;
+  readonly count: number;
+  readonly shDegree: number;
+  readonly quantization: { readonly min: Vec3Tuple; readonly extent: Vec3Tuple };
+  readonly records: ArrayBufferView | ArrayBuffer;
+  readonly shRest: ArrayBufferView | ArrayBuffer | null;
+}
+
+/** Byte size of the Quantization uniform (shaders/common/splat-record.wgsl): box_min vec4f + box_extent vec4f. */
+export const QUANTIZATION_UNIFORM_BYTES = 16 + 16;
+
+/**
+ * The GPU side of a scene: packed records, optional SH, the quantisation box and the sorted index buffer
+ * the draw reads. Buffers exist only for what the scene has (no SH buffer at degree 0).
+ */
+export class SplatBuffers {
+  readonly kind: SplatKind;
+  readonly count: number;
+  readonly shDegree: number;
+  readonly records: GPUBuffer;
+  readonly shRest: GPUBuffer | null;
+  readonly quantization: GPUBuffer;
+  /** Back-to-front splat indices; `visibleCount` of them are valid. */
+  readonly order: GPUBuffer;
+  visibleCount = 0;
+  private readonly device: GPUDevice;
+
+  constructor(device: GPUDevice, splats: UploadableSplats) {
+    this.device = device;
+    this.kind = splats.kind;
+    this.count = splats.count;
+    this.shDegree = splats.shDegree;
+    const records = asBytes(splats.records);
+    const expected = splats.count * RECORD_WORDS[splats.kind] * 4;
+    if (records.byteLength !== expected) {
+      throw new Error(`SplatBuffers: ${records.byteLength} record bytes for ${splats.count} ${splats.kind} splats, expected ${expected}`);
+    }
+    this.records = this.createFilled('SplatBuffers.records', GPUBufferUsage.STORAGE, records);
+    if (splats.shDegree > 0) {
+      if (!splats.shRest) throw new Error('SplatBuffers: scene has SH degree > 0 but no SH stream');
+      const sh = asBytes(splats.shRest);
+      if (sh.byteLength !== splats.count * shWords(splats.shDegree) * 4) throw new Error('SplatBuffers: SH stream has the wrong size');
+      this.shRest = this.createFilled('SplatBuffers.shRest', GPUBufferUsage.STORAGE, sh);
+    } else {
+      this.shRest = null;
+    }
+    const q = new Float32Array(8);
+    q.set(splats.quantization.min, 0);
+    q.set(splats.quantization.extent, 4);
+    this.quantization = this.createFilled('SplatBuffers.quantization', GPUBufferUsage.UNIFORM, new Uint8Array(q.buffer));
+    this.order = device.createBuffer({
+      label: 'SplatBuffers.order',
+      size: Math.max(4, splats.count * 4),
+      usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST,
+    });
+  }
+
+  /** Uploads a back-to-front order (from the sort worker). */
+  setOrder(indices: Uint32Array, visible: number): void {
+    if (visible > this.count || indices.length < visible) throw new Error('SplatBuffers.setOrder: order longer than the scene');
+    this.device.queue.writeBuffer(this.order, 0, indices.buffer, indices.byteOffset, visible * 4);
+    this.visibleCount = visible;
+  }
+
+  /** GPU bytes held for this scene. */
+  get byteSize(): number {
+    return this.records.size + (this.shRest?.size ?? 0) + this.quantization.size + this.order.size;
+  }
+
+  destroy(): void {
+    this.records.destroy();
+    this.shRest?.destroy();
+    this.quantization.destroy();
+    this.order.destroy();
+  }
+
+  private createFilled(label: string, usage: GPUBufferUsageFlags, bytes: Uint8Array): GPUBuffer {
+    const size = Math.max(4, Math.ceil(bytes.byteLength / 4) * 4);
+    const buffer = this.device.createBuffer({ label, size, usage, mappedAtCreation: true });
+    new Uint8Array(buffer.getMappedRange()).set(bytes);
+    buffer.unmap();
+    return buffer;
+  }
+}
+
+function asBytes(data: ArrayBufferView | ArrayBuffer): Uint8Array {
+  return data instanceof ArrayBuffer ? new Uint8Array(data) : new Uint8Array(data.buffer, data.byteOffset, data.byteLength);
+}

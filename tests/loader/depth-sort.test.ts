@@ -1,0 +1,76 @@
+import { describe, expect, it } from 'vitest';
+import { mat4 } from 'gl-matrix';
+import { DepthSorter, orderErrorFraction, viewDepth } from '../../src/loader/depth-sort.ts';
+import { RadixSorter } from '../../src/loader/radix-sort.ts';
+import { rng } from '../helpers/ply-writer.ts';
+
+function randomCenters(n: number, seed: number): Float32Array {
+  const r = rng(seed);
+  return Float32Array.from({ length: n * 3 }, () => (r() - 0.5) * 20);
+}
+
+function lookAt(eye: [number, number, number], target: [number, number, number] = [0, 0, 0]): Float32Array {
+  return mat4.lookAt(new Float32Array(16), eye, target, [0, 1, 0]) as Float32Array;
+}
+
+describe('radix sort', () => {
+  it.each([8, 16, 24, 30, 32])('sorts %i-bit keys stably, like a comparison sort', (bits) => {
+    const r = rng(bits);
+    const n = 5000;
+    const keys = Uint32Array.from({ length: n }, () => Math.floor(r() * 2 ** bits) >>> 0);
+    keys[10] = keys[20]; // a tie
+    const expected = Array.from(keys.keys()).sort((a, b) => keys[a] - keys[b] || a - b);
+    const order = new RadixSorter(n).sort(keys.slice(), n, bits);
+    expect(Array.from(order)).toEqual(expected);
+  });
+});
+
+describe('depth sort', () => {
+  const centers = randomCenters(20000, 1);
+  const sorter = new DepthSorter(centers);
+  const out = new Uint32Array(20000);
+  const views = [lookAt([0, 0, 30]), lookAt([25, 10, -5]), lookAt([-3, 40, 2], [1, 0, 0])];
+
+  it('orders splats back to front by view-space depth in precise mode, exact up to float32 rounding', () => {
+    for (const view of views) {
+      const { indices, visible } = sorter.sort(view, 'precise', out);
+      expect(visible).toBe(20000);
+      const depth32 = (s: number) => Math.fround(viewDepth(view, centers[s * 3], centers[s * 3 + 1], centers[s * 3 + 2]));
+      for (let i = 1; i < visible; i++) expect(depth32(indices[i])).toBeLessThanOrEqual(depth32(indices[i - 1]));
+      expect(orderErrorFraction(centers, view, indices)).toBeLessThan(1e-6);
+      const first = indices[0], last = indices[visible - 1];
+      expect(viewDepth(view, centers[first * 3], centers[first * 3 + 1], centers[first * 3 + 2]))
+        .toBeGreaterThan(viewDepth(view, centers[last * 3], centers[last * 3 + 1], centers[last * 3 + 2]));
+    }
+  });
+
+  it('misorders only splats closer in depth than one 16-bit step in fast mode', () => {
+    for (const view of views) {
+      const { indices, visible } = sorter.sort(view, 'fast', out);
+      const depths = Array.from(indices.subarray(0, visible), (s) => viewDepth(view, centers[s * 3], centers[s * 3 + 1], centers[s * 3 + 2]));
+      const step = (Math.max(...depths) - Math.min(...depths)) / 65535;
+      for (let i = 1; i < depths.length; i++) expect(depths[i]).toBeLessThanOrEqual(depths[i - 1] + step * 1.001);
+      const err = orderErrorFraction(centers, view, indices);
+      expect(err).toBeGreaterThan(0);
+      expect(err).toBeLessThan(1e-4);
+    }
+  });
+
+  it('leaves out splats behind the near plane', () => {
+    const view = lookAt([0, 0, 0.5], [0, 0, -1]);
+    const { indices, visible } = sorter.sort(view, 'precise', out, 0.2);
+    let expected = 0;
+    for (let i = 0; i < 20000; i++) if (viewDepth(view, centers[i * 3], centers[i * 3 + 1], centers[i * 3 + 2]) > 0.2) expected++;
+    expect(visible).toBe(expected);
+    expect(visible).toBeLessThan(20000);
+    for (const s of indices) expect(viewDepth(view, centers[s * 3], centers[s * 3 + 1], centers[s * 3 + 2])).toBeGreaterThan(0.2);
+  });
+
+  it('measures order error as the fraction of pairs drawn out of order', () => {
+    const c = Float32Array.from([0, 0, -1, 0, 0, -2, 0, 0, -3]); // depths 1, 2, 3 for an identity view
+    const id = mat4.create() as Float32Array;
+    expect(orderErrorFraction(c, id, Uint32Array.from([2, 1, 0]))).toBe(0);
+    expect(orderErrorFraction(c, id, Uint32Array.from([0, 1, 2]))).toBe(1);
+    expect(orderErrorFraction(c, id, Uint32Array.from([1, 2, 0]))).toBeCloseTo(1 / 3);
+  });
+});
