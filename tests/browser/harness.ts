@@ -1,0 +1,336 @@
+// Browser-test harness: a dev server for test pages + headless Chromium with
+// WebGPU on SwiftShader.
+//
+// Why a Vite dev server and not a hand-written static server: test pages need
+// to import the project's TypeScript (`/src/render/foo.ts`, shaders via
+// `?raw`, `gl-matrix`) without a build step, and Vite does exactly that with
+// the same module resolution as the app. It is started programmatically on
+// 127.0.0.1 (a secure context, so navigator.gpu exists; about:blank has none)
+// with a random port, no HMR, no file watcher and no dependency
+// pre-bundling (which would otherwise reload pages mid-test). A tiny
+// middleware serves binary/text assets (.ply, .hdr, .wgsl, ...) from public/
+// and the repo root with explicit MIME types, so `fetch('/scenes/x.ply')`
+// behaves like the production static host.
+//
+// Chromium is the system one (CHROMIUM_PATH / /usr/bin/chromium, see
+// scripts/ensure-chromium.mjs); nothing is ever downloaded. Playwright's
+// launch() gives every browser a fresh temporary --user-data-dir of its own
+// (it rejects an explicit one) and deletes it on close.
+
+import { createReadStream, existsSync, statSync } from 'node:fs';
+import { inflateSync } from 'node:zlib';
+import { extname, join, normalize, resolve, sep } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { createServer, type Plugin, type ViteDevServer } from 'vite';
+import { chromium, type Browser, type ConsoleMessage, type Page } from 'playwright-core';
+import { findChromium } from '../../scripts/ensure-chromium.mjs';
+
+export const REPO_ROOT = resolve(fileURLToPath(new URL('../..', import.meta.url)));
+
+// ---------------------------------------------------------------------------
+// Dev server
+
+/** MIME types for files our middleware serves itself (Vite handles .html/.js/.ts/.json/...). */
+export const ASSET_MIME_TYPES: Readonly<Record<string, string>> = {
+  '.wgsl': 'text/plain; charset=utf-8',
+  '.ply': 'application/octet-stream',
+  '.hdr': 'application/octet-stream',
+  '.exr': 'application/octet-stream',
+  '.bin': 'application/octet-stream',
+  '.splat': 'application/octet-stream',
+};
+
+function assetMimePlugin(root: string, publicDir: string): Plugin {
+  return {
+    name: 'relight-test-asset-mime',
+    configureServer(server) {
+      server.middlewares.use((req, res, next) => {
+        if ((req.method !== 'GET' && req.method !== 'HEAD') || !req.url || req.url.includes('?')) return next();
+        // Chromium asks for /favicon.ico on every page; answer it so the 404
+        // does not show up as a console error in every test.
+        if (req.url === '/favicon.ico' && !existsSync(join(publicDir, 'favicon.ico'))) {
+          res.statusCode = 204;
+          return res.end();
+        }
+        let pathname: string;
+        try {
+          pathname = decodeURIComponent(req.url.split('#')[0]!);
+        } catch {
+          return next();
+        }
+        const type = ASSET_MIME_TYPES[extname(pathname).toLowerCase()];
+        if (!type) return next();
+        for (const base of [publicDir, root]) {
+          const file = normalize(join(base, pathname));
+          if (!file.startsWith(base + sep)) continue; // no ../ escapes
+          if (!existsSync(file) || !statSync(file).isFile()) continue;
+          res.statusCode = 200;
+          res.setHeader('Content-Type', type);
+          res.setHeader('Content-Length', statSync(file).size);
+          res.setHeader('Cache-Control', 'no-store');
+          if (req.method === 'HEAD') return res.end();
+          createReadStream(file).on('error', next).pipe(res);
+          return;
+        }
+        next();
+      });
+    },
+  };
+}
+
+export interface DevServerOptions {
+  /** Directory served at `/` (default: the repo root). */
+  root?: string;
+  /**
+   * Vite config file to merge in. Default: `<root>/vite.config.ts` if it
+   * exists (so pages see the app's aliases/plugins), else none. `false`: none.
+   */
+  configFile?: string | false;
+}
+
+export interface DevServer {
+  /** e.g. `http://127.0.0.1:41234` */
+  origin: string;
+  /** Absolute URL of a path on the server, e.g. `url('/tests/browser/pages/x.html')`. */
+  url(path: string): string;
+  vite: ViteDevServer;
+  close(): Promise<void>;
+}
+
+/** Starts a Vite dev server on 127.0.0.1 with a random free port. */
+export async function startDevServer(opts: DevServerOptions = {}): Promise<DevServer> {
+  const root = resolve(opts.root ?? REPO_ROOT);
+  const defaultConfig = join(root, 'vite.config.ts');
+  const configFile = opts.configFile ?? (existsSync(defaultConfig) ? defaultConfig : false);
+  const publicDir = join(root, 'public');
+  const vite = await createServer({
+    root,
+    configFile,
+    publicDir,
+    appType: 'mpa', // 404 for unknown paths instead of an SPA index.html fallback
+    logLevel: 'warn',
+    clearScreen: false,
+    server: { host: '127.0.0.1', port: 0, strictPort: false, hmr: false, watch: null },
+    optimizeDeps: { noDiscovery: true, include: [] },
+    plugins: [assetMimePlugin(root, publicDir)],
+  });
+  await vite.listen();
+  const address = vite.httpServer?.address();
+  if (!address || typeof address === 'string') {
+    await vite.close();
+    throw new Error('Vite dev server did not report a TCP address');
+  }
+  const origin = `http://127.0.0.1:${address.port}`;
+  return {
+    origin,
+    url: (path) => new URL(path, origin).href,
+    vite,
+    close: () => vite.close(),
+  };
+}
+
+// ---------------------------------------------------------------------------
+// Chromium
+
+/** Flags that give headless Chromium WebGPU on SwiftShader (incl. canvas screenshots). */
+export const CHROMIUM_WEBGPU_ARGS: readonly string[] = [
+  '--headless',
+  '--no-sandbox',
+  '--enable-unsafe-webgpu',
+  '--enable-features=Vulkan',
+  '--use-vulkan=swiftshader',
+  '--use-angle=vulkan',
+  '--enable-unsafe-swiftshader',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+  '--no-first-run',
+  '--disable-quic',
+];
+
+/** The Chromium binary to use, or a thrown one-sentence fix. */
+export function chromiumExecutable(): string {
+  const p = findChromium();
+  if (!p) {
+    throw new Error(
+      "No Chromium found for the browser tests: install Debian's `chromium` package (`apt-get install chromium`; `npm test` does this itself when run as root) or set CHROMIUM_PATH.",
+    );
+  }
+  return p;
+}
+
+export interface LaunchOptions {
+  /** Appended to {@link CHROMIUM_WEBGPU_ARGS}. */
+  extraArgs?: readonly string[];
+}
+
+/** Launches the system Chromium headless with WebGPU on SwiftShader. Close it in afterAll. */
+export async function launchChromium(opts: LaunchOptions = {}): Promise<Browser> {
+  return chromium.launch({
+    executablePath: chromiumExecutable(),
+    headless: true,
+    args: [...CHROMIUM_WEBGPU_ARGS, ...(opts.extraArgs ?? [])],
+    timeout: 60_000,
+  });
+}
+
+// ---------------------------------------------------------------------------
+// Pages
+
+export interface OpenedPage {
+  page: Page;
+  /** Every console message and uncaught page error, as `type: text`. */
+  logs: string[];
+  /** Uncaught exceptions and console.error messages only. */
+  errors: string[];
+}
+
+export interface OpenPageOptions {
+  /** Viewport size in CSS px (device scale factor is 1). Default 256x256. */
+  viewport?: { width: number; height: number };
+  /** Echo page console output to the test log (default true). */
+  echo?: boolean;
+}
+
+/**
+ * New page in its own context (viewport `opts.viewport`, DPR 1), console and
+ * page errors captured (and echoed with a `[page]` prefix), navigated to
+ * `url` and waited for `load`.
+ */
+export async function openPage(browser: Browser, url: string, opts: OpenPageOptions = {}): Promise<OpenedPage> {
+  const context = await browser.newContext({ viewport: opts.viewport ?? { width: 256, height: 256 }, deviceScaleFactor: 1 });
+  const page = await context.newPage();
+  page.on('close', () => void context.close().catch(() => {}));
+  const logs: string[] = [];
+  const errors: string[] = [];
+  const echo = opts.echo ?? true;
+  page.on('console', (m: ConsoleMessage) => {
+    // Resource errors ("Failed to load resource: ... 404") only name the URL in location().
+    const where = m.type() === 'error' && m.location().url ? ` (${m.location().url})` : '';
+    const line = `${m.type()}: ${m.text()}${where}`;
+    logs.push(line);
+    if (m.type() === 'error') errors.push(`${m.text()}${where}`);
+    if (echo && !(m.type() === 'debug' && m.text().startsWith('[vite]'))) console.log(`[page] ${line}`);
+  });
+  page.on('pageerror', (e: Error) => {
+    const line = `pageerror: ${e.message}`;
+    logs.push(line);
+    errors.push(e.message);
+    if (echo) console.log(`[page] ${line}`);
+  });
+  const res = await page.goto(url, { waitUntil: 'load', timeout: 60_000 });
+  if (!res || !res.ok()) throw new Error(`GET ${url} -> ${res ? res.status() : 'no response'}`);
+  return { page, logs, errors };
+}
+
+export interface BrowserSession {
+  server: DevServer;
+  browser: Browser;
+  /** openPage() for a path on the dev server. */
+  open(path: string, opts?: OpenPageOptions): Promise<OpenedPage>;
+  close(): Promise<void>;
+}
+
+/** Dev server + Chromium, for beforeAll; call close() in afterAll. */
+export async function startBrowserSession(opts: DevServerOptions & LaunchOptions = {}): Promise<BrowserSession> {
+  const server = await startDevServer(opts);
+  let browser: Browser;
+  try {
+    browser = await launchChromium(opts);
+  } catch (e) {
+    await server.close();
+    throw e;
+  }
+  return {
+    server,
+    browser,
+    open: (path, o) => openPage(browser, server.url(path), o),
+    close: async () => {
+      await browser.close().catch(() => {});
+      await server.close();
+    },
+  };
+}
+
+// ---------------------------------------------------------------------------
+// Screenshots
+
+export interface DecodedImage {
+  width: number;
+  height: number;
+  /** RGBA8, row-major, top row first. */
+  data: Uint8Array;
+}
+
+/** Decodes an 8-bit, non-interlaced RGB/RGBA/grey PNG (what Playwright screenshots are). */
+export function decodePng(png: Uint8Array): DecodedImage {
+  const sig = [137, 80, 78, 71, 13, 10, 26, 10];
+  if (!sig.every((b, i) => png[i] === b)) throw new Error('not a PNG');
+  const view = new DataView(png.buffer, png.byteOffset, png.byteLength);
+  let pos = 8;
+  let width = 0;
+  let height = 0;
+  let colorType = -1;
+  const idat: Uint8Array[] = [];
+  while (pos + 8 <= png.length) {
+    const len = view.getUint32(pos);
+    const type = String.fromCharCode(...png.subarray(pos + 4, pos + 8));
+    const body = png.subarray(pos + 8, pos + 8 + len);
+    if (type === 'IHDR') {
+      width = view.getUint32(pos + 8);
+      height = view.getUint32(pos + 12);
+      const depth = body[8];
+      colorType = body[9]!;
+      if (depth !== 8 || body[12] !== 0) throw new Error(`unsupported PNG: bit depth ${depth}, interlace ${body[12]}`);
+    } else if (type === 'IDAT') {
+      idat.push(body);
+    } else if (type === 'IEND') {
+      break;
+    }
+    pos += 12 + len;
+  }
+  const channels = ({ 0: 1, 2: 3, 4: 2, 6: 4 } as Record<number, number>)[colorType];
+  if (!channels) throw new Error(`unsupported PNG color type ${colorType}`);
+  const raw = inflateSync(Buffer.concat(idat));
+  const stride = width * channels;
+  const px = new Uint8Array(stride * height);
+  for (let y = 0; y < height; y++) {
+    const filter = raw[y * (stride + 1)]!;
+    const src = raw.subarray(y * (stride + 1) + 1, (y + 1) * (stride + 1));
+    const out = px.subarray(y * stride, (y + 1) * stride);
+    const prev = y > 0 ? px.subarray((y - 1) * stride, y * stride) : new Uint8Array(stride);
+    for (let x = 0; x < stride; x++) {
+      const a = x >= channels ? out[x - channels]! : 0;
+      const b = prev[x]!;
+      const c = x >= channels ? prev[x - channels]! : 0;
+      let pred = 0;
+      if (filter === 1) pred = a;
+      else if (filter === 2) pred = b;
+      else if (filter === 3) pred = (a + b) >> 1;
+      else if (filter === 4) {
+        const p = a + b - c;
+        const pa = Math.abs(p - a);
+        const pb = Math.abs(p - b);
+        const pc = Math.abs(p - c);
+        pred = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+      } else if (filter !== 0) throw new Error(`bad PNG filter ${filter}`);
+      out[x] = (src[x]! + pred) & 0xff;
+    }
+  }
+  const data = new Uint8Array(width * height * 4);
+  for (let i = 0; i < width * height; i++) {
+    const s = px.subarray(i * channels, i * channels + channels);
+    const grey = channels <= 2;
+    data[i * 4] = s[0]!;
+    data[i * 4 + 1] = grey ? s[0]! : s[1]!;
+    data[i * 4 + 2] = grey ? s[0]! : s[2]!;
+    data[i * 4 + 3] = channels === 4 ? s[3]! : channels === 2 ? s[1]! : 255;
+  }
+  return { width, height, data };
+}
+
+/** RGBA of one pixel of a decoded image. */
+export function pixelAt(img: DecodedImage, x: number, y: number): [number, number, number, number] {
+  const i = (Math.floor(y) * img.width + Math.floor(x)) * 4;
+  return [img.data[i]!, img.data[i + 1]!, img.data[i + 2]!, img.data[i + 3]!];
+}

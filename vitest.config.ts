@@ -1,0 +1,46 @@
+import { defineConfig } from 'vitest/config';
+import { gpuEnv } from './scripts/gpu-env.mjs';
+
+// Dawn (tests/gpu) needs LD_LIBRARY_PATH / VK_ICD_FILENAMES in the env of the
+// worker *processes*; glibc reads LD_LIBRARY_PATH only at process start.
+// scripts/test.mjs already sets them for `npm test`; applying them here as well
+// makes a bare `npx vitest` work, since the 'forks' pool copies process.env
+// into each worker it spawns. gpuEnv() returns nothing that is already set.
+Object.assign(process.env, gpuEnv());
+
+// Two groups, run one after the other (sequence.groupOrder):
+//   unit    – everything outside tests/browser/, in parallel (<= 2 workers; the
+//             CI box has 2 cores and SwiftShader is itself multi-threaded).
+//   browser – tests/browser/**: each file launches a headless Chromium and a
+//             Vite dev server, so run one file at a time, after the unit group.
+export default defineConfig({
+  test: {
+    pool: 'forks',
+    testTimeout: 30_000,
+    hookTimeout: 30_000,
+    maxWorkers: 2,
+    projects: [
+      {
+        extends: true,
+        test: {
+          name: 'unit',
+          include: ['tests/**/*.test.ts'],
+          exclude: ['tests/browser/**', '**/node_modules/**'],
+          sequence: { groupOrder: 0 },
+        },
+      },
+      {
+        extends: true,
+        test: {
+          name: 'browser',
+          include: ['tests/browser/**/*.test.ts'],
+          testTimeout: 60_000,
+          hookTimeout: 60_000,
+          maxWorkers: 1,
+          fileParallelism: false,
+          sequence: { groupOrder: 1 },
+        },
+      },
+    ],
+  },
+});
