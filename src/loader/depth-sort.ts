@@ -1,9 +1,8 @@
-import { RadixSorter } from './radix-sort.ts';
 
 /**
  * `precise`: 32-bit keys, the float32 bits of the view depth (exact order up to float32 rounding).
- * `fast`: 16-bit keys, depth quantised linearly between the nearest and farthest visible splat;
- * splats closer than (far − near)/65536 may swap.
+ * `fast`: 16-bit keys, depth quantised linearly over the depth range of the scene's bounding sphere
+ * (clipped at the near plane); splats closer in depth than that range / 65536 may swap.
  */
 export type SortPrecision = 'precise' | 'fast';
 
@@ -23,24 +22,51 @@ export function viewDepth(view: ArrayLike<number>, x: number, y: number, z: numb
   return -(view[2] * x + view[6] * y + view[10] * z + view[14]);
 }
 
-/** Sorts one scene's splat centres back to front. Owns its scratch memory; reuse one per scene. */
+/**
+ * Sorts one scene's splat centres back to front. Owns its scratch memory; reuse one per scene.
+ *
+ * The hot loop is specialised rather than built on RadixSorter: depth, culling, key and histograms happen
+ * in one pass over the centres, then two 16-bit scatter passes (precise) or one (fast). On this project's
+ * 2-core CI machine a pass over 1M splats costs ~4–5 ms whatever the digit width (it is bound by memory
+ * latency), so the number of passes is what matters.
+ */
 export class DepthSorter {
   private readonly centers: Float32Array;
   private readonly count: number;
   private readonly depth: Float32Array;
   private readonly depthBits: Uint32Array;
-  private readonly keys: Uint32Array;
-  private readonly visibleIndex: Uint32Array;
-  private readonly radix: RadixSorter;
+  private readonly keysA: Uint32Array;
+  private readonly keysB: Uint32Array;
+  private readonly indicesA: Uint32Array;
+  private readonly indicesB: Uint32Array;
+  private readonly histLo = new Uint32Array(65536);
+  private readonly histHi = new Uint32Array(65536);
+  /** Bounding sphere of the centres: gives the depth range for fast keys without a min/max pass. */
+  private readonly sphere: [number, number, number, number];
 
   constructor(centers: Float32Array) {
     this.centers = centers;
-    this.count = Math.floor(centers.length / 3);
-    this.depth = new Float32Array(this.count);
+    const n = Math.floor(centers.length / 3);
+    this.count = n;
+    this.depth = new Float32Array(n);
     this.depthBits = new Uint32Array(this.depth.buffer);
-    this.keys = new Uint32Array(this.count);
-    this.visibleIndex = new Uint32Array(this.count);
-    this.radix = new RadixSorter(this.count);
+    this.keysA = new Uint32Array(n);
+    this.keysB = new Uint32Array(n);
+    this.indicesA = new Uint32Array(n);
+    this.indicesB = new Uint32Array(n);
+    const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
+    for (let i = 0; i < n * 3; i++) {
+      const a = i % 3, v = centers[i];
+      if (v < min[a]) min[a] = v;
+      if (v > max[a]) max[a] = v;
+    }
+    const c = [0, 1, 2].map((a) => (n > 0 ? (min[a] + max[a]) / 2 : 0));
+    let r2 = 0;
+    for (let i = 0; i < n; i++) {
+      const dx = centers[i * 3] - c[0], dy = centers[i * 3 + 1] - c[1], dz = centers[i * 3 + 2] - c[2];
+      r2 = Math.max(r2, dx * dx + dy * dy + dz * dz);
+    }
+    this.sphere = [c[0], c[1], c[2], Math.sqrt(r2) * (1 + 1e-6) + 1e-12];
   }
 
   get splatCount(): number {
@@ -50,40 +76,78 @@ export class DepthSorter {
   /**
    * Writes the back-to-front order of splats whose depth exceeds `near` into `out` (length ≥ count).
    */
-  sort(view: ArrayLike<number>, precision: SortPrecision, out: Uint32Array, near = 0): DepthSortResult {
-    const n = this.count;
-    const c = this.centers;
+  sort(view: ArrayLike<number>, precision: SortPrecision, out: Uint32Array, near = 0): DepthSorterResult {
+    return precision === 'precise' ? this.sortPrecise(view, out, near) : this.sortFast(view, out, near);
+  }
+
+  private sortPrecise(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSorterResult {
+    const n = this.count, c = this.centers;
     const v2 = view[2], v6 = view[6], v10 = view[10], v14 = view[14];
-    const depth = this.depth;
-    const vis = this.visibleIndex;
+    const depth = this.depth, bits = this.depthBits, keys = this.keysA, vis = this.indicesA;
+    const lo = this.histLo, hi = this.histHi;
+    lo.fill(0);
+    hi.fill(0);
     let m = 0;
-    let dMin = Infinity, dMax = -Infinity;
-    for (let i = 0; i < n; i++) {
-      // Rounded to float32 here so the range below matches the stored depths exactly.
-      const d = Math.fround(-(v2 * c[i * 3] + v6 * c[i * 3 + 1] + v10 * c[i * 3 + 2] + v14));
+    for (let i = 0, j = 0; i < n; i++, j += 3) {
+      const d = -(v2 * c[j] + v6 * c[j + 1] + v10 * c[j + 2] + v14);
       if (d > near && d < Infinity) {
         depth[m] = d;
+        // Positive float32 bit patterns sort like the floats; the complement sorts far to near.
+        const k = ~bits[m] >>> 0;
+        keys[m] = k;
         vis[m++] = i;
-        if (d < dMin) dMin = d;
-        if (d > dMax) dMax = d;
+        lo[k & 0xffff]++;
+        hi[k >>> 16]++;
       }
     }
-    const keys = this.keys;
-    let keyBits: number;
-    if (precision === 'precise') {
-      // Positive float32 bit patterns sort like the floats; the complement sorts far to near.
-      const bits = this.depthBits;
-      for (let i = 0; i < m; i++) keys[i] = ~bits[i] >>> 0;
-      keyBits = 32;
-    } else {
-      const range = dMax - dMin;
-      const s = range > 0 ? 65535 / range : 0;
-      for (let i = 0; i < m; i++) keys[i] = 65535 - Math.min(65535, Math.floor((depth[i] - dMin) * s));
-      keyBits = 16;
+    prefixSum(lo);
+    prefixSum(hi);
+    const keysB = this.keysB, idxB = this.indicesB;
+    for (let i = 0; i < m; i++) {
+      const k = keys[i];
+      const dst = lo[k & 0xffff]++;
+      keysB[dst] = k;
+      idxB[dst] = vis[i];
     }
-    const order = this.radix.sort(keys, m, keyBits);
-    for (let i = 0; i < m; i++) out[i] = vis[order[i]];
+    for (let i = 0; i < m; i++) out[hi[keysB[i] >>> 16]++] = idxB[i];
     return { indices: out.subarray(0, m), visible: m };
+  }
+
+  private sortFast(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSorterResult {
+    const n = this.count, c = this.centers;
+    const v2 = view[2], v6 = view[6], v10 = view[10], v14 = view[14];
+    // Depth range of the bounding sphere (the view matrix is rigid, so its radius is preserved).
+    const [sx, sy, sz, r] = this.sphere;
+    const dCenter = -(v2 * sx + v6 * sy + v10 * sz + v14);
+    const dMin = Math.max(near, dCenter - r), dMax = dCenter + r;
+    const scale = dMax > dMin ? 65536 / (dMax - dMin) : 0;
+    const keys = this.keysA, vis = this.indicesA, hist = this.histLo;
+    hist.fill(0);
+    let m = 0;
+    for (let i = 0, j = 0; i < n; i++, j += 3) {
+      const d = -(v2 * c[j] + v6 * c[j + 1] + v10 * c[j + 2] + v14);
+      if (d > near && d < Infinity) {
+        const q = Math.floor((d - dMin) * scale);
+        const k = 65535 - (q < 0 ? 0 : q > 65535 ? 65535 : q);
+        keys[m] = k;
+        vis[m++] = i;
+        hist[k]++;
+      }
+    }
+    prefixSum(hist);
+    for (let i = 0; i < m; i++) out[hist[keys[i]]++] = vis[i];
+    return { indices: out.subarray(0, m), visible: m };
+  }
+}
+
+type DepthSorterResult = DepthSortResult;
+
+function prefixSum(h: Uint32Array): void {
+  let sum = 0;
+  for (let b = 0; b < h.length; b++) {
+    const c = h[b];
+    h[b] = sum;
+    sum += c;
   }
 }
 

@@ -46,3 +46,37 @@ export function fromHalf(bits: number): number {
 
 /** Largest finite half. */
 export const HALF_MAX = 65504;
+
+/**
+ * Half bits from float32 bits (as read through a Uint32Array view), round to nearest even, saturating
+ * at ±HALF_MAX instead of overflowing to Inf; NaN stays NaN. The packer's hot path: no float store/load.
+ */
+export function halfFromFloatBits(x: number): number {
+  const e = (x >>> 23) & 0xff;
+  if (e > 112 && e < 143) {
+    // Normal half range. Adding 0xfff plus the lowest kept bit rounds the 13 dropped mantissa bits to
+    // nearest even; a carry moves into the exponent by itself.
+    const r = x + 0xfff + ((x >>> 13) & 1);
+    const h = ((x >>> 16) & 0x8000) | ((((r >>> 23) & 0xff) - 112) << 10) | ((r >>> 13) & 0x3ff);
+    return (h & 0x7c00) === 0x7c00 ? h & 0x8000 | 0x7bff : h;
+  }
+  return halfFromFloatBitsSlow(x);
+}
+
+function halfFromFloatBitsSlow(x: number): number {
+  const e = (x >>> 23) & 0xff;
+  if (e === 0xff && (x & 0x7fffff) !== 0) return ((x >>> 16) & 0x8000) | 0x7e00;
+  if (e >= 143) return ((x >>> 16) & 0x8000) | 0x7bff;
+  u32[0] = x;
+  return toHalf(f32[0]); // subnormal or zero: rare, take the general path
+}
+
+/** Converts float32 values (given as their bits) to halves: dst[dstOffset + i·dstStride + j] for j < per. */
+export function halvesFromFloats(
+  src: Uint32Array, per: number, srcStride: number, dst: Uint16Array, dstStride: number, count: number,
+): void {
+  for (let i = 0; i < count; i++) {
+    const s = i * srcStride, d = i * dstStride;
+    for (let j = 0; j < per; j++) dst[d + j] = halfFromFloatBits(src[s + j]);
+  }
+}

@@ -1,7 +1,7 @@
 import type { SplatCloud } from './splat-cloud.ts';
 import type { PackedSplats, Vec3Tuple } from './packed-splats.ts';
 import { POSITION_BITS, RECORD_WORDS, WORD, shRestPerChannel, shWords } from './splat-layout.ts';
-import { fromHalf, toHalf, HALF_MAX } from './half.ts';
+import { fromHalf, halfFromFloatBits, halvesFromFloats } from './half.ts';
 
 export interface PackOptions {
   /** Drop SH bands above this degree (default: keep what the file has). */
@@ -14,7 +14,13 @@ const ROT_MAX = 1023;
 const clamp01 = (x: number): number => (x < 0 ? 0 : x > 1 ? 1 : x);
 const unorm16 = (x: number): number => Math.round(clamp01(x) * 65535);
 const unorm8 = (x: number): number => Math.round(clamp01(x) * 255);
-const half = (x: number): number => toHalf(Math.min(HALF_MAX, Math.max(-HALF_MAX, x)));
+const f32 = new Float32Array(1);
+const u32 = new Uint32Array(f32.buffer);
+/** f16 bits of a float32 value, saturating at ±HALF_MAX. */
+const half = (x: number): number => {
+  f32[0] = x;
+  return halfFromFloatBits(u32[0]);
+};
 
 /** Highest SH band with any non-zero coefficient; bands of zeros are not worth uploading. */
 export function usedShDegree(cloud: SplatCloud): number {
@@ -39,19 +45,21 @@ export function usedShDegree(cloud: SplatCloud): number {
 
 /** Smallest-three quaternion code: 2-bit index of the largest |component|, then three 10-bit components. */
 export function packQuaternion(w: number, x: number, y: number, z: number): number {
-  const q = [w, x, y, z];
-  let big = 0;
-  for (let i = 1; i < 4; i++) if (Math.abs(q[i]) > Math.abs(q[big])) big = i;
-  const sign = q[big] < 0 ? -1 : 1; // q and −q are the same rotation; make the dropped one positive
-  let code = big;
-  let shift = 2;
-  for (let i = 0; i < 4; i++) {
-    if (i === big) continue;
-    const v = clamp01((sign * q[i] * SQRT2 + 1) / 2);
-    code |= Math.round(v * ROT_MAX) << shift;
-    shift += 10;
-  }
-  return code >>> 0;
+  // Largest |component| is dropped; q and −q are the same rotation, so flip to make it positive.
+  let big = 0, m = Math.abs(w);
+  if (Math.abs(x) > m) { big = 1; m = Math.abs(x); }
+  if (Math.abs(y) > m) { big = 2; m = Math.abs(y); }
+  if (Math.abs(z) > m) big = 3;
+  const sign = (big === 0 ? w : big === 1 ? x : big === 2 ? y : z) < 0 ? -1 : 1;
+  const a = big === 0 ? x : w;
+  const b = big <= 1 ? y : x;
+  const c = big <= 2 ? z : y;
+  return (big | (quantizeRotation(sign * a) << 2) | (quantizeRotation(sign * b) << 12) | (quantizeRotation(sign * c) << 22)) >>> 0;
+}
+
+/** A non-largest component, in [−1/√2, 1/√2], to 10 bits. */
+function quantizeRotation(v: number): number {
+  return Math.round(clamp01((v * SQRT2 + 1) / 2) * ROT_MAX);
 }
 
 export function unpackQuaternion(code: number): [number, number, number, number] {
@@ -114,21 +122,17 @@ export function packSplats(cloud: SplatCloud, options: PackOptions = {}): Packed
   const streams: PackedSplats['streams'] = {
     records: { data: records, stride },
     centers: { data: positions.slice(), stride: 3 },
-    sourceIndex: { data: Uint32Array.from({ length: n }, (_, i) => i), stride: 1 },
+    sourceIndex: { data: identity(n), stride: 1 },
   };
   if (degree > 0 && cloud.shRest) {
     const keep = 3 * shRestPerChannel(degree);
     const fileStride = cloud.shRest.length / n;
     const words = shWords(degree);
     const sh = new Uint32Array(n * words);
-    const rest = cloud.shRest;
-    for (let i = 0; i < n; i++) {
-      for (let j = 0; j < keep; j += 2) {
-        const lo = half(rest[i * fileStride + j]);
-        const hi = j + 1 < keep ? half(rest[i * fileStride + j + 1]) : 0;
-        sh[i * words + j / 2] = (lo | (hi << 16)) >>> 0;
-      }
-    }
+    // Halves are written through a Uint16Array view: low half first within each word, as WGSL's
+    // unpack2x16float reads it, on the little-endian byte order of every WebGPU platform.
+    const rest = new Uint32Array(cloud.shRest.buffer, cloud.shRest.byteOffset, cloud.shRest.length);
+    halvesFromFloats(rest, keep, fileStride, new Uint16Array(sh.buffer), words * 2, n);
     streams.shRest = { data: sh, stride: words };
   }
   return {
@@ -141,6 +145,12 @@ export function packSplats(cloud: SplatCloud, options: PackOptions = {}): Packed
     saturatedLogits: cloud.saturatedLogits,
     streams,
   };
+}
+
+function identity(n: number): Uint32Array {
+  const a = new Uint32Array(n);
+  for (let i = 0; i < n; i++) a[i] = i;
+  return a;
 }
 
 /** One splat decoded back to floats, the way the WGSL decoder reads it. */

@@ -48,7 +48,8 @@ describe('depth sort', () => {
     for (const view of views) {
       const { indices, visible } = sorter.sort(view, 'fast', out);
       const depths = Array.from(indices.subarray(0, visible), (s) => viewDepth(view, centers[s * 3], centers[s * 3 + 1], centers[s * 3 + 2]));
-      const step = (Math.max(...depths) - Math.min(...depths)) / 65535;
+      // One key step is the depth range of the centres' bounding sphere over 65536 (20×20×20 box: radius ≤ 10√3).
+      const step = (2 * 10 * Math.sqrt(3)) / 65536;
       for (let i = 1; i < depths.length; i++) expect(depths[i]).toBeLessThanOrEqual(depths[i - 1] + step * 1.001);
       const err = orderErrorFraction(centers, view, indices);
       expect(err).toBeGreaterThan(0);

@@ -112,3 +112,20 @@ describe('splat packing', () => {
     expect(packSplats(cloudOf(names, 20), { maxShDegree: 2 }).shDegree).toBe(2);
   });
 });
+
+describe('fast half conversion from float bits', () => {
+  it('matches the reference conversion everywhere, saturating instead of overflowing', async () => {
+    const { halfFromFloatBits } = await import('../../src/loader/half.ts');
+    const f = new Float32Array(1), u = new Uint32Array(f.buffer);
+    const r = rng(4);
+    const values = [0, -0, 1, -1, 65504, 65519, 65520, 1e6, -1e6, 6.1e-5, 5.96e-8, 1e-9, 2 ** -14, 1 + 2 ** -11, NaN];
+    for (let i = 0; i < 20000; i++) values.push((r() - 0.5) * 2 ** (Math.floor(r() * 44) - 28));
+    for (const v of values) {
+      f[0] = v;
+      const expected = Math.abs(f[0]) >= 65520 ? (f[0] < 0 ? 0xfbff : 0x7bff) : toHalf(f[0]);
+      const got = halfFromFloatBits(u[0]);
+      if (Number.isNaN(v)) expect(Number.isNaN(fromHalf(got))).toBe(true);
+      else expect(got).toBe(expected);
+    }
+  });
+});

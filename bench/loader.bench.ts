@@ -1,0 +1,165 @@
+// Parse + pack throughput of the PLY path, GPU bytes per splat, and the error the packing introduces.
+import { readFileSync, existsSync } from 'node:fs';
+import { PlyStreamParser } from '../src/loader/ply-parser.ts';
+import { packSplats, quaternionNormal, unpackSplat } from '../src/loader/splat-packing.ts';
+import { mortonReorder } from '../src/loader/morton-reorder.ts';
+import { bytesPerSplat } from '../src/loader/splat-layout.ts';
+import type { SplatKind } from '../src/loader/splat-kind.ts';
+import type { SplatCloud } from '../src/loader/splat-cloud.ts';
+import { syntheticPly } from './lib/synthetic-ply.ts';
+import { fmt, spread, summarize, table, type Sample } from './lib/stats.ts';
+
+export interface LoaderBenchOptions {
+  readonly splats: number;
+  readonly runs: number;
+  readonly guitarPath: string;
+}
+
+function parseChunked(bytes: Uint8Array): SplatCloud {
+  // 1 MiB chunks, as the worker receives them from fetch.
+  const parser = new PlyStreamParser({ totalBytes: bytes.length });
+  for (let i = 0; i < bytes.length && !parser.done; i += 1 << 20) parser.push(bytes.subarray(i, Math.min(bytes.length, i + (1 << 20))));
+  return parser.finish().cloud;
+}
+
+interface ThroughputRow {
+  scene: string;
+  kind: SplatKind;
+  splats: number;
+  fileBytes: number;
+  parseMs: Sample;
+  packMs: Sample;
+  reorderMs: Sample;
+  totalMs: Sample;
+  parsePackMBps: number;
+  parsePackSplatsPerS: number;
+  gpuBytesPerSplat: number;
+  fileBytesPerSplat: number;
+}
+
+function measure(scene: string, bytes: Uint8Array, runs: number): ThroughputRow {
+  const parse: number[] = [], pack: number[] = [], reorder: number[] = [], total: number[] = [];
+  let cloud: SplatCloud | null = null;
+  let gpuBytes = 0;
+  for (let r = 0; r < runs + 1; r++) {
+    const t0 = performance.now();
+    cloud = parseChunked(bytes);
+    const t1 = performance.now();
+    const packed = packSplats(cloud);
+    const t2 = performance.now();
+    const reordered = mortonReorder(packed);
+    const t3 = performance.now();
+    gpuBytes = bytesPerSplat(reordered.kind, reordered.shDegree);
+    if (r === 0) continue; // warm-up
+    parse.push(t1 - t0); pack.push(t2 - t1); reorder.push(t3 - t2); total.push(t3 - t0);
+  }
+  const c = cloud!;
+  const parsePack = summarize(parse.map((p, i) => p + pack[i]));
+  return {
+    scene,
+    kind: c.kind,
+    splats: c.count,
+    fileBytes: bytes.length,
+    parseMs: summarize(parse),
+    packMs: summarize(pack),
+    reorderMs: summarize(reorder),
+    totalMs: summarize(total),
+    parsePackMBps: bytes.length / 1e6 / (parsePack.median / 1000),
+    parsePackSplatsPerS: c.count / (parsePack.median / 1000),
+    gpuBytesPerSplat: gpuBytes,
+    fileBytesPerSplat: bytes.length / c.count,
+  };
+}
+
+interface PackingErrorRow {
+  attribute: string;
+  encoding: string;
+  maxError: number;
+  rmsError: number;
+  unit: string;
+}
+
+/** Attribute error of the packed layout against the float32 values, over a real or synthetic scene. */
+function packingErrors(cloud: SplatCloud): PackingErrorRow[] {
+  const packed = packSplats(cloud);
+  const acc = new Map<string, { max: number; sum2: number; n: number }>();
+  const add = (k: string, e: number) => {
+    const a = acc.get(k) ?? { max: 0, sum2: 0, n: 0 };
+    a.max = Math.max(a.max, e); a.sum2 += e * e; a.n++;
+    acc.set(k, a);
+  };
+  const ext = Math.max(...packed.quantization.extent);
+  const s = cloud.scaleComponents;
+  for (let i = 0; i < cloud.count; i++) {
+    const d = unpackSplat(packed, i);
+    let pe = 0;
+    for (let a = 0; a < 3; a++) pe = Math.max(pe, Math.abs(d.position[a] - cloud.positions[i * 3 + a]) / ext);
+    add('position', pe);
+    const q = cloud.rotations.subarray(i * 4, i * 4 + 4);
+    const n0 = quaternionNormal(q[0], q[1], q[2], q[3]);
+    const n1 = quaternionNormal(...d.rotation);
+    add('normal', (Math.acos(Math.min(1, Math.abs(n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2]))) * 180) / Math.PI);
+    for (let k = 0; k < s; k++) add('scale', Math.abs(d.scale[k] / cloud.scales[i * s + k] - 1));
+    for (let c = 0; c < 3; c++) add('colour', Math.abs(d.color[c] - cloud.colors[i * 3 + c]));
+    add('opacity', Math.abs(d.opacity - cloud.opacities[i]));
+    if (cloud.material && d.material) {
+      add('reflectance', Math.abs(d.material.reflectance - cloud.material.reflectance[i]));
+      add('roughness', Math.abs(d.material.roughness - cloud.material.roughness[i]));
+      for (let c = 0; c < 3; c++) add('albedo', Math.abs(d.material.albedo[c] - cloud.material.albedo[i * 3 + c]));
+    }
+    if (cloud.shRest) {
+      const per = cloud.shRest.length / cloud.count;
+      for (let j = 0; j < d.shRest.length; j++) add('SH rest', Math.abs(d.shRest[j] - cloud.shRest[i * per + j]));
+    }
+  }
+  const encodings: Record<string, [string, string]> = {
+    position: ['21/21/22-bit fixed point in the bounds', 'fraction of the largest extent'],
+    normal: ['smallest-three quaternion, 3×10 bit', 'degrees'],
+    scale: ['f16 (linear σ)', 'relative'],
+    colour: ['f16', 'absolute'],
+    opacity: ['unorm16', 'absolute'],
+    reflectance: ['unorm16', 'absolute'],
+    roughness: ['unorm16', 'absolute'],
+    albedo: ['unorm8', 'absolute'],
+    'SH rest': ['f16', 'absolute'],
+  };
+  return [...acc.entries()].map(([k, a]) => ({ attribute: k, encoding: encodings[k][0], maxError: a.max, rmsError: Math.sqrt(a.sum2 / a.n), unit: encodings[k][1] }));
+}
+
+export async function runLoaderBench(options: LoaderBenchOptions) {
+  const rows: ThroughputRow[] = [];
+  const kinds: SplatKind[] = ['ref-gaussian', '3dgs', '2dgs'];
+  let refCloud: SplatCloud | null = null;
+  for (const kind of kinds) {
+    let bytes: Uint8Array | null = syntheticPly(kind, options.splats, 7);
+    rows.push(measure(`synthetic ${kind} (SH3)`, bytes, options.runs));
+    if (kind === 'ref-gaussian') refCloud = parseChunked(bytes);
+    bytes = null;
+  }
+  let guitarErrors: PackingErrorRow[] = [];
+  if (existsSync(options.guitarPath)) {
+    const guitar = new Uint8Array(readFileSync(options.guitarPath));
+    rows.push(measure('guitar.ply (real 3DGS)', guitar, Math.max(options.runs, 5)));
+    guitarErrors = packingErrors(parseChunked(guitar));
+  }
+  const refErrors = packingErrors(refCloud!);
+
+  const markdown = [
+    `### Parse + pack throughput (${options.runs} runs after one warm-up; median (min–max))`,
+    '',
+    table(
+      ['scene', 'splats', 'file MB', 'parse ms', 'pack ms', 'Morton reorder ms', 'parse+pack MB/s', 'parse+pack Msplats/s', 'file B/splat', 'GPU B/splat'],
+      rows.map((r) => [r.scene, r.splats, fmt(r.fileBytes / 1e6, 1), spread(r.parseMs, 1), spread(r.packMs, 1), spread(r.reorderMs, 1), fmt(r.parsePackMBps, 0), fmt(r.parsePackSplatsPerS / 1e6, 2), fmt(r.fileBytesPerSplat, 0), r.gpuBytesPerSplat]),
+    ),
+    '',
+    `GPU bytes/splat without higher SH: ref-gaussian ${bytesPerSplat('ref-gaussian', 0)}, 3dgs ${bytesPerSplat('3dgs', 0)}, 2dgs ${bytesPerSplat('2dgs', 0)}; each SH degree-3 splat adds ${bytesPerSplat('3dgs', 3) - bytesPerSplat('3dgs', 0)}.`,
+    '',
+    '### Packing error against float32 (synthetic Ref-Gaussian scene)',
+    '',
+    table(['attribute', 'encoding', 'max error', 'RMS error', 'unit'], refErrors.map((e) => [e.attribute, e.encoding, e.maxError.toExponential(2), e.rmsError.toExponential(2), e.unit])),
+    ...(guitarErrors.length
+      ? ['', '### Packing error on guitar.ply', '', table(['attribute', 'encoding', 'max error', 'RMS error', 'unit'], guitarErrors.map((e) => [e.attribute, e.encoding, e.maxError.toExponential(2), e.rmsError.toExponential(2), e.unit]))]
+      : []),
+  ].join('\n');
+  return { markdown, json: { throughput: rows, packingError: { syntheticRefGaussian: refErrors, guitar: guitarErrors } } };
+}

@@ -1,0 +1,74 @@
+// Depth-sort time and order error, per precision mode, for growing splat counts: error against run time.
+import { mat4 } from 'gl-matrix';
+import { DepthSorter, orderErrorFraction, type SortPrecision } from '../src/loader/depth-sort.ts';
+import { spread, summarize, table, fmt, type Sample } from './lib/stats.ts';
+
+export interface SortBenchOptions {
+  readonly counts: readonly number[];
+  readonly runs: number;
+}
+
+/** Centres of a captured object: a noisy shell with a denser core, in a unit-ish box. */
+function objectCenters(n: number, seed: number): Float32Array {
+  let a = seed >>> 0;
+  const random = () => {
+    a = (a + 0x6d2b79f5) >>> 0;
+    let t = Math.imul(a ^ (a >>> 15), a | 1);
+    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+  const c = new Float32Array(n * 3);
+  for (let i = 0; i < n; i++) {
+    const u = random() * 2 - 1, phi = random() * Math.PI * 2;
+    const r = random() < 0.8 ? 1 + 0.02 * (random() - 0.5) : random();
+    const s = Math.sqrt(1 - u * u);
+    c[i * 3] = r * s * Math.cos(phi) * 1.5;
+    c[i * 3 + 1] = r * u;
+    c[i * 3 + 2] = r * s * Math.sin(phi);
+  }
+  return c;
+}
+
+interface SortRow {
+  splats: number;
+  precision: SortPrecision;
+  ms: Sample;
+  orderError: number;
+}
+
+export async function runSortBench(options: SortBenchOptions) {
+  const rows: SortRow[] = [];
+  for (const n of options.counts) {
+    const centers = objectCenters(n, 3);
+    const sorter = new DepthSorter(centers);
+    const out = new Uint32Array(n);
+    const views = Array.from({ length: options.runs + 1 }, (_, i) => {
+      const angle = (i / (options.runs + 1)) * Math.PI * 2;
+      return mat4.lookAt(new Float32Array(16), [4 * Math.cos(angle), 1.5, 4 * Math.sin(angle)], [0, 0, 0], [0, 1, 0]) as Float32Array;
+    });
+    for (const precision of ['precise', 'fast'] as const) {
+      const times: number[] = [];
+      views.forEach((view, i) => {
+        const t0 = performance.now();
+        sorter.sort(view, precision, out);
+        const dt = performance.now() - t0;
+        if (i > 0) times.push(dt);
+      });
+      // Order error for one view, against the exact float64 order.
+      const { indices } = sorter.sort(views[1], precision, out);
+      rows.push({ splats: n, precision, ms: summarize(times), orderError: orderErrorFraction(centers, views[1], indices) });
+    }
+  }
+  const markdown = [
+    `### Depth sort: time against order error (one core, ${options.runs} views, median (min–max))`,
+    '',
+    table(
+      ['splats', 'mode', 'key bits', 'sort ms', 'Msplats/s', 'order error (pairs out of order)'],
+      rows.map((r) => [r.splats.toLocaleString('en'), r.precision, r.precision === 'precise' ? 32 : 16, spread(r.ms, 2), fmt(r.splats / 1e3 / r.ms.median, 1), r.orderError.toExponential(2)]),
+    ),
+    '',
+    'Order error is the fraction of all splat pairs drawn in the wrong order against an exact float64 depth sort. ' +
+      'The sort is an LSD radix sort (3 passes of 11 bits for 32-bit keys, one 16-bit counting pass for 16-bit keys) plus the depth pass over the centres.',
+  ].join('\n');
+  return { markdown, json: { sort: rows } };
+}
