@@ -1,6 +1,8 @@
 // Depth-sort time and order error, per precision mode, for growing splat counts: error against run time.
 import { mat4 } from 'gl-matrix';
 import { DepthSorter, orderErrorFraction, type SortPrecision } from '../src/loader/depth-sort.ts';
+import { mortonCodes } from '../src/loader/morton-reorder.ts';
+import { RadixSorter } from '../src/loader/radix-sort.ts';
 import { spread, summarize, table, fmt, type Sample } from './lib/stats.ts';
 
 export interface SortBenchOptions {
@@ -8,7 +10,7 @@ export interface SortBenchOptions {
   readonly runs: number;
 }
 
-/** Centres of a captured object: a noisy shell with a denser core, in a unit-ish box. */
+/** Centres of a captured object: a noisy shell plus a filled core, in Morton order as the loader leaves them. */
 function objectCenters(n: number, seed: number): Float32Array {
   let a = seed >>> 0;
   const random = () => {
@@ -26,7 +28,11 @@ function objectCenters(n: number, seed: number): Float32Array {
     c[i * 3 + 1] = r * u;
     c[i * 3 + 2] = r * s * Math.sin(phi);
   }
-  return c;
+  // The worker sorts centres after the loader's Morton reorder, so benchmark that order.
+  const order = new RadixSorter(n).sort(mortonCodes(c, n), n, 30);
+  const reordered = new Float32Array(n * 3);
+  for (let i = 0; i < n; i++) reordered.set(c.subarray(order[i] * 3, order[i] * 3 + 3), i * 3);
+  return reordered;
 }
 
 interface SortRow {
@@ -68,7 +74,8 @@ export async function runSortBench(options: SortBenchOptions) {
     ),
     '',
     'Order error is the fraction of all splat pairs drawn in the wrong order against an exact float64 depth sort. ' +
-      'The sort is an LSD radix sort (3 passes of 11 bits for 32-bit keys, one 16-bit counting pass for 16-bit keys) plus the depth pass over the centres.',
+      'Each sort is one pass over the centres (depth, near-plane cull, key, histograms) plus LSD radix scatters: ' +
+      'two 16-bit passes for 32-bit keys, one for 16-bit keys.',
   ].join('\n');
   return { markdown, json: { sort: rows } };
 }

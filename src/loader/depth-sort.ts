@@ -28,7 +28,8 @@ export function viewDepth(view: ArrayLike<number>, x: number, y: number, z: numb
  * The hot loop is specialised rather than built on RadixSorter: depth, culling, key and histograms happen
  * in one pass over the centres, then two 16-bit scatter passes (precise) or one (fast). On this project's
  * 2-core CI machine a pass over 1M splats costs ~4–5 ms whatever the digit width (it is bound by memory
- * latency), so the number of passes is what matters.
+ * latency), so the number of passes is what matters. Centres arrive in Morton order, so neighbours have
+ * similar depths: that makes the scatters cache-friendly, and is why the histograms are split.
  */
 export class DepthSorter {
   private readonly centers: Float32Array;
@@ -37,10 +38,10 @@ export class DepthSorter {
   private readonly depthBits: Uint32Array;
   private readonly keysA: Uint32Array;
   private readonly keysB: Uint32Array;
-  private readonly indicesA: Uint32Array;
   private readonly indicesB: Uint32Array;
   private readonly histLo = new Uint32Array(65536);
-  private readonly histHi = new Uint32Array(65536);
+  /** Four interleaved 65536-bucket histograms (see sortPrecise); after the prefix sum, the first quarter holds the offsets. */
+  private readonly histHi = new Uint32Array(4 * 65537);
   /** Bounding sphere of the centres: gives the depth range for fast keys without a min/max pass. */
   private readonly sphere: [number, number, number, number];
 
@@ -52,7 +53,6 @@ export class DepthSorter {
     this.depthBits = new Uint32Array(this.depth.buffer);
     this.keysA = new Uint32Array(n);
     this.keysB = new Uint32Array(n);
-    this.indicesA = new Uint32Array(n);
     this.indicesB = new Uint32Array(n);
     const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
     for (let i = 0; i < n * 3; i++) {
@@ -80,37 +80,44 @@ export class DepthSorter {
     return precision === 'precise' ? this.sortPrecise(view, out, near) : this.sortFast(view, out, near);
   }
 
+  // Splats behind the near plane get the largest key and land in a tail that is cut off, which keeps the
+  // loops free of compaction (a dependent write index costs more than the extra keys).
+
   private sortPrecise(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSorterResult {
     const n = this.count, c = this.centers;
     const v2 = view[2], v6 = view[6], v10 = view[10], v14 = view[14];
-    const depth = this.depth, bits = this.depthBits, keys = this.keysA, vis = this.indicesA;
+    const depth = this.depth, bits = this.depthBits, keys = this.keysA;
     const lo = this.histLo, hi = this.histHi;
     lo.fill(0);
     hi.fill(0);
-    let m = 0;
+    let culled = 0;
     for (let i = 0, j = 0; i < n; i++, j += 3) {
       const d = -(v2 * c[j] + v6 * c[j + 1] + v10 * c[j + 2] + v14);
+      let k = 0xffffffff; // d > near ≥ 0 has float bits ≥ 1, so a visible key is at most 0xfffffffe
       if (d > near && d < Infinity) {
-        depth[m] = d;
+        depth[i] = d;
         // Positive float32 bit patterns sort like the floats; the complement sorts far to near.
-        const k = ~bits[m] >>> 0;
-        keys[m] = k;
-        vis[m++] = i;
-        lo[k & 0xffff]++;
-        hi[k >>> 16]++;
+        k = ~bits[i] >>> 0;
+      } else {
+        culled++;
       }
+      keys[i] = k;
+      lo[k & 0xffff]++;
+      // The high half repeats between neighbours (Morton order, similar depths): four interleaved
+      // counters per bucket keep successive increments from waiting on each other.
+      hi[((i & 3) << 16) | (k >>> 16)]++;
     }
     prefixSum(lo);
-    prefixSum(hi);
+    prefixSumInterleaved(hi);
     const keysB = this.keysB, idxB = this.indicesB;
-    for (let i = 0; i < m; i++) {
+    for (let i = 0; i < n; i++) {
       const k = keys[i];
       const dst = lo[k & 0xffff]++;
       keysB[dst] = k;
-      idxB[dst] = vis[i];
+      idxB[dst] = i;
     }
-    for (let i = 0; i < m; i++) out[hi[keysB[i] >>> 16]++] = idxB[i];
-    return { indices: out.subarray(0, m), visible: m };
+    for (let i = 0; i < n; i++) out[hi[keysB[i] >>> 16]++] = idxB[i];
+    return { indices: out.subarray(0, n - culled), visible: n - culled };
   }
 
   private sortFast(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSorterResult {
@@ -121,26 +128,38 @@ export class DepthSorter {
     const dCenter = -(v2 * sx + v6 * sy + v10 * sz + v14);
     const dMin = Math.max(near, dCenter - r), dMax = dCenter + r;
     const scale = dMax > dMin ? 65536 / (dMax - dMin) : 0;
-    const keys = this.keysA, vis = this.indicesA, hist = this.histLo;
+    const keys = this.keysA, hist = this.histHi;
     hist.fill(0);
-    let m = 0;
+    let culled = 0;
     for (let i = 0, j = 0; i < n; i++, j += 3) {
       const d = -(v2 * c[j] + v6 * c[j + 1] + v10 * c[j + 2] + v14);
+      let k = 65536; // culled: one bucket past the last
       if (d > near && d < Infinity) {
         const q = Math.floor((d - dMin) * scale);
-        const k = 65535 - (q < 0 ? 0 : q > 65535 ? 65535 : q);
-        keys[m] = k;
-        vis[m++] = i;
-        hist[k]++;
+        k = 65535 - (q < 0 ? 0 : q > 65535 ? 65535 : q);
+      } else {
+        culled++;
       }
+      keys[i] = k;
+      hist[((i & 3) * 65537) + k]++;
     }
-    prefixSum(hist);
-    for (let i = 0; i < m; i++) out[hist[keys[i]]++] = vis[i];
-    return { indices: out.subarray(0, m), visible: m };
+    prefixSumInterleaved(hist, 65537);
+    for (let i = 0; i < n; i++) out[hist[keys[i]]++] = i;
+    return { indices: out.subarray(0, n - culled), visible: n - culled };
   }
 }
 
 type DepthSorterResult = DepthSortResult;
+
+/** Folds four interleaved histograms (h[q·buckets + b]) into exclusive offsets in h[0..buckets). */
+function prefixSumInterleaved(h: Uint32Array, buckets = 65536): void {
+  let sum = 0;
+  for (let b = 0; b < buckets; b++) {
+    const c = h[b] + h[buckets + b] + h[2 * buckets + b] + h[3 * buckets + b];
+    h[b] = sum;
+    sum += c;
+  }
+}
 
 function prefixSum(h: Uint32Array): void {
   let sum = 0;
