@@ -76,6 +76,8 @@ export class SplatCloudBuilder {
   private saturatedLogits = 0;
   /** 1 where propertyOrder[i] is a sigmoid-activated (logit) property. */
   private readonly logitField: Uint8Array;
+  /** Destination offset, within a splat's SH block, of each f_rest value in file order. */
+  private readonly restOrder: Int32Array;
 
   /** `exactCapacity` is the header's vertex count when the file size has been checked against it. */
   constructor(map: SplatFieldMap, exactCapacity: number | null) {
@@ -88,6 +90,9 @@ export class SplatCloudBuilder {
       ...(m ? [m.reflectance, m.roughness, ...m.albedo] : []),
       ...map.shRest,
     ];
+    // File order of f_rest is channel-major (c·K + k); stored order is coefficient-major RGB triplets (k·3 + c).
+    const k = this.restN / 3;
+    this.restOrder = Int32Array.from({ length: this.restN }, (_, j) => (j % k) * 3 + Math.floor(j / k));
     this.logitField = new Uint8Array(this.propertyOrder.length);
     this.logitField[6] = 1;
     if (m) this.logitField.fill(1, 11 + this.scaleN, 16 + this.scaleN); // after pos, dc, opacity, scales, rotation
@@ -113,7 +118,7 @@ export class SplatCloudBuilder {
     let saturated = false;
     for (let i = 0; i < n; i++) {
       const x = v[i];
-      if (Number.isFinite(x)) continue;
+      if (x - x === 0) continue; // finite (NaN − NaN and Inf − Inf are NaN)
       // ±Inf in a sigmoid-activated property is its exact limit (0 or 1): real files have it
       // (guitar.ply stores opacity +Inf for fully opaque splats). Anything else non-finite is garbage.
       if (x === x && this.logitField[i] === 1) {
@@ -166,12 +171,9 @@ export class SplatCloudBuilder {
     }
     const rest = this.shRest;
     if (rest) {
-      // File order is channel-major (c * K + k); store coefficient-major RGB triplets (k * 3 + c).
-      const k = this.restN / 3;
       const base = i * this.restN;
-      for (let c = 0; c < 3; c++) {
-        for (let j = 0; j < k; j++) rest[base + j * 3 + c] = v[next + c * k + j];
-      }
+      const perm = this.restOrder;
+      for (let j = 0; j < perm.length; j++) rest[base + perm[j]] = v[next + j];
     }
   }
 
