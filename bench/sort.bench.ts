@@ -42,8 +42,36 @@ interface SortRow {
   orderError: number;
 }
 
+/**
+ * What any sort must at least spend here, measured in the same run: one streaming pass over the centres
+ * (read 12 B, write 4 B per splat) and one scatter of n indices to random places (what each radix pass does
+ * in the worst case).
+ */
+function floors(n: number, runs: number): { streamMs: Sample; scatterMs: Sample } {
+  const c = objectCenters(n, 5);
+  const depth = new Float32Array(n);
+  const target = new Uint32Array(n);
+  const places = new Uint32Array(n);
+  for (let i = 0; i < n; i++) places[i] = i;
+  for (let i = n - 1; i > 0; i--) {
+    const j = Math.floor(((i * 2654435761) >>> 0) / 4294967296 * (i + 1));
+    const t = places[i]; places[i] = places[j]; places[j] = t;
+  }
+  const stream: number[] = [], scatter: number[] = [];
+  for (let r = -3; r < runs; r++) {
+    const t0 = performance.now();
+    for (let i = 0, j = 0; i < n; i++, j += 3) depth[i] = c[j] * 0.3 + c[j + 1] * 0.5 + c[j + 2] * 0.8;
+    const t1 = performance.now();
+    for (let i = 0; i < n; i++) target[places[i]] = i;
+    const t2 = performance.now();
+    if (r >= 0) { stream.push(t1 - t0); scatter.push(t2 - t1); } // three warm-up rounds for the JIT
+  }
+  return { streamMs: summarize(stream), scatterMs: summarize(scatter) };
+}
+
 export async function runSortBench(options: SortBenchOptions) {
   const rows: SortRow[] = [];
+  const limits = options.counts.map((n) => ({ splats: n, ...floors(n, options.runs) }));
   for (const n of options.counts) {
     const centers = objectCenters(n, 3);
     const sorter = new DepthSorter(centers);
@@ -73,9 +101,13 @@ export async function runSortBench(options: SortBenchOptions) {
       rows.map((r) => [r.splats.toLocaleString('en'), r.precision, r.precision === 'precise' ? 32 : 16, spread(r.ms, 2), fmt(r.splats / 1e3 / r.ms.median, 1), r.orderError.toExponential(2)]),
     ),
     '',
+    'Floors measured in the same run (no sort can beat one pass over the centres; a radix pass costs up to one random scatter):',
+    '',
+    table(['splats', 'one streaming pass ms', 'one random scatter ms'], limits.map((l) => [l.splats.toLocaleString('en'), spread(l.streamMs, 2), spread(l.scatterMs, 2)])),
+    '',
     'Order error is the fraction of all splat pairs drawn in the wrong order against an exact float64 depth sort. ' +
       'Each sort is one pass over the centres (depth, near-plane cull, key, histograms) plus LSD radix scatters: ' +
       'two 16-bit passes for 32-bit keys, one for 16-bit keys.',
   ].join('\n');
-  return { markdown, json: { sort: rows } };
+  return { markdown, json: { sort: rows, floors: limits } };
 }
