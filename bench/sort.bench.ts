@@ -3,7 +3,7 @@ import { mat4 } from 'gl-matrix';
 import { DepthSorter, orderErrorFraction, type SortPrecision } from '../src/loader/depth-sort.ts';
 import { mortonCodes } from '../src/loader/morton-reorder.ts';
 import { RadixSorter } from '../src/loader/radix-sort.ts';
-import { spread, summarize, table, fmt, type Sample } from './lib/stats.ts';
+import { spread, summarize, table, fmt, timeRuns, type Sample } from './lib/stats.ts';
 
 export interface SortBenchOptions {
   readonly counts: readonly number[];
@@ -57,16 +57,17 @@ function floors(n: number, runs: number): { streamMs: Sample; scatterMs: Sample 
     const j = Math.floor(((i * 2654435761) >>> 0) / 4294967296 * (i + 1));
     const t = places[i]; places[i] = places[j]; places[j] = t;
   }
-  const stream: number[] = [], scatter: number[] = [];
-  for (let r = -3; r < runs; r++) {
-    const t0 = performance.now();
-    for (let i = 0, j = 0; i < n; i++, j += 3) depth[i] = c[j] * 0.3 + c[j + 1] * 0.5 + c[j + 2] * 0.8;
-    const t1 = performance.now();
-    for (let i = 0; i < n; i++) target[places[i]] = i;
-    const t2 = performance.now();
-    if (r >= 0) { stream.push(t1 - t0); scatter.push(t2 - t1); } // three warm-up rounds for the JIT
-  }
-  return { streamMs: summarize(stream), scatterMs: summarize(scatter) };
+  const streamMs = timeRuns(() => streamPass(c, depth, n), runs, 3);
+  const scatterMs = timeRuns(() => scatterPass(places, target, n), runs, 3);
+  return { streamMs, scatterMs };
+}
+
+function streamPass(c: Float32Array, depth: Float32Array, n: number): void {
+  for (let i = 0, j = 0; i < n; i++, j += 3) depth[i] = c[j] * 0.3 + c[j + 1] * 0.5 + c[j + 2] * 0.8;
+}
+
+function scatterPass(places: Uint32Array, target: Uint32Array, n: number): void {
+  for (let i = 0; i < n; i++) target[places[i]] = i;
 }
 
 export async function runSortBench(options: SortBenchOptions) {
