@@ -17,9 +17,20 @@ export type RelightErrorCode =
   | 'ply-malformed-body'
   | 'ply-too-many-splats'
   | 'ply-empty'
+  // Radiance RGBE (.hdr) header and scanlines
+  | 'rgbe-not-rgbe'
+  | 'rgbe-malformed-header'
+  | 'rgbe-unsupported-format'
+  | 'rgbe-missing-resolution'
+  | 'rgbe-bad-resolution'
+  | 'rgbe-too-large'
+  | 'rgbe-truncated'
+  | 'rgbe-run-overflow'
+  | 'rgbe-bad-scanline'
   // loading in general
   | 'fetch-failed'
   | 'aborted'
+  | 'worker-unavailable'
   // GPU
   | 'webgpu-unavailable'
   | 'device-lost'

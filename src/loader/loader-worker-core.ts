@@ -39,6 +39,7 @@ export class LoaderWorkerCore {
     const { requestId } = message;
     this.active = { requestId, abort };
     let lastProgress = -Infinity;
+    const lastSent = { loadedBytes: -1, splats: -1 };
     try {
       const source: ByteSource = 'url' in message.source
         ? await fetchSource(message.source.url, { signal: abort.signal, credentials: message.source.credentials ?? 'same-origin' })
@@ -47,10 +48,16 @@ export class LoaderWorkerCore {
         const now = performance.now();
         if (now - lastProgress < PROGRESS_INTERVAL_MS && p.loadedBytes !== p.totalBytes) return;
         lastProgress = now;
+        lastSent.loadedBytes = p.loadedBytes;
+        lastSent.splats = p.splats;
         this.post({ type: 'progress', requestId, ...p }, []);
       }, abort.signal);
       if (abort.signal.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
       const { packed } = result;
+      // A final progress message, also when the size was unknown or data after the vertices was skipped.
+      if (lastSent.loadedBytes !== result.sourceBytes || lastSent.splats !== packed.count) {
+        this.post({ type: 'progress', requestId, loadedBytes: result.sourceBytes, totalBytes: result.sourceBytes, splats: packed.count }, []);
+      }
       // The worker keeps the float centres for sorting; only the GPU streams cross to the main thread.
       this.scene = { requestId, sorter: new DepthSorter(packed.streams.centers.data) };
       const records = packed.streams.records.data.buffer as ArrayBuffer;

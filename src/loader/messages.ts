@@ -25,7 +25,7 @@ export type ToWorker =
   | {
       readonly command: 'sort';
       readonly requestId: number;
-      /** Increases with every request; results come back tagged with it. */
+      /** Unique per request from one SplatLoader; the result comes back tagged with it. */
       readonly version: number;
       /** Column-major view matrix. */
       readonly view: Float32Array;

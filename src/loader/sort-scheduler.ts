@@ -27,7 +27,6 @@ export class SortScheduler {
   /** Buffers not on screen and not in the worker; two exist in all, so at most one waits here. */
   private readonly free: Uint32Array[];
   private inFlight = false;
-  private version = 0;
   private lastRequested: Float32Array | null = null;
   private pending: Float32Array | null = null;
   /** Completed sorts, for statistics and tests. */
@@ -63,8 +62,7 @@ export class SortScheduler {
     const buffer = this.free.pop()!;
     this.inFlight = true;
     this.lastRequested = view;
-    const version = ++this.version;
-    void this.loader.sort(this.sceneId, version, view, this.precision, this.near, buffer).then((result) => this.finish(result, view));
+    void this.loader.sort(this.sceneId, view, this.precision, this.near, buffer).then((result) => this.finish(result, view));
   }
 
   private finish(result: SortResult, view: Float32Array): void {

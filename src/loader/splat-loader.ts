@@ -21,21 +21,41 @@ export interface WorkerStartOptions {
 
 /** Starts the loader worker as a module worker, same-origin or through a blob bootstrap. */
 export function startLoaderWorker(options: WorkerStartOptions = {}): Worker {
+  // `Worker` is shadowed so that the literal `new Worker(new URL(…, import.meta.url))` below, the pattern
+  // Vite bundles as a worker chunk, also works when the library itself was loaded from another origin.
+  const Worker = originAwareWorkerClass();
   if (!options.workerUrl) {
     return new Worker(new URL('./loader-worker.ts', import.meta.url), { type: 'module', name: 'relight-loader' });
   }
-  const url = new URL(options.workerUrl, globalThis.location?.href);
-  if (!globalThis.location || url.origin === globalThis.location.origin) {
-    return new Worker(url, { type: 'module', name: 'relight-loader' });
+  return new Worker(new URL(options.workerUrl, globalThis.location?.href), { type: 'module', name: 'relight-loader' });
+}
+
+/**
+ * A module Worker class that starts a cross-origin script (the library on a CDN) through a same-origin
+ * blob module importing it, since browsers only start workers from same-origin or blob URLs. The CDN must
+ * serve the script with CORS, as CDNs do. Built on first use: Node has no global Worker.
+ */
+let originAwareWorker: (new (url: URL, options: WorkerOptions) => Worker) | null = null;
+function originAwareWorkerClass(): new (url: URL, options: WorkerOptions) => Worker {
+  if (originAwareWorker) return originAwareWorker;
+  if (typeof globalThis.Worker !== 'function') {
+    throw new RelightError('worker-unavailable', 'this environment has no Web Worker; use SplatLoader with a WorkerLike');
   }
-  const bootstrap = new Blob([`import ${JSON.stringify(url.href)};\n`], { type: 'text/javascript' });
-  const blobUrl = URL.createObjectURL(bootstrap);
-  try {
-    return new Worker(blobUrl, { type: 'module', name: 'relight-loader' });
-  } finally {
-    // The worker has fetched the bootstrap by the time it runs its first task; revoking later is safe.
-    setTimeout(() => URL.revokeObjectURL(blobUrl), 10_000);
-  }
+  originAwareWorker = class OriginAwareWorker extends globalThis.Worker {
+    constructor(url: URL, options: WorkerOptions) {
+      const location = globalThis.location;
+      if (!location || url.origin === location.origin || url.protocol === 'blob:' || url.protocol === 'data:') {
+        super(url, options);
+        return;
+      }
+      const bootstrap = new Blob([`import ${JSON.stringify(url.href)};\n`], { type: 'text/javascript' });
+      const blobUrl = URL.createObjectURL(bootstrap);
+      super(blobUrl, { ...options, type: 'module' });
+      // The worker has fetched the bootstrap once it runs; the URL is not needed after that.
+      setTimeout(() => URL.revokeObjectURL(blobUrl), 10_000);
+    }
+  };
+  return originAwareWorker;
 }
 
 export interface LoadProgress {
@@ -77,6 +97,7 @@ export class SplatLoader {
   private nextId = 1;
   private loading: { id: number; pending: PendingLoad } | null = null;
   private readonly sortWaiters = new Map<number, (result: SortResult) => void>();
+  private nextSortVersion = 1;
   private disposed = false;
 
   constructor(worker: WorkerLike) {
@@ -97,7 +118,9 @@ export class SplatLoader {
     return new Promise<LoadResult>((resolve, reject) => {
       this.loading = { id, pending: { resolve, reject, ...(onProgress ? { onProgress } : {}) } };
       const transfer = 'bytes' in source ? [source.bytes] : [];
-      this.worker.postMessage({ command: 'load', requestId: id, source, options: loadOptions }, transfer);
+      // A relative URL means relative to the page, not to the worker script (or its blob bootstrap).
+      const resolved: LoadSource = 'url' in source ? { ...source, url: new URL(source.url, globalThis.location?.href).href } : source;
+      this.worker.postMessage({ command: 'load', requestId: id, source: resolved, options: loadOptions }, transfer);
     });
   }
 
@@ -110,8 +133,12 @@ export class SplatLoader {
     current.pending.reject(new RelightError('aborted', 'load cancelled by a newer request'));
   }
 
-  /** Sorts the scene `sceneId` for a view; `indices` is transferred to the worker and comes back filled. */
-  sort(sceneId: number, version: number, view: Float32Array, precision: SortPrecision, near: number, indices: Uint32Array): Promise<SortResult> {
+  /**
+   * Sorts the scene `sceneId` for a view; `indices` is transferred to the worker and comes back filled.
+   * Versions are numbered by the loader, so any number of callers can have sorts in flight.
+   */
+  sort(sceneId: number, view: Float32Array, precision: SortPrecision, near: number, indices: Uint32Array): Promise<SortResult> {
+    const version = this.nextSortVersion++;
     return new Promise((resolve) => {
       this.sortWaiters.set(version, resolve);
       const buffer = indices.buffer as ArrayBuffer;

@@ -132,14 +132,19 @@ export async function startDevServer(opts: DevServerOptions = {}): Promise<DevSe
 // ---------------------------------------------------------------------------
 // Chromium
 
-/** Flags that give headless Chromium WebGPU on SwiftShader (incl. canvas screenshots). */
+/**
+ * Flags that give headless Chromium WebGPU on SwiftShader (incl. canvas screenshots).
+ * ANGLE runs on SwiftShader too: with `--use-angle=vulkan` the GPU process cannot create a Vulkan surface
+ * (SwiftShader has no VK_KHR_surface) and the WebGPU device is lost shortly after the first frame a canvas
+ * presents, so tests that draw more than one frame came out black.
+ */
 export const CHROMIUM_WEBGPU_ARGS: readonly string[] = [
   '--headless',
   '--no-sandbox',
   '--enable-unsafe-webgpu',
   '--enable-features=Vulkan',
   '--use-vulkan=swiftshader',
-  '--use-angle=vulkan',
+  '--use-angle=swiftshader',
   '--enable-unsafe-swiftshader',
   '--disable-background-networking',
   '--disable-component-update',
