@@ -8,6 +8,9 @@ export interface UpAxisGuess {
   readonly evidence: Readonly<Record<UpAxis, { extent: number; asymmetry: number; darkness: number; score: number }>>;
 }
 
+/** Score difference below which the cues count as undecided (they are each O(1) when they speak). */
+const UNDECIDED_MARGIN = 0.1;
+
 /** Value below which `fraction` of the (unweighted) samples lie. */
 function quantile(sorted: Float32Array, fraction: number): number {
   return sorted[Math.min(sorted.length - 1, Math.max(0, Math.floor(fraction * (sorted.length - 1))))];
@@ -69,7 +72,8 @@ export function guessUpAxis(cloud: SplatCloud): UpAxisGuess {
   const scoreZ = shortness + 3 * z.asymmetry + z.darkness;
   const scoreY = -shortness + 3 * y.asymmetry + y.darkness + prior;
   return {
-    axis: scoreZ > scoreY ? 'z' : 'y',
+    // Without clear evidence (a sphere, a cube) keep the Y-up convention of 3DGS and WebGPU viewers.
+    axis: scoreZ > scoreY + UNDECIDED_MARGIN ? 'z' : 'y',
     evidence: { y: { ...y, score: scoreY }, z: { ...z, score: scoreZ } },
   };
 }

@@ -77,3 +77,11 @@ describe('relight inspect', () => {
     expect(usage.stderr).toMatch(/usage/);
   });
 });
+
+describe('up-axis guess', () => {
+  it('keeps Y for objects without a vertical cue (a row of spheres, one sphere)', async () => {
+    for (const file of ['spheres.ply', 'chrome-sphere.ply']) {
+      expect(JSON.parse((await relight('inspect', join(dir, file), '--json')).stdout).upAxis).toBe('y');
+    }
+  });
+});
