@@ -4,6 +4,7 @@ import { DepthSorter, orderErrorFraction, type SortPrecision } from '../src/load
 import { mortonCodes } from '../src/loader/morton-reorder.ts';
 import { RadixSorter } from '../src/loader/radix-sort.ts';
 import { spread, summarize, table, fmt, timeRuns, type Sample } from './lib/stats.ts';
+import { mulberry32 } from '../scripts/scenes/prng.ts';
 
 export interface SortBenchOptions {
   readonly counts: readonly number[];
@@ -12,13 +13,7 @@ export interface SortBenchOptions {
 
 /** Centres of a captured object: a noisy shell plus a filled core, in Morton order as the loader leaves them. */
 function objectCenters(n: number, seed: number): Float32Array {
-  let a = seed >>> 0;
-  const random = () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = Math.imul(a ^ (a >>> 15), a | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
+  const random = mulberry32(seed);
   const c = new Float32Array(n * 3);
   for (let i = 0; i < n; i++) {
     const u = random() * 2 - 1, phi = random() * Math.PI * 2;

@@ -1,5 +1,6 @@
 import { REF_GAUSSIAN_PROPERTIES } from '../../src/loader/refgaussian-properties.ts';
 import type { SplatKind } from '../../src/loader/splat-kind.ts';
+import { mulberry32 } from '../../scripts/scenes/prng.ts';
 
 /** Property lists of the three kinds as real files store them (INRIA order for 3DGS/2DGS). */
 export function propertyNames(kind: SplatKind): readonly string[] {
@@ -24,13 +25,7 @@ export function syntheticPly(kind: SplatKind, n: number, seed = 1): Uint8Array {
   const out = new Uint8Array(header.length + n * stride * 4);
   out.set(header);
   const body = new Float32Array(n * stride);
-  let a = seed >>> 0;
-  const random = () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = Math.imul(a ^ (a >>> 15), a | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
+  const random = mulberry32(seed);
   const role = names.map((p) =>
     p === 'x' ? 1 : p === 'y' ? 2 : p === 'z' ? 3 : p.startsWith('scale_') ? 4 : p.startsWith('rot_') ? 5 : p.startsWith('f_rest') ? 6 : /^n[xyz]/.test(p) || p.startsWith('ind_') ? 0 : 7,
   );

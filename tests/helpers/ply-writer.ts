@@ -103,17 +103,8 @@ export function gaussianProperties(options: { shRest?: number; scales?: 2 | 3; m
   return names;
 }
 
-/** Deterministic PRNG (mulberry32). */
-export function rng(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
+/** Deterministic PRNG, the one the scene generator uses. */
+export { mulberry32 as rng } from '../../scripts/scenes/prng.ts';
 
 /** Random raw (pre-activation) values for the named properties. */
 export function randomRow(names: string[], random: () => number): number[] {
