@@ -96,7 +96,7 @@ export class PlyStreamParser {
     if (this.phase !== 'done') {
       const stride = vertex.binaryStride;
       if (this.header.format !== 'ascii' && stride !== null) {
-        const expected = this.expectedBytesThroughVertex();
+        const expected = this.minimumBytesThroughVertex();
         throw new RelightError(
           'ply-truncated',
           `PLY is truncated: ${vertex.count} vertices need ${expected} bytes, the file has ${this.bytesSeen}`,
@@ -312,7 +312,7 @@ export class PlyStreamParser {
     return p === pos && this.recordsLeft > 0 ? -1 : p - pos;
   }
 
-  /** Smallest file size that could hold everything up to the end of the vertex element. */
+  /** Smallest file size that could hold everything up to the end of the vertex element (exact for fixed-size binary). */
   private minimumBytesThroughVertex(): number {
     const header = this.header!;
     const isAscii = header.format === 'ascii';
@@ -329,10 +329,6 @@ export class PlyStreamParser {
       if (e === this.vertexElement) break;
     }
     return bytes;
-  }
-
-  private expectedBytesThroughVertex(): number {
-    return this.minimumBytesThroughVertex();
   }
 }
 

@@ -17,11 +17,10 @@ export class RadixSorter {
 
   /**
    * Sorts `keys[0..n)` ascending (the keys array is used as scratch and overwritten) and returns the
-   * permutation — or `payload` permuted alike, when given — as a view into the sorter's own buffer,
-   * valid until the next call.
+   * permutation as a view into the sorter's own buffer, valid until the next call.
    * `keyBits` is how many low bits of the keys are significant.
    */
-  sort(keys: Uint32Array, n: number, keyBits: number, payload?: Uint32Array): Uint32Array {
+  sort(keys: Uint32Array, n: number, keyBits: number): Uint32Array {
     if (n > this.indicesA.length) {
       this.keysB = new Uint32Array(n);
       this.indicesA = new Uint32Array(n);
@@ -55,14 +54,7 @@ export class RadixSorter {
       const shift = p * digitBits;
       const o = p * buckets;
       const last = p === passes - 1;
-      if (p === 0 && payload) {
-        for (let i = 0; i < n; i++) {
-          const k = kIn[i];
-          const dst = hist[o + ((k >>> shift) & mask)]++;
-          iOut[dst] = payload[i];
-          if (!last) kOut[dst] = k;
-        }
-      } else if (p === 0) {
+      if (p === 0) {
         for (let i = 0; i < n; i++) {
           const k = kIn[i];
           const dst = hist[o + ((k >>> shift) & mask)]++;

@@ -222,6 +222,20 @@ describe('PLY parser', () => {
     }
   });
 
+  it('keeps an infinite material logit as its exact limit, and drops a NaN one', () => {
+    const names = gaussianProperties({ scales: 2, material: true });
+    const rows = sceneRows(names, 3);
+    rows[0][names.indexOf('refl_strength')] = -Infinity;
+    rows[0][names.indexOf('ori_color_2')] = Infinity;
+    rows[1][names.indexOf('roughness')] = NaN;
+    const { cloud } = parsePly(writePly('binary_little_endian', [floatElement(names, rows)]));
+    expect(cloud.count).toBe(2);
+    expect(cloud.dropped.nan).toBe(1);
+    expect(cloud.saturatedLogits).toBe(1);
+    expect(cloud.material!.reflectance[0]).toBe(0);
+    expect(cloud.material!.albedo[2]).toBe(1);
+  });
+
   it('fails when every splat is dropped instead of returning an empty scene', () => {
     const names = gaussianProperties();
     const rows = sceneRows(names, 2).map((r) => r.map(() => NaN));
