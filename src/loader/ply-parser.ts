@@ -3,6 +3,7 @@ import { type PlyElement, type PlyHeader, findHeaderEnd, parsePlyHeader, MAX_HEA
 import { SCALAR_SIZE, type PlyScalarType, readScalar } from './ply-types.ts';
 import { mapSplatFields } from './splat-kind.ts';
 import { SplatCloudBuilder, type SplatCloud } from './splat-cloud.ts';
+import { concatBytes } from '../util/bytes.ts';
 
 export interface PlyParseOptions {
   /**
@@ -66,7 +67,7 @@ export class PlyStreamParser {
     this.bytesSeen += chunk.length;
     if (this.phase === 'done' || chunk.length === 0) return;
     if (this.phase === 'header') {
-      const joined = concat(this.headerBytes, chunk.subarray(0, Math.max(0, MAX_HEADER_BYTES - this.headerBytes.length)));
+      const joined = concatBytes(this.headerBytes, chunk.subarray(0, Math.max(0, MAX_HEADER_BYTES - this.headerBytes.length)));
       checkMagic(joined);
       const end = findHeaderEnd(joined);
       if (end < 0) {
@@ -202,16 +203,16 @@ export class PlyStreamParser {
         // Complete the one straddling record from the head of the chunk instead of copying the whole chunk.
         const need = stride - this.carry.length;
         if (chunk.length < need) {
-          this.carry = concat(this.carry, chunk);
+          this.carry = concatBytes(this.carry, chunk);
           return;
         }
-        const record = concat(this.carry, chunk.subarray(0, need));
+        const record = concatBytes(this.carry, chunk.subarray(0, need));
         this.carry = new Uint8Array(0);
         this.consume(record);
         if (this.carry.length > 0) throw new Error('PlyStreamParser: a complete record was not consumed');
         data = chunk.subarray(need);
       } else {
-        data = concat(this.carry, chunk);
+        data = concatBytes(this.carry, chunk);
         this.carry = new Uint8Array(0);
       }
     }
@@ -361,13 +362,6 @@ function checkMagic(bytes: Uint8Array, complete = false): void {
   if (complete && n < 4) throw new RelightError('ply-not-ply', 'not a PLY file: the first line is not "ply"');
 }
 
-function concat(a: Uint8Array, b: Uint8Array): Uint8Array {
-  if (a.length === 0) return b;
-  const out = new Uint8Array(a.length + b.length);
-  out.set(a);
-  out.set(b, a.length);
-  return out;
-}
 
 /** Parses a whole PLY held in memory. */
 export function parsePly(bytes: Uint8Array | ArrayBuffer, options: PlyParseOptions = {}): PlyParseResult {

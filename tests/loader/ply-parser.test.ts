@@ -3,21 +3,10 @@ import { PlyStreamParser, parsePly } from '../../src/loader/ply-parser.ts';
 import { RelightError } from '../../src/errors.ts';
 import { SH_C0 } from '../../src/loader/splat-cloud.ts';
 import { floatElement, gaussianProperties, randomRow, rng, writePly, type TestElement, type TestFormat } from '../helpers/ply-writer.ts';
+import { expectCode } from '../helpers/expect-code.ts';
 
 const sigmoid = (x: number) => 1 / (1 + Math.exp(-x));
 const FORMATS: TestFormat[] = ['binary_little_endian', 'binary_big_endian', 'ascii'];
-
-function expectCode(fn: () => unknown, code: string): RelightError {
-  try {
-    fn();
-  } catch (e) {
-    expect(e).toBeInstanceOf(RelightError);
-    expect((e as RelightError).code).toBe(code);
-    expect((e as RelightError).message).not.toContain('\n');
-    return e as RelightError;
-  }
-  throw new Error(`expected a RelightError with code ${code}`);
-}
 
 function sceneRows(names: string[], n: number, seed = 1): number[][] {
   const r = rng(seed);

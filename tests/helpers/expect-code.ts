@@ -1,0 +1,15 @@
+import { expect } from 'vitest';
+import { RelightError } from '../../src/errors.ts';
+
+/** Runs `fn`, expecting a RelightError with `code` and a one-line message; returns the error. */
+export function expectCode(fn: () => unknown, code: string): RelightError {
+  try {
+    fn();
+  } catch (e) {
+    expect(e).toBeInstanceOf(RelightError);
+    expect((e as RelightError).code).toBe(code);
+    expect((e as RelightError).message).not.toContain('\n');
+    return e as RelightError;
+  }
+  throw new Error(`expected a RelightError with code ${code}`);
+}
