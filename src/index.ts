@@ -1,4 +1,4 @@
-// Public entry of the relight-viewer library: the DOM-free core (loader, GPU buffers).
+// Public entry of the relight-viewer library: the DOM-free core (PLY loader, HDR loader, GPU buffers).
 // The embeddable element (src/ui) is added by a later module on top of this.
 export { RelightError, isRelightError, type RelightErrorCode } from './errors.ts';
 export { PlyStreamParser, parsePly, type PlyParseOptions, type PlyParseResult } from './loader/ply-parser.ts';
@@ -18,3 +18,7 @@ export { summarizeScene, type SceneSummary } from './loader/inspect.ts';
 export { SplatBuffers } from './render/splat-buffers.ts';
 export { composeWgsl, type ShaderSources } from './gpu/wgsl-compose.ts';
 export { SHADER_SOURCES } from './gpu/shader-sources.ts';
+export { RgbeStreamDecoder, decodeRgbe, type RgbeDecodeOptions } from './ibl/rgbe-decoder.ts';
+export { decodeRgbeSource, fetchRgbe } from './ibl/rgbe-source.ts';
+export type { HdrImage, RgbeImage } from './ibl/rgbe-image.ts';
+export { sanitizeRadiance, type SanitizeCounts } from './ibl/rgbe-sanitize.ts';
