@@ -11,8 +11,12 @@ import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
  */
 export const BRDF_LUT_SIZE = 256;
 export const BRDF_LUT_FORMAT: GPUTextureFormat = 'rg16float';
-/** Hammersley points per texel (see tests/ibl/brdf-lut.test.ts for the error this leaves). */
-export const BRDF_LUT_SAMPLES = 1024;
+/**
+ * Hammersley points per texel. Grazing n·v converges slowly (the integrand peaks at n·h → 0): against a 2^18-point
+ * float64 integral, 1024 points leave up to 0.012 absolute error, 4096 up to 0.006 (about 0.001 for n·v ≥ 0.25);
+ * tests/ibl/brdf-lut.test.ts measures it.
+ */
+export const BRDF_LUT_SAMPLES = 4096;
 
 export interface BrdfLutOptions {
   readonly samples?: number;

@@ -34,16 +34,15 @@ export function smithGgxCorrelatedVisibility(nov: number, nol: number, alphaSq: 
  * integrand peaks at n·h → 0).
  */
 export function splitSumDfg(nov: number, roughness: number, samples: number): [a: number, b: number] {
-  const alpha = roughness * roughness;
-  const alphaSq = alpha * alpha;
+  const alphaSq = roughness ** 4;
   const vx = Math.sqrt(Math.max(1 - nov * nov, 0));
   let a = 0, b = 0;
   for (let i = 0; i < samples; i++) {
     const phi = (2 * Math.PI * i) / samples;
     const u = radicalInverse(i);
-    const cosSq = (1 - u) / (1 + (alpha + 1) * ((alpha - 1) * u));
-    const hz = Math.sqrt(cosSq);
-    const hx = Math.sqrt(Math.max(1 - cosSq, 0)) * Math.cos(phi);
+    const denom = 1 - u + alphaSq * u; // GGX CDF: cos²θ = (1 − u)/(1 + (α² − 1)u)
+    const hz = Math.sqrt((1 - u) / denom);
+    const hx = Math.sqrt((alphaSq * u) / denom) * Math.cos(phi);
     const voh = vx * hx + nov * hz;
     const nol = 2 * voh * hz - nov;
     if (nol <= 0 || voh <= 0) continue;
@@ -135,31 +134,57 @@ export function ggxNdf(alphaSq: number, cosTheta: number): number {
   return alphaSq / (d * d * Math.PI);
 }
 
+/** Unit directions (3 per texel) and nvdiffrec texel areas of every texel of an N×N cube, in cube index order. */
+export interface CubeTexelTable {
+  readonly size: number;
+  readonly directions: Float64Array;
+  readonly areas: Float64Array;
+}
+
+const tables = new Map<number, CubeTexelTable>();
+
+export function cubeTexelTable(size: number): CubeTexelTable {
+  let t = tables.get(size);
+  if (!t) {
+    const directions = new Float64Array(6 * size * size * 3);
+    const areas = new Float64Array(6 * size * size);
+    for (let f = 0; f < 6; f++) {
+      for (let y = 0; y < size; y++) {
+        for (let x = 0; x < size; x++) {
+          const i = (f * size + y) * size + x;
+          directions.set(cubeTexelDirection(f as CubeFace, x, y, size), i * 3);
+          areas[i] = nvdiffrecTexelArea(x, y, size);
+        }
+      }
+    }
+    t = { size, directions, areas };
+    tables.set(size, t);
+  }
+  return t;
+}
+
 /**
  * SpecularCubemapFwdKernel for one output texel (N = V = R = its direction), brute force over every texel l of
  * the same cube with n·l ≥ coneCosine: Σ w L / Σ w, w = max(n·l, 0) D(α², n·h) area(l)/4, h = normalize(l + n).
  */
 export function ggxFilterTexel(cube: CpuCube, face: CubeFace, x: number, y: number, roughness: number, coneCosine: number): [number, number, number] {
   const n = cube.size;
+  const { directions: dirs, areas } = cubeTexelTable(n);
   const alphaSq = roughness ** 4;
-  const dirN = cubeTexelDirection(face, x, y, n);
+  const o = ((face * n + y) * n + x) * 3;
+  const nx = dirs[o], ny = dirs[o + 1], nz = dirs[o + 2];
   let r = 0, g = 0, b = 0, wsum = 0;
-  for (let s = 0; s < 6; s++) {
-    for (let j = 0; j < n; j++) {
-      for (let i = 0; i < n; i++) {
-        const l = cubeTexelDirection(s as CubeFace, i, j, n);
-        const nl = l[0] * dirN[0] + l[1] * dirN[1] + l[2] * dirN[2];
-        if (nl < coneCosine) continue;
-        const hx = l[0] + dirN[0], hy = l[1] + dirN[1], hz = l[2] + dirN[2];
-        const nh = (hx * dirN[0] + hy * dirN[1] + hz * dirN[2]) / Math.hypot(hx, hy, hz);
-        const w = (Math.max(nl, 0) * ggxNdf(alphaSq, nh) * nvdiffrecTexelArea(i, j, n)) / 4;
-        const k = ((s * n + j) * n + i) * 3;
-        r += w * cube.data[k];
-        g += w * cube.data[k + 1];
-        b += w * cube.data[k + 2];
-        wsum += w;
-      }
-    }
+  for (let i = 0, k = 0; i < 6 * n * n; i++, k += 3) {
+    const lx = dirs[k], ly = dirs[k + 1], lz = dirs[k + 2];
+    const nl = lx * nx + ly * ny + lz * nz;
+    if (nl < coneCosine) continue;
+    const hx = lx + nx, hy = ly + ny, hz = lz + nz;
+    const nh = (hx * nx + hy * ny + hz * nz) / Math.hypot(hx, hy, hz);
+    const w = (Math.max(nl, 0) * ggxNdf(alphaSq, nh) * areas[i]) / 4;
+    r += w * cube.data[k];
+    g += w * cube.data[k + 1];
+    b += w * cube.data[k + 2];
+    wsum += w;
   }
   return [r / wsum, g / wsum, b / wsum];
 }

@@ -10,9 +10,8 @@ import type { Vec3 } from './cube-faces.ts';
  * Row 0 (v = 0) is +Y; the centre column (u = 0.5) is −Z; u = 0.75 is +X, u = 0.25 is −X; u = 0 ≡ 1 is +Z.
  */
 export function equirectUv(d: Vec3): [u: number, v: number] {
-  const len = Math.hypot(d[0], d[1], d[2]);
-  const y = Math.min(1, Math.max(-1, d[1] / len));
-  return [Math.atan2(d[0], -d[2]) / (2 * Math.PI) + 0.5, Math.acos(y) / Math.PI];
+  // acos(d.y) as atan2(|d.xz|, d.y): equal for unit d, accurate at the poles, and d need not be unit.
+  return [Math.atan2(d[0], -d[2]) / (2 * Math.PI) + 0.5, Math.atan2(Math.hypot(d[0], d[2]), d[1]) / Math.PI];
 }
 
 /** Inverse of `equirectUv`: θ = πv (from +Y), φ = π(2u − 1); d = (sinθ sinφ, cosθ, −sinθ cosφ). */

@@ -1,0 +1,39 @@
+import { RelightError } from '../errors.ts';
+import { halfFromFloatBits } from '../loader/half.ts';
+import type { HdrImage } from './rgbe-image.ts';
+
+/** Half bits of one float32 (given as bits) as radiance: negatives, −0 and NaN → 0, above 65504 (and +Inf) → 65504. */
+function radianceHalf(bits: number): number {
+  if (bits >>> 31) return 0;
+  if ((bits & 0x7f800000) === 0x7f800000 && (bits & 0x7fffff) !== 0) return 0;
+  return halfFromFloatBits(bits);
+}
+
+/**
+ * The equirect on the GPU: rgba16float (filterable everywhere), texel (col, row) = image pixel (col, row), row 0 at
+ * the top, alpha 1. Values are made finite and non-negative on the way (WGSL may assume no NaN/Inf), and clamped to
+ * the f16 range; for the reference profile that is lossless, since everything ≥ 1 encodes to the same 0.999.
+ */
+export function createEquirectTexture(device: GPUDevice, image: HdrImage): GPUTexture {
+  const { width, height } = image;
+  const max = device.limits.maxTextureDimension2D;
+  if (width > max || height > max) {
+    throw new RelightError('rgbe-too-large', `equirect ${width}×${height} exceeds this device's texture limit of ${max}`);
+  }
+  const bits = new Uint32Array(image.data.buffer, image.data.byteOffset, width * height * 3);
+  const halves = new Uint16Array(width * height * 4);
+  for (let t = 0, s = 0, d = 0; t < width * height; t++, s += 3, d += 4) {
+    halves[d] = radianceHalf(bits[s]);
+    halves[d + 1] = radianceHalf(bits[s + 1]);
+    halves[d + 2] = radianceHalf(bits[s + 2]);
+    halves[d + 3] = 0x3c00; // 1.0
+  }
+  const texture = device.createTexture({
+    label: 'EquirectTexture.texture',
+    size: [width, height],
+    format: 'rgba16float',
+    usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
+  });
+  device.queue.writeTexture({ texture }, halves, { bytesPerRow: width * 8, rowsPerImage: height }, [width, height]);
+  return texture;
+}

@@ -1,0 +1,146 @@
+import { createEquirectTexture } from './equirect-texture.ts';
+import type { HdrImage } from './rgbe-image.ts';
+import { composeWgsl } from '../gpu/wgsl-compose.ts';
+import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
+import { REFERENCE_ENV_BASE_SIZE, REFERENCE_ENV_LEVEL_COUNT, referenceEnvLevels, type ReferenceEnvLevel } from './reference-env-levels.ts';
+
+/**
+ * The `reference` environment profile: Ref-Gaussian's EnvLight built from an equirect on the GPU
+ * (refgaussian.md §3, EnvLight.load's relight path):
+ *
+ *   equirect (linear) → sRGB OETF → clamp [0.001, 0.999] → logit → 128² cube (bilinear over logits, u and v
+ *   wrap as nvdiffrast's default boundary: within half a row of a pole the top row blends with the bottom one)
+ *   → 2×2 average mips in logit space down to 16² → level k GGX-filtered at its own size (roughness 0.08, 0.29,
+ *   0.5, 1.0; brute-force cone filter) → rgba16float cube with 4 mips, holding logits.
+ *
+ * Look it up with `sample_reference_env` (shaders/common/reference-env.wgsl): sigmoid after trilinear filtering.
+ * The unfiltered chain lives in an f32 storage buffer, so only the final result is rounded to f16.
+ */
+export interface ReferenceEnvironment {
+  /** Cube texture (6 layers), rgba16float, one mip per level, logits in rgb. */
+  readonly texture: GPUTexture;
+  /** `cube` view of all mips, for `sample_reference_env`. */
+  readonly view: GPUTextureView;
+  readonly levels: readonly ReferenceEnvLevel[];
+  destroy(): void;
+}
+
+export interface ReferenceEnvironmentOptions {
+  /** Face size of level 0 (default 128, the reference's); smaller sizes are for tests. */
+  readonly baseSize?: number;
+}
+
+export const REFERENCE_ENV_FORMAT: GPUTextureFormat = 'rgba16float';
+
+interface Pipelines {
+  readonly encode: GPUComputePipeline;
+  readonly downsample: GPUComputePipeline;
+  readonly filter: GPUComputePipeline;
+}
+
+const pipelinesPerDevice = new WeakMap<GPUDevice, Pipelines>();
+
+function pipelinesFor(device: GPUDevice): Pipelines {
+  let p = pipelinesPerDevice.get(device);
+  if (!p) {
+    const make = (name: string, file: string) => device.createComputePipeline({
+      label: `ReferenceEnvironment.${name}`,
+      layout: 'auto',
+      compute: { module: device.createShaderModule({ label: `ReferenceEnvironment.${name}`, code: composeWgsl(file, SHADER_SOURCES) }), entryPoint: 'main' },
+    });
+    p = {
+      encode: make('encode', 'ibl/equirect-to-logit-cube.wgsl'),
+      downsample: make('downsample', 'ibl/logit-cube-downsample.wgsl'),
+      filter: make('filter', 'ibl/logit-cube-ggx-filter.wgsl'),
+    };
+    pipelinesPerDevice.set(device, p);
+  }
+  return p;
+}
+
+/** A mip-linear, bilinear, clamp-to-edge sampler for `sample_reference_env` (cube sampling is seamless anyway). */
+export function createReferenceEnvSampler(device: GPUDevice): GPUSampler {
+  return device.createSampler({ label: 'ReferenceEnvironment.sampler', magFilter: 'linear', minFilter: 'linear', mipmapFilter: 'linear' });
+}
+
+/**
+ * Records the whole build on the device's queue and returns the result (usable at once; the queue orders it).
+ * `equirect` is a float texture (see createEquirectTexture) whose texel (col, row) is the image pixel, row 0 = +Y.
+ */
+export function buildReferenceEnvironment(device: GPUDevice, equirect: GPUTexture, options: ReferenceEnvironmentOptions = {}): ReferenceEnvironment {
+  const baseSize = options.baseSize ?? REFERENCE_ENV_BASE_SIZE;
+  const levels = referenceEnvLevels(baseSize, REFERENCE_ENV_LEVEL_COUNT);
+  const pipelines = pipelinesFor(device);
+  const offsets: number[] = [];
+  let texels = 0;
+  for (const l of levels) {
+    offsets.push(texels);
+    texels += 6 * l.size * l.size;
+  }
+  const chain = device.createBuffer({ label: 'ReferenceEnvironment.logitChain', size: texels * 16, usage: GPUBufferUsage.STORAGE });
+  const texture = device.createTexture({
+    label: 'ReferenceEnvironment.texture',
+    size: [baseSize, baseSize, 6],
+    format: REFERENCE_ENV_FORMAT,
+    mipLevelCount: levels.length,
+    usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.STORAGE_BINDING | GPUTextureUsage.COPY_SRC,
+  });
+  const uniforms: GPUBuffer[] = [];
+  const uniform = (name: string, words: ArrayBuffer): GPUBuffer => {
+    const b = device.createBuffer({ label: `ReferenceEnvironment.${name}`, size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    device.queue.writeBuffer(b, 0, words);
+    uniforms.push(b);
+    return b;
+  };
+  const u32s = (...v: number[]) => Uint32Array.from([...v, 0, 0, 0, 0].slice(0, 4)).buffer;
+
+  const encoder = device.createCommandEncoder({ label: 'ReferenceEnvironment.encoder' });
+  const dispatch = (pass: GPUComputePassEncoder, pipeline: GPUComputePipeline, entries: GPUBindGroupEntry[], size: number) => {
+    pass.setPipeline(pipeline);
+    pass.setBindGroup(0, device.createBindGroup({ label: `${pipeline.label}.bindGroup`, layout: pipeline.getBindGroupLayout(0), entries }));
+    pass.dispatchWorkgroups(Math.ceil(size / 8), Math.ceil(size / 8), 6);
+  };
+  const pass = encoder.beginComputePass({ label: 'ReferenceEnvironment.pass' });
+  dispatch(pass, pipelines.encode, [
+    { binding: 0, resource: equirect.createView({ label: 'ReferenceEnvironment.equirectView' }) },
+    { binding: 1, resource: { buffer: chain } },
+    { binding: 2, resource: { buffer: uniform('encodeParams', u32s(baseSize, 0)) } },
+  ], baseSize);
+  for (let k = 1; k < levels.length; k++) {
+    dispatch(pass, pipelines.downsample, [
+      { binding: 0, resource: { buffer: chain } },
+      { binding: 1, resource: { buffer: uniform(`downsampleParams${k}`, u32s(levels[k].size, offsets[k - 1], offsets[k])) } },
+    ], levels[k].size);
+  }
+  for (const l of levels) {
+    const params = new ArrayBuffer(16);
+    new Uint32Array(params, 0, 2).set([l.size, offsets[l.level]]);
+    new Float32Array(params, 8, 2).set([l.roughness ** 4, l.coneCosine]);
+    dispatch(pass, pipelines.filter, [
+      { binding: 0, resource: { buffer: chain } },
+      { binding: 1, resource: texture.createView({ label: `ReferenceEnvironment.level${l.level}`, dimension: '2d-array', baseMipLevel: l.level, mipLevelCount: 1 }) },
+      { binding: 2, resource: { buffer: uniform(`filterParams${l.level}`, params) } },
+    ], l.size);
+  }
+  pass.end();
+  device.queue.submit([encoder.finish()]);
+  chain.destroy(); // freed once the submitted work is done
+  for (const b of uniforms) b.destroy();
+
+  return {
+    texture,
+    view: texture.createView({ label: 'ReferenceEnvironment.view', dimension: 'cube' }),
+    levels,
+    destroy: () => texture.destroy(),
+  };
+}
+
+/** Uploads `image` (createEquirectTexture), builds from it and lets the upload go once the build is recorded. */
+export function buildReferenceEnvironmentFromImage(device: GPUDevice, image: HdrImage, options: ReferenceEnvironmentOptions = {}): ReferenceEnvironment {
+  const equirect = createEquirectTexture(device, image);
+  try {
+    return buildReferenceEnvironment(device, equirect, options);
+  } finally {
+    equirect.destroy(); // freed once the submitted work is done
+  }
+}
