@@ -1,4 +1,4 @@
-// Public entry of the relight-viewer library: the DOM-free core (PLY loader, HDR loader, GPU buffers).
+// Public entry of the relight-viewer library: the DOM-free core (PLY loader, HDR loader, IBL precompute, GPU buffers).
 // The embeddable element (src/ui) is added by a later module on top of this.
 export { RelightError, isRelightError, type RelightErrorCode } from './errors.ts';
 export { PlyStreamParser, parsePly, type PlyParseOptions, type PlyParseResult } from './loader/ply-parser.ts';
@@ -22,3 +22,8 @@ export { RgbeStreamDecoder, decodeRgbe, type RgbeDecodeOptions } from './ibl/rgb
 export { decodeRgbeSource, fetchRgbe } from './ibl/rgbe-source.ts';
 export type { HdrImage, RgbeImage } from './ibl/rgbe-image.ts';
 export { sanitizeRadiance, type SanitizeCounts } from './ibl/rgbe-sanitize.ts';
+export { environmentRotation, rotateDirection, mat3ToWgsl, type Mat3, type EnvironmentOrientation } from './ibl/environment-rotation.ts';
+export { brdfLutFor, createBrdfLut, BRDF_LUT_FORMAT, BRDF_LUT_SIZE } from './ibl/brdf-lut.ts';
+export { buildReferenceEnvironment, buildReferenceEnvironmentFromImage, createReferenceEnvSampler, type ReferenceEnvironment } from './ibl/reference-env.ts';
+export { buildStudioEnvironment, planStudioEnvironment, createStudioEnvSampler, type StudioEnvironment, type StudioEnvironmentOptions } from './ibl/studio-env.ts';
+export { studioEnvLevels, studioEnvLod, studioEnvWgslConstants, type StudioEnvLevel } from './ibl/studio-env-levels.ts';

@@ -16,3 +16,20 @@ fn equirect_direction(uv: vec2f) -> vec3f {
   let s = sin(theta);
   return vec3f(s * sin(phi), cos(theta), -s * cos(phi));
 }
+
+// Bilinear read of an equirect texture along d from textureLoad (exact f32 weights on every device): texel centres at
+// (i + .5)/size, u wraps, rows clamp at the poles (as sampleEquirectBilinear's 'clamp' in src/ibl/prefilter-reference.ts).
+fn equirect_bilinear_load(equirect: texture_2d<f32>, d: vec3f) -> vec3f {
+  let dims = vec2i(textureDimensions(equirect));
+  let p = equirect_uv(d) * vec2f(dims) - 0.5;
+  let p0 = floor(p);
+  let t = p - p0;
+  let i0 = vec2i(p0);
+  let c0 = ((i0.x % dims.x) + dims.x) % dims.x;
+  let c1 = (c0 + 1) % dims.x;
+  let r0 = clamp(i0.y, 0, dims.y - 1);
+  let r1 = clamp(i0.y + 1, 0, dims.y - 1);
+  let top = mix(textureLoad(equirect, vec2i(c0, r0), 0).rgb, textureLoad(equirect, vec2i(c1, r0), 0).rgb, t.x);
+  let bottom = mix(textureLoad(equirect, vec2i(c0, r1), 0).rgb, textureLoad(equirect, vec2i(c1, r1), 0).rgb, t.x);
+  return mix(top, bottom, t.y);
+}

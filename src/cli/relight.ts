@@ -8,7 +8,8 @@ import { sanitizeRadiance } from '../ibl/rgbe-sanitize.ts';
 import { formatHdrSummary, summarizeHdr } from '../ibl/rgbe-summary.ts';
 
 const USAGE = `usage: relight inspect <file.ply> [--json]
-       relight hdr <file.hdr> [--json] [--pfm out.pfm]`;
+       relight hdr <file.hdr> [--json] [--pfm out.pfm]
+       relight ibl-report <file.hdr> [--json] [--quick] [--probes N] [--base-size N]`;
 
 /** A file on disk as the same chunked ByteSource the worker gets from fetch. */
 function fileSource(path: string): ByteSource & { close(): void } {
@@ -82,6 +83,46 @@ async function hdr(args: string[]): Promise<void> {
   );
 }
 
+/**
+ * `relight ibl-report`: error against run time of the environment precompute on this machine's WebGPU adapter
+ * (Dawn; a Safari-like device plus timestamp queries where the adapter has them). --quick: sample counts up to
+ * 1024 and 32 probes, for CPU adapters; --base-size: the studio cube's face (default 256), small for tests.
+ */
+async function iblReportCommand(args: string[]): Promise<void> {
+  let json = false, quick = false, probes: number | undefined, baseSize: number | undefined;
+  const files: string[] = [];
+  for (let i = 0; i < args.length; i++) {
+    const a = args[i];
+    if (a === '--json') json = true;
+    else if (a === '--quick') quick = true;
+    else if (a === '--probes' && i + 1 < args.length && probes === undefined) {
+      probes = Number(args[++i]);
+      if (!(Number.isInteger(probes) && probes >= 1 && probes <= 4096)) throw new UsageError('relight: --probes takes an integer from 1 to 4096');
+    } else if (a === '--base-size' && i + 1 < args.length && baseSize === undefined) {
+      baseSize = Number(args[++i]);
+      if (![16, 32, 64, 128, 256, 512, 1024].includes(baseSize)) throw new UsageError('relight: --base-size takes a power of two from 16 to 1024');
+    } else if (a.startsWith('--')) throw new UsageError(USAGE);
+    else files.push(a);
+  }
+  if (files.length !== 1) throw new UsageError(USAGE);
+  const image = await decodeHdrFile(files[0]);
+  const { createSafariLikeDevice, describeGpu } = await import('../gpu/dawn-node.ts');
+  const { iblReport, formatIblReport } = await import('../ibl/ibl-report.ts');
+  const { device } = await createSafariLikeDevice('relight ibl-report', { timestamps: true });
+  try {
+    const report = await iblReport(device, image, {
+      probes: probes ?? (quick ? 32 : 64),
+      ...(quick ? { sampleCounts: [64, 256, 1024], repeats: 1 } : {}),
+      ...(baseSize ? { baseSize } : {}),
+      log: (line) => process.stderr.write(`${line}\n`),
+    });
+    const adapter = await describeGpu();
+    process.stdout.write(json ? JSON.stringify({ file: files[0], adapter, ...report }) + '\n' : formatIblReport(report, adapter) + '\n');
+  } finally {
+    device.destroy();
+  }
+}
+
 class UsageError extends Error {}
 
 export async function main(argv: string[]): Promise<number> {
@@ -93,6 +134,9 @@ export async function main(argv: string[]): Promise<number> {
         return 0;
       case 'hdr':
         await hdr(rest);
+        return 0;
+      case 'ibl-report':
+        await iblReportCommand(rest);
         return 0;
       default:
         throw new UsageError(USAGE);

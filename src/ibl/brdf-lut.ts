@@ -1,5 +1,6 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
+import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 
 /**
  * The split-sum BRDF LUT of the reference profile (refgaussian.md §2.4): DFG with height-correlated Smith GGX,
@@ -46,7 +47,7 @@ export function createBrdfLut(device: GPUDevice, options: BrdfLutOptions = {}): 
   pass.end();
   encoder.copyBufferToTexture({ buffer: words, bytesPerRow }, { texture }, [size, size]);
   device.queue.submit([encoder.finish()]);
-  words.destroy(); // freed once the submitted work is done
+  releaseAfterSubmittedWork(device, [words]);
   return texture;
 }
 

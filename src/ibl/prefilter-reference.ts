@@ -1,6 +1,6 @@
 import type { HdrImage } from './rgbe-image.ts';
 import type { Vec3 } from './cube-faces.ts';
-import { equirectUv } from './equirect.ts';
+import { equirectPixelDirection, equirectUv } from './equirect.ts';
 
 /**
  * Float64 reference of the split-sum prefiltered radiance: what every specular mip approximates.
@@ -13,6 +13,16 @@ import { equirectUv } from './equirect.ts';
  * and φ uniform, so the narrow core of a glossy lobe and its long tail both get their share of the points.
  * With that pdf, l = reflect(−n, h) has pdf D/4, so the estimator is Σ L(l)·(n·l) / Σ (n·l). The source is read
  * with bilinear reconstruction (u wraps; v clamps at the poles, or wraps as nvdiffrast's 'wrap' does).
+ *
+ * GGX's tail is long (for α = 0.018, 1 % of the lobe lies beyond 20°), and real maps have isolated pixels thousands
+ * of times brighter than their surroundings (suns, codec hot pixels): a quadrature over the whole lobe gives such a
+ * pixel in the tail only the few points that land on it (measured on park.hdr: the blue channel of one glossy
+ * texel moved from 1.20 to 0.94 to 0.96 between 256×512, 512×1024 and 1024×2048 points; the hybrid gives 0.9832
+ * at both 128×256 and 256×512). So by default a lobe wider than 4 pixel rows is summed over pixels alone, and a
+ * narrower one has its core (l within prefilterCoreAngle of R) integrated by the quadrature, restricted to the core, and
+ * everything outside it by a sum over every source pixel (centre direction, exact solid angle), which counts each
+ * pixel's energy exactly once. The core's absolute weight is known in closed form: with h drawn from D·(n·h), l has
+ * pdf D/4, so ∫_core D·(n·l) dl = 4·P_core·E[n·l | core], P_core = the GGX CDF at the core's half-vector angle.
  */
 export interface PrefilterReferenceOptions {
   /** Quadrature steps in θ (from R) and φ (about R). */
@@ -20,6 +30,8 @@ export interface PrefilterReferenceOptions {
   readonly phiSteps?: number;
   /** How v outside [0, 1] is read: 'clamp' (studio) or 'wrap' (Ref-Gaussian's EnvLight). */
   readonly vBoundary?: 'clamp' | 'wrap';
+  /** 'hybrid' (default): quadrature over the lobe's core, pixel sum over the rest; or either alone. */
+  readonly method?: 'hybrid' | 'quadrature' | 'sum';
 }
 
 /** Bilinear read of the equirect at direction d (texel centres at (i + 0.5)/size). */
@@ -42,23 +54,58 @@ export function sampleEquirectBilinear(image: HdrImage, d: Vec3, vBoundary: 'cla
   return out;
 }
 
-/** L̃(R, roughness) in float64. Roughness 0 is the mirror: the bilinear source value along R. */
-export function prefilteredRadiance(image: HdrImage, direction: Vec3, roughness: number, options: PrefilterReferenceOptions = {}): [number, number, number] {
-  const vb = options.vBoundary ?? 'clamp';
-  const len = Math.hypot(direction[0], direction[1], direction[2]);
-  const n: Vec3 = [direction[0] / len, direction[1] / len, direction[2] / len];
-  if (roughness <= 0) return sampleEquirectBilinear(image, n, vb);
-  const alphaSq = roughness ** 4;
-  // Orthonormal frame (t, b, n).
+const directionTables = new Map<string, Float64Array>();
+
+/** equirectPixelDirection of every pixel, cached per size. */
+function pixelDirections(w: number, h: number): Float64Array {
+  let t = directionTables.get(`${w}x${h}`);
+  if (!t) {
+    t = new Float64Array(w * h * 3);
+    for (let r = 0; r < h; r++) for (let c = 0; c < w; c++) t.set(equirectPixelDirection(r, c, w, h), (r * w + c) * 3);
+    directionTables.set(`${w}x${h}`, t);
+  }
+  return t;
+}
+
+/** Unnormalised parts of the integral: n = ∫ L·D·(n·l) dl per channel and z = ∫ D·(n·l) dl over some region. */
+interface Part {
+  n: [number, number, number];
+  z: number;
+}
+
+/** Pixel sum over every pixel whose centre l has n·l > 0 and n·l < cosExcluded (1: none excluded). */
+function pixelSum(image: HdrImage, n: Vec3, alphaSq: number, cosExcluded: number): Part {
+  const { width: w, height: h, data } = image;
+  const dirs = pixelDirections(w, h);
+  const out: Part = { n: [0, 0, 0], z: 0 };
+  for (let r = 0; r < h; r++) {
+    const omega = ((2 * Math.PI) / w) * (Math.cos((Math.PI * r) / h) - Math.cos((Math.PI * (r + 1)) / h));
+    for (let c = 0; c < w; c++) {
+      const k = (r * w + c) * 3;
+      const nl = n[0] * dirs[k] + n[1] * dirs[k + 1] + n[2] * dirs[k + 2];
+      if (nl <= 0 || nl >= cosExcluded) continue;
+      // h = normalize(n + l): (n·h)² = (1 + n·l)/2 and |n × h|² = (1 − n·l)/2, the cancellation-free D.
+      const d = 0.5 * (1 - nl) + 0.5 * (1 + nl) * alphaSq;
+      const wgt = (alphaSq / (Math.PI * d * d)) * nl * omega;
+      out.n[0] += wgt * data[k];
+      out.n[1] += wgt * data[k + 1];
+      out.n[2] += wgt * data[k + 2];
+      out.z += wgt;
+    }
+  }
+  return out;
+}
+
+/** Quadrature over the half vectors with GGX CDF ξ < xiMax (θh strata of equal probability, φ uniform). */
+function coreQuadrature(image: HdrImage, n: Vec3, alphaSq: number, xiMax: number, nt: number, np: number, vb: 'clamp' | 'wrap'): Part {
   const up: Vec3 = Math.abs(n[1]) < 0.999 ? [0, 1, 0] : [1, 0, 0];
   const t0: Vec3 = [up[1] * n[2] - up[2] * n[1], up[2] * n[0] - up[0] * n[2], up[0] * n[1] - up[1] * n[0]];
   const tl = Math.hypot(...t0);
   const t: Vec3 = [t0[0] / tl, t0[1] / tl, t0[2] / tl];
   const b: Vec3 = [n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2], n[0] * t[1] - n[1] * t[0]];
-  const nt = options.thetaSteps ?? 256, np = options.phiSteps ?? 512;
   let sr = 0, sg = 0, sb = 0, sw = 0;
   for (let i = 0; i < nt; i++) {
-    const xi = (i + 0.5) / nt;
+    const xi = (xiMax * (i + 0.5)) / nt;
     // Inverse CDF of the GGX half-vector distribution; (α²−1) written as-is, fine in float64.
     const cosH = Math.sqrt((1 - xi) / (1 + (alphaSq - 1) * xi));
     const sinH = Math.sqrt(Math.max(0, 1 - cosH * cosH));
@@ -76,5 +123,47 @@ export function prefilteredRadiance(image: HdrImage, direction: Vec3, roughness:
       sw += nol;
     }
   }
-  return [sr / sw, sg / sw, sb / sw];
+  // Each point stands for probability xiMax/(nt·np) of l, whose pdf is D/4: ∫ f·D·(n·l) dl = 4·Σ f·(n·l)·xiMax/(nt·np).
+  const k = (4 * xiMax) / (nt * np);
+  return { n: [sr * k, sg * k, sb * k], z: sw * k };
+}
+
+/**
+ * Angle from R (of l) inside which the hybrid method uses the quadrature: 16α (D there is 1/65² of its peak, so a
+ * bright pixel straddling the boundary, counted by both parts, moves the result by < 0.03 % of its share), at least
+ * 8 pixel rows.
+ */
+export function prefilterCoreAngle(roughness: number, imageHeight: number): number {
+  return Math.max(16 * roughness ** 2, (8 * Math.PI) / imageHeight);
+}
+
+/** Lobes at least this many pixel rows wide (α ≥ 4·π/H) are summed over pixels alone: the integrand is smooth per pixel. */
+export const PIXEL_SUM_MIN_LOBE_ROWS = 4;
+
+/** L̃(R, roughness) in float64. Roughness 0 is the mirror: the bilinear source value along R. */
+export function prefilteredRadiance(image: HdrImage, direction: Vec3, roughness: number, options: PrefilterReferenceOptions = {}): [number, number, number] {
+  const vb = options.vBoundary ?? 'clamp';
+  const len = Math.hypot(direction[0], direction[1], direction[2]);
+  const n: Vec3 = [direction[0] / len, direction[1] / len, direction[2] / len];
+  if (roughness <= 0) return sampleEquirectBilinear(image, n, vb);
+  const alphaSq = roughness ** 4;
+  const method = options.method ?? 'hybrid';
+  const parts: Part[] = [];
+  if (method === 'sum') {
+    parts.push(pixelSum(image, n, alphaSq, 1));
+  } else if (method === 'quadrature') {
+    parts.push(coreQuadrature(image, n, alphaSq, 1, options.thetaSteps ?? 256, options.phiSteps ?? 512, vb));
+  } else {
+    const core = prefilterCoreAngle(roughness, image.height);
+    if (core >= Math.PI / 2 || roughness ** 2 >= (PIXEL_SUM_MIN_LOBE_ROWS * Math.PI) / image.height) {
+      parts.push(pixelSum(image, n, alphaSq, 1));
+    } else {
+      // GGX CDF of the half-vector angle θh = core/2: tan²θh / (α² + tan²θh).
+      const tan2 = Math.tan(core / 2) ** 2;
+      parts.push(coreQuadrature(image, n, alphaSq, tan2 / (alphaSq + tan2), options.thetaSteps ?? 128, options.phiSteps ?? 256, vb));
+      parts.push(pixelSum(image, n, alphaSq, Math.cos(core)));
+    }
+  }
+  const z = parts.reduce((s, p) => s + p.z, 0);
+  return [0, 1, 2].map((c) => parts.reduce((s, p) => s + p.n[c], 0) / z) as [number, number, number];
 }

@@ -2,6 +2,7 @@ import { createEquirectTexture } from './equirect-texture.ts';
 import type { HdrImage } from './rgbe-image.ts';
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
+import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 import { REFERENCE_ENV_BASE_SIZE, REFERENCE_ENV_LEVEL_COUNT, referenceEnvLevels, type ReferenceEnvLevel } from './reference-env-levels.ts';
 
 /**
@@ -124,8 +125,7 @@ export function buildReferenceEnvironment(device: GPUDevice, equirect: GPUTextur
   }
   pass.end();
   device.queue.submit([encoder.finish()]);
-  chain.destroy(); // freed once the submitted work is done
-  for (const b of uniforms) b.destroy();
+  releaseAfterSubmittedWork(device, [chain, ...uniforms]);
 
   return {
     texture,
@@ -141,6 +141,6 @@ export function buildReferenceEnvironmentFromImage(device: GPUDevice, image: Hdr
   try {
     return buildReferenceEnvironment(device, equirect, options);
   } finally {
-    equirect.destroy(); // freed once the submitted work is done
+    releaseAfterSubmittedWork(device, [equirect]);
   }
 }

@@ -3,7 +3,7 @@ import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
 import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { BRDF_LUT_FORMAT, BRDF_LUT_SAMPLES, BRDF_LUT_SIZE, brdfLutFor } from '../../src/ibl/brdf-lut.ts';
 import { splitSumDfg } from '../../src/ibl/cpu-reference.ts';
-import { readHalfTexture } from './texture-readback.ts';
+import { readHalfTextureLevel as readHalfTexture } from '../../src/gpu/read-half-texture.ts';
 
 const N = BRDF_LUT_SIZE;
 const centre = (i: number) => (i + 0.5) / N;

@@ -14,7 +14,7 @@ import {
 } from '../../src/ibl/cpu-reference.ts';
 import type { CubeFace, Vec3 } from '../../src/ibl/cube-faces.ts';
 import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
-import { readHalfTexture } from './texture-readback.ts';
+import { readHalfTextureLevel as readHalfTexture } from '../../src/gpu/read-half-texture.ts';
 
 let device: GPUDevice;
 beforeAll(async () => {

@@ -1,0 +1,111 @@
+/**
+ * The mip schedule of the `studio` environment profile and its runtime roughness → lod mapping (Filament's, ibl.md
+ * §1): level k of L has perceptual roughness pr = lodToPerceptualRoughness(k/(L−1)) = 1 − sqrt(1 − k/(L−1)),
+ * α = pr²; the lookup uses the exact inverse lod = (L−1)·pr·(2 − pr). With the default 5 levels (256…16) that is
+ * pr = 0, 0.134, 0.293, 0.5, 1 (α = 0, 0.018, 0.086, 0.25, 1).
+ *
+ * "roughness" throughout this project is the perceptual roughness of Ref-Gaussian's material (α = roughness²).
+ * The WGSL twin is `studio_env_lod` in shaders/common/studio-env.wgsl; its constant comes from `studioEnvWgslConstants`.
+ */
+export const STUDIO_ENV_BASE_SIZE = 256;
+/**
+ * 256…16. A 16² face is 5.6° per texel, against an α = 1 lobe that spans the hemisphere, and the α = 0.25 lobe
+ * (32² level, 2.8° texels) is about 20° wide: coarser levels would be interpolated over lobes they cannot resolve,
+ * finer ones below 16² buy nothing (the 8² level would be a 6th sample of the same α = 1 blur). Filament's cmgen
+ * makes the same choice ("works very well for a 256 cubemap with 5 levels").
+ */
+export const STUDIO_ENV_LEVEL_COUNT = 5;
+/**
+ * Filtered-importance-sampling lod bias in source mips: Filament's log4(K) with K = 4 ("a bit of overlapping").
+ * It trades a little extra blur (bias) for much less noise at a given sample count; ibl-report measures the sum.
+ */
+export const STUDIO_ENV_LOD_BIAS = 1;
+
+/**
+ * GGX samples per filtered-importance-sampling level (index = level; level 0 is the mirror copy and takes none;
+ * only level 1 uses FIS with the default STUDIO_ENV_INTEGRATE_FROM). From `relight ibl-report` on park.hdr (an
+ * 11800 sun and codec hot pixels, the hardest bundled map; bench/README.md "ibl"): level 1 is at 1.95 % relative
+ * RMSE with 256 samples and lod bias 1, 1.7 % with 1024 and bias 0; 512 with bias 1 keeps it under the 2 % goal with
+ * margin for the GPU's f16 storage at a quarter of 2048's cost.
+ */
+export const STUDIO_ENV_DEFAULT_SAMPLES: readonly number[] = [0, 512, 512, 1024, 1024];
+
+/**
+ * How a level is made: `mirror` = copy of the source base (level 0, no filtering); `fis` = GGX filtered importance
+ * sampling over the source mip chain (studio-env-kernel.ts); `integrate` = the GGX sum over every texel of a source
+ * mip (shaders/ibl/studio-ggx-integrate.wgsl).
+ */
+export type StudioEnvMethod = 'mirror' | 'fis' | 'integrate';
+
+/**
+ * First level made by `integrate` (levels 1 … below it use `fis`). ibl-report on park.hdr: with FIS, level 2
+ * (64², roughness 0.29) stays at 6.5 % (256 samples, bias 1) and 18.6 % (bias 0): its lobe is wide enough to see
+ * the sun from many texels but narrow enough that each sees it through few samples; the full sum over the 64² mip
+ * is at 0.74 % for 6·64²·6·64² = 6e8 texel reads, and levels 3 and 4 at 0.40 % and 0.35 %. Level 1 would need
+ * 6·128²·6·128² = 1e10 reads: FIS there.
+ */
+export const STUDIO_ENV_INTEGRATE_FROM = 2;
+
+/**
+ * Face size of the source mip that 'integrate' levels sum over (never below the level's own size). A coarse source
+ * texel moves a small light to its centre: summing level 4 over its own 16² mip (5.6° texels) left park.hdr's sun
+ * at 5.3 % error, over the 64² mip at 0.35 %; 64² costs 1.5e8 reads for level 3 and 3.8e7 for level 4.
+ */
+export const STUDIO_ENV_INTEGRATE_SOURCE_SIZE = 64;
+
+export interface StudioEnvLevel {
+  readonly level: number;
+  readonly method: StudioEnvMethod;
+  /** Face size in texels. */
+  readonly size: number;
+  /** Perceptual roughness (α = roughness²); 0 on level 0, 1 on the last. */
+  readonly roughness: number;
+  /** GGX samples per texel (`fis`), source texels summed per texel (`integrate`: 6·(source face)²), 0 (`mirror`). */
+  readonly samples: number;
+}
+
+/** Filament's lodToPerceptualRoughness: the inverse of lod/(L−1) = pr·(2 − pr) on [0, 1]. */
+export function lodToPerceptualRoughness(lodFraction: number): number {
+  const t = Math.min(1, Math.max(0, lodFraction));
+  return 1 - Math.sqrt(1 - t);
+}
+
+/** The runtime lookup level for a roughness: (L−1)·r·(2 − r), r clamped to [0, 1] (NaN → 0). */
+export function studioEnvLod(roughness: number, levelCount = STUDIO_ENV_LEVEL_COUNT): number {
+  const r = Number.isNaN(roughness) ? 0 : Math.min(1, Math.max(0, roughness));
+  return (levelCount - 1) * r * (2 - r);
+}
+
+/**
+ * The level table for a chain starting at `baseSize` (a power of two) with `levelCount` halving levels;
+ * `samples` gives the FIS count per level (index = level; entry 0 is ignored) or one count for every FIS level;
+ * levels from `integrateFrom` on are integrated (pass levelCount for FIS everywhere).
+ */
+export function studioEnvLevels(
+  baseSize = STUDIO_ENV_BASE_SIZE,
+  levelCount = STUDIO_ENV_LEVEL_COUNT,
+  samples: number | readonly number[] = STUDIO_ENV_DEFAULT_SAMPLES,
+  integrateFrom = STUDIO_ENV_INTEGRATE_FROM,
+  integrateSourceSize = STUDIO_ENV_INTEGRATE_SOURCE_SIZE,
+): StudioEnvLevel[] {
+  if (!Number.isInteger(Math.log2(baseSize)) || levelCount < 2 || baseSize >> (levelCount - 1) < 1) {
+    throw new RangeError(`studio environment: base size ${baseSize} cannot hold ${levelCount} halving levels`);
+  }
+  return Array.from({ length: levelCount }, (_, level): StudioEnvLevel => {
+    const size = baseSize >> level;
+    const roughness = lodToPerceptualRoughness(level / (levelCount - 1));
+    if (level === 0) return { level, method: 'mirror', size, roughness, samples: 0 };
+    if (level >= Math.max(1, integrateFrom)) {
+      const source = Math.min(baseSize, Math.max(size, integrateSourceSize));
+      return { level, method: 'integrate', size, roughness, samples: 6 * source * source };
+    }
+    const n = typeof samples === 'number' ? samples : samples[Math.min(level, samples.length - 1)];
+    if (!(Number.isInteger(n) && n >= 1)) throw new RangeError(`studio environment: level ${level} needs a positive sample count, got ${n}`);
+    return { level, method: 'fis', size, roughness, samples: n };
+  });
+}
+
+/** Prelude for shaders that include common/studio-env.wgsl: the one constant the lookup needs. */
+export function studioEnvWgslConstants(levelCount = STUDIO_ENV_LEVEL_COUNT): string {
+  return `const STUDIO_ENV_MAX_LOD: f32 = ${(levelCount - 1).toFixed(1)};`;
+}

@@ -1,0 +1,232 @@
+import type { HdrImage } from './rgbe-image.ts';
+import type { SanitizeCounts } from './rgbe-sanitize.ts';
+import { composeWgsl } from '../gpu/wgsl-compose.ts';
+import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
+import type { TimedStage } from '../gpu/stage-timer.ts';
+import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
+import { createStudioSourceTexture, prepareStudioSource } from './studio-env-source.ts';
+import { studioEnvKernel } from './studio-env-kernel.ts';
+import {
+  STUDIO_ENV_BASE_SIZE, STUDIO_ENV_DEFAULT_SAMPLES, STUDIO_ENV_INTEGRATE_SOURCE_SIZE, STUDIO_ENV_LEVEL_COUNT, STUDIO_ENV_LOD_BIAS, studioEnvLevels, type StudioEnvLevel,
+} from './studio-env-levels.ts';
+
+/**
+ * The `studio` environment profile: linear HDR, GGX-prefiltered on the GPU (ibl.md §8), for the split-sum lookup
+ * `sample_studio_env` (shaders/common/studio-env.wgsl).
+ *
+ *   equirect (sanitised, × power-of-two scale, rgba16float) → source cube 256² (bilinear, supersampled when the
+ *   equirect is denser) → 2×2 box mips down to 1² → output level 0 = the source base (mirror, no filter), levels
+ *   1…L−1 = GGX filtered importance sampling over the source chain (studio-env-kernel.ts, read seamlessly by
+ *   shaders/common/cube-load.wgsl) for the glossiest level, the GGX sum over every texel of the 64² source mip
+ *   (studio-ggx-integrate.wgsl) for the others → rgba16float cube, L mips. Why each choice: studio-env-levels.ts.
+ *
+ * No irradiance map: Ref-Gaussian's shading has no diffuse-irradiance term. Everything is core WebGPU with default
+ * limits and filterable on Safari (rgba16float sampled and written as storage, no float32 filtering, no subgroups).
+ */
+export interface StudioEnvironment {
+  /** Cube texture (6 layers), rgba16float, one mip per level, radiance·scale in rgb. */
+  readonly texture: GPUTexture;
+  /** `cube` view of all mips, for `sample_studio_env`. */
+  readonly view: GPUTextureView;
+  readonly levels: readonly StudioEnvLevel[];
+  /** Stored = radiance · scale (a power of two ≤ 1); pass 1/scale to `sample_studio_env`. */
+  readonly scale: number;
+  /** Brightest channel of the sanitised source, unscaled. */
+  readonly maxRadiance: number;
+  readonly sanitized: SanitizeCounts;
+  destroy(): void;
+}
+
+export interface StudioEnvironmentOptions {
+  /** Face size of level 0 (default 256); small sizes are for tests. */
+  readonly baseSize?: number;
+  readonly levelCount?: number;
+  /** GGX samples per level (index = level, entry 0 ignored), or one count for every filtered level. */
+  readonly samples?: number | readonly number[];
+  /** First level made by summing over a source mip (see STUDIO_ENV_INTEGRATE_FROM); levelCount = FIS everywhere. */
+  readonly integrateFrom?: number;
+  /** Face size of the source mip an 'integrate' level sums over: at least the level's own (default 64). */
+  readonly integrateSourceSize?: number;
+  readonly lodBias?: number;
+}
+
+export const STUDIO_ENV_FORMAT: GPUTextureFormat = 'rgba16float';
+
+/** One separately timeable part of the build (src/gpu/stage-timer.ts). */
+export type StudioEnvStage = TimedStage;
+
+/** A recorded-but-not-submitted build: run every stage (in order), submit, then `release()` the scratch resources (freed once the submitted work is done). */
+export interface StudioEnvPlan {
+  readonly environment: StudioEnvironment;
+  readonly stages: readonly StudioEnvStage[];
+  release(): void;
+}
+
+interface Pipelines {
+  readonly resample: GPUComputePipeline;
+  readonly downsample: GPUComputePipeline;
+  readonly filter: GPUComputePipeline;
+  readonly integrate: GPUComputePipeline;
+}
+
+const pipelinesPerDevice = new WeakMap<GPUDevice, Pipelines>();
+
+function pipelinesFor(device: GPUDevice): Pipelines {
+  let p = pipelinesPerDevice.get(device);
+  if (!p) {
+    const make = (name: string, file: string) => device.createComputePipeline({
+      label: `StudioEnvironment.${name}`,
+      layout: 'auto',
+      compute: { module: device.createShaderModule({ label: `StudioEnvironment.${name}`, code: composeWgsl(file, SHADER_SOURCES) }), entryPoint: 'main' },
+    });
+    p = {
+      resample: make('resample', 'ibl/studio-equirect-to-cube.wgsl'),
+      downsample: make('downsample', 'ibl/studio-cube-downsample.wgsl'),
+      filter: make('filter', 'ibl/studio-ggx-filter.wgsl'),
+      integrate: make('integrate', 'ibl/studio-ggx-integrate.wgsl'),
+    };
+    pipelinesPerDevice.set(device, p);
+  }
+  return p;
+}
+
+/** Trilinear sampler for `sample_studio_env` at run time (the build reads texels itself: shaders/common/cube-load.wgsl). */
+export function createStudioEnvSampler(device: GPUDevice): GPUSampler {
+  return device.createSampler({ label: 'StudioEnvironment.sampler', magFilter: 'linear', minFilter: 'linear', mipmapFilter: 'linear' });
+}
+
+/** Bilinear reads per texel side so that an equirect denser than the cube is not undersampled: ceil(W/(π·size)). */
+export function studioResampleFactor(equirectWidth: number, size: number): number {
+  return Math.min(8, Math.max(1, Math.ceil(equirectWidth / (Math.PI * size))));
+}
+
+const kernelCache = new Map<string, Float32Array>();
+
+function cachedKernel(roughness: number, samples: number, sourceSize: number, lodBias: number): Float32Array {
+  const key = `${roughness}/${samples}/${sourceSize}/${lodBias}`;
+  let k = kernelCache.get(key);
+  if (!k) {
+    k = studioEnvKernel({ roughness, samples, sourceSize, lodBias });
+    kernelCache.set(key, k);
+  }
+  return k;
+}
+
+/** Uploads the source and prepares every stage of the build without recording anything yet. */
+export function planStudioEnvironment(device: GPUDevice, image: HdrImage, options: StudioEnvironmentOptions = {}): StudioEnvPlan {
+  const baseSize = options.baseSize ?? STUDIO_ENV_BASE_SIZE;
+  const levels = studioEnvLevels(baseSize, options.levelCount ?? STUDIO_ENV_LEVEL_COUNT, options.samples ?? STUDIO_ENV_DEFAULT_SAMPLES, options.integrateFrom, options.integrateSourceSize);
+  const lodBias = options.lodBias ?? STUDIO_ENV_LOD_BIAS;
+  const sumSize = Math.min(baseSize, options.integrateSourceSize ?? STUDIO_ENV_INTEGRATE_SOURCE_SIZE);
+  const integrateSourceMip = (size: number) => Math.log2(baseSize / Math.max(size, sumSize));
+  const pipelines = pipelinesFor(device);
+  const source = prepareStudioSource(image);
+  const equirect = createStudioSourceTexture(device, source);
+  const sourceMips = Math.log2(baseSize) + 1;
+  const usage = GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.STORAGE_BINDING | GPUTextureUsage.COPY_SRC | GPUTextureUsage.COPY_DST;
+  const chain = device.createTexture({ label: 'StudioEnvironment.sourceChain', size: [baseSize, baseSize, 6], format: STUDIO_ENV_FORMAT, mipLevelCount: sourceMips, usage });
+  const texture = device.createTexture({ label: 'StudioEnvironment.texture', size: [baseSize, baseSize, 6], format: STUDIO_ENV_FORMAT, mipLevelCount: levels.length, usage });
+  const scratch: { destroy(): void }[] = [equirect, chain];
+  const mipView = (t: GPUTexture, level: number, name: string) => t.createView({ label: `StudioEnvironment.${name}${level}`, dimension: '2d-array', baseMipLevel: level, mipLevelCount: 1 });
+  const uniform = (name: string, words: Uint32Array): GPUBuffer => {
+    const b = device.createBuffer({ label: `StudioEnvironment.${name}`, size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    device.queue.writeBuffer(b, 0, words);
+    scratch.push(b);
+    return b;
+  };
+  const pass = (encoder: GPUCommandEncoder, name: string, timestampWrites: GPUComputePassTimestampWrites | undefined, body: (p: GPUComputePassEncoder) => void) => {
+    const p = encoder.beginComputePass(timestampWrites ? { label: `StudioEnvironment.${name}`, timestampWrites } : { label: `StudioEnvironment.${name}` });
+    body(p);
+    p.end();
+  };
+  const dispatch = (p: GPUComputePassEncoder, pipeline: GPUComputePipeline, entries: GPUBindGroupEntry[], size: number) => {
+    p.setPipeline(pipeline);
+    p.setBindGroup(0, device.createBindGroup({ label: `${pipeline.label}.bindGroup`, layout: pipeline.getBindGroupLayout(0), entries }));
+    p.dispatchWorkgroups(Math.ceil(size / 8), Math.ceil(size / 8), 6);
+  };
+
+  const stages: StudioEnvStage[] = [];
+  const resampleParams = uniform('resampleParams', Uint32Array.of(baseSize, studioResampleFactor(source.image.width, baseSize), 0, 0));
+  stages.push({
+    name: 'resample',
+    encode: (encoder, tw) => pass(encoder, 'resample', tw, (p) => dispatch(p, pipelines.resample, [
+      { binding: 0, resource: equirect.createView({ label: 'StudioEnvironment.equirectView' }) },
+      { binding: 1, resource: mipView(chain, 0, 'sourceLevel') },
+      { binding: 2, resource: mipView(texture, 0, 'level') },
+      { binding: 3, resource: { buffer: resampleParams } },
+    ], baseSize)),
+  });
+  stages.push({
+    name: 'source-mips',
+    encode: (encoder, tw) => {
+      for (let k = 1; k < sourceMips; k++) {
+        // One timed span over all the passes: the start on the first, the end on the last.
+        const span = tw && {
+          querySet: tw.querySet,
+          ...(k === 1 && tw.beginningOfPassWriteIndex !== undefined ? { beginningOfPassWriteIndex: tw.beginningOfPassWriteIndex } : {}),
+          ...(k === sourceMips - 1 && tw.endOfPassWriteIndex !== undefined ? { endOfPassWriteIndex: tw.endOfPassWriteIndex } : {}),
+        };
+        pass(encoder, `sourceMip${k}`, span && Object.keys(span).length > 1 ? span : undefined, (p) => dispatch(p, pipelines.downsample, [
+          { binding: 0, resource: mipView(chain, k - 1, 'sourceLevel') },
+          { binding: 1, resource: mipView(chain, k, 'sourceLevel') },
+        ], baseSize >> k));
+      }
+    },
+  });
+  const chainView = chain.createView({ label: 'StudioEnvironment.sourceChain', dimension: '2d-array' });
+  for (const l of levels) {
+    if (l.method === 'integrate') {
+      const params = new ArrayBuffer(16);
+      new Uint32Array(params, 0, 1)[0] = l.size;
+      new Float32Array(params, 4, 1)[0] = l.roughness ** 4;
+      const buffer = uniform(`integrateParams${l.level}`, new Uint32Array(params));
+      stages.push({
+        name: `level${l.level}`,
+        encode: (encoder, tw) => pass(encoder, `integrate${l.level}`, tw, (p) => dispatch(p, pipelines.integrate, [
+          { binding: 0, resource: mipView(chain, integrateSourceMip(l.size), 'sourceLevel') },
+          { binding: 1, resource: mipView(texture, l.level, 'level') },
+          { binding: 2, resource: { buffer } },
+        ], l.size)),
+      });
+    }
+    if (l.method !== 'fis') continue;
+    const kernel = cachedKernel(l.roughness, l.samples, baseSize, lodBias);
+    const kernelBuffer = device.createBuffer({ label: `StudioEnvironment.kernel${l.level}`, size: kernel.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
+    device.queue.writeBuffer(kernelBuffer, 0, kernel);
+    scratch.push(kernelBuffer);
+    const params = uniform(`filterParams${l.level}`, Uint32Array.of(l.size, kernel.length / 4, 0, 0));
+    stages.push({
+      name: `level${l.level}`,
+      encode: (encoder, tw) => pass(encoder, `filter${l.level}`, tw, (p) => dispatch(p, pipelines.filter, [
+        { binding: 0, resource: chainView },
+        { binding: 1, resource: { buffer: kernelBuffer } },
+        { binding: 2, resource: mipView(texture, l.level, 'level') },
+        { binding: 3, resource: { buffer: params } },
+      ], l.size)),
+    });
+  }
+
+  const environment: StudioEnvironment = {
+    texture,
+    view: texture.createView({ label: 'StudioEnvironment.view', dimension: 'cube' }),
+    levels,
+    scale: source.scale,
+    maxRadiance: source.maxRadiance,
+    sanitized: source.sanitized,
+    destroy: () => texture.destroy(),
+  };
+  return { environment, stages, release: () => releaseAfterSubmittedWork(device, scratch) };
+}
+
+/**
+ * Records the whole build on the device's queue and returns the result (usable at once; the queue orders it).
+ * `image` is not modified (a copy is sanitised; see `sanitized` in the result).
+ */
+export function buildStudioEnvironment(device: GPUDevice, image: HdrImage, options: StudioEnvironmentOptions = {}): StudioEnvironment {
+  const plan = planStudioEnvironment(device, image, options);
+  const encoder = device.createCommandEncoder({ label: 'StudioEnvironment.encoder' });
+  for (const s of plan.stages) s.encode(encoder);
+  device.queue.submit([encoder.finish()]);
+  plan.release();
+  return plan.environment;
+}

@@ -1,0 +1,69 @@
+import { describe, expect, it } from 'vitest';
+import { execFile } from 'node:child_process';
+import { join, resolve } from 'node:path';
+
+const repo = resolve(import.meta.dirname, '../..');
+const park = join(repo, 'public/hdri/park.hdr');
+
+function relight(...args: string[]): Promise<{ code: number; stdout: string; stderr: string }> {
+  return new Promise((done) => {
+    execFile(process.execPath, [join(repo, 'bin/relight.mjs'), ...args], { cwd: repo, maxBuffer: 1 << 24 }, (error, stdout, stderr) => {
+      done({ code: error ? (typeof error.code === 'number' ? error.code : 1) : 0, stdout, stderr });
+    });
+  });
+}
+
+describe('relight ibl-report', () => {
+  it('measures every studio level against the float64 reference, the reference profile against its port, and the LUT, with GPU times', async () => {
+    // A 16² studio cube keeps this quick on the CPU adapter; the numbers that choose the defaults come from the bench.
+    const { code, stdout, stderr } = await relight('ibl-report', park, '--json', '--quick', '--base-size', '16', '--probes', '8');
+    expect(code, stderr).toBe(0);
+    const r = JSON.parse(stdout);
+    expect(r).toMatchObject({ width: 512, height: 256, probes: 8 });
+    expect(r.maxRadiance).toBeGreaterThan(11000); // park's sun
+    expect(r.scale).toBe(1); // under 32768: no pre-scale
+    expect(['timestamp-query', 'wall-clock']).toContain(r.timing);
+    // One FIS row per filtered level and sample count (64, 256, 1024), the mirror once, full-sum rows where affordable.
+    const fis = r.studio.filter((s: { method: string }) => s.method === 'fis');
+    expect(fis).toHaveLength(4 * 3);
+    expect(r.studio.filter((s: { method: string }) => s.method === 'mirror')).toHaveLength(1);
+    expect(r.studio.some((s: { method: string }) => s.method === 'integrate')).toBe(true);
+    for (const s of [...r.studio, ...r.studioDefault]) {
+      expect(Number.isFinite(s.relRmse)).toBe(true);
+      expect(s.gpuMs).toBeGreaterThanOrEqual(0);
+    }
+    expect(r.studioDefault.map((s: { method: string }) => s.method)).toEqual(['mirror', 'fis', 'integrate', 'integrate', 'integrate']);
+    // The reference profile is a port of the same filter: far inside the 0.5 %.
+    expect(r.reference).toHaveLength(4);
+    for (const l of r.reference) expect(l.relRmse).toBeLessThan(0.005);
+    expect(r.lut).toHaveLength(3);
+    for (const b of r.lut) expect(b.maxAbsError).toBeLessThan(0.01);
+    expect(r.builds.map((b: { profile: string }) => b.profile)).toEqual(['studio', 'reference', 'brdf-lut']);
+    for (const b of r.builds) expect(b.wallMs).toBeGreaterThan(0);
+  }, 120_000);
+
+  it('prints Markdown tables without --json', async () => {
+    const { code, stdout } = await relight('ibl-report', park, '--quick', '--base-size', '16', '--probes', '4');
+    expect(code).toBe(0);
+    expect(stdout).toContain('| level | face | roughness | method | samples | rel. RMSE | GPU ms |');
+    expect(stdout).toContain('### build time with the defaults');
+  }, 120_000);
+
+  it('prints the usage and exits 2 without a file', async () => {
+    const { code, stderr } = await relight('ibl-report');
+    expect(code).toBe(2);
+    expect(stderr).toMatch(/relight ibl-report <file.hdr>/);
+  });
+
+  it.each([
+    [['ibl-report', park, '--probes', '0'], /--probes takes an integer/],
+    [['ibl-report', park, '--base-size', '100'], /--base-size takes a power of two/],
+    [['ibl-report', join(repo, 'nope.hdr')], /fetch-failed/],
+  ])('exits 2 with one line on stderr for bad input: %j', async (args, message) => {
+    const { code, stdout, stderr } = await relight(...args);
+    expect(code).toBe(2);
+    expect(stdout).toBe('');
+    expect(stderr.trim().split('\n')).toHaveLength(1);
+    expect(stderr).toMatch(message);
+  });
+});
