@@ -14,20 +14,38 @@ export const BRDF_LUT_SIZE = 256;
 export const BRDF_LUT_FORMAT: GPUTextureFormat = 'rg16float';
 /**
  * Hammersley points per texel. Grazing n·v converges slowly (the integrand peaks at n·h → 0): against a 2^18-point
- * float64 integral, 1024 points leave up to 0.012 absolute error, 4096 up to 0.006 (about 0.001 for n·v ≥ 0.25);
- * tests/ibl/brdf-lut.test.ts measures it.
+ * float64 integral, 4096 points leave up to 5.7e-3 absolute error below n·v = 0.25 and under 1e-3 above it, 16384
+ * points 2.4e-3 below (float64, measured at roughness 0.05 … 1). So the columns with n·v < 0.25 take
+ * BRDF_LUT_GRAZING_SAMPLES, the rest BRDF_LUT_SAMPLES: 1.75× the cost of 4096 everywhere, for the part of the
+ * table that silhouettes and grazing reflections read. tests/ibl/brdf-lut.test.ts measures it on the GPU.
  */
 export const BRDF_LUT_SAMPLES = 4096;
+export const BRDF_LUT_GRAZING_SAMPLES = 16384;
+/** Columns 0 … BRDF_LUT_GRAZING_COLUMNS − 1 (n·v < 0.25) take the grazing sample count. */
+export const BRDF_LUT_GRAZING_COLUMNS = 64;
+
+/** Points used for LUT column `col` (the estimator the GPU evaluates there). */
+export function brdfLutSamples(col: number, samples = BRDF_LUT_SAMPLES, grazingSamples = BRDF_LUT_GRAZING_SAMPLES): number {
+  return col < BRDF_LUT_GRAZING_COLUMNS ? grazingSamples : samples;
+}
 
 export interface BrdfLutOptions {
   readonly samples?: number;
+  readonly grazingSamples?: number;
 }
 
 /** Records the LUT build on the device's queue and returns the texture (usable at once; the queue orders it). */
 export function createBrdfLut(device: GPUDevice, options: BrdfLutOptions = {}): GPUTexture {
   const samples = options.samples ?? BRDF_LUT_SAMPLES;
+  const grazing = options.grazingSamples ?? BRDF_LUT_GRAZING_SAMPLES;
   const size = BRDF_LUT_SIZE;
-  const code = composeWgsl('ibl/brdf-lut.wgsl', SHADER_SOURCES, `const LUT_SIZE: u32 = ${size}u;\nconst SAMPLE_COUNT: u32 = ${samples}u;`);
+  const prelude = [
+    `const LUT_SIZE: u32 = ${size}u;`,
+    `const SAMPLE_COUNT: u32 = ${samples}u;`,
+    `const GRAZING_SAMPLE_COUNT: u32 = ${grazing}u;`,
+    `const GRAZING_COLUMNS: u32 = ${BRDF_LUT_GRAZING_COLUMNS}u;`,
+  ].join('\n');
+  const code = composeWgsl('ibl/brdf-lut.wgsl', SHADER_SOURCES, prelude);
   const module = device.createShaderModule({ label: 'BrdfLut.shader', code });
   const pipeline = device.createComputePipeline({ label: 'BrdfLut.pipeline', layout: 'auto', compute: { module, entryPoint: 'main' } });
   const bytesPerRow = size * 4;

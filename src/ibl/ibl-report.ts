@@ -19,7 +19,7 @@ import { timeStages, type TimingMethod } from '../gpu/stage-timer.ts';
  *   radiance (prefilter-reference.ts: deterministic quadrature over the source equirect), and the level's GPU time;
  * - reference profile: each level against a float64 port of Ref-Gaussian's brute-force cone filter (cpu-reference.ts),
  *   in radiance after the sigmoid;
- * - the BRDF LUT against a 2^16-point float64 estimate, by n·v band;
+ * - the BRDF LUT against a 2^18-point float64 estimate, by n·v band;
  * - the total build time of each profile with its defaults (wall time from the decoded image to the GPU being done,
  *   and the GPU time of its stages).
  *
@@ -198,7 +198,7 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
     refEnv.destroy();
   }
 
-  log('ibl-report: BRDF LUT against a 2^16-point float64 estimate');
+  log('ibl-report: BRDF LUT against a 2^18-point float64 estimate');
   const lutWall = await wallMs(device, repeats, () => createBrdfLut(device));
   const lutTexture = createBrdfLut(device);
   const lutData = await readHalfTextureLevel(device, lutTexture, 2, 0);
@@ -209,7 +209,7 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
   for (let row = 0; row < n; row += 17) {
     for (let col = 0; col < n; col += col < 16 ? 1 : 15) {
       const nov = (col + 0.5) / n, rough = (row + 0.5) / n;
-      const [a, b] = splitSumDfg(nov, rough, 1 << 16);
+      const [a, b] = splitSumDfg(nov, rough, 1 << 18);
       const o = (row * n + col) * 2;
       const e = Math.max(Math.abs(lutData[o] - a), Math.abs(lutData[o + 1] - b));
       const k = bands.findIndex(([lo, hi]) => nov >= lo && nov < hi);
@@ -255,7 +255,7 @@ export function formatIblReport(r: IblReport, adapter: string): string {
   lines.push('', '### reference profile: relative RMSE (radiance after the sigmoid) against a float64 port of its filter', '');
   lines.push('| level | face | roughness | rel. RMSE |', '|---:|---:|---:|---:|');
   for (const s of r.reference) lines.push(`| ${s.level} | ${s.size}² | ${s.roughness.toFixed(3)} | ${pct(s.relRmse)} |`);
-  lines.push('', '### BRDF LUT: largest absolute error of A and B against 2^16 float64 samples', '');
+  lines.push('', '### BRDF LUT: largest absolute error of A and B against 2^18 float64 samples', '');
   lines.push('| n·v | max abs error |', '|---|---:|');
   for (const b of r.lut) lines.push(`| [${b.nov[0]}, ${b.nov[1]}) | ${b.maxAbsError.toExponential(2)} |`);
   lines.push('', '### build time with the defaults', '');

@@ -1,7 +1,7 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
 import { withErrorScopes } from '../gpu/webgpu-common.ts';
-import { BRDF_LUT_FORMAT, BRDF_LUT_SAMPLES, BRDF_LUT_SIZE, brdfLutFor } from '../../src/ibl/brdf-lut.ts';
+import { BRDF_LUT_FORMAT, BRDF_LUT_GRAZING_SAMPLES, BRDF_LUT_SAMPLES, BRDF_LUT_SIZE, brdfLutFor, brdfLutSamples } from '../../src/ibl/brdf-lut.ts';
 import { splitSumDfg } from '../../src/ibl/cpu-reference.ts';
 import { readHalfTextureLevel as readHalfTexture } from '../../src/gpu/read-half-texture.ts';
 
@@ -25,7 +25,7 @@ afterAll(() => device?.destroy());
 /** (A, B) of texel (row = roughness, col = n·v). */
 const texel = (row: number, col: number): [number, number] => [lut[(row * N + col) * 2], lut[(row * N + col) * 2 + 1]];
 
-describe(`split-sum BRDF LUT (${N}², ${BRDF_LUT_SAMPLES} Hammersley samples, ${BRDF_LUT_FORMAT})`, () => {
+describe(`split-sum BRDF LUT (${N}², ${BRDF_LUT_SAMPLES} Hammersley samples, ${BRDF_LUT_GRAZING_SAMPLES} below n·v = 0.25, ${BRDF_LUT_FORMAT})`, () => {
   it('is built once per device and shared', () => {
     console.log(`BRDF LUT GPU build: ${buildMs.toFixed(0)} ms (until onSubmittedWorkDone)`);
     expect(brdfLutFor(device)).toBe(brdfLutFor(device));
@@ -66,7 +66,7 @@ describe(`split-sum BRDF LUT (${N}², ${BRDF_LUT_SAMPLES} Hammersley samples, ${
     let maxErr = 0;
     for (const row of grid) {
       for (const col of grid) {
-        const [a, b] = splitSumDfg(centre(col), centre(row), BRDF_LUT_SAMPLES);
+        const [a, b] = splitSumDfg(centre(col), centre(row), brdfLutSamples(col));
         const [ga, gb] = texel(row, col);
         maxErr = Math.max(maxErr, Math.abs(ga - a), Math.abs(gb - b));
       }
@@ -93,7 +93,7 @@ describe(`split-sum BRDF LUT (${N}², ${BRDF_LUT_SAMPLES} Hammersley samples, ${
       }
     }
     console.log(`LUT vs float64 2^18-point integral: max |Δ| n·v < 1/16: ${maxGrazing.toExponential(2)}; n·v ≥ 1/16: max ${maxRest.toExponential(2)}, mean ${(sumRest / nRest).toExponential(2)}`);
-    expect(maxGrazing).toBeLessThan(7e-3);
+    expect(maxGrazing).toBeLessThan(3.5e-3); // 16384 points below n·v = 0.25 (4096 there gave up to 5.7e-3)
     expect(maxRest).toBeLessThan(5e-3);
   }, 60_000);
 });
