@@ -1,5 +1,6 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
+import { lookUpEnvironment } from './env-lookup.ts';
 import { runCompute, readBuffer, withErrorScopes } from '../gpu/webgpu-common.ts';
 import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../../src/gpu/shader-sources.ts';
@@ -244,43 +245,16 @@ describe('equirect marker through the reference environment build (GPU)', () => 
     expect(marker[0]).toBeGreaterThan(0.5); // the +X side
     const mirrored: Vec3 = [-marker[0], marker[1], marker[2]];
     const env = await withErrorScopes(device, 'reference env build', () => buildReferenceEnvironmentFromImage(device, image, { baseSize: 32 }));
-    const code = compose(`
-#include "common/reference-env.wgsl"
-@group(0) @binding(0) var cube: texture_cube<f32>;
-@group(0) @binding(1) var samp: sampler;
-@group(0) @binding(2) var<storage, read> dirs: array<vec4f>;
-@group(0) @binding(3) var<storage, read_write> out: array<vec4f>;
-@compute @workgroup_size(2)
-fn main(@builtin(global_invocation_id) id: vec3u) {
-  out[id.x] = vec4f(sample_reference_env(cube, samp, dirs[id.x].xyz, 0.0), 0.0);
-}`);
-    const dirBuf = device.createBuffer({ size: 32, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
-    const outBuf = device.createBuffer({ size: 32, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
-    device.queue.writeBuffer(dirBuf, 0, new Float32Array([...marker, 0, ...mirrored, 0]));
-    await withErrorScopes(device, 'marker lookup', () => {
-      const pipeline = device.createComputePipeline({ layout: 'auto', compute: { module: device.createShaderModule({ code }), entryPoint: 'main' } });
-      const enc = device.createCommandEncoder();
-      const pass = enc.beginComputePass();
-      pass.setPipeline(pipeline);
-      pass.setBindGroup(0, device.createBindGroup({
-        layout: pipeline.getBindGroupLayout(0),
-        entries: [
-          { binding: 0, resource: env.view },
-          { binding: 1, resource: createReferenceEnvSampler(device) },
-          { binding: 2, resource: { buffer: dirBuf } },
-          { binding: 3, resource: { buffer: outBuf } },
-        ],
-      }));
-      pass.dispatchWorkgroups(1);
-      pass.end();
-      device.queue.submit([enc.finish()]);
+    const got = await lookUpEnvironment(device, {
+      include: 'common/reference-env.wgsl',
+      call: 'sample_reference_env(cube, samp, p.xyz, 0.0)',
+      view: env.view,
+      sampler: createReferenceEnvSampler(device),
+      probes: new Float32Array([...marker, 0, ...mirrored, 0]),
     });
-    const got = new Float32Array(await readBuffer(device, outBuf, 32));
     // Marker: sRGB(1) clamps to 0.999; background: sRGB(0.01) = 0.0998.
     expect(got[0]).toBeGreaterThan(0.9);
-    expect(got[4]).toBeLessThan(0.11);
+    expect(got[3]).toBeLessThan(0.11);
     env.destroy();
-    dirBuf.destroy();
-    outBuf.destroy();
   });
 });

@@ -1,8 +1,7 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
-import { readBuffer, runCompute, withErrorScopes } from '../gpu/webgpu-common.ts';
-import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
-import { SHADER_SOURCES } from '../../src/gpu/shader-sources.ts';
+import { withErrorScopes } from '../gpu/webgpu-common.ts';
+import { lookUpEnvironment, studioEnvLodOnGpu } from './env-lookup.ts';
 import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
 import { fromHalf, toHalf } from '../../src/loader/half.ts';
@@ -235,19 +234,7 @@ describe('roughness 0 / 1 / out of range and grazing n·v', () => {
   });
 
   it('maps roughness 0 → lod 0 and 1 → MAX_LOD, clamped outside [0, 1], in WGSL (studio_env_lod)', async () => {
-    const code = composeWgsl('test.wgsl', { ...SHADER_SOURCES, 'test.wgsl': `
-#include "common/studio-env.wgsl"
-@group(0) @binding(0) var<storage, read> rough: array<f32>;
-@group(0) @binding(1) var<storage, read_write> lod: array<f32>;
-@compute @workgroup_size(16)
-fn main(@builtin(global_invocation_id) id: vec3u) {
-  if (id.x < arrayLength(&rough)) { lod[id.x] = studio_env_lod(rough[id.x]); }
-}` }, studioEnvWgslConstants());
-    const [, lod] = await runCompute(device, code, [
-      { binding: 0, type: 'read-only-storage', data: new Float32Array(rough) },
-      { binding: 1, type: 'storage', data: rough.length * 4 },
-    ], 1);
-    const got = [...new Float32Array(lod!)];
+    const got = await studioEnvLodOnGpu(device, rough);
     got.forEach((m, i) => expect(Math.abs(m - want[i])).toBeLessThan(1e-6));
   });
 
@@ -290,50 +277,14 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
 });
 
 /** sample_studio_env over dirs × roughness with inv_scale = 1/env.scale; rgb per (direction, roughness). */
-async function lookUp(env: StudioEnvironment, dirs: readonly Vec3[], roughness: readonly number[]): Promise<Float32Array> {
-  const code = composeWgsl('test.wgsl', { ...SHADER_SOURCES, 'test.wgsl': `
-#include "common/studio-env.wgsl"
-@group(0) @binding(0) var cube: texture_cube<f32>;
-@group(0) @binding(1) var samp: sampler;
-@group(0) @binding(2) var<storage, read> probes: array<vec4f>;
-@group(0) @binding(3) var<storage, read_write> out: array<vec4f>;
-@group(0) @binding(4) var<uniform> inv_scale: vec4f;
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3u) {
-  if (id.x >= arrayLength(&probes)) { return; }
-  out[id.x] = vec4f(sample_studio_env(cube, samp, probes[id.x].xyz, probes[id.x].w, inv_scale.x), 0.0);
-}` }, studioEnvWgslConstants(env.levels.length));
-  const probes = new Float32Array(dirs.flatMap((d) => roughness.flatMap((r) => [...d, r])));
-  const inBuf = device.createBuffer({ size: probes.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
-  const outBuf = device.createBuffer({ size: probes.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
-  const uniform = device.createBuffer({ size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
-  device.queue.writeBuffer(inBuf, 0, probes);
-  device.queue.writeBuffer(uniform, 0, Float32Array.of(1 / env.scale, 0, 0, 0));
-  try {
-    await withErrorScopes(device, 'studio env lookup', () => {
-      const pipeline = device.createComputePipeline({ layout: 'auto', compute: { module: device.createShaderModule({ code }), entryPoint: 'main' } });
-      const enc = device.createCommandEncoder();
-      const pass = enc.beginComputePass();
-      pass.setPipeline(pipeline);
-      pass.setBindGroup(0, device.createBindGroup({
-        layout: pipeline.getBindGroupLayout(0),
-        entries: [
-          { binding: 0, resource: env.view },
-          { binding: 1, resource: createStudioEnvSampler(device) },
-          { binding: 2, resource: { buffer: inBuf } },
-          { binding: 3, resource: { buffer: outBuf } },
-          { binding: 4, resource: { buffer: uniform } },
-        ],
-      }));
-      pass.dispatchWorkgroups(Math.ceil(probes.length / 4 / 64));
-      pass.end();
-      device.queue.submit([enc.finish()]);
-    });
-    const raw = new Float32Array(await readBuffer(device, outBuf, probes.byteLength));
-    return Float32Array.from({ length: (raw.length / 4) * 3 }, (_, i) => raw[Math.floor(i / 3) * 4 + (i % 3)]);
-  } finally {
-    inBuf.destroy();
-    outBuf.destroy();
-    uniform.destroy();
-  }
+function lookUp(env: StudioEnvironment, dirs: readonly Vec3[], roughness: readonly number[]): Promise<Float32Array> {
+  return lookUpEnvironment(device, {
+    include: 'common/studio-env.wgsl',
+    call: 'sample_studio_env(cube, samp, p.xyz, p.w, u.x)',
+    prelude: studioEnvWgslConstants(env.levels.length),
+    view: env.view,
+    sampler: createStudioEnvSampler(device),
+    probes: new Float32Array(dirs.flatMap((d) => roughness.flatMap((r) => [...d, r]))),
+    uniform: Float32Array.of(1 / env.scale, 0, 0, 0),
+  });
 }

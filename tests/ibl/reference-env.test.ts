@@ -1,6 +1,6 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
-import { readBuffer, runCompute, withErrorScopes } from '../gpu/webgpu-common.ts';
+import { runCompute, withErrorScopes } from '../gpu/webgpu-common.ts';
 import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../../src/gpu/shader-sources.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
@@ -15,6 +15,7 @@ import {
 import type { CubeFace, Vec3 } from '../../src/ibl/cube-faces.ts';
 import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
 import { readHalfTextureLevel as readHalfTexture } from '../../src/gpu/read-half-texture.ts';
+import { lookUpEnvironment } from './env-lookup.ts';
 
 let device: GPUDevice;
 beforeAll(async () => {
@@ -198,47 +199,14 @@ describe('reference environment build (GPU, Safari-like device)', () => {
 });
 
 /** Runs sample_reference_env over `dirs` × `roughness` on `view`; returns rgb per (direction, roughness). */
-async function lookUp(view: GPUTextureView, dirs: readonly Vec3[], roughness: readonly number[]): Promise<Float32Array> {
-  const code = composeWgsl('test.wgsl', { ...SHADER_SOURCES, 'test.wgsl': `
-#include "common/reference-env.wgsl"
-@group(0) @binding(0) var cube: texture_cube<f32>;
-@group(0) @binding(1) var samp: sampler;
-@group(0) @binding(2) var<storage, read> probes: array<vec4f>;
-@group(0) @binding(3) var<storage, read_write> out: array<vec4f>;
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3u) {
-  if (id.x >= arrayLength(&probes)) { return; }
-  out[id.x] = vec4f(sample_reference_env(cube, samp, probes[id.x].xyz, probes[id.x].w), 0.0);
-}` });
-  const probes = new Float32Array(dirs.flatMap((d) => roughness.flatMap((r) => [...d, r])));
-  const inBuf = device.createBuffer({ size: probes.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
-  const outBuf = device.createBuffer({ size: probes.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
-  device.queue.writeBuffer(inBuf, 0, probes);
-  try {
-    await withErrorScopes(device, 'reference env lookup', () => {
-      const pipeline = device.createComputePipeline({ layout: 'auto', compute: { module: device.createShaderModule({ code }), entryPoint: 'main' } });
-      const enc = device.createCommandEncoder();
-      const pass = enc.beginComputePass();
-      pass.setPipeline(pipeline);
-      pass.setBindGroup(0, device.createBindGroup({
-        layout: pipeline.getBindGroupLayout(0),
-        entries: [
-          { binding: 0, resource: view },
-          { binding: 1, resource: createReferenceEnvSampler(device) },
-          { binding: 2, resource: { buffer: inBuf } },
-          { binding: 3, resource: { buffer: outBuf } },
-        ],
-      }));
-      pass.dispatchWorkgroups(Math.ceil(probes.length / 4 / 64));
-      pass.end();
-      device.queue.submit([enc.finish()]);
-    });
-    const raw = new Float32Array(await readBuffer(device, outBuf, probes.byteLength));
-    return Float32Array.from({ length: (raw.length / 4) * 3 }, (_, i) => raw[Math.floor(i / 3) * 4 + (i % 3)]);
-  } finally {
-    inBuf.destroy();
-    outBuf.destroy();
-  }
+function lookUp(view: GPUTextureView, dirs: readonly Vec3[], roughness: readonly number[]): Promise<Float32Array> {
+  return lookUpEnvironment(device, {
+    include: 'common/reference-env.wgsl',
+    call: 'sample_reference_env(cube, samp, p.xyz, p.w)',
+    view,
+    sampler: createReferenceEnvSampler(device),
+    probes: new Float32Array(dirs.flatMap((d) => roughness.flatMap((r) => [...d, r]))),
+  });
 }
 
 describe('reference environment lookup (sample_reference_env)', () => {

@@ -1,8 +1,7 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
-import { runCompute, withErrorScopes } from '../gpu/webgpu-common.ts';
-import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
-import { SHADER_SOURCES } from '../../src/gpu/shader-sources.ts';
+import { withErrorScopes } from '../gpu/webgpu-common.ts';
+import { studioEnvLodOnGpu } from './env-lookup.ts';
 import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
 import { equirectPixelDirection } from '../../src/ibl/equirect.ts';
@@ -13,7 +12,7 @@ import { sanitizeRadiance } from '../../src/ibl/rgbe-sanitize.ts';
 import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
 import { buildStudioEnvironment, planStudioEnvironment, STUDIO_ENV_FORMAT, type StudioEnvironment } from '../../src/ibl/studio-env.ts';
 import {
-  STUDIO_ENV_BASE_SIZE, STUDIO_ENV_DEFAULT_SAMPLES, STUDIO_ENV_INTEGRATE_FROM, STUDIO_ENV_INTEGRATE_SOURCE_SIZE, STUDIO_ENV_LEVEL_COUNT, studioEnvLevels, studioEnvLod, studioEnvWgslConstants,
+  STUDIO_ENV_BASE_SIZE, STUDIO_ENV_DEFAULT_SAMPLES, STUDIO_ENV_INTEGRATE_FROM, STUDIO_ENV_INTEGRATE_SOURCE_SIZE, STUDIO_ENV_LEVEL_COUNT, studioEnvLevels, studioEnvLod,
 } from '../../src/ibl/studio-env-levels.ts';
 import { STUDIO_ENV_SOURCE_MAX, studioEnvScale } from '../../src/ibl/studio-env-source.ts';
 
@@ -126,20 +125,9 @@ describe('studio environment levels (studio-env-levels.ts)', () => {
     extra.forEach((r) => expect(studioEnvLod(r)).toBeCloseTo(4 * r * (2 - r), 12));
     const rough = [...levels.map((l) => l.roughness), ...extra];
     const want = rough.map((r) => studioEnvLod(r));
-    const code = composeWgsl('test.wgsl', { ...SHADER_SOURCES, 'test.wgsl': `
-#include "common/studio-env.wgsl"
-@group(0) @binding(0) var<storage, read> rough: array<f32>;
-@group(0) @binding(1) var<storage, read_write> lod: array<f32>;
-@compute @workgroup_size(16)
-fn main(@builtin(global_invocation_id) id: vec3u) {
-  if (id.x < arrayLength(&rough)) { lod[id.x] = studio_env_lod(rough[id.x]); }
-}` }, studioEnvWgslConstants());
-    const [, lod] = await runCompute(device, code, [
-      { binding: 0, type: 'read-only-storage', data: new Float32Array(rough) },
-      { binding: 1, type: 'storage', data: rough.length * 4 },
-    ], 1);
+    const lod = await studioEnvLodOnGpu(device, rough);
     // f32 evaluation of 4·r·(2 − r) from an f32 r: a few ulps of 4.
-    new Float32Array(lod!).forEach((m, i) => expect(Math.abs(m - want[i])).toBeLessThan(2e-6));
+    lod.forEach((m, i) => expect(Math.abs(m - want[i])).toBeLessThan(2e-6));
   });
 });
 
