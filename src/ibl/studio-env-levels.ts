@@ -23,12 +23,13 @@ export const STUDIO_ENV_LOD_BIAS = 1;
 
 /**
  * GGX samples per filtered-importance-sampling level (index = level; level 0 is the mirror copy and takes none;
- * only level 1 uses FIS with the default STUDIO_ENV_INTEGRATE_FROM). From `relight ibl-report` on park.hdr (an
- * 11800 sun and codec hot pixels, the hardest bundled map; bench/README.md "ibl"): level 1 is at 1.95 % relative
- * RMSE with 256 samples and lod bias 1, 1.7 % with 1024 and bias 0; 512 with bias 1 keeps it under the 2 % goal with
- * margin for the GPU's f16 storage at a quarter of 2048's cost.
+ * only level 1 uses FIS with the default STUDIO_ENV_INTEGRATE_FROM). From `relight ibl-report` runs on park.hdr (an
+ * 11800 sun and codec hot pixels, the hardest bundled map; bench/README.md "ibl"), level 1 at 96 probes: 1.85 % at
+ * 256 samples, 3.35 % at 512, 1.64 % at 2048 (lod bias 1); bias 0.5 at 1024: 2.04 %. The error is noise from a
+ * few texels next to hot pixels, so it falls slowly and not monotonically; 2048 is the first count under the 2 %
+ * goal with margin, and the level is only 128² (4e8 samples: less work than the full sum of level 2).
  */
-export const STUDIO_ENV_DEFAULT_SAMPLES: readonly number[] = [0, 512, 512, 1024, 1024];
+export const STUDIO_ENV_DEFAULT_SAMPLES: readonly number[] = [0, 2048, 2048, 1024, 1024];
 
 /**
  * How a level is made: `mirror` = copy of the source base (level 0, no filtering); `fis` = GGX filtered importance
