@@ -27,3 +27,4 @@ export { brdfLutFor, createBrdfLut, BRDF_LUT_FORMAT, BRDF_LUT_SIZE } from './ibl
 export { buildReferenceEnvironment, buildReferenceEnvironmentFromImage, createReferenceEnvSampler, type ReferenceEnvironment } from './ibl/reference-env.ts';
 export { buildStudioEnvironment, planStudioEnvironment, createStudioEnvSampler, type StudioEnvironment, type StudioEnvironmentOptions } from './ibl/studio-env.ts';
 export { studioEnvLevels, studioEnvLod, studioEnvWgslConstants, type StudioEnvLevel } from './ibl/studio-env-levels.ts';
+export { buildEnvironmentMaps, destroyEnvironmentMaps, type EnvironmentMaps, type ShadingMode } from './ibl/environment.ts';

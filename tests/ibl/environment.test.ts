@@ -1,0 +1,56 @@
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
+import { withErrorScopes } from '../gpu/webgpu-common.ts';
+import { buildEnvironmentMaps, destroyEnvironmentMaps, type ShadingMode } from '../../src/ibl/environment.ts';
+import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
+
+let device: GPUDevice;
+const created: string[] = [];
+beforeAll(async () => {
+  ({ device } = await createSafariLikeDevice('environment maps'));
+  // Record every texture the build makes, by label.
+  const createTexture = device.createTexture.bind(device);
+  device.createTexture = (descriptor: GPUTextureDescriptor) => {
+    created.push(descriptor.label ?? '(no label)');
+    return createTexture(descriptor);
+  };
+});
+afterAll(() => device?.destroy());
+
+const image: HdrImage = { width: 32, height: 16, data: new Float32Array(32 * 16 * 3).fill(0.5) };
+const options = { reference: { baseSize: 16 }, studio: { baseSize: 16, samples: 16 } };
+
+async function texturesFor(mode: ShadingMode): Promise<string[]> {
+  created.length = 0;
+  const maps = await withErrorScopes(device, `${mode} maps`, () => buildEnvironmentMaps(device, image, mode, options));
+  await device.queue.onSubmittedWorkDone();
+  expect(maps.mode).toBe(mode);
+  destroyEnvironmentMaps(maps);
+  return [...created];
+}
+
+describe('environment maps per shading mode', () => {
+  it('builds only the reference profile (and the LUT once) in reference mode', async () => {
+    const made = await texturesFor('reference');
+    expect(made).toContain('ReferenceEnvironment.texture');
+    expect(made).toContain('BrdfLut.texture');
+    expect(made.filter((l) => l.startsWith('StudioEnvironment'))).toEqual([]);
+    expect(made.some((l) => /irradiance/i.test(l))).toBe(false);
+  });
+
+  it('builds only the studio profile in studio mode, reusing the device LUT', async () => {
+    const made = await texturesFor('studio');
+    expect(made).toContain('StudioEnvironment.texture');
+    expect(made.filter((l) => l.startsWith('ReferenceEnvironment'))).toEqual([]);
+    expect(made).not.toContain('BrdfLut.texture'); // built once per device, by the first mode
+    expect(made.some((l) => /irradiance/i.test(l))).toBe(false);
+  });
+
+  it('hands out the same LUT texture for both modes', () => {
+    const a = buildEnvironmentMaps(device, image, 'reference', options);
+    const b = buildEnvironmentMaps(device, image, 'studio', options);
+    expect(a.brdfLut).toBe(b.brdfLut);
+    destroyEnvironmentMaps(a);
+    destroyEnvironmentMaps(b);
+  });
+});
