@@ -34,6 +34,8 @@ export type RelightErrorCode =
   // GPU
   | 'webgpu-unavailable'
   | 'device-lost'
+  // rendering settings
+  | 'bad-camera'
   // a bug, not bad input
   | 'internal';
 

@@ -1,5 +1,6 @@
 // Ref-Gaussian's environment encoding (EnvLight, refgaussian.md §3): the cube stores logits of display-encoded
 // radiance, mips are built and filtered in logit space, and the radiance is sigmoid(trilinear sample).
+#include "common/cube-load.wgsl"
 
 const REFERENCE_ENV_MIN_VALUE: f32 = 0.001;
 const REFERENCE_ENV_MAX_VALUE: f32 = 0.999;
@@ -37,7 +38,8 @@ fn reference_env_mip(roughness: f32) -> f32 {
 }
 
 // Radiance (display-encoded, in (0, 1)) along direction r for roughness: the sigmoid comes after the trilinear
-// interpolation of logits, never before. `samp` must filter linearly in min, mag and mip.
-fn sample_reference_env(cube: texture_cube<f32>, samp: sampler, r: vec3f, roughness: f32) -> vec3f {
-  return sigmoid(textureSampleLevel(cube, samp, r, reference_env_mip(roughness)).rgb);
+// interpolation of logits, never before. `levels` is the environment's 2d-array view of all mips; the seamless
+// trilinear read is cube_load_trilinear (the same on every device; hardware cube filtering is not trusted).
+fn sample_reference_env(levels: texture_2d_array<f32>, r: vec3f, roughness: f32) -> vec3f {
+  return sigmoid(cube_load_trilinear(levels, r, reference_env_mip(roughness)));
 }

@@ -20,7 +20,7 @@ import { REFERENCE_ENV_BASE_SIZE, REFERENCE_ENV_LEVEL_COUNT, referenceEnvLevels,
 export interface ReferenceEnvironment {
   /** Cube texture (6 layers), rgba16float, one mip per level, logits in rgb. */
   readonly texture: GPUTexture;
-  /** `cube` view of all mips, for `sample_reference_env`. */
+  /** 2d-array view of all mips (6 layers), for `sample_reference_env`. */
   readonly view: GPUTextureView;
   readonly levels: readonly ReferenceEnvLevel[];
   destroy(): void;
@@ -57,11 +57,6 @@ function pipelinesFor(device: GPUDevice): Pipelines {
     pipelinesPerDevice.set(device, p);
   }
   return p;
-}
-
-/** A mip-linear, bilinear, clamp-to-edge sampler for `sample_reference_env` (cube sampling is seamless anyway). */
-export function createReferenceEnvSampler(device: GPUDevice): GPUSampler {
-  return device.createSampler({ label: 'ReferenceEnvironment.sampler', magFilter: 'linear', minFilter: 'linear', mipmapFilter: 'linear' });
 }
 
 /**
@@ -129,7 +124,7 @@ export function buildReferenceEnvironment(device: GPUDevice, equirect: GPUTextur
 
   return {
     texture,
-    view: texture.createView({ label: 'ReferenceEnvironment.view', dimension: 'cube' }),
+    view: texture.createView({ label: 'ReferenceEnvironment.view', dimension: '2d-array' }),
     levels,
     destroy: () => texture.destroy(),
   };

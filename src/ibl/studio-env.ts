@@ -26,7 +26,7 @@ import {
 export interface StudioEnvironment {
   /** Cube texture (6 layers), rgba16float, one mip per level, radiance·scale in rgb. */
   readonly texture: GPUTexture;
-  /** `cube` view of all mips, for `sample_studio_env`. */
+  /** 2d-array view of all mips (6 layers), for `sample_studio_env`. */
   readonly view: GPUTextureView;
   readonly levels: readonly StudioEnvLevel[];
   /** Stored = radiance · scale (a power of two ≤ 1); pass 1/scale to `sample_studio_env`. */
@@ -88,11 +88,6 @@ function pipelinesFor(device: GPUDevice): Pipelines {
     pipelinesPerDevice.set(device, p);
   }
   return p;
-}
-
-/** Trilinear sampler for `sample_studio_env` at run time (the build reads texels itself: shaders/common/cube-load.wgsl). */
-export function createStudioEnvSampler(device: GPUDevice): GPUSampler {
-  return device.createSampler({ label: 'StudioEnvironment.sampler', magFilter: 'linear', minFilter: 'linear', mipmapFilter: 'linear' });
 }
 
 /** Bilinear reads per texel side so that an equirect denser than the cube is not undersampled: ceil(W/(π·size)). */
@@ -208,7 +203,7 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
 
   const environment: StudioEnvironment = {
     texture,
-    view: texture.createView({ label: 'StudioEnvironment.view', dimension: 'cube' }),
+    view: texture.createView({ label: 'StudioEnvironment.view', dimension: '2d-array' }),
     levels,
     scale: source.scale,
     maxRadiance: source.maxRadiance,

@@ -8,7 +8,7 @@ import { mulberry32 } from '../../scripts/scenes/prng.ts';
 import { equirectDirection, equirectPixelDirection, equirectPixelOf, equirectUv } from '../../src/ibl/equirect.ts';
 import { cubeFaceCoordinates, cubeTexelDirection, nvdiffrecTexelArea, type CubeFace, type Vec3 } from '../../src/ibl/cube-faces.ts';
 import { environmentRotation, mat3ToWgsl, rotateDirection } from '../../src/ibl/environment-rotation.ts';
-import { buildReferenceEnvironmentFromImage, createReferenceEnvSampler } from '../../src/ibl/reference-env.ts';
+import { buildReferenceEnvironmentFromImage } from '../../src/ibl/reference-env.ts';
 import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
 
 let device: GPUDevice;
@@ -247,9 +247,8 @@ describe('equirect marker through the reference environment build (GPU)', () => 
     const env = await withErrorScopes(device, 'reference env build', () => buildReferenceEnvironmentFromImage(device, image, { baseSize: 32 }));
     const got = await lookUpEnvironment(device, {
       include: 'common/reference-env.wgsl',
-      call: 'sample_reference_env(cube, samp, p.xyz, 0.0)',
+      call: 'sample_reference_env(levels, p.xyz, 0.0)',
       view: env.view,
-      sampler: createReferenceEnvSampler(device),
       probes: new Float32Array([...marker, 0, ...mirrored, 0]),
     });
     // Marker: sRGB(1) clamps to 0.999; background: sRGB(0.01) = 0.0998.

@@ -12,7 +12,7 @@ import { sampleEquirectBilinear } from '../../src/ibl/prefilter-reference.ts';
 import { sanitizeRadiance } from '../../src/ibl/rgbe-sanitize.ts';
 import { BRDF_LUT_SIZE, brdfLutFor } from '../../src/ibl/brdf-lut.ts';
 import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
-import { buildStudioEnvironment, createStudioEnvSampler, type StudioEnvironment, type StudioEnvironmentOptions } from '../../src/ibl/studio-env.ts';
+import { buildStudioEnvironment, type StudioEnvironment, type StudioEnvironmentOptions } from '../../src/ibl/studio-env.ts';
 import { STUDIO_ENV_LEVEL_COUNT, studioEnvLod, studioEnvWgslConstants } from '../../src/ibl/studio-env-levels.ts';
 import { STUDIO_ENV_SOURCE_MAX } from '../../src/ibl/studio-env-source.ts';
 
@@ -280,10 +280,9 @@ describe('roughness 0 / 1 / out of range and grazing n·v', () => {
 function lookUp(env: StudioEnvironment, dirs: readonly Vec3[], roughness: readonly number[]): Promise<Float32Array> {
   return lookUpEnvironment(device, {
     include: 'common/studio-env.wgsl',
-    call: 'sample_studio_env(cube, samp, p.xyz, p.w, u.x)',
+    call: 'sample_studio_env(levels, p.xyz, p.w, u.x)',
     prelude: studioEnvWgslConstants(env.levels.length),
     view: env.view,
-    sampler: createStudioEnvSampler(device),
     probes: new Float32Array(dirs.flatMap((d) => roughness.flatMap((r) => [...d, r]))),
     uniform: Float32Array.of(1 / env.scale, 0, 0, 0),
   });

@@ -7,7 +7,7 @@ import { mulberry32 } from '../../scripts/scenes/prng.ts';
 import { toHalf } from '../../src/loader/half.ts';
 import { equirectPixelDirection } from '../../src/ibl/equirect.ts';
 import { createEquirectTexture } from '../../src/ibl/equirect-texture.ts';
-import { buildReferenceEnvironment, createReferenceEnvSampler, type ReferenceEnvironment } from '../../src/ibl/reference-env.ts';
+import { buildReferenceEnvironment, type ReferenceEnvironment } from '../../src/ibl/reference-env.ts';
 import { ggxConeCosine, referenceEnvLevels, referenceEnvMip } from '../../src/ibl/reference-env-levels.ts';
 import {
   downsampleCube, equirectToLogitCube, ggxFilterTexel, logit, referenceEnvironmentCpu, referenceEnvLogit, sigmoid, type CpuCube,
@@ -202,9 +202,8 @@ describe('reference environment build (GPU, Safari-like device)', () => {
 function lookUp(view: GPUTextureView, dirs: readonly Vec3[], roughness: readonly number[]): Promise<Float32Array> {
   return lookUpEnvironment(device, {
     include: 'common/reference-env.wgsl',
-    call: 'sample_reference_env(cube, samp, p.xyz, p.w)',
+    call: 'sample_reference_env(levels, p.xyz, p.w)',
     view,
-    sampler: createReferenceEnvSampler(device),
     probes: new Float32Array(dirs.flatMap((d) => roughness.flatMap((r) => [...d, r]))),
   });
 }
@@ -218,12 +217,12 @@ describe('reference environment lookup (sample_reference_env)', () => {
     // the centres of columns 1 (fx = −0.25) and 2 (fx = +0.25).
     for (let y = 0; y < n; y++) for (let x = 2; x < n; x++) data.fill(0, ((4 * n + y) * n + x) * 4, ((4 * n + y) * n + x) * 4 + 4);
     device.queue.writeTexture({ texture }, data, { bytesPerRow: n * 8, rowsPerImage: n }, [n, n, 6]);
-    const got = await lookUp(texture.createView({ dimension: 'cube' }), [[0, 0, 1]], [0.08]);
+    const got = await lookUp(texture.createView({ dimension: '2d-array' }), [[0, 0, 1]], [0.08]);
     const lerpThenSigmoid = sigmoid(-2), sigmoidThenLerp = (sigmoid(-4) + sigmoid(0)) / 2;
     expect(lerpThenSigmoid).toBeCloseTo(0.1192, 4);
     expect(sigmoidThenLerp).toBeCloseTo(0.259, 3);
-    // Tolerance: linear filtering may quantise the weight (8 fractional bits are allowed): 0.5 ± 1/256.
-    for (const v of got) expect(Math.abs(v - lerpThenSigmoid)).toBeLessThan(2e-3);
+    // cube_load_trilinear weighs in f32 (no 8-bit filtering weights): the logits −4 and 0 are exact in f16.
+    for (const v of got) expect(Math.abs(v - lerpThenSigmoid)).toBeLessThan(1e-5);
     texture.destroy();
   });
 
