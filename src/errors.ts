@@ -36,6 +36,7 @@ export type RelightErrorCode =
   | 'device-lost'
   // rendering settings
   | 'bad-camera'
+  | 'render-unsupported'
   // a bug, not bad input
   | 'internal';
 

@@ -9,7 +9,10 @@ import { formatHdrSummary, summarizeHdr } from '../ibl/rgbe-summary.ts';
 
 const USAGE = `usage: relight inspect <file.ply> [--json]
        relight hdr <file.hdr> [--json] [--pfm out.pfm]
-       relight ibl-report <file.hdr> [--json] [--quick] [--probes N] [--base-size N]`;
+       relight ibl-report <file.hdr> [--json] [--quick] [--probes N] [--base-size N]
+       relight render <scene.ply> --env <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg" --size WxH
+                      --mode reference [--view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
+                      [--env-rotation deg] [--up auto|y|z] [--background black|white|transparent] --out frame.png`;
 
 /** A file on disk as the same chunked ByteSource the worker gets from fetch. */
 function fileSource(path: string): ByteSource & { close(): void } {
@@ -123,6 +126,66 @@ async function iblReportCommand(args: string[]): Promise<void> {
   }
 }
 
+const BACKGROUNDS: Record<string, readonly [number, number, number] | null> = { black: [0, 0, 0], white: [1, 1, 1], transparent: null };
+
+/**
+ * `relight render`: one still frame on this machine's WebGPU adapter (Dawn; SwiftShader without a GPU), written as an
+ * 8-bit PNG. Reference mode stores its sRGB-domain values as they are.
+ */
+async function renderCommand(args: string[]): Promise<void> {
+  const flags = new Map<string, string>();
+  const files: string[] = [];
+  const known = ['--env', '--camera', '--size', '--mode', '--view', '--env-rotation', '--up', '--background', '--out'];
+  for (let i = 0; i < args.length; i++) {
+    const a = args[i];
+    if (a.startsWith('--')) {
+      if (!known.includes(a) || i + 1 >= args.length || flags.has(a)) throw new UsageError(USAGE);
+      flags.set(a, args[++i]);
+    } else files.push(a);
+  }
+  const need = (f: string) => {
+    const v = flags.get(f);
+    if (v === undefined) throw new UsageError(`relight: render needs ${f}`);
+    return v;
+  };
+  if (files.length !== 1) throw new UsageError(USAGE);
+  const size = /^(\d{1,5})x(\d{1,5})$/.exec(need('--size'));
+  const width = size ? Number(size[1]) : 0, height = size ? Number(size[2]) : 0;
+  if (!size || width < 1 || height < 1 || width > 8192 || height > 8192) throw new UsageError('relight: --size takes WxH, each from 1 to 8192');
+  const mode = need('--mode');
+  if (mode !== 'reference') throw new UsageError(`relight: --mode ${mode} is not available (reference is)`);
+  const view = flags.get('--view') ?? 'shaded';
+  const { DEBUG_VIEWS } = await import('../render/shade-pass.ts');
+  if (!(DEBUG_VIEWS as readonly string[]).includes(view)) throw new UsageError(`relight: --view takes one of ${DEBUG_VIEWS.join(', ')}`);
+  const up = flags.get('--up') ?? 'auto';
+  if (!['auto', 'y', 'z'].includes(up)) throw new UsageError('relight: --up takes auto, y or z');
+  const rotation = Number(flags.get('--env-rotation') ?? '0');
+  if (!Number.isFinite(rotation)) throw new UsageError('relight: --env-rotation takes degrees');
+  const backgroundName = flags.get('--background') ?? 'white';
+  if (!(backgroundName in BACKGROUNDS)) throw new UsageError(`relight: --background takes ${Object.keys(BACKGROUNDS).join(', ')}`);
+  const out = need('--out');
+  const { parseCamera } = await import('../render/camera.ts');
+  const camera = parseCamera(need('--camera'), width, height);
+  const { cloud } = await parsePlyFile(files[0]);
+  const environment = await decodeHdrFile(need('--env'));
+  const { createSafariLikeDevice } = await import('../gpu/dawn-node.ts');
+  const { renderStill } = await import('../render/render-scene.ts');
+  const { encode } = await import('fast-png');
+  const { device } = await createSafariLikeDevice('relight render');
+  try {
+    const frame = await renderStill(device, cloud, environment, {
+      camera, mode, view: view as (typeof DEBUG_VIEWS)[number], up: up as 'auto' | 'y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName],
+    });
+    try {
+      writeFileSync(out, encode({ width: frame.width, height: frame.height, data: frame.rgba, channels: 4 }));
+    } catch (e) {
+      throw new UsageError(`relight: cannot write "${out}": ${e instanceof Error ? e.message.split('\n')[0] : String(e)}`);
+    }
+  } finally {
+    device.destroy();
+  }
+}
+
 class UsageError extends Error {}
 
 export async function main(argv: string[]): Promise<number> {
@@ -137,6 +200,9 @@ export async function main(argv: string[]): Promise<number> {
         return 0;
       case 'ibl-report':
         await iblReportCommand(rest);
+        return 0;
+      case 'render':
+        await renderCommand(rest);
         return 0;
       default:
         throw new UsageError(USAGE);

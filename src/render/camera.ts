@@ -25,6 +25,8 @@ export interface CameraMatrices {
   readonly view: Float32Array;
   /** Camera → clip, WebGPU depth range, near/far as given. */
   readonly projection: Float32Array;
+  /** projection · view. */
+  readonly viewProjection: Float32Array;
   /** Focal length in pixels (both axes). */
   readonly focal: number;
 }
@@ -53,7 +55,8 @@ export function cameraMatrices(c: PinholeCamera, near: number, far: number): Cam
   validateCamera(c);
   const view = mat4.lookAt(new Float32Array(16), c.eye as vec3, c.target as vec3, c.up as vec3) as Float32Array;
   const projection = mat4.perspectiveZO(new Float32Array(16), (c.fovyDeg * Math.PI) / 180, c.width / c.height, near, far) as Float32Array;
-  return { view, projection, focal: focalLengthPixels(c) };
+  const viewProjection = mat4.multiply(new Float32Array(16), projection, view) as Float32Array;
+  return { view, projection, viewProjection, focal: focalLengthPixels(c) };
 }
 
 /**

@@ -1,0 +1,166 @@
+// G-buffer pass for surfels (2DGS, Ref-Gaussian): instanced quads from the back-to-front order buffer, the exact
+// 2DGS ray–splat intersection per fragment (refgaussian.md §2.2, §6), premultiplied "over" blending into the
+// G-buffer targets (src = one, dst = one − src_alpha on every target), so each target ends as Σ w·value with
+// w = α·T and .a = 1 − T: the reference's unnormalised sums.
+//
+// Per splat (vertex stage): M = ndc2pix · view_proj · [σ₀t_u | σ₁t_v | p] maps splat-local (u, v, 1) to pixel
+// coordinates (x·w, y·w, w), pixel index space (pixel i's centre at index i), rows T0, T1, T2. Its 3σ bounding box
+// (compute_aabb) is the quad. Per fragment: the pixel's two planes k = x·T2 − T0, l = y·T2 − T1 meet the splat
+// at (u, v) = p.xy/p.z, p = k × l; ρ = min(u² + v², 2·|centre − pixel|²); α = min(0.99, o·exp(−ρ/2)), discarded
+// below 1/255 and where the hit is nearer than 0.2.
+// Prelude: splatLayoutWgsl (RECORD_WORDS, HAS_MATERIAL, SH_*) and SURFEL_NEAR.
+#include "common/splat-record.wgsl"
+#include "render/gbuffer-sh-select.wgsl"
+
+struct Frame {
+  view_proj: mat4x4f,
+  view: mat4x4f,
+  // xyz: camera centre in world space.
+  camera: vec4f,
+  // x, y: target size in pixels.
+  viewport: vec4f,
+}
+
+@group(0) @binding(0) var<storage, read> records: array<u32>;
+@group(0) @binding(1) var<uniform> quantization: Quantization;
+@group(0) @binding(2) var<storage, read> order: array<u32>;
+@group(0) @binding(3) var<uniform> frame: Frame;
+
+struct VsOut {
+  @builtin(position) position: vec4f,
+  @location(0) @interpolate(flat) t0: vec3f,
+  @location(1) @interpolate(flat) t1: vec3f,
+  @location(2) @interpolate(flat) t2: vec3f,
+  // xy: centre of the 3σ box in pixels; z: opacity.
+  @location(3) @interpolate(flat) center_opacity: vec3f,
+  @location(4) @interpolate(flat) base: vec3f,
+  @location(5) @interpolate(flat) normal: vec3f,
+  // x: reflectance, y: roughness.
+  @location(6) @interpolate(flat) material: vec2f,
+  @location(7) @interpolate(flat) albedo: vec3f,
+}
+
+// Clip-space point or vector → pixel-index homogeneous coordinates (x·w, y·w, w): ndc2pix with WebGPU's y up.
+fn clip_to_pixel(c: vec4f) -> vec3f {
+  let size = frame.viewport.xy;
+  return vec3f(0.5 * size.x * c.x + 0.5 * (size.x - 1.0) * c.w, -0.5 * size.y * c.y + 0.5 * (size.y - 1.0) * c.w, c.w);
+}
+
+fn culled() -> VsOut {
+  var out: VsOut;
+  out.position = vec4f(2.0, 2.0, 2.0, 1.0); // outside the clip volume: no fragments
+  return out;
+}
+
+@vertex
+fn vs_main(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> VsOut {
+  let index = order[instance];
+  var w: array<u32, MAX_RECORD_WORDS>;
+  for (var k = 0u; k < RECORD_WORDS; k++) {
+    w[k] = records[index * RECORD_WORDS + k];
+  }
+  let s = decode_splat(w, quantization);
+  let view_depth = -(frame.view * vec4f(s.position, 1.0)).z;
+  if (!(view_depth > SURFEL_NEAR)) {
+    return culled();
+  }
+  let axes = quat_to_mat3(s.rotation);
+  let a = clip_to_pixel(frame.view_proj * vec4f(axes[0] * s.scale.x, 0.0));
+  let b = clip_to_pixel(frame.view_proj * vec4f(axes[1] * s.scale.y, 0.0));
+  let c = clip_to_pixel(frame.view_proj * vec4f(s.position, 1.0));
+  let t0 = vec3f(a.x, b.x, c.x);
+  let t1 = vec3f(a.y, b.y, c.y);
+  let t2 = vec3f(a.z, b.z, c.z);
+  // compute_aabb with cutoff 3: the box of the projected 3σ circle.
+  let temp = vec3f(9.0, 9.0, -1.0);
+  let distance = dot(t2 * t2, temp);
+  if (distance == 0.0) {
+    return culled();
+  }
+  let f = temp / distance;
+  let center = vec2f(dot(f, t0 * t2), dot(f, t1 * t2));
+  let half_extent = center * center - vec2f(dot(f, t0 * t0), dot(f, t1 * t1));
+  let radius = sqrt(max(vec2f(1e-4), half_extent));
+
+  // The normal faces the camera (per splat, from the centre); edge-on splats are dropped.
+  var n = axes[2];
+  let facing = dot(s.position - frame.camera.xyz, n);
+  if (facing == 0.0) {
+    return culled();
+  }
+  n = select(n, -n, facing > 0.0);
+
+  var out: VsOut;
+  let corner = vec2f(f32(vertex & 1u), f32(vertex >> 1u)) * 2.0 - 1.0;
+  let pixel = center + corner * radius;
+  let size = frame.viewport.xy;
+  out.position = vec4f((2.0 * pixel.x + 1.0) / size.x - 1.0, 1.0 - (2.0 * pixel.y + 1.0) / size.y, 0.5, 1.0);
+  out.t0 = t0;
+  out.t1 = t1;
+  out.t2 = t2;
+  out.center_opacity = vec3f(center, s.opacity);
+  out.base = max(s.color + sh_rest_color(index, normalize(s.position - frame.camera.xyz)), vec3f(0.0));
+  out.normal = n;
+  out.material = vec2f(s.reflectance, s.roughness);
+  out.albedo = s.albedo;
+  return out;
+}
+
+struct Hit {
+  alpha: f32,
+  depth: f32,
+}
+
+// α and depth of the splat at this fragment's pixel; α = 0 where the reference skips the pixel.
+fn intersect(in: VsOut) -> Hit {
+  let pixel = in.position.xy - 0.5;
+  let k = pixel.x * in.t2 - in.t0;
+  let l = pixel.y * in.t2 - in.t1;
+  let p = cross(k, l);
+  var hit = Hit(0.0, 0.0);
+  if (p.z == 0.0) {
+    return hit;
+  }
+  let uv = p.xy / p.z;
+  let d = in.center_opacity.xy - pixel;
+  let rho = min(dot(uv, uv), 2.0 * dot(d, d));
+  hit.depth = uv.x * in.t2.x + uv.y * in.t2.y + in.t2.z;
+  let alpha = min(0.99, in.center_opacity.z * exp(-0.5 * rho));
+  if (hit.depth >= SURFEL_NEAR && alpha >= 1.0 / 255.0) {
+    hit.alpha = alpha;
+  }
+  return hit;
+}
+
+struct MaterialTargets {
+  @location(0) base: vec4f,
+  @location(1) normal: vec4f,
+  @location(2) albedo: vec4f,
+  // reflectance, roughness, view depth (all ·α), α.
+  @location(3) surface: vec4f,
+}
+
+@fragment
+fn fs_material(in: VsOut) -> MaterialTargets {
+  let hit = intersect(in);
+  if (hit.alpha == 0.0) {
+    discard;
+  }
+  let a = hit.alpha;
+  var out: MaterialTargets;
+  out.base = vec4f(in.base * a, a);
+  out.normal = vec4f(in.normal * a, a);
+  out.albedo = vec4f(in.albedo * a, a);
+  out.surface = vec4f(in.material * a, hit.depth * a, a);
+  return out;
+}
+
+// Scenes without material: the colour target alone.
+@fragment
+fn fs_color(in: VsOut) -> @location(0) vec4f {
+  let hit = intersect(in);
+  if (hit.alpha == 0.0) {
+    discard;
+  }
+  return vec4f(in.base * hit.alpha, hit.alpha);
+}

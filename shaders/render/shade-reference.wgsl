@@ -1,0 +1,93 @@
+// Shading pass, `reference` mode: Ref-Gaussian's render_surfel per pixel on the G-buffer's unnormalised sums
+// (refgaussian.md §2.3), fullscreen, once per pixel:
+//   normal = N/max(α, 1e-6) (not renormalised), w_o = −ray, NdotV = w_o·normal, R = normalize(2·normal·NdotV − w_o),
+//   (A, B) = LUT(clamp(NdotV), clamp(rough)), light = sigmoid(trilinear logits at R, get_mip(rough)),
+//   final = (1 − refl)·base + light·α·((0.04(1 − refl) + albedo·refl)·A + B) + bg·(1 − α), clamped to [0, 1],
+// in the training images' sRGB domain (no tone map, no OETF). Debug views replace `final` (VIEW, below).
+#include "common/reference-env.wgsl"
+
+struct Shade {
+  // Columns of the camera → world rotation (xyz), camera centre in w of the first three.
+  camera_x: vec4f,
+  camera_y: vec4f,
+  camera_z: vec4f,
+  camera_pos: vec4f,
+  // Environment rotation (world → environment), columns.
+  env_x: vec4f,
+  env_y: vec4f,
+  env_z: vec4f,
+  // rgb: background colour; w: 1 to draw it, 0 for transparent.
+  background: vec4f,
+  // x, y: size in pixels; z: focal length in pixels; w: depth-view scale (1/far).
+  viewport: vec4f,
+}
+
+// The debug view, a pipeline constant: each view is its own pipeline, so no pixel pays for a branch.
+override VIEW: u32 = 0u;
+
+const VIEW_SHADED: u32 = 0u;
+const VIEW_BASE: u32 = 1u;
+const VIEW_NORMAL: u32 = 2u;
+const VIEW_ROUGHNESS: u32 = 3u;
+const VIEW_REFLECTANCE: u32 = 4u;
+const VIEW_ALBEDO: u32 = 5u;
+const VIEW_ENV_AT_R: u32 = 6u;
+const VIEW_ALPHA: u32 = 7u;
+const VIEW_DEPTH: u32 = 8u;
+
+@group(0) @binding(0) var gbuffer_base: texture_2d<f32>;
+@group(0) @binding(1) var gbuffer_normal: texture_2d<f32>;
+@group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
+@group(0) @binding(3) var gbuffer_surface: texture_2d<f32>;
+@group(0) @binding(4) var env_levels: texture_2d_array<f32>;
+@group(0) @binding(5) var brdf_lut: texture_2d<f32>;
+@group(0) @binding(6) var lut_sampler: sampler;
+@group(0) @binding(7) var<uniform> u: Shade;
+
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {
+  // One triangle covering the viewport.
+  return vec4f(f32(i & 1u) * 4.0 - 1.0, f32(i >> 1u) * 4.0 - 1.0, 0.0, 1.0);
+}
+
+// World-space direction of the camera ray through the centre of pixel (col, row), row 0 at the top.
+fn pixel_ray(pixel: vec2f) -> vec3f {
+  let c = vec3f((pixel.x - 0.5 * u.viewport.x) / u.viewport.z, -(pixel.y - 0.5 * u.viewport.y) / u.viewport.z, -1.0);
+  return normalize(c.x * u.camera_x.xyz + c.y * u.camera_y.xyz + c.z * u.camera_z.xyz);
+}
+
+@fragment
+fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
+  let texel = vec2i(frag.xy);
+  let base = textureLoad(gbuffer_base, texel, 0);
+  let normal_sum = textureLoad(gbuffer_normal, texel, 0).xyz;
+  let albedo = textureLoad(gbuffer_albedo, texel, 0).xyz;
+  let surface = textureLoad(gbuffer_surface, texel, 0);
+  let alpha = base.a;
+  let refl = surface.x;
+  let rough = surface.y;
+
+  let w_o = -pixel_ray(frag.xy);
+  let n = normal_sum / max(alpha, 1e-6);
+  let nov = dot(w_o, n);
+  let r = normalize(2.0 * n * nov - w_o);
+  let env_r = mat3x3f(u.env_x.xyz, u.env_y.xyz, u.env_z.xyz) * r;
+  let light = sample_reference_env(env_levels, env_r, rough);
+  let fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;
+  let spec_weight = (0.04 * (1.0 - refl) + albedo * refl) * fg.x + fg.y;
+  let bg = u.background.rgb * u.background.w;
+  var color = (1.0 - refl) * base.rgb + light * alpha * spec_weight + bg * (1.0 - alpha);
+  switch VIEW {
+    case VIEW_BASE: { color = base.rgb; }
+    case VIEW_NORMAL: { color = n * 0.5 + 0.5; }
+    case VIEW_ROUGHNESS: { color = vec3f(rough); }
+    case VIEW_REFLECTANCE: { color = vec3f(refl); }
+    case VIEW_ALBEDO: { color = albedo; }
+    case VIEW_ENV_AT_R: { color = light; }
+    case VIEW_ALPHA: { color = vec3f(alpha); }
+    case VIEW_DEPTH: { color = vec3f(surface.z / max(alpha, 1e-6) * u.viewport.w); }
+    default: {}
+  }
+  let out_alpha = select(alpha, 1.0, u.background.w > 0.0);
+  return vec4f(clamp(color, vec3f(0.0), vec3f(1.0)), out_alpha);
+}

@@ -1,0 +1,98 @@
+import { composeWgsl } from '../gpu/wgsl-compose.ts';
+import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
+import { splatLayoutWgsl } from '../loader/splat-layout.ts';
+import type { SplatBuffers } from './splat-buffers.ts';
+
+/**
+ * The G-buffer pass (surfel scenes): premultiplied "over" blending of every visible splat, back to front, into
+ *   base   = (Σw·base, α)              normal = (Σw·n_world, α)
+ *   albedo = (Σw·albedo, α)            surface = (Σw·refl, Σw·rough, Σw·depth, α)
+ * as rgba16float (4 × 8 B = 32 B per pixel: the default maxColorAttachmentBytesPerSample). Scenes without material
+ * (2DGS) get the base target alone. One pipeline per (kind, SH degree): the SH stream is bound only when the scene
+ * has one, the material targets only when it has material; no per-pixel branch on what the scene lacks.
+ */
+export const GBUFFER_FORMAT: GPUTextureFormat = 'rgba16float';
+export type GBufferTarget = 'base' | 'normal' | 'albedo' | 'surface';
+export const MATERIAL_TARGETS: readonly GBufferTarget[] = ['base', 'normal', 'albedo', 'surface'];
+export const COLOR_TARGETS: readonly GBufferTarget[] = ['base'];
+/** The reference's near cull: centres and hits nearer than this (view depth) are skipped. */
+export const SURFEL_NEAR = 0.2;
+/** Frame uniform: view_proj, view (2 × 64 B), camera (16 B), viewport (16 B). */
+export const GBUFFER_FRAME_BYTES = 160;
+
+export interface GBufferFrame {
+  readonly viewProjection: Float32Array;
+  readonly view: Float32Array;
+  readonly cameraPosition: readonly [number, number, number];
+  readonly width: number;
+  readonly height: number;
+}
+
+const BLEND: GPUBlendState = {
+  color: { srcFactor: 'one', dstFactor: 'one-minus-src-alpha', operation: 'add' },
+  alpha: { srcFactor: 'one', dstFactor: 'one-minus-src-alpha', operation: 'add' },
+};
+
+export class GBufferPass {
+  readonly targets: readonly GBufferTarget[];
+  private readonly device: GPUDevice;
+  private readonly splats: SplatBuffers;
+  private readonly pipeline: GPURenderPipeline;
+  private readonly frameBuffer: GPUBuffer;
+  private readonly bindGroup: GPUBindGroup;
+
+  constructor(device: GPUDevice, splats: SplatBuffers) {
+    if (splats.kind === '3dgs') throw new Error('GBufferPass: 3D Gaussians need the EWA pass, not the surfel pass');
+    this.device = device;
+    this.splats = splats;
+    const material = splats.kind === 'ref-gaussian';
+    this.targets = material ? MATERIAL_TARGETS : COLOR_TARGETS;
+    const sources = {
+      ...SHADER_SOURCES,
+      'render/gbuffer-sh-select.wgsl': splats.shDegree > 0 ? '#include "render/gbuffer-sh.wgsl"\n' : '#include "render/gbuffer-no-sh.wgsl"\n',
+    };
+    const prelude = `${splatLayoutWgsl(splats.kind, splats.shDegree)}const SURFEL_NEAR: f32 = ${SURFEL_NEAR};\n`;
+    const module = device.createShaderModule({ label: `GBufferPass.${splats.kind}.sh${splats.shDegree}`, code: composeWgsl('render/gbuffer-surfel.wgsl', sources, prelude) });
+    this.pipeline = device.createRenderPipeline({
+      label: `GBufferPass.${splats.kind}.sh${splats.shDegree}`,
+      layout: 'auto',
+      vertex: { module, entryPoint: 'vs_main' },
+      fragment: { module, entryPoint: material ? 'fs_material' : 'fs_color', targets: this.targets.map(() => ({ format: GBUFFER_FORMAT, blend: BLEND })) },
+      primitive: { topology: 'triangle-strip' },
+    });
+    this.frameBuffer = device.createBuffer({ label: 'GBufferPass.frame', size: GBUFFER_FRAME_BYTES, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    const entries: GPUBindGroupEntry[] = [
+      { binding: 0, resource: { buffer: splats.records } },
+      { binding: 1, resource: { buffer: splats.quantization } },
+      { binding: 2, resource: { buffer: splats.order } },
+      { binding: 3, resource: { buffer: this.frameBuffer } },
+    ];
+    if (splats.shRest) entries.push({ binding: 4, resource: { buffer: splats.shRest } });
+    this.bindGroup = device.createBindGroup({ label: 'GBufferPass.bindGroup', layout: this.pipeline.getBindGroupLayout(0), entries });
+  }
+
+  /** Writes the frame uniform and records the pass into `encoder`, clearing the targets (views in `targets` order). */
+  encode(encoder: GPUCommandEncoder, views: readonly GPUTextureView[], frame: GBufferFrame): void {
+    if (views.length !== this.targets.length) throw new Error(`GBufferPass: ${views.length} target views for ${this.targets.length} targets`);
+    const u = new Float32Array(GBUFFER_FRAME_BYTES / 4);
+    u.set(frame.viewProjection, 0);
+    u.set(frame.view, 16);
+    u.set(frame.cameraPosition, 32);
+    u.set([frame.width, frame.height], 36);
+    this.device.queue.writeBuffer(this.frameBuffer, 0, u);
+    const pass = encoder.beginRenderPass({
+      label: 'GBufferPass',
+      colorAttachments: views.map((view) => ({ view, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } })),
+    });
+    if (this.splats.visibleCount > 0) {
+      pass.setPipeline(this.pipeline);
+      pass.setBindGroup(0, this.bindGroup);
+      pass.draw(4, this.splats.visibleCount);
+    }
+    pass.end();
+  }
+
+  destroy(): void {
+    this.frameBuffer.destroy();
+  }
+}

@@ -1,0 +1,78 @@
+import type { SplatCloud } from '../loader/splat-cloud.ts';
+import { packSplats } from '../loader/splat-packing.ts';
+import { DepthSorter } from '../loader/depth-sort.ts';
+import { guessUpAxis, type UpAxis } from '../loader/up-axis.ts';
+import type { HdrImage } from '../ibl/rgbe-image.ts';
+import { buildEnvironmentMaps, destroyEnvironmentMaps } from '../ibl/environment.ts';
+import { RelightError } from '../errors.ts';
+import { readRgba8Texture } from '../gpu/read-rgba8-texture.ts';
+import { SplatBuffers } from './splat-buffers.ts';
+import { ReferenceSurfelRenderer } from './surfel-renderer.ts';
+import { SURFEL_NEAR } from './gbuffer-pass.ts';
+import { cameraMatrices, type PinholeCamera } from './camera.ts';
+import type { DebugView } from './shade-pass.ts';
+
+/**
+ * One still frame of a scene under an environment, start to finish on a given device (what `relight render` and
+ * the render tests run): pack → precise depth sort → upload → environment maps for the mode → render graph → RGBA8.
+ * DOM-free: the same code runs under Dawn in Node and in a browser.
+ */
+export interface StillRenderOptions {
+  readonly camera: PinholeCamera;
+  readonly mode: 'reference';
+  readonly view?: DebugView;
+  /** 'auto' uses the loader's guess. */
+  readonly up?: UpAxis | 'auto';
+  /** Environment yaw about the up axis, degrees. */
+  readonly envRotationDeg?: number;
+  /** Solid colour in [0, 1], or null for transparent. */
+  readonly background?: readonly [number, number, number] | null;
+}
+
+export interface StillRender {
+  readonly width: number;
+  readonly height: number;
+  /** RGBA, row 0 at the top. */
+  readonly rgba: Uint8Array;
+  readonly upAxis: UpAxis;
+  readonly visibleSplats: number;
+}
+
+export async function renderStill(device: GPUDevice, cloud: SplatCloud, environment: HdrImage, options: StillRenderOptions): Promise<StillRender> {
+  if (cloud.kind !== 'ref-gaussian') {
+    throw new RelightError('render-unsupported', `reference mode renders Ref-Gaussian scenes (with material); this scene is ${cloud.kind}`);
+  }
+  const { camera } = options;
+  const upAxis = !options.up || options.up === 'auto' ? guessUpAxis(cloud).axis : options.up;
+  const packed = packSplats(cloud);
+  const splats = new SplatBuffers(device, {
+    kind: packed.kind, count: packed.count, shDegree: packed.shDegree, quantization: packed.quantization,
+    records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null,
+  });
+  const maps = buildEnvironmentMaps(device, environment, 'reference');
+  const output = device.createTexture({ label: 'renderStill.output', size: [camera.width, camera.height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+  let renderer: ReferenceSurfelRenderer | null = null;
+  try {
+    if (maps.mode !== 'reference') throw new RelightError('internal', 'reference maps expected');
+    const order = new Uint32Array(packed.count);
+    const { visible } = new DepthSorter(packed.streams.centers.data).sort(cameraMatrices(camera, 0.01, 1e4).view, 'precise', order, SURFEL_NEAR);
+    splats.setOrder(order, visible);
+    renderer = new ReferenceSurfelRenderer(device, splats, maps.environment, maps.brdfLut, 'rgba8unorm');
+    const extent = Math.max(...[0, 1, 2].map((a) => packed.quantization.extent[a]));
+    const distance = Math.hypot(...[0, 1, 2].map((a) => camera.eye[a] - (packed.quantization.min[a] + packed.quantization.extent[a] / 2)));
+    renderer.render({
+      camera,
+      orientation: { up: upAxis, yaw: ((options.envRotationDeg ?? 0) * Math.PI) / 180 },
+      settings: { view: options.view ?? 'shaded', background: options.background === undefined ? [1, 1, 1] : options.background, depthFar: distance + extent },
+      orderVersion: 1,
+      output,
+    });
+    const rgba = await readRgba8Texture(device, output);
+    return { width: camera.width, height: camera.height, rgba, upAxis, visibleSplats: visible };
+  } finally {
+    renderer?.destroy();
+    output.destroy();
+    splats.destroy();
+    destroyEnvironmentMaps(maps);
+  }
+}

@@ -1,0 +1,112 @@
+import { RenderGraph } from './render-graph.ts';
+import { GBUFFER_FORMAT, GBufferPass, MATERIAL_TARGETS } from './gbuffer-pass.ts';
+import { ReferenceShadePass, type DebugView } from './shade-pass.ts';
+import { cameraMatrices, type PinholeCamera } from './camera.ts';
+import type { SplatBuffers } from './splat-buffers.ts';
+import type { ReferenceEnvironment } from '../ibl/reference-env.ts';
+import { environmentRotation, type EnvironmentOrientation } from '../ibl/environment-rotation.ts';
+
+/**
+ * `reference` mode for a Ref-Gaussian scene, as a render graph of two passes:
+ *   gbuffer (surfels → 4 × rgba16float transients) → shade (fullscreen, → the output texture).
+ * The depth-sorted order is uploaded to `splats` by the caller (SplatBuffers.setOrder) and bumps `orderVersion`.
+ * Nothing is recorded when camera, environment orientation, settings, order and size are all unchanged.
+ */
+export interface ReferenceRenderSettings {
+  readonly view: DebugView;
+  /** Background colour in [0, 1] (the reference uses white or black), or null for transparent. */
+  readonly background: readonly [number, number, number] | null;
+  /** Depth view: depth / far. */
+  readonly depthFar: number;
+}
+
+export interface ReferenceRenderInputs {
+  readonly camera: PinholeCamera;
+  readonly orientation: EnvironmentOrientation;
+  readonly settings: ReferenceRenderSettings;
+  /** Bump when a new order was uploaded. */
+  readonly orderVersion: number;
+  readonly output: GPUTexture;
+}
+
+/** Clip planes for the G-buffer's projection: only x and y of clip space are used (the pass ignores clip depth). */
+const NEAR = 0.01, FAR = 1e4;
+
+export class ReferenceSurfelRenderer {
+  private readonly gbuffer: GBufferPass;
+  private readonly shade: ReferenceShadePass;
+  private readonly graph: RenderGraph<ReferenceRenderInputs>;
+  private readonly environment: ReferenceEnvironment;
+  private readonly brdfLut: GPUTexture;
+
+  constructor(device: GPUDevice, splats: SplatBuffers, environment: ReferenceEnvironment, brdfLut: GPUTexture, outputFormat: GPUTextureFormat) {
+    if (splats.kind !== 'ref-gaussian') throw new Error('ReferenceSurfelRenderer: the scene has no material (reference shading needs Ref-Gaussian splats)');
+    this.gbuffer = new GBufferPass(device, splats);
+    this.shade = new ReferenceShadePass(device, outputFormat);
+    this.environment = environment;
+    this.brdfLut = brdfLut;
+    const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING;
+    const gbufferNames = MATERIAL_TARGETS.map((t) => `gbuffer.${t}`);
+    this.graph = new RenderGraph<ReferenceRenderInputs>(device, {
+      label: 'ReferenceSurfelRenderer',
+      imports: ['output'],
+      outputs: ['output'],
+      passes: [
+        {
+          name: 'gbuffer',
+          transients: Object.fromEntries(gbufferNames.map((n) => [n, { format: GBUFFER_FORMAT, usage }])),
+          writes: gbufferNames,
+          execute: (encoder, resources, ctx) => {
+            const { camera } = ctx.settings;
+            const m = cameraMatrices(camera, NEAR, FAR);
+            this.gbuffer.encode(encoder, gbufferNames.map((n) => resources.view(n)), {
+              viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye as [number, number, number], width: ctx.size.width, height: ctx.size.height,
+            });
+          },
+        },
+        {
+          name: 'shade',
+          reads: gbufferNames,
+          writes: ['output'],
+          execute: (encoder, resources, ctx) => {
+            const { camera, orientation, settings } = ctx.settings;
+            const m = cameraMatrices(camera, NEAR, FAR);
+            this.shade.encode(encoder, resources.view('output'), {
+              gbuffer: gbufferNames.map((n) => resources.view(n)),
+              environment: this.environment.view,
+              brdfLut: this.brdfLut,
+            }, {
+              view: m.view, cameraPosition: camera.eye as [number, number, number], focal: m.focal, width: ctx.size.width, height: ctx.size.height,
+              environmentRotation: environmentRotation(orientation), background: settings.background, far: settings.depthFar,
+            }, settings.view);
+          },
+        },
+      ],
+    });
+  }
+
+  /** The graph's compiled plan (passes run, transients held), for tests and benches. */
+  get plan() {
+    return this.graph.plan;
+  }
+
+  /** Renders into `inputs.output` if anything changed; returns whether work was submitted. */
+  render(inputs: ReferenceRenderInputs): boolean {
+    const { camera } = inputs;
+    if (inputs.output.width !== camera.width || inputs.output.height !== camera.height) {
+      throw new Error(`ReferenceSurfelRenderer: output is ${inputs.output.width}×${inputs.output.height}, camera ${camera.width}×${camera.height}`);
+    }
+    return this.graph.frame({
+      settings: inputs,
+      size: { width: camera.width, height: camera.height },
+      version: { camera, orientation: inputs.orientation, settings: inputs.settings, order: inputs.orderVersion, output: inputs.output },
+      imports: { output: inputs.output },
+    });
+  }
+
+  destroy(): void {
+    this.graph.dispose();
+    this.gbuffer.destroy();
+    this.shade.destroy();
+  }
+}
