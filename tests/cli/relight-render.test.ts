@@ -1,0 +1,64 @@
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { execFile } from 'node:child_process';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+import { decode } from 'fast-png';
+import { generateScenes } from '../../scripts/generate-scenes.ts';
+
+const repo = resolve(import.meta.dirname, '../..');
+const guitar = resolve(repo, '../shared/scenes/guitar.ply');
+const studio = join(repo, 'public/hdri/studio.hdr');
+const camera = 'eye=0,0.2,4;target=0,0,0;up=0,1,0;fovy=35';
+let dir: string;
+
+function relight(...args: string[]): Promise<{ code: number; stdout: string; stderr: string }> {
+  return new Promise((done) => {
+    execFile(process.execPath, [join(repo, 'bin/relight.mjs'), ...args], { cwd: repo }, (error, stdout, stderr) => {
+      done({ code: error ? (typeof error.code === 'number' ? error.code : 1) : 0, stdout, stderr });
+    });
+  });
+}
+
+beforeAll(async () => {
+  dir = mkdtempSync(join(tmpdir(), 'relight-render-'));
+  await generateScenes(dir);
+}, 60_000);
+afterAll(() => rmSync(dir, { recursive: true, force: true }));
+
+describe('relight render', () => {
+  it('writes an 8-bit RGBA PNG of the chrome sphere in front of the background', async () => {
+    const out = join(dir, 'chrome.png');
+    const { code, stderr } = await relight('render', join(dir, 'chrome-sphere.ply'), '--env', studio, '--camera', camera, '--size', '48x40', '--mode', 'reference', '--background', 'black', '--out', out);
+    expect(code, stderr).toBe(0);
+    const png = decode(readFileSync(out));
+    expect([png.width, png.height, png.channels, png.depth]).toEqual([48, 40, 4, 8]);
+    const px = (x: number, y: number) => Array.from(png.data.subarray((y * 48 + x) * 4, (y * 48 + x) * 4 + 4));
+    expect(px(0, 0)).toEqual([0, 0, 0, 255]); // the corner sees the black background
+    const centre = px(24, 20);
+    expect(centre[3]).toBe(255);
+    expect(centre[0] + centre[1] + centre[2]).toBeGreaterThan(0); // the sphere reflects the studio
+  }, 120_000);
+
+  it.each([
+    [['--size', '0x10'], /--size takes WxH/],
+    [['--mode', 'studio'], /--mode studio is not available/],
+    [['--view', 'bogus'], /--view takes one of/],
+    [['--camera', 'eye=0,0,0;target=0,0,0;up=0,1,0;fovy=35'], /bad-camera: eye and target are the same point/],
+    [['--camera', 'eye=0,0,4;target=0,0,0;up=0,1,0;fovy=200'], /bad-camera: fovy must be in/],
+    [['--up', 'x'], /--up takes auto, y or z/],
+  ])('exits 2 with one line on stderr for %j', async (override, message) => {
+    const base: Record<string, string> = { '--env': studio, '--camera': camera, '--size': '8x8', '--mode': 'reference', '--out': join(dir, 'x.png') };
+    base[override[0]] = override[1];
+    const { code, stderr } = await relight('render', join(dir, 'chrome-sphere.ply'), ...Object.entries(base).flat());
+    expect(code).toBe(2);
+    expect(stderr.trim().split('\n')).toHaveLength(1);
+    expect(stderr).toMatch(message);
+  });
+
+  it('refuses a scene without material in reference mode with a typed error', async () => {
+    const { code, stderr } = await relight('render', guitar, '--env', studio, '--camera', camera, '--size', '8x8', '--mode', 'reference', '--out', join(dir, 'g.png'));
+    expect(code).toBe(2);
+    expect(stderr).toMatch(/render-unsupported: .*3dgs/);
+  });
+});
