@@ -7,7 +7,7 @@
 // coordinates (x·w, y·w, w), pixel index space (pixel i's centre at index i), rows T0, T1, T2. Its 3σ bounding box
 // (compute_aabb) is the quad. Per fragment: the pixel's two planes k = x·T2 − T0, l = y·T2 − T1 meet the splat
 // at (u, v) = p.xy/p.z, p = k × l; ρ = min(u² + v², 2·|centre − pixel|²); α = min(0.99, o·exp(−ρ/2)), discarded
-// below 1/255 and where the hit is nearer than 0.2.
+// below 1/255 and where the hit (the centre, where the low-pass term wins) is nearer than 0.2.
 // Prelude: splatLayoutWgsl (RECORD_WORDS, HAS_MATERIAL, SH_*) and SURFEL_NEAR.
 #include "common/splat-record.wgsl"
 #include "render/gbuffer-sh-select.wgsl"
@@ -80,7 +80,8 @@ fn vs_main(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance
   let f = temp / distance;
   let center = vec2f(dot(f, t0 * t2), dot(f, t1 * t2));
   let half_extent = center * center - vec2f(dot(f, t0 * t0), dot(f, t1 * t1));
-  let radius = sqrt(max(vec2f(1e-4), half_extent));
+  // At least 3·0.7071 px (the reference's cutoff · FilterSize): the low-pass blob of a sub-pixel splat.
+  let radius = max(sqrt(max(vec2f(1e-4), half_extent)), vec2f(3.0 * 0.70710678));
 
   // The normal faces the camera (per splat, from the centre); edge-on splats are dropped.
   var n = axes[2];
@@ -123,8 +124,11 @@ fn intersect(in: VsOut) -> Hit {
   }
   let uv = p.xy / p.z;
   let d = in.center_opacity.xy - pixel;
-  let rho = min(dot(uv, uv), 2.0 * dot(d, d));
-  hit.depth = uv.x * in.t2.x + uv.y * in.t2.y + in.t2.z;
+  let rho3d = dot(uv, uv);
+  let rho2d = 2.0 * dot(d, d);
+  let rho = min(rho3d, rho2d);
+  // Where the low-pass term wins, the reference takes the centre's depth (forward.cu).
+  hit.depth = select(in.t2.z, uv.x * in.t2.x + uv.y * in.t2.y + in.t2.z, rho3d <= rho2d);
   let alpha = min(0.99, in.center_opacity.z * exp(-0.5 * rho));
   if (hit.depth >= SURFEL_NEAR && alpha >= 1.0 / 255.0) {
     hit.alpha = alpha;

@@ -1,0 +1,168 @@
+// The GPU reference-mode renderer (G-buffer + shading passes through the render graph) against the float64 CPU
+// reference renderer (tests/render/cpu-reference/, written from refgaussian.md, not from the GPU code), on the
+// generated scenes at 128×128 under two bundled HDRIs: PSNR ≥ 40 dB for the shaded image and every debug view.
+// The CPU side reads the environment through the float64 twin of the runtime lookup, from the same texels.
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { readFileSync } from 'node:fs';
+import { join, resolve } from 'node:path';
+import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
+import { withErrorScopes } from '../gpu/webgpu-common.ts';
+import { SCENES, encodePly } from '../../scripts/generate-scenes.ts';
+import { parsePly } from '../../src/loader/ply-parser.ts';
+import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
+import { packSplats } from '../../src/loader/splat-packing.ts';
+import { DepthSorter } from '../../src/loader/depth-sort.ts';
+import { SplatBuffers } from '../../src/render/splat-buffers.ts';
+import { ReferenceSurfelRenderer } from '../../src/render/surfel-renderer.ts';
+import { SURFEL_NEAR } from '../../src/render/gbuffer-pass.ts';
+import { DEBUG_VIEWS, type DebugView } from '../../src/render/shade-pass.ts';
+import { cameraMatrices, type PinholeCamera } from '../../src/render/camera.ts';
+import { decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
+import { buildEnvironmentMaps, type EnvironmentMaps } from '../../src/ibl/environment.ts';
+import { environmentRotation, rotateDirection, type EnvironmentOrientation } from '../../src/ibl/environment-rotation.ts';
+import { BRDF_LUT_SIZE } from '../../src/ibl/brdf-lut.ts';
+import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
+import { readRgba8Texture } from '../../src/gpu/read-rgba8-texture.ts';
+import { renderReferenceCpu, type CpuRenderResult } from './cpu-reference/index.ts';
+import { referenceLight, type CubeLevel } from './cpu-cube-lookup.ts';
+
+const repo = resolve(import.meta.dirname, '../..');
+const SIZE = 128;
+const BACKGROUND: [number, number, number] = [1, 1, 1];
+let device: GPUDevice;
+const maps = new Map<string, { maps: EnvironmentMaps; levels: CubeLevel[] }>();
+let lut: Float32Array;
+
+beforeAll(async () => {
+  ({ device } = await createSafariLikeDevice('reference render'));
+  for (const name of ['park', 'studio']) {
+    const image = decodeRgbe(new Uint8Array(readFileSync(join(repo, 'public/hdri', `${name}.hdr`))));
+    const m = buildEnvironmentMaps(device, image, 'reference');
+    if (m.mode !== 'reference') throw new Error('reference maps expected');
+    const levels: CubeLevel[] = [];
+    for (const l of m.environment.levels) levels.push({ size: l.size, data: await readHalfTextureLevel(device, m.environment.texture, 4, l.level) });
+    maps.set(name, { maps: m, levels });
+  }
+  lut = await readHalfTextureLevel(device, maps.get('park')!.maps.brdfLut, 2, 0);
+}, 180_000);
+afterAll(() => device?.destroy());
+
+/** The LUT as the GPU's linear, clamp-to-edge sampler reads it (texel centres at (i + ½)/256). */
+function lutLookup(nov: number, rough: number): [number, number] {
+  const n = BRDF_LUT_SIZE;
+  const x = Math.min(n - 1, Math.max(0, nov * n - 0.5)), y = Math.min(n - 1, Math.max(0, rough * n - 0.5));
+  const x0 = Math.floor(x), y0 = Math.floor(y), x1 = Math.min(n - 1, x0 + 1), y1 = Math.min(n - 1, y0 + 1);
+  const tx = x - x0, ty = y - y0;
+  const at = (c: number, r: number, k: number) => lut[(r * n + c) * 2 + k];
+  return [0, 1].map((k) => (at(x0, y0, k) * (1 - tx) + at(x1, y0, k) * tx) * (1 - ty) + (at(x0, y1, k) * (1 - tx) + at(x1, y1, k) * tx) * ty) as [number, number];
+}
+
+function loadScene(name: string): SplatCloud {
+  const entry = SCENES.find((s) => s.name === name)!;
+  return parsePly(encodePly(entry.build())).cloud;
+}
+
+/** A camera that frames the scene's bounds from the front and a little above (along its up axis). */
+function frame(cloud: SplatCloud, up: 'y' | 'z'): PinholeCamera {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < cloud.count; i++) for (let a = 0; a < 3; a++) {
+    lo[a] = Math.min(lo[a], cloud.positions[i * 3 + a]);
+    hi[a] = Math.max(hi[a], cloud.positions[i * 3 + a]);
+  }
+  const c = lo.map((l, a) => (l + hi[a]) / 2) as [number, number, number];
+  const r = Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) / 2;
+  const d = r / Math.tan((20 * Math.PI) / 180) * 1.05;
+  const eye: [number, number, number] = up === 'y' ? [c[0] + 0.35 * d, c[1] + 0.3 * d, c[2] + 0.88 * d] : [c[0] + 0.35 * d, c[1] - 0.88 * d, c[2] + 0.3 * d];
+  return { eye, target: c, up: up === 'y' ? [0, 1, 0] : [0, 0, 1], fovyDeg: 40, width: SIZE, height: SIZE };
+}
+
+interface Case {
+  gpu: Map<DebugView, Uint8Array>;
+  cpu: CpuRenderResult;
+  far: number;
+}
+
+async function renderBoth(scene: string, hdr: string, up: 'y' | 'z', yawDeg: number): Promise<Case> {
+  const cloud = loadScene(scene);
+  const camera = frame(cloud, up);
+  const env = maps.get(hdr)!;
+  if (env.maps.mode !== 'reference') throw new Error('reference maps expected');
+  const orientation: EnvironmentOrientation = { up, yaw: (yawDeg * Math.PI) / 180 };
+  const far = 2 * Math.hypot(...camera.eye.map((e, a) => e - camera.target[a]));
+  const packed = packSplats(cloud);
+  const splats = new SplatBuffers(device, {
+    kind: packed.kind, count: packed.count, shDegree: packed.shDegree, quantization: packed.quantization,
+    records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null,
+  });
+  const order = new Uint32Array(packed.count);
+  const { visible } = new DepthSorter(packed.streams.centers.data).sort(cameraMatrices(camera, 0.01, 1e4).view, 'precise', order, SURFEL_NEAR);
+  splats.setOrder(order, visible);
+  const renderer = new ReferenceSurfelRenderer(device, splats, env.maps.environment, env.maps.brdfLut, 'rgba8unorm');
+  const output = device.createTexture({ size: [SIZE, SIZE], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+  const gpu = new Map<DebugView, Uint8Array>();
+  for (const view of DEBUG_VIEWS) {
+    await withErrorScopes(device, `render ${view}`, () => renderer.render({ camera, orientation, settings: { view, background: BACKGROUND, depthFar: far }, orderVersion: 1, output }));
+    gpu.set(view, await readRgba8Texture(device, output));
+  }
+  renderer.destroy();
+  output.destroy();
+  splats.destroy();
+  const m = environmentRotation(orientation);
+  const cpu = renderReferenceCpu(cloud, camera, { light: (d, r) => referenceLight(env.levels, rotateDirection(m, d), r), lut: lutLookup, background: BACKGROUND });
+  return { gpu, cpu, far };
+}
+
+/** What the GPU's debug view shows, from the CPU result: rgb in [0, 1] per pixel. */
+function cpuView(c: CpuRenderResult, view: DebugView, far: number): Float64Array {
+  const n = c.width * c.height;
+  const out = new Float64Array(n * 3);
+  const clamp = (x: number) => Math.min(1, Math.max(0, x));
+  for (let i = 0; i < n; i++) {
+    for (let k = 0; k < 3; k++) {
+      let v: number;
+      switch (view) {
+        case 'shaded': v = c.shaded[i * 3 + k]; break;
+        case 'base': v = c.base[i * 3 + k]; break;
+        case 'normal': v = c.normal[i * 3 + k] * 0.5 + 0.5; break;
+        case 'roughness': v = c.roughness[i]; break;
+        case 'reflectance': v = c.reflectance[i]; break;
+        case 'albedo': v = c.albedo[i * 3 + k]; break;
+        case 'env': v = c.envAtR[i * 3 + k]; break;
+        case 'alpha': v = c.alpha[i]; break;
+        case 'depth': v = c.depth[i] / far; break;
+      }
+      out[i * 3 + k] = clamp(v);
+    }
+  }
+  return out;
+}
+
+function psnr(gpu: Uint8Array, cpu: Float64Array): { psnr: number; nonFinite: number } {
+  let se = 0, nonFinite = 0;
+  const n = cpu.length / 3;
+  for (let i = 0; i < n; i++) {
+    for (let k = 0; k < 3; k++) {
+      const c = cpu[i * 3 + k];
+      if (!Number.isFinite(c)) nonFinite++;
+      se += (gpu[i * 4 + k] / 255 - c) ** 2;
+    }
+  }
+  return { psnr: 10 * Math.log10(1 / Math.max(se / (3 * n), 1e-12)), nonFinite };
+}
+
+describe('reference mode on the GPU against the float64 CPU reference (128×128)', () => {
+  it.each([
+    ['spheres', 'park', 'y', 0],
+    ['spheres', 'studio', 'y', 90],
+    ['product', 'park', 'z', 30],
+    ['chrome-sphere', 'studio', 'y', 0],
+  ] as const)('%s under %s.hdr (up %s, yaw %i°): ≥ 40 dB PSNR for the shaded image and every debug view', async (scene, hdr, up, yaw) => {
+    const { gpu, cpu, far } = await renderBoth(scene, hdr, up, yaw);
+    const rows = DEBUG_VIEWS.map((view) => ({ view, ...psnr(gpu.get(view)!, cpuView(cpu, view, far)) }));
+    console.log(`${scene} / ${hdr}: ${rows.map((r) => `${r.view} ${r.psnr.toFixed(1)} dB`).join(', ')}`);
+    for (const r of rows) {
+      expect(r.nonFinite, r.view).toBe(0);
+      expect(r.psnr, r.view).toBeGreaterThanOrEqual(40);
+    }
+  }, 120_000);
+});
