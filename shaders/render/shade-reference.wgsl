@@ -16,7 +16,7 @@ struct Shade {
   env_x: vec4f,
   env_y: vec4f,
   env_z: vec4f,
-  // rgb: background colour; w: 1 to draw it, 0 for transparent.
+  // rgb: solid background colour; w: 1 to draw a background (solid or sky), 0 for transparent.
   background: vec4f,
   // x, y: size in pixels; z: focal length in pixels; w: depth-view scale (1/far).
   viewport: vec4f,
@@ -43,6 +43,9 @@ const VIEW_DEPTH: u32 = 8u;
 @group(0) @binding(5) var brdf_lut: texture_2d<f32>;
 @group(0) @binding(6) var lut_sampler: sampler;
 @group(0) @binding(7) var<uniform> u: Shade;
+
+// background_color(ray, env): the sky or the solid colour (render/shade-background-select.wgsl picks one per module).
+#include "render/shade-background-select.wgsl"
 
 @vertex
 fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {
@@ -71,11 +74,11 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
   let n = normal_sum / max(alpha, 1e-6);
   let nov = dot(w_o, n);
   let r = normalize(2.0 * n * nov - w_o);
-  let env_r = mat3x3f(u.env_x.xyz, u.env_y.xyz, u.env_z.xyz) * r;
-  let light = sample_reference_env(env_levels, env_r, rough);
+  let env = mat3x3f(u.env_x.xyz, u.env_y.xyz, u.env_z.xyz);
+  let light = sample_reference_env(env_levels, env * r, rough);
   let fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;
   let spec_weight = (0.04 * (1.0 - refl) + albedo * refl) * fg.x + fg.y;
-  let bg = u.background.rgb * u.background.w;
+  let bg = background_color(-w_o, env) * u.background.w;
   var color = (1.0 - refl) * base.rgb + light * alpha * spec_weight + bg * (1.0 - alpha);
   switch VIEW {
     case VIEW_BASE: { color = base.rgb; }

@@ -12,7 +12,7 @@ const USAGE = `usage: relight inspect <file.ply> [--json]
        relight ibl-report <file.hdr> [--json] [--quick] [--probes N] [--base-size N]
        relight render <scene.ply> --env <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg" --size WxH
                       --mode reference [--view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
-                      [--env-rotation deg] [--up auto|y|z] [--background black|white|transparent] --out frame.png`;
+                      [--env-rotation deg] [--up auto|y|z] [--background black|white|environment|transparent] --out frame.png`;
 
 /** A file on disk as the same chunked ByteSource the worker gets from fetch. */
 function fileSource(path: string): ByteSource & { close(): void } {
@@ -126,7 +126,7 @@ async function iblReportCommand(args: string[]): Promise<void> {
   }
 }
 
-const BACKGROUNDS: Record<string, readonly [number, number, number] | null> = { black: [0, 0, 0], white: [1, 1, 1], transparent: null };
+const BACKGROUNDS: Record<string, readonly [number, number, number] | 'environment' | null> = { black: [0, 0, 0], white: [1, 1, 1], environment: 'environment', transparent: null };
 
 /**
  * `relight render`: one still frame on this machine's WebGPU adapter (Dawn; SwiftShader without a GPU), written as an

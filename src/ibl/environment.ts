@@ -1,6 +1,8 @@
 import type { HdrImage } from './rgbe-image.ts';
 import { brdfLutFor } from './brdf-lut.ts';
-import { buildReferenceEnvironmentFromImage, type ReferenceEnvironment, type ReferenceEnvironmentOptions } from './reference-env.ts';
+import { buildReferenceEnvironment, type ReferenceEnvironment, type ReferenceEnvironmentOptions } from './reference-env.ts';
+import { createEquirectTexture } from './equirect-texture.ts';
+import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 import { buildStudioEnvironment, type StudioEnvironment, type StudioEnvironmentOptions } from './studio-env.ts';
 
 /**
@@ -10,24 +12,37 @@ import { buildStudioEnvironment, type StudioEnvironment, type StudioEnvironmentO
  */
 export type ShadingMode = 'reference' | 'studio';
 
+interface SharedMaps {
+  readonly brdfLut: GPUTexture;
+  /** The linear equirect (rgba16float, row 0 = +Y), kept only when the background is the environment. */
+  readonly sky: GPUTexture | null;
+}
+
 export type EnvironmentMaps =
-  | { readonly mode: 'reference'; readonly environment: ReferenceEnvironment; readonly brdfLut: GPUTexture }
-  | { readonly mode: 'studio'; readonly environment: StudioEnvironment; readonly brdfLut: GPUTexture };
+  | ({ readonly mode: 'reference'; readonly environment: ReferenceEnvironment } & SharedMaps)
+  | ({ readonly mode: 'studio'; readonly environment: StudioEnvironment } & SharedMaps);
 
 export interface EnvironmentMapOptions {
   readonly reference?: ReferenceEnvironmentOptions;
   readonly studio?: StudioEnvironmentOptions;
+  /** Keep the equirect for a sky background (default false: the texture is let go once the maps are built). */
+  readonly sky?: boolean;
 }
 
 /** Records the build of `mode`'s profile from a decoded equirect (usable at once; the queue orders it). */
 export function buildEnvironmentMaps(device: GPUDevice, image: HdrImage, mode: ShadingMode, options: EnvironmentMapOptions = {}): EnvironmentMaps {
   const brdfLut = brdfLutFor(device);
-  return mode === 'reference'
-    ? { mode, environment: buildReferenceEnvironmentFromImage(device, image, options.reference), brdfLut }
-    : { mode, environment: buildStudioEnvironment(device, image, options.studio), brdfLut };
+  if (mode === 'reference') {
+    const equirect = createEquirectTexture(device, image);
+    const environment = buildReferenceEnvironment(device, equirect, options.reference);
+    if (!options.sky) releaseAfterSubmittedWork(device, [equirect]);
+    return { mode, environment, brdfLut, sky: options.sky ? equirect : null };
+  }
+  return { mode, environment: buildStudioEnvironment(device, image, options.studio), brdfLut, sky: options.sky ? createEquirectTexture(device, image) : null };
 }
 
-/** Frees the environment; the LUT stays (it belongs to the device and is shared). */
+/** Frees the environment and the sky; the LUT stays (it belongs to the device and is shared). */
 export function destroyEnvironmentMaps(maps: EnvironmentMaps): void {
   maps.environment.destroy();
+  maps.sky?.destroy();
 }

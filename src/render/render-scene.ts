@@ -10,7 +10,7 @@ import { SplatBuffers } from './splat-buffers.ts';
 import { ReferenceSurfelRenderer } from './surfel-renderer.ts';
 import { SURFEL_NEAR } from './gbuffer-pass.ts';
 import { cameraMatrices, type PinholeCamera } from './camera.ts';
-import type { DebugView } from './shade-pass.ts';
+import type { Background, DebugView } from './shade-pass.ts';
 
 /**
  * One still frame of a scene under an environment, start to finish on a given device (what `relight render` and
@@ -25,8 +25,8 @@ export interface StillRenderOptions {
   readonly up?: UpAxis | 'auto';
   /** Environment yaw about the up axis, degrees. */
   readonly envRotationDeg?: number;
-  /** Solid colour in [0, 1], or null for transparent. */
-  readonly background?: readonly [number, number, number] | null;
+  /** Solid colour in [0, 1], 'environment' (the sky), or null for transparent; default white. */
+  readonly background?: Background;
 }
 
 export interface StillRender {
@@ -49,7 +49,8 @@ export async function renderStill(device: GPUDevice, cloud: SplatCloud, environm
     kind: packed.kind, count: packed.count, shDegree: packed.shDegree, quantization: packed.quantization,
     records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null,
   });
-  const maps = buildEnvironmentMaps(device, environment, 'reference');
+  const background: Background = options.background === undefined ? [1, 1, 1] : options.background;
+  const maps = buildEnvironmentMaps(device, environment, 'reference', { sky: background === 'environment' });
   const output = device.createTexture({ label: 'renderStill.output', size: [camera.width, camera.height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   let renderer: ReferenceSurfelRenderer | null = null;
   try {
@@ -57,13 +58,13 @@ export async function renderStill(device: GPUDevice, cloud: SplatCloud, environm
     const order = new Uint32Array(packed.count);
     const { visible } = new DepthSorter(packed.streams.centers.data).sort(cameraMatrices(camera, 0.01, 1e4).view, 'precise', order, SURFEL_NEAR);
     splats.setOrder(order, visible);
-    renderer = new ReferenceSurfelRenderer(device, splats, maps.environment, maps.brdfLut, 'rgba8unorm');
+    renderer = new ReferenceSurfelRenderer(device, splats, maps.environment, maps.brdfLut, 'rgba8unorm', maps.sky);
     const extent = Math.max(...[0, 1, 2].map((a) => packed.quantization.extent[a]));
     const distance = Math.hypot(...[0, 1, 2].map((a) => camera.eye[a] - (packed.quantization.min[a] + packed.quantization.extent[a] / 2)));
     renderer.render({
       camera,
       orientation: { up: upAxis, yaw: ((options.envRotationDeg ?? 0) * Math.PI) / 180 },
-      settings: { view: options.view ?? 'shaded', background: options.background === undefined ? [1, 1, 1] : options.background, depthFar: distance + extent },
+      settings: { view: options.view ?? 'shaded', background, depthFar: distance + extent },
       orderVersion: 1,
       output,
     });

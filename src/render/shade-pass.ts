@@ -19,7 +19,12 @@ export interface ShadeInputs {
   /** The reference environment's 2d-array view of all mips. */
   readonly environment: GPUTextureView;
   readonly brdfLut: GPUTexture;
+  /** The linear equirect, needed when the background is the environment. */
+  readonly sky?: GPUTextureView;
 }
+
+/** Solid colour in [0, 1] (the reference uses white or black), the environment itself, or transparent. */
+export type Background = readonly [number, number, number] | 'environment' | null;
 
 export interface ShadeFrame {
   /** World → camera (gl-matrix lookAt, column-major). */
@@ -30,8 +35,7 @@ export interface ShadeFrame {
   readonly height: number;
   /** World → environment directions (environmentRotation). */
   readonly environmentRotation: Mat3;
-  /** Solid background (reference: white or black), or null for transparent. */
-  readonly background: readonly [number, number, number] | null;
+  readonly background: Background;
   /** The depth view shows depth/far. */
   readonly far: number;
 }
@@ -39,31 +43,43 @@ export interface ShadeFrame {
 export class ReferenceShadePass {
   private readonly device: GPUDevice;
   private readonly format: GPUTextureFormat;
-  private readonly module: GPUShaderModule;
-  private readonly pipelines = new Map<DebugView, GPURenderPipeline>();
+  private readonly modules = new Map<'sky' | 'solid', GPUShaderModule>();
+  private readonly pipelines = new Map<string, GPURenderPipeline>();
   private readonly uniform: GPUBuffer;
   private readonly sampler: GPUSampler;
 
   constructor(device: GPUDevice, format: GPUTextureFormat) {
     this.device = device;
     this.format = format;
-    this.module = device.createShaderModule({ label: 'ReferenceShadePass', code: composeWgsl('render/shade-reference.wgsl', SHADER_SOURCES) });
     this.uniform = device.createBuffer({ label: 'ReferenceShadePass.uniform', size: SHADE_UNIFORM_BYTES, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     // nvdiffrast's linear + clamp: texel centres at (i + ½)/256.
     this.sampler = device.createSampler({ label: 'ReferenceShadePass.lutSampler', magFilter: 'linear', minFilter: 'linear' });
   }
 
-  private pipeline(view: DebugView): GPURenderPipeline {
-    let p = this.pipelines.get(view);
+  /** The sky variant binds the equirect; the solid one has no such binding at all. */
+  private module(background: 'sky' | 'solid'): GPUShaderModule {
+    let m = this.modules.get(background);
+    if (!m) {
+      const sources = { ...SHADER_SOURCES, 'render/shade-background-select.wgsl': `#include "render/background-${background}.wgsl"\n` };
+      m = this.device.createShaderModule({ label: `ReferenceShadePass.${background}`, code: composeWgsl('render/shade-reference.wgsl', sources) });
+      this.modules.set(background, m);
+    }
+    return m;
+  }
+
+  private pipeline(view: DebugView, background: 'sky' | 'solid'): GPURenderPipeline {
+    const key = `${view}/${background}`;
+    let p = this.pipelines.get(key);
     if (!p) {
+      const module = this.module(background);
       p = this.device.createRenderPipeline({
-        label: `ReferenceShadePass.${view}`,
+        label: `ReferenceShadePass.${key}`,
         layout: 'auto',
-        vertex: { module: this.module, entryPoint: 'vs_fullscreen' },
-        fragment: { module: this.module, entryPoint: 'fs_main', targets: [{ format: this.format }], constants: { VIEW: DEBUG_VIEWS.indexOf(view) } },
+        vertex: { module, entryPoint: 'vs_fullscreen' },
+        fragment: { module, entryPoint: 'fs_main', targets: [{ format: this.format }], constants: { VIEW: DEBUG_VIEWS.indexOf(view) } },
         primitive: { topology: 'triangle-list' },
       });
-      this.pipelines.set(view, p);
+      this.pipelines.set(key, p);
     }
     return p;
   }
@@ -80,10 +96,13 @@ export class ReferenceShadePass {
     u.set([m[0], m[1], m[2], 0], 16);
     u.set([m[3], m[4], m[5], 0], 20);
     u.set([m[6], m[7], m[8], 0], 24);
-    u.set(frame.background ? [...frame.background, 1] : [0, 0, 0, 0], 28);
+    const bg = frame.background;
+    u.set(bg === null ? [0, 0, 0, 0] : bg === 'environment' ? [0, 0, 0, 1] : [...bg, 1], 28);
     u.set([frame.width, frame.height, frame.focal, 1 / frame.far], 32);
     this.device.queue.writeBuffer(this.uniform, 0, u);
-    const pipeline = this.pipeline(view);
+    const sky = frame.background === 'environment';
+    if (sky && !inputs.sky) throw new Error('ReferenceShadePass: the environment background needs the sky texture');
+    const pipeline = this.pipeline(view, sky ? 'sky' : 'solid');
     const [base, normal, albedo, surface] = inputs.gbuffer;
     const bindGroup = this.device.createBindGroup({
       label: 'ReferenceShadePass.bindGroup',
@@ -97,6 +116,7 @@ export class ReferenceShadePass {
         { binding: 5, resource: inputs.brdfLut.createView({ label: 'ReferenceShadePass.lut' }) },
         { binding: 6, resource: this.sampler },
         { binding: 7, resource: { buffer: this.uniform } },
+        ...(sky ? [{ binding: 8, resource: inputs.sky! }] : []),
       ],
     });
     const pass = encoder.beginRenderPass({ label: `ReferenceShadePass.${view}`, colorAttachments: [{ view: target, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } }] });

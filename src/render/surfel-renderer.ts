@@ -1,6 +1,6 @@
 import { RenderGraph } from './render-graph.ts';
 import { GBUFFER_FORMAT, GBufferPass, MATERIAL_TARGETS } from './gbuffer-pass.ts';
-import { ReferenceShadePass, type DebugView } from './shade-pass.ts';
+import { ReferenceShadePass, type Background, type DebugView } from './shade-pass.ts';
 import { cameraMatrices, type PinholeCamera } from './camera.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 import type { ReferenceEnvironment } from '../ibl/reference-env.ts';
@@ -14,8 +14,8 @@ import { environmentRotation, type EnvironmentOrientation } from '../ibl/environ
  */
 export interface ReferenceRenderSettings {
   readonly view: DebugView;
-  /** Background colour in [0, 1] (the reference uses white or black), or null for transparent. */
-  readonly background: readonly [number, number, number] | null;
+  /** Solid colour in [0, 1] (the reference uses white or black), 'environment' (needs the sky texture), or null. */
+  readonly background: Background;
   /** Depth view: depth / far. */
   readonly depthFar: number;
 }
@@ -38,13 +38,16 @@ export class ReferenceSurfelRenderer {
   private readonly graph: RenderGraph<ReferenceRenderInputs>;
   private readonly environment: ReferenceEnvironment;
   private readonly brdfLut: GPUTexture;
+  private readonly sky: GPUTextureView | undefined;
 
-  constructor(device: GPUDevice, splats: SplatBuffers, environment: ReferenceEnvironment, brdfLut: GPUTexture, outputFormat: GPUTextureFormat) {
+  /** `sky`: the linear equirect (EnvironmentMaps.sky), for the 'environment' background. */
+  constructor(device: GPUDevice, splats: SplatBuffers, environment: ReferenceEnvironment, brdfLut: GPUTexture, outputFormat: GPUTextureFormat, sky?: GPUTexture | null) {
     if (splats.kind !== 'ref-gaussian') throw new Error('ReferenceSurfelRenderer: the scene has no material (reference shading needs Ref-Gaussian splats)');
     this.gbuffer = new GBufferPass(device, splats);
     this.shade = new ReferenceShadePass(device, outputFormat);
     this.environment = environment;
     this.brdfLut = brdfLut;
+    this.sky = sky ? sky.createView({ label: 'ReferenceSurfelRenderer.sky' }) : undefined;
     const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING;
     const gbufferNames = MATERIAL_TARGETS.map((t) => `gbuffer.${t}`);
     this.graph = new RenderGraph<ReferenceRenderInputs>(device, {
@@ -75,6 +78,7 @@ export class ReferenceSurfelRenderer {
               gbuffer: gbufferNames.map((n) => resources.view(n)),
               environment: this.environment.view,
               brdfLut: this.brdfLut,
+              ...(this.sky ? { sky: this.sky } : {}),
             }, {
               view: m.view, cameraPosition: camera.eye as [number, number, number], focal: m.focal, width: ctx.size.width, height: ctx.size.height,
               environmentRotation: environmentRotation(orientation), background: settings.background, far: settings.depthFar,
