@@ -6,7 +6,8 @@
  */
 export interface TimedStage {
   readonly name: string;
-  encode(encoder: GPUCommandEncoder, timestampWrites?: GPUComputePassTimestampWrites): void;
+  /** Compute and render passes take the same timestampWrites shape. */
+  encode(encoder: GPUCommandEncoder, timestampWrites?: GPUComputePassTimestampWrites & GPURenderPassTimestampWrites): void;
 }
 
 export type TimingMethod = 'timestamp-query' | 'wall-clock';

@@ -72,7 +72,7 @@ export class GBufferPass {
   }
 
   /** Writes the frame uniform and records the pass into `encoder`, clearing the targets (views in `targets` order). */
-  encode(encoder: GPUCommandEncoder, views: readonly GPUTextureView[], frame: GBufferFrame): void {
+  encode(encoder: GPUCommandEncoder, views: readonly GPUTextureView[], frame: GBufferFrame, timestampWrites?: GPURenderPassTimestampWrites): void {
     if (views.length !== this.targets.length) throw new Error(`GBufferPass: ${views.length} target views for ${this.targets.length} targets`);
     const u = new Float32Array(GBUFFER_FRAME_BYTES / 4);
     u.set(frame.viewProjection, 0);
@@ -82,6 +82,7 @@ export class GBufferPass {
     this.device.queue.writeBuffer(this.frameBuffer, 0, u);
     const pass = encoder.beginRenderPass({
       label: 'GBufferPass',
+      ...(timestampWrites ? { timestampWrites } : {}),
       colorAttachments: views.map((view) => ({ view, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } })),
     });
     if (this.splats.visibleCount > 0) {

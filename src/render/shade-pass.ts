@@ -84,7 +84,7 @@ export class ReferenceShadePass {
     return p;
   }
 
-  encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: ShadeInputs, frame: ShadeFrame, view: DebugView = 'shaded'): void {
+  encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: ShadeInputs, frame: ShadeFrame, view: DebugView = 'shaded', timestampWrites?: GPURenderPassTimestampWrites): void {
     const v = frame.view;
     // The camera → world rotation is the transpose of the view matrix's rotation (column-major: row k = v[k], v[4+k], v[8+k]).
     const u = new Float32Array(SHADE_UNIFORM_BYTES / 4);
@@ -119,7 +119,7 @@ export class ReferenceShadePass {
         ...(sky ? [{ binding: 8, resource: inputs.sky! }] : []),
       ],
     });
-    const pass = encoder.beginRenderPass({ label: `ReferenceShadePass.${view}`, colorAttachments: [{ view: target, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } }] });
+    const pass = encoder.beginRenderPass({ label: `ReferenceShadePass.${view}`, ...(timestampWrites ? { timestampWrites } : {}), colorAttachments: [{ view: target, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } }] });
     pass.setPipeline(pipeline);
     pass.setBindGroup(0, bindGroup);
     pass.draw(3);
