@@ -18,7 +18,7 @@
 // (it rejects an explicit one) and deletes it on close.
 
 import { createReadStream, existsSync, statSync } from 'node:fs';
-import { inflateSync } from 'node:zlib';
+import { decode as decodeFastPng } from 'fast-png';
 import { extname, join, normalize, resolve, sep } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { createServer, type Plugin, type ViteDevServer } from 'vite';
@@ -267,74 +267,22 @@ export interface DecodedImage {
   data: Uint8Array;
 }
 
-/** Decodes an 8-bit, non-interlaced RGB/RGBA/grey PNG (what Playwright screenshots are). */
+/** Decodes a screenshot PNG (fast-png) to RGBA8, whatever its channel count. */
 export function decodePng(png: Uint8Array): DecodedImage {
-  const sig = [137, 80, 78, 71, 13, 10, 26, 10];
-  if (!sig.every((b, i) => png[i] === b)) throw new Error('not a PNG');
-  const view = new DataView(png.buffer, png.byteOffset, png.byteLength);
-  let pos = 8;
-  let width = 0;
-  let height = 0;
-  let colorType = -1;
-  const idat: Uint8Array[] = [];
-  while (pos + 8 <= png.length) {
-    const len = view.getUint32(pos);
-    const type = String.fromCharCode(...png.subarray(pos + 4, pos + 8));
-    const body = png.subarray(pos + 8, pos + 8 + len);
-    if (type === 'IHDR') {
-      width = view.getUint32(pos + 8);
-      height = view.getUint32(pos + 12);
-      const depth = body[8];
-      colorType = body[9]!;
-      if (depth !== 8 || body[12] !== 0) throw new Error(`unsupported PNG: bit depth ${depth}, interlace ${body[12]}`);
-    } else if (type === 'IDAT') {
-      idat.push(body);
-    } else if (type === 'IEND') {
-      break;
-    }
-    pos += 12 + len;
+  const img = decodeFastPng(png);
+  if (img.depth !== 8) throw new Error(`expected an 8-bit PNG, got ${img.depth}-bit`);
+  const n = img.width * img.height, c = img.channels;
+  const data = new Uint8Array(n * 4);
+  for (let i = 0; i < n; i++) {
+    const grey = c < 3;
+    data[i * 4] = img.data[i * c];
+    data[i * 4 + 1] = img.data[i * c + (grey ? 0 : 1)];
+    data[i * 4 + 2] = img.data[i * c + (grey ? 0 : 2)];
+    data[i * 4 + 3] = c === 4 ? img.data[i * c + 3] : c === 2 ? img.data[i * c + 1] : 255;
   }
-  const channels = ({ 0: 1, 2: 3, 4: 2, 6: 4 } as Record<number, number>)[colorType];
-  if (!channels) throw new Error(`unsupported PNG color type ${colorType}`);
-  const raw = inflateSync(Buffer.concat(idat));
-  const stride = width * channels;
-  const px = new Uint8Array(stride * height);
-  for (let y = 0; y < height; y++) {
-    const filter = raw[y * (stride + 1)]!;
-    const src = raw.subarray(y * (stride + 1) + 1, (y + 1) * (stride + 1));
-    const out = px.subarray(y * stride, (y + 1) * stride);
-    const prev = y > 0 ? px.subarray((y - 1) * stride, y * stride) : new Uint8Array(stride);
-    for (let x = 0; x < stride; x++) {
-      const a = x >= channels ? out[x - channels]! : 0;
-      const b = prev[x]!;
-      const c = x >= channels ? prev[x - channels]! : 0;
-      let pred = 0;
-      if (filter === 1) pred = a;
-      else if (filter === 2) pred = b;
-      else if (filter === 3) pred = (a + b) >> 1;
-      else if (filter === 4) {
-        const p = a + b - c;
-        const pa = Math.abs(p - a);
-        const pb = Math.abs(p - b);
-        const pc = Math.abs(p - c);
-        pred = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
-      } else if (filter !== 0) throw new Error(`bad PNG filter ${filter}`);
-      out[x] = (src[x]! + pred) & 0xff;
-    }
-  }
-  const data = new Uint8Array(width * height * 4);
-  for (let i = 0; i < width * height; i++) {
-    const s = px.subarray(i * channels, i * channels + channels);
-    const grey = channels <= 2;
-    data[i * 4] = s[0]!;
-    data[i * 4 + 1] = grey ? s[0]! : s[1]!;
-    data[i * 4 + 2] = grey ? s[0]! : s[2]!;
-    data[i * 4 + 3] = channels === 4 ? s[3]! : channels === 2 ? s[1]! : 255;
-  }
-  return { width, height, data };
+  return { width: img.width, height: img.height, data };
 }
 
-/** RGBA of one pixel of a decoded image. */
 export function pixelAt(img: DecodedImage, x: number, y: number): [number, number, number, number] {
   const i = (Math.floor(y) * img.width + Math.floor(x)) * 4;
   return [img.data[i]!, img.data[i + 1]!, img.data[i + 2]!, img.data[i + 3]!];
