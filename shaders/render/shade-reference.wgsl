@@ -5,6 +5,7 @@
 //   final = (1 − refl)·base + light·α·((0.04(1 − refl) + albedo·refl)·A + B) + bg·(1 − α), clamped to [0, 1],
 // in the training images' sRGB domain (no tone map, no OETF). Debug views replace `final` (VIEW, below).
 #include "common/reference-env.wgsl"
+#include "common/shade-common.wgsl"
 
 struct Shade {
   // Columns of the camera → world rotation (xyz), camera centre in w of the first three.
@@ -49,14 +50,7 @@ const VIEW_DEPTH: u32 = 8u;
 
 @vertex
 fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {
-  // One triangle covering the viewport.
-  return vec4f(f32(i & 1u) * 4.0 - 1.0, f32(i >> 1u) * 4.0 - 1.0, 0.0, 1.0);
-}
-
-// World-space direction of the camera ray through the centre of pixel (col, row), row 0 at the top.
-fn pixel_ray(pixel: vec2f) -> vec3f {
-  let c = vec3f((pixel.x - 0.5 * u.viewport.x) / u.viewport.z, -(pixel.y - 0.5 * u.viewport.y) / u.viewport.z, -1.0);
-  return normalize(c.x * u.camera_x.xyz + c.y * u.camera_y.xyz + c.z * u.camera_z.xyz);
+  return fullscreen_triangle(i);
 }
 
 @fragment
@@ -70,10 +64,11 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
   let refl = surface.x;
   let rough = surface.y;
 
-  let w_o = -pixel_ray(frag.xy);
-  let n = normal_sum / max(alpha, 1e-6);
-  let nov = dot(w_o, n);
-  let r = normalize(2.0 * n * nov - w_o);
+  let w_o = -camera_pixel_ray(frag.xy, u.viewport.xy, u.viewport.z, mat3x3f(u.camera_x.xyz, u.camera_y.xyz, u.camera_z.xyz));
+  let geometry = surfel_shading_geometry(normal_sum, alpha, w_o);
+  let n = geometry.normal;
+  let nov = geometry.nov;
+  let r = geometry.reflected;
   let env = mat3x3f(u.env_x.xyz, u.env_y.xyz, u.env_z.xyz);
   let light = sample_reference_env(env_levels, env * r, rough);
   let fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;

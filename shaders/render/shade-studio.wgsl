@@ -1,0 +1,126 @@
+// Shading pass, `studio` mode: Ref-Gaussian's split-sum structure (refgaussian.md §2.3) evaluated in linear HDR
+// on the same G-buffer sums as the reference pass, then background, exposure, tone map and the sRGB OETF.
+//
+// The G-buffer's base colour (SH + 0.5) and albedo live in the training images' sRGB-encoded domain and are stored
+// premultiplied (Σw·x, α = Σw). They are linearised with the exact sRGB EOTF on the normalised value and
+// premultiplied again, base_lin = α·EOTF(base/α) (the same for albedo), so the unnormalised-sum semantics of the
+// reference stay as they are (interior pixels, α ≈ 1, are simply EOTF(base)). refl and rough are used as the raw
+// sums, like the reference. With normal = N/max(α, 1e-6), w_o = −ray, NdotV = w_o·normal, R = normalize(2·normal·NdotV
+// − w_o) (common/shade-common.wgsl) and (A, B) = LUT(clamp(NdotV), clamp(rough)):
+//   light = intensity · sample_studio_env(R, rough)                      (linear radiance, prefiltered)
+//   c     = (1 − refl)·base_lin + light·α·((0.04(1 − refl) + albedo_lin·refl)·A + B)
+// Solid background bg (display sRGB in the uniform's source, linear here):  out = (D(c + bg_lin·(1 − α)), 1);
+// transparent: the colour is un-premultiplied before the (non-linear) display transform and premultiplied after,
+//   out = (α·D(c/max(α, 1e-6)), α),
+// with the display transform D(x) = OETF(tonemap(2^EV·max(x, 0))), clamped to [0, 1]. Debug views (VIEW, as the
+// reference) replace the result; all but `env` show the raw G-buffer quantities like the reference pass does;
+// `env` is D(light).
+#include "common/studio-env.wgsl"
+#include "common/shade-common.wgsl"
+#include "common/tonemap.wgsl"
+
+struct StudioShade {
+  // Columns of the camera → world rotation (xyz).
+  camera_x: vec4f,
+  camera_y: vec4f,
+  camera_z: vec4f,
+  camera_pos: vec4f,
+  // Environment rotation (world → environment), columns.
+  env_x: vec4f,
+  env_y: vec4f,
+  env_z: vec4f,
+  // rgb: linear background colour; w: 1 to draw it, 0 for transparent.
+  background: vec4f,
+  // x, y: size in pixels; z: focal length in pixels; w: depth-view scale (1/far).
+  viewport: vec4f,
+  // x: exposure scale 2^EV; y: environment intensity; z: 1/environment scale; w: unused.
+  light: vec4f,
+}
+
+// The debug view and the tone map, pipeline constants: one pipeline per (view, tone map), no per-pixel branch.
+override VIEW: u32 = 0u;
+override TONE_MAP: u32 = 0u;
+
+const VIEW_SHADED: u32 = 0u;
+const VIEW_BASE: u32 = 1u;
+const VIEW_NORMAL: u32 = 2u;
+const VIEW_ROUGHNESS: u32 = 3u;
+const VIEW_REFLECTANCE: u32 = 4u;
+const VIEW_ALBEDO: u32 = 5u;
+const VIEW_ENV_AT_R: u32 = 6u;
+const VIEW_ALPHA: u32 = 7u;
+const VIEW_DEPTH: u32 = 8u;
+
+const TONE_MAP_NEUTRAL: u32 = 0u;
+const TONE_MAP_ACES: u32 = 1u;
+
+@group(0) @binding(0) var gbuffer_base: texture_2d<f32>;
+@group(0) @binding(1) var gbuffer_normal: texture_2d<f32>;
+@group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
+@group(0) @binding(3) var gbuffer_surface: texture_2d<f32>;
+@group(0) @binding(4) var env_levels: texture_2d_array<f32>;
+@group(0) @binding(5) var brdf_lut: texture_2d<f32>;
+@group(0) @binding(6) var lut_sampler: sampler;
+@group(0) @binding(7) var<uniform> u: StudioShade;
+
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {
+  return fullscreen_triangle(i);
+}
+
+// Linear HDR → display value: × 2^EV, tone map (TONE_MAP), sRGB OETF.
+fn display(linear: vec3f) -> vec3f {
+  let x = max(linear * u.light.x, vec3f(0.0));
+  var mapped: vec3f;
+  if (TONE_MAP == TONE_MAP_ACES) {
+    mapped = tonemap_aces_narkowicz(x);
+  } else {
+    mapped = tonemap_pbr_neutral(x);
+  }
+  return clamp(linear_to_srgb(mapped), vec3f(0.0), vec3f(1.0));
+}
+
+@fragment
+fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
+  let texel = vec2i(frag.xy);
+  let base = textureLoad(gbuffer_base, texel, 0);
+  let normal_sum = textureLoad(gbuffer_normal, texel, 0).xyz;
+  let albedo = textureLoad(gbuffer_albedo, texel, 0).xyz;
+  let surface = textureLoad(gbuffer_surface, texel, 0);
+  let alpha = base.a;
+  let refl = surface.x;
+  let rough = surface.y;
+  let inv_alpha = 1.0 / max(alpha, 1e-6);
+
+  let camera = mat3x3f(u.camera_x.xyz, u.camera_y.xyz, u.camera_z.xyz);
+  let w_o = -camera_pixel_ray(frag.xy, u.viewport.xy, u.viewport.z, camera);
+  let geo = surfel_shading_geometry(normal_sum, alpha, w_o);
+  let env = mat3x3f(u.env_x.xyz, u.env_y.xyz, u.env_z.xyz);
+  let light = u.light.y * sample_studio_env(env_levels, env * geo.reflected, rough, u.light.z);
+  let fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(geo.nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;
+  let base_lin = alpha * srgb_to_linear(max(base.rgb, vec3f(0.0)) * inv_alpha);
+  let albedo_lin = alpha * srgb_to_linear(max(albedo, vec3f(0.0)) * inv_alpha);
+  let spec_weight = (0.04 * (1.0 - refl) + albedo_lin * refl) * fg.x + fg.y;
+  let shaded = (1.0 - refl) * base_lin + light * alpha * spec_weight;
+
+  let solid = u.background.w > 0.0;
+  var color: vec3f;
+  switch VIEW {
+    case VIEW_BASE: { color = base.rgb; }
+    case VIEW_NORMAL: { color = geo.normal * 0.5 + 0.5; }
+    case VIEW_ROUGHNESS: { color = vec3f(rough); }
+    case VIEW_REFLECTANCE: { color = vec3f(refl); }
+    case VIEW_ALBEDO: { color = albedo; }
+    case VIEW_ENV_AT_R: { color = display(light); }
+    case VIEW_ALPHA: { color = vec3f(alpha); }
+    case VIEW_DEPTH: { color = vec3f(surface.z * inv_alpha * u.viewport.w); }
+    default: {
+      if (solid) {
+        color = display(shaded + u.background.rgb * (1.0 - alpha));
+      } else {
+        color = display(shaded * inv_alpha) * alpha;
+      }
+    }
+  }
+  return vec4f(clamp(color, vec3f(0.0), vec3f(1.0)), select(alpha, 1.0, solid));
+}

@@ -1,0 +1,165 @@
+import { composeWgsl } from '../gpu/wgsl-compose.ts';
+import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
+import type { Mat3 } from '../ibl/environment-rotation.ts';
+import type { StudioEnvironment } from '../ibl/studio-env.ts';
+import { studioEnvWgslConstants } from '../ibl/studio-env-levels.ts';
+import { DEBUG_VIEWS, type DebugView } from './shade-pass.ts';
+import { DEFAULT_TONE_MAP, TONE_MAPS, srgbToLinear, type ToneMap } from './tonemap.ts';
+
+/**
+ * The fullscreen shading pass of `studio` mode (shaders/render/shade-studio.wgsl), a sibling of ReferenceShadePass
+ * with the same inputs and bindings except the environment: Ref-Gaussian's split-sum shading in linear HDR on the
+ * G-buffer sums (base and albedo through the exact sRGB EOTF), the studio environment's prefiltered radiance ×
+ * intensity, a solid background composited in linear or a transparent (premultiplied) result, then × 2^EV, a tone
+ * map (Khronos PBR Neutral by default, or Narkowicz's ACES fit: src/render/tonemap.ts) and the sRGB OETF, into an
+ * 8-bit target. One pipeline per (debug view, tone map, environment level count), made on first use.
+ */
+
+/** The views whose output goes through exposure and the tone map; the others show raw G-buffer quantities. */
+const TONE_MAPPED_VIEWS: ReadonlySet<DebugView> = new Set<DebugView>(['shaded', 'env']);
+
+/** Uniform: 10 vec4f (camera basis + position, environment rotation, background, viewport, light). */
+export const STUDIO_SHADE_UNIFORM_BYTES = 10 * 16;
+
+export interface StudioShadeInputs {
+  /** base, normal, albedo, surface (GBufferPass order). */
+  readonly gbuffer: readonly GPUTextureView[];
+  readonly environment: StudioEnvironment;
+  readonly brdfLut: GPUTexture;
+}
+
+export interface StudioShadeFrame {
+  /** World → camera (gl-matrix lookAt, column-major). */
+  readonly view: Float32Array;
+  readonly cameraPosition: readonly [number, number, number];
+  readonly focal: number;
+  readonly width: number;
+  readonly height: number;
+  /** World → environment directions (environmentRotation). */
+  readonly environmentRotation: Mat3;
+  /** Solid background in display sRGB [0, 1] (linearised with the sRGB EOTF before compositing), or null for transparent. */
+  readonly background: readonly [number, number, number] | null;
+  /** The depth view shows depth/far. */
+  readonly far: number;
+  /** Exposure in stops: the linear colour is multiplied by 2^exposureEv before the tone map. */
+  readonly exposureEv: number;
+  /** Multiplies the environment's radiance (1 = as stored). */
+  readonly intensity: number;
+  readonly toneMap: ToneMap;
+}
+
+/** The uniform's contents for one frame (exported for tests). */
+export function studioShadeUniform(frame: StudioShadeFrame, environment: Pick<StudioEnvironment, 'scale'>): Float32Array {
+  const v = frame.view;
+  const u = new Float32Array(STUDIO_SHADE_UNIFORM_BYTES / 4);
+  // The camera → world rotation is the transpose of the view matrix's rotation (column-major: row k = v[k], v[4+k], v[8+k]).
+  u.set([v[0], v[4], v[8], 0], 0);
+  u.set([v[1], v[5], v[9], 0], 4);
+  u.set([v[2], v[6], v[10], 0], 8);
+  u.set([...frame.cameraPosition, 0], 12);
+  const m = frame.environmentRotation;
+  u.set([m[0], m[1], m[2], 0], 16);
+  u.set([m[3], m[4], m[5], 0], 20);
+  u.set([m[6], m[7], m[8], 0], 24);
+  const bg = frame.background;
+  u.set(bg ? [srgbToLinear(bg[0]), srgbToLinear(bg[1]), srgbToLinear(bg[2]), 1] : [0, 0, 0, 0], 28);
+  u.set([frame.width, frame.height, frame.focal, 1 / frame.far], 32);
+  u.set([2 ** frame.exposureEv, frame.intensity, 1 / environment.scale, 0], 36);
+  return u;
+}
+
+export class StudioShadePass {
+  private readonly device: GPUDevice;
+  private readonly format: GPUTextureFormat;
+  /** One module per environment level count (STUDIO_ENV_MAX_LOD is a prelude constant). */
+  private readonly modules = new Map<number, GPUShaderModule>();
+  private readonly pipelines = new Map<string, GPURenderPipeline>();
+  private readonly uniform: GPUBuffer;
+  private readonly sampler: GPUSampler;
+
+  constructor(device: GPUDevice, format: GPUTextureFormat) {
+    this.device = device;
+    this.format = format;
+    this.uniform = device.createBuffer({ label: 'StudioShadePass.uniform', size: STUDIO_SHADE_UNIFORM_BYTES, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    // The LUT as the reference reads it: linear + clamp, texel centres at (i + ½)/256.
+    this.sampler = device.createSampler({ label: 'StudioShadePass.lutSampler', magFilter: 'linear', minFilter: 'linear' });
+  }
+
+  private module(levelCount: number): GPUShaderModule {
+    let m = this.modules.get(levelCount);
+    if (!m) {
+      m = this.device.createShaderModule({
+        label: `StudioShadePass.levels${levelCount}`,
+        code: composeWgsl('render/shade-studio.wgsl', SHADER_SOURCES, studioEnvWgslConstants(levelCount)),
+      });
+      this.modules.set(levelCount, m);
+    }
+    return m;
+  }
+
+  private pipeline(view: DebugView, toneMap: ToneMap, levelCount: number): GPURenderPipeline {
+    const key = `${view}/${toneMap}/${levelCount}`;
+    let p = this.pipelines.get(key);
+    if (!p) {
+      const module = this.module(levelCount);
+      p = this.device.createRenderPipeline({
+        label: `StudioShadePass.${key}`,
+        layout: 'auto',
+        vertex: { module, entryPoint: 'vs_fullscreen' },
+        fragment: {
+          module,
+          entryPoint: 'fs_main',
+          targets: [{ format: this.format }],
+          constants: { VIEW: DEBUG_VIEWS.indexOf(view), TONE_MAP: TONE_MAPS.indexOf(toneMap) },
+        },
+        primitive: { topology: 'triangle-list' },
+      });
+      this.pipelines.set(key, p);
+    }
+    return p;
+  }
+
+  /**
+   * Records the pass into `encoder`. The uniform is written through the queue at once, so submit before encoding
+   * this pass again with another frame (as with ReferenceShadePass).
+   */
+  encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: StudioShadeInputs, frame: StudioShadeFrame, view: DebugView = 'shaded'): void {
+    if (inputs.gbuffer.length !== 4) throw new Error(`StudioShadePass: expected 4 G-buffer views, got ${inputs.gbuffer.length}`);
+    if (!DEBUG_VIEWS.includes(view)) throw new Error(`StudioShadePass: unknown debug view "${String(view)}"`);
+    const toneMap = frame.toneMap ?? DEFAULT_TONE_MAP;
+    if (!TONE_MAPS.includes(toneMap)) throw new Error(`StudioShadePass: unknown tone map "${String(toneMap)}" (expected ${TONE_MAPS.join(' or ')})`);
+    if (!Number.isFinite(frame.exposureEv) || !Number.isFinite(frame.intensity)) {
+      throw new Error(`StudioShadePass: exposure (${frame.exposureEv}) and intensity (${frame.intensity}) must be finite`);
+    }
+    this.device.queue.writeBuffer(this.uniform, 0, studioShadeUniform(frame, inputs.environment));
+    // Only the shaded and env views tone-map: the other views share one pipeline whatever the tone map.
+    const pipeline = this.pipeline(view, TONE_MAPPED_VIEWS.has(view) ? toneMap : DEFAULT_TONE_MAP, inputs.environment.levels.length);
+    const [base, normal, albedo, surface] = inputs.gbuffer;
+    const bindGroup = this.device.createBindGroup({
+      label: 'StudioShadePass.bindGroup',
+      layout: pipeline.getBindGroupLayout(0),
+      entries: [
+        { binding: 0, resource: base },
+        { binding: 1, resource: normal },
+        { binding: 2, resource: albedo },
+        { binding: 3, resource: surface },
+        { binding: 4, resource: inputs.environment.view },
+        { binding: 5, resource: inputs.brdfLut.createView({ label: 'StudioShadePass.lut' }) },
+        { binding: 6, resource: this.sampler },
+        { binding: 7, resource: { buffer: this.uniform } },
+      ],
+    });
+    const pass = encoder.beginRenderPass({
+      label: `StudioShadePass.${view}`,
+      colorAttachments: [{ view: target, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } }],
+    });
+    pass.setPipeline(pipeline);
+    pass.setBindGroup(0, bindGroup);
+    pass.draw(3);
+    pass.end();
+  }
+
+  destroy(): void {
+    this.uniform.destroy();
+  }
+}
