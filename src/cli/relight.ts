@@ -11,7 +11,8 @@ const USAGE = `usage: relight inspect <file.ply> [--json]
        relight hdr <file.hdr> [--json] [--pfm out.pfm]
        relight ibl-report <file.hdr> [--json] [--quick] [--probes N] [--base-size N]
        relight render <scene.ply> --env <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg" --size WxH
-                      --mode reference [--view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
+                      --mode reference|studio [--view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
+                      [--exposure EV] [--intensity k] [--tonemap neutral|aces] [--studio-size 16…512] (studio)
                       [--env-rotation deg] [--up auto|y|z] [--background black|white|environment|transparent] --out frame.png`;
 
 /** A file on disk as the same chunked ByteSource the worker gets from fetch. */
@@ -135,7 +136,7 @@ const BACKGROUNDS: Record<string, readonly [number, number, number] | 'environme
 async function renderCommand(args: string[]): Promise<void> {
   const flags = new Map<string, string>();
   const files: string[] = [];
-  const known = ['--env', '--camera', '--size', '--mode', '--view', '--env-rotation', '--up', '--background', '--out'];
+  const known = ['--env', '--camera', '--size', '--mode', '--view', '--env-rotation', '--up', '--background', '--out', '--exposure', '--intensity', '--tonemap', '--studio-size'];
   for (let i = 0; i < args.length; i++) {
     const a = args[i];
     if (a.startsWith('--')) {
@@ -153,7 +154,18 @@ async function renderCommand(args: string[]): Promise<void> {
   const width = size ? Number(size[1]) : 0, height = size ? Number(size[2]) : 0;
   if (!size || width < 1 || height < 1 || width > 8192 || height > 8192) throw new UsageError('relight: --size takes WxH, each from 1 to 8192');
   const mode = need('--mode');
-  if (mode !== 'reference') throw new UsageError(`relight: --mode ${mode} is not available (reference is)`);
+  if (mode !== 'reference' && mode !== 'studio') throw new UsageError('relight: --mode takes reference or studio');
+  const exposure = Number(flags.get('--exposure') ?? '0');
+  const intensity = Number(flags.get('--intensity') ?? '1');
+  const toneMap = flags.get('--tonemap') ?? 'neutral';
+  if (!Number.isFinite(exposure) || Math.abs(exposure) > 30) throw new UsageError('relight: --exposure takes stops from -30 to 30');
+  if (!(intensity >= 0 && intensity <= 1e6)) throw new UsageError('relight: --intensity takes a number from 0 to 1e6');
+  if (toneMap !== 'neutral' && toneMap !== 'aces') throw new UsageError('relight: --tonemap takes neutral or aces');
+  const studioSize = Number(flags.get('--studio-size') ?? '256');
+  if (![16, 32, 64, 128, 256, 512].includes(studioSize)) throw new UsageError('relight: --studio-size takes a power of two from 16 to 512');
+  if (mode === 'reference' && ['--exposure', '--intensity', '--tonemap', '--studio-size'].some((f) => flags.has(f))) {
+    throw new UsageError('relight: --exposure, --intensity, --tonemap and --studio-size apply to --mode studio (reference mode has no tone map)');
+  }
   const view = flags.get('--view') ?? 'shaded';
   const { DEBUG_VIEWS } = await import('../render/shade-pass.ts');
   if (!(DEBUG_VIEWS as readonly string[]).includes(view)) throw new UsageError(`relight: --view takes one of ${DEBUG_VIEWS.join(', ')}`);
@@ -174,7 +186,7 @@ async function renderCommand(args: string[]): Promise<void> {
   const { device } = await createSafariLikeDevice('relight render');
   try {
     const frame = await renderStill(device, cloud, environment, {
-      camera, mode, view: view as (typeof DEBUG_VIEWS)[number], up: up as 'auto' | 'y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName],
+      camera, mode, exposureEv: exposure, intensity, toneMap, studioBaseSize: studioSize, view: view as (typeof DEBUG_VIEWS)[number], up: up as 'auto' | 'y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName],
     });
     try {
       writeFileSync(out, encode({ width: frame.width, height: frame.height, data: frame.rgba, channels: 4 }));

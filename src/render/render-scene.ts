@@ -3,11 +3,12 @@ import { packSplats } from '../loader/splat-packing.ts';
 import { DepthSorter } from '../loader/depth-sort.ts';
 import { guessUpAxis, type UpAxis } from '../loader/up-axis.ts';
 import type { HdrImage } from '../ibl/rgbe-image.ts';
-import { buildEnvironmentMaps, destroyEnvironmentMaps } from '../ibl/environment.ts';
+import { buildEnvironmentMaps, destroyEnvironmentMaps, type ShadingMode } from '../ibl/environment.ts';
+import type { ToneMap } from './tonemap.ts';
 import { RelightError } from '../errors.ts';
 import { readRgba8Texture } from '../gpu/read-rgba8-texture.ts';
 import { SplatBuffers } from './splat-buffers.ts';
-import { ReferenceSurfelRenderer } from './surfel-renderer.ts';
+import { SurfelRenderer } from './surfel-renderer.ts';
 import { SURFEL_NEAR } from './gbuffer-pass.ts';
 import { cameraMatrices, type PinholeCamera } from './camera.ts';
 import type { Background, DebugView } from './shade-pass.ts';
@@ -15,11 +16,18 @@ import type { Background, DebugView } from './shade-pass.ts';
 /**
  * One still frame of a scene under an environment, start to finish on a given device (what `relight render` and
  * the render tests run): pack → precise depth sort → upload → environment maps for the mode → render graph → RGBA8.
+ * Reference mode writes its sRGB-domain values as they are; studio mode tone-maps and encodes sRGB.
  * DOM-free: the same code runs under Dawn in Node and in a browser.
  */
 export interface StillRenderOptions {
   readonly camera: PinholeCamera;
-  readonly mode: 'reference';
+  readonly mode: ShadingMode;
+  /** Studio mode: exposure (EV), environment intensity, tone map. */
+  readonly exposureEv?: number;
+  readonly intensity?: number;
+  readonly toneMap?: ToneMap;
+  /** Studio mode: face size of the environment cube (default 256; smaller builds faster, for previews and tests). */
+  readonly studioBaseSize?: number;
   readonly view?: DebugView;
   /** 'auto' uses the loader's guess. */
   readonly up?: UpAxis | 'auto';
@@ -40,7 +48,7 @@ export interface StillRender {
 
 export async function renderStill(device: GPUDevice, cloud: SplatCloud, environment: HdrImage, options: StillRenderOptions): Promise<StillRender> {
   if (cloud.kind !== 'ref-gaussian') {
-    throw new RelightError('render-unsupported', `reference mode renders Ref-Gaussian scenes (with material); this scene is ${cloud.kind}`);
+    throw new RelightError('render-unsupported', `${options.mode} mode renders Ref-Gaussian scenes (with material); this scene is ${cloud.kind}`);
   }
   const { camera } = options;
   const upAxis = !options.up || options.up === 'auto' ? guessUpAxis(cloud).axis : options.up;
@@ -50,21 +58,31 @@ export async function renderStill(device: GPUDevice, cloud: SplatCloud, environm
     records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null,
   });
   const background: Background = options.background === undefined ? [1, 1, 1] : options.background;
-  const maps = buildEnvironmentMaps(device, environment, 'reference', { sky: background === 'environment' });
+  if (options.mode === 'studio' && background === 'environment') {
+    throw new RelightError('render-unsupported', 'the environment background is available in reference mode only, for now');
+  }
+  const maps = buildEnvironmentMaps(device, environment, options.mode, {
+    sky: background === 'environment',
+    ...(options.studioBaseSize ? { studio: { baseSize: options.studioBaseSize } } : {}),
+  });
   const output = device.createTexture({ label: 'renderStill.output', size: [camera.width, camera.height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
-  let renderer: ReferenceSurfelRenderer | null = null;
+  let renderer: SurfelRenderer | null = null;
   try {
-    if (maps.mode !== 'reference') throw new RelightError('internal', 'reference maps expected');
     const order = new Uint32Array(packed.count);
     const { visible } = new DepthSorter(packed.streams.centers.data).sort(cameraMatrices(camera, 0.01, 1e4).view, 'precise', order, SURFEL_NEAR);
     splats.setOrder(order, visible);
-    renderer = new ReferenceSurfelRenderer(device, splats, maps.environment, maps.brdfLut, 'rgba8unorm', maps.sky);
+    renderer = new SurfelRenderer(device, splats, maps, 'rgba8unorm');
     const extent = Math.max(...[0, 1, 2].map((a) => packed.quantization.extent[a]));
     const distance = Math.hypot(...[0, 1, 2].map((a) => camera.eye[a] - (packed.quantization.min[a] + packed.quantization.extent[a] / 2)));
     renderer.render({
       camera,
       orientation: { up: upAxis, yaw: ((options.envRotationDeg ?? 0) * Math.PI) / 180 },
-      settings: { view: options.view ?? 'shaded', background, depthFar: distance + extent },
+      settings: {
+        view: options.view ?? 'shaded', background, depthFar: distance + extent,
+        ...(options.exposureEv !== undefined ? { exposureEv: options.exposureEv } : {}),
+        ...(options.intensity !== undefined ? { intensity: options.intensity } : {}),
+        ...(options.toneMap !== undefined ? { toneMap: options.toneMap } : {}),
+      },
       orderVersion: 1,
       output,
     });

@@ -40,9 +40,24 @@ describe('relight render', () => {
     expect(centre[0] + centre[1] + centre[2]).toBeGreaterThan(0); // the sphere reflects the studio
   }, 120_000);
 
+  it('renders studio mode with exposure and a tone map', async () => {
+    const out = join(dir, 'studio.png');
+    const common = ['render', join(dir, 'chrome-sphere.ply'), '--env', studio, '--camera', camera, '--size', '32x32', '--mode', 'studio', '--studio-size', '32', '--background', 'black'];
+    const a = await relight(...common, '--out', out);
+    expect(a.code, a.stderr).toBe(0);
+    const bright = decode(readFileSync(out));
+    const b = await relight(...common, '--exposure', '-2', '--tonemap', 'aces', '--out', out);
+    expect(b.code, b.stderr).toBe(0);
+    const dark = decode(readFileSync(out));
+    const sum = (d: ArrayLike<number>) => Array.from(d).reduce((s, v, i) => s + (i % 4 === 3 ? 0 : v), 0);
+    expect(sum(dark.data)).toBeLessThan(sum(bright.data)); // two stops down
+    expect(sum(dark.data)).toBeGreaterThan(0);
+  }, 120_000);
+
   it.each([
     [['--size', '0x10'], /--size takes WxH/],
-    [['--mode', 'studio'], /--mode studio is not available/],
+    [['--mode', 'fancy'], /--mode takes reference or studio/],
+    [['--exposure', '2'], /apply to --mode studio/],
     [['--view', 'bogus'], /--view takes one of/],
     [['--camera', 'eye=0,0,0;target=0,0,0;up=0,1,0;fovy=35'], /bad-camera: eye and target are the same point/],
     [['--camera', 'eye=0,0,4;target=0,0,0;up=0,1,0;fovy=200'], /bad-camera: fovy must be in/],

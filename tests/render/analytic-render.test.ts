@@ -10,7 +10,7 @@ import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
 import { packSplats } from '../../src/loader/splat-packing.ts';
 import { DepthSorter } from '../../src/loader/depth-sort.ts';
 import { SplatBuffers } from '../../src/render/splat-buffers.ts';
-import { ReferenceSurfelRenderer, type ReferenceRenderSettings } from '../../src/render/surfel-renderer.ts';
+import { SurfelRenderer, type ReferenceRenderSettings } from '../../src/render/surfel-renderer.ts';
 import { SURFEL_NEAR } from '../../src/render/gbuffer-pass.ts';
 import type { DebugView } from '../../src/render/shade-pass.ts';
 import { cameraMatrices, type PinholeCamera } from '../../src/render/camera.ts';
@@ -47,7 +47,7 @@ function smoothSky(): HdrImage {
 const chrome = (): SplatCloud => parsePly(encodePly(SCENES.find((s) => s.name === 'chrome-sphere')!.build())).cloud;
 const camera: PinholeCamera = { eye: [0.8, 0.6, 4.2], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 40, width: W, height: H };
 
-interface Setup { renderer: ReferenceSurfelRenderer; splats: SplatBuffers; maps: EnvironmentMaps; output: GPUTexture }
+interface Setup { renderer: SurfelRenderer; splats: SplatBuffers; maps: EnvironmentMaps; output: GPUTexture }
 
 function setup(cloud: SplatCloud, image: HdrImage): Setup {
   const packed = packSplats(cloud);
@@ -60,7 +60,7 @@ function setup(cloud: SplatCloud, image: HdrImage): Setup {
   splats.setOrder(order, visible);
   const maps = buildEnvironmentMaps(device, image, 'reference', { sky: true });
   if (maps.mode !== 'reference') throw new Error('reference maps expected');
-  const renderer = new ReferenceSurfelRenderer(device, splats, maps.environment, maps.brdfLut, 'rgba8unorm', maps.sky);
+  const renderer = new SurfelRenderer(device, splats, maps, 'rgba8unorm');
   const output = device.createTexture({ size: [W, H], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   return { renderer, splats, maps, output };
 }

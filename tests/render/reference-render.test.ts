@@ -13,7 +13,7 @@ import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
 import { packSplats } from '../../src/loader/splat-packing.ts';
 import { DepthSorter } from '../../src/loader/depth-sort.ts';
 import { SplatBuffers } from '../../src/render/splat-buffers.ts';
-import { ReferenceSurfelRenderer } from '../../src/render/surfel-renderer.ts';
+import { SurfelRenderer } from '../../src/render/surfel-renderer.ts';
 import { SURFEL_NEAR } from '../../src/render/gbuffer-pass.ts';
 import { DEBUG_VIEWS, type DebugView } from '../../src/render/shade-pass.ts';
 import { cameraMatrices, type PinholeCamera } from '../../src/render/camera.ts';
@@ -97,7 +97,7 @@ async function renderBoth(scene: string, hdr: string, up: 'y' | 'z', yawDeg: num
   const order = new Uint32Array(packed.count);
   const { visible } = new DepthSorter(packed.streams.centers.data).sort(cameraMatrices(camera, 0.01, 1e4).view, 'precise', order, SURFEL_NEAR);
   splats.setOrder(order, visible);
-  const renderer = new ReferenceSurfelRenderer(device, splats, env.maps.environment, env.maps.brdfLut, 'rgba8unorm');
+  const renderer = new SurfelRenderer(device, splats, env.maps, 'rgba8unorm');
   const output = device.createTexture({ size: [SIZE, SIZE], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   const gpu = new Map<DebugView, Uint8Array>();
   for (const view of DEBUG_VIEWS) {

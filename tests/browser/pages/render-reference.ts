@@ -6,7 +6,7 @@ import { parsePly } from '../../../src/loader/ply-parser.ts';
 import { packSplats } from '../../../src/loader/splat-packing.ts';
 import { DepthSorter } from '../../../src/loader/depth-sort.ts';
 import { SplatBuffers } from '../../../src/render/splat-buffers.ts';
-import { ReferenceSurfelRenderer } from '../../../src/render/surfel-renderer.ts';
+import { SurfelRenderer } from '../../../src/render/surfel-renderer.ts';
 import { SURFEL_NEAR } from '../../../src/render/gbuffer-pass.ts';
 import type { Background, DebugView } from '../../../src/render/shade-pass.ts';
 import { cameraMatrices, type PinholeCamera } from '../../../src/render/camera.ts';
@@ -74,7 +74,7 @@ window.renderReference = {
       mapsCache.set(key, maps);
     }
     if (maps.mode !== 'reference') throw new Error('reference maps expected');
-    const renderer = new ReferenceSurfelRenderer(gpu, splats, maps.environment, maps.brdfLut, format, maps.sky);
+    const renderer = new SurfelRenderer(gpu, splats, maps, format);
     renderer.render({
       camera,
       orientation: { up: request.up, yaw: (request.yawDeg * Math.PI) / 180 },
