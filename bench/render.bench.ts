@@ -63,14 +63,14 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
       const { visible } = new DepthSorter(packed.streams.centers.data).sort(m.view, 'precise', order, SURFEL_NEAR);
       splats.setOrder(order, visible);
       const pass = new GBufferPass(device, splats);
-      const frame = { viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye as [number, number, number], width: o.width, height: o.height };
+      const frame = { viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye as [number, number, number], width: o.width, height: o.height, depthFar: 10 };
       const times = await timeStages(device, [
         { name: 'gbuffer', encode: (e, tw) => pass.encode(e, views, frame, tw) },
         {
           name: 'shade',
           encode: (e, tw) => shade.encode(e, output.createView(), { gbuffer: views, environment: maps.environment.view, brdfLut: maps.brdfLut }, {
             view: m.view, cameraPosition: camera.eye as [number, number, number], focal: m.focal, width: o.width, height: o.height,
-            environmentRotation: environmentRotation({ up: 'y', yaw: 0 }), background: [1, 1, 1], far: 10,
+            environmentRotation: environmentRotation({ up: 'y', yaw: 0 }), background: [1, 1, 1],
           }, 'shaded', tw),
         },
       ], o.repeats);

@@ -17,7 +17,7 @@ struct Frame {
   view: mat4x4f,
   // xyz: camera centre in world space.
   camera: vec4f,
-  // x, y: target size in pixels.
+  // x, y: target size in pixels; z: 1/far, the scale of the stored depth (f16 holds at most 65504).
   viewport: vec4f,
 }
 
@@ -140,7 +140,7 @@ struct MaterialTargets {
   @location(0) base: vec4f,
   @location(1) normal: vec4f,
   @location(2) albedo: vec4f,
-  // reflectance, roughness, view depth (all ·α), α.
+  // reflectance, roughness, view depth / far (all ·α), α.
   @location(3) surface: vec4f,
 }
 
@@ -155,7 +155,7 @@ fn fs_material(in: VsOut) -> MaterialTargets {
   out.base = vec4f(in.base * a, a);
   out.normal = vec4f(in.normal * a, a);
   out.albedo = vec4f(in.albedo * a, a);
-  out.surface = vec4f(in.material * a, hit.depth * a, a);
+  out.surface = vec4f(in.material * a, hit.depth * frame.viewport.z * a, a);
   return out;
 }
 

@@ -19,7 +19,7 @@ struct Shade {
   env_z: vec4f,
   // rgb: solid background colour; w: 1 to draw a background (solid or sky), 0 for transparent.
   background: vec4f,
-  // x, y: size in pixels; z: focal length in pixels; w: depth-view scale (1/far).
+  // x, y: size in pixels; z: focal length in pixels; w: unused.
   viewport: vec4f,
 }
 
@@ -83,7 +83,7 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
     case VIEW_ALBEDO: { color = albedo; }
     case VIEW_ENV_AT_R: { color = light; }
     case VIEW_ALPHA: { color = vec3f(alpha); }
-    case VIEW_DEPTH: { color = vec3f(surface.z / max(alpha, 1e-6) * u.viewport.w); }
+    case VIEW_DEPTH: { color = vec3f(surface.z / max(alpha, 1e-6)); } // stored as depth/far
     default: {}
   }
   let out_alpha = select(alpha, 1.0, u.background.w > 0.0);

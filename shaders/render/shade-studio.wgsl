@@ -31,7 +31,7 @@ struct StudioShade {
   env_z: vec4f,
   // rgb: linear background colour; w: 1 to draw it, 0 for transparent.
   background: vec4f,
-  // x, y: size in pixels; z: focal length in pixels; w: depth-view scale (1/far).
+  // x, y: size in pixels; z: focal length in pixels; w: unused.
   viewport: vec4f,
   // x: exposure scale 2^EV; y: environment intensity; z: 1/environment scale; w: unused.
   light: vec4f,
@@ -113,7 +113,7 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
     case VIEW_ALBEDO: { color = albedo; }
     case VIEW_ENV_AT_R: { color = display(light); }
     case VIEW_ALPHA: { color = vec3f(alpha); }
-    case VIEW_DEPTH: { color = vec3f(surface.z * inv_alpha * u.viewport.w); }
+    case VIEW_DEPTH: { color = vec3f(surface.z * inv_alpha); } // stored as depth/far
     default: {
       if (solid) {
         color = display(shaded + u.background.rgb * (1.0 - alpha));

@@ -6,7 +6,7 @@ import type { SplatBuffers } from './splat-buffers.ts';
 /**
  * The G-buffer pass (surfel scenes): premultiplied "over" blending of every visible splat, back to front, into
  *   base   = (Σw·base, α)              normal = (Σw·n_world, α)
- *   albedo = (Σw·albedo, α)            surface = (Σw·refl, Σw·rough, Σw·depth, α)
+ *   albedo = (Σw·albedo, α)            surface = (Σw·refl, Σw·rough, Σw·depth/far, α)
  * as rgba16float (4 × 8 B = 32 B per pixel: the default maxColorAttachmentBytesPerSample). Scenes without material
  * (2DGS) get the base target alone. One pipeline per (kind, SH degree): the SH stream is bound only when the scene
  * has one, the material targets only when it has material; no per-pixel branch on what the scene lacks.
@@ -26,6 +26,11 @@ export interface GBufferFrame {
   readonly cameraPosition: readonly [number, number, number];
   readonly width: number;
   readonly height: number;
+  /**
+   * The surface target stores Σw·depth/depthFar: rgba16float holds at most 65504, and a raw view depth of 1e5
+   * (a scene far from the origin, seen from it) times α would overflow to Inf/NaN.
+   */
+  readonly depthFar: number;
 }
 
 const BLEND: GPUBlendState = {
@@ -78,7 +83,7 @@ export class GBufferPass {
     u.set(frame.viewProjection, 0);
     u.set(frame.view, 16);
     u.set(frame.cameraPosition, 32);
-    u.set([frame.width, frame.height], 36);
+    u.set([frame.width, frame.height, 1 / frame.depthFar], 36);
     this.device.queue.writeBuffer(this.frameBuffer, 0, u);
     const pass = encoder.beginRenderPass({
       label: 'GBufferPass',

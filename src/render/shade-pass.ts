@@ -36,8 +36,6 @@ export interface ShadeFrame {
   /** World → environment directions (environmentRotation). */
   readonly environmentRotation: Mat3;
   readonly background: Background;
-  /** The depth view shows depth/far. */
-  readonly far: number;
 }
 
 export class ReferenceShadePass {
@@ -98,7 +96,7 @@ export class ReferenceShadePass {
     u.set([m[6], m[7], m[8], 0], 24);
     const bg = frame.background;
     u.set(bg === null ? [0, 0, 0, 0] : bg === 'environment' ? [0, 0, 0, 1] : [...bg, 1], 28);
-    u.set([frame.width, frame.height, frame.focal, 1 / frame.far], 32);
+    u.set([frame.width, frame.height, frame.focal, 0], 32);
     this.device.queue.writeBuffer(this.uniform, 0, u);
     const sky = frame.background === 'environment';
     if (sky && !inputs.sky) throw new Error('ReferenceShadePass: the environment background needs the sky texture');

@@ -39,8 +39,6 @@ export interface StudioShadeFrame {
   readonly environmentRotation: Mat3;
   /** Solid background in display sRGB [0, 1] (linearised with the sRGB EOTF before compositing), or null for transparent. */
   readonly background: readonly [number, number, number] | null;
-  /** The depth view shows depth/far. */
-  readonly far: number;
   /** Exposure in stops: the linear colour is multiplied by 2^exposureEv before the tone map. */
   readonly exposureEv: number;
   /** Multiplies the environment's radiance (1 = as stored). */
@@ -63,7 +61,7 @@ export function studioShadeUniform(frame: StudioShadeFrame, environment: Pick<St
   u.set([m[6], m[7], m[8], 0], 24);
   const bg = frame.background;
   u.set(bg ? [srgbToLinear(bg[0]), srgbToLinear(bg[1]), srgbToLinear(bg[2]), 1] : [0, 0, 0, 0], 28);
-  u.set([frame.width, frame.height, frame.focal, 1 / frame.far], 32);
+  u.set([frame.width, frame.height, frame.focal, 0], 32);
   u.set([2 ** frame.exposureEv, frame.intensity, 1 / environment.scale, 0], 36);
   return u;
 }

@@ -18,7 +18,7 @@ export interface ReferenceRenderSettings {
   readonly view: DebugView;
   /** Solid colour in [0, 1] (the reference uses white or black), 'environment' (needs the sky texture), or null. */
   readonly background: Background;
-  /** Depth view: depth / far. */
+  /** The G-buffer stores depth / depthFar, which the depth view shows. */
   readonly depthFar: number;
   /** Studio mode: exposure in stops (default 0), environment intensity (default 1), tone map (default PBR Neutral). */
   readonly exposureEv?: number;
@@ -65,7 +65,7 @@ export class SurfelRenderer {
             const { camera } = ctx.settings;
             const m = cameraMatrices(camera, NEAR, FAR);
             this.gbuffer.encode(encoder, gbufferNames.map((n) => resources.view(n)), {
-              viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye as [number, number, number], width: ctx.size.width, height: ctx.size.height,
+              viewProjection: m.viewProjection, view: m.view, depthFar: ctx.settings.settings.depthFar, cameraPosition: camera.eye as [number, number, number], width: ctx.size.width, height: ctx.size.height,
             });
           },
         },
@@ -79,7 +79,7 @@ export class SurfelRenderer {
             const gbuffer = gbufferNames.map((n) => resources.view(n));
             const frame = {
               view: m.view, cameraPosition: camera.eye as [number, number, number], focal: m.focal, width: ctx.size.width, height: ctx.size.height,
-              environmentRotation: environmentRotation(orientation), far: settings.depthFar,
+              environmentRotation: environmentRotation(orientation),
             };
             const target = resources.view('output');
             if (maps.mode === 'reference' && this.shade instanceof ReferenceShadePass) {

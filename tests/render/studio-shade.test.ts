@@ -90,7 +90,7 @@ function stored(i: number): Stored {
     base: [...p.base.map((x) => a * x), a].map(h),
     normal: [...n.map((x) => a * x), a].map(h),
     albedo: [...p.albedo.map((x) => a * x), a].map(h),
-    surface: [a * p.refl, a * p.rough, a * p.depth, a].map(h),
+    surface: [a * p.refl, a * p.rough, (a * p.depth) / FAR, a].map(h), // the G-buffer stores depth/far
   };
 }
 const STORED = PIXELS.map((_, i) => stored(i));
@@ -165,7 +165,7 @@ function expectedView(i: number, view: DebugView, look: Look, light: Rgb): numbe
     case 'albedo': rgb = s.albedo.slice(0, 3); break;
     case 'env': rgb = displayFromLinear(light.map((x) => x * look.intensity) as V3, look.exposureEv, look.toneMap); break;
     case 'alpha': rgb = [g.alpha, g.alpha, g.alpha]; break;
-    case 'depth': rgb = Array(3).fill(s.surface[2] * inv / FAR); break;
+    case 'depth': rgb = Array(3).fill(s.surface[2] * inv); break;
   }
   return [...rgb.map(clamp01), look.background ? 1 : g.alpha];
 }
@@ -220,7 +220,7 @@ function rampLut(): GPUTexture {
 function frameOf(look: Look): StudioShadeFrame {
   return {
     view: matrices.view, cameraPosition: camera.eye as V3, focal: matrices.focal, width: W, height: H,
-    environmentRotation: environmentRotation({ up: 'z', yaw: 0.7 }), background: look.background as V3 | null, far: FAR,
+    environmentRotation: environmentRotation({ up: 'z', yaw: 0.7 }), background: look.background as V3 | null,
     exposureEv: look.exposureEv, intensity: look.intensity, toneMap: look.toneMap,
   };
 }
