@@ -5,7 +5,7 @@
 //   final = (1 − refl)·base + light·α·((0.04(1 − refl) + albedo·refl)·A + B) + bg·(1 − α), clamped to [0, 1],
 // in the training images' sRGB domain (no tone map, no OETF). Debug views replace `final` (VIEW, below).
 #include "common/reference-env.wgsl"
-#include "common/shade-common.wgsl"
+#include "render/shade-inputs.wgsl"
 
 struct Shade {
   // Columns of the camera → world rotation (xyz), camera centre in w of the first three.
@@ -23,35 +23,12 @@ struct Shade {
   viewport: vec4f,
 }
 
-// The debug view, a pipeline constant: each view is its own pipeline, so no pixel pays for a branch.
-override VIEW: u32 = 0u;
 
-const VIEW_SHADED: u32 = 0u;
-const VIEW_BASE: u32 = 1u;
-const VIEW_NORMAL: u32 = 2u;
-const VIEW_ROUGHNESS: u32 = 3u;
-const VIEW_REFLECTANCE: u32 = 4u;
-const VIEW_ALBEDO: u32 = 5u;
-const VIEW_ENV_AT_R: u32 = 6u;
-const VIEW_ALPHA: u32 = 7u;
-const VIEW_DEPTH: u32 = 8u;
 
-@group(0) @binding(0) var gbuffer_base: texture_2d<f32>;
-@group(0) @binding(1) var gbuffer_normal: texture_2d<f32>;
-@group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
-@group(0) @binding(3) var gbuffer_surface: texture_2d<f32>;
-@group(0) @binding(4) var env_levels: texture_2d_array<f32>;
-@group(0) @binding(5) var brdf_lut: texture_2d<f32>;
-@group(0) @binding(6) var lut_sampler: sampler;
 @group(0) @binding(7) var<uniform> u: Shade;
 
 // background_color(ray, env): the sky or the solid colour (render/shade-background-select.wgsl picks one per module).
 #include "render/shade-background-select.wgsl"
-
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {
-  return fullscreen_triangle(i);
-}
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {

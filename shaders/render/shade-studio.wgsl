@@ -16,7 +16,7 @@
 // reference) replace the result; all but `env` show the raw G-buffer quantities like the reference pass does;
 // `env` is D(light).
 #include "common/studio-env.wgsl"
-#include "common/shade-common.wgsl"
+#include "render/shade-inputs.wgsl"
 #include "common/tonemap.wgsl"
 
 struct StudioShade {
@@ -37,36 +37,13 @@ struct StudioShade {
   light: vec4f,
 }
 
-// The debug view and the tone map, pipeline constants: one pipeline per (view, tone map), no per-pixel branch.
-override VIEW: u32 = 0u;
 override TONE_MAP: u32 = 0u;
 
-const VIEW_SHADED: u32 = 0u;
-const VIEW_BASE: u32 = 1u;
-const VIEW_NORMAL: u32 = 2u;
-const VIEW_ROUGHNESS: u32 = 3u;
-const VIEW_REFLECTANCE: u32 = 4u;
-const VIEW_ALBEDO: u32 = 5u;
-const VIEW_ENV_AT_R: u32 = 6u;
-const VIEW_ALPHA: u32 = 7u;
-const VIEW_DEPTH: u32 = 8u;
 
 const TONE_MAP_NEUTRAL: u32 = 0u;
 const TONE_MAP_ACES: u32 = 1u;
 
-@group(0) @binding(0) var gbuffer_base: texture_2d<f32>;
-@group(0) @binding(1) var gbuffer_normal: texture_2d<f32>;
-@group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
-@group(0) @binding(3) var gbuffer_surface: texture_2d<f32>;
-@group(0) @binding(4) var env_levels: texture_2d_array<f32>;
-@group(0) @binding(5) var brdf_lut: texture_2d<f32>;
-@group(0) @binding(6) var lut_sampler: sampler;
 @group(0) @binding(7) var<uniform> u: StudioShade;
-
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {
-  return fullscreen_triangle(i);
-}
 
 // Linear HDR → display value: × 2^EV, tone map (TONE_MAP), sRGB OETF.
 fn display(linear: vec3f) -> vec3f {

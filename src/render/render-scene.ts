@@ -1,16 +1,13 @@
 import type { SplatCloud } from '../loader/splat-cloud.ts';
-import { packSplats } from '../loader/splat-packing.ts';
-import { DepthSorter } from '../loader/depth-sort.ts';
 import { guessUpAxis, type UpAxis } from '../loader/up-axis.ts';
 import type { HdrImage } from '../ibl/rgbe-image.ts';
 import { buildEnvironmentMaps, destroyEnvironmentMaps, type ShadingMode } from '../ibl/environment.ts';
 import type { ToneMap } from './tonemap.ts';
 import { RelightError } from '../errors.ts';
 import { readRgba8Texture } from '../gpu/read-rgba8-texture.ts';
-import { SplatBuffers } from './splat-buffers.ts';
+import { uploadSortedScene } from './scene-upload.ts';
 import { SurfelRenderer } from './surfel-renderer.ts';
-import { SURFEL_NEAR } from './gbuffer-pass.ts';
-import { cameraMatrices, type PinholeCamera } from './camera.ts';
+import type { PinholeCamera } from './camera.ts';
 import type { Background, DebugView } from './shade-pass.ts';
 
 /**
@@ -52,15 +49,11 @@ export async function renderStill(device: GPUDevice, cloud: SplatCloud, environm
   }
   const { camera } = options;
   const upAxis = !options.up || options.up === 'auto' ? guessUpAxis(cloud).axis : options.up;
-  const packed = packSplats(cloud);
-  const splats = new SplatBuffers(device, {
-    kind: packed.kind, count: packed.count, shDegree: packed.shDegree, quantization: packed.quantization,
-    records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null,
-  });
   const background: Background = options.background === undefined ? [1, 1, 1] : options.background;
   if (options.mode === 'studio' && background === 'environment') {
     throw new RelightError('render-unsupported', 'the environment background is available in reference mode only, for now');
   }
+  const { splats, visible } = uploadSortedScene(device, cloud, camera);
   const maps = buildEnvironmentMaps(device, environment, options.mode, {
     sky: background === 'environment',
     ...(options.studioBaseSize ? { studio: { baseSize: options.studioBaseSize } } : {}),
@@ -68,17 +61,12 @@ export async function renderStill(device: GPUDevice, cloud: SplatCloud, environm
   const output = device.createTexture({ label: 'renderStill.output', size: [camera.width, camera.height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   let renderer: SurfelRenderer | null = null;
   try {
-    const order = new Uint32Array(packed.count);
-    const { visible } = new DepthSorter(packed.streams.centers.data).sort(cameraMatrices(camera, 0.01, 1e4).view, 'precise', order, SURFEL_NEAR);
-    splats.setOrder(order, visible);
     renderer = new SurfelRenderer(device, splats, maps, 'rgba8unorm');
-    const extent = Math.max(...[0, 1, 2].map((a) => packed.quantization.extent[a]));
-    const distance = Math.hypot(...[0, 1, 2].map((a) => camera.eye[a] - (packed.quantization.min[a] + packed.quantization.extent[a] / 2)));
     renderer.render({
       camera,
       orientation: { up: upAxis, yaw: ((options.envRotationDeg ?? 0) * Math.PI) / 180 },
       settings: {
-        view: options.view ?? 'shaded', background, depthFar: distance + extent,
+        view: options.view ?? 'shaded', background, depthFar: depthRange(cloud, camera),
         ...(options.exposureEv !== undefined ? { exposureEv: options.exposureEv } : {}),
         ...(options.intensity !== undefined ? { intensity: options.intensity } : {}),
         ...(options.toneMap !== undefined ? { toneMap: options.toneMap } : {}),
@@ -94,4 +82,19 @@ export async function renderStill(device: GPUDevice, cloud: SplatCloud, environm
     splats.destroy();
     destroyEnvironmentMaps(maps);
   }
+}
+
+/** Far end of the depth view: the eye's distance to the scene's box centre plus the box's largest extent. */
+function depthRange(cloud: SplatCloud, camera: PinholeCamera): number {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < cloud.count; i++) {
+    for (let a = 0; a < 3; a++) {
+      const v = cloud.positions[i * 3 + a];
+      if (v < lo[a]) lo[a] = v;
+      if (v > hi[a]) hi[a] = v;
+    }
+  }
+  const extent = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+  const distance = Math.hypot(...[0, 1, 2].map((a) => camera.eye[a] - (lo[a] + hi[a]) / 2));
+  return Math.max(1e-3, distance + extent);
 }

@@ -1,6 +1,6 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import type { Mat3 } from '../ibl/environment-rotation.ts';
+import { writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
 
 /**
  * The fullscreen shading pass of `reference` mode (shaders/render/shade-reference.wgsl): reads the four G-buffer
@@ -26,15 +26,7 @@ export interface ShadeInputs {
 /** Solid colour in [0, 1] (the reference uses white or black), the environment itself, or transparent. */
 export type Background = readonly [number, number, number] | 'environment' | null;
 
-export interface ShadeFrame {
-  /** World → camera (gl-matrix lookAt, column-major). */
-  readonly view: Float32Array;
-  readonly cameraPosition: readonly [number, number, number];
-  readonly focal: number;
-  readonly width: number;
-  readonly height: number;
-  /** World → environment directions (environmentRotation). */
-  readonly environmentRotation: Mat3;
+export interface ShadeFrame extends ShadeFrameHead {
   readonly background: Background;
 }
 
@@ -83,20 +75,10 @@ export class ReferenceShadePass {
   }
 
   encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: ShadeInputs, frame: ShadeFrame, view: DebugView = 'shaded', timestampWrites?: GPURenderPassTimestampWrites): void {
-    const v = frame.view;
-    // The camera → world rotation is the transpose of the view matrix's rotation (column-major: row k = v[k], v[4+k], v[8+k]).
     const u = new Float32Array(SHADE_UNIFORM_BYTES / 4);
-    u.set([v[0], v[4], v[8], 0], 0);
-    u.set([v[1], v[5], v[9], 0], 4);
-    u.set([v[2], v[6], v[10], 0], 8);
-    u.set([...frame.cameraPosition, 0], 12);
-    const m = frame.environmentRotation;
-    u.set([m[0], m[1], m[2], 0], 16);
-    u.set([m[3], m[4], m[5], 0], 20);
-    u.set([m[6], m[7], m[8], 0], 24);
+    writeShadeFrameHead(u, frame);
     const bg = frame.background;
     u.set(bg === null ? [0, 0, 0, 0] : bg === 'environment' ? [0, 0, 0, 1] : [...bg, 1], 28);
-    u.set([frame.width, frame.height, frame.focal, 0], 32);
     this.device.queue.writeBuffer(this.uniform, 0, u);
     const sky = frame.background === 'environment';
     if (sky && !inputs.sky) throw new Error('ReferenceShadePass: the environment background needs the sky texture');

@@ -1,6 +1,6 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import type { Mat3 } from '../ibl/environment-rotation.ts';
+import { writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
 import type { StudioEnvironment } from '../ibl/studio-env.ts';
 import { studioEnvWgslConstants } from '../ibl/studio-env-levels.ts';
 import { DEBUG_VIEWS, type DebugView } from './shade-pass.ts';
@@ -28,15 +28,7 @@ export interface StudioShadeInputs {
   readonly brdfLut: GPUTexture;
 }
 
-export interface StudioShadeFrame {
-  /** World → camera (gl-matrix lookAt, column-major). */
-  readonly view: Float32Array;
-  readonly cameraPosition: readonly [number, number, number];
-  readonly focal: number;
-  readonly width: number;
-  readonly height: number;
-  /** World → environment directions (environmentRotation). */
-  readonly environmentRotation: Mat3;
+export interface StudioShadeFrame extends ShadeFrameHead {
   /** Solid background in display sRGB [0, 1] (linearised with the sRGB EOTF before compositing), or null for transparent. */
   readonly background: readonly [number, number, number] | null;
   /** Exposure in stops: the linear colour is multiplied by 2^exposureEv before the tone map. */
@@ -48,20 +40,10 @@ export interface StudioShadeFrame {
 
 /** The uniform's contents for one frame (exported for tests). */
 export function studioShadeUniform(frame: StudioShadeFrame, environment: Pick<StudioEnvironment, 'scale'>): Float32Array {
-  const v = frame.view;
   const u = new Float32Array(STUDIO_SHADE_UNIFORM_BYTES / 4);
-  // The camera → world rotation is the transpose of the view matrix's rotation (column-major: row k = v[k], v[4+k], v[8+k]).
-  u.set([v[0], v[4], v[8], 0], 0);
-  u.set([v[1], v[5], v[9], 0], 4);
-  u.set([v[2], v[6], v[10], 0], 8);
-  u.set([...frame.cameraPosition, 0], 12);
-  const m = frame.environmentRotation;
-  u.set([m[0], m[1], m[2], 0], 16);
-  u.set([m[3], m[4], m[5], 0], 20);
-  u.set([m[6], m[7], m[8], 0], 24);
+  writeShadeFrameHead(u, frame);
   const bg = frame.background;
   u.set(bg ? [srgbToLinear(bg[0]), srgbToLinear(bg[1]), srgbToLinear(bg[2]), 1] : [0, 0, 0, 0], 28);
-  u.set([frame.width, frame.height, frame.focal, 0], 32);
   u.set([2 ** frame.exposureEv, frame.intensity, 1 / environment.scale, 0], 36);
   return u;
 }

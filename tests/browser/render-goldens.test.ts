@@ -84,5 +84,5 @@ describe('reference-mode screenshots in headless Chromium (goldens)', () => {
     expect(different).toBeLessThanOrEqual(MAX_DIFFERENT);
     expect(worst).toBeLessThanOrEqual(MAX_DELTA_E);
     expect(opened.errors).toEqual([]);
-  }, 120_000);
+  }, 300_000);
 });

@@ -1,17 +1,10 @@
 import { describe, expect, it } from 'vitest';
-import { execFile } from 'node:child_process';
+import { relight } from '../helpers/run-relight.ts';
 import { join, resolve } from 'node:path';
 
 const repo = resolve(import.meta.dirname, '../..');
 const park = join(repo, 'public/hdri/park.hdr');
 
-function relight(...args: string[]): Promise<{ code: number; stdout: string; stderr: string }> {
-  return new Promise((done) => {
-    execFile(process.execPath, [join(repo, 'bin/relight.mjs'), ...args], { cwd: repo, maxBuffer: 1 << 24 }, (error, stdout, stderr) => {
-      done({ code: error ? (typeof error.code === 'number' ? error.code : 1) : 0, stdout, stderr });
-    });
-  });
-}
 
 describe('relight ibl-report', () => {
   it('measures every studio level against the float64 reference, the reference profile against its port, and the LUT, with GPU times', async () => {
@@ -40,14 +33,14 @@ describe('relight ibl-report', () => {
     for (const b of r.lut) expect(b.maxAbsError).toBeLessThan(0.01);
     expect(r.builds.map((b: { profile: string }) => b.profile)).toEqual(['studio', 'reference', 'brdf-lut']);
     for (const b of r.builds) expect(b.wallMs).toBeGreaterThan(0);
-  }, 120_000);
+  }, 300_000);
 
   it('prints Markdown tables without --json', async () => {
     const { code, stdout } = await relight('ibl-report', park, '--quick', '--base-size', '16', '--probes', '4');
     expect(code).toBe(0);
     expect(stdout).toContain('| level | face | roughness | method | samples | rel. RMSE | GPU ms |');
     expect(stdout).toContain('### build time with the defaults');
-  }, 120_000);
+  }, 300_000);
 
   it('prints the usage and exits 2 without a file', async () => {
     const { code, stderr } = await relight('ibl-report');

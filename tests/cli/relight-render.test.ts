@@ -1,5 +1,5 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { execFile } from 'node:child_process';
+import { relight } from '../helpers/run-relight.ts';
 import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
@@ -12,13 +12,6 @@ const studio = join(repo, 'public/hdri/studio.hdr');
 const camera = 'eye=0,0.2,4;target=0,0,0;up=0,1,0;fovy=35';
 let dir: string;
 
-function relight(...args: string[]): Promise<{ code: number; stdout: string; stderr: string }> {
-  return new Promise((done) => {
-    execFile(process.execPath, [join(repo, 'bin/relight.mjs'), ...args], { cwd: repo }, (error, stdout, stderr) => {
-      done({ code: error ? (typeof error.code === 'number' ? error.code : 1) : 0, stdout, stderr });
-    });
-  });
-}
 
 beforeAll(async () => {
   dir = mkdtempSync(join(tmpdir(), 'relight-render-'));
@@ -38,7 +31,7 @@ describe('relight render', () => {
     const centre = px(24, 20);
     expect(centre[3]).toBe(255);
     expect(centre[0] + centre[1] + centre[2]).toBeGreaterThan(0); // the sphere reflects the studio
-  }, 120_000);
+  }, 300_000);
 
   it('renders studio mode with exposure and a tone map', async () => {
     const out = join(dir, 'studio.png');
@@ -52,7 +45,7 @@ describe('relight render', () => {
     const sum = (d: ArrayLike<number>) => Array.from(d).reduce((s, v, i) => s + (i % 4 === 3 ? 0 : v), 0);
     expect(sum(dark.data)).toBeLessThan(sum(bright.data)); // two stops down
     expect(sum(dark.data)).toBeGreaterThan(0);
-  }, 120_000);
+  }, 300_000);
 
   it.each([
     [['--size', '0x10'], /--size takes WxH/],

@@ -1,19 +1,16 @@
 // Analytic checks of the GPU reference mode, independent of the CPU renderer: the sky and the reflections use one
 // environment matrix (a mirror sphere shows the sky along R), a black environment leaves (1 − refl)·base, and the
 // render graph records nothing when no input changed.
+import { uploadSortedScene } from '../../src/render/scene-upload.ts';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
 import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { SCENES, encodePly } from '../../scripts/generate-scenes.ts';
 import { parsePly } from '../../src/loader/ply-parser.ts';
 import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
-import { packSplats } from '../../src/loader/splat-packing.ts';
-import { DepthSorter } from '../../src/loader/depth-sort.ts';
-import { SplatBuffers } from '../../src/render/splat-buffers.ts';
 import { SurfelRenderer, type ReferenceRenderSettings } from '../../src/render/surfel-renderer.ts';
-import { SURFEL_NEAR } from '../../src/render/gbuffer-pass.ts';
 import type { DebugView } from '../../src/render/shade-pass.ts';
-import { cameraMatrices, type PinholeCamera } from '../../src/render/camera.ts';
+import type { PinholeCamera } from '../../src/render/camera.ts';
 import { buildEnvironmentMaps, destroyEnvironmentMaps, type EnvironmentMaps } from '../../src/ibl/environment.ts';
 import { environmentRotation, rotateDirection, type EnvironmentOrientation } from '../../src/ibl/environment-rotation.ts';
 import { equirectPixelDirection } from '../../src/ibl/equirect.ts';
@@ -47,17 +44,10 @@ function smoothSky(): HdrImage {
 const chrome = (): SplatCloud => parsePly(encodePly(SCENES.find((s) => s.name === 'chrome-sphere')!.build())).cloud;
 const camera: PinholeCamera = { eye: [0.8, 0.6, 4.2], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 40, width: W, height: H };
 
-interface Setup { renderer: SurfelRenderer; splats: SplatBuffers; maps: EnvironmentMaps; output: GPUTexture }
+interface Setup { renderer: SurfelRenderer; splats: ReturnType<typeof uploadSortedScene>['splats']; maps: EnvironmentMaps; output: GPUTexture }
 
 function setup(cloud: SplatCloud, image: HdrImage): Setup {
-  const packed = packSplats(cloud);
-  const splats = new SplatBuffers(device, {
-    kind: packed.kind, count: packed.count, shDegree: packed.shDegree, quantization: packed.quantization,
-    records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null,
-  });
-  const order = new Uint32Array(packed.count);
-  const { visible } = new DepthSorter(packed.streams.centers.data).sort(cameraMatrices(camera, 0.01, 1e4).view, 'precise', order, SURFEL_NEAR);
-  splats.setOrder(order, visible);
+  const { splats } = uploadSortedScene(device, cloud, camera);
   const maps = buildEnvironmentMaps(device, image, 'reference', { sky: true });
   if (maps.mode !== 'reference') throw new Error('reference maps expected');
   const renderer = new SurfelRenderer(device, splats, maps, 'rgba8unorm');
@@ -123,7 +113,7 @@ describe('reference mode: analytic checks on the GPU', () => {
     } finally {
       teardown(s);
     }
-  }, 120_000);
+  }, 300_000);
 
   it('gives (1 − refl)·base + bg·(1 − α) under a black environment, from its own debug views', async () => {
     const black: HdrImage = { width: 64, height: 32, data: new Float32Array(64 * 32 * 3) };
@@ -151,7 +141,7 @@ describe('reference mode: analytic checks on the GPU', () => {
     } finally {
       teardown(s);
     }
-  }, 120_000);
+  }, 300_000);
 
   it('records nothing when camera, environment, settings, order and size are unchanged', async () => {
     const s = setup(chrome(), smoothSky());

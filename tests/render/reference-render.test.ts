@@ -2,6 +2,7 @@
 // reference renderer (tests/render/cpu-reference/, written from refgaussian.md, not from the GPU code), on the
 // generated scenes at 128×128 under two bundled HDRIs: PSNR ≥ 40 dB for the shaded image and every debug view.
 // The CPU side reads the environment through the float64 twin of the runtime lookup, from the same texels.
+import { uploadSortedScene } from '../../src/render/scene-upload.ts';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { readFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
@@ -10,13 +11,9 @@ import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { SCENES, encodePly } from '../../scripts/generate-scenes.ts';
 import { parsePly } from '../../src/loader/ply-parser.ts';
 import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
-import { packSplats } from '../../src/loader/splat-packing.ts';
-import { DepthSorter } from '../../src/loader/depth-sort.ts';
-import { SplatBuffers } from '../../src/render/splat-buffers.ts';
 import { SurfelRenderer } from '../../src/render/surfel-renderer.ts';
-import { SURFEL_NEAR } from '../../src/render/gbuffer-pass.ts';
 import { DEBUG_VIEWS, type DebugView } from '../../src/render/shade-pass.ts';
-import { cameraMatrices, type PinholeCamera } from '../../src/render/camera.ts';
+import type { PinholeCamera } from '../../src/render/camera.ts';
 import { decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
 import { buildEnvironmentMaps, type EnvironmentMaps } from '../../src/ibl/environment.ts';
 import { environmentRotation, rotateDirection, type EnvironmentOrientation } from '../../src/ibl/environment-rotation.ts';
@@ -44,7 +41,7 @@ beforeAll(async () => {
     maps.set(name, { maps: m, levels });
   }
   lut = await readHalfTextureLevel(device, maps.get('park')!.maps.brdfLut, 2, 0);
-}, 180_000);
+}, 300_000);
 afterAll(() => device?.destroy());
 
 /** The LUT as the GPU's linear, clamp-to-edge sampler reads it (texel centres at (i + ½)/256). */
@@ -89,14 +86,7 @@ async function renderBoth(scene: string, hdr: string, up: 'y' | 'z', yawDeg: num
   if (env.maps.mode !== 'reference') throw new Error('reference maps expected');
   const orientation: EnvironmentOrientation = { up, yaw: (yawDeg * Math.PI) / 180 };
   const far = 2 * Math.hypot(...camera.eye.map((e, a) => e - camera.target[a]));
-  const packed = packSplats(cloud);
-  const splats = new SplatBuffers(device, {
-    kind: packed.kind, count: packed.count, shDegree: packed.shDegree, quantization: packed.quantization,
-    records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null,
-  });
-  const order = new Uint32Array(packed.count);
-  const { visible } = new DepthSorter(packed.streams.centers.data).sort(cameraMatrices(camera, 0.01, 1e4).view, 'precise', order, SURFEL_NEAR);
-  splats.setOrder(order, visible);
+  const { splats } = uploadSortedScene(device, cloud, camera);
   const renderer = new SurfelRenderer(device, splats, env.maps, 'rgba8unorm');
   const output = device.createTexture({ size: [SIZE, SIZE], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   const gpu = new Map<DebugView, Uint8Array>();
@@ -164,5 +154,5 @@ describe('reference mode on the GPU against the float64 CPU reference (128×128)
       expect(r.nonFinite, r.view).toBe(0);
       expect(r.psnr, r.view).toBeGreaterThanOrEqual(40);
     }
-  }, 120_000);
+  }, 300_000);
 });

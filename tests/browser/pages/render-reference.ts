@@ -1,15 +1,12 @@
 // Page script for tests/browser/render-goldens.test.ts: renders a generated scene in reference mode into the WebGPU
 // canvas with the same core code as `relight render` (src/render), on a Safari-like device. Exposes
 // window.renderReference; the test screenshots the canvas.
+import { uploadSortedScene } from '../../../src/render/scene-upload.ts';
 import { SCENES, encodePly } from '../../../scripts/scenes/index.ts';
 import { parsePly } from '../../../src/loader/ply-parser.ts';
-import { packSplats } from '../../../src/loader/splat-packing.ts';
-import { DepthSorter } from '../../../src/loader/depth-sort.ts';
-import { SplatBuffers } from '../../../src/render/splat-buffers.ts';
 import { SurfelRenderer } from '../../../src/render/surfel-renderer.ts';
-import { SURFEL_NEAR } from '../../../src/render/gbuffer-pass.ts';
 import type { Background, DebugView } from '../../../src/render/shade-pass.ts';
-import { cameraMatrices, type PinholeCamera } from '../../../src/render/camera.ts';
+import type { PinholeCamera } from '../../../src/render/camera.ts';
 import { decodeRgbe } from '../../../src/ibl/rgbe-decoder.ts';
 import { buildEnvironmentMaps } from '../../../src/ibl/environment.ts';
 import type { UpAxis } from '../../../src/loader/up-axis.ts';
@@ -58,14 +55,7 @@ window.renderReference = {
     if (!entry) throw new Error(`unknown scene ${request.scene}`);
     const { cloud } = parsePly(encodePly(entry.build()));
     const camera: PinholeCamera = { ...request.camera, width: canvas.width, height: canvas.height };
-    const packed = packSplats(cloud);
-    const splats = new SplatBuffers(gpu, {
-      kind: packed.kind, count: packed.count, shDegree: packed.shDegree, quantization: packed.quantization,
-      records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null,
-    });
-    const order = new Uint32Array(packed.count);
-    const { visible } = new DepthSorter(packed.streams.centers.data).sort(cameraMatrices(camera, 0.01, 1e4).view, 'precise', order, SURFEL_NEAR);
-    splats.setOrder(order, visible);
+    const { splats, visible } = uploadSortedScene(gpu, cloud, camera);
     const key = `${request.hdr}/${request.background === 'environment'}`;
     let maps = mapsCache.get(key);
     if (!maps) {

@@ -1,0 +1,31 @@
+import type { Mat3 } from '../ibl/environment-rotation.ts';
+
+/** What both shading passes' uniforms start with (shaders/render/shade-inputs.wgsl documents the layout). */
+export interface ShadeFrameHead {
+  /** World → camera (gl-matrix lookAt, column-major). */
+  readonly view: Float32Array;
+  readonly cameraPosition: readonly [number, number, number];
+  readonly focal: number;
+  readonly width: number;
+  readonly height: number;
+  /** World → environment directions (environmentRotation). */
+  readonly environmentRotation: Mat3;
+}
+
+/**
+ * Writes vec4f 0–3 (camera → world rotation columns, camera position), 4–6 (environment rotation columns) and 8
+ * (viewport: width, height, focal) of a shading uniform; vec4f 7 (background) and later ones are the pass's own.
+ */
+export function writeShadeFrameHead(u: Float32Array, frame: ShadeFrameHead): void {
+  const v = frame.view;
+  // The camera → world rotation is the transpose of the view matrix's rotation (column-major: row k = v[k], v[4+k], v[8+k]).
+  u.set([v[0], v[4], v[8], 0], 0);
+  u.set([v[1], v[5], v[9], 0], 4);
+  u.set([v[2], v[6], v[10], 0], 8);
+  u.set([...frame.cameraPosition, 0], 12);
+  const m = frame.environmentRotation;
+  u.set([m[0], m[1], m[2], 0], 16);
+  u.set([m[3], m[4], m[5], 0], 20);
+  u.set([m[6], m[7], m[8], 0], 24);
+  u.set([frame.width, frame.height, frame.focal, 0], 32);
+}
