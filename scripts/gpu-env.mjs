@@ -210,7 +210,8 @@ export function gpuEnv(env = process.env) {
 
 // CLI: `node scripts/gpu-env.mjs` prints shell exports, e.g.
 //   eval "$(node scripts/gpu-env.mjs)"
-if (process.argv[1] && realpathSync(process.argv[1]) === realpathSync(fileURLToPath(import.meta.url))) {
+// (Guarded by the file name too: bundled into another script, import.meta.url is that script's.)
+if (process.argv[1] && process.argv[1].endsWith('gpu-env.mjs') && realpathSync(process.argv[1]) === realpathSync(fileURLToPath(import.meta.url))) {
   const info = gpuEnvInfo();
   for (const [k, v] of Object.entries(info.additions)) process.stdout.write(`export ${k}='${v.replaceAll("'", "'\\''")}'\n`);
   process.stderr.write(`# gpu-env: ${info.summary}\n`);
