@@ -3,6 +3,7 @@ import { brdfLutFor } from './brdf-lut.ts';
 import { buildReferenceEnvironment, type ReferenceEnvironment, type ReferenceEnvironmentOptions } from './reference-env.ts';
 import { createEquirectTexture } from './equirect-texture.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
+import { RelightError } from '../errors.ts';
 import { buildStudioEnvironment, type StudioEnvironment, type StudioEnvironmentOptions } from './studio-env.ts';
 
 /**
@@ -38,7 +39,9 @@ export function buildEnvironmentMaps(device: GPUDevice, image: HdrImage, mode: S
     if (!options.sky) releaseAfterSubmittedWork(device, [equirect]);
     return { mode, environment, brdfLut, sky: options.sky ? equirect : null };
   }
-  return { mode, environment: buildStudioEnvironment(device, image, options.studio), brdfLut, sky: options.sky ? createEquirectTexture(device, image) : null };
+  // The studio shading pass has no sky yet: keeping an equirect for it would hold memory nothing reads.
+  if (options.sky) throw new RelightError('render-unsupported', 'the environment background is available in reference mode only, for now');
+  return { mode, environment: buildStudioEnvironment(device, image, options.studio), brdfLut, sky: null };
 }
 
 /** Frees the environment and the sky; the LUT stays (it belongs to the device and is shared). */

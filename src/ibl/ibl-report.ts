@@ -134,10 +134,12 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
   const probes = levels.map((l) => cubeProbes(l.size, probeCount));
   const want = levels.map((l, k) => probes[k].map((p) => prefilteredRadiance(sanitized, p.direction, l.roughness)));
 
+  let timing: TimingMethod = 'wall-clock';
   const runStudio = async (opts: StudioEnvironmentOptions): Promise<StudioRow[]> => {
     const plan = planStudioEnvironment(device, image, { ...opts, baseSize });
     try {
       const times = await timeStages(device, plan.stages, repeats);
+      timing = times.method;
       const env = plan.environment;
       const rows: StudioRow[] = [];
       for (const l of env.levels) {
@@ -153,7 +155,6 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
     }
   };
 
-  let timing: TimingMethod = 'wall-clock';
   const studio: StudioRow[] = [];
   for (const n of sampleCounts) {
     log(`ibl-report: studio, filtered importance sampling with ${n} samples on every level`);
@@ -168,7 +169,6 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
   }
   log('ibl-report: studio defaults');
   const studioDefault = await runStudio({});
-  timing = device.features.has('timestamp-query') ? 'timestamp-query' : 'wall-clock';
   const studioWall = await wallMs(device, repeats, () => {
     const plan = planStudioEnvironment(device, image, { baseSize });
     const encoder = device.createCommandEncoder({ label: 'iblReport.studio' });

@@ -1,4 +1,3 @@
-import { createEquirectTexture } from './equirect-texture.ts';
 import type { HdrImage } from './rgbe-image.ts';
 import { sanitizeRadiance, type SanitizeCounts } from './rgbe-sanitize.ts';
 
@@ -40,9 +39,4 @@ export function prepareStudioSource(image: HdrImage): StudioEnvSource {
   const scale = studioEnvScale(max);
   if (scale !== 1) for (let i = 0; i < data.length; i++) data[i] *= scale;
   return { image: { width, height, data }, scale, maxRadiance: max, sanitized };
-}
-
-/** The scaled source as rgba16float (createEquirectTexture: exact here, since every value is finite and ≤ 32768). */
-export function createStudioSourceTexture(device: GPUDevice, source: StudioEnvSource): GPUTexture {
-  return createEquirectTexture(device, source.image);
 }

@@ -4,7 +4,8 @@ import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import type { TimedStage } from '../gpu/stage-timer.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
-import { createStudioSourceTexture, prepareStudioSource } from './studio-env-source.ts';
+import { prepareStudioSource } from './studio-env-source.ts';
+import { createEquirectTexture } from './equirect-texture.ts';
 import { studioEnvKernel } from './studio-env-kernel.ts';
 import {
   STUDIO_ENV_BASE_SIZE, STUDIO_ENV_DEFAULT_SAMPLES, STUDIO_ENV_INTEGRATE_SOURCE_SIZE, STUDIO_ENV_LEVEL_COUNT, STUDIO_ENV_LOD_BIAS, studioEnvLevels, type StudioEnvLevel,
@@ -116,7 +117,8 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
   const integrateSourceMip = (size: number) => Math.log2(baseSize / Math.max(size, sumSize));
   const pipelines = pipelinesFor(device);
   const source = prepareStudioSource(image);
-  const equirect = createStudioSourceTexture(device, source);
+  // Exact in rgba16float: every scaled value is finite and ≤ 32768.
+  const equirect = createEquirectTexture(device, source.image);
   const sourceMips = Math.log2(baseSize) + 1;
   const usage = GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.STORAGE_BINDING | GPUTextureUsage.COPY_SRC | GPUTextureUsage.COPY_DST;
   const chain = device.createTexture({ label: 'StudioEnvironment.sourceChain', size: [baseSize, baseSize, 6], format: STUDIO_ENV_FORMAT, mipLevelCount: sourceMips, usage });

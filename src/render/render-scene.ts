@@ -50,14 +50,12 @@ export async function renderStill(device: GPUDevice, cloud: SplatCloud, environm
   const { camera } = options;
   const upAxis = !options.up || options.up === 'auto' ? guessUpAxis(cloud).axis : options.up;
   const background: Background = options.background === undefined ? [1, 1, 1] : options.background;
-  if (options.mode === 'studio' && background === 'environment') {
-    throw new RelightError('render-unsupported', 'the environment background is available in reference mode only, for now');
-  }
-  const { splats, visible } = uploadSortedScene(device, cloud, camera);
+  // First the maps: they refuse what the mode cannot show before anything else is uploaded.
   const maps = buildEnvironmentMaps(device, environment, options.mode, {
     sky: background === 'environment',
     ...(options.studioBaseSize ? { studio: { baseSize: options.studioBaseSize } } : {}),
   });
+  const { splats, visible } = uploadSortedScene(device, cloud, camera);
   const output = device.createTexture({ label: 'renderStill.output', size: [camera.width, camera.height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   let renderer: SurfelRenderer | null = null;
   try {

@@ -4,7 +4,8 @@ import { ReferenceShadePass, type Background, type DebugView } from './shade-pas
 import { StudioShadePass } from './studio-shade-pass.ts';
 import { DEFAULT_TONE_MAP, type ToneMap } from './tonemap.ts';
 import type { EnvironmentMaps } from '../ibl/environment.ts';
-import { cameraMatrices, type PinholeCamera } from './camera.ts';
+import { cameraMatrices, type CameraMatrices, type PinholeCamera } from './camera.ts';
+import type { ShadeFrameHead } from './shade-uniform.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 import { environmentRotation, type EnvironmentOrientation } from '../ibl/environment-rotation.ts';
 
@@ -38,21 +39,44 @@ export interface ReferenceRenderInputs {
 /** Clip planes for the G-buffer's projection: only x and y of clip space are used (the pass ignores clip depth). */
 const NEAR = 0.01, FAR = 1e4;
 
+/** One frame's inputs plus what is derived from them once per frame. */
+interface FrameInputs extends ReferenceRenderInputs {
+  readonly matrices: CameraMatrices;
+}
+
+type ShadeStep = (encoder: GPUCommandEncoder, target: GPUTextureView, gbuffer: GPUTextureView[], frame: ShadeFrameHead, settings: ReferenceRenderSettings) => void;
+
 export class SurfelRenderer {
   private readonly gbuffer: GBufferPass;
   private readonly shade: ReferenceShadePass | StudioShadePass;
-  private readonly graph: RenderGraph<ReferenceRenderInputs>;
-  private readonly sky: GPUTextureView | undefined;
+  private readonly graph: RenderGraph<FrameInputs>;
+  private readonly mode: EnvironmentMaps['mode'];
 
   /** The maps decide the mode; their sky (if kept) serves the 'environment' background of reference mode. */
   constructor(device: GPUDevice, splats: SplatBuffers, maps: EnvironmentMaps, outputFormat: GPUTextureFormat) {
     if (splats.kind !== 'ref-gaussian') throw new Error('SurfelRenderer: the scene has no material (IBL shading needs Ref-Gaussian splats)');
     this.gbuffer = new GBufferPass(device, splats);
-    this.shade = maps.mode === 'reference' ? new ReferenceShadePass(device, outputFormat) : new StudioShadePass(device, outputFormat);
-    this.sky = maps.sky ? maps.sky.createView({ label: 'SurfelRenderer.sky' }) : undefined;
+    this.mode = maps.mode;
+    let shadeStep: ShadeStep;
+    if (maps.mode === 'reference') {
+      const pass = new ReferenceShadePass(device, outputFormat);
+      const sky = maps.sky ? maps.sky.createView({ label: 'SurfelRenderer.sky' }) : undefined;
+      const inputs = { environment: maps.environment.view, brdfLut: maps.brdfLut, ...(sky ? { sky } : {}) };
+      shadeStep = (encoder, target, gbuffer, frame, settings) =>
+        pass.encode(encoder, target, { ...inputs, gbuffer }, { ...frame, background: settings.background }, settings.view);
+      this.shade = pass;
+    } else {
+      const pass = new StudioShadePass(device, outputFormat);
+      shadeStep = (encoder, target, gbuffer, frame, settings) => pass.encode(encoder, target, { gbuffer, environment: maps.environment, brdfLut: maps.brdfLut }, {
+        ...frame,
+        background: settings.background === 'environment' ? null : settings.background, // refused in render()
+        exposureEv: settings.exposureEv ?? 0, intensity: settings.intensity ?? 1, toneMap: settings.toneMap ?? DEFAULT_TONE_MAP,
+      }, settings.view);
+      this.shade = pass;
+    }
     const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING;
     const gbufferNames = MATERIAL_TARGETS.map((t) => `gbuffer.${t}`);
-    this.graph = new RenderGraph<ReferenceRenderInputs>(device, {
+    this.graph = new RenderGraph<FrameInputs>(device, {
       label: 'SurfelRenderer',
       imports: ['output'],
       outputs: ['output'],
@@ -62,10 +86,9 @@ export class SurfelRenderer {
           transients: Object.fromEntries(gbufferNames.map((n) => [n, { format: GBUFFER_FORMAT, usage }])),
           writes: gbufferNames,
           execute: (encoder, resources, ctx) => {
-            const { camera } = ctx.settings;
-            const m = cameraMatrices(camera, NEAR, FAR);
+            const { camera, matrices: m, settings } = ctx.settings;
             this.gbuffer.encode(encoder, gbufferNames.map((n) => resources.view(n)), {
-              viewProjection: m.viewProjection, view: m.view, depthFar: ctx.settings.settings.depthFar, cameraPosition: camera.eye as [number, number, number], width: ctx.size.width, height: ctx.size.height,
+              viewProjection: m.viewProjection, view: m.view, depthFar: settings.depthFar, cameraPosition: camera.eye as [number, number, number], width: ctx.size.width, height: ctx.size.height,
             });
           },
         },
@@ -74,23 +97,11 @@ export class SurfelRenderer {
           reads: gbufferNames,
           writes: ['output'],
           execute: (encoder, resources, ctx) => {
-            const { camera, orientation, settings } = ctx.settings;
-            const m = cameraMatrices(camera, NEAR, FAR);
-            const gbuffer = gbufferNames.map((n) => resources.view(n));
-            const frame = {
+            const { camera, orientation, settings, matrices: m } = ctx.settings;
+            shadeStep(encoder, resources.view('output'), gbufferNames.map((n) => resources.view(n)), {
               view: m.view, cameraPosition: camera.eye as [number, number, number], focal: m.focal, width: ctx.size.width, height: ctx.size.height,
               environmentRotation: environmentRotation(orientation),
-            };
-            const target = resources.view('output');
-            if (maps.mode === 'reference' && this.shade instanceof ReferenceShadePass) {
-              this.shade.encode(encoder, target, { gbuffer, environment: maps.environment.view, brdfLut: maps.brdfLut, ...(this.sky ? { sky: this.sky } : {}) },
-                { ...frame, background: settings.background }, settings.view);
-            } else if (maps.mode === 'studio' && this.shade instanceof StudioShadePass) {
-              if (settings.background === 'environment') throw new Error('SurfelRenderer: the sky background is not available in studio mode yet');
-              this.shade.encode(encoder, target, { gbuffer, environment: maps.environment, brdfLut: maps.brdfLut }, {
-                ...frame, background: settings.background, exposureEv: settings.exposureEv ?? 0, intensity: settings.intensity ?? 1, toneMap: settings.toneMap ?? DEFAULT_TONE_MAP,
-              }, settings.view);
-            }
+            }, settings);
           },
         },
       ],
@@ -108,8 +119,11 @@ export class SurfelRenderer {
     if (inputs.output.width !== camera.width || inputs.output.height !== camera.height) {
       throw new Error(`SurfelRenderer: output is ${inputs.output.width}×${inputs.output.height}, camera ${camera.width}×${camera.height}`);
     }
+    if (this.mode === 'studio' && inputs.settings.background === 'environment') {
+      throw new Error('SurfelRenderer: the sky background is not available in studio mode yet');
+    }
     return this.graph.frame({
-      settings: inputs,
+      settings: { ...inputs, matrices: cameraMatrices(camera, NEAR, FAR) },
       size: { width: camera.width, height: camera.height },
       version: { camera, orientation: inputs.orientation, settings: inputs.settings, order: inputs.orderVersion, output: inputs.output },
       imports: { output: inputs.output },
