@@ -63,7 +63,7 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
       const { visible } = new DepthSorter(packed.streams.centers.data).sort(m.view, 'precise', order, SURFEL_NEAR);
       splats.setOrder(order, visible);
       const pass = new GBufferPass(device, splats);
-      const frame = { viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye as [number, number, number], width: o.width, height: o.height, depthFar: 10 };
+      const frame = { viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye as [number, number, number], width: o.width, height: o.height, depthFar: 10, focal: m.focal };
       const times = await timeStages(device, [
         { name: 'gbuffer', encode: (e, tw) => pass.encode(e, views, frame, tw) },
         {

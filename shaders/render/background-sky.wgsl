@@ -2,6 +2,7 @@
 // and reflections always agree. Reference mode draws clamp(sRGB(hdr), 0.001, 0.999) (refgaussian.md §6): the value
 // the reference's environment holds before the logit. Bound only when the sky is the background.
 #include "common/equirect.wgsl"
+#include "common/reference-env.wgsl"
 
 @group(0) @binding(8) var sky: texture_2d<f32>;
 

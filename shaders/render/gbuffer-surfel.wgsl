@@ -9,22 +9,7 @@
 // at (u, v) = p.xy/p.z, p = k × l; ρ = min(u² + v², 2·|centre − pixel|²); α = min(0.99, o·exp(−ρ/2)), discarded
 // below 1/255 and where the hit (the centre, where the low-pass term wins) is nearer than 0.2.
 // Prelude: splatLayoutWgsl (RECORD_WORDS, HAS_MATERIAL, SH_*) and SURFEL_NEAR.
-#include "common/splat-record.wgsl"
-#include "render/gbuffer-sh-select.wgsl"
-
-struct Frame {
-  view_proj: mat4x4f,
-  view: mat4x4f,
-  // xyz: camera centre in world space.
-  camera: vec4f,
-  // x, y: target size in pixels; z: 1/far, the scale of the stored depth (f16 holds at most 65504).
-  viewport: vec4f,
-}
-
-@group(0) @binding(0) var<storage, read> records: array<u32>;
-@group(0) @binding(1) var<uniform> quantization: Quantization;
-@group(0) @binding(2) var<storage, read> order: array<u32>;
-@group(0) @binding(3) var<uniform> frame: Frame;
+#include "render/gbuffer-common.wgsl"
 
 struct VsOut {
   @builtin(position) position: vec4f,
@@ -40,26 +25,16 @@ struct VsOut {
   @location(7) @interpolate(flat) albedo: vec3f,
 }
 
-// Clip-space point or vector → pixel-index homogeneous coordinates (x·w, y·w, w): ndc2pix with WebGPU's y up.
-fn clip_to_pixel(c: vec4f) -> vec3f {
-  let size = frame.viewport.xy;
-  return vec3f(0.5 * size.x * c.x + 0.5 * (size.x - 1.0) * c.w, -0.5 * size.y * c.y + 0.5 * (size.y - 1.0) * c.w, c.w);
-}
-
 fn culled() -> VsOut {
   var out: VsOut;
-  out.position = vec4f(2.0, 2.0, 2.0, 1.0); // outside the clip volume: no fragments
+  out.position = CULLED_POSITION;
   return out;
 }
 
 @vertex
 fn vs_main(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> VsOut {
   let index = order[instance];
-  var w: array<u32, MAX_RECORD_WORDS>;
-  for (var k = 0u; k < RECORD_WORDS; k++) {
-    w[k] = records[index * RECORD_WORDS + k];
-  }
-  let s = decode_splat(w, quantization);
+  let s = fetch_splat(index);
   let view_depth = -(frame.view * vec4f(s.position, 1.0)).z;
   if (!(view_depth > SURFEL_NEAR)) {
     return culled();
@@ -92,15 +67,12 @@ fn vs_main(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance
   n = select(n, -n, facing > 0.0);
 
   var out: VsOut;
-  let corner = vec2f(f32(vertex & 1u), f32(vertex >> 1u)) * 2.0 - 1.0;
-  let pixel = center + corner * radius;
-  let size = frame.viewport.xy;
-  out.position = vec4f((2.0 * pixel.x + 1.0) / size.x - 1.0, 1.0 - (2.0 * pixel.y + 1.0) / size.y, 0.5, 1.0);
+  out.position = quad_corner(vertex, center, radius);
   out.t0 = t0;
   out.t1 = t1;
   out.t2 = t2;
   out.center_opacity = vec3f(center, s.opacity);
-  out.base = max(s.color + sh_rest_color(index, normalize(s.position - frame.camera.xyz)), vec3f(0.0));
+  out.base = splat_base_color(index, s);
   out.normal = n;
   out.material = vec2f(s.reflectance, s.roughness);
   out.albedo = s.albedo;

@@ -5,18 +5,19 @@
 // environment rotation, background, viewport).
 #include "common/shade-common.wgsl"
 
-// The debug view, a pipeline constant: each view is its own pipeline, so no pixel pays for a branch.
-override VIEW: u32 = 0u;
+#include "render/debug-views.wgsl"
 
-const VIEW_SHADED: u32 = 0u;
-const VIEW_BASE: u32 = 1u;
-const VIEW_NORMAL: u32 = 2u;
-const VIEW_ROUGHNESS: u32 = 3u;
-const VIEW_REFLECTANCE: u32 = 4u;
-const VIEW_ALBEDO: u32 = 5u;
-const VIEW_ENV_AT_R: u32 = 6u;
-const VIEW_ALPHA: u32 = 7u;
-const VIEW_DEPTH: u32 = 8u;
+// "Use trained material" off: every splat's reflectance and roughness are the uniform's (a pipeline constant too).
+override MATERIAL_OVERRIDE: bool = false;
+
+// The blended (Σw·reflectance, Σw·roughness) the shading uses: the G-buffer's, or, with the override, what the
+// G-buffer would hold had every splat the uniform's values (value·α), so edges blend as with trained material.
+fn material_sums(surface: vec4f, alpha: f32, override_material: vec2f) -> vec2f {
+  if (MATERIAL_OVERRIDE) {
+    return override_material * alpha;
+  }
+  return surface.xy;
+}
 
 @group(0) @binding(0) var gbuffer_base: texture_2d<f32>;
 @group(0) @binding(1) var gbuffer_normal: texture_2d<f32>;

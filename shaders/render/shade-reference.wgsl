@@ -7,25 +7,9 @@
 #include "common/reference-env.wgsl"
 #include "render/shade-inputs.wgsl"
 
-struct Shade {
-  // Columns of the camera → world rotation (xyz), camera centre in w of the first three.
-  camera_x: vec4f,
-  camera_y: vec4f,
-  camera_z: vec4f,
-  camera_pos: vec4f,
-  // Environment rotation (world → environment), columns.
-  env_x: vec4f,
-  env_y: vec4f,
-  env_z: vec4f,
-  // rgb: solid background colour; w: 1 to draw a background (solid or sky), 0 for transparent.
-  background: vec4f,
-  // x, y: size in pixels; z: focal length in pixels; w: unused.
-  viewport: vec4f,
-}
+#include "render/shade-frame.wgsl"
 
-
-
-@group(0) @binding(7) var<uniform> u: Shade;
+@group(0) @binding(7) var<uniform> u: ShadeFrame;
 
 // background_color(ray, env): the sky or the solid colour (render/shade-background-select.wgsl picks one per module).
 #include "render/shade-background-select.wgsl"
@@ -38,8 +22,9 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
   let albedo = textureLoad(gbuffer_albedo, texel, 0).xyz;
   let surface = textureLoad(gbuffer_surface, texel, 0);
   let alpha = base.a;
-  let refl = surface.x;
-  let rough = surface.y;
+  let sums = material_sums(surface, alpha, u.material.xy);
+  let refl = sums.x;
+  let rough = sums.y;
 
   let w_o = -camera_pixel_ray(frag.xy, u.viewport.xy, u.viewport.z, mat3x3f(u.camera_x.xyz, u.camera_y.xyz, u.camera_z.xyz));
   let geometry = surfel_shading_geometry(normal_sum, alpha, w_o);

@@ -9,7 +9,8 @@
 // − w_o) (common/shade-common.wgsl) and (A, B) = LUT(clamp(NdotV), clamp(rough)):
 //   light = intensity · sample_studio_env(R, rough)                      (linear radiance, prefiltered)
 //   c     = (1 − refl)·base_lin + light·α·((0.04(1 − refl) + albedo_lin·refl)·A + B)
-// Solid background bg (display sRGB in the uniform's source, linear here):  out = (D(c + bg_lin·(1 − α)), 1);
+// Solid background bg (display sRGB in the uniform's source, linear here) or the sky (the environment's linear
+// radiance along the camera ray × intensity, through the reflections' environment matrix): out = (D(c + bg·(1 − α)), 1);
 // transparent: the colour is un-premultiplied before the (non-linear) display transform and premultiplied after,
 //   out = (α·D(c/max(α, 1e-6)), α),
 // with the display transform D(x) = OETF(tonemap(2^EV·max(x, 0))), clamped to [0, 1]. Debug views (VIEW, as the
@@ -33,6 +34,8 @@ struct StudioShade {
   background: vec4f,
   // x, y: size in pixels; z: focal length in pixels; w: unused.
   viewport: vec4f,
+  // x: reflectance, y: roughness of the material override (read only when MATERIAL_OVERRIDE).
+  material: vec4f,
   // x: exposure scale 2^EV; y: environment intensity; z: 1/environment scale; w: unused.
   light: vec4f,
 }
@@ -44,6 +47,10 @@ const TONE_MAP_NEUTRAL: u32 = 0u;
 const TONE_MAP_ACES: u32 = 1u;
 
 @group(0) @binding(7) var<uniform> u: StudioShade;
+
+// background_linear(ray, env): linear radiance behind the object, the sky or the solid colour
+// (render/shade-studio-background-select.wgsl picks one per module).
+#include "render/shade-studio-background-select.wgsl"
 
 // Linear HDR → display value: × 2^EV, tone map (TONE_MAP), sRGB OETF.
 fn display(linear: vec3f) -> vec3f {
@@ -65,8 +72,9 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
   let albedo = textureLoad(gbuffer_albedo, texel, 0).xyz;
   let surface = textureLoad(gbuffer_surface, texel, 0);
   let alpha = base.a;
-  let refl = surface.x;
-  let rough = surface.y;
+  let sums = material_sums(surface, alpha, u.material.xy);
+  let refl = sums.x;
+  let rough = sums.y;
   let inv_alpha = 1.0 / max(alpha, 1e-6);
 
   let camera = mat3x3f(u.camera_x.xyz, u.camera_y.xyz, u.camera_z.xyz);
@@ -93,7 +101,7 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
     case VIEW_DEPTH: { color = vec3f(surface.z * inv_alpha); } // stored as depth/far
     default: {
       if (solid) {
-        color = display(shaded + u.background.rgb * (1.0 - alpha));
+        color = display(shaded + background_linear(-w_o, env) * (1.0 - alpha));
       } else {
         color = display(shaded * inv_alpha) * alpha;
       }

@@ -13,7 +13,9 @@ const USAGE = `usage: relight inspect <file.ply> [--json]
        relight render <scene.ply> --env <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg" --size WxH
                       --mode reference|studio [--view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
                       [--exposure EV] [--intensity k] [--tonemap neutral|aces] [--studio-size 16…512] (studio)
-                      [--env-rotation deg] [--up auto|y|z] [--background black|white|environment|transparent] --out frame.png`;
+                      [--reflectance F --roughness R] (uniform material in place of the trained one)
+                      [--env-rotation deg] [--up auto|y|z] [--background black|white|environment|transparent] --out frame.png
+         (a scene without material, 3DGS or 2DGS, shows its captured colour: no --mode; --env only for --background environment)`;
 
 /** A file on disk as the same chunked ByteSource the worker gets from fetch. */
 function fileSource(path: string): ByteSource & { close(): void } {
@@ -136,7 +138,7 @@ const BACKGROUNDS: Record<string, readonly [number, number, number] | 'environme
 async function renderCommand(args: string[]): Promise<void> {
   const flags = new Map<string, string>();
   const files: string[] = [];
-  const known = ['--env', '--camera', '--size', '--mode', '--view', '--env-rotation', '--up', '--background', '--out', '--exposure', '--intensity', '--tonemap', '--studio-size'];
+  const known = ['--env', '--camera', '--size', '--mode', '--view', '--env-rotation', '--up', '--background', '--out', '--exposure', '--intensity', '--tonemap', '--studio-size', '--reflectance', '--roughness'];
   for (let i = 0; i < args.length; i++) {
     const a = args[i];
     if (a.startsWith('--')) {
@@ -153,8 +155,16 @@ async function renderCommand(args: string[]): Promise<void> {
   const size = /^(\d{1,5})x(\d{1,5})$/.exec(need('--size'));
   const width = size ? Number(size[1]) : 0, height = size ? Number(size[2]) : 0;
   if (!size || width < 1 || height < 1 || width > 8192 || height > 8192) throw new UsageError('relight: --size takes WxH, each from 1 to 8192');
-  const mode = need('--mode');
+  const mode = flags.get('--mode') ?? 'studio';
   if (mode !== 'reference' && mode !== 'studio') throw new UsageError('relight: --mode takes reference or studio');
+  if (flags.has('--reflectance') !== flags.has('--roughness')) throw new UsageError('relight: --reflectance and --roughness override the material together');
+  let materialOverride: { reflectance: number; roughness: number } | null = null;
+  if (flags.has('--reflectance')) {
+    materialOverride = { reflectance: Number(flags.get('--reflectance')), roughness: Number(flags.get('--roughness')) };
+    if (!(materialOverride.reflectance >= 0 && materialOverride.reflectance <= 1) || !(materialOverride.roughness >= 0 && materialOverride.roughness <= 1)) {
+      throw new UsageError('relight: --reflectance and --roughness take numbers from 0 to 1');
+    }
+  }
   const exposure = Number(flags.get('--exposure') ?? '0');
   const intensity = Number(flags.get('--intensity') ?? '1');
   const toneMap = flags.get('--tonemap') ?? 'neutral';
@@ -179,14 +189,17 @@ async function renderCommand(args: string[]): Promise<void> {
   const { parseCamera } = await import('../render/camera.ts');
   const camera = parseCamera(need('--camera'), width, height);
   const { cloud } = await parsePlyFile(files[0]);
-  const environment = await decodeHdrFile(need('--env'));
+  if (cloud.kind === 'ref-gaussian') need('--mode');
+  else if (flags.has('--mode') || materialOverride) throw new UsageError(`relight: this scene (${cloud.kind}) has no material: --mode, --reflectance and --roughness do not apply`);
+  const envPath = cloud.kind === 'ref-gaussian' || backgroundName === 'environment' ? need('--env') : flags.get('--env');
+  const environment = envPath === undefined ? null : await decodeHdrFile(envPath);
   const { createSafariLikeDevice } = await import('../gpu/dawn-node.ts');
   const { renderStill } = await import('../render/render-scene.ts');
   const { encode } = await import('fast-png');
   const { device } = await createSafariLikeDevice('relight render');
   try {
     const frame = await renderStill(device, cloud, environment, {
-      camera, mode, exposureEv: exposure, intensity, toneMap, studioBaseSize: studioSize, view: view as (typeof DEBUG_VIEWS)[number], up: up as 'auto' | 'y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName],
+      camera, mode, materialOverride, exposureEv: exposure, intensity, toneMap, studioBaseSize: studioSize, view: view as (typeof DEBUG_VIEWS)[number], up: up as 'auto' | 'y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName],
     });
     try {
       writeFileSync(out, encode({ width: frame.width, height: frame.height, data: frame.rgba, channels: 4 }));

@@ -3,7 +3,6 @@ import { brdfLutFor } from './brdf-lut.ts';
 import { buildReferenceEnvironment, type ReferenceEnvironment, type ReferenceEnvironmentOptions } from './reference-env.ts';
 import { createEquirectTexture } from './equirect-texture.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
-import { RelightError } from '../errors.ts';
 import { buildStudioEnvironment, type StudioEnvironment, type StudioEnvironmentOptions } from './studio-env.ts';
 
 /**
@@ -15,7 +14,7 @@ export type ShadingMode = 'reference' | 'studio';
 
 interface SharedMaps {
   readonly brdfLut: GPUTexture;
-  /** The linear equirect (rgba16float, row 0 = +Y), kept only when the background is the environment. */
+  /** The linear equirect (rgba16float, row 0 = +Y; studio: × the environment's scale), kept only when the background is the environment. */
   readonly sky: GPUTexture | null;
 }
 
@@ -39,9 +38,9 @@ export function buildEnvironmentMaps(device: GPUDevice, image: HdrImage, mode: S
     if (!options.sky) releaseAfterSubmittedWork(device, [equirect]);
     return { mode, environment, brdfLut, sky: options.sky ? equirect : null };
   }
-  // The studio shading pass has no sky yet: keeping an equirect for it would hold memory nothing reads.
-  if (options.sky) throw new RelightError('render-unsupported', 'the environment background is available in reference mode only, for now');
-  return { mode, environment: buildStudioEnvironment(device, image, options.studio), brdfLut, sky: null };
+  const environment = buildStudioEnvironment(device, image, options.studio);
+  // The sky shares the cube's scale, so one 1/scale in the shader undoes both.
+  return { mode, environment, brdfLut, sky: options.sky ? createEquirectTexture(device, image, environment.scale) : null };
 }
 
 /** Frees the environment and the sky; the LUT stays (it belongs to the device and is shared). */

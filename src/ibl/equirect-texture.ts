@@ -10,17 +10,22 @@ function radianceHalf(bits: number): number {
 }
 
 /**
- * The equirect on the GPU: rgba16float (filterable everywhere), texel (col, row) = image pixel (col, row), row 0 at
- * the top, alpha 1. Values are made finite and non-negative on the way (WGSL may assume no NaN/Inf), and clamped to
- * the f16 range; for the reference profile that is lossless, since everything ≥ 1 encodes to the same 0.999.
+ * The equirect on the GPU: rgba16float (filterable everywhere), texel (col, row) = image pixel (col, row) × `scale`,
+ * row 0 at the top, alpha 1. Values are made finite and non-negative on the way (WGSL may assume no NaN/Inf), and
+ * clamped to the f16 range; for the reference profile (scale 1) that is lossless, since everything ≥ 1 encodes to
+ * the same 0.999; the studio sky passes its environment's power-of-two scale, which keeps every value below 32768.
  */
-export function createEquirectTexture(device: GPUDevice, image: HdrImage): GPUTexture {
+export function createEquirectTexture(device: GPUDevice, image: HdrImage, scale = 1): GPUTexture {
   const { width, height } = image;
   const max = device.limits.maxTextureDimension2D;
   if (width > max || height > max) {
     throw new RelightError('rgbe-too-large', `equirect ${width}×${height} exceeds this device's texture limit of ${max}`);
   }
-  const bits = new Uint32Array(image.data.buffer, image.data.byteOffset, width * height * 3);
+  let bits = new Uint32Array(image.data.buffer, image.data.byteOffset, width * height * 3);
+  if (scale !== 1) {
+    const scaled = Float32Array.from(image.data.subarray(0, width * height * 3), (v) => v * scale); // a power of two: exact
+    bits = new Uint32Array(scaled.buffer);
+  }
   const halves = new Uint16Array(width * height * 4);
   for (let t = 0, s = 0, d = 0; t < width * height; t++, s += 3, d += 4) {
     halves[d] = radianceHalf(bits[s]);

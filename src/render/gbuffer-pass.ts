@@ -4,12 +4,14 @@ import { splatLayoutWgsl } from '../loader/splat-layout.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 
 /**
- * The G-buffer pass (surfel scenes): premultiplied "over" blending of every visible splat, back to front, into
+ * The G-buffer pass: premultiplied "over" blending of every visible splat, back to front, into
  *   base   = (Σw·base, α)              normal = (Σw·n_world, α)
  *   albedo = (Σw·albedo, α)            surface = (Σw·refl, Σw·rough, Σw·depth/far, α)
- * as rgba16float (4 × 8 B = 32 B per pixel: the default maxColorAttachmentBytesPerSample). Scenes without material
- * (2DGS) get the base target alone. One pipeline per (kind, SH degree): the SH stream is bound only when the scene
- * has one, the material targets only when it has material; no per-pixel branch on what the scene lacks.
+ * as rgba16float (4 × 8 B = 32 B per pixel: the default maxColorAttachmentBytesPerSample). Surfels (2DGS,
+ * Ref-Gaussian) are intersected exactly (shaders/render/gbuffer-surfel.wgsl), 3D Gaussians (3DGS) splatted with
+ * EWA (gbuffer-ewa.wgsl). Scenes without material (2DGS, 3DGS) get the base target alone. One pipeline per
+ * (kind, SH degree): the SH stream is bound only when the scene has one, the material targets only when it has
+ * material; no per-pixel branch on what the scene lacks.
  */
 export const GBUFFER_FORMAT: GPUTextureFormat = 'rgba16float';
 export type GBufferTarget = 'base' | 'normal' | 'albedo' | 'surface';
@@ -17,7 +19,7 @@ export const MATERIAL_TARGETS: readonly GBufferTarget[] = ['base', 'normal', 'al
 export const COLOR_TARGETS: readonly GBufferTarget[] = ['base'];
 /** The reference's near cull: centres and hits nearer than this (view depth) are skipped. */
 export const SURFEL_NEAR = 0.2;
-/** Frame uniform: view_proj, view (2 × 64 B), camera (16 B), viewport (16 B). */
+/** Frame uniform: view_proj, view (2 × 64 B), camera (16 B), viewport + 1/far + focal (16 B). */
 export const GBUFFER_FRAME_BYTES = 160;
 
 export interface GBufferFrame {
@@ -26,6 +28,8 @@ export interface GBufferFrame {
   readonly cameraPosition: readonly [number, number, number];
   readonly width: number;
   readonly height: number;
+  /** Focal length in pixels (the EWA projection's Jacobian; unused by surfels). */
+  readonly focal: number;
   /**
    * The surface target stores Σw·depth/depthFar: rgba16float holds at most 65504, and a raw view depth of 1e5
    * (a scene far from the origin, seen from it) times α would overflow to Inf/NaN.
@@ -47,7 +51,6 @@ export class GBufferPass {
   private readonly bindGroup: GPUBindGroup;
 
   constructor(device: GPUDevice, splats: SplatBuffers) {
-    if (splats.kind === '3dgs') throw new Error('GBufferPass: 3D Gaussians need the EWA pass, not the surfel pass');
     this.device = device;
     this.splats = splats;
     const material = splats.kind === 'ref-gaussian';
@@ -57,7 +60,8 @@ export class GBufferPass {
       'render/gbuffer-sh-select.wgsl': splats.shDegree > 0 ? '#include "render/gbuffer-sh.wgsl"\n' : '#include "render/gbuffer-no-sh.wgsl"\n',
     };
     const prelude = `${splatLayoutWgsl(splats.kind, splats.shDegree)}const SURFEL_NEAR: f32 = ${SURFEL_NEAR};\n`;
-    const module = device.createShaderModule({ label: `GBufferPass.${splats.kind}.sh${splats.shDegree}`, code: composeWgsl('render/gbuffer-surfel.wgsl', sources, prelude) });
+    const shader = splats.kind === '3dgs' ? 'render/gbuffer-ewa.wgsl' : 'render/gbuffer-surfel.wgsl';
+    const module = device.createShaderModule({ label: `GBufferPass.${splats.kind}.sh${splats.shDegree}`, code: composeWgsl(shader, sources, prelude) });
     this.pipeline = device.createRenderPipeline({
       label: `GBufferPass.${splats.kind}.sh${splats.shDegree}`,
       layout: 'auto',
@@ -83,7 +87,7 @@ export class GBufferPass {
     u.set(frame.viewProjection, 0);
     u.set(frame.view, 16);
     u.set(frame.cameraPosition, 32);
-    u.set([frame.width, frame.height, 1 / frame.depthFar], 36);
+    u.set([frame.width, frame.height, 1 / frame.depthFar, frame.focal], 36);
     this.device.queue.writeBuffer(this.frameBuffer, 0, u);
     const pass = encoder.beginRenderPass({
       label: 'GBufferPass',

@@ -41,6 +41,14 @@ export interface RenderGraphPass<S> {
   readonly transients?: Readonly<Record<string, TransientTextureDescriptor | ((ctx: FrameContext<S>) => TransientTextureDescriptor)>>;
   /** Passes this one must run after, beyond what reads/writes imply (e.g. the earlier of two writers). */
   readonly after?: readonly string[];
+  /**
+   * The version keys (RenderGraphFrame.version) this pass's result depends on. Given, an executed frame re-records
+   * the pass only when one of these keys differs from the frame the pass last ran in, the size changed, one of its
+   * transients was (re)created, a pass writing what it reads ran in this frame, or after invalidate(); otherwise
+   * its transients keep last run's contents (reported in `plan.kept`). Omitted: the pass runs in every executed
+   * frame. A pass writing a graph output always runs (the output may be a new swap-chain texture each frame).
+   */
+  readonly dependsOn?: readonly string[];
   /** Default: always enabled. Evaluated once per executed frame, before anything is encoded. */
   enabled?(ctx: FrameContext<S>): boolean;
   /** Records the pass. `resources` gives only what the pass declared. */
@@ -89,8 +97,10 @@ export interface RenderGraphFrame<S> {
 export interface RenderGraphPlan {
   /** Every pass, in dependency order. */
   readonly order: readonly string[];
-  /** Passes the last executed frame ran, in order. */
+  /** Passes the last executed frame ran (recorded), in order. */
   readonly passes: readonly string[];
+  /** Needed passes the last executed frame did not re-record: their results were still up to date (dependsOn). */
+  readonly kept: readonly string[];
   /** Passes whose enabled() returned false. */
   readonly disabled: readonly string[];
   /** Enabled passes that nothing needed. */

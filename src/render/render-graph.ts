@@ -39,7 +39,11 @@ interface PassNode<S> {
   readonly reads: readonly string[];
   readonly writes: readonly string[];
   readonly declared: ReadonlySet<string>;
+  /** Writes a graph output: recorded in every executed frame. */
+  readonly writesOutput: boolean;
   position: number;
+  /** What the pass last ran with (its dependsOn keys' values and the size); null = must run. */
+  lastRun: { readonly keys: readonly unknown[]; readonly width: number; readonly height: number } | null;
 }
 
 interface Allocation {
@@ -106,7 +110,7 @@ export class RenderGraph<S> {
     for (const list of this.writers.values()) list.sort((a, b) => a.position - b.position);
     this.checkWriterOrder(declared, preds);
     this.order = this.nodes.map((n) => n.name);
-    this.lastPlan = { order: this.order, passes: [], disabled: [], culled: [] };
+    this.lastPlan = { order: this.order, passes: [], kept: [], disabled: [], culled: [] };
   }
 
   /** The compiled plan: static order, and what the last executed frame ran and which transients exist now. */
@@ -122,6 +126,7 @@ export class RenderGraph<S> {
   /** Makes the next frame() execute even if nothing changed. */
   invalidate(): void {
     this.dirty = true;
+    for (const node of this.nodes) node.lastRun = null;
   }
 
   /**
@@ -141,10 +146,11 @@ export class RenderGraph<S> {
     const ctx: FrameContext<S> = { settings: input.settings, size: { width, height }, frameIndex: this.frames };
     const enabled = this.nodes.map((n) => n.pass.enabled?.(ctx) ?? true);
     const live = this.cull(enabled);
-    const running = this.nodes.filter((n) => live[n.position]);
+    const needed = this.nodes.filter((n) => live[n.position]);
+    const created = this.allocate(needed, ctx);
+    const running = this.stale(needed, created, input.version, width, height);
     const imports = typeof input.imports === 'function' ? input.imports() : (input.imports ?? {});
     this.checkImports(running, imports);
-    this.allocate(running, ctx);
 
     if (running.length > 0) {
       const encoder = this.device.createCommandEncoder({ label: this.label });
@@ -152,10 +158,16 @@ export class RenderGraph<S> {
       for (const node of running) node.pass.execute(encoder, this.access(node, imports, views), ctx);
       this.device.queue.submit([encoder.finish()]);
     }
+    for (const node of running) {
+      node.lastRun = { keys: (node.pass.dependsOn ?? []).map((k) => input.version[k]), width, height };
+    }
+    // A pass that is not needed now holds no transients: it runs again when it is needed next.
+    for (const node of this.nodes) if (!live[node.position]) node.lastRun = null;
 
     this.lastPlan = {
       order: this.order,
       passes: running.map((n) => n.name),
+      kept: needed.filter((n) => !running.includes(n)).map((n) => n.name),
       disabled: this.nodes.filter((n) => !enabled[n.position]).map((n) => n.name),
       culled: this.nodes.filter((n) => enabled[n.position] && !live[n.position]).map((n) => n.name),
     };
@@ -184,7 +196,8 @@ export class RenderGraph<S> {
       const transients = Object.keys(pass.transients ?? {});
       const reads = unique(pass.reads ?? []);
       const writes = unique([...(pass.writes ?? []), ...transients]);
-      const node: PassNode<S> = { pass, name: pass.name, reads, writes, declared: new Set([...reads, ...writes]), position: -1 };
+      const writesOutput = writes.some((w) => this.outputs.has(w));
+      const node: PassNode<S> = { pass, name: pass.name, reads, writes, declared: new Set([...reads, ...writes]), writesOutput, position: -1, lastRun: null };
       byName.set(pass.name, node);
       for (const t of transients) {
         if (this.imports.has(t)) fail(`pass '${pass.name}' declares transient '${t}', which the graph also imports`);
@@ -324,7 +337,9 @@ export class RenderGraph<S> {
     }
   }
 
-  private allocate(running: readonly PassNode<S>[], ctx: FrameContext<S>): void {
+  /** Creates, resizes and releases transients for the needed passes; returns the names created (new contents). */
+  private allocate(running: readonly PassNode<S>[], ctx: FrameContext<S>): Set<string> {
+    const created = new Set<string>();
     const needed = new Set<string>();
     for (const node of running) for (const name of node.declared) if (this.transientOwner.has(name)) needed.add(name);
     const released: GPUTexture[] = [];
@@ -346,9 +361,30 @@ export class RenderGraph<S> {
       const label = `RenderGraph.${name}`;
       const texture = this.device.createTexture({ label, size: [width, height], format: desc.format, usage: desc.usage });
       this.allocations.set(name, { texture, view: texture.createView({ label }), width, height, format: desc.format, usage: desc.usage });
+      created.add(name);
     }
     // Earlier frames may still read them: let go once the submitted work is done.
     releaseAfterSubmittedWork(this.device, released);
+    return created;
+  }
+
+  /** The needed passes to record now, in order (see RenderGraphPass.dependsOn). */
+  private stale(needed: readonly PassNode<S>[], created: ReadonlySet<string>, version: Readonly<Record<string, unknown>>, width: number, height: number): PassNode<S>[] {
+    const rewritten = new Set<string>();
+    const out: PassNode<S>[] = [];
+    for (const node of needed) {
+      const keys = node.pass.dependsOn;
+      for (const k of keys ?? []) if (!(k in version)) fail(`pass '${node.name}' depends on version key '${k}', which the frame does not give`);
+      const last = node.lastRun;
+      const run =
+        node.writesOutput || keys === undefined || last === null || last.width !== width || last.height !== height ||
+        keys.some((k, i) => !Object.is(last.keys[i], version[k])) ||
+        node.writes.some((w) => created.has(w)) || node.reads.some((r) => rewritten.has(r));
+      if (!run) continue;
+      out.push(node);
+      for (const w of node.writes) rewritten.add(w);
+    }
+    return out;
   }
 
   private access(node: PassNode<S>, imports: GraphImports, views: Map<string, GPUTextureView>): PassResources {

@@ -1,24 +1,32 @@
 import type { SplatCloud } from '../loader/splat-cloud.ts';
 import { guessUpAxis, type UpAxis } from '../loader/up-axis.ts';
 import type { HdrImage } from '../ibl/rgbe-image.ts';
-import { buildEnvironmentMaps, destroyEnvironmentMaps, type ShadingMode } from '../ibl/environment.ts';
+import { buildEnvironmentMaps, destroyEnvironmentMaps, type EnvironmentMaps, type ShadingMode } from '../ibl/environment.ts';
+import { createEquirectTexture } from '../ibl/equirect-texture.ts';
 import type { ToneMap } from './tonemap.ts';
 import { RelightError } from '../errors.ts';
 import { readRgba8Texture } from '../gpu/read-rgba8-texture.ts';
 import { uploadSortedScene } from './scene-upload.ts';
-import { SurfelRenderer } from './surfel-renderer.ts';
+import { RelitRenderer } from './relit-renderer.ts';
+import { ColorRenderer } from './color-renderer.ts';
+import type { SplatRenderer } from './splat-renderer.ts';
+import type { MaterialOverride } from './shade-uniform.ts';
 import type { PinholeCamera } from './camera.ts';
 import type { Background, DebugView } from './shade-pass.ts';
 
 /**
  * One still frame of a scene under an environment, start to finish on a given device (what `relight render` and
  * the render tests run): pack → precise depth sort → upload → environment maps for the mode → render graph → RGBA8.
- * Reference mode writes its sRGB-domain values as they are; studio mode tone-maps and encodes sRGB.
- * DOM-free: the same code runs under Dawn in Node and in a browser.
+ * Reference mode writes its sRGB-domain values as they are; studio mode tone-maps and encodes sRGB. A scene without
+ * material (3DGS, 2DGS) shows its captured colour: no maps are built, and the environment (optional) serves only
+ * as the sky background. DOM-free: the same code runs under Dawn in Node and in a browser.
  */
 export interface StillRenderOptions {
   readonly camera: PinholeCamera;
+  /** Shading mode of a scene with material (ignored for scenes without). */
   readonly mode: ShadingMode;
+  /** Uniform reflectance and roughness in place of the trained material. */
+  readonly materialOverride?: MaterialOverride | null;
   /** Studio mode: exposure (EV), environment intensity, tone map. */
   readonly exposureEv?: number;
   readonly intensity?: number;
@@ -43,23 +51,32 @@ export interface StillRender {
   readonly visibleSplats: number;
 }
 
-export async function renderStill(device: GPUDevice, cloud: SplatCloud, environment: HdrImage, options: StillRenderOptions): Promise<StillRender> {
-  if (cloud.kind !== 'ref-gaussian') {
-    throw new RelightError('render-unsupported', `${options.mode} mode renders Ref-Gaussian scenes (with material); this scene is ${cloud.kind}`);
-  }
+/** `environment` may be null for a scene without material on a background other than the environment. */
+export async function renderStill(device: GPUDevice, cloud: SplatCloud, environment: HdrImage | null, options: StillRenderOptions): Promise<StillRender> {
   const { camera } = options;
+  const relit = cloud.kind === 'ref-gaussian';
   const upAxis = !options.up || options.up === 'auto' ? guessUpAxis(cloud).axis : options.up;
   const background: Background = options.background === undefined ? [1, 1, 1] : options.background;
-  // First the maps: they refuse what the mode cannot show before anything else is uploaded.
-  const maps = buildEnvironmentMaps(device, environment, options.mode, {
-    sky: background === 'environment',
-    ...(options.studioBaseSize ? { studio: { baseSize: options.studioBaseSize } } : {}),
-  });
+  const sky = background === 'environment';
+  if (!environment && (relit || sky)) {
+    throw new RelightError('render-unsupported', relit ? 'a scene with material needs an environment to be lit by' : 'the environment background needs an environment');
+  }
+  // First the environment: anything refused there is refused before the scene is uploaded.
+  let maps: EnvironmentMaps | null = null;
+  let skyTexture: GPUTexture | null = null;
+  if (relit) {
+    maps = buildEnvironmentMaps(device, environment!, options.mode, {
+      sky,
+      ...(options.studioBaseSize ? { studio: { baseSize: options.studioBaseSize } } : {}),
+    });
+  } else if (sky) {
+    skyTexture = createEquirectTexture(device, environment!);
+  }
   const { splats, visible } = uploadSortedScene(device, cloud, camera);
   const output = device.createTexture({ label: 'renderStill.output', size: [camera.width, camera.height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
-  let renderer: SurfelRenderer | null = null;
+  let renderer: SplatRenderer | null = null;
   try {
-    renderer = new SurfelRenderer(device, splats, maps, 'rgba8unorm');
+    renderer = maps ? new RelitRenderer(device, splats, maps, 'rgba8unorm') : new ColorRenderer(device, splats, 'rgba8unorm', { sky: skyTexture });
     renderer.render({
       camera,
       orientation: { up: upAxis, yaw: ((options.envRotationDeg ?? 0) * Math.PI) / 180 },
@@ -68,6 +85,7 @@ export async function renderStill(device: GPUDevice, cloud: SplatCloud, environm
         ...(options.exposureEv !== undefined ? { exposureEv: options.exposureEv } : {}),
         ...(options.intensity !== undefined ? { intensity: options.intensity } : {}),
         ...(options.toneMap !== undefined ? { toneMap: options.toneMap } : {}),
+        materialOverride: options.materialOverride ?? null,
       },
       orderVersion: 1,
       output,
@@ -78,7 +96,8 @@ export async function renderStill(device: GPUDevice, cloud: SplatCloud, environm
     renderer?.destroy();
     output.destroy();
     splats.destroy();
-    destroyEnvironmentMaps(maps);
+    if (maps) destroyEnvironmentMaps(maps);
+    skyTexture?.destroy();
   }
 }
 

@@ -10,8 +10,8 @@ import { writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
 export const DEBUG_VIEWS = ['shaded', 'base', 'normal', 'roughness', 'reflectance', 'albedo', 'env', 'alpha', 'depth'] as const;
 export type DebugView = (typeof DEBUG_VIEWS)[number];
 
-/** Uniform: 9 vec4f (camera basis + position, environment rotation, background, viewport). */
-export const SHADE_UNIFORM_BYTES = 9 * 16;
+/** Uniform: 10 vec4f (camera basis + position, environment rotation, background, viewport, material override). */
+export const SHADE_UNIFORM_BYTES = 10 * 16;
 
 export interface ShadeInputs {
   /** base, normal, albedo, surface (GBufferPass order). */
@@ -57,8 +57,8 @@ export class ReferenceShadePass {
     return m;
   }
 
-  private pipeline(view: DebugView, background: 'sky' | 'solid'): GPURenderPipeline {
-    const key = `${view}/${background}`;
+  private pipeline(view: DebugView, background: 'sky' | 'solid', materialOverride: boolean): GPURenderPipeline {
+    const key = `${view}/${background}${materialOverride ? '/override' : ''}`;
     let p = this.pipelines.get(key);
     if (!p) {
       const module = this.module(background);
@@ -66,7 +66,7 @@ export class ReferenceShadePass {
         label: `ReferenceShadePass.${key}`,
         layout: 'auto',
         vertex: { module, entryPoint: 'vs_fullscreen' },
-        fragment: { module, entryPoint: 'fs_main', targets: [{ format: this.format }], constants: { VIEW: DEBUG_VIEWS.indexOf(view) } },
+        fragment: { module, entryPoint: 'fs_main', targets: [{ format: this.format }], constants: { VIEW: DEBUG_VIEWS.indexOf(view), MATERIAL_OVERRIDE: materialOverride ? 1 : 0 } },
         primitive: { topology: 'triangle-list' },
       });
       this.pipelines.set(key, p);
@@ -82,7 +82,7 @@ export class ReferenceShadePass {
     this.device.queue.writeBuffer(this.uniform, 0, u);
     const sky = frame.background === 'environment';
     if (sky && !inputs.sky) throw new Error('ReferenceShadePass: the environment background needs the sky texture');
-    const pipeline = this.pipeline(view, sky ? 'sky' : 'solid');
+    const pipeline = this.pipeline(view, sky ? 'sky' : 'solid', !!frame.materialOverride);
     const [base, normal, albedo, surface] = inputs.gbuffer;
     const bindGroup = this.device.createBindGroup({
       label: 'ReferenceShadePass.bindGroup',

@@ -1,5 +1,21 @@
 import type { Mat3 } from '../ibl/environment-rotation.ts';
 
+/**
+ * "Use trained material" off: every splat shades with these (each in [0, 1]); the G-buffer is unchanged, the shading
+ * pass reads value·α in place of the blended sums (shaders/render/shade-inputs.wgsl, material_sums).
+ */
+export interface MaterialOverride {
+  readonly reflectance: number;
+  readonly roughness: number;
+}
+
+/** Throws on a value outside [0, 1] (NaN included). */
+export function checkMaterialOverride(m: MaterialOverride): void {
+  for (const [name, v] of [['reflectance', m.reflectance], ['roughness', m.roughness]] as const) {
+    if (!(v >= 0 && v <= 1)) throw new RangeError(`material override: ${name} must be in [0, 1], got ${v}`);
+  }
+}
+
 /** What both shading passes' uniforms start with (shaders/render/shade-inputs.wgsl documents the layout). */
 export interface ShadeFrameHead {
   /** World → camera (gl-matrix lookAt, column-major). */
@@ -10,11 +26,14 @@ export interface ShadeFrameHead {
   readonly height: number;
   /** World → environment directions (environmentRotation). */
   readonly environmentRotation: Mat3;
+  /** Uniform reflectance and roughness in place of the trained ones; absent or null = the trained material. */
+  readonly materialOverride?: MaterialOverride | null;
 }
 
 /**
- * Writes vec4f 0–3 (camera → world rotation columns, camera position), 4–6 (environment rotation columns) and 8
- * (viewport: width, height, focal) of a shading uniform; vec4f 7 (background) and later ones are the pass's own.
+ * Writes vec4f 0–3 (camera → world rotation columns, camera position), 4–6 (environment rotation columns), 8
+ * (viewport: width, height, focal) and 9 (material override: reflectance, roughness) of a shading uniform; vec4f 7
+ * (background) and those after 9 are the pass's own.
  */
 export function writeShadeFrameHead(u: Float32Array, frame: ShadeFrameHead): void {
   const v = frame.view;
@@ -28,4 +47,7 @@ export function writeShadeFrameHead(u: Float32Array, frame: ShadeFrameHead): voi
   u.set([m[3], m[4], m[5], 0], 20);
   u.set([m[6], m[7], m[8], 0], 24);
   u.set([frame.width, frame.height, frame.focal, 0], 32);
+  const material = frame.materialOverride;
+  if (material) checkMaterialOverride(material);
+  u.set(material ? [material.reflectance, material.roughness, 0, 0] : [0, 0, 0, 0], 36);
 }

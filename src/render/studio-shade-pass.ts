@@ -18,19 +18,24 @@ import { DEFAULT_TONE_MAP, TONE_MAPS, srgbToLinear, type ToneMap } from './tonem
 /** The views whose output goes through exposure and the tone map; the others show raw G-buffer quantities. */
 const TONE_MAPPED_VIEWS: ReadonlySet<DebugView> = new Set<DebugView>(['shaded', 'env']);
 
-/** Uniform: 10 vec4f (camera basis + position, environment rotation, background, viewport, light). */
-export const STUDIO_SHADE_UNIFORM_BYTES = 10 * 16;
+/** Uniform: 11 vec4f (camera basis + position, environment rotation, background, viewport, material override, light). */
+export const STUDIO_SHADE_UNIFORM_BYTES = 11 * 16;
 
 export interface StudioShadeInputs {
   /** base, normal, albedo, surface (GBufferPass order). */
   readonly gbuffer: readonly GPUTextureView[];
   readonly environment: StudioEnvironment;
   readonly brdfLut: GPUTexture;
+  /** The linear equirect × the environment's scale (studioSkyTexture), needed when the background is the environment. */
+  readonly sky?: GPUTextureView;
 }
 
 export interface StudioShadeFrame extends ShadeFrameHead {
-  /** Solid background in display sRGB [0, 1] (linearised with the sRGB EOTF before compositing), or null for transparent. */
-  readonly background: readonly [number, number, number] | null;
+  /**
+   * Solid background in display sRGB [0, 1] (linearised with the sRGB EOTF before compositing), 'environment' (the
+   * sky: linear radiance × intensity, exposed and tone-mapped with the object), or null for transparent.
+   */
+  readonly background: readonly [number, number, number] | 'environment' | null;
   /** Exposure in stops: the linear colour is multiplied by 2^exposureEv before the tone map. */
   readonly exposureEv: number;
   /** Multiplies the environment's radiance (1 = as stored). */
@@ -43,16 +48,16 @@ export function studioShadeUniform(frame: StudioShadeFrame, environment: Pick<St
   const u = new Float32Array(STUDIO_SHADE_UNIFORM_BYTES / 4);
   writeShadeFrameHead(u, frame);
   const bg = frame.background;
-  u.set(bg ? [srgbToLinear(bg[0]), srgbToLinear(bg[1]), srgbToLinear(bg[2]), 1] : [0, 0, 0, 0], 28);
-  u.set([2 ** frame.exposureEv, frame.intensity, 1 / environment.scale, 0], 36);
+  u.set(bg === null ? [0, 0, 0, 0] : bg === 'environment' ? [0, 0, 0, 1] : [srgbToLinear(bg[0]), srgbToLinear(bg[1]), srgbToLinear(bg[2]), 1], 28);
+  u.set([2 ** frame.exposureEv, frame.intensity, 1 / environment.scale, 0], 40);
   return u;
 }
 
 export class StudioShadePass {
   private readonly device: GPUDevice;
   private readonly format: GPUTextureFormat;
-  /** One module per environment level count (STUDIO_ENV_MAX_LOD is a prelude constant). */
-  private readonly modules = new Map<number, GPUShaderModule>();
+  /** One module per (environment level count: STUDIO_ENV_MAX_LOD is a prelude constant, background kind). */
+  private readonly modules = new Map<string, GPUShaderModule>();
   private readonly pipelines = new Map<string, GPURenderPipeline>();
   private readonly uniform: GPUBuffer;
   private readonly sampler: GPUSampler;
@@ -65,23 +70,26 @@ export class StudioShadePass {
     this.sampler = device.createSampler({ label: 'StudioShadePass.lutSampler', magFilter: 'linear', minFilter: 'linear' });
   }
 
-  private module(levelCount: number): GPUShaderModule {
-    let m = this.modules.get(levelCount);
+  /** The sky variant binds the equirect; the solid one has no such binding at all. */
+  private module(levelCount: number, background: 'sky' | 'solid'): GPUShaderModule {
+    const key = `${levelCount}/${background}`;
+    let m = this.modules.get(key);
     if (!m) {
+      const sources = { ...SHADER_SOURCES, 'render/shade-studio-background-select.wgsl': `#include "render/background-studio-${background}.wgsl"\n` };
       m = this.device.createShaderModule({
-        label: `StudioShadePass.levels${levelCount}`,
-        code: composeWgsl('render/shade-studio.wgsl', SHADER_SOURCES, studioEnvWgslConstants(levelCount)),
+        label: `StudioShadePass.levels${levelCount}.${background}`,
+        code: composeWgsl('render/shade-studio.wgsl', sources, studioEnvWgslConstants(levelCount)),
       });
-      this.modules.set(levelCount, m);
+      this.modules.set(key, m);
     }
     return m;
   }
 
-  private pipeline(view: DebugView, toneMap: ToneMap, levelCount: number): GPURenderPipeline {
-    const key = `${view}/${toneMap}/${levelCount}`;
+  private pipeline(view: DebugView, toneMap: ToneMap, levelCount: number, background: 'sky' | 'solid', materialOverride: boolean): GPURenderPipeline {
+    const key = `${view}/${toneMap}/${levelCount}/${background}${materialOverride ? '/override' : ''}`;
     let p = this.pipelines.get(key);
     if (!p) {
-      const module = this.module(levelCount);
+      const module = this.module(levelCount, background);
       p = this.device.createRenderPipeline({
         label: `StudioShadePass.${key}`,
         layout: 'auto',
@@ -90,7 +98,7 @@ export class StudioShadePass {
           module,
           entryPoint: 'fs_main',
           targets: [{ format: this.format }],
-          constants: { VIEW: DEBUG_VIEWS.indexOf(view), TONE_MAP: TONE_MAPS.indexOf(toneMap) },
+          constants: { VIEW: DEBUG_VIEWS.indexOf(view), TONE_MAP: TONE_MAPS.indexOf(toneMap), MATERIAL_OVERRIDE: materialOverride ? 1 : 0 },
         },
         primitive: { topology: 'triangle-list' },
       });
@@ -113,7 +121,9 @@ export class StudioShadePass {
     }
     this.device.queue.writeBuffer(this.uniform, 0, studioShadeUniform(frame, inputs.environment));
     // Only the shaded and env views tone-map: the other views share one pipeline whatever the tone map.
-    const pipeline = this.pipeline(view, TONE_MAPPED_VIEWS.has(view) ? toneMap : DEFAULT_TONE_MAP, inputs.environment.levels.length);
+    const sky = frame.background === 'environment';
+    if (sky && !inputs.sky) throw new Error('StudioShadePass: the environment background needs the sky texture');
+    const pipeline = this.pipeline(view, TONE_MAPPED_VIEWS.has(view) ? toneMap : DEFAULT_TONE_MAP, inputs.environment.levels.length, sky ? 'sky' : 'solid', !!frame.materialOverride);
     const [base, normal, albedo, surface] = inputs.gbuffer;
     const bindGroup = this.device.createBindGroup({
       label: 'StudioShadePass.bindGroup',
@@ -127,6 +137,7 @@ export class StudioShadePass {
         { binding: 5, resource: inputs.brdfLut.createView({ label: 'StudioShadePass.lut' }) },
         { binding: 6, resource: this.sampler },
         { binding: 7, resource: { buffer: this.uniform } },
+        ...(sky ? [{ binding: 8, resource: inputs.sky! }] : []),
       ],
     });
     const pass = encoder.beginRenderPass({

@@ -64,9 +64,40 @@ describe('relight render', () => {
     expect(stderr).toMatch(message);
   });
 
-  it('refuses a scene without material in reference mode with a typed error', async () => {
-    const { code, stderr } = await relight('render', guitar, '--env', studio, '--camera', camera, '--size', '8x8', '--mode', 'reference', '--out', join(dir, 'g.png'));
+  it('renders a scene without material (guitar.ply, 3DGS) in its captured colour, with no environment', async () => {
+    const out = join(dir, 'guitar.png');
+    const view = 'eye=1.5,-2.4,5.5;target=0.08,-2.0,0.2;up=0,-1,0;fovy=45';
+    const { code, stderr } = await relight('render', guitar, '--camera', view, '--size', '40x40', '--background', 'white', '--out', out);
+    expect(code, stderr).toBe(0);
+    const png = decode(readFileSync(out));
+    expect([png.width, png.height]).toEqual([40, 40]);
+    expect(Array.from(png.data.subarray(0, 4))).toEqual([255, 255, 255, 255]); // the corner is background
+    let dark = 0;
+    for (let i = 0; i < 40 * 40; i++) if (png.data[4 * i] + png.data[4 * i + 1] + png.data[4 * i + 2] < 3 * 128) dark++;
+    expect(dark).toBeGreaterThan(40); // the guitar and its stand
+  }, 300_000);
+
+  it.each([
+    [['--mode', 'reference'], /has no material: --mode/],
+    [['--reflectance', '0.5', '--roughness', '0.1'], /has no material/],
+    [['--view', 'normal'], /render-unsupported: the normal view needs material/],
+    [['--background', 'environment'], /render needs --env/],
+  ])('refuses what a scene without material cannot show, with one line: %j', async (...flags) => {
+    const { code, stderr } = await relight('render', guitar, '--camera', camera, '--size', '8x8', ...flags[0], '--out', join(dir, 'g.png'));
     expect(code).toBe(2);
-    expect(stderr).toMatch(/render-unsupported: .*3dgs/);
-  });
+    expect(stderr.trim().split('\n')).toHaveLength(1);
+    expect(stderr).toMatch(flags[1]);
+  }, 300_000);
+
+  it('overrides the trained material with --reflectance and --roughness (both or neither)', async () => {
+    const common = ['render', join(dir, 'chrome-sphere.ply'), '--env', studio, '--camera', camera, '--size', '24x24', '--mode', 'reference', '--background', 'black'];
+    const trained = await relight(...common, '--out', join(dir, 'trained.png'));
+    const matte = await relight(...common, '--reflectance', '0', '--roughness', '1', '--out', join(dir, 'matte.png'));
+    expect([trained.code, matte.code]).toEqual([0, 0]);
+    const a = decode(readFileSync(join(dir, 'trained.png'))).data, b = decode(readFileSync(join(dir, 'matte.png'))).data;
+    expect(a).not.toEqual(b); // a mirror made matte
+    const half = await relight(...common, '--reflectance', '0.5', '--out', join(dir, 'x.png'));
+    expect(half.code).toBe(2);
+    expect(half.stderr).toMatch(/together/);
+  }, 300_000);
 });

@@ -8,7 +8,8 @@ import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { SCENES, encodePly } from '../../scripts/generate-scenes.ts';
 import { parsePly } from '../../src/loader/ply-parser.ts';
 import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
-import { SurfelRenderer, type ReferenceRenderSettings } from '../../src/render/surfel-renderer.ts';
+import { RelitRenderer } from '../../src/render/relit-renderer.ts';
+import type { RenderSettings } from '../../src/render/splat-renderer.ts';
 import type { DebugView } from '../../src/render/shade-pass.ts';
 import type { PinholeCamera } from '../../src/render/camera.ts';
 import { buildEnvironmentMaps, destroyEnvironmentMaps, type EnvironmentMaps } from '../../src/ibl/environment.ts';
@@ -44,13 +45,13 @@ function smoothSky(): HdrImage {
 const chrome = (): SplatCloud => parsePly(encodePly(SCENES.find((s) => s.name === 'chrome-sphere')!.build())).cloud;
 const camera: PinholeCamera = { eye: [0.8, 0.6, 4.2], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 40, width: W, height: H };
 
-interface Setup { renderer: SurfelRenderer; splats: ReturnType<typeof uploadSortedScene>['splats']; maps: EnvironmentMaps; output: GPUTexture }
+interface Setup { renderer: RelitRenderer; splats: ReturnType<typeof uploadSortedScene>['splats']; maps: EnvironmentMaps; output: GPUTexture }
 
 function setup(cloud: SplatCloud, image: HdrImage): Setup {
   const { splats } = uploadSortedScene(device, cloud, camera);
   const maps = buildEnvironmentMaps(device, image, 'reference', { sky: true });
   if (maps.mode !== 'reference') throw new Error('reference maps expected');
-  const renderer = new SurfelRenderer(device, splats, maps, 'rgba8unorm');
+  const renderer = new RelitRenderer(device, splats, maps, 'rgba8unorm');
   const output = device.createTexture({ size: [W, H], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   return { renderer, splats, maps, output };
 }
@@ -62,8 +63,8 @@ function teardown(s: Setup): void {
   destroyEnvironmentMaps(s.maps);
 }
 
-async function draw(s: Setup, orientation: EnvironmentOrientation, view: DebugView, background: ReferenceRenderSettings['background']): Promise<Uint8Array> {
-  const settings: ReferenceRenderSettings = { view, background, depthFar: 10 };
+async function draw(s: Setup, orientation: EnvironmentOrientation, view: DebugView, background: RenderSettings['background']): Promise<Uint8Array> {
+  const settings: RenderSettings = { view, background, depthFar: 10 };
   await withErrorScopes(device, `render ${view}`, () => s.renderer.render({ camera, orientation, settings, orderVersion: 1, output: s.output }));
   return readRgba8Texture(device, s.output);
 }
@@ -146,14 +147,48 @@ describe('reference mode: analytic checks on the GPU', () => {
   it('records nothing when camera, environment, settings, order and size are unchanged', async () => {
     const s = setup(chrome(), smoothSky());
     try {
-      const inputs = { camera, orientation: { up: 'y', yaw: 0 } as const, settings: { view: 'shaded', background: [1, 1, 1], depthFar: 10 } as ReferenceRenderSettings, orderVersion: 1, output: s.output };
+      const inputs = { camera, orientation: { up: 'y', yaw: 0 } as const, settings: { view: 'shaded', background: [1, 1, 1], depthFar: 10 } as RenderSettings, orderVersion: 1, output: s.output };
       expect(s.renderer.render(inputs)).toBe(true);
       expect(s.renderer.render(inputs)).toBe(false);
       expect(s.renderer.render({ ...inputs, orderVersion: 2 })).toBe(true);
       expect(s.renderer.render({ ...inputs, orderVersion: 2, camera: { ...camera, eye: [0.8, 0.6, 4.3] } })).toBe(true);
       expect(s.renderer.plan.order).toEqual(['gbuffer', 'shade']);
+      // New objects with equal values are no change (callers rebuild their inputs every animation frame).
+      expect(s.renderer.render({ ...inputs, orderVersion: 2, camera: { ...camera, eye: [0.8, 0.6, 4.3] }, settings: { ...inputs.settings }, orientation: { up: 'y', yaw: 0 } })).toBe(false);
     } finally {
       teardown(s);
     }
   }, 60_000);
+
+  it('re-runs only the shading pass when only the view, background, material override or environment rotation changed', async () => {
+    const s = setup(chrome(), smoothSky());
+    const fresh = setup(chrome(), smoothSky());
+    try {
+      const base = { camera, orientation: { up: 'y', yaw: 0 } as EnvironmentOrientation, settings: { view: 'shaded', background: [1, 1, 1], depthFar: 10 } as RenderSettings, orderVersion: 1, output: s.output };
+      expect(s.renderer.render(base)).toBe(true);
+      expect(s.renderer.plan.passes).toEqual(['gbuffer', 'shade']);
+      const changes: [string, Partial<typeof base>][] = [
+        ['view', { settings: { ...base.settings, view: 'normal' } }],
+        ['background', { settings: { ...base.settings, background: 'environment' } }],
+        ['material override', { settings: { ...base.settings, materialOverride: { reflectance: 1, roughness: 0.1 } } }],
+        ['environment rotation', { orientation: { up: 'y', yaw: 1.1 } }],
+      ];
+      for (const [what, change] of changes) {
+        const inputs = { ...base, ...change };
+        expect(s.renderer.render(inputs), what).toBe(true);
+        expect(s.renderer.plan.passes, what).toEqual(['shade']);
+        expect(s.renderer.plan.kept, what).toEqual(['gbuffer']);
+        // The kept G-buffer gives the same image as a renderer that draws everything afresh.
+        const kept = await readRgba8Texture(device, s.output);
+        fresh.renderer.render({ ...inputs, output: fresh.output, orderVersion: 100 + changes.findIndex((c) => c[0] === what) });
+        expect(fresh.renderer.plan.passes).toContain('gbuffer');
+        expect(kept, what).toEqual(await readRgba8Texture(device, fresh.output));
+      }
+      expect(s.renderer.render({ ...base, camera: { ...camera, fovyDeg: 41 } })).toBe(true);
+      expect(s.renderer.plan.passes).toEqual(['gbuffer', 'shade']);
+    } finally {
+      teardown(s);
+      teardown(fresh);
+    }
+  }, 120_000);
 });

@@ -11,7 +11,7 @@ import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { SCENES, encodePly } from '../../scripts/generate-scenes.ts';
 import { parsePly } from '../../src/loader/ply-parser.ts';
 import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
-import { SurfelRenderer } from '../../src/render/surfel-renderer.ts';
+import { RelitRenderer } from '../../src/render/relit-renderer.ts';
 import { DEBUG_VIEWS, type DebugView } from '../../src/render/shade-pass.ts';
 import type { PinholeCamera } from '../../src/render/camera.ts';
 import { decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
@@ -22,6 +22,7 @@ import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
 import { readRgba8Texture } from '../../src/gpu/read-rgba8-texture.ts';
 import { renderReferenceCpu, type CpuRenderResult } from './cpu-reference/index.ts';
 import { referenceLight, type CubeLevel } from './cpu-cube-lookup.ts';
+import { psnr } from './image-metrics.ts';
 
 const repo = resolve(import.meta.dirname, '../..');
 const SIZE = 128;
@@ -87,7 +88,7 @@ async function renderBoth(scene: string, hdr: string, up: 'y' | 'z', yawDeg: num
   const orientation: EnvironmentOrientation = { up, yaw: (yawDeg * Math.PI) / 180 };
   const far = 2 * Math.hypot(...camera.eye.map((e, a) => e - camera.target[a]));
   const { splats } = uploadSortedScene(device, cloud, camera);
-  const renderer = new SurfelRenderer(device, splats, env.maps, 'rgba8unorm');
+  const renderer = new RelitRenderer(device, splats, env.maps, 'rgba8unorm');
   const output = device.createTexture({ size: [SIZE, SIZE], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   const gpu = new Map<DebugView, Uint8Array>();
   for (const view of DEBUG_VIEWS) {
@@ -125,19 +126,6 @@ function cpuView(c: CpuRenderResult, view: DebugView, far: number): Float64Array
     }
   }
   return out;
-}
-
-function psnr(gpu: Uint8Array, cpu: Float64Array): { psnr: number; nonFinite: number } {
-  let se = 0, nonFinite = 0;
-  const n = cpu.length / 3;
-  for (let i = 0; i < n; i++) {
-    for (let k = 0; k < 3; k++) {
-      const c = cpu[i * 3 + k];
-      if (!Number.isFinite(c)) nonFinite++;
-      se += (gpu[i * 4 + k] / 255 - c) ** 2;
-    }
-  }
-  return { psnr: 10 * Math.log10(1 / Math.max(se / (3 * n), 1e-12)), nonFinite };
 }
 
 describe('reference mode on the GPU against the float64 CPU reference (128×128)', () => {

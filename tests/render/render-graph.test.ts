@@ -261,6 +261,77 @@ describe('RenderGraph: culling', () => {
 
 // ---- 4. transient allocation -------------------------------------------------------------------------------
 
+describe('RenderGraph: re-running only what changed (dependsOn)', () => {
+  // sort → gbuffer (transient) → shade (transient) → present (output). gbuffer depends on the camera, shade on the
+  // camera and the look, the output pass on nothing declared (it writes the output: it always runs).
+  function dependentGraph(device: GPUDevice, log: string[]) {
+    return new RenderGraph<null>(device, {
+      passes: [
+        pass('gbuffer', { transients: { gbuffer: { format: 'rgba16float', usage: RT } }, dependsOn: ['camera'] }, log),
+        pass('shade', { reads: ['gbuffer'], transients: { hdr: { format: 'rgba16float', usage: RT } }, dependsOn: ['camera', 'look'] }, log),
+        pass('present', { reads: ['hdr'], writes: ['output'] }, log),
+      ],
+      outputs: ['output'],
+    });
+  }
+
+  it('re-records a pass only when its keys, its inputs, its transients or the size changed', () => {
+    const log: string[] = [];
+    const { device, textures } = fakeDevice();
+    const g = dependentGraph(device, log);
+    let size = { width: 8, height: 8 };
+    const run = (camera: number, look: string, extra: Record<string, unknown> = {}) => {
+      log.length = 0;
+      g.frame({ settings: null, size, version: { camera, look, ...extra }, imports: OUTPUT });
+      return [...log];
+    };
+    expect(run(1, 'a')).toEqual(['gbuffer', 'shade', 'present']);
+    expect(run(1, 'a')).toEqual([]); // nothing changed: nothing recorded
+    expect(run(1, 'b')).toEqual(['shade', 'present']);
+    expect(g.plan.kept).toEqual(['gbuffer']);
+    expect(run(1, 'b', { output: 'next swap-chain texture' })).toEqual(['present']); // a key nobody declares
+    expect(run(2, 'b', { output: 'next swap-chain texture' })).toEqual(['gbuffer', 'shade', 'present']);
+    const created = textures.length;
+    size = { width: 4, height: 4 };
+    expect(run(2, 'b', { output: 'next swap-chain texture' })).toEqual(['gbuffer', 'shade', 'present']); // resized
+    expect(textures.length).toBe(created + 2);
+    g.invalidate();
+    expect(run(2, 'b', { output: 'next swap-chain texture' })).toEqual(['gbuffer', 'shade', 'present']);
+  });
+
+  it('a pass that was not needed for a while runs again when needed, whatever the keys did meanwhile', () => {
+    const log: string[] = [];
+    const { device } = fakeDevice();
+    const g = new RenderGraph<{ overlay: boolean }>(device, {
+      passes: [
+        pass('base', { transients: { hdr: { format: 'rgba16float', usage: RT } }, dependsOn: ['camera'] }, log),
+        pass('present', { reads: ['hdr'], writes: ['output'] }, log),
+        pass('lines', { transients: { lines: { format: 'rgba8unorm', usage: RT } }, dependsOn: ['camera'] }, log),
+        pass('overlay', { reads: ['lines'], writes: ['output'], after: ['present'], enabled: (ctx) => ctx.settings.overlay }, log),
+      ],
+      outputs: ['output'],
+    });
+    const run = (camera: number, overlay: boolean) => {
+      log.length = 0;
+      g.frame({ settings: { overlay }, size: { width: 2, height: 2 }, version: { camera, overlay }, imports: OUTPUT });
+      return [...log];
+    };
+    expect(run(1, true)).toEqual(['base', 'present', 'lines', 'overlay']);
+    expect(run(1, false)).toEqual(['present']);
+    expect(g.plan.kept).toEqual(['base']);
+    expect(g.plan.culled).toEqual(['lines']);
+    expect(run(2, false)).toEqual(['base', 'present']);
+    expect(run(2, true)).toEqual(['present', 'lines', 'overlay']);
+    expect(g.plan.kept).toEqual(['base']);
+  });
+
+  it('refuses a dependsOn key the frame does not give', () => {
+    const { device } = fakeDevice();
+    const g = dependentGraph(device, []);
+    expect(expectCode(() => g.frame({ settings: null, size: { width: 2, height: 2 }, version: { look: 'a' }, imports: OUTPUT }), 'internal').message).toContain("'camera'");
+  });
+});
+
 describe('RenderGraph: transient textures', () => {
   it('are created once, reused, recreated on target size or descriptor change, and labelled RenderGraph.<name>', async () => {
     const { device, textures } = fakeDevice();

@@ -9,6 +9,7 @@ import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
 import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { fromHalf, toHalf } from '../../src/loader/half.ts';
 import { buildStudioEnvironment, type StudioEnvironment } from '../../src/ibl/studio-env.ts';
+import { createEquirectTexture } from '../../src/ibl/equirect-texture.ts';
 import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
 import { environmentRotation } from '../../src/ibl/environment-rotation.ts';
 import { readRgba8Texture } from '../../src/gpu/read-rgba8-texture.ts';
@@ -105,13 +106,17 @@ const lutB = (rough: number) => LUT_B_SCALE * Math.min((LUT_SIZE - 0.5) / LUT_SI
 
 interface Geometry { alpha: number; n: V3; nov: number; refl: number; rough: number }
 
-function geometry(i: number): Geometry {
+/** With a material override, every splat had (refl, rough): the sums are value·α. */
+interface Override { reflectance: number; roughness: number }
+
+function geometry(i: number, override?: Override): Geometry {
   const s = STORED[i];
   const alpha = s.base[3];
   const inv = 1 / Math.max(alpha, 1e-6);
   const wo = pixelRay(i % W, Math.floor(i / W)).map((x) => -x);
   const n: V3 = [s.normal[0] * inv, s.normal[1] * inv, s.normal[2] * inv];
-  return { alpha, n, nov: dot(wo, n), refl: s.surface[0], rough: s.surface[1] };
+  const [refl, rough] = override ? [override.reflectance * alpha, override.roughness * alpha] : [s.surface[0], s.surface[1]];
+  return { alpha, n, nov: dot(wo, n), refl, rough };
 }
 
 /** α·EOTF(x/α): the pass's linearisation of a premultiplied sRGB-domain sum. */
@@ -121,9 +126,9 @@ function linearPremultiplied(x: readonly number[], alpha: number): V3 {
 }
 
 /** The linear shaded colour c (before background and exposure), closed form of shade-studio.wgsl. */
-function shadedLinear(i: number, light: Rgb, intensity: number): V3 {
+function shadedLinear(i: number, light: Rgb, intensity: number, override?: Override): V3 {
   const s = STORED[i];
-  const g = geometry(i);
+  const g = geometry(i, override);
   const base = linearPremultiplied(s.base, g.alpha);
   const albedo = linearPremultiplied(s.albedo, g.alpha);
   const A = lutA(g.nov), B = lutB(g.rough);
@@ -390,6 +395,62 @@ describe('StudioShadePass on α = 0', () => {
       }
     }
     timings.push(`α = 0 sweep ${(performance.now() - t0).toFixed(0)} ms`);
+  });
+});
+
+describe('StudioShadePass: material override and the sky', () => {
+  const OVERRIDE: Override = { reflectance: 0.7, roughness: 0.25 };
+  const encodeWith = async (env: StudioEnvironment, frame: StudioShadeFrame, view: DebugView, sky?: GPUTexture): Promise<number[][]> => {
+    await withErrorScopes(device, `studio ${view}`, () => {
+      const encoder = device.createCommandEncoder();
+      pass8.encode(encoder, target8.createView(), { gbuffer: gbuffer.map((t) => t.createView()), environment: env, brdfLut: lut, ...(sky ? { sky: sky.createView() } : {}) }, frame, view);
+      device.queue.submit([encoder.finish()]);
+    });
+    const bytes = await readRgba8Texture(device, target8);
+    return Array.from({ length: W * H }, (_, i) => Array.from(bytes.subarray(i * 4, i * 4 + 4), (b) => b / 255));
+  };
+
+  it('"use trained material" off shades every pixel with reflectance·α and roughness·α (views follow)', async () => {
+    const look = LOOKS['neutral, EV 0, intensity 1, white background'];
+    const frame = { ...frameOf(look), materialOverride: OVERRIDE };
+    const got = await encodeWith(constantEnv, frame, 'shaded');
+    compare(got, (i) => {
+      const c = shadedLinear(i, LIGHT, look.intensity, OVERRIDE);
+      const alpha = STORED[i].base[3];
+      return [...displayFromLinear([0, 1, 2].map((k) => c[k] + 1 * (1 - alpha)) as V3, look.exposureEv, look.toneMap), 1];
+    }, TOL, 'override shaded');
+    const rough = await encodeWith(constantEnv, frame, 'roughness');
+    const refl = await encodeWith(constantEnv, frame, 'reflectance');
+    for (let i = 0; i < W * H; i++) {
+      const a = STORED[i].base[3];
+      expect(rough[i][0]).toBeCloseTo(OVERRIDE.roughness * a, 2);
+      expect(refl[i][0]).toBeCloseTo(OVERRIDE.reflectance * a, 2);
+    }
+    // The trained material differs at these pixels: the override is not a no-op.
+    const trained = await encodeWith(constantEnv, frameOf(look), 'shaded');
+    expect(trained.some((px, i) => Math.abs(px[0] - got[i][0]) > 4 / 255)).toBe(true);
+    await expect(encodeWith(constantEnv, { ...frame, materialOverride: { reflectance: 1.5, roughness: 0 } }, 'shaded')).rejects.toThrow(RangeError);
+  });
+
+  it('the sky background is the environment in linear HDR × intensity, exposed and tone-mapped with the object, its scale undone', async () => {
+    // 40000 exceeds f16's comfortable range: the maps are stored × 2^-1 and the shader must undo it for sky and light.
+    const bright: V3 = [40000, 24000, 12000];
+    const env = buildStudioEnvironment(device, constantImage(bright), { baseSize: 16, samples: 16 });
+    const sky = createEquirectTexture(device, constantImage(bright), env.scale);
+    try {
+      expect(env.scale).toBeLessThan(1);
+      const look: Look = { exposureEv: -16, intensity: 0.8, toneMap: 'aces', background: null };
+      const got = await encodeWith(env, { ...frameOf(look), background: 'environment' }, 'shaded', sky);
+      compare(got, (i) => {
+        const c = shadedLinear(i, bright, look.intensity);
+        const alpha = STORED[i].base[3];
+        return [...displayFromLinear([0, 1, 2].map((k) => c[k] + look.intensity * bright[k] * (1 - alpha)) as V3, look.exposureEv, look.toneMap), 1];
+      }, TOL, 'sky');
+      expect(() => pass8.encode(device.createCommandEncoder(), target8.createView(), { gbuffer: gbuffer.map((t) => t.createView()), environment: env, brdfLut: lut }, { ...frameOf(look), background: 'environment' }, 'shaded')).toThrow(/sky/);
+    } finally {
+      env.destroy();
+      sky.destroy();
+    }
   });
 });
 

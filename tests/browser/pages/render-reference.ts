@@ -4,7 +4,7 @@
 import { uploadSortedScene } from '../../../src/render/scene-upload.ts';
 import { SCENES, encodePly } from '../../../scripts/scenes/index.ts';
 import { parsePly } from '../../../src/loader/ply-parser.ts';
-import { SurfelRenderer } from '../../../src/render/surfel-renderer.ts';
+import { RelitRenderer } from '../../../src/render/relit-renderer.ts';
 import type { Background, DebugView } from '../../../src/render/shade-pass.ts';
 import type { PinholeCamera } from '../../../src/render/camera.ts';
 import { decodeRgbe } from '../../../src/ibl/rgbe-decoder.ts';
@@ -64,7 +64,7 @@ window.renderReference = {
       mapsCache.set(key, maps);
     }
     if (maps.mode !== 'reference') throw new Error('reference maps expected');
-    const renderer = new SurfelRenderer(gpu, splats, maps, format);
+    const renderer = new RelitRenderer(gpu, splats, maps, format);
     renderer.render({
       camera,
       orientation: { up: request.up, yaw: (request.yawDeg * Math.PI) / 180 },

@@ -2,7 +2,7 @@
 // G-buffer passes driven directly so that every float the pipeline produces can be read back and counted:
 //
 //   1. the four rgba16float G-buffer targets (GBufferPass into textures of our own, with COPY_SRC: the render
-//      graph's transients have no COPY_SRC and ReferenceSurfelRenderer keeps its graph private);
+//      graph's transients have no COPY_SRC and RelitRenderer keeps its graph private);
 //   2. the shading pass's colour BEFORE its final clamp, for each debug view, into an rgba32float target
 //      (ReferenceShadePass with shade-reference.wgsl's final `clamp(color, 0, 1)` removed: WGSL's clamp/min/max of
 //      a NaN may return either operand, so after the clamp a NaN is indistinguishable from 0 or 1);
@@ -208,7 +208,7 @@ export async function stressRender(inputs: StressInputs): Promise<StressResult> 
     await withErrorScopes(device, 'stress G-buffer pass', () => {
       pass = new GBufferPass(device, splats);
       const encoder = device.createCommandEncoder({ label: 'stress.gbuffer' });
-      pass.encode(encoder, gbufferViews, { viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye, width, height, depthFar: far });
+      pass.encode(encoder, gbufferViews, { viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye, width, height, depthFar: far, focal: m.focal });
       device.queue.submit([encoder.finish()]);
     });
     for (const [i, t] of MATERIAL_TARGETS.entries()) {

@@ -1,0 +1,81 @@
+import { composeWgsl } from '../gpu/wgsl-compose.ts';
+import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
+import { RelightError } from '../errors.ts';
+import { writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { DEBUG_VIEWS, SHADE_UNIFORM_BYTES, type Background, type DebugView } from './shade-pass.ts';
+
+/**
+ * The fullscreen pass of scenes without material (shaders/render/composite-color.wgsl): the G-buffer's colour
+ * target over the background (solid, the sky, or transparent), no lighting, no IBL maps. One pipeline per
+ * (debug view, background kind), made on first use.
+ */
+export const COLOR_DEBUG_VIEWS: readonly DebugView[] = ['shaded', 'base', 'alpha'];
+
+export interface CompositeInputs {
+  readonly color: GPUTextureView;
+  /** The linear equirect, needed when the background is the environment (drawn as the reference draws its sky). */
+  readonly sky?: GPUTextureView;
+}
+
+export class CompositePass {
+  private readonly device: GPUDevice;
+  private readonly format: GPUTextureFormat;
+  private readonly pipelines = new Map<string, GPURenderPipeline>();
+  private readonly uniform: GPUBuffer;
+
+  constructor(device: GPUDevice, format: GPUTextureFormat) {
+    this.device = device;
+    this.format = format;
+    this.uniform = device.createBuffer({ label: 'CompositePass.uniform', size: SHADE_UNIFORM_BYTES, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+  }
+
+  private pipeline(view: DebugView, background: 'sky' | 'solid'): GPURenderPipeline {
+    const key = `${view}/${background}`;
+    let p = this.pipelines.get(key);
+    if (!p) {
+      const sources = { ...SHADER_SOURCES, 'render/shade-background-select.wgsl': `#include "render/background-${background}.wgsl"\n` };
+      const module = this.device.createShaderModule({ label: `CompositePass.${background}`, code: composeWgsl('render/composite-color.wgsl', sources) });
+      p = this.device.createRenderPipeline({
+        label: `CompositePass.${key}`,
+        layout: 'auto',
+        vertex: { module, entryPoint: 'vs_fullscreen' },
+        fragment: { module, entryPoint: 'fs_main', targets: [{ format: this.format }], constants: { VIEW: DEBUG_VIEWS.indexOf(view) } },
+        primitive: { topology: 'triangle-list' },
+      });
+      this.pipelines.set(key, p);
+    }
+    return p;
+  }
+
+  encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: CompositeInputs, frame: ShadeFrameHead & { readonly background: Background }, view: DebugView): void {
+    if (!COLOR_DEBUG_VIEWS.includes(view)) {
+      throw new RelightError('render-unsupported', `the ${view} view needs material; a scene without it shows ${COLOR_DEBUG_VIEWS.join(', ')}`);
+    }
+    const sky = frame.background === 'environment';
+    if (sky && !inputs.sky) throw new RelightError('render-unsupported', 'the environment background needs the sky texture');
+    const u = new Float32Array(SHADE_UNIFORM_BYTES / 4);
+    writeShadeFrameHead(u, { ...frame, materialOverride: null });
+    const bg = frame.background;
+    u.set(bg === null ? [0, 0, 0, 0] : bg === 'environment' ? [0, 0, 0, 1] : [...bg, 1], 28);
+    this.device.queue.writeBuffer(this.uniform, 0, u);
+    const pipeline = this.pipeline(view, sky ? 'sky' : 'solid');
+    const bindGroup = this.device.createBindGroup({
+      label: 'CompositePass.bindGroup',
+      layout: pipeline.getBindGroupLayout(0),
+      entries: [
+        { binding: 0, resource: inputs.color },
+        { binding: 7, resource: { buffer: this.uniform } },
+        ...(sky ? [{ binding: 8, resource: inputs.sky! }] : []),
+      ],
+    });
+    const pass = encoder.beginRenderPass({ label: `CompositePass.${view}`, colorAttachments: [{ view: target, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } }] });
+    pass.setPipeline(pipeline);
+    pass.setBindGroup(0, bindGroup);
+    pass.draw(3);
+    pass.end();
+  }
+
+  destroy(): void {
+    this.uniform.destroy();
+  }
+}
