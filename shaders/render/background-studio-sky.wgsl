@@ -5,6 +5,7 @@
 
 @group(0) @binding(8) var sky: texture_2d<f32>;
 
-fn background_linear(ray: vec3f, env: mat3x3f) -> vec3f {
-  return equirect_bilinear_load(sky, env * ray) * (u.light.y * u.light.z);
+fn studio_composite(shaded: vec3f, alpha: f32, ray: vec3f, env: mat3x3f) -> vec3f {
+  let sky_linear = equirect_bilinear_load(sky, env * ray) * (u.light.y * u.light.z);
+  return display(shaded + sky_linear * (1.0 - alpha));
 }

@@ -9,11 +9,13 @@
 // − w_o) (common/shade-common.wgsl) and (A, B) = LUT(clamp(NdotV), clamp(rough)):
 //   light = intensity · sample_studio_env(R, rough)                      (linear radiance, prefiltered)
 //   c     = (1 − refl)·base_lin + light·α·((0.04(1 − refl) + albedo_lin·refl)·A + B)
-// Solid background bg (display sRGB in the uniform's source, linear here) or the sky (the environment's linear
-// radiance along the camera ray × intensity, through the reflections' environment matrix): out = (D(c + bg·(1 − α)), 1);
-// transparent: the colour is un-premultiplied before the (non-linear) display transform and premultiplied after,
-//   out = (α·D(c/max(α, 1e-6)), α),
-// with the display transform D(x) = OETF(tonemap(2^EV·max(x, 0))), clamped to [0, 1]. Debug views (VIEW, as the
+// The object's display colour is un-premultiplied before the (non-linear) display transform and premultiplied after,
+// α·D(c/max(α, 1e-6)), with D(x) = OETF(tonemap(2^EV·max(x, 0))) clamped to [0, 1]; then
+//   transparent:  out = (α·D(c/α), α)                          (what the page composites over its own colour)
+//   solid bg:     out = (α·D(c/α) + bg·(1 − α), 1)             (bg in display sRGB, not tone-mapped: a white
+//                                                              background stays #fff, as on the shop page itself)
+//   sky:          out = (D(c + sky·(1 − α)), 1)                (sky = the environment's linear radiance along the
+//                 camera ray × intensity, through the reflections' matrix: exposed and tone-mapped with the object). Debug views (VIEW, as the
 // reference) replace the result; all but `env` show the raw G-buffer quantities like the reference pass does;
 // `env` is D(light).
 #include "common/studio-env.wgsl"
@@ -30,7 +32,7 @@ struct StudioShade {
   env_x: vec4f,
   env_y: vec4f,
   env_z: vec4f,
-  // rgb: linear background colour; w: 1 to draw it, 0 for transparent.
+  // rgb: solid background colour (display sRGB); w: 1 to draw a background (solid or sky), 0 for transparent.
   background: vec4f,
   // x, y: size in pixels; z: focal length in pixels; w: unused.
   viewport: vec4f,
@@ -48,8 +50,8 @@ const TONE_MAP_ACES: u32 = 1u;
 
 @group(0) @binding(7) var<uniform> u: StudioShade;
 
-// background_linear(ray, env): linear radiance behind the object, the sky or the solid colour
-// (render/shade-studio-background-select.wgsl picks one per module).
+// studio_composite(c, α, ray, env): the object's linear colour over the background, as display values (the sky or
+// the solid colour / transparent; render/shade-studio-background-select.wgsl picks one per module).
 #include "render/shade-studio-background-select.wgsl"
 
 // Linear HDR → display value: × 2^EV, tone map (TONE_MAP), sRGB OETF.
@@ -100,11 +102,7 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
     case VIEW_ALPHA: { color = vec3f(alpha); }
     case VIEW_DEPTH: { color = vec3f(surface.z * inv_alpha); } // stored as depth/far
     default: {
-      if (solid) {
-        color = display(shaded + background_linear(-w_o, env) * (1.0 - alpha));
-      } else {
-        color = display(shaded * inv_alpha) * alpha;
-      }
+      color = studio_composite(shaded, alpha, -w_o, env);
     }
   }
   return vec4f(clamp(color, vec3f(0.0), vec3f(1.0)), select(alpha, 1.0, solid));

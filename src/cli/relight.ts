@@ -14,7 +14,7 @@ const USAGE = `usage: relight inspect <file.ply> [--json]
                       --mode reference|studio [--view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
                       [--exposure EV] [--intensity k] [--tonemap neutral|aces] [--studio-size 16…512] (studio)
                       [--reflectance F --roughness R] (uniform material in place of the trained one)
-                      [--env-rotation deg] [--up auto|y|z] [--background black|white|environment|transparent] --out frame.png
+                      [--env-rotation deg] [--up auto|y|-y|z] [--background black|white|environment|transparent] --out frame.png
          (a scene without material, 3DGS or 2DGS, shows its captured colour: no --mode; --env only for --background environment)`;
 
 /** A file on disk as the same chunked ByteSource the worker gets from fetch. */
@@ -180,7 +180,7 @@ async function renderCommand(args: string[]): Promise<void> {
   const { DEBUG_VIEWS } = await import('../render/shade-pass.ts');
   if (!(DEBUG_VIEWS as readonly string[]).includes(view)) throw new UsageError(`relight: --view takes one of ${DEBUG_VIEWS.join(', ')}`);
   const up = flags.get('--up') ?? 'auto';
-  if (!['auto', 'y', 'z'].includes(up)) throw new UsageError('relight: --up takes auto, y or z');
+  if (!['auto', 'y', '-y', 'z'].includes(up)) throw new UsageError('relight: --up takes auto, y, -y or z');
   const rotation = Number(flags.get('--env-rotation') ?? '0');
   if (!Number.isFinite(rotation)) throw new UsageError('relight: --env-rotation takes degrees');
   const backgroundName = flags.get('--background') ?? 'white';
@@ -199,7 +199,7 @@ async function renderCommand(args: string[]): Promise<void> {
   const { device } = await createSafariLikeDevice('relight render');
   try {
     const frame = await renderStill(device, cloud, environment, {
-      camera, mode, materialOverride, exposureEv: exposure, intensity, toneMap, studioBaseSize: studioSize, view: view as (typeof DEBUG_VIEWS)[number], up: up as 'auto' | 'y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName],
+      camera, mode, materialOverride, exposureEv: exposure, intensity, toneMap, studioBaseSize: studioSize, view: view as (typeof DEBUG_VIEWS)[number], up: up as 'auto' | 'y' | '-y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName],
     });
     try {
       writeFileSync(out, encode({ width: frame.width, height: frame.height, data: frame.rgba, channels: 4 }));

@@ -8,7 +8,8 @@ export interface EnvironmentOrientation {
   /**
    * The scene's up axis. 'y' is the reference convention (Ref-Gaussian's EnvLight looks the map up with the world
    * direction as it is, the HDR's top row at world +Y): the rotation is the identity at yaw 0. 'z' stands the map
-   * upright in a Z-up (Blender) scene: world +Z reads the HDR's top row, like the Metal viewer's `zUpToYUp`.
+   * upright in a Z-up (Blender) scene: world +Z reads the HDR's top row, like the Metal viewer's `zUpToYUp`. '-y'
+   * turns it upside down for y-down (COLMAP) captures: world −Y reads the top row.
    */
   readonly up: UpAxis;
   /**
@@ -20,13 +21,18 @@ export interface EnvironmentOrientation {
 
 /**
  * The world → environment-map rotation M of `orientation`: a pass looks the environment up along M·d, for
- * reflection rays and sky rays alike. M = U · R_up(−yaw), U = identity (Y-up) or (x, y, z) → (x, z, −y) (Z-up).
+ * reflection rays and sky rays alike. M = U · R_up(−yaw), U = identity (Y-up), (x, y, z) → (x, z, −y) (Z-up) or
+ * (x, y, z) → (x, −y, −z) (−Y up: a half turn about X).
  */
 export function environmentRotation(orientation: EnvironmentOrientation): Mat3 {
   const c = Math.cos(orientation.yaw), s = Math.sin(orientation.yaw);
   if (orientation.up === 'y') {
     // R_y(−yaw): x' = c·x − s·z, z' = s·x + c·z.
     return [c, 0, s, 0, 1, 0, -s, 0, c];
+  }
+  if (orientation.up === '-y') {
+    // R_−y(−yaw) = R_y(yaw): x' = c·x + s·z, z' = −s·x + c·z; then U: (x', y, z') → (x', −y, −z').
+    return [c, 0, s, 0, -1, 0, s, 0, -c];
   }
   // R_z(−yaw): x' = c·x + s·y, y' = −s·x + c·y; then U: (x', y', z) → (x', z, −y').
   // Columns are the images of the unit axes: e_x → (c, 0, s), e_y → (s, 0, −c), e_z → (0, 1, 0).

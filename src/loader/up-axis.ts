@@ -1,11 +1,17 @@
 import type { SplatCloud } from './splat-cloud.ts';
 
-export type UpAxis = 'y' | 'z';
+/**
+ * The scene's up direction: +Y (OpenGL, the reference), −Y (COLMAP's y-down camera frame, which many 3DGS captures
+ * keep: guitar.ply is one) or +Z (Blender). The guess below tells Y from Z only; −Y is chosen by the user.
+ */
+export type UpAxis = 'y' | '-y' | 'z';
+/** What guessUpAxis decides between. */
+export type GuessedUpAxis = 'y' | 'z';
 
 export interface UpAxisGuess {
-  readonly axis: UpAxis;
+  readonly axis: GuessedUpAxis;
   /** Per-candidate evidence, for the CLI and for tuning. */
-  readonly evidence: Readonly<Record<UpAxis, { extent: number; asymmetry: number; darkness: number; score: number }>>;
+  readonly evidence: Readonly<Record<GuessedUpAxis, { extent: number; asymmetry: number; darkness: number; score: number }>>;
 }
 
 /** Score difference below which the cues count as undecided (they are each O(1) when they speak). */

@@ -4,15 +4,15 @@ import { writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
 import type { StudioEnvironment } from '../ibl/studio-env.ts';
 import { studioEnvWgslConstants } from '../ibl/studio-env-levels.ts';
 import { DEBUG_VIEWS, type DebugView } from './shade-pass.ts';
-import { DEFAULT_TONE_MAP, TONE_MAPS, srgbToLinear, type ToneMap } from './tonemap.ts';
+import { DEFAULT_TONE_MAP, TONE_MAPS, type ToneMap } from './tonemap.ts';
 
 /**
  * The fullscreen shading pass of `studio` mode (shaders/render/shade-studio.wgsl), a sibling of ReferenceShadePass
  * with the same inputs and bindings except the environment: Ref-Gaussian's split-sum shading in linear HDR on the
  * G-buffer sums (base and albedo through the exact sRGB EOTF), the studio environment's prefiltered radiance ×
- * intensity, a solid background composited in linear or a transparent (premultiplied) result, then × 2^EV, a tone
- * map (Khronos PBR Neutral by default, or Narkowicz's ACES fit: src/render/tonemap.ts) and the sRGB OETF, into an
- * 8-bit target. One pipeline per (debug view, tone map, environment level count), made on first use.
+ * intensity, × 2^EV, a tone map (Khronos PBR Neutral by default, or Narkowicz's ACES fit: src/render/tonemap.ts)
+ * and the sRGB OETF, into an 8-bit target; over the sky (linear, tone-mapped with the object), a solid colour
+ * (display space, as given) or nothing (premultiplied). One pipeline per (debug view, tone map, environment level count), made on first use.
  */
 
 /** The views whose output goes through exposure and the tone map; the others show raw G-buffer quantities. */
@@ -32,8 +32,9 @@ export interface StudioShadeInputs {
 
 export interface StudioShadeFrame extends ShadeFrameHead {
   /**
-   * Solid background in display sRGB [0, 1] (linearised with the sRGB EOTF before compositing), 'environment' (the
-   * sky: linear radiance × intensity, exposed and tone-mapped with the object), or null for transparent.
+   * Solid background in display sRGB [0, 1] (composited after the tone map, so it shows exactly as given),
+   * 'environment' (the sky: linear radiance × intensity, exposed and tone-mapped with the object), or null for
+   * transparent.
    */
   readonly background: readonly [number, number, number] | 'environment' | null;
   /** Exposure in stops: the linear colour is multiplied by 2^exposureEv before the tone map. */
@@ -48,7 +49,7 @@ export function studioShadeUniform(frame: StudioShadeFrame, environment: Pick<St
   const u = new Float32Array(STUDIO_SHADE_UNIFORM_BYTES / 4);
   writeShadeFrameHead(u, frame);
   const bg = frame.background;
-  u.set(bg === null ? [0, 0, 0, 0] : bg === 'environment' ? [0, 0, 0, 1] : [srgbToLinear(bg[0]), srgbToLinear(bg[1]), srgbToLinear(bg[2]), 1], 28);
+  u.set(bg === null ? [0, 0, 0, 0] : bg === 'environment' ? [0, 0, 0, 1] : [bg[0], bg[1], bg[2], 1], 28);
   u.set([2 ** frame.exposureEv, frame.intensity, 1 / environment.scale, 0], 40);
   return u;
 }

@@ -60,8 +60,10 @@ function assetMimePlugin(root: string, publicDir: string): Plugin {
         }
         const type = ASSET_MIME_TYPES[extname(pathname).toLowerCase()];
         if (!type) return next();
-        for (const base of [publicDir, root]) {
-          const file = normalize(join(base, pathname));
+        // /shared/… is the read-only ../shared beside the checkout (the real captures, e.g. scenes/guitar.ply).
+        const shared = pathname.startsWith('/shared/') ? [[normalize(join(root, '..', 'shared')), pathname.slice('/shared'.length)] as const] : [];
+        for (const [base, path] of [...shared, [publicDir, pathname] as const, [root, pathname] as const]) {
+          const file = normalize(join(base, path));
           if (!file.startsWith(base + sep)) continue; // no ../ escapes
           if (!existsSync(file) || !statSync(file).isFile()) continue;
           res.statusCode = 200;

@@ -1,5 +1,7 @@
-// Screenshot tests: the generated scenes rendered in reference mode into a WebGPU canvas in headless Chromium,
-// compared with golden PNGs under tests/browser/goldens/ with a perceptual tolerance.
+// Screenshot tests: the generated scenes rendered relit (reference mode: every debug view; studio mode: both tone
+// maps, exposure, the sky; the material override) and the real 3DGS capture guitar.ply (its captured colour) into a
+// WebGPU canvas in headless Chromium, compared with golden PNGs under tests/browser/goldens/ with a perceptual
+// tolerance.
 //
 // Regenerate the goldens (after a deliberate change, and look at them before committing):
 //   UPDATE_GOLDENS=1 npm test -- tests/browser/render-goldens.test.ts
@@ -51,6 +53,12 @@ const CASES: { name: string; request: RenderRequest }[] = [
   })),
   { name: 'chrome-sphere-studio-sky', request: { ...base, scene: 'chrome-sphere', hdr: 'studio', view: 'shaded', background: 'environment', camera: { eye: [0.6, 0.5, 3.8], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 40 } } },
   { name: 'product-sunset-zup-yaw60', request: { ...base, scene: 'product', hdr: 'sunset', view: 'shaded', up: 'z', yawDeg: 60, camera: { eye: [2.5, -5.5, 2.2], target: [0, 0, 0.4], up: [0, 0, 1], fovyDeg: 40 } } },
+  { name: 'spheres-park-matte-override', request: { ...base, scene: 'spheres', hdr: 'park', view: 'shaded', materialOverride: { reflectance: 0.1, roughness: 0.9 }, camera: { eye: [0.8, 1.2, 9.5], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 40 } } },
+  { name: 'studio-spheres-park-neutral', request: { ...base, scene: 'spheres', hdr: 'park', mode: 'studio', view: 'shaded', camera: { eye: [0.8, 1.2, 9.5], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 40 } } },
+  { name: 'studio-product-sunset-aces-ev1', request: { ...base, scene: 'product', hdr: 'sunset', mode: 'studio', toneMap: 'aces', exposureEv: 1, view: 'shaded', up: 'z', yawDeg: 60, camera: { eye: [2.5, -5.5, 2.2], target: [0, 0, 0.4], up: [0, 0, 1], fovyDeg: 40 } } },
+  { name: 'studio-chrome-sphere-studio-sky', request: { ...base, scene: 'chrome-sphere', hdr: 'studio', mode: 'studio', view: 'shaded', background: 'environment', camera: { eye: [0.6, 0.5, 3.8], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 40 } } },
+  { name: 'guitar-3dgs-white', request: { ...base, scene: 'guitar', hdr: 'park', view: 'shaded', camera: { eye: [1.5, -2.4, 5.5], target: [0.08, -2.0, 0.2], up: [0, -1, 0], fovyDeg: 45 } } },
+  { name: 'guitar-3dgs-park-sky', request: { ...base, scene: 'guitar', hdr: 'park', view: 'shaded', background: 'environment', up: '-y', camera: { eye: [-3.5, -2.8, 3.5], target: [0.08, -2.0, 0.2], up: [0, -1, 0], fovyDeg: 50 } } },
 ];
 
 describe('reference-mode screenshots in headless Chromium (goldens)', () => {

@@ -215,6 +215,20 @@ describe('environment rotation (world → environment-map lookup)', () => {
     expect(close(rotateDirection(z0, [0, -1, 0]), [0, 0, 1], 1e-12) || close(rotateDirection(z0, [0, 1, 0]), [0, 0, -1], 1e-12)).toBe(true);
   });
 
+  it('stands the map upside down for −Y up: world −Y reads row 0, and a positive yaw turns counter-clockwise seen from −Y', () => {
+    for (const yaw of [0, 0.7, -2.1]) {
+      const m = environmentRotation({ up: '-y', yaw });
+      expect(close(rotateDirection(m, [0, -1, 0]), [0, 1, 0], 1e-12)).toBe(true);
+      // A rotation: orthonormal columns, determinant +1.
+      const cols = [0, 1, 2].map((k) => [m[3 * k], m[3 * k + 1], m[3 * k + 2]] as Vec3);
+      const det = cols[0][0] * (cols[1][1] * cols[2][2] - cols[2][1] * cols[1][2]) - cols[1][0] * (cols[0][1] * cols[2][2] - cols[2][1] * cols[0][2]) + cols[2][0] * (cols[0][1] * cols[1][2] - cols[1][1] * cols[0][2]);
+      expect(det).toBeCloseTo(1, 12);
+    }
+    // Counter-clockwise about −Y by 90°: what world +X saw at yaw 0 is seen at R_−y(90°)·(1, 0, 0) = (0, 0, 1).
+    const m0 = environmentRotation({ up: '-y', yaw: 0 }), m90 = environmentRotation({ up: '-y', yaw: Math.PI / 2 });
+    expect(close(rotateDirection(m90, [0, 0, 1]), rotateDirection(m0, [1, 0, 0]), 1e-12)).toBe(true);
+  });
+
   it('is laid out as WGSL mat3x3f (padded columns): M·d in WGSL equals rotateDirection', async () => {
     const m = environmentRotation({ up: 'z', yaw: 0.4 });
     const dirs = randomDirections(64, 3);

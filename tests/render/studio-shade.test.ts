@@ -147,12 +147,11 @@ interface Look {
 function expectedShaded(i: number, look: Look, light: Rgb): number[] {
   const c = shadedLinear(i, light, look.intensity);
   const alpha = STORED[i].base[3];
-  if (look.background) {
-    const bg = look.background.map(srgbToLinear);
-    return [...displayFromLinear([0, 1, 2].map((k) => c[k] + bg[k] * (1 - alpha)) as V3, look.exposureEv, look.toneMap), 1];
-  }
   const inv = 1 / Math.max(alpha, 1e-6);
-  return [...displayFromLinear([c[0] * inv, c[1] * inv, c[2] * inv], look.exposureEv, look.toneMap).map((x) => x * alpha), alpha];
+  const object = displayFromLinear([c[0] * inv, c[1] * inv, c[2] * inv], look.exposureEv, look.toneMap).map((x) => x * alpha);
+  // A solid background is composited in display space, after the tone map: it shows exactly as given.
+  if (look.background) return [...object.map((x, k) => x + look.background![k] * (1 - alpha)), 1];
+  return [...object, alpha];
 }
 
 /** Expected rgba in [0, 1] of a debug view. */
@@ -345,17 +344,15 @@ describe('StudioShadePass, black environment', () => {
     { exposureEv: 0, intensity: 3, toneMap: 'aces', background: null },
   ];
   for (const look of looks) {
-    it(`gives tonemap((1 − refl)·base_lin + bg) (${look.toneMap}, ${look.background ? 'grey background' : 'transparent'})`, async () => {
+    it(`gives α·tonemap((1 − refl)·base_lin/α) + bg·(1 − α) (${look.toneMap}, ${look.background ? 'grey background' : 'transparent'})`, async () => {
       const got = await render(blackEnv, look, 'shaded');
       compare(got, (i) => {
         const s = STORED[i], alpha = s.base[3], refl = s.surface[0];
         const base = linearPremultiplied(s.base, alpha).map((x) => (1 - refl) * x);
-        if (look.background) {
-          const bg = look.background.map(srgbToLinear);
-          return [...displayFromLinear(base.map((x, k) => x + bg[k] * (1 - alpha)) as V3, look.exposureEv, look.toneMap), 1];
-        }
         const inv = 1 / Math.max(alpha, 1e-6);
-        return [...displayFromLinear(base.map((x) => x * inv) as V3, look.exposureEv, look.toneMap).map((x) => x * alpha), alpha];
+        const object = displayFromLinear(base.map((x) => x * inv) as V3, look.exposureEv, look.toneMap).map((x) => x * alpha);
+        if (look.background) return [...object.map((x, k) => x + look.background![k] * (1 - alpha)), 1];
+        return [...object, alpha];
       }, TOL, 'black environment');
     });
   }
@@ -387,7 +384,7 @@ describe('StudioShadePass on α = 0', () => {
             for (const px of got) for (const x of px) expect(Number.isFinite(x), `${view} ${toneMap} ${background ? 'solid' : 'transparent'}`).toBe(true);
             if (gb === emptyGbuffer && view === 'shaded') {
               // Nothing covered: exactly the background (or nothing).
-              const want = background ? [...displayFromLinear(background.map(srgbToLinear) as V3, 0, toneMap), 1] : [0, 0, 0, 0];
+              const want = background ? [...background, 1] : [0, 0, 0, 0];
               for (const px of got) px.forEach((x, k) => expect(x).toBeCloseTo(want[k], 3));
             }
           }
@@ -417,7 +414,8 @@ describe('StudioShadePass: material override and the sky', () => {
     compare(got, (i) => {
       const c = shadedLinear(i, LIGHT, look.intensity, OVERRIDE);
       const alpha = STORED[i].base[3];
-      return [...displayFromLinear([0, 1, 2].map((k) => c[k] + 1 * (1 - alpha)) as V3, look.exposureEv, look.toneMap), 1];
+      const inv = 1 / Math.max(alpha, 1e-6);
+      return [...displayFromLinear(c.map((x) => x * inv) as V3, look.exposureEv, look.toneMap).map((x) => x * alpha + (1 - alpha)), 1];
     }, TOL, 'override shaded');
     const rough = await encodeWith(constantEnv, frame, 'roughness');
     const refl = await encodeWith(constantEnv, frame, 'reflectance');
