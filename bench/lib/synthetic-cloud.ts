@@ -30,3 +30,11 @@ export function syntheticSurfelCloud(n: number, seed = 1): SplatCloud {
     material: { reflectance, roughness, albedo }, dropped: { nan: 0, zeroQuaternion: 0 }, saturatedLogits: 0,
   };
 }
+
+/** The same shell as 3D Gaussians (standard 3DGS, no material): each surfel with a thin third axis (σ/10 along its normal). */
+export function syntheticGaussianCloud(n: number, seed = 1): SplatCloud {
+  const s = syntheticSurfelCloud(n, seed);
+  const scales = new Float32Array(n * 3);
+  for (let i = 0; i < n; i++) scales.set([s.scales[2 * i], s.scales[2 * i + 1], 0.1 * Math.min(s.scales[2 * i], s.scales[2 * i + 1])], i * 3);
+  return { ...s, kind: '3dgs', scaleComponents: 3, scales, material: null };
+}

@@ -47,7 +47,7 @@ export class CompositePass {
     return p;
   }
 
-  encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: CompositeInputs, frame: ShadeFrameHead & { readonly background: Background }, view: DebugView): void {
+  encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: CompositeInputs, frame: ShadeFrameHead & { readonly background: Background }, view: DebugView, timestampWrites?: GPURenderPassTimestampWrites): void {
     if (!COLOR_DEBUG_VIEWS.includes(view)) {
       throw new RelightError('render-unsupported', `the ${view} view needs material; a scene without it shows ${COLOR_DEBUG_VIEWS.join(', ')}`);
     }
@@ -68,7 +68,7 @@ export class CompositePass {
         ...(sky ? [{ binding: 8, resource: inputs.sky! }] : []),
       ],
     });
-    const pass = encoder.beginRenderPass({ label: `CompositePass.${view}`, colorAttachments: [{ view: target, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } }] });
+    const pass = encoder.beginRenderPass({ label: `CompositePass.${view}`, ...(timestampWrites ? { timestampWrites } : {}), colorAttachments: [{ view: target, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } }] });
     pass.setPipeline(pipeline);
     pass.setBindGroup(0, bindGroup);
     pass.draw(3);

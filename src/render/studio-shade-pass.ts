@@ -112,7 +112,7 @@ export class StudioShadePass {
    * Records the pass into `encoder`. The uniform is written through the queue at once, so submit before encoding
    * this pass again with another frame (as with ReferenceShadePass).
    */
-  encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: StudioShadeInputs, frame: StudioShadeFrame, view: DebugView = 'shaded'): void {
+  encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: StudioShadeInputs, frame: StudioShadeFrame, view: DebugView = 'shaded', timestampWrites?: GPURenderPassTimestampWrites): void {
     if (inputs.gbuffer.length !== 4) throw new Error(`StudioShadePass: expected 4 G-buffer views, got ${inputs.gbuffer.length}`);
     if (!DEBUG_VIEWS.includes(view)) throw new Error(`StudioShadePass: unknown debug view "${String(view)}"`);
     const toneMap = frame.toneMap ?? DEFAULT_TONE_MAP;
@@ -143,6 +143,7 @@ export class StudioShadePass {
     });
     const pass = encoder.beginRenderPass({
       label: `StudioShadePass.${view}`,
+      ...(timestampWrites ? { timestampWrites } : {}),
       colorAttachments: [{ view: target, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } }],
     });
     pass.setPipeline(pipeline);
