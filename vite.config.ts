@@ -39,9 +39,10 @@ export default defineConfig(({ command }) => ({
     // Readable output; consumers minify in their own bundlers.
     minify: false,
     lib: {
-      entry: resolve(root, 'src/index.ts'),
+      // The DOM-free core and the element (which registers <relight-viewer> on import); shared code is a chunk.
+      entry: { 'relight-viewer': resolve(root, 'src/index.ts'), 'relight-viewer-element': resolve(root, 'src/ui/index.ts') },
       formats: ['es'],
-      fileName: () => 'relight-viewer.js',
+      fileName: (_format, name) => `${name}.js`,
     },
   },
 }));

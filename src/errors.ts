@@ -37,6 +37,7 @@ export type RelightErrorCode =
   // rendering settings
   | 'bad-camera'
   | 'render-unsupported'
+  | 'bad-attribute'
   // a bug, not bad input
   | 'internal';
 

@@ -19,12 +19,14 @@ export class ColorRenderer implements SplatRenderer {
   private readonly gbuffer: GBufferPass;
   private readonly composite: CompositePass;
   private readonly graph: RenderGraph<FrameInputs>;
+  private sky: GPUTextureView | undefined;
+  private skyVersion = 0;
 
   constructor(device: GPUDevice, splats: SplatBuffers, outputFormat: GPUTextureFormat, options: ColorRendererOptions = {}) {
     if (splats.kind === 'ref-gaussian') throw new RelightError('render-unsupported', 'Ref-Gaussian scenes render relit (RelitRenderer)');
     this.gbuffer = new GBufferPass(device, splats);
     this.composite = new CompositePass(device, outputFormat);
-    const sky = options.sky ? options.sky.createView({ label: 'ColorRenderer.sky' }) : undefined;
+    this.sky = options.sky ? options.sky.createView({ label: 'ColorRenderer.sky' }) : undefined;
     const names = COLOR_TARGETS.map((t) => `gbuffer.${t}`);
     this.graph = new RenderGraph<FrameInputs>(device, {
       label: 'ColorRenderer',
@@ -38,7 +40,7 @@ export class ColorRenderer implements SplatRenderer {
           writes: ['output'],
           execute: (encoder, resources, ctx) => {
             const frame = ctx.settings;
-            this.composite.encode(encoder, resources.view('output'), { color: resources.view(names[0]), ...(sky ? { sky } : {}) }, {
+            this.composite.encode(encoder, resources.view('output'), { color: resources.view(names[0]), ...(this.sky ? { sky: this.sky } : {}) }, {
               ...shadeFrameHead(frame, ctx.size.width, ctx.size.height), background: frame.settings.background,
             }, frame.settings.view);
           },
@@ -51,8 +53,14 @@ export class ColorRenderer implements SplatRenderer {
     return this.graph.plan;
   }
 
+  /** The sky equirect for the 'environment' background from the next frame on (the caller owns it), or null. */
+  setSky(sky: GPUTexture | null): void {
+    this.sky = sky ? sky.createView({ label: 'ColorRenderer.sky' }) : undefined;
+    this.skyVersion++;
+  }
+
   render(inputs: RenderInputs): boolean {
-    return this.graph.frame(frameOf(inputs));
+    return this.graph.frame(frameOf(inputs, { environment: this.skyVersion }));
   }
 
   destroy(): void {

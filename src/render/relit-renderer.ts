@@ -13,47 +13,28 @@ import { frameOf, gbufferGraphPass, shadeFrameHead, type FrameInputs, type Rende
  * graph of two passes: gbuffer (surfels → 4 × rgba16float transients) → shade (fullscreen, → the output texture).
  * The depth-sorted order is uploaded to `splats` by the caller (SplatBuffers.setOrder) and bumps `orderVersion`.
  * Nothing is recorded when nothing changed; only the shading pass runs when only shading inputs changed
- * (splat-renderer.ts).
+ * (splat-renderer.ts), a new environment included: setEnvironment swaps the maps (and the mode with them) and keeps
+ * the G-buffer. Each mode's shading pass is made on first use and kept, so switching back costs no compilation.
  */
-type ShadeStep = (encoder: GPUCommandEncoder, target: GPUTextureView, gbuffer: GPUTextureView[], frame: FrameInputs, width: number, height: number) => void;
-
 export class RelitRenderer implements SplatRenderer {
+  private readonly device: GPUDevice;
+  private readonly format: GPUTextureFormat;
   private readonly gbuffer: GBufferPass;
-  private readonly shade: ReferenceShadePass | StudioShadePass;
   private readonly graph: RenderGraph<FrameInputs>;
+  private maps: EnvironmentMaps;
+  private sky: GPUTextureView | undefined;
+  private environmentVersion = 0;
+  private referencePass: ReferenceShadePass | null = null;
+  private studioPass: StudioShadePass | null = null;
 
   /** The maps decide the mode; their sky (if kept) serves the 'environment' background. */
   constructor(device: GPUDevice, splats: SplatBuffers, maps: EnvironmentMaps, outputFormat: GPUTextureFormat) {
     if (splats.kind !== 'ref-gaussian') throw new RelightError('render-unsupported', `relit rendering needs Ref-Gaussian splats (material); this scene is ${splats.kind}`);
+    this.device = device;
+    this.format = outputFormat;
     this.gbuffer = new GBufferPass(device, splats);
-    const sky = maps.sky ? maps.sky.createView({ label: 'RelitRenderer.sky' }) : undefined;
-    const needSky = (frame: FrameInputs): void => {
-      if (frame.settings.background === 'environment' && !sky) {
-        throw new RelightError('render-unsupported', 'the environment background needs maps built with { sky: true }');
-      }
-    };
-    let shadeStep: ShadeStep;
-    if (maps.mode === 'reference') {
-      const pass = new ReferenceShadePass(device, outputFormat);
-      const inputs = { environment: maps.environment.view, brdfLut: maps.brdfLut, ...(sky ? { sky } : {}) };
-      shadeStep = (encoder, target, gbuffer, frame, width, height) => {
-        needSky(frame);
-        pass.encode(encoder, target, { ...inputs, gbuffer }, { ...shadeFrameHead(frame, width, height), background: frame.settings.background }, frame.settings.view);
-      };
-      this.shade = pass;
-    } else {
-      const pass = new StudioShadePass(device, outputFormat);
-      const inputs = { environment: maps.environment, brdfLut: maps.brdfLut, ...(sky ? { sky } : {}) };
-      shadeStep = (encoder, target, gbuffer, frame, width, height) => {
-        needSky(frame);
-        const s = frame.settings;
-        pass.encode(encoder, target, { ...inputs, gbuffer }, {
-          ...shadeFrameHead(frame, width, height),
-          background: s.background, exposureEv: s.exposureEv ?? 0, intensity: s.intensity ?? 1, toneMap: s.toneMap ?? DEFAULT_TONE_MAP,
-        }, s.view);
-      };
-      this.shade = pass;
-    }
+    this.maps = maps;
+    this.sky = maps.sky ? maps.sky.createView({ label: 'RelitRenderer.sky' }) : undefined;
     const gbufferNames = MATERIAL_TARGETS.map((t) => `gbuffer.${t}`);
     this.graph = new RenderGraph<FrameInputs>(device, {
       label: 'RelitRenderer',
@@ -66,7 +47,7 @@ export class RelitRenderer implements SplatRenderer {
           reads: gbufferNames,
           writes: ['output'],
           execute: (encoder, resources, ctx) =>
-            shadeStep(encoder, resources.view('output'), gbufferNames.map((n) => resources.view(n)), ctx.settings, ctx.size.width, ctx.size.height),
+            this.shade(encoder, resources.view('output'), gbufferNames.map((n) => resources.view(n)), ctx.settings, ctx.size.width, ctx.size.height),
         },
       ],
     });
@@ -76,13 +57,48 @@ export class RelitRenderer implements SplatRenderer {
     return this.graph.plan;
   }
 
+  /** The maps in use (their mode is the shading mode). */
+  get environment(): EnvironmentMaps {
+    return this.maps;
+  }
+
+  /** Shades with `maps` from the next frame on (which re-runs the shading pass only). The caller owns the maps. */
+  setEnvironment(maps: EnvironmentMaps): void {
+    if (maps === this.maps) return;
+    this.maps = maps;
+    this.sky = maps.sky ? maps.sky.createView({ label: 'RelitRenderer.sky' }) : undefined;
+    this.environmentVersion++;
+  }
+
   render(inputs: RenderInputs): boolean {
-    return this.graph.frame(frameOf(inputs));
+    return this.graph.frame(frameOf(inputs, { environment: this.environmentVersion }));
   }
 
   destroy(): void {
     this.graph.dispose();
     this.gbuffer.destroy();
-    this.shade.destroy();
+    this.referencePass?.destroy();
+    this.studioPass?.destroy();
+  }
+
+  private shade(encoder: GPUCommandEncoder, target: GPUTextureView, gbuffer: GPUTextureView[], frame: FrameInputs, width: number, height: number): void {
+    const s = frame.settings;
+    if (s.background === 'environment' && !this.sky) {
+      throw new RelightError('render-unsupported', 'the environment background needs maps built with { sky: true }');
+    }
+    const sky = this.sky ? { sky: this.sky } : {};
+    const maps = this.maps;
+    if (maps.mode === 'reference') {
+      this.referencePass ??= new ReferenceShadePass(this.device, this.format);
+      this.referencePass.encode(encoder, target, { environment: maps.environment.view, brdfLut: maps.brdfLut, gbuffer, ...sky }, {
+        ...shadeFrameHead(frame, width, height), background: s.background,
+      }, s.view);
+    } else {
+      this.studioPass ??= new StudioShadePass(this.device, this.format);
+      this.studioPass.encode(encoder, target, { environment: maps.environment, brdfLut: maps.brdfLut, gbuffer, ...sky }, {
+        ...shadeFrameHead(frame, width, height),
+        background: s.background, exposureEv: s.exposureEv ?? 0, intensity: s.intensity ?? 1, toneMap: s.toneMap ?? DEFAULT_TONE_MAP,
+      }, s.view);
+    }
   }
 }

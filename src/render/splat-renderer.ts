@@ -59,7 +59,7 @@ export const GBUFFER_DEPENDS_ON = ['camera', 'order', 'depthFar'] as const;
  * The graph frame for `inputs`: version keys compare by value (a new but equal camera or settings object is no
  * change), so callers may build their inputs afresh every animation frame.
  */
-export function frameOf(inputs: RenderInputs) {
+export function frameOf(inputs: RenderInputs, extra: Readonly<Record<string, unknown>> = {}) {
   const { camera, orientation, settings } = inputs;
   if (inputs.output.width !== camera.width || inputs.output.height !== camera.height) {
     throw new RelightError('internal', `output is ${inputs.output.width}×${inputs.output.height}, camera ${camera.width}×${camera.height}`);
@@ -75,6 +75,7 @@ export function frameOf(inputs: RenderInputs) {
       orientation: `${orientation.up}/${orientation.yaw}`,
       shading: JSON.stringify([settings.view, settings.background, settings.exposureEv, settings.intensity, settings.toneMap, settings.materialOverride]),
       output: inputs.output,
+      ...extra,
     },
     imports: { output: inputs.output },
   };

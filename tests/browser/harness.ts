@@ -40,7 +40,7 @@ export const ASSET_MIME_TYPES: Readonly<Record<string, string>> = {
   '.splat': 'application/octet-stream',
 };
 
-function assetMimePlugin(root: string, publicDir: string): Plugin {
+function assetMimePlugin(root: string, publicDir: string, served: string[]): Plugin {
   return {
     name: 'relight-test-asset-mime',
     configureServer(server) {
@@ -70,6 +70,7 @@ function assetMimePlugin(root: string, publicDir: string): Plugin {
           res.setHeader('Content-Type', type);
           res.setHeader('Content-Length', statSync(file).size);
           res.setHeader('Cache-Control', 'no-store');
+          served.push(pathname);
           if (req.method === 'HEAD') return res.end();
           createReadStream(file).on('error', next).pipe(res);
           return;
@@ -96,6 +97,8 @@ export interface DevServer {
   /** Absolute URL of a path on the server, e.g. `url('/tests/browser/pages/x.html')`. */
   url(path: string): string;
   vite: ViteDevServer;
+  /** Paths of the assets (.ply, .hdr, …) served so far, in order: what pages and their workers fetched. */
+  readonly served: string[];
   close(): Promise<void>;
 }
 
@@ -105,6 +108,7 @@ export async function startDevServer(opts: DevServerOptions = {}): Promise<DevSe
   const defaultConfig = join(root, 'vite.config.ts');
   const configFile = opts.configFile ?? (existsSync(defaultConfig) ? defaultConfig : false);
   const publicDir = join(root, 'public');
+  const served: string[] = [];
   const vite = await createServer({
     root,
     configFile,
@@ -114,7 +118,7 @@ export async function startDevServer(opts: DevServerOptions = {}): Promise<DevSe
     clearScreen: false,
     server: { host: '127.0.0.1', port: 0, strictPort: false, hmr: false, watch: null },
     optimizeDeps: { noDiscovery: true, include: [] },
-    plugins: [assetMimePlugin(root, publicDir)],
+    plugins: [assetMimePlugin(root, publicDir, served)],
   });
   await vite.listen();
   const address = vite.httpServer?.address();
@@ -127,6 +131,7 @@ export async function startDevServer(opts: DevServerOptions = {}): Promise<DevSe
     origin,
     url: (path) => new URL(path, origin).href,
     vite,
+    served,
     close: () => vite.close(),
   };
 }
@@ -197,6 +202,8 @@ export interface OpenPageOptions {
   viewport?: { width: number; height: number };
   /** Echo page console output to the test log (default true). */
   echo?: boolean;
+  /** Script source run in every frame before the page's own scripts (instrumentation, feature removal). */
+  init?: string;
 }
 
 /**
@@ -206,6 +213,7 @@ export interface OpenPageOptions {
  */
 export async function openPage(browser: Browser, url: string, opts: OpenPageOptions = {}): Promise<OpenedPage> {
   const context = await browser.newContext({ viewport: opts.viewport ?? { width: 256, height: 256 }, deviceScaleFactor: 1 });
+  if (opts.init) await context.addInitScript(opts.init);
   const page = await context.newPage();
   page.on('close', () => void context.close().catch(() => {}));
   const logs: string[] = [];

@@ -54,7 +54,7 @@ describe('relight render', () => {
     [['--view', 'bogus'], /--view takes one of/],
     [['--camera', 'eye=0,0,0;target=0,0,0;up=0,1,0;fovy=35'], /bad-camera: eye and target are the same point/],
     [['--camera', 'eye=0,0,4;target=0,0,0;up=0,1,0;fovy=200'], /bad-camera: fovy must be in/],
-    [['--up', 'x'], /--up takes auto, y or z/],
+    [['--up', 'x'], /--up takes auto, y, -y or z/],
   ])('exits 2 with one line on stderr for %j', async (override, message) => {
     const base: Record<string, string> = { '--env': studio, '--camera': camera, '--size': '8x8', '--mode': 'reference', '--out': join(dir, 'x.png') };
     base[override[0]] = override[1];

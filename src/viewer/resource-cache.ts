@@ -1,0 +1,108 @@
+/**
+ * A bounded least-recently-used cache of GPU resources with reference counts, shared by every viewer of a device
+ * (a product grid showing one HDRI builds it once). Entries in use are never evicted; once more than `capacity`
+ * entries exist, the least recently used unreferenced ones are destroyed. Builds may be asynchronous: concurrent
+ * requests for one key share the build; a failed build is not cached.
+ */
+export interface CacheHandle<T> {
+  readonly key: string;
+  readonly value: T;
+  /** Gives the reference back (idempotent); the entry may then be evicted. */
+  release(): void;
+}
+
+interface Entry<T> {
+  readonly key: string;
+  value: T | null;
+  pending: Promise<T> | null;
+  refs: number;
+  lastUse: number;
+}
+
+export class ResourceCache<T> {
+  private readonly entries = new Map<string, Entry<T>>();
+  private clock = 0;
+
+  constructor(
+    readonly capacity: number,
+    private readonly destroyValue: (value: T) => void,
+  ) {
+    if (!(Number.isInteger(capacity) && capacity >= 1)) throw new RangeError(`ResourceCache: capacity must be a positive integer, got ${capacity}`);
+  }
+
+  /** Entries that exist now (built or building), most recently used first; for tests and stats. */
+  get keys(): string[] {
+    return [...this.entries.values()].sort((a, b) => b.lastUse - a.lastUse).map((e) => e.key);
+  }
+
+  /** Whether `key` is built (a get() would resolve without building). */
+  has(key: string): boolean {
+    return this.entries.get(key)?.value != null;
+  }
+
+  /** A reference to the value of `key`, built by `build` unless cached or being built. */
+  async acquire(key: string, build: () => T | Promise<T>): Promise<CacheHandle<T>> {
+    let entry = this.entries.get(key);
+    if (!entry) {
+      entry = { key, value: null, pending: null, refs: 0, lastUse: 0 };
+      this.entries.set(key, entry);
+      const e = entry;
+      e.pending = Promise.resolve()
+        .then(build)
+        .then(
+          (value) => {
+            e.value = value;
+            e.pending = null;
+            return value;
+          },
+          (error: unknown) => {
+            if (this.entries.get(key) === e) this.entries.delete(key);
+            throw error;
+          },
+        );
+    }
+    entry.refs++;
+    entry.lastUse = ++this.clock;
+    let value: T;
+    try {
+      value = entry.value ?? (await entry.pending!);
+    } catch (error) {
+      entry.refs--;
+      throw error;
+    }
+    this.evict();
+    let released = false;
+    const e = entry;
+    return {
+      key,
+      value,
+      release: () => {
+        if (released) return;
+        released = true;
+        e.refs--;
+        e.lastUse = ++this.clock;
+        this.evict();
+      },
+    };
+  }
+
+  /** Destroys every unreferenced entry (e.g. before the device goes). */
+  clear(): void {
+    for (const [key, e] of this.entries) {
+      if (e.refs === 0 && e.value !== null) {
+        this.entries.delete(key);
+        this.destroyValue(e.value);
+      }
+    }
+  }
+
+  private evict(): void {
+    if (this.entries.size <= this.capacity) return;
+    const idle = [...this.entries.values()].filter((e) => e.refs === 0 && e.value !== null).sort((a, b) => a.lastUse - b.lastUse);
+    for (const e of idle) {
+      if (this.entries.size <= this.capacity) break;
+      this.entries.delete(e.key);
+      this.destroyValue(e.value!);
+    }
+  }
+}

@@ -1,0 +1,74 @@
+import type { LoadedScene } from '../loader/messages.ts';
+import type { DrawOrder } from '../loader/sort-scheduler.ts';
+import { SplatBuffers } from '../render/splat-buffers.ts';
+import { RelitRenderer } from '../render/relit-renderer.ts';
+import { ColorRenderer } from '../render/color-renderer.ts';
+import type { RenderInputs, SplatRenderer } from '../render/splat-renderer.ts';
+import type { BuiltEnvironment } from './environment-source.ts';
+
+/**
+ * One loaded scene on one device, DOM-free: its GPU buffers, the renderer its kind needs (relit for Ref-Gaussian,
+ * colour for 3DGS/2DGS), the latest draw order and the environment. What the element (src/ui) draws through, and
+ * what the Dawn tests drive directly.
+ */
+export class SceneView {
+  readonly scene: LoadedScene;
+  readonly relit: boolean;
+  private readonly device: GPUDevice;
+  private readonly format: GPUTextureFormat;
+  private readonly splats: SplatBuffers;
+  private renderer: SplatRenderer | null = null;
+  private orderVersion = 0;
+
+  constructor(device: GPUDevice, scene: LoadedScene, format: GPUTextureFormat) {
+    this.device = device;
+    this.scene = scene;
+    this.format = format;
+    this.relit = scene.kind === 'ref-gaussian';
+    this.splats = new SplatBuffers(device, scene);
+    if (!this.relit) this.renderer = new ColorRenderer(device, this.splats, format);
+  }
+
+  /** GPU bytes of the scene (records, SH, order). */
+  get bytes(): number {
+    return this.splats.records.size + (this.splats.shRest?.size ?? 0) + this.splats.order.size;
+  }
+
+  get plan() {
+    return this.renderer?.plan ?? null;
+  }
+
+  setOrder(order: DrawOrder): void {
+    this.splats.setOrder(order.indices, order.visible);
+    this.orderVersion++;
+  }
+
+  get hasOrder(): boolean {
+    return this.orderVersion > 0;
+  }
+
+  /** The environment to shade with (relit) or draw as the sky; the caller keeps ownership. */
+  setEnvironment(environment: BuiltEnvironment | null): void {
+    if (this.renderer instanceof ColorRenderer) this.renderer.setSky(environment?.sky ?? null);
+    else if (environment?.maps) {
+      if (this.renderer instanceof RelitRenderer) this.renderer.setEnvironment(environment.maps);
+      else this.renderer = new RelitRenderer(this.device, this.splats, environment.maps, this.format);
+    }
+  }
+
+  /** Whether a frame can be drawn: an order exists and, for a relit scene, maps. */
+  get ready(): boolean {
+    return this.hasOrder && this.renderer !== null;
+  }
+
+  /** Draws if anything changed; returns whether work was submitted (false when not ready). */
+  render(inputs: Omit<RenderInputs, 'orderVersion'>): boolean {
+    if (!this.ready) return false;
+    return this.renderer!.render({ ...inputs, orderVersion: this.orderVersion });
+  }
+
+  destroy(): void {
+    this.renderer?.destroy();
+    this.splats.destroy();
+  }
+}

@@ -1,0 +1,338 @@
+// End-to-end tests of <relight-viewer> and the demo pages (index.html, grid.html) in headless Chromium on WebGPU
+// (SwiftShader). The element requests a device with no features and default limits (checked here), so nothing
+// depends on what Safari on iPhone lacks. Pixels come from screenshots; GPU textures are counted by wrapping
+// GPUDevice.createTexture / GPUTexture.destroy before the page runs. Most cases use `mode="reference"`: its
+// environment builds in ~2 s on a software rasteriser, the studio profile in ~50 s (one case covers studio).
+//
+// Regenerate the element's goldens (after a deliberate change; look at them before committing):
+//   UPDATE_GOLDENS=1 npm test -- tests/browser/element.test.ts
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { decode, encode } from 'fast-png';
+import { REPO_ROOT, startBrowserSession, type BrowserSession, type OpenedPage } from './harness.ts';
+import { generateScenes } from '../../scripts/generate-scenes.ts';
+import { DELTA_E, MAX_DELTA_E, MAX_DIFFERENT, compareImages } from './image-compare.ts';
+
+const GOLDENS = join(REPO_ROOT, 'tests/browser/goldens');
+const UPDATE = process.env.UPDATE_GOLDENS === '1';
+
+/** Counts live GPU textures and records every requestDevice descriptor (runs before the page's scripts). */
+const INSTRUMENT = `
+(() => {
+  const stats = { live: 0, created: 0, devices: [], descriptors: [] };
+  window.__gpuStats = stats;
+  if (!window.GPUDevice) return;
+  const create = GPUDevice.prototype.createTexture;
+  GPUDevice.prototype.createTexture = function (d) {
+    const t = create.call(this, d);
+    stats.live++; stats.created++;
+    let destroyed = false;
+    const destroy = t.destroy.bind(t);
+    t.destroy = () => { if (!destroyed) { destroyed = true; stats.live--; } destroy(); };
+    return t;
+  };
+  const request = GPUAdapter.prototype.requestDevice;
+  GPUAdapter.prototype.requestDevice = async function (d) {
+    stats.descriptors.push(JSON.parse(JSON.stringify(d ?? {})));
+    const device = await request.call(this, d);
+    stats.devices.push(device);
+    return device;
+  };
+})();
+`;
+
+interface GpuStats {
+  live: number;
+  created: number;
+  devices: unknown[];
+  descriptors: { requiredFeatures?: string[]; requiredLimits?: Record<string, number> }[];
+}
+
+let session: BrowserSession;
+
+beforeAll(async () => {
+  if (!['product', 'spheres', 'chrome-sphere'].every((s) => existsSync(join(REPO_ROOT, 'public/scenes', `${s}.ply`)))) {
+    await generateScenes(join(REPO_ROOT, 'public/scenes'));
+  }
+  session = await startBrowserSession();
+}, 120_000);
+afterAll(async () => {
+  await session?.close();
+});
+
+interface Shot {
+  width: number;
+  height: number;
+  data: Uint8Array;
+  channels: number;
+}
+
+async function shot(opened: OpenedPage, selector = '#viewer'): Promise<Shot> {
+  const png = decode(await opened.page.locator(selector).screenshot({ type: 'png' }));
+  return { width: png.width, height: png.height, data: png.data as Uint8Array, channels: png.channels };
+}
+
+/** Mean absolute 8-bit difference over the pixels where `mask` holds (all when absent). */
+function meanDiff(a: Shot, b: Shot, mask?: (i: number) => boolean): number {
+  let sum = 0, n = 0;
+  for (let i = 0; i < a.width * a.height; i++) {
+    if (mask && !mask(i)) continue;
+    for (let k = 0; k < 3; k++) sum += Math.abs(a.data[i * a.channels + k] - b.data[i * b.channels + k]);
+    n++;
+  }
+  return n ? sum / (3 * n) : 0;
+}
+
+/** The product page, the viewer set up by `attributes`, drawn once (renderFrame). */
+async function productPage(attributes: Record<string, string>, viewport = { width: 640, height: 360 }): Promise<OpenedPage> {
+  const opened = await session.open('/index.html', { viewport, init: INSTRUMENT });
+  await opened.page.evaluate(async (attrs) => {
+    const v = document.getElementById('viewer')!;
+    for (const [k, val] of Object.entries(attrs)) v.setAttribute(k, val);
+    await (v as unknown as { renderFrame(): Promise<void> }).renderFrame();
+  }, attributes);
+  return opened;
+}
+
+async function setAndDraw(opened: OpenedPage, attributes: Record<string, string>): Promise<Shot> {
+  await opened.page.evaluate(async (attrs) => {
+    const v = document.getElementById('viewer') as unknown as HTMLElement & { renderFrame(): Promise<void> };
+    for (const [k, val] of Object.entries(attrs)) v.setAttribute(k, val);
+    await v.renderFrame();
+  }, attributes);
+  return shot(opened);
+}
+
+const REFERENCE = { mode: 'reference', background: 'environment', 'environment-image': 'studio', src: 'scenes/chrome-sphere.ply', 'camera-orbit': '0deg 75deg 105%' };
+
+describe('<relight-viewer> on the demo product page', () => {
+  it('requests a Safari-like device: no optional features, default limits', async () => {
+    const opened = await productPage({ mode: 'reference' });
+    const stats = await opened.page.evaluate(() => (window as unknown as { __gpuStats: GpuStats }).__gpuStats);
+    expect(stats.descriptors).toHaveLength(1);
+    expect(stats.descriptors[0].requiredFeatures ?? []).toEqual([]);
+    expect(Object.keys(stats.descriptors[0].requiredLimits ?? {})).toEqual([]);
+    expect(opened.errors).toEqual([]);
+    await opened.page.close();
+  }, 300_000);
+
+  it('switching the environment changes the reflections and the sky; the diffuse base stays', async () => {
+    const opened = await productPage(REFERENCE);
+    const shadedA = await shot(opened);
+    const baseA = await setAndDraw(opened, { 'debug-view': 'base' });
+    const alpha = await setAndDraw(opened, { 'debug-view': 'alpha' });
+    await opened.page.evaluate(async () => {
+      const v = document.getElementById('viewer') as unknown as HTMLElement & { setEnvironment(s: string): Promise<void> };
+      v.setAttribute('debug-view', 'base');
+      await v.setEnvironment('sunset');
+    });
+    const baseB = await setAndDraw(opened, {});
+    const shadedB = await setAndDraw(opened, { 'debug-view': 'shaded' });
+    const onObject = (i: number) => alpha.data[i * alpha.channels] > 250;
+    const sky = (i: number) => alpha.data[i * alpha.channels] < 5;
+    const object = meanDiff(shadedA, shadedB, onObject), background = meanDiff(shadedA, shadedB, sky), base = meanDiff(baseA, baseB);
+    console.log(`studio → sunset: reflections Δ ${object.toFixed(1)}, sky Δ ${background.toFixed(1)}, base Δ ${base.toFixed(2)} (8-bit means)`);
+    expect(object).toBeGreaterThan(5);
+    expect(background).toBeGreaterThan(5);
+    expect(base).toBeLessThan(0.5);
+    expect(opened.errors).toEqual([]);
+    await opened.page.close();
+  }, 300_000);
+
+  it('rotating the environment moves the sky and the reflections together', async () => {
+    // The chrome sphere is (nearly) symmetric about its up axis: turning the camera and the environment by the same
+    // angle must give the same image; turning the environment alone must not. A reflection matrix that differed
+    // from the sky's would break the first.
+    const opened = await productPage(REFERENCE, { width: 320, height: 240 });
+    const a = await shot(opened);
+    const both = await setAndDraw(opened, { 'environment-rotation': '70', 'camera-orbit': '70deg 75deg 105%' });
+    const envOnly = await setAndDraw(opened, { 'environment-rotation': '70', 'camera-orbit': '0deg 75deg 105%' });
+    const together = meanDiff(a, both), apart = meanDiff(a, envOnly);
+    console.log(`environment and camera turned together: Δ ${together.toFixed(2)}; environment alone: Δ ${apart.toFixed(2)}`);
+    expect(apart).toBeGreaterThan(5);
+    expect(together).toBeLessThan(0.25 * apart);
+    await opened.page.close();
+  }, 300_000);
+
+  it('a touch drag orbits the camera and fires camera-change', async () => {
+    const opened = await productPage({ mode: 'reference', src: 'scenes/product.ply' }, { width: 400, height: 300 });
+    const before = await shot(opened);
+    const result = await opened.page.evaluate(async () => {
+      const v = document.getElementById('viewer') as unknown as HTMLElement & { getCameraOrbit(): { theta: number }; renderFrame(): Promise<void> };
+      const canvas = v.shadowRoot!.querySelector('canvas')!;
+      const theta0 = v.getCameraOrbit().theta;
+      let changes = 0;
+      v.addEventListener('camera-change', () => changes++);
+      const r = canvas.getBoundingClientRect();
+      const at = (x: number) => ({ pointerId: 7, pointerType: 'touch', isPrimary: true, clientX: r.left + x, clientY: r.top + r.height / 2, bubbles: true });
+      canvas.dispatchEvent(new PointerEvent('pointerdown', at(100)));
+      for (let x = 110; x <= 200; x += 10) canvas.dispatchEvent(new PointerEvent('pointermove', at(x)));
+      canvas.dispatchEvent(new PointerEvent('pointerup', at(200)));
+      await v.renderFrame();
+      return { dTheta: v.getCameraOrbit().theta - theta0, changes };
+    });
+    const after = await shot(opened);
+    console.log(`touch drag of 100 px: Δθ ${result.dTheta.toFixed(3)} rad, ${result.changes} camera-change events, image Δ ${meanDiff(before, after).toFixed(1)}`);
+    expect(result.dTheta).toBeLessThan(-0.1); // dragging right turns the object right: the camera goes left
+    expect(result.changes).toBeGreaterThan(0);
+    expect(meanDiff(before, after)).toBeGreaterThan(1);
+    await opened.page.close();
+  }, 300_000);
+
+  it('a broken src shows the message and fires error with the loader code; a bad attribute reports bad-attribute', async () => {
+    const opened = await productPage({ mode: 'reference' }, { width: 320, height: 240 });
+    const codes = await opened.page.evaluate(async () => {
+      const v = document.getElementById('viewer')!;
+      const wait = () => new Promise<string>((resolve) => v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), { once: true }));
+      const missing = wait();
+      v.setAttribute('src', 'scenes/does-not-exist.ply');
+      const a = await missing;
+      const notPly = wait();
+      v.setAttribute('src', 'hdri/park.hdr');
+      const b = await notPly;
+      const message = v.shadowRoot!.querySelector('.message') as HTMLElement;
+      const badOrbit = wait();
+      v.setAttribute('camera-orbit', 'sideways');
+      const c = await badOrbit;
+      return { a, b, c, message: message.hidden ? null : message.textContent };
+    });
+    expect(codes.a).toBe('fetch-failed');
+    expect(codes.b).toBe('ply-not-ply');
+    expect(codes.c).toBe('bad-attribute');
+    expect(codes.message).toBeTruthy();
+    expect(opened.errors.filter((e) => !e.includes('404'))).toEqual([]); // the 404 itself is logged by the browser
+    await opened.page.close();
+  }, 300_000);
+
+  it('without WebGPU: the poster and a message in the element, an error event, no uncaught error', async () => {
+    const opened = await session.open('/index.html', { viewport: { width: 320, height: 240 }, init: 'Object.defineProperty(Navigator.prototype, "gpu", { get: () => undefined });' });
+    const r = await opened.page.evaluate(async () => {
+      const v = document.getElementById('viewer')!;
+      const code = new Promise<string>((resolve) => v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), { once: true }));
+      v.setAttribute('poster', 'data:image/gif;base64,R0lGODlhAQABAAAAACw=');
+      v.setAttribute('src', 'scenes/spheres.ply');
+      const c = await code;
+      const root = v.shadowRoot!;
+      return { code: c, message: (root.querySelector('.message') as HTMLElement).hidden ? null : root.querySelector('.message')!.textContent, poster: !(root.querySelector('img.poster') as HTMLElement).hidden };
+    });
+    expect(r.code).toBe('webgpu-unavailable');
+    expect(r.message).toMatch(/WebGPU/);
+    expect(r.poster).toBe(true);
+    expect(opened.errors).toEqual([]);
+    await opened.page.close();
+  }, 300_000);
+
+  it('recovers from a lost device: error event device-lost, then a new device and the scene drawn again', async () => {
+    const opened = await productPage({ mode: 'reference', src: 'scenes/spheres.ply' }, { width: 320, height: 240 });
+    const before = await shot(opened);
+    const r = await opened.page.evaluate(async () => {
+      const stats = (window as unknown as { __gpuStats: { devices: GPUDevice[] } }).__gpuStats;
+      const v = document.getElementById('viewer') as unknown as HTMLElement & { ready: Promise<void>; renderFrame(): Promise<void> };
+      const lost = new Promise<string>((resolve) => v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), { once: true }));
+      stats.devices[0].destroy();
+      const code = await lost;
+      await new Promise((res) => v.addEventListener('load', res, { once: true }));
+      await v.renderFrame();
+      return { code, devices: stats.devices.length };
+    });
+    const after = await shot(opened);
+    expect(r.code).toBe('device-lost');
+    expect(r.devices).toBe(2);
+    expect(meanDiff(before, after)).toBeLessThan(1);
+    await opened.page.close();
+  }, 300_000);
+
+  it('50 rapid environment switches end on the last one, with no growth in live GPU textures', async () => {
+    const opened = await productPage(REFERENCE, { width: 320, height: 240 });
+    const r = await opened.page.evaluate(async () => {
+      const stats = (window as unknown as { __gpuStats: { live: number } }).__gpuStats;
+      const v = document.getElementById('viewer') as unknown as HTMLElement & { setEnvironment(s: string): Promise<void> };
+      const names = ['apartment', 'city', 'forest', 'night', 'park', 'studio', 'sunset', 'warehouse'];
+      let lastKey = '';
+      v.addEventListener('environment-change', (e) => (lastKey = (e as CustomEvent<{ key: string }>).detail.key));
+      const burst = async (offset: number) => {
+        const all: Promise<void>[] = [];
+        for (let i = 0; i < 50; i++) all.push(v.setEnvironment(names[(i + offset) % names.length]));
+        await Promise.all(all);
+        return { live: stats.live, key: lastKey, expected: names[(49 + offset) % names.length] };
+      };
+      const start = stats.live;
+      const first = await burst(0);
+      const second = await burst(3);
+      const third = await burst(5);
+      return { start, first, second, third };
+    });
+    console.log(`live GPU textures: ${r.start} before, ${r.first.live} / ${r.second.live} / ${r.third.live} after each burst of 50 switches`);
+    for (const b of [r.first, r.second, r.third]) expect(b.key).toContain(`hdri/${b.expected}.hdr|`);
+    // The cache holds at most 4 environments of 1–2 textures each beyond the one on screen.
+    expect(r.second.live).toBeLessThanOrEqual(r.start + 8);
+    expect(r.third.live).toBeLessThanOrEqual(r.second.live);
+    expect(opened.errors).toEqual([]);
+    await opened.page.close();
+  }, 600_000);
+
+  it.each([
+    ['element-reference-spheres', { mode: 'reference', src: 'scenes/spheres.ply', 'environment-image': 'park', background: 'white', 'camera-orbit': '0deg 80deg 60%' }],
+    ['element-studio-product-sky', { mode: 'studio', src: 'scenes/product.ply', 'environment-image': 'sunset', background: 'environment', 'camera-orbit': '30deg 70deg 105%' }],
+  ] as const)('%s matches its golden', async (name, attributes) => {
+    const opened = await productPage(attributes, { width: 480, height: 270 });
+    const s = await shot(opened);
+    const file = join(GOLDENS, `${name}.png`);
+    if (UPDATE || !existsSync(file)) {
+      if (!UPDATE) throw new Error(`no golden ${file}: run UPDATE_GOLDENS=1 npm test -- tests/browser/element.test.ts`);
+      writeFileSync(file, encode({ width: s.width, height: s.height, data: s.data, channels: s.channels }));
+      return;
+    }
+    const golden = decode(readFileSync(file));
+    const { different, worst } = compareImages(s.data, golden.data as Uint8Array, s.width * s.height, s.channels, golden.channels);
+    console.log(`${name}: ${(100 * different).toFixed(2)} % of pixels over ΔE ${DELTA_E}, worst ΔE ${worst.toFixed(1)}`);
+    expect(different).toBeLessThanOrEqual(MAX_DIFFERENT);
+    expect(worst).toBeLessThanOrEqual(MAX_DELTA_E);
+    await opened.page.close();
+  }, 600_000);
+});
+
+describe('the grid page: many viewers, one device', () => {
+  it('12 viewers share one GPUDevice and all render; lazy ones fetch nothing before they are scrolled to', async () => {
+    const plyServed = () => session.server.served.filter((p) => p.endsWith('.ply')).length;
+    const start = plyServed();
+    const opened = await session.open('/grid.html?count=12&mode=reference', { viewport: { width: 480, height: 300 }, init: INSTRUMENT });
+    // The eager eight load now (drawn or not: most are off screen); the lazy four must have fetched nothing.
+    await opened.page.evaluate(async () => {
+      const viewers = [...document.querySelectorAll('relight-viewer')].slice(0, 8) as unknown as { ready: Promise<void> }[];
+      await Promise.all(viewers.map((v) => v.ready));
+    });
+    const eagerRequests = plyServed() - start;
+    expect(eagerRequests).toBe(8);
+    // Scroll the rest into view: they load and draw.
+    const drawn = await opened.page.evaluate(async () => {
+      const viewers = [...document.querySelectorAll('relight-viewer')] as unknown as (HTMLElement & { ready: Promise<void>; renderFrame(): Promise<void> })[];
+      for (const v of viewers) {
+        v.scrollIntoView();
+        await new Promise((r) => setTimeout(r, 50));
+      }
+      await Promise.all(viewers.map((v) => v.renderFrame()));
+      return viewers.length;
+    });
+    expect(drawn).toBe(12);
+    expect(plyServed() - start).toBe(12);
+    const stats = await opened.page.evaluate(() => (window as unknown as { __gpuStats: GpuStats }).__gpuStats.devices.length);
+    expect(stats).toBe(1);
+    // Every tile shows something other than its white background.
+    for (let i = 0; i < 12; i++) {
+      const el = opened.page.locator('relight-viewer').nth(i);
+      await el.scrollIntoViewIfNeeded();
+      const png = decode(await el.screenshot({ type: 'png' }));
+      let covered = 0;
+      for (let p = 0; p < png.width * png.height; p++) {
+        const o = p * png.channels;
+        if (png.data[o] + png.data[o + 1] + png.data[o + 2] < 3 * 235) covered++;
+      }
+      expect(covered, `viewer ${i}`).toBeGreaterThan(200);
+    }
+    console.log(`grid: ${eagerRequests} .ply requests before scrolling (8 eager), 12 after; one device`);
+    expect(opened.errors).toEqual([]);
+    await opened.page.close();
+  }, 600_000);
+});
