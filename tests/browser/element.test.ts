@@ -180,6 +180,27 @@ describe('<relight-viewer> on the demo product page', () => {
     await opened.page.close();
   }, 300_000);
 
+  it('auto-rotate turns the camera, and stops under prefers-reduced-motion', async () => {
+    const opened = await productPage({ mode: 'reference', src: 'scenes/spheres.ply' }, { width: 320, height: 240 });
+    const turn = async (reduce: boolean) => {
+      await opened.page.emulateMedia({ reducedMotion: reduce ? 'reduce' : 'no-preference' });
+      return opened.page.evaluate(async () => {
+        const v = document.getElementById('viewer') as unknown as HTMLElement & { getCameraOrbit(): { theta: number } };
+        v.setAttribute('auto-rotate', '');
+        const t0 = v.getCameraOrbit().theta;
+        await new Promise((r) => setTimeout(r, 1500));
+        const dt = v.getCameraOrbit().theta - t0;
+        v.removeAttribute('auto-rotate');
+        return dt;
+      });
+    };
+    const reduced = await turn(true), normal = await turn(false);
+    console.log(`auto-rotate over 1.5 s: Δθ ${reduced.toFixed(3)} rad with reduced motion, ${normal.toFixed(3)} without`);
+    expect(reduced).toBe(0);
+    expect(normal).toBeGreaterThan(0.05);
+    await opened.page.close();
+  }, 300_000);
+
   it('a broken src shows the message and fires error with the loader code; a bad attribute reports bad-attribute', async () => {
     const opened = await productPage({ mode: 'reference' }, { width: 320, height: 240 });
     const codes = await opened.page.evaluate(async () => {
