@@ -180,6 +180,39 @@ describe('<relight-viewer> on the demo product page', () => {
     await opened.page.close();
   }, 300_000);
 
+  it('the material override changes the relit image; toBlob gives a PNG of the frame; bad environments report their codes', async () => {
+    const opened = await productPage(REFERENCE, { width: 320, height: 240 });
+    const trained = await shot(opened);
+    const r = await opened.page.evaluate(async () => {
+      const v = document.getElementById('viewer') as unknown as HTMLElement & {
+        materialOverride: { reflectance: number; roughness: number } | null; renderFrame(): Promise<void>; toBlob(): Promise<Blob>; setEnvironment(s: string | Uint8Array): Promise<void>;
+      };
+      v.materialOverride = { reflectance: 0, roughness: 1 };
+      await v.renderFrame();
+      const blob = await v.toBlob();
+      const head = new Uint8Array(await blob.slice(0, 8).arrayBuffer());
+      let rangeError = '';
+      try {
+        v.materialOverride = { reflectance: 2, roughness: 0 };
+      } catch (e) {
+        rangeError = (e as Error).name;
+      }
+      const codes: string[] = [];
+      v.addEventListener('error', (e) => codes.push((e as unknown as CustomEvent<{ code: string }>).detail.code));
+      await v.setEnvironment('hdri/does-not-exist.hdr').catch(() => undefined);
+      await v.setEnvironment(new Uint8Array([1, 2, 3, 4])).catch(() => undefined);
+      return { type: blob.type, size: blob.size, png: [...head.slice(1, 4)].map((c) => String.fromCharCode(c)).join(''), rangeError, codes };
+    });
+    // A matte override turns the chrome sphere from a mirror into a flat, lighter diffuse disc.
+    const matte = await shot(opened);
+    expect(meanDiff(trained, matte)).toBeGreaterThan(3);
+    expect([r.type, r.png]).toEqual(['image/png', 'PNG']);
+    expect(r.size).toBeGreaterThan(1000);
+    expect(r.rangeError).toBe('RangeError');
+    expect(r.codes).toEqual(['fetch-failed', 'rgbe-not-rgbe']);
+    await opened.page.close();
+  }, 300_000);
+
   it('auto-rotate turns the camera, and stops under prefers-reduced-motion', async () => {
     const opened = await productPage({ mode: 'reference', src: 'scenes/spheres.ply' }, { width: 320, height: 240 });
     const turn = async (reduce: boolean) => {
