@@ -1,7 +1,8 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { RelightError } from '../errors.ts';
-import { writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { backgroundVec4, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { drawFullscreen } from './fullscreen-draw.ts';
 import { DEBUG_VIEWS, SHADE_UNIFORM_BYTES, type Background, type DebugView } from './shade-pass.ts';
 
 /**
@@ -55,8 +56,7 @@ export class CompositePass {
     if (sky && !inputs.sky) throw new RelightError('render-unsupported', 'the environment background needs the sky texture');
     const u = new Float32Array(SHADE_UNIFORM_BYTES / 4);
     writeShadeFrameHead(u, { ...frame, materialOverride: null });
-    const bg = frame.background;
-    u.set(bg === null ? [0, 0, 0, 0] : bg === 'environment' ? [0, 0, 0, 1] : [...bg, 1], 28);
+    u.set(backgroundVec4(frame.background), 28);
     this.device.queue.writeBuffer(this.uniform, 0, u);
     const pipeline = this.pipeline(view, sky ? 'sky' : 'solid');
     const bindGroup = this.device.createBindGroup({
@@ -68,11 +68,7 @@ export class CompositePass {
         ...(sky ? [{ binding: 8, resource: inputs.sky! }] : []),
       ],
     });
-    const pass = encoder.beginRenderPass({ label: `CompositePass.${view}`, ...(timestampWrites ? { timestampWrites } : {}), colorAttachments: [{ view: target, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } }] });
-    pass.setPipeline(pipeline);
-    pass.setBindGroup(0, bindGroup);
-    pass.draw(3);
-    pass.end();
+    drawFullscreen(encoder, `CompositePass.${view}`, target, pipeline, bindGroup, timestampWrites);
   }
 
   destroy(): void {

@@ -1,6 +1,7 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { backgroundVec4, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { drawFullscreen } from './fullscreen-draw.ts';
 
 /**
  * The fullscreen shading pass of `reference` mode (shaders/render/shade-reference.wgsl): reads the four G-buffer
@@ -77,8 +78,7 @@ export class ReferenceShadePass {
   encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: ShadeInputs, frame: ShadeFrame, view: DebugView = 'shaded', timestampWrites?: GPURenderPassTimestampWrites): void {
     const u = new Float32Array(SHADE_UNIFORM_BYTES / 4);
     writeShadeFrameHead(u, frame);
-    const bg = frame.background;
-    u.set(bg === null ? [0, 0, 0, 0] : bg === 'environment' ? [0, 0, 0, 1] : [...bg, 1], 28);
+    u.set(backgroundVec4(frame.background), 28);
     this.device.queue.writeBuffer(this.uniform, 0, u);
     const sky = frame.background === 'environment';
     if (sky && !inputs.sky) throw new Error('ReferenceShadePass: the environment background needs the sky texture');
@@ -99,11 +99,7 @@ export class ReferenceShadePass {
         ...(sky ? [{ binding: 8, resource: inputs.sky! }] : []),
       ],
     });
-    const pass = encoder.beginRenderPass({ label: `ReferenceShadePass.${view}`, ...(timestampWrites ? { timestampWrites } : {}), colorAttachments: [{ view: target, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } }] });
-    pass.setPipeline(pipeline);
-    pass.setBindGroup(0, bindGroup);
-    pass.draw(3);
-    pass.end();
+    drawFullscreen(encoder, `ReferenceShadePass.${view}`, target, pipeline, bindGroup, timestampWrites);
   }
 
   destroy(): void {

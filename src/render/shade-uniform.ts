@@ -9,6 +9,16 @@ export interface MaterialOverride {
   readonly roughness: number;
 }
 
+/**
+ * vec4f 7 of every shading uniform: rgb = the solid colour (display sRGB), w = 1 when a background (solid or the
+ * sky) is drawn, 0 for transparent.
+ */
+export function backgroundVec4(background: readonly [number, number, number] | 'environment' | null): [number, number, number, number] {
+  if (background === null) return [0, 0, 0, 0];
+  if (background === 'environment') return [0, 0, 0, 1];
+  return [background[0], background[1], background[2], 1];
+}
+
 /** Throws on a value outside [0, 1] (NaN included). */
 export function checkMaterialOverride(m: MaterialOverride): void {
   for (const [name, v] of [['reflectance', m.reflectance], ['roughness', m.roughness]] as const) {

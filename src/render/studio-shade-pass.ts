@@ -1,6 +1,7 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { backgroundVec4, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { drawFullscreen } from './fullscreen-draw.ts';
 import type { StudioEnvironment } from '../ibl/studio-env.ts';
 import { studioEnvWgslConstants } from '../ibl/studio-env-levels.ts';
 import { DEBUG_VIEWS, type DebugView } from './shade-pass.ts';
@@ -48,8 +49,7 @@ export interface StudioShadeFrame extends ShadeFrameHead {
 export function studioShadeUniform(frame: StudioShadeFrame, environment: Pick<StudioEnvironment, 'scale'>): Float32Array {
   const u = new Float32Array(STUDIO_SHADE_UNIFORM_BYTES / 4);
   writeShadeFrameHead(u, frame);
-  const bg = frame.background;
-  u.set(bg === null ? [0, 0, 0, 0] : bg === 'environment' ? [0, 0, 0, 1] : [bg[0], bg[1], bg[2], 1], 28);
+  u.set(backgroundVec4(frame.background), 28);
   u.set([2 ** frame.exposureEv, frame.intensity, 1 / environment.scale, 0], 40);
   return u;
 }
@@ -141,15 +141,7 @@ export class StudioShadePass {
         ...(sky ? [{ binding: 8, resource: inputs.sky! }] : []),
       ],
     });
-    const pass = encoder.beginRenderPass({
-      label: `StudioShadePass.${view}`,
-      ...(timestampWrites ? { timestampWrites } : {}),
-      colorAttachments: [{ view: target, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } }],
-    });
-    pass.setPipeline(pipeline);
-    pass.setBindGroup(0, bindGroup);
-    pass.draw(3);
-    pass.end();
+    drawFullscreen(encoder, `StudioShadePass.${view}`, target, pipeline, bindGroup, timestampWrites);
   }
 
   destroy(): void {
