@@ -232,13 +232,15 @@ export class RelightViewerElement extends HTMLElement {
   // ---- lifecycle ----------------------------------------------------------------------------------------
 
   connectedCallback(): void {
-    this.resize = new ResizeObserver(() => this.invalidate());
+    // A resize is seen in draw (the canvas size changes); coming into view draws only what changed meanwhile
+    // (the canvas keeps its last frame).
+    this.resize = new ResizeObserver(() => this.schedule());
     this.resize.observe(this);
     this.intersection = new IntersectionObserver((entries) => {
       this.visible = entries.some((e) => e.isIntersecting);
       if (this.visible) {
         this.start();
-        this.invalidate();
+        this.schedule();
       }
     }, { rootMargin: '200px' });
     this.intersection.observe(this);
@@ -565,8 +567,14 @@ export class RelightViewerElement extends HTMLElement {
 
   // ---- frames -------------------------------------------------------------------------------------------
 
+  /** Something the picture depends on changed: draw it at the next animation frame (if on screen). */
   private invalidate(): void {
     this.dirty = true;
+    this.schedule();
+  }
+
+  /** Asks for an animation frame, which draws only if something changed. */
+  private schedule(): void {
     if (this.frameRequested || !this.isConnected) return;
     this.frameRequested = true;
     requestAnimationFrame((t) => {
@@ -620,7 +628,7 @@ export class RelightViewerElement extends HTMLElement {
       this.fail(e);
       return;
     }
-    if (this.autoRotating() && this.visible) this.invalidate();
+    if (this.autoRotating() && this.visible) this.schedule();
   }
 
   // ---- failure ------------------------------------------------------------------------------------------

@@ -234,6 +234,86 @@ describe('<relight-viewer> on the demo product page', () => {
     await opened.page.close();
   }, 300_000);
 
+  it('pinch zooms, a two-finger drag pans, the keyboard orbits and zooms; all within the orbit limits', async () => {
+    const opened = await productPage({ mode: 'reference', src: 'scenes/product.ply', 'max-camera-orbit': 'auto 100deg 130%' }, { width: 400, height: 300 });
+    const r = await opened.page.evaluate(async () => {
+      const v = document.getElementById('viewer') as unknown as HTMLElement & { getCameraOrbit(): { theta: number; phi: number; radius: number }; renderFrame(): Promise<void> };
+      const canvas = v.shadowRoot!.querySelector('canvas')!;
+      const rect = canvas.getBoundingClientRect();
+      const ev = (type: string, id: number, x: number, y: number) =>
+        canvas.dispatchEvent(new PointerEvent(type, { pointerId: id, pointerType: 'touch', clientX: rect.left + x, clientY: rect.top + y, bubbles: true }));
+      const o0 = v.getCameraOrbit();
+      // Pinch out: two fingers move apart, the distance shrinks.
+      ev('pointerdown', 1, 150, 150);
+      ev('pointerdown', 2, 250, 150);
+      for (let d = 0; d <= 40; d += 10) {
+        ev('pointermove', 1, 150 - d, 150);
+        ev('pointermove', 2, 250 + d, 150);
+      }
+      const zoomed = v.getCameraOrbit();
+      // Two-finger drag down: the orbit stays, the target moves (camera-change fires).
+      let changes = 0;
+      v.addEventListener('camera-change', () => changes++);
+      for (let dy = 0; dy <= 40; dy += 10) {
+        ev('pointermove', 1, 110, 150 + dy);
+        ev('pointermove', 2, 290, 150 + dy);
+      }
+      ev('pointerup', 1, 110, 190);
+      ev('pointerup', 2, 290, 190);
+      const panned = v.getCameraOrbit();
+      // Keyboard: ArrowUp raises φ by 10° per press until max-camera-orbit's 100°; '-' zooms out to 130 % at most.
+      canvas.focus();
+      for (let i = 0; i < 10; i++) canvas.dispatchEvent(new KeyboardEvent('keydown', { key: 'ArrowUp', bubbles: true }));
+      for (let i = 0; i < 30; i++) canvas.dispatchEvent(new KeyboardEvent('keydown', { key: '-', bubbles: true }));
+      const keyed = v.getCameraOrbit();
+      await v.renderFrame();
+      return { o0, zoomed, panned, keyed, changes };
+    });
+    expect(r.zoomed.radius).toBeLessThan(0.9 * r.o0.radius);
+    expect(r.panned.radius).toBeCloseTo(r.zoomed.radius, 6);
+    expect(r.changes).toBeGreaterThan(0);
+    expect(r.keyed.phi).toBeCloseTo((100 * Math.PI) / 180, 6);
+    // 130 % of the framing distance, which is the default orbit's 105 % / 1.05.
+    expect(r.keyed.radius).toBeCloseTo((r.o0.radius / 1.05) * 1.3, 6);
+    await opened.page.close();
+  }, 300_000);
+
+  it('a viewer scrolled out of view stops drawing (no GPU submits while auto-rotating off screen)', async () => {
+    const opened = await session.open('/grid.html?count=6&mode=reference', { viewport: { width: 480, height: 300 }, init: INSTRUMENT + `
+      (() => { const s = window.__gpuStats; s.submits = 0; const submit = GPUQueue.prototype.submit;
+        GPUQueue.prototype.submit = function (b) { s.submits++; return submit.call(this, b); }; })();` });
+    const r = await opened.page.evaluate(async () => {
+      const stats = (window as unknown as { __gpuStats: { submits: number } }).__gpuStats;
+      const viewers = [...document.querySelectorAll('relight-viewer')] as unknown as (HTMLElement & { ready: Promise<void>; renderFrame(): Promise<void> })[];
+      await Promise.all(viewers.map((v) => v.ready));
+      // Draw every tile once and let them settle, so only the auto-rotating one has a reason to draw.
+      await Promise.all(viewers.map((v) => v.renderFrame()));
+      window.scrollTo(0, 0);
+      const first = viewers[0] as unknown as HTMLElement & { getCameraOrbit(): { theta: number } };
+      const errors: string[] = [];
+      first.addEventListener('error', (e) => errors.push((e as unknown as CustomEvent<{ code: string; message: string }>).detail.message));
+      first.setAttribute('auto-rotate', '');
+      const count = async () => {
+        await new Promise((res) => setTimeout(res, 1000));
+        const before = stats.submits, theta = first.getCameraOrbit().theta;
+        await new Promise((res) => setTimeout(res, 4000)); // SwiftShader draws a frame in about a second
+        return { submits: stats.submits - before, turned: first.getCameraOrbit().theta - theta };
+      };
+      const onScreen = await count();
+      if (errors.length) throw new Error(errors.join('; '));
+      window.scrollTo(0, document.body.scrollHeight);
+      await new Promise((res) => setTimeout(res, 300));
+      const offScreen = await count();
+      return { onScreen, offScreen };
+    });
+    console.log(`in 4 s of auto-rotate: on screen ${r.onScreen.submits} GPU submits, Δθ ${r.onScreen.turned.toFixed(3)}; scrolled away ${r.offScreen.submits} submits, Δθ ${r.offScreen.turned.toFixed(3)}`);
+    expect(r.onScreen.submits).toBeGreaterThan(0);
+    expect(r.onScreen.turned).toBeGreaterThan(0);
+    expect(r.offScreen.submits).toBe(0);
+    expect(r.offScreen.turned).toBe(0);
+    await opened.page.close();
+  }, 300_000);
+
   it('a broken src shows the message and fires error with the loader code; a bad attribute reports bad-attribute', async () => {
     const opened = await productPage({ mode: 'reference' }, { width: 320, height: 240 });
     const codes = await opened.page.evaluate(async () => {
