@@ -454,7 +454,8 @@ export class RelightViewerElement extends HTMLElement {
       } catch (e) {
         if (this.wantedEnvironment === wanted) {
           this.wantedEnvironment = null;
-          this.fail(e);
+          // With an environment on screen, a bad new one is reported and the old one stays.
+          this.fail(e, { keepShowing: this.environment !== null });
         }
         continue;
       }
@@ -467,6 +468,7 @@ export class RelightViewerElement extends HTMLElement {
       this.environment = handle;
       this.view.setEnvironment(handle.value);
       previous?.release();
+      if (this.state === 'ready') this.message.hidden = true; // an earlier environment's error is over
       this.checkReady();
       this.invalidate();
       this.dispatch('environment-change', { key: wanted.key });
@@ -644,16 +646,17 @@ export class RelightViewerElement extends HTMLElement {
     }
   }
 
-  private fail(e: unknown): void {
+  private fail(e: unknown, options: { keepShowing?: boolean } = {}): void {
     const error = isRelightError(e) ? e : new RelightError('internal', e instanceof Error ? e.message : String(e));
-    if (error.code !== 'bad-attribute') {
+    if (error.code !== 'bad-attribute' && !options.keepShowing) {
       this.state = 'failed';
       this.progressBar.hidden = true;
       if (this.getAttribute('poster')) this.poster.hidden = false;
     }
     this.message.textContent = userMessage(error);
     this.message.hidden = false;
-    for (const w of this.readyWaiters.splice(0)) w.reject(error);
+    if (options.keepShowing) this.checkReady();
+    else for (const w of this.readyWaiters.splice(0)) w.reject(error);
     this.dispatch('error', { code: error.code, message: error.message } satisfies RelightViewerErrorDetail);
   }
 

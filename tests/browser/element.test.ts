@@ -201,7 +201,9 @@ describe('<relight-viewer> on the demo product page', () => {
       v.addEventListener('error', (e) => codes.push((e as unknown as CustomEvent<{ code: string }>).detail.code));
       await v.setEnvironment('hdri/does-not-exist.hdr').catch(() => undefined);
       await v.setEnvironment(new Uint8Array([1, 2, 3, 4])).catch(() => undefined);
-      return { type: blob.type, size: blob.size, png: [...head.slice(1, 4)].map((c) => String.fromCharCode(c)).join(''), rangeError, codes };
+      // The environment on screen stays: the viewer still draws.
+      const stillDraws = await v.renderFrame().then(() => true, () => false);
+      return { stillDraws, type: blob.type, size: blob.size, png: [...head.slice(1, 4)].map((c) => String.fromCharCode(c)).join(''), rangeError, codes };
     });
     // A matte override turns the chrome sphere from a mirror into a flat, lighter diffuse disc.
     const matte = await shot(opened);
@@ -210,6 +212,7 @@ describe('<relight-viewer> on the demo product page', () => {
     expect(r.size).toBeGreaterThan(1000);
     expect(r.rangeError).toBe('RangeError');
     expect(r.codes).toEqual(['fetch-failed', 'rgbe-not-rgbe']);
+    expect(r.stillDraws).toBe(true);
     await opened.page.close();
   }, 300_000);
 
