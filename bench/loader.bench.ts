@@ -8,6 +8,9 @@ import type { SplatKind } from '../src/loader/splat-kind.ts';
 import type { SplatCloud } from '../src/loader/splat-cloud.ts';
 import { syntheticPly } from './lib/synthetic-ply.ts';
 import { fmt, spread, summarize, table, type Sample } from './lib/stats.ts';
+import { createRequire } from 'node:module';
+import { dirname, join } from 'node:path';
+import { createChunkDataPool, materializeToDataTable, MemoryReadFileSystem, readFile } from '@playcanvas/splat-transform';
 
 export interface LoaderBenchOptions {
   readonly splats: number;
@@ -126,13 +129,75 @@ function packingErrors(cloud: SplatCloud): PackingErrorRow[] {
   return [...acc.entries()].map(([k, a]) => ({ attribute: k, encoding: encodings[k][0], maxError: a.max, rmsError: Math.sqrt(a.sum2 / a.n), unit: encodings[k][1] }));
 }
 
+interface PeerRow {
+  scene: string;
+  splats: number;
+  fileBytes: number;
+  oursMs: Sample;
+  peerMs: Sample | null;
+  peerNote: string;
+}
+
+/** The peer's version, from its package.json (found above its resolved entry: its exports hide package.json). */
+function peerVersion(name: string): string {
+  try {
+    let dir = dirname(createRequire(import.meta.url).resolve(name));
+    for (let i = 0; i < 6; i++, dir = dirname(dir)) {
+      const file = join(dir, 'package.json');
+      if (existsSync(file)) {
+        const pkg = JSON.parse(readFileSync(file, 'utf8')) as { name?: string; version?: string };
+        if (pkg.name === name && pkg.version) return pkg.version;
+      }
+    }
+  } catch {
+    // not installed
+  }
+  return 'unknown';
+}
+
+/**
+ * Our parse (header, decoding, activation into float arrays) against @playcanvas/splat-transform's PLY reader
+ * taken to a materialised DataTable (decoded float columns, no activation: less work than ours), alternating the
+ * two in the same loop so machine drift hits both alike.
+ */
+async function peerParse(scene: string, bytes: Uint8Array, runs: number): Promise<PeerRow> {
+  const fs = new MemoryReadFileSystem();
+  fs.set('scene.ply', bytes);
+  const ours: number[] = [], peer: number[] = [];
+  let splats = 0, note = '';
+  for (let r = 0; r < runs + 1; r++) {
+    const t0 = performance.now();
+    splats = parseChunked(bytes).count;
+    const t1 = performance.now();
+    let t2 = t1, t3 = t1;
+    if (!note) {
+      try {
+        t2 = performance.now();
+        const [source] = await readFile({ filename: 'scene.ply', inputFormat: 'ply', fileSystem: fs });
+        const dataTable = await materializeToDataTable(source, createChunkDataPool());
+        t3 = performance.now();
+        if (dataTable.numRows !== splats) note = `read ${dataTable.numRows} rows, not ${splats}`;
+        source.close?.();
+      } catch (e) {
+        note = `failed: ${e instanceof Error ? e.message.split('\n')[0] : String(e)}`;
+      }
+    }
+    if (r === 0) continue;
+    ours.push(t1 - t0);
+    if (!note) peer.push(t3 - t2);
+  }
+  return { scene, splats, fileBytes: bytes.length, oursMs: summarize(ours), peerMs: note ? null : summarize(peer), peerNote: note };
+}
+
 export async function runLoaderBench(options: LoaderBenchOptions) {
   const rows: ThroughputRow[] = [];
+  const peers: PeerRow[] = [];
   const kinds: SplatKind[] = ['ref-gaussian', '3dgs', '2dgs'];
   let refCloud: SplatCloud | null = null;
   for (const kind of kinds) {
     let bytes: Uint8Array | null = syntheticPly(kind, options.splats, 7);
     rows.push(measure(`synthetic ${kind} (SH3)`, bytes, options.runs));
+    if (kind === '3dgs') peers.push(await peerParse(`synthetic 3dgs (SH3)`, bytes, options.runs));
     if (kind === 'ref-gaussian') refCloud = parseChunked(bytes);
     bytes = null;
   }
@@ -140,8 +205,10 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
   if (existsSync(options.guitarPath)) {
     const guitar = new Uint8Array(readFileSync(options.guitarPath));
     rows.push(measure('guitar.ply (real 3DGS)', guitar, Math.max(options.runs, 5)));
+    peers.push(await peerParse('guitar.ply (real 3DGS)', guitar, Math.max(options.runs, 5)));
     guitarErrors = packingErrors(parseChunked(guitar));
   }
+  const splatTransform = `@playcanvas/splat-transform ${peerVersion('@playcanvas/splat-transform')}`;
   const refErrors = packingErrors(refCloud!);
 
   const markdown = [
@@ -154,6 +221,19 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
     '',
     `GPU bytes/splat without higher SH: ref-gaussian ${bytesPerSplat('ref-gaussian', 0)}, 3dgs ${bytesPerSplat('3dgs', 0)}, 2dgs ${bytesPerSplat('2dgs', 0)}; each SH degree-3 splat adds ${bytesPerSplat('3dgs', 3) - bytesPerSplat('3dgs', 0)}.`,
     '',
+    `### Parse against ${splatTransform} (same run, alternating; median (min–max))`,
+    '',
+    'Ours: header + decoding + activation into float arrays. Peer: `readFile` + `materializeToDataTable` (decoded float columns, no activation).',
+    '',
+    table(
+      ['scene', 'splats', 'ours ms', 'ours MB/s', 'peer ms', 'peer MB/s', 'peer time ÷ ours'],
+      peers.map((p) => [
+        p.scene, p.splats, spread(p.oursMs, 1), fmt(p.fileBytes / 1e6 / (p.oursMs.median / 1000), 0),
+        p.peerMs ? spread(p.peerMs, 1) : p.peerNote, p.peerMs ? fmt(p.fileBytes / 1e6 / (p.peerMs.median / 1000), 0) : '–',
+        p.peerMs ? fmt(p.peerMs.median / p.oursMs.median, 2) : '–',
+      ]),
+    ),
+    '',
     '### Packing error against float32 (synthetic Ref-Gaussian scene)',
     '',
     table(['attribute', 'encoding', 'max error', 'RMS error', 'unit'], refErrors.map((e) => [e.attribute, e.encoding, e.maxError.toExponential(2), e.rmsError.toExponential(2), e.unit])),
@@ -161,5 +241,5 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
       ? ['', '### Packing error on guitar.ply', '', table(['attribute', 'encoding', 'max error', 'RMS error', 'unit'], guitarErrors.map((e) => [e.attribute, e.encoding, e.maxError.toExponential(2), e.rmsError.toExponential(2), e.unit]))]
       : []),
   ].join('\n');
-  return { markdown, json: { throughput: rows, packingError: { syntheticRefGaussian: refErrors, guitar: guitarErrors } } };
+  return { markdown, json: { throughput: rows, peers: { parse: { peer: splatTransform, rows: peers } }, packingError: { syntheticRefGaussian: refErrors, guitar: guitarErrors } } };
 }
