@@ -5,6 +5,10 @@ import { mortonCodes } from '../src/loader/morton-reorder.ts';
 import { RadixSorter } from '../src/loader/radix-sort.ts';
 import { spread, summarize, table, fmt, timeRuns, type Sample } from './lib/stats.ts';
 import { mulberry32 } from '../scripts/scenes/prng.ts';
+import { createRequire } from 'node:module';
+import { dirname, join } from 'node:path';
+import { existsSync, readFileSync } from 'node:fs';
+import { pathToFileURL } from 'node:url';
 
 export interface SortBenchOptions {
   readonly counts: readonly number[];
@@ -65,8 +69,68 @@ function scatterPass(places: Uint32Array, target: Uint32Array, n: number): void 
   for (let i = 0; i < n; i++) target[places[i]] = i;
 }
 
+/** A worker-style message target: PlayCanvas's SortWorker(myself) listens on it and posts the order back. */
+interface FakeWorkerScope {
+  addEventListener(type: 'message', listener: (message: { data: unknown }) => void): void;
+  postMessage(message: { order: ArrayBuffer; count: number; sortTime: number }, transfer?: ArrayBuffer[]): void;
+}
+
+interface PeerSorter {
+  readonly name: string;
+  sort(view: Float32Array): Uint32Array;
+}
+
+/**
+ * PlayCanvas's gsplat sort worker (the engine's `SortWorker`, a counting sort over 10–20-bit keys along the camera
+ * direction with 32 adaptive bins), driven in isolation through a stand-in for its worker scope, on the same centres
+ * and views. Its order is near to far; reversed here (free for a renderer) to compare with back to front.
+ */
+async function playcanvasSorter(centers: Float32Array): Promise<PeerSorter | null> {
+  const require = createRequire(import.meta.url);
+  let file: string;
+  try {
+    file = join(dirname(require.resolve('playcanvas')), 'playcanvas/src/scene/gsplat/gsplat-sort-worker.js');
+  } catch {
+    return null;
+  }
+  if (!existsSync(file)) return null;
+  const { SortWorker } = (await import(pathToFileURL(file).href)) as { SortWorker: (scope: FakeWorkerScope) => void };
+  let listener: ((message: { data: unknown }) => void) | null = null;
+  let result: Uint32Array | null = null;
+  SortWorker({ addEventListener: (_type, fn) => (listener = fn), postMessage: (m) => (result = new Uint32Array(m.order)) });
+  listener!({ data: { centers: centers.slice().buffer } });
+  const n = centers.length / 3;
+  const version = JSON.parse(readFileSync(join(dirname(require.resolve('playcanvas')), '..', 'package.json'), 'utf8')).version as string;
+  return {
+    name: `playcanvas ${version} SortWorker`,
+    sort: (view) => {
+      // Camera position and forward direction from the view matrix (camera looks down −Z).
+      const forward = { x: -view[2], y: -view[6], z: -view[10] };
+      const t = [view[12], view[13], view[14]];
+      const position = {
+        x: -(view[0] * t[0] + view[1] * t[1] + view[2] * t[2]),
+        y: -(view[4] * t[0] + view[5] * t[1] + view[6] * t[2]),
+        z: -(view[8] * t[0] + view[9] * t[1] + view[10] * t[2]),
+      };
+      result = null;
+      listener!({ data: { order: new Uint32Array(n).buffer, cameraPosition: position, cameraDirection: forward } });
+      return result!;
+    },
+  };
+}
+
+interface PeerSortRow {
+  splats: number;
+  peer: string;
+  ms: Sample;
+  oursPreciseMs: Sample;
+  oursFastMs: Sample;
+  orderError: number;
+}
+
 export async function runSortBench(options: SortBenchOptions) {
   const rows: SortRow[] = [];
+  const peerRows: PeerSortRow[] = [];
   const limits = options.counts.map((n) => ({ splats: n, ...floors(n, options.runs) }));
   for (const n of options.counts) {
     const centers = objectCenters(n, 3);
@@ -88,6 +152,28 @@ export async function runSortBench(options: SortBenchOptions) {
       const { indices } = sorter.sort(views[1], precision, out);
       rows.push({ splats: n, precision, ms: summarize(times), orderError: orderErrorFraction(centers, views[1], indices) });
     }
+    const peer = await playcanvasSorter(centers);
+    if (peer) {
+      // Alternate ours (precise) and the peer view by view, so both see the same machine.
+      const oursTimes: number[] = [], fastTimes: number[] = [], peerTimes: number[] = [];
+      let peerOrder = new Uint32Array(0);
+      views.forEach((view, i) => {
+        const t0 = performance.now();
+        sorter.sort(view, 'precise', out);
+        const t1 = performance.now();
+        const order = peer.sort(view);
+        const t2 = performance.now();
+        sorter.sort(view, 'fast', out);
+        const t3 = performance.now();
+        if (i > 0) {
+          oursTimes.push(t1 - t0);
+          peerTimes.push(t2 - t1);
+          fastTimes.push(t3 - t2);
+        }
+        if (i === 1) peerOrder = order.slice().reverse();
+      });
+      peerRows.push({ splats: n, peer: peer.name, ms: summarize(peerTimes), oursPreciseMs: summarize(oursTimes), oursFastMs: summarize(fastTimes), orderError: orderErrorFraction(centers, views[1], peerOrder) });
+    }
   }
   const markdown = [
     `### Depth sort: time against order error (one core, ${options.runs} views, median (min–max))`,
@@ -104,6 +190,20 @@ export async function runSortBench(options: SortBenchOptions) {
     'Order error is the fraction of all splat pairs drawn in the wrong order against an exact float64 depth sort. ' +
       'Each sort is one pass over the centres (depth, near-plane cull, key, histograms) plus LSD radix scatters: ' +
       'two 16-bit passes for 32-bit keys, one for 16-bit keys.',
+    ...(peerRows.length
+      ? [
+        '',
+        '### Against a peer (same centres and views, alternating view by view; median (min–max))',
+        '',
+        table(
+          ['splats', 'peer', 'peer ms', 'peer order error', 'ours fast ms (same loop)', 'peer ÷ ours fast', 'ours precise ms (same loop)', 'peer ÷ ours precise'],
+          peerRows.map((r) => [
+            r.splats.toLocaleString('en'), r.peer, spread(r.ms, 2), r.orderError.toExponential(2),
+            spread(r.oursFastMs, 2), fmt(r.ms.median / r.oursFastMs.median, 2), spread(r.oursPreciseMs, 2), fmt(r.ms.median / r.oursPreciseMs.median, 2),
+          ]),
+        ),
+      ]
+      : []),
   ].join('\n');
-  return { markdown, json: { sort: rows, floors: limits } };
+  return { markdown, json: { sort: rows, floors: limits, peers: peerRows } };
 }
