@@ -14,7 +14,7 @@ const quick = args.includes('--quick');
 const parts = args.filter((a) => !a.startsWith('--'));
 const PARTS = {
   loader: () => runLoaderBench({ splats: quick ? 100_000 : 1_000_000, runs: quick ? 3 : 5, guitarPath: resolve(root, '../shared/scenes/guitar.ply') }),
-  sort: () => runSortBench({ counts: quick ? [100_000] : [100_000, 1_000_000, 3_000_000], runs: quick ? 5 : 11 }),
+  sort: () => runSortBench({ counts: quick ? [100_000] : [100_000, 1_000_000, 3_000_000], runs: quick ? 5 : 11, guitarPath: resolve(root, '../shared/scenes/guitar.ply') }),
   ibl: () => runIblBench({ root, maps: quick ? ['park'] : ['park', 'studio', 'sunset'], quick }),
   render: () => runRenderBench({ root, counts: quick ? [20_000] : [100_000, 1_000_000], width: quick ? 320 : 1920, height: quick ? 180 : 1080, repeats: quick ? 2 : 5 }),
 } as const;

@@ -9,10 +9,13 @@ import { createRequire } from 'node:module';
 import { dirname, join } from 'node:path';
 import { existsSync, readFileSync } from 'node:fs';
 import { pathToFileURL } from 'node:url';
+import { runSortImageBench, type OrderSource } from './sort-image.bench.ts';
 
 export interface SortBenchOptions {
   readonly counts: readonly number[];
   readonly runs: number;
+  /** guitar.ply, for the image difference the order errors cause (skipped when missing or without a GPU adapter). */
+  readonly guitarPath: string;
 }
 
 /** Centres of a captured object: a noisy shell plus a filled core, in Morton order as the loader leaves them. */
@@ -175,6 +178,13 @@ export async function runSortBench(options: SortBenchOptions) {
       peerRows.push({ splats: n, peer: peer.name, ms: summarize(peerTimes), oursPreciseMs: summarize(oursTimes), oursFastMs: summarize(fastTimes), orderError: orderErrorFraction(centers, views[1], peerOrder) });
     }
   }
+  const playcanvasOrder = async (centers: Float32Array): Promise<OrderSource | null> => {
+    const peer = await playcanvasSorter(centers);
+    if (!peer) return null;
+    // Drawn back to front like ours: the peer's near-to-far order reversed, all splats (it culls nothing).
+    return { name: peer.name, order: (view) => ({ indices: peer.sort(view).slice().reverse(), visible: centers.length / 3 }) };
+  };
+  const image = await runSortImageBench(options.guitarPath, [playcanvasOrder]);
   const markdown = [
     `### Depth sort: time against order error (one core, ${options.runs} views, median (min–max))`,
     '',
@@ -204,6 +214,7 @@ export async function runSortBench(options: SortBenchOptions) {
         ),
       ]
       : []),
+    ...(image ? ['', image.markdown] : []),
   ].join('\n');
-  return { markdown, json: { sort: rows, floors: limits, peers: peerRows } };
+  return { markdown, json: { sort: rows, floors: limits, peers: peerRows, image: image?.json ?? null } };
 }
