@@ -57,11 +57,6 @@ export class RelitRenderer implements SplatRenderer {
     return this.graph.plan;
   }
 
-  /** The maps in use (their mode is the shading mode). */
-  get environment(): EnvironmentMaps {
-    return this.maps;
-  }
-
   /** Shades with `maps` from the next frame on (which re-runs the shading pass only). The caller owns the maps. */
   setEnvironment(maps: EnvironmentMaps): void {
     if (maps === this.maps) return;

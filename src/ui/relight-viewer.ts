@@ -119,6 +119,8 @@ export class RelightViewerElement extends HTMLElement {
   private lastTime = 0;
   private lastInteraction = -Infinity;
   private stopLost: (() => void) | null = null;
+  /** Aborted on disconnect: removes the listeners added on connect. */
+  private connection: AbortController | null = null;
   private recoveries = 0;
   private readyWaiters: { resolve: () => void; reject: (e: RelightError) => void }[] = [];
   private lastFrameMs = 0;
@@ -214,7 +216,6 @@ export class RelightViewerElement extends HTMLElement {
     this.start();
     await this.ready;
     await this.environmentSettled();
-    await this.waitForOrder();
     this.dirty = true;
     this.draw(performance.now(), true);
     await this.gpu?.device.queue.onSubmittedWorkDone();
@@ -248,7 +249,8 @@ export class RelightViewerElement extends HTMLElement {
     this.updatePoster();
     this.stopLost = onGpuLost((reason) => void this.deviceLost(reason));
     if (parseLoadingSafe(this.getAttribute('loading')) === 'eager') this.start();
-    matchMedia('(prefers-reduced-motion: reduce)').addEventListener?.('change', () => this.invalidate());
+    this.connection = new AbortController();
+    matchMedia('(prefers-reduced-motion: reduce)').addEventListener('change', () => this.invalidate(), { signal: this.connection.signal });
   }
 
   disconnectedCallback(): void {
@@ -257,6 +259,7 @@ export class RelightViewerElement extends HTMLElement {
     this.controls?.dispose();
     this.controls = null;
     this.stopLost?.();
+    this.connection?.abort();
     this.teardownScene();
     this.loader?.dispose();
     this.loader = null;
@@ -477,10 +480,6 @@ export class RelightViewerElement extends HTMLElement {
 
   private async environmentSettled(): Promise<void> {
     while (this.environmentLoop) await this.environmentLoop;
-  }
-
-  private async waitForOrder(): Promise<void> {
-    for (let i = 0; i < 600 && this.view && !this.view.hasOrder; i++) await new Promise((r) => setTimeout(r, 16));
   }
 
   // ---- camera -------------------------------------------------------------------------------------------

@@ -50,8 +50,6 @@ export interface EnvironmentNeed {
 export interface BuiltEnvironment {
   readonly maps: EnvironmentMaps | null;
   readonly sky: GPUTexture | null;
-  /** GPU bytes held (textures), for stats. */
-  readonly bytes: number;
 }
 
 export function environmentKey(id: string, need: EnvironmentNeed): string {
@@ -63,24 +61,14 @@ export async function buildEnvironment(device: GPUDevice, image: HdrImage, need:
   if (need.relit) {
     const maps = buildEnvironmentMaps(device, image, need.mode, { sky: need.sky });
     await device.queue.onSubmittedWorkDone();
-    return { maps, sky: maps.sky, bytes: mapsBytes(maps) };
+    return { maps, sky: maps.sky };
   }
   const sky = createEquirectTexture(device, image);
   await device.queue.onSubmittedWorkDone();
-  return { maps: null, sky, bytes: sky.width * sky.height * 8 };
+  return { maps: null, sky };
 }
 
 export function destroyEnvironment(env: BuiltEnvironment): void {
   if (env.maps) destroyEnvironmentMaps(env.maps);
   else env.sky?.destroy();
-}
-
-function textureBytes(t: GPUTexture, bytesPerTexel: number): number {
-  let total = 0;
-  for (let l = 0; l < t.mipLevelCount; l++) total += Math.max(1, t.width >> l) * Math.max(1, t.height >> l) * t.depthOrArrayLayers * bytesPerTexel;
-  return total;
-}
-
-function mapsBytes(maps: EnvironmentMaps): number {
-  return textureBytes(maps.environment.texture, 8) + (maps.sky ? textureBytes(maps.sky, 8) : 0);
 }

@@ -29,15 +29,6 @@ export class SceneView {
     if (!this.relit) this.renderer = new ColorRenderer(device, this.splats, format);
   }
 
-  /** GPU bytes of the scene (records, SH, order). */
-  get bytes(): number {
-    return this.splats.records.size + (this.splats.shRest?.size ?? 0) + this.splats.order.size;
-  }
-
-  get plan() {
-    return this.renderer?.plan ?? null;
-  }
-
   setOrder(order: DrawOrder): void {
     this.splats.setOrder(order.indices, order.visible);
     this.orderVersion++;
