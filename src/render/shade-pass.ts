@@ -1,6 +1,6 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { backgroundVec4, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { backgroundVec4, shadeInputEntries, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 
 /**
@@ -83,21 +83,10 @@ export class ReferenceShadePass {
     const sky = frame.background === 'environment';
     if (sky && !inputs.sky) throw new Error('ReferenceShadePass: the environment background needs the sky texture');
     const pipeline = this.pipeline(view, sky ? 'sky' : 'solid', !!frame.materialOverride);
-    const [base, normal, albedo, surface] = inputs.gbuffer;
     const bindGroup = this.device.createBindGroup({
       label: 'ReferenceShadePass.bindGroup',
       layout: pipeline.getBindGroupLayout(0),
-      entries: [
-        { binding: 0, resource: base },
-        { binding: 1, resource: normal },
-        { binding: 2, resource: albedo },
-        { binding: 3, resource: surface },
-        { binding: 4, resource: inputs.environment },
-        { binding: 5, resource: inputs.brdfLut.createView({ label: 'ReferenceShadePass.lut' }) },
-        { binding: 6, resource: this.sampler },
-        { binding: 7, resource: { buffer: this.uniform } },
-        ...(sky ? [{ binding: 8, resource: inputs.sky! }] : []),
-      ],
+      entries: shadeInputEntries(inputs.gbuffer, inputs.environment, inputs.brdfLut, this.sampler, this.uniform, sky ? inputs.sky! : null),
     });
     drawFullscreen(encoder, `ReferenceShadePass.${view}`, target, pipeline, bindGroup, timestampWrites);
   }

@@ -61,3 +61,30 @@ export function writeShadeFrameHead(u: Float32Array, frame: ShadeFrameHead): voi
   if (material) checkMaterialOverride(material);
   u.set(material ? [material.reflectance, material.roughness, 0, 0] : [0, 0, 0, 0], 36);
 }
+
+/**
+ * The bind-group entries of shaders/render/shade-inputs.wgsl (both shading passes): the four G-buffer targets at 0–3,
+ * the environment's 2d-array view at 4, the BRDF LUT and its sampler at 5–6, the pass's uniform at 7 and, when the
+ * sky is the background, the equirect at 8.
+ */
+export function shadeInputEntries(
+  gbuffer: readonly GPUTextureView[],
+  environment: GPUTextureView,
+  brdfLut: GPUTexture,
+  lutSampler: GPUSampler,
+  uniform: GPUBuffer,
+  sky: GPUTextureView | null,
+): GPUBindGroupEntry[] {
+  const [base, normal, albedo, surface] = gbuffer;
+  return [
+    { binding: 0, resource: base },
+    { binding: 1, resource: normal },
+    { binding: 2, resource: albedo },
+    { binding: 3, resource: surface },
+    { binding: 4, resource: environment },
+    { binding: 5, resource: brdfLut.createView({ label: 'shade.lut' }) },
+    { binding: 6, resource: lutSampler },
+    { binding: 7, resource: { buffer: uniform } },
+    ...(sky ? [{ binding: 8, resource: sky }] : []),
+  ];
+}
