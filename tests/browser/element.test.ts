@@ -305,7 +305,9 @@ describe('<relight-viewer> on the demo product page', () => {
       const onScreen = await count();
       if (errors.length) throw new Error(errors.join('; '));
       window.scrollTo(0, document.body.scrollHeight);
-      await new Promise((res) => setTimeout(res, 300));
+      // A frame already requested when the page scrolled may still be drawn (a SwiftShader frame takes about a
+      // second, and the IntersectionObserver reports after it): let it finish before counting.
+      await new Promise((res) => setTimeout(res, 3000));
       const offScreen = await count();
       return { onScreen, offScreen };
     });
