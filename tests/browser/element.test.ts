@@ -218,22 +218,29 @@ describe('<relight-viewer> on the demo product page', () => {
 
   it('auto-rotate turns the camera, and stops under prefers-reduced-motion', async () => {
     const opened = await productPage({ mode: 'reference', src: 'scenes/spheres.ply' }, { width: 320, height: 240 });
+    // Frames on SwiftShader can take longer than the per-frame step cap (0.1 s), so the turn is awaited, not timed:
+    // it must start, and never run faster than 30°/s of wall time.
     const turn = async (reduce: boolean) => {
       await opened.page.emulateMedia({ reducedMotion: reduce ? 'reduce' : 'no-preference' });
-      return opened.page.evaluate(async () => {
+      return opened.page.evaluate(async (reduce) => {
         const v = document.getElementById('viewer') as unknown as HTMLElement & { getCameraOrbit(): { theta: number } };
         v.setAttribute('auto-rotate', '');
-        const t0 = v.getCameraOrbit().theta;
-        await new Promise((r) => setTimeout(r, 1500));
-        const dt = v.getCameraOrbit().theta - t0;
+        const t0 = v.getCameraOrbit().theta, start = performance.now();
+        const deadline = start + (reduce ? 1500 : 60_000);
+        while (performance.now() < deadline && (reduce || v.getCameraOrbit().theta - t0 <= 0.05)) {
+          await new Promise((r) => setTimeout(r, 50));
+        }
+        const dt = v.getCameraOrbit().theta - t0, seconds = (performance.now() - start) / 1000;
         v.removeAttribute('auto-rotate');
-        return dt;
-      });
+        return { dt, seconds };
+      }, reduce);
     };
     const reduced = await turn(true), normal = await turn(false);
-    console.log(`auto-rotate over 1.5 s: Δθ ${reduced.toFixed(3)} rad with reduced motion, ${normal.toFixed(3)} without`);
-    expect(reduced).toBe(0);
-    expect(normal).toBeGreaterThan(0.05);
+    console.log(`auto-rotate: Δθ ${reduced.dt.toFixed(3)} rad in ${reduced.seconds.toFixed(1)} s with reduced motion, ` +
+      `${normal.dt.toFixed(3)} rad in ${normal.seconds.toFixed(1)} s without`);
+    expect(reduced.dt).toBe(0);
+    expect(normal.dt).toBeGreaterThan(0.05);
+    expect(normal.dt).toBeLessThanOrEqual((normal.seconds * 30 * Math.PI) / 180 + 1e-6);
     await opened.page.close();
   }, 300_000);
 
