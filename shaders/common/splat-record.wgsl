@@ -33,17 +33,15 @@ fn decode_rotation(code: u32) -> vec4f {
   let big = code & 3u;
   let c = (vec3f(f32((code >> 2u) & 1023u), f32((code >> 12u) & 1023u), f32((code >> 22u) & 1023u)) / 1023.0 * 2.0 - 1.0) * inv_sqrt2;
   let d = sqrt(max(0.0, 1.0 - dot(c, c)));
-  var q = vec4f(0.0);
-  var k = 0u;
-  for (var i = 0u; i < 4u; i++) {
-    if (i == big) {
-      q[i] = d;
-    } else {
-      q[i] = c[k];
-      k++;
-    }
-  }
-  return q;
+  // The three stored components fill the slots around the dropped one, in order (selects, not a dynamically
+  // indexed local array: shader compilers without register indexing spill those to memory).
+  let after = vec3<bool>(big <= 0u, big <= 1u, big <= 2u);
+  return vec4f(
+    select(c.x, d, big == 0u),
+    select(select(c.y, c.x, after.x), d, big == 1u),
+    select(select(c.z, c.y, after.y), d, big == 2u),
+    select(c.z, d, big == 3u),
+  );
 }
 
 // `w` holds the splat's record in its first RECORD_WORDS words. Passed by value: WGSL without the

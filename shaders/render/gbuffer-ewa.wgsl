@@ -5,10 +5,11 @@
 // Per splat (vertex stage), in view space t (looking down −z, depth d = −t.z): culled unless d > 0.2; the
 // perspective Jacobian at t with x/d and y/d clamped to ±1.3·tan(fov/2) (3DGS's guard against huge off-screen
 // footprints), J rows (f/d, 0, f·x/d²) and (0, −f/d, −f·y/d²) (pixel y runs down); Σ2D = J·W·Σ3D·Wᵀ·Jᵀ + 0.3·I
-// (the 0.3-pixel dilation) with Σ3D = R·S²·Rᵀ; conic = Σ2D⁻¹; the quad is the bounding box of the 3σ ellipse,
-// centre ± 3·(√Σ2D.xx, √Σ2D.yy). Per fragment, with d = centre − pixel: power = −½·dᵀ·conic·d;
-// α = min(0.99, o·exp(power)), discarded below 1/255 and outside the 3σ ellipse (power < −4.5), so the result does
-// not depend on the quad's shape.
+// (the 0.3-pixel dilation) with Σ3D = R·S²·Rᵀ; conic = Σ2D⁻¹. Per fragment, with d = centre − pixel:
+// power = −½·dᵀ·conic·d; α = min(0.99, o·exp(power)), discarded below 1/255 and outside the 3σ ellipse
+// (power < −4.5), so the result does not depend on the quad's shape. The quad is the box, along the ellipse's own
+// axes, of the part that can pass both tests (dᵀ·conic·d ≤ min(9, 2·ln(255·o))): the same pixels as 3DGS's
+// axis-aligned 3σ box, with far fewer fragments for thin diagonal or faint splats.
 // Prelude: splatLayoutWgsl (RECORD_WORDS, HAS_SCALE2, SH_*) and SURFEL_NEAR.
 #include "render/gbuffer-common.wgsl"
 
@@ -32,8 +33,13 @@ fn culled() -> VsOut {
 }
 
 @vertex
-fn vs_main(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> VsOut {
-  let index = order[instance];
+fn vs_main(@builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance: u32) -> VsOut {
+  let quad = quad_vertex(vertex_index, instance);
+  if (quad.past_end) {
+    return culled();
+  }
+  let vertex = quad.corner;
+  let index = order[quad.slot];
   let s = fetch_splat(index);
   let t = (frame.view * vec4f(s.position, 1.0)).xyz;
   let depth = -t.z;
@@ -61,11 +67,25 @@ fn vs_main(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance
   if (!(det > 0.0)) {
     return culled();
   }
+  let radius_sq = visible_radius_sq(s.opacity, -2.0 * EWA_CUTOFF_POWER);
+  if (!(radius_sq > 0.0)) {
+    return culled();
+  }
   let c = clip_to_pixel(frame.view_proj * vec4f(s.position, 1.0));
   let center = c.xy / c.z;
+  // Eigen-decomposition of Σ2D without cancellation: λ₁ = mid + r, λ₂ = det/λ₁, and λ₁'s eigenvector from the
+  // row whose entry (λ₁ − diagonal) is at least r.
+  let half_diff = 0.5 * (cov.x - cov.z);
+  let r = sqrt(half_diff * half_diff + cov.y * cov.y);
+  let lambda1 = 0.5 * (cov.x + cov.z) + r;
+  let lambda2 = det / lambda1;
+  var v1 = select(vec2f(cov.y, lambda1 - cov.x), vec2f(lambda1 - cov.z, cov.y), cov.x >= cov.z);
+  let v1_len = length(v1);
+  v1 = select(vec2f(1.0, 0.0), v1 / v1_len, v1_len > 0.0);
+  let v2 = vec2f(-v1.y, v1.x);
 
   var out: VsOut;
-  out.position = quad_corner(vertex, center, 3.0 * sqrt(cov.xz));
+  out.position = oriented_quad_corner(vertex, center, v1 * sqrt(radius_sq * lambda1), v2 * sqrt(radius_sq * lambda2));
   out.conic = vec3f(cov.z, -cov.y, cov.x) / det;
   out.center_opacity = vec3f(center, s.opacity);
   out.base = splat_base_color(index, s);

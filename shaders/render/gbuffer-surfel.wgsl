@@ -5,7 +5,7 @@
 //
 // Per splat (vertex stage): M = ndc2pix · view_proj · [σ₀t_u | σ₁t_v | p] maps splat-local (u, v, 1) to pixel
 // coordinates (x·w, y·w, w), pixel index space (pixel i's centre at index i), rows T0, T1, T2. Its 3σ bounding box
-// (compute_aabb) is the quad. Per fragment: the pixel's two planes k = x·T2 − T0, l = y·T2 − T1 meet the splat
+// (compute_aabb) bounds the quad, shrunk for faint splats to what can reach α ≥ 1/255. Per fragment: the pixel's two planes k = x·T2 − T0, l = y·T2 − T1 meet the splat
 // at (u, v) = p.xy/p.z, p = k × l; ρ = min(u² + v², 2·|centre − pixel|²); α = min(0.99, o·exp(−ρ/2)), discarded
 // below 1/255 and where the hit (the centre, where the low-pass term wins) is nearer than 0.2.
 // Prelude: splatLayoutWgsl (RECORD_WORDS, HAS_MATERIAL, SH_*) and SURFEL_NEAR.
@@ -31,9 +31,28 @@ fn culled() -> VsOut {
   return out;
 }
 
+struct ProjectedBox {
+  center: vec2f,
+  // Squared half-extent per axis (≤ 0 where the circle's projection has no finite box).
+  half_extent: vec2f,
+}
+
+// compute_aabb: the pixel box of the projected circle u² + v² = cutoff_sq (the caller checks the divisor ≠ 0).
+fn projected_box(t0: vec3f, t1: vec3f, t2: vec3f, cutoff_sq: f32) -> ProjectedBox {
+  let temp = vec3f(cutoff_sq, cutoff_sq, -1.0);
+  let f = temp / dot(t2 * t2, temp);
+  let center = vec2f(dot(f, t0 * t2), dot(f, t1 * t2));
+  return ProjectedBox(center, center * center - vec2f(dot(f, t0 * t0), dot(f, t1 * t1)));
+}
+
 @vertex
-fn vs_main(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> VsOut {
-  let index = order[instance];
+fn vs_main(@builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance: u32) -> VsOut {
+  let quad = quad_vertex(vertex_index, instance);
+  if (quad.past_end) {
+    return culled();
+  }
+  let vertex = quad.corner;
+  let index = order[quad.slot];
   let s = fetch_splat(index);
   let view_depth = -(frame.view * vec4f(s.position, 1.0)).z;
   if (!(view_depth > SURFEL_NEAR)) {
@@ -46,17 +65,33 @@ fn vs_main(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance
   let t0 = vec3f(a.x, b.x, c.x);
   let t1 = vec3f(a.y, b.y, c.y);
   let t2 = vec3f(a.z, b.z, c.z);
-  // compute_aabb with cutoff 3: the box of the projected 3σ circle.
-  let temp = vec3f(9.0, 9.0, -1.0);
-  let distance = dot(t2 * t2, temp);
+  // compute_aabb with cutoff 3: the box of the projected 3σ circle, and its centre (the reference's point_image,
+  // the low-pass term's centre).
+  let distance = dot(t2 * t2, vec3f(9.0, 9.0, -1.0));
   if (distance == 0.0) {
     return culled();
   }
-  let f = temp / distance;
-  let center = vec2f(dot(f, t0 * t2), dot(f, t1 * t2));
-  let half_extent = center * center - vec2f(dot(f, t0 * t0), dot(f, t1 * t1));
+  let box3 = projected_box(t0, t1, t2, 9.0);
+  let center = box3.center;
   // At least 3·0.7071 px (the reference's cutoff · FilterSize): the low-pass blob of a sub-pixel splat.
-  let radius = max(sqrt(max(vec2f(1e-4), half_extent)), vec2f(3.0 * 0.70710678));
+  let radius3 = max(sqrt(max(vec2f(1e-4), box3.half_extent)), vec2f(3.0 * 0.70710678));
+  var lo = center - radius3;
+  var hi = center + radius3;
+  // Only ρ ≤ 2·ln(255·o) can reach α ≥ 1/255: for a faint splat, the box of that smaller circle united with the
+  // low-pass disk (2·|d|² ≤ ρ), kept inside the 3σ box, holds every pixel the 3σ box would draw.
+  let radius_sq = visible_radius_sq(s.opacity, 9.0);
+  if (!(radius_sq > 0.0)) {
+    return culled();
+  }
+  if (radius_sq < 9.0 && dot(t2 * t2, vec3f(radius_sq, radius_sq, -1.0)) != 0.0) {
+    let box = projected_box(t0, t1, t2, radius_sq);
+    if (all(box.half_extent > vec2f(0.0))) {
+      let disk = sqrt(0.5 * radius_sq);
+      let reach = sqrt(box.half_extent);
+      lo = max(lo, min(box.center - reach, center - disk));
+      hi = min(hi, max(box.center + reach, center + disk));
+    }
+  }
 
   // The normal faces the camera (per splat, from the centre); edge-on splats are dropped.
   var n = axes[2];
@@ -67,7 +102,7 @@ fn vs_main(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance
   n = select(n, -n, facing > 0.0);
 
   var out: VsOut;
-  out.position = quad_corner(vertex, center, radius);
+  out.position = quad_corner(vertex, 0.5 * (lo + hi), 0.5 * (hi - lo));
   out.t0 = t0;
   out.t1 = t1;
   out.t2 = t2;

@@ -19,8 +19,15 @@ export const MATERIAL_TARGETS: readonly GBufferTarget[] = ['base', 'normal', 'al
 export const COLOR_TARGETS: readonly GBufferTarget[] = ['base'];
 /** The reference's near cull: centres and hits nearer than this (view depth) are skipped. */
 export const SURFEL_NEAR = 0.2;
-/** Frame uniform: view_proj, view (2 × 64 B), camera (16 B), viewport + 1/far + focal (16 B). */
+/** Frame uniform: view_proj, view (2 × 64 B), camera + drawn count (16 B), viewport + 1/far + focal (16 B). */
 export const GBUFFER_FRAME_BYTES = 160;
+/**
+ * Splat quads per instance (gbuffer-common.wgsl's quad_vertex): one instance of 4 vertices per splat spends most of
+ * SwiftShader's vertex time on per-instance overhead. 128 quads = 512 vertices, indexable by u16.
+ */
+export const QUADS_PER_INSTANCE = 128;
+/** Two triangles per quad over its corners 0–3 (corner bits: x = bit 0, y = bit 1). */
+const QUAD_INDICES = Uint16Array.from({ length: QUADS_PER_INSTANCE * 6 }, (_, i) => 4 * Math.floor(i / 6) + [0, 1, 2, 2, 1, 3][i % 6]);
 
 export interface GBufferFrame {
   readonly viewProjection: Float32Array;
@@ -48,6 +55,7 @@ export class GBufferPass {
   private readonly splats: SplatBuffers;
   private readonly pipeline: GPURenderPipeline;
   private readonly frameBuffer: GPUBuffer;
+  private readonly quadIndices: GPUBuffer;
   private readonly bindGroup: GPUBindGroup;
 
   constructor(device: GPUDevice, splats: SplatBuffers) {
@@ -59,7 +67,7 @@ export class GBufferPass {
       ...SHADER_SOURCES,
       'render/gbuffer-sh-select.wgsl': splats.shDegree > 0 ? '#include "render/gbuffer-sh.wgsl"\n' : '#include "render/gbuffer-no-sh.wgsl"\n',
     };
-    const prelude = `${splatLayoutWgsl(splats.kind, splats.shDegree)}const SURFEL_NEAR: f32 = ${SURFEL_NEAR};\n`;
+    const prelude = `${splatLayoutWgsl(splats.kind, splats.shDegree)}const SURFEL_NEAR: f32 = ${SURFEL_NEAR};\nconst QUADS_PER_INSTANCE: u32 = ${QUADS_PER_INSTANCE}u;\n`;
     const shader = splats.kind === '3dgs' ? 'render/gbuffer-ewa.wgsl' : 'render/gbuffer-surfel.wgsl';
     const module = device.createShaderModule({ label: `GBufferPass.${splats.kind}.sh${splats.shDegree}`, code: composeWgsl(shader, sources, prelude) });
     this.pipeline = device.createRenderPipeline({
@@ -67,8 +75,10 @@ export class GBufferPass {
       layout: 'auto',
       vertex: { module, entryPoint: 'vs_main' },
       fragment: { module, entryPoint: material ? 'fs_material' : 'fs_color', targets: this.targets.map(() => ({ format: GBUFFER_FORMAT, blend: BLEND })) },
-      primitive: { topology: 'triangle-strip' },
+      primitive: { topology: 'triangle-list' },
     });
+    this.quadIndices = device.createBuffer({ label: 'GBufferPass.quadIndices', size: QUAD_INDICES.byteLength, usage: GPUBufferUsage.INDEX | GPUBufferUsage.COPY_DST });
+    device.queue.writeBuffer(this.quadIndices, 0, QUAD_INDICES);
     this.frameBuffer = device.createBuffer({ label: 'GBufferPass.frame', size: GBUFFER_FRAME_BYTES, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     const entries: GPUBindGroupEntry[] = [
       { binding: 0, resource: { buffer: splats.records } },
@@ -87,6 +97,7 @@ export class GBufferPass {
     u.set(frame.viewProjection, 0);
     u.set(frame.view, 16);
     u.set(frame.cameraPosition, 32);
+    new Uint32Array(u.buffer)[35] = this.splats.visibleCount;
     u.set([frame.width, frame.height, 1 / frame.depthFar, frame.focal], 36);
     this.device.queue.writeBuffer(this.frameBuffer, 0, u);
     const pass = encoder.beginRenderPass({
@@ -97,12 +108,14 @@ export class GBufferPass {
     if (this.splats.visibleCount > 0) {
       pass.setPipeline(this.pipeline);
       pass.setBindGroup(0, this.bindGroup);
-      pass.draw(4, this.splats.visibleCount);
+      pass.setIndexBuffer(this.quadIndices, 'uint16');
+      pass.drawIndexed(QUAD_INDICES.length, Math.ceil(this.splats.visibleCount / QUADS_PER_INSTANCE));
     }
     pass.end();
   }
 
   destroy(): void {
+    this.quadIndices.destroy();
     this.frameBuffer.destroy();
   }
 }
