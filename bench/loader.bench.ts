@@ -7,10 +7,16 @@ import { bytesPerSplat } from '../src/loader/splat-layout.ts';
 import type { SplatKind } from '../src/loader/splat-kind.ts';
 import type { SplatCloud } from '../src/loader/splat-cloud.ts';
 import { syntheticPly } from './lib/synthetic-ply.ts';
-import { fmt, spread, summarize, table, type Sample } from './lib/stats.ts';
+import { fmt, spread, summarize, table, timeRuns, type Sample } from './lib/stats.ts';
 import { createRequire } from 'node:module';
 import { dirname, join } from 'node:path';
 import { createChunkDataPool, materializeToDataTable, MemoryReadFileSystem, readFile } from '@playcanvas/splat-transform';
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { fileURLToPath } from 'node:url';
+import { build } from 'esbuild';
+import type { LoadMemory } from './lib/load-memory.ts';
 
 export interface LoaderBenchOptions {
   readonly splats: number;
@@ -35,6 +41,8 @@ interface ThroughputRow {
   reorderMs: Sample;
   totalMs: Sample;
   parsePackMBps: number;
+  /** One copy of the file's bytes (read + write), the same run: the memory-bandwidth floor no parser can beat. */
+  copyMBps: number;
   parsePackSplatsPerS: number;
   gpuBytesPerSplat: number;
   fileBytesPerSplat: number;
@@ -58,6 +66,7 @@ function measure(scene: string, bytes: Uint8Array, runs: number): ThroughputRow 
   }
   const c = cloud!;
   const parsePack = summarize(parse.map((p, i) => p + pack[i]));
+  const copy = timeRuns(() => void bytes.slice(), runs);
   return {
     scene,
     kind: c.kind,
@@ -68,6 +77,7 @@ function measure(scene: string, bytes: Uint8Array, runs: number): ThroughputRow 
     reorderMs: summarize(reorder),
     totalMs: summarize(total),
     parsePackMBps: bytes.length / 1e6 / (parsePack.median / 1000),
+    copyMBps: bytes.length / 1e6 / (copy.median / 1000),
     parsePackSplatsPerS: c.count / (parsePack.median / 1000),
     gpuBytesPerSplat: gpuBytes,
     fileBytesPerSplat: bytes.length / c.count,
@@ -189,15 +199,58 @@ async function peerParse(scene: string, bytes: Uint8Array, runs: number): Promis
   return { scene, splats, fileBytes: bytes.length, oursMs: summarize(ours), peerMs: note ? null : summarize(peer), peerNote: note };
 }
 
+interface MemoryRow {
+  scene: string;
+  splats: number;
+  fileBytes: number;
+  loader: string;
+  /** Median over the runs (fresh process each). */
+  peakBytes: number;
+  retainedBytes: number;
+  runs: number;
+}
+
+/**
+ * Peak resident memory added by one load, ours (parse + pack + Morton reorder, the worker's path) and the peer's
+ * reader, each in a fresh Node process running bench/lib/load-memory.ts bundled by esbuild (no module compilation
+ * before the load to inflate the peak). Median of `runs` processes per loader.
+ */
+async function loadMemory(files: { scene: string; path: string; fileBytes: number }[], runs: number): Promise<MemoryRow[]> {
+  const dir = mkdtempSync(join(tmpdir(), 'relight-load-memory-'));
+  try {
+    const script = join(dir, 'load-memory.mjs');
+    await build({ entryPoints: [fileURLToPath(new URL('./lib/load-memory.ts', import.meta.url))], bundle: true, platform: 'node', format: 'esm', outfile: script, logLevel: 'warning' });
+    const rows: MemoryRow[] = [];
+    for (const f of files) {
+      for (const loader of ['ours', 'splat-transform']) {
+        const samples: LoadMemory[] = [];
+        for (let r = 0; r < runs; r++) samples.push(JSON.parse(execFileSync(process.execPath, ['--expose-gc', script, loader, f.path], { encoding: 'utf8' })) as LoadMemory);
+        const med = (k: 'peakBytes' | 'retainedBytes') => summarize(samples.map((x) => x[k])).median;
+        rows.push({ scene: f.scene, splats: samples[0].splats, fileBytes: f.fileBytes, loader, peakBytes: med('peakBytes'), retainedBytes: med('retainedBytes'), runs });
+      }
+    }
+    return rows;
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+}
+
 export async function runLoaderBench(options: LoaderBenchOptions) {
   const rows: ThroughputRow[] = [];
   const peers: PeerRow[] = [];
   const kinds: SplatKind[] = ['ref-gaussian', '3dgs', '2dgs'];
   let refCloud: SplatCloud | null = null;
+  const memoryFiles: { scene: string; path: string; fileBytes: number }[] = [];
+  let memoryFile: string | null = null;
   for (const kind of kinds) {
     let bytes: Uint8Array | null = syntheticPly(kind, options.splats, 7);
     rows.push(measure(`synthetic ${kind} (SH3)`, bytes, options.runs));
-    if (kind === '3dgs') peers.push(await peerParse(`synthetic 3dgs (SH3)`, bytes, options.runs));
+    if (kind === '3dgs') {
+      peers.push(await peerParse(`synthetic 3dgs (SH3)`, bytes, options.runs));
+      memoryFile = join(mkdtempSync(join(tmpdir(), 'relight-bench-')), 'synthetic-3dgs.ply');
+      writeFileSync(memoryFile, bytes);
+      memoryFiles.push({ scene: 'synthetic 3dgs (SH3)', path: memoryFile, fileBytes: bytes.length });
+    }
     if (kind === 'ref-gaussian') refCloud = parseChunked(bytes);
     bytes = null;
   }
@@ -207,6 +260,13 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
     rows.push(measure('guitar.ply (real 3DGS)', guitar, Math.max(options.runs, 5)));
     peers.push(await peerParse('guitar.ply (real 3DGS)', guitar, Math.max(options.runs, 5)));
     guitarErrors = packingErrors(parseChunked(guitar));
+    memoryFiles.push({ scene: 'guitar.ply (real 3DGS)', path: options.guitarPath, fileBytes: guitar.length });
+  }
+  let memory: MemoryRow[];
+  try {
+    memory = await loadMemory(memoryFiles, 3);
+  } finally {
+    if (memoryFile) rmSync(dirname(memoryFile), { recursive: true, force: true });
   }
   const splatTransform = `@playcanvas/splat-transform ${peerVersion('@playcanvas/splat-transform')}`;
   const refErrors = packingErrors(refCloud!);
@@ -215,8 +275,8 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
     `### Parse + pack throughput (${options.runs} runs after one warm-up; median (min–max))`,
     '',
     table(
-      ['scene', 'splats', 'file MB', 'parse ms', 'pack ms', 'Morton reorder ms', 'parse+pack MB/s', 'parse+pack Msplats/s', 'file B/splat', 'GPU B/splat'],
-      rows.map((r) => [r.scene, r.splats, fmt(r.fileBytes / 1e6, 1), spread(r.parseMs, 1), spread(r.packMs, 1), spread(r.reorderMs, 1), fmt(r.parsePackMBps, 0), fmt(r.parsePackSplatsPerS / 1e6, 2), fmt(r.fileBytesPerSplat, 0), r.gpuBytesPerSplat]),
+      ['scene', 'splats', 'file MB', 'parse ms', 'pack ms', 'Morton reorder ms', 'parse+pack MB/s', 'copy floor MB/s', 'parse+pack Msplats/s', 'file B/splat', 'GPU B/splat'],
+      rows.map((r) => [r.scene, r.splats, fmt(r.fileBytes / 1e6, 1), spread(r.parseMs, 1), spread(r.packMs, 1), spread(r.reorderMs, 1), fmt(r.parsePackMBps, 0), fmt(r.copyMBps, 0), fmt(r.parsePackSplatsPerS / 1e6, 2), fmt(r.fileBytesPerSplat, 0), r.gpuBytesPerSplat]),
     ),
     '',
     `GPU bytes/splat without higher SH: ref-gaussian ${bytesPerSplat('ref-gaussian', 0)}, 3dgs ${bytesPerSplat('3dgs', 0)}, 2dgs ${bytesPerSplat('2dgs', 0)}; each SH degree-3 splat adds ${bytesPerSplat('3dgs', 3) - bytesPerSplat('3dgs', 0)}.`,
@@ -234,6 +294,16 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
       ]),
     ),
     '',
+    `### Memory during load, ours against ${splatTransform} (fresh process per load, median of ${memory[0]?.runs ?? 0})`,
+    '',
+    'Peak: the process\'s peak resident memory minus its resident memory just before the load (the file already in memory). ' +
+      'Retained: JS heap + ArrayBuffers still held after the load and a full GC (ours: the GPU-ready records and centres; the peer: its decoded columns).',
+    '',
+    table(
+      ['scene', 'file MB', 'loader', 'peak MB', 'peak B/splat', 'retained MB', 'retained B/splat'],
+      memory.map((m) => [m.scene, fmt(m.fileBytes / 1e6, 1), m.loader === 'ours' ? 'ours' : splatTransform, fmt(m.peakBytes / 1e6, 1), fmt(m.peakBytes / m.splats, 0), fmt(m.retainedBytes / 1e6, 1), fmt(m.retainedBytes / m.splats, 0)]),
+    ),
+    '',
     '### Packing error against float32 (synthetic Ref-Gaussian scene)',
     '',
     table(['attribute', 'encoding', 'max error', 'RMS error', 'unit'], refErrors.map((e) => [e.attribute, e.encoding, e.maxError.toExponential(2), e.rmsError.toExponential(2), e.unit])),
@@ -241,5 +311,5 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
       ? ['', '### Packing error on guitar.ply', '', table(['attribute', 'encoding', 'max error', 'RMS error', 'unit'], guitarErrors.map((e) => [e.attribute, e.encoding, e.maxError.toExponential(2), e.rmsError.toExponential(2), e.unit]))]
       : []),
   ].join('\n');
-  return { markdown, json: { throughput: rows, peers: { parse: { peer: splatTransform, rows: peers } }, packingError: { syntheticRefGaussian: refErrors, guitar: guitarErrors } } };
+  return { markdown, json: { throughput: rows, peers: { parse: { peer: splatTransform, rows: peers }, memory: { peer: splatTransform, rows: memory } }, packingError: { syntheticRefGaussian: refErrors, guitar: guitarErrors } } };
 }

@@ -10,6 +10,7 @@ import { dirname, join } from 'node:path';
 import { existsSync, readFileSync } from 'node:fs';
 import { pathToFileURL } from 'node:url';
 import { runSortImageBench, type OrderSource } from './sort-image.bench.ts';
+import { gs3dSorter } from './lib/gs3d-sorter.ts';
 
 export interface SortBenchOptions {
   readonly counts: readonly number[];
@@ -80,7 +81,24 @@ interface FakeWorkerScope {
 
 interface PeerSorter {
   readonly name: string;
+  /** The peer's own draw order: back to front, or near to far (reversed outside the timing, free for a renderer). */
+  readonly backToFront: boolean;
   sort(view: Float32Array): Uint32Array;
+}
+
+/** The projection the gaussian-splats-3d peer's view-projection uses (it sorts by clip-space depth). */
+const PEER_PROJECTION = mat4.perspective(new Float32Array(16), Math.PI / 4, 1, 0.1, 1000) as Float32Array;
+
+/** gaussian-splats-3d's WASM sort (bench/lib/gs3d-sorter.ts) behind the same interface, given view matrices. */
+async function gaussianSplats3dSorter(centers: Float32Array): Promise<PeerSorter | null> {
+  const peer = await gs3dSorter(centers);
+  if (!peer) return null;
+  const viewProjection = new Float32Array(16);
+  return {
+    name: peer.name,
+    backToFront: true,
+    sort: (view) => peer.sort(mat4.multiply(viewProjection, PEER_PROJECTION, view) as Float32Array),
+  };
 }
 
 /**
@@ -106,6 +124,7 @@ async function playcanvasSorter(centers: Float32Array): Promise<PeerSorter | nul
   const version = JSON.parse(readFileSync(join(dirname(require.resolve('playcanvas')), '..', 'package.json'), 'utf8')).version as string;
   return {
     name: `playcanvas ${version} SortWorker`,
+    backToFront: false,
     sort: (view) => {
       // Camera position and forward direction from the view matrix (camera looks down −Z).
       const forward = { x: -view[2], y: -view[6], z: -view[10] };
@@ -155,9 +174,10 @@ export async function runSortBench(options: SortBenchOptions) {
       const { indices } = sorter.sort(views[1], precision, out);
       rows.push({ splats: n, precision, ms: summarize(times), orderError: orderErrorFraction(centers, views[1], indices) });
     }
-    const peer = await playcanvasSorter(centers);
-    if (peer) {
-      // Alternate ours (precise) and the peer view by view, so both see the same machine.
+    for (const make of [playcanvasSorter, gaussianSplats3dSorter]) {
+      const peer = await make(centers);
+      if (!peer) continue;
+      // Alternate ours (precise and fast) and the peer view by view, so all see the same machine.
       const oursTimes: number[] = [], fastTimes: number[] = [], peerTimes: number[] = [];
       let peerOrder = new Uint32Array(0);
       views.forEach((view, i) => {
@@ -173,7 +193,7 @@ export async function runSortBench(options: SortBenchOptions) {
           peerTimes.push(t2 - t1);
           fastTimes.push(t3 - t2);
         }
-        if (i === 1) peerOrder = order.slice().reverse();
+        if (i === 1) peerOrder = peer.backToFront ? order.slice() : order.slice().reverse();
       });
       peerRows.push({ splats: n, peer: peer.name, ms: summarize(peerTimes), oursPreciseMs: summarize(oursTimes), oursFastMs: summarize(fastTimes), orderError: orderErrorFraction(centers, views[1], peerOrder) });
     }
@@ -184,7 +204,12 @@ export async function runSortBench(options: SortBenchOptions) {
     // Drawn back to front like ours: the peer's near-to-far order reversed, all splats (it culls nothing).
     return { name: peer.name, order: (view) => ({ indices: peer.sort(view).slice().reverse(), visible: centers.length / 3 }) };
   };
-  const image = await runSortImageBench(options.guitarPath, [playcanvasOrder]);
+  const gs3dOrder = async (centers: Float32Array): Promise<OrderSource | null> => {
+    const peer = await gaussianSplats3dSorter(centers);
+    if (!peer) return null;
+    return { name: peer.name, order: (view) => ({ indices: peer.sort(view), visible: centers.length / 3 }) };
+  };
+  const image = await runSortImageBench(options.guitarPath, [playcanvasOrder, gs3dOrder]);
   const markdown = [
     `### Depth sort: time against order error (one core, ${options.runs} views, median (min–max))`,
     '',
@@ -203,7 +228,7 @@ export async function runSortBench(options: SortBenchOptions) {
     ...(peerRows.length
       ? [
         '',
-        '### Against a peer (same centres and views, alternating view by view; median (min–max))',
+        '### Against the peers (same centres and views, alternating view by view; median (min–max))',
         '',
         table(
           ['splats', 'peer', 'peer ms', 'peer order error', 'ours fast ms (same loop)', 'peer ÷ ours fast', 'ours precise ms (same loop)', 'peer ÷ ours precise'],

@@ -50,17 +50,22 @@ fn fetch_splat(index: u32) -> Splat {
 
 // Quads are drawn QUADS_PER_INSTANCE to an instance from one shared index buffer (src/render/gbuffer-pass.ts), not
 // one 4-vertex instance per splat: per-instance overhead dominates tiny instances on some implementations
-// (SwiftShader: 1.4 s of vertex work for 91k splats). Splat slot and quad corner (0–3) of a vertex, and whether
-// the slot is past the drawn count (the last instance's tail).
+// (SwiftShader: 1.4 s of vertex work for 91k splats). A vertex's splat (its index from the order buffer), quad
+// corner (0–3), and whether its slot is past the drawn count (the last instance's tail: no splat).
 struct QuadVertex {
-  slot: u32,
+  index: u32,
   corner: u32,
   past_end: bool,
 }
 
 fn quad_vertex(vertex: u32, instance: u32) -> QuadVertex {
   let slot = instance * QUADS_PER_INSTANCE + vertex / 4u;
-  return QuadVertex(slot, vertex & 3u, slot >= bitcast<u32>(frame.camera.w));
+  let past_end = slot >= bitcast<u32>(frame.camera.w);
+  var index = 0u;
+  if (!past_end) {
+    index = order[slot];
+  }
+  return QuadVertex(index, vertex & 3u, past_end);
 }
 
 // The SH colour seen from the camera (degree as the scene has), clamped at 0 as the reference does.

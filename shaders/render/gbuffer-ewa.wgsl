@@ -38,8 +38,7 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32, @builtin(instance_index) in
   if (quad.past_end) {
     return culled();
   }
-  let vertex = quad.corner;
-  let index = order[quad.slot];
+  let index = quad.index;
   let s = fetch_splat(index);
   let t = (frame.view * vec4f(s.position, 1.0)).xyz;
   let depth = -t.z;
@@ -85,7 +84,7 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32, @builtin(instance_index) in
   let v2 = vec2f(-v1.y, v1.x);
 
   var out: VsOut;
-  out.position = oriented_quad_corner(vertex, center, v1 * sqrt(radius_sq * lambda1), v2 * sqrt(radius_sq * lambda2));
+  out.position = oriented_quad_corner(quad.corner, center, v1 * sqrt(radius_sq * lambda1), v2 * sqrt(radius_sq * lambda2));
   out.conic = vec3f(cov.z, -cov.y, cov.x) / det;
   out.center_opacity = vec3f(center, s.opacity);
   out.base = splat_base_color(index, s);

@@ -51,8 +51,7 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32, @builtin(instance_index) in
   if (quad.past_end) {
     return culled();
   }
-  let vertex = quad.corner;
-  let index = order[quad.slot];
+  let index = quad.index;
   let s = fetch_splat(index);
   let view_depth = -(frame.view * vec4f(s.position, 1.0)).z;
   if (!(view_depth > SURFEL_NEAR)) {
@@ -102,7 +101,7 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32, @builtin(instance_index) in
   n = select(n, -n, facing > 0.0);
 
   var out: VsOut;
-  out.position = quad_corner(vertex, 0.5 * (lo + hi), 0.5 * (hi - lo));
+  out.position = quad_corner(quad.corner, 0.5 * (lo + hi), 0.5 * (hi - lo));
   out.t0 = t0;
   out.t1 = t1;
   out.t2 = t2;

@@ -89,7 +89,8 @@ export interface IblReport {
 
 const median = (xs: number[]) => [...xs].sort((a, b) => a - b)[Math.floor((xs.length - 1) / 2)];
 
-function relRmse(pairs: readonly (readonly [ArrayLike<number>, ArrayLike<number>])[]): number {
+/** Relative RMSE sqrt(Σ|got − want|² / Σ|want|²) over RGB pairs: the IBL report's error measure (also the PMREM peer's). */
+export function relRmse(pairs: readonly (readonly [ArrayLike<number>, ArrayLike<number>])[]): number {
   let num = 0, den = 0;
   for (const [got, want] of pairs) {
     for (let c = 0; c < 3; c++) {

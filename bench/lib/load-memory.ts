@@ -1,0 +1,63 @@
+// Child process of the loader bench's memory table: loads one PLY file with one loader and prints, as JSON, how
+// much resident memory the load added at its peak and what stays once the result is held and garbage collected.
+// The loader bench bundles it with esbuild and runs `node --expose-gc <bundle> <ours|splat-transform> <file.ply>`:
+// a fresh process per load, with no module compilation before it, so the process's peak resident memory (maxRSS)
+// is the load's own and one loader's garbage cannot count against the other.
+import { readFileSync } from 'node:fs';
+import { PlyStreamParser } from '../../src/loader/ply-parser.ts';
+import { packSplats } from '../../src/loader/splat-packing.ts';
+import { mortonReorder } from '../../src/loader/morton-reorder.ts';
+import { createChunkDataPool, materializeToDataTable, MemoryReadFileSystem, readFile } from '@playcanvas/splat-transform';
+
+export interface LoadMemory {
+  /** The process's peak resident memory minus its resident memory just before the load (bytes). */
+  peakBytes: number;
+  /** JS heap + ArrayBuffers after the load with its result held and a full GC, minus before (bytes). */
+  retainedBytes: number;
+  splats: number;
+}
+
+const jsBytes = (): number => {
+  const m = process.memoryUsage();
+  return m.heapUsed + m.arrayBuffers;
+};
+
+const [loader, file] = process.argv.slice(2);
+const gc = (globalThis as { gc?: () => void }).gc;
+if (!gc || !loader || !file) {
+  process.stderr.write('usage: node --expose-gc <bundled load-memory.mjs> <ours|splat-transform> <file.ply>\n');
+  process.exit(2);
+}
+const bytes = new Uint8Array(readFileSync(file));
+gc();
+gc();
+const before = process.memoryUsage.rss(), jsBefore = jsBytes();
+if (process.resourceUsage().maxRSS * 1024 > before + (8 << 20)) process.stderr.write('load-memory: start-up peaked above the baseline; run the bundled script, not through tsx\n');
+let held: unknown, splats = 0;
+if (loader === 'ours') {
+  // What the loader worker does: parse 1 MiB chunks as they arrive, pack the GPU records, Morton-reorder them.
+  const parser = new PlyStreamParser({ totalBytes: bytes.length });
+  for (let i = 0; i < bytes.length && !parser.done; i += 1 << 20) parser.push(bytes.subarray(i, Math.min(bytes.length, i + (1 << 20))));
+  const cloud = parser.finish().cloud;
+  held = mortonReorder(packSplats(cloud));
+  splats = cloud.count;
+} else if (loader === 'splat-transform') {
+  const fs = new MemoryReadFileSystem();
+  fs.set('scene.ply', bytes);
+  const [source] = await readFile({ filename: 'scene.ply', inputFormat: 'ply', fileSystem: fs });
+  const table = await materializeToDataTable(source, createChunkDataPool());
+  held = table;
+  splats = table.numRows;
+} else {
+  process.stderr.write(`unknown loader ${loader}\n`);
+  process.exit(2);
+}
+const peakBytes = process.resourceUsage().maxRSS * 1024 - before;
+// ArrayBuffer backing stores are freed after the GC that finds them dead; a second GC after a turn catches the rest.
+gc();
+await new Promise((r) => setTimeout(r, 10));
+gc();
+const retainedBytes = jsBytes() - jsBefore;
+const result: LoadMemory = { peakBytes, retainedBytes, splats };
+process.stdout.write(JSON.stringify(result) + '\n');
+void held;
