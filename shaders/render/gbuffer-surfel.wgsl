@@ -23,6 +23,8 @@ struct VsOut {
   // x: reflectance, y: roughness.
   @location(6) @interpolate(flat) material: vec2f,
   @location(7) @interpolate(flat) albedo: vec3f,
+  // The pixel box the reference evaluates (lo.xy, hi.xy): a projected-square quad may reach past it.
+  @location(8) @interpolate(flat) box: vec4f,
 }
 
 fn culled() -> VsOut {
@@ -102,6 +104,35 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32, @builtin(instance_index) in
 
   var out: VsOut;
   out.position = quad_corner(quad.corner, 0.5 * (lo + hi), 0.5 * (hi - lo));
+  // Tighter still, for a splat seen at an angle: the splat-local square |u|, |v| ≤ k (k² = radius_sq) projected
+  // through M holds the projected circle u² + v² ≤ k² (a homography keeps the inscribed conic inscribed), so its four
+  // corners make the quad, where all four lie in front of the camera and the quadrilateral also holds the low-pass
+  // disk; otherwise the box above. Fragments outside the box are discarded (`intersect`), as the reference never
+  // evaluates them (where its compute_aabb box degenerates, the square could otherwise draw more).
+  let k = sqrt(radius_sq);
+  let w = vec4f(dot(t2, vec3f(-k, -k, 1.0)), dot(t2, vec3f(k, -k, 1.0)), dot(t2, vec3f(-k, k, 1.0)), dot(t2, vec3f(k, k, 1.0)));
+  if (all(w > vec4f(1e-6 * abs(t2.z)))) {
+    let p0 = vec2f(dot(t0, vec3f(-k, -k, 1.0)), dot(t1, vec3f(-k, -k, 1.0))) / w.x;
+    let p1 = vec2f(dot(t0, vec3f(k, -k, 1.0)), dot(t1, vec3f(k, -k, 1.0))) / w.y;
+    let p2 = vec2f(dot(t0, vec3f(-k, k, 1.0)), dot(t1, vec3f(-k, k, 1.0))) / w.z;
+    let p3 = vec2f(dot(t0, vec3f(k, k, 1.0)), dot(t1, vec3f(k, k, 1.0))) / w.w;
+    // The disk of radius √(k²/2) px about the low-pass centre must lie inside every edge (0→1→3→2, either winding).
+    let disk = sqrt(0.5 * radius_sq);
+    let e = array<vec4f, 4>(vec4f(p0, p1), vec4f(p1, p3), vec4f(p3, p2), vec4f(p2, p0));
+    var inside_min = 1e30;
+    var inside_max = -1e30;
+    for (var i = 0u; i < 4u; i++) {
+      let d = e[i].zw - e[i].xy;
+      let side = (d.x * (center.y - e[i].y) - d.y * (center.x - e[i].x)) / max(length(d), 1e-20);
+      inside_min = min(inside_min, side);
+      inside_max = max(inside_max, side);
+    }
+    if (inside_min >= disk || inside_max <= -disk) {
+      let corners = array<vec2f, 4>(p0, p1, p2, p3);
+      out.position = pixel_to_clip(corners[quad.corner]);
+    }
+  }
+  out.box = vec4f(lo, hi);
   out.t0 = t0;
   out.t1 = t1;
   out.t2 = t2;
@@ -125,7 +156,7 @@ fn intersect(in: VsOut) -> Hit {
   let l = pixel.y * in.t2 - in.t1;
   let p = cross(k, l);
   var hit = Hit(0.0, 0.0);
-  if (p.z == 0.0) {
+  if (p.z == 0.0 || any(pixel < in.box.xy) || any(pixel > in.box.zw)) {
     return hit;
   }
   let uv = p.xy / p.z;

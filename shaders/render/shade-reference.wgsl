@@ -32,8 +32,13 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
   let nov = geometry.nov;
   let r = geometry.reflected;
   let env = mat3x3f(u.env_x.xyz, u.env_y.xyz, u.env_z.xyz);
-  let light = sample_reference_env(env_levels, env * r, rough);
-  let fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;
+  // Where no splat drew (α = 0) the object term is 0: the environment and LUT are not read, except by the env view.
+  var light = vec3f(0.0);
+  var fg = vec2f(0.0);
+  if (alpha > 0.0 || VIEW == VIEW_ENV_AT_R) {
+    light = sample_reference_env(env_levels, env * r, rough);
+    fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;
+  }
   let spec_weight = (0.04 * (1.0 - refl) + albedo * refl) * fg.x + fg.y;
   let bg = background_color(-w_o, env) * u.background.w;
   var color = (1.0 - refl) * base.rgb + light * alpha * spec_weight + bg * (1.0 - alpha);

@@ -83,8 +83,14 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
   let w_o = -camera_pixel_ray(frag.xy, u.viewport.xy, u.viewport.z, camera);
   let geo = surfel_shading_geometry(normal_sum, alpha, w_o);
   let env = mat3x3f(u.env_x.xyz, u.env_y.xyz, u.env_z.xyz);
-  let light = u.light.y * sample_studio_env(env_levels, env * geo.reflected, rough, u.light.z);
-  let fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(geo.nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;
+  // Where no splat drew (α = 0) the object term is 0: the environment and LUT are not read (most of a product
+  // shot's pixels), except by the env view, which shows the lookup everywhere.
+  var light = vec3f(0.0);
+  var fg = vec2f(0.0);
+  if (alpha > 0.0 || VIEW == VIEW_ENV_AT_R) {
+    light = u.light.y * sample_studio_env(env_levels, env * geo.reflected, rough, u.light.z);
+    fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(geo.nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;
+  }
   let base_lin = alpha * srgb_to_linear(max(base.rgb, vec3f(0.0)) * inv_alpha);
   let albedo_lin = alpha * srgb_to_linear(max(albedo, vec3f(0.0)) * inv_alpha);
   let spec_weight = (0.04 * (1.0 - refl) + albedo_lin * refl) * fg.x + fg.y;

@@ -219,7 +219,7 @@ describe('<relight-viewer> on the demo product page', () => {
   it('auto-rotate turns the camera, and stops under prefers-reduced-motion', async () => {
     const opened = await productPage({ mode: 'reference', src: 'scenes/spheres.ply' }, { width: 320, height: 240 });
     // Frames on SwiftShader can take longer than the per-frame step cap (0.1 s), so the turn is awaited, not timed:
-    // it must start, and never run faster than 30°/s of wall time.
+    // it must start, and never run faster than 30°/s of wall time (plus one capped step).
     const turn = async (reduce: boolean) => {
       await opened.page.emulateMedia({ reducedMotion: reduce ? 'reduce' : 'no-preference' });
       return opened.page.evaluate(async (reduce) => {
@@ -240,7 +240,8 @@ describe('<relight-viewer> on the demo product page', () => {
       `${normal.dt.toFixed(3)} rad in ${normal.seconds.toFixed(1)} s without`);
     expect(reduced.dt).toBe(0);
     expect(normal.dt).toBeGreaterThan(0.05);
-    expect(normal.dt).toBeLessThanOrEqual((normal.seconds * 30 * Math.PI) / 180 + 1e-6);
+    // The first frame's step may cover up to the 0.1 s cap of time before the attribute was set.
+    expect(normal.dt).toBeLessThanOrEqual(((normal.seconds + 0.1) * 30 * Math.PI) / 180 + 1e-6);
     await opened.page.close();
   }, 300_000);
 
