@@ -19,6 +19,10 @@ export interface DrawBenchOptions {
 
 const RENDERERS: readonly DrawRenderer[] = ['playcanvas', 'ours colour', 'ours relit studio', 'ours relit reference'];
 
+function sceneBytes(setup: DrawSetupResult, r: DrawRenderer): number {
+  return r === 'playcanvas' ? setup.sceneGpuBytes.playcanvas : r === 'ours colour' ? setup.sceneGpuBytes.oursColour : setup.sceneGpuBytes.oursRelit;
+}
+
 interface Row {
   renderer: DrawRenderer;
   frameMs: Sample;
@@ -64,7 +68,14 @@ export async function runDrawBench(o: DrawBenchOptions): Promise<{ markdown: str
     const markdown = `guitar.ply (${setup.splats.toLocaleString('en')} splats, ${setup.visible.toLocaleString('en')} in front of the camera) at ${o.width}×${o.height} in headless Chromium ` +
       `(adapter: ${setup.adapter}); PlayCanvas ${setup.playcanvas.version} (${setup.playcanvas.deviceType}, unified gsplat: ${setup.playcanvas.unified}). ` +
       `Wall ms from a frame's first command to onSubmittedWorkDone, median (min–max) of ${o.frames} rounds; the ratio is per round.\n\n` +
-      table(['renderer', 'frame ms', '× PlayCanvas'], rows.map((r) => [r.renderer, spread(r.frameMs), r.overPlayCanvas ? `${fmt(r.overPlayCanvas.median)} (${fmt(r.overPlayCanvas.min)}–${fmt(r.overPlayCanvas.max)})` : '1']));
+      table(['renderer', 'frame ms', '× PlayCanvas', 'scene GPU B/splat'], rows.map((r) => [
+        r.renderer, spread(r.frameMs), r.overPlayCanvas ? `${fmt(r.overPlayCanvas.median)} (${fmt(r.overPlayCanvas.min)}–${fmt(r.overPlayCanvas.max)})` : '1',
+        fmt(sceneBytes(setup, r.renderer) / setup.splats, 1),
+      ])) +
+      '\n\nScene GPU bytes: buffers and textures each device holds for the splats (counted by wrapping createBuffer/createTexture), ' +
+      'ours the uploaded records, SH and order; PlayCanvas everything loading and drawing the splats added after an empty frame. ' +
+      'Frame targets are not included (ours: 36 B/pixel relit, 12 B/pixel colour).' +
+      (setup.unknownFormats.length ? ` Formats counted as 4 B/texel: ${setup.unknownFormats.join(', ')}.` : '');
     return { markdown, json: { scene: 'guitar.ply', width: o.width, height: o.height, ...setup, rows } };
   } finally {
     await session.close();

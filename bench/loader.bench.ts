@@ -206,7 +206,6 @@ interface MemoryRow {
   loader: string;
   /** Median over the runs (fresh process each). */
   peakBytes: number;
-  retainedBytes: number;
   runs: number;
 }
 
@@ -225,8 +224,7 @@ async function loadMemory(files: { scene: string; path: string; fileBytes: numbe
       for (const loader of ['ours', 'splat-transform']) {
         const samples: LoadMemory[] = [];
         for (let r = 0; r < runs; r++) samples.push(JSON.parse(execFileSync(process.execPath, ['--expose-gc', script, loader, f.path], { encoding: 'utf8' })) as LoadMemory);
-        const med = (k: 'peakBytes' | 'retainedBytes') => summarize(samples.map((x) => x[k])).median;
-        rows.push({ scene: f.scene, splats: samples[0].splats, fileBytes: f.fileBytes, loader, peakBytes: med('peakBytes'), retainedBytes: med('retainedBytes'), runs });
+        rows.push({ scene: f.scene, splats: samples[0].splats, fileBytes: f.fileBytes, loader, peakBytes: summarize(samples.map((x) => x.peakBytes)).median, runs });
       }
     }
     return rows;
@@ -296,12 +294,12 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
     '',
     `### Memory during load, ours against ${splatTransform} (fresh process per load, median of ${memory[0]?.runs ?? 0})`,
     '',
-    'Peak: the process\'s peak resident memory minus its resident memory just before the load (the file already in memory). ' +
-      'Retained: JS heap + ArrayBuffers still held after the load and a full GC (ours: the GPU-ready records and centres; the peer: its decoded columns).',
+    'Peak: the process\'s resident high-water mark (VmHWM) minus its resident memory just before the load (the file already in memory): ' +
+      'JS heap, ArrayBuffers and everything else the load touched.',
     '',
     table(
-      ['scene', 'file MB', 'loader', 'peak MB', 'peak B/splat', 'retained MB', 'retained B/splat'],
-      memory.map((m) => [m.scene, fmt(m.fileBytes / 1e6, 1), m.loader === 'ours' ? 'ours' : splatTransform, fmt(m.peakBytes / 1e6, 1), fmt(m.peakBytes / m.splats, 0), fmt(m.retainedBytes / 1e6, 1), fmt(m.retainedBytes / m.splats, 0)]),
+      ['scene', 'file MB', 'loader', 'peak MB', 'peak B/splat'],
+      memory.map((m) => [m.scene, fmt(m.fileBytes / 1e6, 1), m.loader === 'ours' ? 'ours' : splatTransform, fmt(m.peakBytes / 1e6, 1), fmt(m.peakBytes / m.splats, 0)]),
     ),
     '',
     '### Packing error against float32 (synthetic Ref-Gaussian scene)',

@@ -1,9 +1,17 @@
 // Child process of the loader bench's memory table: loads one PLY file with one loader and prints, as JSON, how
-// much resident memory the load added at its peak and what stays once the result is held and garbage collected.
+// much resident memory the load added at its peak.
 // The loader bench bundles it with esbuild and runs `node --expose-gc <bundle> <ours|splat-transform> <file.ply>`:
-// a fresh process per load, with no module compilation before it, so the process's peak resident memory (maxRSS)
-// is the load's own and one loader's garbage cannot count against the other.
+// a fresh process per load, with no module compilation before it, so the process's peak resident memory (VmHWM,
+// the high-water mark of this process image: getrusage's maxRSS would carry the parent's over exec) is the load's
+// own and one loader's garbage cannot count against the other.
 import { readFileSync } from 'node:fs';
+
+/** Peak resident bytes of this process since exec (Linux /proc/self/status VmHWM). */
+function residentPeak(): number {
+  const kb = /VmHWM:\s+(\d+) kB/.exec(readFileSync('/proc/self/status', 'utf8'))?.[1];
+  if (!kb) throw new Error('load-memory: no VmHWM in /proc/self/status (Linux only)');
+  return Number(kb) * 1024;
+}
 import { PlyStreamParser } from '../../src/loader/ply-parser.ts';
 import { packSplats } from '../../src/loader/splat-packing.ts';
 import { mortonReorder } from '../../src/loader/morton-reorder.ts';
@@ -12,15 +20,8 @@ import { createChunkDataPool, materializeToDataTable, MemoryReadFileSystem, read
 export interface LoadMemory {
   /** The process's peak resident memory minus its resident memory just before the load (bytes). */
   peakBytes: number;
-  /** JS heap + ArrayBuffers after the load with its result held and a full GC, minus before (bytes). */
-  retainedBytes: number;
   splats: number;
 }
-
-const jsBytes = (): number => {
-  const m = process.memoryUsage();
-  return m.heapUsed + m.arrayBuffers;
-};
 
 const [loader, file] = process.argv.slice(2);
 const gc = (globalThis as { gc?: () => void }).gc;
@@ -31,8 +32,8 @@ if (!gc || !loader || !file) {
 const bytes = new Uint8Array(readFileSync(file));
 gc();
 gc();
-const before = process.memoryUsage.rss(), jsBefore = jsBytes();
-if (process.resourceUsage().maxRSS * 1024 > before + (8 << 20)) process.stderr.write('load-memory: start-up peaked above the baseline; run the bundled script, not through tsx\n');
+const before = process.memoryUsage.rss();
+if (residentPeak() > before + (8 << 20)) process.stderr.write('load-memory: start-up peaked above the baseline; run the bundled script, not through tsx\n');
 let held: unknown, splats = 0;
 if (loader === 'ours') {
   // What the loader worker does: parse 1 MiB chunks as they arrive, pack the GPU records, Morton-reorder them.
@@ -52,12 +53,7 @@ if (loader === 'ours') {
   process.stderr.write(`unknown loader ${loader}\n`);
   process.exit(2);
 }
-const peakBytes = process.resourceUsage().maxRSS * 1024 - before;
-// ArrayBuffer backing stores are freed after the GC that finds them dead; a second GC after a turn catches the rest.
-gc();
-await new Promise((r) => setTimeout(r, 10));
-gc();
-const retainedBytes = jsBytes() - jsBefore;
-const result: LoadMemory = { peakBytes, retainedBytes, splats };
+const peakBytes = residentPeak() - before;
+const result: LoadMemory = { peakBytes, splats };
 process.stdout.write(JSON.stringify(result) + '\n');
 void held;

@@ -15,6 +15,9 @@ import { buildEnvironmentMaps } from '../../src/ibl/environment.ts';
 import type { ShadingMode } from '../../src/ibl/environment.ts';
 import { safariLikeDeviceDescriptor } from '../../src/gpu/safari-like.ts';
 import { surfelsFrom3dgs } from '../lib/surfels-from-3dgs.ts';
+import { installGpuByteCounter, liveGpuBytes, unknownFormats } from './gpu-bytes.ts';
+
+installGpuByteCounter();
 
 export type DrawRenderer = 'ours colour' | 'ours relit studio' | 'ours relit reference' | 'playcanvas';
 
@@ -30,6 +33,13 @@ export interface DrawSetupResult {
   readonly visible: number;
   readonly adapter: string;
   readonly playcanvas: { version: string; unified: boolean; deviceType: string };
+  /**
+   * GPU bytes the scene added on each device (buffers + textures created and not destroyed): ours, the uploaded
+   * splats (records, SH, order); PlayCanvas, everything loading and drawing the splats added after an empty frame
+   * (its splat textures, sort and work buffers), so neither counts the canvas or frame targets.
+   */
+  readonly sceneGpuBytes: { oursColour: number; oursRelit: number; playcanvas: number };
+  readonly unknownFormats: string[];
 }
 
 export interface DrawBenchApi {
@@ -57,7 +67,7 @@ async function ourDevice(): Promise<{ device: GPUDevice; adapter: string }> {
   return { device: await adapter.requestDevice(safariLikeDeviceDescriptor('draw bench')), adapter: `${info.vendor} ${info.architecture} ${info.device} ${info.description}`.trim() };
 }
 
-async function setupPlayCanvas(s: DrawSetup, canvas: HTMLCanvasElement): Promise<{ unified: boolean; deviceType: string }> {
+async function setupPlayCanvas(s: DrawSetup, canvas: HTMLCanvasElement): Promise<{ unified: boolean; deviceType: string; sceneBytes: number }> {
   canvas.width = s.width;
   canvas.height = s.height;
   canvas.style.width = `${s.width}px`;
@@ -71,6 +81,12 @@ async function setupPlayCanvas(s: DrawSetup, canvas: HTMLCanvasElement): Promise
   camera.setPosition(...(s.camera.eye as [number, number, number]));
   camera.lookAt(new pc.Vec3(...(s.camera.target as [number, number, number])), new pc.Vec3(...(s.camera.up as [number, number, number])));
   app.root.addChild(camera);
+  const device = (graphicsDevice as unknown as { wgpu: GPUDevice }).wgpu;
+  // An empty frame first: what it allocates (frame targets, default resources) is not the scene's.
+  app.update(0);
+  app.render();
+  await device.queue.onSubmittedWorkDone();
+  const emptyBytes = liveGpuBytes(device);
   const asset = new pc.Asset('scene', 'gsplat', { url: s.scene });
   app.assets.add(asset);
   await new Promise<void>((resolve, reject) => {
@@ -83,7 +99,6 @@ async function setupPlayCanvas(s: DrawSetup, canvas: HTMLCanvasElement): Promise
   app.root.addChild(entity);
   // Not app.start(): frames are driven one by one below. The release build reports no sort event, so draw until the
   // picture is not blank and has stayed the same for three frames (its sort worker has answered and nothing moves).
-  const device = (graphicsDevice as unknown as { wgpu: GPUDevice }).wgpu;
   const probe = new OffscreenCanvas(s.width, s.height).getContext('2d', { willReadFrequently: true })!;
   let last = '', same = 0;
   for (let i = 0; i < 400 && same < 3; i++) {
@@ -104,7 +119,7 @@ async function setupPlayCanvas(s: DrawSetup, canvas: HTMLCanvasElement): Promise
   }
   if (same < 3) throw new Error('PlayCanvas never drew a settled, non-blank frame');
   playcanvas = { app, device };
-  return { unified: (entity.gsplat as unknown as { unified: boolean }).unified, deviceType: graphicsDevice.deviceType };
+  return { unified: (entity.gsplat as unknown as { unified: boolean }).unified, deviceType: graphicsDevice.deviceType, sceneBytes: liveGpuBytes(device) - emptyBytes };
 }
 
 async function environment(device: GPUDevice, mode: ShadingMode) {
@@ -126,8 +141,11 @@ window.drawBench = {
     context.configure({ device, format, alphaMode: 'opaque' });
     const cloud: SplatCloud = parsePly(new Uint8Array(await (await fetch(s.scene)).arrayBuffer())).cloud;
     const camera: PinholeCamera = { ...s.camera, width: s.width, height: s.height };
+    const bytes0 = liveGpuBytes(device);
     const colour = uploadSortedScene(device, cloud, camera);
+    const bytes1 = liveGpuBytes(device);
     const surfels = uploadSortedScene(device, surfelsFrom3dgs(cloud, { reflectance: 0.3, roughness: 0.4 }), camera);
+    const bytes2 = liveGpuBytes(device);
     const renderers = new Map<DrawRenderer, SplatRenderer>([
       ['ours colour', new ColorRenderer(device, colour.splats, format, { sky: null })],
       ['ours relit studio', new RelitRenderer(device, surfels.splats, await environment(device, 'studio'), format)],
@@ -135,8 +153,11 @@ window.drawBench = {
     ]);
     await device.queue.onSubmittedWorkDone();
     ours = { device, context, renderers, camera };
-    const pcInfo = await setupPlayCanvas(s, document.getElementById('playcanvas') as HTMLCanvasElement);
-    return { splats: cloud.count, visible: colour.visible, adapter, playcanvas: { version: pc.version, ...pcInfo } };
+    const { sceneBytes, ...pcInfo } = await setupPlayCanvas(s, document.getElementById('playcanvas') as HTMLCanvasElement);
+    return {
+      splats: cloud.count, visible: colour.visible, adapter, playcanvas: { version: pc.version, ...pcInfo },
+      sceneGpuBytes: { oursColour: bytes1 - bytes0, oursRelit: bytes2 - bytes1, playcanvas: sceneBytes }, unknownFormats: [...unknownFormats],
+    };
   },
 
   async frame(which) {
