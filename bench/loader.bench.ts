@@ -1,6 +1,6 @@
 // Parse + pack throughput of the PLY path, GPU bytes per splat, and the error the packing introduces.
 import { readFileSync, existsSync } from 'node:fs';
-import { PlyStreamParser } from '../src/loader/ply-parser.ts';
+import { parseChunked } from './lib/parse-chunked.ts';
 import { packSplats, quaternionNormal, unpackSplat } from '../src/loader/splat-packing.ts';
 import { mortonReorder } from '../src/loader/morton-reorder.ts';
 import { bytesPerSplat } from '../src/loader/splat-layout.ts';
@@ -22,13 +22,6 @@ export interface LoaderBenchOptions {
   readonly splats: number;
   readonly runs: number;
   readonly guitarPath: string;
-}
-
-function parseChunked(bytes: Uint8Array): SplatCloud {
-  // 1 MiB chunks, as the worker receives them from fetch.
-  const parser = new PlyStreamParser({ totalBytes: bytes.length });
-  for (let i = 0; i < bytes.length && !parser.done; i += 1 << 20) parser.push(bytes.subarray(i, Math.min(bytes.length, i + (1 << 20))));
-  return parser.finish().cloud;
 }
 
 interface ThroughputRow {

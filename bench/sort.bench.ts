@@ -141,6 +141,21 @@ async function playcanvasSorter(centers: Float32Array): Promise<PeerSorter | nul
   };
 }
 
+/** A peer's sort as an order source for the image bench: drawn back to front like ours, all splats (peers cull nothing). */
+function peerOrder(make: (centers: Float32Array) => Promise<PeerSorter | null>) {
+  return async (centers: Float32Array): Promise<OrderSource | null> => {
+    const peer = await make(centers);
+    if (!peer) return null;
+    return {
+      name: peer.name,
+      order: (view: Float32Array) => {
+        const order = peer.sort(view);
+        return { indices: peer.backToFront ? order : order.slice().reverse(), visible: centers.length / 3 };
+      },
+    };
+  };
+}
+
 interface PeerSortRow {
   splats: number;
   peer: string;
@@ -198,18 +213,7 @@ export async function runSortBench(options: SortBenchOptions) {
       peerRows.push({ splats: n, peer: peer.name, ms: summarize(peerTimes), oursPreciseMs: summarize(oursTimes), oursFastMs: summarize(fastTimes), orderError: orderErrorFraction(centers, views[1], peerOrder) });
     }
   }
-  const playcanvasOrder = async (centers: Float32Array): Promise<OrderSource | null> => {
-    const peer = await playcanvasSorter(centers);
-    if (!peer) return null;
-    // Drawn back to front like ours: the peer's near-to-far order reversed, all splats (it culls nothing).
-    return { name: peer.name, order: (view) => ({ indices: peer.sort(view).slice().reverse(), visible: centers.length / 3 }) };
-  };
-  const gs3dOrder = async (centers: Float32Array): Promise<OrderSource | null> => {
-    const peer = await gaussianSplats3dSorter(centers);
-    if (!peer) return null;
-    return { name: peer.name, order: (view) => ({ indices: peer.sort(view), visible: centers.length / 3 }) };
-  };
-  const image = await runSortImageBench(options.guitarPath, [playcanvasOrder, gs3dOrder]);
+  const image = await runSortImageBench(options.guitarPath, [peerOrder(playcanvasSorter), peerOrder(gaussianSplats3dSorter)]);
   const markdown = [
     `### Depth sort: time against order error (one core, ${options.runs} views, median (min–max))`,
     '',

@@ -12,7 +12,7 @@ function residentPeak(): number {
   if (!kb) throw new Error('load-memory: no VmHWM in /proc/self/status (Linux only)');
   return Number(kb) * 1024;
 }
-import { PlyStreamParser } from '../../src/loader/ply-parser.ts';
+import { parseChunked } from './parse-chunked.ts';
 import { packSplats } from '../../src/loader/splat-packing.ts';
 import { mortonReorder } from '../../src/loader/morton-reorder.ts';
 import { createChunkDataPool, materializeToDataTable, MemoryReadFileSystem, readFile } from '@playcanvas/splat-transform';
@@ -37,9 +37,7 @@ if (residentPeak() > before + (8 << 20)) process.stderr.write('load-memory: star
 let held: unknown, splats = 0;
 if (loader === 'ours') {
   // What the loader worker does: parse 1 MiB chunks as they arrive, pack the GPU records, Morton-reorder them.
-  const parser = new PlyStreamParser({ totalBytes: bytes.length });
-  for (let i = 0; i < bytes.length && !parser.done; i += 1 << 20) parser.push(bytes.subarray(i, Math.min(bytes.length, i + (1 << 20))));
-  const cloud = parser.finish().cloud;
+  const cloud = parseChunked(bytes);
   held = mortonReorder(packSplats(cloud));
   splats = cloud.count;
 } else if (loader === 'splat-transform') {

@@ -29,21 +29,9 @@ fn clip_to_pixel(c: vec4f) -> vec3f {
 const CULLED_POSITION = vec4f(2.0, 2.0, 2.0, 1.0);
 
 fn fetch_splat(index: u32) -> Splat {
-  // Word by word at constant indices (RECORD_WORDS is a constant, so the guards fold away): a loop filling a local
-  // array makes some compilers keep the array in memory.
-  let base = index * RECORD_WORDS;
   var w: array<u32, MAX_RECORD_WORDS>;
-  w[0] = records[base];
-  w[1] = records[base + 1u];
-  w[2] = records[base + 2u];
-  w[3] = records[base + 3u];
-  w[4] = records[base + 4u];
-  w[5] = records[base + 5u];
-  if (RECORD_WORDS > 6u) {
-    w[6] = records[base + 6u];
-  }
-  if (RECORD_WORDS > 7u) {
-    w[7] = records[base + 7u];
+  for (var k = 0u; k < RECORD_WORDS; k++) {
+    w[k] = records[index * RECORD_WORDS + k];
   }
   return decode_splat(w, quantization);
 }

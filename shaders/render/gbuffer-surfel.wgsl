@@ -5,9 +5,10 @@
 //
 // Per splat (vertex stage): M = ndc2pix · view_proj · [σ₀t_u | σ₁t_v | p] maps splat-local (u, v, 1) to pixel
 // coordinates (x·w, y·w, w), pixel index space (pixel i's centre at index i), rows T0, T1, T2. Its 3σ bounding box
-// (compute_aabb) bounds the quad, shrunk for faint splats to what can reach α ≥ 1/255. Per fragment: the pixel's two planes k = x·T2 − T0, l = y·T2 − T1 meet the splat
-// at (u, v) = p.xy/p.z, p = k × l; ρ = min(u² + v², 2·|centre − pixel|²); α = min(0.99, o·exp(−ρ/2)), discarded
-// below 1/255 and where the hit (the centre, where the low-pass term wins) is nearer than 0.2.
+// (compute_aabb) bounds the quad, shrunk for faint splats to what can reach α ≥ 1/255. Per fragment: the pixel's
+// two planes k = x·T2 − T0, l = y·T2 − T1 meet the splat at (u, v) = p.xy/p.z, p = k × l;
+// ρ = min(u² + v², 2·|centre − pixel|²); α = min(0.99, o·exp(−ρ/2)), discarded below 1/255 and where the hit (the
+// centre, where the low-pass term wins) is nearer than 0.2.
 // Prelude: splatLayoutWgsl (RECORD_WORDS, HAS_MATERIAL, SH_*) and SURFEL_NEAR.
 #include "render/gbuffer-common.wgsl"
 
@@ -84,10 +85,11 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32, @builtin(instance_index) in
   if (!(radius_sq > 0.0)) {
     return culled();
   }
+  // The low-pass disk's radius in pixels: 2·|d|² ≤ radius_sq.
+  let disk = sqrt(0.5 * radius_sq);
   if (radius_sq < 9.0 && dot(t2 * t2, vec3f(radius_sq, radius_sq, -1.0)) != 0.0) {
     let box = projected_box(t0, t1, t2, radius_sq);
     if (all(box.half_extent > vec2f(0.0))) {
-      let disk = sqrt(0.5 * radius_sq);
       let reach = sqrt(box.half_extent);
       lo = max(lo, min(box.center - reach, center - disk));
       hi = min(hi, max(box.center + reach, center + disk));
@@ -116,8 +118,7 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32, @builtin(instance_index) in
     let p1 = vec2f(dot(t0, vec3f(k, -k, 1.0)), dot(t1, vec3f(k, -k, 1.0))) / w.y;
     let p2 = vec2f(dot(t0, vec3f(-k, k, 1.0)), dot(t1, vec3f(-k, k, 1.0))) / w.z;
     let p3 = vec2f(dot(t0, vec3f(k, k, 1.0)), dot(t1, vec3f(k, k, 1.0))) / w.w;
-    // The disk of radius √(k²/2) px about the low-pass centre must lie inside every edge (0→1→3→2, either winding).
-    let disk = sqrt(0.5 * radius_sq);
+    // The low-pass disk about its centre must lie inside every edge (0→1→3→2, either winding).
     let e = array<vec4f, 4>(vec4f(p0, p1), vec4f(p1, p3), vec4f(p3, p2), vec4f(p2, p0));
     var inside_min = 1e30;
     var inside_max = -1e30;
