@@ -2,7 +2,7 @@
 /**
  * `precise`: 32-bit keys, the float32 bits of the view depth (exact order up to float32 rounding).
  * `fast`: 16-bit keys, depth quantised linearly over the depth range of the scene's bounding sphere
- * (clipped at the near plane); splats closer in depth than that range / 65536 may swap.
+ * (clipped at the near plane); splats closer in depth than that range / 65535 may swap.
  */
 export type SortPrecision = 'precise' | 'fast';
 
@@ -29,7 +29,8 @@ export function viewDepth(view: ArrayLike<number>, x: number, y: number, z: numb
  * in one pass over the centres, then two 16-bit scatter passes (precise) or one (fast). On this project's
  * 2-core CI machine a pass over 1M splats costs ~4–5 ms whatever the digit width (it is bound by memory
  * latency), so the number of passes is what matters. Centres arrive in Morton order, so neighbours have
- * similar depths: that makes the scatters cache-friendly, and is why the histograms are split.
+ * similar depths: that makes the scatters cache-friendly, and is why the precise mode's high histogram is split.
+ * (Measured and dropped: three 11/11/10-bit passes for the precise keys, 15–35 % slower in `npm run bench -- sort`.)
  */
 export class DepthSorter {
   private readonly centers: Float32Array;
@@ -38,10 +39,12 @@ export class DepthSorter {
   private readonly depthBits: Uint32Array;
   private readonly keysA: Uint32Array;
   private readonly keysB: Uint32Array;
+  /** Fast mode's keys, made on its first sort. */
+  private keys16: Uint16Array | null = null;
   private readonly indicesB: Uint32Array;
   private readonly histLo = new Uint32Array(65536);
   /** Four interleaved 65536-bucket histograms (see sortPrecise); after the prefix sum, the first quarter holds the offsets. */
-  private readonly histHi = new Uint32Array(4 * 65537);
+  private readonly histHi = new Uint32Array(4 * 65536);
   /** Bounding sphere of the centres: gives the depth range for fast keys without a min/max pass. */
   private readonly sphere: [number, number, number, number];
 
@@ -127,32 +130,40 @@ export class DepthSorter {
     const [sx, sy, sz, r] = this.sphere;
     const dCenter = -(v2 * sx + v6 * sy + v10 * sz + v14);
     const dMin = Math.max(near, dCenter - r), dMax = dCenter + r;
-    const scale = dMax > dMin ? 65536 / (dMax - dMin) : 0;
-    const keys = this.keysA, hist = this.histHi;
+    const scale = dMax > dMin ? FAST_LEVELS / (dMax - dMin) : 0;
+    // 16-bit keys and one 256 KiB histogram: at 100k splats, 32-bit keys and four interleaved histograms (1 MiB
+    // to clear and fold) cost 2.5× this (`npm run bench -- sort`); at 1M and more the passes dominate either way.
+    const keys = (this.keys16 ??= new Uint16Array(n)), hist = this.histLo;
     hist.fill(0);
     let culled = 0;
     for (let i = 0, j = 0; i < n; i++, j += 3) {
       const d = -(v2 * c[j] + v6 * c[j + 1] + v10 * c[j + 2] + v14);
-      let k = 65536; // culled: one bucket past the last
+      let k = FAST_CULLED;
       if (d > near && d < Infinity) {
-        const q = Math.floor((d - dMin) * scale);
-        k = 65535 - (q < 0 ? 0 : q > 65535 ? 65535 : q);
+        // Clamped as a float, then truncated (floor, being ≥ 0): `| 0` alone would wrap values past 2^31.
+        const x = (d - dMin) * scale;
+        k = FAST_LEVELS - 1 - (x < 0 ? 0 : x > FAST_LEVELS - 1 ? FAST_LEVELS - 1 : x | 0);
       } else {
         culled++;
       }
       keys[i] = k;
-      hist[((i & 3) * 65537) + k]++;
+      hist[k]++;
     }
-    prefixSumInterleaved(hist, 65537);
+    prefixSum(hist);
     for (let i = 0; i < n; i++) out[hist[keys[i]]++] = i;
     return { indices: out.subarray(0, n - culled), visible: n - culled };
   }
 }
 
+/** Fast keys: depth levels 0…65534 far to near; the last 16-bit value is the culled tail. */
+const FAST_LEVELS = 65535;
+const FAST_CULLED = 65535;
+
 type DepthSorterResult = DepthSortResult;
 
 /** Folds four interleaved histograms (h[q·buckets + b]) into exclusive offsets in h[0..buckets). */
-function prefixSumInterleaved(h: Uint32Array, buckets = 65536): void {
+function prefixSumInterleaved(h: Uint32Array): void {
+  const buckets = h.length / 4;
   let sum = 0;
   for (let b = 0; b < buckets; b++) {
     const c = h[b] + h[buckets + b] + h[2 * buckets + b] + h[3 * buckets + b];

@@ -44,17 +44,43 @@ describe('depth sort', () => {
     }
   });
 
+  it('gives exactly the stable back-to-front order of the float32 depths in precise mode (ties by index)', () => {
+    // Centres on a coarse grid: many equal depths, so every radix digit and the tie order are exercised.
+    const r = rng(7);
+    const n = 30000;
+    const grid = Float32Array.from({ length: n * 3 }, () => Math.round((r() - 0.5) * 16) / 2);
+    const gridSorter = new DepthSorter(grid);
+    const order = new Uint32Array(n);
+    for (const view of [lookAt([0, 0, 30]), lookAt([25, 10, -5]), lookAt([0.5, 0.25, 3])]) {
+      const depth32 = (s: number) => Math.fround(viewDepth(view, grid[s * 3], grid[s * 3 + 1], grid[s * 3 + 2]));
+      const expected = Array.from({ length: n }, (_, i) => i).filter((i) => depth32(i) > 0.2).sort((a, b) => depth32(b) - depth32(a) || a - b);
+      const { indices, visible } = gridSorter.sort(view, 'precise', order, 0.2);
+      expect(visible).toBe(expected.length);
+      expect(Array.from(indices)).toEqual(expected);
+    }
+  });
+
   it('misorders only splats closer in depth than one 16-bit step in fast mode', () => {
     for (const view of views) {
       const { indices, visible } = sorter.sort(view, 'fast', out);
       const depths = Array.from(indices.subarray(0, visible), (s) => viewDepth(view, centers[s * 3], centers[s * 3 + 1], centers[s * 3 + 2]));
-      // One key step is the depth range of the centres' bounding sphere over 65536 (20×20×20 box: radius ≤ 10√3).
-      const step = (2 * 10 * Math.sqrt(3)) / 65536;
+      // One key step is the depth range of the centres' bounding sphere over 65535 (20×20×20 box: radius ≤ 10√3).
+      const step = (2 * 10 * Math.sqrt(3)) / 65535;
       for (let i = 1; i < depths.length; i++) expect(depths[i]).toBeLessThanOrEqual(depths[i - 1] + step * 1.001);
       const err = orderErrorFraction(centers, view, indices);
       expect(err).toBeGreaterThan(0);
       expect(err).toBeLessThan(1e-4);
     }
+  });
+
+  it('orders centres spread over ±1e30 in fast mode (the depth range spans 60 orders of magnitude)', () => {
+    const spread = Float32Array.from([0, 0, -1e30, 0, 0, 0, 1, 1, -2, 0, 0, 1e30, 0, 0, -5e29]);
+    const view = lookAt([0, 0, 10]);
+    const { indices, visible } = new DepthSorter(spread).sort(view, 'fast', new Uint32Array(5));
+    // Splat 3 is behind the camera; the farthest (depth 1e30) comes first, then 5e29, then the two near ones.
+    expect(visible).toBe(4);
+    expect(Array.from(indices.subarray(0, 2))).toEqual([0, 4]);
+    expect(new Set(indices.subarray(2))).toEqual(new Set([1, 2]));
   });
 
   it('leaves out splats behind the near plane', () => {
