@@ -10,7 +10,7 @@ import { syntheticPly } from './lib/synthetic-ply.ts';
 import { fmt, spread, summarize, table, timeRuns, type Sample } from './lib/stats.ts';
 import { createRequire } from 'node:module';
 import { dirname, join } from 'node:path';
-import { createChunkDataPool, materializeToDataTable, MemoryReadFileSystem, readFile } from '@playcanvas/splat-transform';
+import { PEER_LOADERS, type PeerLoader } from './lib/peer-loaders.ts';
 import { execFileSync } from 'node:child_process';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -134,6 +134,7 @@ function packingErrors(cloud: SplatCloud): PackingErrorRow[] {
 
 interface PeerRow {
   scene: string;
+  peer: string;
   splats: number;
   fileBytes: number;
   oursMs: Sample;
@@ -159,14 +160,11 @@ function peerVersion(name: string): string {
 }
 
 /**
- * Our parse (header, decoding, activation into float arrays) against @playcanvas/splat-transform's PLY reader
- * taken to a materialised DataTable (decoded float columns, no activation: less work than ours), alternating the
- * two in the same loop so machine drift hits both alike.
+ * Our parse (header, decoding, activation into float arrays) against one peer's loader (bench/lib/peer-loaders.ts),
+ * alternating the two in the same loop so machine drift hits both alike.
  */
-async function peerParse(scene: string, bytes: Uint8Array, runs: number): Promise<PeerRow> {
-  const fs = new MemoryReadFileSystem();
-  fs.set('scene.ply', bytes);
-  const ours: number[] = [], peer: number[] = [];
+async function peerParse(scene: string, bytes: Uint8Array, runs: number, peer: PeerLoader): Promise<PeerRow> {
+  const ours: number[] = [], theirs: number[] = [];
   let splats = 0, note = '';
   for (let r = 0; r < runs + 1; r++) {
     const t0 = performance.now();
@@ -176,21 +174,21 @@ async function peerParse(scene: string, bytes: Uint8Array, runs: number): Promis
     if (!note) {
       try {
         t2 = performance.now();
-        const [source] = await readFile({ filename: 'scene.ply', inputFormat: 'ply', fileSystem: fs });
-        const dataTable = await materializeToDataTable(source, createChunkDataPool());
+        const loaded = await peer.load(bytes);
         t3 = performance.now();
-        if (dataTable.numRows !== splats) note = `read ${dataTable.numRows} rows, not ${splats}`;
-        source.close?.();
+        if (loaded.splats !== splats) note = `read ${loaded.splats} splats, not ${splats}`;
       } catch (e) {
         note = `failed: ${e instanceof Error ? e.message.split('\n')[0] : String(e)}`;
       }
     }
     if (r === 0) continue;
     ours.push(t1 - t0);
-    if (!note) peer.push(t3 - t2);
+    if (!note) theirs.push(t3 - t2);
   }
-  return { scene, splats, fileBytes: bytes.length, oursMs: summarize(ours), peerMs: note ? null : summarize(peer), peerNote: note };
+  return { scene, peer: peerName(peer), splats, fileBytes: bytes.length, oursMs: summarize(ours), peerMs: note ? null : summarize(theirs), peerNote: note };
 }
+
+const peerName = (peer: PeerLoader) => `${peer.packageName} ${peerVersion(peer.packageName)}`;
 
 interface MemoryRow {
   scene: string;
@@ -214,7 +212,7 @@ async function loadMemory(files: { scene: string; path: string; fileBytes: numbe
     await build({ entryPoints: [fileURLToPath(new URL('./lib/load-memory.ts', import.meta.url))], bundle: true, platform: 'node', format: 'esm', outfile: script, logLevel: 'warning' });
     const rows: MemoryRow[] = [];
     for (const f of files) {
-      for (const loader of ['ours', 'splat-transform']) {
+      for (const loader of ['ours', ...PEER_LOADERS.map((p) => p.id)]) {
         const samples: LoadMemory[] = [];
         for (let r = 0; r < runs; r++) samples.push(JSON.parse(execFileSync(process.execPath, ['--expose-gc', script, loader, f.path], { encoding: 'utf8' })) as LoadMemory);
         rows.push({ scene: f.scene, splats: samples[0].splats, fileBytes: f.fileBytes, loader, peakBytes: summarize(samples.map((x) => x.peakBytes)).median, runs });
@@ -237,7 +235,7 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
     let bytes: Uint8Array | null = syntheticPly(kind, options.splats, 7);
     rows.push(measure(`synthetic ${kind} (SH3)`, bytes, options.runs));
     if (kind === '3dgs') {
-      peers.push(await peerParse(`synthetic 3dgs (SH3)`, bytes, options.runs));
+      for (const peer of PEER_LOADERS) peers.push(await peerParse(`synthetic 3dgs (SH3)`, bytes, options.runs, peer));
       memoryFile = join(mkdtempSync(join(tmpdir(), 'relight-bench-')), 'synthetic-3dgs.ply');
       writeFileSync(memoryFile, bytes);
       memoryFiles.push({ scene: 'synthetic 3dgs (SH3)', path: memoryFile, fileBytes: bytes.length });
@@ -249,7 +247,7 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
   if (existsSync(options.guitarPath)) {
     const guitar = new Uint8Array(readFileSync(options.guitarPath));
     rows.push(measure('guitar.ply (real 3DGS)', guitar, Math.max(options.runs, 5)));
-    peers.push(await peerParse('guitar.ply (real 3DGS)', guitar, Math.max(options.runs, 5)));
+    for (const peer of PEER_LOADERS) peers.push(await peerParse('guitar.ply (real 3DGS)', guitar, Math.max(options.runs, 5), peer));
     guitarErrors = packingErrors(parseChunked(guitar));
     memoryFiles.push({ scene: 'guitar.ply (real 3DGS)', path: options.guitarPath, fileBytes: guitar.length });
   }
@@ -259,7 +257,7 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
   } finally {
     if (memoryFile) rmSync(dirname(memoryFile), { recursive: true, force: true });
   }
-  const splatTransform = `@playcanvas/splat-transform ${peerVersion('@playcanvas/splat-transform')}`;
+  const loaderName = (id: string) => (id === 'ours' ? 'ours' : peerName(PEER_LOADERS.find((p) => p.id === id)!));
   const refErrors = packingErrors(refCloud!);
 
   const markdown = [
@@ -272,27 +270,27 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
     '',
     `GPU bytes/splat without higher SH: ref-gaussian ${bytesPerSplat('ref-gaussian', 0)}, 3dgs ${bytesPerSplat('3dgs', 0)}, 2dgs ${bytesPerSplat('2dgs', 0)}; each SH degree-3 splat adds ${bytesPerSplat('3dgs', 3) - bytesPerSplat('3dgs', 0)}.`,
     '',
-    `### Parse against ${splatTransform} (same run, alternating; median (min–max))`,
+    '### Parse against the peers\' loaders (same run, alternating with ours; median (min–max))',
     '',
-    'Ours: header + decoding + activation into float arrays. Peer: `readFile` + `materializeToDataTable` (decoded float columns, no activation).',
+    `Ours: header + decoding + activation into float arrays. ${PEER_LOADERS.map((p) => `${p.packageName}: ${p.what}.`).join(' ')}`,
     '',
     table(
-      ['scene', 'splats', 'ours ms', 'ours MB/s', 'peer ms', 'peer MB/s', 'peer time ÷ ours'],
+      ['scene', 'splats', 'peer', 'ours ms', 'ours MB/s', 'peer ms', 'peer MB/s', 'peer time ÷ ours'],
       peers.map((p) => [
-        p.scene, p.splats, spread(p.oursMs, 1), fmt(p.fileBytes / 1e6 / (p.oursMs.median / 1000), 0),
+        p.scene, p.splats, p.peer, spread(p.oursMs, 1), fmt(p.fileBytes / 1e6 / (p.oursMs.median / 1000), 0),
         p.peerMs ? spread(p.peerMs, 1) : p.peerNote, p.peerMs ? fmt(p.fileBytes / 1e6 / (p.peerMs.median / 1000), 0) : '–',
         p.peerMs ? fmt(p.peerMs.median / p.oursMs.median, 2) : '–',
       ]),
     ),
     '',
-    `### Memory during load, ours against ${splatTransform} (fresh process per load, median of ${memory[0]?.runs ?? 0})`,
+    `### Memory during load, ours against the peers (fresh process per load, median of ${memory[0]?.runs ?? 0})`,
     '',
     'Peak: the process\'s resident high-water mark (VmHWM) minus its resident memory just before the load (the file already in memory): ' +
       'JS heap, ArrayBuffers and everything else the load touched.',
     '',
     table(
       ['scene', 'file MB', 'loader', 'peak MB', 'peak B/splat'],
-      memory.map((m) => [m.scene, fmt(m.fileBytes / 1e6, 1), m.loader === 'ours' ? 'ours' : splatTransform, fmt(m.peakBytes / 1e6, 1), fmt(m.peakBytes / m.splats, 0)]),
+      memory.map((m) => [m.scene, fmt(m.fileBytes / 1e6, 1), loaderName(m.loader), fmt(m.peakBytes / 1e6, 1), fmt(m.peakBytes / m.splats, 0)]),
     ),
     '',
     '### Packing error against float32 (synthetic Ref-Gaussian scene)',
@@ -302,5 +300,5 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
       ? ['', '### Packing error on guitar.ply', '', table(['attribute', 'encoding', 'max error', 'RMS error', 'unit'], guitarErrors.map((e) => [e.attribute, e.encoding, e.maxError.toExponential(2), e.rmsError.toExponential(2), e.unit]))]
       : []),
   ].join('\n');
-  return { markdown, json: { throughput: rows, peers: { parse: { peer: splatTransform, rows: peers }, memory: { peer: splatTransform, rows: memory } }, packingError: { syntheticRefGaussian: refErrors, guitar: guitarErrors } } };
+  return { markdown, json: { throughput: rows, peers: { parse: { rows: peers }, memory: { rows: memory.map((m) => ({ ...m, loader: loaderName(m.loader) })) } }, packingError: { syntheticRefGaussian: refErrors, guitar: guitarErrors } } };
 }

@@ -1,6 +1,6 @@
 // Child process of the loader bench's memory table: loads one PLY file with one loader and prints, as JSON, how
 // much resident memory the load added at its peak.
-// The loader bench bundles it with esbuild and runs `node --expose-gc <bundle> <ours|splat-transform> <file.ply>`:
+// The loader bench bundles it with esbuild and runs `node --expose-gc <bundle> <ours|peer id> <file.ply>`:
 // a fresh process per load, with no module compilation before it, so the process's peak resident memory (VmHWM,
 // the high-water mark of this process image: getrusage's maxRSS would carry the parent's over exec) is the load's
 // own and one loader's garbage cannot count against the other.
@@ -15,7 +15,7 @@ function residentPeak(): number {
 import { parseChunked } from './parse-chunked.ts';
 import { packSplats } from '../../src/loader/splat-packing.ts';
 import { mortonReorder } from '../../src/loader/morton-reorder.ts';
-import { createChunkDataPool, materializeToDataTable, MemoryReadFileSystem, readFile } from '@playcanvas/splat-transform';
+import { PEER_LOADERS } from './peer-loaders.ts';
 
 export interface LoadMemory {
   /** The process's peak resident memory minus its resident memory just before the load (bytes). */
@@ -26,10 +26,12 @@ export interface LoadMemory {
 const [loader, file] = process.argv.slice(2);
 const gc = (globalThis as { gc?: () => void }).gc;
 if (!gc || !loader || !file) {
-  process.stderr.write('usage: node --expose-gc <bundled load-memory.mjs> <ours|splat-transform> <file.ply>\n');
+  process.stderr.write('usage: node --expose-gc <bundled load-memory.mjs> <ours|splat-transform|gaussian-splats-3d> <file.ply>\n');
   process.exit(2);
 }
-const bytes = new Uint8Array(readFileSync(file));
+// The Buffer itself (its own ArrayBuffer for a file this size): copying it would leave a freed file-sized block
+// resident before the baseline, which a load could then reuse without raising the peak.
+const bytes: Uint8Array = readFileSync(file);
 gc();
 gc();
 const before = process.memoryUsage.rss();
@@ -40,16 +42,15 @@ if (loader === 'ours') {
   const cloud = parseChunked(bytes);
   held = mortonReorder(packSplats(cloud));
   splats = cloud.count;
-} else if (loader === 'splat-transform') {
-  const fs = new MemoryReadFileSystem();
-  fs.set('scene.ply', bytes);
-  const [source] = await readFile({ filename: 'scene.ply', inputFormat: 'ply', fileSystem: fs });
-  const table = await materializeToDataTable(source, createChunkDataPool());
-  held = table;
-  splats = table.numRows;
 } else {
-  process.stderr.write(`unknown loader ${loader}\n`);
-  process.exit(2);
+  const peer = PEER_LOADERS.find((p) => p.id === loader);
+  if (!peer) {
+    process.stderr.write(`unknown loader ${loader}\n`);
+    process.exit(2);
+  }
+  const loaded = await peer.load(bytes);
+  held = loaded.held;
+  splats = loaded.splats;
 }
 const peakBytes = residentPeak() - before;
 const result: LoadMemory = { peakBytes, splats };
