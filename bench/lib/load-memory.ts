@@ -12,9 +12,7 @@ function residentPeak(): number {
   if (!kb) throw new Error('load-memory: no VmHWM in /proc/self/status (Linux only)');
   return Number(kb) * 1024;
 }
-import { parseChunked } from './parse-chunked.ts';
-import { packSplats } from '../../src/loader/splat-packing.ts';
-import { mortonReorder } from '../../src/loader/morton-reorder.ts';
+import { chunksOf, runLoadPipeline } from '../../src/loader/load-pipeline.ts';
 import { PEER_LOADERS } from './peer-loaders.ts';
 
 export interface LoadMemory {
@@ -38,10 +36,10 @@ const before = process.memoryUsage.rss();
 if (residentPeak() > before + (8 << 20)) process.stderr.write('load-memory: start-up peaked above the baseline; run the bundled script, not through tsx\n');
 let held: unknown, splats = 0;
 if (loader === 'ours') {
-  // What the loader worker does: parse 1 MiB chunks as they arrive, pack the GPU records, Morton-reorder them.
-  const cloud = parseChunked(bytes);
-  held = mortonReorder(packSplats(cloud));
-  splats = cloud.count;
+  // The loader worker's own path (parse 1 MiB chunks as they arrive, pack, Morton order), on the file in memory.
+  const result = await runLoadPipeline({ totalBytes: bytes.length, chunks: chunksOf(bytes) }, {});
+  held = result.packed;
+  splats = result.packed.count;
 } else {
   const peer = PEER_LOADERS.find((p) => p.id === loader);
   if (!peer) {

@@ -63,11 +63,7 @@ export async function runLoadPipeline(
   signal?: AbortSignal,
 ): Promise<PipelineResult> {
   const t0 = performance.now();
-  const { cloud, sourceBytes } = await parseSource(source, options, onProgress, signal);
-  const upAxis = guessUpAxis(cloud).axis;
-  const t1 = performance.now();
-  const packed = packSplats(cloud, options.maxShDegree !== undefined ? { maxShDegree: options.maxShDegree } : {});
-  const t2 = performance.now();
+  const { packed, upAxis, sourceBytes, t1, t2 } = await parseAndPack(source, options, onProgress, signal);
   const reordered = mortonReorder(packed);
   const t3 = performance.now();
   return {
@@ -76,6 +72,20 @@ export async function runLoadPipeline(
     sourceBytes,
     timings: { fetchAndParseMs: t1 - t0, packMs: t2 - t1, reorderMs: t3 - t2 },
   };
+}
+
+/**
+ * Parse and pack in their own scope: once it returns nothing refers to the parsed float arrays (236 B/splat with
+ * SH3), so the collector can free them while mortonReorder allocates its copy. Measured (`npm run bench -- loader`,
+ * 1M-splat SH3 3DGS file): the load's peak memory fell from about 560 to 460 MB, at the same load time; packing
+ * straight into Morton order instead would save 30 MB more but gathers the float arrays at random, 15 % slower.
+ */
+async function parseAndPack(source: ByteSource, options: LoadOptions, onProgress?: (p: PipelineProgress) => void, signal?: AbortSignal) {
+  const { cloud, sourceBytes } = await parseSource(source, options, onProgress, signal);
+  const upAxis = guessUpAxis(cloud).axis;
+  const t1 = performance.now();
+  const packed = packSplats(cloud, options.maxShDegree !== undefined ? { maxShDegree: options.maxShDegree } : {});
+  return { packed, upAxis, sourceBytes, t1, t2: performance.now() };
 }
 
 /** Splits an in-memory file into chunks, so tests and the worker's `bytes` source share the streaming path. */
