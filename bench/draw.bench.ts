@@ -74,7 +74,7 @@ export async function runDrawBench(o: DrawBenchOptions): Promise<{ markdown: str
       ])) +
       '\n\nScene GPU bytes: buffers and textures each device holds for the splats (counted by wrapping createBuffer/createTexture), ' +
       'ours the uploaded records, SH and order; PlayCanvas everything loading and drawing the splats added after an empty frame. ' +
-      'Frame targets are not included (ours: 36 B/pixel relit, 12 B/pixel colour).' +
+      'Frame targets are not included (ours: 28 B/pixel relit, 12 B/pixel colour).' +
       (setup.unknownFormats.length ? ` Formats counted as 4 B/texel: ${setup.unknownFormats.join(', ')}.` : '');
     return { markdown, json: { scene: 'guitar.ply', width: o.width, height: o.height, ...setup, rows } };
   } finally {

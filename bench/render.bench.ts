@@ -12,7 +12,7 @@ import { packSplats } from '../src/loader/splat-packing.ts';
 import { DepthSorter } from '../src/loader/depth-sort.ts';
 import { bytesPerSplat } from '../src/loader/splat-layout.ts';
 import { SplatBuffers } from '../src/render/splat-buffers.ts';
-import { GBUFFER_FORMAT, GBufferPass, SURFEL_NEAR } from '../src/render/gbuffer-pass.ts';
+import { GBUFFER_FORMATS, GBufferPass, MATERIAL_TARGETS, SURFEL_NEAR } from '../src/render/gbuffer-pass.ts';
 import { ReferenceShadePass } from '../src/render/shade-pass.ts';
 import { StudioShadePass } from '../src/render/studio-shade-pass.ts';
 import { CompositePass } from '../src/render/composite-pass.ts';
@@ -72,7 +72,7 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
     const studio = buildEnvironmentMaps(device, image, 'studio', { studio: { baseSize: 128 } });
     if (maps.mode !== 'reference' || studio.mode !== 'studio') throw new Error('maps of both modes expected');
     const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING;
-    const gbuffer = Array.from({ length: 4 }, (_, i) => device.createTexture({ label: `bench.gbuffer${i}`, size: [o.width, o.height], format: GBUFFER_FORMAT, usage }));
+    const gbuffer = MATERIAL_TARGETS.map((t) => device.createTexture({ label: `bench.gbuffer.${t}`, size: [o.width, o.height], format: GBUFFER_FORMATS[t], usage }));
     const output = device.createTexture({ label: 'bench.output', size: [o.width, o.height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT });
     const views = gbuffer.map((t) => t.createView());
     const shade = new ReferenceShadePass(device, 'rgba8unorm');
@@ -102,8 +102,8 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
         },
       ], o.repeats);
       timing = times.method;
-      // Four rgba16float G-buffer targets + the 8-bit output.
-      rows.push({ scene, path: 'relit', splats: cloud.count, width: o.width, height: o.height, visible, gbufferMs: times.ms[0], shadeMs: times.ms[1], studioShadeMs: times.ms[2], bytesPerSplat: bytes, bytesPerPixel: 4 * 8 + 4 });
+      // The four G-buffer targets (gbuffer-pass.ts: 2 × 8 + 2 × 4 B) + the 8-bit output.
+      rows.push({ scene, path: 'relit', splats: cloud.count, width: o.width, height: o.height, visible, gbufferMs: times.ms[0], shadeMs: times.ms[1], studioShadeMs: times.ms[2], bytesPerSplat: bytes, bytesPerPixel: 2 * 8 + 2 * 4 + 4 });
       pass.destroy();
       splats.destroy();
     };

@@ -1,7 +1,7 @@
 // G-buffer pass for surfels (2DGS, Ref-Gaussian): instanced quads from the back-to-front order buffer, the exact
 // 2DGS ray–splat intersection per fragment (refgaussian.md §2.2, §6), premultiplied "over" blending into the
 // G-buffer targets (src = one, dst = one − src_alpha on every target), so each target ends as Σ w·value with
-// w = α·T and .a = 1 − T: the reference's unnormalised sums.
+// w = α·T, and base.a = 1 − T: the reference's unnormalised sums.
 //
 // Per splat (vertex stage): M = ndc2pix · view_proj · [σ₀t_u | σ₁t_v | p] maps splat-local (u, v, 1) to pixel
 // coordinates (x·w, y·w, w), pixel index space (pixel i's centre at index i), rows T0, T1, T2. Its 3σ bounding box
@@ -174,6 +174,8 @@ fn intersect(in: VsOut) -> Hit {
   return hit;
 }
 
+// src/render/gbuffer-pass.ts gives the formats: base and normal rgba16float, albedo and surface rgb10a2unorm (values
+// in [0, 1]; their .a only drives the blend).
 struct MaterialTargets {
   @location(0) base: vec4f,
   @location(1) normal: vec4f,

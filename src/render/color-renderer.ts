@@ -1,9 +1,9 @@
 import { RenderGraph } from './render-graph.ts';
-import { COLOR_TARGETS, GBUFFER_FORMAT, GBufferPass } from './gbuffer-pass.ts';
+import { GBufferPass } from './gbuffer-pass.ts';
 import { CompositePass } from './composite-pass.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 import { RelightError } from '../errors.ts';
-import { frameOf, gbufferGraphPass, shadeFrameHead, type FrameInputs, type RenderInputs, type SplatRenderer } from './splat-renderer.ts';
+import { frameOf, gbufferGraphPass, gbufferNames, shadeFrameHead, type FrameInputs, type RenderInputs, type SplatRenderer } from './splat-renderer.ts';
 
 export interface ColorRendererOptions {
   /** The linear equirect (createEquirectTexture) for the 'environment' background; nothing else of the environment is used. */
@@ -27,13 +27,13 @@ export class ColorRenderer implements SplatRenderer {
     this.gbuffer = new GBufferPass(device, splats);
     this.composite = new CompositePass(device, outputFormat);
     this.sky = options.sky ? options.sky.createView({ label: 'ColorRenderer.sky' }) : undefined;
-    const names = COLOR_TARGETS.map((t) => `gbuffer.${t}`);
+    const names = gbufferNames(this.gbuffer.targets);
     this.graph = new RenderGraph<FrameInputs>(device, {
       label: 'ColorRenderer',
       imports: ['output'],
       outputs: ['output'],
       passes: [
-        gbufferGraphPass(this.gbuffer, names, GBUFFER_FORMAT),
+        gbufferGraphPass(this.gbuffer),
         {
           name: 'shade',
           reads: names,

@@ -5,16 +5,28 @@ import type { SplatBuffers } from './splat-buffers.ts';
 
 /**
  * The G-buffer pass: premultiplied "over" blending of every visible splat, back to front, into
- *   base   = (Σw·base, α)              normal = (Σw·n_world, α)
- *   albedo = (Σw·albedo, α)            surface = (Σw·refl, Σw·rough, Σw·depth/far, α)
- * as rgba16float (4 × 8 B = 32 B per pixel: the default maxColorAttachmentBytesPerSample). Surfels (2DGS,
- * Ref-Gaussian) are intersected exactly (shaders/render/gbuffer-surfel.wgsl), 3D Gaussians (3DGS) splatted with
- * EWA (gbuffer-ewa.wgsl). Scenes without material (2DGS, 3DGS) get the base target alone. One pipeline per
- * (kind, SH degree): the SH stream is bound only when the scene has one, the material targets only when it has
- * material; no per-pixel branch on what the scene lacks.
+ *   base    = (Σw·base, α)                        rgba16float (base colour may exceed 1; the α the shading uses)
+ *   normal  = (Σw·n_world, α)                     rgba16float
+ *   albedo  = Σw·albedo                           rgb10a2unorm
+ *   surface = (Σw·refl, Σw·rough, Σw·depth/far)   rgb10a2unorm (depth past `far` saturates: the depth view only)
+ * Every target blends with the fragment's own α (src = one, dst = one − src_alpha), which comes from the shader
+ * output whatever the target stores, so the 2-bit alpha of the unorm targets is never read. Albedo and surface were
+ * rgba16float: 10-bit unorm sums (each blend step rounded to 1/2046) cost 24 instead of 32 B per pixel (memory
+ * bandwidth is the draw's physical limit) and made SwiftShader's G-buffer 28 % faster on guitar.ply at 640×480.
+ * The normal stays f16: in 10 bits as well (20 B) the G-buffer was 38 % faster, but the reflection direction's
+ * error took the chrome sphere's shaded PSNR against float64 from 55.6 to 45.1 dB (reference-render test).
+ * Surfels (2DGS, Ref-Gaussian) are intersected exactly (shaders/render/gbuffer-surfel.wgsl), 3D Gaussians (3DGS)
+ * splatted with EWA (gbuffer-ewa.wgsl). Scenes without material (2DGS, 3DGS) get the base target alone. One
+ * pipeline per (kind, SH degree): the SH stream is bound only when the scene has one, the material targets only
+ * when it has material; no per-pixel branch on what the scene lacks.
  */
-export const GBUFFER_FORMAT: GPUTextureFormat = 'rgba16float';
 export type GBufferTarget = 'base' | 'normal' | 'albedo' | 'surface';
+export const GBUFFER_FORMATS: Readonly<Record<GBufferTarget, GPUTextureFormat>> = {
+  base: 'rgba16float',
+  normal: 'rgba16float',
+  albedo: 'rgb10a2unorm',
+  surface: 'rgb10a2unorm',
+};
 export const MATERIAL_TARGETS: readonly GBufferTarget[] = ['base', 'normal', 'albedo', 'surface'];
 export const COLOR_TARGETS: readonly GBufferTarget[] = ['base'];
 /** The reference's near cull: centres and hits nearer than this (view depth) are skipped. */
@@ -38,8 +50,8 @@ export interface GBufferFrame {
   /** Focal length in pixels (the EWA projection's Jacobian; unused by surfels). */
   readonly focal: number;
   /**
-   * The surface target stores Σw·depth/depthFar: rgba16float holds at most 65504, and a raw view depth of 1e5
-   * (a scene far from the origin, seen from it) times α would overflow to Inf/NaN.
+   * The surface target stores Σw·depth/depthFar as 10-bit unorm: depths past depthFar saturate (the depth debug
+   * view is the only reader).
    */
   readonly depthFar: number;
 }
@@ -74,7 +86,7 @@ export class GBufferPass {
       label: `GBufferPass.${splats.kind}.sh${splats.shDegree}`,
       layout: 'auto',
       vertex: { module, entryPoint: 'vs_main' },
-      fragment: { module, entryPoint: material ? 'fs_material' : 'fs_color', targets: this.targets.map(() => ({ format: GBUFFER_FORMAT, blend: BLEND })) },
+      fragment: { module, entryPoint: material ? 'fs_material' : 'fs_color', targets: this.targets.map((t) => ({ format: GBUFFER_FORMATS[t], blend: BLEND })) },
       primitive: { topology: 'triangle-list' },
     });
     this.quadIndices = device.createBuffer({ label: 'GBufferPass.quadIndices', size: QUAD_INDICES.byteLength, usage: GPUBufferUsage.INDEX | GPUBufferUsage.COPY_DST });

@@ -1,16 +1,16 @@
 import { RenderGraph } from './render-graph.ts';
-import { GBUFFER_FORMAT, GBufferPass, MATERIAL_TARGETS } from './gbuffer-pass.ts';
+import { GBufferPass } from './gbuffer-pass.ts';
 import { ReferenceShadePass } from './shade-pass.ts';
 import { StudioShadePass } from './studio-shade-pass.ts';
 import { DEFAULT_TONE_MAP } from './tonemap.ts';
 import type { EnvironmentMaps } from '../ibl/environment.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 import { RelightError } from '../errors.ts';
-import { frameOf, gbufferGraphPass, shadeFrameHead, type FrameInputs, type RenderInputs, type SplatRenderer } from './splat-renderer.ts';
+import { frameOf, gbufferGraphPass, gbufferNames, shadeFrameHead, type FrameInputs, type RenderInputs, type SplatRenderer } from './splat-renderer.ts';
 
 /**
  * A Ref-Gaussian scene relit in the shading mode of its environment maps (`reference` or `studio`), as a render
- * graph of two passes: gbuffer (surfels → 4 × rgba16float transients) → shade (fullscreen, → the output texture).
+ * graph of two passes: gbuffer (surfels → 4 transients, gbuffer-pass.ts) → shade (fullscreen, → the output texture).
  * The depth-sorted order is uploaded to `splats` by the caller (SplatBuffers.setOrder) and bumps `orderVersion`.
  * Nothing is recorded when nothing changed; only the shading pass runs when only shading inputs changed
  * (splat-renderer.ts), a new environment included: setEnvironment swaps the maps (and the mode with them) and keeps
@@ -35,19 +35,19 @@ export class RelitRenderer implements SplatRenderer {
     this.gbuffer = new GBufferPass(device, splats);
     this.maps = maps;
     this.sky = maps.sky ? maps.sky.createView({ label: 'RelitRenderer.sky' }) : undefined;
-    const gbufferNames = MATERIAL_TARGETS.map((t) => `gbuffer.${t}`);
+    const targetNames = gbufferNames(this.gbuffer.targets);
     this.graph = new RenderGraph<FrameInputs>(device, {
       label: 'RelitRenderer',
       imports: ['output'],
       outputs: ['output'],
       passes: [
-        gbufferGraphPass(this.gbuffer, gbufferNames, GBUFFER_FORMAT),
+        gbufferGraphPass(this.gbuffer),
         {
           name: 'shade',
-          reads: gbufferNames,
+          reads: targetNames,
           writes: ['output'],
           execute: (encoder, resources, ctx) =>
-            this.shade(encoder, resources.view('output'), gbufferNames.map((n) => resources.view(n)), ctx.settings, ctx.size.width, ctx.size.height),
+            this.shade(encoder, resources.view('output'), targetNames.map((n) => resources.view(n)), ctx.settings, ctx.size.width, ctx.size.height),
         },
       ],
     });

@@ -1,7 +1,7 @@
 import { RelightError } from '../errors.ts';
 import { environmentRotation, type EnvironmentOrientation } from '../ibl/environment-rotation.ts';
 import { cameraMatrices, type CameraMatrices, type PinholeCamera } from './camera.ts';
-import type { GBufferPass } from './gbuffer-pass.ts';
+import { GBUFFER_FORMATS, type GBufferPass, type GBufferTarget } from './gbuffer-pass.ts';
 import type { RenderGraphPass, RenderGraphPlan } from './render-graph.ts';
 import type { Background, DebugView } from './shade-pass.ts';
 import type { MaterialOverride, ShadeFrameHead } from './shade-uniform.ts';
@@ -81,12 +81,16 @@ export function frameOf(inputs: RenderInputs, extra: Readonly<Record<string, unk
   };
 }
 
-/** The graph node of the G-buffer pass: writes `targets` (rgba16float transients), depends on GBUFFER_DEPENDS_ON. */
-export function gbufferGraphPass(pass: GBufferPass, names: readonly string[], format: GPUTextureFormat): RenderGraphPass<FrameInputs> {
+/**
+ * The G-buffer pass as a graph node: writes the transients `gbuffer.<target>`, one per target of `pass` in its format
+ * (GBUFFER_FORMATS), and depends on GBUFFER_DEPENDS_ON.
+ */
+export function gbufferGraphPass(pass: GBufferPass): RenderGraphPass<FrameInputs> {
   const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING;
+  const names = gbufferNames(pass.targets);
   return {
     name: 'gbuffer',
-    transients: Object.fromEntries(names.map((n) => [n, { format, usage }])),
+    transients: Object.fromEntries(pass.targets.map((t, i) => [names[i], { format: GBUFFER_FORMATS[t], usage }])),
     writes: names,
     dependsOn: GBUFFER_DEPENDS_ON,
     execute: (encoder, resources, ctx) => {
@@ -97,6 +101,11 @@ export function gbufferGraphPass(pass: GBufferPass, names: readonly string[], fo
       });
     },
   };
+}
+
+/** The graph's names of G-buffer targets. */
+export function gbufferNames(targets: readonly GBufferTarget[]): string[] {
+  return targets.map((t) => `gbuffer.${t}`);
 }
 
 /** The head of a shading uniform for this frame. */

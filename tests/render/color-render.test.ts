@@ -21,7 +21,7 @@ import { readRgba8Texture } from '../../src/gpu/read-rgba8-texture.ts';
 import { renderGaussiansCpu } from './cpu-reference/gaussian-raster.ts';
 import { renderReferenceCpu } from './cpu-reference/index.ts';
 import { psnr } from './image-metrics.ts';
-import { GBufferPass, GBUFFER_FORMAT } from '../../src/render/gbuffer-pass.ts';
+import { GBufferPass, GBUFFER_FORMATS } from '../../src/render/gbuffer-pass.ts';
 import { cameraMatrices } from '../../src/render/camera.ts';
 import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
 
@@ -203,7 +203,7 @@ describe('EWA on stiff and extreme 3DGS inputs (64×64): the raw G-buffer colour
     it(name, async () => {
       const { splats } = uploadSortedScene(device, cloud, camera);
       const pass = new GBufferPass(device, splats);
-      const target = device.createTexture({ size: [S, S], format: GBUFFER_FORMAT, usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+      const target = device.createTexture({ size: [S, S], format: GBUFFER_FORMATS.base, usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
       try {
         const m = cameraMatrices(camera, 0.01, 1e4);
         await withErrorScopes(device, name, () => {

@@ -9,7 +9,7 @@ import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
 import { uploadSortedScene } from '../../src/render/scene-upload.ts';
-import { GBufferPass, GBUFFER_FORMAT } from '../../src/render/gbuffer-pass.ts';
+import { GBufferPass, GBUFFER_FORMATS } from '../../src/render/gbuffer-pass.ts';
 import { cameraMatrices, type PinholeCamera } from '../../src/render/camera.ts';
 import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
 import { renderGaussiansCpu } from './cpu-reference/gaussian-raster.ts';
@@ -46,7 +46,7 @@ function faint(kind: '3dgs' | '2dgs', n: number, seed: number): SplatCloud {
 async function gpuAlpha(cloud: SplatCloud): Promise<Float32Array> {
   const { splats } = uploadSortedScene(device, cloud, camera);
   const pass = new GBufferPass(device, splats);
-  const target = device.createTexture({ size: [S, S], format: GBUFFER_FORMAT, usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+  const target = device.createTexture({ size: [S, S], format: GBUFFER_FORMATS.base, usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   try {
     const m = cameraMatrices(camera, 0.01, 1e4);
     await withErrorScopes(device, 'faint splats', () => {

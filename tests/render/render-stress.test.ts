@@ -100,7 +100,7 @@ function expectSane(issues: readonly string[]): void {
 function meanDepth(r: StressResult): number {
   let sum = 0, n = 0;
   for (let i = 0; i < r.gbuffer.surface.length; i += 4) {
-    const alpha = r.gbuffer.surface[i + 3];
+    const alpha = r.gbuffer.base[i + 3];
     if (alpha > 0.1) {
       sum += (r.gbuffer.surface[i + 2] / alpha) * r.depthFar;
       n++;

@@ -17,6 +17,7 @@ import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
 import { cameraMatrices, type PinholeCamera } from '../../src/render/camera.ts';
 import { DEBUG_VIEWS, type DebugView } from '../../src/render/shade-pass.ts';
 import { StudioShadePass, type StudioShadeFrame } from '../../src/render/studio-shade-pass.ts';
+import { GBUFFER_FORMATS } from '../../src/render/gbuffer-pass.ts';
 import { displayFromLinear, srgbToLinear, type Rgb, type ToneMap } from '../../src/render/tonemap.ts';
 
 type V3 = [number, number, number];
@@ -77,8 +78,12 @@ function pixelRay(col: number, row: number): V3 {
   return norm([0, 1, 2].map((k) => c[0] * cx[k] + c[1] * cy[k] + c[2] * cz[k]));
 }
 
-/** What the G-buffer holds at a pixel (premultiplied, f16-rounded), as the four rgba targets. */
+/**
+ * What the G-buffer holds at a pixel, as the four targets store it (gbuffer-pass.ts): base and normal in f16,
+ * albedo and surface in 10-bit unorm. The .a of the unorm targets is not read by the pass (written as 1).
+ */
 interface Stored { base: number[]; normal: number[]; albedo: number[]; surface: number[] }
+const q10 = (x: number) => Math.round(Math.min(1, Math.max(0, x)) * 1023) / 1023;
 
 function stored(i: number): Stored {
   const p = PIXELS[i];
@@ -90,8 +95,8 @@ function stored(i: number): Stored {
   return {
     base: [...p.base.map((x) => a * x), a].map(h),
     normal: [...n.map((x) => a * x), a].map(h),
-    albedo: [...p.albedo.map((x) => a * x), a].map(h),
-    surface: [a * p.refl, a * p.rough, (a * p.depth) / FAR, a].map(h), // the G-buffer stores depth/far
+    albedo: [...p.albedo.map((x) => q10(a * x)), 1],
+    surface: [q10(a * p.refl), q10(a * p.rough), q10((a * p.depth) / FAR), 1], // the G-buffer stores depth/far
   };
 }
 const STORED = PIXELS.map((_, i) => stored(i));
@@ -195,13 +200,20 @@ function constantImage(rgb: Rgb): HdrImage {
 
 function gbufferTextures(pixels: Stored[], label: string): GPUTexture[] {
   return (['base', 'normal', 'albedo', 'surface'] as const).map((name) => {
-    const texture = device.createTexture({
-      label: `studio-shade.${label}.${name}`, size: [W, H], format: 'rgba16float',
-      usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
-    });
-    const halves = new Uint16Array(W * H * 4);
-    pixels.forEach((p, i) => p[name].forEach((x, k) => { halves[i * 4 + k] = toHalf(x); }));
-    device.queue.writeTexture({ texture }, halves, { bytesPerRow: W * 8 }, [W, H]);
+    const format = GBUFFER_FORMATS[name];
+    const texture = device.createTexture({ label: `studio-shade.${label}.${name}`, size: [W, H], format, usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST });
+    if (format === 'rgba16float') {
+      const halves = new Uint16Array(W * H * 4);
+      pixels.forEach((p, i) => p[name].forEach((x, k) => { halves[i * 4 + k] = toHalf(x); }));
+      device.queue.writeTexture({ texture }, halves, { bytesPerRow: W * 8 }, [W, H]);
+    } else {
+      const words = new Uint32Array(W * H);
+      pixels.forEach((p, i) => {
+        const [r, g, b] = p[name].map((x) => Math.round(x * 1023));
+        words[i] = (r | (g << 10) | (b << 20) | (3 << 30)) >>> 0;
+      });
+      device.queue.writeTexture({ texture }, words, { bytesPerRow: W * 4 }, [W, H]);
+    }
     return texture;
   });
 }
@@ -267,7 +279,7 @@ beforeAll(async () => {
   blackEnv = await withErrorScopes(device, 'black env', () => buildStudioEnvironment(device, constantImage([0, 0, 0]), { baseSize: 16, samples: 16 }));
   lut = rampLut();
   gbuffer = gbufferTextures(STORED, 'main');
-  const empty: Stored = { base: [0, 0, 0, 0], normal: [0, 0, 0, 0], albedo: [0, 0, 0, 0], surface: [0, 0, 0, 0] };
+  const empty: Stored = { base: [0, 0, 0, 0], normal: [0, 0, 0, 0], albedo: [0, 0, 0, 1], surface: [0, 0, 0, 1] };
   emptyGbuffer = gbufferTextures(Array(W * H).fill(empty), 'empty');
   pass8 = new StudioShadePass(device, 'rgba8unorm');
   pass16 = new StudioShadePass(device, 'rgba16float');

@@ -15,14 +15,14 @@ import { packSplats } from '../../../src/loader/splat-packing.ts';
 import { DepthSorter } from '../../../src/loader/depth-sort.ts';
 import { guessUpAxis } from '../../../src/loader/up-axis.ts';
 import { SplatBuffers } from '../../../src/render/splat-buffers.ts';
-import { GBUFFER_FORMAT, GBufferPass, MATERIAL_TARGETS, SURFEL_NEAR, type GBufferTarget } from '../../../src/render/gbuffer-pass.ts';
+import { GBUFFER_FORMATS, GBufferPass, MATERIAL_TARGETS, SURFEL_NEAR, type GBufferTarget } from '../../../src/render/gbuffer-pass.ts';
 import { ReferenceShadePass, type Background, type DebugView } from '../../../src/render/shade-pass.ts';
 import { cameraMatrices, type PinholeCamera } from '../../../src/render/camera.ts';
 import { renderStill } from '../../../src/render/render-scene.ts';
 import { environmentRotation } from '../../../src/ibl/environment-rotation.ts';
 import type { EnvironmentMaps } from '../../../src/ibl/environment.ts';
 import type { HdrImage } from '../../../src/ibl/rgbe-image.ts';
-import { readHalfTextureLevel } from '../../../src/gpu/read-half-texture.ts';
+import { readHalfTextureLevel, readRgb10a2Texture } from '../../../src/gpu/read-half-texture.ts';
 import { withErrorScopes } from '../../gpu/webgpu-common.ts';
 
 /** The views the stress test looks at: the shaded image and the debug views that carry the risky arithmetic. */
@@ -191,7 +191,7 @@ export async function stressRender(inputs: StressInputs): Promise<StressResult> 
   const { visible } = new DepthSorter(packed.streams.centers.data).sort(m.view, 'precise', order, SURFEL_NEAR);
 
   const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_SRC;
-  const targets = MATERIAL_TARGETS.map((t) => device.createTexture({ label: `stress.gbuffer.${t}`, size: [width, height], format: GBUFFER_FORMAT, usage }));
+  const targets = MATERIAL_TARGETS.map((t) => device.createTexture({ label: `stress.gbuffer.${t}`, size: [width, height], format: GBUFFER_FORMATS[t], usage }));
   const output = device.createTexture({ label: 'stress.unclamped', size: [width, height], format: 'rgba32float', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   const splats = new SplatBuffers(device, {
     kind: packed.kind, count: packed.count, shDegree: packed.shDegree, quantization: packed.quantization,
@@ -212,7 +212,7 @@ export async function stressRender(inputs: StressInputs): Promise<StressResult> 
       device.queue.submit([encoder.finish()]);
     });
     for (const [i, t] of MATERIAL_TARGETS.entries()) {
-      gbuffer[t] = await readHalfTextureLevel(device, targets[i], 4);
+      gbuffer[t] = GBUFFER_FORMATS[t] === 'rgb10a2unorm' ? await readRgb10a2Texture(device, targets[i]) : await readHalfTextureLevel(device, targets[i], 4);
       gbufferStats[t] = scan(gbuffer[t], width, 4);
     }
     const rotation = environmentRotation({ up: upAxis, yaw: 0 });
@@ -267,7 +267,7 @@ export function coveredPixels(r: StressResult, threshold = 1 / 255): number {
 
 /**
  * Every problem of a result as a line of text (empty when sane): non-finite G-buffer values, G-buffer alpha
- * outside [0, 1] or differing between the four targets, non-finite unclamped shading output per view, the
+ * outside [0, 1], differing between the f16 targets, or unorm material sums outside [0, α], non-finite unclamped shading output per view, the
  * alpha view outside [0, 1], and renderStill disagreeing with the float output.
  */
 export function problems(r: StressResult): string[] {
@@ -275,14 +275,28 @@ export function problems(r: StressResult): string[] {
   for (const t of MATERIAL_TARGETS) {
     const s = r.gbufferStats[t];
     if (s.count > 0) out.push(`G-buffer ${t}: ${s.count} non-finite values, e.g. ${s.first.join('; ')}`);
-    if (s.min[3] < 0 || s.max[3] > 1) out.push(`G-buffer ${t}: alpha in [${s.min[3]}, ${s.max[3]}], outside [0, 1]`);
   }
-  // The four targets blend the same α with the same factors: their .a must agree (to f16 rounding).
-  let alphaSpread = 0;
-  for (let i = 3; i < r.gbuffer.base.length; i += 4) {
-    for (const t of MATERIAL_TARGETS) alphaSpread = Math.max(alphaSpread, Math.abs(r.gbuffer[t][i] - r.gbuffer.base[i]));
+  const base = r.gbufferStats.base;
+  if (base.min[3] < 0 || base.max[3] > 1) out.push(`G-buffer base: alpha in [${base.min[3]}, ${base.max[3]}], outside [0, 1]`);
+  // The f16 targets blend the same α with the same factors as base: their .a must agree (to f16 rounding). The
+  // unorm ones (albedo, surface) store no usable α; each of their channels is a weighted sum of values in [0, 1]
+  // with weights summing to α, so lies in [0, α] up to the 10-bit rounding of each blend step.
+  let alphaSpread = 0, overAlpha = 0;
+  for (let i = 0; i < r.gbuffer.base.length; i += 4) {
+    for (const t of MATERIAL_TARGETS) {
+      if (GBUFFER_FORMATS[t] !== 'rgb10a2unorm') {
+        alphaSpread = Math.max(alphaSpread, Math.abs(r.gbuffer[t][i + 3] - r.gbuffer.base[i + 3]));
+        continue;
+      }
+      for (let c = 0; c < 3; c++) {
+        // Depth / far saturates at 1 where a hit lies past `far` (gbuffer-pass.ts): only its sign is checked.
+        const over = t === 'surface' && c === 2 ? 0 : r.gbuffer[t][i + c] - r.gbuffer.base[i + 3];
+        overAlpha = Math.max(overAlpha, over, -r.gbuffer[t][i + c]);
+      }
+    }
   }
-  if (!(alphaSpread <= 1e-3)) out.push(`G-buffer: the targets' alpha differ by up to ${alphaSpread}`);
+  if (!(alphaSpread <= 1e-3)) out.push(`G-buffer: the f16 targets' alpha differ by up to ${alphaSpread}`);
+  if (!(overAlpha <= 0.01)) out.push(`G-buffer: a material sum lies outside [0, α] by up to ${overAlpha}`);
   for (const [view, bad] of r.unclampedBad) if (bad.count > 0) out.push(`shade '${view}' (unclamped): ${bad.count} non-finite values, e.g. ${bad.first.join('; ')}`);
   const alpha = r.unclamped.get('alpha');
   if (alpha) {
