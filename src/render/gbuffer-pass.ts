@@ -11,8 +11,10 @@ import type { SplatBuffers } from './splat-buffers.ts';
  *   surface = (Σw·refl, Σw·rough, Σw·depth/far)   rgb10a2unorm (depth past `far` saturates: the depth view only)
  * Every target blends with the fragment's own α (src = one, dst = one − src_alpha), which comes from the shader
  * output whatever the target stores, so the 2-bit alpha of the unorm targets is never read. Albedo and surface were
- * rgba16float: 10-bit unorm sums (each blend step rounded to 1/2046) cost 24 instead of 32 B per pixel (memory
- * bandwidth is the draw's physical limit) and made SwiftShader's G-buffer 28 % faster on guitar.ply at 640×480.
+ * rgba16float: 10-bit unorm sums (each blend step rounded to 1/2046) cost 24 instead of 32 B per pixel of memory
+ * (bandwidth is the draw's physical limit) and made SwiftShader's G-buffer 28 % faster on guitar.ply at 640×480.
+ * (Against maxColorAttachmentBytesPerSample an rgb10a2unorm target still counts 8 B, webgpu-safari.md: 4 × 8 = 32,
+ * the default limit exactly, as before.)
  * The normal stays f16: in 10 bits as well (20 B) the G-buffer was 38 % faster, but the reflection direction's
  * error took the chrome sphere's shaded PSNR against float64 from 55.6 to 45.1 dB (reference-render test).
  * Surfels (2DGS, Ref-Gaussian) are intersected exactly (shaders/render/gbuffer-surfel.wgsl), 3D Gaussians (3DGS)
