@@ -12,6 +12,20 @@ fn ggx_ndf(n: vec3f, h: vec3f, alpha_sq: f32) -> f32 {
   return alpha_sq / (GGX_PI * d * d);
 }
 
+// (n·l)·D_GGX(h) up to the constant α²/π, for the half vector h of n and a unit l, from n·l alone: (n·h)² =
+// (1 + n·l)/2 and |n×h|² = (1 − n·l)/2, so ggx_ndf's denominator is c.x + c.y·(n·l) with c from
+// ggx_lobe_constants. The environment sum evaluates it per texel pair; the constant cancels in Σ w·L / Σ w·Ω.
+// Near n·l = 1 the sum cancels down to about α², so its relative error is about 1e-7/α²: fine for the summed levels
+// (α² ≥ 0.007), not for a near-mirror lobe (ggx_ndf there).
+fn ggx_lobe_constants(alpha_sq: f32) -> vec2f {
+  return vec2f(0.5 * (1.0 + alpha_sq), 0.5 * (alpha_sq - 1.0));
+}
+
+fn ggx_lobe_of_nl(nl: f32, c: vec2f) -> f32 {
+  let d = c.x + c.y * nl;
+  return nl / (d * d);
+}
+
 // Height-correlated Smith visibility V = G₂ / (4 n·v n·l) (Heitz 2014, Filament's V_SmithGGXCorrelated).
 fn smith_ggx_correlated_visibility(nov: f32, nol: f32, alpha_sq: f32) -> f32 {
   let gv = nol * sqrt(nov * nov * (1.0 - alpha_sq) + alpha_sq);

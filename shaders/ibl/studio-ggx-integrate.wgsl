@@ -25,28 +25,47 @@ fn cube_texel_solid_angle(texel: vec2u, size: u32) -> f32 {
   return step * step / (r2 * sqrt(r2));
 }
 
+// The 64 invocations of a workgroup share the source: each tile of 64 source texels is read once per workgroup
+// (direction, Ω and Ω·L into workgroup memory), not once per output texel, and D comes from n·l alone.
+const TILE: u32 = 64u;
+var<workgroup> tile_dir_omega: array<vec4f, TILE>;
+var<workgroup> tile_radiance: array<vec3f, TILE>;
+
 @compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3u) {
+fn main(@builtin(global_invocation_id) id: vec3u, @builtin(local_invocation_index) local: u32) {
   let size = params.size;
-  if (id.x >= size || id.y >= size) {
-    return;
-  }
-  let n = cube_texel_direction(id.z, id.xy, size);
+  // Every invocation takes part in the tile loads and barriers; only those inside the face write a texel.
+  let inside = id.x < size && id.y < size;
+  let n = cube_texel_direction(id.z, min(id.xy, vec2u(size - 1u)), size);
   let src_size = textureDimensions(source).x;
+  let texels = 6u * src_size * src_size;
+  let lobe = ggx_lobe_constants(params.alpha_sq);
   var sum = vec3f(0.0);
   var weight = 0.0;
-  for (var face = 0u; face < 6u; face++) {
-    for (var y = 0u; y < src_size; y++) {
-      for (var x = 0u; x < src_size; x++) {
-        let l = cube_texel_direction(face, vec2u(x, y), src_size);
-        let nl = dot(n, l);
-        if (nl > 0.0) {
-          let w = nl * ggx_ndf(n, normalize(n + l), params.alpha_sq) * cube_texel_solid_angle(vec2u(x, y), src_size);
-          sum += w * textureLoad(source, vec2u(x, y), face, 0).rgb;
-          weight += w;
-        }
-      }
+  for (var start = 0u; start < texels; start += TILE) {
+    let j = start + local;
+    var entry = vec4f(0.0);
+    var radiance = vec3f(0.0);
+    if (j < texels) {
+      let face = j / (src_size * src_size);
+      let texel = vec2u(j % src_size, (j / src_size) % src_size);
+      let omega = cube_texel_solid_angle(texel, src_size);
+      entry = vec4f(cube_texel_direction(face, texel, src_size), omega);
+      radiance = omega * textureLoad(source, texel, face, 0).rgb;
+    }
+    workgroupBarrier();
+    tile_dir_omega[local] = entry;
+    tile_radiance[local] = radiance;
+    workgroupBarrier();
+    for (var k = 0u; k < TILE; k++) {
+      let e = tile_dir_omega[k];
+      // max(n·l, 0) in place of a branch: the lanes of a SIMD group would take both sides anyway.
+      let w = ggx_lobe_of_nl(max(dot(n, e.xyz), 0.0), lobe);
+      sum += w * tile_radiance[k];
+      weight += w * e.w;
     }
   }
-  textureStore(output, id.xy, id.z, vec4f(sum / weight, 1.0));
+  if (inside) {
+    textureStore(output, id.xy, id.z, vec4f(sum / weight, 1.0));
+  }
 }
