@@ -2,6 +2,8 @@
 // table (bench/lib/load-memory.ts, one fresh process per load). Each ends where the peer's viewer would upload.
 import { createChunkDataPool, materializeToDataTable, MemoryReadFileSystem, readFile } from '@playcanvas/splat-transform';
 import { PlyParser } from '@mkkellogg/gaussian-splats-3d';
+import { findHeaderEnd, parsePlyHeader } from '../../src/loader/ply-header.ts';
+import { mapSplatFields } from '../../src/loader/splat-kind.ts';
 
 export interface PeerLoad {
   /** What the load produced, kept alive until the measurement is taken. */
@@ -18,12 +20,12 @@ export interface PeerLoader {
   load(bytes: Uint8Array): Promise<PeerLoad>;
 }
 
-/** SH degree of a 3DGS PLY from its header's f_rest count (45 → 3, 24 → 2, 9 → 1): the degree the peer is asked to keep. */
+/** The SH degree of a PLY, read by our own header parser and field map: the degree the peer is asked to keep. */
 function shDegreeOfHeader(bytes: Uint8Array): number {
-  const head = new TextDecoder('latin1').decode(bytes.subarray(0, Math.min(bytes.length, 1 << 16)));
-  const end = head.indexOf('end_header');
-  const rest = (end < 0 ? head : head.slice(0, end)).match(/property \w+ f_rest_\d+/g)?.length ?? 0;
-  return rest >= 45 ? 3 : rest >= 24 ? 2 : rest >= 9 ? 1 : 0;
+  const header = parsePlyHeader(bytes.subarray(0, findHeaderEnd(bytes)));
+  const vertex = header.elements.find((e) => e.name === 'vertex');
+  if (!vertex) throw new Error('peer-loaders: the PLY has no vertex element');
+  return mapSplatFields(vertex).shDegree;
 }
 
 export const PEER_LOADERS: readonly PeerLoader[] = [

@@ -4,7 +4,7 @@ import { fromHalf } from '../loader/half.ts';
  * Copies one mip level of `texture` to the CPU (copyTextureToBuffer with 256-byte row padding) and hands each
  * unpadded row of `bytesPerTexel`·width bytes to `decode`, rows in order (every layer, top row first).
  */
-async function readTextureRows(device: GPUDevice, texture: GPUTexture, bytesPerTexel: number, level: number, decode: (row: DataView, index: number) => void): Promise<{ width: number; height: number; layers: number }> {
+async function readTextureRows(device: GPUDevice, texture: GPUTexture, bytesPerTexel: number, level: number, decode: (row: DataView, index: number) => void): Promise<void> {
   const width = Math.max(1, texture.width >> level), height = Math.max(1, texture.height >> level);
   const layers = texture.depthOrArrayLayers;
   const bytesPerRow = Math.ceil((width * bytesPerTexel) / 256) * 256;
@@ -16,7 +16,6 @@ async function readTextureRows(device: GPUDevice, texture: GPUTexture, bytesPerT
     await staging.mapAsync(GPUMapMode.READ);
     const raw = staging.getMappedRange().slice(0);
     for (let row = 0; row < height * layers; row++) decode(new DataView(raw, row * bytesPerRow, width * bytesPerTexel), row);
-    return { width, height, layers };
   } finally {
     staging.destroy();
   }
@@ -36,12 +35,16 @@ export async function readHalfTextureLevel(device: GPUDevice, texture: GPUTextur
   return out;
 }
 
-/** Reads an rgb10a2unorm texture (mip 0, layer 0) back as four floats per texel: r, g, b in 1/1023 steps, a in 1/3. */
+/**
+ * Reads mip 0 of an rgb10a2unorm texture back as four floats per texel (r, g, b in 1/1023 steps, a in 1/3), every
+ * layer, index ((layer·height + row)·width + col)·4 + c.
+ */
 export async function readRgb10a2Texture(device: GPUDevice, texture: GPUTexture): Promise<Float32Array> {
-  const out = new Float32Array(texture.width * texture.height * 4);
+  const width = texture.width;
+  const out = new Float32Array(width * texture.height * texture.depthOrArrayLayers * 4);
   await readTextureRows(device, texture, 4, 0, (row, r) => {
-    for (let x = 0; x < texture.width; x++) {
-      const v = row.getUint32(4 * x, true), o = (r * texture.width + x) * 4;
+    for (let x = 0; x < width; x++) {
+      const v = row.getUint32(4 * x, true), o = (r * width + x) * 4;
       out[o] = (v & 0x3ff) / 1023;
       out[o + 1] = ((v >>> 10) & 0x3ff) / 1023;
       out[o + 2] = ((v >>> 20) & 0x3ff) / 1023;

@@ -76,9 +76,10 @@ export async function runLoadPipeline(
 
 /**
  * Parse and pack in their own scope: once it returns nothing refers to the parsed float arrays (236 B/splat with
- * SH3), so the collector can free them while mortonReorder allocates its copy. Measured (`npm run bench -- loader`,
- * 1M-splat SH3 3DGS file): the load's peak memory fell from about 560 to 460 MB, at the same load time; packing
- * straight into Morton order instead would save 30 MB more but gathers the float arrays at random, 15 % slower.
+ * SH3), so the collector can free them while mortonReorder allocates its copy. On the 1M-splat SH3 3DGS file the
+ * load's peak memory is 460 MB (`npm run bench -- loader`'s memory table) against 553–564 MB for the same probe run
+ * on the previous pipeline, at about the same load time. Packing straight into Morton order instead measured 30 MB
+ * less but gathers the float arrays at random: pack + order 1.23 s against 0.93 s for pack + reorder.
  */
 async function parseAndPack(source: ByteSource, options: LoadOptions, onProgress?: (p: PipelineProgress) => void, signal?: AbortSignal) {
   const { cloud, sourceBytes } = await parseSource(source, options, onProgress, signal);

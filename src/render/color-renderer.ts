@@ -3,7 +3,7 @@ import { GBufferPass } from './gbuffer-pass.ts';
 import { CompositePass } from './composite-pass.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 import { RelightError } from '../errors.ts';
-import { frameOf, gbufferGraphPass, gbufferNames, shadeFrameHead, type FrameInputs, type RenderInputs, type SplatRenderer } from './splat-renderer.ts';
+import { frameOf, gbufferGraphPass, shadeFrameHead, type FrameInputs, type RenderInputs, type SplatRenderer } from './splat-renderer.ts';
 
 export interface ColorRendererOptions {
   /** The linear equirect (createEquirectTexture) for the 'environment' background; nothing else of the environment is used. */
@@ -27,13 +27,14 @@ export class ColorRenderer implements SplatRenderer {
     this.gbuffer = new GBufferPass(device, splats);
     this.composite = new CompositePass(device, outputFormat);
     this.sky = options.sky ? options.sky.createView({ label: 'ColorRenderer.sky' }) : undefined;
-    const names = gbufferNames(this.gbuffer.targets);
+    const gbufferNode = gbufferGraphPass(this.gbuffer);
+    const names = gbufferNode.writes;
     this.graph = new RenderGraph<FrameInputs>(device, {
       label: 'ColorRenderer',
       imports: ['output'],
       outputs: ['output'],
       passes: [
-        gbufferGraphPass(this.gbuffer),
+        gbufferNode,
         {
           name: 'shade',
           reads: names,

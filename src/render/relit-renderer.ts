@@ -6,7 +6,7 @@ import { DEFAULT_TONE_MAP } from './tonemap.ts';
 import type { EnvironmentMaps } from '../ibl/environment.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 import { RelightError } from '../errors.ts';
-import { frameOf, gbufferGraphPass, gbufferNames, shadeFrameHead, type FrameInputs, type RenderInputs, type SplatRenderer } from './splat-renderer.ts';
+import { frameOf, gbufferGraphPass, shadeFrameHead, type FrameInputs, type RenderInputs, type SplatRenderer } from './splat-renderer.ts';
 
 /**
  * A Ref-Gaussian scene relit in the shading mode of its environment maps (`reference` or `studio`), as a render
@@ -35,13 +35,14 @@ export class RelitRenderer implements SplatRenderer {
     this.gbuffer = new GBufferPass(device, splats);
     this.maps = maps;
     this.sky = maps.sky ? maps.sky.createView({ label: 'RelitRenderer.sky' }) : undefined;
-    const targetNames = gbufferNames(this.gbuffer.targets);
+    const gbufferNode = gbufferGraphPass(this.gbuffer);
+    const targetNames = gbufferNode.writes;
     this.graph = new RenderGraph<FrameInputs>(device, {
       label: 'RelitRenderer',
       imports: ['output'],
       outputs: ['output'],
       passes: [
-        gbufferGraphPass(this.gbuffer),
+        gbufferNode,
         {
           name: 'shade',
           reads: targetNames,
