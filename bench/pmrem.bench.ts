@@ -14,6 +14,7 @@ import { prepareStudioSource } from '../src/ibl/studio-env-source.ts';
 import { prefilteredRadiance } from '../src/ibl/prefilter-reference.ts';
 import { cubeProbes, type CubeProbe } from '../src/ibl/cube-probes.ts';
 import { relRmse } from '../src/ibl/ibl-report.ts';
+import { STUDIO_ENV_FAST_OPTIONS } from '../src/ibl/studio-env.ts';
 import type { Vec3 } from '../src/ibl/cube-faces.ts';
 import type { OurVariant, PmremBenchApi, PmremBuild, PmremLevel } from './pages/pmrem.ts';
 import { fmt, spread, summarize, table } from './lib/stats.ts';
@@ -31,10 +32,10 @@ const AXIS_MAPS: AxisMap[] = PERMS.flatMap((perm) => [-1, 1].flatMap((a) => [-1,
 const apply = (m: AxisMap, d: Vec3): Vec3 => [m.sign[0] * d[m.perm[0]], m.sign[1] * d[m.perm[1]], m.sign[2] * d[m.perm[2]]];
 const describe = (m: AxisMap): string => `(${m.perm.map((p, i) => `${m.sign[i] < 0 ? '−' : ''}${'xyz'[p]}`).join(', ')})`;
 
-/** Our defaults, and a schedule of about three's cost: 256 GGX samples (three's count) on levels 1–2, levels 3–4 summed over the 32² mip. */
+/** Our defaults, and the fast preset (STUDIO_ENV_FAST_OPTIONS: 16 GGX samples on level 1, levels 2–4 summed over the 16² mip, 64 lights). */
 const OUR_VARIANTS: readonly OurVariant[] = [
   { name: 'ours (studio defaults)', options: {} },
-  { name: 'ours (256 samples, sums over 32²)', options: { samples: 256, integrateFrom: 3, integrateSourceSize: 32 } },
+  { name: 'ours (fast preset)', options: STUDIO_ENV_FAST_OPTIONS },
 ];
 
 interface LevelRow {

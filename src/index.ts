@@ -25,6 +25,6 @@ export { sanitizeRadiance, type SanitizeCounts } from './ibl/rgbe-sanitize.ts';
 export { environmentRotation, rotateDirection, mat3ToWgsl, type Mat3, type EnvironmentOrientation } from './ibl/environment-rotation.ts';
 export { brdfLutFor, createBrdfLut, BRDF_LUT_FORMAT, BRDF_LUT_SIZE } from './ibl/brdf-lut.ts';
 export { buildReferenceEnvironment, buildReferenceEnvironmentFromImage, type ReferenceEnvironment } from './ibl/reference-env.ts';
-export { buildStudioEnvironment, planStudioEnvironment, type StudioEnvironment, type StudioEnvironmentOptions } from './ibl/studio-env.ts';
+export { buildStudioEnvironment, planStudioEnvironment, STUDIO_ENV_FAST_OPTIONS, type StudioEnvironment, type StudioEnvironmentOptions } from './ibl/studio-env.ts';
 export { studioEnvLevels, studioEnvLod, studioEnvWgslConstants, type StudioEnvLevel } from './ibl/studio-env-levels.ts';
 export { buildEnvironmentMaps, destroyEnvironmentMaps, type EnvironmentMaps, type ShadingMode } from './ibl/environment.ts';

@@ -1,5 +1,6 @@
-// Studio profile, stage 1: the linear equirect (already multiplied by the power-of-two scale) resampled into the
-// base level of the source cube AND, as the same value, into level 0 of the output (the mirror level: no filter).
+// Studio profile, stage 1: a linear equirect (already multiplied by the power-of-two scale) resampled into one cube
+// level: the map into level 0 of the output (the mirror level: no filter), and the map without its brightest
+// pixels (src/ibl/studio-env-lights.ts) into the base of the source chain; one dispatch and a copy when it has none.
 // Each texel averages SUB×SUB bilinear reads at evenly spaced points of its face square, SUB chosen by the host so
 // an equirect denser than the cube is not undersampled (SUB = 1: exactly the bilinear value at the texel centre).
 #include "common/cube.wgsl"
@@ -11,9 +12,8 @@ struct Params {
 }
 
 @group(0) @binding(0) var equirect: texture_2d<f32>;
-@group(0) @binding(1) var source_base: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(2) var mirror: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(3) var<uniform> params: Params;
+@group(0) @binding(1) var output: texture_storage_2d_array<rgba16float, write>;
+@group(0) @binding(2) var<uniform> params: Params;
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {
@@ -31,7 +31,5 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
       sum += equirect_bilinear_load(equirect, basis[2] + f.x * basis[0] + f.y * basis[1]);
     }
   }
-  let value = vec4f(sum / f32(params.sub * params.sub), 1.0);
-  textureStore(source_base, id.xy, id.z, value);
-  textureStore(mirror, id.xy, id.z, value);
+  textureStore(output, id.xy, id.z, vec4f(sum / f32(params.sub * params.sub), 1.0));
 }

@@ -3,7 +3,9 @@
 // over the level's kernel (src/ibl/studio-env-kernel.ts: l_i about +Z, n·l_i, and its filtered-importance-sampling
 // source lod), rotated into the frame of n and turned about n by a per-texel pseudo-random angle. The source chain
 // is read trilinearly and seamlessly by cube_load_trilinear; accumulation is f32 (only the result is rounded to f16).
+// The source is the map without its brightest pixels; they are added exactly (ibl/studio-bright-lights.wgsl).
 #include "common/cube-load.wgsl"
+#include "ibl/studio-bright-lights.wgsl"
 
 struct Params {
   size: u32,
@@ -53,5 +55,5 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     sum += cube_load_trilinear(source, l, k.w) * k.z;
     weight += k.z;
   }
-  textureStore(output, id.xy, id.z, vec4f(sum / weight, 1.0));
+  textureStore(output, id.xy, id.z, vec4f(sum / weight + bright_light_radiance(n), 1.0));
 }

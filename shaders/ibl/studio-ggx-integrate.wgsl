@@ -2,9 +2,11 @@
 // mip instead of sampled (ibl.md §8, as three.js's newest PMREM does for its roughest levels): deterministic, so a
 // small bright light cannot become a firefly, and exact up to the source mip's resolution. Each texel n is
 //   Σ L_j · w_j / Σ w_j,  w_j = max(n·l_j, 0) · D_GGX(n·h_j) · Ω_j,  h_j = normalize(n + l_j),
-// l_j and Ω_j the centre direction and solid angle of source texel j (the kernel of prefilteredRadiance).
+// l_j and Ω_j the centre direction and solid angle of source texel j (the kernel of prefilteredRadiance). The
+// source is the map without its brightest pixels; they are added exactly (ibl/studio-bright-lights.wgsl).
 #include "common/cube.wgsl"
 #include "common/ggx.wgsl"
+#include "ibl/studio-bright-lights.wgsl"
 
 struct Params {
   size: u32,
@@ -66,6 +68,6 @@ fn main(@builtin(global_invocation_id) id: vec3u, @builtin(local_invocation_inde
     }
   }
   if (inside) {
-    textureStore(output, id.xy, id.z, vec4f(sum / weight, 1.0));
+    textureStore(output, id.xy, id.z, vec4f(sum / weight + bright_light_radiance(n), 1.0));
   }
 }

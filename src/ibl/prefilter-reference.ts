@@ -96,19 +96,54 @@ function pixelSum(image: HdrImage, n: Vec3, alphaSq: number, cosExcluded: number
   return out;
 }
 
-/** Quadrature over the half vectors with GGX CDF ξ < xiMax (θh strata of equal probability, φ uniform). */
+const coreNodeTables = new Map<string, Float64Array>();
+
+/**
+ * θh nodes of the core quadrature and their weights: midpoints of nt equal strata of G(θh) = ½ (P(θh)/P(θc) +
+ * θh/θc), θc = the core's half-vector angle, P the GGX CDF of θh. Equal-probability strata alone (G = P/P(θc)) are
+ * dense at the peak but leave the core's outer part with a node every degree or so, where a lone pixel-sized sun
+ * can fall between nodes (measured: a 1e4 pixel 13.9° from a glossy probe's centre read as 0.001 instead of 0.113);
+ * the angle term puts a node every θc/(nt/2) there too. Entry i: (cos θh, sin θh, w) with w = p(θh)·Δθh, the
+ * probability the stratum stands for (p = dP/dθh), so Σ w·f is ∫ f over the core's share of the lobe.
+ */
+function coreNodes(alphaSq: number, xiMax: number, nt: number): Float64Array {
+  const key = `${alphaSq}/${xiMax}/${nt}`;
+  let t = coreNodeTables.get(key);
+  if (t) return t;
+  // P(θh) = tan²θh/(α² + tan²θh); θc from P(θc) = xiMax.
+  const cdf = (th: number) => { const t2 = Math.tan(th) ** 2; return t2 / (alphaSq + t2); };
+  const thetaC = Math.atan(Math.sqrt((alphaSq * xiMax) / (1 - xiMax)));
+  const g = (th: number) => 0.5 * (cdf(th) / xiMax + th / thetaC);
+  // dP/dθh = 2α² tanθh sec²θh / (α² + tan²θh)².
+  const pdf = (th: number) => { const tn = Math.tan(th), c = Math.cos(th); return (2 * alphaSq * tn) / (c * c * (alphaSq + tn * tn) ** 2); };
+  t = new Float64Array(nt * 3);
+  for (let i = 0; i < nt; i++) {
+    const target = (i + 0.5) / nt;
+    let lo = 0, hi = thetaC;
+    for (let k = 0; k < 64; k++) {
+      const mid = 0.5 * (lo + hi);
+      if (g(mid) < target) lo = mid;
+      else hi = mid;
+    }
+    const th = 0.5 * (lo + hi);
+    const dg = 0.5 * (pdf(th) / xiMax + 1 / thetaC);
+    t.set([Math.cos(th), Math.sin(th), pdf(th) / (nt * dg)], 3 * i);
+  }
+  coreNodeTables.set(key, t);
+  return t;
+}
+
+/** Quadrature over the half vectors with GGX CDF ξ < xiMax (θh nodes from coreNodes, φ uniform). */
 function coreQuadrature(image: HdrImage, n: Vec3, alphaSq: number, xiMax: number, nt: number, np: number, vb: 'clamp' | 'wrap'): Part {
   const up: Vec3 = Math.abs(n[1]) < 0.999 ? [0, 1, 0] : [1, 0, 0];
   const t0: Vec3 = [up[1] * n[2] - up[2] * n[1], up[2] * n[0] - up[0] * n[2], up[0] * n[1] - up[1] * n[0]];
   const tl = Math.hypot(...t0);
   const t: Vec3 = [t0[0] / tl, t0[1] / tl, t0[2] / tl];
   const b: Vec3 = [n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2], n[0] * t[1] - n[1] * t[0]];
+  const nodes = coreNodes(alphaSq, xiMax, nt);
   let sr = 0, sg = 0, sb = 0, sw = 0;
   for (let i = 0; i < nt; i++) {
-    const xi = (xiMax * (i + 0.5)) / nt;
-    // Inverse CDF of the GGX half-vector distribution; (α²−1) written as-is, fine in float64.
-    const cosH = Math.sqrt((1 - xi) / (1 + (alphaSq - 1) * xi));
-    const sinH = Math.sqrt(Math.max(0, 1 - cosH * cosH));
+    const cosH = nodes[3 * i], sinH = nodes[3 * i + 1], wi = nodes[3 * i + 2];
     const nol = 2 * cosH * cosH - 1;
     if (nol <= 0) continue;
     for (let j = 0; j < np; j++) {
@@ -117,14 +152,15 @@ function coreQuadrature(image: HdrImage, n: Vec3, alphaSq: number, xiMax: number
       const h: Vec3 = [t[0] * hx + b[0] * hy + n[0] * cosH, t[1] * hx + b[1] * hy + n[1] * cosH, t[2] * hx + b[2] * hy + n[2] * cosH];
       const l: Vec3 = [2 * cosH * h[0] - n[0], 2 * cosH * h[1] - n[1], 2 * cosH * h[2] - n[2]];
       const c = sampleEquirectBilinear(image, l, vb);
-      sr += nol * c[0];
-      sg += nol * c[1];
-      sb += nol * c[2];
-      sw += nol;
+      const w = wi * nol;
+      sr += w * c[0];
+      sg += w * c[1];
+      sb += w * c[2];
+      sw += w;
     }
   }
-  // Each point stands for probability xiMax/(nt·np) of l, whose pdf is D/4: ∫ f·D·(n·l) dl = 4·Σ f·(n·l)·xiMax/(nt·np).
-  const k = (4 * xiMax) / (nt * np);
+  // Each node stands for probability w/np of l, whose pdf is D/4: ∫ f·D·(n·l) dl = 4·Σ f·(n·l)·w/np.
+  const k = 4 / np;
   return { n: [sr * k, sg * k, sb * k], z: sw * k };
 }
 

@@ -23,36 +23,36 @@ export const STUDIO_ENV_LOD_BIAS = 1;
 
 /**
  * GGX samples per filtered-importance-sampling level (index = level; level 0 is the mirror copy and takes none;
- * only level 1 uses FIS with the default STUDIO_ENV_INTEGRATE_FROM). From `relight ibl-report` runs on park.hdr (an
- * 11800 sun and codec hot pixels, the hardest bundled map; bench/README.md "ibl"), level 1 at 96 probes: 1.85 % at
- * 256 samples, 3.35 % at 512, 1.64 % at 2048 (lod bias 1); bias 0.5 at 1024: 2.04 %. The error is noise from a
- * few texels next to hot pixels, so it falls slowly and not monotonically; 2048 is the first count under the 2 %
- * goal with margin, and the level is only 128² (4e8 samples: less work than the full sum of level 2).
+ * only level 1 uses FIS with the default STUDIO_ENV_INTEGRATE_FROM). The sampled source is the map without its 256
+ * brightest pixels (studio-env-lights.ts: they are summed exactly), so nothing in it is a firefly. Measured
+ * (`npm run bench -- ibl`, 64 probes, SwiftShader): level 1 (128², roughness 0.134) at 256 samples is within 0.66 /
+ * 0.63 / 0.68 / 1.04 % of the float64 reference on park / studio / sunset / night.hdr; without the lights it took
+ * 2048 samples to reach 3.2 % on park.hdr (the sun's fireflies), 8× the time.
  */
-export const STUDIO_ENV_DEFAULT_SAMPLES: readonly number[] = [0, 2048, 2048, 1024, 1024];
+export const STUDIO_ENV_DEFAULT_SAMPLES: readonly number[] = [0, 256, 256, 256, 256];
 
 /**
  * How a level is made: `mirror` = copy of the source base (level 0, no filtering); `fis` = GGX filtered importance
  * sampling over the source mip chain (studio-env-kernel.ts); `integrate` = the GGX sum over every texel of a source
- * mip (shaders/ibl/studio-ggx-integrate.wgsl).
+ * mip (shaders/ibl/studio-ggx-integrate.wgsl). Every filtered level adds the exact sum of the map's lights.
  */
 export type StudioEnvMethod = 'mirror' | 'fis' | 'integrate';
 
 /**
- * First level made by `integrate` (levels 1 … below it use `fis`). ibl-report on park.hdr: with FIS, level 2
- * (64², roughness 0.29) stays at 6.5 % (256 samples, bias 1) and 18.6 % (bias 0): its lobe is wide enough to see
- * the sun from many texels but narrow enough that each sees it through few samples; the full sum over the 64² mip
- * is at 0.74 % for 6·64²·6·64² = 6e8 texel reads, and levels 3 and 4 at 0.40 % and 0.35 %. Level 1 would need
- * 6·128²·6·128² = 1e10 reads: FIS there.
+ * First level made by `integrate` (levels 1 … below it use `fis`). A sum has no noise at all; level 2 (64²,
+ * roughness 0.29) summed over the 32² mip measured 0.06–0.44 % on the four maps above, for 6·64²·6·32² = 1.5e8 texel
+ * pairs (a sample of FIS costs about 30 pairs on SwiftShader). Level 1's lobe (about 1°) needs the 128² mip: 1e10
+ * pairs, so FIS there.
  */
 export const STUDIO_ENV_INTEGRATE_FROM = 2;
 
 /**
- * Face size of the source mip that 'integrate' levels sum over (never below the level's own size). A coarse source
- * texel moves a small light to its centre: summing level 4 over its own 16² mip (5.6° texels) left park.hdr's sun
- * at 5.3 % error, over the 64² mip at 0.35 %; 64² costs 1.5e8 reads for level 3 and 3.8e7 for level 4.
+ * Face size of the source mip that 'integrate' levels sum over (at most the base). With the bright pixels summed
+ * exactly the rest of the map is smooth, so a coarse mip is enough: over the 32² mip levels 2–4 measured ≤ 0.44 %
+ * (above); without the lights a coarse texel moved park.hdr's sun to its centre (level 4 over the 16² mip: 5.3 %),
+ * and the sums needed the 64² mip, 4× the work.
  */
-export const STUDIO_ENV_INTEGRATE_SOURCE_SIZE = 64;
+export const STUDIO_ENV_INTEGRATE_SOURCE_SIZE = 32;
 
 export interface StudioEnvLevel {
   readonly level: number;
@@ -97,7 +97,8 @@ export function studioEnvLevels(
     const roughness = lodToPerceptualRoughness(level / (levelCount - 1));
     if (level === 0) return { level, method: 'mirror', size, roughness, samples: 0 };
     if (level >= Math.max(1, integrateFrom)) {
-      const source = Math.min(baseSize, Math.max(size, integrateSourceSize));
+      const source = Math.min(baseSize, integrateSourceSize);
+      if (!(Number.isInteger(Math.log2(source)) && source >= 1)) throw new RangeError(`studio environment: integrate source size must be a power of two, got ${integrateSourceSize}`);
       return { level, method: 'integrate', size, roughness, samples: 6 * source * source };
     }
     const n = typeof samples === 'number' ? samples : samples[Math.min(level, samples.length - 1)];

@@ -7,6 +7,7 @@ import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 import { prepareStudioSource } from './studio-env-source.ts';
 import { createEquirectTexture } from './equirect-texture.ts';
 import { studioEnvKernel } from './studio-env-kernel.ts';
+import { extractBrightPixels, STUDIO_ENV_DEFAULT_LIGHTS, STUDIO_ENV_LIGHT_FLOATS, STUDIO_ENV_MAX_LIGHTS, studioEnvLightNorm, studioEnvLightsWgslConstants } from './studio-env-lights.ts';
 import {
   STUDIO_ENV_BASE_SIZE, STUDIO_ENV_DEFAULT_SAMPLES, STUDIO_ENV_INTEGRATE_SOURCE_SIZE, STUDIO_ENV_LEVEL_COUNT, STUDIO_ENV_LOD_BIAS, studioEnvLevels, type StudioEnvLevel,
 } from './studio-env-levels.ts';
@@ -15,11 +16,13 @@ import {
  * The `studio` environment profile: linear HDR, GGX-prefiltered on the GPU (ibl.md §8), for the split-sum lookup
  * `sample_studio_env` (shaders/common/studio-env.wgsl).
  *
- *   equirect (sanitised, × power-of-two scale, rgba16float) → source cube 256² (bilinear, supersampled when the
- *   equirect is denser) → 2×2 box mips down to 1² → output level 0 = the source base (mirror, no filter), levels
- *   1…L−1 = GGX filtered importance sampling over the source chain (studio-env-kernel.ts, read seamlessly by
- *   shaders/common/cube-load.wgsl) for the glossiest level, the GGX sum over every texel of the 64² source mip
- *   (studio-ggx-integrate.wgsl) for the others → rgba16float cube, L mips. Why each choice: studio-env-levels.ts.
+ *   equirect (sanitised, × power-of-two scale, rgba16float) → its ≤ 64 brightest pixels taken out as point lights
+ *   (studio-env-lights.ts) → output level 0 = the whole map resampled to 256² (bilinear, supersampled when the
+ *   equirect is denser; mirror, no filter); source cube 256² = the map without its lights, then 2×2 box mips down
+ *   to 1²; levels 1…L−1 = GGX filtered importance sampling over the source chain (studio-env-kernel.ts, read
+ *   seamlessly by shaders/common/cube-load.wgsl) for the glossy levels, the GGX sum over every texel of a coarse
+ *   source mip (studio-ggx-integrate.wgsl) for the rough ones, each plus the exact GGX sum of the lights
+ *   (shaders/ibl/studio-bright-lights.wgsl) → rgba16float cube, L mips. Why each choice: studio-env-levels.ts.
  *
  * No irradiance map: Ref-Gaussian's shading has no diffuse-irradiance term. Everything is core WebGPU with default
  * limits and filterable on Safari (rgba16float sampled and written as storage, no float32 filtering, no subgroups).
@@ -35,6 +38,10 @@ export interface StudioEnvironment {
   /** Brightest channel of the sanitised source, unscaled. */
   readonly maxRadiance: number;
   readonly sanitized: SanitizeCounts;
+  /** Bright pixels taken out of the source and summed exactly (0: the map has none above its contrast floor). */
+  readonly lights: number;
+  /** Share of the map's ∫ L dΩ those lights carry. */
+  readonly lightEnergyShare: number;
   destroy(): void;
 }
 
@@ -46,12 +53,22 @@ export interface StudioEnvironmentOptions {
   readonly samples?: number | readonly number[];
   /** First level made by summing over a source mip (see STUDIO_ENV_INTEGRATE_FROM); levelCount = FIS everywhere. */
   readonly integrateFrom?: number;
-  /** Face size of the source mip an 'integrate' level sums over: at least the level's own (default 64). */
+  /** Face size of the source mip an 'integrate' level sums over (default 32, at most the base). */
   readonly integrateSourceSize?: number;
   readonly lodBias?: number;
+  /** At most this many bright pixels become exact point lights (default 256 = STUDIO_ENV_MAX_LIGHTS; 0 = none). */
+  readonly lights?: number;
 }
 
 export const STUDIO_ENV_FORMAT: GPUTextureFormat = 'rgba16float';
+
+/**
+ * A build about 8× cheaper than the defaults, for swapping environments on slow devices: 16 GGX samples on level 1,
+ * levels 2–4 summed over the 16² mip, 64 lights. Measured (`npm run bench -- ibl`, SwiftShader): level 1 within
+ * 6–10 % on the bundled maps, the others within 3 %; `npm run bench -- pmrem` sets it against three.js's
+ * PMREMGenerator.
+ */
+export const STUDIO_ENV_FAST_OPTIONS: StudioEnvironmentOptions = Object.freeze({ samples: 16, integrateFrom: 2, integrateSourceSize: 16, lights: 64 });
 
 /** One separately timeable part of the build (src/gpu/stage-timer.ts). */
 export type StudioEnvStage = TimedStage;
@@ -63,30 +80,36 @@ export interface StudioEnvPlan {
   release(): void;
 }
 
-interface Pipelines {
-  readonly resample: GPUComputePipeline;
-  readonly downsample: GPUComputePipeline;
-  readonly filter: GPUComputePipeline;
-  readonly integrate: GPUComputePipeline;
-}
+type PipelineName = 'resample' | 'downsample' | 'filter' | 'integrate' | 'filterLit' | 'integrateLit';
 
-const pipelinesPerDevice = new WeakMap<GPUDevice, Pipelines>();
+const PIPELINE_FILES: Record<PipelineName, string> = {
+  resample: 'ibl/studio-equirect-to-cube.wgsl',
+  downsample: 'ibl/studio-cube-downsample.wgsl',
+  filter: 'ibl/studio-ggx-filter.wgsl',
+  integrate: 'ibl/studio-ggx-integrate.wgsl',
+  filterLit: 'ibl/studio-ggx-filter.wgsl',
+  integrateLit: 'ibl/studio-ggx-integrate.wgsl',
+};
 
-function pipelinesFor(device: GPUDevice): Pipelines {
-  let p = pipelinesPerDevice.get(device);
+/** The level shaders of a map without lights include the stand-in (no bindings, nothing added), not the light sum. */
+const UNLIT_SOURCES = { ...SHADER_SOURCES, 'ibl/studio-bright-lights.wgsl': SHADER_SOURCES['ibl/studio-no-bright-lights.wgsl'] };
+
+const pipelinesPerDevice = new WeakMap<GPUDevice, Map<PipelineName, GPUComputePipeline>>();
+
+/** Made on first use, so a device that never sees a map with lights never compiles the lit variants. */
+function pipelineFor(device: GPUDevice, name: PipelineName): GPUComputePipeline {
+  let cache = pipelinesPerDevice.get(device);
+  if (!cache) pipelinesPerDevice.set(device, (cache = new Map()));
+  let p = cache.get(name);
   if (!p) {
-    const make = (name: string, file: string) => device.createComputePipeline({
+    const lit = name.endsWith('Lit');
+    const code = composeWgsl(PIPELINE_FILES[name], lit ? SHADER_SOURCES : UNLIT_SOURCES, lit ? studioEnvLightsWgslConstants() : '');
+    p = device.createComputePipeline({
       label: `StudioEnvironment.${name}`,
       layout: 'auto',
-      compute: { module: device.createShaderModule({ label: `StudioEnvironment.${name}`, code: composeWgsl(file, SHADER_SOURCES) }), entryPoint: 'main' },
+      compute: { module: device.createShaderModule({ label: `StudioEnvironment.${name}`, code }), entryPoint: 'main' },
     });
-    p = {
-      resample: make('resample', 'ibl/studio-equirect-to-cube.wgsl'),
-      downsample: make('downsample', 'ibl/studio-cube-downsample.wgsl'),
-      filter: make('filter', 'ibl/studio-ggx-filter.wgsl'),
-      integrate: make('integrate', 'ibl/studio-ggx-integrate.wgsl'),
-    };
-    pipelinesPerDevice.set(device, p);
+    cache.set(name, p);
   }
   return p;
 }
@@ -114,19 +137,21 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
   const levels = studioEnvLevels(baseSize, options.levelCount ?? STUDIO_ENV_LEVEL_COUNT, options.samples ?? STUDIO_ENV_DEFAULT_SAMPLES, options.integrateFrom, options.integrateSourceSize);
   const lodBias = options.lodBias ?? STUDIO_ENV_LOD_BIAS;
   const sumSize = Math.min(baseSize, options.integrateSourceSize ?? STUDIO_ENV_INTEGRATE_SOURCE_SIZE);
-  const integrateSourceMip = (size: number) => Math.log2(baseSize / Math.max(size, sumSize));
-  const pipelines = pipelinesFor(device);
+  const integrateSourceMip = Math.log2(baseSize / sumSize);
   const source = prepareStudioSource(image);
+  const bright = extractBrightPixels(source.image, { maxCount: options.lights ?? STUDIO_ENV_DEFAULT_LIGHTS });
+  const lit = bright.count > 0;
   // Exact in rgba16float: every scaled value is finite and ≤ 32768.
   const equirect = createEquirectTexture(device, source.image);
+  const residual = lit ? createEquirectTexture(device, bright.residual) : equirect;
   const sourceMips = Math.log2(baseSize) + 1;
   const usage = GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.STORAGE_BINDING | GPUTextureUsage.COPY_SRC | GPUTextureUsage.COPY_DST;
   const chain = device.createTexture({ label: 'StudioEnvironment.sourceChain', size: [baseSize, baseSize, 6], format: STUDIO_ENV_FORMAT, mipLevelCount: sourceMips, usage });
   const texture = device.createTexture({ label: 'StudioEnvironment.texture', size: [baseSize, baseSize, 6], format: STUDIO_ENV_FORMAT, mipLevelCount: levels.length, usage });
-  const scratch: { destroy(): void }[] = [equirect, chain];
+  const scratch: { destroy(): void }[] = lit ? [equirect, residual, chain] : [equirect, chain];
   const mipView = (t: GPUTexture, level: number, name: string) => t.createView({ label: `StudioEnvironment.${name}${level}`, dimension: '2d-array', baseMipLevel: level, mipLevelCount: 1 });
   const uniform = (name: string, words: Uint32Array): GPUBuffer => {
-    const b = device.createBuffer({ label: `StudioEnvironment.${name}`, size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    const b = device.createBuffer({ label: `StudioEnvironment.${name}`, size: Math.max(16, words.byteLength), usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     device.queue.writeBuffer(b, 0, words);
     scratch.push(b);
     return b;
@@ -136,22 +161,44 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
     body(p);
     p.end();
   };
-  const dispatch = (p: GPUComputePassEncoder, pipeline: GPUComputePipeline, entries: GPUBindGroupEntry[], size: number) => {
+  const dispatch = (p: GPUComputePassEncoder, pipeline: GPUComputePipeline, entries: GPUBindGroupEntry[], size: number, lights?: GPUBindGroupEntry[]) => {
     p.setPipeline(pipeline);
     p.setBindGroup(0, device.createBindGroup({ label: `${pipeline.label}.bindGroup`, layout: pipeline.getBindGroupLayout(0), entries }));
+    if (lights) p.setBindGroup(1, device.createBindGroup({ label: `${pipeline.label}.lights`, layout: pipeline.getBindGroupLayout(1), entries: lights }));
     p.dispatchWorkgroups(Math.ceil(size / 8), Math.ceil(size / 8), 6);
+  };
+  // Lights (when the map has any): one uniform array for every level, and per level α² and the normaliser.
+  let lightsBuffer: GPUBuffer | undefined;
+  if (lit) {
+    const words = new Uint32Array(4 + 2 * 4 * STUDIO_ENV_MAX_LIGHTS);
+    words[0] = bright.count;
+    new Float32Array(words.buffer, 16, bright.count * STUDIO_ENV_LIGHT_FLOATS).set(bright.lights);
+    lightsBuffer = uniform('lights', words);
+  }
+  const lightEntries = (l: StudioEnvLevel): GPUBindGroupEntry[] | undefined => {
+    if (!lightsBuffer) return undefined;
+    const alphaSq = l.roughness ** 4;
+    const lobe = uniform(`lightLobe${l.level}`, new Uint32Array(Float32Array.of(alphaSq, studioEnvLightNorm(alphaSq), 0, 0).buffer));
+    return [{ binding: 0, resource: { buffer: lightsBuffer } }, { binding: 1, resource: { buffer: lobe } }];
   };
 
   const stages: StudioEnvStage[] = [];
   const resampleParams = uniform('resampleParams', Uint32Array.of(baseSize, studioResampleFactor(source.image.width, baseSize), 0, 0));
+  const resample = (p: GPUComputePassEncoder, from: GPUTexture, to: GPUTextureView) => dispatch(p, pipelineFor(device, 'resample'), [
+    { binding: 0, resource: from.createView({ label: `${from.label}.view` }) },
+    { binding: 1, resource: to },
+    { binding: 2, resource: { buffer: resampleParams } },
+  ], baseSize);
   stages.push({
     name: 'resample',
-    encode: (encoder, tw) => pass(encoder, 'resample', tw, (p) => dispatch(p, pipelines.resample, [
-      { binding: 0, resource: equirect.createView({ label: 'StudioEnvironment.equirectView' }) },
-      { binding: 1, resource: mipView(chain, 0, 'sourceLevel') },
-      { binding: 2, resource: mipView(texture, 0, 'level') },
-      { binding: 3, resource: { buffer: resampleParams } },
-    ], baseSize)),
+    encode: (encoder, tw) => {
+      // With lights, the mirror level is the whole map and the source chain the residual; without, one is a copy of the other.
+      pass(encoder, 'resample', tw, (p) => {
+        resample(p, residual, mipView(chain, 0, 'sourceLevel'));
+        if (lit) resample(p, equirect, mipView(texture, 0, 'level'));
+      });
+      if (!lit) encoder.copyTextureToTexture({ texture: chain, mipLevel: 0 }, { texture, mipLevel: 0 }, [baseSize, baseSize, 6]);
+    },
   });
   stages.push({
     name: 'source-mips',
@@ -163,7 +210,7 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
           ...(k === 1 && tw.beginningOfPassWriteIndex !== undefined ? { beginningOfPassWriteIndex: tw.beginningOfPassWriteIndex } : {}),
           ...(k === sourceMips - 1 && tw.endOfPassWriteIndex !== undefined ? { endOfPassWriteIndex: tw.endOfPassWriteIndex } : {}),
         };
-        pass(encoder, `sourceMip${k}`, span && Object.keys(span).length > 1 ? span : undefined, (p) => dispatch(p, pipelines.downsample, [
+        pass(encoder, `sourceMip${k}`, span && Object.keys(span).length > 1 ? span : undefined, (p) => dispatch(p, pipelineFor(device, 'downsample'), [
           { binding: 0, resource: mipView(chain, k - 1, 'sourceLevel') },
           { binding: 1, resource: mipView(chain, k, 'sourceLevel') },
         ], baseSize >> k));
@@ -177,13 +224,14 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
       new Uint32Array(params, 0, 1)[0] = l.size;
       new Float32Array(params, 4, 1)[0] = l.roughness ** 4;
       const buffer = uniform(`integrateParams${l.level}`, new Uint32Array(params));
+      const lights = lightEntries(l);
       stages.push({
         name: `level${l.level}`,
-        encode: (encoder, tw) => pass(encoder, `integrate${l.level}`, tw, (p) => dispatch(p, pipelines.integrate, [
-          { binding: 0, resource: mipView(chain, integrateSourceMip(l.size), 'sourceLevel') },
+        encode: (encoder, tw) => pass(encoder, `integrate${l.level}`, tw, (p) => dispatch(p, pipelineFor(device, lit ? 'integrateLit' : 'integrate'), [
+          { binding: 0, resource: mipView(chain, integrateSourceMip, 'sourceLevel') },
           { binding: 1, resource: mipView(texture, l.level, 'level') },
           { binding: 2, resource: { buffer } },
-        ], l.size)),
+        ], l.size, lights)),
       });
     }
     if (l.method !== 'fis') continue;
@@ -192,14 +240,15 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
     device.queue.writeBuffer(kernelBuffer, 0, kernel);
     scratch.push(kernelBuffer);
     const params = uniform(`filterParams${l.level}`, Uint32Array.of(l.size, kernel.length / 4, 0, 0));
+    const lights = lightEntries(l);
     stages.push({
       name: `level${l.level}`,
-      encode: (encoder, tw) => pass(encoder, `filter${l.level}`, tw, (p) => dispatch(p, pipelines.filter, [
+      encode: (encoder, tw) => pass(encoder, `filter${l.level}`, tw, (p) => dispatch(p, pipelineFor(device, lit ? 'filterLit' : 'filter'), [
         { binding: 0, resource: chainView },
         { binding: 1, resource: { buffer: kernelBuffer } },
         { binding: 2, resource: mipView(texture, l.level, 'level') },
         { binding: 3, resource: { buffer: params } },
-      ], l.size)),
+      ], l.size, lights)),
     });
   }
 
@@ -210,6 +259,8 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
     scale: source.scale,
     maxRadiance: source.maxRadiance,
     sanitized: source.sanitized,
+    lights: bright.count,
+    lightEnergyShare: bright.energyShare,
     destroy: () => texture.destroy(),
   };
   return { environment, stages, release: () => releaseAfterSubmittedWork(device, scratch) };

@@ -65,4 +65,25 @@ describe('float64 prefiltered-radiance reference', () => {
       expect(v[0]).toBeLessThanOrEqual(1e6);
     }
   });
+
+  it('sees a lone bright pixel in the outer part of a glossy lobe\'s core as the pixel sum does (no node may miss it)', () => {
+    // roughness 0.134 (α² = 3.2e-4): the core reaches 16α = 16.5°; a 1e4 pixel 13.9° from R lies in its outer part,
+    // where equal-probability strata alone left a node every degree and read 0.001 instead of 0.113.
+    const w = 512, h = 256;
+    const env = image(w, h, (r, c) => (r === 60 && c === 300 ? [0, 0, 1e4] : [0.001, 0.001, 0.001]));
+    const sun = equirectPixelDirection(60, 300, w, h);
+    const r = 0.134;
+    for (const angle of [0.6, 4, 9, 13.9, 16]) {
+      // R turned away from the sun by `angle` degrees about an axis perpendicular to it.
+      const axis = [sun[1], -sun[0], 0].map((x) => x / Math.hypot(sun[0], sun[1])) as [number, number, number];
+      const a = (angle * Math.PI) / 180;
+      const cross = [axis[1] * sun[2] - axis[2] * sun[1], axis[2] * sun[0] - axis[0] * sun[2], axis[0] * sun[1] - axis[1] * sun[0]];
+      const R = sun.map((s, i) => s * Math.cos(a) + cross[i] * Math.sin(a)) as [number, number, number];
+      const hybrid = prefilteredRadiance(env, R, r)[2];
+      const sum = prefilteredRadiance(env, R, r, { method: 'sum' })[2];
+      // Bilinear footprint (the quadrature) against a point at the pixel centre (the sum): close once the lobe is wider than a pixel.
+      if (angle >= 4) expect(Math.abs(hybrid / sum - 1)).toBeLessThan(0.02);
+      expect(hybrid).toBeGreaterThan(0.001);
+    }
+  });
 });

@@ -89,12 +89,12 @@ describe('studio environment levels (studio-env-levels.ts)', () => {
     expect(STUDIO_ENV_BASE_SIZE).toBe(256);
     expect(STUDIO_ENV_LEVEL_COUNT).toBe(5);
     expect(STUDIO_ENV_INTEGRATE_FROM).toBe(2);
-    expect(STUDIO_ENV_INTEGRATE_SOURCE_SIZE).toBe(64);
+    expect(STUDIO_ENV_INTEGRATE_SOURCE_SIZE).toBe(32);
     expect(levels.map((l) => l.level)).toEqual([0, 1, 2, 3, 4]);
     expect(levels.map((l) => l.size)).toEqual([256, 128, 64, 32, 16]);
     expect(levels.map((l) => l.method)).toEqual(['mirror', 'fis', 'integrate', 'integrate', 'integrate']);
-    // fis: the default sample count; integrate: every texel of the 64² source mip it sums over (6·64²).
-    expect(levels.map((l) => l.samples)).toEqual([0, STUDIO_ENV_DEFAULT_SAMPLES[1], 6 * 64 * 64, 6 * 64 * 64, 6 * 64 * 64]);
+    // fis: the default sample count; integrate: every texel of the 32² source mip it sums over (6·32²).
+    expect(levels.map((l) => l.samples)).toEqual([0, STUDIO_ENV_DEFAULT_SAMPLES[1], 6 * 32 * 32, 6 * 32 * 32, 6 * 32 * 32]);
   });
 
   it('gives level k of 5 the perceptual roughness 1 − sqrt(1 − k/4): 0, 0.134, 0.293, 0.5, 1', () => {
@@ -108,10 +108,11 @@ describe('studio environment levels (studio-env-levels.ts)', () => {
   it('honours baseSize / levelCount / samples / integrateFrom, and rejects chains that cannot halve', () => {
     const fisOnly = studioEnvLevels(64, 4, [0, 32, 48, 64], 4);
     expect(fisOnly.map((l) => [l.size, l.method, l.samples])).toEqual([[64, 'mirror', 0], [32, 'fis', 32], [16, 'fis', 48], [8, 'fis', 64]]);
-    // integrate sums over the source mip of max(own size, integrateSourceSize), never above the base.
+    // integrate sums over the integrateSourceSize mip (coarser than the level itself is allowed), never above the base.
     const integrated = studioEnvLevels(32, 3, 99, 1, 8);
-    expect(integrated.map((l) => [l.method, l.samples])).toEqual([['mirror', 0], ['integrate', 6 * 16 * 16], ['integrate', 6 * 8 * 8]]);
+    expect(integrated.map((l) => [l.method, l.samples])).toEqual([['mirror', 0], ['integrate', 6 * 8 * 8], ['integrate', 6 * 8 * 8]]);
     expect(studioEnvLevels(32, 3, 99, 1, 64).map((l) => l.samples)).toEqual([0, 6 * 32 * 32, 6 * 32 * 32]);
+    expect(() => studioEnvLevels(32, 3, 99, 1, 12)).toThrow(RangeError);
     expect(() => studioEnvLevels(48)).toThrow(RangeError);
     expect(() => studioEnvLevels(8, 5)).toThrow(RangeError);
     expect(() => studioEnvLevels(64, 5, 0)).toThrow(RangeError);
