@@ -87,7 +87,7 @@ export async function runPmremBench(o: PmremBenchOptions): Promise<{ markdown: s
     const threeWarm = warm(build.threeMs), oursWarm = warm(build.ours[0].ms);
     const pct = (x: number) => `${fmt(100 * x, 2)} %`;
     const markdown = `${o.map}.hdr (${image.width}×${image.height}) in headless Chromium (adapter: ${build.adapter}); three.js r${build.version} PMREMGenerator.fromEquirectangular against our ` +
-      `studio build (buildEnvironmentMaps 'studio': the prefiltered cube levels; the BRDF LUT is the device's, built once with its first build), with its defaults and a cheaper schedule. Wall ms to onSubmittedWorkDone; cold = the first build (pipelines created), ` +
+      `studio build (buildEnvironmentMaps 'studio': the prefiltered cube levels; the BRDF LUT is the device's, built once with its first build), with its defaults and its fast preset (STUDIO_ENV_FAST_OPTIONS). Wall ms to onSubmittedWorkDone; cold = the first build (pipelines created), ` +
       `warm = median (min–max) of the other ${o.builds - 1}. three's axes registered as ${describe(axis)} (level-0 error ${pct(scored[0].err)}; the next best map ${pct(scored[1].err)}).\n\n` +
       table(['builder', 'cold ms', 'warm ms', 'warm ÷ our defaults'], [
         ['three.js PMREMGenerator', fmt(build.threeMs[0], 0), spread(threeWarm, 0), fmt(threeWarm.median / oursWarm.median, 3)],

@@ -30,7 +30,7 @@ export interface BrightPixelOptions {
 export const STUDIO_ENV_MAX_LIGHTS = 256;
 /**
  * studio.hdr's softboxes span hundreds of pixels: its 64 brightest hold 60 % of its energy, 256 hold 72 %, and level
- * 1 at 256 samples measured 2.0 % with 64 lights, 0.63 % with 256 (`npm run bench -- ibl`); park.hdr's sun is 4
+ * 1 at 256 samples measured 2.0 % with 64 lights, 0.63 % with 256 (one-off sweep, not a repo command); park.hdr's sun is 4
  * pixels (49 %). 256 lights cost each filtered texel 256 GGX terms, about 1/8 of level 1's sampling on SwiftShader.
  */
 export const STUDIO_ENV_DEFAULT_LIGHTS = 256;

@@ -64,9 +64,9 @@ export const STUDIO_ENV_FORMAT: GPUTextureFormat = 'rgba16float';
 
 /**
  * A build about 8× cheaper than the defaults, for swapping environments on slow devices: 16 GGX samples on level 1,
- * levels 2–4 summed over the 16² mip, 64 lights. Measured (`npm run bench -- ibl`, SwiftShader): level 1 within
- * 6–10 % on the bundled maps, the others within 3 %; `npm run bench -- pmrem` sets it against three.js's
- * PMREMGenerator.
+ * levels 2–4 summed over the 16² mip, 64 lights. `npm run bench -- pmrem` sets it against three.js's PMREMGenerator
+ * (park.hdr: 6.3 / 0.5 / 0.1 / 0.06 % on levels 1–4); a one-off sweep (not a repo command) gave level 1 6.7 / 4.6 /
+ * 10.1 % on studio / sunset / night.hdr, levels 2–4 within 3 % on studio and night.
  */
 export const STUDIO_ENV_FAST_OPTIONS: StudioEnvironmentOptions = Object.freeze({ samples: 16, integrateFrom: 2, integrateSourceSize: 16, lights: 64 });
 
