@@ -166,6 +166,11 @@ function peerVersion(name: string): string {
 async function peerParse(scene: string, bytes: Uint8Array, runs: number, peer: PeerLoader): Promise<PeerRow> {
   const ours: number[] = [], theirs: number[] = [];
   let splats = 0, note = '';
+  try {
+    await peer.setUp?.();
+  } catch (e) {
+    note = `failed to start: ${e instanceof Error ? e.message.split('\n')[0] : String(e)}`;
+  }
   for (let r = 0; r < runs + 1; r++) {
     const t0 = performance.now();
     splats = parseChunked(bytes).count;

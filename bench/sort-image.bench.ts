@@ -17,7 +17,7 @@ import { fmt, table } from './lib/stats.ts';
 export interface OrderSource {
   readonly name: string;
   /** Back-to-front indices and how many are drawn. */
-  order(view: Float32Array): { indices: Uint32Array; visible: number };
+  order(view: Float32Array): { indices: Uint32Array; visible: number } | Promise<{ indices: Uint32Array; visible: number }>;
 }
 
 export interface SortImageRow {
@@ -77,7 +77,7 @@ export async function runSortImageBench(guitarPath: string, extra: ((centers: Fl
     let version = 0;
     const draw = async (camera: PinholeCamera, source: OrderSource): Promise<Uint8Array> => {
       const view = mat4.lookAt(new Float32Array(16), camera.eye, camera.target, camera.up) as Float32Array;
-      const { indices, visible } = source.order(view);
+      const { indices, visible } = await source.order(view);
       splats.setOrder(indices, visible);
       renderer.render({ camera, orientation: { up: '-y', yaw: 0 }, settings: { view: 'shaded', background: [1, 1, 1], depthFar: 10 }, orderVersion: ++version, output });
       return readRgba8Texture(device, output);

@@ -11,6 +11,7 @@ import { existsSync, readFileSync } from 'node:fs';
 import { pathToFileURL } from 'node:url';
 import { runSortImageBench, type OrderSource } from './sort-image.bench.ts';
 import { gs3dSorter } from './lib/gs3d-sorter.ts';
+import { sparkSorter } from './lib/spark-sorter.ts';
 
 export interface SortBenchOptions {
   readonly counts: readonly number[];
@@ -83,7 +84,10 @@ interface PeerSorter {
   readonly name: string;
   /** The peer's own draw order: back to front, or near to far (reversed outside the timing, free for a renderer). */
   readonly backToFront: boolean;
-  sort(view: Float32Array): Uint32Array;
+  /** Untimed set-up for a view: what the peer computes on the GPU before its CPU sort (Spark's readback metric). */
+  prepare?(view: Float32Array): void;
+  /** Timed: the peer's CPU sort for the view (a worker RPC may answer on the microtask queue). */
+  sort(view: Float32Array): Uint32Array | Promise<Uint32Array>;
 }
 
 /** The projection the gaussian-splats-3d peer's view-projection uses (it sorts by clip-space depth). */
@@ -99,6 +103,16 @@ async function gaussianSplats3dSorter(centers: Float32Array): Promise<PeerSorter
     backToFront: true,
     sort: (view) => peer.sort(mat4.multiply(viewProjection, PEER_PROJECTION, view) as Float32Array),
   };
+}
+
+/**
+ * Spark's sort worker (bench/lib/spark-sorter.ts): its WASM `sort32_splats` on the float32 metric its GPU pass reads
+ * back (distance along the view direction + 100); the metric is made outside the timing. Its order is back to front.
+ */
+async function sparkPeerSorter(centers: Float32Array): Promise<PeerSorter | null> {
+  const peer = await sparkSorter(centers);
+  if (!peer) return null;
+  return { name: peer.name, backToFront: true, prepare: (view) => peer.prepare(view), sort: () => peer.sort() };
 }
 
 /**
@@ -148,9 +162,10 @@ function peerOrder(make: (centers: Float32Array) => Promise<PeerSorter | null>) 
     if (!peer) return null;
     return {
       name: peer.name,
-      order: (view: Float32Array) => {
-        const order = peer.sort(view);
-        return { indices: peer.backToFront ? order : order.slice().reverse(), visible: centers.length / 3 };
+      order: async (view: Float32Array) => {
+        peer.prepare?.(view);
+        const order = await peer.sort(view);
+        return { indices: peer.backToFront ? order.slice() : order.slice().reverse(), visible: centers.length / 3 };
       },
     };
   };
@@ -189,17 +204,18 @@ export async function runSortBench(options: SortBenchOptions) {
       const { indices } = sorter.sort(views[1], precision, out);
       rows.push({ splats: n, precision, ms: summarize(times), orderError: orderErrorFraction(centers, views[1], indices) });
     }
-    for (const make of [playcanvasSorter, gaussianSplats3dSorter]) {
+    for (const make of [playcanvasSorter, gaussianSplats3dSorter, sparkPeerSorter]) {
       const peer = await make(centers);
       if (!peer) continue;
       // Alternate ours (precise and fast) and the peer view by view, so all see the same machine.
       const oursTimes: number[] = [], fastTimes: number[] = [], peerTimes: number[] = [];
       let peerOrder = new Uint32Array(0);
-      views.forEach((view, i) => {
+      for (const [i, view] of views.entries()) {
+        peer.prepare?.(view);
         const t0 = performance.now();
         sorter.sort(view, 'precise', out);
         const t1 = performance.now();
-        const order = peer.sort(view);
+        const order = await peer.sort(view);
         const t2 = performance.now();
         sorter.sort(view, 'fast', out);
         const t3 = performance.now();
@@ -209,11 +225,11 @@ export async function runSortBench(options: SortBenchOptions) {
           fastTimes.push(t3 - t2);
         }
         if (i === 1) peerOrder = peer.backToFront ? order.slice() : order.slice().reverse();
-      });
+      }
       peerRows.push({ splats: n, peer: peer.name, ms: summarize(peerTimes), oursPreciseMs: summarize(oursTimes), oursFastMs: summarize(fastTimes), orderError: orderErrorFraction(centers, views[1], peerOrder) });
     }
   }
-  const image = await runSortImageBench(options.guitarPath, [peerOrder(playcanvasSorter), peerOrder(gaussianSplats3dSorter)]);
+  const image = await runSortImageBench(options.guitarPath, [peerOrder(playcanvasSorter), peerOrder(gaussianSplats3dSorter), peerOrder(sparkPeerSorter)]);
   const markdown = [
     `### Depth sort: time against order error (one core, ${options.runs} views, median (min–max))`,
     '',

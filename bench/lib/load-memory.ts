@@ -24,12 +24,14 @@ export interface LoadMemory {
 const [loader, file] = process.argv.slice(2);
 const gc = (globalThis as { gc?: () => void }).gc;
 if (!gc || !loader || !file) {
-  process.stderr.write('usage: node --expose-gc <bundled load-memory.mjs> <ours|splat-transform|gaussian-splats-3d> <file.ply>\n');
+  process.stderr.write('usage: node --expose-gc <bundled load-memory.mjs> <ours|splat-transform|gaussian-splats-3d|spark> <file.ply>\n');
   process.exit(2);
 }
 // The Buffer itself (its own ArrayBuffer for a file this size): copying it would leave a freed file-sized block
 // resident before the baseline, which a load could then reuse without raising the peak.
 const bytes: Uint8Array = readFileSync(file);
+const peer = PEER_LOADERS.find((p) => p.id === loader);
+await peer?.setUp?.();
 gc();
 gc();
 const before = process.memoryUsage.rss();
@@ -41,7 +43,6 @@ if (loader === 'ours') {
   held = result.packed;
   splats = result.packed.count;
 } else {
-  const peer = PEER_LOADERS.find((p) => p.id === loader);
   if (!peer) {
     process.stderr.write(`unknown loader ${loader}\n`);
     process.exit(2);
