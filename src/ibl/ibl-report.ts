@@ -3,7 +3,7 @@ import type { Vec3 } from './cube-faces.ts';
 import { cubeProbes, type CubeProbe } from './cube-probes.ts';
 import { prefilteredRadiance } from './prefilter-reference.ts';
 import { downsampleCube, equirectToLogitCube, ggxFilterTexel, sigmoid, splitSumDfg, type CpuCube } from './cpu-reference.ts';
-import { planStudioEnvironment, type StudioEnvironmentOptions } from './studio-env.ts';
+import { planStudioEnvironment, STUDIO_ENV_FAST_OPTIONS, type StudioEnvironmentOptions } from './studio-env.ts';
 import { STUDIO_ENV_LEVEL_COUNT, studioEnvLevels, type StudioEnvMethod } from './studio-env-levels.ts';
 import { prepareStudioSource } from './studio-env-source.ts';
 import { buildReferenceEnvironmentFromImage } from './reference-env.ts';
@@ -82,6 +82,12 @@ export interface IblReport {
   readonly studio: readonly StudioRow[];
   /** The default studio schedule, level by level, as built. */
   readonly studioDefault: readonly StudioRow[];
+  /** The same schedule with the bright-pixel split off (`lights: 0`): what the split buys, at the same sample counts. */
+  readonly studioDefaultNoLights: readonly StudioRow[];
+  /** STUDIO_ENV_FAST_OPTIONS, as built. */
+  readonly studioFast: readonly StudioRow[];
+  /** Bright pixels the defaults take out of this map, and their share of its energy. */
+  readonly lights: { readonly count: number; readonly energyShare: number };
   readonly reference: readonly ReferenceRow[];
   readonly lut: readonly LutBand[];
   readonly builds: readonly ProfileBuild[];
@@ -136,8 +142,10 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
   const want = levels.map((l, k) => probes[k].map((p) => prefilteredRadiance(sanitized, p.direction, l.roughness)));
 
   let timing: TimingMethod = 'wall-clock';
+  let lights = { count: 0, energyShare: 0 };
   const runStudio = async (opts: StudioEnvironmentOptions): Promise<StudioRow[]> => {
     const plan = planStudioEnvironment(device, image, { ...opts, baseSize });
+    if (opts.lights === undefined) lights = { count: plan.environment.lights, energyShare: plan.environment.lightEnergyShare };
     try {
       const times = await timeStages(device, plan.stages, repeats);
       timing = times.method;
@@ -170,6 +178,10 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
   }
   log('ibl-report: studio defaults');
   const studioDefault = await runStudio({});
+  log('ibl-report: studio defaults without the bright-pixel split');
+  const studioDefaultNoLights = await runStudio({ lights: 0 });
+  log('ibl-report: studio fast preset');
+  const studioFast = await runStudio(STUDIO_ENV_FAST_OPTIONS);
   const studioWall = await wallMs(device, repeats, () => {
     const plan = planStudioEnvironment(device, image, { baseSize });
     const encoder = device.createCommandEncoder({ label: 'iblReport.studio' });
@@ -228,6 +240,9 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
     probes: probeCount,
     studio,
     studioDefault,
+    studioDefaultNoLights,
+    studioFast,
+    lights,
     reference,
     lut: bands.map((nov, k) => ({ nov, maxAbsError: lutErr[k] })),
     builds: [
@@ -245,14 +260,21 @@ const ms = (x: number) => (x < 10 ? x.toFixed(2) : x.toFixed(1));
 export function formatIblReport(r: IblReport, adapter: string): string {
   const lines: string[] = [];
   lines.push(`Environment ${r.width}×${r.height}, brightest channel ${r.maxRadiance.toPrecision(4)} (stored × ${r.scale}); adapter ${adapter}; GPU times by ${r.timing}; ${r.probes} probe texels per level.`, '');
-  lines.push('### studio profile: relative RMSE against the float64 prefiltered radiance', '');
+  lines.push('### studio profile: relative RMSE against the float64 prefiltered radiance (every row with the bright pixels summed exactly)', '');
   lines.push('| level | face | roughness | method | samples | rel. RMSE | GPU ms |', '|---:|---:|---:|---|---:|---:|---:|');
   const row = (s: StudioRow) => `| ${s.level} | ${s.size}² | ${s.roughness.toFixed(3)} | ${s.method} | ${s.method === 'integrate' ? `all ${s.samples}` : s.samples} | ${pct(s.relRmse)} | ${ms(s.gpuMs)} |`;
   const sorted = [...r.studio].sort((a, b) => a.level - b.level || (a.method === b.method ? a.samples - b.samples : a.method === 'integrate' ? 1 : -1));
   for (const s of sorted) lines.push(row(s));
-  lines.push('', '### studio profile: the defaults, as built', '');
-  lines.push('| level | face | roughness | method | samples | rel. RMSE | GPU ms |', '|---:|---:|---:|---|---:|---:|---:|');
+  const head = ['| level | face | roughness | method | samples | rel. RMSE | GPU ms |', '|---:|---:|---:|---|---:|---:|---:|'];
+  lines.push('', `### studio profile: the defaults, as built (${r.lights.count} bright pixels summed exactly, ${(100 * r.lights.energyShare).toFixed(1)} % of the map's energy)`, '');
+  lines.push(...head);
   for (const s of r.studioDefault) lines.push(row(s));
+  lines.push('', '### studio profile: the defaults without the bright-pixel split (lights: 0), same samples', '');
+  lines.push(...head);
+  for (const s of r.studioDefaultNoLights) lines.push(row(s));
+  lines.push('', '### studio profile: the fast preset (STUDIO_ENV_FAST_OPTIONS), as built', '');
+  lines.push(...head);
+  for (const s of r.studioFast) lines.push(row(s));
   lines.push('', '### reference profile: relative RMSE (radiance after the sigmoid) against a float64 port of its filter', '');
   lines.push('| level | face | roughness | rel. RMSE |', '|---:|---:|---:|---:|');
   for (const s of r.reference) lines.push(`| ${s.level} | ${s.size}² | ${s.roughness.toFixed(3)} | ${pct(s.relRmse)} |`);

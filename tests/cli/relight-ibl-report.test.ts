@@ -26,6 +26,12 @@ describe('relight ibl-report', () => {
       expect(s.gpuMs).toBeGreaterThanOrEqual(0);
     }
     expect(r.studioDefault.map((s: { method: string }) => s.method)).toEqual(['mirror', 'fis', 'integrate', 'integrate', 'integrate']);
+    // The same schedule without the bright-pixel split, and the fast preset, level by level; park's sun is split off.
+    expect(r.studioDefaultNoLights.map((s: { method: string }) => s.method)).toEqual(['mirror', 'fis', 'integrate', 'integrate', 'integrate']);
+    expect(r.studioFast.map((s: { samples: number }) => s.samples)).toEqual([0, 16, 6 * 16 * 16, 6 * 16 * 16, 6 * 16 * 16]);
+    for (const s of [...r.studioDefaultNoLights, ...r.studioFast]) expect(Number.isFinite(s.relRmse)).toBe(true);
+    expect(r.lights.count).toBeGreaterThan(0);
+    expect(r.lights.energyShare).toBeGreaterThan(0.2);
     // The reference profile is a port of the same filter: far inside the 0.5 %.
     expect(r.reference).toHaveLength(4);
     for (const l of r.reference) expect(l.relRmse).toBeLessThan(0.005);
