@@ -16,7 +16,7 @@ import {
  * The `studio` environment profile: linear HDR, GGX-prefiltered on the GPU (ibl.md §8), for the split-sum lookup
  * `sample_studio_env` (shaders/common/studio-env.wgsl).
  *
- *   equirect (sanitised, × power-of-two scale, rgba16float) → its ≤ 64 brightest pixels taken out as point lights
+ *   equirect (sanitised, × power-of-two scale, rgba16float) → its ≤ 256 brightest pixels taken out as point lights
  *   (studio-env-lights.ts) → output level 0 = the whole map resampled to 256² (bilinear, supersampled when the
  *   equirect is denser; mirror, no filter); source cube 256² = the map without its lights, then 2×2 box mips down
  *   to 1²; levels 1…L−1 = GGX filtered importance sampling over the source chain (studio-env-kernel.ts, read
