@@ -24,6 +24,11 @@ export interface BrightPixelOptions {
   readonly maxCount?: number;
   /** A pixel must exceed this multiple of the mean radiance to become a light. */
   readonly minContrast?: number;
+  /**
+   * Write the residual into `image.data` itself instead of a copy (the build's own scaled copy, once uploaded whole:
+   * an 8192×4096 map is 400 MB of float32).
+   */
+  readonly inPlace?: boolean;
 }
 
 /** The uniform array in studio-bright-lights.wgsl holds this many lights; the WGSL constant comes from studioEnvLightsWgslConstants. */
@@ -39,7 +44,7 @@ export const STUDIO_ENV_LIGHT_MIN_CONTRAST = 16;
 export const STUDIO_ENV_LIGHT_FLOATS = 8;
 
 export interface BrightPixels {
-  /** The map with every light's excess removed (same size, owns its buffer). */
+  /** The map with every light's excess removed (same size; its own buffer, or the input's with `inPlace`). */
   readonly residual: HdrImage;
   /** `count` lights × STUDIO_ENV_LIGHT_FLOATS: (direction.xyz, 0, (L − T)·Ω rgb, 0), brightest first. */
   readonly lights: Float32Array;
@@ -111,7 +116,7 @@ export function extractBrightPixels(image: HdrImage, options: BrightPixelOptions
   const threshold = Math.max(floor, ranked.length > maxCount ? peak(ranked[maxCount]) : 0);
   const chosen = ranked.slice(0, maxCount).filter((i) => peak(i) > threshold);
 
-  const residual = Float32Array.from(data.subarray(0, pixels * 3));
+  const residual = options.inPlace ? data : Float32Array.from(data.subarray(0, pixels * 3));
   const lights = new Float32Array(chosen.length * STUDIO_ENV_LIGHT_FLOATS);
   let lightEnergy = 0;
   chosen.forEach((i, k) => {
@@ -122,10 +127,11 @@ export function extractBrightPixels(image: HdrImage, options: BrightPixelOptions
     lights.set(d, o);
     for (let c = 0; c < 3; c++) {
       // The residual keeps exactly T (an f32); the excess is what the pixel loses, so residual + excess = L in float64.
-      const kept = Math.min(data[3 * i + c], Math.fround(threshold));
+      const value = data[3 * i + c];
+      const kept = Math.min(value, Math.fround(threshold));
       residual[3 * i + c] = kept;
-      lights[o + 4 + c] = (data[3 * i + c] - kept) * omega;
-      lightEnergy += (data[3 * i + c] - kept) * omega;
+      lights[o + 4 + c] = (value - kept) * omega;
+      lightEnergy += (value - kept) * omega;
     }
   });
   return {

@@ -139,10 +139,11 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
   const sumSize = Math.min(baseSize, options.integrateSourceSize ?? STUDIO_ENV_INTEGRATE_SOURCE_SIZE);
   const integrateSourceMip = Math.log2(baseSize / sumSize);
   const source = prepareStudioSource(image);
-  const bright = extractBrightPixels(source.image, { maxCount: options.lights ?? STUDIO_ENV_DEFAULT_LIGHTS });
-  const lit = bright.count > 0;
-  // Exact in rgba16float: every scaled value is finite and ≤ 32768.
+  // Exact in rgba16float: every scaled value is finite and ≤ 32768. The upload copies the data, so the build's own
+  // scaled copy can then become the residual in place.
   const equirect = createEquirectTexture(device, source.image);
+  const bright = extractBrightPixels(source.image, { maxCount: options.lights ?? STUDIO_ENV_DEFAULT_LIGHTS, inPlace: true });
+  const lit = bright.count > 0;
   const residual = lit ? createEquirectTexture(device, bright.residual) : equirect;
   const sourceMips = Math.log2(baseSize) + 1;
   const usage = GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.STORAGE_BINDING | GPUTextureUsage.COPY_SRC | GPUTextureUsage.COPY_DST;

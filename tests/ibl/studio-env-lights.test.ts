@@ -88,6 +88,17 @@ describe('extractBrightPixels (CPU)', () => {
     expect(plateau.count).toBe(0);
   });
 
+  it('gives the same split in place (the build\'s own copy becomes the residual, no second copy of the map)', () => {
+    const map = sunnyMap(64, 32);
+    const copy = extractBrightPixels(map, { maxCount: 8 });
+    const own = { ...map, data: Float32Array.from(map.data) };
+    const inPlace = extractBrightPixels(own, { maxCount: 8, inPlace: true });
+    expect(inPlace.residual.data).toBe(own.data);
+    expect(Array.from(inPlace.residual.data)).toEqual(Array.from(copy.residual.data));
+    expect(Array.from(inPlace.lights)).toEqual(Array.from(copy.lights));
+    expect(inPlace.count).toBe(copy.count);
+  });
+
   it('rejects light counts outside [0, 256] and contrasts below 1 with a RangeError; 0 lights is allowed', () => {
     const map = sunnyMap(32, 16);
     expect(extractBrightPixels(map, { maxCount: 0 }).count).toBe(0);
