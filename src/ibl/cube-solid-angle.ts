@@ -1,9 +1,10 @@
 import type { HdrImage } from './rgbe-image.ts';
 
 /**
- * Exact solid angles of cube texels and equirect pixels, and the radiant integral ∫ L dΩ of a cube level or an
- * equirect (per channel), for energy checks: a GGX prefilter with N = V = R is a normalised rotation-invariant
- * convolution, so it leaves ∫ L dΩ over the sphere unchanged.
+ * Exact solid angles of cube texels and equirect pixels (the equirect one also weighs the studio build's bright
+ * pixels, studio-env-lights.ts), and the radiant integral ∫ L dΩ of a cube level or an equirect (per channel), for
+ * energy checks: a GGX prefilter with N = V = R is a normalised rotation-invariant convolution, so it leaves ∫ L dΩ
+ * over the sphere unchanged.
  */
 const faceAreaTo = (x: number, y: number) => Math.atan2(x * y, Math.sqrt(x * x + y * y + 1));
 
@@ -28,12 +29,17 @@ export function cubeRadiantIntegral(data: ArrayLike<number>, size: number, chann
   return out;
 }
 
+/** Exact solid angle of a pixel in row `row` of a `width`×`height` equirect: Δφ = 2π/W times cos θ0 − cos θ1. */
+export function equirectPixelSolidAngle(row: number, width: number, height: number): number {
+  return ((2 * Math.PI) / width) * (Math.cos((Math.PI * row) / height) - Math.cos((Math.PI * (row + 1)) / height));
+}
+
 /** ∫ L dΩ of an equirect: pixel (row, col) spans Δφ = 2π/W and cos θ from cos(π·row/H) to cos(π(row+1)/H). */
 export function equirectRadiantIntegral(image: HdrImage): [number, number, number] {
   const { width: w, height: h, data } = image;
   const out: [number, number, number] = [0, 0, 0];
   for (let r = 0; r < h; r++) {
-    const omega = ((2 * Math.PI) / w) * (Math.cos((Math.PI * r) / h) - Math.cos((Math.PI * (r + 1)) / h));
+    const omega = equirectPixelSolidAngle(r, w, h);
     for (let c = 0; c < w; c++) for (let k = 0; k < 3; k++) out[k] += data[(r * w + c) * 3 + k] * omega;
   }
   return out;

@@ -1,5 +1,6 @@
 import type { HdrImage } from './rgbe-image.ts';
 import { equirectPixelDirection } from './equirect.ts';
+import { equirectPixelSolidAngle } from './cube-solid-angle.ts';
 
 /**
  * The brightest pixels of a studio source, taken out of the map and summed exactly (ibl.md §8 on suns).
@@ -53,11 +54,6 @@ export interface BrightPixels {
   readonly threshold: number;
   /** Share of the map's ∫ L dΩ (summed over rgb) the lights carry. */
   readonly energyShare: number;
-}
-
-/** Solid angle of row `row` of a `width`×`height` equirect pixel: 2π/W · (cos θ0 − cos θ1). */
-export function equirectPixelSolidAngle(row: number, width: number, height: number): number {
-  return ((2 * Math.PI) / width) * (Math.cos((Math.PI * row) / height) - Math.cos((Math.PI * (row + 1)) / height));
 }
 
 /** Splits a sanitised (finite, non-negative) map into residual and lights; see the module comment. */

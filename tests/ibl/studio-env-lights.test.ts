@@ -8,9 +8,8 @@ import { cubeProbes } from '../../src/ibl/cube-probes.ts';
 import { prefilteredRadiance } from '../../src/ibl/prefilter-reference.ts';
 import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
 import { buildStudioEnvironment, type StudioEnvironment, type StudioEnvironmentOptions } from '../../src/ibl/studio-env.ts';
-import {
-  equirectPixelSolidAngle, extractBrightPixels, ggxLobeNormalization, STUDIO_ENV_LIGHT_FLOATS, STUDIO_ENV_MAX_LIGHTS,
-} from '../../src/ibl/studio-env-lights.ts';
+import { equirectPixelSolidAngle } from '../../src/ibl/cube-solid-angle.ts';
+import { extractBrightPixels, ggxLobeNormalization, STUDIO_ENV_LIGHT_FLOATS, STUDIO_ENV_MAX_LIGHTS } from '../../src/ibl/studio-env-lights.ts';
 
 /**
  * The studio build's bright-pixel split (src/ibl/studio-env-lights.ts): the map's brightest pixels are taken out and
