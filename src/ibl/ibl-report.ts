@@ -142,10 +142,9 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
   const want = levels.map((l, k) => probes[k].map((p) => prefilteredRadiance(sanitized, p.direction, l.roughness)));
 
   let timing: TimingMethod = 'wall-clock';
-  let lights = { count: 0, energyShare: 0 };
-  const runStudio = async (opts: StudioEnvironmentOptions): Promise<StudioRow[]> => {
+  type StudioBuild = { rows: StudioRow[]; lights: IblReport['lights'] };
+  const runStudio = async (opts: StudioEnvironmentOptions): Promise<StudioBuild> => {
     const plan = planStudioEnvironment(device, image, { ...opts, baseSize });
-    if (opts.lights === undefined) lights = { count: plan.environment.lights, energyShare: plan.environment.lightEnergyShare };
     try {
       const times = await timeStages(device, plan.stages, repeats);
       timing = times.method;
@@ -157,7 +156,7 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
         const stage = plan.stages.findIndex((s) => s.name === (l.level === 0 ? 'resample' : `level${l.level}`));
         rows.push({ level: l.level, size: l.size, roughness: l.roughness, method: l.method, samples: l.samples, relRmse: err, gpuMs: times.ms[stage] });
       }
-      return rows;
+      return { rows, lights: { count: env.lights, energyShare: env.lightEnergyShare } };
     } finally {
       plan.release();
       plan.environment.destroy();
@@ -167,21 +166,21 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
   const studio: StudioRow[] = [];
   for (const n of sampleCounts) {
     log(`ibl-report: studio, filtered importance sampling with ${n} samples on every level`);
-    const rows = await runStudio({ samples: n, integrateFrom: STUDIO_ENV_LEVEL_COUNT });
+    const { rows } = await runStudio({ samples: n, integrateFrom: STUDIO_ENV_LEVEL_COUNT });
     studio.push(...rows.filter((r) => r.level > 0 || n === sampleCounts[0]));
   }
   const summed = studioEnvLevels(baseSize, STUDIO_ENV_LEVEL_COUNT, 1, 1);
   const sumFrom = summed.find((l) => l.level > 0 && 6 * l.size * l.size * l.samples <= maxSumReads)?.level;
   if (sumFrom !== undefined) {
     log(`ibl-report: studio, full sum over the source mip from level ${sumFrom}`);
-    studio.push(...(await runStudio({ samples: sampleCounts[0], integrateFrom: sumFrom })).filter((r) => r.method === 'integrate'));
+    studio.push(...(await runStudio({ samples: sampleCounts[0], integrateFrom: sumFrom })).rows.filter((r) => r.method === 'integrate'));
   }
   log('ibl-report: studio defaults');
-  const studioDefault = await runStudio({});
+  const { rows: studioDefault, lights } = await runStudio({});
   log('ibl-report: studio defaults without the bright-pixel split');
-  const studioDefaultNoLights = await runStudio({ lights: 0 });
+  const studioDefaultNoLights = (await runStudio({ lights: 0 })).rows;
   log('ibl-report: studio fast preset');
-  const studioFast = await runStudio(STUDIO_ENV_FAST_OPTIONS);
+  const studioFast = (await runStudio(STUDIO_ENV_FAST_OPTIONS)).rows;
   const studioWall = await wallMs(device, repeats, () => {
     const plan = planStudioEnvironment(device, image, { baseSize });
     const encoder = device.createCommandEncoder({ label: 'iblReport.studio' });
