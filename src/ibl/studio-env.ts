@@ -9,7 +9,7 @@ import { createEquirectTexture } from './equirect-texture.ts';
 import { studioEnvKernel } from './studio-env-kernel.ts';
 import { extractBrightPixels, STUDIO_ENV_DEFAULT_LIGHTS, STUDIO_ENV_LIGHT_FLOATS, STUDIO_ENV_MAX_LIGHTS, studioEnvLightNorm, studioEnvLightsWgslConstants } from './studio-env-lights.ts';
 import {
-  STUDIO_ENV_BASE_SIZE, STUDIO_ENV_DEFAULT_SAMPLES, STUDIO_ENV_INTEGRATE_SOURCE_SIZE, STUDIO_ENV_LEVEL_COUNT, STUDIO_ENV_LOD_BIAS, studioEnvLevels, type StudioEnvLevel,
+  STUDIO_ENV_BASE_SIZE, STUDIO_ENV_DEFAULT_SAMPLES, STUDIO_ENV_LEVEL_COUNT, STUDIO_ENV_LOD_BIAS, studioEnvLevels, type StudioEnvLevel,
 } from './studio-env-levels.ts';
 
 /**
@@ -136,8 +136,6 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
   const baseSize = options.baseSize ?? STUDIO_ENV_BASE_SIZE;
   const levels = studioEnvLevels(baseSize, options.levelCount ?? STUDIO_ENV_LEVEL_COUNT, options.samples ?? STUDIO_ENV_DEFAULT_SAMPLES, options.integrateFrom, options.integrateSourceSize);
   const lodBias = options.lodBias ?? STUDIO_ENV_LOD_BIAS;
-  const sumSize = Math.min(baseSize, options.integrateSourceSize ?? STUDIO_ENV_INTEGRATE_SOURCE_SIZE);
-  const integrateSourceMip = Math.log2(baseSize / sumSize);
   const source = prepareStudioSource(image);
   // Exact in rgba16float: every scaled value is finite and ≤ 32768. The upload copies the data, so the build's own
   // scaled copy can then become the residual in place.
@@ -229,7 +227,8 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
       stages.push({
         name: `level${l.level}`,
         encode: (encoder, tw) => pass(encoder, `integrate${l.level}`, tw, (p) => dispatch(p, pipelineFor(device, lit ? 'integrateLit' : 'integrate'), [
-          { binding: 0, resource: mipView(chain, integrateSourceMip, 'sourceLevel') },
+          // The level table's count for an integrate level is every texel of the mip it sums: 6·(face size)².
+          { binding: 0, resource: mipView(chain, Math.log2(baseSize / Math.sqrt(l.samples / 6)), 'sourceLevel') },
           { binding: 1, resource: mipView(texture, l.level, 'level') },
           { binding: 2, resource: { buffer } },
         ], l.size, lights)),
