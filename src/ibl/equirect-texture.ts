@@ -9,6 +9,19 @@ function radianceHalf(bits: number): number {
   return halfFromFloatBits(bits);
 }
 
+/** Bytes of one equirect texel (rgba16float). */
+export const EQUIRECT_TEXEL_BYTES = 8;
+
+/** `count` rgb float32 pixels (as bits) → rgba16float texels (alpha 1), as createEquirectTexture stores them. */
+export function encodeEquirectTexels(bits: Uint32Array, out: Uint16Array, count: number): void {
+  for (let t = 0, s = 0, d = 0; t < count; t++, s += 3, d += 4) {
+    out[d] = radianceHalf(bits[s]);
+    out[d + 1] = radianceHalf(bits[s + 1]);
+    out[d + 2] = radianceHalf(bits[s + 2]);
+    out[d + 3] = 0x3c00; // 1.0
+  }
+}
+
 /**
  * The equirect on the GPU: rgba16float (filterable everywhere), texel (col, row) = image pixel (col, row) × `scale`,
  * row 0 at the top, alpha 1. Values are made finite and non-negative on the way (WGSL may assume no NaN/Inf), and
@@ -27,18 +40,13 @@ export function createEquirectTexture(device: GPUDevice, image: HdrImage, scale 
     bits = new Uint32Array(scaled.buffer);
   }
   const halves = new Uint16Array(width * height * 4);
-  for (let t = 0, s = 0, d = 0; t < width * height; t++, s += 3, d += 4) {
-    halves[d] = radianceHalf(bits[s]);
-    halves[d + 1] = radianceHalf(bits[s + 1]);
-    halves[d + 2] = radianceHalf(bits[s + 2]);
-    halves[d + 3] = 0x3c00; // 1.0
-  }
+  encodeEquirectTexels(bits, halves, width * height);
   const texture = device.createTexture({
     label: 'EquirectTexture.texture',
     size: [width, height],
     format: 'rgba16float',
     usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
   });
-  device.queue.writeTexture({ texture }, halves, { bytesPerRow: width * 8, rowsPerImage: height }, [width, height]);
+  device.queue.writeTexture({ texture }, halves, { bytesPerRow: width * EQUIRECT_TEXEL_BYTES, rowsPerImage: height }, [width, height]);
   return texture;
 }

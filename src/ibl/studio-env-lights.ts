@@ -49,6 +49,8 @@ export interface BrightPixels {
   readonly residual: HdrImage;
   /** `count` lights × STUDIO_ENV_LIGHT_FLOATS: (direction.xyz, 0, (L − T)·Ω rgb, 0), brightest first. */
   readonly lights: Float32Array;
+  /** The lights' pixel indices (row · width + col), in the lights' order: the only pixels residual and map differ in. */
+  readonly pixels: Uint32Array;
   readonly count: number;
   /** Largest channel value left in the residual's light pixels (Infinity when there are none). */
   readonly threshold: number;
@@ -133,6 +135,7 @@ export function extractBrightPixels(image: HdrImage, options: BrightPixelOptions
   return {
     residual: { width, height, data: residual },
     lights,
+    pixels: Uint32Array.from(chosen),
     count: chosen.length,
     threshold: chosen.length > 0 ? threshold : Infinity,
     energyShare: energy > 0 ? lightEnergy / energy : 0,

@@ -5,7 +5,7 @@ import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import type { TimedStage } from '../gpu/stage-timer.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 import { prepareStudioSource } from './studio-env-source.ts';
-import { createEquirectTexture } from './equirect-texture.ts';
+import { createEquirectTexture, encodeEquirectTexels, EQUIRECT_TEXEL_BYTES } from './equirect-texture.ts';
 import { studioEnvKernel } from './studio-env-kernel.ts';
 import { extractBrightPixels, STUDIO_ENV_DEFAULT_LIGHTS, STUDIO_ENV_LIGHT_FLOATS, STUDIO_ENV_MAX_LIGHTS, studioEnvLightNorm, studioEnvLightsWgslConstants } from './studio-env-lights.ts';
 import {
@@ -131,6 +131,17 @@ function cachedKernel(roughness: number, samples: number, sourceSize: number, lo
   return k;
 }
 
+/** The residual's values at the lights' pixels as rgba16float texels, one after another, in a copy-source buffer. */
+function residualPatch(device: GPUDevice, residual: HdrImage, pixels: Uint32Array): GPUBuffer {
+  const rgb = new Float32Array(pixels.length * 3);
+  pixels.forEach((pixel, k) => rgb.set(residual.data.subarray(3 * pixel, 3 * pixel + 3), 3 * k));
+  const texels = new Uint16Array(pixels.length * 4);
+  encodeEquirectTexels(new Uint32Array(rgb.buffer), texels, pixels.length);
+  const buffer = device.createBuffer({ label: 'StudioEnvironment.residualTexels', size: texels.byteLength, usage: GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST });
+  device.queue.writeBuffer(buffer, 0, texels);
+  return buffer;
+}
+
 /** Uploads the source and prepares every stage of the build without recording anything yet. */
 export function planStudioEnvironment(device: GPUDevice, image: HdrImage, options: StudioEnvironmentOptions = {}): StudioEnvPlan {
   const baseSize = options.baseSize ?? STUDIO_ENV_BASE_SIZE;
@@ -142,12 +153,14 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
   const equirect = createEquirectTexture(device, source.image);
   const bright = extractBrightPixels(source.image, { maxCount: options.lights ?? STUDIO_ENV_DEFAULT_LIGHTS, inPlace: true });
   const lit = bright.count > 0;
-  const residual = lit ? createEquirectTexture(device, bright.residual) : equirect;
+  // The residual differs from the map only at the lights' pixels: once the mirror level is resampled from the whole
+  // map, those texels are overwritten in place (no second equirect texture: 268 MB for an 8192×4096 map).
+  const residualTexels = lit ? residualPatch(device, bright.residual, bright.pixels) : undefined;
   const sourceMips = Math.log2(baseSize) + 1;
   const usage = GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.STORAGE_BINDING | GPUTextureUsage.COPY_SRC | GPUTextureUsage.COPY_DST;
   const chain = device.createTexture({ label: 'StudioEnvironment.sourceChain', size: [baseSize, baseSize, 6], format: STUDIO_ENV_FORMAT, mipLevelCount: sourceMips, usage });
   const texture = device.createTexture({ label: 'StudioEnvironment.texture', size: [baseSize, baseSize, 6], format: STUDIO_ENV_FORMAT, mipLevelCount: levels.length, usage });
-  const scratch: { destroy(): void }[] = lit ? [equirect, residual, chain] : [equirect, chain];
+  const scratch: { destroy(): void }[] = residualTexels ? [equirect, residualTexels, chain] : [equirect, chain];
   const mipView = (t: GPUTexture, level: number, name: string) => t.createView({ label: `StudioEnvironment.${name}${level}`, dimension: '2d-array', baseMipLevel: level, mipLevelCount: 1 });
   const uniform = (name: string, words: Uint32Array): GPUBuffer => {
     const b = device.createBuffer({ label: `StudioEnvironment.${name}`, size: Math.max(16, words.byteLength), usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
@@ -191,12 +204,22 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
   stages.push({
     name: 'resample',
     encode: (encoder, tw) => {
-      // With lights, the mirror level is the whole map and the source chain the residual; without, one is a copy of the other.
-      pass(encoder, 'resample', tw, (p) => {
-        resample(p, residual, mipView(chain, 0, 'sourceLevel'));
-        if (lit) resample(p, equirect, mipView(texture, 0, 'level'));
-      });
-      if (!lit) encoder.copyTextureToTexture({ texture: chain, mipLevel: 0 }, { texture, mipLevel: 0 }, [baseSize, baseSize, 6]);
+      // Without lights the mirror level is a copy of the source chain's base. With lights it is the whole map, and the
+      // chain the residual: the lights' texels are patched between the two passes (the encoder keeps them in order).
+      if (!residualTexels) {
+        pass(encoder, 'resample', tw, (p) => resample(p, equirect, mipView(chain, 0, 'sourceLevel')));
+        encoder.copyTextureToTexture({ texture: chain, mipLevel: 0 }, { texture, mipLevel: 0 }, [baseSize, baseSize, 6]);
+        return;
+      }
+      const first = tw && tw.beginningOfPassWriteIndex !== undefined ? { querySet: tw.querySet, beginningOfPassWriteIndex: tw.beginningOfPassWriteIndex } : undefined;
+      const last = tw && tw.endOfPassWriteIndex !== undefined ? { querySet: tw.querySet, endOfPassWriteIndex: tw.endOfPassWriteIndex } : undefined;
+      pass(encoder, 'resampleMirror', first, (p) => resample(p, equirect, mipView(texture, 0, 'level')));
+      bright.pixels.forEach((pixel, k) => encoder.copyBufferToTexture(
+        { buffer: residualTexels, offset: k * EQUIRECT_TEXEL_BYTES },
+        { texture: equirect, origin: [pixel % source.image.width, Math.floor(pixel / source.image.width)] },
+        [1, 1],
+      ));
+      pass(encoder, 'resampleResidual', last, (p) => resample(p, equirect, mipView(chain, 0, 'sourceLevel')));
     },
   });
   stages.push({

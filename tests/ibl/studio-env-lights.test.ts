@@ -54,11 +54,18 @@ describe('extractBrightPixels (CPU)', () => {
         }
       }
       expect(found).toBeGreaterThanOrEqual(0);
+      expect(split.pixels[k]).toBe(found);
       const omega = equirectPixelSolidAngle(Math.floor(found / map.width), map.width, map.height);
       for (let ch = 0; ch < 3; ch++) back[3 * found + ch] += split.lights[o + 4 + ch] / omega;
     }
     for (let i = 0; i < back.length; i++) expect(Math.abs(back[i] - map.data[i])).toBeLessThanOrEqual(1e-9 * Math.max(1, map.data[i]) * 1e3);
     for (let i = 0; i < split.residual.data.length; i++) expect(split.residual.data[i]).toBeLessThanOrEqual(Math.fround(split.threshold));
+    // The build patches only the lights' pixels into the uploaded map: every other pixel must be unchanged.
+    const lightPixels = new Set(split.pixels);
+    for (let i = 0; i < map.width * map.height; i++) {
+      if (lightPixels.has(i)) continue;
+      for (let ch = 0; ch < 3; ch++) expect(split.residual.data[3 * i + ch]).toBe(map.data[3 * i + ch]);
+    }
     expect(split.energyShare).toBeGreaterThan(0.3);
     expect(split.energyShare).toBeLessThan(1);
   });
@@ -196,5 +203,21 @@ describe('studio build with bright pixels (GPU, Safari-like device)', () => {
     expect(max).toBeGreaterThan(1000);
     expect(max).toBeLessThanOrEqual(1e4 * (1 + 1e-3));
     expect(size).toBe(64);
+  }, 60_000);
+
+  it('uploads the map once: the residual is patched into the same texture (no second equirect-sized texture)', async () => {
+    const sizes: number[][] = [];
+    const create = device.createTexture.bind(device);
+    device.createTexture = (descriptor: GPUTextureDescriptor) => {
+      sizes.push(Array.from(descriptor.size as Iterable<number>));
+      return create(descriptor);
+    };
+    try {
+      const env = await build(MAP, BASE);
+      expect(env.lights).toBeGreaterThan(2);
+    } finally {
+      device.createTexture = create;
+    }
+    expect(sizes.filter(([w, h]) => w === MAP.width && h === MAP.height)).toHaveLength(1);
   }, 60_000);
 });
