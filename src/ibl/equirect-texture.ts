@@ -22,31 +22,45 @@ export function encodeEquirectTexels(bits: Uint32Array, out: Uint16Array, count:
   }
 }
 
+/** Texels encoded and uploaded at a time: the staging for an 8192×4096 map is 8 MB, not the whole map's 268 MB. */
+export const EQUIRECT_UPLOAD_CHUNK_TEXELS = 1 << 20;
+
 /**
  * The equirect on the GPU: rgba16float (filterable everywhere), texel (col, row) = image pixel (col, row) × `scale`,
  * row 0 at the top, alpha 1. Values are made finite and non-negative on the way (WGSL may assume no NaN/Inf), and
  * clamped to the f16 range; for the reference profile (scale 1) that is lossless, since everything ≥ 1 encodes to
  * the same 0.999; the studio sky passes its environment's power-of-two scale, which keeps every value below 32768.
+ * Rows are scaled, encoded and written a chunk at a time (`chunkTexels`, whole rows), so the upload holds no copy of
+ * the map.
  */
-export function createEquirectTexture(device: GPUDevice, image: HdrImage, scale = 1): GPUTexture {
+export function createEquirectTexture(device: GPUDevice, image: HdrImage, scale = 1, chunkTexels = EQUIRECT_UPLOAD_CHUNK_TEXELS): GPUTexture {
   const { width, height } = image;
   const max = device.limits.maxTextureDimension2D;
   if (width > max || height > max) {
     throw new RelightError('rgbe-too-large', `equirect ${width}×${height} exceeds this device's texture limit of ${max}`);
   }
-  let bits = new Uint32Array(image.data.buffer, image.data.byteOffset, width * height * 3);
-  if (scale !== 1) {
-    const scaled = Float32Array.from(image.data.subarray(0, width * height * 3), (v) => v * scale); // a power of two: exact
-    bits = new Uint32Array(scaled.buffer);
-  }
-  const halves = new Uint16Array(width * height * 4);
-  encodeEquirectTexels(bits, halves, width * height);
   const texture = device.createTexture({
     label: 'EquirectTexture.texture',
     size: [width, height],
     format: 'rgba16float',
     usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
   });
-  device.queue.writeTexture({ texture }, halves, { bytesPerRow: width * EQUIRECT_TEXEL_BYTES, rowsPerImage: height }, [width, height]);
+  const rowsPerChunk = Math.max(1, Math.min(height, Math.floor(chunkTexels / width)));
+  const halves = new Uint16Array(rowsPerChunk * width * 4);
+  const scaled = scale !== 1 ? new Float32Array(rowsPerChunk * width * 3) : null;
+  for (let row = 0; row < height; row += rowsPerChunk) {
+    const rows = Math.min(rowsPerChunk, height - row);
+    const texels = rows * width;
+    const pixels = image.data.subarray(row * width * 3, (row * width + texels) * 3);
+    let bits: Uint32Array;
+    if (scaled) {
+      for (let i = 0; i < pixels.length; i++) scaled[i] = pixels[i] * scale; // a power of two: exact
+      bits = new Uint32Array(scaled.buffer, 0, texels * 3);
+    } else {
+      bits = new Uint32Array(pixels.buffer, pixels.byteOffset, texels * 3);
+    }
+    encodeEquirectTexels(bits, halves, texels);
+    device.queue.writeTexture({ texture, origin: [0, row] }, halves.subarray(0, texels * 4), { bytesPerRow: width * EQUIRECT_TEXEL_BYTES, rowsPerImage: rows }, [width, rows]);
+  }
   return texture;
 }
