@@ -3,6 +3,7 @@ import { readFileSync, existsSync } from 'node:fs';
 import { parseChunked } from './lib/parse-chunked.ts';
 import { packSplats, quaternionNormal, unpackSplat } from '../src/loader/splat-packing.ts';
 import { mortonReorder } from '../src/loader/morton-reorder.ts';
+import { guessUpAxis } from '../src/loader/up-axis.ts';
 import { bytesPerSplat } from '../src/loader/splat-layout.ts';
 import type { SplatKind } from '../src/loader/splat-kind.ts';
 import type { SplatCloud } from '../src/loader/splat-cloud.ts';
@@ -30,6 +31,8 @@ interface ThroughputRow {
   splats: number;
   fileBytes: number;
   parseMs: Sample;
+  /** The worker's up-axis guess on the parsed splats (part of every load, outside parse + pack). */
+  upAxisMs: Sample;
   packMs: Sample;
   reorderMs: Sample;
   totalMs: Sample;
@@ -42,12 +45,14 @@ interface ThroughputRow {
 }
 
 function measure(scene: string, bytes: Uint8Array, runs: number): ThroughputRow {
-  const parse: number[] = [], pack: number[] = [], reorder: number[] = [], total: number[] = [];
+  const parse: number[] = [], upAxis: number[] = [], pack: number[] = [], reorder: number[] = [], total: number[] = [];
   let cloud: SplatCloud | null = null;
   let gpuBytes = 0;
   for (let r = 0; r < runs + 1; r++) {
     const t0 = performance.now();
     cloud = parseChunked(bytes);
+    const tParsed = performance.now();
+    guessUpAxis(cloud);
     const t1 = performance.now();
     const packed = packSplats(cloud);
     const t2 = performance.now();
@@ -55,7 +60,7 @@ function measure(scene: string, bytes: Uint8Array, runs: number): ThroughputRow 
     const t3 = performance.now();
     gpuBytes = bytesPerSplat(reordered.kind, reordered.shDegree);
     if (r === 0) continue; // warm-up
-    parse.push(t1 - t0); pack.push(t2 - t1); reorder.push(t3 - t2); total.push(t3 - t0);
+    parse.push(tParsed - t0); upAxis.push(t1 - tParsed); pack.push(t2 - t1); reorder.push(t3 - t2); total.push(t3 - t0);
   }
   const c = cloud!;
   const parsePack = summarize(parse.map((p, i) => p + pack[i]));
@@ -66,6 +71,7 @@ function measure(scene: string, bytes: Uint8Array, runs: number): ThroughputRow 
     splats: c.count,
     fileBytes: bytes.length,
     parseMs: summarize(parse),
+    upAxisMs: summarize(upAxis),
     packMs: summarize(pack),
     reorderMs: summarize(reorder),
     totalMs: summarize(total),
@@ -269,8 +275,8 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
     `### Parse + pack throughput (${options.runs} runs after one warm-up; median (min–max))`,
     '',
     table(
-      ['scene', 'splats', 'file MB', 'parse ms', 'pack ms', 'Morton reorder ms', 'parse+pack MB/s', 'copy floor MB/s', 'parse+pack Msplats/s', 'file B/splat', 'GPU B/splat'],
-      rows.map((r) => [r.scene, r.splats, fmt(r.fileBytes / 1e6, 1), spread(r.parseMs, 1), spread(r.packMs, 1), spread(r.reorderMs, 1), fmt(r.parsePackMBps, 0), fmt(r.copyMBps, 0), fmt(r.parsePackSplatsPerS / 1e6, 2), fmt(r.fileBytesPerSplat, 0), r.gpuBytesPerSplat]),
+      ['scene', 'splats', 'file MB', 'parse ms', 'up-axis guess ms', 'pack ms', 'Morton reorder ms', 'parse+pack MB/s', 'copy floor MB/s', 'parse+pack Msplats/s', 'file B/splat', 'GPU B/splat'],
+      rows.map((r) => [r.scene, r.splats, fmt(r.fileBytes / 1e6, 1), spread(r.parseMs, 1), spread(r.upAxisMs, 1), spread(r.packMs, 1), spread(r.reorderMs, 1), fmt(r.parsePackMBps, 0), fmt(r.copyMBps, 0), fmt(r.parsePackSplatsPerS / 1e6, 2), fmt(r.fileBytesPerSplat, 0), r.gpuBytesPerSplat]),
     ),
     '',
     `GPU bytes/splat without higher SH: ref-gaussian ${bytesPerSplat('ref-gaussian', 0)}, 3dgs ${bytesPerSplat('3dgs', 0)}, 2dgs ${bytesPerSplat('2dgs', 0)}; each SH degree-3 splat adds ${bytesPerSplat('3dgs', 3) - bytesPerSplat('3dgs', 0)}.`,

@@ -63,30 +63,32 @@ export async function runLoadPipeline(
   signal?: AbortSignal,
 ): Promise<PipelineResult> {
   const t0 = performance.now();
-  const { packed, upAxis, sourceBytes, t1, t2 } = await parseAndPack(source, options, onProgress, signal);
+  const { packed, upAxis, sourceBytes, tParsed, t1, t2 } = await parseAndPack(source, options, onProgress, signal);
   const reordered = mortonReorder(packed);
   const t3 = performance.now();
   return {
     packed: reordered,
     upAxis,
     sourceBytes,
-    timings: { fetchAndParseMs: t1 - t0, packMs: t2 - t1, reorderMs: t3 - t2 },
+    timings: { fetchAndParseMs: tParsed - t0, upAxisMs: t1 - tParsed, packMs: t2 - t1, reorderMs: t3 - t2 },
   };
 }
 
 /**
  * Parse and pack in their own scope: once it returns nothing refers to the parsed float arrays (236 B/splat with
  * SH3), so the collector can free them while mortonReorder allocates its copy. On the 1M-splat SH3 3DGS file the
- * load's peak memory is 460 MB (`npm run bench -- loader`'s memory table) against 553–564 MB for the same probe run
- * on the previous pipeline, at about the same load time. Packing straight into Morton order instead measured 30 MB
- * less but gathers the float arrays at random: pack + order 1.23 s against 0.93 s for pack + reorder.
+ * load's peak memory is 404 MB (`npm run bench -- loader`'s memory table) against 553–564 MB for the same probe on
+ * the pipeline before this scope (460 MB before the up-axis guess sorted without an index array). Packing straight
+ * into Morton order instead measured 30 MB less but gathers the float arrays at random: pack + order 1.23 s against
+ * 0.93 s for pack + reorder.
  */
 async function parseAndPack(source: ByteSource, options: LoadOptions, onProgress?: (p: PipelineProgress) => void, signal?: AbortSignal) {
   const { cloud, sourceBytes } = await parseSource(source, options, onProgress, signal);
+  const tParsed = performance.now();
   const upAxis = guessUpAxis(cloud).axis;
   const t1 = performance.now();
   const packed = packSplats(cloud, options.maxShDegree !== undefined ? { maxShDegree: options.maxShDegree } : {});
-  return { packed, upAxis, sourceBytes, t1, t2: performance.now() };
+  return { packed, upAxis, sourceBytes, tParsed, t1, t2: performance.now() };
 }
 
 /** Splits an in-memory file into chunks, so tests and the worker's `bytes` source share the streaming path. */

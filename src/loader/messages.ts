@@ -67,6 +67,8 @@ export type FromWorker =
 
 export interface LoadTimings {
   readonly fetchAndParseMs: number;
+  /** The up-axis guess (src/loader/up-axis.ts) on the parsed splats. */
+  readonly upAxisMs: number;
   readonly packMs: number;
   readonly reorderMs: number;
 }

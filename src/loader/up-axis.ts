@@ -1,4 +1,5 @@
 import type { SplatCloud } from './splat-cloud.ts';
+import { RadixSorter } from './radix-sort.ts';
 
 /**
  * The scene's up direction: +Y (OpenGL, the reference), −Y (COLMAP's y-down camera frame, which many 3DGS captures
@@ -23,6 +24,22 @@ function quantile(sorted: Float32Array, fraction: number): number {
 }
 
 /**
+ * Indices of `values` in ascending order, ties in index order: a stable radix sort of the float32 bits made
+ * order-preserving (negatives: all bits flipped; the rest: the sign bit set). A comparator sort of an index array
+ * took 1.4 s of a 3.3 s load of 1M splats; this takes a few tens of ms.
+ */
+function ascendingOrder(values: Float32Array): Uint32Array {
+  const n = values.length;
+  const bits = new Uint32Array(values.buffer, values.byteOffset, n);
+  const keys = new Uint32Array(n);
+  for (let i = 0; i < n; i++) {
+    const b = bits[i];
+    keys[i] = (b & 0x80000000 ? ~b : b | 0x80000000) >>> 0;
+  }
+  return new RadixSorter(n).sort(keys, n, 32);
+}
+
+/**
  * Guesses whether the capture is Y-up (3DGS / OpenGL convention) or Z-up (Blender, the Ref-Gaussian
  * synthetic datasets). Three cues per candidate axis, each scale-free:
  * - extent: objects on a shop page (cars, shoes, bags) are flatter vertically than horizontally, so a
@@ -38,15 +55,17 @@ export function guessUpAxis(cloud: SplatCloud): UpAxisGuess {
   const stats = (axis: 1 | 2) => {
     const values = new Float32Array(n);
     for (let i = 0; i < n; i++) values[i] = cloud.positions[i * 3 + axis];
-    const sorted = values.slice().sort();
+    const order = ascendingOrder(values);
+    const sorted = new Float32Array(n);
+    for (let k = 0; k < n; k++) sorted[k] = values[order[k]];
     const lo = quantile(sorted, 0.02), hi = quantile(sorted, 0.98);
     const range = Math.max(hi - lo, 1e-12);
     // Opacity-weighted median along the axis.
     let total = 0;
     for (let i = 0; i < n; i++) total += cloud.opacities[i];
-    const order = Array.from(values.keys()).sort((a, b) => values[a] - values[b]);
     let acc = 0, median = lo;
-    for (const i of order) {
+    for (let k = 0; k < n; k++) {
+      const i = order[k];
       acc += cloud.opacities[i];
       if (acc >= total / 2) {
         median = values[i];
