@@ -1,7 +1,8 @@
 import { RelightError } from '../errors.ts';
-import { PlyStreamParser, type PlyParseResult } from './ply-parser.ts';
-import { packSplats } from './splat-packing.ts';
-import { mortonReorder } from './morton-reorder.ts';
+import { PlyStreamParser, type PlyParseResult, type SplatSinkFactory } from './ply-parser.ts';
+import { streamingPackSink } from './streaming-pack.ts';
+import { mortonReorderInPlace } from './morton-reorder.ts';
+import type { SplatCloud } from './splat-cloud.ts';
 import { guessUpAxis, type UpAxis } from './up-axis.ts';
 import type { PackedSplats } from './packed-splats.ts';
 import type { LoadOptions, LoadTimings } from './messages.ts';
@@ -25,21 +26,18 @@ export interface PipelineResult {
   readonly timings: LoadTimings;
 }
 
-/**
- * File → parse → pack → Morton reorder, independent of where the bytes come from (fetch in the worker,
- * a file stream in the CLI, a buffer in tests).
- */
-/** Feeds a byte source through the incremental PLY parser, stopping once the vertex data is complete. */
-export async function parseSource(
+/** Feeds a byte source through an incremental PLY parser, stopping once the vertex data is complete. */
+async function feedParser<R>(
   source: ByteSource,
   options: LoadOptions,
+  makeSink: SplatSinkFactory<R> | undefined,
   onProgress?: (p: PipelineProgress) => void,
   signal?: AbortSignal,
-): Promise<PlyParseResult & { sourceBytes: number }> {
-  const parser = new PlyStreamParser({
+): Promise<PlyParseResult<R> & { sourceBytes: number }> {
+  const parser = new PlyStreamParser<R>({
     ...(source.totalBytes !== null ? { totalBytes: source.totalBytes } : {}),
     ...(options.maxSplats !== undefined ? { maxSplats: options.maxSplats } : {}),
-  });
+  }, makeSink);
   let loaded = 0;
   for await (const chunk of source.chunks) {
     if (signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
@@ -52,9 +50,20 @@ export async function parseSource(
   return { ...parser.finish(), sourceBytes: loaded };
 }
 
+/** A byte source parsed into float arrays (the CLI's inspection; the worker packs as it parses instead). */
+export function parseSource(
+  source: ByteSource,
+  options: LoadOptions,
+  onProgress?: (p: PipelineProgress) => void,
+  signal?: AbortSignal,
+): Promise<PlyParseResult & { sourceBytes: number }> {
+  return feedParser<SplatCloud>(source, options, undefined, onProgress, signal);
+}
+
 /**
- * File → parse → pack → Morton reorder, independent of where the bytes come from (fetch in the worker,
- * a buffer in tests and benchmarks).
+ * File → parse and pack (one pass, StreamingPackSink) → up-axis guess → Morton reorder, independent of where the
+ * bytes come from (fetch in the worker, a buffer in tests and benchmarks). The scene's float arrays never exist
+ * whole, and the reorder replaces one stream at a time, so the peak is the packed scene plus its largest stream.
  */
 export async function runLoadPipeline(
   source: ByteSource,
@@ -63,32 +72,24 @@ export async function runLoadPipeline(
   signal?: AbortSignal,
 ): Promise<PipelineResult> {
   const t0 = performance.now();
-  const { packed, upAxis, sourceBytes, tParsed, t1, t2 } = await parseAndPack(source, options, onProgress, signal);
-  const reordered = mortonReorder(packed);
+  const { scene, upAxis, sourceBytes, t1 } = await parsePackAndGuess(source, options, onProgress, signal);
+  const t2 = performance.now();
+  const packed = mortonReorderInPlace(scene);
   const t3 = performance.now();
   return {
-    packed: reordered,
+    packed,
     upAxis,
     sourceBytes,
-    timings: { fetchAndParseMs: tParsed - t0, upAxisMs: t1 - tParsed, packMs: t2 - t1, reorderMs: t3 - t2 },
+    timings: { fetchParseAndPackMs: t1 - t0, upAxisMs: t2 - t1, reorderMs: t3 - t2 },
   };
 }
 
-/**
- * Parse and pack in their own scope: once it returns nothing refers to the parsed float arrays (236 B/splat with
- * SH3), so the collector can free them while mortonReorder allocates its copy. On the 1M-splat SH3 3DGS file the
- * load's peak memory is 404 MB (`npm run bench -- loader`'s memory table) against 553–564 MB for the same probe on
- * the pipeline before this scope (460 MB before the up-axis guess sorted without an index array). Packing straight
- * into Morton order instead measured 30 MB less but gathers the float arrays at random: pack + order 1.23 s against
- * 0.93 s for pack + reorder.
- */
-async function parseAndPack(source: ByteSource, options: LoadOptions, onProgress?: (p: PipelineProgress) => void, signal?: AbortSignal) {
-  const { cloud, sourceBytes } = await parseSource(source, options, onProgress, signal);
-  const tParsed = performance.now();
-  const upAxis = guessUpAxis(cloud).axis;
+/** In its own scope, so that the guess's float opacities and colours (16 B/splat) can be collected during the reorder. */
+async function parsePackAndGuess(source: ByteSource, options: LoadOptions, onProgress?: (p: PipelineProgress) => void, signal?: AbortSignal) {
+  const pack = options.maxShDegree !== undefined ? { maxShDegree: options.maxShDegree } : {};
+  const { cloud: streamed, sourceBytes } = await feedParser(source, options, streamingPackSink(pack), onProgress, signal);
   const t1 = performance.now();
-  const packed = packSplats(cloud, options.maxShDegree !== undefined ? { maxShDegree: options.maxShDegree } : {});
-  return { packed, upAxis, sourceBytes, tParsed, t1, t2: performance.now() };
+  return { scene: streamed.packed, upAxis: guessUpAxis(streamed.upAxisInput).axis, sourceBytes, t1 };
 }
 
 /** Splits an in-memory file into chunks, so tests and the worker's `bytes` source share the streaming path. */

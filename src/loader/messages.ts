@@ -66,9 +66,9 @@ export type FromWorker =
     };
 
 export interface LoadTimings {
-  readonly fetchAndParseMs: number;
+  /** Fetch, parse and pack: one streaming pass (src/loader/streaming-pack.ts). */
+  readonly fetchParseAndPackMs: number;
   /** The up-axis guess (src/loader/up-axis.ts) on the parsed splats. */
   readonly upAxisMs: number;
-  readonly packMs: number;
   readonly reorderMs: number;
 }

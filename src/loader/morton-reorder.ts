@@ -47,15 +47,35 @@ export function mortonCodes(centers: Float32Array, n: number): Uint32Array {
   return codes;
 }
 
-function permuteStream<T extends Uint32Array | Float32Array>(stream: SplatStream<T>, order: Uint32Array): SplatStream<T> {
-  const { data, stride } = stream;
-  const out = new (data.constructor as { new (n: number): T })(data.length);
-  for (let i = 0; i < order.length; i++) {
+/** Rows of `stride` words gathered in `order`: one monomorphic loop for every stream (float ones through a word view). */
+function permuteWords(data: Uint32Array, stride: number, order: Uint32Array): Uint32Array {
+  const out = new Uint32Array(order.length * stride);
+  if (stride === 1) {
+    for (let i = 0; i < order.length; i++) out[i] = data[order[i]];
+    return out;
+  }
+  for (let i = 0, dst = 0; i < order.length; i++, dst += stride) {
     const src = order[i] * stride;
-    const dst = i * stride;
     for (let k = 0; k < stride; k++) out[dst + k] = data[src + k];
   }
-  return { data: out, stride };
+  return out;
+}
+
+function permuteStream<T extends Uint32Array | Float32Array>(stream: SplatStream<T>, order: Uint32Array): SplatStream<T> {
+  const { data, stride } = stream;
+  const out = permuteWords(new Uint32Array(data.buffer, data.byteOffset, data.length), stride, order);
+  return { data: (data instanceof Float32Array ? new Float32Array(out.buffer) : out) as T, stride };
+}
+
+function checkStreams(packed: PackedSplats, order: Uint32Array, caller: string): [string, SplatStream][] {
+  if (order.length !== packed.count) throw new Error(`${caller}: permutation has ${order.length} entries for ${packed.count} splats`);
+  const entries = Object.entries(packed.streams) as [string, SplatStream][];
+  for (const [name, stream] of entries) {
+    if (stream.data.length !== packed.count * stream.stride) {
+      throw new Error(`${caller}: stream "${name}" holds ${stream.data.length} words, expected ${packed.count}×${stream.stride}`);
+    }
+  }
+  return entries;
 }
 
 /**
@@ -64,21 +84,29 @@ function permuteStream<T extends Uint32Array | Float32Array>(stream: SplatStream
  * colour, SH and material always move together.
  */
 export function reorderSplats(packed: PackedSplats, order: Uint32Array): PackedSplats {
-  if (order.length !== packed.count) throw new Error(`reorderSplats: permutation has ${order.length} entries for ${packed.count} splats`);
   const streams = {} as Record<string, SplatStream>;
-  for (const [name, stream] of Object.entries(packed.streams) as [string, SplatStream][]) {
-    if (stream.data.length !== packed.count * stream.stride) {
-      throw new Error(`reorderSplats: stream "${name}" holds ${stream.data.length} words, expected ${packed.count}×${stream.stride}`);
-    }
-    streams[name] = permuteStream(stream, order);
-  }
+  for (const [name, stream] of checkStreams(packed, order, 'reorderSplats')) streams[name] = permuteStream(stream, order);
   return { ...packed, streams: streams as unknown as SplatStreams };
+}
+
+function mortonOrder(packed: PackedSplats): Uint32Array {
+  const n = packed.count;
+  return new RadixSorter(n).sort(mortonCodes(packed.streams.centers.data, n), n, 30).slice();
 }
 
 /** Reorders the scene along a Morton curve so splats close in space are close in memory. */
 export function mortonReorder(packed: PackedSplats): PackedSplats {
-  const n = packed.count;
-  const codes = mortonCodes(packed.streams.centers.data, n);
-  const order = new RadixSorter(n).sort(codes, n, 30);
-  return reorderSplats(packed, order.slice());
+  return reorderSplats(packed, mortonOrder(packed));
+}
+
+/**
+ * mortonReorder for a scene the caller hands over (the load pipeline): each stream is replaced by its reordered copy
+ * in turn, so the old one can be collected before the next is made; the peak is the scene plus its largest stream
+ * (the SH, 92 B/splat at degree 3), not twice the scene. Returns `packed` itself.
+ */
+export function mortonReorderInPlace(packed: PackedSplats): PackedSplats {
+  const order = mortonOrder(packed);
+  const streams = packed.streams as unknown as Record<string, SplatStream>;
+  for (const [name, stream] of checkStreams(packed, order, 'mortonReorderInPlace')) streams[name] = permuteStream(stream, order);
+  return packed;
 }

@@ -2,7 +2,8 @@ import { RelightError } from '../errors.ts';
 import { type PlyElement, type PlyHeader, findHeaderEnd, parsePlyHeader, MAX_HEADER_BYTES } from './ply-header.ts';
 import { SCALAR_SIZE, type PlyScalarType, readScalar } from './ply-types.ts';
 import { mapSplatFields } from './splat-kind.ts';
-import { SplatCloudBuilder, type SplatCloud } from './splat-cloud.ts';
+import { SplatCloudBuilder, type SplatCloud, type SplatSink } from './splat-cloud.ts';
+import type { SplatFieldMap } from './splat-kind.ts';
 import { concatBytes } from '../util/bytes.ts';
 
 export interface PlyParseOptions {
@@ -15,10 +16,16 @@ export interface PlyParseOptions {
   readonly maxSplats?: number;
 }
 
-export interface PlyParseResult {
+export interface PlyParseResult<R = SplatCloud> {
   readonly header: PlyHeader;
-  readonly cloud: SplatCloud;
+  /** The decoded splats, in the form the parser's sink builds (float arrays by default). */
+  readonly cloud: R;
 }
+
+/** Makes the sink for a file's vertex layout; `exactCapacity` is the vertex count once the file size confirms it. */
+export type SplatSinkFactory<R> = (map: SplatFieldMap, exactCapacity: number | null) => SplatSink<R>;
+
+const cloudSink: SplatSinkFactory<SplatCloud> = (map, exactCapacity) => new SplatCloudBuilder(map, exactCapacity);
 
 export const DEFAULT_MAX_SPLATS = 16 * 1024 * 1024;
 
@@ -29,12 +36,13 @@ type Phase = 'header' | 'body' | 'done';
  * held whole in memory. Only the vertex element is decoded; elements before it are skipped by their
  * declared size, anything after it is ignored.
  */
-export class PlyStreamParser {
+export class PlyStreamParser<R = SplatCloud> {
   private readonly options: PlyParseOptions;
+  private readonly makeSink: SplatSinkFactory<R>;
   private phase: Phase = 'header';
   private headerBytes: Uint8Array = new Uint8Array(0);
   private header: PlyHeader | null = null;
-  private builder: SplatCloudBuilder | null = null;
+  private builder: SplatSink<R> | null = null;
   private elementIndex = 0;
   private recordsLeft = 0;
   /** Bytes of an incomplete record (binary) or line (ASCII) carried to the next chunk. */
@@ -49,8 +57,10 @@ export class PlyStreamParser {
   private scratch = new Float64Array(0);
   private asciiFieldColumns = new Int32Array(0);
 
-  constructor(options: PlyParseOptions = {}) {
+  /** Without `makeSink` the splats are collected as a SplatCloud (float arrays). */
+  constructor(options: PlyParseOptions = {}, makeSink?: SplatSinkFactory<R>) {
     this.options = options;
+    this.makeSink = makeSink ?? (cloudSink as unknown as SplatSinkFactory<R>);
   }
 
   /** Splats decoded so far (kept ones). */
@@ -82,7 +92,7 @@ export class PlyStreamParser {
     this.consume(chunk);
   }
 
-  finish(): PlyParseResult {
+  finish(): PlyParseResult<R> {
     if (!this.header) {
       if (this.bytesSeen === 0) throw new RelightError('ply-not-ply', 'empty file: not a PLY file');
       findHeaderEnd(this.headerBytes); // throws if the header is too long
@@ -108,15 +118,15 @@ export class PlyStreamParser {
         `PLY is truncated: read ${this.vertexRead} of ${vertex.count} vertices before the file ended`,
       );
     }
-    const cloud = this.builder!.build();
-    if (cloud.count === 0) {
-      const d = cloud.dropped;
+    const sink = this.builder!;
+    if (sink.size === 0) {
+      const d = sink.dropped;
       throw new RelightError(
         'ply-empty',
         vertex.count === 0 ? 'PLY has no vertices' : `PLY has no usable splats (${d.nan} non-finite, ${d.zeroQuaternion} zero quaternions dropped)`,
       );
     }
-    return { header: this.header, cloud };
+    return { header: this.header, cloud: sink.build() };
   }
 
   private startBody(header: PlyHeader): void {
@@ -145,7 +155,7 @@ export class PlyStreamParser {
       }
       exactCapacity = vertex.count;
     }
-    this.builder = new SplatCloudBuilder(map, exactCapacity === null ? null : Math.max(1, exactCapacity));
+    this.builder = this.makeSink(map, exactCapacity === null ? null : Math.max(1, exactCapacity));
     const order = this.builder.propertyOrder;
     this.scratch = new Float64Array(order.length);
 

@@ -52,10 +52,23 @@ export interface SplatCloud {
 const sigmoid = (x: number): number => 1 / (1 + Math.exp(-x));
 
 /**
+ * Where the parser puts each vertex it decodes: `add` receives the raw values of `propertyOrder`, `build` returns
+ * the scene once the vertex element is complete (SplatCloudBuilder: float arrays; StreamingPackSink: GPU records).
+ */
+export interface SplatSink<R> {
+  readonly propertyOrder: readonly number[];
+  /** Splats kept so far. */
+  readonly size: number;
+  readonly dropped: DroppedCounts;
+  add(v: Float64Array): void;
+  build(): R;
+}
+
+/**
  * Collects activated splats from raw property values. The parser reads the properties listed in
  * `propertyOrder` into a scratch array and calls `add`, so the builder alone knows the field roles.
  */
-export class SplatCloudBuilder {
+export class SplatCloudBuilder implements SplatSink<SplatCloud> {
   readonly propertyOrder: readonly number[];
   readonly map: SplatFieldMap;
   private capacity: number;
@@ -175,6 +188,11 @@ export class SplatCloudBuilder {
       const perm = this.restOrder;
       for (let j = 0; j < perm.length; j++) rest[base + perm[j]] = v[next + j];
     }
+  }
+
+  /** Empties the builder for the next rows, keeping its storage and its running drop and saturation counts. */
+  reset(): void {
+    this.count = 0;
   }
 
   private grow(): void {

@@ -78,10 +78,8 @@ export function unpackQuaternion(code: number): [number, number, number, number]
   return [q[0], q[1], q[2], q[3]];
 }
 
-/** Packs activated splats into GPU records (layout: splat-layout.ts), in file order. */
-export function packSplats(cloud: SplatCloud, options: PackOptions = {}): PackedSplats {
-  const n = cloud.count;
-  const { positions } = cloud;
+/** The box the fixed-point positions are relative to: the centres' bounds, never of zero size. */
+export function quantizationBox(positions: Float32Array, n: number): { min: Vec3Tuple; max: Vec3Tuple; extent: Vec3Tuple } {
   const min: Vec3Tuple = [Infinity, Infinity, Infinity];
   const max: Vec3Tuple = [-Infinity, -Infinity, -Infinity];
   for (let i = 0; i < n; i++) {
@@ -93,13 +91,13 @@ export function packSplats(cloud: SplatCloud, options: PackOptions = {}): Packed
   }
   // A flat or single-splat scene still needs a non-zero box to divide by.
   const extent: Vec3Tuple = [0, 1, 2].map((a) => Math.max(max[a] - min[a], 1e-6 * Math.max(1, Math.abs(min[a])))) as Vec3Tuple;
-  const qMax = POSITION_BITS.map((b) => 2 ** b - 1);
-  const degree = Math.min(options.maxShDegree ?? cloud.shDegree, usedShDegree(cloud));
+  return { min, max, extent };
+}
 
-  const stride = RECORD_WORDS[cloud.kind];
-  const records = new Uint32Array(n * stride);
-  const s = cloud.scaleComponents;
-  const mat = cloud.material;
+/** Writes words 0–1 (the fixed-point position) of the first `n` records. */
+export function packPositions(positions: Float32Array, n: number, records: Uint32Array, stride: number, box: { min: Vec3Tuple; extent: Vec3Tuple }): void {
+  const { min, extent } = box;
+  const qMax = POSITION_BITS.map((b) => 2 ** b - 1);
   for (let i = 0; i < n; i++) {
     const o = i * stride;
     const qx = Math.round(((positions[i * 3] - min[0]) / extent[0]) * qMax[0]);
@@ -107,6 +105,16 @@ export function packSplats(cloud: SplatCloud, options: PackOptions = {}): Packed
     const qz = Math.round(((positions[i * 3 + 2] - min[2]) / extent[2]) * qMax[2]);
     records[o + WORD.positionLo] = (qx | ((qy & 0x7ff) << 21)) >>> 0;
     records[o + WORD.positionHi] = ((qy >>> 11) | (qz << 10)) >>> 0;
+  }
+}
+
+/** Writes every word but the position of `cloud`'s splats into records `first`, `first` + 1, … of `records`. */
+export function packRecordBodies(cloud: SplatCloud, records: Uint32Array, first: number): void {
+  const stride = RECORD_WORDS[cloud.kind];
+  const s = cloud.scaleComponents;
+  const mat = cloud.material;
+  for (let i = 0; i < cloud.count; i++) {
+    const o = (first + i) * stride;
     const r = i * 4;
     records[o + WORD.rotation] = packQuaternion(cloud.rotations[r], cloud.rotations[r + 1], cloud.rotations[r + 2], cloud.rotations[r + 3]);
     records[o + WORD.scale01] = (half(cloud.scales[i * s]) | (half(cloud.scales[i * s + 1]) << 16)) >>> 0;
@@ -118,36 +126,54 @@ export function packSplats(cloud: SplatCloud, options: PackOptions = {}): Packed
       records[o + WORD.albedo] = (unorm8(mat.albedo[i * 3]) | (unorm8(mat.albedo[i * 3 + 1]) << 8) | (unorm8(mat.albedo[i * 3 + 2]) << 16)) >>> 0;
     }
   }
+}
 
+/**
+ * Writes the SH bands up to `degree` (≥ 1) of `cloud`'s splats into SH rows `first`, `first` + 1, … of `sh`
+ * (shWords(degree) words per splat). Halves go through a Uint16Array view: low half first within each word, as
+ * WGSL's unpack2x16float reads it, on the little-endian byte order of every WebGPU platform.
+ */
+export function packShRows(cloud: SplatCloud, degree: number, sh: Uint32Array, first: number): void {
+  const rest = cloud.shRest!;
+  const words = shWords(degree);
+  const bits = new Uint32Array(rest.buffer, rest.byteOffset, rest.length);
+  const halves = new Uint16Array(sh.buffer, sh.byteOffset + first * words * 4, cloud.count * words * 2);
+  halvesFromFloats(bits, 3 * shRestPerChannel(degree), rest.length / Math.max(1, cloud.count), halves, words * 2, cloud.count);
+}
+
+/** Packs activated splats into GPU records (layout: splat-layout.ts), in file order. */
+export function packSplats(cloud: SplatCloud, options: PackOptions = {}): PackedSplats {
+  const n = cloud.count;
+  const { positions } = cloud;
+  const box = quantizationBox(positions, n);
+  const degree = Math.min(options.maxShDegree ?? cloud.shDegree, usedShDegree(cloud));
+  const stride = RECORD_WORDS[cloud.kind];
+  const records = new Uint32Array(n * stride);
+  packPositions(positions, n, records, stride, box);
+  packRecordBodies(cloud, records, 0);
   const streams: PackedSplats['streams'] = {
     records: { data: records, stride },
     centers: { data: positions.slice(), stride: 3 },
     sourceIndex: { data: identity(n), stride: 1 },
   };
   if (degree > 0 && cloud.shRest) {
-    const keep = 3 * shRestPerChannel(degree);
-    const fileStride = cloud.shRest.length / n;
-    const words = shWords(degree);
-    const sh = new Uint32Array(n * words);
-    // Halves are written through a Uint16Array view: low half first within each word, as WGSL's
-    // unpack2x16float reads it, on the little-endian byte order of every WebGPU platform.
-    const rest = new Uint32Array(cloud.shRest.buffer, cloud.shRest.byteOffset, cloud.shRest.length);
-    halvesFromFloats(rest, keep, fileStride, new Uint16Array(sh.buffer), words * 2, n);
-    streams.shRest = { data: sh, stride: words };
+    const sh = new Uint32Array(n * shWords(degree));
+    packShRows(cloud, degree, sh, 0);
+    streams.shRest = { data: sh, stride: shWords(degree) };
   }
   return {
     kind: cloud.kind,
     count: n,
     shDegree: degree,
-    quantization: { min: [...min], extent },
-    bounds: { min, max },
+    quantization: { min: [...box.min], extent: box.extent },
+    bounds: { min: box.min, max: box.max },
     dropped: { ...cloud.dropped },
     saturatedLogits: cloud.saturatedLogits,
     streams,
   };
 }
 
-function identity(n: number): Uint32Array {
+export function identity(n: number): Uint32Array {
   const a = new Uint32Array(n);
   for (let i = 0; i < n; i++) a[i] = i;
   return a;

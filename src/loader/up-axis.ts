@@ -9,6 +9,9 @@ export type UpAxis = 'y' | '-y' | 'z';
 /** What guessUpAxis decides between. */
 export type GuessedUpAxis = 'y' | 'z';
 
+/** What the guess reads of a scene: centres, opacities and degree-0 colours (float arrays), and its kind. */
+export type UpAxisInput = Pick<SplatCloud, 'kind' | 'count' | 'positions' | 'opacities' | 'colors'>;
+
 export interface UpAxisGuess {
   readonly axis: GuessedUpAxis;
   /** Per-candidate evidence, for the CLI and for tuning. */
@@ -50,7 +53,7 @@ function ascendingOrder(values: Float32Array): Uint32Array {
  * - provenance: plain 3DGS/2DGS files are COLMAP reconstructions (±Y vertical), which weighs towards Y.
  * The override (`up-axis` = y | z) exists because no heuristic is always right.
  */
-export function guessUpAxis(cloud: SplatCloud): UpAxisGuess {
+export function guessUpAxis(cloud: UpAxisInput): UpAxisGuess {
   const n = cloud.count;
   const stats = (axis: 1 | 2) => {
     const values = new Float32Array(n);

@@ -41,7 +41,7 @@ describe('loader worker in Chromium', () => {
   it('loads product.ply in the module worker, with progress, into a transferable LoadedScene', async () => {
     const r = await opened.page.evaluate((url) => window.loaderWorkerTest!.load(url), SCENE);
     console.log(
-      `[loader] ${r.count} splats in ${r.ms.toFixed(0)} ms (parse ${r.timings.fetchAndParseMs.toFixed(0)}, up axis ${r.timings.upAxisMs.toFixed(0)}, pack ${r.timings.packMs.toFixed(0)}, reorder ${r.timings.reorderMs.toFixed(0)}), ${r.progress.length} progress events`,
+      `[loader] ${r.count} splats in ${r.ms.toFixed(0)} ms (fetch, parse and pack ${r.timings.fetchParseAndPackMs.toFixed(0)}, up axis ${r.timings.upAxisMs.toFixed(0)}, reorder ${r.timings.reorderMs.toFixed(0)}), ${r.progress.length} progress events`,
     );
     expect(r.kind).toBe('ref-gaussian');
     expect(r.count).toBe(expectedCount);

@@ -33,7 +33,7 @@ describe('loader worker protocol', () => {
     expect(scene.records.byteLength).toBe(3000 * bytesPerSplat('ref-gaussian', 0));
     expect(scene.shRest).toBeNull();
     expect(progress.at(-1)).toEqual({ loadedBytes: bytes.length, totalBytes: bytes.length, splats: 3000 });
-    expect(timings.packMs).toBeGreaterThanOrEqual(0);
+    for (const ms of [timings.fetchParseAndPackMs, timings.upAxisMs, timings.reorderMs]) expect(ms).toBeGreaterThanOrEqual(0);
   });
 
   it('cancels the previous load when a new one starts: the first rejects with "aborted", the second wins', async () => {

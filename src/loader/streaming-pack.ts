@@ -1,0 +1,163 @@
+import { SplatCloudBuilder, type DroppedCounts, type SplatCloud, type SplatSink } from './splat-cloud.ts';
+import type { SplatFieldMap } from './splat-kind.ts';
+import type { PackedSplats } from './packed-splats.ts';
+import { RECORD_WORDS, shRestPerChannel, shWords } from './splat-layout.ts';
+import { packPositions, packRecordBodies, packShRows, quantizationBox, usedShDegree, type PackOptions } from './splat-packing.ts';
+import type { UpAxisInput } from './up-axis.ts';
+
+/** Rows activated into float arrays before they are packed: a few MB whatever the scene's size. */
+export const STREAMING_PACK_ROWS = 16384;
+
+export interface StreamPacked {
+  /** The scene as packSplats(parsePly(file)) would give it, in file order. */
+  readonly packed: PackedSplats;
+  /** The float values the up-axis guess reads (the centres are the packed scene's own `centers` stream). */
+  readonly upAxisInput: UpAxisInput;
+}
+
+/**
+ * A parser sink that packs as the file streams in: each block of STREAMING_PACK_ROWS rows is activated into float
+ * arrays (SplatCloudBuilder, reused) and packed at once into the growing GPU records and SH stream, so the float
+ * arrays of the whole scene (236 B/splat with SH3) never exist. Kept whole: the float centres (the sort's input and
+ * the quantisation box, known only at the end), opacities and colours (the up-axis guess). The positions' words are
+ * written once the box is known; SH bands that turn out all zero are dropped by compacting the stream in place.
+ * Bit for bit what packSplats gives for the same file (tests/loader/streaming-pack.test.ts).
+ */
+export class StreamingPackSink implements SplatSink<StreamPacked> {
+  readonly propertyOrder: readonly number[];
+  private readonly block: SplatCloudBuilder;
+  private readonly kind: SplatCloud['kind'];
+  private readonly fileDegree: number;
+  private readonly maxShDegree: number | undefined;
+  /** SH degree stored while streaming: the file's, or less when the options ask for less. */
+  private readonly storedDegree: number;
+  private readonly stride: number;
+  private capacity: number;
+  private packedRows = 0;
+  private highestUsedDegree = 0;
+  private positions: Float32Array;
+  private opacities: Float32Array;
+  private colors: Float32Array;
+  private records: Uint32Array;
+  private sh: Uint32Array | null;
+
+  constructor(map: SplatFieldMap, exactCapacity: number | null, options: PackOptions = {}) {
+    this.block = new SplatCloudBuilder(map, STREAMING_PACK_ROWS);
+    this.propertyOrder = this.block.propertyOrder;
+    this.kind = map.kind;
+    this.fileDegree = map.shDegree;
+    this.maxShDegree = options.maxShDegree;
+    this.storedDegree = Math.max(0, Math.min(options.maxShDegree ?? map.shDegree, map.shDegree));
+    this.stride = RECORD_WORDS[map.kind];
+    this.capacity = exactCapacity ?? STREAMING_PACK_ROWS;
+    this.positions = new Float32Array(this.capacity * 3);
+    this.opacities = new Float32Array(this.capacity);
+    this.colors = new Float32Array(this.capacity * 3);
+    this.records = new Uint32Array(this.capacity * this.stride);
+    this.sh = this.storedDegree > 0 ? new Uint32Array(this.capacity * shWords(this.storedDegree)) : null;
+  }
+
+  get size(): number {
+    return this.packedRows + this.block.size;
+  }
+
+  get dropped(): DroppedCounts {
+    return this.block.dropped;
+  }
+
+  add(v: Float64Array): void {
+    this.block.add(v);
+    if (this.block.size === STREAMING_PACK_ROWS) this.packBlock();
+  }
+
+  build(): StreamPacked {
+    const last = this.packBlock();
+    const n = this.packedRows;
+    const degree = Math.min(this.maxShDegree ?? this.fileDegree, this.highestUsedDegree);
+    const positions = this.positions.subarray(0, n * 3);
+    const box = quantizationBox(positions, n);
+    const records = this.records.subarray(0, n * this.stride);
+    packPositions(positions, n, records, this.stride, box);
+    const sourceIndex = new Uint32Array(n);
+    for (let i = 0; i < n; i++) sourceIndex[i] = i;
+    const streams: PackedSplats['streams'] = {
+      records: { data: records, stride: this.stride },
+      centers: { data: positions, stride: 3 },
+      sourceIndex: { data: sourceIndex, stride: 1 },
+    };
+    if (degree > 0 && this.sh) streams.shRest = { data: this.compactSh(degree, n), stride: shWords(degree) };
+    return {
+      packed: {
+        kind: this.kind,
+        count: n,
+        shDegree: degree,
+        quantization: { min: [...box.min], extent: box.extent },
+        bounds: { min: box.min, max: box.max },
+        dropped: { ...last.dropped },
+        saturatedLogits: last.saturatedLogits,
+        streams,
+      },
+      upAxisInput: { kind: this.kind, count: n, positions, opacities: this.opacities.subarray(0, n), colors: this.colors.subarray(0, n * 3) },
+    };
+  }
+
+  /** Packs the rows collected so far and empties the block; returns the block's cloud (its counts are running totals). */
+  private packBlock(): SplatCloud {
+    const rows = this.block.build();
+    const m = rows.count;
+    if (m > 0) {
+      if (this.packedRows + m > this.capacity) this.grow(this.packedRows + m);
+      const first = this.packedRows;
+      this.positions.set(rows.positions, first * 3);
+      this.opacities.set(rows.opacities, first);
+      this.colors.set(rows.colors, first * 3);
+      packRecordBodies(rows, this.records, first);
+      if (this.sh && rows.shRest) packShRows(rows, this.storedDegree, this.sh, first);
+      this.highestUsedDegree = Math.max(this.highestUsedDegree, usedShDegree(rows));
+      this.packedRows += m;
+    }
+    this.block.reset();
+    return rows;
+  }
+
+  /** Storage grows only as data arrives (the file size was unknown): doubling, like SplatCloudBuilder. */
+  private grow(needed: number): void {
+    let cap = this.capacity;
+    while (cap < needed) cap *= 2;
+    const grow = <T extends Float32Array | Uint32Array>(a: T, per: number): T => {
+      const b = new (a.constructor as new (n: number) => T)(cap * per);
+      b.set(a);
+      return b;
+    };
+    this.positions = grow(this.positions, 3);
+    this.opacities = grow(this.opacities, 1);
+    this.colors = grow(this.colors, 3);
+    this.records = grow(this.records, this.stride);
+    if (this.sh) this.sh = grow(this.sh, shWords(this.storedDegree));
+    this.capacity = cap;
+  }
+
+  /**
+   * The SH stream at `degree` ≤ the stored degree: the stored one itself, or its lower bands moved down in place
+   * (each splat's kept halves come first in its row, and rows only get shorter, so a forward copy never overwrites
+   * what it has yet to read), the padding half of an odd count zeroed as packSplats leaves it.
+   */
+  private compactSh(degree: number, n: number): Uint32Array {
+    const from = shWords(this.storedDegree), to = shWords(degree);
+    const sh = this.sh!;
+    if (to === from) return sh.subarray(0, n * to);
+    const halves = new Uint16Array(sh.buffer, sh.byteOffset, sh.length * 2);
+    const keep = 3 * shRestPerChannel(degree);
+    for (let i = 0; i < n; i++) {
+      const src = i * from * 2, dst = i * to * 2;
+      for (let j = 0; j < keep; j++) halves[dst + j] = halves[src + j];
+      if (keep < to * 2) halves[dst + keep] = 0;
+    }
+    return sh.subarray(0, n * to);
+  }
+}
+
+/** The factory PlyStreamParser takes (`new PlyStreamParser(options, streamingPackSink(packOptions))`). */
+export function streamingPackSink(options: PackOptions = {}) {
+  return (map: SplatFieldMap, exactCapacity: number | null): StreamingPackSink => new StreamingPackSink(map, exactCapacity, options);
+}
