@@ -93,7 +93,7 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
       const pass = new GBufferPass(device, splats);
       const times = await timeStages(device, [
         { name: 'gbuffer', encode: (e, tw) => pass.encode(e, views, frameOf(camera, m), tw) },
-        { name: 'shade', encode: (e, tw) => shade.encode(e, output.createView(), { gbuffer: views, environment: maps.environment.view, brdfLut: maps.brdfLut }, { ...head(camera, m), background: [1, 1, 1] }, 'shaded', tw) },
+        { name: 'shade', encode: (e, tw) => shade.encode(e, output.createView(), { gbuffer: views, environment: maps.environment.atlas.view, brdfLut: maps.brdfLut }, { ...head(camera, m), background: [1, 1, 1] }, 'shaded', tw) },
         {
           name: 'studio shade',
           encode: (e, tw) => studioShade.encode(e, output.createView(), { gbuffer: views, environment: studio.environment, brdfLut: studio.brdfLut }, {

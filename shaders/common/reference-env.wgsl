@@ -1,11 +1,13 @@
 // Ref-Gaussian's environment encoding (EnvLight, refgaussian.md §3): the cube stores logits of display-encoded
 // radiance, mips are built and filtered in logit space, and the radiance is sigmoid(trilinear sample).
-#include "common/cube-load.wgsl"
+#include "common/cube-atlas.wgsl"
 
 const REFERENCE_ENV_MIN_VALUE: f32 = 0.001;
 const REFERENCE_ENV_MAX_VALUE: f32 = 0.999;
 const REFERENCE_ENV_MIN_ROUGHNESS: f32 = 0.08;
 const REFERENCE_ENV_MID_ROUGHNESS: f32 = 0.5;
+// reference_env_mip's largest value: the chain has 4 levels.
+const REFERENCE_ENV_LAST_LEVEL: f32 = 3.0;
 
 // Exact sRGB OETF as Ref-Gaussian's `linear_to_srgb`: 12.92 x below 0.0031308, else 1.055 x^(1/2.4) - 0.055.
 fn srgb_oetf(x: vec3f) -> vec3f {
@@ -38,8 +40,9 @@ fn reference_env_mip(roughness: f32) -> f32 {
 }
 
 // Radiance (display-encoded, in (0, 1)) along direction r for roughness: the sigmoid comes after the trilinear
-// interpolation of logits, never before. `levels` is the environment's 2d-array view of all mips; the seamless
-// trilinear read is cube_load_trilinear (the same on every device; hardware cube filtering is not trusted).
-fn sample_reference_env(levels: texture_2d_array<f32>, r: vec3f, roughness: f32) -> vec3f {
-  return sigmoid(cube_load_trilinear(levels, r, reference_env_mip(roughness)));
+// interpolation of logits, never before. `atlas` is the environment's bordered 2D atlas of its mips
+// (src/ibl/cube-atlas.ts; `env_sampler` linear, clamped): the seamless trilinear read of cube-load.wgsl in two hardware
+// bilinear samples (hardware cube filtering is not trusted).
+fn sample_reference_env(atlas: texture_2d<f32>, env_sampler: sampler, r: vec3f, roughness: f32) -> vec3f {
+  return sigmoid(cube_atlas_trilinear(atlas, env_sampler, r, reference_env_mip(roughness), REFERENCE_ENV_LAST_LEVEL));
 }

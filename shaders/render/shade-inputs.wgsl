@@ -23,7 +23,8 @@ fn material_sums(surface: vec4f, alpha: f32, override_material: vec2f) -> vec2f 
 @group(0) @binding(1) var gbuffer_normal: texture_2d<f32>;
 @group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
 @group(0) @binding(3) var gbuffer_surface: texture_2d<f32>;
-@group(0) @binding(4) var env_levels: texture_2d_array<f32>;
+// The environment's mips as a bordered 2D atlas (src/ibl/cube-atlas.ts), sampled with lut_sampler (linear, clamped).
+@group(0) @binding(4) var env_atlas: texture_2d<f32>;
 @group(0) @binding(5) var brdf_lut: texture_2d<f32>;
 @group(0) @binding(6) var lut_sampler: sampler;
 

@@ -36,7 +36,7 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
   var light = vec3f(0.0);
   var fg = vec2f(0.0);
   if (alpha > 0.0 || VIEW == VIEW_ENV_AT_R) {
-    light = sample_reference_env(env_levels, env * r, rough);
+    light = sample_reference_env(env_atlas, lut_sampler, env * r, rough);
     fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;
   }
   let spec_weight = (0.04 * (1.0 - refl) + albedo * refl) * fg.x + fg.y;

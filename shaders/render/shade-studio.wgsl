@@ -88,7 +88,7 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
   var light = vec3f(0.0);
   var fg = vec2f(0.0);
   if (alpha > 0.0 || VIEW == VIEW_ENV_AT_R) {
-    light = u.light.y * sample_studio_env(env_levels, env * geo.reflected, rough, u.light.z);
+    light = u.light.y * sample_studio_env(env_atlas, lut_sampler, env * geo.reflected, rough, u.light.z);
     fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(geo.nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;
   }
   let base_lin = alpha * srgb_to_linear(max(base.rgb, vec3f(0.0)) * inv_alpha);

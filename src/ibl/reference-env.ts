@@ -3,6 +3,7 @@ import type { HdrImage } from './rgbe-image.ts';
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
+import { planCubeAtlas, type CubeAtlas } from './cube-atlas.ts';
 import { REFERENCE_ENV_BASE_SIZE, REFERENCE_ENV_LEVEL_COUNT, referenceEnvLevels, type ReferenceEnvLevel } from './reference-env-levels.ts';
 
 /**
@@ -20,8 +21,10 @@ import { REFERENCE_ENV_BASE_SIZE, REFERENCE_ENV_LEVEL_COUNT, referenceEnvLevels,
 export interface ReferenceEnvironment {
   /** Cube texture (6 layers), rgba16float, one mip per level, logits in rgb. */
   readonly texture: GPUTexture;
-  /** 2d-array view of all mips (6 layers), for `sample_reference_env`. */
+  /** 2d-array view of all mips (6 layers), for readback. */
   readonly view: GPUTextureView;
+  /** The same mips as a bordered 2D atlas, what `sample_reference_env` reads (src/ibl/cube-atlas.ts). */
+  readonly atlas: CubeAtlas;
   readonly levels: readonly ReferenceEnvLevel[];
   destroy(): void;
 }
@@ -119,14 +122,20 @@ export function buildReferenceEnvironment(device: GPUDevice, equirect: GPUTextur
     ], l.size);
   }
   pass.end();
+  const atlas = planCubeAtlas(device, texture, 'ReferenceEnvironment');
+  atlas.encode(encoder);
   device.queue.submit([encoder.finish()]);
-  releaseAfterSubmittedWork(device, [chain, ...uniforms]);
+  releaseAfterSubmittedWork(device, [chain, ...uniforms, ...atlas.scratch]);
 
   return {
     texture,
     view: texture.createView({ label: 'ReferenceEnvironment.view', dimension: '2d-array' }),
+    atlas: atlas.atlas,
     levels,
-    destroy: () => texture.destroy(),
+    destroy: () => {
+      texture.destroy();
+      atlas.atlas.texture.destroy();
+    },
   };
 }
 

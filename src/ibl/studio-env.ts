@@ -6,6 +6,7 @@ import type { TimedStage } from '../gpu/stage-timer.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 import { prepareStudioSource } from './studio-env-source.ts';
 import { createEquirectTexture, encodeEquirectTexels, EQUIRECT_TEXEL_BYTES } from './equirect-texture.ts';
+import { planCubeAtlas, type CubeAtlas } from './cube-atlas.ts';
 import { studioEnvKernel } from './studio-env-kernel.ts';
 import { extractBrightPixels, STUDIO_ENV_DEFAULT_LIGHTS, STUDIO_ENV_LIGHT_FLOATS, STUDIO_ENV_MAX_LIGHTS, studioEnvLightNorm, studioEnvLightsWgslConstants } from './studio-env-lights.ts';
 import {
@@ -22,7 +23,8 @@ import {
  *   to 1²; levels 1…L−1 = GGX filtered importance sampling over the source chain (studio-env-kernel.ts, read
  *   seamlessly by shaders/common/cube-load.wgsl) for the glossy levels, the GGX sum over every texel of a coarse
  *   source mip (studio-ggx-integrate.wgsl) for the rough ones, each plus the exact GGX sum of the lights
- *   (shaders/ibl/studio-bright-lights.wgsl) → rgba16float cube, L mips. Why each choice: studio-env-levels.ts.
+ *   (shaders/ibl/studio-bright-lights.wgsl) → rgba16float cube, L mips → copied into the bordered 2D atlas the
+ *   shading passes sample (cube-atlas.ts). Why each choice: studio-env-levels.ts.
  *
  * No irradiance map: Ref-Gaussian's shading has no diffuse-irradiance term. Everything is core WebGPU with default
  * limits and filterable on Safari (rgba16float sampled and written as storage, no float32 filtering, no subgroups).
@@ -30,8 +32,10 @@ import {
 export interface StudioEnvironment {
   /** Cube texture (6 layers), rgba16float, one mip per level, radiance·scale in rgb. */
   readonly texture: GPUTexture;
-  /** 2d-array view of all mips (6 layers), for `sample_studio_env`. */
+  /** 2d-array view of all mips (6 layers), for readback and the precompute's own reads. */
   readonly view: GPUTextureView;
+  /** The same mips as a bordered 2D atlas, what `sample_studio_env` reads (src/ibl/cube-atlas.ts). */
+  readonly atlas: CubeAtlas;
   readonly levels: readonly StudioEnvLevel[];
   /** Stored = radiance · scale (a power of two ≤ 1); pass 1/scale to `sample_studio_env`. */
   readonly scale: number;
@@ -275,8 +279,13 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
     });
   }
 
+  const atlas = planCubeAtlas(device, texture, 'StudioEnvironment');
+  scratch.push(...atlas.scratch);
+  stages.push({ name: 'atlas', encode: (encoder, tw) => atlas.encode(encoder, tw) });
+
   const environment: StudioEnvironment = {
     texture,
+    atlas: atlas.atlas,
     view: texture.createView({ label: 'StudioEnvironment.view', dimension: '2d-array' }),
     levels,
     scale: source.scale,
@@ -284,7 +293,10 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
     sanitized: source.sanitized,
     lights: bright.count,
     lightEnergyShare: bright.energyShare,
-    destroy: () => texture.destroy(),
+    destroy: () => {
+      texture.destroy();
+      atlas.atlas.texture.destroy();
+    },
   };
   return { environment, stages, release: () => releaseAfterSubmittedWork(device, scratch) };
 }

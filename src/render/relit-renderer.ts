@@ -86,7 +86,7 @@ export class RelitRenderer implements SplatRenderer {
     const maps = this.maps;
     if (maps.mode === 'reference') {
       this.referencePass ??= new ReferenceShadePass(this.device, this.format);
-      this.referencePass.encode(encoder, target, { environment: maps.environment.view, brdfLut: maps.brdfLut, gbuffer, ...sky }, {
+      this.referencePass.encode(encoder, target, { environment: maps.environment.atlas.view, brdfLut: maps.brdfLut, gbuffer, ...sky }, {
         ...shadeFrameHead(frame, width, height), background: s.background,
       }, s.view);
     } else {

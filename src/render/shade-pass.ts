@@ -17,7 +17,7 @@ export const SHADE_UNIFORM_BYTES = 10 * 16;
 export interface ShadeInputs {
   /** base, normal, albedo, surface (GBufferPass order). */
   readonly gbuffer: readonly GPUTextureView[];
-  /** The reference environment's 2d-array view of all mips. */
+  /** The reference environment's mip atlas (ReferenceEnvironment.atlas.view). */
   readonly environment: GPUTextureView;
   readonly brdfLut: GPUTexture;
   /** The linear equirect, needed when the background is the environment. */

@@ -128,7 +128,7 @@ export class StudioShadePass {
     const bindGroup = this.device.createBindGroup({
       label: 'StudioShadePass.bindGroup',
       layout: pipeline.getBindGroupLayout(0),
-      entries: shadeInputEntries(inputs.gbuffer, inputs.environment.view, inputs.brdfLut, this.sampler, this.uniform, sky ? inputs.sky! : null),
+      entries: shadeInputEntries(inputs.gbuffer, inputs.environment.atlas.view, inputs.brdfLut, this.sampler, this.uniform, sky ? inputs.sky! : null),
     });
     drawFullscreen(encoder, `StudioShadePass.${view}`, target, pipeline, bindGroup, timestampWrites);
   }

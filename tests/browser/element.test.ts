@@ -412,8 +412,9 @@ describe('<relight-viewer> on the demo product page', () => {
     });
     console.log(`live GPU textures: ${r.start} before, ${r.first.live} / ${r.second.live} / ${r.third.live} after each burst of 50 switches`);
     for (const b of [r.first, r.second, r.third]) expect(b.key).toContain(`hdri/${b.expected}.hdr|`);
-    // The cache holds at most 4 environments of 1–2 textures each beyond the one on screen.
-    expect(r.second.live).toBeLessThanOrEqual(r.start + 8);
+    // The cache holds at most 4 environments beyond the one on screen, of 2–3 textures each (the cube, its shading
+    // atlas, the sky when it is the background).
+    expect(r.second.live).toBeLessThanOrEqual(r.start + 12);
     expect(r.third.live).toBeLessThanOrEqual(r.second.live);
     expect(opened.errors).toEqual([]);
     await opened.page.close();

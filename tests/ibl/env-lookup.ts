@@ -7,11 +7,14 @@ import { studioEnvWgslConstants } from '../../src/ibl/studio-env-levels.ts';
 export interface EnvLookup {
   /** The shader file that defines the lookup, e.g. 'common/reference-env.wgsl'. */
   readonly include: string;
-  /** WGSL expression of the rgb result, given `levels` (2d-array view), the probe `p: vec4f` and `u: vec4f` (the uniform). */
+  /**
+   * WGSL expression of the rgb result, given `atlas` (the environment's mip atlas) and `env_sampler` (a linear, clamped
+   * sampler, as the shading passes bind), the probe `p: vec4f` and `u: vec4f` (the uniform).
+   */
   readonly call: string;
   readonly prelude?: string;
-  /** The environment's 2d-array view of all mips. */
-  readonly view: GPUTextureView;
+  /** The environment's mip atlas (src/ibl/cube-atlas.ts), what the shading passes sample. */
+  readonly atlas: GPUTextureView;
   /** One vec4f per probe (e.g. direction and roughness). */
   readonly probes: Float32Array;
   /** Optional vec4f uniform `u` (e.g. inv_scale in u.x). */
@@ -22,7 +25,8 @@ export interface EnvLookup {
 export async function lookUpEnvironment(device: GPUDevice, lookup: EnvLookup): Promise<Float32Array> {
   const code = composeWgsl('env-lookup.wgsl', { ...SHADER_SOURCES, 'env-lookup.wgsl': `
 #include "${lookup.include}"
-@group(0) @binding(0) var levels: texture_2d_array<f32>;
+@group(0) @binding(0) var atlas: texture_2d<f32>;
+@group(0) @binding(1) var env_sampler: sampler;
 @group(0) @binding(2) var<storage, read> probes: array<vec4f>;
 @group(0) @binding(3) var<storage, read_write> out: array<vec4f>;
 @group(0) @binding(4) var<uniform> u: vec4f;
@@ -47,7 +51,8 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
       pass.setBindGroup(0, device.createBindGroup({
         layout: pipeline.getBindGroupLayout(0),
         entries: [
-          { binding: 0, resource: lookup.view },
+          { binding: 0, resource: lookup.atlas },
+          { binding: 1, resource: device.createSampler({ label: 'lookUpEnvironment.filter', magFilter: 'linear', minFilter: 'linear' }) },
           { binding: 2, resource: { buffer: inBuf } },
           { binding: 3, resource: { buffer: outBuf } },
           { binding: 4, resource: { buffer: uniform } },

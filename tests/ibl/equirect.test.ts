@@ -261,8 +261,8 @@ describe('equirect marker through the reference environment build (GPU)', () => 
     const env = await withErrorScopes(device, 'reference env build', () => buildReferenceEnvironmentFromImage(device, image, { baseSize: 32 }));
     const got = await lookUpEnvironment(device, {
       include: 'common/reference-env.wgsl',
-      call: 'sample_reference_env(levels, p.xyz, 0.0)',
-      view: env.view,
+      call: 'sample_reference_env(atlas, env_sampler, p.xyz, 0.0)',
+      atlas: env.atlas.view,
       probes: new Float32Array([...marker, 0, ...mirrored, 0]),
     });
     // Marker: sRGB(1) clamps to 0.999; background: sRGB(0.01) = 0.0998.

@@ -280,9 +280,9 @@ describe('roughness 0 / 1 / out of range and grazing n·v', () => {
 function lookUp(env: StudioEnvironment, dirs: readonly Vec3[], roughness: readonly number[]): Promise<Float32Array> {
   return lookUpEnvironment(device, {
     include: 'common/studio-env.wgsl',
-    call: 'sample_studio_env(levels, p.xyz, p.w, u.x)',
+    call: 'sample_studio_env(atlas, env_sampler, p.xyz, p.w, u.x)',
     prelude: studioEnvWgslConstants(env.levels.length),
-    view: env.view,
+    atlas: env.atlas.view,
     probes: new Float32Array(dirs.flatMap((d) => roughness.flatMap((r) => [...d, r]))),
     uniform: Float32Array.of(1 / env.scale, 0, 0, 0),
   });

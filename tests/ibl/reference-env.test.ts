@@ -16,6 +16,7 @@ import type { CubeFace, Vec3 } from '../../src/ibl/cube-faces.ts';
 import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
 import { readHalfTextureLevel as readHalfTexture } from '../../src/gpu/read-half-texture.ts';
 import { lookUpEnvironment } from './env-lookup.ts';
+import { buildCubeAtlas } from '../../src/ibl/cube-atlas.ts';
 
 let device: GPUDevice;
 beforeAll(async () => {
@@ -198,12 +199,12 @@ describe('reference environment build (GPU, Safari-like device)', () => {
   }, 120_000);
 });
 
-/** Runs sample_reference_env over `dirs` × `roughness` on `view`; returns rgb per (direction, roughness). */
-function lookUp(view: GPUTextureView, dirs: readonly Vec3[], roughness: readonly number[]): Promise<Float32Array> {
+/** Runs sample_reference_env over `dirs` × `roughness` on a mip atlas; returns rgb per (direction, roughness). */
+function lookUp(atlas: GPUTextureView, dirs: readonly Vec3[], roughness: readonly number[]): Promise<Float32Array> {
   return lookUpEnvironment(device, {
     include: 'common/reference-env.wgsl',
-    call: 'sample_reference_env(levels, p.xyz, p.w)',
-    view,
+    call: 'sample_reference_env(atlas, env_sampler, p.xyz, p.w)',
+    atlas,
     probes: new Float32Array(dirs.flatMap((d) => roughness.flatMap((r) => [...d, r]))),
   });
 }
@@ -217,13 +218,15 @@ describe('reference environment lookup (sample_reference_env)', () => {
     // the centres of columns 1 (fx = −0.25) and 2 (fx = +0.25).
     for (let y = 0; y < n; y++) for (let x = 2; x < n; x++) data.fill(0, ((4 * n + y) * n + x) * 4, ((4 * n + y) * n + x) * 4 + 4);
     device.queue.writeTexture({ texture }, data, { bytesPerRow: n * 8, rowsPerImage: n }, [n, n, 6]);
-    const got = await lookUp(texture.createView({ dimension: '2d-array' }), [[0, 0, 1]], [0.08]);
+    const atlas = buildCubeAtlas(device, texture, 'test.logitCube');
+    const got = await lookUp(atlas.view, [[0, 0, 1]], [0.08]);
     const lerpThenSigmoid = sigmoid(-2), sigmoidThenLerp = (sigmoid(-4) + sigmoid(0)) / 2;
     expect(lerpThenSigmoid).toBeCloseTo(0.1192, 4);
     expect(sigmoidThenLerp).toBeCloseTo(0.259, 3);
-    // cube_load_trilinear weighs in f32 (no 8-bit filtering weights): the logits −4 and 0 are exact in f16.
+    // The filtering weight is exactly ½ (representable at any GPU's weight precision) and the logits −4 and 0 are exact in f16.
     for (const v of got) expect(Math.abs(v - lerpThenSigmoid)).toBeLessThan(1e-5);
     texture.destroy();
+    atlas.texture.destroy();
   });
 
   it('returns finite radiance in (0, 1) at roughness 0, 1 and out of range, in every direction, next to a 1e6 sun', async () => {
@@ -231,7 +234,7 @@ describe('reference environment lookup (sample_reference_env)', () => {
     const rng = mulberry32(5);
     const dirs: Vec3[] = Array.from({ length: 256 }, () => [2 * rng() - 1, 2 * rng() - 1, 2 * rng() - 1] as Vec3);
     dirs.push([0, 1, 0], [0, -1, 0], [1, 0, 0], [0, 0, -1], equirectPixelDirection(4, 10, 64, 32));
-    const got = await lookUp(env.view, dirs, [0, 1e-6, 0.08, 0.5, 1, -1, 2]);
+    const got = await lookUp(env.atlas.view, dirs, [0, 1e-6, 0.08, 0.5, 1, -1, 2]);
     for (const v of got) {
       expect(Number.isFinite(v)).toBe(true);
       expect(v).toBeGreaterThan(0);

@@ -153,10 +153,12 @@ describe('studioEnvScale (power-of-two pre-scale into f16)', () => {
 });
 
 describe('studio environment build (GPU, Safari-like device, 128×64 smooth map → 64² base)', () => {
-  it('records resample, source mips and one stage per filtered level, as the level table says', () => {
+  it('records resample, source mips, one stage per filtered level, as the level table says, and the shading atlas', () => {
     const plan = planStudioEnvironment(device, SMOOTH, { baseSize: 32, levelCount: 4, samples: 16, integrateFrom: 2, integrateSourceSize: 16 });
     try {
-      expect(plan.stages.map((s) => s.name)).toEqual(['resample', 'source-mips', 'level1', 'level2', 'level3']);
+      expect(plan.stages.map((s) => s.name)).toEqual(['resample', 'source-mips', 'level1', 'level2', 'level3', 'atlas']);
+      const a = plan.environment.atlas.texture;
+      expect([a.width, a.height, a.format]).toEqual([6 * 34, 34 + 18 + 10 + 6, 'rgba16float']);
       expect(plan.environment.levels.map((l) => [l.size, l.method])).toEqual([[32, 'mirror'], [16, 'fis'], [8, 'integrate'], [4, 'integrate']]);
       const t = plan.environment.texture;
       expect([t.width, t.height, t.depthOrArrayLayers, t.mipLevelCount, t.format]).toEqual([32, 32, 6, 4, STUDIO_ENV_FORMAT]);

@@ -219,7 +219,7 @@ export async function stressRender(inputs: StressInputs): Promise<StressResult> 
     for (const view of views) {
       await withErrorScopes(device, `stress shade pass (${view})`, () => {
         const encoder = device.createCommandEncoder({ label: `stress.shade.${view}` });
-        shade.encode(encoder, output.createView(), { gbuffer: gbufferViews, environment: maps.environment.view, brdfLut: maps.brdfLut, ...(maps.sky ? { sky: maps.sky.createView() } : {}) }, {
+        shade.encode(encoder, output.createView(), { gbuffer: gbufferViews, environment: maps.environment.atlas.view, brdfLut: maps.brdfLut, ...(maps.sky ? { sky: maps.sky.createView() } : {}) }, {
           view: m.view, cameraPosition: camera.eye, focal: m.focal, width, height, environmentRotation: rotation, background,
         }, view);
         device.queue.submit([encoder.finish()]);
