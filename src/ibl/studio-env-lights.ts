@@ -51,6 +51,8 @@ export interface BrightPixels {
   readonly lights: Float32Array;
   /** The lights' pixel indices (row · width + col), in the lights' order: the only pixels residual and map differ in. */
   readonly pixels: Uint32Array;
+  /** Those pixels' rgb in the map before the split (3 per light), so an in-place split can be undone there. */
+  readonly original: Float32Array;
   readonly count: number;
   /** Largest channel value left in the residual's light pixels (Infinity when there are none). */
   readonly threshold: number;
@@ -116,6 +118,7 @@ export function extractBrightPixels(image: HdrImage, options: BrightPixelOptions
 
   const residual = options.inPlace ? data : Float32Array.from(data.subarray(0, pixels * 3));
   const lights = new Float32Array(chosen.length * STUDIO_ENV_LIGHT_FLOATS);
+  const original = new Float32Array(chosen.length * 3);
   let lightEnergy = 0;
   chosen.forEach((i, k) => {
     const row = Math.floor(i / width), col = i % width;
@@ -126,6 +129,7 @@ export function extractBrightPixels(image: HdrImage, options: BrightPixelOptions
     for (let c = 0; c < 3; c++) {
       // The residual keeps exactly T (an f32); the excess is what the pixel loses, so residual + excess = L in float64.
       const value = data[3 * i + c];
+      original[3 * k + c] = value;
       const kept = Math.min(value, Math.fround(threshold));
       residual[3 * i + c] = kept;
       lights[o + 4 + c] = (value - kept) * omega;
@@ -136,6 +140,7 @@ export function extractBrightPixels(image: HdrImage, options: BrightPixelOptions
     residual: { width, height, data: residual },
     lights,
     pixels: Uint32Array.from(chosen),
+    original,
     count: chosen.length,
     threshold: chosen.length > 0 ? threshold : Infinity,
     energyShare: energy > 0 ? lightEnergy / energy : 0,

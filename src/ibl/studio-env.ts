@@ -135,13 +135,18 @@ function cachedKernel(roughness: number, samples: number, sourceSize: number, lo
   return k;
 }
 
-/** The residual's values at the lights' pixels as rgba16float texels, one after another, in a copy-source buffer. */
-function residualPatch(device: GPUDevice, residual: HdrImage, pixels: Uint32Array): GPUBuffer {
-  const rgb = new Float32Array(pixels.length * 3);
-  pixels.forEach((pixel, k) => rgb.set(residual.data.subarray(3 * pixel, 3 * pixel + 3), 3 * k));
-  const texels = new Uint16Array(pixels.length * 4);
-  encodeEquirectTexels(new Uint32Array(rgb.buffer), texels, pixels.length);
-  const buffer = device.createBuffer({ label: 'StudioEnvironment.residualTexels', size: texels.byteLength, usage: GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST });
+/**
+ * The lights' pixels as rgba16float texels in a copy-source buffer: first the map's own values (`original`, what the
+ * upload holds), then the residual's, one texel per light each.
+ */
+function lightTexelPatches(device: GPUDevice, original: Float32Array, residual: HdrImage, pixels: Uint32Array): GPUBuffer {
+  const n = pixels.length;
+  const rgb = new Float32Array(2 * n * 3);
+  rgb.set(original.subarray(0, 3 * n));
+  pixels.forEach((pixel, k) => rgb.set(residual.data.subarray(3 * pixel, 3 * pixel + 3), 3 * (n + k)));
+  const texels = new Uint16Array(2 * n * 4);
+  encodeEquirectTexels(new Uint32Array(rgb.buffer), texels, 2 * n);
+  const buffer = device.createBuffer({ label: 'StudioEnvironment.lightTexels', size: texels.byteLength, usage: GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST });
   device.queue.writeBuffer(buffer, 0, texels);
   return buffer;
 }
@@ -158,13 +163,14 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
   const bright = extractBrightPixels(source.image, { maxCount: options.lights ?? STUDIO_ENV_DEFAULT_LIGHTS, inPlace: true });
   const lit = bright.count > 0;
   // The residual differs from the map only at the lights' pixels: once the mirror level is resampled from the whole
-  // map, those texels are overwritten in place (no second equirect texture: 268 MB for an 8192×4096 map).
-  const residualTexels = lit ? residualPatch(device, bright.residual, bright.pixels) : undefined;
+  // map, those texels are overwritten in place (no second equirect texture: 268 MB for an 8192×4096 map), and put
+  // back before it, so the stages can be recorded again (the stage timers repeat them).
+  const lightTexels = lit ? lightTexelPatches(device, bright.original, bright.residual, bright.pixels) : undefined;
   const sourceMips = Math.log2(baseSize) + 1;
   const usage = GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.STORAGE_BINDING | GPUTextureUsage.COPY_SRC | GPUTextureUsage.COPY_DST;
   const chain = device.createTexture({ label: 'StudioEnvironment.sourceChain', size: [baseSize, baseSize, 6], format: STUDIO_ENV_FORMAT, mipLevelCount: sourceMips, usage });
   const texture = device.createTexture({ label: 'StudioEnvironment.texture', size: [baseSize, baseSize, 6], format: STUDIO_ENV_FORMAT, mipLevelCount: levels.length, usage });
-  const scratch: { destroy(): void }[] = residualTexels ? [equirect, residualTexels, chain] : [equirect, chain];
+  const scratch: { destroy(): void }[] = lightTexels ? [equirect, lightTexels, chain] : [equirect, chain];
   const mipView = (t: GPUTexture, level: number, name: string) => t.createView({ label: `StudioEnvironment.${name}${level}`, dimension: '2d-array', baseMipLevel: level, mipLevelCount: 1 });
   const uniform = (name: string, words: Uint32Array): GPUBuffer => {
     const b = device.createBuffer({ label: `StudioEnvironment.${name}`, size: Math.max(16, words.byteLength), usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
@@ -210,19 +216,21 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
     encode: (encoder, tw) => {
       // Without lights the mirror level is a copy of the source chain's base. With lights it is the whole map, and the
       // chain the residual: the lights' texels are patched between the two passes (the encoder keeps them in order).
-      if (!residualTexels) {
+      if (!lightTexels) {
         pass(encoder, 'resample', tw, (p) => resample(p, equirect, mipView(chain, 0, 'sourceLevel')));
         encoder.copyTextureToTexture({ texture: chain, mipLevel: 0 }, { texture, mipLevel: 0 }, [baseSize, baseSize, 6]);
         return;
       }
-      const first = tw && tw.beginningOfPassWriteIndex !== undefined ? { querySet: tw.querySet, beginningOfPassWriteIndex: tw.beginningOfPassWriteIndex } : undefined;
-      const last = tw && tw.endOfPassWriteIndex !== undefined ? { querySet: tw.querySet, endOfPassWriteIndex: tw.endOfPassWriteIndex } : undefined;
-      pass(encoder, 'resampleMirror', first, (p) => resample(p, equirect, mipView(texture, 0, 'level')));
-      bright.pixels.forEach((pixel, k) => encoder.copyBufferToTexture(
-        { buffer: residualTexels, offset: k * EQUIRECT_TEXEL_BYTES },
+      const patch = (which: 0 | 1) => bright.pixels.forEach((pixel, k) => encoder.copyBufferToTexture(
+        { buffer: lightTexels, offset: (which * bright.count + k) * EQUIRECT_TEXEL_BYTES },
         { texture: equirect, origin: [pixel % source.image.width, Math.floor(pixel / source.image.width)] },
         [1, 1],
       ));
+      const first = tw && tw.beginningOfPassWriteIndex !== undefined ? { querySet: tw.querySet, beginningOfPassWriteIndex: tw.beginningOfPassWriteIndex } : undefined;
+      const last = tw && tw.endOfPassWriteIndex !== undefined ? { querySet: tw.querySet, endOfPassWriteIndex: tw.endOfPassWriteIndex } : undefined;
+      patch(0);
+      pass(encoder, 'resampleMirror', first, (p) => resample(p, equirect, mipView(texture, 0, 'level')));
+      patch(1);
       pass(encoder, 'resampleResidual', last, (p) => resample(p, equirect, mipView(chain, 0, 'sourceLevel')));
     },
   });

@@ -7,7 +7,7 @@ import { equirectPixelDirection } from '../../src/ibl/equirect.ts';
 import { cubeProbes } from '../../src/ibl/cube-probes.ts';
 import { prefilteredRadiance } from '../../src/ibl/prefilter-reference.ts';
 import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
-import { buildStudioEnvironment, type StudioEnvironment, type StudioEnvironmentOptions } from '../../src/ibl/studio-env.ts';
+import { buildStudioEnvironment, planStudioEnvironment, type StudioEnvironment, type StudioEnvironmentOptions } from '../../src/ibl/studio-env.ts';
 import { equirectPixelSolidAngle } from '../../src/ibl/cube-solid-angle.ts';
 import { extractBrightPixels, ggxLobeNormalization, STUDIO_ENV_LIGHT_FLOATS, STUDIO_ENV_MAX_LIGHTS } from '../../src/ibl/studio-env-lights.ts';
 
@@ -55,6 +55,7 @@ describe('extractBrightPixels (CPU)', () => {
       }
       expect(found).toBeGreaterThanOrEqual(0);
       expect(split.pixels[k]).toBe(found);
+      for (let ch = 0; ch < 3; ch++) expect(split.original[3 * k + ch]).toBe(map.data[3 * found + ch]);
       const omega = equirectPixelSolidAngle(Math.floor(found / map.width), map.width, map.height);
       for (let ch = 0; ch < 3; ch++) back[3 * found + ch] += split.lights[o + 4 + ch] / omega;
     }
@@ -203,6 +204,28 @@ describe('studio build with bright pixels (GPU, Safari-like device)', () => {
     expect(max).toBeGreaterThan(1000);
     expect(max).toBeLessThanOrEqual(1e4 * (1 + 1e-3));
     expect(size).toBe(64);
+  }, 60_000);
+
+  it('gives the same levels when its stages are recorded again (the stage timers repeat them): the mirror keeps the sun', async () => {
+    const once = await build(MAP, BASE);
+    const plan = planStudioEnvironment(device, MAP, BASE);
+    try {
+      for (let run = 0; run < 3; run++) {
+        const encoder = device.createCommandEncoder();
+        for (const stage of plan.stages) stage.encode(encoder);
+        device.queue.submit([encoder.finish()]);
+      }
+      for (const l of once.levels) {
+        const want = await readHalfTextureLevel(device, once.texture, 4, l.level);
+        const got = await readHalfTextureLevel(device, plan.environment.texture, 4, l.level);
+        let worst = 0;
+        for (let i = 0; i < want.length; i++) worst = Math.max(worst, Math.abs(got[i] - want[i]));
+        expect(worst, `level ${l.level}`).toBe(0);
+      }
+    } finally {
+      plan.release();
+      plan.environment.destroy();
+    }
   }, 60_000);
 
   it('uploads the map once: the residual is patched into the same texture (no second equirect-sized texture)', async () => {
