@@ -1,8 +1,9 @@
 
 /**
  * `precise`: 32-bit keys, the float32 bits of the view depth (exact order up to float32 rounding).
- * `fast`: 16-bit keys, depth quantised linearly over the depth range of the scene's bounding sphere
- * (clipped at the near plane); splats closer in depth than that range / 65535 may swap.
+ * `fast`: 16-bit keys, depth quantised linearly over the scene's depth range along the view (the narrower of its
+ * bounding sphere's and its bounding box's, clipped at the near plane); splats closer in depth than that range / 65535
+ * may swap.
  */
 export type SortPrecision = 'precise' | 'fast';
 
@@ -45,8 +46,10 @@ export class DepthSorter {
   private readonly histLo = new Uint32Array(65536);
   /** Four interleaved 65536-bucket histograms (see sortPrecise); after the prefix sum, the first quarter holds the offsets. */
   private readonly histHi = new Uint32Array(4 * 65536);
-  /** Bounding sphere of the centres: gives the depth range for fast keys without a min/max pass. */
+  /** Bounding sphere of the centres, about the centre of their box: with the box, the depth range for fast keys without a min/max pass. */
   private readonly sphere: [number, number, number, number];
+  /** Half extents of the centres' bounding box (padded like the sphere's radius). */
+  private readonly halfBox: [number, number, number];
 
   constructor(centers: Float32Array) {
     this.centers = centers;
@@ -70,6 +73,8 @@ export class DepthSorter {
       r2 = Math.max(r2, dx * dx + dy * dy + dz * dz);
     }
     this.sphere = [c[0], c[1], c[2], Math.sqrt(r2) * (1 + 1e-6) + 1e-12];
+    const half = [0, 1, 2].map((a) => (n > 0 ? ((max[a] - min[a]) / 2) * (1 + 1e-6) + 1e-12 : 0));
+    this.halfBox = [half[0], half[1], half[2]];
   }
 
   get splatCount(): number {
@@ -126,10 +131,14 @@ export class DepthSorter {
   private sortFast(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSorterResult {
     const n = this.count, c = this.centers;
     const v2 = view[2], v6 = view[6], v10 = view[10], v14 = view[14];
-    // Depth range of the bounding sphere (the view matrix is rigid, so its radius is preserved).
+    // Depth range of the centres: the narrower of their bounding sphere's (the view matrix is rigid, so its radius is
+    // preserved) and their box's, whose half depth is Σ |view axis_a|·half extent_a. For a long or flat object seen
+    // across its short side the box's is many times narrower, and every key step with it.
     const [sx, sy, sz, r] = this.sphere;
+    const [hx, hy, hz] = this.halfBox;
     const dCenter = -(v2 * sx + v6 * sy + v10 * sz + v14);
-    const dMin = Math.max(near, dCenter - r), dMax = dCenter + r;
+    const halfDepth = Math.min(r, Math.abs(v2) * hx + Math.abs(v6) * hy + Math.abs(v10) * hz);
+    const dMin = Math.max(near, dCenter - halfDepth), dMax = dCenter + halfDepth;
     const scale = dMax > dMin ? FAST_LEVELS / (dMax - dMin) : 0;
     // 16-bit keys and one 256 KiB histogram: at 100k splats, 32-bit keys and four interleaved histograms (1 MiB
     // to clear and fold) cost 2.5× this (`npm run bench -- sort`); at 1M and more the passes dominate either way.

@@ -73,6 +73,21 @@ describe('depth sort', () => {
     }
   });
 
+  it('quantises fast keys over the box\'s depth range when it is narrower than the sphere\'s (a flat object seen face on)', () => {
+    // A 20 × 20 × 0.2 plank seen along its thin axis: the sphere spans ±14.1 in depth, the box ±0.1.
+    const r = rng(9);
+    const n = 20000;
+    const plank = Float32Array.from({ length: n * 3 }, (_, i) => (i % 3 === 2 ? (r() - 0.5) * 0.2 : (r() - 0.5) * 20));
+    const view = lookAt([0.3, -0.2, 30]);
+    const { indices, visible } = new DepthSorter(plank).sort(view, 'fast', new Uint32Array(n));
+    expect(visible).toBe(n);
+    const depths = Array.from(indices, (s) => viewDepth(view, plank[s * 3], plank[s * 3 + 1], plank[s * 3 + 2]));
+    // One key step: the box's depth range (its axes nearly along the view) over 65535, not the sphere's 28.3 / 65535.
+    const boxDepth = 2 * (0.1 + 10 * 0.02);
+    for (let i = 1; i < n; i++) expect(depths[i]).toBeLessThanOrEqual(depths[i - 1] + (boxDepth / 65535) * 1.001);
+    expect(orderErrorFraction(plank, view, indices)).toBeLessThan(2e-5);
+  });
+
   it('orders centres spread over ±1e30 in fast mode (the depth range spans 60 orders of magnitude)', () => {
     const spread = Float32Array.from([0, 0, -1e30, 0, 0, 0, 1, 1, -2, 0, 0, 1e30, 0, 0, -5e29]);
     const view = lookAt([0, 0, 10]);
