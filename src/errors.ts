@@ -34,6 +34,8 @@ export type RelightErrorCode =
   // GPU
   | 'webgpu-unavailable'
   | 'device-lost'
+  // load options (LoadOptions)
+  | 'bad-option'
   // rendering settings
   | 'bad-camera'
   | 'render-unsupported'

@@ -103,6 +103,14 @@ describe('StreamingPackSink', () => {
     }
   });
 
+  it('the load pipeline rejects an SH degree or splat limit outside its domain with a typed error, before reading', async () => {
+    const bytes = plyFile({ shRest: 9, scales: 2, rows: 10 }, 1);
+    for (const options of [{ maxShDegree: -1 }, { maxShDegree: 1.5 }, { maxShDegree: Number.NaN }, { maxShDegree: 4 }, { maxSplats: 0 }, { maxSplats: 2.5 }]) {
+      await expect(runLoadPipeline({ totalBytes: bytes.length, chunks: chunksOf(bytes) }, options)).rejects.toMatchObject({ code: 'bad-option' });
+    }
+    expect((await runLoadPipeline({ totalBytes: bytes.length, chunks: chunksOf(bytes) }, { maxShDegree: 0, maxSplats: 10 })).packed.shDegree).toBe(0);
+  });
+
   it('the load pipeline gives the scene of parse → pack → Morton reorder, and the same up axis', async () => {
     const bytes = plyFile({ shRest: 45, scales: 2, material: true, rows: ROWS, faults: true }, 7);
     const cloud = parsePly(bytes).cloud;
