@@ -6,11 +6,17 @@
 // GPU's filtering-weight precision: one sample instead of four loads and their edge tests.
 #include "common/cube-load.wgsl"
 
+// Top-left texel (border included) of `face`'s tile at `level`, for base face size `base`.
+fn cube_atlas_tile_origin(base: u32, level: u32, face: u32) -> vec2u {
+  let size = base >> level;
+  return vec2u(face * (size + 2u), 2u * base - 2u * size + 2u * level);
+}
+
 fn cube_atlas_bilinear(atlas: texture_2d<f32>, env_sampler: sampler, face: u32, coords: vec2f, level: u32) -> vec3f {
   let dims = vec2f(textureDimensions(atlas));
   let base = u32(dims.x) / 6u - 2u;
   let size = base >> level;
-  let origin = vec2f(f32(face * (size + 2u)), f32(2u * base - 2u * size + 2u * level));
+  let origin = vec2f(cube_atlas_tile_origin(base, level, face));
   // cube_load_bilinear's taps sit at floor(p − 0.5) with p = (coords/2 + 1/2)·size; the tile's texel k is face texel k − 1.
   let p = (coords * 0.5 + 0.5) * f32(size);
   return textureSampleLevel(atlas, env_sampler, (origin + 1.0 + p) / dims, 0.0).rgb;

@@ -1,7 +1,7 @@
 // Copies one level of a cube mip chain (2d-array, six layers) into its row of the atlas read by
 // common/cube-atlas.wgsl, border texels included: tile texel (i, j) of face f holds cube_load_texel(f, (i − 1, j − 1)),
 // which re-projects an off-face texel onto the face its direction enters. One invocation per tile texel.
-#include "common/cube-load.wgsl"
+#include "common/cube-atlas.wgsl"
 
 struct AtlasLevel {
   // x: level, y: its face size, z: the base face size.
@@ -22,6 +22,5 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
   }
   let face = id.z;
   let value = cube_load_texel(source, face, vec2i(id.xy) - 1, i32(size), i32(level));
-  let origin = vec2u(face * (size + 2u), 2u * base - 2u * size + 2u * level);
-  textureStore(atlas, origin + id.xy, vec4f(value, 1.0));
+  textureStore(atlas, cube_atlas_tile_origin(base, level, face) + id.xy, vec4f(value, 1.0));
 }
