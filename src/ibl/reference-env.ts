@@ -21,8 +21,6 @@ import { REFERENCE_ENV_BASE_SIZE, REFERENCE_ENV_LEVEL_COUNT, referenceEnvLevels,
 export interface ReferenceEnvironment {
   /** Cube texture (6 layers), rgba16float, one mip per level, logits in rgb. */
   readonly texture: GPUTexture;
-  /** 2d-array view of all mips (6 layers), for readback. */
-  readonly view: GPUTextureView;
   /** The same mips as a bordered 2D atlas, what `sample_reference_env` reads (src/ibl/cube-atlas.ts). */
   readonly atlas: CubeAtlas;
   readonly levels: readonly ReferenceEnvLevel[];
@@ -129,7 +127,6 @@ export function buildReferenceEnvironment(device: GPUDevice, equirect: GPUTextur
 
   return {
     texture,
-    view: texture.createView({ label: 'ReferenceEnvironment.view', dimension: '2d-array' }),
     atlas: atlas.atlas,
     levels,
     destroy: () => {

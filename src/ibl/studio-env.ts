@@ -32,8 +32,6 @@ import {
 export interface StudioEnvironment {
   /** Cube texture (6 layers), rgba16float, one mip per level, radiance·scale in rgb. */
   readonly texture: GPUTexture;
-  /** 2d-array view of all mips (6 layers), for readback and the precompute's own reads. */
-  readonly view: GPUTextureView;
   /** The same mips as a bordered 2D atlas, what `sample_studio_env` reads (src/ibl/cube-atlas.ts). */
   readonly atlas: CubeAtlas;
   readonly levels: readonly StudioEnvLevel[];
@@ -294,7 +292,6 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
   const environment: StudioEnvironment = {
     texture,
     atlas: atlas.atlas,
-    view: texture.createView({ label: 'StudioEnvironment.view', dimension: '2d-array' }),
     levels,
     scale: source.scale,
     maxRadiance: source.maxRadiance,

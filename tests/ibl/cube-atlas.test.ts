@@ -161,7 +161,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     const raw = await both('common/studio-env.wgsl',
       'sample_studio_env(atlas, env_sampler, d, p.w, u.x)',
       'cube_load_trilinear(levels, d, studio_env_lod(p.w)) * u.x',
-      studioEnvWgslConstants(studio.levels.length), studio.atlas.view, studio.view, Float32Array.of(1 / studio.scale, 0, 0, 0));
+      studioEnvWgslConstants(studio.levels.length), studio.atlas.view, studio.texture.createView({ dimension: '2d-array' }), Float32Array.of(1 / studio.scale, 0, 0, 0));
     const { maxDiff, maxValue } = worst(raw);
     console.log(`studio atlas vs textureLoad: max |Δ| ${maxDiff.toExponential(2)} of max value ${maxValue.toFixed(2)} over ${raw.length / 8} lookups`);
     expect(maxValue).toBeGreaterThan(1);
@@ -173,7 +173,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     const raw = await both('common/reference-env.wgsl',
       'sample_reference_env(atlas, env_sampler, d, p.w)',
       'sigmoid(cube_load_trilinear(levels, d, reference_env_mip(p.w)))',
-      '', reference.atlas.view, reference.view, new Float32Array(4));
+      '', reference.atlas.view, reference.texture.createView({ dimension: '2d-array' }), new Float32Array(4));
     const { maxDiff } = worst(raw);
     console.log(`reference atlas vs textureLoad: max |Δ| ${maxDiff.toExponential(2)} (display values in (0, 1)) over ${raw.length / 8} lookups`);
     expect(maxDiff).toBeLessThan(1 / 512);
