@@ -134,6 +134,17 @@ function cachedKernel(roughness: number, samples: number, sourceSize: number, lo
 }
 
 /**
+ * One stage timed across several passes: the stage's start goes on its first pass, its end on its last, nothing on
+ * the ones between (undefined when the pass gets neither).
+ */
+function spanPart(tw: GPUComputePassTimestampWrites | undefined, first: boolean, last: boolean): GPUComputePassTimestampWrites | undefined {
+  if (!tw) return undefined;
+  const begin = first && tw.beginningOfPassWriteIndex !== undefined ? { beginningOfPassWriteIndex: tw.beginningOfPassWriteIndex } : {};
+  const end = last && tw.endOfPassWriteIndex !== undefined ? { endOfPassWriteIndex: tw.endOfPassWriteIndex } : {};
+  return 'beginningOfPassWriteIndex' in begin || 'endOfPassWriteIndex' in end ? { querySet: tw.querySet, ...begin, ...end } : undefined;
+}
+
+/**
  * The lights' pixels as rgba16float texels in a copy-source buffer: first the map's own values (`original`, what the
  * upload holds), then the residual's, one texel per light each.
  */
@@ -224,25 +235,17 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
         { texture: equirect, origin: [pixel % source.image.width, Math.floor(pixel / source.image.width)] },
         [1, 1],
       ));
-      const first = tw && tw.beginningOfPassWriteIndex !== undefined ? { querySet: tw.querySet, beginningOfPassWriteIndex: tw.beginningOfPassWriteIndex } : undefined;
-      const last = tw && tw.endOfPassWriteIndex !== undefined ? { querySet: tw.querySet, endOfPassWriteIndex: tw.endOfPassWriteIndex } : undefined;
       patch(0);
-      pass(encoder, 'resampleMirror', first, (p) => resample(p, equirect, mipView(texture, 0, 'level')));
+      pass(encoder, 'resampleMirror', spanPart(tw, true, false), (p) => resample(p, equirect, mipView(texture, 0, 'level')));
       patch(1);
-      pass(encoder, 'resampleResidual', last, (p) => resample(p, equirect, mipView(chain, 0, 'sourceLevel')));
+      pass(encoder, 'resampleResidual', spanPart(tw, false, true), (p) => resample(p, equirect, mipView(chain, 0, 'sourceLevel')));
     },
   });
   stages.push({
     name: 'source-mips',
     encode: (encoder, tw) => {
       for (let k = 1; k < sourceMips; k++) {
-        // One timed span over all the passes: the start on the first, the end on the last.
-        const span = tw && {
-          querySet: tw.querySet,
-          ...(k === 1 && tw.beginningOfPassWriteIndex !== undefined ? { beginningOfPassWriteIndex: tw.beginningOfPassWriteIndex } : {}),
-          ...(k === sourceMips - 1 && tw.endOfPassWriteIndex !== undefined ? { endOfPassWriteIndex: tw.endOfPassWriteIndex } : {}),
-        };
-        pass(encoder, `sourceMip${k}`, span && Object.keys(span).length > 1 ? span : undefined, (p) => dispatch(p, pipelineFor(device, 'downsample'), [
+        pass(encoder, `sourceMip${k}`, spanPart(tw, k === 1, k === sourceMips - 1), (p) => dispatch(p, pipelineFor(device, 'downsample'), [
           { binding: 0, resource: mipView(chain, k - 1, 'sourceLevel') },
           { binding: 1, resource: mipView(chain, k, 'sourceLevel') },
         ], baseSize >> k));
