@@ -34,7 +34,7 @@ export type RelightErrorCode =
   // GPU
   | 'webgpu-unavailable'
   | 'device-lost'
-  // load options (LoadOptions)
+  // load, parse and pack options (LoadOptions, PlyParseOptions, PackOptions)
   | 'bad-option'
   // rendering settings
   | 'bad-camera'

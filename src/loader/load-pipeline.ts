@@ -26,17 +26,6 @@ export interface PipelineResult {
   readonly timings: LoadTimings;
 }
 
-/** Load options outside their domain fail before any byte is read: a clear error, not an SH degree of −1 or NaN downstream. */
-function checkLoadOptions(options: LoadOptions): void {
-  const { maxShDegree, maxSplats } = options;
-  if (maxShDegree !== undefined && !(Number.isInteger(maxShDegree) && maxShDegree >= 0 && maxShDegree <= 3)) {
-    throw new RelightError('bad-option', `maxShDegree must be an integer from 0 to 3, got ${maxShDegree}`);
-  }
-  if (maxSplats !== undefined && !(Number.isInteger(maxSplats) && maxSplats >= 1)) {
-    throw new RelightError('bad-option', `maxSplats must be a positive integer, got ${maxSplats}`);
-  }
-}
-
 /** Feeds a byte source through an incremental PLY parser, stopping once the vertex data is complete. */
 async function feedParser<R>(
   source: ByteSource,
@@ -45,7 +34,6 @@ async function feedParser<R>(
   onProgress?: (p: PipelineProgress) => void,
   signal?: AbortSignal,
 ): Promise<PlyParseResult<R> & { sourceBytes: number }> {
-  checkLoadOptions(options);
   const parser = new PlyStreamParser<R>({
     ...(source.totalBytes !== null ? { totalBytes: source.totalBytes } : {}),
     ...(options.maxSplats !== undefined ? { maxSplats: options.maxSplats } : {}),

@@ -59,6 +59,10 @@ export class PlyStreamParser<R = SplatCloud> {
 
   /** Without `makeSink` the splats are collected as a SplatCloud (float arrays). */
   constructor(options: PlyParseOptions = {}, makeSink?: SplatSinkFactory<R>) {
+    const { maxSplats } = options;
+    if (maxSplats !== undefined && !(Number.isInteger(maxSplats) && maxSplats >= 1)) {
+      throw new RelightError('bad-option', `maxSplats must be a positive integer, got ${maxSplats}`);
+    }
     this.options = options;
     this.makeSink = makeSink ?? (cloudSink as unknown as SplatSinkFactory<R>);
   }

@@ -1,11 +1,20 @@
+import { RelightError } from '../errors.ts';
 import type { SplatCloud } from './splat-cloud.ts';
 import type { PackedSplats, Vec3Tuple } from './packed-splats.ts';
 import { POSITION_BITS, RECORD_WORDS, WORD, shRestPerChannel, shWords } from './splat-layout.ts';
 import { fromHalf, halfFromFloatBits, halvesFromFloats } from './half.ts';
 
 export interface PackOptions {
-  /** Drop SH bands above this degree (default: keep what the file has). */
+  /** Drop SH bands above this degree, an integer from 0 to 3 (default: keep what the file has). */
   readonly maxShDegree?: number;
+}
+
+/** A degree outside 0–3 fails here with a typed error, not as an SH degree of −1 or NaN in the packed scene. */
+export function checkPackOptions(options: PackOptions): void {
+  const { maxShDegree } = options;
+  if (maxShDegree !== undefined && !(Number.isInteger(maxShDegree) && maxShDegree >= 0 && maxShDegree <= 3)) {
+    throw new RelightError('bad-option', `maxShDegree must be an integer from 0 to 3, got ${maxShDegree}`);
+  }
 }
 
 const SQRT2 = Math.SQRT2;
@@ -143,6 +152,7 @@ export function packShRows(cloud: SplatCloud, degree: number, sh: Uint32Array, f
 
 /** Packs activated splats into GPU records (layout: splat-layout.ts), in file order. */
 export function packSplats(cloud: SplatCloud, options: PackOptions = {}): PackedSplats {
+  checkPackOptions(options);
   const n = cloud.count;
   const { positions } = cloud;
   const box = quantizationBox(positions, n);

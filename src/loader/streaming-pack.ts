@@ -2,7 +2,7 @@ import { SplatCloudBuilder, type DroppedCounts, type SplatCloud, type SplatSink 
 import type { SplatFieldMap } from './splat-kind.ts';
 import type { PackedSplats } from './packed-splats.ts';
 import { RECORD_WORDS, shRestPerChannel, shWords } from './splat-layout.ts';
-import { packPositions, packRecordBodies, packShRows, quantizationBox, usedShDegree, type PackOptions } from './splat-packing.ts';
+import { checkPackOptions, packPositions, packRecordBodies, packShRows, quantizationBox, usedShDegree, type PackOptions } from './splat-packing.ts';
 import type { UpAxisInput } from './up-axis.ts';
 
 /** Rows activated into float arrays before they are packed: a few MB whatever the scene's size. */
@@ -42,6 +42,7 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
   private sh: Uint32Array | null;
 
   constructor(map: SplatFieldMap, exactCapacity: number | null, options: PackOptions = {}) {
+    checkPackOptions(options);
     this.block = new SplatCloudBuilder(map, STREAMING_PACK_ROWS);
     this.propertyOrder = this.block.propertyOrder;
     this.kind = map.kind;

@@ -103,8 +103,11 @@ describe('StreamingPackSink', () => {
     }
   });
 
-  it('the load pipeline rejects an SH degree or splat limit outside its domain with a typed error, before reading', async () => {
+  it('rejects an SH degree or splat limit outside its domain with a typed error: packer, parser and load pipeline', async () => {
     const bytes = plyFile({ shRest: 9, scales: 2, rows: 10 }, 1);
+    const cloud = parsePly(bytes).cloud;
+    for (const maxShDegree of [-1, 1.5, Number.NaN, 4]) expect(() => packSplats(cloud, { maxShDegree })).toThrow(expect.objectContaining({ code: 'bad-option' }));
+    for (const maxSplats of [0, 2.5, Number.NaN]) expect(() => parsePly(bytes, { maxSplats })).toThrow(expect.objectContaining({ code: 'bad-option' }));
     for (const options of [{ maxShDegree: -1 }, { maxShDegree: 1.5 }, { maxShDegree: Number.NaN }, { maxShDegree: 4 }, { maxSplats: 0 }, { maxSplats: 2.5 }]) {
       await expect(runLoadPipeline({ totalBytes: bytes.length, chunks: chunksOf(bytes) }, options)).rejects.toMatchObject({ code: 'bad-option' });
     }
