@@ -171,18 +171,27 @@ export function packSplats(cloud: SplatCloud, options: PackOptions = {}): Packed
     packShRows(cloud, degree, sh, 0);
     streams.shRest = { data: sh, stride: shWords(degree) };
   }
+  return packedScene(cloud, n, degree, box, streams);
+}
+
+/** The scene around its streams (counts from `source`), as packSplats and the streaming sink both return it. */
+export function packedScene(
+  source: Pick<SplatCloud, 'kind' | 'dropped' | 'saturatedLogits'>, count: number, shDegree: number,
+  box: { min: Vec3Tuple; max: Vec3Tuple; extent: Vec3Tuple }, streams: PackedSplats['streams'],
+): PackedSplats {
   return {
-    kind: cloud.kind,
-    count: n,
-    shDegree: degree,
+    kind: source.kind,
+    count,
+    shDegree,
     quantization: { min: [...box.min], extent: box.extent },
     bounds: { min: box.min, max: box.max },
-    dropped: { ...cloud.dropped },
-    saturatedLogits: cloud.saturatedLogits,
+    dropped: { ...source.dropped },
+    saturatedLogits: source.saturatedLogits,
     streams,
   };
 }
 
+/** 0, 1, …, n − 1: the source index of a scene in file order. */
 export function identity(n: number): Uint32Array {
   const a = new Uint32Array(n);
   for (let i = 0; i < n; i++) a[i] = i;

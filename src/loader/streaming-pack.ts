@@ -2,7 +2,7 @@ import { SplatCloudBuilder, type DroppedCounts, type SplatCloud, type SplatSink 
 import type { SplatFieldMap } from './splat-kind.ts';
 import type { PackedSplats } from './packed-splats.ts';
 import { RECORD_WORDS, shRestPerChannel, shWords } from './splat-layout.ts';
-import { checkPackOptions, packPositions, packRecordBodies, packShRows, quantizationBox, usedShDegree, type PackOptions } from './splat-packing.ts';
+import { checkPackOptions, identity, packedScene, packPositions, packRecordBodies, packShRows, quantizationBox, usedShDegree, type PackOptions } from './splat-packing.ts';
 import type { UpAxisInput } from './up-axis.ts';
 
 /** Rows activated into float arrays before they are packed: a few MB whatever the scene's size. */
@@ -79,25 +79,14 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     const box = quantizationBox(positions, n);
     const records = this.records.subarray(0, n * this.stride);
     packPositions(positions, n, records, this.stride, box);
-    const sourceIndex = new Uint32Array(n);
-    for (let i = 0; i < n; i++) sourceIndex[i] = i;
     const streams: PackedSplats['streams'] = {
       records: { data: records, stride: this.stride },
       centers: { data: positions, stride: 3 },
-      sourceIndex: { data: sourceIndex, stride: 1 },
+      sourceIndex: { data: identity(n), stride: 1 },
     };
     if (degree > 0 && this.sh) streams.shRest = { data: this.compactSh(degree, n), stride: shWords(degree) };
     return {
-      packed: {
-        kind: this.kind,
-        count: n,
-        shDegree: degree,
-        quantization: { min: [...box.min], extent: box.extent },
-        bounds: { min: box.min, max: box.max },
-        dropped: { ...last.dropped },
-        saturatedLogits: last.saturatedLogits,
-        streams,
-      },
+      packed: packedScene(last, n, degree, box, streams),
       upAxisInput: { kind: this.kind, count: n, positions, opacities: this.opacities.subarray(0, n), colors: this.colors.subarray(0, n * 3) },
     };
   }
