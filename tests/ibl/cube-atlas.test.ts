@@ -1,14 +1,13 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
-import { readBuffer, withErrorScopes } from '../gpu/webgpu-common.ts';
-import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
-import { SHADER_SOURCES } from '../../src/gpu/shader-sources.ts';
+import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { cubeAtlasSize, cubeAtlasTileOrigin } from '../../src/ibl/cube-atlas.ts';
 import { buildStudioEnvironment, type StudioEnvironment } from '../../src/ibl/studio-env.ts';
 import { buildReferenceEnvironmentFromImage, type ReferenceEnvironment } from '../../src/ibl/reference-env.ts';
 import { studioEnvWgslConstants } from '../../src/ibl/studio-env-levels.ts';
 import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
+import { lookUpEnvironment } from './env-lookup.ts';
 
 /**
  * The shading passes read the environment from a bordered 2D atlas (src/ibl/cube-atlas.ts, common/cube-atlas.wgsl)
@@ -93,77 +92,31 @@ describe('cube atlas lookups against the seamless textureLoad path (GPU, Safari-
     device?.destroy();
   });
 
-  /** For each probe (direction, roughness): [atlas lookup rgb, exact lookup rgb]. */
-  async function both(include: string, atlasCall: string, exactCall: string, prelude: string, atlas: GPUTextureView, cube: GPUTextureView, u: Float32Array) {
+  /** The same probes (direction, roughness) through the atlas lookup and the textureLoad one: rgb per probe, each. */
+  async function both(include: string, atlasCall: string, exactCall: string, prelude: string, atlas: GPUTextureView, levels: GPUTextureView, u: Float32Array) {
     const dirs = probeDirections();
     const probes = new Float32Array(dirs.flatMap((d) => ROUGHNESS.flatMap((r) => [...d, r])));
-    const code = composeWgsl('atlas-test.wgsl', { ...SHADER_SOURCES, 'atlas-test.wgsl': `
-#include "${include}"
-@group(0) @binding(0) var atlas: texture_2d<f32>;
-@group(0) @binding(1) var env_sampler: sampler;
-@group(0) @binding(2) var levels: texture_2d_array<f32>;
-@group(0) @binding(3) var<storage, read> probes: array<vec4f>;
-@group(0) @binding(4) var<storage, read_write> out: array<vec4f>;
-@group(0) @binding(5) var<uniform> u: vec4f;
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3u) {
-  if (id.x >= arrayLength(&probes)) { return; }
-  let p = probes[id.x];
-  let d = normalize(p.xyz);
-  out[2u * id.x] = vec4f(${atlasCall}, 0.0);
-  out[2u * id.x + 1u] = vec4f(${exactCall}, 0.0);
-}` }, prelude);
-    const inBuf = device.createBuffer({ size: probes.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
-    const outBuf = device.createBuffer({ size: probes.byteLength * 2, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
-    const uBuf = device.createBuffer({ size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
-    device.queue.writeBuffer(inBuf, 0, probes);
-    device.queue.writeBuffer(uBuf, 0, u);
-    const usesUniform = /\bu\./.test(atlasCall + exactCall);
-    await withErrorScopes(device, 'atlas lookups', () => {
-      const pipeline = device.createComputePipeline({ layout: 'auto', compute: { module: device.createShaderModule({ code }), entryPoint: 'main' } });
-      const encoder = device.createCommandEncoder();
-      const pass = encoder.beginComputePass();
-      pass.setPipeline(pipeline);
-      pass.setBindGroup(0, device.createBindGroup({
-        layout: pipeline.getBindGroupLayout(0),
-        entries: [
-          { binding: 0, resource: atlas },
-          // What the shading passes bind: linear min/mag, clamp-to-edge.
-          { binding: 1, resource: device.createSampler({ magFilter: 'linear', minFilter: 'linear' }) },
-          { binding: 2, resource: cube },
-          { binding: 3, resource: { buffer: inBuf } },
-          { binding: 4, resource: { buffer: outBuf } },
-          ...(usesUniform ? [{ binding: 5, resource: { buffer: uBuf } }] : []),
-        ],
-      }));
-      pass.dispatchWorkgroups(Math.ceil(probes.length / 4 / 64));
-      pass.end();
-      device.queue.submit([encoder.finish()]);
-    });
-    const raw = new Float32Array(await readBuffer(device, outBuf, probes.byteLength * 2));
-    inBuf.destroy(); outBuf.destroy(); uBuf.destroy();
-    return raw;
+    const lookup = (call: string) => lookUpEnvironment(device, { include, call, prelude, atlas, levels, probes, uniform: u });
+    return { atlas: await lookup(atlasCall), exact: await lookup(exactCall) };
   }
 
-  /** Largest |atlas − exact| over all probes and channels, relative to the largest exact value. */
-  function worst(raw: Float32Array): { maxDiff: number; maxValue: number } {
+  /** Largest |atlas − exact| over all probes and channels, and the largest exact value. */
+  function worst(r: { atlas: Float32Array; exact: Float32Array }): { maxDiff: number; maxValue: number } {
     let maxDiff = 0, maxValue = 0;
-    for (let i = 0; i < raw.length; i += 8) {
-      for (let c = 0; c < 3; c++) {
-        maxDiff = Math.max(maxDiff, Math.abs(raw[i + c] - raw[i + 4 + c]));
-        maxValue = Math.max(maxValue, Math.abs(raw[i + 4 + c]));
-      }
+    for (let i = 0; i < r.exact.length; i++) {
+      maxDiff = Math.max(maxDiff, Math.abs(r.atlas[i] - r.exact[i]));
+      maxValue = Math.max(maxValue, Math.abs(r.exact[i]));
     }
     return { maxDiff, maxValue };
   }
 
   it('studio: sample_studio_env on the atlas is cube_load_trilinear on the cube, at edges, corners and every roughness', async () => {
     const raw = await both('common/studio-env.wgsl',
-      'sample_studio_env(atlas, env_sampler, d, p.w, u.x)',
-      'cube_load_trilinear(levels, d, studio_env_lod(p.w)) * u.x',
+      'sample_studio_env(atlas, env_sampler, normalize(p.xyz), p.w, u.x)',
+      'cube_load_trilinear(levels, normalize(p.xyz), studio_env_lod(p.w)) * u.x',
       studioEnvWgslConstants(studio.levels.length), studio.atlas.view, studio.texture.createView({ dimension: '2d-array' }), Float32Array.of(1 / studio.scale, 0, 0, 0));
     const { maxDiff, maxValue } = worst(raw);
-    console.log(`studio atlas vs textureLoad: max |Δ| ${maxDiff.toExponential(2)} of max value ${maxValue.toFixed(2)} over ${raw.length / 8} lookups`);
+    console.log(`studio atlas vs textureLoad: max |Δ| ${maxDiff.toExponential(2)} of max value ${maxValue.toFixed(2)} over ${raw.exact.length / 3} lookups`);
     expect(maxValue).toBeGreaterThan(1);
     // 8-bit filtering weights (the least a GPU may use) would allow |Δ| up to 1/512 of the largest neighbour step.
     expect(maxDiff / maxValue).toBeLessThan(1 / 512);
@@ -171,11 +124,11 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
 
   it('reference: sample_reference_env on the atlas is sigmoid(cube_load_trilinear) on the cube, at edges, corners and every roughness', async () => {
     const raw = await both('common/reference-env.wgsl',
-      'sample_reference_env(atlas, env_sampler, d, p.w)',
-      'sigmoid(cube_load_trilinear(levels, d, reference_env_mip(p.w)))',
+      'sample_reference_env(atlas, env_sampler, normalize(p.xyz), p.w)',
+      'sigmoid(cube_load_trilinear(levels, normalize(p.xyz), reference_env_mip(p.w)))',
       '', reference.atlas.view, reference.texture.createView({ dimension: '2d-array' }), new Float32Array(4));
     const { maxDiff } = worst(raw);
-    console.log(`reference atlas vs textureLoad: max |Δ| ${maxDiff.toExponential(2)} (display values in (0, 1)) over ${raw.length / 8} lookups`);
+    console.log(`reference atlas vs textureLoad: max |Δ| ${maxDiff.toExponential(2)} (display values in (0, 1)) over ${raw.exact.length / 3} lookups`);
     expect(maxDiff).toBeLessThan(1 / 512);
   });
 });

@@ -9,12 +9,15 @@ export interface EnvLookup {
   readonly include: string;
   /**
    * WGSL expression of the rgb result, given `atlas` (the environment's mip atlas) and `env_sampler` (a linear, clamped
-   * sampler, as the shading passes bind), the probe `p: vec4f` and `u: vec4f` (the uniform).
+   * sampler, as the shading passes bind), or `levels` (the cube's 2d-array view, what the precompute reads), the
+   * probe `p: vec4f` and `u: vec4f` (the uniform).
    */
   readonly call: string;
   readonly prelude?: string;
-  /** The environment's mip atlas (src/ibl/cube-atlas.ts), what the shading passes sample. */
-  readonly atlas: GPUTextureView;
+  /** The environment's mip atlas (src/ibl/cube-atlas.ts), what the shading passes sample; needed when `call` reads it. */
+  readonly atlas?: GPUTextureView;
+  /** The cube's 2d-array view of all mips; needed when `call` reads `levels`. */
+  readonly levels?: GPUTextureView;
   /** One vec4f per probe (e.g. direction and roughness). */
   readonly probes: Float32Array;
   /** Optional vec4f uniform `u` (e.g. inv_scale in u.x). */
@@ -30,6 +33,7 @@ export async function lookUpEnvironment(device: GPUDevice, lookup: EnvLookup): P
 @group(0) @binding(2) var<storage, read> probes: array<vec4f>;
 @group(0) @binding(3) var<storage, read_write> out: array<vec4f>;
 @group(0) @binding(4) var<uniform> u: vec4f;
+@group(0) @binding(5) var levels: texture_2d_array<f32>;
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3u) {
   if (id.x >= arrayLength(&probes)) { return; }
@@ -37,6 +41,11 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
   out[id.x] = vec4f(${lookup.call}, u.w);
 }` }, lookup.prelude ?? '');
   const { probes } = lookup;
+  const reads = (name: string) => new RegExp(`\\b${name}\\b`).test(lookup.call);
+  const required = (view: GPUTextureView | undefined, name: string): GPUTextureView => {
+    if (!view) throw new Error(`lookUpEnvironment: the call reads ${name} but none was given`);
+    return view;
+  };
   const inBuf = device.createBuffer({ label: 'lookUpEnvironment.in', size: probes.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
   const outBuf = device.createBuffer({ label: 'lookUpEnvironment.out', size: probes.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
   const uniform = device.createBuffer({ label: 'lookUpEnvironment.uniform', size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
@@ -51,11 +60,13 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
       pass.setBindGroup(0, device.createBindGroup({
         layout: pipeline.getBindGroupLayout(0),
         entries: [
-          { binding: 0, resource: lookup.atlas },
-          { binding: 1, resource: device.createSampler({ label: 'lookUpEnvironment.filter', magFilter: 'linear', minFilter: 'linear' }) },
+          // Only what the call reads is in the pipeline's layout.
+          ...(reads('atlas') ? [{ binding: 0, resource: required(lookup.atlas, 'atlas') }] : []),
+          ...(reads('env_sampler') ? [{ binding: 1, resource: device.createSampler({ label: 'lookUpEnvironment.filter', magFilter: 'linear', minFilter: 'linear' }) }] : []),
           { binding: 2, resource: { buffer: inBuf } },
           { binding: 3, resource: { buffer: outBuf } },
           { binding: 4, resource: { buffer: uniform } },
+          ...(reads('levels') ? [{ binding: 5, resource: required(lookup.levels, 'levels') }] : []),
         ],
       }));
       pass.dispatchWorkgroups(Math.ceil(probes.length / 4 / 64));
