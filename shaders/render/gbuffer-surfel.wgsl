@@ -9,8 +9,9 @@
 // two planes k = x·T2 − T0, l = y·T2 − T1 meet the splat at (u, v) = p.xy/p.z, p = k × l;
 // ρ = min(u² + v², 2·|centre − pixel|²); α = min(0.99, o·exp(−ρ/2)), discarded below 1/255 and where the hit (the
 // centre, where the low-pass term wins) is nearer than 0.2.
-// Prelude: splatLayoutWgsl (RECORD_WORDS, HAS_MATERIAL, SH_*) and SURFEL_NEAR.
+// Prelude: splatLayoutWgsl (RECORD_WORDS, HAS_MATERIAL, SH_*), SURFEL_NEAR and GBUFFER_BASE_RANGE.
 #include "render/gbuffer-common.wgsl"
+#include "render/gbuffer-layout-select.wgsl"
 
 struct VsOut {
   @builtin(position) position: vec4f,
@@ -174,13 +175,11 @@ fn intersect(in: VsOut) -> Hit {
   return hit;
 }
 
-// src/render/gbuffer-pass.ts gives the formats: base and normal rgba16float, albedo and surface rgb10a2unorm (values
-// in [0, 1]; their .a only drives the blend).
+// The G-buffer layout's targets (render/gbuffer-layout-select.wgsl picks the precise or compact encoding).
 struct MaterialTargets {
   @location(0) base: vec4f,
   @location(1) normal: vec4f,
   @location(2) albedo: vec4f,
-  // reflectance, roughness, view depth / far (all ·α), α.
   @location(3) surface: vec4f,
 }
 
@@ -190,13 +189,8 @@ fn fs_material(in: VsOut) -> MaterialTargets {
   if (hit.alpha == 0.0) {
     discard;
   }
-  let a = hit.alpha;
-  var out: MaterialTargets;
-  out.base = vec4f(in.base * a, a);
-  out.normal = vec4f(in.normal * a, a);
-  out.albedo = vec4f(in.albedo * a, a);
-  out.surface = vec4f(in.material * a, hit.depth * frame.viewport.z * a, a);
-  return out;
+  let t = gbuffer_encode(in.base, in.normal, in.albedo, in.material, hit.depth * frame.viewport.z, hit.alpha);
+  return MaterialTargets(t.base, t.normal, t.albedo, t.surface);
 }
 
 // Scenes without material: the colour target alone.

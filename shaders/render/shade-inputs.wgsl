@@ -1,9 +1,11 @@
 // What both fullscreen shading passes (shade-reference.wgsl, shade-studio.wgsl) read, at the same bindings: the
-// four G-buffer targets, the environment's mips, the BRDF LUT and its sampler; the debug-view numbering (the order
-// of DEBUG_VIEWS in src/render/shade-pass.ts) and the fullscreen vertex stage. Each pass declares its own uniform
+// four G-buffer targets (decoded by the layout render/gbuffer-layout-select.wgsl picks), the environment's mips,
+// the BRDF LUT and its sampler; the debug-view numbering (the order of DEBUG_VIEWS in src/render/shade-pass.ts) and
+// the fullscreen vertex stage. Each pass declares its own uniform
 // at binding 7; both start with the fields src/render/shade-uniform.ts writes (camera basis and position,
 // environment rotation, background, viewport).
 #include "common/shade-common.wgsl"
+#include "render/gbuffer-layout-select.wgsl"
 
 #include "render/debug-views.wgsl"
 
@@ -12,11 +14,11 @@ override MATERIAL_OVERRIDE: bool = false;
 
 // The blended (Σw·reflectance, Σw·roughness) the shading uses: the G-buffer's, or, with the override, what the
 // G-buffer would hold had every splat the uniform's values (value·α), so edges blend as with trained material.
-fn material_sums(surface: vec4f, alpha: f32, override_material: vec2f) -> vec2f {
+fn material_sums(g: GBufferSample, override_material: vec2f) -> vec2f {
   if (MATERIAL_OVERRIDE) {
-    return override_material * alpha;
+    return override_material * g.alpha;
   }
-  return surface.xy;
+  return g.material;
 }
 
 @group(0) @binding(0) var gbuffer_base: texture_2d<f32>;
@@ -27,6 +29,13 @@ fn material_sums(surface: vec4f, alpha: f32, override_material: vec2f) -> vec2f 
 @group(0) @binding(4) var env_atlas: texture_2d<f32>;
 @group(0) @binding(5) var brdf_lut: texture_2d<f32>;
 @group(0) @binding(6) var lut_sampler: sampler;
+
+// One pixel's sums, decoded from the layout's four texels.
+fn load_gbuffer(texel: vec2i) -> GBufferSample {
+  return gbuffer_decode(GBufferTexels(
+    textureLoad(gbuffer_base, texel, 0), textureLoad(gbuffer_normal, texel, 0),
+    textureLoad(gbuffer_albedo, texel, 0), textureLoad(gbuffer_surface, texel, 0)));
+}
 
 @vertex
 fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {

@@ -17,12 +17,12 @@
 @fragment
 fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
   let texel = vec2i(frag.xy);
-  let base = textureLoad(gbuffer_base, texel, 0);
-  let normal_sum = textureLoad(gbuffer_normal, texel, 0).xyz;
-  let albedo = textureLoad(gbuffer_albedo, texel, 0).xyz;
-  let surface = textureLoad(gbuffer_surface, texel, 0);
-  let alpha = base.a;
-  let sums = material_sums(surface, alpha, u.material.xy);
+  let g = load_gbuffer(texel);
+  let base = g.base;
+  let normal_sum = g.normal_sum;
+  let albedo = g.albedo;
+  let alpha = g.alpha;
+  let sums = material_sums(g, u.material.xy);
   let refl = sums.x;
   let rough = sums.y;
 
@@ -41,16 +41,16 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
   }
   let spec_weight = (0.04 * (1.0 - refl) + albedo * refl) * fg.x + fg.y;
   let bg = background_color(-w_o, env) * u.background.w;
-  var color = (1.0 - refl) * base.rgb + light * alpha * spec_weight + bg * (1.0 - alpha);
+  var color = (1.0 - refl) * base + light * alpha * spec_weight + bg * (1.0 - alpha);
   switch VIEW {
-    case VIEW_BASE: { color = base.rgb; }
+    case VIEW_BASE: { color = base; }
     case VIEW_NORMAL: { color = n * 0.5 + 0.5; }
     case VIEW_ROUGHNESS: { color = vec3f(rough); }
     case VIEW_REFLECTANCE: { color = vec3f(refl); }
     case VIEW_ALBEDO: { color = albedo; }
     case VIEW_ENV_AT_R: { color = light; }
     case VIEW_ALPHA: { color = vec3f(alpha); }
-    case VIEW_DEPTH: { color = vec3f(surface.z / max(alpha, 1e-6)); } // stored as depth/far
+    case VIEW_DEPTH: { color = vec3f(g.depth / max(alpha, 1e-6)); } // stored as depth/far
     default: {}
   }
   let out_alpha = select(alpha, 1.0, u.background.w > 0.0);

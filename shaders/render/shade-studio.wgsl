@@ -69,12 +69,12 @@ fn display(linear: vec3f) -> vec3f {
 @fragment
 fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
   let texel = vec2i(frag.xy);
-  let base = textureLoad(gbuffer_base, texel, 0);
-  let normal_sum = textureLoad(gbuffer_normal, texel, 0).xyz;
-  let albedo = textureLoad(gbuffer_albedo, texel, 0).xyz;
-  let surface = textureLoad(gbuffer_surface, texel, 0);
-  let alpha = base.a;
-  let sums = material_sums(surface, alpha, u.material.xy);
+  let g = load_gbuffer(texel);
+  let base = g.base;
+  let normal_sum = g.normal_sum;
+  let albedo = g.albedo;
+  let alpha = g.alpha;
+  let sums = material_sums(g, u.material.xy);
   let refl = sums.x;
   let rough = sums.y;
   let inv_alpha = 1.0 / max(alpha, 1e-6);
@@ -91,7 +91,7 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
     light = u.light.y * sample_studio_env(env_atlas, lut_sampler, env * geo.reflected, rough, u.light.z);
     fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(geo.nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;
   }
-  let base_lin = alpha * srgb_to_linear(max(base.rgb, vec3f(0.0)) * inv_alpha);
+  let base_lin = alpha * srgb_to_linear(max(base, vec3f(0.0)) * inv_alpha);
   let albedo_lin = alpha * srgb_to_linear(max(albedo, vec3f(0.0)) * inv_alpha);
   let spec_weight = (0.04 * (1.0 - refl) + albedo_lin * refl) * fg.x + fg.y;
   let shaded = (1.0 - refl) * base_lin + light * alpha * spec_weight;
@@ -99,14 +99,14 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
   let solid = u.background.w > 0.0;
   var color: vec3f;
   switch VIEW {
-    case VIEW_BASE: { color = base.rgb; }
+    case VIEW_BASE: { color = base; }
     case VIEW_NORMAL: { color = geo.normal * 0.5 + 0.5; }
     case VIEW_ROUGHNESS: { color = vec3f(rough); }
     case VIEW_REFLECTANCE: { color = vec3f(refl); }
     case VIEW_ALBEDO: { color = albedo; }
     case VIEW_ENV_AT_R: { color = display(light); }
     case VIEW_ALPHA: { color = vec3f(alpha); }
-    case VIEW_DEPTH: { color = vec3f(surface.z * inv_alpha); } // stored as depth/far
+    case VIEW_DEPTH: { color = vec3f(g.depth * inv_alpha); } // stored as depth/far
     default: {
       color = studio_composite(shaded, alpha, -w_o, env);
     }

@@ -4,31 +4,49 @@ import { splatLayoutWgsl } from '../loader/splat-layout.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 
 /**
- * The G-buffer pass: premultiplied "over" blending of every visible splat, back to front, into
- *   base    = (Σw·base, α)                        rgba16float (base colour may exceed 1; the α the shading uses)
- *   normal  = (Σw·n_world, α)                     rgba16float
- *   albedo  = Σw·albedo                           rgb10a2unorm
- *   surface = (Σw·refl, Σw·rough, Σw·depth/far)   rgb10a2unorm (depth past `far` saturates: the depth view only)
+ * The G-buffer pass: premultiplied "over" blending of every visible splat, back to front, into the targets of a
+ * layout. The relit (material) targets hold the reference's unnormalised sums Σw·x (w = α·T) of base colour, normal,
+ * albedo, reflectance, roughness and α, in one of two layouts (shaders/render/gbuffer-layout-<layout>.wgsl encodes
+ * and decodes them, for this pass and the shading passes alike):
+ *   precise  base, normal rgba16float (each with α); albedo, surface (refl, rough, depth/far) rgb10a2unorm: 24 B/px
+ *   compact  all four rgb10a2unorm: base / GBUFFER_BASE_RANGE, (n + 1)/2, albedo, (refl, rough, α); no depth: 16 B/px
  * Every target blends with the fragment's own α (src = one, dst = one − src_alpha), which comes from the shader
  * output whatever the target stores, so the 2-bit alpha of the unorm targets is never read. Albedo and surface were
  * rgba16float: 10-bit unorm sums (each blend step rounded to 1/2046) cost 24 instead of 32 B per pixel of memory
  * (bandwidth is the draw's physical limit) and made SwiftShader's G-buffer 28 % faster on guitar.ply at 640×480.
  * (Against maxColorAttachmentBytesPerSample an rgb10a2unorm target still counts 8 B, webgpu-safari.md: 4 × 8 = 32,
- * the default limit exactly, as before.)
- * The normal stays f16: in 10 bits as well (20 B) the G-buffer was 38 % faster, but the reflection direction's
- * error took the chrome sphere's shaded PSNR against float64 from 55.6 to 45.1 dB (reference-render test).
+ * the default limit exactly.) The precise layout keeps the normal in f16: in 10 bits the reflection direction's
+ * error took the chrome sphere's shaded PSNR against float64 from 55.6 to 45.1 dB; the compact layout makes that
+ * trade for a third less memory and bandwidth (bench/README.md's draw table gives both sides).
  * Surfels (2DGS, Ref-Gaussian) are intersected exactly (shaders/render/gbuffer-surfel.wgsl), 3D Gaussians (3DGS)
- * splatted with EWA (gbuffer-ewa.wgsl). Scenes without material (2DGS, 3DGS) get the base target alone. One
- * pipeline per (kind, SH degree): the SH stream is bound only when the scene has one, the material targets only
- * when it has material; no per-pixel branch on what the scene lacks.
+ * splatted with EWA (gbuffer-ewa.wgsl). Scenes without material (2DGS, 3DGS) get the base target alone, in f16
+ * whatever the layout. One pipeline per (kind, SH degree, layout): the SH stream is bound only when the scene has
+ * one, the material targets only when it has material; no per-pixel branch on what the scene lacks.
  */
 export type GBufferTarget = 'base' | 'normal' | 'albedo' | 'surface';
-export const GBUFFER_FORMATS: Readonly<Record<GBufferTarget, GPUTextureFormat>> = {
-  base: 'rgba16float',
-  normal: 'rgba16float',
-  albedo: 'rgb10a2unorm',
-  surface: 'rgb10a2unorm',
+export type GBufferLayout = 'precise' | 'compact';
+export const GBUFFER_LAYOUTS: readonly GBufferLayout[] = ['precise', 'compact'];
+export const GBUFFER_LAYOUT_FORMATS: Readonly<Record<GBufferLayout, Readonly<Record<GBufferTarget, GPUTextureFormat>>>> = {
+  precise: { base: 'rgba16float', normal: 'rgba16float', albedo: 'rgb10a2unorm', surface: 'rgb10a2unorm' },
+  compact: { base: 'rgb10a2unorm', normal: 'rgb10a2unorm', albedo: 'rgb10a2unorm', surface: 'rgb10a2unorm' },
 };
+/** The precise layout's formats, which are also the colour path's (its base target alone). */
+export const GBUFFER_FORMATS = GBUFFER_LAYOUT_FORMATS.precise;
+/**
+ * The compact layout stores Σw·base / GBUFFER_BASE_RANGE: base colours (SH + 0.5, unbounded above) sum to at most this
+ * per pixel before they clamp. guitar.ply's largest is 1.75 (3.7 % of its channels above 1); the step is 2/1023.
+ */
+export const GBUFFER_BASE_RANGE = 2;
+/** Which layouts keep Σw·depth (the depth debug view's only input). */
+export const GBUFFER_HAS_DEPTH: Readonly<Record<GBufferLayout, boolean>> = { precise: true, compact: false };
+
+/** WGSL sources selecting a layout's encode/decode (render/gbuffer-layout-select.wgsl) and its prelude constants. */
+export function gbufferLayoutWgsl(layout: GBufferLayout): { readonly sources: Readonly<Record<string, string>>; readonly prelude: string } {
+  return {
+    sources: { 'render/gbuffer-layout-select.wgsl': `#include "render/gbuffer-layout-${layout}.wgsl"\n` },
+    prelude: `const GBUFFER_BASE_RANGE: f32 = ${GBUFFER_BASE_RANGE.toFixed(1)};\n`,
+  };
+}
 export const MATERIAL_TARGETS: readonly GBufferTarget[] = ['base', 'normal', 'albedo', 'surface'];
 export const COLOR_TARGETS: readonly GBufferTarget[] = ['base'];
 /** The reference's near cull: centres and hits nearer than this (view depth) are skipped. */
@@ -65,6 +83,9 @@ const BLEND: GPUBlendState = {
 
 export class GBufferPass {
   readonly targets: readonly GBufferTarget[];
+  /** The material targets' layout (a scene without material has the precise layout's base target). */
+  readonly layout: GBufferLayout;
+  readonly formats: readonly GPUTextureFormat[];
   private readonly device: GPUDevice;
   private readonly splats: SplatBuffers;
   private readonly pipeline: GPURenderPipeline;
@@ -72,23 +93,28 @@ export class GBufferPass {
   private readonly quadIndices: GPUBuffer;
   private readonly bindGroup: GPUBindGroup;
 
-  constructor(device: GPUDevice, splats: SplatBuffers) {
+  constructor(device: GPUDevice, splats: SplatBuffers, layout: GBufferLayout = 'precise') {
     this.device = device;
     this.splats = splats;
     const material = splats.kind === 'ref-gaussian';
     this.targets = material ? MATERIAL_TARGETS : COLOR_TARGETS;
+    this.layout = material ? layout : 'precise';
+    this.formats = this.targets.map((t) => GBUFFER_LAYOUT_FORMATS[this.layout][t]);
+    const layoutWgsl = gbufferLayoutWgsl(this.layout);
     const sources = {
       ...SHADER_SOURCES,
+      ...layoutWgsl.sources,
       'render/gbuffer-sh-select.wgsl': splats.shDegree > 0 ? '#include "render/gbuffer-sh.wgsl"\n' : '#include "render/gbuffer-no-sh.wgsl"\n',
     };
-    const prelude = `${splatLayoutWgsl(splats.kind, splats.shDegree)}const SURFEL_NEAR: f32 = ${SURFEL_NEAR};\nconst QUADS_PER_INSTANCE: u32 = ${QUADS_PER_INSTANCE}u;\n`;
+    const prelude = `${splatLayoutWgsl(splats.kind, splats.shDegree)}const SURFEL_NEAR: f32 = ${SURFEL_NEAR};\nconst QUADS_PER_INSTANCE: u32 = ${QUADS_PER_INSTANCE}u;\n${layoutWgsl.prelude}`;
     const shader = splats.kind === '3dgs' ? 'render/gbuffer-ewa.wgsl' : 'render/gbuffer-surfel.wgsl';
-    const module = device.createShaderModule({ label: `GBufferPass.${splats.kind}.sh${splats.shDegree}`, code: composeWgsl(shader, sources, prelude) });
+    const label = `GBufferPass.${splats.kind}.sh${splats.shDegree}${material ? `.${this.layout}` : ''}`;
+    const module = device.createShaderModule({ label, code: composeWgsl(shader, sources, prelude) });
     this.pipeline = device.createRenderPipeline({
-      label: `GBufferPass.${splats.kind}.sh${splats.shDegree}`,
+      label,
       layout: 'auto',
       vertex: { module, entryPoint: 'vs_main' },
-      fragment: { module, entryPoint: material ? 'fs_material' : 'fs_color', targets: this.targets.map((t) => ({ format: GBUFFER_FORMATS[t], blend: BLEND })) },
+      fragment: { module, entryPoint: material ? 'fs_material' : 'fs_color', targets: this.formats.map((format) => ({ format, blend: BLEND })) },
       primitive: { topology: 'triangle-list' },
     });
     this.quadIndices = device.createBuffer({ label: 'GBufferPass.quadIndices', size: QUAD_INDICES.byteLength, usage: GPUBufferUsage.INDEX | GPUBufferUsage.COPY_DST });

@@ -1,5 +1,5 @@
 import { RenderGraph } from './render-graph.ts';
-import { GBufferPass } from './gbuffer-pass.ts';
+import { GBUFFER_HAS_DEPTH, GBufferPass, type GBufferLayout } from './gbuffer-pass.ts';
 import { ReferenceShadePass } from './shade-pass.ts';
 import { StudioShadePass } from './studio-shade-pass.ts';
 import { DEFAULT_TONE_MAP } from './tonemap.ts';
@@ -15,7 +15,13 @@ import { frameOf, gbufferGraphPass, shadeFrameHead, type FrameInputs, type Rende
  * Nothing is recorded when nothing changed; only the shading pass runs when only shading inputs changed
  * (splat-renderer.ts), a new environment included: setEnvironment swaps the maps (and the mode with them) and keeps
  * the G-buffer. Each mode's shading pass is made on first use and kept, so switching back costs no compilation.
+ * The G-buffer's layout (`precise`, 24 B per pixel, or `compact`, 16 B: gbuffer-pass.ts) is fixed per renderer.
  */
+export interface RelitRendererOptions {
+  /** Default 'precise'. 'compact' has no depth, so the depth debug view fails with 'render-unsupported'. */
+  readonly gbuffer?: GBufferLayout;
+}
+
 export class RelitRenderer implements SplatRenderer {
   private readonly device: GPUDevice;
   private readonly format: GPUTextureFormat;
@@ -28,11 +34,11 @@ export class RelitRenderer implements SplatRenderer {
   private studioPass: StudioShadePass | null = null;
 
   /** The maps decide the mode; their sky (if kept) serves the 'environment' background. */
-  constructor(device: GPUDevice, splats: SplatBuffers, maps: EnvironmentMaps, outputFormat: GPUTextureFormat) {
+  constructor(device: GPUDevice, splats: SplatBuffers, maps: EnvironmentMaps, outputFormat: GPUTextureFormat, options: RelitRendererOptions = {}) {
     if (splats.kind !== 'ref-gaussian') throw new RelightError('render-unsupported', `relit rendering needs Ref-Gaussian splats (material); this scene is ${splats.kind}`);
     this.device = device;
     this.format = outputFormat;
-    this.gbuffer = new GBufferPass(device, splats);
+    this.gbuffer = new GBufferPass(device, splats, options.gbuffer ?? 'precise');
     this.maps = maps;
     this.sky = maps.sky ? maps.sky.createView({ label: 'RelitRenderer.sky' }) : undefined;
     const gbufferNode = gbufferGraphPass(this.gbuffer);
@@ -79,18 +85,22 @@ export class RelitRenderer implements SplatRenderer {
 
   private shade(encoder: GPUCommandEncoder, target: GPUTextureView, gbuffer: GPUTextureView[], frame: FrameInputs, width: number, height: number): void {
     const s = frame.settings;
+    const layout = this.gbuffer.layout;
+    if (s.view === 'depth' && !GBUFFER_HAS_DEPTH[layout]) {
+      throw new RelightError('render-unsupported', `the depth view needs the precise G-buffer; this renderer's is ${layout}`);
+    }
     if (s.background === 'environment' && !this.sky) {
       throw new RelightError('render-unsupported', 'the environment background needs maps built with { sky: true }');
     }
     const sky = this.sky ? { sky: this.sky } : {};
     const maps = this.maps;
     if (maps.mode === 'reference') {
-      this.referencePass ??= new ReferenceShadePass(this.device, this.format);
+      this.referencePass ??= new ReferenceShadePass(this.device, this.format, layout);
       this.referencePass.encode(encoder, target, { environment: maps.environment.atlas.view, brdfLut: maps.brdfLut, gbuffer, ...sky }, {
         ...shadeFrameHead(frame, width, height), background: s.background,
       }, s.view);
     } else {
-      this.studioPass ??= new StudioShadePass(this.device, this.format);
+      this.studioPass ??= new StudioShadePass(this.device, this.format, layout);
       this.studioPass.encode(encoder, target, { environment: maps.environment, brdfLut: maps.brdfLut, gbuffer, ...sky }, {
         ...shadeFrameHead(frame, width, height),
         background: s.background, exposureEv: s.exposureEv ?? 0, intensity: s.intensity ?? 1, toneMap: s.toneMap ?? DEFAULT_TONE_MAP,

@@ -2,6 +2,7 @@ import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { backgroundVec4, shadeInputEntries, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
+import { gbufferLayoutWgsl, type GBufferLayout } from './gbuffer-pass.ts';
 
 /**
  * The fullscreen shading pass of `reference` mode (shaders/render/shade-reference.wgsl): reads the four G-buffer
@@ -38,10 +39,13 @@ export class ReferenceShadePass {
   private readonly pipelines = new Map<string, GPURenderPipeline>();
   private readonly uniform: GPUBuffer;
   private readonly sampler: GPUSampler;
+  private readonly layout: GBufferLayout;
 
-  constructor(device: GPUDevice, format: GPUTextureFormat) {
+  /** `layout`: the G-buffer layout it decodes (GBufferPass's). */
+  constructor(device: GPUDevice, format: GPUTextureFormat, layout: GBufferLayout = 'precise') {
     this.device = device;
     this.format = format;
+    this.layout = layout;
     this.uniform = device.createBuffer({ label: 'ReferenceShadePass.uniform', size: SHADE_UNIFORM_BYTES, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     // nvdiffrast's linear + clamp: texel centres at (i + ½)/256.
     this.sampler = device.createSampler({ label: 'ReferenceShadePass.lutSampler', magFilter: 'linear', minFilter: 'linear' });
@@ -51,8 +55,9 @@ export class ReferenceShadePass {
   private module(background: 'sky' | 'solid'): GPUShaderModule {
     let m = this.modules.get(background);
     if (!m) {
-      const sources = { ...SHADER_SOURCES, 'render/shade-background-select.wgsl': `#include "render/background-${background}.wgsl"\n` };
-      m = this.device.createShaderModule({ label: `ReferenceShadePass.${background}`, code: composeWgsl('render/shade-reference.wgsl', sources) });
+      const layout = gbufferLayoutWgsl(this.layout);
+      const sources = { ...SHADER_SOURCES, ...layout.sources, 'render/shade-background-select.wgsl': `#include "render/background-${background}.wgsl"\n` };
+      m = this.device.createShaderModule({ label: `ReferenceShadePass.${background}.${this.layout}`, code: composeWgsl('render/shade-reference.wgsl', sources, layout.prelude) });
       this.modules.set(background, m);
     }
     return m;

@@ -1,7 +1,7 @@
 import { RelightError } from '../errors.ts';
 import { environmentRotation, type EnvironmentOrientation } from '../ibl/environment-rotation.ts';
 import { cameraMatrices, type CameraMatrices, type PinholeCamera } from './camera.ts';
-import { GBUFFER_FORMATS, type GBufferPass } from './gbuffer-pass.ts';
+import type { GBufferPass } from './gbuffer-pass.ts';
 import type { RenderGraphPass, RenderGraphPlan } from './render-graph.ts';
 import type { Background, DebugView } from './shade-pass.ts';
 import type { MaterialOverride, ShadeFrameHead } from './shade-uniform.ts';
@@ -83,14 +83,14 @@ export function frameOf(inputs: RenderInputs, extra: Readonly<Record<string, unk
 
 /**
  * The G-buffer pass as a graph node: writes the transients `gbuffer.<target>` (its `writes`, in target order), one
- * per target of `pass` in its format (GBUFFER_FORMATS), and depends on GBUFFER_DEPENDS_ON.
+ * per target of `pass` in its layout's format (pass.formats), and depends on GBUFFER_DEPENDS_ON.
  */
 export function gbufferGraphPass(pass: GBufferPass): RenderGraphPass<FrameInputs> & { readonly writes: readonly string[] } {
   const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING;
   const names = pass.targets.map((t) => `gbuffer.${t}`);
   return {
     name: 'gbuffer',
-    transients: Object.fromEntries(pass.targets.map((t, i) => [names[i], { format: GBUFFER_FORMATS[t], usage }])),
+    transients: Object.fromEntries(pass.formats.map((format, i) => [names[i], { format, usage }])),
     writes: names,
     dependsOn: GBUFFER_DEPENDS_ON,
     execute: (encoder, resources, ctx) => {

@@ -6,6 +6,7 @@ import type { StudioEnvironment } from '../ibl/studio-env.ts';
 import { studioEnvWgslConstants } from '../ibl/studio-env-levels.ts';
 import { DEBUG_VIEWS, type DebugView } from './shade-pass.ts';
 import { DEFAULT_TONE_MAP, TONE_MAPS, type ToneMap } from './tonemap.ts';
+import { gbufferLayoutWgsl, type GBufferLayout } from './gbuffer-pass.ts';
 
 /**
  * The fullscreen shading pass of `studio` mode (shaders/render/shade-studio.wgsl), a sibling of ReferenceShadePass
@@ -62,10 +63,13 @@ export class StudioShadePass {
   private readonly pipelines = new Map<string, GPURenderPipeline>();
   private readonly uniform: GPUBuffer;
   private readonly sampler: GPUSampler;
+  private readonly layout: GBufferLayout;
 
-  constructor(device: GPUDevice, format: GPUTextureFormat) {
+  /** `layout`: the G-buffer layout it decodes (GBufferPass's). */
+  constructor(device: GPUDevice, format: GPUTextureFormat, layout: GBufferLayout = 'precise') {
     this.device = device;
     this.format = format;
+    this.layout = layout;
     this.uniform = device.createBuffer({ label: 'StudioShadePass.uniform', size: STUDIO_SHADE_UNIFORM_BYTES, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     // The LUT as the reference reads it: linear + clamp, texel centres at (i + ½)/256.
     this.sampler = device.createSampler({ label: 'StudioShadePass.lutSampler', magFilter: 'linear', minFilter: 'linear' });
@@ -76,10 +80,11 @@ export class StudioShadePass {
     const key = `${levelCount}/${background}`;
     let m = this.modules.get(key);
     if (!m) {
-      const sources = { ...SHADER_SOURCES, 'render/shade-studio-background-select.wgsl': `#include "render/background-studio-${background}.wgsl"\n` };
+      const layout = gbufferLayoutWgsl(this.layout);
+      const sources = { ...SHADER_SOURCES, ...layout.sources, 'render/shade-studio-background-select.wgsl': `#include "render/background-studio-${background}.wgsl"\n` };
       m = this.device.createShaderModule({
-        label: `StudioShadePass.levels${levelCount}.${background}`,
-        code: composeWgsl('render/shade-studio.wgsl', sources, studioEnvWgslConstants(levelCount)),
+        label: `StudioShadePass.levels${levelCount}.${background}.${this.layout}`,
+        code: composeWgsl('render/shade-studio.wgsl', sources, studioEnvWgslConstants(levelCount) + layout.prelude),
       });
       this.modules.set(key, m);
     }

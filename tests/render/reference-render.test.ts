@@ -12,6 +12,8 @@ import { SCENES, encodePly } from '../../scripts/generate-scenes.ts';
 import { parsePly } from '../../src/loader/ply-parser.ts';
 import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
 import { RelitRenderer } from '../../src/render/relit-renderer.ts';
+import { GBUFFER_HAS_DEPTH, GBufferPass, type GBufferLayout } from '../../src/render/gbuffer-pass.ts';
+import { expectCode } from '../helpers/expect-code.ts';
 import { DEBUG_VIEWS, type DebugView } from '../../src/render/shade-pass.ts';
 import type { PinholeCamera } from '../../src/render/camera.ts';
 import { decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
@@ -74,13 +76,16 @@ function frame(cloud: SplatCloud, up: 'y' | 'z'): PinholeCamera {
   return { eye, target: c, up: up === 'y' ? [0, 1, 0] : [0, 0, 1], fovyDeg: 40, width: SIZE, height: SIZE };
 }
 
+/** The compact layout keeps no depth: its depth view is refused (tested below). */
+const viewsOf = (layout: GBufferLayout): DebugView[] => DEBUG_VIEWS.filter((v) => v !== 'depth' || GBUFFER_HAS_DEPTH[layout]);
+
 interface Case {
   gpu: Map<DebugView, Uint8Array>;
   cpu: CpuRenderResult;
   far: number;
 }
 
-async function renderBoth(scene: string, hdr: string, up: 'y' | 'z', yawDeg: number): Promise<Case> {
+async function renderBoth(scene: string, hdr: string, up: 'y' | 'z', yawDeg: number, layout: GBufferLayout): Promise<Case> {
   const cloud = loadScene(scene);
   const camera = frame(cloud, up);
   const env = maps.get(hdr)!;
@@ -88,10 +93,10 @@ async function renderBoth(scene: string, hdr: string, up: 'y' | 'z', yawDeg: num
   const orientation: EnvironmentOrientation = { up, yaw: (yawDeg * Math.PI) / 180 };
   const far = 2 * Math.hypot(...camera.eye.map((e, a) => e - camera.target[a]));
   const { splats } = uploadSortedScene(device, cloud, camera);
-  const renderer = new RelitRenderer(device, splats, env.maps, 'rgba8unorm');
+  const renderer = new RelitRenderer(device, splats, env.maps, 'rgba8unorm', { gbuffer: layout });
   const output = device.createTexture({ size: [SIZE, SIZE], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   const gpu = new Map<DebugView, Uint8Array>();
-  for (const view of DEBUG_VIEWS) {
+  for (const view of viewsOf(layout)) {
     await withErrorScopes(device, `render ${view}`, () => renderer.render({ camera, orientation, settings: { view, background: BACKGROUND, depthFar: far }, orderVersion: 1, output }));
     gpu.set(view, await readRgba8Texture(device, output));
   }
@@ -130,17 +135,39 @@ function cpuView(c: CpuRenderResult, view: DebugView, far: number): Float64Array
 
 describe('reference mode on the GPU against the float64 CPU reference (128×128)', () => {
   it.each([
-    ['spheres', 'park', 'y', 0],
-    ['spheres', 'studio', 'y', 90],
-    ['product', 'park', 'z', 30],
-    ['chrome-sphere', 'studio', 'y', 0],
-  ] as const)('%s under %s.hdr (up %s, yaw %i°): ≥ 40 dB PSNR for the shaded image and every debug view', async (scene, hdr, up, yaw) => {
-    const { gpu, cpu, far } = await renderBoth(scene, hdr, up, yaw);
-    const rows = DEBUG_VIEWS.map((view) => ({ view, ...psnr(gpu.get(view)!, cpuView(cpu, view, far)) }));
-    console.log(`${scene} / ${hdr}: ${rows.map((r) => `${r.view} ${r.psnr.toFixed(1)} dB`).join(', ')}`);
+    ['spheres', 'park', 'y', 0, 'precise'],
+    ['spheres', 'studio', 'y', 90, 'precise'],
+    ['product', 'park', 'z', 30, 'precise'],
+    ['chrome-sphere', 'studio', 'y', 0, 'precise'],
+    ['spheres', 'park', 'y', 0, 'compact'],
+    ['product', 'park', 'z', 30, 'compact'],
+    ['chrome-sphere', 'studio', 'y', 0, 'compact'],
+  ] as const)('%s under %s.hdr (up %s, yaw %i°), %s G-buffer: ≥ 40 dB PSNR for the shaded image and every debug view', async (scene, hdr, up, yaw, layout) => {
+    const { gpu, cpu, far } = await renderBoth(scene, hdr, up, yaw, layout);
+    const rows = viewsOf(layout).map((view) => ({ view, ...psnr(gpu.get(view)!, cpuView(cpu, view, far)) }));
+    console.log(`${scene} / ${hdr} / ${layout}: ${rows.map((r) => `${r.view} ${r.psnr.toFixed(1)} dB`).join(', ')}`);
     for (const r of rows) {
       expect(r.nonFinite, r.view).toBe(0);
       expect(r.psnr, r.view).toBeGreaterThanOrEqual(40);
     }
   }, 300_000);
+});
+
+describe('the compact G-buffer', () => {
+  it('refuses the depth view (it keeps no depth) with render-unsupported, and draws the others', async () => {
+    const cloud = loadScene('spheres');
+    const camera = frame(cloud, 'y');
+    const { splats } = uploadSortedScene(device, cloud, camera);
+    const renderer = new RelitRenderer(device, splats, maps.get('park')!.maps, 'rgba8unorm', { gbuffer: 'compact' });
+    const output = device.createTexture({ size: [SIZE, SIZE], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+    const inputs = (view: DebugView) => ({ camera, orientation: { up: 'y' as const, yaw: 0 }, settings: { view, background: BACKGROUND, depthFar: 10 }, orderVersion: 1, output });
+    const pass = new GBufferPass(device, splats, 'compact');
+    expect(pass.formats).toEqual(['rgb10a2unorm', 'rgb10a2unorm', 'rgb10a2unorm', 'rgb10a2unorm']);
+    pass.destroy();
+    expectCode(() => renderer.render(inputs('depth')), 'render-unsupported');
+    await withErrorScopes(device, 'compact alpha view', () => renderer.render(inputs('alpha')));
+    renderer.destroy();
+    output.destroy();
+    splats.destroy();
+  });
 });
