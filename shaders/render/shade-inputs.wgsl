@@ -1,9 +1,8 @@
 // What both fullscreen shading passes (shade-reference.wgsl, shade-studio.wgsl) read, at the same bindings: the
 // four G-buffer targets (decoded by the layout render/gbuffer-layout-select.wgsl picks), the environment's mips,
 // the BRDF LUT and its sampler; the debug-view numbering (the order of DEBUG_VIEWS in src/render/shade-pass.ts) and
-// the fullscreen vertex stage. Each pass declares its own uniform
-// at binding 7; both start with the fields src/render/shade-uniform.ts writes (camera basis and position,
-// environment rotation, background, viewport).
+// the fullscreen vertex stage. Each pass declares its own uniform at binding 7; both start with the fields
+// src/render/shade-uniform.ts writes (camera basis and position, environment rotation, background, viewport).
 #include "common/shade-common.wgsl"
 #include "render/gbuffer-layout-select.wgsl"
 

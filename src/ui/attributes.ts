@@ -1,6 +1,7 @@
 import { RelightError } from '../errors.ts';
 import { DEBUG_VIEWS, type Background, type DebugView } from '../render/shade-pass.ts';
 import { TONE_MAPS, type ToneMap } from '../render/tonemap.ts';
+import { GBUFFER_LAYOUTS, type GBufferLayout } from '../render/gbuffer-pass.ts';
 import type { UpAxis } from '../loader/up-axis.ts';
 import type { ShadingMode } from '../ibl/environment.ts';
 
@@ -52,6 +53,11 @@ export function parseNumber(name: string, value: string, min: number, max: numbe
   const n = Number(value.trim().replace(/deg$/, ''));
   if (value.trim() === '' || !Number.isFinite(n) || n < min || n > max) bad(name, value, `a number from ${min} to ${max}`);
   return n;
+}
+
+export function parseGBufferLayout(value: string): GBufferLayout {
+  if ((GBUFFER_LAYOUTS as readonly string[]).includes(value)) return value as GBufferLayout;
+  return bad('gbuffer', value, GBUFFER_LAYOUTS.join(' or '));
 }
 
 export function parseLoading(value: string): 'eager' | 'lazy' | 'auto' {

@@ -3,7 +3,7 @@ import { SplatLoader, startLoaderWorker, type LoadResult } from '../loader/splat
 import { SortScheduler } from '../loader/sort-scheduler.ts';
 import type { UpAxis } from '../loader/up-axis.ts';
 import { cameraMatrices, type PinholeCamera } from '../render/camera.ts';
-import { SURFEL_NEAR } from '../render/gbuffer-pass.ts';
+import { SURFEL_NEAR, type GBufferLayout } from '../render/gbuffer-pass.ts';
 import type { Background, DebugView } from '../render/shade-pass.ts';
 import { checkMaterialOverride, type MaterialOverride } from '../render/shade-uniform.ts';
 import type { ToneMap } from '../render/tonemap.ts';
@@ -20,13 +20,14 @@ import {
 } from '../viewer/camera-orbit.ts';
 import { onGpuLost, sharedGpu, type SharedGpu } from './gpu-device.ts';
 import { OrbitControls } from './orbit-controls.ts';
-import { parseBackground, parseDebugView, parseLoading, parseMode, parseNumber, parseToneMap, parseUpAxis } from './attributes.ts';
+import { parseBackground, parseDebugView, parseGBufferLayout, parseLoading, parseMode, parseNumber, parseToneMap, parseUpAxis } from './attributes.ts';
 
 /**
  * `<relight-viewer>`: a Ref-Gaussian (relit) or 3DGS/2DGS (captured colour) splat scene on a product page, in the
  * manner of `<model-viewer>`. Attributes: src, environment-image (URL or bundled name), environment-rotation (deg),
  * exposure (linear, 1 = as captured), tone-mapping (neutral | aces), background (environment | colour |
- * transparent), mode (studio | reference), debug-view, up-axis (auto | y | -y | z), camera-orbit, camera-target,
+ * transparent), mode (studio | reference), debug-view, gbuffer (precise | compact: 24 or 16 B per pixel, see
+ * src/render/gbuffer-pass.ts), up-axis (auto | y | -y | z), camera-orbit, camera-target,
  * field-of-view, min-camera-orbit, max-camera-orbit, camera-controls, auto-rotate, loading (eager | lazy | auto),
  * poster, alt. Events: load, progress ({ loadedBytes, totalBytes }), environment-change, camera-change, error
  * ({ code, message }). The page never sees an uncaught error: every failure lands in `error` and the element's
@@ -57,7 +58,7 @@ export interface RelightViewerEventMap extends Omit<HTMLElementEventMap, 'load' 
 }
 
 const OBSERVED = [
-  'src', 'environment-image', 'environment-rotation', 'exposure', 'tone-mapping', 'background', 'mode', 'debug-view', 'up-axis',
+  'src', 'environment-image', 'environment-rotation', 'exposure', 'tone-mapping', 'background', 'mode', 'debug-view', 'gbuffer', 'up-axis',
   'camera-orbit', 'camera-target', 'field-of-view', 'min-camera-orbit', 'max-camera-orbit', 'camera-controls', 'auto-rotate',
   'loading', 'poster', 'alt',
 ] as const;
@@ -296,6 +297,10 @@ export class RelightViewerElement extends HTMLElement {
         case 'camera-controls':
           this.updateControls();
           break;
+        case 'gbuffer':
+          this.view?.setGBufferLayout(this.settings().gbuffer);
+          this.invalidate();
+          break;
         case 'poster':
           this.updatePoster();
           break;
@@ -346,7 +351,7 @@ export class RelightViewerElement extends HTMLElement {
       if (request !== this.srcRequest) return;
       this.progressBar.hidden = true;
       const { scene } = result;
-      this.view = new SceneView(gpu.device, scene, gpu.format);
+      this.view = new SceneView(gpu.device, scene, gpu.format, this.settings().gbuffer);
       this.framing = framingOf(scene.bounds);
       this.sceneUp = scene.upAxis;
       this.scheduler = new SortScheduler(this.loader, result.sceneId, scene.count, {
@@ -404,7 +409,8 @@ export class RelightViewerElement extends HTMLElement {
     const exposure = attr('exposure') !== null ? parseNumber('exposure', attr('exposure')!, 0, 1e6) : 1;
     const yawDeg = attr('environment-rotation') !== null ? parseNumber('environment-rotation', attr('environment-rotation')!, -1e6, 1e6) : 0;
     const up: UpAxis | 'auto' = attr('up-axis') !== null ? parseUpAxis(attr('up-axis')!) : 'auto';
-    return { mode, background, view, toneMap, exposureEv: exposure > 0 ? Math.log2(exposure) : -30, yawDeg, up };
+    const gbuffer: GBufferLayout = attr('gbuffer') !== null ? parseGBufferLayout(attr('gbuffer')!) : 'precise';
+    return { mode, background, view, toneMap, exposureEv: exposure > 0 ? Math.log2(exposure) : -30, yawDeg, up, gbuffer };
   }
 
   /** Validates the attributes now (a bad value reports 'bad-attribute' once, when it is set). */

@@ -2,6 +2,8 @@ import type { LoadedScene } from '../loader/messages.ts';
 import type { DrawOrder } from '../loader/sort-scheduler.ts';
 import { SplatBuffers } from '../render/splat-buffers.ts';
 import { RelitRenderer } from '../render/relit-renderer.ts';
+import type { GBufferLayout } from '../render/gbuffer-pass.ts';
+import type { EnvironmentMaps } from '../ibl/environment.ts';
 import { ColorRenderer } from '../render/color-renderer.ts';
 import type { RenderInputs, SplatRenderer } from '../render/splat-renderer.ts';
 import type { BuiltEnvironment } from './environment-source.ts';
@@ -19,11 +21,15 @@ export class SceneView {
   private readonly splats: SplatBuffers;
   private renderer: SplatRenderer | null = null;
   private orderVersion = 0;
+  private gbuffer: GBufferLayout;
+  private maps: EnvironmentMaps | null = null;
 
-  constructor(device: GPUDevice, scene: LoadedScene, format: GPUTextureFormat) {
+  /** `gbuffer`: the relit G-buffer's layout (src/render/gbuffer-pass.ts); colour scenes have none to choose. */
+  constructor(device: GPUDevice, scene: LoadedScene, format: GPUTextureFormat, gbuffer: GBufferLayout = 'precise') {
     this.device = device;
     this.scene = scene;
     this.format = format;
+    this.gbuffer = gbuffer;
     this.relit = scene.kind === 'ref-gaussian';
     this.splats = new SplatBuffers(device, scene);
     if (!this.relit) this.renderer = new ColorRenderer(device, this.splats, format);
@@ -42,9 +48,24 @@ export class SceneView {
   setEnvironment(environment: BuiltEnvironment | null): void {
     if (this.renderer instanceof ColorRenderer) this.renderer.setSky(environment?.sky ?? null);
     else if (environment?.maps) {
+      this.maps = environment.maps;
       if (this.renderer instanceof RelitRenderer) this.renderer.setEnvironment(environment.maps);
-      else this.renderer = new RelitRenderer(this.device, this.splats, environment.maps, this.format);
+      else this.renderer = this.relitRenderer(environment.maps);
     }
+  }
+
+  /** A relit scene's renderer is made again with the new layout (its next frame draws everything). */
+  setGBufferLayout(layout: GBufferLayout): void {
+    if (layout === this.gbuffer) return;
+    this.gbuffer = layout;
+    if (this.renderer instanceof RelitRenderer && this.maps) {
+      this.renderer.destroy();
+      this.renderer = this.relitRenderer(this.maps);
+    }
+  }
+
+  private relitRenderer(maps: EnvironmentMaps): RelitRenderer {
+    return new RelitRenderer(this.device, this.splats, maps, this.format, { gbuffer: this.gbuffer });
   }
 
   /** Whether a frame can be drawn: an order exists and, for a relit scene, maps. */

@@ -140,6 +140,34 @@ describe('<relight-viewer> on the demo product page', () => {
     await opened.page.close();
   }, 300_000);
 
+  it('gbuffer="compact" redraws the scene with the 16 B/pixel G-buffer, close to the precise one; bad values and its missing depth view report their codes', async () => {
+    const opened = await productPage(REFERENCE);
+    const precise = await shot(opened);
+    const compact = await setAndDraw(opened, { gbuffer: 'compact' });
+    const alpha = await setAndDraw(opened, { 'debug-view': 'alpha' });
+    const onObject = (i: number) => alpha.data[i * alpha.channels] > 250;
+    const object = meanDiff(precise, compact, onObject), whole = meanDiff(precise, compact);
+    console.log(`precise → compact G-buffer: chrome sphere Δ ${object.toFixed(2)}, whole frame Δ ${whole.toFixed(2)} (8-bit means)`);
+    // 10-bit normals move a mirror's reflections a little (reference-render.test.ts: 55.6 → 45.1 dB against float64);
+    // a wrong decode (the normal's 2·x − α, the base range) moves them by tens of levels.
+    expect(object).toBeGreaterThan(0);
+    expect(object).toBeLessThan(2);
+    const codes = await opened.page.evaluate(async () => {
+      const v = document.getElementById('viewer') as unknown as HTMLElement & { renderFrame(): Promise<void> };
+      const wait = () => new Promise<string>((resolve) => v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), { once: true }));
+      const depth = wait();
+      v.setAttribute('debug-view', 'depth');
+      void v.renderFrame().catch(() => undefined);
+      const a = await depth;
+      const bad = wait();
+      v.setAttribute('gbuffer', 'tiny');
+      return { a, b: await bad };
+    });
+    expect(codes).toEqual({ a: 'render-unsupported', b: 'bad-attribute' });
+    expect(opened.errors).toEqual([]);
+    await opened.page.close();
+  }, 300_000);
+
   it('rotating the environment moves the sky and the reflections together', async () => {
     // The chrome sphere is (nearly) symmetric about its up axis: turning the camera and the environment by the same
     // angle must give the same image; turning the environment alone must not. A reflection matrix that differed
