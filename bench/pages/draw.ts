@@ -14,12 +14,13 @@ import { decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
 import { buildEnvironmentMaps } from '../../src/ibl/environment.ts';
 import type { ShadingMode } from '../../src/ibl/environment.ts';
 import { safariLikeDeviceDescriptor } from '../../src/gpu/safari-like.ts';
+import { readRgba8Texture } from '../../src/gpu/read-rgba8-texture.ts';
 import { surfelsFrom3dgs } from '../lib/surfels-from-3dgs.ts';
 import { installGpuByteCounter, liveGpuBytes, unknownFormats } from './gpu-bytes.ts';
 
 installGpuByteCounter();
 
-export type DrawRenderer = 'ours colour' | 'ours relit studio' | 'ours relit reference' | 'playcanvas';
+export type DrawRenderer = 'ours colour' | 'ours relit studio' | 'ours relit reference' | 'ours relit studio, compact' | 'ours relit reference, compact' | 'playcanvas';
 
 export interface DrawSetup {
   readonly scene: string;
@@ -46,6 +47,11 @@ export interface DrawBenchApi {
   setup(s: DrawSetup): Promise<DrawSetupResult>;
   /** Draws one full frame of `which` (every pass, nothing kept from the last frame) and returns its wall time in ms. */
   frame(which: DrawRenderer): Promise<number>;
+  /**
+   * PSNR (dB, over the 8-bit RGB of every pixel) of `which`'s frame against `reference`'s, both drawn into a
+   * texture of the canvas's size and format: what a cheaper variant of a path costs in the picture.
+   */
+  psnr(which: DrawRenderer, reference: DrawRenderer): Promise<number>;
   /** Shows only `which`'s canvas (for a screenshot). */
   show(which: 'ours' | 'playcanvas'): void;
 }
@@ -56,7 +62,7 @@ declare global {
   }
 }
 
-let ours: { device: GPUDevice; context: GPUCanvasContext; renderers: Map<DrawRenderer, SplatRenderer>; camera: PinholeCamera } | null = null;
+let ours: { device: GPUDevice; context: GPUCanvasContext; format: GPUTextureFormat; renderers: Map<DrawRenderer, SplatRenderer>; camera: PinholeCamera } | null = null;
 let playcanvas: { app: pc.AppBase; device: GPUDevice } | null = null;
 let orderVersion = 0;
 
@@ -146,13 +152,16 @@ window.drawBench = {
     const bytes1 = liveGpuBytes(device);
     const surfels = uploadSortedScene(device, surfelsFrom3dgs(cloud, { reflectance: 0.3, roughness: 0.4 }), camera);
     const bytes2 = liveGpuBytes(device);
+    const studio = await environment(device, 'studio'), reference = await environment(device, 'reference');
     const renderers = new Map<DrawRenderer, SplatRenderer>([
       ['ours colour', new ColorRenderer(device, colour.splats, format, { sky: null })],
-      ['ours relit studio', new RelitRenderer(device, surfels.splats, await environment(device, 'studio'), format)],
-      ['ours relit reference', new RelitRenderer(device, surfels.splats, await environment(device, 'reference'), format)],
+      ['ours relit studio', new RelitRenderer(device, surfels.splats, studio, format)],
+      ['ours relit reference', new RelitRenderer(device, surfels.splats, reference, format)],
+      ['ours relit studio, compact', new RelitRenderer(device, surfels.splats, studio, format, { gbuffer: 'compact' })],
+      ['ours relit reference, compact', new RelitRenderer(device, surfels.splats, reference, format, { gbuffer: 'compact' })],
     ]);
     await device.queue.onSubmittedWorkDone();
-    ours = { device, context, renderers, camera };
+    ours = { device, context, format, renderers, camera };
     const { sceneBytes, ...pcInfo } = await setupPlayCanvas(s, document.getElementById('playcanvas') as HTMLCanvasElement);
     return {
       splats: cloud.count, visible: colour.visible, adapter, playcanvas: { version: pc.version, ...pcInfo },
@@ -181,6 +190,29 @@ window.drawBench = {
     if (!submitted || renderer.plan.kept.length > 0) throw new Error(`${which} did not draw a full frame`);
     await ours.device.queue.onSubmittedWorkDone();
     return performance.now() - t0;
+  },
+
+  async psnr(which, reference) {
+    if (!ours) throw new Error('setup() first');
+    const { device, camera } = ours;
+    const pictures: Uint8Array[] = [];
+    for (const r of [which, reference]) {
+      const renderer = ours.renderers.get(r);
+      if (!renderer) throw new Error(`unknown renderer ${r}`);
+      const output = device.createTexture({ size: [camera.width, camera.height], format: ours.format, usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+      renderer.render({ camera, orientation: { up: '-y', yaw: 0 }, orderVersion: ++orderVersion, output, settings: { view: 'shaded', background: [1, 1, 1], depthFar: 20 } });
+      pictures.push(await readRgba8Texture(device, output));
+      output.destroy();
+    }
+    const [a, b] = pictures;
+    let sum = 0;
+    for (let i = 0; i < a.length; i++) {
+      if ((i & 3) === 3) continue;
+      const d = (a[i] - b[i]) / 255;
+      sum += d * d;
+    }
+    const mse = sum / ((a.length / 4) * 3);
+    return mse > 0 ? 10 * Math.log10(1 / mse) : Infinity;
   },
 
   show(which) {
