@@ -12,7 +12,7 @@ import { packSplats } from '../src/loader/splat-packing.ts';
 import { DepthSorter } from '../src/loader/depth-sort.ts';
 import { bytesPerSplat } from '../src/loader/splat-layout.ts';
 import { SplatBuffers } from '../src/render/splat-buffers.ts';
-import { GBUFFER_FORMATS, GBufferPass, MATERIAL_TARGETS, SURFEL_NEAR } from '../src/render/gbuffer-pass.ts';
+import { GBUFFER_FORMATS, GBUFFER_LAYOUT_FORMATS, GBUFFER_LAYOUTS, GBufferPass, MATERIAL_TARGETS, SURFEL_NEAR, type GBufferLayout } from '../src/render/gbuffer-pass.ts';
 import { ReferenceShadePass } from '../src/render/shade-pass.ts';
 import { StudioShadePass } from '../src/render/studio-shade-pass.ts';
 import { CompositePass } from '../src/render/composite-pass.ts';
@@ -72,12 +72,16 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
     const studio = buildEnvironmentMaps(device, image, 'studio', { studio: { baseSize: 128 } });
     if (maps.mode !== 'reference' || studio.mode !== 'studio') throw new Error('maps of both modes expected');
     const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING;
-    const gbuffer = MATERIAL_TARGETS.map((t) => device.createTexture({ label: `bench.gbuffer.${t}`, size: [o.width, o.height], format: GBUFFER_FORMATS[t], usage }));
+    // Per G-buffer layout: its four targets and both shading passes reading them.
+    const targetsOf = (layout: GBufferLayout) => MATERIAL_TARGETS.map((t) => device.createTexture({ label: `bench.gbuffer.${layout}.${t}`, size: [o.width, o.height], format: GBUFFER_LAYOUT_FORMATS[layout][t], usage }));
+    const layouts = new Map(GBUFFER_LAYOUTS.map((layout) => {
+      const textures = targetsOf(layout);
+      return [layout, { textures, views: textures.map((t) => t.createView()), shade: new ReferenceShadePass(device, 'rgba8unorm', layout), studioShade: new StudioShadePass(device, 'rgba8unorm', layout) }];
+    }));
+    const colourTarget = device.createTexture({ label: 'bench.colour', size: [o.width, o.height], format: GBUFFER_FORMATS.base, usage });
     const output = device.createTexture({ label: 'bench.output', size: [o.width, o.height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT });
-    const views = gbuffer.map((t) => t.createView());
-    const shade = new ReferenceShadePass(device, 'rgba8unorm');
-    const studioShade = new StudioShadePass(device, 'rgba8unorm');
     const composite = new CompositePass(device, 'rgba8unorm');
+    const colourView = colourTarget.createView();
     const shellCamera: PinholeCamera = { eye: [0.4, 0.5, 2.6], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 45, width: o.width, height: o.height };
     const guitarCamera: PinholeCamera = { eye: [1.5, -2.4, 5.5], target: [0.08, -2.0, 0.2], up: [0, -1, 0], fovyDeg: 45, width: o.width, height: o.height };
     const head = (camera: PinholeCamera, m: ReturnType<typeof cameraMatrices>) => ({
@@ -87,10 +91,11 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
       viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye, width: o.width, height: o.height, depthFar: 10, focal: m.focal,
     });
 
-    const relit = async (scene: string, cloud: SplatCloud, camera: PinholeCamera) => {
+    const relit = async (scene: string, cloud: SplatCloud, camera: PinholeCamera, layout: GBufferLayout) => {
       const m = cameraMatrices(camera, 0.01, 1e4);
       const { splats, visible, bytes } = upload(device, cloud, m.view);
-      const pass = new GBufferPass(device, splats);
+      const pass = new GBufferPass(device, splats, layout);
+      const { views, shade, studioShade } = layouts.get(layout)!;
       const times = await timeStages(device, [
         { name: 'gbuffer', encode: (e, tw) => pass.encode(e, views, frameOf(camera, m), tw) },
         { name: 'shade', encode: (e, tw) => shade.encode(e, output.createView(), { gbuffer: views, environment: maps.environment.atlas.view, brdfLut: maps.brdfLut }, { ...head(camera, m), background: [1, 1, 1] }, 'shaded', tw) },
@@ -102,8 +107,9 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
         },
       ], o.repeats);
       timing = times.method;
-      // The four G-buffer targets (gbuffer-pass.ts: 2 × 8 + 2 × 4 B) + the 8-bit output.
-      rows.push({ scene, path: 'relit', splats: cloud.count, width: o.width, height: o.height, visible, gbufferMs: times.ms[0], shadeMs: times.ms[1], studioShadeMs: times.ms[2], bytesPerSplat: bytes, bytesPerPixel: 2 * 8 + 2 * 4 + 4 });
+      // The four G-buffer targets (gbuffer-pass.ts: 2 × 8 + 2 × 4 B precise, 4 × 4 B compact) + the 8-bit output.
+      const bytesPerPixel = MATERIAL_TARGETS.reduce((sum, t) => sum + (GBUFFER_LAYOUT_FORMATS[layout][t] === 'rgba16float' ? 8 : 4), 4);
+      rows.push({ scene, path: `relit (${layout})`, splats: cloud.count, width: o.width, height: o.height, visible, gbufferMs: times.ms[0], shadeMs: times.ms[1], studioShadeMs: times.ms[2], bytesPerSplat: bytes, bytesPerPixel });
       pass.destroy();
       splats.destroy();
     };
@@ -112,8 +118,8 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
       const { splats, visible, bytes } = upload(device, cloud, m.view);
       const pass = new GBufferPass(device, splats);
       const times = await timeStages(device, [
-        { name: 'gbuffer', encode: (e, tw) => pass.encode(e, [views[0]], frameOf(camera, m), tw) },
-        { name: 'composite', encode: (e, tw) => composite.encode(e, output.createView(), { color: views[0] }, { ...head(camera, m), background: [1, 1, 1] }, 'shaded', tw) },
+        { name: 'gbuffer', encode: (e, tw) => pass.encode(e, [colourView], frameOf(camera, m), tw) },
+        { name: 'composite', encode: (e, tw) => composite.encode(e, output.createView(), { color: colourView }, { ...head(camera, m), background: [1, 1, 1] }, 'shaded', tw) },
       ], o.repeats);
       timing = times.method;
       // One rgba16float colour target + the 8-bit output.
@@ -123,15 +129,19 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
     };
 
     for (const n of o.counts) {
-      await relit('shell (Ref-Gaussian)', syntheticSurfelCloud(n), shellCamera);
+      const surfels = syntheticSurfelCloud(n);
+      for (const layout of GBUFFER_LAYOUTS) await relit('shell (Ref-Gaussian)', surfels, shellCamera, layout);
       await colour('shell (3DGS)', syntheticGaussianCloud(n), shellCamera);
     }
     const guitarPath = join(o.root, '..', 'shared', 'scenes', 'guitar.ply');
     if (existsSync(guitarPath)) await colour('guitar.ply', parsePly(new Uint8Array(readFileSync(guitarPath))).cloud, guitarCamera);
-    shade.destroy();
-    studioShade.destroy();
+    for (const l of layouts.values()) {
+      l.shade.destroy();
+      l.studioShade.destroy();
+      l.textures.forEach((t) => t.destroy());
+    }
     composite.destroy();
-    gbuffer.forEach((t) => t.destroy());
+    colourTarget.destroy();
     output.destroy();
     destroyEnvironmentMaps(maps);
     destroyEnvironmentMaps(studio);
