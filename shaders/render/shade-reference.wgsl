@@ -16,18 +16,14 @@
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
-  let texel = vec2i(frag.xy);
-  let g = load_gbuffer(texel);
-  let base = g.base;
-  let normal_sum = g.normal_sum;
-  let albedo = g.albedo;
+  let g = load_gbuffer(vec2i(frag.xy));
   let alpha = g.alpha;
   let sums = material_sums(g, u.material.xy);
   let refl = sums.x;
   let rough = sums.y;
 
   let w_o = -camera_pixel_ray(frag.xy, u.viewport.xy, u.viewport.z, mat3x3f(u.camera_x.xyz, u.camera_y.xyz, u.camera_z.xyz));
-  let geometry = surfel_shading_geometry(normal_sum, alpha, w_o);
+  let geometry = surfel_shading_geometry(g.normal_sum, alpha, w_o);
   let n = geometry.normal;
   let nov = geometry.nov;
   let r = geometry.reflected;
@@ -39,15 +35,15 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
     light = sample_reference_env(env_atlas, lut_sampler, env * r, rough);
     fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;
   }
-  let spec_weight = (0.04 * (1.0 - refl) + albedo * refl) * fg.x + fg.y;
+  let spec_weight = (0.04 * (1.0 - refl) + g.albedo * refl) * fg.x + fg.y;
   let bg = background_color(-w_o, env) * u.background.w;
-  var color = (1.0 - refl) * base + light * alpha * spec_weight + bg * (1.0 - alpha);
+  var color = (1.0 - refl) * g.base + light * alpha * spec_weight + bg * (1.0 - alpha);
   switch VIEW {
-    case VIEW_BASE: { color = base; }
+    case VIEW_BASE: { color = g.base; }
     case VIEW_NORMAL: { color = n * 0.5 + 0.5; }
     case VIEW_ROUGHNESS: { color = vec3f(rough); }
     case VIEW_REFLECTANCE: { color = vec3f(refl); }
-    case VIEW_ALBEDO: { color = albedo; }
+    case VIEW_ALBEDO: { color = g.albedo; }
     case VIEW_ENV_AT_R: { color = light; }
     case VIEW_ALPHA: { color = vec3f(alpha); }
     case VIEW_DEPTH: { color = vec3f(g.depth / max(alpha, 1e-6)); } // stored as depth/far

@@ -68,11 +68,7 @@ fn display(linear: vec3f) -> vec3f {
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
-  let texel = vec2i(frag.xy);
-  let g = load_gbuffer(texel);
-  let base = g.base;
-  let normal_sum = g.normal_sum;
-  let albedo = g.albedo;
+  let g = load_gbuffer(vec2i(frag.xy));
   let alpha = g.alpha;
   let sums = material_sums(g, u.material.xy);
   let refl = sums.x;
@@ -81,7 +77,7 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
 
   let camera = mat3x3f(u.camera_x.xyz, u.camera_y.xyz, u.camera_z.xyz);
   let w_o = -camera_pixel_ray(frag.xy, u.viewport.xy, u.viewport.z, camera);
-  let geo = surfel_shading_geometry(normal_sum, alpha, w_o);
+  let geo = surfel_shading_geometry(g.normal_sum, alpha, w_o);
   let env = mat3x3f(u.env_x.xyz, u.env_y.xyz, u.env_z.xyz);
   // Where no splat drew (α = 0) the object term is 0: the environment and LUT are not read (most of a product
   // shot's pixels), except by the env view, which shows the lookup everywhere.
@@ -91,19 +87,19 @@ fn fs_main(@builtin(position) frag: vec4f) -> @location(0) vec4f {
     light = u.light.y * sample_studio_env(env_atlas, lut_sampler, env * geo.reflected, rough, u.light.z);
     fg = textureSampleLevel(brdf_lut, lut_sampler, vec2f(clamp(geo.nov, 0.0, 1.0), clamp(rough, 0.0, 1.0)), 0.0).xy;
   }
-  let base_lin = alpha * srgb_to_linear(max(base, vec3f(0.0)) * inv_alpha);
-  let albedo_lin = alpha * srgb_to_linear(max(albedo, vec3f(0.0)) * inv_alpha);
+  let base_lin = alpha * srgb_to_linear(max(g.base, vec3f(0.0)) * inv_alpha);
+  let albedo_lin = alpha * srgb_to_linear(max(g.albedo, vec3f(0.0)) * inv_alpha);
   let spec_weight = (0.04 * (1.0 - refl) + albedo_lin * refl) * fg.x + fg.y;
   let shaded = (1.0 - refl) * base_lin + light * alpha * spec_weight;
 
   let solid = u.background.w > 0.0;
   var color: vec3f;
   switch VIEW {
-    case VIEW_BASE: { color = base; }
+    case VIEW_BASE: { color = g.base; }
     case VIEW_NORMAL: { color = geo.normal * 0.5 + 0.5; }
     case VIEW_ROUGHNESS: { color = vec3f(rough); }
     case VIEW_REFLECTANCE: { color = vec3f(refl); }
-    case VIEW_ALBEDO: { color = albedo; }
+    case VIEW_ALBEDO: { color = g.albedo; }
     case VIEW_ENV_AT_R: { color = display(light); }
     case VIEW_ALPHA: { color = vec3f(alpha); }
     case VIEW_DEPTH: { color = vec3f(g.depth * inv_alpha); } // stored as depth/far
