@@ -14,6 +14,7 @@ const USAGE = `usage: relight inspect <file.ply> [--json]
                       --mode reference|studio [--view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
                       [--exposure EV] [--intensity k] [--tonemap neutral|aces] [--studio-size 16…512] (studio)
                       [--reflectance F --roughness R] (uniform material in place of the trained one)
+                      [--gbuffer precise|compact] (the relit G-buffer: 24 or 16 B per pixel)
                       [--env-rotation deg] [--up auto|y|-y|z] [--background black|white|environment|transparent] --out frame.png
          (a scene without material, 3DGS or 2DGS, shows its captured colour: no --mode; --env only for --background environment)`;
 
@@ -138,7 +139,7 @@ const BACKGROUNDS: Record<string, readonly [number, number, number] | 'environme
 async function renderCommand(args: string[]): Promise<void> {
   const flags = new Map<string, string>();
   const files: string[] = [];
-  const known = ['--env', '--camera', '--size', '--mode', '--view', '--env-rotation', '--up', '--background', '--out', '--exposure', '--intensity', '--tonemap', '--studio-size', '--reflectance', '--roughness'];
+  const known = ['--env', '--camera', '--size', '--mode', '--view', '--env-rotation', '--up', '--background', '--out', '--exposure', '--intensity', '--tonemap', '--studio-size', '--reflectance', '--roughness', '--gbuffer'];
   for (let i = 0; i < args.length; i++) {
     const a = args[i];
     if (a.startsWith('--')) {
@@ -185,12 +186,15 @@ async function renderCommand(args: string[]): Promise<void> {
   if (!Number.isFinite(rotation)) throw new UsageError('relight: --env-rotation takes degrees');
   const backgroundName = flags.get('--background') ?? 'white';
   if (!(backgroundName in BACKGROUNDS)) throw new UsageError(`relight: --background takes ${Object.keys(BACKGROUNDS).join(', ')}`);
+  const gbuffer = flags.get('--gbuffer') ?? 'precise';
+  if (gbuffer !== 'precise' && gbuffer !== 'compact') throw new UsageError('relight: --gbuffer takes precise or compact');
+  if (gbuffer === 'compact' && view === 'depth') throw new UsageError('relight: --view depth needs --gbuffer precise (the compact G-buffer keeps no depth)');
   const out = need('--out');
   const { parseCamera } = await import('../render/camera.ts');
   const camera = parseCamera(need('--camera'), width, height);
   const { cloud } = await parsePlyFile(files[0]);
   if (cloud.kind === 'ref-gaussian') need('--mode');
-  else if (flags.has('--mode') || materialOverride) throw new UsageError(`relight: this scene (${cloud.kind}) has no material: --mode, --reflectance and --roughness do not apply`);
+  else if (flags.has('--mode') || flags.has('--gbuffer') || materialOverride) throw new UsageError(`relight: this scene (${cloud.kind}) has no material: --mode, --gbuffer, --reflectance and --roughness do not apply`);
   const envPath = cloud.kind === 'ref-gaussian' || backgroundName === 'environment' ? need('--env') : flags.get('--env');
   const environment = envPath === undefined ? null : await decodeHdrFile(envPath);
   const { createSafariLikeDevice } = await import('../gpu/dawn-node.ts');
@@ -199,7 +203,7 @@ async function renderCommand(args: string[]): Promise<void> {
   const { device } = await createSafariLikeDevice('relight render');
   try {
     const frame = await renderStill(device, cloud, environment, {
-      camera, mode, materialOverride, exposureEv: exposure, intensity, toneMap, studioBaseSize: studioSize, view: view as (typeof DEBUG_VIEWS)[number], up: up as 'auto' | 'y' | '-y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName],
+      camera, mode, materialOverride, exposureEv: exposure, intensity, toneMap, studioBaseSize: studioSize, view: view as (typeof DEBUG_VIEWS)[number], up: up as 'auto' | 'y' | '-y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName], gbuffer,
     });
     try {
       writeFileSync(out, encode({ width: frame.width, height: frame.height, data: frame.rgba, channels: 4 }));

@@ -8,6 +8,7 @@ import { RelightError } from '../errors.ts';
 import { readRgba8Texture } from '../gpu/read-rgba8-texture.ts';
 import { uploadSortedScene } from './scene-upload.ts';
 import { RelitRenderer } from './relit-renderer.ts';
+import type { GBufferLayout } from './gbuffer-pass.ts';
 import { ColorRenderer } from './color-renderer.ts';
 import type { SplatRenderer } from './splat-renderer.ts';
 import type { MaterialOverride } from './shade-uniform.ts';
@@ -40,6 +41,8 @@ export interface StillRenderOptions {
   readonly envRotationDeg?: number;
   /** Solid colour in [0, 1], 'environment' (the sky), or null for transparent; default white. */
   readonly background?: Background;
+  /** The relit G-buffer's layout (default 'precise'; 'compact' has no depth view). */
+  readonly gbuffer?: GBufferLayout;
 }
 
 export interface StillRender {
@@ -76,7 +79,7 @@ export async function renderStill(device: GPUDevice, cloud: SplatCloud, environm
   const output = device.createTexture({ label: 'renderStill.output', size: [camera.width, camera.height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   let renderer: SplatRenderer | null = null;
   try {
-    renderer = maps ? new RelitRenderer(device, splats, maps, 'rgba8unorm') : new ColorRenderer(device, splats, 'rgba8unorm', { sky: skyTexture });
+    renderer = maps ? new RelitRenderer(device, splats, maps, 'rgba8unorm', { gbuffer: options.gbuffer }) : new ColorRenderer(device, splats, 'rgba8unorm', { sky: skyTexture });
     renderer.render({
       camera,
       orientation: { up: upAxis, yaw: ((options.envRotationDeg ?? 0) * Math.PI) / 180 },

@@ -33,6 +33,18 @@ describe('relight render', () => {
     expect(centre[0] + centre[1] + centre[2]).toBeGreaterThan(0); // the sphere reflects the studio
   }, 300_000);
 
+  it('--gbuffer compact draws the chrome sphere close to the precise G-buffer, not the same', async () => {
+    const common = ['render', join(dir, 'chrome-sphere.ply'), '--env', studio, '--camera', camera, '--size', '48x40', '--mode', 'reference', '--background', 'black'];
+    const precise = await relight(...common, '--out', join(dir, 'precise.png'));
+    const compact = await relight(...common, '--gbuffer', 'compact', '--out', join(dir, 'compact.png'));
+    expect([precise.code, compact.code], compact.stderr).toEqual([0, 0]);
+    const a = decode(readFileSync(join(dir, 'precise.png'))).data, b = decode(readFileSync(join(dir, 'compact.png'))).data;
+    let sum = 0;
+    for (let i = 0; i < a.length; i++) sum += Math.abs(a[i] - b[i]);
+    expect(sum).toBeGreaterThan(0);
+    expect(sum / a.length).toBeLessThan(1); // mean 8-bit difference (the 10-bit normal moves a mirror's reflections a little)
+  }, 300_000);
+
   it('renders studio mode with exposure and a tone map', async () => {
     const out = join(dir, 'studio.png');
     const common = ['render', join(dir, 'chrome-sphere.ply'), '--env', studio, '--camera', camera, '--size', '32x32', '--mode', 'studio', '--studio-size', '32', '--background', 'black'];
@@ -55,9 +67,11 @@ describe('relight render', () => {
     [['--camera', 'eye=0,0,0;target=0,0,0;up=0,1,0;fovy=35'], /bad-camera: eye and target are the same point/],
     [['--camera', 'eye=0,0,4;target=0,0,0;up=0,1,0;fovy=200'], /bad-camera: fovy must be in/],
     [['--up', 'x'], /--up takes auto, y, -y or z/],
+    [['--gbuffer', 'small'], /--gbuffer takes precise or compact/],
+    [['--gbuffer', 'compact', '--view', 'depth'], /--view depth needs --gbuffer precise/],
   ])('exits 2 with one line on stderr for %j', async (override, message) => {
     const base: Record<string, string> = { '--env': studio, '--camera': camera, '--size': '8x8', '--mode': 'reference', '--out': join(dir, 'x.png') };
-    base[override[0]] = override[1];
+    for (let i = 0; i < override.length; i += 2) base[override[i]] = override[i + 1];
     const { code, stderr } = await relight('render', join(dir, 'chrome-sphere.ply'), ...Object.entries(base).flat());
     expect(code).toBe(2);
     expect(stderr.trim().split('\n')).toHaveLength(1);
@@ -79,6 +93,7 @@ describe('relight render', () => {
 
   it.each([
     [['--mode', 'reference'], /has no material: --mode/],
+    [['--gbuffer', 'compact'], /has no material: --mode, --gbuffer/],
     [['--reflectance', '0.5', '--roughness', '0.1'], /has no material/],
     [['--view', 'normal'], /render-unsupported: the normal view needs material/],
     [['--background', 'environment'], /render needs --env/],
