@@ -1,7 +1,7 @@
 // Stress list of the renderer: stiff and extreme scenes must give no NaN/Inf anywhere a value can be seen.
 //
 // RGBA8 cannot hold a NaN, so each case is rendered three ways (tests/render/stress/stress-harness.ts): the four
-// rgba16float G-buffer targets read back and counted; the shading pass's colour before its final clamp, for the
+// G-buffer targets read back and counted (precise layout; the last block re-runs the stiffest cases on the compact one); the shading pass's colour before its final clamp, for the
 // shaded image and the debug views 'normal', 'env', 'alpha' and 'depth', into rgba32float and counted; and
 // renderStill for the same views, which must match the clamped float output to ±1 LSB. Alpha must stay in [0, 1].
 // 64×64 images, 1–200 surfels per scene.
@@ -19,11 +19,12 @@ import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
 import { packQuaternion, quaternionNormal, unpackQuaternion } from '../../src/loader/splat-packing.ts';
 import type { PinholeCamera } from '../../src/render/camera.ts';
 import type { Background, DebugView, ReferenceShadePass } from '../../src/render/shade-pass.ts';
+import { GBUFFER_BASE_RANGE, type GBufferLayout } from '../../src/render/gbuffer-pass.ts';
 import { buildEnvironmentMaps, type EnvironmentMapOptions, type EnvironmentMaps } from '../../src/ibl/environment.ts';
 import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
 import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
 import { makeSurfelScene, quatFromNormal, type TestSurfel } from './cpu-reference/test-scene.ts';
-import { coveredPixels, createUnclampedShadePass, pipelineCachingDevice, problems, stressRender, type StressResult } from './stress/stress-harness.ts';
+import { coveredPixels, createUnclampedShadePass, gbufferAlpha, pipelineCachingDevice, problems, stressRender, type StressResult } from './stress/stress-harness.ts';
 import { SUN_TEXEL, blackEnvironment, fibonacciSphere, loadRawSurfels, skyEnvironment, sunEnvironment, type RawSurfel } from './stress/stress-scenes.ts';
 import { guessUpAxis } from '../../src/loader/up-axis.ts';
 import { environmentRotation } from '../../src/ibl/environment-rotation.ts';
@@ -59,12 +60,14 @@ type EnvName = 'sky' | 'sun' | 'black';
 let device: GPUDevice;
 let dawnDevice: GPUDevice | undefined;
 let shade: ReferenceShadePass;
+let shadeCompact: ReferenceShadePass;
 const environments = new Map<EnvName, { image: HdrImage; maps: EnvironmentMaps }>();
 
 beforeAll(async () => {
   ({ device: dawnDevice } = await createSafariLikeDevice('render stress'));
   device = pipelineCachingDevice(dawnDevice);
   shade = createUnclampedShadePass(dawnDevice);
+  shadeCompact = createUnclampedShadePass(dawnDevice, 'compact');
   for (const [name, image] of [['sky', skyEnvironment()], ['sun', sunEnvironment()], ['black', blackEnvironment()]] as const) {
     // The memoised build (see vi.mock above): the very maps renderStill will get for this image.
     environments.set(name, { image, maps: buildEnvironmentMaps(device, image, 'reference') });
@@ -73,6 +76,7 @@ beforeAll(async () => {
 }, 60_000);
 afterAll(() => {
   shade?.destroy();
+  shadeCompact?.destroy();
   dawnDevice?.destroy(); // frees the memoised environments too
 });
 
@@ -81,12 +85,15 @@ function camera(eye: readonly number[], target: readonly number[], up: readonly 
 }
 
 /** Renders a case, logs a one-line summary and returns the result with its problems (empty when sane). */
-async function stress(name: string, cloud: SplatCloud, cam: PinholeCamera, env: EnvName = 'sky', background?: Background, views?: readonly DebugView[]): Promise<{ r: StressResult; issues: string[] }> {
+async function stress(
+  name: string, cloud: SplatCloud, cam: PinholeCamera, env: EnvName = 'sky', background?: Background, views?: readonly DebugView[], layout: GBufferLayout = 'precise',
+): Promise<{ r: StressResult; issues: string[] }> {
   const t0 = performance.now();
-  const r = await stressRender({ device, cloud, camera: cam, environment: environments.get(env)!, shade, background, views });
+  const r = await stressRender({ device, cloud, camera: cam, environment: environments.get(env)!, shade: layout === 'compact' ? shadeCompact : shade, background, views, layout });
   const issues = problems(r);
-  const a = r.gbufferStats.base;
-  console.log(`${name}: ${cloud.count} surfels, ${r.visible} visible, ${coveredPixels(r)}/${SIZE * SIZE} px covered, alpha ≤ ${a.max[3]}, ` +
+  let maxAlpha = 0;
+  for (let i = 0; i < r.gbuffer.base.length; i += 4) maxAlpha = Math.max(maxAlpha, gbufferAlpha(r, i));
+  console.log(`${name} (${layout}): ${cloud.count} surfels, ${r.visible} visible, ${coveredPixels(r)}/${SIZE * SIZE} px covered, alpha ≤ ${maxAlpha}, ` +
     `${issues.length} problems, ${(performance.now() - t0).toFixed(0)} ms${issues.length ? `\n  ${issues.join('\n  ')}` : ''}`);
   return { r, issues };
 }
@@ -150,6 +157,28 @@ function sphereSurfels(n: number, radius: number, sigma: number, centre: readonl
   }));
 }
 
+/** A mirror-like sphere of 200 surfels through a PLY, every surfel's roughness logit given by `roughLogit(i)`. */
+function materialSphere(roughLogit: (i: number) => number): SplatCloud {
+  const raw: RawSurfel[] = fibonacciSphere(200).map((d, i) => ({
+    position: d, logScale: [Math.log(0.16), Math.log(0.16)], rotation: quatFromNormal(d) as [number, number, number, number],
+    opacityLogit: 50, dc: [0.5, 0.2, -0.3], reflLogit: 50, roughLogit: roughLogit(i), albedoLogit: [50, 50, 50],
+  }));
+  return loadRawSurfels(raw);
+}
+
+/** 100 surfels of opacity logit ±50 in a grid, a stack of 12 opaque ones, and two with the file's ±Inf logits. */
+function opacityLogitSurfels(): RawSurfel[] {
+  const raw: RawSurfel[] = [];
+  for (let i = 0; i < 100; i++) {
+    raw.push({ position: [(i % 10) / 4.5 - 1, Math.floor(i / 10) / 4.5 - 1, (i % 7) * 0.05], logScale: [Math.log(0.2), Math.log(0.15)], rotation: [1, 0, 0, 0], opacityLogit: i % 2 ? 50 : -50, reflLogit: 0, roughLogit: -1 });
+  }
+  // A stack of fully opaque surfels in front of each other, and the file's ±Inf logits.
+  for (let k = 0; k < 12; k++) raw.push({ position: [0.1, 0.1, 0.5 + k * 0.05], logScale: [Math.log(0.3), Math.log(0.3)], rotation: [1, 0, 0, 0], opacityLogit: 50, reflLogit: 50, roughLogit: 50 });
+  raw.push({ position: [-0.5, 0.5, 0.6], logScale: [-1, -1], rotation: [1, 0, 0, 0], opacityLogit: Infinity });
+  raw.push({ position: [0.5, -0.5, 0.6], logScale: [-1, -1], rotation: [1, 0, 0, 0], opacityLogit: -Infinity });
+  return raw;
+}
+
 describe('render stress: stiff and extreme scenes give no NaN/Inf and alpha in [0, 1] (64×64)', () => {
   it('σ = 1e-6 surfels (isotropic dots and 1e-6 × 0.3 needles)', async () => {
     const rnd = random(1);
@@ -208,14 +237,7 @@ describe('render stress: stiff and extreme scenes give no NaN/Inf and alpha in [
   }, 30_000);
 
   it('opacity logits ±50 (and ±Inf) through a PLY: opacities 0 and 1, mixed and stacked', async () => {
-    const raw: RawSurfel[] = [];
-    for (let i = 0; i < 100; i++) {
-      raw.push({ position: [(i % 10) / 4.5 - 1, Math.floor(i / 10) / 4.5 - 1, (i % 7) * 0.05], logScale: [Math.log(0.2), Math.log(0.15)], rotation: [1, 0, 0, 0], opacityLogit: i % 2 ? 50 : -50, reflLogit: 0, roughLogit: -1 });
-    }
-    // A stack of fully opaque surfels in front of each other, and the file's ±Inf logits.
-    for (let k = 0; k < 12; k++) raw.push({ position: [0.1, 0.1, 0.5 + k * 0.05], logScale: [Math.log(0.3), Math.log(0.3)], rotation: [1, 0, 0, 0], opacityLogit: 50, reflLogit: 50, roughLogit: 50 });
-    raw.push({ position: [-0.5, 0.5, 0.6], logScale: [-1, -1], rotation: [1, 0, 0, 0], opacityLogit: Infinity });
-    raw.push({ position: [0.5, -0.5, 0.6], logScale: [-1, -1], rotation: [1, 0, 0, 0], opacityLogit: -Infinity });
+    const raw = opacityLogitSurfels();
     const cloud = loadRawSurfels(raw);
     expect(cloud.count).toBe(raw.length);
     expect(cloud.saturatedLogits).toBe(2);
@@ -309,15 +331,6 @@ describe('render stress: stiff and extreme scenes give no NaN/Inf and alpha in [
     expectSane(issues);
   }, 30_000);
 
-  /** A mirror-like sphere of 200 surfels through a PLY, every surfel's roughness logit given by `roughLogit(i)`. */
-  function materialSphere(roughLogit: (i: number) => number): SplatCloud {
-    const raw: RawSurfel[] = fibonacciSphere(200).map((d, i) => ({
-      position: d, logScale: [Math.log(0.16), Math.log(0.16)], rotation: quatFromNormal(d) as [number, number, number, number],
-      opacityLogit: 50, dc: [0.5, 0.2, -0.3], reflLogit: 50, roughLogit: roughLogit(i), albedoLogit: [50, 50, 50],
-    }));
-    return loadRawSurfels(raw);
-  }
-
   for (const rough of [0, 1] as const) {
     it(`roughness ${rough} everywhere (logit ${rough ? '+' : '−'}50, reflectance 1, albedo 1)`, async () => {
       const cloud = materialSphere(() => (rough ? 50 : -50));
@@ -365,5 +378,51 @@ describe('render stress: stiff and extreme scenes give no NaN/Inf and alpha in [
     const cloud = materialSphere((i) => (i % 2 ? 50 : -50));
     const { issues } = await stress('black environment', cloud, camera([0.5, 0.8, 3.5], [0, 0, 0]), 'black');
     expectSane(issues);
+  }, 30_000);
+});
+
+// The compact G-buffer (all four targets 10-bit unorm, gbuffer-layout-compact.wgsl) on the stiffest of the cases
+// above: its channels cannot hold a NaN or overflow, so what is checked is the sums against α, the decoded shading
+// staying finite, renderStill with { gbuffer: 'compact' } matching it, and the base colour's documented clamp.
+describe('render stress with the compact G-buffer (64×64)', () => {
+  it('opacity logits ±50 and ±Inf, stacked', async () => {
+    const { r, issues } = await stress('opacity logits ±50', loadRawSurfels(opacityLogitSurfels()), camera([0.2, 0.3, 4], [0, 0, 0]), 'sky', undefined, undefined, 'compact');
+    expectSane(issues);
+    let maxAlpha = 0;
+    for (let i = 0; i < r.gbuffer.base.length; i += 4) maxAlpha = Math.max(maxAlpha, gbufferAlpha(r, i));
+    expect(maxAlpha).toBeGreaterThan(0.99);
+  }, 30_000);
+
+  it('the camera at the centroid of a sphere of 200 surfels (r = 1)', async () => {
+    const { r, issues } = await stress('inside r = 1', makeSurfelScene(sphereSurfels(200, 1, 0.12), { kind: 'ref-gaussian' }), camera([0, 0, 0], [0, 0, -1], [0, 1, 0], 60), 'sky', undefined, undefined, 'compact');
+    expectSane(issues);
+    expect(coveredPixels(r)).toBeGreaterThan(SIZE * SIZE * 0.9);
+  }, 30_000);
+
+  it('a mirror sphere (roughness 0, reflectance 1) under the single-texel 1e6 sun', async () => {
+    const { issues } = await stress('1e6 sun', materialSphere(() => -50), camera([0.5, 0.8, 3.5], [0, 0, 0]), 'sun', undefined, undefined, 'compact');
+    expectSane(issues);
+  }, 30_000);
+
+  it(`base colours past GBUFFER_BASE_RANGE (${GBUFFER_BASE_RANGE}) clamp to it, stacked or not; a base below it is stored as it is`, async () => {
+    // f_dc = 17.7: base = 0.5 + C0·17.7 = 5.5; twelve opaque layers of it, and one layer of base 1.5 beside them.
+    const raw: RawSurfel[] = [];
+    for (let k = 0; k < 12; k++) raw.push({ position: [-0.4, 0, 0.5 + k * 0.05], logScale: [Math.log(0.3), Math.log(0.3)], rotation: [1, 0, 0, 0], opacityLogit: 50, dc: [17.7, 17.7, 17.7], reflLogit: -50, roughLogit: 0 });
+    raw.push({ position: [0.6, 0, 0.5], logScale: [Math.log(0.2), Math.log(0.2)], rotation: [1, 0, 0, 0], opacityLogit: 50, dc: [3.55, 3.55, 3.55], reflLogit: -50, roughLogit: 0 });
+    const cam = camera([0, 0, 4], [0, 0, 0]);
+    const views: DebugView[] = ['shaded', 'base', 'normal', 'alpha'];
+    const { r, issues } = await stress('base past the range', loadRawSurfels(raw), cam, 'sky', undefined, views, 'compact');
+    expectSane(issues);
+    const base = r.unclamped.get('base')!;
+    const at = (x: number, y: number) => base[4 * (y * SIZE + x)];
+    let hi = 0;
+    for (let i = 0; i < base.length; i += 4) hi = Math.max(hi, base[i]);
+    // Saturated at the range (within a 10-bit step), never past it; the bright stack's centre reads the range.
+    expect(hi).toBeLessThanOrEqual(GBUFFER_BASE_RANGE + 1e-6);
+    expect(hi).toBeGreaterThan(GBUFFER_BASE_RANGE - 2 * GBUFFER_BASE_RANGE / 1023);
+    // The dimmer splat (base 1.5 · α 0.99) is below the range: stored, not clamped.
+    const dim = at(Math.floor(32 + (0.6 / 3.5) * (32 / Math.tan(Math.PI / 9))), 32); // x = 0.6 at 3.5 in front of the eye
+    expect(dim).toBeGreaterThan(1.3);
+    expect(dim).toBeLessThan(1.55);
   }, 30_000);
 });

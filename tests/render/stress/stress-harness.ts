@@ -1,7 +1,7 @@
 // Harness of tests/render/render-stress.test.ts: renders one stiff scene the way renderStill does, but with the
 // G-buffer passes driven directly so that every float the pipeline produces can be read back and counted:
 //
-//   1. the four rgba16float G-buffer targets (GBufferPass into textures of our own, with COPY_SRC: the render
+//   1. the four G-buffer targets of the layout (f16 and 10-bit unorm; GBufferPass into textures of our own, with COPY_SRC: the render
 //      graph's transients have no COPY_SRC and RelitRenderer keeps its graph private);
 //   2. the shading pass's colour BEFORE its final clamp, for each debug view, into an rgba32float target
 //      (ReferenceShadePass with shade-reference.wgsl's final `clamp(color, 0, 1)` removed: WGSL's clamp/min/max of
@@ -15,7 +15,7 @@ import { packSplats } from '../../../src/loader/splat-packing.ts';
 import { DepthSorter } from '../../../src/loader/depth-sort.ts';
 import { guessUpAxis } from '../../../src/loader/up-axis.ts';
 import { SplatBuffers } from '../../../src/render/splat-buffers.ts';
-import { GBUFFER_FORMATS, GBufferPass, MATERIAL_TARGETS, SURFEL_NEAR, type GBufferTarget } from '../../../src/render/gbuffer-pass.ts';
+import { GBUFFER_HAS_DEPTH, GBUFFER_LAYOUT_FORMATS, GBufferPass, MATERIAL_TARGETS, SURFEL_NEAR, type GBufferLayout, type GBufferTarget } from '../../../src/render/gbuffer-pass.ts';
 import { ReferenceShadePass, type Background, type DebugView } from '../../../src/render/shade-pass.ts';
 import { cameraMatrices, type PinholeCamera } from '../../../src/render/camera.ts';
 import { renderStill } from '../../../src/render/render-scene.ts';
@@ -44,6 +44,7 @@ export interface TargetStats extends BadValues {
 }
 
 export interface StressResult {
+  readonly layout: GBufferLayout;
   readonly width: number;
   readonly height: number;
   readonly visible: number;
@@ -103,7 +104,7 @@ const CLAMP_EXPRESSION = 'clamp(color, vec3f(0.0), vec3f(1.0))';
  * device whose createShaderModule removes the final clamp from each module it makes, and throws if a module has no
  * such clamp (shade-reference.wgsl changed: update CLAMP_EXPRESSION).
  */
-export function createUnclampedShadePass(device: GPUDevice): ReferenceShadePass {
+export function createUnclampedShadePass(device: GPUDevice, layout: GBufferLayout = 'precise'): ReferenceShadePass {
   const createShaderModule = (descriptor: GPUShaderModuleDescriptor): GPUShaderModule => {
     const parts = descriptor.code.split(CLAMP_EXPRESSION);
     if (parts.length !== 2) throw new Error(`stress harness: shader module '${descriptor.label}' has ${parts.length - 1} × "${CLAMP_EXPRESSION}", expected 1`);
@@ -116,7 +117,7 @@ export function createUnclampedShadePass(device: GPUDevice): ReferenceShadePass 
       return typeof value === 'function' ? (value as (...args: unknown[]) => unknown).bind(target) : value;
     },
   });
-  return new ReferenceShadePass(patched, 'rgba32float');
+  return new ReferenceShadePass(patched, 'rgba32float', layout);
 }
 
 /**
@@ -170,11 +171,15 @@ export interface StressInputs {
   readonly views?: readonly DebugView[];
   /** renderStill's background option (default white); 'environment' needs maps built with { sky: true }. */
   readonly background?: Background;
+  /** The G-buffer layout (default precise); `shade` must decode the same one. A layout without depth skips that view. */
+  readonly layout?: GBufferLayout;
 }
 
 export async function stressRender(inputs: StressInputs): Promise<StressResult> {
   const { device, cloud, camera, environment, shade } = inputs;
-  const views = inputs.views ?? STRESS_VIEWS;
+  const layout = inputs.layout ?? 'precise';
+  const views = (inputs.views ?? STRESS_VIEWS).filter((v) => v !== 'depth' || GBUFFER_HAS_DEPTH[layout]);
+  const formats = GBUFFER_LAYOUT_FORMATS[layout];
   const maps = environment.maps;
   if (maps.mode !== 'reference') throw new Error('stress harness: reference maps expected');
   const { width, height } = camera;
@@ -191,7 +196,7 @@ export async function stressRender(inputs: StressInputs): Promise<StressResult> 
   const { visible } = new DepthSorter(packed.streams.centers.data).sort(m.view, 'precise', order, SURFEL_NEAR);
 
   const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_SRC;
-  const targets = MATERIAL_TARGETS.map((t) => device.createTexture({ label: `stress.gbuffer.${t}`, size: [width, height], format: GBUFFER_FORMATS[t], usage }));
+  const targets = MATERIAL_TARGETS.map((t) => device.createTexture({ label: `stress.gbuffer.${t}`, size: [width, height], format: formats[t], usage }));
   const output = device.createTexture({ label: 'stress.unclamped', size: [width, height], format: 'rgba32float', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
   const splats = new SplatBuffers(device, {
     kind: packed.kind, count: packed.count, shDegree: packed.shDegree, quantization: packed.quantization,
@@ -206,13 +211,13 @@ export async function stressRender(inputs: StressInputs): Promise<StressResult> 
     splats.setOrder(order, visible);
     const gbufferViews = targets.map((t) => t.createView());
     await withErrorScopes(device, 'stress G-buffer pass', () => {
-      pass = new GBufferPass(device, splats);
+      pass = new GBufferPass(device, splats, layout);
       const encoder = device.createCommandEncoder({ label: 'stress.gbuffer' });
       pass.encode(encoder, gbufferViews, { viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye, width, height, depthFar: far, focal: m.focal });
       device.queue.submit([encoder.finish()]);
     });
     for (const [i, t] of MATERIAL_TARGETS.entries()) {
-      gbuffer[t] = GBUFFER_FORMATS[t] === 'rgb10a2unorm' ? await readRgb10a2Texture(device, targets[i]) : await readHalfTextureLevel(device, targets[i], 4);
+      gbuffer[t] = formats[t] === 'rgb10a2unorm' ? await readRgb10a2Texture(device, targets[i]) : await readHalfTextureLevel(device, targets[i], 4);
       gbufferStats[t] = scan(gbuffer[t], width, 4);
     }
     const rotation = environmentRotation({ up: upAxis, yaw: 0 });
@@ -239,7 +244,7 @@ export async function stressRender(inputs: StressInputs): Promise<StressResult> 
   const still = new Map<DebugView, Uint8Array>();
   const stillMismatch = new Map<DebugView, BadValues>();
   for (const view of views) {
-    const r = await withErrorScopes(device, `renderStill (${view})`, () => renderStill(device, cloud, environment.image, { camera, mode: 'reference', view, background }));
+    const r = await withErrorScopes(device, `renderStill (${view})`, () => renderStill(device, cloud, environment.image, { camera, mode: 'reference', view, background, gbuffer: layout }));
     if (r.visibleSplats !== visible) throw new Error(`stress harness: renderStill saw ${r.visibleSplats} visible splats, the harness ${visible}`);
     still.set(view, r.rgba);
     const f = unclamped.get(view)!;
@@ -255,14 +260,62 @@ export async function stressRender(inputs: StressInputs): Promise<StressResult> 
     }
     stillMismatch.set(view, bad);
   }
-  return { width, height, visible, depthFar: far, gbuffer, gbufferStats, unclamped, unclampedBad, still, stillMismatch };
+  return { layout, width, height, visible, depthFar: far, gbuffer, gbufferStats, unclamped, unclampedBad, still, stillMismatch };
+}
+
+/** The G-buffer's α at texel offset i (a multiple of 4): the precise layout keeps it in base.a, the compact one in surface.b. */
+export function gbufferAlpha(r: StressResult, i: number): number {
+  return r.layout === 'compact' ? r.gbuffer.surface[i + 2] : r.gbuffer.base[i + 3];
 }
 
 /** Pixels whose G-buffer alpha is above `threshold` (something was drawn there). */
 export function coveredPixels(r: StressResult, threshold = 1 / 255): number {
   let n = 0;
-  for (let i = 3; i < r.gbuffer.base.length; i += 4) if (r.gbuffer.base[i] > threshold) n++;
+  for (let i = 0; i < r.gbuffer.base.length; i += 4) if (gbufferAlpha(r, i) > threshold) n++;
   return n;
+}
+
+function preciseProblems(r: StressResult): string[] {
+  const out: string[] = [];
+  const base = r.gbufferStats.base;
+  if (base.min[3] < 0 || base.max[3] > 1) out.push(`G-buffer base: alpha in [${base.min[3]}, ${base.max[3]}], outside [0, 1]`);
+  // The f16 targets blend the same α with the same factors as base: their .a must agree (to f16 rounding). The
+  // unorm ones (albedo, surface) store no usable α; each of their channels is a weighted sum of values in [0, 1]
+  // with weights summing to α, so lies in [0, α] up to the 10-bit rounding of each blend step.
+  let alphaSpread = 0, overAlpha = 0;
+  for (let i = 0; i < r.gbuffer.base.length; i += 4) {
+    for (const t of MATERIAL_TARGETS) {
+      if (GBUFFER_LAYOUT_FORMATS.precise[t] !== 'rgb10a2unorm') {
+        alphaSpread = Math.max(alphaSpread, Math.abs(r.gbuffer[t][i + 3] - r.gbuffer.base[i + 3]));
+        continue;
+      }
+      for (let c = 0; c < 3; c++) {
+        // Depth / far saturates at 1 where a hit lies past `far` (gbuffer-pass.ts): only its sign is checked.
+        const over = t === 'surface' && c === 2 ? 0 : r.gbuffer[t][i + c] - r.gbuffer.base[i + 3];
+        overAlpha = Math.max(overAlpha, over, -r.gbuffer[t][i + c]);
+      }
+    }
+  }
+  if (!(alphaSpread <= 1e-3)) out.push(`G-buffer: the f16 targets' alpha differ by up to ${alphaSpread}`);
+  if (!(overAlpha <= 0.01)) out.push(`G-buffer: a material sum lies outside [0, α] by up to ${overAlpha}`);
+  return out;
+}
+
+/**
+ * The compact layout (shaders/render/gbuffer-layout-compact.wgsl): every channel is 10-bit unorm, so in [0, 1]
+ * by construction; what can go wrong is the sums against α (surface.b): albedo, reflectance and roughness are sums
+ * of values in [0, 1] with weights summing to α, and the normal target holds Σw·(n + 1)/2, also in [0, α], up to the
+ * 10-bit rounding of each blend step. The base target saturates at GBUFFER_BASE_RANGE by design: not checked.
+ */
+function compactProblems(r: StressResult): string[] {
+  let overAlpha = 0;
+  for (let i = 0; i < r.gbuffer.base.length; i += 4) {
+    const alpha = gbufferAlpha(r, i);
+    for (const [t, channels] of [['normal', 3], ['albedo', 3], ['surface', 2]] as const) {
+      for (let c = 0; c < channels; c++) overAlpha = Math.max(overAlpha, r.gbuffer[t][i + c] - alpha, -r.gbuffer[t][i + c]);
+    }
+  }
+  return overAlpha <= 0.01 ? [] : [`G-buffer (compact): a sum lies outside [0, α] by up to ${overAlpha}`];
 }
 
 /**
@@ -276,27 +329,8 @@ export function problems(r: StressResult): string[] {
     const s = r.gbufferStats[t];
     if (s.count > 0) out.push(`G-buffer ${t}: ${s.count} non-finite values, e.g. ${s.first.join('; ')}`);
   }
-  const base = r.gbufferStats.base;
-  if (base.min[3] < 0 || base.max[3] > 1) out.push(`G-buffer base: alpha in [${base.min[3]}, ${base.max[3]}], outside [0, 1]`);
-  // The f16 targets blend the same α with the same factors as base: their .a must agree (to f16 rounding). The
-  // unorm ones (albedo, surface) store no usable α; each of their channels is a weighted sum of values in [0, 1]
-  // with weights summing to α, so lies in [0, α] up to the 10-bit rounding of each blend step.
-  let alphaSpread = 0, overAlpha = 0;
-  for (let i = 0; i < r.gbuffer.base.length; i += 4) {
-    for (const t of MATERIAL_TARGETS) {
-      if (GBUFFER_FORMATS[t] !== 'rgb10a2unorm') {
-        alphaSpread = Math.max(alphaSpread, Math.abs(r.gbuffer[t][i + 3] - r.gbuffer.base[i + 3]));
-        continue;
-      }
-      for (let c = 0; c < 3; c++) {
-        // Depth / far saturates at 1 where a hit lies past `far` (gbuffer-pass.ts): only its sign is checked.
-        const over = t === 'surface' && c === 2 ? 0 : r.gbuffer[t][i + c] - r.gbuffer.base[i + 3];
-        overAlpha = Math.max(overAlpha, over, -r.gbuffer[t][i + c]);
-      }
-    }
-  }
-  if (!(alphaSpread <= 1e-3)) out.push(`G-buffer: the f16 targets' alpha differ by up to ${alphaSpread}`);
-  if (!(overAlpha <= 0.01)) out.push(`G-buffer: a material sum lies outside [0, α] by up to ${overAlpha}`);
+  if (r.layout === 'compact') out.push(...compactProblems(r));
+  else out.push(...preciseProblems(r));
   for (const [view, bad] of r.unclampedBad) if (bad.count > 0) out.push(`shade '${view}' (unclamped): ${bad.count} non-finite values, e.g. ${bad.first.join('; ')}`);
   const alpha = r.unclamped.get('alpha');
   if (alpha) {
