@@ -1,9 +1,10 @@
 // Stress list of the renderer: stiff and extreme scenes must give no NaN/Inf anywhere a value can be seen.
 //
 // RGBA8 cannot hold a NaN, so each case is rendered three ways (tests/render/stress/stress-harness.ts): the four
-// G-buffer targets read back and counted (precise layout; the last block re-runs the stiffest cases on the compact one); the shading pass's colour before its final clamp, for the
-// shaded image and the debug views 'normal', 'env', 'alpha' and 'depth', into rgba32float and counted; and
-// renderStill for the same views, which must match the clamped float output to ±1 LSB. Alpha must stay in [0, 1].
+// G-buffer targets read back and counted (the precise layout; the last block re-runs the stiffest cases on the
+// compact one); the shading pass's colour before its final clamp, for the shaded image and the debug views 'normal',
+// 'env', 'alpha' and 'depth', into rgba32float and counted; and renderStill for the same views, which must match
+// the clamped float output to ±1 LSB. Alpha must stay in [0, 1].
 // 64×64 images, 1–200 surfels per scene.
 //
 // Time: building a reference environment at the reference's 128² faces costs 4–6 s on SwiftShader, and renderStill
