@@ -104,11 +104,11 @@ window.pmremBench = {
         if (maps) destroyEnvironmentMaps(maps);
         await ourDevice.queue.onSubmittedWorkDone();
         const t0 = performance.now();
-        maps = buildEnvironmentMaps(ourDevice, image, 'studio', { studio: variant.options });
+        maps = buildEnvironmentMaps(ourDevice, image, 'studio', { studio: variant.options, keepCube: true });
         await ourDevice.queue.onSubmittedWorkDone();
         ms.push(performance.now() - t0);
       }
-      if (maps?.mode !== 'studio') throw new Error('studio maps expected');
+      if (maps?.mode !== 'studio' || !maps.environment.texture) throw new Error('studio maps with their cube expected');
       last.set(variant.name, { device: ourDevice, texture: maps.environment.texture, scale: maps.environment.scale });
       ours.push({ name: variant.name, ms, levels: maps.environment.levels.map((l) => ({ size: l.size, roughness: l.roughness })) });
     }

@@ -18,15 +18,31 @@ interface SharedMaps {
   readonly sky: GPUTexture | null;
 }
 
+/**
+ * An environment as the shading passes keep it: the atlas they sample, and the cube it was copied from only when
+ * asked for (`keepCube`): the shading never reads the cube, so by default it is let go once the build is done
+ * (4.2 MB per studio environment at 256², 1 MB per reference one at 128²).
+ */
+export type KeptEnvironment<E extends { readonly texture: GPUTexture }> = Omit<E, 'texture'> & { readonly texture: GPUTexture | null };
+
 export type EnvironmentMaps =
-  | ({ readonly mode: 'reference'; readonly environment: ReferenceEnvironment } & SharedMaps)
-  | ({ readonly mode: 'studio'; readonly environment: StudioEnvironment } & SharedMaps);
+  | ({ readonly mode: 'reference'; readonly environment: KeptEnvironment<ReferenceEnvironment> } & SharedMaps)
+  | ({ readonly mode: 'studio'; readonly environment: KeptEnvironment<StudioEnvironment> } & SharedMaps);
 
 export interface EnvironmentMapOptions {
   readonly reference?: ReferenceEnvironmentOptions;
   readonly studio?: StudioEnvironmentOptions;
   /** Keep the equirect for a sky background (default false: the texture is let go once the maps are built). */
   readonly sky?: boolean;
+  /** Keep the environment's cube texture (default false): for reading its levels back (reports, tests). */
+  readonly keepCube?: boolean;
+}
+
+/** The environment with its cube let go once the submitted build is done, unless kept. */
+function keep<E extends { readonly texture: GPUTexture }>(device: GPUDevice, environment: E, keepCube: boolean | undefined): KeptEnvironment<E> {
+  if (keepCube) return environment;
+  releaseAfterSubmittedWork(device, [environment.texture]);
+  return { ...environment, texture: null };
 }
 
 /** Records the build of `mode`'s profile from a decoded equirect (usable at once; the queue orders it). */
@@ -34,11 +50,11 @@ export function buildEnvironmentMaps(device: GPUDevice, image: HdrImage, mode: S
   const brdfLut = brdfLutFor(device);
   if (mode === 'reference') {
     const equirect = createEquirectTexture(device, image);
-    const environment = buildReferenceEnvironment(device, equirect, options.reference);
+    const environment = keep(device, buildReferenceEnvironment(device, equirect, options.reference), options.keepCube);
     if (!options.sky) releaseAfterSubmittedWork(device, [equirect]);
     return { mode, environment, brdfLut, sky: options.sky ? equirect : null };
   }
-  const environment = buildStudioEnvironment(device, image, options.studio);
+  const environment = keep(device, buildStudioEnvironment(device, image, options.studio), options.keepCube);
   // The sky shares the cube's scale, so one 1/scale in the shader undoes both.
   return { mode, environment, brdfLut, sky: options.sky ? createEquirectTexture(device, image, environment.scale) : null };
 }

@@ -26,7 +26,8 @@ export const STUDIO_SHADE_UNIFORM_BYTES = 11 * 16;
 export interface StudioShadeInputs {
   /** base, normal, albedo, surface (GBufferPass order). */
   readonly gbuffer: readonly GPUTextureView[];
-  readonly environment: StudioEnvironment;
+  /** What the pass reads of the environment: its atlas, level count and scale. */
+  readonly environment: Pick<StudioEnvironment, 'atlas' | 'levels' | 'scale'>;
   readonly brdfLut: GPUTexture;
   /** The linear equirect × the environment's scale (studioSkyTexture), needed when the background is the environment. */
   readonly sky?: GPUTextureView;

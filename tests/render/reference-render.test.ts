@@ -37,10 +37,10 @@ beforeAll(async () => {
   ({ device } = await createSafariLikeDevice('reference render'));
   for (const name of ['park', 'studio']) {
     const image = decodeRgbe(new Uint8Array(readFileSync(join(repo, 'public/hdri', `${name}.hdr`))));
-    const m = buildEnvironmentMaps(device, image, 'reference');
-    if (m.mode !== 'reference') throw new Error('reference maps expected');
+    const m = buildEnvironmentMaps(device, image, 'reference', { keepCube: true });
+    if (m.mode !== 'reference' || !m.environment.texture) throw new Error('reference maps with their cube expected');
     const levels: CubeLevel[] = [];
-    for (const l of m.environment.levels) levels.push({ size: l.size, data: await readHalfTextureLevel(device, m.environment.texture, 4, l.level) });
+    for (const l of m.environment.levels) levels.push({ size: l.size, data: await readHalfTextureLevel(device, m.environment.texture!, 4, l.level) });
     maps.set(name, { maps: m, levels });
   }
   lut = await readHalfTextureLevel(device, maps.get('park')!.maps.brdfLut, 2, 0);

@@ -43,7 +43,7 @@ vi.mock('../../src/ibl/environment.ts', async (importOriginal) => {
       let maps = perDevice.get(image);
       if (!maps) {
         // sky kept always, so one build serves every background.
-        maps = actual.buildEnvironmentMaps(device, image, mode, { ...options, sky: true, reference: { baseSize: 64 } });
+        maps = actual.buildEnvironmentMaps(device, image, mode, { ...options, sky: true, keepCube: true, reference: { baseSize: 64 } });
         perDevice.set(image, maps);
         memoised.add(maps);
       }
@@ -346,10 +346,11 @@ describe('render stress: stiff and extreme scenes give no NaN/Inf and alpha in [
 
   it('an environment with a single-texel 1e6 sun (roughness 0 and 1 mixed)', async () => {
     const env = environments.get('sun')!;
-    if (env.maps.mode !== 'reference') throw new Error('reference maps expected');
+    if (env.maps.mode !== 'reference' || !env.maps.environment.texture) throw new Error('reference maps with their cube expected');
+    const cube = env.maps.environment.texture;
     let bad = 0;
     for (const l of env.maps.environment.levels) {
-      const texels = await readHalfTextureLevel(device, env.maps.environment.texture, 4, l.level);
+      const texels = await readHalfTextureLevel(device, cube, 4, l.level);
       for (const v of texels) if (!Number.isFinite(v)) bad++;
     }
     expect(bad, 'non-finite logits in the environment cube').toBe(0);
