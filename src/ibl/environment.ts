@@ -23,11 +23,11 @@ interface SharedMaps {
  * asked for (`keepCube`): the shading never reads the cube, so by default it is let go once the build is done
  * (4.2 MB per studio environment at 256², 1 MB per reference one at 128²).
  */
-export type KeptEnvironment<E extends { readonly texture: GPUTexture }> = Omit<E, 'texture'> & { readonly texture: GPUTexture | null };
+export type CubeOptional<E extends { readonly texture: GPUTexture }> = Omit<E, 'texture'> & { readonly texture: GPUTexture | null };
 
 export type EnvironmentMaps =
-  | ({ readonly mode: 'reference'; readonly environment: KeptEnvironment<ReferenceEnvironment> } & SharedMaps)
-  | ({ readonly mode: 'studio'; readonly environment: KeptEnvironment<StudioEnvironment> } & SharedMaps);
+  | ({ readonly mode: 'reference'; readonly environment: CubeOptional<ReferenceEnvironment> } & SharedMaps)
+  | ({ readonly mode: 'studio'; readonly environment: CubeOptional<StudioEnvironment> } & SharedMaps);
 
 export interface EnvironmentMapOptions {
   readonly reference?: ReferenceEnvironmentOptions;
@@ -39,7 +39,7 @@ export interface EnvironmentMapOptions {
 }
 
 /** The environment with its cube let go once the submitted build is done, unless kept. */
-function keep<E extends { readonly texture: GPUTexture }>(device: GPUDevice, environment: E, keepCube: boolean | undefined): KeptEnvironment<E> {
+function dropCubeUnlessKept<E extends { readonly texture: GPUTexture }>(device: GPUDevice, environment: E, keepCube: boolean | undefined): CubeOptional<E> {
   if (keepCube) return environment;
   releaseAfterSubmittedWork(device, [environment.texture]);
   return { ...environment, texture: null };
@@ -50,11 +50,11 @@ export function buildEnvironmentMaps(device: GPUDevice, image: HdrImage, mode: S
   const brdfLut = brdfLutFor(device);
   if (mode === 'reference') {
     const equirect = createEquirectTexture(device, image);
-    const environment = keep(device, buildReferenceEnvironment(device, equirect, options.reference), options.keepCube);
+    const environment = dropCubeUnlessKept(device, buildReferenceEnvironment(device, equirect, options.reference), options.keepCube);
     if (!options.sky) releaseAfterSubmittedWork(device, [equirect]);
     return { mode, environment, brdfLut, sky: options.sky ? equirect : null };
   }
-  const environment = keep(device, buildStudioEnvironment(device, image, options.studio), options.keepCube);
+  const environment = dropCubeUnlessKept(device, buildStudioEnvironment(device, image, options.studio), options.keepCube);
   // The sky shares the cube's scale, so one 1/scale in the shader undoes both.
   return { mode, environment, brdfLut, sky: options.sky ? createEquirectTexture(device, image, environment.scale) : null };
 }
