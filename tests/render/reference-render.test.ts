@@ -154,6 +154,30 @@ describe('reference mode on the GPU against the float64 CPU reference (128×128)
 });
 
 describe('the compact G-buffer', () => {
+  it('studio shading decodes it as the reference pass does: the chrome sphere within 40 dB of the precise frame, not equal', async () => {
+    const cloud = loadScene('chrome-sphere');
+    const camera = frame(cloud, 'y');
+    const image = decodeRgbe(new Uint8Array(readFileSync(join(repo, 'public/hdri', 'studio.hdr'))));
+    const studio = buildEnvironmentMaps(device, image, 'studio', { studio: { baseSize: 32, samples: 16 } });
+    const { splats } = uploadSortedScene(device, cloud, camera);
+    const output = device.createTexture({ size: [SIZE, SIZE], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+    const frames: Uint8Array[] = [];
+    for (const layout of ['precise', 'compact'] as const) {
+      const renderer = new RelitRenderer(device, splats, studio, 'rgba8unorm', { gbuffer: layout });
+      await withErrorScopes(device, `studio ${layout}`, () => renderer.render({ camera, orientation: { up: 'y', yaw: 0 }, settings: { view: 'shaded', background: BACKGROUND, depthFar: 10 }, orderVersion: 1, output }));
+      frames.push(await readRgba8Texture(device, output));
+      renderer.destroy();
+    }
+    const reference = new Float64Array(SIZE * SIZE * 3);
+    for (let i = 0; i < SIZE * SIZE; i++) for (let k = 0; k < 3; k++) reference[i * 3 + k] = frames[0][i * 4 + k] / 255;
+    const r = psnr(frames[1], reference);
+    console.log(`studio chrome sphere, compact against precise: ${r.psnr.toFixed(1)} dB`);
+    expect(r.psnr).toBeGreaterThanOrEqual(40);
+    expect(r.psnr).toBeLessThan(100); // psnr() caps identical images at 120 dB
+    output.destroy();
+    splats.destroy();
+  }, 300_000);
+
   it('refuses the depth view (it keeps no depth) with render-unsupported, and draws the others', async () => {
     const cloud = loadScene('spheres');
     const camera = frame(cloud, 'y');
