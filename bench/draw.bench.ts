@@ -1,7 +1,8 @@
 // Frame time of the same capture drawn by us and by PlayCanvas's WebGPU gsplat renderer in one headless Chromium
 // (bench/pages/draw.ts): guitar.ply at one size and view, our colour path, our relit path (studio and reference
-// shading, precise and compact G-buffer layouts, the capture's splats as surfels) and PlayCanvas's default (unified) gsplat renderer, alternating frame by
-// frame. Sorting is outside the timed frames for every renderer (ours sorted once; PlayCanvas's worker finished).
+// shading, precise and compact G-buffer layouts, the capture's splats as surfels) and PlayCanvas's default (unified)
+// gsplat renderer, alternating frame by frame. Sorting is outside the timed frames for every renderer (ours sorted
+// once; PlayCanvas's worker finished).
 import { existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { startBrowserSession } from '../tests/browser/harness.ts';
