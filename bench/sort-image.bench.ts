@@ -13,6 +13,7 @@ import { SURFEL_NEAR } from '../src/render/gbuffer-pass.ts';
 import { readRgba8Texture } from '../src/gpu/read-rgba8-texture.ts';
 import type { PinholeCamera } from '../src/render/camera.ts';
 import { fmt, table } from './lib/stats.ts';
+import { rgba8Psnr } from './lib/rgba8-psnr.ts';
 
 export interface OrderSource {
   readonly name: string;
@@ -25,12 +26,6 @@ export interface SortImageRow {
   readonly psnrDb: number[];
 }
 
-function psnr(a: Uint8Array, b: Uint8Array): number {
-  let se = 0;
-  for (let i = 0; i < a.length; i++) if ((i & 3) !== 3) se += ((a[i] - b[i]) / 255) ** 2;
-  const mse = se / ((a.length / 4) * 3);
-  return mse === 0 ? Infinity : 10 * Math.log10(1 / mse);
-}
 
 /** `extra` adds peers: each gets the scene's centres and returns an OrderSource (or null when unavailable). */
 export async function runSortImageBench(guitarPath: string, extra: ((centers: Float32Array) => Promise<OrderSource | null>)[]): Promise<{ markdown: string; json: unknown } | null> {
@@ -85,7 +80,7 @@ export async function runSortImageBench(guitarPath: string, extra: ((centers: Fl
     const rows: SortImageRow[] = sources.map((s) => ({ sort: s.name, psnrDb: [] as number[] }));
     for (const camera of cameras) {
       const reference = await draw(camera, exact);
-      for (let k = 0; k < sources.length; k++) rows[k].psnrDb.push(psnr(await draw(camera, sources[k]), reference));
+      for (let k = 0; k < sources.length; k++) rows[k].psnrDb.push(rgba8Psnr(await draw(camera, sources[k]), reference));
     }
     renderer.destroy();
     output.destroy();

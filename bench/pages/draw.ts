@@ -16,6 +16,7 @@ import type { ShadingMode } from '../../src/ibl/environment.ts';
 import { safariLikeDeviceDescriptor } from '../../src/gpu/safari-like.ts';
 import { readRgba8Texture } from '../../src/gpu/read-rgba8-texture.ts';
 import { surfelsFrom3dgs } from '../lib/surfels-from-3dgs.ts';
+import { rgba8Psnr } from '../lib/rgba8-psnr.ts';
 import { installGpuByteCounter, liveGpuBytes, unknownFormats } from './gpu-bytes.ts';
 
 installGpuByteCounter();
@@ -204,15 +205,7 @@ window.drawBench = {
       pictures.push(await readRgba8Texture(device, output));
       output.destroy();
     }
-    const [a, b] = pictures;
-    let sum = 0;
-    for (let i = 0; i < a.length; i++) {
-      if ((i & 3) === 3) continue;
-      const d = (a[i] - b[i]) / 255;
-      sum += d * d;
-    }
-    const mse = sum / ((a.length / 4) * 3);
-    return mse > 0 ? 10 * Math.log10(1 / mse) : Infinity;
+    return rgba8Psnr(pictures[0], pictures[1]);
   },
 
   show(which) {
