@@ -1,11 +1,15 @@
 
+import { DepthBounds } from './depth-bounds.ts';
+import { WasmDepthSorter } from './wasm-depth-sort.ts';
+
 /**
  * `precise`: 32-bit keys, the float32 bits of the view depth (exact order up to float32 rounding).
+ * `balanced`: 21-bit keys (one bit less for each doubling past 4M splats), depth quantised like `fast`'s; two passes.
  * `fast`: 16-bit keys, depth quantised linearly over the scene's depth range along the view (the narrower of its
  * bounding sphere's and its bounding box's, clipped at the near plane); splats closer in depth than that range / 65535
- * may swap.
+ * may swap. One pass.
  */
-export type SortPrecision = 'precise' | 'fast';
+export type SortPrecision = 'precise' | 'balanced' | 'fast';
 
 export interface DepthSortResult {
   /** Splat indices back to front, visible ones only; a view into `out`. */
@@ -13,6 +17,17 @@ export interface DepthSortResult {
   /** Number of splats in front of the near plane. */
   readonly visible: number;
 }
+
+export interface DepthSorterOptions {
+  /**
+   * Sort `fast` and `balanced` in WebAssembly SIMD (default true). Where it is unavailable, or false, `fast` runs its
+   * JS loop (the same keys, the same order) and `balanced` runs `precise`'s.
+   */
+  readonly wasm?: boolean;
+}
+
+/** Which code sorts a precision on this sorter. */
+export type SortImplementation = 'wasm' | 'js';
 
 /**
  * View-space depth of a centre for a column-major view matrix (gl-matrix, camera looking down −Z):
@@ -23,69 +38,96 @@ export function viewDepth(view: ArrayLike<number>, x: number, y: number, z: numb
   return -(view[2] * x + view[6] * y + view[10] * z + view[14]);
 }
 
+/** The JS precise sort's scratch, made on its first sort. */
+interface PreciseScratch {
+  readonly depth: Float32Array;
+  readonly depthBits: Uint32Array;
+  readonly keysA: Uint32Array;
+  readonly keysB: Uint32Array;
+  readonly indicesB: Uint32Array;
+  readonly histLo: Uint32Array;
+  /** Four interleaved 65536-bucket histograms (see sortPrecise); after the prefix sum, the first quarter holds the offsets. */
+  readonly histHi: Uint32Array;
+}
+
 /**
- * Sorts one scene's splat centres back to front. Owns its scratch memory; reuse one per scene.
+ * Sorts one scene's splat centres back to front. Owns its scratch memory, each mode's made on its first sort; reuse
+ * one per scene.
  *
- * The hot loop is specialised rather than built on RadixSorter: depth, culling, key and histograms happen
+ * The JS hot loops are specialised rather than built on RadixSorter: depth, culling, key and histograms happen
  * in one pass over the centres, then two 16-bit scatter passes (precise) or one (fast). On this project's
  * 2-core CI machine a pass over 1M splats costs ~4–5 ms whatever the digit width (it is bound by memory
  * latency), so the number of passes is what matters. Centres arrive in Morton order, so neighbours have
  * similar depths: that makes the scatters cache-friendly, and is why the precise mode's high histogram is split.
  * (Measured and dropped: three 11/11/10-bit passes for the precise keys, 15–35 % slower in `npm run bench -- sort`.)
+ * `fast` and `balanced` run in WebAssembly SIMD where they can (src/loader/wasm-depth-sort.ts): there the pass over
+ * the centres, which the JS loop spends on per-splat arithmetic, takes half the time.
  */
 export class DepthSorter {
   private readonly centers: Float32Array;
   private readonly count: number;
-  private readonly depth: Float32Array;
-  private readonly depthBits: Uint32Array;
-  private readonly keysA: Uint32Array;
-  private readonly keysB: Uint32Array;
-  /** Fast mode's keys, made on its first sort. */
+  private readonly bounds: DepthBounds;
+  private readonly useWasm: boolean;
+  /** undefined until a fast or balanced sort asks for it; null if WebAssembly is unavailable. */
+  private wasm: WasmDepthSorter | null | undefined;
+  private precise: PreciseScratch | null = null;
+  /** The JS fast mode's keys and histogram, made on its first sort. */
   private keys16: Uint16Array | null = null;
-  private readonly indicesB: Uint32Array;
-  private readonly histLo = new Uint32Array(65536);
-  /** Four interleaved 65536-bucket histograms (see sortPrecise); after the prefix sum, the first quarter holds the offsets. */
-  private readonly histHi = new Uint32Array(4 * 65536);
-  /** Bounding sphere of the centres, about the centre of their box: with the box, the depth range for fast keys without a min/max pass. */
-  private readonly sphere: [number, number, number, number];
-  /** Half extents of the centres' bounding box (padded like the sphere's radius). */
-  private readonly halfBox: [number, number, number];
+  private hist16: Uint32Array | null = null;
 
-  constructor(centers: Float32Array) {
+  constructor(centers: Float32Array, options: DepthSorterOptions = {}) {
     this.centers = centers;
-    const n = Math.floor(centers.length / 3);
-    this.count = n;
-    this.depth = new Float32Array(n);
-    this.depthBits = new Uint32Array(this.depth.buffer);
-    this.keysA = new Uint32Array(n);
-    this.keysB = new Uint32Array(n);
-    this.indicesB = new Uint32Array(n);
-    const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
-    for (let i = 0; i < n * 3; i++) {
-      const a = i % 3, v = centers[i];
-      if (v < min[a]) min[a] = v;
-      if (v > max[a]) max[a] = v;
-    }
-    const c = [0, 1, 2].map((a) => (n > 0 ? (min[a] + max[a]) / 2 : 0));
-    let r2 = 0;
-    for (let i = 0; i < n; i++) {
-      const dx = centers[i * 3] - c[0], dy = centers[i * 3 + 1] - c[1], dz = centers[i * 3 + 2] - c[2];
-      r2 = Math.max(r2, dx * dx + dy * dy + dz * dz);
-    }
-    this.sphere = [c[0], c[1], c[2], Math.sqrt(r2) * (1 + 1e-6) + 1e-12];
-    const half = [0, 1, 2].map((a) => (n > 0 ? ((max[a] - min[a]) / 2) * (1 + 1e-6) + 1e-12 : 0));
-    this.halfBox = [half[0], half[1], half[2]];
+    this.count = Math.floor(centers.length / 3);
+    this.bounds = new DepthBounds(centers);
+    this.useWasm = options.wasm ?? true;
+    if (!this.useWasm) this.wasm = null;
   }
 
   get splatCount(): number {
     return this.count;
   }
 
+  /** What sorts `precision` here: WebAssembly for fast and balanced where it runs, else JS. */
+  implementation(precision: SortPrecision): SortImplementation {
+    return precision !== 'precise' && this.wasmSorter() ? 'wasm' : 'js';
+  }
+
+  /** Key bits of `precision` on this sorter (balanced: 21 up to 4M splats; 32 where it falls back to precise). */
+  keyBits(precision: SortPrecision): number {
+    if (precision === 'fast') return 16;
+    if (precision === 'balanced') return this.wasmSorter()?.balancedKeyBits ?? 32;
+    return 32;
+  }
+
   /**
    * Writes the back-to-front order of splats whose depth exceeds `near` into `out` (length ≥ count).
    */
   sort(view: ArrayLike<number>, precision: SortPrecision, out: Uint32Array, near = 0): DepthSorterResult {
-    return precision === 'precise' ? this.sortPrecise(view, out, near) : this.sortFast(view, out, near);
+    if (precision === 'precise') return this.sortPrecise(view, out, near);
+    const wasm = this.wasmSorter();
+    if (precision === 'fast') return wasm ? wasm.sortFast(view, out, near) : this.sortFast(view, out, near);
+    return wasm ? wasm.sortBalanced(view, out, near) : this.sortPrecise(view, out, near);
+  }
+
+  private wasmSorter(): WasmDepthSorter | null {
+    if (this.wasm === undefined) this.wasm = WasmDepthSorter.create(this.centers, this.bounds);
+    return this.wasm;
+  }
+
+  private preciseScratch(): PreciseScratch {
+    if (this.precise) return this.precise;
+    const n = this.count;
+    const depth = new Float32Array(n);
+    this.precise = {
+      depth,
+      depthBits: new Uint32Array(depth.buffer),
+      keysA: new Uint32Array(n),
+      keysB: new Uint32Array(n),
+      indicesB: new Uint32Array(n),
+      histLo: new Uint32Array(65536),
+      histHi: new Uint32Array(4 * 65536),
+    };
+    return this.precise;
   }
 
   // Splats behind the near plane get the largest key and land in a tail that is cut off, which keeps the
@@ -94,8 +136,7 @@ export class DepthSorter {
   private sortPrecise(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSorterResult {
     const n = this.count, c = this.centers;
     const v2 = view[2], v6 = view[6], v10 = view[10], v14 = view[14];
-    const depth = this.depth, bits = this.depthBits, keys = this.keysA;
-    const lo = this.histLo, hi = this.histHi;
+    const { depth, depthBits: bits, keysA: keys, histLo: lo, histHi: hi, keysB, indicesB: idxB } = this.preciseScratch();
     lo.fill(0);
     hi.fill(0);
     let culled = 0;
@@ -117,7 +158,6 @@ export class DepthSorter {
     }
     prefixSum(lo);
     prefixSumInterleaved(hi);
-    const keysB = this.keysB, idxB = this.indicesB;
     for (let i = 0; i < n; i++) {
       const k = keys[i];
       const dst = lo[k & 0xffff]++;
@@ -131,18 +171,11 @@ export class DepthSorter {
   private sortFast(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSorterResult {
     const n = this.count, c = this.centers;
     const v2 = view[2], v6 = view[6], v10 = view[10], v14 = view[14];
-    // Depth range of the centres: the narrower of their bounding sphere's (the view matrix is rigid, so its radius is
-    // preserved) and their box's, whose half depth is Σ |view axis_a|·half extent_a. For a long or flat object seen
-    // across its short side the box's is many times narrower, and every key step with it.
-    const [sx, sy, sz, r] = this.sphere;
-    const [hx, hy, hz] = this.halfBox;
-    const dCenter = -(v2 * sx + v6 * sy + v10 * sz + v14);
-    const halfDepth = Math.min(r, Math.abs(v2) * hx + Math.abs(v6) * hy + Math.abs(v10) * hz);
-    const dMin = Math.max(near, dCenter - halfDepth), dMax = dCenter + halfDepth;
+    const { min: dMin, max: dMax } = this.bounds.range(view, near);
     const scale = dMax > dMin ? FAST_LEVELS / (dMax - dMin) : 0;
     // 16-bit keys and one 256 KiB histogram: at 100k splats, 32-bit keys and four interleaved histograms (1 MiB
     // to clear and fold) cost 2.5× this (`npm run bench -- sort`); at 1M and more the passes dominate either way.
-    const keys = (this.keys16 ??= new Uint16Array(n)), hist = this.histLo;
+    const keys = (this.keys16 ??= new Uint16Array(n)), hist = (this.hist16 ??= new Uint32Array(65536));
     hist.fill(0);
     let culled = 0;
     for (let i = 0, j = 0; i < n; i++, j += 3) {
