@@ -1,5 +1,5 @@
 import { RelightError, isRelightError } from '../errors.ts';
-import { DepthSorter } from './depth-sort.ts';
+import { DepthSorter, type SortImplementation } from './depth-sort.ts';
 import { chunksOf, fetchSource, runLoadPipeline, type ByteSource } from './load-pipeline.ts';
 import type { FromWorker, LoadedScene, ToWorker } from './messages.ts';
 
@@ -93,10 +93,12 @@ export class LoaderWorkerCore {
     const scene = this.scene;
     const t0 = performance.now();
     let visible = 0;
+    let implementation: SortImplementation = 'js';
     // A sort for a scene that has since been replaced still returns its buffer, so none is lost.
     if (scene && scene.requestId === requestId && indices.byteLength >= scene.sorter.splatCount * 4) {
       visible = scene.sorter.sort(message.view, message.precision, new Uint32Array(indices), message.near).visible;
+      implementation = scene.sorter.implementation(message.precision);
     }
-    this.post({ type: 'sorted', requestId, version, indices, visible, milliseconds: performance.now() - t0 }, [indices]);
+    this.post({ type: 'sorted', requestId, version, indices, visible, milliseconds: performance.now() - t0, implementation }, [indices]);
   }
 }

@@ -1,5 +1,5 @@
 import type { RelightErrorCode } from '../errors.ts';
-import type { SortPrecision } from './depth-sort.ts';
+import type { SortImplementation, SortPrecision } from './depth-sort.ts';
 import type { SplatKind } from './splat-kind.ts';
 import type { DroppedCounts } from './splat-cloud.ts';
 import type { Vec3Tuple } from './packed-splats.ts';
@@ -63,6 +63,8 @@ export type FromWorker =
       readonly indices: ArrayBuffer;
       readonly visible: number;
       readonly milliseconds: number;
+      /** Which code sorted: WebAssembly, or JS where it is unavailable (a page's CSP) or the mode is precise. */
+      readonly implementation: SortImplementation;
     };
 
 export interface LoadTimings {

@@ -1,5 +1,5 @@
 import { RelightError } from '../errors.ts';
-import type { SortPrecision } from './depth-sort.ts';
+import type { SortImplementation, SortPrecision } from './depth-sort.ts';
 import type { FromWorker, LoadOptions, LoadSource, LoadTimings, LoadedScene, ToWorker } from './messages.ts';
 
 /** The part of a Worker the loader uses; a worker_threads adapter or an in-process fake fits too. */
@@ -80,6 +80,7 @@ export interface SortResult {
   readonly visible: number;
   readonly version: number;
   readonly milliseconds: number;
+  readonly implementation: SortImplementation;
 }
 
 interface PendingLoad {
@@ -177,7 +178,7 @@ export class SplatLoader {
       case 'sorted': {
         const waiter = this.sortWaiters.get(message.version);
         this.sortWaiters.delete(message.version);
-        waiter?.({ indices: new Uint32Array(message.indices), visible: message.visible, version: message.version, milliseconds: message.milliseconds });
+        waiter?.({ indices: new Uint32Array(message.indices), visible: message.visible, version: message.version, milliseconds: message.milliseconds, implementation: message.implementation });
         return;
       }
     }

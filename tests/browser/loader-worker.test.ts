@@ -75,15 +75,21 @@ describe('loader worker in Chromium', () => {
     expect(r.gpuOrderMatches).toBe(true);
     expect(r.gpuErrors).toEqual([]);
 
-    const fast = await opened.page.evaluate(() => window.loaderWorkerTest!.sortAndUpload('fast'));
-    expect(fast.isPermutation).toBe(true);
-    expect(fast.inversions).toBe(0);
-    expect(fast.gpuOrderMatches).toBe(true);
+    expect(r.implementation).toBe('js');
+    // fast and balanced run in WebAssembly SIMD inside the browser's worker (the page's CSP allows it).
+    for (const precision of ['fast', 'balanced'] as const) {
+      const other = await opened.page.evaluate((p) => window.loaderWorkerTest!.sortAndUpload(p), precision);
+      expect(other.implementation, precision).toBe('wasm');
+      expect(other.visible, precision).toBe(expectedCount);
+      expect(other.isPermutation, precision).toBe(true);
+      expect(other.inversions, precision).toBe(0);
+      expect(other.gpuOrderMatches, precision).toBe(true);
+    }
     expect(opened.errors).toEqual([]);
   });
 
   it('draws the point preview of the sorted scene', async () => {
-    // Re-upload the precise order (the fast one is on the GPU now).
+    // Re-upload the precise order (the balanced one is on the GPU now).
     await opened.page.evaluate(() => window.loaderWorkerTest!.sortAndUpload('precise'));
     const r = await opened.page.evaluate(() => window.loaderWorkerTest!.renderPreview());
     expect(r.visible).toBe(expectedCount);

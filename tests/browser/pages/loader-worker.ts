@@ -42,6 +42,8 @@ export interface SortReport {
   firstDepth: number;
   lastDepth: number;
   sortMs: number;
+  /** Which code sorted in the worker (a direct SplatLoader.sort for the same view). */
+  implementation: string;
   /** The GPU order buffer read back equals the sorted indices. */
   gpuOrderMatches: boolean;
   gpuOrderMismatches: number;
@@ -213,6 +215,7 @@ const api: LoaderWorkerTestApi = {
     });
     const sortMs = performance.now() - t0;
     const indices = order.indices.slice(0, order.visible);
+    const { implementation } = await loader.sort(result.sceneId, view, precision, 0, new Uint32Array(scene.count));
 
     const seen = new Uint8Array(scene.count);
     let isPermutation = indices.length === scene.count;
@@ -232,11 +235,11 @@ const api: LoaderWorkerTestApi = {
     const depthOf = (i: number): number => viewDepth(view, pos[i * 3]!, pos[i * 3 + 1]!, pos[i * 3 + 2]!);
     let previous = depthOf(indices[0]!);
     let fastTolerance = 0;
-    if (precision === 'fast') {
-      // 16-bit keys over (at most) the depth range of the scene's bounding sphere, whose diameter is at
-      // most the bounding box diagonal: splats closer than one key step may come in either order.
+    if (precision !== 'precise') {
+      // 16-bit (fast) or 21-bit (balanced) keys over (at most) the depth range of the scene's bounding sphere, whose
+      // diameter is at most the bounding box diagonal: splats closer than one key step may come in either order.
       const { min, max } = scene.bounds;
-      fastTolerance = Math.hypot(max[0] - min[0], max[1] - min[1], max[2] - min[2]) / 65535;
+      fastTolerance = Math.hypot(max[0] - min[0], max[1] - min[1], max[2] - min[2]) / (precision === 'fast' ? 65535 : 2 ** 21 - 1);
     }
     for (let k = 1; k < indices.length; k++) {
       const d = depthOf(indices[k]!);
@@ -262,6 +265,7 @@ const api: LoaderWorkerTestApi = {
       firstDepth: depthOf(indices[0]!),
       lastDepth: depthOf(indices[indices.length - 1]!),
       sortMs,
+      implementation,
       gpuOrderMatches: gpuOrderMismatches === 0 && gpuOrder.length >= indices.length,
       gpuOrderMismatches,
       gpuErrors: [...errors],
