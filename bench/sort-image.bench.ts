@@ -1,12 +1,12 @@
 // The image difference that sort-order errors cause, on a real capture: guitar.ply drawn by the colour path on the
-// GPU with the draw order of each sort (ours precise and fast, the PlayCanvas peer) against the same frame drawn
+// GPU with the draw order of each sort (ours in each mode, the peers) against the same frame drawn
 // with an exact float64 depth order; PSNR per view (identical frames give ∞).
 import { readFileSync, existsSync } from 'node:fs';
 import { mat4 } from 'gl-matrix';
 import { createSafariLikeDevice, describeGpu } from '../src/gpu/dawn-node.ts';
 import { parsePly } from '../src/loader/ply-parser.ts';
 import { packSplats } from '../src/loader/splat-packing.ts';
-import { DepthSorter, viewDepth } from '../src/loader/depth-sort.ts';
+import { DepthSorter, viewDepth, type SortPrecision } from '../src/loader/depth-sort.ts';
 import { SplatBuffers } from '../src/render/splat-buffers.ts';
 import { ColorRenderer } from '../src/render/color-renderer.ts';
 import { SURFEL_NEAR } from '../src/render/gbuffer-pass.ts';
@@ -57,7 +57,7 @@ export async function runSortImageBench(guitarPath: string, extra: ((centers: Fl
         return { indices: Uint32Array.from(idx), visible: idx.length };
       },
     };
-    const ours = (precision: 'precise' | 'fast'): OrderSource => ({
+    const ours = (precision: SortPrecision): OrderSource => ({
       name: `ours ${precision}`,
       order: (view) => {
         const out = new Uint32Array(n);
@@ -65,7 +65,7 @@ export async function runSortImageBench(guitarPath: string, extra: ((centers: Fl
         return { indices: out, visible };
       },
     });
-    const sources = [ours('precise'), ours('fast'), ...(await Promise.all(extra.map((make) => make(centers)))).filter((s): s is OrderSource => s !== null)];
+    const sources = [ours('precise'), ours('balanced'), ours('fast'), ...(await Promise.all(extra.map((make) => make(centers)))).filter((s): s is OrderSource => s !== null)];
     const splats = new SplatBuffers(device, { kind: packed.kind, count: n, shDegree: packed.shDegree, quantization: packed.quantization, records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null });
     const renderer = new ColorRenderer(device, splats, 'rgba8unorm');
     const output = device.createTexture({ size: [SIZE, SIZE], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });

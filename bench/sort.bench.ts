@@ -42,6 +42,9 @@ function objectCenters(n: number, seed: number): Float32Array {
 interface SortRow {
   splats: number;
   precision: SortPrecision;
+  /** wasm or js: which code sorted this precision. */
+  implementation: string;
+  keyBits: number;
   ms: Sample;
   orderError: number;
 }
@@ -176,6 +179,7 @@ interface PeerSortRow {
   peer: string;
   ms: Sample;
   oursPreciseMs: Sample;
+  oursBalancedMs: Sample;
   oursFastMs: Sample;
   orderError: number;
 }
@@ -192,7 +196,7 @@ export async function runSortBench(options: SortBenchOptions) {
       const angle = (i / (options.runs + 1)) * Math.PI * 2;
       return mat4.lookAt(new Float32Array(16), [4 * Math.cos(angle), 1.5, 4 * Math.sin(angle)], [0, 0, 0], [0, 1, 0]) as Float32Array;
     });
-    for (const precision of ['precise', 'fast'] as const) {
+    for (const precision of ['precise', 'balanced', 'fast'] as const) {
       const times: number[] = [];
       views.forEach((view, i) => {
         const t0 = performance.now();
@@ -202,13 +206,13 @@ export async function runSortBench(options: SortBenchOptions) {
       });
       // Order error for one view, against the exact float64 order.
       const { indices } = sorter.sort(views[1], precision, out);
-      rows.push({ splats: n, precision, ms: summarize(times), orderError: orderErrorFraction(centers, views[1], indices) });
+      rows.push({ splats: n, precision, implementation: sorter.implementation(precision), keyBits: sorter.keyBits(precision), ms: summarize(times), orderError: orderErrorFraction(centers, views[1], indices) });
     }
     for (const make of [playcanvasSorter, gaussianSplats3dSorter, sparkPeerSorter]) {
       const peer = await make(centers);
       if (!peer) continue;
-      // Alternate ours (precise and fast) and the peer view by view, so all see the same machine.
-      const oursTimes: number[] = [], fastTimes: number[] = [], peerTimes: number[] = [];
+      // Alternate ours (every mode) and the peer view by view, so all see the same machine.
+      const oursTimes: number[] = [], balancedTimes: number[] = [], fastTimes: number[] = [], peerTimes: number[] = [];
       let peerOrder = new Uint32Array(0);
       for (const [i, view] of views.entries()) {
         peer.prepare?.(view);
@@ -219,14 +223,17 @@ export async function runSortBench(options: SortBenchOptions) {
         const t2 = performance.now();
         sorter.sort(view, 'fast', out);
         const t3 = performance.now();
+        sorter.sort(view, 'balanced', out);
+        const t4 = performance.now();
         if (i > 0) {
           oursTimes.push(t1 - t0);
           peerTimes.push(t2 - t1);
           fastTimes.push(t3 - t2);
+          balancedTimes.push(t4 - t3);
         }
         if (i === 1) peerOrder = peer.backToFront ? order.slice() : order.slice().reverse();
       }
-      peerRows.push({ splats: n, peer: peer.name, ms: summarize(peerTimes), oursPreciseMs: summarize(oursTimes), oursFastMs: summarize(fastTimes), orderError: orderErrorFraction(centers, views[1], peerOrder) });
+      peerRows.push({ splats: n, peer: peer.name, ms: summarize(peerTimes), oursPreciseMs: summarize(oursTimes), oursBalancedMs: summarize(balancedTimes), oursFastMs: summarize(fastTimes), orderError: orderErrorFraction(centers, views[1], peerOrder) });
     }
   }
   const image = await runSortImageBench(options.guitarPath, [peerOrder(playcanvasSorter), peerOrder(gaussianSplats3dSorter), peerOrder(sparkPeerSorter)]);
@@ -234,8 +241,8 @@ export async function runSortBench(options: SortBenchOptions) {
     `### Depth sort: time against order error (one core, ${options.runs} views, median (min–max))`,
     '',
     table(
-      ['splats', 'mode', 'key bits', 'sort ms', 'Msplats/s', 'order error (pairs out of order)'],
-      rows.map((r) => [r.splats.toLocaleString('en'), r.precision, r.precision === 'precise' ? 32 : 16, spread(r.ms, 2), fmt(r.splats / 1e3 / r.ms.median, 1), r.orderError.toExponential(2)]),
+      ['splats', 'mode', 'code', 'key bits', 'sort ms', 'Msplats/s', 'order error (pairs out of order)'],
+      rows.map((r) => [r.splats.toLocaleString('en'), r.precision, r.implementation, r.keyBits, spread(r.ms, 2), fmt(r.splats / 1e3 / r.ms.median, 1), r.orderError.toExponential(2)]),
     ),
     '',
     'Floors measured in the same run (no sort can beat one pass over the centres; a radix pass costs up to one random scatter):',
@@ -244,17 +251,18 @@ export async function runSortBench(options: SortBenchOptions) {
     '',
     'Order error is the fraction of all splat pairs drawn in the wrong order against an exact float64 depth sort. ' +
       'Each sort is one pass over the centres (depth, near-plane cull, key, histograms) plus LSD radix scatters: ' +
-      'two 16-bit passes for 32-bit keys, one for 16-bit keys.',
+      'two 16-bit passes for precise\'s 32-bit keys, an 11-bit and a 10-bit one for balanced\'s 21-bit keys, one for fast\'s 16-bit keys.',
     ...(peerRows.length
       ? [
         '',
         '### Against the peers (same centres and views, alternating view by view; median (min–max))',
         '',
         table(
-          ['splats', 'peer', 'peer ms', 'peer order error', 'ours fast ms (same loop)', 'peer ÷ ours fast', 'ours precise ms (same loop)', 'peer ÷ ours precise'],
+          ['splats', 'peer', 'peer ms', 'peer order error', 'ours fast ms (same loop)', 'peer ÷ ours fast', 'ours balanced ms', 'peer ÷ ours balanced', 'ours precise ms', 'peer ÷ ours precise'],
           peerRows.map((r) => [
             r.splats.toLocaleString('en'), r.peer, spread(r.ms, 2), r.orderError.toExponential(2),
-            spread(r.oursFastMs, 2), fmt(r.ms.median / r.oursFastMs.median, 2), spread(r.oursPreciseMs, 2), fmt(r.ms.median / r.oursPreciseMs.median, 2),
+            spread(r.oursFastMs, 2), fmt(r.ms.median / r.oursFastMs.median, 2), spread(r.oursBalancedMs, 2), fmt(r.ms.median / r.oursBalancedMs.median, 2),
+            spread(r.oursPreciseMs, 2), fmt(r.ms.median / r.oursPreciseMs.median, 2),
           ]),
         ),
       ]
