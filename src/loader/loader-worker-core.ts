@@ -1,5 +1,6 @@
 import { RelightError, isRelightError } from '../errors.ts';
 import { DepthSorter, type SortImplementation } from './depth-sort.ts';
+import { baseColorBound } from './base-color-bound.ts';
 import { chunksOf, fetchSource, runLoadPipeline, type ByteSource } from './load-pipeline.ts';
 import type { FromWorker, LoadedScene, ToWorker } from './messages.ts';
 
@@ -71,6 +72,7 @@ export class LoaderWorkerCore {
         bounds: packed.bounds,
         dropped: packed.dropped,
         saturatedLogits: packed.saturatedLogits,
+        baseBound: packed.kind === 'ref-gaussian' ? baseColorBound(packed) : null,
         records,
         shRest,
         sourceBytes: result.sourceBytes,

@@ -45,6 +45,11 @@ export interface LoadedScene {
   readonly bounds: { readonly min: Vec3Tuple; readonly max: Vec3Tuple };
   readonly dropped: DroppedCounts;
   readonly saturatedLogits: number;
+  /**
+   * Ref-Gaussian scenes: an upper bound per channel on any splat's base colour from any direction
+   * (src/loader/base-color-bound.ts), which decides whether the compact G-buffer holds the scene; null otherwise.
+   */
+  readonly baseBound: Vec3Tuple | null;
   /** Packed records, splat-layout.ts. */
   readonly records: ArrayBuffer;
   /** f16 higher-order SH, or null at degree 0. */
