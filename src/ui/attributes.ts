@@ -1,7 +1,7 @@
 import { RelightError } from '../errors.ts';
 import { DEBUG_VIEWS, type Background, type DebugView } from '../render/shade-pass.ts';
 import { TONE_MAPS, type ToneMap } from '../render/tonemap.ts';
-import { GBUFFER_LAYOUTS, type GBufferLayout } from '../render/gbuffer-pass.ts';
+import { GBUFFER_LAYOUT_CHOICES, type GBufferLayoutChoice } from '../render/gbuffer-choice.ts';
 import type { UpAxis } from '../loader/up-axis.ts';
 import type { ShadingMode } from '../ibl/environment.ts';
 
@@ -55,9 +55,9 @@ export function parseNumber(name: string, value: string, min: number, max: numbe
   return n;
 }
 
-export function parseGBufferLayout(value: string): GBufferLayout {
-  if ((GBUFFER_LAYOUTS as readonly string[]).includes(value)) return value as GBufferLayout;
-  return bad('gbuffer', value, GBUFFER_LAYOUTS.join(' or '));
+export function parseGBufferLayout(value: string): GBufferLayoutChoice {
+  if ((GBUFFER_LAYOUT_CHOICES as readonly string[]).includes(value)) return value as GBufferLayoutChoice;
+  return bad('gbuffer', value, GBUFFER_LAYOUT_CHOICES.join(' or '));
 }
 
 export function parseLoading(value: string): 'eager' | 'lazy' | 'auto' {

@@ -3,7 +3,8 @@ import { SplatLoader, startLoaderWorker, type LoadResult } from '../loader/splat
 import { SortScheduler } from '../loader/sort-scheduler.ts';
 import type { UpAxis } from '../loader/up-axis.ts';
 import { cameraMatrices, type PinholeCamera } from '../render/camera.ts';
-import { SURFEL_NEAR, type GBufferLayout } from '../render/gbuffer-pass.ts';
+import { SURFEL_NEAR } from '../render/gbuffer-pass.ts';
+import type { GBufferLayoutChoice } from '../render/gbuffer-choice.ts';
 import type { Background, DebugView } from '../render/shade-pass.ts';
 import { checkMaterialOverride, type MaterialOverride } from '../render/shade-uniform.ts';
 import type { ToneMap } from '../render/tonemap.ts';
@@ -26,8 +27,8 @@ import { parseBackground, parseDebugView, parseGBufferLayout, parseLoading, pars
  * `<relight-viewer>`: a Ref-Gaussian (relit) or 3DGS/2DGS (captured colour) splat scene on a product page, in the
  * manner of `<model-viewer>`. Attributes: src, environment-image (URL or bundled name), environment-rotation (deg),
  * exposure (linear, 1 = as captured), tone-mapping (neutral | aces), background (environment | colour |
- * transparent), mode (studio | reference), debug-view, gbuffer (precise | compact: 24 or 16 B per pixel, see
- * src/render/gbuffer-pass.ts), up-axis (auto | y | -y | z), camera-orbit, camera-target,
+ * transparent), mode (studio | reference), debug-view, gbuffer (auto | precise | compact: 24 or 16 B per pixel, see
+ * src/render/gbuffer-pass.ts; auto, the default, is compact where the scene and view allow: gbuffer-choice.ts), up-axis (auto | y | -y | z), camera-orbit, camera-target,
  * field-of-view, min-camera-orbit, max-camera-orbit, camera-controls, auto-rotate, loading (eager | lazy | auto),
  * poster, alt. Events: load, progress ({ loadedBytes, totalBytes }), environment-change, camera-change, error
  * ({ code, message }). The page never sees an uncaught error: every failure lands in `error` and the element's
@@ -411,7 +412,7 @@ export class RelightViewerElement extends HTMLElement {
     const exposure = attr('exposure') !== null ? parseNumber('exposure', attr('exposure')!, 0, 1e6) : 1;
     const yawDeg = attr('environment-rotation') !== null ? parseNumber('environment-rotation', attr('environment-rotation')!, -1e6, 1e6) : 0;
     const up: UpAxis | 'auto' = attr('up-axis') !== null ? parseUpAxis(attr('up-axis')!) : 'auto';
-    const gbuffer: GBufferLayout = attr('gbuffer') !== null ? parseGBufferLayout(attr('gbuffer')!) : 'precise';
+    const gbuffer: GBufferLayoutChoice = attr('gbuffer') !== null ? parseGBufferLayout(attr('gbuffer')!) : 'auto';
     return { mode, background, view, toneMap, exposureEv: exposure > 0 ? Math.log2(exposure) : -30, yawDeg, up, gbuffer };
   }
 

@@ -3,6 +3,8 @@ import type { DrawOrder } from '../loader/sort-scheduler.ts';
 import { SplatBuffers } from '../render/splat-buffers.ts';
 import { RelitRenderer } from '../render/relit-renderer.ts';
 import type { GBufferLayout } from '../render/gbuffer-pass.ts';
+import { resolveGBufferLayout, type GBufferLayoutChoice } from '../render/gbuffer-choice.ts';
+import type { DebugView } from '../render/shade-pass.ts';
 import type { EnvironmentMaps } from '../ibl/environment.ts';
 import { ColorRenderer } from '../render/color-renderer.ts';
 import type { RenderInputs, SplatRenderer } from '../render/splat-renderer.ts';
@@ -21,15 +23,22 @@ export class SceneView {
   private readonly splats: SplatBuffers;
   private renderer: SplatRenderer | null = null;
   private orderVersion = 0;
+  private gbufferChoice: GBufferLayoutChoice;
+  /** The layout the relit renderer has (or will be made with): the choice resolved for the last view drawn. */
   private gbuffer: GBufferLayout;
+  private view: DebugView = 'shaded';
   private maps: EnvironmentMaps | null = null;
 
-  /** `gbuffer`: the relit G-buffer's layout (src/render/gbuffer-pass.ts); colour scenes have none to choose. */
-  constructor(device: GPUDevice, scene: LoadedScene, format: GPUTextureFormat, gbuffer: GBufferLayout = 'precise') {
+  /**
+   * `gbuffer`: the relit G-buffer's layout (src/render/gbuffer-pass.ts), or `auto` (src/render/gbuffer-choice.ts:
+   * compact where the scene and the view allow); colour scenes have none to choose.
+   */
+  constructor(device: GPUDevice, scene: LoadedScene, format: GPUTextureFormat, gbuffer: GBufferLayoutChoice = 'precise') {
     this.device = device;
     this.scene = scene;
     this.format = format;
-    this.gbuffer = gbuffer;
+    this.gbufferChoice = gbuffer;
+    this.gbuffer = resolveGBufferLayout(gbuffer, this.view, scene.baseBound);
     this.relit = scene.kind === 'ref-gaussian';
     this.splats = new SplatBuffers(device, scene);
     if (!this.relit) this.renderer = new ColorRenderer(device, this.splats, format);
@@ -54,8 +63,18 @@ export class SceneView {
     }
   }
 
-  /** A relit scene's renderer is made again with the new layout (its next frame draws everything). */
-  setGBufferLayout(layout: GBufferLayout): void {
+  /** The relit G-buffer's layout now (null for a colour scene). */
+  get gbufferLayout(): GBufferLayout | null {
+    return this.relit ? this.gbuffer : null;
+  }
+
+  /** A relit scene's renderer is made again if the layout this resolves to differs (its next frame draws everything). */
+  setGBufferLayout(choice: GBufferLayoutChoice): void {
+    this.gbufferChoice = choice;
+    this.useLayout(resolveGBufferLayout(choice, this.view, this.scene.baseBound));
+  }
+
+  private useLayout(layout: GBufferLayout): void {
     if (layout === this.gbuffer) return;
     this.gbuffer = layout;
     if (this.renderer instanceof RelitRenderer && this.maps) {
@@ -76,6 +95,10 @@ export class SceneView {
   /** Draws if anything changed; returns whether work was submitted (false when not ready). */
   render(inputs: Omit<RenderInputs, 'orderVersion'>): boolean {
     if (!this.ready) return false;
+    if (this.relit && inputs.settings.view !== this.view) {
+      this.view = inputs.settings.view;
+      this.useLayout(resolveGBufferLayout(this.gbufferChoice, this.view, this.scene.baseBound));
+    }
     return this.renderer!.render({ ...inputs, orderVersion: this.orderVersion });
   }
 

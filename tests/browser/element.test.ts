@@ -140,23 +140,31 @@ describe('<relight-viewer> on the demo product page', () => {
     await opened.page.close();
   }, 300_000);
 
-  it('gbuffer="compact" redraws the scene with the 16 B/pixel G-buffer, close to the precise one; bad values and its missing depth view report their codes', async () => {
+  it('gbuffer: auto (the default) draws the compact 16 B/pixel G-buffer where the scene fits it, precise for the depth view; bad values and compact\'s missing depth view report their codes', async () => {
     const opened = await productPage(REFERENCE);
-    const precise = await shot(opened);
+    const auto = await shot(opened);
+    const precise = await setAndDraw(opened, { gbuffer: 'precise' });
     const compact = await setAndDraw(opened, { gbuffer: 'compact' });
     const alpha = await setAndDraw(opened, { 'debug-view': 'alpha' });
     const onObject = (i: number) => alpha.data[i * alpha.channels] > 250;
     const object = meanDiff(precise, compact, onObject), whole = meanDiff(precise, compact);
     console.log(`precise → compact G-buffer: chrome sphere Δ ${object.toFixed(2)}, whole frame Δ ${whole.toFixed(2)} (8-bit means)`);
+    // The product page's base colours are bounded well inside the compact range, so auto is compact, pixel for pixel.
+    expect(meanDiff(auto, compact)).toBe(0);
     // 10-bit normals move a mirror's reflections a little (reference-render.test.ts: 55.6 → 45.1 dB against float64);
     // a wrong decode (the normal's 2·x − α, the base range) moves them by tens of levels.
     expect(object).toBeGreaterThan(0);
     expect(object).toBeLessThan(2);
+    // auto draws the depth view with the precise layout: the same image as asking for precise.
+    const depthPrecise = await setAndDraw(opened, { gbuffer: 'precise', 'debug-view': 'depth' });
+    const depthAuto = await setAndDraw(opened, { gbuffer: 'auto' });
+    expect(meanDiff(depthPrecise, depthAuto)).toBe(0);
+    expect(meanDiff(depthAuto, alpha)).toBeGreaterThan(1);
     const codes = await opened.page.evaluate(async () => {
       const v = document.getElementById('viewer') as unknown as HTMLElement & { renderFrame(): Promise<void> };
       const wait = () => new Promise<string>((resolve) => v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), { once: true }));
       const depth = wait();
-      v.setAttribute('debug-view', 'depth');
+      v.setAttribute('gbuffer', 'compact');
       void v.renderFrame().catch(() => undefined);
       const a = await depth;
       const bad = wait();
@@ -449,7 +457,9 @@ describe('<relight-viewer> on the demo product page', () => {
   }, 600_000);
 
   it.each([
-    ['element-reference-spheres', { mode: 'reference', src: 'scenes/spheres.ply', 'environment-image': 'park', background: 'white', 'camera-orbit': '0deg 80deg 60%' }],
+    // Pinned to the precise G-buffer: at the mirror's grazing edge compact's 10-bit normal moves 7 of 129,600 pixels by
+    // up to ΔE 25.6, past the golden's worst-pixel bound; the product golden below checks the default (auto: compact).
+    ['element-reference-spheres', { gbuffer: 'precise', mode: 'reference', src: 'scenes/spheres.ply', 'environment-image': 'park', background: 'white', 'camera-orbit': '0deg 80deg 60%' }],
     ['element-studio-product-sky', { mode: 'studio', src: 'scenes/product.ply', 'environment-image': 'sunset', background: 'environment', 'camera-orbit': '30deg 70deg 105%' }],
   ] as const)('%s matches its golden', async (name, attributes) => {
     const opened = await productPage(attributes, { width: 480, height: 270 });
