@@ -67,7 +67,6 @@ export class DepthSorter {
   private readonly centers: Float32Array;
   private readonly count: number;
   private readonly bounds: DepthBounds;
-  private readonly useWasm: boolean;
   /** undefined until a fast or balanced sort asks for it; null if WebAssembly is unavailable. */
   private wasm: WasmDepthSorter | null | undefined;
   private precise: PreciseScratch | null = null;
@@ -79,8 +78,7 @@ export class DepthSorter {
     this.centers = centers;
     this.count = Math.floor(centers.length / 3);
     this.bounds = new DepthBounds(centers);
-    this.useWasm = options.wasm ?? true;
-    if (!this.useWasm) this.wasm = null;
+    if (options.wasm === false) this.wasm = null;
   }
 
   get splatCount(): number {
