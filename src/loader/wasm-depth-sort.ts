@@ -48,7 +48,6 @@ function depthSortModule(): WebAssembly.Module | null {
 export class WasmDepthSorter {
   private readonly exports: DepthSortExports;
   private readonly bounds: DepthBounds;
-  private readonly count: number;
   private readonly nPad: number;
   /** Bits of a splat index in the balanced sort's packed words, and the high digit's width that leaves. */
   private readonly idxBits: number;
@@ -74,7 +73,6 @@ export class WasmDepthSorter {
     this.bounds = bounds;
     const n = Math.floor(centers.length / 3);
     const nPad = Math.ceil(n / 4) * 4;
-    this.count = n;
     this.nPad = nPad;
     this.idxBits = Math.max(1, Math.ceil(Math.log2(Math.max(nPad, 1))));
     this.highBits = Math.min(BALANCED_HIGH_BITS, 32 - this.idxBits);
@@ -139,10 +137,6 @@ export class WasmDepthSorter {
   private result(out: Uint32Array, visible: number): DepthSortResult {
     out.set(this.outView.subarray(0, visible));
     return { indices: out.subarray(0, visible), visible };
-  }
-
-  get splatCount(): number {
-    return this.count;
   }
 }
 
