@@ -6,6 +6,7 @@ import { mortonReorder } from '../src/loader/morton-reorder.ts';
 import { guessUpAxis } from '../src/loader/up-axis.ts';
 import { streamingPackSink } from '../src/loader/streaming-pack.ts';
 import { bytesPerSplat } from '../src/loader/splat-layout.ts';
+import { baseColorBound } from '../src/loader/base-color-bound.ts';
 import type { SplatKind } from '../src/loader/splat-kind.ts';
 import type { SplatCloud } from '../src/loader/splat-cloud.ts';
 import { syntheticPly } from './lib/synthetic-ply.ts';
@@ -38,6 +39,8 @@ interface ThroughputRow {
   /** Parse and pack in one pass, as the loader worker runs them (StreamingPackSink), same chunks. */
   streamedMs: Sample;
   reorderMs: Sample;
+  /** Ref-Gaussian only: the worker's base-colour bound for the G-buffer choice (src/loader/base-color-bound.ts). */
+  baseBoundMs: Sample | null;
   totalMs: Sample;
   parsePackMBps: number;
   /** One copy of the file's bytes (read + write), the same run: the memory-bandwidth floor no parser can beat. */
@@ -48,7 +51,7 @@ interface ThroughputRow {
 }
 
 function measure(scene: string, bytes: Uint8Array, runs: number): ThroughputRow {
-  const parse: number[] = [], upAxis: number[] = [], pack: number[] = [], streamed: number[] = [], reorder: number[] = [], total: number[] = [];
+  const parse: number[] = [], upAxis: number[] = [], pack: number[] = [], streamed: number[] = [], reorder: number[] = [], total: number[] = [], bound: number[] = [];
   let cloud: SplatCloud | null = null;
   let gpuBytes = 0;
   for (let r = 0; r < runs + 1; r++) {
@@ -65,7 +68,10 @@ function measure(scene: string, bytes: Uint8Array, runs: number): ThroughputRow 
     const t4 = performance.now();
     parseChunked(bytes, streamingPackSink());
     const t5 = performance.now();
+    if (reordered.kind === 'ref-gaussian') baseColorBound(reordered);
+    const t6 = performance.now();
     if (r === 0) continue; // warm-up
+    bound.push(t6 - t5);
     parse.push(tParsed - t0); upAxis.push(t1 - tParsed); pack.push(t2 - t1); reorder.push(t3 - t2); total.push(t3 - t0);
     streamed.push(t5 - t4);
   }
@@ -82,6 +88,7 @@ function measure(scene: string, bytes: Uint8Array, runs: number): ThroughputRow 
     packMs: summarize(pack),
     streamedMs: summarize(streamed),
     reorderMs: summarize(reorder),
+    baseBoundMs: c.kind === 'ref-gaussian' ? summarize(bound) : null,
     totalMs: summarize(total),
     parsePackMBps: bytes.length / 1e6 / (parsePack.median / 1000),
     copyMBps: bytes.length / 1e6 / (copy.median / 1000),
@@ -283,8 +290,8 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
     `### Parse + pack throughput (${options.runs} runs after one warm-up; median (min–max))`,
     '',
     table(
-      ['scene', 'splats', 'file MB', 'parse ms', 'up-axis guess ms', 'pack ms', 'parse+pack streamed ms', 'Morton reorder ms', 'parse+pack MB/s', 'copy floor MB/s', 'parse+pack Msplats/s', 'file B/splat', 'GPU B/splat'],
-      rows.map((r) => [r.scene, r.splats, fmt(r.fileBytes / 1e6, 1), spread(r.parseMs, 1), spread(r.upAxisMs, 1), spread(r.packMs, 1), spread(r.streamedMs, 1), spread(r.reorderMs, 1), fmt(r.parsePackMBps, 0), fmt(r.copyMBps, 0), fmt(r.parsePackSplatsPerS / 1e6, 2), fmt(r.fileBytesPerSplat, 0), r.gpuBytesPerSplat]),
+      ['scene', 'splats', 'file MB', 'parse ms', 'up-axis guess ms', 'pack ms', 'parse+pack streamed ms', 'Morton reorder ms', 'base bound ms', 'parse+pack MB/s', 'copy floor MB/s', 'parse+pack Msplats/s', 'file B/splat', 'GPU B/splat'],
+      rows.map((r) => [r.scene, r.splats, fmt(r.fileBytes / 1e6, 1), spread(r.parseMs, 1), spread(r.upAxisMs, 1), spread(r.packMs, 1), spread(r.streamedMs, 1), spread(r.reorderMs, 1), r.baseBoundMs ? spread(r.baseBoundMs, 1) : '—', fmt(r.parsePackMBps, 0), fmt(r.copyMBps, 0), fmt(r.parsePackSplatsPerS / 1e6, 2), fmt(r.fileBytesPerSplat, 0), r.gpuBytesPerSplat]),
     ),
     '',
     `GPU bytes/splat without higher SH: ref-gaussian ${bytesPerSplat('ref-gaussian', 0)}, 3dgs ${bytesPerSplat('3dgs', 0)}, 2dgs ${bytesPerSplat('2dgs', 0)}; each SH degree-3 splat adds ${bytesPerSplat('3dgs', 3) - bytesPerSplat('3dgs', 0)}.`,
