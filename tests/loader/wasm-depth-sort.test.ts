@@ -111,6 +111,24 @@ describe('depth sort in WebAssembly', () => {
     }
   });
 
+  it('narrows balanced keys to 20 bits past 4M splats (the packed word\'s index needs 23), and still orders them', () => {
+    const n = 4 * 2 ** 20 + 4;
+    const line = new Float32Array(3 * n);
+    for (let i = 0; i < n; i++) line[i * 3 + 2] = -(i % 1000); // 1000 depths, each shared by ~4200 splats
+    const big = new DepthSorter(line);
+    expect(big.keyBits('balanced')).toBe(20);
+    const { indices, visible } = big.sort(lookAt([0, 0, 10]), 'balanced', new Uint32Array(n));
+    expect(visible).toBe(n);
+    // Farthest (z = −999) first; within one depth, index order (the passes are stable).
+    expect(Array.from(indices.subarray(0, 3))).toEqual([999, 1999, 2999]);
+    let ok = true;
+    for (let k = 1; k < n && ok; k++) {
+      const a = indices[k - 1], b = indices[k];
+      ok = a % 1000 > b % 1000 || (a % 1000 === b % 1000 && a < b);
+    }
+    expect(ok).toBe(true);
+  });
+
   it('culls non-finite centres and keeps the bounds of the finite ones', () => {
     const c = Float32Array.from([0, 0, 0, NaN, 0, 0, 0, 0, -1, Infinity, 0, 0, 0, 0, 1, 0, -Infinity, 0]);
     const view = lookAt([0, 0, 10]);
