@@ -26,13 +26,13 @@ import { parseBackground, parseDebugView, parseGBufferLayout, parseLoading, pars
 /**
  * `<relight-viewer>`: a Ref-Gaussian (relit) or 3DGS/2DGS (captured colour) splat scene on a product page, in the
  * manner of `<model-viewer>`. Attributes: src, environment-image (URL or bundled name), environment-rotation (deg),
- * exposure (linear, 1 = as captured), tone-mapping (neutral | aces), background (environment | colour |
- * transparent), mode (studio | reference), debug-view, gbuffer (auto | precise | compact: 24 or 16 B per pixel, see
- * src/render/gbuffer-pass.ts; auto, the default, is compact where the scene and view allow: gbuffer-choice.ts), up-axis (auto | y | -y | z), camera-orbit, camera-target,
- * field-of-view, min-camera-orbit, max-camera-orbit, camera-controls, auto-rotate, loading (eager | lazy | auto),
- * poster, alt. Events: load, progress ({ loadedBytes, totalBytes }), environment-change, camera-change, error
- * ({ code, message }). The page never sees an uncaught error: every failure lands in `error` and the element's
- * message, over the poster.
+ * exposure (linear, 1 = as captured), tone-mapping (neutral | aces), background (environment | colour | transparent),
+ * mode (studio | reference), debug-view, gbuffer (auto | precise | compact: 24 or 16 B per pixel, see
+ * src/render/gbuffer-pass.ts; auto, the default, is compact where the scene and view allow: gbuffer-choice.ts), up-axis
+ * (auto | y | -y | z), camera-orbit, camera-target, field-of-view, min-camera-orbit, max-camera-orbit, camera-controls,
+ * auto-rotate, loading (eager | lazy | auto), poster, alt. Events: load, progress ({ loadedBytes, totalBytes }),
+ * environment-change, camera-change, error ({ code, message }). The page never sees an uncaught error: every failure
+ * lands in `error` and the element's message, over the poster.
  */
 export interface RelightViewerErrorDetail {
   readonly code: RelightErrorCode;
