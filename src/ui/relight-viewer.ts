@@ -355,7 +355,7 @@ export class RelightViewerElement extends HTMLElement {
       this.view = new SceneView(gpu.device, scene, gpu.format, this.settings().gbuffer);
       this.framing = framingOf(scene.bounds);
       this.sceneUp = scene.upAxis;
-      // Balanced: half the precise sort's time in the worker at an order error far below a visible difference
+      // Balanced: a third of the precise sort's time in the worker at an order error far below a visible difference
       // (bench/README's sort section); where the page's CSP refuses WebAssembly it sorts as precise.
       this.scheduler = new SortScheduler(this.loader, result.sceneId, scene.count, {
         precision: 'balanced',
