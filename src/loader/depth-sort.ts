@@ -1,6 +1,7 @@
 
 import { DepthBounds } from './depth-bounds.ts';
 import { WasmDepthSorter } from './wasm-depth-sort.ts';
+import { exclusivePrefixSum } from './radix-sort.ts';
 
 /**
  * `precise`: 32-bit keys, the float32 bits of the view depth (exact order up to float32 rounding).
@@ -154,7 +155,7 @@ export class DepthSorter {
       // counters per bucket keep successive increments from waiting on each other.
       hi[((i & 3) << 16) | (k >>> 16)]++;
     }
-    prefixSum(lo);
+    exclusivePrefixSum(lo);
     prefixSumInterleaved(hi);
     for (let i = 0; i < n; i++) {
       const k = keys[i];
@@ -189,7 +190,7 @@ export class DepthSorter {
       keys[i] = k;
       hist[k]++;
     }
-    prefixSum(hist);
+    exclusivePrefixSum(hist);
     for (let i = 0; i < n; i++) out[hist[keys[i]]++] = i;
     return { indices: out.subarray(0, n - culled), visible: n - culled };
   }
@@ -212,14 +213,6 @@ function prefixSumInterleaved(h: Uint32Array): void {
   }
 }
 
-function prefixSum(h: Uint32Array): void {
-  let sum = 0;
-  for (let b = 0; b < h.length; b++) {
-    const c = h[b];
-    h[b] = sum;
-    sum += c;
-  }
-}
 
 /**
  * Fraction of splat pairs drawn in the wrong order: pairs (i before j) where i is strictly nearer than j,

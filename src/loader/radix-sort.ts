@@ -39,15 +39,7 @@ export class RadixSorter {
       const k = keys[i];
       for (let p = 0; p < passes; p++) hist[p * buckets + ((k >>> (p * digitBits)) & mask)]++;
     }
-    for (let p = 0; p < passes; p++) {
-      let sum = 0;
-      const o = p * buckets;
-      for (let b = 0; b < buckets; b++) {
-        const c = hist[o + b];
-        hist[o + b] = sum;
-        sum += c;
-      }
-    }
+    for (let p = 0; p < passes; p++) exclusivePrefixSum(hist, p * buckets, (p + 1) * buckets);
     let kIn = keys, kOut = this.keysB;
     let iIn = this.indicesA, iOut = this.indicesB;
     for (let p = 0; p < passes; p++) {
@@ -73,5 +65,15 @@ export class RadixSorter {
       const ti = iIn; iIn = iOut; iOut = ti;
     }
     return iIn.subarray(0, n);
+  }
+}
+
+/** Counts in h[start..end) become each bucket's first position: the exclusive prefix sums, in place. */
+export function exclusivePrefixSum(h: Uint32Array, start = 0, end = h.length): void {
+  let sum = 0;
+  for (let b = start; b < end; b++) {
+    const c = h[b];
+    h[b] = sum;
+    sum += c;
   }
 }

@@ -1,6 +1,7 @@
 import type { DepthBounds } from './depth-bounds.ts';
 import type { DepthSortResult } from './depth-sort.ts';
 import { DEPTH_SORT_WASM_BASE64 } from './wasm/depth-sort-wasm.ts';
+import { exclusivePrefixSum } from './radix-sort.ts';
 
 /** The exports of src/loader/wasm/depth-sort.wat (pointers are byte offsets into `memory`). */
 interface DepthSortExports {
@@ -101,7 +102,7 @@ export class WasmDepthSorter {
 
   sortFast(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSortResult {
     const visible = this.keys(view, near, FAST_BITS, 0, 0);
-    prefixSum(this.lo, 1 << FAST_BITS);
+    exclusivePrefixSum(this.lo, 0, 1 << FAST_BITS);
     this.exports.scatterByKey(this.at.keys, this.nPad, this.at.lo, this.at.out);
     return this.result(out, visible);
   }
@@ -109,7 +110,7 @@ export class WasmDepthSorter {
   sortBalanced(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSortResult {
     const lowBits = BALANCED_LOW_BITS, highBuckets = 1 << this.highBits, copy = HIGH_COPY_BYTES / 4;
     const visible = this.keys(view, near, lowBits + this.highBits, lowBits, this.at.hi);
-    prefixSum(this.lo, 1 << lowBits);
+    exclusivePrefixSum(this.lo, 0, 1 << lowBits);
     const hi = this.hi;
     let sum = 0;
     for (let b = 0; b < highBuckets; b++) {
@@ -137,14 +138,5 @@ export class WasmDepthSorter {
   private result(out: Uint32Array, visible: number): DepthSortResult {
     out.set(this.outView.subarray(0, visible));
     return { indices: out.subarray(0, visible), visible };
-  }
-}
-
-function prefixSum(h: Uint32Array, buckets: number): void {
-  let sum = 0;
-  for (let b = 0; b < buckets; b++) {
-    const c = h[b];
-    h[b] = sum;
-    sum += c;
   }
 }
