@@ -6,6 +6,7 @@ import { decodeRgbeSource } from '../ibl/rgbe-source.ts';
 import { encodePfm } from '../ibl/rgbe-pfm.ts';
 import { sanitizeRadiance } from '../ibl/rgbe-sanitize.ts';
 import { formatHdrSummary, summarizeHdr } from '../ibl/rgbe-summary.ts';
+import type { GBufferLayout } from '../render/gbuffer-pass.ts';
 
 const USAGE = `usage: relight inspect <file.ply> [--json]
        relight hdr <file.hdr> [--json] [--pfm out.pfm]
@@ -186,9 +187,10 @@ async function renderCommand(args: string[]): Promise<void> {
   if (!Number.isFinite(rotation)) throw new UsageError('relight: --env-rotation takes degrees');
   const backgroundName = flags.get('--background') ?? 'white';
   if (!(backgroundName in BACKGROUNDS)) throw new UsageError(`relight: --background takes ${Object.keys(BACKGROUNDS).join(', ')}`);
-  const gbuffer = flags.get('--gbuffer') ?? 'precise';
-  if (gbuffer !== 'precise' && gbuffer !== 'compact') throw new UsageError('relight: --gbuffer takes precise or compact');
-  if (gbuffer === 'compact' && view === 'depth') throw new UsageError('relight: --view depth needs --gbuffer precise (the compact G-buffer keeps no depth)');
+  const { GBUFFER_HAS_DEPTH, GBUFFER_LAYOUTS } = await import('../render/gbuffer-pass.ts');
+  const gbuffer = (flags.get('--gbuffer') ?? 'precise') as GBufferLayout;
+  if (!GBUFFER_LAYOUTS.includes(gbuffer)) throw new UsageError(`relight: --gbuffer takes ${GBUFFER_LAYOUTS.join(' or ')}`);
+  if (view === 'depth' && !GBUFFER_HAS_DEPTH[gbuffer]) throw new UsageError(`relight: --view depth needs --gbuffer precise (the ${gbuffer} G-buffer keeps no depth)`);
   const out = need('--out');
   const { parseCamera } = await import('../render/camera.ts');
   const camera = parseCamera(need('--camera'), width, height);
