@@ -17,6 +17,17 @@ export type RelightErrorCode =
   | 'ply-malformed-body'
   | 'ply-too-many-splats'
   | 'ply-empty'
+  // splat containers other than PLY (src/loader/formats/): the message names the format
+  | 'format-unknown'
+  | 'format-unsupported'
+  | 'format-unsupported-version'
+  | 'format-malformed'
+  | 'format-truncated'
+  | 'format-too-many-splats'
+  | 'format-missing-resource'
+  // compression and archives (gzip, zip, zstd) inside those containers
+  | 'archive-corrupt'
+  | 'archive-too-large'
   // Radiance RGBE (.hdr) header and scanlines
   | 'rgbe-not-rgbe'
   | 'rgbe-malformed-header'
