@@ -13,3 +13,16 @@ export function expectCode(fn: () => unknown, code: string): RelightError {
   }
   throw new Error(`expected a RelightError with code ${code}`);
 }
+
+/** As `expectCode`, for an async call (the format readers): awaits `fn` and checks the rejection. */
+export async function expectCodeAsync(fn: () => Promise<unknown>, code: string): Promise<RelightError> {
+  try {
+    await fn();
+  } catch (e) {
+    expect(e).toBeInstanceOf(RelightError);
+    expect((e as RelightError).code).toBe(code);
+    expect((e as RelightError).message).not.toContain('\n');
+    return e as RelightError;
+  }
+  throw new Error(`expected a RelightError with code ${code}`);
+}
