@@ -1,4 +1,8 @@
 import { createReadStream, statSync, writeFileSync } from 'node:fs';
+import { readFile } from 'node:fs/promises';
+import { dirname, resolve as resolvePath } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import type { ResourceResolver } from '../loader/formats/splat-format.ts';
 import { RelightError } from '../errors.ts';
 import { parseSource, type ByteSource } from '../loader/load-pipeline.ts';
 import { formatSceneSummary, summarizeScene } from '../loader/inspect.ts';
@@ -8,10 +12,10 @@ import { sanitizeRadiance } from '../ibl/rgbe-sanitize.ts';
 import { formatHdrSummary, summarizeHdr } from '../ibl/rgbe-summary.ts';
 import type { GBufferLayout } from '../render/gbuffer-pass.ts';
 
-const USAGE = `usage: relight inspect <file.ply> [--json]
+const USAGE = `usage: relight inspect <splat file> [--json]
        relight hdr <file.hdr> [--json] [--pfm out.pfm]
        relight ibl-report <file.hdr> [--json] [--quick] [--probes N] [--base-size N]
-       relight render <scene.ply> --env <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg" --size WxH
+       relight render <splat file> --env <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg" --size WxH
                       --mode reference|studio [--view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
                       [--exposure EV] [--intensity k] [--tonemap neutral|aces] [--studio-size 16…512] (studio)
                       [--reflectance F --roughness R] (uniform material in place of the trained one)
@@ -33,14 +37,29 @@ function fileSource(path: string): ByteSource & { close(): void } {
   return { totalBytes: size, chunks: stream as AsyncIterable<Uint8Array>, close: () => stream.destroy() };
 }
 
-/** Streams a PLY from disk through the same incremental parser the worker uses. */
-async function parsePlyFile(path: string) {
+/** Reads a splat file of any supported format from disk through the same readers the worker uses. */
+async function parseSplatFile(path: string) {
   const source = fileSource(path);
   try {
-    return await parseSource(source, {});
+    return await parseSource(source, { resolve: siblingFileResolver(path) });
   } finally {
     source.close();
   }
+}
+
+/** Files a multi-file asset names (an unzipped SOG's images, a .gltf's buffers), beside it on disk. */
+function siblingFileResolver(path: string): ResourceResolver {
+  return async (uri) => {
+    if (/^[a-z][a-z0-9+.-]*:/i.test(uri) && !uri.startsWith('file:')) {
+      throw new RelightError('format-missing-resource', `"${path}" names "${uri}"; relight reads only files beside it`);
+    }
+    const file = uri.startsWith('file:') ? fileURLToPath(uri) : resolvePath(dirname(path), decodeURIComponent(uri));
+    try {
+      return new Uint8Array(await readFile(file));
+    } catch {
+      throw new RelightError('format-missing-resource', `"${path}" names "${uri}", which cannot be read at ${file}`);
+    }
+  };
 }
 
 async function inspect(args: string[]): Promise<void> {
@@ -48,8 +67,8 @@ async function inspect(args: string[]): Promise<void> {
   const files = args.filter((a) => !a.startsWith('--'));
   const unknown = args.filter((a) => a.startsWith('--') && a !== '--json');
   if (files.length !== 1 || unknown.length > 0) throw new UsageError(USAGE);
-  const { header, cloud } = await parsePlyFile(files[0]);
-  const summary = summarizeScene(header, cloud);
+  const parsed = await parseSplatFile(files[0]);
+  const summary = summarizeScene(parsed, parsed.cloud);
   process.stdout.write(json ? JSON.stringify(summary) + '\n' : formatSceneSummary(files[0], summary) + '\n');
 }
 
@@ -194,7 +213,8 @@ async function renderCommand(args: string[]): Promise<void> {
   const out = need('--out');
   const { parseCamera } = await import('../render/camera.ts');
   const camera = parseCamera(need('--camera'), width, height);
-  const { cloud } = await parsePlyFile(files[0]);
+  const parsed = await parseSplatFile(files[0]);
+  const { cloud } = parsed;
   if (cloud.kind === 'ref-gaussian') need('--mode');
   else if (flags.has('--mode') || flags.has('--gbuffer') || materialOverride) throw new UsageError(`relight: this scene (${cloud.kind}) has no material: --mode, --gbuffer, --reflectance and --roughness do not apply`);
   const envPath = cloud.kind === 'ref-gaussian' || backgroundName === 'environment' ? need('--env') : flags.get('--env');
@@ -205,7 +225,7 @@ async function renderCommand(args: string[]): Promise<void> {
   const { device } = await createSafariLikeDevice('relight render');
   try {
     const frame = await renderStill(device, cloud, environment, {
-      camera, mode, materialOverride, exposureEv: exposure, intensity, toneMap, studioBaseSize: studioSize, view: view as (typeof DEBUG_VIEWS)[number], up: up as 'auto' | 'y' | '-y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName], gbuffer,
+      camera, mode, materialOverride, exposureEv: exposure, intensity, toneMap, studioBaseSize: studioSize, view: view as (typeof DEBUG_VIEWS)[number], up: up === 'auto' ? parsed.upAxis ?? 'auto' : up as 'y' | '-y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName], gbuffer,
     });
     try {
       writeFileSync(out, encode({ width: frame.width, height: frame.height, data: frame.rgba, channels: 4 }));

@@ -1,12 +1,14 @@
-import type { PlyHeader } from './ply-header.ts';
+import { SPLAT_FORMAT_NAMES, type SplatFormat } from './formats/splat-format.ts';
 import type { SplatCloud, DroppedCounts } from './splat-cloud.ts';
 import type { SplatKind } from './splat-kind.ts';
-import { guessUpAxis, type UpAxis } from './up-axis.ts';
+import { guessUpAxis, type UpAxis, type UpAxisGuess } from './up-axis.ts';
 import { bytesPerSplat } from './splat-layout.ts';
 import { usedShDegree } from './splat-packing.ts';
 
 /** What `relight inspect --json` prints. */
 export interface SceneSummary {
+  /** The container, detected from the file's bytes. */
+  format: SplatFormat;
   kind: SplatKind;
   /** Splats kept. */
   count: number;
@@ -15,6 +17,10 @@ export interface SceneSummary {
   hasMaterial: boolean;
   bounds: { min: [number, number, number]; max: [number, number, number] };
   upAxis: UpAxis;
+  /** 'format' where the container defines its axes (glTF, SPZ); 'guess' where the guess below chose. */
+  upAxisSource: 'format' | 'guess';
+  /** The guess and its cues, also where the format's axes were used (for comparison). */
+  upAxisGuess: UpAxisGuess;
   dropped: DroppedCounts;
   /** Vertices in the file, kept or not. */
   vertices: number;
@@ -26,7 +32,16 @@ export interface SceneSummary {
   gpuBytesPerSplat: number;
 }
 
-export function summarizeScene(header: PlyHeader, cloud: SplatCloud): SceneSummary {
+/** What the reader says of the file beside the splats themselves. */
+export interface SourceFacts {
+  readonly format: SplatFormat;
+  /** Splats the file declares, kept or not. */
+  readonly declaredCount: number;
+  /** The format's own up axis, or null. */
+  readonly upAxis: UpAxis | null;
+}
+
+export function summarizeScene(source: SourceFacts, cloud: SplatCloud): SceneSummary {
   const min: [number, number, number] = [Infinity, Infinity, Infinity];
   const max: [number, number, number] = [-Infinity, -Infinity, -Infinity];
   for (let i = 0; i < cloud.count; i++) {
@@ -37,15 +52,19 @@ export function summarizeScene(header: PlyHeader, cloud: SplatCloud): SceneSumma
     }
   }
   const shDegreeUsed = usedShDegree(cloud);
+  const guess = guessUpAxis(cloud);
   return {
+    format: source.format,
     kind: cloud.kind,
     count: cloud.count,
     shDegree: cloud.shDegree,
     hasMaterial: cloud.material !== null,
     bounds: { min, max },
-    upAxis: guessUpAxis(cloud).axis,
+    upAxis: source.upAxis ?? guess.axis,
+    upAxisSource: source.upAxis ? 'format' : 'guess',
+    upAxisGuess: guess,
     dropped: { ...cloud.dropped },
-    vertices: header.elements.find((e) => e.name === 'vertex')?.count ?? 0,
+    vertices: source.declaredCount,
     saturatedLogits: cloud.saturatedLogits,
     shDegreeUsed,
     gpuBytesPerSplat: bytesPerSplat(cloud.kind, shDegreeUsed),
@@ -56,6 +75,7 @@ export function formatSceneSummary(file: string, s: SceneSummary): string {
   const v = (p: number[]): string => `(${p.map((x) => x.toFixed(3)).join(', ')})`;
   return [
     `file:        ${file}`,
+    `format:      ${SPLAT_FORMAT_NAMES[s.format]}`,
     `kind:        ${s.kind}`,
     `splats:      ${s.count} kept of ${s.vertices}`,
     `dropped:     ${s.dropped.nan} non-finite, ${s.dropped.zeroQuaternion} zero quaternion`,
@@ -63,7 +83,12 @@ export function formatSceneSummary(file: string, s: SceneSummary): string {
     `SH degree:   ${s.shDegree} in the file, ${s.shDegreeUsed} non-zero`,
     `material:    ${s.hasMaterial ? 'yes (reflectance, roughness, albedo)' : 'no'}`,
     `bounds:      ${v(s.bounds.min)} – ${v(s.bounds.max)}`,
-    `up axis:     ${s.upAxis} (guess)`,
+    `up axis:     ${s.upAxis} (${s.upAxisSource === 'format' ? 'as the format defines' : `guess: ${formatEvidence(s.upAxisGuess)}`})`,
     `GPU memory:  ${s.gpuBytesPerSplat} B/splat, ${(s.gpuBytesPerSplat * s.count / 1048576).toFixed(2)} MiB`,
   ].join('\n');
+}
+
+function formatEvidence(guess: UpAxisGuess): string {
+  const e = guess.evidence;
+  return `Y score ${e.y.score.toFixed(2)}, Z score ${e.z.score.toFixed(2)}; sign ${e.sign.score.toFixed(2)} (> 0: +Y)`;
 }

@@ -1,5 +1,8 @@
 import { RelightError } from '../errors.ts';
-import { PlyStreamParser, type PlyParseResult, type SplatSinkFactory } from './ply-parser.ts';
+import type { SplatSinkFactory } from './ply-parser.ts';
+import { SplatCloudBuilder } from './splat-cloud.ts';
+import { readSplatSource, type ByteSource, type ReadSourceOptions, type SourceDecodeResult, type SourceProgress } from './formats/read-source.ts';
+import type { ResourceResolver, SplatFormat } from './formats/splat-format.ts';
 import { streamingPackSink } from './streaming-pack.ts';
 import { mortonReorderInPlace } from './morton-reorder.ts';
 import type { SplatCloud } from './splat-cloud.ts';
@@ -7,89 +10,80 @@ import { guessUpAxis, type UpAxis } from './up-axis.ts';
 import type { PackedSplats } from './packed-splats.ts';
 import type { LoadOptions, LoadTimings } from './messages.ts';
 
-export interface ByteSource {
-  /** Total size when known (Content-Length, file size). */
-  readonly totalBytes: number | null;
-  readonly chunks: AsyncIterable<Uint8Array>;
-}
+export type { ByteSource } from './formats/read-source.ts';
 
-export interface PipelineProgress {
-  readonly loadedBytes: number;
-  readonly totalBytes: number | null;
-  readonly splats: number;
-}
+export type PipelineProgress = SourceProgress;
 
 export interface PipelineResult {
   readonly packed: PackedSplats;
+  readonly format: SplatFormat;
   readonly upAxis: UpAxis;
+  /** Whether the format defines the up axis (glTF, SPZ) or the loader guessed it. */
+  readonly upAxisSource: 'format' | 'guess';
   readonly sourceBytes: number;
   readonly timings: LoadTimings;
 }
 
-/** Feeds a byte source through an incremental PLY parser, stopping once the vertex data is complete. */
-async function feedParser<R>(
-  source: ByteSource,
-  options: LoadOptions,
-  makeSink: SplatSinkFactory<R> | undefined,
-  onProgress?: (p: PipelineProgress) => void,
-  signal?: AbortSignal,
-): Promise<PlyParseResult<R> & { sourceBytes: number }> {
-  const parser = new PlyStreamParser<R>({
-    ...(source.totalBytes !== null ? { totalBytes: source.totalBytes } : {}),
-    ...(options.maxSplats !== undefined ? { maxSplats: options.maxSplats } : {}),
-  }, makeSink);
-  let loaded = 0;
-  for await (const chunk of source.chunks) {
-    if (signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
-    loaded += chunk.length;
-    parser.push(chunk);
-    onProgress?.({ loadedBytes: loaded, totalBytes: source.totalBytes, splats: parser.splatCount });
-    if (parser.done) break;
-  }
-  if (signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
-  return { ...parser.finish(), sourceBytes: loaded };
+export interface SourceOptions {
+  /** Sibling files of a multi-file asset (an unzipped SOG's images, a .gltf's buffers). */
+  readonly resolve?: ResourceResolver;
 }
 
 /** A byte source parsed into float arrays (the CLI's inspection; the worker packs as it parses instead). */
 export function parseSource(
   source: ByteSource,
-  options: LoadOptions,
+  options: LoadOptions & SourceOptions,
   onProgress?: (p: PipelineProgress) => void,
   signal?: AbortSignal,
-): Promise<PlyParseResult & { sourceBytes: number }> {
-  return feedParser<SplatCloud>(source, options, undefined, onProgress, signal);
+): Promise<SourceDecodeResult<SplatCloud>> {
+  const cloudSink: SplatSinkFactory<SplatCloud> = (map, capacity) => new SplatCloudBuilder(map, capacity);
+  return readSplatSource(source, cloudSink, readOptions(options, onProgress, signal));
+}
+
+function readOptions(options: LoadOptions & SourceOptions, onProgress?: (p: PipelineProgress) => void, signal?: AbortSignal): ReadSourceOptions {
+  return {
+    ...(options.maxSplats !== undefined ? { maxSplats: options.maxSplats } : {}),
+    ...(options.resolve ? { resolve: options.resolve } : {}),
+    ...(onProgress ? { onProgress } : {}),
+    ...(signal ? { signal } : {}),
+  };
 }
 
 /**
- * File → parse and pack (one pass, StreamingPackSink) → up-axis guess → Morton reorder, independent of where the
- * bytes come from (fetch in the worker, a buffer in tests and benchmarks). The scene's float arrays never exist
- * whole, and the reorder replaces one stream at a time, so the peak is the packed scene plus its largest stream.
+ * File (any supported format) → parse and pack (one pass, StreamingPackSink) → up axis (the format's, else the
+ * guess) → Morton reorder, independent of where the bytes come from (fetch in the worker, a buffer in tests and
+ * benchmarks). The scene's float arrays never exist whole, and the reorder replaces one stream at a time, so the
+ * peak is the packed scene plus its largest stream (plus, for the whole-file formats, the file's own bytes).
  */
 export async function runLoadPipeline(
   source: ByteSource,
-  options: LoadOptions,
+  options: LoadOptions & SourceOptions,
   onProgress?: (p: PipelineProgress) => void,
   signal?: AbortSignal,
 ): Promise<PipelineResult> {
   const t0 = performance.now();
-  const { scene, upAxis, sourceBytes, t1 } = await parsePackAndGuess(source, options, onProgress, signal);
+  const { scene, format, upAxis, upAxisSource, sourceBytes, t1 } = await parsePackAndGuess(source, options, onProgress, signal);
   const t2 = performance.now();
   const packed = mortonReorderInPlace(scene);
   const t3 = performance.now();
   return {
     packed,
+    format,
     upAxis,
+    upAxisSource,
     sourceBytes,
     timings: { fetchParseAndPackMs: t1 - t0, upAxisMs: t2 - t1, reorderMs: t3 - t2 },
   };
 }
 
 /** In its own scope, so that the guess's float opacities and colours (16 B/splat) can be collected during the reorder. */
-async function parsePackAndGuess(source: ByteSource, options: LoadOptions, onProgress?: (p: PipelineProgress) => void, signal?: AbortSignal) {
+async function parsePackAndGuess(source: ByteSource, options: LoadOptions & SourceOptions, onProgress?: (p: PipelineProgress) => void, signal?: AbortSignal) {
   const pack = options.maxShDegree !== undefined ? { maxShDegree: options.maxShDegree } : {};
-  const { cloud: streamed, sourceBytes } = await feedParser(source, options, streamingPackSink(pack), onProgress, signal);
+  const read = await readSplatSource(source, streamingPackSink(pack), readOptions(options, onProgress, signal));
   const t1 = performance.now();
-  return { scene: streamed.packed, upAxis: guessUpAxis(streamed.upAxisInput).axis, sourceBytes, t1 };
+  const streamed = read.cloud;
+  const upAxis = read.upAxis ?? guessUpAxis(streamed.upAxisInput).axis;
+  return { scene: streamed.packed, format: read.format, upAxis, upAxisSource: read.upAxis ? 'format' as const : 'guess' as const, sourceBytes: read.sourceBytes, t1 };
 }
 
 /** Splits an in-memory file into chunks, so tests and the worker's `bytes` source share the streaming path. */

@@ -3,6 +3,36 @@ import { DepthSorter, type SortImplementation } from './depth-sort.ts';
 import { baseColorBound } from './base-color-bound.ts';
 import { chunksOf, fetchSource, runLoadPipeline, type ByteSource } from './load-pipeline.ts';
 import type { FromWorker, LoadedScene, ToWorker } from './messages.ts';
+import type { ResourceResolver } from './formats/splat-format.ts';
+
+/**
+ * Files a multi-file asset names (an unzipped SOG's images, a .gltf's buffers), fetched relative to the asset's URL
+ * with its credentials, and cancelled with its load. Only what the asset names is fetched.
+ */
+function siblingResolver(base: string, credentials: RequestCredentials | undefined, signal: AbortSignal): ResourceResolver {
+  return async (uri) => {
+    let url: string;
+    try {
+      url = new URL(uri, new URL(base, globalThis.location?.href)).href;
+    } catch {
+      throw new RelightError('format-missing-resource', `the asset names "${uri}", which is not a URL`);
+    }
+    const sibling = await fetchSource(url, { signal, credentials: credentials ?? 'same-origin' });
+    const parts: Uint8Array[] = [];
+    let size = 0;
+    for await (const chunk of sibling.chunks) {
+      parts.push(chunk);
+      size += chunk.length;
+    }
+    const out = new Uint8Array(size);
+    let offset = 0;
+    for (const part of parts) {
+      out.set(part, offset);
+      offset += part.length;
+    }
+    return out;
+  };
+}
 
 export type Post = (message: FromWorker, transfer: Transferable[]) => void;
 
@@ -45,7 +75,8 @@ export class LoaderWorkerCore {
       const source: ByteSource = 'url' in message.source
         ? await fetchSource(message.source.url, { signal: abort.signal, credentials: message.source.credentials ?? 'same-origin' })
         : { totalBytes: message.source.bytes.byteLength, chunks: chunksOf(new Uint8Array(message.source.bytes)) };
-      const result = await runLoadPipeline(source, message.options, (p) => {
+      const resolve = 'url' in message.source ? siblingResolver(message.source.url, message.source.credentials, abort.signal) : undefined;
+      const result = await runLoadPipeline(source, { ...message.options, ...(resolve ? { resolve } : {}) }, (p) => {
         const now = performance.now();
         if (now - lastProgress < PROGRESS_INTERVAL_MS && p.loadedBytes !== p.totalBytes) return;
         lastProgress = now;
@@ -65,9 +96,11 @@ export class LoaderWorkerCore {
       const shRest = (packed.streams.shRest?.data.buffer ?? null) as ArrayBuffer | null;
       const scene: LoadedScene = {
         kind: packed.kind,
+        format: result.format,
         count: packed.count,
         shDegree: packed.shDegree,
         upAxis: result.upAxis,
+        upAxisSource: result.upAxisSource,
         quantization: packed.quantization,
         bounds: packed.bounds,
         dropped: packed.dropped,

@@ -4,6 +4,7 @@ import type { SplatKind } from './splat-kind.ts';
 import type { DroppedCounts } from './splat-cloud.ts';
 import type { Vec3Tuple } from './packed-splats.ts';
 import type { UpAxis } from './up-axis.ts';
+import type { SplatFormat } from './formats/splat-format.ts';
 
 /**
  * The loader worker's protocol: a discriminated union on `command` (to the worker) and `type` (back).
@@ -38,9 +39,13 @@ export type ToWorker =
 /** GPU-ready scene as it crosses from the worker: the uploadable streams only. */
 export interface LoadedScene {
   readonly kind: SplatKind;
+  /** The container the scene came in (detected from its bytes). */
+  readonly format: SplatFormat;
   readonly count: number;
   readonly shDegree: number;
   readonly upAxis: UpAxis;
+  /** 'format' where the container defines its axes (glTF, SPZ), 'guess' where src/loader/up-axis.ts chose. */
+  readonly upAxisSource: 'format' | 'guess';
   readonly quantization: { readonly min: Vec3Tuple; readonly extent: Vec3Tuple };
   readonly bounds: { readonly min: Vec3Tuple; readonly max: Vec3Tuple };
   readonly dropped: DroppedCounts;

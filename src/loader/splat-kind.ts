@@ -42,6 +42,12 @@ export function mapSplatFields(vertex: PlyElement): SplatFieldMap {
     }
     return i;
   };
+  if (index.has('packed_position')) {
+    throw new RelightError(
+      'format-unsupported',
+      'this PLY is a PlayCanvas compressed PLY (packed_position); read it through readSplatSource, which detects it',
+    );
+  }
   const hasScale2 = index.has('scale_2');
   const isRef = index.has('refl_strength');
   const kind: SplatKind = isRef ? 'ref-gaussian' : hasScale2 ? '3dgs' : '2dgs';

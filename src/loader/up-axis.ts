@@ -2,24 +2,52 @@ import type { SplatCloud } from './splat-cloud.ts';
 import { RadixSorter } from './radix-sort.ts';
 
 /**
- * The scene's up direction: +Y (OpenGL, the reference), −Y (COLMAP's y-down camera frame, which many 3DGS captures
- * keep: guitar.ply is one) or +Z (Blender). The guess below tells Y from Z only; −Y is chosen by the user.
+ * The scene's up direction: +Y (OpenGL, glTF, SPZ, the reference), −Y (COLMAP's y-down camera frame, which raw
+ * 3DGS captures keep: guitar.ply is one) or +Z (Blender, the Ref-Gaussian synthetic sets).
  */
 export type UpAxis = 'y' | '-y' | 'z';
-/** What guessUpAxis decides between. */
-export type GuessedUpAxis = 'y' | 'z';
+/** The vertical candidates the guess compares before choosing the sign of Y. */
+export type VerticalAxis = 'y' | 'z';
+
+export interface AxisCues {
+  extent: number;
+  asymmetry: number;
+  darkness: number;
+  score: number;
+}
+
+/** Which end of Y is up: each cue > 0 speaks for +Y. */
+export interface SignCues {
+  /** (0.5 − the opacity-weighted median's place along the 2–98 % range) × 2: mass sits low. */
+  mass: number;
+  /** (luminance of the top 15 % − the bottom 15 %) / mean luminance: the top is lit, the bottom in shadow. */
+  light: number;
+  /** −SIGN_PRIOR for captures (3DGS, 2DGS: COLMAP's y-down frame), 0 for Ref-Gaussian data. */
+  prior: number;
+  score: number;
+}
 
 /** What the guess reads of a scene: centres, opacities and degree-0 colours (float arrays), and its kind. */
 export type UpAxisInput = Pick<SplatCloud, 'kind' | 'count' | 'positions' | 'opacities' | 'colors'>;
 
 export interface UpAxisGuess {
-  readonly axis: GuessedUpAxis;
-  /** Per-candidate evidence, for the CLI and for tuning. */
-  readonly evidence: Readonly<Record<GuessedUpAxis, { extent: number; asymmetry: number; darkness: number; score: number }>>;
+  readonly axis: UpAxis;
+  /** Per-candidate evidence, and the sign's cues, for `relight inspect` and for tuning. */
+  readonly evidence: { readonly y: AxisCues; readonly z: AxisCues; readonly sign: SignCues };
 }
 
 /** Score difference below which the cues count as undecided (they are each O(1) when they speak). */
 const UNDECIDED_MARGIN = 0.1;
+
+/**
+ * How far a capture's COLMAP origin leans towards −Y: COLMAP's world is its first camera's frame, y pointing down
+ * for a camera held upright, and the INRIA pipeline and the PlayCanvas examples keep it (they turn every capture
+ * 180° about X). Weaker than a clear mass or light cue, so a capture re-oriented to +Y still reads as +Y.
+ */
+const SIGN_PRIOR = 0.75;
+
+/** How much a capture's score leans to Y over Z (see guessUpAxis). */
+const CAPTURE_Y_PRIOR = 2.5;
 
 /** Value below which `fraction` of the (unweighted) samples lie. */
 function quantile(sorted: Float32Array, fraction: number): number {
@@ -43,15 +71,17 @@ function ascendingOrder(values: Float32Array): Uint32Array {
 }
 
 /**
- * Guesses whether the capture is Y-up (3DGS / OpenGL convention) or Z-up (Blender, the Ref-Gaussian
- * synthetic datasets). Three cues per candidate axis, each scale-free:
+ * Guesses whether the capture is Y-up, −Y-up (raw COLMAP captures) or Z-up (Blender, the Ref-Gaussian synthetic
+ * datasets), for the formats that do not say (PLY, compressed PLY, SOG, .splat). Three cues per candidate axis,
+ * each scale-free:
  * - extent: objects on a shop page (cars, shoes, bags) are flatter vertically than horizontally, so a
  *   clearly shorter candidate axis is likely up;
  * - asymmetry: gravity puts the heavy part at one end of the vertical axis (a guitar's body, a car's
  *   wheels), so the opacity-weighted median sits off the middle of that axis;
  * - darkness: contact shadows and tyres/soles make one end of the vertical axis darker;
  * - provenance: plain 3DGS/2DGS files are COLMAP reconstructions (±Y vertical), which weighs towards Y.
- * The override (`up-axis` = y | z) exists because no heuristic is always right.
+ * Then the sign of Y from where the mass and the shadow sit along it (SignCues), with a lean towards COLMAP's −Y
+ * for captures. The override (`up-axis` = y | -y | z) exists because no heuristic is always right.
  */
 export function guessUpAxis(cloud: UpAxisInput): UpAxisGuess {
   const n = cloud.count;
@@ -88,20 +118,31 @@ export function guessUpAxis(cloud: UpAxisInput): UpAxisGuess {
       if (values[i] >= bandHi) { lumHi += lum * w; wHi += w; }
     }
     const mean = lumAll / Math.max(total, 1e-12);
-    const darkness = wLo > 0 && wHi > 0 && mean > 0 ? Math.abs(lumHi / wHi - lumLo / wLo) / mean : 0;
-    return { extent: range, asymmetry, darkness };
+    const signedLight = wLo > 0 && wHi > 0 && mean > 0 ? (lumHi / wHi - lumLo / wLo) / mean : 0;
+    return { extent: range, asymmetry, darkness: Math.abs(signedLight), mass: (0.5 - (median - lo) / range) * 2, signedLight };
   };
   const y = stats(1), z = stats(2);
   // > 0 when Z is the shorter candidate; bounded so a tall object (a standing guitar) can still win on the other cues.
   const shortness = Math.max(-0.5, Math.min(0.5, Math.log(y.extent / z.extent)));
-  // Plain 3DGS/2DGS files come from COLMAP reconstructions of real captures, whose vertical is ±Y;
-  // Ref-Gaussian's synthetic (Blender) training sets are Z-up, so only its data gets no Y prior.
-  const prior = cloud.kind === 'ref-gaussian' ? 0 : 1;
+  // Plain 3DGS/2DGS files come from COLMAP reconstructions of real captures, whose vertical is ±Y; a flat object
+  // standing upright (a logo, a frame) is thin in depth, which the cues alone would read as Z. Z-up captures
+  // (nerfstudio's exports) win only on overwhelming evidence. Ref-Gaussian's synthetic (Blender) training sets are
+  // Z-up, so its data gets no Y prior.
+  const prior = cloud.kind === 'ref-gaussian' ? 0 : CAPTURE_Y_PRIOR;
   const scoreZ = shortness + 3 * z.asymmetry + z.darkness;
   const scoreY = -shortness + 3 * y.asymmetry + y.darkness + prior;
+  // Which end of Y: the heavy end (a body, a base, the ground) and the darker end (contact shadow) are the bottom.
+  const signPrior = cloud.kind === 'ref-gaussian' ? 0 : -SIGN_PRIOR;
+  const signScore = 3 * y.mass + y.signedLight + signPrior;
+  const vertical: VerticalAxis = scoreZ > scoreY + UNDECIDED_MARGIN ? 'z' : 'y';
+  const cues = (c: typeof y, score: number): AxisCues => ({ extent: c.extent, asymmetry: c.asymmetry, darkness: c.darkness, score });
   return {
-    // Without clear evidence (a sphere, a cube) keep the Y-up convention of 3DGS and WebGPU viewers.
-    axis: scoreZ > scoreY + UNDECIDED_MARGIN ? 'z' : 'y',
-    evidence: { y: { ...y, score: scoreY }, z: { ...z, score: scoreZ } },
+    // Without clear evidence (a sphere, a cube): +Y for Ref-Gaussian data (the reference's frame), −Y for captures.
+    axis: vertical === 'z' ? 'z' : signScore < -UNDECIDED_MARGIN ? '-y' : 'y',
+    evidence: {
+      y: cues(y, scoreY),
+      z: cues(z, scoreZ),
+      sign: { mass: y.mass, light: y.signedLight, prior: signPrior, score: signScore },
+    },
   };
 }

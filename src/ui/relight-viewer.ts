@@ -712,7 +712,7 @@ function userMessage(e: RelightError): string {
     case 'bad-attribute':
       return `Setting ignored: ${e.message}`;
     default:
-      return e.code.startsWith('ply-') || e.code.startsWith('rgbe-') ? `The file could not be read (${e.code}).` : `The 3D view failed (${e.code}).`;
+      return /^(ply|rgbe|format|archive)-/.test(e.code) ? `The file could not be read (${e.code}).` : `The 3D view failed (${e.code}).`;
   }
 }
 

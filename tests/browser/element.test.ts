@@ -381,7 +381,7 @@ describe('<relight-viewer> on the demo product page', () => {
       return { a, b, c, message: message.hidden ? null : message.textContent };
     });
     expect(codes.a).toBe('fetch-failed');
-    expect(codes.b).toBe('ply-not-ply');
+    expect(codes.b).toBe('format-unknown');
     expect(codes.c).toBe('bad-attribute');
     expect(codes.message).toBeTruthy();
     expect(opened.errors.filter((e) => !e.includes('404'))).toEqual([]); // the 404 itself is logged by the browser

@@ -134,14 +134,14 @@ describe('loader worker in Chromium', () => {
     expect(opened.errors).toEqual([]);
   });
 
-  it('reports a bad URL as fetch-failed and a non-PLY as ply-not-ply, without a page error', async () => {
+  it('reports a bad URL as fetch-failed and a file of no supported format as format-unknown, without a page error', async () => {
     const missing = await opened.page.evaluate(() => window.loaderWorkerTest!.loadError({ url: '/scenes/no-such-scene.ply' }));
     expect(missing).toMatchObject({ isRelightError: true, name: 'RelightError', code: 'fetch-failed' });
     expect(missing!.message).toContain('404');
     const html = await opened.page.evaluate((url) => window.loaderWorkerTest!.loadError({ url }), PAGE);
-    expect(html).toMatchObject({ isRelightError: true, code: 'ply-not-ply' });
+    expect(html).toMatchObject({ isRelightError: true, code: 'format-unknown' });
     const text = await opened.page.evaluate(() => window.loaderWorkerTest!.loadError({ text: 'hello, not a ply\n' }));
-    expect(text).toMatchObject({ isRelightError: true, code: 'ply-not-ply' });
+    expect(text).toMatchObject({ isRelightError: true, code: 'format-unknown' });
     expect(opened.logs.filter((l) => l.startsWith('pageerror'))).toEqual([]);
     // The only console error allowed is Chromium's own note about the 404.
     expect(opened.errors.filter((e) => !/404/.test(e))).toEqual([]);

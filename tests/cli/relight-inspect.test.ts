@@ -55,7 +55,7 @@ describe('relight inspect', () => {
     const { readFileSync } = await import('node:fs');
     writeFileSync(truncated, readFileSync(join(dir, 'chrome-sphere.ply')).subarray(0, 100_000));
     for (const [args, code] of [
-      [['inspect', garbage], 'ply-not-ply'],
+      [['inspect', garbage], 'format-unknown'],
       [['inspect', truncated], 'ply-truncated'],
       [['inspect', join(dir, 'missing.ply')], 'fetch-failed'],
     ] as const) {

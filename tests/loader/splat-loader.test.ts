@@ -49,7 +49,9 @@ describe('loader worker protocol', () => {
     const bad = new TextEncoder().encode('not a ply at all');
     const err = await loader.load({ bytes: buffer(bad) }).catch((e: unknown) => e);
     expect(err).toBeInstanceOf(RelightError);
-    expect((err as RelightError).code).toBe('ply-not-ply');
+    expect((err as RelightError).code).toBe('format-unknown');
+    expect((err as RelightError).message).toContain('starts with the text "not a ply at all"');
+    expect((err as RelightError).message).toContain('SPZ');
     const truncated = plyBytes(100).subarray(0, 5000);
     await expect(loader.load({ bytes: buffer(truncated) })).rejects.toMatchObject({ code: 'ply-truncated' });
   });

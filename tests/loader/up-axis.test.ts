@@ -2,6 +2,11 @@ import { describe, expect, it } from 'vitest';
 import { guessUpAxis } from '../../src/loader/up-axis.ts';
 import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
+import { readFileSync } from 'node:fs';
+import { resolve } from 'node:path';
+import { parsePly } from '../../src/loader/ply-parser.ts';
+import { SCENES } from '../../scripts/scenes/index.ts';
+import { encodePly } from '../../scripts/scenes/scene.ts';
 
 /**
  * The up-axis guess (src/loader/up-axis.ts) runs on every load: its cues must be the quantities its comment names
@@ -83,5 +88,45 @@ describe('guessUpAxis', () => {
     const random = mulberry32(5);
     const blob = Array.from({ length: 5000 }, () => ({ p: [random() - 0.5, random() - 0.5, random() - 0.5] as [number, number, number], opacity: 0.5, lum: 0.5 }));
     expect(guessUpAxis(cloudOf(blob, 'ref-gaussian')).axis).toBe('y');
+  });
+
+  it('reads a 3DGS capture upside down (−Y up, COLMAP) from where its mass and shadow sit, and a symmetric capture as −Y', () => {
+    // standingObject(1) has its heavy, dark base at low y: +Y up. Mirrored in y it is the same object in COLMAP's frame.
+    const upright = standingObject(1, 20000, 7);
+    const mirrored = upright.map((q) => ({ ...q, p: [q.p[0], -q.p[1], q.p[2]] as [number, number, number] }));
+    expect(guessUpAxis(cloudOf(upright, '3dgs')).axis).toBe('y');
+    const flipped = guessUpAxis(cloudOf(mirrored, '3dgs'));
+    expect(flipped.axis).toBe('-y');
+    expect(flipped.evidence.sign.mass).toBeLessThan(-0.3);
+    expect(flipped.evidence.sign.light).toBeLessThan(-0.3);
+    // A Ref-Gaussian scene gets no lean to −Y: the same mirrored object still reads −Y from its cues alone.
+    expect(guessUpAxis(cloudOf(mirrored, 'ref-gaussian')).axis).toBe('-y');
+    const random = mulberry32(9);
+    const blob = Array.from({ length: 5000 }, () => ({ p: [random() - 0.5, random() - 0.5, random() - 0.5] as [number, number, number], opacity: 0.5, lum: 0.5 }));
+    expect(guessUpAxis(cloudOf(blob, '3dgs')).axis).toBe('-y');
+  });
+
+  it('keeps a capture thin in depth (a flat object standing upright) on Y: Z needs overwhelming evidence for a capture', () => {
+    const random = mulberry32(13);
+    // 2 wide, 1.5 tall (y), 0.1 deep (z) with a lit front face (the cues of the PlayCanvas logo capture, whose
+    // examples turn it upright): shortness and the face's light both speak for Z.
+    const board = Array.from({ length: 8000 }, () => {
+      const z = (random() - 0.5) * 0.1;
+      return { p: [(random() - 0.5) * 2, (random() - 0.5) * 1.5, z] as [number, number, number], opacity: 0.8, lum: z > 0.03 ? 0.8 : 0.4 };
+    });
+    const cues = guessUpAxis(cloudOf(board, '3dgs')).evidence;
+    expect(cues.z.score - (cues.y.score - 2.5)).toBeGreaterThan(0.5);
+    expect(guessUpAxis(cloudOf(board, '3dgs')).axis).not.toBe('z');
+    expect(guessUpAxis(cloudOf(board, 'ref-gaussian')).axis).toBe('z');
+  });
+
+  it('is right on the real capture in the repo (guitar subset: −Y), the synthetic SH3 jar (+Y) and every generated scene', () => {
+    const fixture = (name: string) => parsePly(new Uint8Array(readFileSync(resolve(import.meta.dirname, '../fixtures/formats', name)))).cloud;
+    expect(guessUpAxis(fixture('guitar-3k.ply')).axis).toBe('-y');
+    expect(guessUpAxis(fixture('sh3-2k.ply')).axis).toBe('y');
+    for (const scene of SCENES) {
+      const built = scene.build();
+      expect(guessUpAxis(parsePly(encodePly(built)).cloud).axis, scene.name).toBe(built.description.upAxis);
+    }
   });
 });

@@ -1,0 +1,339 @@
+import { RelightError } from '../../errors.ts';
+
+/**
+ * glTF 2.0 buffer views and typed accessors, as the splat reader needs them: every offset and length is checked
+ * against the JSON's own declarations ('format-malformed') and against the bytes actually present
+ * ('format-truncated') before anything is read, and nothing is allocated in proportion to a declared count
+ * before that count is capped. Spec: https://registry.khronos.org/glTF/specs/2.0/glTF-2.0.html#accessors
+ */
+
+/** A parsed JSON object (glTF properties); arrays and null are not objects here. */
+export type JsonObject = { readonly [key: string]: unknown };
+
+const fail = (message: string): never => {
+  throw new RelightError('format-malformed', `glTF: ${message}`);
+};
+
+export function isObject(value: unknown): value is JsonObject {
+  return typeof value === 'object' && value !== null && !Array.isArray(value);
+}
+
+/** `value` as a glTF property object, or a 'format-malformed' error naming `what`. */
+export function asObject(value: unknown, what: string): JsonObject {
+  return isObject(value) ? value : fail(`${what} is not a JSON object`);
+}
+
+/** `value` as an array (absent: empty). */
+export function asArray(value: unknown, what: string): readonly unknown[] {
+  if (value === undefined) return [];
+  return Array.isArray(value) ? value : fail(`${what} is not an array`);
+}
+
+/** A non-negative integer (absent: `fallback`, or an error when there is none). */
+export function asIndex(value: unknown, what: string, fallback?: number): number {
+  if (value === undefined && fallback !== undefined) return fallback;
+  if (typeof value === 'number' && Number.isSafeInteger(value) && value >= 0) return value;
+  return fail(`${what} must be a non-negative integer (found ${JSON.stringify(value) ?? 'nothing'})`);
+}
+
+/** Element `index` of the top-level array `list` (e.g. "accessors"), checked. */
+export function item(doc: JsonObject, list: string, index: unknown, what: string): JsonObject {
+  const items = asArray(doc[list], list);
+  const i = asIndex(index, what);
+  if (i >= items.length) fail(`${what} refers to ${list}[${i}], but the file has ${items.length}`);
+  return asObject(items[i], `${list}[${i}]`);
+}
+
+/** Component types (WebGL enums) and their sizes. */
+export const COMPONENT = { BYTE: 5120, UNSIGNED_BYTE: 5121, SHORT: 5122, UNSIGNED_SHORT: 5123, UNSIGNED_INT: 5125, FLOAT: 5126 } as const;
+const COMPONENT_SIZE: Readonly<Record<number, number>> = { 5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4 };
+const COMPONENT_NAME: Readonly<Record<number, string>> = {
+  5120: 'signed byte', 5121: 'unsigned byte', 5122: 'signed short', 5123: 'unsigned short', 5125: 'unsigned int', 5126: 'float',
+};
+const TYPE_COMPONENTS: Readonly<Record<string, number>> = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4 };
+
+/** One allowed storage of an attribute: a component type, normalised or not. */
+export interface AccessorStorage {
+  readonly componentType: number;
+  readonly normalized: boolean;
+}
+
+/** What an attribute may be (KHR_gaussian_splatting's table): its accessor type and the allowed storages. */
+export interface AccessorRule {
+  readonly type: 'SCALAR' | 'VEC3' | 'VEC4';
+  readonly storages: readonly AccessorStorage[];
+}
+
+const describeStorage = (s: AccessorStorage): string =>
+  `${COMPONENT_NAME[s.componentType] ?? `component type ${s.componentType}`}${s.normalized ? ' normalized' : ''}`;
+
+/** Random access to a decoded accessor: element `i`'s components as numbers, normalised integers mapped to ±1. */
+export interface AccessorReader {
+  readonly count: number;
+  readonly components: number;
+  read(i: number, out: Float64Array, at: number): void;
+}
+
+/** Bytes of one buffer view, after any decompression, and its declared stride. */
+export interface ViewBytes {
+  readonly bytes: Uint8Array;
+  readonly byteStride: number | undefined;
+}
+
+/** The meshopt codecs' bitstreams cannot expand a byte by more than this (an all-zero byte lane costs 2 bits per 256 elements). */
+const MESHOPT_MAX_RATIO = 1024;
+/** Largest meshopt ATTRIBUTES stride (the codec's limit). */
+const MESHOPT_MAX_STRIDE = 256;
+const MESHOPT_EXTENSIONS = ['EXT_meshopt_compression', 'KHR_meshopt_compression'] as const;
+const MESHOPT_MODES = ['ATTRIBUTES', 'TRIANGLES', 'INDICES'];
+const MESHOPT_FILTERS = ['NONE', 'OCTAHEDRAL', 'QUATERNION', 'EXPONENTIAL', 'COLOR'];
+
+interface MeshoptDecoderApi {
+  readonly ready: Promise<void>;
+  decodeGltfBuffer(target: Uint8Array, count: number, size: number, source: Uint8Array, mode: string, filter?: string): void;
+}
+
+/** Loaded on first use only, so files without meshopt views never fetch the decoder's WebAssembly. */
+let meshoptDecoder: Promise<MeshoptDecoderApi> | null = null;
+function loadMeshoptDecoder(): Promise<MeshoptDecoderApi> {
+  meshoptDecoder ??= import('meshoptimizer/decoder').then(async (m) => {
+    await m.MeshoptDecoder.ready;
+    return m.MeshoptDecoder;
+  });
+  return meshoptDecoder;
+}
+
+/**
+ * The document's buffer views, resolved on demand (only the views the splat accessors use are ever loaded) and
+ * decompressed where EXT_/KHR_meshopt_compression says so. `loadBuffer` returns a buffer's bytes, already checked
+ * to hold its declared byteLength; `maxElements` caps a compressed view's element count before decoding.
+ */
+export class BufferViews {
+  private readonly cache = new Map<number, Promise<ViewBytes>>();
+
+  constructor(
+    private readonly doc: JsonObject,
+    private readonly loadBuffer: (index: number) => Promise<Uint8Array>,
+    private readonly maxElements: number,
+  ) {}
+
+  get(index: number, what: string): Promise<ViewBytes> {
+    let view = this.cache.get(index);
+    if (!view) {
+      view = this.resolve(index, what);
+      this.cache.set(index, view);
+    }
+    return view;
+  }
+
+  /** A byte range of a buffer, checked against the buffer's declared byteLength and its bytes. */
+  async range(bufferRef: unknown, byteOffset: number, byteLength: number, what: string): Promise<Uint8Array> {
+    const buffer = item(this.doc, 'buffers', bufferRef, `${what}.buffer`);
+    const declared = asIndex(buffer.byteLength, `buffers[${bufferRef}].byteLength`);
+    if (byteOffset + byteLength > declared) {
+      fail(`${what} spans bytes ${byteOffset}–${byteOffset + byteLength} of buffer ${bufferRef}, ` +
+        `whose byteLength is ${declared}`);
+    }
+    const bytes = await this.loadBuffer(bufferRef as number);
+    return bytes.subarray(byteOffset, byteOffset + byteLength);
+  }
+
+  private async resolve(index: number, what: string): Promise<ViewBytes> {
+    const view = item(this.doc, 'bufferViews', index, what);
+    const name = `bufferViews[${index}]`;
+    const byteOffset = asIndex(view.byteOffset, `${name}.byteOffset`, 0);
+    const byteLength = asIndex(view.byteLength, `${name}.byteLength`);
+    let byteStride: number | undefined;
+    if (view.byteStride !== undefined) {
+      byteStride = asIndex(view.byteStride, `${name}.byteStride`);
+      if (byteStride < 4 || byteStride > 252) fail(`${name}.byteStride is ${byteStride}; glTF allows 4 to 252`);
+    }
+    const extensions = view.extensions === undefined ? {} : asObject(view.extensions, `${name}.extensions`);
+    const meshoptName = MESHOPT_EXTENSIONS.find((n) => extensions[n] !== undefined);
+    if (meshoptName) {
+      const bytes = await this.decodeMeshopt(asObject(extensions[meshoptName], `${name}.extensions.${meshoptName}`),
+        byteLength, `${name}.extensions.${meshoptName}`);
+      return { bytes, byteStride };
+    }
+    const bytes = await this.range(view.buffer, byteOffset, byteLength, name);
+    return { bytes, byteStride };
+  }
+
+  private async decodeMeshopt(ext: JsonObject, viewLength: number, what: string): Promise<Uint8Array> {
+    const byteOffset = asIndex(ext.byteOffset, `${what}.byteOffset`, 0);
+    const byteLength = asIndex(ext.byteLength, `${what}.byteLength`);
+    const stride = asIndex(ext.byteStride, `${what}.byteStride`);
+    const count = asIndex(ext.count, `${what}.count`);
+    const mode = ext.mode;
+    const filter = ext.filter ?? 'NONE';
+    if (typeof mode !== 'string' || !MESHOPT_MODES.includes(mode)) fail(`${what}.mode ${JSON.stringify(mode)} is unknown`);
+    if (typeof filter !== 'string' || !MESHOPT_FILTERS.includes(filter)) {
+      fail(`${what}.filter ${JSON.stringify(filter)} is unknown`);
+    }
+    if (stride === 0 || stride > MESHOPT_MAX_STRIDE || (mode === 'ATTRIBUTES' && stride % 4 !== 0)) {
+      fail(`${what}.byteStride ${stride} is not a stride the codec allows`);
+    }
+    if (count * stride !== viewLength) {
+      fail(`${what} decodes ${count} × ${stride} bytes, but its bufferView's byteLength is ${viewLength}`);
+    }
+    if (count > this.maxElements) {
+      throw new RelightError('format-too-many-splats',
+        `glTF: ${what} decodes ${count.toLocaleString('en-US')} elements, more than the limit of ` +
+        `${this.maxElements.toLocaleString('en-US')} splats`);
+    }
+    const source = await this.range(ext.buffer, byteOffset, byteLength, what);
+    if (source.length < byteLength) {
+      throw new RelightError('format-truncated', `glTF: ${what} needs ${byteLength} compressed bytes; ${source.length} are present`);
+    }
+    if (viewLength > source.length * MESHOPT_MAX_RATIO + 4096) {
+      throw new RelightError('archive-corrupt',
+        `glTF: ${what} claims ${viewLength} bytes from ${source.length} compressed bytes, more than the codec can expand`);
+    }
+    const decoder = await loadMeshoptDecoder();
+    const target = new Uint8Array(viewLength);
+    try {
+      decoder.decodeGltfBuffer(target, count, stride, source, mode as string, filter as string);
+    } catch (e) {
+      throw new RelightError('archive-corrupt', `glTF: ${what} does not decode (${e instanceof Error ? e.message : String(e)})`);
+    }
+    return target;
+  }
+}
+
+const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
+
+/** Reads component `c` of element `i` (raw, before normalisation). */
+type ComponentGetter = (i: number, c: number) => number;
+
+function getter(bytes: Uint8Array, base: number, stride: number, componentType: number): ComponentGetter {
+  const size = COMPONENT_SIZE[componentType];
+  const at = bytes.byteOffset + base;
+  if (componentType === COMPONENT.FLOAT && LITTLE_ENDIAN && at % 4 === 0 && stride % 4 === 0) {
+    // Aligned float data (the usual case) read as a typed array; DataView otherwise.
+    const floats = new Float32Array(bytes.buffer, at, (bytes.length - base) >> 2);
+    const step = stride >> 2;
+    return (i, c) => floats[i * step + c];
+  }
+  const view = new DataView(bytes.buffer, at, bytes.length - base);
+  switch (componentType) {
+    case COMPONENT.BYTE: return (i, c) => view.getInt8(i * stride + c);
+    case COMPONENT.UNSIGNED_BYTE: return (i, c) => view.getUint8(i * stride + c);
+    case COMPONENT.SHORT: return (i, c) => view.getInt16(i * stride + c * size, true);
+    case COMPONENT.UNSIGNED_SHORT: return (i, c) => view.getUint16(i * stride + c * size, true);
+    case COMPONENT.UNSIGNED_INT: return (i, c) => view.getUint32(i * stride + c * size, true);
+    default: return (i, c) => view.getFloat32(i * stride + c * size, true);
+  }
+}
+
+/** glTF's normalisation: unsigned c / max, signed max(c / max, −1) (spec §3.11, "Animations" table). */
+function normaliser(componentType: number, normalized: boolean): (v: number) => number {
+  if (!normalized) return (v) => v;
+  switch (componentType) {
+    case COMPONENT.BYTE: return (v) => Math.max(v / 127, -1);
+    case COMPONENT.UNSIGNED_BYTE: return (v) => v / 255;
+    case COMPONENT.SHORT: return (v) => Math.max(v / 32767, -1);
+    case COMPONENT.UNSIGNED_SHORT: return (v) => v / 65535;
+    default: return fail(`normalized accessors must be of byte or short components`);
+  }
+}
+
+/**
+ * Opens accessor `index` for random reads, checking it against `rule` and every byte it covers against its
+ * buffer view. `maxCount` caps the count before anything is allocated (sparse accessors, accessors without a
+ * buffer view). `what` names the attribute in messages.
+ */
+export async function openAccessor(
+  doc: JsonObject, index: unknown, views: BufferViews, rule: AccessorRule, maxCount: number, what: string,
+): Promise<AccessorReader> {
+  const accessor = item(doc, 'accessors', index, what);
+  const name = `accessors[${index}] (${what})`;
+  const count = asIndex(accessor.count, `${name}.count`);
+  if (count < 1) fail(`${name}.count must be at least 1`);
+  const componentType = asIndex(accessor.componentType, `${name}.componentType`);
+  const normalized = accessor.normalized ?? false;
+  if (typeof normalized !== 'boolean') fail(`${name}.normalized must be true or false`);
+  if (accessor.type !== rule.type || !rule.storages.some((s) => s.componentType === componentType && s.normalized === normalized)) {
+    const found = `${String(accessor.type)} of ${describeStorage({ componentType, normalized: normalized as boolean })}`;
+    fail(`${name} must be ${rule.type} of ${rule.storages.map(describeStorage).join(', ')} (found ${found})`);
+  }
+  if (count > maxCount) {
+    throw new RelightError('format-too-many-splats',
+      `glTF: ${name} holds ${count.toLocaleString('en-US')} elements, more than the limit of ` +
+      `${maxCount.toLocaleString('en-US')} splats`);
+  }
+  const components = TYPE_COMPONENTS[rule.type];
+  const size = COMPONENT_SIZE[componentType];
+  const elementSize = components * size;
+  const norm = normaliser(componentType, normalized as boolean);
+
+  let raw: ComponentGetter | null = null;
+  if (accessor.bufferView !== undefined) {
+    const view = await views.get(asIndex(accessor.bufferView, `${name}.bufferView`), `${name}.bufferView`);
+    const byteOffset = asIndex(accessor.byteOffset, `${name}.byteOffset`, 0);
+    const stride = view.byteStride ?? elementSize;
+    if (stride < elementSize) fail(`${name}: its bufferView's byteStride ${stride} is less than one element (${elementSize} bytes)`);
+    const end = byteOffset + stride * (count - 1) + elementSize;
+    if (end > view.bytes.length) {
+      fail(`${name} needs bytes ${byteOffset}–${end} of its bufferView, which holds ${view.bytes.length}`);
+    }
+    raw = getter(view.bytes, byteOffset, stride, componentType);
+  }
+  if (accessor.sparse !== undefined) {
+    const dense = await applySparse(doc, asObject(accessor.sparse, `${name}.sparse`), views, count, components,
+      componentType, raw, norm, name);
+    return {
+      count, components,
+      read(i, out, at) {
+        for (let c = 0; c < components; c++) out[at + c] = dense[i * components + c];
+      },
+    };
+  }
+  if (!raw) {
+    // No buffer view and no sparse substitution: the spec says every element is zero.
+    return { count, components, read(_i, out, at) { out.fill(0, at, at + components); } };
+  }
+  const get = raw;
+  return {
+    count, components,
+    read(i, out, at) {
+      for (let c = 0; c < components; c++) out[at + c] = norm(get(i, c));
+    },
+  };
+}
+
+/** Materialises a sparse accessor: the base values (or zeros) with `sparse.count` elements replaced. */
+async function applySparse(
+  doc: JsonObject, sparse: JsonObject, views: BufferViews, count: number, components: number, componentType: number,
+  base: ComponentGetter | null, norm: (v: number) => number, name: string,
+): Promise<Float32Array> {
+  const n = asIndex(sparse.count, `${name}.sparse.count`);
+  if (n < 1 || n > count) fail(`${name}.sparse.count ${n} must be between 1 and the accessor's count ${count}`);
+  const indices = asObject(sparse.indices, `${name}.sparse.indices`);
+  const values = asObject(sparse.values, `${name}.sparse.values`);
+  const indexType = asIndex(indices.componentType, `${name}.sparse.indices.componentType`);
+  if (indexType !== COMPONENT.UNSIGNED_BYTE && indexType !== COMPONENT.UNSIGNED_SHORT && indexType !== COMPONENT.UNSIGNED_INT) {
+    fail(`${name}.sparse.indices.componentType must be an unsigned byte, short or int`);
+  }
+  const indexSize = COMPONENT_SIZE[indexType];
+  const elementSize = components * COMPONENT_SIZE[componentType];
+  const indexView = await views.get(asIndex(indices.bufferView, `${name}.sparse.indices.bufferView`), `${name}.sparse.indices`);
+  const valueView = await views.get(asIndex(values.bufferView, `${name}.sparse.values.bufferView`), `${name}.sparse.values`);
+  const indexOffset = asIndex(indices.byteOffset, `${name}.sparse.indices.byteOffset`, 0);
+  const valueOffset = asIndex(values.byteOffset, `${name}.sparse.values.byteOffset`, 0);
+  if (indexOffset + n * indexSize > indexView.bytes.length) fail(`${name}.sparse.indices run past their bufferView`);
+  if (valueOffset + n * elementSize > valueView.bytes.length) fail(`${name}.sparse.values run past their bufferView`);
+  const dense = new Float32Array(count * components);
+  if (base) {
+    for (let i = 0; i < count; i++) for (let c = 0; c < components; c++) dense[i * components + c] = norm(base(i, c));
+  }
+  const index = getter(indexView.bytes, indexOffset, indexSize, indexType);
+  const value = getter(valueView.bytes, valueOffset, elementSize, componentType);
+  let previous = -1;
+  for (let k = 0; k < n; k++) {
+    const i = index(k, 0);
+    if (i <= previous || i >= count) fail(`${name}.sparse.indices must increase strictly and stay below ${count} (found ${i})`);
+    previous = i;
+    for (let c = 0; c < components; c++) dense[i * components + c] = norm(value(k, c));
+  }
+  return dense;
+}

@@ -1,0 +1,229 @@
+import { RelightError } from '../../errors.ts';
+import { findHeaderEnd, parsePlyHeader, MAX_HEADER_BYTES, type PlyHeader } from '../ply-header.ts';
+import { DEFAULT_MAX_SPLATS, PlyStreamParser, type SplatSinkFactory } from '../ply-parser.ts';
+import type { UpAxis } from '../up-axis.ts';
+import { concatBytes } from '../../util/bytes.ts';
+import { jsonFormat, sniffContainer, SNIFF_BYTES, unknownFormatError } from './detect.ts';
+import type { FormatDecodeOptions, ResourceResolver, SplatFormat, SplatFormatReader } from './splat-format.ts';
+
+/** Where the bytes come from: chunks as they arrive, and the total size when known. */
+export interface ByteSource {
+  /** Total size when known (Content-Length, file size). */
+  readonly totalBytes: number | null;
+  readonly chunks: AsyncIterable<Uint8Array>;
+}
+
+export interface SourceProgress {
+  readonly loadedBytes: number;
+  readonly totalBytes: number | null;
+  readonly splats: number;
+}
+
+export interface ReadSourceOptions {
+  readonly maxSplats?: number;
+  /** Sibling files of a multi-file asset (an unzipped SOG, a .gltf with external buffers). */
+  readonly resolve?: ResourceResolver;
+  readonly signal?: AbortSignal;
+  readonly onProgress?: (p: SourceProgress) => void;
+}
+
+export interface SourceDecodeResult<R> {
+  readonly format: SplatFormat;
+  readonly cloud: R;
+  /** Splats the file declares, kept or not (PLY: the vertex count). */
+  readonly declaredCount: number;
+  /** The up axis the format defines (glTF, SPZ), or null where the loader must guess. */
+  readonly upAxis: UpAxis | null;
+  /** The PLY header, for PLY files. */
+  readonly header: PlyHeader | null;
+  readonly sourceBytes: number;
+}
+
+/** Files are held whole only for the formats that need it; no browser allocates one ArrayBuffer past this. */
+const MAX_WHOLE_FILE_BYTES = 2 ** 31 - 1;
+
+const aborted = () => new RelightError('aborted', 'load cancelled by a newer request');
+
+/** Readers load on first use, so a page that only shows PLY never downloads the SOG decoder's WebAssembly. */
+const READERS: Readonly<Record<Exclude<SplatFormat, 'ply'>, () => Promise<SplatFormatReader>>> = {
+  'compressed-ply': async () => (await import('./compressed-ply.ts')).readCompressedPly,
+  spz: async () => (await import('./spz.ts')).readSpz,
+  splat: async () => (await import('./antimatter-splat.ts')).readAntimatterSplat,
+  sog: async () => (await import('./sog.ts')).readSog,
+  gltf: async () => (await import('./gltf.ts')).readGltf,
+};
+
+/**
+ * Any supported splat file → the sink's scene. The container is recognised from its first bytes; PLY streams row by
+ * row into the sink as chunks arrive, the other formats (attribute-major or compressed, so no row is complete before
+ * the end) are read whole and then decoded into the same sink. One packer, one render path, whatever the format.
+ */
+export async function readSplatSource<R>(
+  source: ByteSource,
+  makeSink: SplatSinkFactory<R>,
+  options: ReadSourceOptions = {},
+): Promise<SourceDecodeResult<R>> {
+  const { signal, onProgress } = options;
+  const iterator = source.chunks[Symbol.asyncIterator]();
+  let loaded = 0;
+  const pending: Uint8Array[] = [];
+  let prefix: Uint8Array = new Uint8Array(0);
+  let ended = false;
+  const pull = async (): Promise<Uint8Array | null> => {
+    if (signal?.aborted) throw aborted();
+    const { done, value } = await iterator.next();
+    if (signal?.aborted) throw aborted();
+    if (done) {
+      ended = true;
+      return null;
+    }
+    loaded += value.length;
+    return value;
+  };
+  try {
+    // Enough bytes to recognise the container (a PLY's whole header, to tell compressed PLY from plain).
+    for (;;) {
+      const isPly = sniffContainer(prefix).container === 'ply';
+      const enough = isPly ? findHeaderEnd(prefix) >= 0 || prefix.length >= MAX_HEADER_BYTES : prefix.length >= SNIFF_BYTES;
+      if (enough) break;
+      const chunk = await pull();
+      if (!chunk) break;
+      if (chunk.length === 0) continue;
+      pending.push(chunk);
+      prefix = concatBytes(prefix, chunk.subarray(0, Math.max(0, MAX_HEADER_BYTES - prefix.length)));
+      onProgress?.({ loadedBytes: loaded, totalBytes: source.totalBytes, splats: 0 });
+    }
+    const container = sniffContainer(prefix).container;
+    if (container === 'ply') {
+      const end = findHeaderEnd(prefix);
+      const header = end >= 0 ? parsePlyHeader(prefix.subarray(0, end)) : null;
+      const { isCompressedPlyHeader } = header && header.elements.some((e) => e.name === 'chunk')
+        ? await import('./compressed-ply.ts')
+        : { isCompressedPlyHeader: () => false };
+      if (!header || !isCompressedPlyHeader(header)) return await streamPly(source, makeSink, options, pending, pull, () => loaded);
+    }
+    // Whole-file formats: gather the bytes, then decode.
+    const bytes = await gather(source.totalBytes, pending, pull, () => loaded, onProgress);
+    const format = await wholeFileFormat(container, bytes);
+    const reader = await READERS[format]();
+    if (signal?.aborted) throw aborted();
+    const decodeOptions: FormatDecodeOptions = {
+      maxSplats: options.maxSplats ?? DEFAULT_MAX_SPLATS,
+      ...(options.resolve ? { resolve: options.resolve } : {}),
+      ...(signal ? { signal } : {}),
+    };
+    const result = await reader(bytes, makeSink, decodeOptions);
+    if (signal?.aborted) throw aborted();
+    onProgress?.({ loadedBytes: loaded, totalBytes: source.totalBytes, splats: result.declaredCount });
+    return {
+      format: result.format,
+      cloud: result.cloud,
+      declaredCount: result.declaredCount,
+      upAxis: result.upAxis,
+      header: null,
+      sourceBytes: bytes.length,
+    };
+  } finally {
+    // The PLY parser may stop early (data after the vertex element): stop the download too.
+    if (!ended) await iterator.return?.();
+  }
+}
+
+/** The format of a file read whole, from its container (and, for JSON and bare data, its content). */
+async function wholeFileFormat(container: ReturnType<typeof sniffContainer>['container'], bytes: Uint8Array): Promise<Exclude<SplatFormat, 'ply'>> {
+  switch (container) {
+    case 'ply':
+      return 'compressed-ply';
+    case 'gzip':
+    case 'spz-raw':
+      return 'spz';
+    case 'zip':
+      return 'sog';
+    case 'glb':
+      return 'gltf';
+    case 'zstd':
+      throw unknownFormatError(bytes, 'a bare zstd stream; SPZ 4 keeps its "NGSP" header outside zstd, so this is not SPZ');
+    case 'json': {
+      let document: unknown;
+      try {
+        document = JSON.parse(new TextDecoder('utf-8', { fatal: false }).decode(bytes));
+      } catch (e) {
+        throw new RelightError('format-malformed', `the file is JSON that does not parse: ${e instanceof Error ? e.message : String(e)}`);
+      }
+      const format = jsonFormat(document);
+      if (format === 'gltf' || format === 'sog') return format;
+      throw unknownFormatError(bytes, 'JSON that is neither a glTF asset nor a SOG meta.json');
+    }
+    case 'other': {
+      const { looksLikeAntimatterSplat } = await import('./antimatter-splat.ts');
+      if (looksLikeAntimatterSplat(bytes)) return 'splat';
+      throw unknownFormatError(bytes);
+    }
+  }
+}
+
+/** The chunks already read plus the rest of the stream, as one array (preallocated when the size is known). */
+async function gather(
+  totalBytes: number | null,
+  pending: Uint8Array[],
+  pull: () => Promise<Uint8Array | null>,
+  loaded: () => number,
+  onProgress?: (p: SourceProgress) => void,
+): Promise<Uint8Array> {
+  const chunks = [...pending];
+  let size = chunks.reduce((s, c) => s + c.length, 0);
+  for (;;) {
+    const chunk = await pull();
+    if (!chunk) break;
+    size += chunk.length;
+    if (size > MAX_WHOLE_FILE_BYTES) {
+      throw new RelightError('format-too-many-splats', `the file is over ${MAX_WHOLE_FILE_BYTES} bytes, more than can be decoded in one piece`);
+    }
+    chunks.push(chunk);
+    onProgress?.({ loadedBytes: loaded(), totalBytes, splats: 0 });
+  }
+  if (chunks.length === 1) return chunks[0];
+  const out = new Uint8Array(size);
+  let offset = 0;
+  for (const c of chunks) {
+    out.set(c, offset);
+    offset += c.length;
+  }
+  return out;
+}
+
+/** A plain PLY: the incremental parser, fed the chunks already read and then the rest as they arrive. */
+async function streamPly<R>(
+  source: ByteSource,
+  makeSink: SplatSinkFactory<R>,
+  options: ReadSourceOptions,
+  pending: Uint8Array[],
+  pull: () => Promise<Uint8Array | null>,
+  loaded: () => number,
+): Promise<SourceDecodeResult<R>> {
+  const parser = new PlyStreamParser<R>({
+    ...(source.totalBytes !== null ? { totalBytes: source.totalBytes } : {}),
+    ...(options.maxSplats !== undefined ? { maxSplats: options.maxSplats } : {}),
+  }, makeSink);
+  const report = () => options.onProgress?.({ loadedBytes: loaded(), totalBytes: source.totalBytes, splats: parser.splatCount });
+  for (const chunk of pending) {
+    parser.push(chunk);
+    if (parser.done) break;
+  }
+  report();
+  while (!parser.done) {
+    const chunk = await pull();
+    if (!chunk) break;
+    parser.push(chunk);
+    report();
+  }
+  const { header, cloud } = parser.finish();
+  return {
+    format: 'ply',
+    cloud,
+    declaredCount: header.elements.find((e) => e.name === 'vertex')?.count ?? 0,
+    upAxis: null,
+    header,
+    sourceBytes: loaded(),
+  };
+}

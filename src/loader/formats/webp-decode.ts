@@ -1,0 +1,161 @@
+import decodeWithCodec, { init as initCodec } from '@jsquash/webp/decode.js';
+import { RelightError } from '../../errors.ts';
+
+/**
+ * Exact WebP decoding for data textures (SOG). A browser's <img>/canvas path premultiplies alpha, and SOG keeps
+ * opacity and the quaternion mode in alpha, so every byte must come back as stored: libwebp (via @jsquash/webp's
+ * wasm) decodes to straight RGBA8 in Node and in a worker alike.
+ */
+
+/** A decoded image: straight (not premultiplied) RGBA8, row-major, `width·height·4` bytes. */
+export interface RgbaImage {
+  readonly width: number;
+  readonly height: number;
+  readonly data: Uint8Array;
+}
+
+/** What a WebP's RIFF header says, read without decoding. */
+export interface WebpInfo {
+  readonly width: number;
+  readonly height: number;
+  /** VP8L (lossless) bitstream; false for VP8 (lossy), whose bytes are not exact. */
+  readonly lossless: boolean;
+  readonly animated: boolean;
+}
+
+const fourcc = (b: Uint8Array, at: number): string => String.fromCharCode(b[at]!, b[at + 1]!, b[at + 2]!, b[at + 3]!);
+const u32 = (b: Uint8Array, at: number): number => (b[at]! | (b[at + 1]! << 8) | (b[at + 2]! << 16) | (b[at + 3]! << 24)) >>> 0;
+const u24 = (b: Uint8Array, at: number): number => b[at]! | (b[at + 1]! << 8) | (b[at + 2]! << 16);
+
+function malformed(name: string, what: string): RelightError {
+  return new RelightError('format-malformed', `${name}: ${what}`);
+}
+
+/**
+ * Reads a WebP's dimensions and bitstream kind from its header (RIFF container, then a VP8L, VP8 or VP8X chunk;
+ * https://developers.google.com/speed/webp/docs/riff_container), so callers can check the size before anything
+ * is allocated for the pixels. `name` labels the messages ("SOG means_l.webp").
+ */
+export function readWebpInfo(bytes: Uint8Array, name: string): WebpInfo {
+  if (bytes.length < 30 || fourcc(bytes, 0) !== 'RIFF' || fourcc(bytes, 8) !== 'WEBP') {
+    throw malformed(name, `is not a WebP image (${bytes.length} bytes without a RIFF/WEBP header)`);
+  }
+  const riffEnd = Math.min(bytes.length, 8 + u32(bytes, 4));
+  let width = 0;
+  let height = 0;
+  let animated = false;
+  let extended = false;
+  for (let at = 12; at + 8 <= riffEnd;) {
+    const id = fourcc(bytes, at);
+    const size = u32(bytes, at + 4);
+    const body = at + 8;
+    if (body + size > bytes.length) throw malformed(name, `is truncated inside its ${id.trim()} chunk`);
+    if (id === 'VP8X') {
+      if (size < 10) throw malformed(name, 'has a VP8X chunk too short to hold the canvas size');
+      extended = true;
+      animated = (bytes[body]! & 0x02) !== 0;
+      width = u24(bytes, body + 4) + 1;
+      height = u24(bytes, body + 7) + 1;
+    } else if (id === 'VP8L') {
+      if (size < 5 || bytes[body] !== 0x2f) throw malformed(name, 'has a VP8L chunk without the lossless signature');
+      const bits = u32(bytes, body + 1);
+      const w = (bits & 0x3fff) + 1;
+      const h = ((bits >>> 14) & 0x3fff) + 1;
+      if (extended && (w !== width || h !== height)) throw malformed(name, 'has a bitstream sized unlike its canvas');
+      return { width: w, height: h, lossless: true, animated };
+    } else if (id === 'VP8 ') {
+      if (size < 10 || bytes[body + 3] !== 0x9d || bytes[body + 4] !== 0x01 || bytes[body + 5] !== 0x2a) {
+        throw malformed(name, 'has a VP8 chunk without the key-frame start code');
+      }
+      const w = (bytes[body + 6]! | (bytes[body + 7]! << 8)) & 0x3fff;
+      const h = (bytes[body + 8]! | (bytes[body + 9]! << 8)) & 0x3fff;
+      return { width: extended ? width : w, height: extended ? height : h, lossless: false, animated };
+    } else if (id === 'ANMF' && extended) {
+      return { width, height, lossless: false, animated: true };
+    }
+    at = body + size + (size & 1);
+  }
+  throw malformed(name, 'has no image bitstream (no VP8L or VP8 chunk)');
+}
+
+type Decode = (buffer: ArrayBuffer) => Promise<ImageData>;
+
+let wasmModule: Promise<WebAssembly.Module> | null = null;
+let codec: Promise<Decode> | null = null;
+
+/**
+ * Where the codec's wasm comes from. We compile it ourselves and hand the module to @jsquash/webp's own `init`,
+ * rather than letting the Emscripten glue fetch `new URL('webp_dec.wasm', import.meta.url)`: under Node that is
+ * a file: URL `fetch` cannot read, and once Vite pre-bundles the package into .vite/deps that relative URL no
+ * longer points at the file.
+ * - Node (Vitest, tsx CLI): `createRequire(import.meta.url).resolve` finds the file through node_modules wherever
+ *   the package was installed (the package has no `exports` map, so the deep path resolves); fs reads it. The
+ *   node: modules are imported by a computed name so that Vite leaves them out of browser bundles.
+ * - Browser / worker under Vite: the `?url` import makes Vite serve the file (dev) or emit it as an asset (build),
+ *   and that URL is fetched. It is a dynamic import, so plain Node never evaluates it.
+ */
+async function loadWasm(): Promise<WebAssembly.Module> {
+  const isNode = typeof process === 'object' && typeof process.versions?.node === 'string';
+  if (isNode) {
+    const moduleName = 'node:module';
+    const fsName = 'node:fs/promises';
+    const { createRequire } = (await import(/* @vite-ignore */ moduleName)) as typeof import('node:module');
+    const { readFile } = (await import(/* @vite-ignore */ fsName)) as typeof import('node:fs/promises');
+    const path = createRequire(import.meta.url).resolve('@jsquash/webp/codec/dec/webp_dec.wasm');
+    return WebAssembly.compile(await readFile(path));
+  }
+  const { default: url } = await import('@jsquash/webp/codec/dec/webp_dec.wasm?url');
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`fetching the WebP decoder (${url}) answered ${response.status}`);
+  return WebAssembly.compile(await response.arrayBuffer());
+}
+
+/** Initialises the codec once, lazily; a failed start is forgotten so that a later call can try again. */
+function getCodec(): Promise<Decode> {
+  codec ??= (async () => {
+    wasmModule ??= loadWasm();
+    wasmModule.catch(() => {
+      wasmModule = null;
+    });
+    const wasm = await wasmModule;
+    // The package types `init` for option overrides only; at run time its first argument may be a compiled module.
+    await (initCodec as unknown as (module: WebAssembly.Module) => Promise<void>)(wasm);
+    return decodeWithCodec as unknown as Decode;
+  })();
+  codec.catch(() => {
+    codec = null;
+  });
+  return codec;
+}
+
+/**
+ * Decodes a WebP to exact RGBA8. `maxPixels` is checked against the header first, so a tiny file declaring a
+ * huge canvas is refused before the decoder allocates it. Errors are RelightErrors naming `name`:
+ * 'format-malformed' for bytes libwebp rejects, 'internal' when the codec itself cannot start.
+ */
+export async function decodeWebp(bytes: Uint8Array, name: string, maxPixels: number): Promise<RgbaImage> {
+  const info = readWebpInfo(bytes, name);
+  if (info.width * info.height > maxPixels) {
+    throw malformed(name, `declares ${info.width}×${info.height} pixels, more than the ${maxPixels} expected`);
+  }
+  let decode: Decode;
+  try {
+    decode = await getCodec();
+  } catch (e) {
+    throw new RelightError('internal', `the WebP decoder could not start: ${e instanceof Error ? e.message : String(e)}`);
+  }
+  let image: ImageData;
+  try {
+    // The embind wrapper copies the bytes in; a view is accepted where its types say ArrayBuffer.
+    image = await decode(bytes as unknown as ArrayBuffer);
+  } catch (e) {
+    // A wasm trap can leave the Emscripten instance unusable: start a fresh one next time.
+    codec = null;
+    throw malformed(name, `could not be decoded (${e instanceof Error ? e.message : String(e)})`);
+  }
+  const data = new Uint8Array(image.data.buffer, image.data.byteOffset, image.data.byteLength);
+  if (image.width !== info.width || image.height !== info.height || data.length !== info.width * info.height * 4) {
+    throw malformed(name, `decoded to ${image.width}×${image.height}, not the ${info.width}×${info.height} its header says`);
+  }
+  return { width: image.width, height: image.height, data };
+}
