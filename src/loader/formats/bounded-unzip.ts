@@ -41,7 +41,9 @@ const SIG_ZIP64_LOCATOR = 0x07064b50;
 const END_SIZE = 22;
 /** The end record sits within its own size plus the longest comment from the end. */
 const END_SEARCH = END_SIZE + 0xffff;
-/** Compressed bytes fed to the inflater per step: deflate expands at most ~1032×, so one step stays small. */
+/** Deflate's largest expansion: a 258-byte copy per 2 bits at best (RFC 1951), so 1032 bytes out per byte in. */
+const MAX_DEFLATE_RATIO = 1032;
+/** Compressed bytes fed to the inflater per step, so that one step yields at most ~8 MB. */
 const INFLATE_STEP = 8192;
 
 function corrupt(label: string, what: string): RelightError {
@@ -126,9 +128,14 @@ function findDirectory(bytes: Uint8Array, view: DataView, label: string): Direct
 }
 
 /** The zip64 extra field carries, in order, whichever of the three 32-bit fields were maxed out. */
+interface SizeFields {
+  size: number;
+  compressedSize: number;
+  headerOffset: number;
+}
+
 function applyZip64(
-  view: DataView, extraStart: number, extraEnd: number, fields: { size: number; compressedSize: number; headerOffset: number },
-  label: string, name: string,
+  view: DataView, extraStart: number, extraEnd: number, fields: SizeFields, label: string, name: string,
 ): void {
   for (let at = extraStart; at + 4 <= extraEnd;) {
     const id = view.getUint16(at, true);
@@ -244,6 +251,11 @@ function readEntry(bytes: Uint8Array, view: DataView, entry: ZipEntry, dirOffset
     }
     data = raw;
   } else {
+    // A declared size that no deflate stream of this length can reach is refused before it is allocated.
+    if (entry.size > entry.compressedSize * MAX_DEFLATE_RATIO + 1024) {
+      throw corrupt(label,
+        `entry ${name} declares ${entry.size} bytes, more than ${entry.compressedSize} deflated bytes can make`);
+    }
     data = inflateBounded(raw, entry.size, label, name);
   }
   if (crc32(data) !== entry.crc32) throw corrupt(label, `entry ${name} fails its CRC-32 check`);
@@ -267,7 +279,7 @@ export function unzipBounded(bytes: Uint8Array, options: UnzipOptions): Map<stri
     }
     total += e.size;
     if (total > maxTotalBytes) {
-      throw tooLarge(label, `the entries to read declare over ${mb(total)} uncompressed, over the ${mb(maxTotalBytes)} cap`);
+      throw tooLarge(label, `the entries to read declare ${mb(total)} uncompressed, over the ${mb(maxTotalBytes)} cap`);
     }
   }
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);

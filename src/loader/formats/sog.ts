@@ -10,9 +10,11 @@ import { decodeWebp, readWebpInfo, type RgbaImage, type WebpInfo } from './webp-
  * PlayCanvas SOG ("Spatially Ordered Gaussians"): a meta.json plus lossless WebP textures holding one splat per
  * pixel, either zipped (.sog) or as loose files beside the meta.json. Written by splat-transform
  * (https://github.com/playcanvas/splat-transform, src/lib/writers/write-sog.ts) and read by the PlayCanvas
- * engine (src/scene/gsplat/gsplat-sog-data.js). Two layouts exist:
- * - version 2 (splat-transform ≥ 1.0): 256-entry codebooks for log-scales, f_dc and SH coefficients;
+ * engine (src/scene/gsplat/gsplat-sog-data.js). Two layouts are read:
+ * - version 2 (what splat-transform writes): 256-entry codebooks for log-scales, f_dc and SH coefficients;
  * - version 1 (no `version` key, count in `means.shape[0]`): per-channel mins/maxs, bytes lerped between them.
+ * Any other version is refused; the engine's version 3 (axis-angle quaternions, a squared opacity, 24-bit labels)
+ * has no writer in splat-transform to test against.
  * Shared by both: positions as 16 bits split over means_l/means_u, lerped between per-axis mins/maxs of
  * sign(x)·ln(|x|+1); quaternions as "smallest three" in RGB with 252 + the index of the dropped (largest) w/x/y/z
  * component in alpha; sh0's alpha is the opacity; the SH palette is a labels image (16-bit index, R + G·256)
@@ -83,7 +85,9 @@ function codebook(parent: JsonObject, where: string): Float64Array {
 /** A texture name must stay beside the meta.json: no absolute paths, URL schemes or `..`. */
 function files(parent: JsonObject, length: number, where: string): string[] {
   const v = parent['files'];
-  if (!Array.isArray(v) || v.length < length) throw malformed(`meta.json ${where}.files does not name ${length} file(s)`);
+  if (!Array.isArray(v) || v.length < length) {
+    throw malformed(`meta.json ${where}.files does not name ${length} file(s)`);
+  }
   return v.slice(0, length).map((name) => {
     if (typeof name !== 'string' || name.length === 0 || name.length > 1024 || /[\0\\:]/.test(name) ||
       name.startsWith('/') || name.split('/').includes('..')) {
@@ -130,6 +134,11 @@ function readCount(value: Json | undefined, where: string): number {
   return value;
 }
 
+function readMeans(means: JsonObject): SogLayout['means'] {
+  const mins = numbers(means, 'mins', 3, 'means');
+  return { mins, maxs: numbers(means, 'maxs', 3, 'means'), files: files(means, 2, 'means') };
+}
+
 function parseV2(meta: JsonObject): SogLayout {
   const count = readCount(meta['count'], 'count');
   const means = field(meta, 'means', '');
@@ -153,7 +162,7 @@ function parseV2(meta: JsonObject): SogLayout {
   return {
     version: 2,
     count,
-    means: { mins: numbers(means, 'mins', 3, 'means'), maxs: numbers(means, 'maxs', 3, 'means'), files: files(means, 2, 'means') },
+    means: readMeans(means),
     quats: files(field(meta, 'quats', ''), 1, 'quats')[0]!,
     scales: { file: files(scales, 1, 'scales')[0]!, luts: [scaleLut, scaleLut, scaleLut] },
     // Version 2 stores sigmoid(opacity) as a byte; 0 and 255 are the exact limits (logit ∓Infinity).
@@ -182,7 +191,7 @@ function parseV1(meta: JsonObject): SogLayout {
   return {
     version: 1,
     count,
-    means: { mins: numbers(means, 'mins', 3, 'means'), maxs: numbers(means, 'maxs', 3, 'means'), files: files(means, 2, 'means') },
+    means: readMeans(means),
     quats: files(field(meta, 'quats', ''), 1, 'quats')[0]!,
     scales: {
       file: files(scales, 1, 'scales')[0]!,
@@ -270,7 +279,7 @@ async function loadTextures(layout: SogLayout, fetchFile: Fetch, signal: AbortSi
       width = info.width;
       height = info.height;
       if (width * height < count) {
-        throw malformed(`meta.json declares ${count} splats but ${name} is ${width}×${height} (${width * height} pixels)`);
+        throw malformed(`meta.json declares ${count} splats but ${name} has ${width * height} pixels`);
       }
       if (width * height > pixelCap) {
         throw malformed(`${name} is ${width}×${height}, far more pixels than ${count} splats need`);
@@ -290,7 +299,9 @@ async function loadTextures(layout: SogLayout, fetchFile: Fetch, signal: AbortSi
       throw malformed(`${centroidsName} is ${info.width} pixels wide, not 64 palette entries of ` +
         `${layout.shN.bands === null ? '3, 8 or 15' : coeffs} coefficients`);
     }
-    if (info.height > MAX_PALETTE / 64) throw malformed(`${centroidsName} has ${info.height} rows, more than a 16-bit palette`);
+    if (info.height > MAX_PALETTE / 64) {
+      throw malformed(`${centroidsName} has ${info.height} rows, more than a 16-bit palette needs`);
+    }
   }
 
   const decode = async (name: string, maxPixels: number): Promise<RgbaImage> => {
@@ -302,9 +313,11 @@ async function loadTextures(layout: SogLayout, fetchFile: Fetch, signal: AbortSi
   const quats = await decode(layout.quats, pixelCap);
   const scales = await decode(layout.scales.file, pixelCap);
   const sh0 = await decode(layout.sh0.file, pixelCap);
-  const shN = layout.shN && centroidsName !== undefined
-    ? { centroids: await decode(centroidsName, centroidCap), labels: await decode(layout.shN.files[1]!, pixelCap), coeffs }
-    : null;
+  let shN: Textures['shN'] = null;
+  if (layout.shN && centroidsName !== undefined) {
+    const centroids = await decode(centroidsName, centroidCap);
+    shN = { centroids, labels: await decode(layout.shN.files[1]!, pixelCap), coeffs };
+  }
   checkAborted(signal);
   return { means, quats, scales, sh0, shN };
 }
@@ -315,7 +328,9 @@ const unlog = (v: number): number => (v < 0 ? -Math.expm1(-v) : Math.expm1(v));
 /** Component order (w, x, y, z indices) of the three stored values, for each dropped component. */
 const QUAT_KEPT = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]] as const;
 
-function fillRows(layout: SogLayout, row: CanonicalRowLayout, tex: Textures, sink: Pick<SplatSink<unknown>, 'add'>): void {
+function fillRows(
+  layout: SogLayout, row: CanonicalRowLayout, tex: Textures, sink: Pick<SplatSink<unknown>, 'add'>,
+): void {
   const values = new Float64Array(row.width);
   const { mins, maxs } = layout.means;
   const [lo, hi] = [tex.means[0].data, tex.means[1].data];
@@ -405,7 +420,8 @@ function zipSource(bytes: Uint8Array): { meta: Uint8Array; fetch: Fetch } {
   const fetch: Fetch = async (name, maxBytes) => {
     const entry = read(base + name, maxBytes);
     if (!entry) {
-      throw new RelightError('format-missing-resource', `${FORMAT}: the archive has no ${base + name}, which meta.json names`);
+      throw new RelightError('format-missing-resource',
+        `${FORMAT}: the archive has no ${base + name}, which meta.json names`);
     }
     return entry;
   };
@@ -454,7 +470,9 @@ export const readSog: SplatFormatReader = async (bytes, makeSink, options) => {
     metaBytes = zip.meta;
     fetchFile = zip.fetch;
   } else if (looksLikeJson(bytes)) {
-    if (bytes.length > MAX_META_BYTES) throw malformed(`meta.json is ${bytes.length} bytes, over the ${MAX_META_BYTES} cap`);
+    if (bytes.length > MAX_META_BYTES) {
+      throw malformed(`meta.json is ${bytes.length} bytes, over the ${MAX_META_BYTES} cap`);
+    }
     metaBytes = bytes;
     fetchFile = resolverSource(options);
   } else {

@@ -24,7 +24,8 @@ export interface WebpInfo {
 }
 
 const fourcc = (b: Uint8Array, at: number): string => String.fromCharCode(b[at]!, b[at + 1]!, b[at + 2]!, b[at + 3]!);
-const u32 = (b: Uint8Array, at: number): number => (b[at]! | (b[at + 1]! << 8) | (b[at + 2]! << 16) | (b[at + 3]! << 24)) >>> 0;
+const u32 = (b: Uint8Array, at: number): number =>
+  (b[at]! | (b[at + 1]! << 8) | (b[at + 2]! << 16) | (b[at + 3]! << 24)) >>> 0;
 const u24 = (b: Uint8Array, at: number): number => b[at]! | (b[at + 1]! << 8) | (b[at + 2]! << 16);
 
 function malformed(name: string, what: string): RelightError {
@@ -80,47 +81,59 @@ export function readWebpInfo(bytes: Uint8Array, name: string): WebpInfo {
 
 type Decode = (buffer: ArrayBuffer) => Promise<ImageData>;
 
-let wasmModule: Promise<WebAssembly.Module> | null = null;
+let wasmModule: Promise<WebAssembly.Module | null> | null = null;
 let codec: Promise<Decode> | null = null;
 
 /**
- * Where the codec's wasm comes from. We compile it ourselves and hand the module to @jsquash/webp's own `init`,
- * rather than letting the Emscripten glue fetch `new URL('webp_dec.wasm', import.meta.url)`: under Node that is
- * a file: URL `fetch` cannot read, and once Vite pre-bundles the package into .vite/deps that relative URL no
- * longer points at the file.
- * - Node (Vitest, tsx CLI): `createRequire(import.meta.url).resolve` finds the file through node_modules wherever
- *   the package was installed (the package has no `exports` map, so the deep path resolves); fs reads it. The
- *   node: modules are imported by a computed name so that Vite leaves them out of browser bundles.
- * - Browser / worker under Vite: the `?url` import makes Vite serve the file (dev) or emit it as an asset (build),
- *   and that URL is fetched. It is a dynamic import, so plain Node never evaluates it.
+ * Where the codec's wasm comes from.
+ * - Node (Vitest, the tsx CLI): the Emscripten glue would `fetch` a file: URL, which Node cannot, so we compile the
+ *   file ourselves and hand the module to @jsquash/webp's own `init`. `createRequire(import.meta.url).resolve`
+ *   finds it through node_modules wherever the package was installed (it has no `exports` map, so the deep path
+ *   resolves); the node: modules are imported by computed names so that Vite leaves them out of browser bundles.
+ * - Browser or worker: `init()` lets the glue fetch its own `new URL('webp_dec.wasm', import.meta.url)`, which
+ *   Vite rewrites in the dev server (also inside pre-bundled deps) and emits or inlines in builds. A second
+ *   reference of our own (a `?url` import) would put the wasm into a library build twice.
+ * Returns null where the glue is to locate the file itself.
  */
-async function loadWasm(): Promise<WebAssembly.Module> {
+async function loadWasmInNode(): Promise<WebAssembly.Module | null> {
   const isNode = typeof process === 'object' && typeof process.versions?.node === 'string';
-  if (isNode) {
-    const moduleName = 'node:module';
-    const fsName = 'node:fs/promises';
-    const { createRequire } = (await import(/* @vite-ignore */ moduleName)) as typeof import('node:module');
-    const { readFile } = (await import(/* @vite-ignore */ fsName)) as typeof import('node:fs/promises');
-    const path = createRequire(import.meta.url).resolve('@jsquash/webp/codec/dec/webp_dec.wasm');
-    return WebAssembly.compile(await readFile(path));
-  }
-  const { default: url } = await import('@jsquash/webp/codec/dec/webp_dec.wasm?url');
-  const response = await fetch(url);
-  if (!response.ok) throw new Error(`fetching the WebP decoder (${url}) answered ${response.status}`);
-  return WebAssembly.compile(await response.arrayBuffer());
+  if (!isNode) return null;
+  const moduleName = 'node:module';
+  const fsName = 'node:fs/promises';
+  const { createRequire } = (await import(/* @vite-ignore */ moduleName)) as typeof import('node:module');
+  const { readFile } = (await import(/* @vite-ignore */ fsName)) as typeof import('node:fs/promises');
+  const path = createRequire(import.meta.url).resolve('@jsquash/webp/codec/dec/webp_dec.wasm');
+  return WebAssembly.compile(await readFile(path));
 }
+
+/**
+ * A 1×1 lossless WebP of the pixel (1, 2, 3, 4), decoded once at start-up: it shows that the instance runs (`init`
+ * itself does not wait for the wasm) and that alpha comes back straight, which premultiplication would not keep.
+ */
+const PROBE_WEBP = new Uint8Array([
+  0x52, 0x49, 0x46, 0x46, 0x26, 0x00, 0x00, 0x00, 0x57, 0x45, 0x42, 0x50, 0x56, 0x50, 0x38, 0x4c, 0x19, 0x00, 0x00,
+  0x00, 0x2f, 0x00, 0x00, 0x00, 0x10, 0x07, 0x50, 0x81, 0x54, 0x08, 0x20, 0x00, 0x0a, 0x1a, 0x02, 0x49, 0x5b, 0xbc,
+  0xed, 0x8f, 0x8f, 0x88, 0xe8, 0x7f, 0x00, 0x00,
+]);
+const PROBE_PIXEL = [1, 2, 3, 4];
 
 /** Initialises the codec once, lazily; a failed start is forgotten so that a later call can try again. */
 function getCodec(): Promise<Decode> {
   codec ??= (async () => {
-    wasmModule ??= loadWasm();
+    wasmModule ??= loadWasmInNode();
     wasmModule.catch(() => {
       wasmModule = null;
     });
     const wasm = await wasmModule;
     // The package types `init` for option overrides only; at run time its first argument may be a compiled module.
-    await (initCodec as unknown as (module: WebAssembly.Module) => Promise<void>)(wasm);
-    return decodeWithCodec as unknown as Decode;
+    if (wasm) await (initCodec as unknown as (module: WebAssembly.Module) => Promise<void>)(wasm);
+    else await initCodec();
+    const decode = decodeWithCodec as unknown as Decode;
+    const probe = await decode(PROBE_WEBP as unknown as ArrayBuffer);
+    if (!PROBE_PIXEL.every((v, i) => probe.data[i] === v)) {
+      throw new Error(`the probe pixel decoded as ${Array.from(probe.data.subarray(0, 4)).join(',')}, not 1,2,3,4`);
+    }
+    return decode;
   })();
   codec.catch(() => {
     codec = null;
@@ -142,7 +155,8 @@ export async function decodeWebp(bytes: Uint8Array, name: string, maxPixels: num
   try {
     decode = await getCodec();
   } catch (e) {
-    throw new RelightError('internal', `the WebP decoder could not start: ${e instanceof Error ? e.message : String(e)}`);
+    const why = e instanceof Error ? e.message : String(e);
+    throw new RelightError('internal', `the WebP decoder could not start: ${why}`);
   }
   let image: ImageData;
   try {
@@ -155,7 +169,7 @@ export async function decodeWebp(bytes: Uint8Array, name: string, maxPixels: num
   }
   const data = new Uint8Array(image.data.buffer, image.data.byteOffset, image.data.byteLength);
   if (image.width !== info.width || image.height !== info.height || data.length !== info.width * info.height * 4) {
-    throw malformed(name, `decoded to ${image.width}×${image.height}, not the ${info.width}×${info.height} its header says`);
+    throw malformed(name, `decoded to ${image.width}×${image.height}, not its header's ${info.width}×${info.height}`);
   }
   return { width: image.width, height: image.height, data };
 }
