@@ -30,7 +30,8 @@ const MAX_QUAT_LENGTH = 1.1;
  * first 16 rows (fewer if the file is shorter) is plausible — finite positions within ±1e7, finite scales in
  * [0, 1e6], and quaternion bytes that decode to a length within [0.9, 1.1] (a unit quaternion after 8-bit rounding;
  * all-zero or all-128 bytes fail). Random bytes pass with negligible odds; text fails too: a lowercase letter as a
- * float's high byte is over 1e19, and digits, spaces, commas or full stops as quaternion bytes decode to lengths over 1.1.
+ * float's high byte is over 1e19, and digits, spaces, commas or full stops as quaternion bytes decode to lengths
+ * over 1.1.
  * Call it only after every format with a magic number has been ruled out.
  */
 export function looksLikeAntimatterSplat(bytes: Uint8Array): boolean {
@@ -55,11 +56,15 @@ export function looksLikeAntimatterSplat(bytes: Uint8Array): boolean {
   return true;
 }
 
+const aborted = () => new RelightError('aborted', 'load cancelled by a newer request');
+
 /** Reads a whole `.splat` into the sink, row by row in file order. */
 export const readAntimatterSplat: SplatFormatReader = async (bytes, makeSink, options) => {
   const max = options.maxSplats ?? DEFAULT_MAX_SPLATS;
-  if (!(Number.isInteger(max) && max >= 1)) throw new RelightError('bad-option', `maxSplats must be a positive integer, got ${max}`);
-  if (options.signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
+  if (!(Number.isInteger(max) && max >= 1)) {
+    throw new RelightError('bad-option', `maxSplats must be a positive integer, got ${max}`);
+  }
+  if (options.signal?.aborted) throw aborted();
   if (bytes.length === 0) throw new RelightError('format-malformed', `${NAME}: the file is empty`);
   if (bytes.length % SPLAT_ROW_BYTES !== 0) {
     throw new RelightError(
@@ -69,7 +74,9 @@ export const readAntimatterSplat: SplatFormatReader = async (bytes, makeSink, op
     );
   }
   const count = bytes.length / SPLAT_ROW_BYTES;
-  if (count > max) throw new RelightError('format-too-many-splats', `${NAME} holds ${count} splats; the limit is ${max}`);
+  if (count > max) {
+    throw new RelightError('format-too-many-splats', `${NAME} holds ${count} splats; the limit is ${max}`);
+  }
 
   const layout = canonicalRowLayout('3dgs', 0);
   const sink = makeSink(layout.map, count);
@@ -77,7 +84,7 @@ export const readAntimatterSplat: SplatFormatReader = async (bytes, makeSink, op
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const rot = layout.rotation;
   for (let i = 0; i < count; i++) {
-    if ((i & 0xffff) === 0 && options.signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
+    if ((i & 0xffff) === 0 && options.signal?.aborted) throw aborted();
     const o = i * SPLAT_ROW_BYTES;
     row[0] = view.getFloat32(o, true);
     row[1] = view.getFloat32(o + 4, true);

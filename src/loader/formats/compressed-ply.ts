@@ -1,7 +1,7 @@
 import { RelightError, isRelightError } from '../../errors.ts';
 import { type PlyElement, type PlyHeader, findHeaderEnd, parsePlyHeader, MAX_HEADER_BYTES } from '../ply-header.ts';
 import { DEFAULT_MAX_SPLATS } from '../ply-parser.ts';
-import type { PlyScalarType } from '../ply-types.ts';
+import { SCALAR_SIZE, type PlyScalarType } from '../ply-types.ts';
 import type { SplatKind } from '../splat-kind.ts';
 import { canonicalRowLayout, dcFromColor, logit } from './canonical-row.ts';
 import type { SplatFormatReader } from './splat-format.ts';
@@ -11,7 +11,7 @@ import type { SplatFormatReader } from './splat-format.ts';
  * - `element chunk N`: per 256 splats, float bounds of position, log-scale and (newer files) degree-0 colour;
  * - `element vertex M`: four uints per splat, each quantised within its chunk's bounds;
  * - optional `element sh M`: uchar f_rest_* in PLY's channel-major order.
- * Reference: playcanvas/splat-transform src/readers/decompress-ply.ts and the engine's gsplat-compressed-data.
+ * Reference: playcanvas/splat-transform's decompress-ply.ts (reader) and compressed-chunk.ts (writer).
  */
 
 const NAME = 'compressed PLY';
@@ -44,10 +44,11 @@ function propertyOffsets(element: PlyElement, names: readonly string[], type: Pl
   let offset = 0;
   for (const p of element.properties) {
     if (p.kind === 'list') {
-      throw new RelightError('format-malformed', `${NAME}: the ${element.name} element has a list property "${p.name}"`);
+      const what = `the ${element.name} element has a list property "${p.name}"`;
+      throw new RelightError('format-malformed', `${NAME}: ${what}`);
     }
     offsets.set(p.name, { offset, type: p.type });
-    offset += SIZE[p.type];
+    offset += SCALAR_SIZE[p.type];
   }
   return names.map((name) => {
     const found = offsets.get(name);
@@ -64,13 +65,11 @@ function propertyOffsets(element: PlyElement, names: readonly string[], type: Pl
   });
 }
 
-const SIZE: Readonly<Record<PlyScalarType, number>> = {
-  char: 1, uchar: 1, short: 2, ushort: 2, int: 4, uint: 4, float: 4, double: 8,
-};
-
 /** The header, with the PLY parser's errors re-typed as this format's. */
 function readHeader(bytes: Uint8Array): PlyHeader {
   if (bytes.length === 0) throw new RelightError('format-malformed', `${NAME}: the file is empty`);
+  const magic = bytes[0] === 0x70 && bytes[1] === 0x6c && bytes[2] === 0x79 && (bytes[3] === 0x0a || bytes[3] === 0x0d);
+  if (!magic) throw new RelightError('format-malformed', `${NAME}: the file does not start with the line "ply"`);
   try {
     const end = findHeaderEnd(bytes);
     if (end < 0) {
@@ -79,8 +78,8 @@ function readHeader(bytes: Uint8Array): PlyHeader {
     return parsePlyHeader(bytes.subarray(0, end));
   } catch (e) {
     if (isRelightError(e) && e.code.startsWith('ply-')) {
-      const code = e.code === 'ply-missing-end-header' && bytes.length < MAX_HEADER_BYTES ? 'format-truncated' : 'format-malformed';
-      throw new RelightError(code, `${NAME}: ${e.message}`);
+      const cut = e.code === 'ply-missing-end-header' && bytes.length < MAX_HEADER_BYTES;
+      throw new RelightError(cut ? 'format-truncated' : 'format-malformed', `${NAME}: ${e.message}`);
     }
     throw e;
   }
@@ -110,14 +109,15 @@ function locate(header: PlyHeader, bytes: Uint8Array, needed: readonly PlyElemen
     if (needed.every((e) => sections.has(e))) break;
     const stride = element.binaryStride;
     if (stride === null) {
-      throw new RelightError('format-unsupported', `${NAME}: element "${element.name}" has list properties before the splat data`);
+      const what = `element "${element.name}" has list properties before the splat data`;
+      throw new RelightError('format-unsupported', `${NAME}: ${what}`);
     }
     const length = element.count * stride;
     if (needed.includes(element) && offset + length > bytes.length) {
       throw new RelightError(
         'format-truncated',
-        `${NAME} is truncated: its ${element.name} element (${element.count} × ${stride} bytes) needs ${offset + length} `
-          + `bytes in all, the file has ${bytes.length}`,
+        `${NAME} is truncated: its ${element.name} element (${element.count} × ${stride} bytes) needs `
+          + `${offset + length} bytes in all, the file has ${bytes.length}`,
       );
     }
     sections.set(element, { element, offset, stride });
@@ -127,12 +127,15 @@ function locate(header: PlyHeader, bytes: Uint8Array, needed: readonly PlyElemen
 }
 
 const lerp = (a: number, b: number, t: number): number => a * (1 - t) + b * t;
+const aborted = () => new RelightError('aborted', 'load cancelled by a newer request');
 
 /** Reads a whole compressed PLY into the sink: rows in the file's order (the writer's Morton order). */
 export const readCompressedPly: SplatFormatReader = async (bytes, makeSink, options) => {
   const max = options.maxSplats ?? DEFAULT_MAX_SPLATS;
-  if (!(Number.isInteger(max) && max >= 1)) throw new RelightError('bad-option', `maxSplats must be a positive integer, got ${max}`);
-  if (options.signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
+  if (!(Number.isInteger(max) && max >= 1)) {
+    throw new RelightError('bad-option', `maxSplats must be a positive integer, got ${max}`);
+  }
+  if (options.signal?.aborted) throw aborted();
 
   const header = readHeader(bytes);
   if (header.format !== 'binary_little_endian') {
@@ -147,8 +150,8 @@ export const readCompressedPly: SplatFormatReader = async (bytes, makeSink, opti
   const sh = find('sh');
 
   const bounds = propertyOffsets(chunk, CHUNK_BOUNDS, 'float');
-  const colorNames = CHUNK_COLOR.filter((n) => chunk.properties.some((p) => p.name === n));
-  const colorBounds = colorNames.length > 0 ? propertyOffsets(chunk, CHUNK_COLOR, 'float') : null;
+  const hasColor = CHUNK_COLOR.some((n) => chunk.properties.some((p) => p.name === n));
+  const colorBounds = hasColor ? propertyOffsets(chunk, CHUNK_COLOR, 'float') : null;
   const packed = propertyOffsets(vertex, PACKED, 'uint');
   let shDegree = 0;
   let restOffsets: number[] = [];
@@ -156,7 +159,8 @@ export const readCompressedPly: SplatFormatReader = async (bytes, makeSink, opti
     const restCount = sh.properties.length;
     shDegree = SH_DEGREE_OF_REST[restCount] ?? -1;
     if (shDegree < 0) {
-      throw new RelightError('format-malformed', `${NAME}: the sh element has ${restCount} properties; expected 9, 24 or 45`);
+      const what = `the sh element has ${restCount} properties; expected 9, 24 or 45`;
+      throw new RelightError('format-malformed', `${NAME}: ${what}`);
     }
     restOffsets = propertyOffsets(sh, Array.from({ length: restCount }, (_, i) => `f_rest_${i}`), 'uchar');
     if (sh.count !== vertex.count) {
@@ -188,12 +192,12 @@ export const readCompressedPly: SplatFormatReader = async (bytes, makeSink, opti
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const f32 = (offset: number): number => view.getFloat32(offset, true);
   const u32 = (offset: number): number => view.getUint32(offset, true);
-  const rest = layout.shRest;
+  const { dc, opacity, scale: sc, rotation: rot, shRest: rest } = layout;
   const scaleN = kind === '3dgs' ? 3 : 2;
   const chunkBounds = new Float64Array(18);
 
   for (let c = 0; c < chunks; c++) {
-    if (options.signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
+    if (options.signal?.aborted) throw aborted();
     const base = chunkAt.offset + c * chunkAt.stride;
     for (let k = 0; k < 12; k++) chunkBounds[k] = f32(base + bounds[k]);
     for (let k = 0; k < 6; k++) chunkBounds[12 + k] = colorBounds ? f32(base + colorBounds[k]) : k < 3 ? 0 : 1;
@@ -209,14 +213,15 @@ export const readCompressedPly: SplatFormatReader = async (bytes, makeSink, opti
       row[1] = lerp(chunkBounds[1], chunkBounds[4], ((position >>> 11) & 1023) / 1023);
       row[2] = lerp(chunkBounds[2], chunkBounds[5], (position & 2047) / 2047);
       // Colour: RGB 8 bits each within the chunk's colour range (0.5 + C0·f_dc), then opacity after sigmoid.
-      row[3] = dcFromColor(lerp(chunkBounds[12], chunkBounds[15], (color >>> 24) / 255));
-      row[4] = dcFromColor(lerp(chunkBounds[13], chunkBounds[16], ((color >>> 16) & 255) / 255));
-      row[5] = dcFromColor(lerp(chunkBounds[14], chunkBounds[17], ((color >>> 8) & 255) / 255));
-      row[6] = logit((color & 255) / 255);
-      row[7] = lerp(chunkBounds[6], chunkBounds[9], (scale >>> 21) / 2047);
-      row[8] = lerp(chunkBounds[7], chunkBounds[10], ((scale >>> 11) & 1023) / 1023);
-      if (scaleN === 3) row[9] = lerp(chunkBounds[8], chunkBounds[11], (scale & 2047) / 2047);
-      unpackRotation(rotation, row, layout.rotation);
+      row[dc] = dcFromColor(lerp(chunkBounds[12], chunkBounds[15], (color >>> 24) / 255));
+      row[dc + 1] = dcFromColor(lerp(chunkBounds[13], chunkBounds[16], ((color >>> 16) & 255) / 255));
+      row[dc + 2] = dcFromColor(lerp(chunkBounds[14], chunkBounds[17], ((color >>> 8) & 255) / 255));
+      row[opacity] = logit((color & 255) / 255);
+      row[sc] = lerp(chunkBounds[6], chunkBounds[9], (scale >>> 21) / 2047);
+      row[sc + 1] = lerp(chunkBounds[7], chunkBounds[10], ((scale >>> 11) & 1023) / 1023);
+      // 2DGS (a mode comment): the layout is fixed, so the writer kept a third scale, which is not a surfel's.
+      if (scaleN === 3) row[sc + 2] = lerp(chunkBounds[8], chunkBounds[11], (scale & 2047) / 2047);
+      unpackRotation(rotation, row, rot);
       if (shAt) {
         const s = shAt.offset + i * shAt.stride;
         for (let k = 0; k < restOffsets.length; k++) row[rest + k] = dequantiseSh(bytes[s + restOffsets[k]]);
