@@ -3,7 +3,8 @@ import type { SplatSinkFactory } from './ply-parser.ts';
 import { SplatCloudBuilder } from './splat-cloud.ts';
 import { readSplatSource, type ByteSource, type ReadSourceOptions, type SourceDecodeResult, type SourceProgress } from './formats/read-source.ts';
 import type { ResourceResolver, SplatFormat } from './formats/splat-format.ts';
-import { streamingPackSink } from './streaming-pack.ts';
+import { streamingPackSink, type StreamingPackSink, type StreamPacked } from './streaming-pack.ts';
+import { PreviewSchedule } from './preview-schedule.ts';
 import { mortonReorderInPlace } from './morton-reorder.ts';
 import type { SplatCloud } from './splat-cloud.ts';
 import { guessUpAxis, type UpAxis } from './up-axis.ts';
@@ -22,6 +23,14 @@ export interface PipelineResult {
   readonly upAxisSource: 'format' | 'guess';
   readonly sourceBytes: number;
   readonly timings: LoadTimings;
+}
+
+/** The splats read so far, as a scene of their own (a streaming PLY), sent while the rest arrives. */
+export interface PipelinePreview {
+  readonly packed: PackedSplats;
+  readonly upAxis: UpAxis;
+  readonly upAxisSource: 'format' | 'guess';
+  readonly loadedBytes: number;
 }
 
 export interface SourceOptions {
@@ -60,9 +69,10 @@ export async function runLoadPipeline(
   options: LoadOptions & SourceOptions,
   onProgress?: (p: PipelineProgress) => void,
   signal?: AbortSignal,
+  onPreview?: (preview: PipelinePreview) => void,
 ): Promise<PipelineResult> {
   const t0 = performance.now();
-  const { scene, format, upAxis, upAxisSource, sourceBytes, t1 } = await parsePackAndGuess(source, options, onProgress, signal);
+  const { scene, format, upAxis, upAxisSource, sourceBytes, t1 } = await parsePackAndGuess(source, options, onProgress, signal, onPreview);
   const t2 = performance.now();
   const packed = mortonReorderInPlace(scene);
   const t3 = performance.now();
@@ -77,9 +87,27 @@ export async function runLoadPipeline(
 }
 
 /** In its own scope, so that the guess's float opacities and colours (16 B/splat) can be collected during the reorder. */
-async function parsePackAndGuess(source: ByteSource, options: LoadOptions & SourceOptions, onProgress?: (p: PipelineProgress) => void, signal?: AbortSignal) {
+async function parsePackAndGuess(
+  source: ByteSource,
+  options: LoadOptions & SourceOptions,
+  onProgress?: (p: PipelineProgress) => void,
+  signal?: AbortSignal,
+  onPreview?: (preview: PipelinePreview) => void,
+) {
   const pack = options.maxShDegree !== undefined ? { maxShDegree: options.maxShDegree } : {};
-  const read = await readSplatSource(source, streamingPackSink(pack), readOptions(options, onProgress, signal));
+  const makeSink = streamingPackSink(pack);
+  let sink: StreamingPackSink | null = null;
+  const capture: SplatSinkFactory<StreamPacked> = (map, capacity) => (sink = makeSink(map, capacity));
+  const schedule = new PreviewSchedule(performance.now());
+  const progress = !onPreview ? onProgress : (p: PipelineProgress) => {
+    onProgress?.(p);
+    // Between two chunks the sink holds whole rows only, so a snapshot never sees a half-written record.
+    if (sink && schedule.take(performance.now(), sink.size, p.loadedBytes, p.totalBytes)) {
+      const packed = sink.snapshot();
+      if (packed) onPreview({ packed, upAxis: guessUpAxis(sink.upAxisInputSoFar()).axis, upAxisSource: 'guess', loadedBytes: p.loadedBytes });
+    }
+  };
+  const read = await readSplatSource(source, capture, readOptions(options, progress, signal));
   const t1 = performance.now();
   const streamed = read.cloud;
   const upAxis = read.upAxis ?? guessUpAxis(streamed.upAxisInput).axis;

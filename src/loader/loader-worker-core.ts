@@ -3,7 +3,9 @@ import { DepthSorter, type SortImplementation } from './depth-sort.ts';
 import { baseColorBound } from './base-color-bound.ts';
 import { chunksOf, fetchSource, runLoadPipeline, type ByteSource } from './load-pipeline.ts';
 import type { FromWorker, LoadedScene, ToWorker } from './messages.ts';
-import type { ResourceResolver } from './formats/splat-format.ts';
+import type { ResourceResolver, SplatFormat } from './formats/splat-format.ts';
+import type { PackedSplats } from './packed-splats.ts';
+import type { UpAxis } from './up-axis.ts';
 
 /**
  * Files a multi-file asset names (an unzipped SOG's images, a .gltf's buffers), fetched relative to the asset's URL
@@ -46,7 +48,8 @@ const PROGRESS_INTERVAL_MS = 32;
 export class LoaderWorkerCore {
   private readonly post: Post;
   private active: { requestId: number; abort: AbortController } | null = null;
-  private scene: { requestId: number; sorter: DepthSorter } | null = null;
+  private scene: { sceneId: number; sorter: DepthSorter } | null = null;
+  private lastSceneId = 0;
 
   constructor(post: Post) {
     this.post = post;
@@ -83,34 +86,19 @@ export class LoaderWorkerCore {
         lastSent.loadedBytes = p.loadedBytes;
         lastSent.splats = p.splats;
         this.post({ type: 'progress', requestId, ...p }, []);
-      }, abort.signal);
+      }, abort.signal, message.options.preview ? (preview) => {
+        if (abort.signal.aborted) return;
+        const kept = this.keepForSorting(preview.packed, { ...preview, format: 'ply' }, preview.loadedBytes);
+        this.post({ type: 'partial', requestId, sceneId: kept.sceneId, scene: kept.scene }, kept.transfer);
+      } : undefined);
       if (abort.signal.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
       const { packed } = result;
       // A final progress message, also when the size was unknown or data after the vertices was skipped.
       if (lastSent.loadedBytes !== result.sourceBytes || lastSent.splats !== packed.count) {
         this.post({ type: 'progress', requestId, loadedBytes: result.sourceBytes, totalBytes: result.sourceBytes, splats: packed.count }, []);
       }
-      // The worker keeps the float centres for sorting; only the GPU streams cross to the main thread.
-      this.scene = { requestId, sorter: new DepthSorter(packed.streams.centers.data) };
-      const records = packed.streams.records.data.buffer as ArrayBuffer;
-      const shRest = (packed.streams.shRest?.data.buffer ?? null) as ArrayBuffer | null;
-      const scene: LoadedScene = {
-        kind: packed.kind,
-        format: result.format,
-        count: packed.count,
-        shDegree: packed.shDegree,
-        upAxis: result.upAxis,
-        upAxisSource: result.upAxisSource,
-        quantization: packed.quantization,
-        bounds: packed.bounds,
-        dropped: packed.dropped,
-        saturatedLogits: packed.saturatedLogits,
-        baseBound: packed.kind === 'ref-gaussian' ? baseColorBound(packed) : null,
-        records,
-        shRest,
-        sourceBytes: result.sourceBytes,
-      };
-      this.post({ type: 'loaded', requestId, scene, timings: result.timings }, shRest ? [records, shRest] : [records]);
+      const { sceneId, scene, transfer } = this.keepForSorting(packed, result, result.sourceBytes);
+      this.post({ type: 'loaded', requestId, sceneId, scene, timings: result.timings }, transfer);
     } catch (e) {
       const error = isRelightError(e)
         ? e
@@ -123,6 +111,38 @@ export class LoaderWorkerCore {
     }
   }
 
+  /**
+   * Makes `packed` the scene that sorts answer for (the worker keeps its float centres) and returns what crosses to
+   * the main thread: the GPU streams only.
+   */
+  private keepForSorting(
+    packed: PackedSplats,
+    facts: { format: SplatFormat; upAxis: UpAxis; upAxisSource: 'format' | 'guess' },
+    sourceBytes: number,
+  ): { sceneId: number; scene: LoadedScene; transfer: Transferable[] } {
+    const sceneId = ++this.lastSceneId;
+    this.scene = { sceneId, sorter: new DepthSorter(packed.streams.centers.data) };
+    const records = packed.streams.records.data.buffer as ArrayBuffer;
+    const shRest = (packed.streams.shRest?.data.buffer ?? null) as ArrayBuffer | null;
+    const scene: LoadedScene = {
+      kind: packed.kind,
+      format: facts.format,
+      count: packed.count,
+      shDegree: packed.shDegree,
+      upAxis: facts.upAxis,
+      upAxisSource: facts.upAxisSource,
+      quantization: packed.quantization,
+      bounds: packed.bounds,
+      dropped: packed.dropped,
+      saturatedLogits: packed.saturatedLogits,
+      baseBound: packed.kind === 'ref-gaussian' ? baseColorBound(packed) : null,
+      records,
+      shRest,
+      sourceBytes,
+    };
+    return { sceneId, scene, transfer: shRest ? [records, shRest] : [records] };
+  }
+
   private sort(message: Extract<ToWorker, { command: 'sort' }>): void {
     const { requestId, version, indices } = message;
     const scene = this.scene;
@@ -130,7 +150,7 @@ export class LoaderWorkerCore {
     let visible = 0;
     let implementation: SortImplementation = 'js';
     // A sort for a scene that has since been replaced still returns its buffer, so none is lost.
-    if (scene && scene.requestId === requestId && indices.byteLength >= scene.sorter.splatCount * 4) {
+    if (scene && scene.sceneId === requestId && indices.byteLength >= scene.sorter.splatCount * 4) {
       visible = scene.sorter.sort(message.view, message.precision, new Uint32Array(indices), message.near).visible;
       implementation = scene.sorter.implementation(message.precision);
     }

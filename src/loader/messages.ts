@@ -18,6 +18,8 @@ export type LoadSource =
 export interface LoadOptions {
   readonly maxSplats?: number;
   readonly maxShDegree?: number;
+  /** Send `partial` scenes of the splats read so far while a PLY streams in (src/loader/preview-schedule.ts). */
+  readonly preview?: boolean;
 }
 
 export type ToWorker =
@@ -25,6 +27,7 @@ export type ToWorker =
   | { readonly command: 'cancel'; readonly requestId: number }
   | {
       readonly command: 'sort';
+      /** The `sceneId` of the `partial` or `loaded` scene to sort. */
       readonly requestId: number;
       /** Unique per request from one SplatLoader; the result comes back tagged with it. */
       readonly version: number;
@@ -64,7 +67,16 @@ export interface LoadedScene {
 
 export type FromWorker =
   | { readonly type: 'progress'; readonly requestId: number; readonly loadedBytes: number; readonly totalBytes: number | null; readonly splats: number }
-  | { readonly type: 'loaded'; readonly requestId: number; readonly scene: LoadedScene; readonly timings: LoadTimings }
+  | {
+      readonly type: 'loaded';
+      readonly requestId: number;
+      /** What sort requests name this scene by: unique per worker, so a sort never reaches a preview it was not for. */
+      readonly sceneId: number;
+      readonly scene: LoadedScene;
+      readonly timings: LoadTimings;
+    }
+  /** The splats read so far, complete records only, while the rest of the file streams in. */
+  | { readonly type: 'partial'; readonly requestId: number; readonly sceneId: number; readonly scene: LoadedScene }
   | { readonly type: 'error'; readonly requestId: number; readonly code: RelightErrorCode; readonly message: string }
   | {
       readonly type: 'sorted';

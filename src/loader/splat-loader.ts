@@ -64,8 +64,13 @@ export interface LoadProgress {
   readonly splats: number;
 }
 
-export interface LoadRequestOptions extends LoadOptions {
+export interface LoadRequestOptions extends Omit<LoadOptions, 'preview'> {
   readonly onProgress?: (progress: LoadProgress) => void;
+  /**
+   * The splats read so far, as a scene to draw while the file streams in (a PLY); each replaces the previous one
+   * and the final scene replaces the last. Asking for it makes the worker send them.
+   */
+  readonly onPartial?: (partial: LoadResult) => void;
 }
 
 export interface LoadResult {
@@ -83,10 +88,14 @@ export interface SortResult {
   readonly implementation: SortImplementation;
 }
 
+/** A partial scene's timings: it is not the load's result, so none are measured. */
+const PARTIAL_TIMINGS: LoadTimings = { fetchParseAndPackMs: 0, upAxisMs: 0, reorderMs: 0 };
+
 interface PendingLoad {
   resolve(result: LoadResult): void;
   reject(error: RelightError): void;
   onProgress?: (progress: LoadProgress) => void;
+  onPartial?: (partial: LoadResult) => void;
 }
 
 /**
@@ -115,9 +124,10 @@ export class SplatLoader {
     if (this.disposed) return Promise.reject(new RelightError('aborted', 'loader was disposed'));
     this.cancel();
     const id = this.nextId++;
-    const { onProgress, ...loadOptions } = options;
+    const { onProgress, onPartial, ...rest } = options;
+    const loadOptions: LoadOptions = onPartial ? { ...rest, preview: true } : rest;
     return new Promise<LoadResult>((resolve, reject) => {
-      this.loading = { id, pending: { resolve, reject, ...(onProgress ? { onProgress } : {}) } };
+      this.loading = { id, pending: { resolve, reject, ...(onProgress ? { onProgress } : {}), ...(onPartial ? { onPartial } : {}) } };
       const transfer = 'bytes' in source ? [source.bytes] : [];
       // A relative URL means relative to the page, not to the worker script (or its blob bootstrap).
       const resolved: LoadSource = 'url' in source ? { ...source, url: new URL(source.url, globalThis.location?.href).href } : source;
@@ -165,7 +175,12 @@ export class SplatLoader {
         if (this.loading?.id === message.requestId) {
           const { pending } = this.loading;
           this.loading = null;
-          pending.resolve({ sceneId: message.requestId, scene: message.scene, timings: message.timings });
+          pending.resolve({ sceneId: message.sceneId, scene: message.scene, timings: message.timings });
+        }
+        return;
+      case 'partial':
+        if (this.loading?.id === message.requestId) {
+          this.loading.pending.onPartial?.({ sceneId: message.sceneId, scene: message.scene, timings: PARTIAL_TIMINGS });
         }
         return;
       case 'error':

@@ -91,6 +91,35 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     };
   }
 
+  /**
+   * The rows so far as a complete scene of their own (copies: positions packed in the box of these rows, SH at the
+   * stored degree), for drawing while the rest streams in; null before the first kept row. Packs the current block
+   * early, which changes nothing in the final scene (rows pack independently of their block).
+   */
+  snapshot(): PackedSplats | null {
+    const last = this.packBlock();
+    const n = this.packedRows;
+    if (n === 0) return null;
+    const positions = this.positions.slice(0, n * 3);
+    const box = quantizationBox(positions, n);
+    const records = this.records.slice(0, n * this.stride);
+    packPositions(positions, n, records, this.stride, box);
+    const streams: PackedSplats['streams'] = {
+      records: { data: records, stride: this.stride },
+      centers: { data: positions, stride: 3 },
+      sourceIndex: { data: identity(n), stride: 1 },
+    };
+    const degree = this.sh ? this.storedDegree : 0;
+    if (degree > 0 && this.sh) streams.shRest = { data: this.sh.slice(0, n * shWords(degree)), stride: shWords(degree) };
+    return packedScene(last, n, degree, box, streams);
+  }
+
+  /** The float values the up-axis guess reads, for the rows so far (views, not copies). */
+  upAxisInputSoFar(): StreamPacked['upAxisInput'] {
+    const n = this.packedRows;
+    return { kind: this.kind, count: n, positions: this.positions.subarray(0, n * 3), opacities: this.opacities.subarray(0, n), colors: this.colors.subarray(0, n * 3) };
+  }
+
   /** Packs the rows collected so far and empties the block; returns the block's cloud (its counts are running totals). */
   private packBlock(): SplatCloud {
     const rows = this.block.build();

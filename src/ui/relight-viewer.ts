@@ -42,17 +42,30 @@ export interface RelightViewerErrorDetail {
 export interface RelightViewerProgressDetail {
   readonly loadedBytes: number;
   readonly totalBytes: number | null;
+  /** Splats decoded so far (a PLY counts as it streams; the other formats once decoded). */
+  readonly splats: number;
+}
+
+/** The first frame drawn from the splats read so far, while the file still streams in. */
+export interface RelightViewerPreviewDetail {
+  readonly splats: number;
 }
 
 export interface RelightViewerLoadDetail {
   readonly splats: number;
   readonly kind: string;
+  /** The file's container, detected from its bytes (ply, compressed-ply, spz, splat, sog, gltf). */
+  readonly format: string;
+  /** The up axis drawn with ('auto' resolved), and whether the format defined it or it was guessed. */
+  readonly upAxis: UpAxis;
+  readonly upAxisSource: 'format' | 'guess';
 }
 
 /** The element's events (load, progress and error replace the HTMLElement ones of those names). */
 export interface RelightViewerEventMap extends Omit<HTMLElementEventMap, 'load' | 'progress' | 'error'> {
   load: CustomEvent<RelightViewerLoadDetail>;
   progress: CustomEvent<RelightViewerProgressDetail>;
+  preview: CustomEvent<RelightViewerPreviewDetail>;
   error: CustomEvent<RelightViewerErrorDetail>;
   'environment-change': CustomEvent<{ readonly key: string }>;
   'camera-change': CustomEvent<{ readonly source: 'user-interaction' | 'none' }>;
@@ -82,7 +95,8 @@ canvas:focus-visible { outline: 2px solid Highlight; outline-offset: -2px; }
 [hidden] { display: none !important; }
 `;
 
-type State = 'idle' | 'loading' | 'ready' | 'failed';
+/** 'preview': drawing the splats read so far while the file streams in. */
+type State = 'idle' | 'loading' | 'preview' | 'ready' | 'failed';
 
 export class RelightViewerElement extends HTMLElement {
   static readonly observedAttributes = OBSERVED;
@@ -120,6 +134,8 @@ export class RelightViewerElement extends HTMLElement {
   private dirty = true;
   private lastTime = 0;
   private lastInteraction = -Infinity;
+  /** Whether this load's first preview frame has been announced. */
+  private previewShown = false;
   private stopLost: (() => void) | null = null;
   /** Aborted on disconnect: removes the listeners added on connect. */
   private connection: AbortController | null = null;
@@ -336,49 +352,80 @@ export class RelightViewerElement extends HTMLElement {
       return;
     }
     this.state = 'loading';
+    this.previewShown = false;
     this.message.hidden = true;
     try {
-      const gpu = await this.ensureGpu();
+      await this.ensureGpu();
       this.loader ??= new SplatLoader(startLoaderWorker());
       this.progressBar.hidden = false;
       this.progressBar.style.width = '0';
-      const result: LoadResult = await this.loader.load({ url: src }, {
+      const loadStarted = performance.now();
+      const loader = this.loader;
+      const result: LoadResult = await loader.load({ url: src }, {
         onProgress: (p) => {
           if (request !== this.srcRequest) return;
           if (p.totalBytes) this.progressBar.style.width = `${(100 * p.loadedBytes) / p.totalBytes}%`;
-          this.dispatch('progress', { loadedBytes: p.loadedBytes, totalBytes: p.totalBytes } satisfies RelightViewerProgressDetail);
+          this.dispatch('progress', { loadedBytes: p.loadedBytes, totalBytes: p.totalBytes, splats: p.splats } satisfies RelightViewerProgressDetail);
+        },
+        // Draw what has arrived while a PLY streams in; the environment starts building with the first preview.
+        onPartial: (partial) => {
+          if (request !== this.srcRequest || !this.gpu) return;
+          try {
+            this.installScene(partial, request, loader, loadStarted);
+            if (this.state === 'loading') {
+              this.state = 'preview';
+              this.requestEnvironment();
+            }
+            this.invalidate();
+          } catch (e) {
+            this.fail(e);
+          }
         },
       });
       if (request !== this.srcRequest) return;
       this.progressBar.hidden = true;
       const { scene } = result;
-      this.view = new SceneView(gpu.device, scene, gpu.format, this.settings().gbuffer);
-      this.framing = framingOf(scene.bounds);
-      this.sceneUp = scene.upAxis;
-      // Balanced: a third of the precise sort's time in the worker at an order error far below a visible difference
-      // (bench/README's sort section); where the page's CSP refuses WebAssembly it sorts as precise.
-      this.scheduler = new SortScheduler(this.loader, result.sceneId, scene.count, {
-        precision: 'balanced',
-        near: SURFEL_NEAR,
-        onOrder: (order) => {
-          if (request !== this.srcRequest) return;
-          this.view?.setOrder(order);
-          this.checkReady();
-          this.invalidate();
-        },
-      });
-      this.resetCamera();
-      // The first sort starts now, visible or not (the aspect ratio does not change the depth order).
-      const camera = this.camera(1, 1);
-      if (camera) this.scheduler.update(cameraMatrices(camera, 0.01, 1e4).view);
+      this.installScene(result, request, loader, loadStarted);
       this.state = 'ready';
       this.requestEnvironment();
-      this.dispatch('load', { splats: scene.count, kind: scene.kind } satisfies RelightViewerLoadDetail);
+      this.dispatch('load', { splats: scene.count, kind: scene.kind, format: scene.format, upAxis: scene.upAxis, upAxisSource: scene.upAxisSource } satisfies RelightViewerLoadDetail);
       this.invalidate();
     } catch (e) {
       if (request !== this.srcRequest || (isRelightError(e) && e.code === 'aborted')) return;
       this.fail(e);
     }
+  }
+
+  /**
+   * Puts a scene (a preview of the splats read so far, or the final one) on screen in place of the one before,
+   * keeping the environment; the camera is framed on it unless the visitor has moved it since the load began.
+   */
+  private installScene(result: LoadResult, request: number, loader: SplatLoader, loadStarted: number): void {
+    const gpu = this.gpu!;
+    const { scene } = result;
+    const view = new SceneView(gpu.device, scene, gpu.format, this.settings().gbuffer);
+    if (this.environment) view.setEnvironment(this.environment.value);
+    this.view?.destroy();
+    this.view = view;
+    this.framing = framingOf(scene.bounds);
+    this.sceneUp = scene.upAxis;
+    // Balanced: a third of the precise sort's time in the worker at an order error far below a visible difference
+    // (bench/README's sort section); where the page's CSP refuses WebAssembly it sorts as precise.
+    this.scheduler = new SortScheduler(loader, result.sceneId, scene.count, {
+      precision: 'balanced',
+      near: SURFEL_NEAR,
+      onOrder: (order) => {
+        // A sort for a preview that has since been replaced belongs to no view on screen.
+        if (request !== this.srcRequest || this.view !== view) return;
+        view.setOrder(order);
+        this.checkReady();
+        this.invalidate();
+      },
+    });
+    if (!(this.lastInteraction > loadStarted)) this.resetCamera();
+    // The first sort starts now, visible or not (the aspect ratio does not change the depth order).
+    const camera = this.camera(1, 1);
+    if (camera) this.scheduler.update(cameraMatrices(camera, 0.01, 1e4).view);
   }
 
   private async ensureGpu(): Promise<SharedGpu> {
@@ -602,7 +649,7 @@ export class RelightViewerElement extends HTMLElement {
     const dt = this.lastTime ? Math.min(0.1, (time - this.lastTime) / 1000) : 0;
     this.lastTime = time;
     const view = this.view, context = this.context, gpu = this.gpu;
-    if (!view || !context || !gpu || this.state !== 'ready' || (!this.visible && !force)) return;
+    if (!view || !context || !gpu || (this.state !== 'ready' && this.state !== 'preview') || (!this.visible && !force)) return;
     try {
       if (this.autoRotating() && time - this.lastInteraction > AUTO_ROTATE_DELAY_MS && this.orbit) {
         this.orbit = { ...this.orbit, theta: this.orbit.theta + (dt * AUTO_ROTATE_DEG_PER_S * Math.PI) / 180 };
@@ -633,6 +680,10 @@ export class RelightViewerElement extends HTMLElement {
         this.lastFrameMs = performance.now() - t0;
         this.dirty = false;
         this.poster.hidden = true;
+        if (this.state === 'preview' && !this.previewShown) {
+          this.previewShown = true;
+          this.dispatch('preview', { splats: this.view?.scene.count ?? 0 } satisfies RelightViewerPreviewDetail);
+        }
       }
     } catch (e) {
       this.fail(e);

@@ -17,7 +17,7 @@
 // launch() gives every browser a fresh temporary --user-data-dir of its own
 // (it rejects an explicit one) and deletes it on close.
 
-import { createReadStream, existsSync, statSync } from 'node:fs';
+import { createReadStream, existsSync, readFileSync, statSync } from 'node:fs';
 import { decode as decodeFastPng } from 'fast-png';
 import { extname, join, normalize, resolve, sep } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -38,7 +38,32 @@ export const ASSET_MIME_TYPES: Readonly<Record<string, string>> = {
   '.exr': 'application/octet-stream',
   '.bin': 'application/octet-stream',
   '.splat': 'application/octet-stream',
+  '.spz': 'application/octet-stream',
+  '.sog': 'application/zip',
+  '.glb': 'model/gltf-binary',
+  '.webp': 'image/webp',
 };
+
+/** Streams a file in 16 KiB pieces paced to `bytesPerSecond`, stopping if the client goes away. */
+function sendThrottled(file: string, bytesPerSecond: number, res: import('node:http').ServerResponse): void {
+  const data = readFileSync(file);
+  const piece = 16384;
+  const started = Date.now();
+  let sent = 0;
+  const step = () => {
+    if (res.destroyed) return;
+    if (sent >= data.length) {
+      res.end();
+      return;
+    }
+    const end = Math.min(data.length, sent + piece);
+    res.write(data.subarray(sent, end));
+    sent = end;
+    // Next piece when the rate allows it.
+    setTimeout(step, Math.max(0, started + (sent / bytesPerSecond) * 1000 - Date.now()));
+  };
+  step();
+}
 
 function assetMimePlugin(root: string, publicDir: string, served: string[]): Plugin {
   return {
@@ -58,6 +83,11 @@ function assetMimePlugin(root: string, publicDir: string, served: string[]): Plu
         } catch {
           return next();
         }
+        // /throttled/<bytes per second>/<path>: the asset at a fixed rate, as a slow network serves it (the streaming
+        // preview's test and bench).
+        const throttle = /^\/throttled\/(\d+)(\/.*)$/.exec(pathname);
+        const bytesPerSecond = throttle ? Number(throttle[1]) : 0;
+        if (throttle) pathname = throttle[2]!;
         const type = ASSET_MIME_TYPES[extname(pathname).toLowerCase()];
         if (!type) return next();
         // /shared/… is the read-only ../shared beside the checkout (the real captures, e.g. scenes/guitar.ply).
@@ -72,6 +102,10 @@ function assetMimePlugin(root: string, publicDir: string, served: string[]): Plu
           res.setHeader('Cache-Control', 'no-store');
           served.push(pathname);
           if (req.method === 'HEAD') return res.end();
+          if (bytesPerSecond > 0) {
+            sendThrottled(file, bytesPerSecond, res);
+            return;
+          }
           createReadStream(file).on('error', next).pipe(res);
           return;
         }

@@ -34,18 +34,21 @@ export function sniffContainer(prefix: Uint8Array): Container {
   return { container: 'other' };
 }
 
-/** Which JSON document this is: a glTF asset (`asset.version`) or an unzipped SOG's meta.json (`means`, `quats`). */
+/**
+ * Which JSON document this is: an unzipped SOG's meta.json (`means` with `quats` or `scales`; it has an `asset`
+ * too) or a glTF asset (`asset`, with meshes or extensions naming splats).
+ */
 export function jsonFormat(document: unknown): SplatFormat | null {
   if (typeof document !== 'object' || document === null) return null;
   const d = document as Record<string, unknown>;
-  if (typeof d.asset === 'object' && d.asset !== null) return 'gltf';
   if ('means' in d && ('quats' in d || 'scales' in d)) return 'sog';
+  if (typeof d.asset === 'object' && d.asset !== null) return 'gltf';
   return null;
 }
 
 /** "starts with the text "…"" or "starts with the bytes 00 01 …", for a message about an unrecognised file. */
 export function describeBytes(prefix: Uint8Array): string {
-  const head = prefix.subarray(0, 16);
+  const head = prefix.subarray(0, 24);
   const printable = head.length > 0 && head.every((b) => (b >= 0x20 && b < 0x7f) || b === 0x0a || b === 0x0d || b === 0x09);
   if (head.length === 0) return 'is empty';
   if (printable) return `starts with the text "${new TextDecoder('latin1').decode(head).replace(/\s+/g, ' ').trim()}"`;

@@ -40,7 +40,7 @@ describe('sniffContainer', () => {
   });
 
   it('describes unknown bytes as text or as hex', () => {
-    expect(describeBytes(new TextEncoder().encode('#?RADIANCE\nFORMAT=32-bit'))).toBe('starts with the text "#?RADIANCE FORMAT"');
+    expect(describeBytes(new TextEncoder().encode('#?RADIANCE\nFORMAT=32-bit'))).toBe('starts with the text "#?RADIANCE FORMAT=32-bit"');
     expect(describeBytes(Uint8Array.of(0, 1, 2, 0xff))).toBe('starts with the bytes 00 01 02 ff');
     expect(describeBytes(new Uint8Array(0))).toBe('is empty');
   });
@@ -103,7 +103,7 @@ describe('readSplatSource', () => {
   it('refuses bytes of no supported format with what they look like and what is supported', async () => {
     const hdr = new TextEncoder().encode('#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 4 +X 4\n');
     const e = await expectCodeAsync(() => read(hdr), 'format-unknown');
-    expect(e.message).toContain('"#?RADIANCE FORMAT');
+    expect(e.message).toContain('"#?RADIANCE FORMAT=32-bit');
     for (const name of ['PLY', 'compressed PLY', 'SPZ', '.splat', 'SOG', 'glTF']) expect(e.message).toContain(name);
     await expectCodeAsync(() => read(new Uint8Array(0)), 'format-unknown');
     await expectCodeAsync(() => read(Uint8Array.of(0x28, 0xb5, 0x2f, 0xfd, 1, 2, 3, 4)), 'format-unknown');
