@@ -14,6 +14,17 @@ const fail = (message: string): never => {
   throw new RelightError('format-malformed', `glTF: ${message}`);
 };
 
+/** An exception's message on one line and of bounded length, for the messages of wrapped errors. */
+export function oneLine(e: unknown): string {
+  const text = e instanceof Error ? e.message : String(e);
+  return text.replace(/\s+/g, ' ').trim().slice(0, 200);
+}
+
+/** A JSON value as a message quotes it: at most 40 characters of its JSON, or "nothing" when absent. */
+export function shown(value: unknown): string {
+  return JSON.stringify(value)?.slice(0, 40) ?? 'nothing';
+}
+
 export function isObject(value: unknown): value is JsonObject {
   return typeof value === 'object' && value !== null && !Array.isArray(value);
 }
@@ -33,7 +44,7 @@ export function asArray(value: unknown, what: string): readonly unknown[] {
 export function asIndex(value: unknown, what: string, fallback?: number): number {
   if (value === undefined && fallback !== undefined) return fallback;
   if (typeof value === 'number' && Number.isSafeInteger(value) && value >= 0) return value;
-  return fail(`${what} must be a non-negative integer (found ${JSON.stringify(value) ?? 'nothing'})`);
+  return fail(`${what} must be a non-negative integer (found ${shown(value)})`);
 }
 
 /** Element `index` of the top-level array `list` (e.g. "accessors"), checked. */
@@ -45,10 +56,13 @@ export function item(doc: JsonObject, list: string, index: unknown, what: string
 }
 
 /** Component types (WebGL enums) and their sizes. */
-export const COMPONENT = { BYTE: 5120, UNSIGNED_BYTE: 5121, SHORT: 5122, UNSIGNED_SHORT: 5123, UNSIGNED_INT: 5125, FLOAT: 5126 } as const;
+export const COMPONENT = {
+  BYTE: 5120, UNSIGNED_BYTE: 5121, SHORT: 5122, UNSIGNED_SHORT: 5123, UNSIGNED_INT: 5125, FLOAT: 5126,
+} as const;
 const COMPONENT_SIZE: Readonly<Record<number, number>> = { 5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4 };
 const COMPONENT_NAME: Readonly<Record<number, string>> = {
-  5120: 'signed byte', 5121: 'unsigned byte', 5122: 'signed short', 5123: 'unsigned short', 5125: 'unsigned int', 5126: 'float',
+  5120: 'signed byte', 5121: 'unsigned byte', 5122: 'signed short', 5123: 'unsigned short', 5125: 'unsigned int',
+  5126: 'float',
 };
 const TYPE_COMPONENTS: Readonly<Record<string, number>> = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4 };
 
@@ -80,7 +94,10 @@ export interface ViewBytes {
   readonly byteStride: number | undefined;
 }
 
-/** The meshopt codecs' bitstreams cannot expand a byte by more than this (an all-zero byte lane costs 2 bits per 256 elements). */
+/**
+ * The meshopt bitstreams cannot expand a compressed byte by more than this: the cheapest block, an all-zero byte
+ * lane in version 1, still costs 2 control bits per 256 elements.
+ */
 const MESHOPT_MAX_RATIO = 1024;
 /** Largest meshopt ATTRIBUTES stride (the codec's limit). */
 const MESHOPT_MAX_STRIDE = 256;
@@ -90,7 +107,9 @@ const MESHOPT_FILTERS = ['NONE', 'OCTAHEDRAL', 'QUATERNION', 'EXPONENTIAL', 'COL
 
 interface MeshoptDecoderApi {
   readonly ready: Promise<void>;
-  decodeGltfBuffer(target: Uint8Array, count: number, size: number, source: Uint8Array, mode: string, filter?: string): void;
+  decodeGltfBuffer(
+    target: Uint8Array, count: number, size: number, source: Uint8Array, mode: string, filter?: string,
+  ): void;
 }
 
 /** Loaded on first use only, so files without meshopt views never fetch the decoder's WebAssembly. */
@@ -99,6 +118,10 @@ function loadMeshoptDecoder(): Promise<MeshoptDecoderApi> {
   meshoptDecoder ??= import('meshoptimizer/decoder').then(async (m) => {
     await m.MeshoptDecoder.ready;
     return m.MeshoptDecoder;
+  }).catch((e: unknown) => {
+    meshoptDecoder = null;
+    throw new RelightError('format-unsupported',
+      `glTF: meshopt-compressed buffer views need the meshoptimizer decoder, which did not load (${oneLine(e)})`);
   });
   return meshoptDecoder;
 }
@@ -166,9 +189,11 @@ export class BufferViews {
     const count = asIndex(ext.count, `${what}.count`);
     const mode = ext.mode;
     const filter = ext.filter ?? 'NONE';
-    if (typeof mode !== 'string' || !MESHOPT_MODES.includes(mode)) fail(`${what}.mode ${JSON.stringify(mode)} is unknown`);
+    if (typeof mode !== 'string' || !MESHOPT_MODES.includes(mode)) {
+      fail(`${what}.mode ${shown(mode)} is unknown`);
+    }
     if (typeof filter !== 'string' || !MESHOPT_FILTERS.includes(filter)) {
-      fail(`${what}.filter ${JSON.stringify(filter)} is unknown`);
+      fail(`${what}.filter ${shown(filter)} is unknown`);
     }
     if (stride === 0 || stride > MESHOPT_MAX_STRIDE || (mode === 'ATTRIBUTES' && stride % 4 !== 0)) {
       fail(`${what}.byteStride ${stride} is not a stride the codec allows`);
@@ -182,19 +207,18 @@ export class BufferViews {
         `${this.maxElements.toLocaleString('en-US')} splats`);
     }
     const source = await this.range(ext.buffer, byteOffset, byteLength, what);
-    if (source.length < byteLength) {
-      throw new RelightError('format-truncated', `glTF: ${what} needs ${byteLength} compressed bytes; ${source.length} are present`);
-    }
     if (viewLength > source.length * MESHOPT_MAX_RATIO + 4096) {
       throw new RelightError('archive-corrupt',
-        `glTF: ${what} claims ${viewLength} bytes from ${source.length} compressed bytes, more than the codec can expand`);
+        `glTF: ${what} claims ${viewLength} bytes from ${source.length} compressed bytes, ` +
+        'more than the codec can expand');
     }
     const decoder = await loadMeshoptDecoder();
     const target = new Uint8Array(viewLength);
     try {
       decoder.decodeGltfBuffer(target, count, stride, source, mode as string, filter as string);
     } catch (e) {
-      throw new RelightError('archive-corrupt', `glTF: ${what} does not decode (${e instanceof Error ? e.message : String(e)})`);
+      throw new RelightError('archive-corrupt',
+        `glTF: ${what} does not decode (${oneLine(e)})`);
     }
     return target;
   }
@@ -252,8 +276,9 @@ export async function openAccessor(
   const componentType = asIndex(accessor.componentType, `${name}.componentType`);
   const normalized = accessor.normalized ?? false;
   if (typeof normalized !== 'boolean') fail(`${name}.normalized must be true or false`);
-  if (accessor.type !== rule.type || !rule.storages.some((s) => s.componentType === componentType && s.normalized === normalized)) {
-    const found = `${String(accessor.type)} of ${describeStorage({ componentType, normalized: normalized as boolean })}`;
+  const allowed = rule.storages.some((s) => s.componentType === componentType && s.normalized === normalized);
+  if (accessor.type !== rule.type || !allowed) {
+    const found = `${String(accessor.type)} of ${describeStorage({ componentType, normalized: normalized === true })}`;
     fail(`${name} must be ${rule.type} of ${rule.storages.map(describeStorage).join(', ')} (found ${found})`);
   }
   if (count > maxCount) {
@@ -271,7 +296,9 @@ export async function openAccessor(
     const view = await views.get(asIndex(accessor.bufferView, `${name}.bufferView`), `${name}.bufferView`);
     const byteOffset = asIndex(accessor.byteOffset, `${name}.byteOffset`, 0);
     const stride = view.byteStride ?? elementSize;
-    if (stride < elementSize) fail(`${name}: its bufferView's byteStride ${stride} is less than one element (${elementSize} bytes)`);
+    if (stride < elementSize) {
+      fail(`${name}: its bufferView's byteStride ${stride} is less than one element (${elementSize} bytes)`);
+    }
     const end = byteOffset + stride * (count - 1) + elementSize;
     if (end > view.bytes.length) {
       fail(`${name} needs bytes ${byteOffset}–${end} of its bufferView, which holds ${view.bytes.length}`);
@@ -311,13 +338,15 @@ async function applySparse(
   const indices = asObject(sparse.indices, `${name}.sparse.indices`);
   const values = asObject(sparse.values, `${name}.sparse.values`);
   const indexType = asIndex(indices.componentType, `${name}.sparse.indices.componentType`);
-  if (indexType !== COMPONENT.UNSIGNED_BYTE && indexType !== COMPONENT.UNSIGNED_SHORT && indexType !== COMPONENT.UNSIGNED_INT) {
+  if (![COMPONENT.UNSIGNED_BYTE, COMPONENT.UNSIGNED_SHORT, COMPONENT.UNSIGNED_INT].some((t) => t === indexType)) {
     fail(`${name}.sparse.indices.componentType must be an unsigned byte, short or int`);
   }
   const indexSize = COMPONENT_SIZE[indexType];
   const elementSize = components * COMPONENT_SIZE[componentType];
-  const indexView = await views.get(asIndex(indices.bufferView, `${name}.sparse.indices.bufferView`), `${name}.sparse.indices`);
-  const valueView = await views.get(asIndex(values.bufferView, `${name}.sparse.values.bufferView`), `${name}.sparse.values`);
+  const viewOf = (part: JsonObject, what: string) =>
+    views.get(asIndex(part.bufferView, `${name}.sparse.${what}.bufferView`), `${name}.sparse.${what}`);
+  const indexView = await viewOf(indices, 'indices');
+  const valueView = await viewOf(values, 'values');
   const indexOffset = asIndex(indices.byteOffset, `${name}.sparse.indices.byteOffset`, 0);
   const valueOffset = asIndex(values.byteOffset, `${name}.sparse.values.byteOffset`, 0);
   if (indexOffset + n * indexSize > indexView.bytes.length) fail(`${name}.sparse.indices run past their bufferView`);
@@ -331,7 +360,9 @@ async function applySparse(
   let previous = -1;
   for (let k = 0; k < n; k++) {
     const i = index(k, 0);
-    if (i <= previous || i >= count) fail(`${name}.sparse.indices must increase strictly and stay below ${count} (found ${i})`);
+    if (i <= previous || i >= count) {
+      fail(`${name}.sparse.indices must increase strictly and stay below ${count} (found ${i})`);
+    }
     previous = i;
     for (let c = 0; c < components; c++) dense[i * components + c] = norm(value(k, c));
   }

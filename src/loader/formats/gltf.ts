@@ -1,0 +1,840 @@
+import { RelightError } from '../../errors.ts';
+import { DEFAULT_MAX_SPLATS } from '../ply-parser.ts';
+import type { DroppedCounts, SplatSink } from '../splat-cloud.ts';
+import type { SplatFieldMap } from '../splat-kind.ts';
+import { canonicalRowLayout, logit, logScale, type CanonicalRowLayout } from './canonical-row.ts';
+import {
+  BufferViews, COMPONENT, asArray, asIndex, asObject, item, oneLine, openAccessor, shown,
+  type AccessorReader, type AccessorRule, type AccessorStorage, type JsonObject,
+} from './gltf-accessors.ts';
+import type { FormatDecodeOptions, SplatFormatReader } from './splat-format.ts';
+import { readSpz } from './spz.ts';
+
+/**
+ * glTF 2.0 (.glb or .gltf) with KHR_gaussian_splatting primitives:
+ * https://github.com/KhronosGroup/glTF/tree/main/extensions/2.0/Khronos/KHR_gaussian_splatting
+ * - Attributes POSITION, KHR_gaussian_splatting:ROTATION (x, y, z, w), :SCALE (linear), :OPACITY (linear, [0, 1]),
+ *   :SH_DEGREE_ℓ_COEF_n (ℓ = 0…3; the 3DGS coefficients themselves, same basis and order as PLY's f_dc / f_rest).
+ *   COLOR_0 is only the point-cloud fallback and is not read.
+ * - The node hierarchy's transform is applied (the spec puts splats in the node's frame): positions, quaternions,
+ *   log scales and, under a rotation, the SH bands. Non-uniform scale, shear and mirroring are refused.
+ * - KHR_gaussian_splatting_compression_spz_2 (draft): the primitive's splats are a whole SPZ file in a buffer view,
+ *   decoded by readSpz and converted from SPZ's RUB frame to glTF's LUF, as that draft requires.
+ * - EXT_/KHR_meshopt_compression buffer views (gltf-accessors.ts); KHR_mesh_quantization positions.
+ * glTF is +Y up by definition, so upAxis is 'y'.
+ */
+
+const NAME = 'glTF';
+const EXT = 'KHR_gaussian_splatting';
+const ATTR = `${EXT}:`;
+/** The draft's directory and schema say `_spz_2`; parts of its text say `_spz`. Both name the same thing. */
+const SPZ_EXTENSIONS = ['KHR_gaussian_splatting_compression_spz_2', 'KHR_gaussian_splatting_compression_spz'];
+const QUANTIZATION = 'KHR_mesh_quantization';
+const SUPPORTED_REQUIRED = new Set([
+  EXT, ...SPZ_EXTENSIONS, 'EXT_meshopt_compression', 'KHR_meshopt_compression', QUANTIZATION,
+]);
+const MAX_SH_DEGREE = 3;
+
+const GLB_MAGIC = 0x46546c67; // "glTF"
+const GLB_MAGIC_BYTES = [0x67, 0x6c, 0x54, 0x46];
+const CHUNK_JSON = 0x4e4f534a;
+const CHUNK_BIN = 0x004e4942;
+
+const count = (n: number): string => n.toLocaleString('en-US');
+const malformed = (message: string): never => {
+  throw new RelightError('format-malformed', `${NAME}: ${message}`);
+};
+const unsupported = (message: string): never => {
+  throw new RelightError('format-unsupported', `${NAME}: ${message}`);
+};
+
+function throwIfAborted(signal: AbortSignal | undefined): void {
+  if (signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Container: GLB chunks or JSON text.
+
+interface Container {
+  readonly doc: JsonObject;
+  /** The GLB's BIN chunk (buffer 0 without a uri), or null. */
+  readonly bin: Uint8Array | null;
+  readonly glb: boolean;
+}
+
+const u32 = (b: Uint8Array, at: number): number =>
+  (b[at] | (b[at + 1] << 8) | (b[at + 2] << 16) | (b[at + 3] << 24)) >>> 0;
+
+function parseJson(bytes: Uint8Array, where: string): JsonObject {
+  let text: string;
+  try {
+    text = new TextDecoder('utf-8', { fatal: true, ignoreBOM: false }).decode(bytes);
+  } catch {
+    return malformed(`${where} is not UTF-8 text`);
+  }
+  let doc: unknown;
+  try {
+    doc = JSON.parse(text);
+  } catch (e) {
+    return malformed(`${where} is not valid JSON (${oneLine(e)})`);
+  }
+  return asObject(doc, where);
+}
+
+/** A GLB (spec §4.4): 12-byte header, a JSON chunk, then optionally a BIN chunk; other chunk types are skipped. */
+function parseGlb(bytes: Uint8Array): Container {
+  if (bytes.length < 12) {
+    throw new RelightError('format-truncated',
+      `${NAME}: the ${bytes.length}-byte file ends inside the 12-byte GLB header`);
+  }
+  const version = u32(bytes, 4);
+  if (version !== 2) {
+    throw new RelightError('format-unsupported-version',
+      `${NAME}: GLB container version ${version}; only version 2 is read`);
+  }
+  const length = u32(bytes, 8);
+  if (length > bytes.length) {
+    throw new RelightError('format-truncated',
+      `${NAME}: the GLB header declares ${count(length)} bytes, but the file holds ${count(bytes.length)}`);
+  }
+  if (length < 20) malformed(`the GLB header declares ${length} bytes, too few for its JSON chunk`);
+  const chunk = (at: number): { length: number; type: number } => {
+    if (at + 8 > length) {
+      throw new RelightError('format-truncated', `${NAME}: the GLB ends inside a chunk header at byte ${count(at)}`);
+    }
+    const chunkLength = u32(bytes, at);
+    if (at + 8 + chunkLength > length) {
+      throw new RelightError('format-truncated', `${NAME}: a GLB chunk at byte ${count(at)} declares ` +
+        `${count(chunkLength)} bytes, past the end of the ${count(length)}-byte file`);
+    }
+    return { length: chunkLength, type: u32(bytes, at + 4) };
+  };
+  const json = chunk(12);
+  if (json.type !== CHUNK_JSON) malformed('the first GLB chunk is not the JSON chunk');
+  const doc = parseJson(bytes.subarray(20, 20 + json.length), 'the GLB JSON chunk');
+  let bin: Uint8Array | null = null;
+  for (let at = 20 + json.length; at < length;) {
+    const c = chunk(at);
+    if (c.type === CHUNK_BIN && bin === null) bin = bytes.subarray(at + 8, at + 8 + c.length);
+    at += 8 + c.length;
+  }
+  return { doc, bin, glb: true };
+}
+
+function parseContainer(bytes: Uint8Array): Container {
+  if (bytes.length === 0) throw new RelightError('format-truncated', `${NAME}: the file is empty`);
+  // A file shorter than the magic but matching it so far is a cut GLB, not JSON.
+  const glb = bytes.length >= 4 ? u32(bytes, 0) === GLB_MAGIC : bytes.every((b, i) => b === GLB_MAGIC_BYTES[i]);
+  if (glb) return parseGlb(bytes);
+  return { doc: parseJson(bytes, 'the .gltf file'), bin: null, glb: false };
+}
+
+/** asset.version "2.x" (a later minor version stays readable, spec §3.2); minVersion above 2.0 is refused. */
+function checkAsset(doc: JsonObject): void {
+  const asset = asObject(doc.asset, 'asset');
+  const version = asset.version;
+  const match = typeof version === 'string' ? /^(\d+)\.(\d+)$/.exec(version) : null;
+  if (!match) malformed(`asset.version is ${shown(version)}; it must be "major.minor"`);
+  if (match![1] !== '2') {
+    throw new RelightError('format-unsupported-version', `${NAME}: asset.version ${version}; only glTF 2.x is read`);
+  }
+  if (asset.minVersion !== undefined && asset.minVersion !== '2.0') {
+    throw new RelightError('format-unsupported-version',
+      `${NAME}: asset.minVersion ${shown(asset.minVersion)} needs a reader newer than glTF 2.0`);
+  }
+  const required = asArray(doc.extensionsRequired, 'extensionsRequired');
+  const missing = required.filter((e) => typeof e !== 'string' || !SUPPORTED_REQUIRED.has(e));
+  if (missing.length > 0) {
+    const names = missing.slice(0, 10).map((e) => (typeof e === 'string' ? e.slice(0, 60) : shown(e)));
+    unsupported(`the file requires extensions this reader lacks: ${names.join(', ')}` +
+      (missing.length > 10 ? ` and ${missing.length - 10} more` : ''));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Buffers: the GLB BIN chunk, data: URIs, or sibling files through options.resolve.
+
+function decodeDataUri(uri: string, declared: number, what: string): Uint8Array {
+  const comma = uri.indexOf(',');
+  if (comma < 0) malformed(`${what}'s data: URI has no ","`);
+  if (!/;base64$/i.test(uri.slice(0, comma))) unsupported(`${what}'s data: URI is not base64`);
+  const payload = uri.slice(comma + 1).replace(/\s+/g, '');
+  const padding = payload.endsWith('==') ? 2 : payload.endsWith('=') ? 1 : 0;
+  const size = Math.floor(payload.length * 3 / 4) - padding;
+  if (size < declared) {
+    throw new RelightError('format-truncated',
+      `${NAME}: ${what} declares ${count(declared)} bytes; its data: URI holds ${count(size)}`);
+  }
+  let binary: string;
+  try {
+    binary = atob(payload);
+  } catch {
+    return malformed(`${what}'s data: URI is not valid base64`);
+  }
+  const out = new Uint8Array(binary.length);
+  for (let i = 0; i < binary.length; i++) out[i] = binary.charCodeAt(i);
+  return out;
+}
+
+function bufferLoader(c: Container, options: FormatDecodeOptions): (index: number) => Promise<Uint8Array> {
+  const cache = new Map<number, Promise<Uint8Array>>();
+  const load = async (index: number): Promise<Uint8Array> => {
+    const what = `buffers[${index}]`;
+    const buffer = item(c.doc, 'buffers', index, what);
+    const declared = asIndex(buffer.byteLength, `${what}.byteLength`);
+    const uri = buffer.uri;
+    let bytes: Uint8Array;
+    if (uri === undefined) {
+      if (!c.glb || index !== 0) malformed(`${what} has no uri and is not a GLB's binary chunk`);
+      if (!c.bin) malformed(`${what} is the GLB's binary chunk, but the GLB has none`);
+      bytes = c.bin!;
+    } else if (typeof uri !== 'string') {
+      return malformed(`${what}.uri is not a string`);
+    } else if (/^data:/i.test(uri)) {
+      bytes = decodeDataUri(uri, declared, what);
+    } else {
+      // The uri is passed as the file writes it (a relative URI reference, possibly percent-encoded).
+      if (!options.resolve) {
+        throw new RelightError('format-missing-resource',
+          `${NAME}: ${what} is the external file "${uri.slice(0, 200)}", and no resolver was given to fetch it`);
+      }
+      try {
+        bytes = await options.resolve(uri);
+      } catch (e) {
+        if (e instanceof RelightError && e.code === 'aborted') throw e;
+        throw new RelightError('format-missing-resource',
+          `${NAME}: ${what}'s file "${uri.slice(0, 200)}" could not be fetched (${oneLine(e)})`);
+      }
+      throwIfAborted(options.signal);
+    }
+    if (bytes.length < declared) {
+      throw new RelightError('format-truncated',
+        `${NAME}: ${what} declares ${count(declared)} bytes, but only ${count(bytes.length)} are present`);
+    }
+    return bytes;
+  };
+  return (index) => {
+    let bytes = cache.get(index);
+    if (!bytes) {
+      bytes = load(index);
+      cache.set(index, bytes);
+    }
+    return bytes;
+  };
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Scene graph: which meshes are drawn, each with its node's world matrix (column-major 4 × 4).
+
+type Mat4 = Float64Array;
+
+interface Instance {
+  readonly mesh: number;
+  readonly matrix: Mat4;
+  /** "node 3", or "mesh 0" where the file has no nodes. */
+  readonly where: string;
+}
+
+const identity4 = (): Mat4 => Float64Array.of(1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1);
+
+function multiply(a: Mat4, b: Mat4): Mat4 {
+  const out = new Float64Array(16);
+  for (let col = 0; col < 4; col++) {
+    for (let row = 0; row < 4; row++) {
+      let s = 0;
+      for (let k = 0; k < 4; k++) s += a[k * 4 + row] * b[col * 4 + k];
+      out[col * 4 + row] = s;
+    }
+  }
+  return out;
+}
+
+function numbers(value: unknown, n: number, what: string): number[] {
+  if (!Array.isArray(value) || value.length !== n || !value.every((v) => typeof v === 'number' && Number.isFinite(v))) {
+    return malformed(`${what} must be ${n} finite numbers`);
+  }
+  return value as number[];
+}
+
+/** A node's local matrix: `matrix`, else T · R · S (spec §3.5.3). */
+function localMatrix(node: JsonObject, what: string): Mat4 {
+  if (node.matrix !== undefined) return Float64Array.from(numbers(node.matrix, 16, `${what}.matrix`));
+  const [tx, ty, tz] = node.translation === undefined ? [0, 0, 0] : numbers(node.translation, 3, `${what}.translation`);
+  let [x, y, z, w] = node.rotation === undefined ? [0, 0, 0, 1] : numbers(node.rotation, 4, `${what}.rotation`);
+  const [sx, sy, sz] = node.scale === undefined ? [1, 1, 1] : numbers(node.scale, 3, `${what}.scale`);
+  const n = Math.hypot(x, y, z, w);
+  if (!(n > 0)) malformed(`${what}.rotation is a zero quaternion`);
+  x /= n; y /= n; z /= n; w /= n;
+  return Float64Array.of(
+    (1 - 2 * (y * y + z * z)) * sx, 2 * (x * y + w * z) * sx, 2 * (x * z - w * y) * sx, 0,
+    2 * (x * y - w * z) * sy, (1 - 2 * (x * x + z * z)) * sy, 2 * (y * z + w * x) * sy, 0,
+    2 * (x * z + w * y) * sz, 2 * (y * z - w * x) * sz, (1 - 2 * (x * x + y * y)) * sz, 0,
+    tx, ty, tz, 1,
+  );
+}
+
+/**
+ * The meshes the file draws: the nodes of `scene` (else of scenes[0], else every root node), depth first in
+ * document order, with world matrices. A file with no nodes at all draws each mesh once, untransformed.
+ */
+function sceneInstances(doc: JsonObject): Instance[] {
+  const nodes = asArray(doc.nodes, 'nodes');
+  const scenes = asArray(doc.scenes, 'scenes');
+  if (nodes.length === 0) {
+    return asArray(doc.meshes, 'meshes').map((_, mesh) => ({ mesh, matrix: identity4(), where: `mesh ${mesh}` }));
+  }
+  let roots: readonly unknown[];
+  if (doc.scene !== undefined || scenes.length > 0) {
+    const scene = item(doc, 'scenes', doc.scene ?? 0, 'scene');
+    roots = asArray(scene.nodes, 'scene.nodes');
+  } else {
+    const children = new Set<unknown>();
+    nodes.forEach((node, i) => {
+      for (const c of asArray(asObject(node, `nodes[${i}]`).children, `nodes[${i}].children`)) children.add(c);
+    });
+    roots = nodes.map((_, i) => i).filter((i) => !children.has(i));
+  }
+  const instances: Instance[] = [];
+  const seen = new Set<number>();
+  const stack: { node: unknown; parent: Mat4 }[] = roots.map((node) => ({ node, parent: identity4() })).reverse();
+  while (stack.length > 0) {
+    const { node: ref, parent } = stack.pop()!;
+    const index = asIndex(ref, 'a node reference');
+    const node = item(doc, 'nodes', index, `node ${index}`);
+    // A node reached twice is a cycle or a node with two parents: glTF's hierarchy is a forest (spec §3.5.2).
+    if (seen.has(index)) malformed(`node ${index} is reached twice; the node hierarchy must be a forest`);
+    seen.add(index);
+    const world = multiply(parent, localMatrix(node, `nodes[${index}]`));
+    if (node.mesh !== undefined) {
+      instances.push({ mesh: asIndex(node.mesh, `nodes[${index}].mesh`), matrix: world, where: `node ${index}` });
+    }
+    const children = asArray(node.children, `nodes[${index}].children`);
+    for (let i = children.length - 1; i >= 0; i--) stack.push({ node: children[i], parent: world });
+  }
+  return instances;
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Transforms: a node's similarity transform applied to canonical rows, SH bands rotated with it.
+
+const SH_C1 = 0.4886025119029199;
+const SH_C2 = [1.092548430592079, 0.31539156525252, 0.5462742152960395];
+const SH_C3 = [0.5900435899266435, 2.890611442640554, 0.4570457994644657, 0.3731763325901154, 1.445305721320277];
+
+/** Band ℓ's real SH basis at unit direction (x, y, z), m = −ℓ…ℓ, as the extension's Lighting section has it. */
+function shBand(l: number, x: number, y: number, z: number, out: Float64Array): void {
+  const xx = x * x, yy = y * y, zz = z * z;
+  if (l === 1) {
+    out[0] = -SH_C1 * y; out[1] = SH_C1 * z; out[2] = -SH_C1 * x;
+  } else if (l === 2) {
+    out[0] = SH_C2[0] * x * y; out[1] = -SH_C2[0] * y * z; out[2] = SH_C2[1] * (2 * zz - xx - yy);
+    out[3] = -SH_C2[0] * x * z; out[4] = SH_C2[2] * (xx - yy);
+  } else {
+    out[0] = -SH_C3[0] * y * (3 * xx - yy); out[1] = SH_C3[1] * x * y * z; out[2] = -SH_C3[2] * y * (4 * zz - xx - yy);
+    out[3] = SH_C3[3] * z * (2 * zz - 3 * xx - 3 * yy); out[4] = -SH_C3[2] * x * (4 * zz - xx - yy);
+    out[5] = SH_C3[4] * z * (xx - yy); out[6] = -SH_C3[0] * x * (xx - 3 * yy);
+  }
+}
+
+/** Well-spread unit directions (a Fibonacci sphere), more than any band's 7 functions need. */
+const SAMPLE_DIRECTIONS: readonly (readonly [number, number, number])[] = Array.from({ length: 32 }, (_, i) => {
+  const y = 1 - (2 * i + 1) / 32;
+  const r = Math.sqrt(1 - y * y);
+  const phi = i * Math.PI * (3 - Math.sqrt(5));
+  return [r * Math.cos(phi), y, r * Math.sin(phi)] as const;
+});
+
+/**
+ * The (2ℓ+1)² matrix D (row-major) with c′ = D·c for band ℓ under rotation R (column-major 3 × 3): the rotated
+ * field must satisfy f′(d) = f(Rᵀd). Band ℓ is closed under rotation, so the least-squares fit over the sample
+ * directions, (AᵀA)⁻¹AᵀB with A = Y(dᵢ) and B = Y(Rᵀdᵢ), is exact (a numerical Wigner D matrix).
+ */
+function bandRotation(l: number, r: Float64Array): Float64Array {
+  const n = 2 * l + 1;
+  const ata = new Float64Array(n * n), atb = new Float64Array(n * n);
+  const a = new Float64Array(n), b = new Float64Array(n);
+  for (const [x, y, z] of SAMPLE_DIRECTIONS) {
+    shBand(l, x, y, z, a);
+    // (Rᵀd)ᵢ is column i of R dotted with d.
+    shBand(l, r[0] * x + r[1] * y + r[2] * z, r[3] * x + r[4] * y + r[5] * z, r[6] * x + r[7] * y + r[8] * z, b);
+    for (let i = 0; i < n; i++) {
+      for (let j = 0; j < n; j++) {
+        ata[i * n + j] += a[i] * a[j];
+        atb[i * n + j] += a[i] * b[j];
+      }
+    }
+  }
+  // Gauss–Jordan elimination with partial pivoting on [AᵀA | AᵀB]; AᵀA is symmetric positive definite.
+  for (let col = 0; col < n; col++) {
+    let pivot = col;
+    for (let row = col + 1; row < n; row++) {
+      if (Math.abs(ata[row * n + col]) > Math.abs(ata[pivot * n + col])) pivot = row;
+    }
+    for (let k = 0; k < n; k++) {
+      [ata[col * n + k], ata[pivot * n + k]] = [ata[pivot * n + k], ata[col * n + k]];
+      [atb[col * n + k], atb[pivot * n + k]] = [atb[pivot * n + k], atb[col * n + k]];
+    }
+    const inv = 1 / ata[col * n + col];
+    for (let k = 0; k < n; k++) {
+      ata[col * n + k] *= inv;
+      atb[col * n + k] *= inv;
+    }
+    for (let row = 0; row < n; row++) {
+      if (row === col) continue;
+      const f = ata[row * n + col];
+      if (f === 0) continue;
+      for (let k = 0; k < n; k++) {
+        ata[row * n + k] -= f * ata[col * n + k];
+        atb[row * n + k] -= f * atb[col * n + k];
+      }
+    }
+  }
+  return atb;
+}
+
+/** A world matrix as the row edits it needs. */
+interface SplatTransform {
+  readonly identity: boolean;
+  /** Linear part, column-major 3 × 3 (rotation times the uniform scale). */
+  readonly linear: Float64Array;
+  readonly translation: readonly [number, number, number];
+  readonly logScale: number;
+  /** The rotation as w, x, y, z, or null for none. */
+  readonly rotation: readonly [number, number, number, number] | null;
+  /** D matrices for bands 1…degree, empty without a rotation. */
+  readonly shBands: readonly Float64Array[];
+}
+
+/** Rotation matrix (column-major) to a unit quaternion w, x, y, z (Shepperd's method). */
+function quaternionOf(r: Float64Array): [number, number, number, number] {
+  const m = (row: number, col: number) => r[col * 3 + row];
+  const trace = m(0, 0) + m(1, 1) + m(2, 2);
+  let q: [number, number, number, number];
+  if (trace > 0) {
+    const s = 2 * Math.sqrt(trace + 1);
+    q = [s / 4, (m(2, 1) - m(1, 2)) / s, (m(0, 2) - m(2, 0)) / s, (m(1, 0) - m(0, 1)) / s];
+  } else if (m(0, 0) > m(1, 1) && m(0, 0) > m(2, 2)) {
+    const s = 2 * Math.sqrt(1 + m(0, 0) - m(1, 1) - m(2, 2));
+    q = [(m(2, 1) - m(1, 2)) / s, s / 4, (m(0, 1) + m(1, 0)) / s, (m(0, 2) + m(2, 0)) / s];
+  } else if (m(1, 1) > m(2, 2)) {
+    const s = 2 * Math.sqrt(1 + m(1, 1) - m(0, 0) - m(2, 2));
+    q = [(m(0, 2) - m(2, 0)) / s, (m(0, 1) + m(1, 0)) / s, s / 4, (m(1, 2) + m(2, 1)) / s];
+  } else {
+    const s = 2 * Math.sqrt(1 + m(2, 2) - m(0, 0) - m(1, 1));
+    q = [(m(1, 0) - m(0, 1)) / s, (m(0, 2) + m(2, 0)) / s, (m(1, 2) + m(2, 1)) / s, s / 4];
+  }
+  const n = Math.hypot(...q);
+  return [q[0] / n, q[1] / n, q[2] / n, q[3] / n];
+}
+
+/** Relative tolerance for "uniform" scale and "orthonormal" axes (float32 matrices written by tools). */
+const DECOMPOSE_TOLERANCE = 1e-4;
+
+/**
+ * Splits a world matrix into translation, rotation and one positive scale, as the spec's ellipse kernel
+ * expects of it. Non-uniform scale would need every splat's covariance re-decomposed, and shear, mirroring or
+ * projective rows are undefined by the spec: those are refused.
+ */
+function splatTransform(w: Mat4, shDegree: number, where: string): SplatTransform {
+  if (Math.abs(w[3]) > 1e-9 || Math.abs(w[7]) > 1e-9 || Math.abs(w[11]) > 1e-9 || Math.abs(w[15] - 1) > 1e-9) {
+    unsupported(`${where}'s world matrix is projective (its last row is not 0, 0, 0, 1)`);
+  }
+  const lengths = [0, 1, 2].map((c) => Math.hypot(w[c * 4], w[c * 4 + 1], w[c * 4 + 2]));
+  if (!lengths.every((s) => s > 0)) unsupported(`${where}'s world matrix has a zero scale`);
+  const scale = (lengths[0] + lengths[1] + lengths[2]) / 3;
+  if (lengths.some((s) => Math.abs(s - scale) > DECOMPOSE_TOLERANCE * scale)) {
+    unsupported(`${where} scales its splats non-uniformly (${lengths.map((s) => s.toPrecision(4)).join(', ')}); ` +
+      'only uniform node scale is supported');
+  }
+  const linear = Float64Array.of(w[0], w[1], w[2], w[4], w[5], w[6], w[8], w[9], w[10]);
+  const r = linear.map((v, i) => v / lengths[Math.floor(i / 3)]);
+  const dot = (a: number, b: number) => r[a * 3] * r[b * 3] + r[a * 3 + 1] * r[b * 3 + 1] + r[a * 3 + 2] * r[b * 3 + 2];
+  if ([dot(0, 1), dot(0, 2), dot(1, 2)].some((d) => Math.abs(d) > DECOMPOSE_TOLERANCE)) {
+    unsupported(`${where}'s world matrix shears (its axes are not orthogonal)`);
+  }
+  const det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[3] * (r[1] * r[8] - r[2] * r[7])
+    + r[6] * (r[1] * r[5] - r[2] * r[4]);
+  if (det < 0) unsupported(`${where}'s world matrix mirrors (negative determinant); the spec leaves that undefined`);
+  const rotated = [1, 0, 0, 0, 1, 0, 0, 0, 1].some((v, i) => Math.abs(r[i] - v) > 1e-12);
+  const translation = [w[12], w[13], w[14]] as const;
+  return {
+    identity: !rotated && scale === 1 && translation.every((t) => t === 0),
+    linear,
+    translation,
+    logScale: Math.log(scale),
+    rotation: rotated ? quaternionOf(r) : null,
+    shBands: rotated ? Array.from({ length: shDegree }, (_, l) => bandRotation(l + 1, r)) : [],
+  };
+}
+
+/** Applies `t` to a canonical row in place. */
+function transformRow(row: Float64Array, layout: CanonicalRowLayout, t: SplatTransform, scratch: Float64Array): void {
+  if (t.identity) return;
+  const m = t.linear;
+  const x = row[0], y = row[1], z = row[2];
+  row[0] = m[0] * x + m[3] * y + m[6] * z + t.translation[0];
+  row[1] = m[1] * x + m[4] * y + m[7] * z + t.translation[1];
+  row[2] = m[2] * x + m[5] * y + m[8] * z + t.translation[2];
+  for (let a = 0; a < 3; a++) row[layout.scale + a] += t.logScale;
+  if (t.rotation) {
+    const [w1, x1, y1, z1] = t.rotation;
+    const r = layout.rotation;
+    const w2 = row[r], x2 = row[r + 1], y2 = row[r + 2], z2 = row[r + 3];
+    row[r] = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2;
+    row[r + 1] = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2;
+    row[r + 2] = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2;
+    row[r + 3] = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2;
+  }
+  const k = layout.shRestPerChannel;
+  for (let l = 1; l <= t.shBands.length; l++) {
+    const d = t.shBands[l - 1];
+    const n = 2 * l + 1;
+    for (let c = 0; c < 3; c++) {
+      const base = layout.shRest + c * k + l * l - 1;
+      for (let i = 0; i < n; i++) scratch[i] = row[base + i];
+      for (let i = 0; i < n; i++) {
+        let s = 0;
+        for (let j = 0; j < n; j++) s += d[i * n + j] * scratch[j];
+        row[base + i] = s;
+      }
+    }
+  }
+}
+
+/** SPZ stores RUB; glTF is LUF. The SPZ draft requires unpacking to LUF: a half turn about +Y (x, z negated). */
+const RUB_TO_LUF = Float64Array.of(-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1);
+
+// ---------------------------------------------------------------------------------------------------------------
+// Splat primitives.
+
+const storage = (componentType: number, normalized: boolean): AccessorStorage => ({ componentType, normalized });
+const FLOAT = storage(COMPONENT.FLOAT, false);
+const QUANTIZED_TYPES = [COMPONENT.BYTE, COMPONENT.UNSIGNED_BYTE, COMPONENT.SHORT, COMPONENT.UNSIGNED_SHORT];
+/** Each component type, raw and normalised. */
+const both = (types: readonly number[]) => types.flatMap((t) => [storage(t, false), storage(t, true)]);
+/** The extension's attribute table; POSITION is the base spec's float unless KHR_mesh_quantization is used. */
+const RULES = {
+  position: { type: 'VEC3', storages: [FLOAT] },
+  quantizedPosition: { type: 'VEC3', storages: [FLOAT, ...both(QUANTIZED_TYPES)] },
+  rotation: { type: 'VEC4', storages: [FLOAT, storage(COMPONENT.BYTE, true), storage(COMPONENT.SHORT, true)] },
+  scale: {
+    type: 'VEC3',
+    storages: [FLOAT, ...both([COMPONENT.UNSIGNED_BYTE, COMPONENT.UNSIGNED_SHORT])],
+  },
+  opacity: {
+    type: 'SCALAR', storages: [FLOAT, storage(COMPONENT.UNSIGNED_BYTE, true), storage(COMPONENT.UNSIGNED_SHORT, true)],
+  },
+  sh: { type: 'VEC3', storages: [FLOAT] },
+} as const satisfies Record<string, AccessorRule>;
+
+const shName = (l: number, n: number): string => `${ATTR}SH_DEGREE_${l}_COEF_${n}`;
+
+/** A splat primitive as the JSON describes it, before any bytes are read. */
+interface PrimitivePlan {
+  readonly where: string;
+  readonly attributes: JsonObject;
+  /** Set for SPZ-compressed primitives: the buffer view holding the SPZ file. */
+  readonly spzView: number | null;
+  /** Accessor primitives: POSITION's count and the SH degree the attributes define. */
+  readonly count: number;
+  readonly shDegree: number;
+}
+
+/** The SH degree a primitive's attributes define: every coefficient of every band up to it, none above. */
+function attributeShDegree(attributes: JsonObject, where: string): number {
+  const pattern = new RegExp(`^${ATTR}SH_DEGREE_(\\d+)_COEF_(\\d+)$`);
+  let top = -1;
+  for (const name of Object.keys(attributes)) {
+    const m = pattern.exec(name);
+    if (!m) continue;
+    const l = Number(m[1]), n = Number(m[2]);
+    if (l > MAX_SH_DEGREE) unsupported(`${where} has SH degree ${l}; up to ${MAX_SH_DEGREE} is read`);
+    if (n > 2 * l) malformed(`${where} has ${name}, but degree ${l} has only coefficients 0–${2 * l}`);
+    top = Math.max(top, l);
+  }
+  if (attributes[shName(0, 0)] === undefined) malformed(`${where} lacks the required ${shName(0, 0)}`);
+  for (let l = 1; l <= top; l++) {
+    for (let n = 0; n <= 2 * l; n++) {
+      if (attributes[shName(l, n)] === undefined) {
+        malformed(`${where} defines SH degree ${top} but lacks ${shName(l, n)} (degrees must be complete)`);
+      }
+    }
+  }
+  return Math.max(top, 0);
+}
+
+function planPrimitive(doc: JsonObject, primitive: JsonObject, extension: JsonObject, where: string): PrimitivePlan {
+  const mode = primitive.mode ?? 4;
+  if (mode !== 0) malformed(`${where} has mode ${shown(mode)}; ${EXT} primitives must be POINTS (0)`);
+  // Kernel: only "ellipse" is defined, and the spec says an unknown kernel falls back to it.
+  // colorSpace is required by the spec; the SPZ draft's own example omits it, so absent means the 3DGS default.
+  const colorSpace = extension.colorSpace ?? 'srgb_rec709_display';
+  if (colorSpace !== 'srgb_rec709_display') {
+    unsupported(`${where} has colorSpace ${shown(colorSpace)}; only "srgb_rec709_display" (the ` +
+      '3DGS convention the renderer assumes) is read');
+  }
+  const attributes = asObject(primitive.attributes, `${where}.attributes`);
+  const inner = extension.extensions === undefined
+    ? {}
+    : asObject(extension.extensions, `${where}'s ${EXT}.extensions`);
+  const spzName = SPZ_EXTENSIONS.find((n) => inner[n] !== undefined);
+  if (spzName) {
+    const spz = asObject(inner[spzName], `${where}'s ${spzName}`);
+    const spzView = asIndex(spz.bufferView, `${where}'s ${spzName}.bufferView`);
+    return { where, attributes, spzView, count: 0, shDegree: 0 };
+  }
+  for (const name of ['POSITION', `${ATTR}ROTATION`, `${ATTR}SCALE`, `${ATTR}OPACITY`]) {
+    if (attributes[name] === undefined) malformed(`${where} lacks the required attribute ${name}`);
+  }
+  const shDegree = attributeShDegree(attributes, where);
+  const position = item(doc, 'accessors', attributes.POSITION, `${where}'s POSITION`);
+  const n = asIndex(position.count, `${where}'s POSITION accessor count`);
+  return { where, attributes, spzView: null, count: n, shDegree };
+}
+
+/** The splat primitives of one mesh (others, e.g. triangle meshes beside the splats, are skipped). */
+function meshPlans(doc: JsonObject, mesh: number): PrimitivePlan[] {
+  const m = item(doc, 'meshes', mesh, `mesh ${mesh}`);
+  const plans: PrimitivePlan[] = [];
+  asArray(m.primitives, `meshes[${mesh}].primitives`).forEach((p, i) => {
+    const where = `meshes[${mesh}].primitives[${i}]`;
+    const primitive = asObject(p, where);
+    const extensions = primitive.extensions === undefined ? {} : asObject(primitive.extensions, `${where}.extensions`);
+    if (extensions[EXT] === undefined) return;
+    plans.push(planPrimitive(doc, primitive, asObject(extensions[EXT], `${where}'s ${EXT}`), where));
+  });
+  return plans;
+}
+
+/** An accessor primitive's opened attributes. */
+interface AccessorSource {
+  readonly kind: 'accessors';
+  readonly count: number;
+  readonly shDegree: number;
+  readonly position: AccessorReader;
+  readonly rotation: AccessorReader;
+  readonly scale: AccessorReader;
+  readonly opacity: AccessorReader;
+  /** SH_DEGREE_0_COEF_0, then the rest coefficients in PLY's order (degree 1 coef 0…2, degree 2 …). */
+  readonly sh: readonly AccessorReader[];
+}
+
+/** An SPZ primitive's decoded rows (canonical, float32, in its own degree's layout). */
+interface SpzSource {
+  readonly kind: 'spz';
+  readonly count: number;
+  readonly shDegree: number;
+  readonly rows: Float32Array;
+  readonly layout: CanonicalRowLayout;
+}
+
+type PrimitiveSource = AccessorSource | SpzSource;
+
+async function openAccessors(
+  doc: JsonObject, plan: PrimitivePlan, views: BufferViews, maxCount: number,
+): Promise<AccessorSource> {
+  const quantized = asArray(doc.extensionsUsed, 'extensionsUsed').includes(QUANTIZATION);
+  const open = async (name: string, rule: AccessorRule): Promise<AccessorReader> => {
+    const reader = await openAccessor(doc, plan.attributes[name], views, rule, maxCount, `${plan.where} ${name}`);
+    if (reader.count !== plan.count) {
+      malformed(`${plan.where}'s ${name} has ${count(reader.count)} elements but POSITION has ${count(plan.count)}`);
+    }
+    return reader;
+  };
+  const position = await open('POSITION', quantized ? RULES.quantizedPosition : RULES.position);
+  const rotation = await open(`${ATTR}ROTATION`, RULES.rotation);
+  const scale = await open(`${ATTR}SCALE`, RULES.scale);
+  const opacity = await open(`${ATTR}OPACITY`, RULES.opacity);
+  const sh: AccessorReader[] = [];
+  for (let l = 0; l <= plan.shDegree; l++) {
+    for (let n = 0; n <= 2 * l; n++) sh.push(await open(shName(l, n), RULES.sh));
+  }
+  return { kind: 'accessors', count: plan.count, shDegree: plan.shDegree, position, rotation, scale, opacity, sh };
+}
+
+/** Collects readSpz's rows as they come, so the whole scene's count is known before the real sink is made. */
+class RowCollector implements SplatSink<RowCollector> {
+  readonly propertyOrder: readonly number[];
+  readonly dropped: DroppedCounts = { nan: 0, zeroQuaternion: 0 };
+  readonly width: number;
+  rows: Float32Array;
+  private n = 0;
+
+  constructor(readonly map: SplatFieldMap, capacity: number | null) {
+    if (map.kind !== '3dgs' || map.material) unsupported(`an SPZ primitive decoded to ${map.kind} splats`);
+    // The same order SplatCloudBuilder reads, so `add` receives the canonical row of this map's degree.
+    this.propertyOrder = [...map.position, ...map.dc, map.opacity, ...map.scale, ...map.rotation, ...map.shRest];
+    this.width = this.propertyOrder.length;
+    this.rows = new Float32Array(Math.max(1, capacity ?? 4096) * this.width);
+  }
+
+  get size(): number {
+    return this.n;
+  }
+
+  add(v: Float64Array): void {
+    if ((this.n + 1) * this.width > this.rows.length) {
+      const grown = new Float32Array(this.rows.length * 2);
+      grown.set(this.rows);
+      this.rows = grown;
+    }
+    for (let j = 0; j < this.width; j++) this.rows[this.n * this.width + j] = v[j];
+    this.n++;
+  }
+
+  build(): RowCollector {
+    return this;
+  }
+}
+
+async function decodeSpz(
+  doc: JsonObject, plan: PrimitivePlan, views: BufferViews, budget: number, options: FormatDecodeOptions,
+): Promise<SpzSource> {
+  const view = await views.get(plan.spzView!, `${plan.where}'s SPZ bufferView`);
+  if (budget < 1) {
+    throw new RelightError('format-too-many-splats', `${NAME}: ${plan.where}'s SPZ splats exceed the splat limit`);
+  }
+  const result = await readSpz(view.bytes, (map, capacity) => new RowCollector(map, capacity), {
+    maxSplats: budget, signal: options.signal,
+  }).catch((e: unknown) => {
+    if (e instanceof RelightError && e.code !== 'aborted') {
+      throw new RelightError(e.code, `${NAME}: ${plan.where}'s SPZ data: ${e.message}`);
+    }
+    throw e;
+  });
+  if (result.upAxis !== 'y') unsupported(`${plan.where}'s SPZ data declares a frame other than SPZ's RUB`);
+  // The draft requires each placeholder accessor's count to match the SPZ splat count; POSITION stands for them.
+  if (plan.attributes.POSITION !== undefined) {
+    const position = item(doc, 'accessors', plan.attributes.POSITION, `${plan.where}'s POSITION`);
+    if (position.count !== result.declaredCount) {
+      malformed(`${plan.where}'s POSITION accessor declares ${String(position.count)} splats, ` +
+        `its SPZ data ${count(result.declaredCount)}`);
+    }
+  }
+  const collector = result.cloud;
+  return {
+    kind: 'spz',
+    count: collector.size,
+    shDegree: result.shDegree,
+    rows: collector.rows,
+    layout: canonicalRowLayout('3dgs', result.shDegree),
+  };
+}
+
+/** Writes splat `i` of an accessor primitive into `row` (canonical layout `out`, whose degree ≤ the source's). */
+function accessorRow(
+  src: AccessorSource, i: number, out: CanonicalRowLayout, row: Float64Array, tmp: Float64Array,
+): void {
+  src.position.read(i, row, out.position);
+  src.sh[0].read(i, row, out.dc);
+  src.opacity.read(i, tmp, 0);
+  row[out.opacity] = logit(tmp[0]);
+  src.scale.read(i, tmp, 0);
+  for (let a = 0; a < 3; a++) row[out.scale + a] = logScale(tmp[a]);
+  src.rotation.read(i, tmp, 0); // x, y, z, w
+  row[out.rotation] = tmp[3];
+  row[out.rotation + 1] = tmp[0];
+  row[out.rotation + 2] = tmp[1];
+  row[out.rotation + 3] = tmp[2];
+  const k = out.shRestPerChannel;
+  for (let j = 0; j < k; j++) {
+    src.sh[j + 1].read(i, tmp, 0);
+    for (let c = 0; c < 3; c++) row[out.shRest + c * k + j] = tmp[c];
+  }
+}
+
+/** Copies SPZ row `i` into `row`, dropping SH bands above the output degree. */
+function spzRow(src: SpzSource, i: number, out: CanonicalRowLayout, row: Float64Array): void {
+  const inner = src.layout;
+  const base = i * inner.width;
+  for (let j = 0; j < inner.rotation + 4; j++) row[j] = src.rows[base + j];
+  const kIn = inner.shRestPerChannel, kOut = out.shRestPerChannel;
+  for (let c = 0; c < 3; c++) {
+    for (let j = 0; j < kOut; j++) row[out.shRest + c * kOut + j] = src.rows[base + inner.shRest + c * kIn + j];
+  }
+}
+
+/** Reads a glTF 2.0 asset's Gaussian-splat primitives into canonical rows; see the top of this file. */
+export const readGltf: SplatFormatReader = async (bytes, makeSink, options) => {
+  const maxSplats = options.maxSplats ?? DEFAULT_MAX_SPLATS;
+  if (!(Number.isInteger(maxSplats) && maxSplats >= 1)) {
+    throw new RelightError('bad-option', `maxSplats must be a positive integer, got ${maxSplats}`);
+  }
+  throwIfAborted(options.signal);
+  const container = parseContainer(bytes);
+  const { doc } = container;
+  checkAsset(doc);
+
+  // Which primitives are drawn, and how often: from the JSON alone, before any buffer is read.
+  const plansByMesh = new Map<number, PrimitivePlan[]>();
+  const drawn: { instance: Instance; plans: PrimitivePlan[] }[] = [];
+  for (const instance of sceneInstances(doc)) {
+    let plans = plansByMesh.get(instance.mesh);
+    if (!plans) {
+      plans = meshPlans(doc, instance.mesh);
+      plansByMesh.set(instance.mesh, plans);
+    }
+    if (plans.length > 0) drawn.push({ instance, plans });
+  }
+  if (drawn.length === 0) unsupported(`the scene draws no ${EXT} primitive`);
+  let accessorTotal = 0;
+  for (const { plans } of drawn) for (const p of plans) accessorTotal += p.count;
+  const tooMany = (n: number) => new RelightError('format-too-many-splats',
+    `${NAME}: the scene draws ${count(n)} splats, more than the limit of ${count(maxSplats)}`);
+  if (accessorTotal > maxSplats) throw tooMany(accessorTotal);
+
+  // Open every drawn primitive once (an instanced mesh shares its source).
+  const views = new BufferViews(doc, bufferLoader(container, options), maxSplats);
+  const sources = new Map<PrimitivePlan, PrimitiveSource>();
+  let spzTotal = 0;
+  for (const { plans } of drawn) {
+    for (const plan of plans) {
+      if (sources.has(plan)) continue;
+      let source: PrimitiveSource;
+      if (plan.spzView === null) {
+        source = await openAccessors(doc, plan, views, maxSplats);
+      } else {
+        source = await decodeSpz(doc, plan, views, maxSplats - accessorTotal - spzTotal, options);
+        spzTotal += source.count;
+      }
+      throwIfAborted(options.signal);
+      sources.set(plan, source);
+    }
+  }
+  let total = 0;
+  for (const { plans } of drawn) for (const p of plans) total += sources.get(p)!.count;
+  if (total > maxSplats) throw tooMany(total);
+
+  // All primitives share one row layout: a primitive with more SH bands than another contributes only the bands
+  // they have in common (the lowest degree), since a splat scene has one SH degree.
+  let shDegree = MAX_SH_DEGREE;
+  for (const source of sources.values()) shDegree = Math.min(shDegree, source.shDegree);
+  const layout = canonicalRowLayout('3dgs', shDegree);
+  const jobs = drawn.flatMap(({ instance, plans }) => plans.map((plan) => {
+    const source = sources.get(plan)!;
+    const matrix = source.kind === 'spz' ? multiply(instance.matrix, RUB_TO_LUF) : instance.matrix;
+    return { source, transform: splatTransform(matrix, shDegree, instance.where) };
+  }));
+
+  const sink = makeSink(layout.map, total);
+  const row = new Float64Array(layout.width);
+  const tmp = new Float64Array(8);
+  let emitted = 0;
+  for (const { source, transform } of jobs) {
+    for (let i = 0; i < source.count; i++) {
+      if ((++emitted & 0xffff) === 0) throwIfAborted(options.signal);
+      if (source.kind === 'spz') spzRow(source, i, layout, row);
+      else accessorRow(source, i, layout, row, tmp);
+      transformRow(row, layout, transform, tmp);
+      sink.add(row);
+    }
+  }
+  return {
+    format: 'gltf',
+    cloud: sink.build(),
+    kind: '3dgs',
+    declaredCount: total,
+    shDegree,
+    upAxis: 'y',
+  };
+};
