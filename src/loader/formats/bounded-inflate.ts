@@ -12,6 +12,12 @@ import { RelightError, isRelightError } from '../../errors.ts';
 
 /** Deflate's densest code: a 258-byte match in two bits, so one input byte yields at most 1032 output bytes. */
 const DEFLATE_MAX_RATIO = 1032;
+/**
+ * Input that may pass without output while deflate data is live: a whole stored block (65,535 bytes and its
+ * header) is buffered before any of it comes out. Past that the deflate stream has ended before the trailer, and
+ * feeding fflate more would only re-copy the leftover bytes it keeps (quadratic in the padding).
+ */
+const DEFLATE_IDLE_LIMIT = 128 * 1024;
 /** Outputs are held in one typed array, whose length stops at 2³² − 1, also the range of gzip's ISIZE. */
 const MAX_OUTPUT = 0xffffffff;
 
@@ -39,7 +45,7 @@ class Output {
   private buffer: Uint8Array;
   length = 0;
 
-  constructor(initial: number, private readonly cap: number, private readonly what: string) {
+  constructor(initial: number, readonly cap: number, private readonly what: string) {
     this.buffer = new Uint8Array(Math.min(initial, cap));
   }
 
@@ -84,13 +90,20 @@ export function isGzip(bytes: Uint8Array): boolean {
   return bytes.length >= 2 && bytes[0] === 0x1f && bytes[1] === 0x8b;
 }
 
-const readU32 = (b: Uint8Array, o: number): number => (b[o] | (b[o + 1] << 8) | (b[o + 2] << 16) | (b[o + 3] << 24)) >>> 0;
+const readU32 = (b: Uint8Array, o: number): number =>
+  (b[o] | (b[o + 1] << 8) | (b[o + 2] << 16) | (b[o + 3] << 24)) >>> 0;
 
-/** Offset of the deflate data after a gzip member header (RFC 1952 §2.3), checking what a decoder relies on. */
-function gzipBodyStart(bytes: Uint8Array, what: string): number {
+/**
+ * Offset of the deflate data after a gzip member header (RFC 1952 §2.3), checking what a decoder relies on.
+ * `whole`: the bytes are the entire stream, so they must also hold some deflate data and the 8-byte trailer.
+ */
+function gzipBodyStart(bytes: Uint8Array, what: string, whole: boolean): number {
   if (!isGzip(bytes)) throw corrupt(what, 'not a gzip stream (it does not start with 1f 8b)');
   // Header (10) + the shortest deflate stream (2) + CRC32 and ISIZE (8).
-  if (bytes.length < 20) throw corrupt(what, `gzip stream of ${bytes.length} bytes is truncated (at least 20 needed)`);
+  const least = whole ? 20 : 11;
+  if (bytes.length < least) {
+    throw corrupt(what, `gzip stream of ${bytes.length} bytes is truncated (at least ${least} needed)`);
+  }
   if (bytes[2] !== 8) throw corrupt(what, `gzip compression method ${bytes[2]} is not deflate (8)`);
   const flags = bytes[3];
   if (flags & 0xe0) throw corrupt(what, `gzip header has reserved flag bits set (0x${flags.toString(16)})`);
@@ -102,35 +115,42 @@ function gzipBodyStart(bytes: Uint8Array, what: string): number {
     at++;
   }
   if (flags & 0x02) at += 2; // FHCRC
-  if (at + 2 + 8 > bytes.length) throw corrupt(what, 'gzip stream ends inside its header (truncated)');
+  if (at + (whole ? 10 : 1) > bytes.length) throw corrupt(what, 'gzip stream ends inside its header (truncated)');
   return at;
 }
 
 /**
  * Inflates one gzip member's deflate data in slices into `out`, stopping early once `stopAt` bytes exist.
- * The trailer is the file's last 8 bytes: SPZ and similar writers emit a single member.
+ * `whole`: the bytes are the entire stream and its trailer is their last 8 bytes (SPZ and similar writers emit
+ * a single member), so running out of deflate data is an error; otherwise they may be just the file's start.
  */
-function inflateGzip(bytes: Uint8Array, out: Output, stopAt: number, what: string): void {
-  const start = gzipBodyStart(bytes, what);
-  const body = bytes.subarray(start, bytes.length - 8);
+function inflateGzip(bytes: Uint8Array, out: Output, stopAt: number, what: string, whole: boolean): void {
+  const start = gzipBodyStart(bytes, what, whole);
+  const body = bytes.subarray(start, whole ? bytes.length - 8 : bytes.length);
   let stop = false;
   const inflate = new Inflate((chunk) => {
     out.append(chunk);
     if (out.length >= stopAt) stop = true;
   });
+  let idle = 0;
   try {
-    for (let at = 0; at < body.length && !stop;) {
+    for (let at = 0; at < body.length && !stop && idle <= DEFLATE_IDLE_LIMIT;) {
       // Small enough that one slice cannot inflate far past what is still allowed (1032 bytes per input byte).
-      const room = Math.max(0, stopAt - out.length);
+      const room = Math.max(0, Math.min(stopAt, out.cap) - out.length);
       const slice = Math.max(1024, Math.min(65536, Math.ceil(room / DEFLATE_MAX_RATIO)));
       const end = Math.min(body.length, at + slice);
-      inflate.push(body.subarray(at, end), end === body.length);
+      const before = out.length;
+      inflate.push(body.subarray(at, end), whole && end === body.length);
+      idle = out.length === before ? idle + end - at : 0;
       at = end;
     }
   } catch (e) {
     if (isRelightError(e)) throw e;
     const why = e instanceof Error ? e.message : String(e);
     throw corrupt(what, `gzip data is corrupt or truncated (${why})`);
+  }
+  if (whole && idle > DEFLATE_IDLE_LIMIT) {
+    throw corrupt(what, 'gzip deflate data ends well before the trailer (padding, or a second member)');
   }
 }
 
@@ -141,13 +161,13 @@ function inflateGzip(bytes: Uint8Array, out: Output, stopAt: number, what: strin
  */
 export function gunzipBounded(bytes: Uint8Array, maxBytes: number, what = 'gzip stream'): Uint8Array {
   const cap = checkCap(maxBytes);
-  gzipBodyStart(bytes, what);
+  gzipBodyStart(bytes, what, true);
   const declared = readU32(bytes, bytes.length - 4);
   const plausible = Math.min(cap, declared, (bytes.length - 18) * DEFLATE_MAX_RATIO);
   const out = new Output(plausible, cap, what);
   // A declared size over the cap is not refused up front: a truncated stream's "trailer" is arbitrary bytes,
   // and inflating (bounded by the cap) tells that apart from a real bomb.
-  inflateGzip(bytes, out, Infinity, what);
+  inflateGzip(bytes, out, Infinity, what, true);
   const result = out.result();
   if (result.length !== declared) {
     throw corrupt(what, `gzip inflates to ${result.length} bytes but its trailer declares ${declared} `
@@ -159,12 +179,15 @@ export function gunzipBounded(bytes: Uint8Array, maxBytes: number, what = 'gzip 
 }
 
 /**
- * The first `length` decompressed bytes of a gzip stream (fewer if it is shorter), inflating no more of it than
- * that takes: enough to read a header inside a compressed file before deciding how much to allow for the rest.
+ * The first `length` decompressed bytes of a gzip stream (fewer if it, or the part of it given, is shorter),
+ * inflating no more than that takes: enough to read a header inside a compressed file before deciding how much
+ * to allow for the rest. `complete`: `bytes` are the whole stream, so ending before `length` bytes is an error
+ * unless the trailer follows; otherwise they may be only its start (give a sniffer's prefix a kilobyte or so:
+ * a dynamic Huffman table alone can take a few hundred bytes). The trailer is not checked.
  */
-export function gunzipPrefix(bytes: Uint8Array, length: number, what = 'gzip stream'): Uint8Array {
+export function gunzipPrefix(bytes: Uint8Array, length: number, what = 'gzip stream', complete = false): Uint8Array {
   const out = new Output(length, Infinity, what);
-  inflateGzip(bytes, out, length, what);
+  inflateGzip(bytes, out, length, what, complete);
   return out.result().subarray(0, length);
 }
 
@@ -255,7 +278,9 @@ function zstdFrames(bytes: Uint8Array, cap: number, what: string): ZstdFrame[] {
       const type = (header >> 1) & 3;
       const size = header >>> 3;
       if (type === 3) throw corrupt(what, 'zstd block has the reserved block type');
-      if (size > ZSTD_BLOCK_MAX) throw corrupt(what, `zstd block of ${size} bytes exceeds the 128 kB maximum`);
+      if (size > blockMax) {
+        throw corrupt(what, `zstd block of ${size} bytes exceeds the frame's ${blockMax}-byte block maximum`);
+      }
       const stored = type === 1 ? 1 : size;
       if (at + stored > bytes.length) throw truncated('a block');
       at += stored;
@@ -273,8 +298,8 @@ function zstdFrames(bytes: Uint8Array, cap: number, what: string): ZstdFrame[] {
 
 /**
  * The most bytes a zstd stream can decompress to, from its frame and block headers alone (no decoding); throws
- * 'archive-corrupt' for a stream whose structure is broken or truncated. Lets a reader compare a declared count
- * with the compressed bytes before allocating for it.
+ * 'archive-corrupt' for a stream whose structure is broken or truncated ('archive-too-large' past 4 GB). Lets a
+ * reader compare a declared count with the compressed bytes before allocating for it.
  */
 export function zstdMaxDecompressedSize(bytes: Uint8Array): number {
   return zstdFrames(bytes, MAX_OUTPUT, 'zstd stream').reduce((sum, f) => sum + f.bound, 0);
