@@ -6,6 +6,7 @@ import type { ResourceResolver } from '../loader/formats/splat-format.ts';
 import { RelightError } from '../errors.ts';
 import { parseSource, type ByteSource } from '../loader/load-pipeline.ts';
 import { formatSceneSummary, summarizeScene } from '../loader/inspect.ts';
+import { guessUpAxis } from '../loader/up-axis.ts';
 import { decodeRgbeSource } from '../ibl/rgbe-source.ts';
 import { encodePfm } from '../ibl/rgbe-pfm.ts';
 import { sanitizeRadiance } from '../ibl/rgbe-sanitize.ts';
@@ -225,7 +226,7 @@ async function renderCommand(args: string[]): Promise<void> {
   const { device } = await createSafariLikeDevice('relight render');
   try {
     const frame = await renderStill(device, cloud, environment, {
-      camera, mode, materialOverride, exposureEv: exposure, intensity, toneMap, studioBaseSize: studioSize, view: view as (typeof DEBUG_VIEWS)[number], up: up === 'auto' ? parsed.upAxis ?? 'auto' : up as 'y' | '-y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName], gbuffer,
+      camera, mode, materialOverride, exposureEv: exposure, intensity, toneMap, studioBaseSize: studioSize, view: view as (typeof DEBUG_VIEWS)[number], up: up === 'auto' ? parsed.upAxis ?? guessUpAxis(cloud, { lean: parsed.upAxisLean }).axis : up as 'y' | '-y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName], gbuffer,
     });
     try {
       writeFileSync(out, encode({ width: frame.width, height: frame.height, data: frame.rgba, channels: 4 }));

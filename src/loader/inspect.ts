@@ -39,6 +39,8 @@ export interface SourceFacts {
   readonly declaredCount: number;
   /** The format's own up axis, or null. */
   readonly upAxis: UpAxis | null;
+  /** The axis the guess leans to, where the format names one its writers do not always follow. */
+  readonly upAxisLean?: 'y' | '-y' | null;
 }
 
 export function summarizeScene(source: SourceFacts, cloud: SplatCloud): SceneSummary {
@@ -52,7 +54,7 @@ export function summarizeScene(source: SourceFacts, cloud: SplatCloud): SceneSum
     }
   }
   const shDegreeUsed = usedShDegree(cloud);
-  const guess = guessUpAxis(cloud);
+  const guess = guessUpAxis(cloud, { lean: source.upAxisLean ?? null });
   return {
     format: source.format,
     kind: cloud.kind,

@@ -110,7 +110,7 @@ async function parsePackAndGuess(
   const read = await readSplatSource(source, capture, readOptions(options, progress, signal));
   const t1 = performance.now();
   const streamed = read.cloud;
-  const upAxis = read.upAxis ?? guessUpAxis(streamed.upAxisInput).axis;
+  const upAxis = read.upAxis ?? guessUpAxis(streamed.upAxisInput, { lean: read.upAxisLean }).axis;
   return { scene: streamed.packed, format: read.format, upAxis, upAxisSource: read.upAxis ? 'format' as const : 'guess' as const, sourceBytes: read.sourceBytes, t1 };
 }
 

@@ -22,7 +22,7 @@ export interface SignCues {
   mass: number;
   /** (luminance of the top 15 % − the bottom 15 %) / mean luminance: the top is lit, the bottom in shadow. */
   light: number;
-  /** −SIGN_PRIOR for captures (3DGS, 2DGS: COLMAP's y-down frame), 0 for Ref-Gaussian data. */
+  /** −SIGN_PRIOR for captures (3DGS, 2DGS: COLMAP's y-down frame), 0 for Ref-Gaussian data, ±SIGN_PRIOR for a lean. */
   prior: number;
   score: number;
 }
@@ -83,7 +83,15 @@ function ascendingOrder(values: Float32Array): Uint32Array {
  * Then the sign of Y from where the mass and the shadow sit along it (SignCues), with a lean towards COLMAP's −Y
  * for captures. The override (`up-axis` = y | -y | z) exists because no heuristic is always right.
  */
-export function guessUpAxis(cloud: UpAxisInput): UpAxisGuess {
+export interface UpAxisGuessOptions {
+  /**
+   * The axis the file's format names but its writers do not always follow (SPZ: +Y): the sign leans to it instead
+   * of to COLMAP's −Y.
+   */
+  readonly lean?: 'y' | '-y' | null;
+}
+
+export function guessUpAxis(cloud: UpAxisInput, options: UpAxisGuessOptions = {}): UpAxisGuess {
   const n = cloud.count;
   const stats = (axis: 1 | 2) => {
     const values = new Float32Array(n);
@@ -132,7 +140,7 @@ export function guessUpAxis(cloud: UpAxisInput): UpAxisGuess {
   const scoreZ = shortness + 3 * z.asymmetry + z.darkness;
   const scoreY = -shortness + 3 * y.asymmetry + y.darkness + prior;
   // Which end of Y: the heavy end (a body, a base, the ground) and the darker end (contact shadow) are the bottom.
-  const signPrior = cloud.kind === 'ref-gaussian' ? 0 : -SIGN_PRIOR;
+  const signPrior = options.lean ? (options.lean === 'y' ? SIGN_PRIOR : -SIGN_PRIOR) : cloud.kind === 'ref-gaussian' ? 0 : -SIGN_PRIOR;
   const signScore = 3 * y.mass + y.signedLight + signPrior;
   const vertical: VerticalAxis = scoreZ > scoreY + UNDECIDED_MARGIN ? 'z' : 'y';
   const cues = (c: typeof y, score: number): AxisCues => ({ extent: c.extent, asymmetry: c.asymmetry, darkness: c.darkness, score });

@@ -129,4 +129,12 @@ describe('guessUpAxis', () => {
       expect(guessUpAxis(parsePly(encodePly(built)).cloud).axis, scene.name).toBe(built.description.upAxis);
     }
   });
+
+  it('leans to the axis a format names (SPZ: +Y) where the cues are weak, and follows clear cues against it', async () => {
+    const random = mulberry32(21);
+    const blob = Array.from({ length: 5000 }, () => ({ p: [random() - 0.5, random() - 0.5, random() - 0.5] as [number, number, number], opacity: 0.5, lum: 0.5 }));
+    expect(guessUpAxis(cloudOf(blob, '3dgs'), { lean: 'y' }).axis).toBe('y');
+    const mirrored = standingObject(1, 20000, 7).map((q) => ({ ...q, p: [q.p[0], -q.p[1], q.p[2]] as [number, number, number] }));
+    expect(guessUpAxis(cloudOf(mirrored, '3dgs'), { lean: 'y' }).axis).toBe('-y');
+  });
 });

@@ -702,7 +702,8 @@ async function decodeSpz(
     }
     throw e;
   });
-  if (result.upAxis !== 'y') unsupported(`${plan.where}'s SPZ data declares a frame other than SPZ's RUB`);
+  // Inside glTF the extension fixes SPZ's frame as RUB; only a record naming another frame is refused.
+  if (result.upAxis !== null && result.upAxis !== 'y') unsupported(`${plan.where}'s SPZ data declares a frame other than SPZ's RUB`);
   // The draft requires each placeholder accessor's count to match the SPZ splat count; POSITION stands for them.
   if (plan.attributes.POSITION !== undefined) {
     const position = item(doc, 'accessors', plan.attributes.POSITION, `${plan.where}'s POSITION`);

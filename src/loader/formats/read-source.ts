@@ -34,6 +34,8 @@ export interface SourceDecodeResult<R> {
   readonly declaredCount: number;
   /** The up axis the format defines (glTF, SPZ), or null where the loader must guess. */
   readonly upAxis: UpAxis | null;
+  /** Where upAxis is null: the axis the format's convention names, for the guess to lean to (SPZ: +Y). */
+  readonly upAxisLean: 'y' | '-y' | null;
   /** The PLY header, for PLY files. */
   readonly header: PlyHeader | null;
   readonly sourceBytes: number;
@@ -120,6 +122,7 @@ export async function readSplatSource<R>(
       cloud: result.cloud,
       declaredCount: result.declaredCount,
       upAxis: result.upAxis,
+      upAxisLean: result.upAxisLean ?? null,
       header: null,
       sourceBytes: bytes.length,
     };
@@ -223,6 +226,7 @@ async function streamPly<R>(
     cloud,
     declaredCount: header.elements.find((e) => e.name === 'vertex')?.count ?? 0,
     upAxis: null,
+    upAxisLean: null,
     header,
     sourceBytes: loaded(),
   };

@@ -42,6 +42,11 @@ export interface FormatDecodeResult<R> {
    * the format is silent (compressed PLY, SOG, .splat) and the loader guesses.
    */
   readonly upAxis: UpAxis | null;
+  /**
+   * Where `upAxis` is null: the axis the format's convention names but its writers do not all follow (SPZ: RUB),
+   * which the up-axis guess leans to in place of COLMAP's −Y.
+   */
+  readonly upAxisLean?: 'y' | '-y';
 }
 
 /** A whole-file reader: the containers other than PLY are attribute-major or compressed, so rows end together. */

@@ -72,12 +72,12 @@ describe('readSplatSource', () => {
   it('loads every format splat-transform wrote from the same scene, recognised by content under a wrong name', async () => {
     const cases: [string, SplatFormat, number, 'y' | null][] = [
       ['guitar-3k.compressed.ply', 'compressed-ply', 3029, null],
-      ['guitar-3k.spz', 'spz', 3029, 'y'],
-      ['guitar-3k.v3.spz', 'spz', 3029, 'y'],
+      ['guitar-3k.spz', 'spz', 3029, null],
+      ['guitar-3k.v3.spz', 'spz', 3029, null],
       ['guitar-3k.sog', 'sog', 3029, null],
       ['guitar-3k.glb', 'gltf', 3029, 'y'],
       ['sh3-2k.compressed.ply', 'compressed-ply', 2048, null],
-      ['sh3-2k.spz', 'spz', 2048, 'y'],
+      ['sh3-2k.spz', 'spz', 2048, null],
       ['sh3-2k.sog', 'sog', 2048, null],
       ['sh3-2k.glb', 'gltf', 2048, 'y'],
     ];
