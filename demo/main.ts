@@ -1,5 +1,5 @@
 // The product-page demo (index.html): one <relight-viewer> with an environment picker (thumbnails drawn from the
-// bundled HDRIs), rotation and exposure sliders, mode, debug view and material override, drag-and-drop of a .ply
+// bundled HDRIs), rotation and exposure sliders, mode, debug view and material override, drag-and-drop of a splat file (any supported format)
 // scene or an .hdr environment, a progress bar and a frame-time readout. All DOM code of the demo lives here; the
 // element does the rest.
 import '../src/ui/index.ts';
@@ -118,8 +118,9 @@ function openFiles(files: Iterable<File>): void {
     if (name.endsWith('.hdr')) {
       selectEnvironment(null);
       void file.arrayBuffer().then((b) => viewer.setEnvironment(b));
-    } else if (name.endsWith('.ply')) {
-      // The element loads URLs: a blob URL of the dropped file streams through the same worker path.
+    } else {
+      // Any other file is taken for a scene: the loader recognises PLY, compressed PLY, SPZ, .splat, SOG and glTF by
+      // their bytes. The element loads URLs: a blob URL of the dropped file streams through the same worker path.
       viewer.setAttribute('src', URL.createObjectURL(file));
     }
   }

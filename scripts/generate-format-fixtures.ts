@@ -4,7 +4,9 @@
  * - guitar-3k.ply: every 30th splat of the real capture guitar.ply (3DGS, SH0, COLMAP axes: −Y up);
  * - sh3-2k.ply: a seeded synthetic 3DGS scene with degree-3 SH (a squat jar, heavy and dark at its bottom, +Y up).
  * Each becomes .compressed.ply, .spz (version 4, the writer's default, and 3), .sog (zipped) and -sog/meta.json
- * (unzipped), and .glb (KHR_gaussian_splatting). Run once after changing a source:
+ * (unzipped), and .glb (KHR_gaussian_splatting); the guitar subset also as .splat, which splat-transform reads but
+ * does not write (tests/helpers/splat-writer.ts, rounding as antimatter15's converter does). Run once after changing
+ * a source:
  *   node --import tsx scripts/generate-format-fixtures.ts [path/to/guitar.ply]
  * The outputs are committed, so tests never run the writer.
  */
@@ -13,6 +15,8 @@ import { mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { mulberry32 } from './scenes/prng.ts';
+import { parsePly } from '../src/loader/ply-parser.ts';
+import { writeSplat } from '../tests/helpers/splat-writer.ts';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const out = resolve(root, 'tests/fixtures/formats');
@@ -90,4 +94,5 @@ mkdirSync(out, { recursive: true });
 writeFileSync(resolve(out, 'guitar-3k.ply'), subsamplePly(new Uint8Array(readFileSync(guitar)), 30));
 writeFileSync(resolve(out, 'sh3-2k.ply'), syntheticSh3Ply(2048));
 writeFormats('guitar-3k');
+writeFileSync(resolve(out, 'guitar-3k.splat'), writeSplat(parsePly(new Uint8Array(readFileSync(resolve(out, 'guitar-3k.ply')))).cloud));
 writeFormats('sh3-2k');

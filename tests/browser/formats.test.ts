@@ -13,7 +13,7 @@ import { REPO_ROOT, startBrowserSession, type BrowserSession, type OpenedPage } 
  * codebooks fewer, glTF stores float32 (near-identical).
  */
 const MIN_PSNR_DB: Readonly<Record<string, number>> = {
-  'compressed.ply': 30, spz: 30, 'v3.spz': 30, sog: 30, glb: 45,
+  'compressed.ply': 55, spz: 55, 'v3.spz': 55, sog: 55, splat: 45, glb: 75,
 };
 
 /**
