@@ -32,13 +32,25 @@ describe('relight inspect', () => {
     expect(s.gpuBytesPerSplat).toBe(32); // generated f_rest are all zero, so no SH stream
   });
 
-  it('guesses Z-up for the Blender-style product and Y for the real capture', async () => {
+  it('guesses Z-up for the Blender-style product and −Y (COLMAP) for the real capture, with the evidence', async () => {
     expect(JSON.parse((await relight('inspect', join(dir, 'product.ply'), '--json')).stdout).upAxis).toBe('z');
     if (existsSync(guitar)) {
       const s = JSON.parse((await relight('inspect', guitar, '--json')).stdout);
-      expect(s).toMatchObject({ kind: '3dgs', count: 90854, shDegree: 0, hasMaterial: false, upAxis: 'y', dropped: { nan: 0, zeroQuaternion: 0 } });
+      expect(s).toMatchObject({ format: 'ply', kind: '3dgs', count: 90854, shDegree: 0, hasMaterial: false, upAxis: '-y', upAxisSource: 'guess', dropped: { nan: 0, zeroQuaternion: 0 } });
+      expect(s.upAxisGuess.evidence.sign.score).toBeLessThan(-0.5);
       expect(s.saturatedLogits).toBe(667);
     }
+  });
+
+  it.each([
+    ['guitar-3k.compressed.ply', 'compressed-ply', '-y', 'guess'], ['guitar-3k.spz', 'spz', '-y', 'guess'],
+    ['guitar-3k.splat', 'splat', '-y', 'guess'], ['guitar-3k.sog', 'sog', '-y', 'guess'],
+    ['guitar-3k-sog/meta.json', 'sog', '-y', 'guess'], ['guitar-3k.glb', 'gltf', 'y', 'format'],
+  ])('reads %s as %s, up %s (%s)', async (file, format, upAxis, upAxisSource) => {
+    const { code, stdout, stderr } = await relight('inspect', resolve(repo, 'tests/fixtures/formats', file), '--json');
+    expect(stderr).toBe('');
+    expect(code).toBe(0);
+    expect(JSON.parse(stdout)).toMatchObject({ format, kind: '3dgs', count: 3029, vertices: 3029, upAxis, upAxisSource });
   });
 
   it('prints a readable summary without --json', async () => {
