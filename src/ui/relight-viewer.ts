@@ -102,6 +102,11 @@ export class RelightViewerElement extends HTMLElement {
   static readonly observedAttributes = OBSERVED;
   /** Where bundled environment names resolve (`${hdriBase}${name}.hdr`), relative to the document. */
   static hdriBase = 'hdri/';
+  /**
+   * Draw the splats read so far while a PLY streams in (each preview costs a copy, an upload and a sort of what has
+   * arrived); false shows the scene only once it is whole.
+   */
+  static streamingPreview = true;
 
   private readonly root: ShadowRoot;
   private readonly canvas: HTMLCanvasElement;
@@ -368,7 +373,7 @@ export class RelightViewerElement extends HTMLElement {
           this.dispatch('progress', { loadedBytes: p.loadedBytes, totalBytes: p.totalBytes, splats: p.splats } satisfies RelightViewerProgressDetail);
         },
         // Draw what has arrived while a PLY streams in; the environment starts building with the first preview.
-        onPartial: (partial) => {
+        ...(RelightViewerElement.streamingPreview ? { onPartial: (partial: LoadResult) => {
           if (request !== this.srcRequest || !this.gpu) return;
           try {
             this.installScene(partial, request, loader, loadStarted);
@@ -380,7 +385,7 @@ export class RelightViewerElement extends HTMLElement {
           } catch (e) {
             this.fail(e);
           }
-        },
+        } } : {}),
       });
       if (request !== this.srcRequest) return;
       this.progressBar.hidden = true;

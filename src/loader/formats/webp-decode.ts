@@ -144,7 +144,7 @@ function getCodec(): Promise<Decode> {
 /**
  * Decodes a WebP to exact RGBA8. `maxPixels` is checked against the header first, so a tiny file declaring a
  * huge canvas is refused before the decoder allocates it. Errors are RelightErrors naming `name`:
- * 'format-malformed' for bytes libwebp rejects, 'internal' when the codec itself cannot start.
+ * 'format-malformed' for bytes libwebp rejects, 'format-unsupported' when the codec itself cannot start (a CSP).
  */
 export async function decodeWebp(bytes: Uint8Array, name: string, maxPixels: number): Promise<RgbaImage> {
   const info = readWebpInfo(bytes, name);
@@ -156,7 +156,8 @@ export async function decodeWebp(bytes: Uint8Array, name: string, maxPixels: num
     decode = await getCodec();
   } catch (e) {
     const why = e instanceof Error ? e.message : String(e);
-    throw new RelightError('internal', `the WebP decoder could not start: ${why}`);
+    // Most often a page's Content-Security-Policy without 'wasm-unsafe-eval': SOG cannot be read there.
+    throw new RelightError('format-unsupported', `SOG's WebP decoder (WebAssembly) could not start: ${why}; a Content-Security-Policy must allow 'wasm-unsafe-eval' for SOG files`);
   }
   let image: ImageData;
   try {
