@@ -4,6 +4,7 @@ import { baseColorBound } from './base-color-bound.ts';
 import { chunksOf, fetchSource, runLoadPipeline, type ByteSource } from './load-pipeline.ts';
 import type { FromWorker, LoadedScene, ToWorker } from './messages.ts';
 import type { ResourceResolver, SplatFormat } from './formats/splat-format.ts';
+import { concatChunks } from '../util/bytes.ts';
 import type { PackedSplats } from './packed-splats.ts';
 import type { UpAxis } from './up-axis.ts';
 
@@ -21,18 +22,8 @@ function siblingResolver(base: string, credentials: RequestCredentials | undefin
     }
     const sibling = await fetchSource(url, { signal, credentials: credentials ?? 'same-origin' });
     const parts: Uint8Array[] = [];
-    let size = 0;
-    for await (const chunk of sibling.chunks) {
-      parts.push(chunk);
-      size += chunk.length;
-    }
-    const out = new Uint8Array(size);
-    let offset = 0;
-    for (const part of parts) {
-      out.set(part, offset);
-      offset += part.length;
-    }
-    return out;
+    for await (const chunk of sibling.chunks) parts.push(chunk);
+    return concatChunks(parts);
   };
 }
 

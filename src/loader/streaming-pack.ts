@@ -75,19 +75,10 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     const last = this.packBlock();
     const n = this.packedRows;
     const degree = Math.min(this.maxShDegree ?? this.fileDegree, this.highestUsedDegree);
-    const positions = this.positions.subarray(0, n * 3);
-    const box = quantizationBox(positions, n);
-    const records = this.records.subarray(0, n * this.stride);
-    packPositions(positions, n, records, this.stride, box);
-    const streams: PackedSplats['streams'] = {
-      records: { data: records, stride: this.stride },
-      centers: { data: positions, stride: 3 },
-      sourceIndex: { data: identity(n), stride: 1 },
-    };
-    if (degree > 0 && this.sh) streams.shRest = { data: this.compactSh(degree, n), stride: shWords(degree) };
+    const sh = degree > 0 && this.sh ? this.compactSh(degree, n) : null;
     return {
-      packed: packedScene(last, n, degree, box, streams),
-      upAxisInput: { kind: this.kind, count: n, positions, opacities: this.opacities.subarray(0, n), colors: this.colors.subarray(0, n * 3) },
+      packed: this.scene(last, this.positions.subarray(0, n * 3), this.records.subarray(0, n * this.stride), degree, sh),
+      upAxisInput: this.upAxisInputSoFar(),
     };
   }
 
@@ -100,17 +91,22 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     const last = this.packBlock();
     const n = this.packedRows;
     if (n === 0) return null;
-    const positions = this.positions.slice(0, n * 3);
+    const degree = this.sh ? this.storedDegree : 0;
+    const sh = degree > 0 && this.sh ? this.sh.slice(0, n * shWords(degree)) : null;
+    return this.scene(last, this.positions.slice(0, n * 3), this.records.slice(0, n * this.stride), degree, sh);
+  }
+
+  /** A packed scene of the first rows: their positions' words written in the box of those rows. */
+  private scene(last: SplatCloud, positions: Float32Array, records: Uint32Array, degree: number, sh: Uint32Array | null): PackedSplats {
+    const n = positions.length / 3;
     const box = quantizationBox(positions, n);
-    const records = this.records.slice(0, n * this.stride);
     packPositions(positions, n, records, this.stride, box);
     const streams: PackedSplats['streams'] = {
       records: { data: records, stride: this.stride },
       centers: { data: positions, stride: 3 },
       sourceIndex: { data: identity(n), stride: 1 },
     };
-    const degree = this.sh ? this.storedDegree : 0;
-    if (degree > 0 && this.sh) streams.shRest = { data: this.sh.slice(0, n * shWords(degree)), stride: shWords(degree) };
+    if (sh) streams.shRest = { data: sh, stride: shWords(degree) };
     return packedScene(last, n, degree, box, streams);
   }
 

@@ -1,15 +1,20 @@
 import { expect } from 'vitest';
 import { RelightError } from '../../src/errors.ts';
 
+/** Checks that `e` is a RelightError with `code` and a one-line message; returns it. */
+function checked(e: unknown, code: string): RelightError {
+  expect(e).toBeInstanceOf(RelightError);
+  expect((e as RelightError).code).toBe(code);
+  expect((e as RelightError).message).not.toContain('\n');
+  return e as RelightError;
+}
+
 /** Runs `fn`, expecting a RelightError with `code` and a one-line message; returns the error. */
 export function expectCode(fn: () => unknown, code: string): RelightError {
   try {
     fn();
   } catch (e) {
-    expect(e).toBeInstanceOf(RelightError);
-    expect((e as RelightError).code).toBe(code);
-    expect((e as RelightError).message).not.toContain('\n');
-    return e as RelightError;
+    return checked(e, code);
   }
   throw new Error(`expected a RelightError with code ${code}`);
 }
@@ -19,10 +24,7 @@ export async function expectCodeAsync(fn: () => Promise<unknown>, code: string):
   try {
     await fn();
   } catch (e) {
-    expect(e).toBeInstanceOf(RelightError);
-    expect((e as RelightError).code).toBe(code);
-    expect((e as RelightError).message).not.toContain('\n');
-    return e as RelightError;
+    return checked(e, code);
   }
   throw new Error(`expected a RelightError with code ${code}`);
 }

@@ -1,5 +1,5 @@
 import { RelightError } from '../../errors.ts';
-import { DEFAULT_MAX_SPLATS } from '../ply-parser.ts';
+import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
 import { canonicalRowLayout, dcFromColor, logit, logScale } from './canonical-row.ts';
 import type { SplatFormatReader } from './splat-format.ts';
 
@@ -56,15 +56,10 @@ export function looksLikeAntimatterSplat(bytes: Uint8Array): boolean {
   return true;
 }
 
-const aborted = () => new RelightError('aborted', 'load cancelled by a newer request');
-
 /** Reads a whole `.splat` into the sink, row by row in file order. */
 export const readAntimatterSplat: SplatFormatReader = async (bytes, makeSink, options) => {
-  const max = options.maxSplats ?? DEFAULT_MAX_SPLATS;
-  if (!(Number.isInteger(max) && max >= 1)) {
-    throw new RelightError('bad-option', `maxSplats must be a positive integer, got ${max}`);
-  }
-  if (options.signal?.aborted) throw aborted();
+  const max = maxSplatsOf(options);
+  throwIfAborted(options.signal);
   if (bytes.length === 0) throw new RelightError('format-malformed', `${NAME}: the file is empty`);
   if (bytes.length % SPLAT_ROW_BYTES !== 0) {
     throw new RelightError(
@@ -84,7 +79,7 @@ export const readAntimatterSplat: SplatFormatReader = async (bytes, makeSink, op
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const rot = layout.rotation;
   for (let i = 0; i < count; i++) {
-    if ((i & 0xffff) === 0 && options.signal?.aborted) throw aborted();
+    if ((i & 0xffff) === 0) throwIfAborted(options.signal);
     const o = i * SPLAT_ROW_BYTES;
     row[0] = view.getFloat32(o, true);
     row[1] = view.getFloat32(o + 4, true);

@@ -1,6 +1,6 @@
 import { RelightError, isRelightError } from '../../errors.ts';
+import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
 import { type PlyElement, type PlyHeader, findHeaderEnd, parsePlyHeader, MAX_HEADER_BYTES } from '../ply-header.ts';
-import { DEFAULT_MAX_SPLATS } from '../ply-parser.ts';
 import { SCALAR_SIZE, type PlyScalarType } from '../ply-types.ts';
 import type { SplatKind } from '../splat-kind.ts';
 import { canonicalRowLayout, dcFromColor, logit } from './canonical-row.ts';
@@ -127,15 +127,11 @@ function locate(header: PlyHeader, bytes: Uint8Array, needed: readonly PlyElemen
 }
 
 const lerp = (a: number, b: number, t: number): number => a * (1 - t) + b * t;
-const aborted = () => new RelightError('aborted', 'load cancelled by a newer request');
 
 /** Reads a whole compressed PLY into the sink: rows in the file's order (the writer's Morton order). */
 export const readCompressedPly: SplatFormatReader = async (bytes, makeSink, options) => {
-  const max = options.maxSplats ?? DEFAULT_MAX_SPLATS;
-  if (!(Number.isInteger(max) && max >= 1)) {
-    throw new RelightError('bad-option', `maxSplats must be a positive integer, got ${max}`);
-  }
-  if (options.signal?.aborted) throw aborted();
+  const max = maxSplatsOf(options);
+  throwIfAborted(options.signal);
 
   const header = readHeader(bytes);
   if (header.format !== 'binary_little_endian') {
@@ -197,7 +193,7 @@ export const readCompressedPly: SplatFormatReader = async (bytes, makeSink, opti
   const chunkBounds = new Float64Array(18);
 
   for (let c = 0; c < chunks; c++) {
-    if (options.signal?.aborted) throw aborted();
+    throwIfAborted(options.signal);
     const base = chunkAt.offset + c * chunkAt.stride;
     for (let k = 0; k < 12; k++) chunkBounds[k] = f32(base + bounds[k]);
     for (let k = 0; k < 6; k++) chunkBounds[12 + k] = colorBounds ? f32(base + colorBounds[k]) : k < 3 ? 0 : 1;

@@ -1,5 +1,5 @@
 import { RelightError } from '../../errors.ts';
-import { DEFAULT_MAX_SPLATS } from '../ply-parser.ts';
+import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
 import type { DroppedCounts, SplatSink } from '../splat-cloud.ts';
 import type { SplatFieldMap } from '../splat-kind.ts';
 import { canonicalRowLayout, logit, logScale, type CanonicalRowLayout } from './canonical-row.ts';
@@ -47,10 +47,6 @@ const malformed = (message: string): never => {
 const unsupported = (message: string): never => {
   throw new RelightError('format-unsupported', `${NAME}: ${message}`);
 };
-
-function throwIfAborted(signal: AbortSignal | undefined): void {
-  if (signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
-}
 
 // ---------------------------------------------------------------------------------------------------------------
 // Container: GLB chunks or JSON text.
@@ -757,10 +753,7 @@ function spzRow(src: SpzSource, i: number, out: CanonicalRowLayout, row: Float64
 
 /** Reads a glTF 2.0 asset's Gaussian-splat primitives into canonical rows; see the top of this file. */
 export const readGltf: SplatFormatReader = async (bytes, makeSink, options) => {
-  const maxSplats = options.maxSplats ?? DEFAULT_MAX_SPLATS;
-  if (!(Number.isInteger(maxSplats) && maxSplats >= 1)) {
-    throw new RelightError('bad-option', `maxSplats must be a positive integer, got ${maxSplats}`);
-  }
+  const maxSplats = maxSplatsOf(options);
   throwIfAborted(options.signal);
   const container = parseContainer(bytes);
   const { doc } = container;

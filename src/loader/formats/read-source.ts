@@ -2,7 +2,8 @@ import { RelightError } from '../../errors.ts';
 import { findHeaderEnd, parsePlyHeader, MAX_HEADER_BYTES, type PlyHeader } from '../ply-header.ts';
 import { DEFAULT_MAX_SPLATS, PlyStreamParser, type SplatSinkFactory } from '../ply-parser.ts';
 import type { UpAxis } from '../up-axis.ts';
-import { concatBytes } from '../../util/bytes.ts';
+import { concatBytes, concatChunks } from '../../util/bytes.ts';
+import { throwIfAborted } from './decode-guards.ts';
 import { jsonFormat, sniffContainer, SNIFF_BYTES, unknownFormatError } from './detect.ts';
 import type { FormatDecodeOptions, ResourceResolver, SplatFormat, SplatFormatReader } from './splat-format.ts';
 
@@ -44,8 +45,6 @@ export interface SourceDecodeResult<R> {
 /** Files are held whole only for the formats that need it; no browser allocates one ArrayBuffer past this. */
 const MAX_WHOLE_FILE_BYTES = 2 ** 31 - 1;
 
-const aborted = () => new RelightError('aborted', 'load cancelled by a newer request');
-
 /** Readers load on first use, so a page that only shows PLY never downloads the SOG decoder's WebAssembly. */
 const READERS: Readonly<Record<Exclude<SplatFormat, 'ply'>, () => Promise<SplatFormatReader>>> = {
   'compressed-ply': async () => (await import('./compressed-ply.ts')).readCompressedPly,
@@ -72,9 +71,9 @@ export async function readSplatSource<R>(
   let prefix: Uint8Array = new Uint8Array(0);
   let ended = false;
   const pull = async (): Promise<Uint8Array | null> => {
-    if (signal?.aborted) throw aborted();
+    throwIfAborted(signal);
     const { done, value } = await iterator.next();
-    if (signal?.aborted) throw aborted();
+    throwIfAborted(signal);
     if (done) {
       ended = true;
       return null;
@@ -108,14 +107,14 @@ export async function readSplatSource<R>(
     const bytes = await gather(source.totalBytes, pending, pull, () => loaded, onProgress);
     const format = await wholeFileFormat(container, bytes);
     const reader = await READERS[format]();
-    if (signal?.aborted) throw aborted();
+    throwIfAborted(signal);
     const decodeOptions: FormatDecodeOptions = {
       maxSplats: options.maxSplats ?? DEFAULT_MAX_SPLATS,
       ...(options.resolve ? { resolve: options.resolve } : {}),
       ...(signal ? { signal } : {}),
     };
     const result = await reader(bytes, makeSink, decodeOptions);
-    if (signal?.aborted) throw aborted();
+    throwIfAborted(signal);
     onProgress?.({ loadedBytes: loaded, totalBytes: source.totalBytes, splats: result.declaredCount });
     return {
       format: result.format,
@@ -185,14 +184,7 @@ async function gather(
     chunks.push(chunk);
     onProgress?.({ loadedBytes: loaded(), totalBytes, splats: 0 });
   }
-  if (chunks.length === 1) return chunks[0];
-  const out = new Uint8Array(size);
-  let offset = 0;
-  for (const c of chunks) {
-    out.set(c, offset);
-    offset += c.length;
-  }
-  return out;
+  return concatChunks(chunks);
 }
 
 /** A plain PLY: the incremental parser, fed the chunks already read and then the rest as they arrive. */

@@ -1,5 +1,5 @@
 import { RelightError } from '../../errors.ts';
-import { DEFAULT_MAX_SPLATS } from '../ply-parser.ts';
+import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
 import { canonicalRowLayout, logit, type CanonicalRowLayout } from './canonical-row.ts';
 import { listZipEntries, unzipBounded } from './bounded-unzip.ts';
 import type { SplatSink } from '../splat-cloud.ts';
@@ -244,9 +244,6 @@ interface Textures {
 
 type Fetch = (name: string, maxBytes: number) => Promise<Uint8Array>;
 
-function checkAborted(signal: AbortSignal | undefined): void {
-  if (signal?.aborted) throw new RelightError('aborted', `${FORMAT}: decoding was aborted`);
-}
 
 function checkLossless(info: WebpInfo, name: string): void {
   if (info.animated) throw new RelightError('format-unsupported', `${FORMAT}: ${name} is an animated WebP`);
@@ -267,7 +264,7 @@ async function loadTextures(layout: SogLayout, fetchFile: Fetch, signal: AbortSi
   const centroidsName = layout.shN?.files[0];
   const centroidCap = 64 * 15 * (MAX_PALETTE / 64);
   if (centroidsName !== undefined) raw.set(centroidsName, await fetchFile(centroidsName, maxFileBytesFor(centroidCap)));
-  checkAborted(signal);
+  throwIfAborted(signal);
 
   // Every per-splat texture has the same size, which must hold `count` splats without being absurdly larger.
   let width = 0;
@@ -305,7 +302,7 @@ async function loadTextures(layout: SogLayout, fetchFile: Fetch, signal: AbortSi
   }
 
   const decode = async (name: string, maxPixels: number): Promise<RgbaImage> => {
-    checkAborted(signal);
+    throwIfAborted(signal);
     return decodeWebp(raw.get(name)!, `${FORMAT} ${name}`, maxPixels);
   };
   const [l, u] = layout.means.files as [string, string];
@@ -318,7 +315,7 @@ async function loadTextures(layout: SogLayout, fetchFile: Fetch, signal: AbortSi
     const centroids = await decode(centroidsName, centroidCap);
     shN = { centroids, labels: await decode(layout.shN.files[1]!, pixelCap), coeffs };
   }
-  checkAborted(signal);
+  throwIfAborted(signal);
   return { means, quats, scales, sh0, shN };
 }
 
@@ -457,11 +454,8 @@ function resolverSource(options: FormatDecodeOptions): Fetch {
  * sink is made.
  */
 export const readSog: SplatFormatReader = async (bytes, makeSink, options) => {
-  const maxSplats = options.maxSplats ?? DEFAULT_MAX_SPLATS;
-  if (!Number.isInteger(maxSplats) || maxSplats < 1) {
-    throw new RelightError('bad-option', `maxSplats must be a positive integer, got ${options.maxSplats}`);
-  }
-  checkAborted(options.signal);
+  const maxSplats = maxSplatsOf(options);
+  throwIfAborted(options.signal);
   if (bytes.length === 0) throw new RelightError('format-truncated', `${FORMAT}: the input is empty (0 bytes)`);
   let metaBytes: Uint8Array;
   let fetchFile: Fetch;

@@ -1,5 +1,5 @@
 import { RelightError } from '../../errors.ts';
-import { DEFAULT_MAX_SPLATS } from '../ply-parser.ts';
+import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
 import type { UpAxis } from '../up-axis.ts';
 import {
   gunzipBounded, gunzipPrefix, isGzip, zstdDecompressBounded, zstdMaxDecompressedSize,
@@ -285,16 +285,9 @@ function rawBlocks(bytes: Uint8Array, maxSplats: number): SpzBlocks {
   return h.version >= 4 ? v4Blocks(bytes, h) : legacyBlocks(bytes, h, 'the file');
 }
 
-function throwIfAborted(signal: AbortSignal | undefined): void {
-  if (signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
-}
-
 /** Decodes an SPZ file (any container above) into canonical rows; see canonical-row.ts. */
 export const readSpz: SplatFormatReader = async (bytes, makeSink, options) => {
-  const maxSplats = options.maxSplats ?? DEFAULT_MAX_SPLATS;
-  if (!(Number.isInteger(maxSplats) && maxSplats >= 1)) {
-    throw new RelightError('bad-option', `maxSplats must be a positive integer, got ${maxSplats}`);
-  }
+  const maxSplats = maxSplatsOf(options);
   throwIfAborted(options.signal);
   const { header: h, streams, upAxis } = isGzip(bytes) ? gzipBlocks(bytes, maxSplats) : rawBlocks(bytes, maxSplats);
   throwIfAborted(options.signal);

@@ -1,5 +1,5 @@
-import { readFileSync } from 'node:fs';
-import { resolve } from 'node:path';
+import { fixture, cloudSink, rotationAngle } from '../../helpers/format-fixtures.ts';
+import type { SplatFieldMap } from '../../../src/loader/splat-kind.ts';
 import { describe, expect, it } from 'vitest';
 import { looksLikeAntimatterSplat, readAntimatterSplat } from '../../../src/loader/formats/antimatter-splat.ts';
 import type { FormatDecodeOptions } from '../../../src/loader/formats/splat-format.ts';
@@ -27,23 +27,9 @@ const TOLERANCE = {
   slack: 1e-6,
 };
 
-const FIXTURES = resolve(import.meta.dirname, '../../fixtures/formats');
-const fixture = (name: string): Uint8Array => new Uint8Array(readFileSync(resolve(FIXTURES, name)));
-type FieldMap = ConstructorParameters<typeof SplatCloudBuilder>[0];
-const cloudSink = (map: FieldMap, n: number | null) => new SplatCloudBuilder(map, n);
 const decode = (bytes: Uint8Array, options: FormatDecodeOptions = {}) => readAntimatterSplat(bytes, cloudSink, options);
 const clamp01 = (v: number) => Math.min(1, Math.max(0, v));
 
-/** Angle between two rotations (unit quaternions, either sign), accurate for small angles. */
-function rotationAngle(a: ArrayLike<number>, i: number, b: ArrayLike<number>, j: number): number {
-  const [aw, ax, ay, az] = [a[4 * i], a[4 * i + 1], a[4 * i + 2], a[4 * i + 3]];
-  const [bw, bx, by, bz] = [b[4 * j], b[4 * j + 1], b[4 * j + 2], b[4 * j + 3]];
-  const w = aw * bw + ax * bx + ay * by + az * bz;
-  const x = aw * bx - ax * bw - ay * bz + az * by;
-  const y = aw * by + ax * bz - ay * bw - az * bx;
-  const z = aw * bz - ax * by + ay * bx - az * bw;
-  return 2 * Math.atan2(Math.hypot(x, y, z), Math.abs(w));
-}
 
 interface Errors { position: number; scaleRelative: number; color: number; opacity: number; rotation: number }
 
@@ -207,7 +193,7 @@ describe('.splat: hostile input', () => {
   it('refuses more rows than maxSplats before allocating, and bad options', async () => {
     const file = encodeSplat([row(), row(), row()]);
     let made = 0;
-    const counting = (m: FieldMap, n: number | null) => {
+    const counting = (m: SplatFieldMap, n: number | null) => {
       made++;
       return new SplatCloudBuilder(m, n);
     };

@@ -1,7 +1,7 @@
 import { readFileSync } from 'node:fs';
+import { expectCode } from '../../helpers/expect-code.ts';
 import { deflateSync, zipSync } from 'fflate';
 import { describe, expect, it } from 'vitest';
-import { RelightError } from '../../../src/errors.ts';
 import { crc32, listZipEntries, unzipBounded, type UnzipOptions } from '../../../src/loader/formats/bounded-unzip.ts';
 
 const FIXTURE = new URL('../../fixtures/formats/sh3-2k.sog', import.meta.url);
@@ -104,18 +104,6 @@ function buildZip(entries: TestEntry[]): Uint8Array {
     at += part.length;
   }
   return out;
-}
-
-function expectCode(fn: () => unknown, code: string): RelightError {
-  try {
-    fn();
-  } catch (e) {
-    expect(e).toBeInstanceOf(RelightError);
-    expect((e as RelightError).code).toBe(code);
-    expect((e as RelightError).message).not.toContain('\n');
-    return e as RelightError;
-  }
-  throw new Error(`expected a RelightError with code ${code}`);
 }
 
 const text = (s: string): Uint8Array => new TextEncoder().encode(s);

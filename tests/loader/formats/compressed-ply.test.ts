@@ -1,5 +1,5 @@
-import { readFileSync } from 'node:fs';
-import { resolve } from 'node:path';
+import { fixture, cloudSink, matchByPosition, rotationAngle } from '../../helpers/format-fixtures.ts';
+import type { SplatFieldMap } from '../../../src/loader/splat-kind.ts';
 import { describe, expect, it } from 'vitest';
 import { isCompressedPlyHeader, readCompressedPly } from '../../../src/loader/formats/compressed-ply.ts';
 import type { FormatDecodeOptions } from '../../../src/loader/formats/splat-format.ts';
@@ -34,42 +34,9 @@ const TOLERANCE = {
   slack: 2e-6,
 };
 
-const FIXTURES = resolve(import.meta.dirname, '../../fixtures/formats');
-const fixture = (name: string): Uint8Array => new Uint8Array(readFileSync(resolve(FIXTURES, name)));
-type FieldMap = ConstructorParameters<typeof SplatCloudBuilder>[0];
-const cloudSink = (map: FieldMap, n: number | null) => new SplatCloudBuilder(map, n);
 const decode = (bytes: Uint8Array, options: FormatDecodeOptions = {}) => readCompressedPly(bytes, cloudSink, options);
 
-/** For each decoded splat, the source splat nearest in position; checked to be a permutation. */
-function matchByPosition(decoded: SplatCloud, source: SplatCloud): Int32Array {
-  const match = new Int32Array(decoded.count);
-  const used = new Uint8Array(source.count);
-  const p = decoded.positions, q = source.positions;
-  for (let i = 0; i < decoded.count; i++) {
-    let best = -1, bestD = Infinity;
-    for (let j = 0; j < source.count; j++) {
-      const dx = p[3 * i] - q[3 * j], dy = p[3 * i + 1] - q[3 * j + 1], dz = p[3 * i + 2] - q[3 * j + 2];
-      const d = dx * dx + dy * dy + dz * dz;
-      if (d < bestD) { bestD = d; best = j; }
-    }
-    match[i] = best;
-    used[best]++;
-  }
-  expect(used.every((u) => u === 1)).toBe(true);
-  return match;
-}
 
-/** Angle between two rotations (unit quaternions, either sign), accurate for small angles. */
-function rotationAngle(a: ArrayLike<number>, i: number, b: ArrayLike<number>, j: number): number {
-  const [aw, ax, ay, az] = [a[4 * i], a[4 * i + 1], a[4 * i + 2], a[4 * i + 3]];
-  const [bw, bx, by, bz] = [b[4 * j], b[4 * j + 1], b[4 * j + 2], b[4 * j + 3]];
-  // r = conj(a)·b; the angle is 2·atan2(|r.xyz|, |r.w|).
-  const w = aw * bw + ax * bx + ay * by + az * bz;
-  const x = aw * bx - ax * bw - ay * bz + az * by;
-  const y = aw * by + ax * bz - ay * bw - az * bx;
-  const z = aw * bz - ax * by + ay * bx - az * bw;
-  return 2 * Math.atan2(Math.hypot(x, y, z), Math.abs(w));
-}
 
 interface Errors {
   position: number; logScale: number; color: number; opacity: number; rotation: number; sh: number;
@@ -294,7 +261,7 @@ describe('compressed PLY: hostile input', () => {
       }
       for (const end of ends) {
         let made = 0;
-        const counting = (m: FieldMap, n: number | null) => {
+        const counting = (m: SplatFieldMap, n: number | null) => {
           made++;
           return new SplatCloudBuilder(m, n);
         };

@@ -1,4 +1,5 @@
 import { readdirSync, readFileSync } from 'node:fs';
+import { FORMAT_FIXTURES, fixture, cloudSink, matchByPosition } from '../../helpers/format-fixtures.ts';
 import { createRequire } from 'node:module';
 import { resolve } from 'node:path';
 import encodeWebpWithCodec, { init as initWebpEncoder } from '@jsquash/webp/encode.js';
@@ -11,7 +12,7 @@ import { readSog } from '../../../src/loader/formats/sog.ts';
 import type { FormatDecodeOptions } from '../../../src/loader/formats/splat-format.ts';
 import { decodeWebp } from '../../../src/loader/formats/webp-decode.ts';
 import { parsePly } from '../../../src/loader/ply-parser.ts';
-import { SplatCloudBuilder, type SplatCloud } from '../../../src/loader/splat-cloud.ts';
+import type { SplatCloud } from '../../../src/loader/splat-cloud.ts';
 import { expectCodeAsync } from '../../helpers/expect-code.ts';
 
 /**
@@ -42,10 +43,6 @@ const TOLERANCE = {
 
 type FixtureName = keyof typeof TOLERANCE.fixtures;
 const FIXTURE_NAMES = Object.keys(TOLERANCE.fixtures) as FixtureName[];
-const FIXTURES = resolve(import.meta.dirname, '../../fixtures/formats');
-const fixture = (name: string): Uint8Array => new Uint8Array(readFileSync(resolve(FIXTURES, name)));
-type FieldMap = ConstructorParameters<typeof SplatCloudBuilder>[0];
-const cloudSink = (map: FieldMap, n: number | null) => new SplatCloudBuilder(map, n);
 const decode = (bytes: Uint8Array, options: FormatDecodeOptions = {}) => readSog(bytes, cloudSink, options);
 const text = (s: string): Uint8Array => new TextEncoder().encode(s);
 
@@ -61,7 +58,7 @@ interface Meta {
 
 /** The unzipped fixture folder: file name → bytes. */
 function looseFiles(name: FixtureName): Map<string, Uint8Array> {
-  const dir = resolve(FIXTURES, `${name}-sog`);
+  const dir = resolve(FORMAT_FIXTURES, `${name}-sog`);
   return new Map(readdirSync(dir).map((f) => [f, new Uint8Array(readFileSync(resolve(dir, f)))]));
 }
 
@@ -85,36 +82,6 @@ function decodeLoose(meta: unknown, files: Map<string, Uint8Array>, options: For
   return decode(text(JSON.stringify(meta)), { resolve: resolverFor(files), ...options });
 }
 
-/** For each decoded splat, the source splat nearest in position: checked to be a permutation, with no near tie. */
-function matchByPosition(decoded: SplatCloud, source: SplatCloud): Int32Array {
-  const match = new Int32Array(decoded.count);
-  const used = new Uint8Array(source.count);
-  const p = decoded.positions;
-  const q = source.positions;
-  for (let i = 0; i < decoded.count; i++) {
-    let best = -1;
-    let bestD = Infinity;
-    let secondD = Infinity;
-    for (let j = 0; j < source.count; j++) {
-      const dx = p[3 * i]! - q[3 * j]!;
-      const dy = p[3 * i + 1]! - q[3 * j + 1]!;
-      const dz = p[3 * i + 2]! - q[3 * j + 2]!;
-      const d = dx * dx + dy * dy + dz * dz;
-      if (d < bestD) {
-        secondD = bestD;
-        bestD = d;
-        best = j;
-      } else if (d < secondD) {
-        secondD = d;
-      }
-    }
-    expect(Math.sqrt(secondD)).toBeGreaterThan(10 * Math.sqrt(bestD));
-    match[i] = best;
-    used[best]++;
-  }
-  expect(used.every((u) => u === 1)).toBe(true);
-  return match;
-}
 
 function nearestEntry(book: readonly number[], v: number): number {
   let best = book[0]!;
@@ -164,7 +131,7 @@ describe('readSog: the splat-transform fixtures against their PLY sources', () =
       expect(d.count).toBe(s.count);
       expect(d.shDegree).toBe(s.shDegree);
       // The writer reorders splats along a Morton curve: match each back to its source by position.
-      const match = matchByPosition(d, s);
+      const match = matchByPosition(d, s, { noNearTies: true });
 
       const step = meta.means.mins.map((min, a) => (meta.means.maxs[a]! - min) / 65535);
       const dcBook = meta.sh0.codebook;
