@@ -8,7 +8,7 @@ import { register } from 'tsx/esm/api';
 import { gpuEnv } from '../scripts/gpu-env.mjs';
 
 const args = process.argv.slice(2);
-const GPU_COMMANDS = new Set(['ibl-report', 'render']);
+const GPU_COMMANDS = new Set(['ibl-report', 'render', 'convert']);
 const missing = GPU_COMMANDS.has(args[0]) ? gpuEnv() : {};
 if (Object.keys(missing).length > 0 && !process.env.RELIGHT_GPU_ENV_APPLIED) {
   const child = spawnSync(process.execPath, [...process.execArgv, fileURLToPath(import.meta.url), ...args], {

@@ -1,8 +1,5 @@
 import { createReadStream, statSync, writeFileSync } from 'node:fs';
-import { readFile } from 'node:fs/promises';
-import { dirname, resolve as resolvePath } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import type { ResourceResolver } from '../loader/formats/splat-format.ts';
+import { siblingFileResolver } from './sibling-files.ts';
 import { RelightError } from '../errors.ts';
 import { parseSource, type ByteSource } from '../loader/load-pipeline.ts';
 import { formatSceneSummary, summarizeScene } from '../loader/inspect.ts';
@@ -16,6 +13,7 @@ import type { GBufferLayout } from '../render/gbuffer-pass.ts';
 const USAGE = `usage: relight inspect <splat file> [--json]
        relight hdr <file.hdr> [--json] [--pfm out.pfm]
        relight ibl-report <file.hdr> [--json] [--quick] [--probes N] [--base-size N]
+       relight convert <splat file> <out.glb> [--quality high|medium|low] [--sh-degree 0-3] [--check-size N]
        relight render <splat file> --env <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg" --size WxH
                       --mode reference|studio [--view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
                       [--exposure EV] [--intensity k] [--tonemap neutral|aces] [--studio-size 16…512] (studio)
@@ -46,21 +44,6 @@ async function parseSplatFile(path: string) {
   } finally {
     source.close();
   }
-}
-
-/** Files a multi-file asset names (an unzipped SOG's images, a .gltf's buffers), beside it on disk. */
-function siblingFileResolver(path: string): ResourceResolver {
-  return async (uri) => {
-    if (/^[a-z][a-z0-9+.-]*:/i.test(uri) && !uri.startsWith('file:')) {
-      throw new RelightError('format-missing-resource', `"${path}" names "${uri}"; relight reads only files beside it`);
-    }
-    const file = uri.startsWith('file:') ? fileURLToPath(uri) : resolvePath(dirname(path), decodeURIComponent(uri));
-    try {
-      return new Uint8Array(await readFile(file));
-    } catch {
-      throw new RelightError('format-missing-resource', `"${path}" names "${uri}", which cannot be read at ${file}`);
-    }
-  };
 }
 
 async function inspect(args: string[]): Promise<void> {
@@ -255,6 +238,9 @@ export async function main(argv: string[]): Promise<number> {
         return 0;
       case 'render':
         await renderCommand(rest);
+        return 0;
+      case 'convert':
+        await (await import('./convert.ts')).convertCommand(rest, (m) => new UsageError(m));
         return 0;
       default:
         throw new UsageError(USAGE);

@@ -9,6 +9,11 @@ import {
 } from './gltf-accessors.ts';
 import type { FormatDecodeOptions, SplatFormatReader } from './splat-format.ts';
 import { readSpz } from './spz.ts';
+import {
+  RELIGHT_MATERIAL_ATTRIBUTES as RELIGHT_NAMES, RELIGHT_MATERIAL_RULES, checkRelightMaterial, fillRelightMaterial,
+  planRelightMaterial, readRelightMaterial, type RelightMaterialValues, type RelightPrimitivePlan,
+} from './gltf-relight-material.ts';
+import type { SplatKind } from '../splat-kind.ts';
 
 /**
  * glTF 2.0 (.glb or .gltf) with KHR_gaussian_splatting primitives:
@@ -471,7 +476,7 @@ function transformRow(row: Float64Array, layout: CanonicalRowLayout, t: SplatTra
   row[0] = m[0] * x + m[3] * y + m[6] * z + t.translation[0];
   row[1] = m[1] * x + m[4] * y + m[7] * z + t.translation[1];
   row[2] = m[2] * x + m[5] * y + m[8] * z + t.translation[2];
-  for (let a = 0; a < 3; a++) row[layout.scale + a] += t.logScale;
+  for (let a = 0; a < layout.rotation - layout.scale; a++) row[layout.scale + a] += t.logScale;
   if (t.rotation) {
     const [w1, x1, y1, z1] = t.rotation;
     const r = layout.rotation;
@@ -534,6 +539,8 @@ interface PrimitivePlan {
   /** Accessor primitives: POSITION's count and the SH degree the attributes define. */
   readonly count: number;
   readonly shDegree: number;
+  /** RELIGHT_gaussian_splatting_material: surfels, and the material's accessors (null: plain 3DGS). */
+  readonly relight: RelightPrimitivePlan | null;
 }
 
 /** The SH degree a primitive's attributes define: every coefficient of every band up to it, none above. */
@@ -577,7 +584,7 @@ function planPrimitive(doc: JsonObject, primitive: JsonObject, extension: JsonOb
   if (spzName) {
     const spz = asObject(inner[spzName], `${where}'s ${spzName}`);
     const spzView = asIndex(spz.bufferView, `${where}'s ${spzName}.bufferView`);
-    return { where, attributes, spzView, count: 0, shDegree: 0 };
+    return { where, attributes, spzView, count: 0, shDegree: 0, relight: null };
   }
   for (const name of ['POSITION', `${ATTR}ROTATION`, `${ATTR}SCALE`, `${ATTR}OPACITY`]) {
     if (attributes[name] === undefined) malformed(`${where} lacks the required attribute ${name}`);
@@ -585,7 +592,7 @@ function planPrimitive(doc: JsonObject, primitive: JsonObject, extension: JsonOb
   const shDegree = attributeShDegree(attributes, where);
   const position = item(doc, 'accessors', attributes.POSITION, `${where}'s POSITION`);
   const n = asIndex(position.count, `${where}'s POSITION accessor count`);
-  return { where, attributes, spzView: null, count: n, shDegree };
+  return { where, attributes, spzView: null, count: n, shDegree, relight: planRelightMaterial(extension, attributes, where) };
 }
 
 /** The splat primitives of one mesh (others, e.g. triangle meshes beside the splats, are skipped). */
@@ -613,6 +620,9 @@ interface AccessorSource {
   readonly opacity: AccessorReader;
   /** SH_DEGREE_0_COEF_0, then the rest coefficients in PLY's order (degree 1 coef 0…2, degree 2 …). */
   readonly sh: readonly AccessorReader[];
+  readonly splatKind: SplatKind;
+  /** RELIGHT_gaussian_splatting_material's values, read once (null without material). */
+  readonly material: RelightMaterialValues | null;
 }
 
 /** An SPZ primitive's decoded rows (canonical, float32, in its own degree's layout). */
@@ -645,7 +655,19 @@ async function openAccessors(
   for (let l = 0; l <= plan.shDegree; l++) {
     for (let n = 0; n <= 2 * l; n++) sh.push(await open(shName(l, n), RULES.sh));
   }
-  return { kind: 'accessors', count: plan.count, shDegree: plan.shDegree, position, rotation, scale, opacity, sh };
+  const m = plan.relight?.material;
+  let material: RelightMaterialValues | null = null;
+  if (m) {
+    const opened = {
+      albedo: await open(RELIGHT_NAMES.albedo, RELIGHT_MATERIAL_RULES.albedo),
+      reflectance: await open(RELIGHT_NAMES.reflectance, RELIGHT_MATERIAL_RULES.reflectance),
+      roughness: await open(RELIGHT_NAMES.roughness, RELIGHT_MATERIAL_RULES.roughness),
+    };
+    checkRelightMaterial(opened, plan.count, plan.where);
+    material = readRelightMaterial(opened);
+  }
+  const splatKind = plan.relight?.kind ?? '3dgs';
+  return { kind: 'accessors', count: plan.count, shDegree: plan.shDegree, position, rotation, scale, opacity, sh, splatKind, material };
 }
 
 /** Collects readSpz's rows as they come, so the whole scene's count is known before the real sink is made. */
@@ -727,12 +749,13 @@ function accessorRow(
   src.opacity.read(i, tmp, 0);
   row[out.opacity] = logit(tmp[0]);
   src.scale.read(i, tmp, 0);
-  for (let a = 0; a < 3; a++) row[out.scale + a] = logScale(tmp[a]);
+  for (let a = 0; a < out.rotation - out.scale; a++) row[out.scale + a] = logScale(tmp[a]);
   src.rotation.read(i, tmp, 0); // x, y, z, w
   row[out.rotation] = tmp[3];
   row[out.rotation + 1] = tmp[0];
   row[out.rotation + 2] = tmp[1];
   row[out.rotation + 3] = tmp[2];
+  if (out.material >= 0) fillRelightMaterial(src.material!, i, row, out);
   const k = out.shRestPerChannel;
   for (let j = 0; j < k; j++) {
     src.sh[j + 1].read(i, tmp, 0);
@@ -803,7 +826,10 @@ export const readGltf: SplatFormatReader = async (bytes, makeSink, options) => {
   // they have in common (the lowest degree), since a splat scene has one SH degree.
   let shDegree = MAX_SH_DEGREE;
   for (const source of sources.values()) shDegree = Math.min(shDegree, source.shDegree);
-  const layout = canonicalRowLayout('3dgs', shDegree);
+  // One kind for the scene: surfels and material only where every primitive has them.
+  const kinds = new Set([...sources.values()].map((s) => (s.kind === 'spz' ? '3dgs' : s.splatKind)));
+  const kind: SplatKind = kinds.size === 1 ? [...kinds][0] : kinds.has('3dgs') ? '3dgs' : '2dgs';
+  const layout = canonicalRowLayout(kind, shDegree);
   const jobs = drawn.flatMap(({ instance, plans }) => plans.map((plan) => {
     const source = sources.get(plan)!;
     const matrix = source.kind === 'spz' ? multiply(instance.matrix, RUB_TO_LUF) : instance.matrix;
@@ -826,7 +852,7 @@ export const readGltf: SplatFormatReader = async (bytes, makeSink, options) => {
   return {
     format: 'gltf',
     cloud: sink.build(),
-    kind: '3dgs',
+    kind,
     declaredCount: total,
     shDegree,
     upAxis: 'y',
