@@ -2,10 +2,13 @@
 // from the same capture loads by content through the worker, comes up the same way up, and draws within a stated
 // PSNR of the PLY it was written from; a PLY streaming over a slow network is drawn before its last byte arrives.
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { decode } from 'fast-png';
 import { REPO_ROOT, startBrowserSession, type BrowserSession, type OpenedPage } from './harness.ts';
+import { generateScenes } from '../../scripts/generate-scenes.ts';
+import { parsePly } from '../../src/loader/ply-parser.ts';
+import { prepareCompactWriter, writeCompactGltf } from '../../src/loader/formats/compact-writer.ts';
 
 /**
  * Lowest PSNR (dB, 8-bit RGB over the whole 320×240 frame, white background) of each format's frame against the
@@ -42,8 +45,8 @@ async function viewerPage(): Promise<OpenedPage> {
 }
 
 /** Sets `src` and fixed camera attributes, waits for `load` and `ready`, draws once; returns the load event. */
-async function loadInto(opened: OpenedPage, src: string, thetaDeg = 30): Promise<Loaded> {
-  return opened.page.evaluate(async ({ url, thetaDeg }) => {
+async function loadInto(opened: OpenedPage, src: string, thetaDeg = 30, extra: Record<string, string> = {}): Promise<Loaded> {
+  return opened.page.evaluate(async ({ url, thetaDeg, extra }) => {
     const v = document.getElementById('viewer') as unknown as HTMLElement & { ready: Promise<void>; renderFrame(): Promise<void> };
     const loaded = new Promise<Loaded>((resolve, reject) => {
       v.addEventListener('load', (e) => resolve((e as CustomEvent<Loaded>).detail), { once: true });
@@ -51,12 +54,13 @@ async function loadInto(opened: OpenedPage, src: string, thetaDeg = 30): Promise
     });
     v.setAttribute('background', 'white');
     v.setAttribute('camera-orbit', `${thetaDeg}deg 75deg 110%`);
+    for (const [k, value] of Object.entries(extra)) v.setAttribute(k, value);
     v.setAttribute('src', url);
     const detail = await loaded;
     await v.ready;
     await v.renderFrame();
     return detail;
-  }, { url: src, thetaDeg });
+  }, { url: src, thetaDeg, extra });
 }
 
 async function frame(opened: OpenedPage): Promise<{ data: Uint8Array; channels: number; pixels: number }> {
@@ -91,6 +95,27 @@ describe('<relight-viewer> reads every splat format', () => {
     console.log(`frame PSNR against the PLY: ${Object.entries(results).map(([k, v]) => `${k} ${v.toFixed(1)} dB`).join(', ')}`);
     // An unzipped SOG: meta.json, its images fetched beside it.
     expect(await loadInto(opened, `${base}-sog/meta.json`)).toMatchObject({ format: 'sog', splats: 3029 });
+    expect(opened.errors).toEqual([]);
+    await opened.page.close();
+  }, 300_000);
+
+  it('relights the compact relightable .glb (written from the PLY by relight convert\'s writer) like the PLY itself', async () => {
+    const scenes = join(REPO_ROOT, 'public/scenes');
+    if (!existsSync(join(scenes, 'product.ply'))) await generateScenes(scenes);
+    const cloud = parsePly(new Uint8Array(readFileSync(join(scenes, 'product.ply')))).cloud;
+    await prepareCompactWriter();
+    mkdirSync(join(REPO_ROOT, 'test-results'), { recursive: true });
+    const glb = writeCompactGltf(cloud, { quality: 'medium', upAxis: 'z' });
+    writeFileSync(join(REPO_ROOT, 'test-results/product.glb'), glb);
+    const opened = await viewerPage();
+    const relit = { mode: 'reference', 'environment-image': 'studio' };
+    expect(await loadInto(opened, '/scenes/product.ply', 30, relit)).toMatchObject({ format: 'ply', upAxis: 'z' });
+    const reference = await frame(opened);
+    expect(await loadInto(opened, '/test-results/product.glb', 30, relit)).toMatchObject({ format: 'gltf', upAxis: 'y', splats: cloud.count });
+    const db = psnr(reference, await frame(opened));
+    console.log(`compact .glb (${(glb.length / cloud.count).toFixed(1)} B/splat) relit in the element: ${db.toFixed(1)} dB against the PLY`);
+    expect(glb.length / cloud.count).toBeLessThan(24);
+    expect(db).toBeGreaterThan(50);
     expect(opened.errors).toEqual([]);
     await opened.page.close();
   }, 300_000);
