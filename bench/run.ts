@@ -1,4 +1,4 @@
-// `npm run bench [-- loader|sort|packing|ibl|pmrem|render|draw|stream|compact ...] [--quick]`: prints Markdown tables and writes bench/results/<part>.json.
+// `npm run bench [-- loader|sort|packing|ibl|pmrem|render|draw|stream|compact|formats ...] [--quick]`: prints Markdown tables and writes bench/results/<part>.json.
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { machine } from './lib/stats.ts';
@@ -12,6 +12,7 @@ const parts = args.filter((a) => !a.startsWith('--'));
 // GPU-machine bundle (scripts/gpu-bundle.mjs) carries none of those, only what `ibl` and `render` import.
 const PARTS = {
   loader: async () => (await import('./loader.bench.ts')).runLoaderBench({ splats: quick ? 100_000 : 1_000_000, runs: quick ? 3 : 5, guitarPath: resolve(root, '../shared/scenes/guitar.ply') }),
+  formats: async () => (await import('./formats.bench.ts')).runFormatsBench({ root, syntheticSplats: quick ? 20_000 : 300_000, runs: quick ? 2 : 5, memoryRuns: quick ? 1 : 3 }),
   sort: async () => (await import('./sort.bench.ts')).runSortBench({ counts: quick ? [100_000] : [100_000, 1_000_000, 3_000_000], runs: quick ? 5 : 11, guitarPath: resolve(root, '../shared/scenes/guitar.ply') }),
   ibl: async () => (await import('./ibl.bench.ts')).runIblBench({ root, maps: quick ? ['park'] : ['park', 'studio', 'sunset'], quick }),
   render: async () => (await import('./render.bench.ts')).runRenderBench({ root, counts: quick ? [20_000] : [100_000, 1_000_000], width: quick ? 320 : 1920, height: quick ? 180 : 1080, repeats: quick ? 2 : 5 }),
