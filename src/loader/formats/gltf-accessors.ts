@@ -81,10 +81,31 @@ export interface AccessorRule {
 const describeStorage = (s: AccessorStorage): string =>
   `${COMPONENT_NAME[s.componentType] ?? `component type ${s.componentType}`}${s.normalized ? ' normalized' : ''}`;
 
-/** Random access to a decoded accessor: element `i`'s components as numbers, normalised integers mapped to ±1. */
+/**
+ * An accessor's elements decoded in one pass, normalised integers mapped to ±1: component `c` of element `i` is
+ * `data[i·stride + c]`. Aligned float views are typed arrays over the view's bytes (no copy, any stride); other
+ * storages are copied tightly (stride = components); stride 0 repeats one element (an all-zero accessor).
+ */
+export interface AccessorValues {
+  readonly data: Float32Array;
+  readonly stride: number;
+}
+
+/** An opened, checked accessor. */
 export interface AccessorReader {
   readonly count: number;
   readonly components: number;
+  /**
+   * Every element, decoded now (one pass over the bytes). Each call decodes afresh and nothing is kept, so the
+   * caller decides how long the arrays live.
+   */
+  values(): AccessorValues;
+  /**
+   * Every component of every element through `f`, tightly packed: what `values()` holds, mapped, in one pass. A
+   * normalised byte or short takes at most 65,536 values, so there `f` runs once per integer that occurs.
+   */
+  mapped(f: (value: number) => number): Float64Array;
+  /** Element `i`'s components into `out` at `at`, for callers that read one element at a time (decodes once). */
   read(i: number, out: Float64Array, at: number): void;
 }
 
@@ -226,19 +247,30 @@ export class BufferViews {
 
 const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
 
-/** Reads component `c` of element `i` (raw, before normalisation). */
+/** Where a dense accessor's elements lie: `stride` bytes apart from byte `base` of `bytes`, all of them checked. */
+interface DenseLayout {
+  readonly bytes: Uint8Array;
+  readonly base: number;
+  readonly stride: number;
+  readonly componentType: number;
+  readonly normalized: boolean;
+}
+
+type IntegerArray = Int8Array | Uint8Array | Int16Array | Uint16Array | Uint32Array;
+type IntegerArrayType = new (buffer: ArrayBuffer, byteOffset: number, length: number) => IntegerArray;
+const INTEGER_ARRAY: Readonly<Record<number, IntegerArrayType>> = {
+  5120: Int8Array, 5121: Uint8Array, 5122: Int16Array, 5123: Uint16Array, 5125: Uint32Array,
+};
+/** glTF's normalisation divisors (spec §3.11): unsigned c / max, signed max(c / max, −1). */
+const NORMALIZED_MAX: Readonly<Record<number, number>> = { 5120: 127, 5121: 255, 5122: 32767, 5123: 65535 };
+const SIGNED = new Set<number>([COMPONENT.BYTE, COMPONENT.SHORT]);
+
+/** Reads component `c` of element `i` (raw, before normalisation) through a DataView: any alignment, any stride. */
 type ComponentGetter = (i: number, c: number) => number;
 
 function getter(bytes: Uint8Array, base: number, stride: number, componentType: number): ComponentGetter {
   const size = COMPONENT_SIZE[componentType];
-  const at = bytes.byteOffset + base;
-  if (componentType === COMPONENT.FLOAT && LITTLE_ENDIAN && at % 4 === 0 && stride % 4 === 0) {
-    // Aligned float data (the usual case) read as a typed array; DataView otherwise.
-    const floats = new Float32Array(bytes.buffer, at, (bytes.length - base) >> 2);
-    const step = stride >> 2;
-    return (i, c) => floats[i * step + c];
-  }
-  const view = new DataView(bytes.buffer, at, bytes.length - base);
+  const view = new DataView(bytes.buffer, bytes.byteOffset + base, bytes.length - base);
   switch (componentType) {
     case COMPONENT.BYTE: return (i, c) => view.getInt8(i * stride + c);
     case COMPONENT.UNSIGNED_BYTE: return (i, c) => view.getUint8(i * stride + c);
@@ -249,22 +281,101 @@ function getter(bytes: Uint8Array, base: number, stride: number, componentType: 
   }
 }
 
-/** glTF's normalisation: unsigned c / max, signed max(c / max, −1) (spec §3.11, "Animations" table). */
-function normaliser(componentType: number, normalized: boolean): (v: number) => number {
-  if (!normalized) return (v) => v;
-  switch (componentType) {
-    case COMPONENT.BYTE: return (v) => Math.max(v / 127, -1);
-    case COMPONENT.UNSIGNED_BYTE: return (v) => v / 255;
-    case COMPONENT.SHORT: return (v) => Math.max(v / 32767, -1);
-    case COMPONENT.UNSIGNED_SHORT: return (v) => v / 65535;
-    default: return fail(`normalized accessors must be of byte or short components`);
+/** `span` bytes from `base` as (buffer, byte offset) aligned to `size`, copying them only where they are not. */
+function aligned(bytes: Uint8Array, base: number, span: number, size: number): { buffer: ArrayBuffer; at: number } {
+  const at = bytes.byteOffset + base;
+  if (at % size === 0 && bytes.buffer instanceof ArrayBuffer) return { buffer: bytes.buffer, at };
+  return { buffer: bytes.slice(base, base + span).buffer, at: 0 };
+}
+
+/** Integer components `step` elements apart into `out`, tightly, divided by `max` (1: raw) and clamped if signed. */
+function copyIntegers(
+  src: IntegerArray, step: number, count: number, components: number, out: Float32Array, max: number,
+  signed: boolean,
+): void {
+  let o = 0;
+  if (max === 1) {
+    for (let i = 0, p = 0; i < count; i++, p += step) for (let c = 0; c < components; c++) out[o++] = src[p + c];
+  } else if (signed) {
+    for (let i = 0, p = 0; i < count; i++, p += step) {
+      for (let c = 0; c < components; c++) out[o++] = Math.max(src[p + c] / max, -1);
+    }
+  } else {
+    for (let i = 0, p = 0; i < count; i++, p += step) for (let c = 0; c < components; c++) out[o++] = src[p + c] / max;
   }
 }
 
+/** Decodes `count` elements laid out as `layout` says, in one pass (see AccessorValues). */
+function decodeDense(layout: DenseLayout, count: number, components: number): AccessorValues {
+  const { bytes, base, stride, componentType, normalized } = layout;
+  const size = COMPONENT_SIZE[componentType];
+  const span = stride * (count - 1) + components * size;
+  if (componentType === COMPONENT.FLOAT && LITTLE_ENDIAN && stride % 4 === 0) {
+    const { buffer, at } = aligned(bytes, base, span, 4);
+    return { data: new Float32Array(buffer, at, span / 4), stride: stride / 4 };
+  }
+  const out = new Float32Array(count * components);
+  const max = normalized ? NORMALIZED_MAX[componentType] : 1;
+  if (componentType !== COMPONENT.FLOAT && (size === 1 || (LITTLE_ENDIAN && stride % size === 0))) {
+    const { buffer, at } = aligned(bytes, base, span, size);
+    const src = new INTEGER_ARRAY[componentType](buffer, at, span / size);
+    copyIntegers(src, stride / size, count, components, out, max, SIGNED.has(componentType));
+  } else {
+    // A stride that is not a multiple of the component size (or a big-endian host): element by element.
+    const get = getter(bytes, base, stride, componentType);
+    const signed = SIGNED.has(componentType);
+    for (let i = 0, o = 0; i < count; i++) {
+      for (let c = 0; c < components; c++, o++) {
+        const v = get(i, c);
+        out[o] = max === 1 ? v : signed ? Math.max(v / max, -1) : v / max;
+      }
+    }
+  }
+  return { data: out, stride: components };
+}
+
+/** Every decoded value through `f` (see AccessorReader.mapped). */
+function mapDense(
+  layout: DenseLayout, count: number, components: number, f: (value: number) => number,
+): Float64Array {
+  const { bytes, base, stride, componentType, normalized } = layout;
+  const size = COMPONENT_SIZE[componentType];
+  const max = NORMALIZED_MAX[componentType];
+  const out = new Float64Array(count * components);
+  // A table pays where the values outnumber its entries; else (and for floats) `f` runs once per value.
+  const tabulate = normalized && max !== undefined && (size === 1 || (LITTLE_ENDIAN && stride % size === 0)) &&
+    count * components >= (max + 1) / 4;
+  if (!tabulate) {
+    const { data, stride: step } = decodeDense(layout, count, components);
+    for (let i = 0, o = 0; i < count; i++) for (let c = 0; c < components; c++) out[o++] = f(data[i * step + c]);
+    return out;
+  }
+  const signed = SIGNED.has(componentType);
+  const shift = signed ? max + 1 : 0; // integer q sits at table[q + shift]
+  const table = new Float64Array(shift + max + 1).fill(NaN);
+  const span = stride * (count - 1) + components * size;
+  const { buffer, at } = aligned(bytes, base, span, size);
+  const src = new INTEGER_ARRAY[componentType](buffer, at, span / size);
+  const step = stride / size;
+  for (let i = 0, p = 0, o = 0; i < count; i++, p += step) {
+    for (let c = 0; c < components; c++) {
+      const q = src[p + c];
+      let x = table[q + shift];
+      if (x !== x) {
+        // The float32 value `values()` holds for q, so both paths give `f` the same argument.
+        x = f(Math.fround(signed ? Math.max(q / max, -1) : q / max));
+        table[q + shift] = x;
+      }
+      out[o++] = x;
+    }
+  }
+  return out;
+}
+
 /**
- * Opens accessor `index` for random reads, checking it against `rule` and every byte it covers against its
- * buffer view. `maxCount` caps the count before anything is allocated (sparse accessors, accessors without a
- * buffer view). `what` names the attribute in messages.
+ * Opens accessor `index`, checking it against `rule` and every byte it covers against its buffer view (and a
+ * sparse accessor's indices against its count), so that `values()` can no longer fail. `maxCount` caps the count
+ * before anything is allocated. `what` names the attribute in messages.
  */
 export async function openAccessor(
   doc: JsonObject, index: unknown, views: BufferViews, rule: AccessorRule, maxCount: number, what: string,
@@ -286,12 +397,14 @@ export async function openAccessor(
       `glTF: ${name} holds ${count.toLocaleString('en-US')} elements, more than the limit of ` +
       `${maxCount.toLocaleString('en-US')} splats`);
   }
+  if (normalized === true && NORMALIZED_MAX[componentType] === undefined) {
+    fail('normalized accessors must be of byte or short components');
+  }
   const components = TYPE_COMPONENTS[rule.type];
   const size = COMPONENT_SIZE[componentType];
   const elementSize = components * size;
-  const norm = normaliser(componentType, normalized as boolean);
 
-  let raw: ComponentGetter | null = null;
+  let dense: DenseLayout | null = null;
   if (accessor.bufferView !== undefined) {
     const view = await views.get(asIndex(accessor.bufferView, `${name}.bufferView`), `${name}.bufferView`);
     const byteOffset = asIndex(accessor.byteOffset, `${name}.byteOffset`, 0);
@@ -303,36 +416,63 @@ export async function openAccessor(
     if (end > view.bytes.length) {
       fail(`${name} needs bytes ${byteOffset}–${end} of its bufferView, which holds ${view.bytes.length}`);
     }
-    raw = getter(view.bytes, byteOffset, stride, componentType);
+    dense = { bytes: view.bytes, base: byteOffset, stride, componentType, normalized: normalized as boolean };
   }
-  if (accessor.sparse !== undefined) {
-    const dense = await applySparse(doc, asObject(accessor.sparse, `${name}.sparse`), views, count, components,
-      componentType, raw, norm, name);
-    return {
-      count, components,
-      read(i, out, at) {
-        for (let c = 0; c < components; c++) out[at + c] = dense[i * components + c];
-      },
-    };
-  }
-  if (!raw) {
-    // No buffer view and no sparse substitution: the spec says every element is zero.
-    return { count, components, read(_i, out, at) { out.fill(0, at, at + components); } };
-  }
-  const get = raw;
-  return {
-    count, components,
-    read(i, out, at) {
-      for (let c = 0; c < components; c++) out[at + c] = norm(get(i, c));
-    },
-  };
+  const sparse = accessor.sparse === undefined
+    ? null
+    : await openSparse(doc, asObject(accessor.sparse, `${name}.sparse`), views, count, components, componentType,
+      normalized as boolean, name);
+  return new CheckedAccessor(count, components, dense, sparse);
 }
 
-/** Materialises a sparse accessor: the base values (or zeros) with `sparse.count` elements replaced. */
-async function applySparse(
+/** An accessor whose every byte has been checked: decoding it cannot fail. */
+class CheckedAccessor implements AccessorReader {
+  private kept: AccessorValues | null = null;
+
+  constructor(
+    readonly count: number,
+    readonly components: number,
+    /** Where its elements lie, or null: without a buffer view the spec makes every element zero… */
+    private readonly dense: DenseLayout | null,
+    /** …before any sparse substitution. */
+    private readonly sparse: SparseSubstitution | null,
+  ) {}
+
+  values(): AccessorValues {
+    if (this.sparse) return applySparse(this.dense, this.sparse, this.count, this.components);
+    if (this.dense) return decodeDense(this.dense, this.count, this.components);
+    return { data: new Float32Array(this.components), stride: 0 };
+  }
+
+  mapped(f: (value: number) => number): Float64Array {
+    if (this.dense && !this.sparse) return mapDense(this.dense, this.count, this.components, f);
+    const { data, stride } = this.values();
+    const components = this.components;
+    const out = new Float64Array(this.count * components);
+    for (let i = 0, o = 0; i < this.count; i++) {
+      for (let c = 0; c < components; c++) out[o++] = f(data[i * stride + c]);
+    }
+    return out;
+  }
+
+  read(i: number, out: Float64Array, at: number): void {
+    const kept = (this.kept ??= this.values());
+    const from = i * kept.stride;
+    for (let c = 0; c < this.components; c++) out[at + c] = kept.data[from + c];
+  }
+}
+
+/** A sparse accessor's substitutions, checked: element `indices[k]` becomes element `k` of `values`. */
+interface SparseSubstitution {
+  readonly indices: Uint32Array;
+  readonly values: DenseLayout;
+}
+
+/** Checks a sparse accessor and reads its indices, which must increase strictly and stay below `count`. */
+async function openSparse(
   doc: JsonObject, sparse: JsonObject, views: BufferViews, count: number, components: number, componentType: number,
-  base: ComponentGetter | null, norm: (v: number) => number, name: string,
-): Promise<Float32Array> {
+  normalized: boolean, name: string,
+): Promise<SparseSubstitution> {
   const n = asIndex(sparse.count, `${name}.sparse.count`);
   if (n < 1 || n > count) fail(`${name}.sparse.count ${n} must be between 1 and the accessor's count ${count}`);
   const indices = asObject(sparse.indices, `${name}.sparse.indices`);
@@ -351,20 +491,39 @@ async function applySparse(
   const valueOffset = asIndex(values.byteOffset, `${name}.sparse.values.byteOffset`, 0);
   if (indexOffset + n * indexSize > indexView.bytes.length) fail(`${name}.sparse.indices run past their bufferView`);
   if (valueOffset + n * elementSize > valueView.bytes.length) fail(`${name}.sparse.values run past their bufferView`);
-  const dense = new Float32Array(count * components);
-  if (base) {
-    for (let i = 0; i < count; i++) for (let c = 0; c < components; c++) dense[i * components + c] = norm(base(i, c));
-  }
   const index = getter(indexView.bytes, indexOffset, indexSize, indexType);
-  const value = getter(valueView.bytes, valueOffset, elementSize, componentType);
+  const read = new Uint32Array(n);
   let previous = -1;
   for (let k = 0; k < n; k++) {
     const i = index(k, 0);
     if (i <= previous || i >= count) {
       fail(`${name}.sparse.indices must increase strictly and stay below ${count} (found ${i})`);
     }
-    previous = i;
-    for (let c = 0; c < components; c++) dense[i * components + c] = norm(value(k, c));
+    read[k] = previous = i;
   }
-  return dense;
+  return {
+    indices: read,
+    values: { bytes: valueView.bytes, base: valueOffset, stride: elementSize, componentType, normalized },
+  };
+}
+
+/** Materialises a sparse accessor: the base values (or zeros) with the substituted elements replaced. */
+function applySparse(
+  base: DenseLayout | null, sparse: SparseSubstitution, count: number, components: number,
+): AccessorValues {
+  const dense = new Float32Array(count * components);
+  if (base) {
+    const b = decodeDense(base, count, components);
+    for (let i = 0, o = 0; i < count; i++) {
+      const from = i * b.stride;
+      for (let c = 0; c < components; c++) dense[o++] = b.data[from + c];
+    }
+  }
+  const n = sparse.indices.length;
+  const v = decodeDense(sparse.values, n, components);
+  for (let k = 0; k < n; k++) {
+    const to = sparse.indices[k] * components, from = k * v.stride;
+    for (let c = 0; c < components; c++) dense[to + c] = v.data[from + c];
+  }
+  return { data: dense, stride: components };
 }

@@ -1,6 +1,5 @@
 import { RelightError } from '../../errors.ts';
 import type { SplatKind } from '../splat-kind.ts';
-import { logit, type CanonicalRowLayout } from './canonical-row.ts';
 import { COMPONENT, asObject, type AccessorReader, type AccessorRule, type JsonObject } from './gltf-accessors.ts';
 
 /**
@@ -12,8 +11,8 @@ import { COMPONENT, asObject, type AccessorReader, type AccessorRule, type JsonO
  * `model: "ref-gaussian"`, each splat carries a Ref-Gaussian material in three attributes (values in [0, 1], after
  * the sigmoid): ALBEDO (ori_color, the F0 tint), REFLECTANCE (refl_strength) and ROUGHNESS.
  * The glTF reader calls `planRelightMaterial` once per primitive, opens the attributes it names with
- * `RELIGHT_MATERIAL_RULES`, checks them (`checkRelightMaterial`), reads them once (`readRelightMaterial`), then
- * calls `fillRelightMaterial` for every row.
+ * `RELIGHT_MATERIAL_RULES`, checks them (`checkRelightMaterial`), then decodes them with its other attributes
+ * (src/loader/formats/gltf.ts, `emitAccessorRows`) into the rows' material logits.
  */
 export const RELIGHT_MATERIAL_EXTENSION = 'RELIGHT_gaussian_splatting_material';
 
@@ -104,13 +103,6 @@ export interface RelightMaterialAccessors {
   readonly roughness: MaterialAccessor;
 }
 
-/** Every splat's material as plain arrays of values in [0, 1]: ALBEDO 3 per splat, the others 1. */
-export interface RelightMaterialValues {
-  readonly albedo: ArrayLike<number>;
-  readonly reflectance: ArrayLike<number>;
-  readonly roughness: ArrayLike<number>;
-}
-
 type Shape = Pick<AccessorReader, 'count' | 'components'>;
 type MaterialShapes = { readonly [name in keyof RelightMaterialAccessors]: Shape };
 
@@ -132,36 +124,3 @@ export function checkRelightMaterial(
   }
 }
 
-/** Reads checked material attributes once into float arrays, so the per-row fill is plain array reads. */
-export function readRelightMaterial(accessors: RelightMaterialAccessors): RelightMaterialValues {
-  const read = (accessor: MaterialAccessor): Float32Array => {
-    const out = new Float32Array(accessor.count * accessor.components);
-    const scratch = new Float64Array(accessor.components);
-    for (let i = 0; i < accessor.count; i++) {
-      accessor.read(i, scratch, 0);
-      out.set(scratch, i * accessor.components);
-    }
-    return out;
-  };
-  return {
-    albedo: read(accessors.albedo),
-    reflectance: read(accessors.reflectance),
-    roughness: read(accessors.roughness),
-  };
-}
-
-/**
- * Writes splat `i`'s material into a 'ref-gaussian' row as the logits the sinks expect (refl_strength, roughness,
- * ori_color_0..2). An exact 0 or 1 becomes ∓Infinity, which the sinks keep as that exact limit.
- */
-export function fillRelightMaterial(
-  values: RelightMaterialValues, i: number, row: Float64Array, layout: CanonicalRowLayout,
-): void {
-  const m = layout.material;
-  if (m < 0) throw new RelightError('internal', `fillRelightMaterial: the row layout (${layout.kind}) has no material`);
-  row[m] = logit(values.reflectance[i]);
-  row[m + 1] = logit(values.roughness[i]);
-  row[m + 2] = logit(values.albedo[i * 3]);
-  row[m + 3] = logit(values.albedo[i * 3 + 1]);
-  row[m + 4] = logit(values.albedo[i * 3 + 2]);
-}

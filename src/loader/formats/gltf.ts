@@ -5,13 +5,13 @@ import type { SplatFieldMap } from '../splat-kind.ts';
 import { canonicalRowLayout, logit, logScale, type CanonicalRowLayout } from './canonical-row.ts';
 import {
   BufferViews, COMPONENT, asArray, asIndex, asObject, item, oneLine, openAccessor, shown,
-  type AccessorReader, type AccessorRule, type AccessorStorage, type JsonObject,
+  type AccessorReader, type AccessorRule, type AccessorStorage, type AccessorValues, type JsonObject,
 } from './gltf-accessors.ts';
 import type { FormatDecodeOptions, SplatFormatReader } from './splat-format.ts';
 import { readSpz } from './spz.ts';
 import {
-  RELIGHT_MATERIAL_ATTRIBUTES as RELIGHT_NAMES, RELIGHT_MATERIAL_RULES, checkRelightMaterial, fillRelightMaterial,
-  planRelightMaterial, readRelightMaterial, type RelightMaterialValues, type RelightPrimitivePlan,
+  RELIGHT_MATERIAL_ATTRIBUTES as RELIGHT_NAMES, RELIGHT_MATERIAL_RULES, checkRelightMaterial, planRelightMaterial,
+  type RelightMaterialAccessors, type RelightPrimitivePlan,
 } from './gltf-relight-material.ts';
 import type { SplatKind } from '../splat-kind.ts';
 
@@ -543,12 +543,13 @@ interface PrimitivePlan {
   readonly relight: RelightPrimitivePlan | null;
 }
 
+const SH_ATTRIBUTE = new RegExp(`^${ATTR}SH_DEGREE_(\\d+)_COEF_(\\d+)$`);
+
 /** The SH degree a primitive's attributes define: every coefficient of every band up to it, none above. */
 function attributeShDegree(attributes: JsonObject, where: string): number {
-  const pattern = new RegExp(`^${ATTR}SH_DEGREE_(\\d+)_COEF_(\\d+)$`);
   let top = -1;
   for (const name of Object.keys(attributes)) {
-    const m = pattern.exec(name);
+    const m = SH_ATTRIBUTE.exec(name);
     if (!m) continue;
     const l = Number(m[1]), n = Number(m[2]);
     if (l > MAX_SH_DEGREE) unsupported(`${where} has SH degree ${l}; up to ${MAX_SH_DEGREE} is read`);
@@ -592,7 +593,8 @@ function planPrimitive(doc: JsonObject, primitive: JsonObject, extension: JsonOb
   const shDegree = attributeShDegree(attributes, where);
   const position = item(doc, 'accessors', attributes.POSITION, `${where}'s POSITION`);
   const n = asIndex(position.count, `${where}'s POSITION accessor count`);
-  return { where, attributes, spzView: null, count: n, shDegree, relight: planRelightMaterial(extension, attributes, where) };
+  const relight = planRelightMaterial(extension, attributes, where);
+  return { where, attributes, spzView: null, count: n, shDegree, relight };
 }
 
 /** The splat primitives of one mesh (others, e.g. triangle meshes beside the splats, are skipped). */
@@ -609,7 +611,7 @@ function meshPlans(doc: JsonObject, mesh: number): PrimitivePlan[] {
   return plans;
 }
 
-/** An accessor primitive's opened attributes. */
+/** An accessor primitive's opened, checked attributes (decoded only when its rows are written). */
 interface AccessorSource {
   readonly kind: 'accessors';
   readonly count: number;
@@ -621,8 +623,8 @@ interface AccessorSource {
   /** SH_DEGREE_0_COEF_0, then the rest coefficients in PLY's order (degree 1 coef 0…2, degree 2 …). */
   readonly sh: readonly AccessorReader[];
   readonly splatKind: SplatKind;
-  /** RELIGHT_gaussian_splatting_material's values, read once (null without material). */
-  readonly material: RelightMaterialValues | null;
+  /** RELIGHT_gaussian_splatting_material's attributes, checked (null without material). */
+  readonly material: { readonly [name in keyof RelightMaterialAccessors]: AccessorReader } | null;
 }
 
 /** An SPZ primitive's decoded rows (canonical, float32, in its own degree's layout). */
@@ -656,18 +658,20 @@ async function openAccessors(
     for (let n = 0; n <= 2 * l; n++) sh.push(await open(shName(l, n), RULES.sh));
   }
   const m = plan.relight?.material;
-  let material: RelightMaterialValues | null = null;
+  let material: AccessorSource['material'] = null;
   if (m) {
-    const opened = {
+    material = {
       albedo: await open(RELIGHT_NAMES.albedo, RELIGHT_MATERIAL_RULES.albedo),
       reflectance: await open(RELIGHT_NAMES.reflectance, RELIGHT_MATERIAL_RULES.reflectance),
       roughness: await open(RELIGHT_NAMES.roughness, RELIGHT_MATERIAL_RULES.roughness),
     };
-    checkRelightMaterial(opened, plan.count, plan.where);
-    material = readRelightMaterial(opened);
+    checkRelightMaterial(material, plan.count, plan.where);
   }
   const splatKind = plan.relight?.kind ?? '3dgs';
-  return { kind: 'accessors', count: plan.count, shDegree: plan.shDegree, position, rotation, scale, opacity, sh, splatKind, material };
+  return {
+    kind: 'accessors', count: plan.count, shDegree: plan.shDegree, position, rotation, scale, opacity, sh, splatKind,
+    material,
+  };
 }
 
 /** Collects readSpz's rows as they come, so the whole scene's count is known before the real sink is made. */
@@ -721,7 +725,9 @@ async function decodeSpz(
     throw e;
   });
   // Inside glTF the extension fixes SPZ's frame as RUB; only a record naming another frame is refused.
-  if (result.upAxis !== null && result.upAxis !== 'y') unsupported(`${plan.where}'s SPZ data declares a frame other than SPZ's RUB`);
+  if (result.upAxis !== null && result.upAxis !== 'y') {
+    unsupported(`${plan.where}'s SPZ data declares a frame other than SPZ's RUB`);
+  }
   // The draft requires each placeholder accessor's count to match the SPZ splat count; POSITION stands for them.
   if (plan.attributes.POSITION !== undefined) {
     const position = item(doc, 'accessors', plan.attributes.POSITION, `${plan.where}'s POSITION`);
@@ -740,27 +746,127 @@ async function decodeSpz(
   };
 }
 
-/** Writes splat `i` of an accessor primitive into `row` (canonical layout `out`, whose degree ≤ the source's). */
-function accessorRow(
-  src: AccessorSource, i: number, out: CanonicalRowLayout, row: Float64Array, tmp: Float64Array,
-): void {
-  src.position.read(i, row, out.position);
-  src.sh[0].read(i, row, out.dc);
-  src.opacity.read(i, tmp, 0);
-  row[out.opacity] = logit(tmp[0]);
-  src.scale.read(i, tmp, 0);
-  for (let a = 0; a < out.rotation - out.scale; a++) row[out.scale + a] = logScale(tmp[a]);
-  src.rotation.read(i, tmp, 0); // x, y, z, w
-  row[out.rotation] = tmp[3];
-  row[out.rotation + 1] = tmp[0];
-  row[out.rotation + 2] = tmp[1];
-  row[out.rotation + 3] = tmp[2];
-  if (out.material >= 0) fillRelightMaterial(src.material!, i, row, out);
-  const k = out.shRestPerChannel;
-  for (let j = 0; j < k; j++) {
-    src.sh[j + 1].read(i, tmp, 0);
-    for (let c = 0; c < 3; c++) row[out.shRest + c * k + j] = tmp[c];
+/** log(c) and 2^−23 / c for c = 1 + t / 1024, the table of logScales' logarithm (t: a float's top mantissa bits). */
+const LOG_TABLE = new Float64Array(1024);
+const LOG_STEP = new Float64Array(1024);
+for (let t = 0; t < 1024; t++) {
+  LOG_TABLE[t] = Math.log(1 + t / 1024);
+  LOG_STEP[t] = 2 ** -23 / (1 + t / 1024);
+}
+
+/**
+ * logScale of the first `components` components of each (float32) scale, tightly packed. Math.log per value is
+ * most of a float file's decode, so the logarithm is taken from the float's bits instead: for x = 2^e · c · (1 + r),
+ * c from the top 10 mantissa bits, log x = e·ln 2 + log c + log1p(r), and r < 2^−10 makes four series terms exact
+ * to double rounding. Zeros, subnormals, infinities, NaN and negatives go through logScale itself.
+ */
+function logScales(values: AccessorValues, count: number, components: number): Float64Array {
+  const { data, stride } = values;
+  const bits = new Int32Array(data.buffer, data.byteOffset, data.length);
+  const out = new Float64Array(count * components);
+  for (let i = 0, o = 0; i < count; i++) {
+    for (let c = 0; c < components; c++, o++) {
+      const p = i * stride + c;
+      const u = bits[p];
+      const e = u >>> 23; // with the sign bit: a negative value has e ≥ 256
+      if (e === 0 || e >= 255) {
+        out[o] = logScale(data[p]);
+        continue;
+      }
+      const t = (u >>> 13) & 0x3ff;
+      const r = (u & 0x1fff) * LOG_STEP[t];
+      out[o] = (e - 127) * Math.LN2 + LOG_TABLE[t] + r * (1 - r * (0.5 - r * (1 / 3 - r * 0.25)));
+    }
   }
+  return out;
+}
+
+/**
+ * Writes every splat of an accessor primitive as a canonical row (layout `out`, whose degree ≤ the source's),
+ * transformed by `t`, into `sink`. Each attribute is decoded once into a typed array here, and dropped when the
+ * primitive is done; the loop then only reads arrays. Returns the running row count (abort checks).
+ */
+function emitAccessorRows(
+  src: AccessorSource, out: CanonicalRowLayout, t: SplatTransform, sink: { add(row: Float64Array): void },
+  row: Float64Array, scratch: Float64Array, emitted: number, signal: AbortSignal | undefined,
+): number {
+  const n = src.count;
+  const { data: P, stride: pStep } = src.position.values();
+  const { data: D, stride: dStep } = src.sh[0].values();
+  const { data: R, stride: rStep } = src.rotation.values();
+  // Opacity and material become the logits the row holds (a table per normalised integer storage).
+  const O = src.opacity.mapped(logit);
+  const m = out.map.material ? src.material : null;
+  const mat = m ? out.map.material : null;
+  const reflectance = m ? m.reflectance.mapped(logit) : null;
+  const roughness = m ? m.roughness.mapped(logit) : null;
+  const albedo = m ? m.albedo.mapped(logit) : null;
+  const k = out.shRestPerChannel;
+  const rest = src.sh.slice(1, k + 1).map((a) => a.values());
+  const restData = rest.map((v) => v.data);
+  const restStep = Int32Array.from(rest, (v) => v.stride);
+  // The usual case: every SH coefficient tightly packed, so one index serves them all; at degree 3 the 15 arrays
+  // are also held in locals, so the copy does not look each one up per splat.
+  const restUniform = rest.every((v) => v.stride === 3);
+  const degree3 = restUniform && k === 15;
+  const none = new Float32Array(3);
+  const [c0 = none, c1 = none, c2 = none, c3 = none, c4 = none, c5 = none, c6 = none, c7 = none, c8 = none,
+    c9 = none, c10 = none, c11 = none, c12 = none, c13 = none, c14 = none] = restData;
+  const pos = out.position, dc = out.dc, opacity = out.opacity, scale = out.scale, rot = out.rotation;
+  const scales = rot - scale, sh = out.shRest, sh2 = sh + k, sh3 = sh + 2 * k;
+  const S = logScales(src.scale.values(), n, scales);
+  for (let i = 0; i < n; i++) {
+    if ((++emitted & 0xffff) === 0) throwIfAborted(signal);
+    let p = i * pStep;
+    row[pos] = P[p]; row[pos + 1] = P[p + 1]; row[pos + 2] = P[p + 2];
+    p = i * dStep;
+    row[dc] = D[p]; row[dc + 1] = D[p + 1]; row[dc + 2] = D[p + 2];
+    row[opacity] = O[i];
+    p = i * scales;
+    row[scale] = S[p]; row[scale + 1] = S[p + 1];
+    if (scales === 3) row[scale + 2] = S[p + 2];
+    p = i * rStep; // x, y, z, w → w, x, y, z
+    row[rot] = R[p + 3]; row[rot + 1] = R[p]; row[rot + 2] = R[p + 1]; row[rot + 3] = R[p + 2];
+    if (mat) {
+      row[mat.reflectance] = reflectance![i];
+      row[mat.roughness] = roughness![i];
+      p = i * 3;
+      row[mat.albedo[0]] = albedo![p]; row[mat.albedo[1]] = albedo![p + 1]; row[mat.albedo[2]] = albedo![p + 2];
+    }
+    if (degree3) {
+      p = i * 3;
+      row[sh] = c0[p]; row[sh2] = c0[p + 1]; row[sh3] = c0[p + 2];
+      row[sh + 1] = c1[p]; row[sh2 + 1] = c1[p + 1]; row[sh3 + 1] = c1[p + 2];
+      row[sh + 2] = c2[p]; row[sh2 + 2] = c2[p + 1]; row[sh3 + 2] = c2[p + 2];
+      row[sh + 3] = c3[p]; row[sh2 + 3] = c3[p + 1]; row[sh3 + 3] = c3[p + 2];
+      row[sh + 4] = c4[p]; row[sh2 + 4] = c4[p + 1]; row[sh3 + 4] = c4[p + 2];
+      row[sh + 5] = c5[p]; row[sh2 + 5] = c5[p + 1]; row[sh3 + 5] = c5[p + 2];
+      row[sh + 6] = c6[p]; row[sh2 + 6] = c6[p + 1]; row[sh3 + 6] = c6[p + 2];
+      row[sh + 7] = c7[p]; row[sh2 + 7] = c7[p + 1]; row[sh3 + 7] = c7[p + 2];
+      row[sh + 8] = c8[p]; row[sh2 + 8] = c8[p + 1]; row[sh3 + 8] = c8[p + 2];
+      row[sh + 9] = c9[p]; row[sh2 + 9] = c9[p + 1]; row[sh3 + 9] = c9[p + 2];
+      row[sh + 10] = c10[p]; row[sh2 + 10] = c10[p + 1]; row[sh3 + 10] = c10[p + 2];
+      row[sh + 11] = c11[p]; row[sh2 + 11] = c11[p + 1]; row[sh3 + 11] = c11[p + 2];
+      row[sh + 12] = c12[p]; row[sh2 + 12] = c12[p + 1]; row[sh3 + 12] = c12[p + 2];
+      row[sh + 13] = c13[p]; row[sh2 + 13] = c13[p + 1]; row[sh3 + 13] = c13[p + 2];
+      row[sh + 14] = c14[p]; row[sh2 + 14] = c14[p + 1]; row[sh3 + 14] = c14[p + 2];
+    } else if (restUniform) {
+      p = i * 3;
+      for (let j = 0; j < k; j++) {
+        const d = restData[j];
+        row[sh + j] = d[p]; row[sh2 + j] = d[p + 1]; row[sh3 + j] = d[p + 2];
+      }
+    } else {
+      for (let j = 0; j < k; j++) {
+        const d = restData[j];
+        p = i * restStep[j];
+        row[sh + j] = d[p]; row[sh2 + j] = d[p + 1]; row[sh3 + j] = d[p + 2];
+      }
+    }
+    if (!t.identity) transformRow(row, out, t, scratch);
+    sink.add(row);
+  }
+  return emitted;
 }
 
 /** Copies SPZ row `i` into `row`, dropping SH bands above the output degree. */
@@ -841,10 +947,13 @@ export const readGltf: SplatFormatReader = async (bytes, makeSink, options) => {
   const tmp = new Float64Array(8);
   let emitted = 0;
   for (const { source, transform } of jobs) {
+    if (source.kind === 'accessors') {
+      emitted = emitAccessorRows(source, layout, transform, sink, row, tmp, emitted, options.signal);
+      continue;
+    }
     for (let i = 0; i < source.count; i++) {
       if ((++emitted & 0xffff) === 0) throwIfAborted(options.signal);
-      if (source.kind === 'spz') spzRow(source, i, layout, row);
-      else accessorRow(source, i, layout, row, tmp);
+      spzRow(source, i, layout, row);
       transformRow(row, layout, transform, tmp);
       sink.add(row);
     }

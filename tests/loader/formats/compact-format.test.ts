@@ -2,14 +2,14 @@ import { readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { MeshoptDecoder } from 'meshoptimizer/decoder';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { canonicalRowLayout } from '../../../src/loader/formats/canonical-row.ts';
+import { canonicalRowLayout, logit, type CanonicalRowLayout } from '../../../src/loader/formats/canonical-row.ts';
 import {
   COMPACT_PRESETS, COMPACT_QUALITIES, encodeCompactGltf, prepareCompactWriter, writeCompactGltf,
   type CompactEncoding, type CompactQuality,
 } from '../../../src/loader/formats/compact-writer.ts';
 import {
-  RELIGHT_MATERIAL_ATTRIBUTES, RELIGHT_MATERIAL_EXTENSION, checkRelightMaterial, fillRelightMaterial,
-  planRelightMaterial, readRelightMaterial,
+  RELIGHT_MATERIAL_ATTRIBUTES, RELIGHT_MATERIAL_EXTENSION, checkRelightMaterial,
+  planRelightMaterial, type MaterialAccessor, type RelightMaterialAccessors,
 } from '../../../src/loader/formats/gltf-relight-material.ts';
 import { readGltf } from '../../../src/loader/formats/gltf.ts';
 import { mortonCodes } from '../../../src/loader/morton-reorder.ts';
@@ -99,7 +99,49 @@ function readAttribute(glb: Glb, semantic: string): { values: Float64Array; comp
   return { values, components, accessor };
 }
 
-/** The file's splats as a SplatCloud, through the material decode side (fillRelightMaterial) and the sink. */
+// The test's own decode of the material attributes (the reader decodes them with its other attributes in gltf.ts).
+/** Every splat's material as plain arrays of values in [0, 1]: ALBEDO 3 per splat, the others 1. */
+interface RelightMaterialValues {
+  readonly albedo: ArrayLike<number>;
+  readonly reflectance: ArrayLike<number>;
+  readonly roughness: ArrayLike<number>;
+}
+
+/** Reads checked material attributes once into float arrays, so the per-row fill is plain array reads. */
+function readRelightMaterial(accessors: RelightMaterialAccessors): RelightMaterialValues {
+  const read = (accessor: MaterialAccessor): Float32Array => {
+    const out = new Float32Array(accessor.count * accessor.components);
+    const scratch = new Float64Array(accessor.components);
+    for (let i = 0; i < accessor.count; i++) {
+      accessor.read(i, scratch, 0);
+      out.set(scratch, i * accessor.components);
+    }
+    return out;
+  };
+  return {
+    albedo: read(accessors.albedo),
+    reflectance: read(accessors.reflectance),
+    roughness: read(accessors.roughness),
+  };
+}
+
+/**
+ * Writes splat `i`'s material into a 'ref-gaussian' row as the logits the sinks expect (refl_strength, roughness,
+ * ori_color_0..2). An exact 0 or 1 becomes ∓Infinity, which the sinks keep as that exact limit.
+ */
+function fillRelightMaterial(
+  values: RelightMaterialValues, i: number, row: Float64Array, layout: CanonicalRowLayout,
+): void {
+  const m = layout.material;
+  if (m < 0) throw new Error(`fillRelightMaterial: the row layout (${layout.kind}) has no material`);
+  row[m] = logit(values.reflectance[i]);
+  row[m + 1] = logit(values.roughness[i]);
+  row[m + 2] = logit(values.albedo[i * 3]);
+  row[m + 3] = logit(values.albedo[i * 3 + 1]);
+  row[m + 4] = logit(values.albedo[i * 3 + 2]);
+}
+
+/** The file's splats as a SplatCloud, through this test's material decode and the sink. */
 function decodeCompact(bytes: Uint8Array): SplatCloud {
   const glb = parseGlb(bytes);
   const primitive = glb.json.meshes[0].primitives[0];
@@ -512,15 +554,22 @@ describe('RELIGHT_gaussian_splatting_material decode side', () => {
     expect(Array.from(values.roughness)).toEqual([0, 0.5]);
   });
 
-  it('fills the row with logits, an exact 0 or 1 as the infinite limit the sinks keep', () => {
-    const layout = canonicalRowLayout('ref-gaussian', 0);
-    const row = new Float64Array(layout.width);
-    const values = { albedo: [0.25, 0, 1], reflectance: [0.5], roughness: [0.75] };
-    fillRelightMaterial(values, 0, row, layout);
-    expect([...row.subarray(layout.material, layout.material + 5)])
-      .toEqual([0, Math.log(3), Math.log(1 / 3), -Infinity, Infinity]);
-    const noMaterial = canonicalRowLayout('2dgs', 0);
-    expectCode(() => fillRelightMaterial(values, 0, row, noMaterial), 'internal');
+  it('reads an exact 0 or 1 of the material back exactly (the infinite logit the sinks keep as that limit)', async () => {
+    const n = spheres.count;
+    const m = spheres.material!;
+    const extreme: SplatCloud = {
+      ...spheres,
+      material: {
+        reflectance: new Float32Array(n).fill(0),
+        roughness: Float32Array.from(m.roughness),
+        albedo: Float32Array.from({ length: 3 * n }, (_, i) => (i % 3 === 0 ? 1 : m.albedo[i])),
+      },
+    };
+    const read = await readGltf(writeCompactGltf(extreme, { quality: 'medium' }), (map, k) => new SplatCloudBuilder(map, k), {});
+    const got = read.cloud.material!;
+    expect(got.reflectance.every((v) => v === 0)).toBe(true);
+    expect(Array.from({ length: n }, (_, i) => got.albedo[3 * i]).every((v) => v === 1)).toBe(true);
+    expect(read.cloud.saturatedLogits).toBe(n);
   });
 });
 
