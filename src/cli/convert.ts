@@ -246,7 +246,7 @@ export async function convertFile(input: string, output: string, options: Conver
   const inputBytes = await readBytes(input);
   const parsed = await parseBytes(inputBytes, siblingFileResolver(input));
   const { cloud } = parsed;
-  const upAxis = parsed.upAxis ?? guessUpAxis(cloud).axis;
+  const upAxis = parsed.upAxis ?? guessUpAxis(cloud, { lean: parsed.upAxisLean }).axis;
   await prepareCompactWriter();
   const encoding: CompactEncoding = encodeCompactGltf(cloud, {
     quality: options.quality,

@@ -1,6 +1,5 @@
 import { readFile } from 'node:fs/promises';
-import { dirname, resolve as resolvePath } from 'node:path';
-import { fileURLToPath } from 'node:url';
+import { dirname, isAbsolute, resolve as resolvePath } from 'node:path';
 import { RelightError } from '../errors.ts';
 import type { ResourceResolver } from '../loader/formats/splat-format.ts';
 
@@ -10,10 +9,17 @@ import type { ResourceResolver } from '../loader/formats/splat-format.ts';
  */
 export function siblingFileResolver(path: string): ResourceResolver {
   return async (uri) => {
-    if (/^[a-z][a-z0-9+.-]*:/i.test(uri) && !uri.startsWith('file:')) {
+    let name: string;
+    try {
+      name = decodeURIComponent(uri);
+    } catch {
+      throw new RelightError('format-missing-resource', `"${path}" names "${uri}", which is not a file name`);
+    }
+    // A scheme, an absolute path or a step up would read files the asset's owner did not put beside it.
+    if (/^[a-z][a-z0-9+.-]*:/i.test(name) || isAbsolute(name) || name.split(/[\\/]/).includes('..')) {
       throw new RelightError('format-missing-resource', `"${path}" names "${uri}"; relight reads only files beside it`);
     }
-    const file = uri.startsWith('file:') ? fileURLToPath(uri) : resolvePath(dirname(path), decodeURIComponent(uri));
+    const file = resolvePath(dirname(path), name);
     try {
       return new Uint8Array(await readFile(file));
     } catch {

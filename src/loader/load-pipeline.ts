@@ -1,7 +1,7 @@
 import { RelightError } from '../errors.ts';
 import type { SplatSinkFactory } from './ply-parser.ts';
 import { SplatCloudBuilder } from './splat-cloud.ts';
-import { readSplatSource, type ByteSource, type ReadSourceOptions, type SourceDecodeResult, type SourceProgress } from './formats/read-source.ts';
+import { readSplatSource, yieldToTasks, type ByteSource, type ReadSourceOptions, type SourceDecodeResult, type SourceProgress } from './formats/read-source.ts';
 import type { ResourceResolver, SplatFormat } from './formats/splat-format.ts';
 import { streamingPackSink, type StreamingPackSink, type StreamPacked } from './streaming-pack.ts';
 import { PreviewSchedule } from './preview-schedule.ts';
@@ -62,7 +62,8 @@ function readOptions(options: LoadOptions & SourceOptions, onProgress?: (p: Pipe
  * File (any supported format) → parse and pack (one pass, StreamingPackSink) → up axis (the format's, else the
  * guess) → Morton reorder, independent of where the bytes come from (fetch in the worker, a buffer in tests and
  * benchmarks). The scene's float arrays never exist whole, and the reorder replaces one stream at a time, so the
- * peak is the packed scene plus its largest stream (plus, for the whole-file formats, the file's own bytes).
+ * peak is the packed scene plus its largest stream (plus, for the whole-file formats, the file's own bytes, held once when
+ * its size is known and twice for a moment when it is not).
  */
 export async function runLoadPipeline(
   source: ByteSource,
@@ -73,6 +74,8 @@ export async function runLoadPipeline(
 ): Promise<PipelineResult> {
   const t0 = performance.now();
   const { scene, format, upAxis, upAxisSource, sourceBytes, t1 } = await parsePackAndGuess(source, options, onProgress, signal, onPreview);
+  await yieldToTasks();
+  if (signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
   const t2 = performance.now();
   const packed = mortonReorderInPlace(scene);
   const t3 = performance.now();
@@ -99,15 +102,14 @@ async function parsePackAndGuess(
   let sink: StreamingPackSink | null = null;
   const capture: SplatSinkFactory<StreamPacked> = (map, capacity) => (sink = makeSink(map, capacity));
   const schedule = new PreviewSchedule(performance.now());
-  const progress = !onPreview ? onProgress : (p: PipelineProgress) => {
-    onProgress?.(p);
-    // Between two chunks the sink holds whole rows only, so a snapshot never sees a half-written record.
+  // Between two chunks the sink holds whole rows only, so a snapshot never sees a half-written record.
+  const onPlyChunk = !onPreview ? undefined : (p: PipelineProgress) => {
     if (sink && schedule.take(performance.now(), sink.size, p.loadedBytes, p.totalBytes)) {
       const packed = sink.snapshot();
       if (packed) onPreview({ packed, upAxis: guessUpAxis(sink.upAxisInputSoFar()).axis, upAxisSource: 'guess', loadedBytes: p.loadedBytes });
     }
   };
-  const read = await readSplatSource(source, capture, readOptions(options, progress, signal));
+  const read = await readSplatSource(source, capture, { ...readOptions(options, onProgress, signal), ...(onPlyChunk ? { onPlyChunk } : {}) });
   const t1 = performance.now();
   const streamed = read.cloud;
   const upAxis = read.upAxis ?? guessUpAxis(streamed.upAxisInput, { lean: read.upAxisLean }).axis;

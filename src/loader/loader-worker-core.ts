@@ -14,18 +14,33 @@ import type { UpAxis } from './up-axis.ts';
  */
 function siblingResolver(base: string, credentials: RequestCredentials | undefined, signal: AbortSignal): ResourceResolver {
   return async (uri) => {
-    let url: string;
+    let url: URL;
+    const baseUrl = new URL(base, globalThis.location?.href);
     try {
-      url = new URL(uri, new URL(base, globalThis.location?.href)).href;
+      url = new URL(uri, baseUrl);
     } catch {
       throw new RelightError('format-missing-resource', `the asset names "${uri}", which is not a URL`);
     }
-    const sibling = await fetchSource(url, { signal, credentials: credentials ?? 'same-origin' });
+    // Only files beside the asset, on its origin: a file cannot make the viewer fetch elsewhere with its credentials.
+    if (url.origin !== baseUrl.origin && url.protocol !== 'data:') {
+      throw new RelightError('format-missing-resource', `the asset names "${uri}" on another origin; only its own origin is read`);
+    }
+    const sibling = await fetchSource(url.href, { signal, credentials: credentials ?? 'same-origin' });
     const parts: Uint8Array[] = [];
-    for await (const chunk of sibling.chunks) parts.push(chunk);
+    let size = 0;
+    for await (const chunk of sibling.chunks) {
+      size += chunk.length;
+      if (size > MAX_SIBLING_BYTES) {
+        throw new RelightError('format-malformed', `the asset names "${uri}", which is over ${MAX_SIBLING_BYTES} bytes`);
+      }
+      parts.push(chunk);
+    }
     return concatChunks(parts);
   };
 }
+
+/** No image or buffer an asset names may be larger (the readers check each against what they expect, after). */
+const MAX_SIBLING_BYTES = 1 << 30;
 
 export type Post = (message: FromWorker, transfer: Transferable[]) => void;
 
@@ -39,7 +54,7 @@ const PROGRESS_INTERVAL_MS = 32;
 export class LoaderWorkerCore {
   private readonly post: Post;
   private active: { requestId: number; abort: AbortController } | null = null;
-  private scene: { sceneId: number; sorter: DepthSorter } | null = null;
+  private scene: { requestId: number; sceneId: number; sorter: DepthSorter } | null = null;
   private lastSceneId = 0;
 
   constructor(post: Post) {
@@ -79,7 +94,7 @@ export class LoaderWorkerCore {
         this.post({ type: 'progress', requestId, ...p }, []);
       }, abort.signal, message.options.preview ? (preview) => {
         if (abort.signal.aborted) return;
-        const kept = this.keepForSorting(preview.packed, { ...preview, format: 'ply' }, preview.loadedBytes);
+        const kept = this.keepForSorting(requestId, preview.packed, { ...preview, format: 'ply' }, preview.loadedBytes);
         this.post({ type: 'partial', requestId, sceneId: kept.sceneId, scene: kept.scene }, kept.transfer);
       } : undefined);
       if (abort.signal.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
@@ -88,9 +103,11 @@ export class LoaderWorkerCore {
       if (lastSent.loadedBytes !== result.sourceBytes || lastSent.splats !== packed.count) {
         this.post({ type: 'progress', requestId, loadedBytes: result.sourceBytes, totalBytes: result.sourceBytes, splats: packed.count }, []);
       }
-      const { sceneId, scene, transfer } = this.keepForSorting(packed, result, result.sourceBytes);
+      const { sceneId, scene, transfer } = this.keepForSorting(requestId, packed, result, result.sourceBytes);
       this.post({ type: 'loaded', requestId, sceneId, scene, timings: result.timings }, transfer);
     } catch (e) {
+      // A failed or superseded load keeps no preview's sorter (its centres and WebAssembly memory).
+      if (this.scene?.requestId === requestId) this.scene = null;
       const error = isRelightError(e)
         ? e
         : abort.signal.aborted
@@ -107,12 +124,13 @@ export class LoaderWorkerCore {
    * the main thread: the GPU streams only.
    */
   private keepForSorting(
+    requestId: number,
     packed: PackedSplats,
     facts: { format: SplatFormat; upAxis: UpAxis; upAxisSource: 'format' | 'guess' },
     sourceBytes: number,
   ): { sceneId: number; scene: LoadedScene; transfer: Transferable[] } {
     const sceneId = ++this.lastSceneId;
-    this.scene = { sceneId, sorter: new DepthSorter(packed.streams.centers.data) };
+    this.scene = { requestId, sceneId, sorter: new DepthSorter(packed.streams.centers.data) };
     const records = packed.streams.records.data.buffer as ArrayBuffer;
     const shRest = (packed.streams.shRest?.data.buffer ?? null) as ArrayBuffer | null;
     const scene: LoadedScene = {

@@ -141,6 +141,8 @@ export class RelightViewerElement extends HTMLElement {
   private lastInteraction = -Infinity;
   /** Whether this load's first preview frame has been announced. */
   private previewShown = false;
+  /** When this load first framed a scene (null before): later scenes keep a camera the visitor moved since. */
+  private framedAt: number | null = null;
   private stopLost: (() => void) | null = null;
   /** Aborted on disconnect: removes the listeners added on connect. */
   private connection: AbortController | null = null;
@@ -358,13 +360,13 @@ export class RelightViewerElement extends HTMLElement {
     }
     this.state = 'loading';
     this.previewShown = false;
+    this.framedAt = null;
     this.message.hidden = true;
     try {
       await this.ensureGpu();
       this.loader ??= new SplatLoader(startLoaderWorker());
       this.progressBar.hidden = false;
       this.progressBar.style.width = '0';
-      const loadStarted = performance.now();
       const loader = this.loader;
       const result: LoadResult = await loader.load({ url: src }, {
         onProgress: (p) => {
@@ -376,7 +378,7 @@ export class RelightViewerElement extends HTMLElement {
         ...(RelightViewerElement.streamingPreview ? { onPartial: (partial: LoadResult) => {
           if (request !== this.srcRequest || !this.gpu) return;
           try {
-            this.installScene(partial, request, loader, loadStarted);
+            this.installScene(partial, request, loader);
             if (this.state === 'loading') {
               this.state = 'preview';
               this.requestEnvironment();
@@ -387,13 +389,13 @@ export class RelightViewerElement extends HTMLElement {
           }
         } } : {}),
       });
-      if (request !== this.srcRequest) return;
+      if (request !== this.srcRequest || !this.gpu) return;
       this.progressBar.hidden = true;
       const { scene } = result;
-      this.installScene(result, request, loader, loadStarted);
+      this.installScene(result, request, loader);
       this.state = 'ready';
       this.requestEnvironment();
-      this.dispatch('load', { splats: scene.count, kind: scene.kind, format: scene.format, upAxis: scene.upAxis, upAxisSource: scene.upAxisSource } satisfies RelightViewerLoadDetail);
+      this.dispatch('load', { splats: scene.count, kind: scene.kind, format: scene.format, upAxis: this.upAxis(), upAxisSource: scene.upAxisSource } satisfies RelightViewerLoadDetail);
       this.invalidate();
     } catch (e) {
       if (request !== this.srcRequest || (isRelightError(e) && e.code === 'aborted')) return;
@@ -405,7 +407,7 @@ export class RelightViewerElement extends HTMLElement {
    * Puts a scene (a preview of the splats read so far, or the final one) on screen in place of the one before,
    * keeping the environment; the camera is framed on it unless the visitor has moved it since the load began.
    */
-  private installScene(result: LoadResult, request: number, loader: SplatLoader, loadStarted: number): void {
+  private installScene(result: LoadResult, request: number, loader: SplatLoader): void {
     const gpu = this.gpu!;
     const { scene } = result;
     const view = new SceneView(gpu.device, scene, gpu.format, this.settings().gbuffer);
@@ -413,6 +415,7 @@ export class RelightViewerElement extends HTMLElement {
     this.view?.destroy();
     this.view = view;
     this.framing = framingOf(scene.bounds);
+    const previousUp = this.sceneUp;
     this.sceneUp = scene.upAxis;
     // Balanced: a third of the precise sort's time in the worker at an order error far below a visible difference
     // (bench/README's sort section); where the page's CSP refuses WebAssembly it sorts as precise.
@@ -427,7 +430,13 @@ export class RelightViewerElement extends HTMLElement {
         this.invalidate();
       },
     });
-    if (!(this.lastInteraction > loadStarted)) this.resetCamera();
+    // Frame the scene unless the visitor has moved the camera since this load first framed one (or the up axis
+    // changed under it: a preview's guess from the first rows can differ from the whole file's).
+    const upChanged = this.framedAt !== null && scene.upAxis !== previousUp;
+    if (this.framedAt === null || !(this.lastInteraction > this.framedAt) || upChanged) {
+      this.resetCamera();
+      this.framedAt = performance.now();
+    }
     // The first sort starts now, visible or not (the aspect ratio does not change the depth order).
     const camera = this.camera(1, 1);
     if (camera) this.scheduler.update(cameraMatrices(camera, 0.01, 1e4).view);

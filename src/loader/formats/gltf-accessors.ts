@@ -227,6 +227,11 @@ export class BufferViews {
         `glTF: ${what} decodes ${count.toLocaleString('en-US')} elements, more than the limit of ` +
         `${this.maxElements.toLocaleString('en-US')} splats`);
     }
+    // No splat attribute needs more than 64 bytes an element (an SH triplet is 12, a float quaternion 16).
+    if (viewLength > this.maxElements * 64) {
+      throw new RelightError('format-too-many-splats',
+        `glTF: ${what} decodes to ${viewLength} bytes, more than ${this.maxElements.toLocaleString('en-US')} splats need`);
+    }
     const source = await this.range(ext.buffer, byteOffset, byteLength, what);
     if (viewLength > source.length * MESHOPT_MAX_RATIO + 4096) {
       throw new RelightError('archive-corrupt',

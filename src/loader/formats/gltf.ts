@@ -593,6 +593,11 @@ function planPrimitive(doc: JsonObject, primitive: JsonObject, extension: JsonOb
   const shDegree = attributeShDegree(attributes, where);
   const position = item(doc, 'accessors', attributes.POSITION, `${where}'s POSITION`);
   const n = asIndex(position.count, `${where}'s POSITION accessor count`);
+  // An accessor without a buffer view is all zeros by the spec: positions must come from bytes in the file, so
+  // a few hundred bytes of JSON cannot declare millions of splats and have them allocated.
+  if (position.bufferView === undefined && position.sparse === undefined && n > 0) {
+    malformed(`${where}'s POSITION has no buffer view: its ${n} splats would all sit at the origin`);
+  }
   const relight = planRelightMaterial(extension, attributes, where);
   return { where, attributes, spzView: null, count: n, shDegree, relight };
 }

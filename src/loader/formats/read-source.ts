@@ -26,6 +26,11 @@ export interface ReadSourceOptions {
   readonly resolve?: ResourceResolver;
   readonly signal?: AbortSignal;
   readonly onProgress?: (p: SourceProgress) => void;
+  /**
+   * Called after each chunk a streaming PLY's parser has taken, with whole rows only in the sink: the moment a
+   * preview of the rows so far may be taken. Never called for the formats read whole.
+   */
+  readonly onPlyChunk?: (p: SourceProgress) => void;
 }
 
 export interface SourceDecodeResult<R> {
@@ -44,6 +49,9 @@ export interface SourceDecodeResult<R> {
 
 /** Files are held whole only for the formats that need it; no browser allocates one ArrayBuffer past this. */
 const MAX_WHOLE_FILE_BYTES = 2 ** 31 - 1;
+
+/** A macrotask turn, so that messages queued for the worker (a cancel, a newer load) are handled. */
+export const yieldToTasks = (): Promise<void> => new Promise((resolve) => setTimeout(resolve, 0));
 
 /** Readers load on first use, so a page that only shows PLY never downloads the SOG decoder's WebAssembly. */
 const READERS: Readonly<Record<Exclude<SplatFormat, 'ply'>, () => Promise<SplatFormatReader>>> = {
@@ -107,6 +115,8 @@ export async function readSplatSource<R>(
     const bytes = await gather(source.totalBytes, pending, pull, () => loaded, onProgress);
     const format = await wholeFileFormat(container, bytes);
     const reader = await READERS[format]();
+    // Decoding never yields: let a cancel or a newer load that arrived meanwhile be seen first.
+    await yieldToTasks();
     throwIfAborted(signal);
     const decodeOptions: FormatDecodeOptions = {
       maxSplats: options.maxSplats ?? DEFAULT_MAX_SPLATS,
@@ -164,7 +174,7 @@ async function wholeFileFormat(container: ReturnType<typeof sniffContainer>['con
   }
 }
 
-/** The chunks already read plus the rest of the stream, as one array (preallocated when the size is known). */
+/** The chunks already read plus the rest of the stream, as one array (filled in place when the size is known). */
 async function gather(
   totalBytes: number | null,
   pending: Uint8Array[],
@@ -172,19 +182,32 @@ async function gather(
   loaded: () => number,
   onProgress?: (p: SourceProgress) => void,
 ): Promise<Uint8Array> {
-  const chunks = [...pending];
-  let size = chunks.reduce((s, c) => s + c.length, 0);
+  const tooLarge = () => new RelightError('format-too-many-splats', `the file is over ${MAX_WHOLE_FILE_BYTES} bytes, more than can be decoded in one piece`);
+  if (totalBytes !== null && totalBytes > MAX_WHOLE_FILE_BYTES) throw tooLarge();
+  // A known size: one array filled in place, no second copy. A stream that runs past it falls back to collecting.
+  const out = totalBytes !== null ? new Uint8Array(totalBytes) : null;
+  const chunks: Uint8Array[] = [];
+  let size = 0;
+  let collecting = out === null;
+  const take = (chunk: Uint8Array) => {
+    if (!collecting && size + chunk.length <= out!.length) out!.set(chunk, size);
+    else {
+      if (!collecting) chunks.push(out!.subarray(0, size));
+      collecting = true;
+      chunks.push(chunk);
+    }
+    size += chunk.length;
+    if (size > MAX_WHOLE_FILE_BYTES) throw tooLarge();
+  };
+  for (const chunk of pending) take(chunk);
   for (;;) {
     const chunk = await pull();
     if (!chunk) break;
-    size += chunk.length;
-    if (size > MAX_WHOLE_FILE_BYTES) {
-      throw new RelightError('format-too-many-splats', `the file is over ${MAX_WHOLE_FILE_BYTES} bytes, more than can be decoded in one piece`);
-    }
-    chunks.push(chunk);
+    take(chunk);
     onProgress?.({ loadedBytes: loaded(), totalBytes, splats: 0 });
   }
-  return concatChunks(chunks);
+  // A stream shorter than its declared size gives what arrived: the reader reports the truncation.
+  return collecting ? concatChunks(chunks) : out!.subarray(0, size);
 }
 
 /** A plain PLY: the incremental parser, fed the chunks already read and then the rest as they arrive. */
@@ -200,7 +223,11 @@ async function streamPly<R>(
     ...(source.totalBytes !== null ? { totalBytes: source.totalBytes } : {}),
     ...(options.maxSplats !== undefined ? { maxSplats: options.maxSplats } : {}),
   }, makeSink);
-  const report = () => options.onProgress?.({ loadedBytes: loaded(), totalBytes: source.totalBytes, splats: parser.splatCount });
+  const report = () => {
+    const p = { loadedBytes: loaded(), totalBytes: source.totalBytes, splats: parser.splatCount };
+    options.onProgress?.(p);
+    if (!parser.done) options.onPlyChunk?.(p);
+  };
   for (const chunk of pending) {
     parser.push(chunk);
     if (parser.done) break;

@@ -529,7 +529,8 @@ describe('glTF reader: hostile files', () => {
       KHR_gaussian_splatting: { kernel: 'ellipse', colorSpace: 'srgb_rec709_display' },
     };
     for (const a of b.json.accessors) a.count = 4_000_000_000; // placeholders: no buffer view, all zeros
-    await expectQuickly(b.glb(), 'format-too-many-splats');
+    // Outside the SPZ extension, a POSITION that no bytes back is refused as such, before any count is allocated.
+    await expectQuickly(b.glb(), 'format-malformed');
   });
 
   it('refuses a required extension it does not implement as format-unsupported, naming it', async () => {
