@@ -1,5 +1,5 @@
 import { RelightError } from '../../errors.ts';
-import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
+import { maxSplatsOf, noUsableSplats, throwIfAborted } from './decode-guards.ts';
 import { canonicalRowLayout, dcFromColor, logit, logScale } from './canonical-row.ts';
 import type { SplatFormatReader } from './splat-format.ts';
 
@@ -95,12 +95,6 @@ export const readAntimatterSplat: SplatFormatReader = async (bytes, makeSink, op
     for (let k = 0; k < 4; k++) row[rot + k] = (bytes[o + 28 + k] - 128) / 128;
     sink.add(row);
   }
-  if (sink.size === 0) {
-    const d = sink.dropped;
-    throw new RelightError(
-      'format-malformed',
-      `${NAME} has no usable splats (${d.nan} non-finite, ${d.zeroQuaternion} zero quaternions dropped)`,
-    );
-  }
+  if (sink.size === 0) throw noUsableSplats(NAME, sink.dropped);
   return { format: 'splat', cloud: sink.build(), kind: '3dgs', declaredCount: count, shDegree: 0, upAxis: null };
 };

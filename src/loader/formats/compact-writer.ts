@@ -1,4 +1,5 @@
 import { MeshoptEncoder } from 'meshoptimizer/encoder';
+import { shBandRotation } from './sh-rotation.ts';
 import { RelightError } from '../../errors.ts';
 import { mortonCodes } from '../morton-reorder.ts';
 import { RadixSorter } from '../radix-sort.ts';
@@ -123,75 +124,11 @@ export function compactFrameRotation(up: UpAxis): readonly number[] | null {
   return f ? [f.quaternion[1], f.quaternion[2], f.quaternion[3], f.quaternion[0]] : null;
 }
 
-/** 3DGS's real SH basis of band l at unit direction d (PLY's f_rest order, m = −l…l), into `out`. */
-function shBand(l: number, x: number, y: number, z: number, out: Float64Array): void {
-  const xx = x * x, yy = y * y, zz = z * z;
-  if (l === 1) {
-    out.set([-0.4886025119029199 * y, 0.4886025119029199 * z, -0.4886025119029199 * x]);
-  } else if (l === 2) {
-    out.set([
-      1.0925484305920792 * x * y, -1.0925484305920792 * y * z, 0.31539156525252005 * (2 * zz - xx - yy),
-      -1.0925484305920792 * x * z, 0.5462742152960396 * (xx - yy),
-    ]);
-  } else {
-    out.set([
-      -0.5900435899266435 * y * (3 * xx - yy), 2.890611442640554 * x * y * z,
-      -0.4570457994644658 * y * (4 * zz - xx - yy), 0.3731763325901154 * z * (2 * zz - 3 * xx - 3 * yy),
-      -0.4570457994644658 * x * (4 * zz - xx - yy), 1.445305721320277 * z * (xx - yy),
-      -0.5900435899266435 * x * (xx - 3 * yy),
-    ]);
-  }
-}
-
-/**
- * The (2l+1)² matrix G (row-major) with rotated coefficients c′ = G·c for band l: the rotated field must satisfy
- * f′(d) = f(Rᵀd). A band is closed under rotation, so the least-squares fit over well-spread directions
- * (a Fibonacci sphere), G = (AᵀA)⁻¹AᵀB with A = Y(dᵢ), B = Y(Rᵀdᵢ), is exact to rounding.
- */
-function bandRotation(l: number, frame: Frame): Float64Array {
-  const n = 2 * l + 1, samples = 64;
-  const ata = new Float64Array(n * n), atb = new Float64Array(n * n);
-  const a = new Float64Array(n), b = new Float64Array(n), d = [0, 0, 0], rt = [0, 0, 0];
-  for (let i = 0; i < samples; i++) {
-    d[1] = 1 - (2 * i + 1) / samples;
-    const r = Math.sqrt(1 - d[1] * d[1]), phi = i * Math.PI * (3 - Math.sqrt(5));
-    d[0] = r * Math.cos(phi);
-    d[2] = r * Math.sin(phi);
-    for (let k = 0; k < 3; k++) rt[frame.from[k]] = frame.sign[k] * d[k]; // Rᵀ of a signed permutation
-    shBand(l, d[0], d[1], d[2], a);
-    shBand(l, rt[0], rt[1], rt[2], b);
-    for (let j = 0; j < n; j++) {
-      for (let k = 0; k < n; k++) {
-        ata[j * n + k] += a[j] * a[k];
-        atb[j * n + k] += a[j] * b[k];
-      }
-    }
-  }
-  // Gauss–Jordan on [AᵀA | AᵀB] (AᵀA is symmetric positive definite for these samples).
-  for (let col = 0; col < n; col++) {
-    let pivot = col;
-    for (let row = col + 1; row < n; row++) {
-      if (Math.abs(ata[row * n + col]) > Math.abs(ata[pivot * n + col])) pivot = row;
-    }
-    for (let k = 0; k < n; k++) {
-      [ata[col * n + k], ata[pivot * n + k]] = [ata[pivot * n + k], ata[col * n + k]];
-      [atb[col * n + k], atb[pivot * n + k]] = [atb[pivot * n + k], atb[col * n + k]];
-    }
-    const inv = 1 / ata[col * n + col];
-    for (let k = 0; k < n; k++) {
-      ata[col * n + k] *= inv;
-      atb[col * n + k] *= inv;
-    }
-    for (let row = 0; row < n; row++) {
-      const f = row === col ? 0 : ata[row * n + col];
-      if (f === 0) continue;
-      for (let k = 0; k < n; k++) {
-        ata[row * n + k] -= f * ata[col * n + k];
-        atb[row * n + k] -= f * atb[col * n + k];
-      }
-    }
-  }
-  return atb;
+/** The frame's signed permutation as a column-major 3 × 3 rotation (output axis a = sign[a] · input axis from[a]). */
+function frameMatrix(frame: Frame): Float64Array {
+  const r = new Float64Array(9);
+  for (let a = 0; a < 3; a++) r[frame.from[a] * 3 + a] = frame.sign[a];
+  return r;
 }
 
 /**
@@ -221,7 +158,7 @@ function toGltfFrame(cloud: SplatCloud, up: UpAxis): SplatCloud {
     const out = new Float32Array(rest.length);
     const scratch = new Float64Array(7);
     for (let l = 1; (l + 1) * (l + 1) - 1 <= perSplat; l++) {
-      const g = bandRotation(l, frame), m = 2 * l + 1, first = l * l - 1;
+      const g = shBandRotation(l, frameMatrix(frame)), m = 2 * l + 1, first = l * l - 1;
       for (let i = 0; i < n; i++) {
         for (let c = 0; c < 3; c++) {
           for (let j = 0; j < m; j++) scratch[j] = rest[(i * perSplat + first + j) * 3 + c];

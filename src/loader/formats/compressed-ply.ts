@@ -1,5 +1,5 @@
 import { RelightError, isRelightError } from '../../errors.ts';
-import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
+import { maxSplatsOf, noUsableSplats, throwIfAborted } from './decode-guards.ts';
 import { type PlyElement, type PlyHeader, findHeaderEnd, parsePlyHeader, MAX_HEADER_BYTES } from '../ply-header.ts';
 import { SCALAR_SIZE, type PlyScalarType } from '../ply-types.ts';
 import type { SplatKind } from '../splat-kind.ts';
@@ -225,13 +225,7 @@ export const readCompressedPly: SplatFormatReader = async (bytes, makeSink, opti
       sink.add(row);
     }
   }
-  if (sink.size === 0) {
-    const d = sink.dropped;
-    throw new RelightError(
-      'format-malformed',
-      `${NAME} has no usable splats (${d.nan} non-finite, ${d.zeroQuaternion} zero quaternions dropped)`,
-    );
-  }
+  if (sink.size === 0) throw noUsableSplats(NAME, sink.dropped);
   return { format: 'compressed-ply', cloud: sink.build(), kind, declaredCount: count, shDegree, upAxis: null };
 };
 
