@@ -50,7 +50,7 @@ interface Row {
  * smooth spatial wave (wavelength 0.4 m) of amplitude 0.15, 0.08, 0.04 for bands 1, 2, 3, 30 % of it replaced by
  * per-splat noise. Written into the PLY bytes, so the PLY parse and the render reference read the same scene.
  */
-function withSh3(ply: Uint8Array): Uint8Array {
+export function withSh3(ply: Uint8Array): Uint8Array {
   const out = ply.slice();
   const end = findHeaderEnd(out);
   const view = new DataView(out.buffer, end);

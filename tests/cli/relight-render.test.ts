@@ -45,6 +45,37 @@ describe('relight render', () => {
     expect(sum / a.length).toBeLessThan(1); // mean 8-bit difference (the 10-bit normal moves a mirror's reflections a little)
   }, 300_000);
 
+  it('renders every format of the same capture alike (within each format\'s quantisation)', async () => {
+    // guitar-3k's formats keep the PLY's axes but for the .glb, which splat-transform turned half a turn about Z
+    // (+Y up): the same view of it is the camera turned with it.
+    const formats = resolve(repo, 'tests/fixtures/formats');
+    const view = 'eye=0.8,-4.2,3.2;target=0,-2.1,0.2;up=0,-1,0;fovy=50';
+    const turned = 'eye=-0.8,4.2,3.2;target=0,2.1,0.2;up=0,1,0;fovy=50';
+    const draw = async (file: string, cam: string) => {
+      const out = join(dir, `${file.replace(/[^a-z0-9]/gi, '_')}.png`);
+      const r = await relight('render', join(formats, file), '--camera', cam, '--size', '48x64', '--background', 'white', '--out', out);
+      expect(r.code, r.stderr).toBe(0);
+      return decode(readFileSync(out)).data;
+    };
+    const psnr = (a: ArrayLike<number>, b: ArrayLike<number>) => {
+      let sum = 0, n = 0;
+      for (let i = 0; i < a.length; i++) if (i % 4 !== 3) { sum += (a[i] - b[i]) ** 2; n++; }
+      return sum === 0 ? Infinity : 10 * Math.log10((255 * 255 * n) / sum);
+    };
+    const reference = await draw('guitar-3k.ply', view);
+    expect(Array.from(reference).some((v, i) => i % 4 !== 3 && v < 200)).toBe(true); // the capture is in view
+    for (const [file, cam, minDb] of [
+      ['guitar-3k.compressed.ply', view, 42], ['guitar-3k.spz', view, 45], ['guitar-3k.splat', view, 40],
+      ['guitar-3k.sog', view, 45], ['guitar-3k.glb', turned, 60],
+    ] as const) {
+      const db = psnr(reference, await draw(file, cam));
+      console.log(`relight render ${file}: ${db.toFixed(1)} dB against the PLY`);
+      expect(db, file).toBeGreaterThan(minDb);
+    }
+    // The comparison can fail: the .glb from the PLY's camera sees the capture from the other side.
+    expect(psnr(reference, await draw('guitar-3k.glb', view))).toBeLessThan(30);
+  }, 300_000);
+
   it('renders studio mode with exposure and a tone map', async () => {
     const out = join(dir, 'studio.png');
     const common = ['render', join(dir, 'chrome-sphere.ply'), '--env', studio, '--camera', camera, '--size', '32x32', '--mode', 'studio', '--studio-size', '32', '--background', 'black'];
