@@ -17,7 +17,7 @@ import type { SplatCloud } from '../src/loader/splat-cloud.ts';
 import { guessUpAxis } from '../src/loader/up-axis.ts';
 import { COLUMN, FLOATS_PER_SPLAT } from '../scripts/scenes/scene.ts';
 import { mulberry32 } from '../scripts/scenes/prng.ts';
-import { fmt, spread, summarize, table, type Sample } from './lib/stats.ts';
+import { fmt, spread, summarize, table, timeRuns, type Sample } from './lib/stats.ts';
 
 export interface CompactBenchOptions {
   readonly root: string;
@@ -103,17 +103,6 @@ async function timeAsync(fn: () => Promise<unknown>, runs: number): Promise<Samp
   return summarize(t);
 }
 
-function timeSync(fn: () => unknown, runs: number): Sample {
-  fn();
-  const t: number[] = [];
-  for (let i = 0; i < runs; i++) {
-    const t0 = performance.now();
-    fn();
-    t.push(performance.now() - t0);
-  }
-  return summarize(t);
-}
-
 export async function runCompactBench(options: CompactBenchOptions) {
   const path = join(options.root, 'public/scenes/product.ply');
   if (!existsSync(path)) throw new Error(`compact bench: ${path} is missing; run \`npm run scenes\` first`);
@@ -129,15 +118,15 @@ export async function runCompactBench(options: CompactBenchOptions) {
     const full: SplatCloud = parsePly(scene.ply).cloud;
     const cloud: SplatCloud = scene.maxShDegree === 0 ? { ...full, shDegree: 0, shRest: null } : full;
     const up = guessUpAxis(cloud).axis;
-    const plyParseMs = timeSync(() => parsePly(scene.ply), options.runs);
+    const plyParseMs = timeRuns(() => { parsePly(scene.ply); }, options.runs);
     const files = COMPACT_QUALITIES.map((quality) => ({
       quality, encoding: encodeCompactGltf(cloud, { quality, upAxis: up }),
     }));
     const decoded: { quality: CompactQuality; cloud: SplatCloud; upAxis: 'y' | '-y' | 'z' }[] = [];
     for (const { quality, encoding } of files) {
-      const encodeMs = timeSync(() => encodeCompactGltf(cloud, { quality, upAxis: up }), Math.min(options.runs, 3));
+      const encodeMs = timeRuns(() => { encodeCompactGltf(cloud, { quality, upAxis: up }); }, Math.min(options.runs, 3));
       const decodeMs = await timeAsync(() => parseBytes(encoding.bytes), options.runs);
-      const meshoptMs = timeSync(() => meshoptOnly(MeshoptDecoder, encoding.bytes), options.runs);
+      const meshoptMs = timeRuns(() => meshoptOnly(MeshoptDecoder, encoding.bytes), options.runs);
       const readBack = await parseBytes(encoding.bytes);
       const materialRead = readBack.cloud.kind === cloud.kind;
       if (materialRead) decoded.push({ quality, cloud: readBack.cloud, upAxis: readBack.upAxis ?? 'y' });
