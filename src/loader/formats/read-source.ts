@@ -99,8 +99,8 @@ export async function readSplatSource<R>(
       if (!chunk) break;
       if (chunk.length === 0) continue;
       pending.push(chunk);
+      // No progress yet: the reader that takes these chunks reports them (bytes only ever grow between reports).
       prefix = concatBytes(prefix, chunk.subarray(0, Math.max(0, MAX_HEADER_BYTES - prefix.length)));
-      onProgress?.({ loadedBytes: loaded, totalBytes: source.totalBytes, splats: 0 });
     }
     const container = sniffContainer(prefix).container;
     if (container === 'ply') {
