@@ -6,15 +6,10 @@
 // in a fresh process per load. The resident high-water mark (VmHWM) is reset just before the baseline (Linux's
 // /proc/self/clear_refs), so start-up and the warm-up load cannot hide this load's peak under their own.
 import { readFileSync, writeFileSync } from 'node:fs';
+import { residentPeak } from './resident-peak.ts';
 import { BENCH_FORMATS, FORMAT_PEERS, loadOurs, type BenchFormat } from './format-peers.ts';
 import type { PeerLoad } from './peer-loaders.ts';
 
-/** Peak resident bytes of this process since exec (Linux /proc/self/status VmHWM). */
-function residentPeak(): number {
-  const kb = /VmHWM:\s+(\d+) kB/.exec(readFileSync('/proc/self/status', 'utf8'))?.[1];
-  if (!kb) throw new Error('format-load-memory: no VmHWM in /proc/self/status (Linux only)');
-  return Number(kb) * 1024;
-}
 
 export interface FormatLoadMemory {
   /** The process's peak resident memory minus its resident memory just before the load (bytes). */

@@ -5,13 +5,8 @@
 // the high-water mark of this process image: getrusage's maxRSS would carry the parent's over exec) is the load's
 // own and one loader's garbage cannot count against the other.
 import { readFileSync } from 'node:fs';
+import { residentPeak } from './resident-peak.ts';
 
-/** Peak resident bytes of this process since exec (Linux /proc/self/status VmHWM). */
-function residentPeak(): number {
-  const kb = /VmHWM:\s+(\d+) kB/.exec(readFileSync('/proc/self/status', 'utf8'))?.[1];
-  if (!kb) throw new Error('load-memory: no VmHWM in /proc/self/status (Linux only)');
-  return Number(kb) * 1024;
-}
 import { chunksOf, runLoadPipeline } from '../../src/loader/load-pipeline.ts';
 import { PEER_LOADERS } from './peer-loaders.ts';
 

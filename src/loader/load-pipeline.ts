@@ -5,6 +5,7 @@ import { readSplatSource, yieldToTasks, type ByteSource, type ReadSourceOptions,
 import type { ResourceResolver, SplatFormat } from './formats/splat-format.ts';
 import { streamingPackSink, type StreamingPackSink, type StreamPacked } from './streaming-pack.ts';
 import { PreviewSchedule } from './preview-schedule.ts';
+import { throwIfAborted } from './formats/decode-guards.ts';
 import { mortonReorderInPlace } from './morton-reorder.ts';
 import type { SplatCloud } from './splat-cloud.ts';
 import { guessUpAxis, type UpAxis } from './up-axis.ts';
@@ -75,7 +76,7 @@ export async function runLoadPipeline(
   const t0 = performance.now();
   const { scene, format, upAxis, upAxisSource, sourceBytes, t1 } = await parsePackAndGuess(source, options, onProgress, signal, onPreview);
   await yieldToTasks();
-  if (signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
+  throwIfAborted(signal);
   const t2 = performance.now();
   const packed = mortonReorderInPlace(scene);
   const t3 = performance.now();

@@ -1,4 +1,5 @@
 import { constants, deflateRawSync } from 'node:zlib';
+import { concatChunks } from '../../src/util/bytes.ts';
 import { gzipSync } from 'fflate';
 
 /**
@@ -124,18 +125,8 @@ export function encodeSpzBlocks(s: SpzSplats, options: SpzWriteOptions = {}): Ui
   return [positions, alphas, colors, scales, rotations, sh];
 }
 
-function concat(parts: readonly Uint8Array[]): Uint8Array {
-  const out = new Uint8Array(parts.reduce((a, p) => a + p.length, 0));
-  let at = 0;
-  for (const p of parts) {
-    out.set(p, at);
-    at += p.length;
-  }
-  return out;
-}
-
 function extensionBytes(records: readonly SpzExtensionRecord[]): Uint8Array {
-  return concat(records.flatMap((r) => {
+  return concatChunks(records.flatMap((r) => {
     const head = new Uint8Array(8);
     new DataView(head.buffer).setUint32(0, r.type, true);
     new DataView(head.buffer).setUint32(4, r.payload.length, true);
@@ -161,7 +152,7 @@ export function zstdRawFrame(data: Uint8Array, contentSize: number | false = dat
     const header = last | (size << 3); // block type 0: raw
     parts.push(Uint8Array.of(header & 0xff, (header >> 8) & 0xff, header >> 16), data.subarray(at, at + size));
   }
-  return concat(parts);
+  return concatChunks(parts);
 }
 
 /**
@@ -182,7 +173,7 @@ export function zstdRleBomb(blocks: number, contentSize: number | false = false,
     const header = (b === blocks - 1 ? 1 : 0) | (1 << 1) | ((128 * 1024) << 3);
     body.set([header & 0xff, (header >> 8) & 0xff, header >> 16, 0x2a], 4 * b);
   }
-  return concat([head, body]);
+  return concatChunks([head, body]);
 }
 
 /**
@@ -193,7 +184,7 @@ export function zstdRleBomb(blocks: number, contentSize: number | false = false,
 export function gzipBomb(prefix: Uint8Array, zeros: number, declaredSize?: number): Uint8Array {
   const mib = 1024 * 1024;
   const flush = { finishFlush: constants.Z_FULL_FLUSH, level: 9 };
-  const first = deflateRawSync(concat([prefix, new Uint8Array(Math.min(zeros, mib))]), flush);
+  const first = deflateRawSync(concatChunks([prefix, new Uint8Array(Math.min(zeros, mib))]), flush);
   const segment = deflateRawSync(new Uint8Array(mib), flush);
   const repeats = Math.max(0, Math.ceil(zeros / mib) - 1);
   const trailer = new Uint8Array(8);
@@ -201,7 +192,7 @@ export function gzipBomb(prefix: Uint8Array, zeros: number, declaredSize?: numbe
   const parts = [Uint8Array.of(0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3), first];
   for (let i = 0; i < repeats; i++) parts.push(segment);
   parts.push(Uint8Array.of(0x03, 0x00), trailer); // a final, empty fixed-Huffman block
-  return concat(parts);
+  return concatChunks(parts);
 }
 
 /** An SPZ file of `splats`, as the options say. */
@@ -223,7 +214,7 @@ export function writeSpz(splats: SpzSplats, options: SpzWriteOptions = {}): Uint
     return b;
   };
   if (version < 4) {
-    const stream = concat([fixed(16), ...blocks, extensions, options.trailing ?? new Uint8Array(0)]);
+    const stream = concatChunks([fixed(16), ...blocks, extensions, options.trailing ?? new Uint8Array(0)]);
     return options.gzip === false ? stream : gzipSync(stream);
   }
   const kept = blocks.map((b, i) => ({ b, i })).filter(({ b }) => b.length > 0);
@@ -239,7 +230,7 @@ export function writeSpz(splats: SpzSplats, options: SpzWriteOptions = {}): Uint
     tocView.setBigUint64(16 * j, BigInt(options.toc?.[i]?.compressed ?? frames[j].length), true);
     tocView.setBigUint64(16 * j + 8, BigInt(options.toc?.[i]?.uncompressed ?? b.length), true);
   });
-  return concat([header, extensions, toc, ...frames, options.trailing ?? new Uint8Array(0)]);
+  return concatChunks([header, extensions, toc, ...frames, options.trailing ?? new Uint8Array(0)]);
 }
 
 /** `count` splats from a seeded generator, covering each attribute's quantised range. */
