@@ -405,7 +405,8 @@ export class RelightViewerElement extends HTMLElement {
 
   /**
    * Puts a scene (a preview of the splats read so far, or the final one) on screen in place of the one before,
-   * keeping the environment; the camera is framed on it unless the visitor has moved it since the load began.
+   * keeping the environment; the camera is framed on it unless the visitor has moved it since this load first framed
+   * a scene.
    */
   private installScene(result: LoadResult, request: number, loader: SplatLoader): void {
     const gpu = this.gpu!;
