@@ -1,11 +1,12 @@
 // Scenes without material on the GPU (ColorRenderer: EWA for 3D Gaussians, the exact surfel intersection for 2DGS,
 // then the colour composite) against the float64 CPU references (cpu-reference/gaussian-raster.ts for 3DGS, the
 // surfel renderer for 2DGS): ≥ 40 dB PSNR for the composited image and the base and alpha views, on a random
-// anisotropic 3DGS scene with SH degree 1, on the real capture ../shared/scenes/guitar.ply, and on a 2DGS scene.
+// anisotropic 3DGS scene with SH degree 1, on the real guitar capture (public/captures/guitar.spz, in the repo), and on a 2DGS scene.
 // Also: the colour path holds one colour target and no environment maps, and refuses views that need material.
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
+import { chunksOf, parseSource } from '../../src/loader/load-pipeline.ts';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
 import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { expectCode } from '../helpers/expect-code.ts';
@@ -55,8 +56,10 @@ function randomGaussians(): SplatCloud {
   };
 }
 
-function guitar(): SplatCloud {
-  return parsePly(new Uint8Array(readFileSync(resolve(import.meta.dirname, '../../../shared/scenes/guitar.ply')))).cloud;
+/** The real capture as the repo ships it (SPZ; the PLY's axes, −Y up), through the loader's format detection. */
+async function guitar(): Promise<SplatCloud> {
+  const bytes = new Uint8Array(readFileSync(resolve(import.meta.dirname, '../../public/captures/guitar.spz')));
+  return (await parseSource({ totalBytes: bytes.length, chunks: chunksOf(bytes) }, {})).cloud;
 }
 
 /** A generated surfel scene with its material dropped: a 2DGS scene. */
@@ -137,8 +140,8 @@ describe('colour path (scenes without material) on the GPU against float64 CPU r
     compare('random 3DGS', gpu, cpu.color, cpu.alpha);
   }, 300_000);
 
-  it('3DGS, the real capture guitar.ply (90,854 splats): ≥ 40 dB', async () => {
-    const cloud = guitar();
+  it('3DGS, the real guitar capture (90,854 splats): ≥ 40 dB', async () => {
+    const cloud = await guitar();
     const gpu = await renderGpu(cloud, cameras.guitar, VIEWS);
     const cpu = renderGaussiansCpu(cloud, cameras.guitar);
     compare('guitar.ply', gpu, cpu.color, cpu.alpha);
