@@ -7,7 +7,8 @@ import { decode } from 'fast-png';
 import { generateScenes } from '../../scripts/generate-scenes.ts';
 
 const repo = resolve(import.meta.dirname, '../..');
-const guitar = resolve(repo, '../shared/scenes/guitar.ply');
+// The real capture as the repo ships it (SPZ, the PLY's axes: −Y up), so a clone without ../shared runs these.
+const guitar = resolve(repo, 'public/captures/guitar.spz');
 const studio = join(repo, 'public/hdri/studio.hdr');
 const camera = 'eye=0,0.2,4;target=0,0,0;up=0,1,0;fovy=35';
 let dir: string;
@@ -109,7 +110,7 @@ describe('relight render', () => {
     expect(stderr).toMatch(message);
   });
 
-  it('renders a scene without material (guitar.ply, 3DGS) in its captured colour, with no environment', async () => {
+  it('renders a scene without material (the guitar capture, 3DGS) in its captured colour, with no environment', async () => {
     const out = join(dir, 'guitar.png');
     const view = 'eye=1.5,-2.4,5.5;target=0.08,-2.0,0.2;up=0,-1,0;fovy=45';
     const { code, stderr } = await relight('render', guitar, '--camera', view, '--size', '40x40', '--background', 'white', '--out', out);
