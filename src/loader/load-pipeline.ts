@@ -104,13 +104,13 @@ async function parsePackAndGuess(
   const capture: SplatSinkFactory<StreamPacked> = (map, capacity) => (sink = makeSink(map, capacity));
   const schedule = new PreviewSchedule(performance.now());
   // Between two chunks the sink holds whole rows only, so a snapshot never sees a half-written record.
-  const onPlyChunk = !onPreview ? undefined : (p: PipelineProgress) => {
+  const onRowsChunk = !onPreview ? undefined : (p: PipelineProgress) => {
     if (sink && schedule.take(performance.now(), sink.size, p.loadedBytes, p.totalBytes)) {
       const packed = sink.snapshot();
       if (packed) onPreview({ packed, upAxis: guessUpAxis(sink.upAxisInputSoFar()).axis, upAxisSource: 'guess', loadedBytes: p.loadedBytes });
     }
   };
-  const read = await readSplatSource(source, capture, { ...readOptions(options, onProgress, signal), ...(onPlyChunk ? { onPlyChunk } : {}) });
+  const read = await readSplatSource(source, capture, { ...readOptions(options, onProgress, signal), ...(onRowsChunk ? { onRowsChunk } : {}) });
   const t1 = performance.now();
   const streamed = read.cloud;
   const upAxis = read.upAxis ?? guessUpAxis(streamed.upAxisInput, { lean: read.upAxisLean }).axis;

@@ -50,6 +50,10 @@ export interface SplatCloud {
 }
 
 const sigmoid = (x: number): number => 1 / (1 + Math.exp(-x));
+/** An activated [0, 1] value as sigmoid(logit(x)) gives it: clamped (logit is ±∞ outside). */
+const unit = (x: number): number => (x <= 0 ? 0 : x >= 1 ? 1 : x);
+/** logScale's floor on a linear scale (the smallest float32 subnormal). */
+const MIN_SCALE = 1.401298464324817e-45;
 
 /**
  * Where the parser puts each vertex it decodes: `add` receives the raw values of `propertyOrder`, `build` returns
@@ -61,6 +65,13 @@ export interface SplatSink<R> {
   readonly size: number;
   readonly dropped: DroppedCounts;
   add(v: Float64Array): void;
+  /**
+   * `add` for a reader that holds decoded, already activated values (glTF's accessors), which saves the
+   * log/exp and logit/sigmoid round trips and the per-value permute. `v` is the same row, but opacity and material
+   * are in [0, 1] (values outside are clamped, as `logit`'s infinities would be) and scales are linear; the f_rest
+   * values, in stored order (coefficient-major RGB triplets, k·3 + c), are read from `rest` at `at`.
+   */
+  addActivated?(v: Float64Array, rest: Float32Array, at: number): void;
   build(): R;
 }
 
@@ -127,9 +138,44 @@ export class SplatCloudBuilder implements SplatSink<SplatCloud> {
 
   /** `v` holds the raw values of `propertyOrder`, in that order. */
   add(v: Float64Array): void {
-    const n = this.propertyOrder.length;
+    const i = this.accept(v, this.propertyOrder.length, false);
+    const rest = this.shRest;
+    if (i < 0 || !rest) return;
+    const base = i * this.restN;
+    const perm = this.restOrder;
+    const next = this.propertyOrder.length - this.restN;
+    for (let j = 0; j < perm.length; j++) rest[base + perm[j]] = v[next + j];
+  }
+
+  addActivated(v: Float64Array, rest: Float32Array, at: number): void {
+    const n = this.restN;
+    const out = this.shRest;
+    if (out) {
+      // Copied first into the slot the splat would take, then kept only if every value is finite (SH coefficients
+      // have no saturated limit); a dropped splat's slot is overwritten by the next.
+      if (this.count === this.capacity) this.grow();
+      const base = this.count * n;
+      let z = 0;
+      for (let j = 0; j < n; j++) {
+        const x = rest[at + j];
+        out![base + j] = x;
+        z += x - x; // NaN once any value is NaN or infinite
+      }
+      if (z !== 0) {
+        this.dropped.nan++;
+        return;
+      }
+    }
+    this.accept(v, this.propertyOrder.length - n, true);
+  }
+
+  /**
+   * Checks the first `checked` values (every property but, for addActivated, the f_rest ones), activates them
+   * unless `activated`, and stores all but the f_rest block; returns the splat's index, or −1 where it is dropped.
+   */
+  private accept(v: Float64Array, checked: number, activated: boolean): number {
     let saturated = false;
-    for (let i = 0; i < n; i++) {
+    for (let i = 0; i < checked; i++) {
       const x = v[i];
       if (x - x === 0) continue; // finite (NaN − NaN and Inf − Inf are NaN)
       // ±Inf in a sigmoid-activated property is its exact limit (0 or 1): real files have it
@@ -139,7 +185,7 @@ export class SplatCloudBuilder implements SplatSink<SplatCloud> {
         continue;
       }
       this.dropped.nan++;
-      return;
+      return -1;
     }
     const s = this.scaleN;
     const r = 7 + s;
@@ -147,15 +193,24 @@ export class SplatCloudBuilder implements SplatSink<SplatCloud> {
     const qn2 = qw * qw + qx * qx + qy * qy + qz * qz;
     if (!(qn2 > 1e-30)) {
       this.dropped.zeroQuaternion++;
-      return;
+      return -1;
     }
-    if (saturated) this.saturatedLogits++;
-    // Activated values must stay finite in float32 (e.g. exp of a huge log-scale overflows).
-    const scale0 = Math.exp(v[7]), scale1 = Math.exp(v[8]), scale2 = s === 3 ? Math.exp(v[9]) : 1;
+    // Activated values must stay finite in float32 (e.g. exp of a huge log-scale overflows). A linear scale gets
+    // logScale's floor, so 0 and negatives become the smallest subnormal as they do through the log.
+    const scale0 = activated ? Math.max(v[7], MIN_SCALE) : Math.exp(v[7]);
+    const scale1 = activated ? Math.max(v[8], MIN_SCALE) : Math.exp(v[8]);
+    const scale2 = s === 3 ? (activated ? Math.max(v[9], MIN_SCALE) : Math.exp(v[9])) : 1;
     if (!(scale0 < 3.4e38 && scale1 < 3.4e38 && scale2 < 3.4e38)) {
       this.dropped.nan++;
-      return;
+      return -1;
     }
+    if (activated) {
+      const m = r + 4;
+      if (!(v[6] > 0 && v[6] < 1)) saturated = true;
+      if (this.reflectance && !(v[m] > 0 && v[m] < 1 && v[m + 1] > 0 && v[m + 1] < 1 && v[m + 2] > 0 &&
+        v[m + 2] < 1 && v[m + 3] > 0 && v[m + 3] < 1 && v[m + 4] > 0 && v[m + 4] < 1)) saturated = true;
+    }
+    if (saturated) this.saturatedLogits++;
     if (this.count === this.capacity) this.grow();
     const i = this.count++;
     this.positions[i * 3] = v[0];
@@ -164,7 +219,7 @@ export class SplatCloudBuilder implements SplatSink<SplatCloud> {
     this.colors[i * 3] = 0.5 + SH_C0 * v[3];
     this.colors[i * 3 + 1] = 0.5 + SH_C0 * v[4];
     this.colors[i * 3 + 2] = 0.5 + SH_C0 * v[5];
-    this.opacities[i] = sigmoid(v[6]);
+    this.opacities[i] = activated ? unit(v[6]) : sigmoid(v[6]);
     this.scales[i * s] = scale0;
     this.scales[i * s + 1] = scale1;
     if (s === 3) this.scales[i * 3 + 2] = scale2;
@@ -173,21 +228,16 @@ export class SplatCloudBuilder implements SplatSink<SplatCloud> {
     this.rotations[i * 4 + 1] = qx * inv;
     this.rotations[i * 4 + 2] = qy * inv;
     this.rotations[i * 4 + 3] = qz * inv;
-    let next = r + 4;
     if (this.reflectance && this.roughness && this.albedo) {
-      this.reflectance[i] = sigmoid(v[next]);
-      this.roughness[i] = sigmoid(v[next + 1]);
-      this.albedo[i * 3] = sigmoid(v[next + 2]);
-      this.albedo[i * 3 + 1] = sigmoid(v[next + 3]);
-      this.albedo[i * 3 + 2] = sigmoid(v[next + 4]);
-      next += 5;
+      const m = r + 4;
+      const f = activated ? unit : sigmoid;
+      this.reflectance[i] = f(v[m]);
+      this.roughness[i] = f(v[m + 1]);
+      this.albedo[i * 3] = f(v[m + 2]);
+      this.albedo[i * 3 + 1] = f(v[m + 3]);
+      this.albedo[i * 3 + 2] = f(v[m + 4]);
     }
-    const rest = this.shRest;
-    if (rest) {
-      const base = i * this.restN;
-      const perm = this.restOrder;
-      for (let j = 0; j < perm.length; j++) rest[base + perm[j]] = v[next + j];
-    }
+    return i;
   }
 
   /** Empties the builder for the next rows, keeping its storage and its running drop and saturation counts. */

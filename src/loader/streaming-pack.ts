@@ -71,6 +71,11 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     if (this.block.size === STREAMING_PACK_ROWS) this.packBlock();
   }
 
+  addActivated(v: Float64Array, rest: Float32Array, at: number): void {
+    this.block.addActivated(v, rest, at);
+    if (this.block.size === STREAMING_PACK_ROWS) this.packBlock();
+  }
+
   build(): StreamPacked {
     const last = this.packBlock();
     const n = this.packedRows;

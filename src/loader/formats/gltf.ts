@@ -712,13 +712,78 @@ function logScales(values: AccessorValues, count: number, components: number): F
   return out;
 }
 
+/** Splats whose SH rest emitActivatedRows interleaves at once (48 KB of scratch at degree 3). */
+const STORED_REST_BLOCK = 256;
+
+/** Splats [from, to) of the tightly packed per-coefficient arrays as stored triplets (k·3 + c per splat) in `dst`. */
+function interleaveRest(coefficients: readonly Float32Array[], k: number, from: number, to: number, dst: Float32Array): void {
+  const width = 3 * k;
+  for (let j = 0; j < k; j++) {
+    const d = coefficients[j];
+    for (let i = from, o = j * 3; i < to; i++, o += width) {
+      const p = i * 3;
+      dst[o] = d[p]; dst[o + 1] = d[p + 1]; dst[o + 2] = d[p + 2];
+    }
+  }
+}
+
+/**
+ * emitAccessorRows for an untransformed primitive whose SH coefficients are tightly packed, into a sink that takes
+ * activated values: opacity, material and scales go in as decoded (no logit or log for the sink to undo), the SH
+ * as stored triplets interleaved a block at a time.
+ */
+function emitActivatedRows(
+  src: AccessorSource, restData: readonly Float32Array[], out: CanonicalRowLayout,
+  add: NonNullable<SplatSink<unknown>['addActivated']>, row: Float64Array, emitted: number,
+  signal: AbortSignal | undefined,
+): number {
+  const n = src.count;
+  const { data: P, stride: pStep } = src.position.values();
+  const { data: D, stride: dStep } = src.sh[0].values();
+  const { data: R, stride: rStep } = src.rotation.values();
+  const { data: O, stride: oStep } = src.opacity.values();
+  const { data: S, stride: sStep } = src.scale.values();
+  const mat = out.map.material && src.material ? out.map.material : null;
+  const m = mat ? src.material : null;
+  const { data: F, stride: fStep } = m ? m.reflectance.values() : { data: new Float32Array(0), stride: 0 };
+  const { data: G, stride: gStep } = m ? m.roughness.values() : { data: new Float32Array(0), stride: 0 };
+  const { data: A, stride: aStep } = m ? m.albedo.values() : { data: new Float32Array(0), stride: 0 };
+  const k = out.shRestPerChannel;
+  const rest = new Float32Array(Math.max(1, STORED_REST_BLOCK * 3 * k));
+  const pos = out.position, dc = out.dc, opacity = out.opacity, scale = out.scale, rot = out.rotation;
+  const scales = rot - scale;
+  for (let i = 0; i < n; i++) {
+    if ((++emitted & 0xffff) === 0) throwIfAborted(signal);
+    let p = i * pStep;
+    row[pos] = P[p]; row[pos + 1] = P[p + 1]; row[pos + 2] = P[p + 2];
+    p = i * dStep;
+    row[dc] = D[p]; row[dc + 1] = D[p + 1]; row[dc + 2] = D[p + 2];
+    row[opacity] = O[i * oStep];
+    p = i * sStep;
+    row[scale] = S[p]; row[scale + 1] = S[p + 1];
+    if (scales === 3) row[scale + 2] = S[p + 2];
+    p = i * rStep; // x, y, z, w → w, x, y, z
+    row[rot] = R[p + 3]; row[rot + 1] = R[p]; row[rot + 2] = R[p + 1]; row[rot + 3] = R[p + 2];
+    if (mat) {
+      row[mat.reflectance] = F[i * fStep];
+      row[mat.roughness] = G[i * gStep];
+      p = i * aStep;
+      row[mat.albedo[0]] = A[p]; row[mat.albedo[1]] = A[p + 1]; row[mat.albedo[2]] = A[p + 2];
+    }
+    const inBlock = i % STORED_REST_BLOCK;
+    if (k > 0 && inBlock === 0) interleaveRest(restData, k, i, Math.min(n, i + STORED_REST_BLOCK), rest);
+    add(row, rest, inBlock * 3 * k);
+  }
+  return emitted;
+}
+
 /**
  * Writes every splat of an accessor primitive as a canonical row (layout `out`, whose degree ≤ the source's),
  * transformed by `t`, into `sink`. Each attribute is decoded once into a typed array here, and dropped when the
  * primitive is done; the loop then only reads arrays. Returns the running row count (abort checks).
  */
 function emitAccessorRows(
-  src: AccessorSource, out: CanonicalRowLayout, t: SplatTransform, sink: { add(row: Float64Array): void },
+  src: AccessorSource, out: CanonicalRowLayout, t: SplatTransform, sink: Pick<SplatSink<unknown>, 'add'>,
   row: Float64Array, scratch: Float64Array, emitted: number, signal: AbortSignal | undefined,
 ): number {
   const n = src.count;
@@ -879,7 +944,11 @@ export const readGltf: SplatFormatReader = async (bytes, makeSink, options) => {
   let emitted = 0;
   for (const { source, transform } of jobs) {
     if (source.kind === 'accessors') {
-      emitted = emitAccessorRows(source, layout, transform, sink, row, tmp, emitted, options.signal);
+      const rest = source.sh.slice(1, layout.shRestPerChannel + 1).map((a) => a.values());
+      emitted = transform.identity && rest.every((v) => v.stride === 3) && sink.addActivated
+        ? emitActivatedRows(source, rest.map((v) => v.data), layout, sink.addActivated.bind(sink), row, emitted,
+          options.signal)
+        : emitAccessorRows(source, layout, transform, sink, row, tmp, emitted, options.signal);
       continue;
     }
     for (let i = 0; i < source.count; i++) {

@@ -6,6 +6,10 @@ import { concatBytes, concatChunks } from '../../util/bytes.ts';
 import { throwIfAborted } from './decode-guards.ts';
 import { jsonFormat, sniffContainer, SNIFF_BYTES, unknownFormatError } from './detect.ts';
 import type { FormatDecodeOptions, ResourceResolver, SplatFormat, SplatFormatReader } from './splat-format.ts';
+// .splat has no magic number: its reader is the detection itself, and small, so it loads with this module.
+import {
+  looksLikeAntimatterSplat, plausibleSplatRows, readAntimatterSplat, SPLAT_ROW_BYTES, SPLAT_SNIFF_BYTES, SplatRowStream,
+} from './antimatter-splat.ts';
 
 /** Where the bytes come from: chunks as they arrive, and the total size when known. */
 export interface ByteSource {
@@ -27,10 +31,10 @@ export interface ReadSourceOptions {
   readonly signal?: AbortSignal;
   readonly onProgress?: (p: SourceProgress) => void;
   /**
-   * Called after each chunk a streaming PLY's parser has taken, with whole rows only in the sink: the moment a
-   * preview of the rows so far may be taken. Never called for the formats read whole.
+   * Called after each chunk a streaming reader (PLY, .splat) has taken, with whole rows only in the sink: the
+   * moment a preview of the rows so far may be taken. Never called for the formats read whole.
    */
-  readonly onPlyChunk?: (p: SourceProgress) => void;
+  readonly onRowsChunk?: (p: SourceProgress) => void;
 }
 
 export interface SourceDecodeResult<R> {
@@ -57,7 +61,7 @@ export const yieldToTasks = (): Promise<void> => new Promise((resolve) => setTim
 const READERS: Readonly<Record<Exclude<SplatFormat, 'ply'>, () => Promise<SplatFormatReader>>> = {
   'compressed-ply': async () => (await import('./compressed-ply.ts')).readCompressedPly,
   spz: async () => (await import('./spz.ts')).readSpz,
-  splat: async () => (await import('./antimatter-splat.ts')).readAntimatterSplat,
+  splat: async () => readAntimatterSplat,
   sog: async () => (await import('./sog.ts')).readSog,
   gltf: async () => (await import('./gltf.ts')).readGltf,
 };
@@ -65,7 +69,7 @@ const READERS: Readonly<Record<Exclude<SplatFormat, 'ply'>, () => Promise<SplatF
 /**
  * Any supported splat file → the sink's scene. The container is recognised from its first bytes; PLY streams row by
  * row into the sink as chunks arrive, the other formats (attribute-major or compressed, so no row is complete before
- * the end) are read whole and then decoded into the same sink. One packer, one render path, whatever the format.
+ * the end) are read whole and then decoded into the same sink; `.splat`, row-major too, streams like PLY. One packer, one render path, whatever the format.
  */
 export async function readSplatSource<R>(
   source: ByteSource,
@@ -92,8 +96,10 @@ export async function readSplatSource<R>(
   try {
     // Enough bytes to recognise the container (a PLY's whole header, to tell compressed PLY from plain).
     for (;;) {
-      const isPly = sniffContainer(prefix).container === 'ply';
-      const enough = isPly ? findHeaderEnd(prefix) >= 0 || prefix.length >= MAX_HEADER_BYTES : prefix.length >= SNIFF_BYTES;
+      const sniffed = sniffContainer(prefix).container;
+      // A PLY's whole header; for bytes without a magic number, the rows the .splat check reads.
+      const enough = sniffed === 'ply' ? findHeaderEnd(prefix) >= 0 || prefix.length >= MAX_HEADER_BYTES
+        : prefix.length >= (sniffed === 'other' && prefix.length > 0 ? SPLAT_SNIFF_BYTES : SNIFF_BYTES);
       if (enough) break;
       const chunk = await pull();
       if (!chunk) break;
@@ -110,6 +116,14 @@ export async function readSplatSource<R>(
         ? await import('./compressed-ply.ts')
         : { isCompressedPlyHeader: () => false };
       if (!header || !isCompressedPlyHeader(header)) return await streamPly(source, makeSink, options, pending, pull, () => loaded);
+    }
+    if (container === 'other') {
+      // Row-major with no header: a file whose first rows look like .splat streams like a PLY. A file that ended
+      // within the prefix keeps the whole-file check (a length that is not whole rows is then not .splat at all).
+      const size = source.totalBytes ?? (ended ? loaded : null);
+      if (plausibleSplatRows(prefix) && (size === null || (size > 0 && size % SPLAT_ROW_BYTES === 0))) {
+        return await streamSplat(source, makeSink, options, pending, pull, () => loaded);
+      }
     }
     // Whole-file formats: gather the bytes, then decode.
     const bytes = await gather(source.totalBytes, pending, pull, () => loaded, onProgress);
@@ -167,7 +181,6 @@ async function wholeFileFormat(container: ReturnType<typeof sniffContainer>['con
       throw unknownFormatError(bytes, 'JSON that is neither a glTF asset nor a SOG meta.json');
     }
     case 'other': {
-      const { looksLikeAntimatterSplat } = await import('./antimatter-splat.ts');
       if (looksLikeAntimatterSplat(bytes)) return 'splat';
       throw unknownFormatError(bytes);
     }
@@ -210,6 +223,40 @@ async function gather(
   return collecting ? concatChunks(chunks) : out!.subarray(0, size);
 }
 
+/** A `.splat`: whole rows into the sink as each chunk arrives. */
+async function streamSplat<R>(
+  source: ByteSource,
+  makeSink: SplatSinkFactory<R>,
+  options: ReadSourceOptions,
+  pending: Uint8Array[],
+  pull: () => Promise<Uint8Array | null>,
+  loaded: () => number,
+): Promise<SourceDecodeResult<R>> {
+  const stream = new SplatRowStream<R>(makeSink, {
+    totalBytes: source.totalBytes,
+    ...(options.maxSplats !== undefined ? { maxSplats: options.maxSplats } : {}),
+    ...(options.signal ? { signal: options.signal } : {}),
+  });
+  const report = (last: boolean) => {
+    const p = { loadedBytes: loaded(), totalBytes: source.totalBytes, splats: stream.splatCount };
+    options.onProgress?.(p);
+    if (!last) options.onRowsChunk?.(p);
+  };
+  for (const chunk of pending) stream.push(chunk);
+  report(false);
+  for (;;) {
+    const chunk = await pull();
+    if (!chunk) break;
+    stream.push(chunk);
+    report(false);
+  }
+  const { cloud, declaredCount } = stream.finish();
+  report(true);
+  return {
+    format: 'splat', cloud, declaredCount, upAxis: null, upAxisLean: null, header: null, sourceBytes: loaded(),
+  };
+}
+
 /** A plain PLY: the incremental parser, fed the chunks already read and then the rest as they arrive. */
 async function streamPly<R>(
   source: ByteSource,
@@ -226,7 +273,7 @@ async function streamPly<R>(
   const report = () => {
     const p = { loadedBytes: loaded(), totalBytes: source.totalBytes, splats: parser.splatCount };
     options.onProgress?.(p);
-    if (!parser.done) options.onPlyChunk?.(p);
+    if (!parser.done) options.onRowsChunk?.(p);
   };
   for (const chunk of pending) {
     parser.push(chunk);

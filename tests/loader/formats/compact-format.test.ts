@@ -485,6 +485,28 @@ describe('compact glTF in a KHR_gaussian_splatting reader that does not know the
   });
 });
 
+describe('compact glTF through the loader\'s activated path', () => {
+  // The reader hands decoded [0, 1] material and linear scales to the sink (addActivated); hiding that method
+  // sends the same file through logits and log scales. Both must store the same scene.
+  it.each(['high', 'low'] as const)('stores the row path\'s Ref-Gaussian SH3 scene at %s', async (quality) => {
+    const bytes = encodeCompactGltf(sh3Ref, { quality }).bytes;
+    const fast = (await readGltf(bytes, (map, n) => new SplatCloudBuilder(map, n), {})).cloud;
+    const rows = (await readGltf(bytes, (map, n) => {
+      const b = new SplatCloudBuilder(map, n);
+      return { propertyOrder: b.propertyOrder, dropped: b.dropped, get size() { return b.size; },
+        add: (v: Float64Array) => b.add(v), build: () => b.build() };
+    }, {})).cloud;
+    expect(fast.kind).toBe('ref-gaussian');
+    expect(fast.material).toEqual(rows.material);
+    expect(fast.opacities).toEqual(rows.opacities);
+    expect(fast.shRest).toEqual(rows.shRest);
+    expect(fast.saturatedLogits).toBe(rows.saturatedLogits);
+    for (let j = 0; j < fast.scales.length; j++) {
+      expect(Math.abs(fast.scales[j] - rows.scales[j])).toBeLessThanOrEqual(rows.scales[j] * 2 ** -23);
+    }
+  });
+});
+
 describe('compact glTF, damaged', () => {
   it('fails with a typed error when truncated at the JSON chunk, inside the BIN chunk or its last byte', async () => {
     const bytes = writeCompactGltf(withoutSh(spheres), { quality: 'low' });

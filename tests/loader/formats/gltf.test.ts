@@ -4,7 +4,7 @@ import { readGltf } from '../../../src/loader/formats/gltf.ts';
 import { readSpz } from '../../../src/loader/formats/spz.ts';
 import type { FormatDecodeOptions } from '../../../src/loader/formats/splat-format.ts';
 import { parsePly } from '../../../src/loader/ply-parser.ts';
-import { SH_C0, SplatCloudBuilder, type SplatCloud } from '../../../src/loader/splat-cloud.ts';
+import { SH_C0, SplatCloudBuilder, type SplatCloud, type SplatSink } from '../../../src/loader/splat-cloud.ts';
 import type { SplatFieldMap } from '../../../src/loader/splat-kind.ts';
 import { expectCodeAsync } from '../../helpers/expect-code.ts';
 import { GL, GltfBuilder, meshoptEncoderReady, randomSplats, type GltfSplats } from '../../helpers/gltf-writer.ts';
@@ -326,6 +326,56 @@ describe('glTF reader: writer-built assets', () => {
     b.addSplatPrimitive(s, { position: meshopt, rotation: meshopt, scale: meshopt, opacity: meshopt, sh: meshopt });
     expect(b.json.extensionsRequired).toContain('EXT_meshopt_compression');
     expectWithin(compare((await decode(b.glb())).cloud, expected(s)), TOLERANCE.float);
+  });
+});
+
+describe('glTF reader: the activated fast path', () => {
+  /** The same builder with addActivated hidden, so the reader takes the row path (logits, log scales). */
+  const rowsOnly = (map: SplatFieldMap, n: number | null): SplatSink<SplatCloud> => {
+    const b = new SplatCloudBuilder(map, n);
+    return {
+      propertyOrder: b.propertyOrder, dropped: b.dropped,
+      get size() { return b.size; },
+      add: (v) => b.add(v),
+      build: () => b.build(),
+    };
+  };
+
+  // The sink's addActivated (untransformed primitives, tightly packed SH) must keep, drop and count splats as
+  // the row path does, and store the same float32 values: a faulty splat every few rows exercises each rule.
+  it.each([0, 3])('gives the row path\'s scene at SH degree %i, faults included', async (degree) => {
+    const s = randomSplats(400, degree, 40 + degree);
+    const coefs = (degree + 1) ** 2;
+    for (let i = 0; i < s.count; i++) {
+      if (i % 17 === 1) s.opacities[i] = 0; // saturated: kept, counted
+      if (i % 19 === 2) s.opacities[i] = 1;
+      if (i % 23 === 3) s.scales[i * 3 + 1] = 0; // a degenerate axis: logScale's floor
+      if (i % 29 === 4) s.rotations.fill(0, i * 4, i * 4 + 4); // dropped: zero quaternion
+      if (i % 31 === 5) s.positions[i * 3 + 2] = Number.NaN; // dropped: NaN
+      if (degree > 0 && i % 37 === 6) s.sh[i * coefs * 3 + 3 + ((i * 7) % (coefs * 3 - 3))] = Number.POSITIVE_INFINITY;
+      if (i % 41 === 7) s.scales[i * 3] = 1e39; // past float32: Infinity in the accessor, dropped
+    }
+    const b = new GltfBuilder();
+    const meshopt = { meshopt: true };
+    b.addSplatPrimitive(s, { rotation: meshopt, scale: meshopt, sh: degree > 0 ? meshopt : {},
+      opacity: { componentType: GL.UNSIGNED_SHORT, normalized: true } });
+    const bytes = b.glb();
+    const fast = (await decode(bytes)).cloud;
+    const rows = (await readGltf(bytes, rowsOnly, {})).cloud;
+    expect(fast.dropped).toEqual(rows.dropped);
+    expect(fast.dropped.nan).toBeGreaterThan(0);
+    expect(fast.dropped.zeroQuaternion).toBeGreaterThan(0);
+    expect(fast.saturatedLogits).toBe(rows.saturatedLogits);
+    expect(fast.saturatedLogits).toBeGreaterThan(0);
+    expect(fast.count).toBe(rows.count);
+    for (const key of ['positions', 'rotations', 'colors', 'opacities'] as const) {
+      expect(fast[key], key).toEqual(rows[key]);
+    }
+    // exp(log(s)) in float64 rounds back to the float32 s: a relative 2^-24 at most.
+    for (let j = 0; j < fast.scales.length; j++) {
+      expect(Math.abs(fast.scales[j] - rows.scales[j])).toBeLessThanOrEqual(rows.scales[j] * 2 ** -23);
+    }
+    expect(fast.shRest).toEqual(rows.shRest);
   });
 });
 

@@ -7,6 +7,7 @@ import { parsePly } from '../../../src/loader/ply-parser.ts';
 import { SplatCloudBuilder, type SplatCloud } from '../../../src/loader/splat-cloud.ts';
 import { describeBytes, sniffContainer } from '../../../src/loader/formats/detect.ts';
 import { readSplatSource, type ByteSource } from '../../../src/loader/formats/read-source.ts';
+import { readAntimatterSplat } from '../../../src/loader/formats/antimatter-splat.ts';
 import type { SplatFormat } from '../../../src/loader/formats/splat-format.ts';
 import { expectCodeAsync } from '../../helpers/expect-code.ts';
 
@@ -59,6 +60,50 @@ describe('readSplatSource', () => {
       expect(got.cloud.positions).toEqual(want.positions);
       expect(got.cloud.shRest).toEqual(want.shRest);
     }
+  });
+
+  it('streams a .splat row by row, whatever the chunking and with or without a size, as the whole-file reader reads it', async () => {
+    const bytes = fixture('guitar-3k.splat');
+    const want = (await readAntimatterSplat(bytes, sink, {})).cloud;
+    for (const [chunk, known] of [[7, true], [33, false], [4096, false], [1 << 20, true]] as const) {
+      const chunked: number[] = [];
+      const got = await readSplatSource<SplatCloud>(source(bytes, chunk, known), sink, {
+        onRowsChunk: (p) => chunked.push(p.splats),
+      });
+      expect(got.format).toBe('splat');
+      expect(got.declaredCount).toBe(bytes.length / 32);
+      expect(got.sourceBytes).toBe(bytes.length);
+      expect(got.cloud.positions).toEqual(want.positions);
+      expect(got.cloud.rotations).toEqual(want.rotations);
+      expect(got.cloud.colors).toEqual(want.colors);
+      // Rows reach the sink while the file is still arriving (one report per chunk, whole rows only).
+      if (chunk < bytes.length) {
+        expect(chunked.length).toBeGreaterThan(1);
+        expect(chunked[0]).toBeLessThan(bytes.length / 32);
+        expect(chunked.every((n, i) => i === 0 || n >= chunked[i - 1])).toBe(true);
+      }
+    }
+  });
+
+  it('refuses a streamed .splat that ends mid-row, short of its size, past its size or past maxSplats', async () => {
+    const bytes = fixture('guitar-3k.splat');
+    const cut = bytes.subarray(0, bytes.length - 5);
+    const partial = await expectCodeAsync(() => readSplatSource(source(cut, 1000, false), sink), 'format-truncated');
+    expect(partial.message).toContain(`${cut.length} bytes`);
+    const short: ByteSource = { totalBytes: bytes.length, chunks: chunksOf(bytes.subarray(0, bytes.length - 64), 1000) };
+    await expectCodeAsync(() => readSplatSource(short, sink), 'format-truncated');
+    const long: ByteSource = { totalBytes: bytes.length - 64, chunks: chunksOf(bytes, 1000) };
+    await expectCodeAsync(() => readSplatSource(long, sink), 'format-malformed');
+    let made = 0;
+    const counting = (m: ConstructorParameters<typeof SplatCloudBuilder>[0], n: number | null) => {
+      made++;
+      return new SplatCloudBuilder(m, n);
+    };
+    // A known size is checked before the sink is made; an unknown one stops at the first chunk past the limit.
+    await expectCodeAsync(() => readSplatSource(source(bytes, 1000, true), counting, { maxSplats: 100 }), 'format-too-many-splats');
+    expect(made).toBe(0);
+    const e = await expectCodeAsync(() => readSplatSource(source(bytes, 1024, false), sink, { maxSplats: 100 }), 'format-too-many-splats');
+    expect(e.message).toContain('the limit is 100');
   });
 
   it('reports progress in bytes and splats, ending with the whole file', async () => {
