@@ -92,15 +92,23 @@ function meshoptOnly(decoder: typeof MeshoptDecoder, glb: Uint8Array): void {
   }
 }
 
-async function timeAsync(fn: () => Promise<unknown>, runs: number): Promise<Sample> {
-  await fn();
-  const t: number[] = [];
+/**
+ * The PLY parse and the .glb decode timed in alternation, run by run, so that load from other processes on the
+ * machine falls on both alike (their ratio is the figure the goal reads).
+ */
+async function timeAlternating(ply: () => unknown, glb: () => Promise<unknown>, runs: number): Promise<{ ply: Sample; glb: Sample }> {
+  ply();
+  await glb();
+  const a: number[] = [], b: number[] = [];
   for (let i = 0; i < runs; i++) {
-    const t0 = performance.now();
-    await fn();
-    t.push(performance.now() - t0);
+    let t0 = performance.now();
+    ply();
+    a.push(performance.now() - t0);
+    t0 = performance.now();
+    await glb();
+    b.push(performance.now() - t0);
   }
-  return summarize(t);
+  return { ply: summarize(a), glb: summarize(b) };
 }
 
 export async function runCompactBench(options: CompactBenchOptions) {
@@ -118,14 +126,14 @@ export async function runCompactBench(options: CompactBenchOptions) {
     const full: SplatCloud = parsePly(scene.ply).cloud;
     const cloud: SplatCloud = scene.maxShDegree === 0 ? { ...full, shDegree: 0, shRest: null } : full;
     const up = guessUpAxis(cloud).axis;
-    const plyParseMs = timeRuns(() => { parsePly(scene.ply); }, options.runs);
     const files = COMPACT_QUALITIES.map((quality) => ({
       quality, encoding: encodeCompactGltf(cloud, { quality, upAxis: up }),
     }));
     const decoded: { quality: CompactQuality; cloud: SplatCloud; upAxis: 'y' | '-y' | 'z' }[] = [];
     for (const { quality, encoding } of files) {
       const encodeMs = timeRuns(() => { encodeCompactGltf(cloud, { quality, upAxis: up }); }, Math.min(options.runs, 3));
-      const decodeMs = await timeAsync(() => parseBytes(encoding.bytes), options.runs);
+      const timed = await timeAlternating(() => parsePly(scene.ply), () => parseBytes(encoding.bytes), options.runs);
+      const decodeMs = timed.glb, plyParseMs = timed.ply;
       const meshoptMs = timeRuns(() => meshoptOnly(MeshoptDecoder, encoding.bytes), options.runs);
       const readBack = await parseBytes(encoding.bytes);
       const materialRead = readBack.cloud.kind === cloud.kind;
@@ -176,7 +184,7 @@ export async function runCompactBench(options: CompactBenchOptions) {
       ]),
     ),
     '',
-    `### Decode against the PLY parse (${options.runs} runs after one warm-up; median (min–max) ms, µs per splat)`,
+    `### Decode against the PLY parse (${options.runs} runs each after one warm-up, alternating; median (min–max) ms, µs per splat)`,
     '',
     table(
       ['scene', 'quality', 'encode ms', '.glb decode ms', '.glb µs/splat', 'of which meshopt µs/splat', 'parsePly ms',

@@ -18,7 +18,7 @@ const PARTS = {
   render: async () => (await import('./render.bench.ts')).runRenderBench({ root, counts: quick ? [20_000] : [100_000, 1_000_000], width: quick ? 320 : 1920, height: quick ? 180 : 1080, repeats: quick ? 2 : 5 }),
   pmrem: async () => (await import('./pmrem.bench.ts')).runPmremBench({ root, map: 'park', builds: quick ? 2 : 3, probes: quick ? 16 : 64 }),
   packing: async () => (await import('./packing.bench.ts')).runPackingBench({ guitarPath: resolve(root, '../shared/scenes/guitar.ply'), size: quick ? 96 : 256, runs: quick ? 3 : 9 }),
-  compact: async () => (await import('./compact.bench.ts')).runCompactBench({ root, runs: quick ? 3 : 7, checkSize: quick ? 64 : 256 }),
+  compact: async () => (await import('./compact.bench.ts')).runCompactBench({ root, runs: quick ? 3 : 15, checkSize: quick ? 64 : 256 }),
   stream: async () => (await import('./stream.bench.ts')).runStreamBench({ root, megabytes: quick ? 4 : 20, megabitsPerSecond: 20, runs: quick ? 1 : 3 }),
   draw: async () => (await import('./draw.bench.ts')).runDrawBench({ root, width: quick ? 320 : 640, height: quick ? 240 : 480, frames: quick ? 3 : 9, screenshotDir: process.env.BENCH_SCREENSHOTS ?? null }),
 } as const;

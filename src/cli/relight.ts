@@ -14,13 +14,17 @@ const USAGE = `usage: relight inspect <splat file> [--json]
        relight hdr <file.hdr> [--json] [--pfm out.pfm]
        relight ibl-report <file.hdr> [--json] [--quick] [--probes N] [--base-size N]
        relight convert <splat file> <out.glb> [--quality high|medium|low] [--sh-degree 0-3] [--check-size N]
-       relight render <splat file> --env <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg" --size WxH
-                      --mode reference|studio [--view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
-                      [--exposure EV] [--intensity k] [--tonemap neutral|aces] [--studio-size 16…512] (studio)
+       relight render <splat file> --environment-image <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg"
+                      --size WxH --mode reference|studio
+                      [--debug-view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
+                      [--exposure k (linear)] [--intensity k] [--tone-mapping neutral|aces] [--studio-size 16…512] (studio)
                       [--reflectance F --roughness R] (uniform material in place of the trained one)
-                      [--gbuffer precise|compact] (the relit G-buffer: 24 or 16 B per pixel)
-                      [--env-rotation deg] [--up auto|y|-y|z] [--background black|white|environment|transparent] --out frame.png
-         (a scene without material, 3DGS or 2DGS, shows its captured colour: no --mode; --env only for --background environment)`;
+                      [--gbuffer auto|precise|compact] (the relit G-buffer: 24 or 16 B per pixel)
+                      [--environment-rotation deg] [--up-axis auto|y|-y|z]
+                      [--background white|black|environment|transparent|#rrggbb] --out frame.png
+         (the flags the element also has take its attribute's name, values and units: src/viewer/options.ts;
+          a scene without material, 3DGS or 2DGS, shows its captured colour: no --mode; --environment-image only
+          for --background environment)`;
 
 /** A file on disk as the same chunked ByteSource the worker gets from fetch. */
 function fileSource(path: string): ByteSource & { close(): void } {
@@ -134,7 +138,6 @@ async function iblReportCommand(args: string[]): Promise<void> {
   }
 }
 
-const BACKGROUNDS: Record<string, readonly [number, number, number] | 'environment' | null> = { black: [0, 0, 0], white: [1, 1, 1], environment: 'environment', transparent: null };
 
 /**
  * `relight render`: one still frame on this machine's WebGPU adapter (Dawn; SwiftShader without a GPU), written as an
@@ -143,7 +146,7 @@ const BACKGROUNDS: Record<string, readonly [number, number, number] | 'environme
 async function renderCommand(args: string[]): Promise<void> {
   const flags = new Map<string, string>();
   const files: string[] = [];
-  const known = ['--env', '--camera', '--size', '--mode', '--view', '--env-rotation', '--up', '--background', '--out', '--exposure', '--intensity', '--tonemap', '--studio-size', '--reflectance', '--roughness', '--gbuffer'];
+  const known = ['--environment-image', '--camera', '--size', '--mode', '--debug-view', '--environment-rotation', '--up-axis', '--background', '--out', '--exposure', '--intensity', '--tone-mapping', '--studio-size', '--reflectance', '--roughness', '--gbuffer'];
   for (let i = 0; i < args.length; i++) {
     const a = args[i];
     if (a.startsWith('--')) {
@@ -156,12 +159,20 @@ async function renderCommand(args: string[]): Promise<void> {
     if (v === undefined) throw new UsageError(`relight: render needs ${f}`);
     return v;
   };
+  // The element's options, by their attribute's name, parsed as the element parses them.
+  const { parseOption } = await import('../viewer/options.ts');
+  const option = <K extends Parameters<typeof parseOption>[0]>(key: K, flag: string) => {
+    try {
+      return parseOption(key, flags.get(flag) ?? null, flag);
+    } catch (e) {
+      throw new UsageError(`relight: ${e instanceof Error ? e.message : String(e)}`);
+    }
+  };
   if (files.length !== 1) throw new UsageError(USAGE);
   const size = /^(\d{1,5})x(\d{1,5})$/.exec(need('--size'));
   const width = size ? Number(size[1]) : 0, height = size ? Number(size[2]) : 0;
   if (!size || width < 1 || height < 1 || width > 8192 || height > 8192) throw new UsageError('relight: --size takes WxH, each from 1 to 8192');
-  const mode = flags.get('--mode') ?? 'studio';
-  if (mode !== 'reference' && mode !== 'studio') throw new UsageError('relight: --mode takes reference or studio');
+  const mode = option('mode', '--mode');
   if (flags.has('--reflectance') !== flags.has('--roughness')) throw new UsageError('relight: --reflectance and --roughness override the material together');
   let materialOverride: { reflectance: number; roughness: number } | null = null;
   if (flags.has('--reflectance')) {
@@ -170,30 +181,26 @@ async function renderCommand(args: string[]): Promise<void> {
       throw new UsageError('relight: --reflectance and --roughness take numbers from 0 to 1');
     }
   }
-  const exposure = Number(flags.get('--exposure') ?? '0');
+  const exposure = option('exposure', '--exposure');
   const intensity = Number(flags.get('--intensity') ?? '1');
-  const toneMap = flags.get('--tonemap') ?? 'neutral';
-  if (!Number.isFinite(exposure) || Math.abs(exposure) > 30) throw new UsageError('relight: --exposure takes stops from -30 to 30');
+  const toneMap = option('toneMapping', '--tone-mapping');
   if (!(intensity >= 0 && intensity <= 1e6)) throw new UsageError('relight: --intensity takes a number from 0 to 1e6');
-  if (toneMap !== 'neutral' && toneMap !== 'aces') throw new UsageError('relight: --tonemap takes neutral or aces');
   const studioSize = Number(flags.get('--studio-size') ?? '256');
   if (![16, 32, 64, 128, 256, 512].includes(studioSize)) throw new UsageError('relight: --studio-size takes a power of two from 16 to 512');
-  if (mode === 'reference' && ['--exposure', '--intensity', '--tonemap', '--studio-size'].some((f) => flags.has(f))) {
-    throw new UsageError('relight: --exposure, --intensity, --tonemap and --studio-size apply to --mode studio (reference mode has no tone map)');
+  if (mode === 'reference' && ['--exposure', '--intensity', '--tone-mapping', '--studio-size'].some((f) => flags.has(f))) {
+    throw new UsageError('relight: --exposure, --intensity, --tone-mapping and --studio-size apply to --mode studio (reference mode has no tone map)');
   }
-  const view = flags.get('--view') ?? 'shaded';
-  const { DEBUG_VIEWS } = await import('../render/shade-pass.ts');
-  if (!(DEBUG_VIEWS as readonly string[]).includes(view)) throw new UsageError(`relight: --view takes one of ${DEBUG_VIEWS.join(', ')}`);
-  const up = flags.get('--up') ?? 'auto';
-  if (!['auto', 'y', '-y', 'z'].includes(up)) throw new UsageError('relight: --up takes auto, y, -y or z');
-  const rotation = Number(flags.get('--env-rotation') ?? '0');
-  if (!Number.isFinite(rotation)) throw new UsageError('relight: --env-rotation takes degrees');
-  const backgroundName = flags.get('--background') ?? 'white';
-  if (!(backgroundName in BACKGROUNDS)) throw new UsageError(`relight: --background takes ${Object.keys(BACKGROUNDS).join(', ')}`);
-  const { GBUFFER_HAS_DEPTH, GBUFFER_LAYOUTS } = await import('../render/gbuffer-pass.ts');
-  const gbuffer = (flags.get('--gbuffer') ?? 'precise') as GBufferLayout;
-  if (!GBUFFER_LAYOUTS.includes(gbuffer)) throw new UsageError(`relight: --gbuffer takes ${GBUFFER_LAYOUTS.join(' or ')}`);
-  if (view === 'depth' && !GBUFFER_HAS_DEPTH[gbuffer]) throw new UsageError(`relight: --view depth needs --gbuffer precise (the ${gbuffer} G-buffer keeps no depth)`);
+  const view = option('debugView', '--debug-view');
+  const up = option('upAxis', '--up-axis');
+  const rotation = option('environmentRotationDeg', '--environment-rotation');
+  // A still's default background is white (a document's page), where the element's is transparent.
+  const background = flags.has('--background') ? option('background', '--background') : [1, 1, 1] as const;
+  const { GBUFFER_HAS_DEPTH } = await import('../render/gbuffer-pass.ts');
+  // A still is drawn at the layout asked: 'auto' would need the packed scene's colour bound (the element has it).
+  const gbufferChoice = flags.has('--gbuffer') ? option('gbuffer', '--gbuffer') : 'precise';
+  if (gbufferChoice === 'auto') throw new UsageError('relight: --gbuffer takes precise or compact for a still');
+  const gbuffer: GBufferLayout = gbufferChoice;
+  if (view === 'depth' && !GBUFFER_HAS_DEPTH[gbuffer]) throw new UsageError(`relight: --debug-view depth needs --gbuffer precise (the ${gbuffer} G-buffer keeps no depth)`);
   const out = need('--out');
   const { parseCamera } = await import('../render/camera.ts');
   const camera = parseCamera(need('--camera'), width, height);
@@ -201,7 +208,8 @@ async function renderCommand(args: string[]): Promise<void> {
   const { cloud } = parsed;
   if (cloud.kind === 'ref-gaussian') need('--mode');
   else if (flags.has('--mode') || flags.has('--gbuffer') || materialOverride) throw new UsageError(`relight: this scene (${cloud.kind}) has no material: --mode, --gbuffer, --reflectance and --roughness do not apply`);
-  const envPath = cloud.kind === 'ref-gaussian' || backgroundName === 'environment' ? need('--env') : flags.get('--env');
+  const envPath = cloud.kind === 'ref-gaussian' || background === 'environment' ? need('--environment-image') : flags.get('--environment-image');
+
   const environment = envPath === undefined ? null : await decodeHdrFile(envPath);
   const { createSafariLikeDevice } = await import('../gpu/dawn-node.ts');
   const { renderStill } = await import('../render/render-scene.ts');
@@ -209,7 +217,7 @@ async function renderCommand(args: string[]): Promise<void> {
   const { device } = await createSafariLikeDevice('relight render');
   try {
     const frame = await renderStill(device, cloud, environment, {
-      camera, mode, materialOverride, exposureEv: exposure, intensity, toneMap, studioBaseSize: studioSize, view: view as (typeof DEBUG_VIEWS)[number], up: up === 'auto' ? parsed.upAxis ?? guessUpAxis(cloud, { lean: parsed.upAxisLean }).axis : up as 'y' | '-y' | 'z', envRotationDeg: rotation, background: BACKGROUNDS[backgroundName], gbuffer,
+      camera, mode, materialOverride, exposureEv: exposure > 0 ? Math.log2(exposure) : -30, intensity, toneMap, studioBaseSize: studioSize, view, up: up === 'auto' ? parsed.upAxis ?? guessUpAxis(cloud, { lean: parsed.upAxisLean }).axis : up, envRotationDeg: rotation, background, gbuffer,
     });
     try {
       writeFileSync(out, encode({ width: frame.width, height: frame.height, data: frame.rgba, channels: 4 }));

@@ -4,9 +4,8 @@ import { defineRelightViewer } from './relight-viewer.ts';
 export {
   RelightViewerElement, defineRelightViewer,
   type RelightViewerErrorDetail, type RelightViewerProgressDetail, type RelightViewerLoadDetail, type RelightViewerEventMap,
+  type RelightViewerPreviewDetail,
 } from './relight-viewer.ts';
-export { BUNDLED_HDRIS, type BundledHdri } from '../viewer/environment-source.ts';
-export type { MaterialOverride } from '../render/shade-uniform.ts';
-export type { Orbit } from '../viewer/camera-orbit.ts';
+export { BUNDLED_HDRIS, type BundledHdri, type MaterialOverride, type Orbit } from '../viewer/index.ts';
 
 defineRelightViewer();

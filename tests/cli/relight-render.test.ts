@@ -23,7 +23,7 @@ afterAll(() => rmSync(dir, { recursive: true, force: true }));
 describe('relight render', () => {
   it('writes an 8-bit RGBA PNG of the chrome sphere in front of the background', async () => {
     const out = join(dir, 'chrome.png');
-    const { code, stderr } = await relight('render', join(dir, 'chrome-sphere.ply'), '--env', studio, '--camera', camera, '--size', '48x40', '--mode', 'reference', '--background', 'black', '--out', out);
+    const { code, stderr } = await relight('render', join(dir, 'chrome-sphere.ply'), '--environment-image', studio, '--camera', camera, '--size', '48x40', '--mode', 'reference', '--background', 'black', '--out', out);
     expect(code, stderr).toBe(0);
     const png = decode(readFileSync(out));
     expect([png.width, png.height, png.channels, png.depth]).toEqual([48, 40, 4, 8]);
@@ -35,7 +35,7 @@ describe('relight render', () => {
   }, 300_000);
 
   it('--gbuffer compact draws the chrome sphere close to the precise G-buffer, not the same', async () => {
-    const common = ['render', join(dir, 'chrome-sphere.ply'), '--env', studio, '--camera', camera, '--size', '48x40', '--mode', 'reference', '--background', 'black'];
+    const common = ['render', join(dir, 'chrome-sphere.ply'), '--environment-image', studio, '--camera', camera, '--size', '48x40', '--mode', 'reference', '--background', 'black'];
     const precise = await relight(...common, '--out', join(dir, 'precise.png'));
     const compact = await relight(...common, '--gbuffer', 'compact', '--out', join(dir, 'compact.png'));
     expect([precise.code, compact.code], compact.stderr).toEqual([0, 0]);
@@ -79,11 +79,11 @@ describe('relight render', () => {
 
   it('renders studio mode with exposure and a tone map', async () => {
     const out = join(dir, 'studio.png');
-    const common = ['render', join(dir, 'chrome-sphere.ply'), '--env', studio, '--camera', camera, '--size', '32x32', '--mode', 'studio', '--studio-size', '32', '--background', 'black'];
+    const common = ['render', join(dir, 'chrome-sphere.ply'), '--environment-image', studio, '--camera', camera, '--size', '32x32', '--mode', 'studio', '--studio-size', '32', '--background', 'black'];
     const a = await relight(...common, '--out', out);
     expect(a.code, a.stderr).toBe(0);
     const bright = decode(readFileSync(out));
-    const b = await relight(...common, '--exposure', '-2', '--tonemap', 'aces', '--out', out);
+    const b = await relight(...common, '--exposure', '0.25', '--tone-mapping', 'aces', '--out', out);
     expect(b.code, b.stderr).toBe(0);
     const dark = decode(readFileSync(out));
     const sum = (d: ArrayLike<number>) => Array.from(d).reduce((s, v, i) => s + (i % 4 === 3 ? 0 : v), 0);
@@ -93,16 +93,19 @@ describe('relight render', () => {
 
   it.each([
     [['--size', '0x10'], /--size takes WxH/],
-    [['--mode', 'fancy'], /--mode takes reference or studio/],
+    [['--mode', 'fancy'], /--mode="fancy": expected studio or reference/],
     [['--exposure', '2'], /apply to --mode studio/],
-    [['--view', 'bogus'], /--view takes one of/],
+    [['--debug-view', 'bogus'], /--debug-view="bogus": expected shaded, /],
     [['--camera', 'eye=0,0,0;target=0,0,0;up=0,1,0;fovy=35'], /bad-camera: eye and target are the same point/],
     [['--camera', 'eye=0,0,4;target=0,0,0;up=0,1,0;fovy=200'], /bad-camera: fovy must be in/],
-    [['--up', 'x'], /--up takes auto, y, -y or z/],
-    [['--gbuffer', 'small'], /--gbuffer takes precise or compact/],
-    [['--gbuffer', 'compact', '--view', 'depth'], /--view depth needs --gbuffer precise/],
+    [['--up-axis', 'x'], /--up-axis="x": expected auto, y, -y, z/],
+    [['--exposure', '-1', '--mode', 'studio'], /--exposure="-1": expected a number from 0/],
+    [['--background', 'mauve'], /--background="mauve": expected environment, transparent or a colour/],
+    [['--gbuffer', 'small'], /--gbuffer="small": expected auto, precise, compact/],
+    [['--gbuffer', 'auto'], /--gbuffer takes precise or compact for a still/],
+    [['--gbuffer', 'compact', '--debug-view', 'depth'], /--debug-view depth needs --gbuffer precise/],
   ])('exits 2 with one line on stderr for %j', async (override, message) => {
-    const base: Record<string, string> = { '--env': studio, '--camera': camera, '--size': '8x8', '--mode': 'reference', '--out': join(dir, 'x.png') };
+    const base: Record<string, string> = { '--environment-image': studio, '--camera': camera, '--size': '8x8', '--mode': 'reference', '--out': join(dir, 'x.png') };
     for (let i = 0; i < override.length; i += 2) base[override[i]] = override[i + 1];
     const { code, stderr } = await relight('render', join(dir, 'chrome-sphere.ply'), ...Object.entries(base).flat());
     expect(code).toBe(2);
@@ -127,7 +130,7 @@ describe('relight render', () => {
     [['--mode', 'reference'], /has no material: --mode/],
     [['--gbuffer', 'compact'], /has no material: --mode, --gbuffer/],
     [['--reflectance', '0.5', '--roughness', '0.1'], /has no material/],
-    [['--view', 'normal'], /render-unsupported: the normal view needs material/],
+    [['--debug-view', 'normal'], /render-unsupported: the normal view needs material/],
     [['--background', 'environment'], /render needs --env/],
   ])('refuses what a scene without material cannot show, with one line: %j', async (...flags) => {
     const { code, stderr } = await relight('render', guitar, '--camera', camera, '--size', '8x8', ...flags[0], '--out', join(dir, 'g.png'));
@@ -137,7 +140,7 @@ describe('relight render', () => {
   }, 300_000);
 
   it('overrides the trained material with --reflectance and --roughness (both or neither)', async () => {
-    const common = ['render', join(dir, 'chrome-sphere.ply'), '--env', studio, '--camera', camera, '--size', '24x24', '--mode', 'reference', '--background', 'black'];
+    const common = ['render', join(dir, 'chrome-sphere.ply'), '--environment-image', studio, '--camera', camera, '--size', '24x24', '--mode', 'reference', '--background', 'black'];
     const trained = await relight(...common, '--out', join(dir, 'trained.png'));
     const matte = await relight(...common, '--reflectance', '0', '--roughness', '1', '--out', join(dir, 'matte.png'));
     expect([trained.code, matte.code]).toEqual([0, 0]);

@@ -1,7 +1,7 @@
 import { RelightError } from '../errors.ts';
 import { safariLikeDeviceDescriptor } from '../gpu/safari-like.ts';
-import { ResourceCache } from '../viewer/resource-cache.ts';
-import { destroyEnvironment, type BuiltEnvironment } from '../viewer/environment-source.ts';
+import { ResourceCache } from './resource-cache.ts';
+import { destroyEnvironment, type BuiltEnvironment } from './environment-source.ts';
 
 /**
  * One GPUDevice for every viewer of the page (a product grid must not open a device per tile), requested with

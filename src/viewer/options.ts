@@ -1,0 +1,177 @@
+import { RelightError } from '../errors.ts';
+import { DEBUG_VIEWS, type Background, type DebugView } from '../render/shade-pass.ts';
+import { TONE_MAPS, type ToneMap } from '../render/tonemap.ts';
+import { GBUFFER_LAYOUT_CHOICES, type GBufferLayoutChoice } from '../render/gbuffer-choice.ts';
+import { checkMaterialOverride, type MaterialOverride } from '../render/shade-uniform.ts';
+import type { UpAxis } from '../loader/up-axis.ts';
+import type { ShadingMode } from '../ibl/environment.ts';
+import { DEFAULT_ORBIT, parseFieldOfView, parseOrbit, parseTarget } from './camera-orbit.ts';
+
+/**
+ * Every setting of a view, one name and one unit each, shared by the element (one attribute per option, in
+ * model-viewer's spelling: `OPTION_ATTRIBUTES`), the CLI's `render` and the demo. Camera options keep their
+ * model-viewer text form ("0deg 75deg 105%"), since percentages and `auto` resolve against the loaded scene.
+ */
+export interface ViewerOptions {
+  /** A bundled environment's name (BUNDLED_HDRIS) or the URL of an .hdr. */
+  readonly environmentImage: string;
+  /** Turn of the environment about the scene's up axis, degrees. */
+  readonly environmentRotationDeg: number;
+  /** Linear exposure factor: 1 shows the environment's radiance as it is, 2 one stop brighter. */
+  readonly exposure: number;
+  readonly toneMapping: ToneMap;
+  /** 'environment' (the sky drawn behind), null (transparent) or a display-sRGB colour. */
+  readonly background: Background;
+  /** 'studio' (the element's default, prefiltered maps) or 'reference' (per-pixel importance sampling). */
+  readonly mode: ShadingMode;
+  readonly debugView: DebugView;
+  /** The relit G-buffer's layout: auto (compact where the scene and view allow), precise or compact. */
+  readonly gbuffer: GBufferLayoutChoice;
+  /** The scene's up axis, or 'auto': what the format says, else the loader's guess. */
+  readonly upAxis: UpAxis | 'auto';
+  /** model-viewer's camera-orbit: "θ φ r" (deg/rad; m/cm/mm or % of the framing distance; auto). */
+  readonly cameraOrbit: string;
+  /** "x y z" in metres, or "auto" (the scene's framing centre). */
+  readonly cameraTarget: string;
+  /** Vertical field of view ("30deg"), or "auto". */
+  readonly fieldOfView: string;
+  /** Orbit limits, in camera-orbit's form; "auto" terms keep the defaults (clampOrbit). */
+  readonly minCameraOrbit: string;
+  readonly maxCameraOrbit: string;
+  /** Turns the camera about the target while nobody interacts. */
+  readonly autoRotate: boolean;
+  /** Uniform reflectance and roughness for every splat ("use trained material" off), or null. */
+  readonly materialOverride: MaterialOverride | null;
+}
+
+export const DEFAULT_OPTIONS: ViewerOptions = {
+  environmentImage: 'studio',
+  environmentRotationDeg: 0,
+  exposure: 1,
+  toneMapping: 'neutral',
+  background: null,
+  mode: 'studio',
+  debugView: 'shaded',
+  gbuffer: 'auto',
+  upAxis: 'auto',
+  cameraOrbit: DEFAULT_ORBIT,
+  cameraTarget: 'auto',
+  fieldOfView: 'auto',
+  minCameraOrbit: 'auto auto auto',
+  maxCameraOrbit: 'auto auto auto',
+  autoRotate: false,
+  materialOverride: null,
+};
+
+/** The options an attribute (or a CLI flag) sets from text. */
+export type TextOption = Exclude<keyof ViewerOptions, 'materialOverride'>;
+
+/** The element's attribute for each option set from text. */
+export const OPTION_ATTRIBUTES = {
+  environmentImage: 'environment-image',
+  environmentRotationDeg: 'environment-rotation',
+  exposure: 'exposure',
+  toneMapping: 'tone-mapping',
+  background: 'background',
+  mode: 'mode',
+  debugView: 'debug-view',
+  gbuffer: 'gbuffer',
+  upAxis: 'up-axis',
+  cameraOrbit: 'camera-orbit',
+  cameraTarget: 'camera-target',
+  fieldOfView: 'field-of-view',
+  minCameraOrbit: 'min-camera-orbit',
+  maxCameraOrbit: 'max-camera-orbit',
+  autoRotate: 'auto-rotate',
+} as const satisfies Readonly<Record<TextOption, string>>;
+
+function bad(name: string, value: string, expected: string): never {
+  throw new RelightError('bad-attribute', `${name}="${value}": expected ${expected}`);
+}
+
+const NAMED: Record<string, [number, number, number]> = { white: [1, 1, 1], black: [0, 0, 0] };
+
+/** `environment` | `transparent` | a CSS colour (#rgb, #rrggbb, rgb(r, g, b), white, black) → display sRGB in [0, 1]. */
+export function parseBackground(value: string, name = 'background'): Background {
+  const v = value.trim().toLowerCase();
+  if (v === 'environment') return 'environment';
+  if (v === 'transparent') return null;
+  if (v in NAMED) return NAMED[v];
+  let m = /^#([0-9a-f]{3}|[0-9a-f]{6})$/.exec(v);
+  if (m) {
+    const hex = m[1].length === 3 ? [...m[1]].map((c) => c + c).join('') : m[1];
+    return [0, 2, 4].map((i) => parseInt(hex.slice(i, i + 2), 16) / 255) as [number, number, number];
+  }
+  m = /^rgb\(\s*(\d{1,3})\s*,\s*(\d{1,3})\s*,\s*(\d{1,3})\s*\)$/.exec(v);
+  if (m && m.slice(1).every((c) => Number(c) <= 255)) return m.slice(1).map((c) => Number(c) / 255) as [number, number, number];
+  return bad(name, value, 'environment, transparent or a colour (#rrggbb, #rgb, rgb(r, g, b), white, black)');
+}
+
+function oneOf<T extends string>(name: string, value: string, allowed: readonly T[]): T {
+  if ((allowed as readonly string[]).includes(value)) return value as T;
+  return bad(name, value, allowed.length === 2 ? allowed.join(' or ') : allowed.join(', '));
+}
+
+/** A finite number in [min, max] (a trailing "deg" allowed, for angles). */
+export function parseNumber(name: string, value: string, min: number, max: number): number {
+  const n = Number(value.trim().replace(/deg$/, ''));
+  if (value.trim() === '' || !Number.isFinite(n) || n < min || n > max) bad(name, value, `a number from ${min} to ${max}`);
+  return n;
+}
+
+const UP_AXES = ['auto', 'y', '-y', 'z'] as const;
+
+/**
+ * One option from its text form (an attribute's value, a CLI flag's argument); throws 'bad-attribute' naming
+ * `name` (the attribute or flag) for a value the option does not take. `null` (an absent attribute) is the default.
+ */
+export function parseOption<K extends TextOption>(key: K, text: string | null, name: string = OPTION_ATTRIBUTES[key]): ViewerOptions[K] {
+  if (text === null) return DEFAULT_OPTIONS[key];
+  const parsed: { [P in TextOption]: () => ViewerOptions[P] } = {
+    environmentImage: () => (text.trim() === '' ? bad(name, text, 'a bundled environment name or a URL') : text),
+    environmentRotationDeg: () => parseNumber(name, text, -1e6, 1e6),
+    exposure: () => parseNumber(name, text, 0, 1e6),
+    toneMapping: () => oneOf(name, text, TONE_MAPS),
+    background: () => parseBackground(text, name),
+    mode: () => oneOf<ShadingMode>(name, text, ['studio', 'reference']),
+    debugView: () => oneOf(name, text, DEBUG_VIEWS),
+    gbuffer: () => oneOf(name, text, GBUFFER_LAYOUT_CHOICES),
+    upAxis: () => oneOf(name, text, UP_AXES),
+    cameraOrbit: () => (parseOrbit(text, name), text),
+    cameraTarget: () => (parseTarget(text), text),
+    fieldOfView: () => (parseFieldOfView(text), text),
+    minCameraOrbit: () => (parseOrbit(text, name), text),
+    maxCameraOrbit: () => (parseOrbit(text, name), text),
+    // A boolean attribute: present (any value) is on.
+    autoRotate: () => true,
+  };
+  return parsed[key]() as ViewerOptions[K];
+}
+
+/** Checks a partial set of options given as values (setOptions, the CLI); throws 'bad-option' naming the first bad one. */
+export function checkOptions(partial: Partial<ViewerOptions>): void {
+  for (const [key, value] of Object.entries(partial) as [keyof ViewerOptions, unknown][]) {
+    if (!(key in DEFAULT_OPTIONS)) throw new RelightError('bad-option', `unknown viewer option "${key}"`);
+    if (key === 'materialOverride') {
+      if (value !== null) checkMaterialOverride(value as MaterialOverride);
+      continue;
+    }
+    if (key === 'autoRotate') {
+      if (typeof value !== 'boolean') throw new RelightError('bad-option', `autoRotate must be a boolean`);
+      continue;
+    }
+    if (key === 'background') {
+      const ok = value === null || value === 'environment' ||
+        (Array.isArray(value) && value.length === 3 && value.every((c) => typeof c === 'number' && c >= 0 && c <= 1));
+      if (!ok) throw new RelightError('bad-option', `background must be 'environment', null or [r, g, b] in [0, 1]`);
+      continue;
+    }
+    const want = typeof DEFAULT_OPTIONS[key];
+    if (typeof value !== want) throw new RelightError('bad-option', `${key} must be a ${want}, not ${String(value)}`);
+    try {
+      parseOption(key, String(value), key);
+    } catch (e) {
+      throw new RelightError('bad-option', e instanceof Error ? e.message : String(e));
+    }
+  }
+}

@@ -1,0 +1,667 @@
+import { RelightError, isRelightError, type RelightErrorCode } from '../errors.ts';
+import { SplatLoader, startLoaderWorker, type LoadResult } from '../loader/splat-loader.ts';
+import { SortScheduler } from '../loader/sort-scheduler.ts';
+import type { LoadSource } from '../loader/messages.ts';
+import type { UpAxis } from '../loader/up-axis.ts';
+import { cameraMatrices, type PinholeCamera } from '../render/camera.ts';
+import { SURFEL_NEAR } from '../render/gbuffer-pass.ts';
+import { SceneView } from './scene-view.ts';
+import type { CacheHandle } from './resource-cache.ts';
+import {
+  buildEnvironment, decodeEnvironment, environmentKey, resolveEnvironmentUrl, sourceId,
+  type BuiltEnvironment, type EnvironmentNeed, type EnvironmentSource,
+} from './environment-source.ts';
+import {
+  clampOrbit, defaultLimits, formatOrbit, framingOf, orbitCamera, parseFieldOfView, parseOrbit, parseTarget,
+  resolveOrbit, type Framing, type Orbit, type OrbitLimits, type Vec3,
+} from './camera-orbit.ts';
+import { checkOptions, DEFAULT_OPTIONS, parseOption, type ViewerOptions } from './options.ts';
+import { onGpuLost, sharedGpu, type SharedGpu } from './shared-gpu.ts';
+
+/** Degrees per second of auto-rotate, and the pause after an interaction (model-viewer's defaults). */
+const AUTO_ROTATE_DEG_PER_S = 30;
+const AUTO_ROTATE_DELAY_MS = 3000;
+
+/** 'preview': drawing the splats read so far while the file streams in. */
+export type ViewerState = 'idle' | 'loading' | 'preview' | 'ready' | 'failed';
+
+export interface ViewerErrorDetail {
+  readonly code: RelightErrorCode;
+  readonly message: string;
+  /**
+   * True where the view stopped (state 'failed'); false where it goes on: a bad option that was ignored, or a new
+   * environment that failed while the previous one stays on screen.
+   */
+  readonly fatal: boolean;
+}
+
+export interface ViewerProgressDetail {
+  readonly loadedBytes: number;
+  readonly totalBytes: number | null;
+  /** Splats decoded so far (a PLY or .splat counts as it streams; the other formats once decoded). */
+  readonly splats: number;
+}
+
+export interface ViewerLoadDetail {
+  readonly splats: number;
+  readonly kind: string;
+  /** The file's container, detected from its bytes (ply, compressed-ply, spz, splat, sog, gltf). */
+  readonly format: string;
+  /** The up axis drawn with ('auto' resolved), and whether the format defined it or it was guessed. */
+  readonly upAxis: UpAxis;
+  readonly upAxisSource: 'format' | 'guess';
+}
+
+/** What a Viewer reports; `invalidate` asks its host for a frame (the element's next animation frame). */
+export interface ViewerEventMap {
+  load: ViewerLoadDetail;
+  progress: ViewerProgressDetail;
+  /** The first frame drawn from the splats read so far, while the file still streams in. */
+  preview: { readonly splats: number };
+  error: ViewerErrorDetail;
+  'environment-change': { readonly key: string };
+  'camera-change': { readonly source: 'user-interaction' | 'none' };
+  state: { readonly state: ViewerState };
+  /** The GPU device was lost and the view is being rebuilt on a new one. */
+  recovering: { readonly reason: string };
+  invalidate: Record<string, never>;
+}
+
+export type ViewerListener<K extends keyof ViewerEventMap> = (detail: ViewerEventMap[K]) => void;
+
+/** The device every viewer of a page shares, and the environment cache on it (src/viewer/shared-gpu.ts). */
+export type ViewerGpu = SharedGpu;
+
+export interface ViewerConfig {
+  /** The device to draw with; defaults to the page's shared one (navigator.gpu, Safari's limits). */
+  readonly gpu?: () => Promise<ViewerGpu>;
+  /** Subscribes to the device's loss; defaults to the shared device's. Returns the unsubscribe. */
+  readonly onGpuLost?: (listener: (reason: string) => void) => () => void;
+  /** The loader (its worker); defaults to a module Worker (src/loader/loader-worker.ts). */
+  readonly loader?: () => SplatLoader;
+  /** Where bundled environment names resolve: `${hdriBase}${name}.hdr`. */
+  readonly hdriBase?: string;
+  /** Draw the splats read so far while a file streams in (false: only once it is whole). */
+  readonly streamingPreview?: boolean;
+}
+
+/** A scene's bytes or where to fetch them. */
+export type ViewerSource = string | Uint8Array | ArrayBuffer | LoadSource;
+
+/**
+ * One relit (or captured-colour) splat view, DOM-free: the loader client, the sort scheduler, the scene on the GPU,
+ * the environment and its build loop, the orbit camera and the frame. The element (src/ui) is its DOM and
+ * lifecycle; a worker or Node can drive it with their own device and loader. Failures never throw out of the
+ * event paths: they end in `error` (and, where the view cannot go on, state 'failed').
+ */
+export class Viewer {
+  private readonly config: Required<Omit<ViewerConfig, 'hdriBase' | 'streamingPreview'>> & { hdriBase: string; streamingPreview: boolean };
+  private readonly listeners = new Map<keyof ViewerEventMap, Set<(detail: never) => void>>();
+  private opts: ViewerOptions = DEFAULT_OPTIONS;
+  private gpu: ViewerGpu | null = null;
+  private loader: SplatLoader | null = null;
+  private scheduler: SortScheduler | null = null;
+  private view: SceneView | null = null;
+  private framing: Framing | null = null;
+  private sceneUp: UpAxis = 'y';
+  private source: ViewerSource | null = null;
+  private environment: CacheHandle<BuiltEnvironment> | null = null;
+  private environmentBytes: Uint8Array | null = null;
+  private wantedEnvironment: { key: string; source: EnvironmentSource; need: EnvironmentNeed } | null = null;
+  private environmentLoop: Promise<void> | null = null;
+  private environmentWaiters: { key: string; resolve: () => void; reject: (e: RelightError) => void }[] = [];
+  private orbit: Orbit | null = null;
+  private target: Vec3 | null = null;
+  private stateNow: ViewerState = 'idle';
+  private request = 0;
+  private dirty = true;
+  private lastTime = 0;
+  private lastInteraction = -Infinity;
+  private previewShown = false;
+  /** When this load first framed a scene (null before): later scenes keep a camera the visitor moved since. */
+  private framedAt: number | null = null;
+  private stopLost: (() => void) | null = null;
+  private recoveries = 0;
+  private readyWaiters: { resolve: () => void; reject: (e: RelightError) => void }[] = [];
+  private lastFrameMs = 0;
+
+  constructor(config: ViewerConfig = {}) {
+    this.config = {
+      gpu: config.gpu ?? sharedGpu,
+      onGpuLost: config.onGpuLost ?? onGpuLost,
+      loader: config.loader ?? (() => new SplatLoader(startLoaderWorker())),
+      hdriBase: config.hdriBase ?? 'hdri/',
+      streamingPreview: config.streamingPreview ?? true,
+    };
+  }
+
+  // ---- events ---------------------------------------------------------------------------------------------
+
+  on<K extends keyof ViewerEventMap>(type: K, listener: ViewerListener<K>): () => void {
+    let set = this.listeners.get(type);
+    if (!set) this.listeners.set(type, (set = new Set()));
+    set.add(listener as (detail: never) => void);
+    return () => set.delete(listener as (detail: never) => void);
+  }
+
+  private emit<K extends keyof ViewerEventMap>(type: K, detail: ViewerEventMap[K]): void {
+    for (const listener of [...(this.listeners.get(type) ?? [])]) (listener as ViewerListener<K>)(detail);
+  }
+
+  // ---- state ----------------------------------------------------------------------------------------------
+
+  get state(): ViewerState {
+    return this.stateNow;
+  }
+
+  private setState(state: ViewerState): void {
+    if (state === this.stateNow) return;
+    this.stateNow = state;
+    this.emit('state', { state });
+  }
+
+  get options(): ViewerOptions {
+    return this.opts;
+  }
+
+  /** The device this viewer draws with (null before the first load, and after a loss until it recovers). */
+  get device(): ViewerGpu | null {
+    return this.gpu;
+  }
+
+  /** The scene on screen (null before a load): its kind, counts and bounds. */
+  get scene(): SceneView['scene'] | null {
+    return this.view?.scene ?? null;
+  }
+
+  /** The time the last frame took to record and submit on the CPU, ms. */
+  get frameTimeMs(): number {
+    return this.lastFrameMs;
+  }
+
+  private get isReady(): boolean {
+    return this.stateNow === 'ready' && !!this.view?.ready && !this.wantedEnvironment;
+  }
+
+  /**
+   * Resolves once the current scene can be drawn: on the GPU, sorted, and (when it needs one) its environment
+   * built; rejects with the RelightError that stopped it.
+   */
+  get ready(): Promise<void> {
+    if (this.isReady) return Promise.resolve();
+    return new Promise((resolve, reject) => this.readyWaiters.push({ resolve, reject }));
+  }
+
+  private checkReady(): void {
+    if (this.isReady) for (const w of this.readyWaiters.splice(0)) w.resolve();
+  }
+
+  /** Resolves once no environment is being fetched or built. */
+  async settled(): Promise<void> {
+    while (this.environmentLoop) await this.environmentLoop;
+  }
+
+  /** Something the picture depends on changed: the host should draw at its next frame. */
+  private invalidate(): void {
+    this.dirty = true;
+    this.emit('invalidate', {});
+  }
+
+  // ---- options --------------------------------------------------------------------------------------------
+
+  /**
+   * Changes some options (checked first: a bad value throws 'bad-option' and changes nothing). Each takes effect
+   * at once: a new environment or mode starts its build (the old one stays on screen meanwhile), camera options
+   * reframe, the rest redraws.
+   */
+  setOptions(partial: Partial<ViewerOptions>): void {
+    checkOptions(partial);
+    this.applyOptions(partial);
+  }
+
+  /** setOptions for values parsed from text (the element's attributes), which are valid by construction. */
+  applyOptions(partial: Partial<ViewerOptions>): void {
+    const before = this.opts;
+    this.opts = { ...before, ...partial };
+    const changed = (k: keyof ViewerOptions) => k in partial && partial[k] !== before[k];
+    if (changed('environmentImage')) this.environmentBytes = null;
+    if (changed('gbuffer')) this.view?.setGBufferLayout(this.opts.gbuffer);
+    if (changed('environmentImage') || changed('mode') || changed('background')) this.requestEnvironment();
+    const camera = ['cameraOrbit', 'cameraTarget', 'fieldOfView', 'minCameraOrbit', 'maxCameraOrbit', 'upAxis'] as const;
+    if (camera.some(changed)) {
+      this.resetCamera();
+      this.emit('camera-change', { source: 'none' });
+    }
+    this.invalidate();
+  }
+
+  // ---- loading --------------------------------------------------------------------------------------------
+
+  /**
+   * Loads a scene (a URL, or the file's bytes) in place of the current one; resolves once it is on the GPU
+   * (sorted and lit: see `ready`), rejects with the RelightError that stopped it ('aborted' when a newer load or
+   * dispose() replaced it). `null` unloads.
+   */
+  async load(source: ViewerSource | null): Promise<void> {
+    this.source = source;
+    const request = ++this.request;
+    this.teardownScene();
+    if (source === null) {
+      this.setState('idle');
+      return;
+    }
+    this.setState('loading');
+    this.previewShown = false;
+    this.framedAt = null;
+    try {
+      await this.ensureGpu();
+      this.loader ??= this.config.loader();
+      const loader = this.loader;
+      const result: LoadResult = await loader.load(loadSource(source), {
+        onProgress: (p) => {
+          if (request === this.request) this.emit('progress', { loadedBytes: p.loadedBytes, totalBytes: p.totalBytes, splats: p.splats });
+        },
+        // Draw what has arrived while the file streams in; the environment starts building with the first preview.
+        ...(this.config.streamingPreview ? { onPartial: (partial: LoadResult) => {
+          if (request !== this.request || !this.gpu) return;
+          try {
+            this.installScene(partial, request, loader);
+            if (this.stateNow === 'loading') {
+              this.setState('preview');
+              this.requestEnvironment();
+            }
+            this.invalidate();
+          } catch (e) {
+            this.fail(e);
+          }
+        } } : {}),
+      });
+      if (request !== this.request || !this.gpu) throw new RelightError('aborted', 'a newer load replaced this one');
+      const { scene } = result;
+      this.installScene(result, request, loader);
+      this.setState('ready');
+      this.requestEnvironment();
+      this.emit('load', { splats: scene.count, kind: scene.kind, format: scene.format, upAxis: this.upAxis(), upAxisSource: scene.upAxisSource });
+      this.invalidate();
+    } catch (e) {
+      if (request !== this.request || (isRelightError(e) && e.code === 'aborted')) {
+        throw isRelightError(e) && e.code === 'aborted' ? e : new RelightError('aborted', 'a newer load replaced this one');
+      }
+      this.fail(e);
+      throw this.asError(e);
+    }
+  }
+
+  /**
+   * Puts a scene (a preview of the splats read so far, or the final one) on screen in place of the one before,
+   * keeping the environment; the camera is framed on it unless the visitor has moved it since this load first framed
+   * a scene.
+   */
+  private installScene(result: LoadResult, request: number, loader: SplatLoader): void {
+    const gpu = this.gpu!;
+    const { scene } = result;
+    const view = new SceneView(gpu.device, scene, gpu.format, this.opts.gbuffer);
+    if (this.environment) view.setEnvironment(this.environment.value);
+    this.view?.destroy();
+    this.view = view;
+    this.framing = framingOf(scene.bounds);
+    const previousUp = this.sceneUp;
+    this.sceneUp = scene.upAxis;
+    // Balanced: a third of the precise sort's time at an order error far below a visible difference (bench/README,
+    // sort); where the page's CSP refuses WebAssembly it sorts as precise.
+    this.scheduler = new SortScheduler(loader, result.sceneId, scene.count, {
+      precision: 'balanced',
+      near: SURFEL_NEAR,
+      onOrder: (order) => {
+        // A sort for a preview that has since been replaced belongs to no view on screen.
+        if (request !== this.request || this.view !== view) return;
+        view.setOrder(order);
+        this.checkReady();
+        this.invalidate();
+      },
+    });
+    // Frame the scene unless the visitor has moved the camera since this load first framed one (or the up axis
+    // changed under it: a preview's guess from the first rows can differ from the whole file's).
+    const upChanged = this.framedAt !== null && scene.upAxis !== previousUp;
+    if (this.framedAt === null || !(this.lastInteraction > this.framedAt) || upChanged) {
+      this.resetCamera();
+      this.framedAt = performance.now();
+    }
+    // The first sort starts now, visible or not (the aspect ratio does not change the depth order).
+    const camera = this.camera(1, 1);
+    if (camera) this.scheduler.update(cameraMatrices(camera, 0.01, 1e4).view);
+  }
+
+  private async ensureGpu(): Promise<ViewerGpu> {
+    if (this.gpu) return this.gpu;
+    const gpu = await this.config.gpu();
+    this.gpu = gpu;
+    this.stopLost ??= this.config.onGpuLost((reason) => void this.deviceLost(reason));
+    return gpu;
+  }
+
+  private teardownScene(): void {
+    this.scheduler = null;
+    this.view?.destroy();
+    this.view = null;
+    this.environment?.release();
+    this.environment = null;
+    this.wantedEnvironment = null;
+  }
+
+  // ---- environment ----------------------------------------------------------------------------------------
+
+  /**
+   * Switches the environment to a URL, a bundled name, or the bytes of an .hdr; resolves once it is on screen
+   * (at once where the scene needs none), rejects with the typed error that stopped it (the previous one stays).
+   */
+  async setEnvironment(source: string | Uint8Array | ArrayBuffer): Promise<void> {
+    if (typeof source === 'string') {
+      this.opts = { ...this.opts, environmentImage: parseOption('environmentImage', source, 'environment') };
+      this.environmentBytes = null;
+    } else {
+      this.environmentBytes = source instanceof Uint8Array ? source : new Uint8Array(source);
+    }
+    const key = this.requestEnvironment();
+    if (key === null || (this.environment?.key === key && !this.wantedEnvironment)) return;
+    await new Promise<void>((resolve, reject) => this.environmentWaiters.push({ key, resolve, reject }));
+  }
+
+  /** Asks for the environment the options (or setEnvironment's bytes) name, for what the scene needs; its key. */
+  private requestEnvironment(): string | null {
+    const view = this.view;
+    if (!view || !this.gpu) return null;
+    const need: EnvironmentNeed = { relit: view.relit, mode: this.opts.mode, sky: this.opts.background === 'environment' };
+    if (!need.relit && !need.sky) {
+      // A colour scene on a solid or transparent background needs no environment at all.
+      this.wantedEnvironment = null;
+      view.setEnvironment(null);
+      this.environment?.release();
+      this.environment = null;
+      this.checkReady();
+      this.invalidate();
+      return null;
+    }
+    const source: EnvironmentSource = this.environmentBytes
+      ? { bytes: this.environmentBytes }
+      : { url: resolveEnvironmentUrl(this.opts.environmentImage, this.config.hdriBase) };
+    const key = environmentKey(sourceId(source), need);
+    if (this.environment?.key === key && !this.wantedEnvironment) return key;
+    this.wantedEnvironment = { key, source, need };
+    this.environmentLoop ??= this.runEnvironmentLoop().finally(() => (this.environmentLoop = null));
+    return key;
+  }
+
+  /**
+   * Builds the wanted environment, one at a time, while the old one stays on screen; requests made meanwhile
+   * collapse into the latest (the last one wins; skipped ones are never fetched or built).
+   */
+  private async runEnvironmentLoop(): Promise<void> {
+    while (this.wantedEnvironment && this.gpu && this.view) {
+      const wanted = this.wantedEnvironment;
+      const gpu = this.gpu;
+      let handle: CacheHandle<BuiltEnvironment>;
+      try {
+        handle = await gpu.environments.acquire(wanted.key, async () => buildEnvironment(gpu.device, await decodeEnvironment(wanted.source), wanted.need));
+      } catch (e) {
+        if (this.wantedEnvironment === wanted) {
+          this.wantedEnvironment = null;
+          const error = this.asError(e);
+          this.settleEnvironment(wanted.key, error);
+          // With an environment on screen, a bad new one is reported and the old one stays.
+          this.fail(error, { keepShowing: this.environment !== null });
+        }
+        continue;
+      }
+      if (this.wantedEnvironment !== wanted || !this.view || this.gpu !== gpu) {
+        handle.release();
+        continue;
+      }
+      this.wantedEnvironment = null;
+      const previous = this.environment;
+      this.environment = handle;
+      this.view.setEnvironment(handle.value);
+      previous?.release();
+      this.checkReady();
+      this.invalidate();
+      this.emit('environment-change', { key: wanted.key });
+      this.settleEnvironment(wanted.key, null);
+    }
+    // Anything still waiting asked for an environment that a later request replaced, or the scene went away.
+    for (const w of this.environmentWaiters.splice(0)) {
+      if (this.environment?.key === w.key) w.resolve();
+      else w.reject(new RelightError('aborted', 'a newer environment or scene replaced this one'));
+    }
+  }
+
+  private settleEnvironment(key: string, error: RelightError | null): void {
+    const waiting = this.environmentWaiters;
+    this.environmentWaiters = waiting.filter((w) => w.key !== key);
+    for (const w of waiting) if (w.key === key) (error ? w.reject(error) : w.resolve());
+  }
+
+  // ---- camera ---------------------------------------------------------------------------------------------
+
+  /** The vertical field of view, degrees. */
+  getFieldOfView(): number {
+    return parseFieldOfView(this.opts.fieldOfView);
+  }
+
+  private upAxis(): UpAxis {
+    const up = this.opts.upAxis;
+    return up === 'auto' ? this.sceneUp : up;
+  }
+
+  private limits(): OrbitLimits {
+    const framing = this.framing!;
+    const fov = this.getFieldOfView();
+    const base = defaultLimits(framing, fov);
+    const read = (text: string, name: string, fallback: Orbit): Orbit => resolveOrbit(parseOrbit(text, name), fallback, framing, fov);
+    return {
+      min: read(this.opts.minCameraOrbit, 'min-camera-orbit', base.min),
+      max: read(this.opts.maxCameraOrbit, 'max-camera-orbit', base.max),
+    };
+  }
+
+  /** The orbit and target from the options (and the scene's framing). */
+  private resetCamera(): void {
+    if (!this.framing) return;
+    try {
+      const fov = this.getFieldOfView();
+      const spec = parseOrbit(this.opts.cameraOrbit);
+      const fallback = resolveOrbit(parseOrbit(DEFAULT_OPTIONS.cameraOrbit), { theta: 0, phi: 0, radius: 0 }, this.framing, fov);
+      this.orbit = clampOrbit(resolveOrbit(spec, fallback, this.framing, fov), this.limits());
+      const t = parseTarget(this.opts.cameraTarget);
+      this.target = t === 'auto' ? this.framing.center : t;
+      this.invalidate();
+    } catch (e) {
+      this.fail(e);
+    }
+  }
+
+  /** The current orbit (θ, φ in radians, distance in world units) and its model-viewer spelling. */
+  getCameraOrbit(): Orbit & { toString(): string } {
+    const o = this.orbit ?? { theta: 0, phi: (75 * Math.PI) / 180, radius: 1 };
+    return { ...o, toString: () => formatOrbit(o) };
+  }
+
+  /** The pinhole camera for a target of this size (null before a scene is framed). */
+  camera(width: number, height: number): PinholeCamera | null {
+    if (!this.orbit || !this.target) return null;
+    return orbitCamera(this.orbit, this.target, this.upAxis(), this.getFieldOfView(), width, height);
+  }
+
+  /** An interaction began: auto-rotate pauses, and later scenes of this load keep the camera. */
+  interacted(time = performance.now()): void {
+    this.lastInteraction = time;
+  }
+
+  /** Turns and zooms the orbit (radians; a distance factor), inside the limits. */
+  moveOrbit(change: { theta?: number; phi?: number; radiusFactor?: number }): void {
+    if (!this.orbit || !this.framing) return;
+    try {
+      const o = this.orbit;
+      this.orbit = clampOrbit({ theta: o.theta + (change.theta ?? 0), phi: o.phi + (change.phi ?? 0), radius: o.radius * (change.radiusFactor ?? 1) }, this.limits());
+      this.invalidate();
+      this.emit('camera-change', { source: 'user-interaction' });
+    } catch (e) {
+      this.fail(e);
+    }
+  }
+
+  /** Moves the target by (dx, dy) pixels of a view `viewHeight` pixels tall (right, down). */
+  pan(dx: number, dy: number, viewHeight: number): void {
+    if (!this.orbit || !this.target) return;
+    const camera = this.camera(1, 1)!;
+    const m = cameraMatrices(camera, 0.01, 1e4);
+    // World units per pixel at the target's distance.
+    const perPixel = (2 * this.orbit.radius * Math.tan((this.getFieldOfView() * Math.PI) / 360)) / Math.max(1, viewHeight);
+    const right = [m.view[0], m.view[4], m.view[8]], up = [m.view[1], m.view[5], m.view[9]];
+    this.target = [0, 1, 2].map((k) => this.target![k] - perPixel * (dx * right[k] - dy * up[k])) as unknown as Vec3;
+    this.invalidate();
+    this.emit('camera-change', { source: 'user-interaction' });
+  }
+
+  // ---- frames ---------------------------------------------------------------------------------------------
+
+  /** Whether a frame can be drawn now: a scene (or its preview) with an order and what it needs. */
+  get drawable(): boolean {
+    return !!this.view?.ready && (this.stateNow === 'ready' || this.stateNow === 'preview');
+  }
+
+  /**
+   * Advances time (auto-rotate, `autoRotate` false where the page asks for reduced motion) and keeps the sort
+   * following the camera; returns whether a frame should be drawn (something changed, or `force`).
+   */
+  tick(time: number, force = false): boolean {
+    const dt = this.lastTime ? Math.min(0.1, (time - this.lastTime) / 1000) : 0;
+    this.lastTime = time;
+    if (!this.view || (this.stateNow !== 'ready' && this.stateNow !== 'preview')) return false;
+    if (this.opts.autoRotate && time - this.lastInteraction > AUTO_ROTATE_DELAY_MS && this.orbit) {
+      this.orbit = { ...this.orbit, theta: this.orbit.theta + (dt * AUTO_ROTATE_DEG_PER_S * Math.PI) / 180 };
+      this.dirty = true;
+    }
+    const camera = this.camera(1, 1);
+    if (!camera) return false;
+    this.scheduler?.update(cameraMatrices(camera, 0.01, 1e4).view);
+    if (force) this.dirty = true;
+    return this.dirty && this.view.ready;
+  }
+
+  /** Whether the view keeps moving on its own (the host should keep asking for frames while it is visible). */
+  get animating(): boolean {
+    return this.opts.autoRotate && (this.stateNow === 'ready' || this.stateNow === 'preview');
+  }
+
+  /**
+   * Draws the view into `target` (a canvas's current texture, or any render-attachment texture of the device's
+   * format); returns whether it drew (false before the scene, its order or its environment are in).
+   */
+  render(target: GPUTexture): boolean {
+    const view = this.view;
+    if (!view || !view.ready || !this.orbit || !this.framing) return false;
+    try {
+      const camera = this.camera(target.width, target.height)!;
+      const o = this.opts;
+      const t0 = performance.now();
+      view.render({
+        camera,
+        orientation: { up: this.upAxis(), yaw: (o.environmentRotationDeg * Math.PI) / 180 },
+        settings: {
+          view: o.debugView, background: o.background, depthFar: 2 * (this.orbit.radius + this.framing.sphereRadius),
+          exposureEv: o.exposure > 0 ? Math.log2(o.exposure) : -30, toneMap: o.toneMapping, materialOverride: o.materialOverride,
+        },
+        output: target,
+      });
+      this.lastFrameMs = performance.now() - t0;
+      this.dirty = false;
+      if (this.stateNow === 'preview' && !this.previewShown) {
+        this.previewShown = true;
+        this.emit('preview', { splats: view.scene.count });
+      }
+      return true;
+    } catch (e) {
+      this.fail(e);
+      return false;
+    }
+  }
+
+  /**
+   * A frame as RGBA8 pixels (row-major, top row first), drawn now at `width` × `height` once the scene and its
+   * environment are in; for tests, thumbnails and Node.
+   */
+  async snapshot(width: number, height: number): Promise<{ width: number; height: number; data: Uint8Array }> {
+    await this.ready;
+    await this.settled();
+    const gpu = this.gpu!;
+    const texture = gpu.device.createTexture({
+      label: 'viewer snapshot', size: [width, height], format: gpu.format,
+      usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC,
+    });
+    try {
+      this.dirty = true;
+      if (!this.render(texture)) throw new RelightError('internal', 'the snapshot frame could not be drawn');
+      const { readRgba8Texture } = await import('../gpu/read-rgba8-texture.ts');
+      return { width, height, data: await readRgba8Texture(gpu.device, texture) };
+    } finally {
+      texture.destroy();
+      this.dirty = true;
+    }
+  }
+
+  // ---- failure --------------------------------------------------------------------------------------------
+
+  private asError(e: unknown): RelightError {
+    return isRelightError(e) ? e : new RelightError('internal', e instanceof Error ? e.message : String(e));
+  }
+
+  private fail(e: unknown, options: { keepShowing?: boolean } = {}): void {
+    const error = this.asError(e);
+    const fatal = error.code !== 'bad-attribute' && error.code !== 'bad-option' && !options.keepShowing;
+    if (fatal) this.setState('failed');
+    if (options.keepShowing) this.checkReady();
+    else if (fatal) for (const w of this.readyWaiters.splice(0)) w.reject(error);
+    this.emit('error', { code: error.code, message: error.message, fatal });
+  }
+
+  /** The shared device is gone: everything on it is invalid. Rebuild once (scene and environment) on a new one. */
+  private async deviceLost(reason: string): Promise<void> {
+    if (!this.gpu) return;
+    this.gpu = null;
+    this.view = null; // its buffers died with the device
+    this.environment = null;
+    this.wantedEnvironment = null;
+    this.emit('error', { code: 'device-lost', message: reason, fatal: false });
+    if (this.recoveries++ >= 1) {
+      this.fail(new RelightError('device-lost', `the GPU device was lost again (${reason})`));
+      return;
+    }
+    this.emit('recovering', { reason });
+    if (this.source !== null) await this.load(this.source).catch(() => undefined);
+  }
+
+  /**
+   * Releases the scene, its environment and the loader's worker (a load in flight rejects with 'aborted'); a later
+   * load() starts again.
+   */
+  dispose(): void {
+    this.request++;
+    this.teardownScene();
+    this.stopLost?.();
+    this.stopLost = null;
+    this.loader?.dispose();
+    this.loader = null;
+    for (const w of this.readyWaiters.splice(0)) w.reject(new RelightError('aborted', 'the viewer was disposed'));
+    this.setState('idle');
+  }
+}
+
+function loadSource(source: ViewerSource): LoadSource {
+  if (typeof source === 'string') return { url: source };
+  if (source instanceof Uint8Array) {
+    const copy = source.slice();
+    return { bytes: copy.buffer };
+  }
+  if (source instanceof ArrayBuffer) return { bytes: source };
+  return source;
+}
