@@ -8,6 +8,8 @@ export {
 } from './options.ts';
 export { BUNDLED_HDRIS, type BundledHdri } from './environment-source.ts';
 export type { Orbit } from './camera-orbit.ts';
+export { DEBUG_VIEWS, type DebugView } from '../render/shade-pass.ts';
+export { decodeRgbe } from '../ibl/rgbe-decoder.ts';
 export type { MaterialOverride } from '../render/shade-uniform.ts';
 export type { UpAxis } from '../loader/up-axis.ts';
 export { RelightError, isRelightError, type RelightErrorCode } from '../errors.ts';

@@ -353,7 +353,8 @@ export class Viewer {
 
   /**
    * Switches the environment to a URL, a bundled name, or the bytes of an .hdr; resolves once it is on screen
-   * (at once where the scene needs none), rejects with the typed error that stopped it (the previous one stays).
+   * (at once where the scene needs none; when a later switch replaced it, once that one settles), rejects with the
+   * typed error that stopped it (the previous one stays on screen).
    */
   async setEnvironment(source: string | Uint8Array | ArrayBuffer): Promise<void> {
     if (typeof source === 'string') {
@@ -388,7 +389,7 @@ export class Viewer {
     const key = environmentKey(sourceId(source), need);
     if (this.environment?.key === key && !this.wantedEnvironment) return key;
     this.wantedEnvironment = { key, source, need };
-    this.environmentLoop ??= this.runEnvironmentLoop().finally(() => (this.environmentLoop = null));
+    this.environmentLoop ??= this.runEnvironmentLoop();
     return key;
   }
 
@@ -397,6 +398,7 @@ export class Viewer {
    * collapse into the latest (the last one wins; skipped ones are never fetched or built).
    */
   private async runEnvironmentLoop(): Promise<void> {
+    await Promise.resolve(); // environmentLoop is set before the loop can end
     while (this.wantedEnvironment && this.gpu && this.view) {
       const wanted = this.wantedEnvironment;
       const gpu = this.gpu;
@@ -427,11 +429,10 @@ export class Viewer {
       this.emit('environment-change', { key: wanted.key });
       this.settleEnvironment(wanted.key, null);
     }
-    // Anything still waiting asked for an environment that a later request replaced, or the scene went away.
-    for (const w of this.environmentWaiters.splice(0)) {
-      if (this.environment?.key === w.key) w.resolve();
-      else w.reject(new RelightError('aborted', 'a newer environment or scene replaced this one'));
-    }
+    // Ended in the same task as the last check, so a request made from now on starts a new loop.
+    this.environmentLoop = null;
+    // Anything still waiting asked for an environment that a later request replaced: it is settled too.
+    for (const w of this.environmentWaiters.splice(0)) w.resolve();
   }
 
   private settleEnvironment(key: string, error: RelightError | null): void {

@@ -441,17 +441,19 @@ describe('<relight-viewer> on the demo product page', () => {
         return { live: stats.live, key: lastKey, expected: names[(49 + offset) % names.length] };
       };
       const start = stats.live;
-      const first = await burst(0);
-      const second = await burst(3);
-      const third = await burst(5);
-      return { start, first, second, third };
+      // Six bursts ending on six different names: the cache (4 idle + the one on screen) is full after the fourth.
+      const bursts = [];
+      for (const offset of [0, 1, 2, 3, 4, 5]) bursts.push(await burst(offset));
+      return { start, bursts };
     });
-    console.log(`live GPU textures: ${r.start} before, ${r.first.live} / ${r.second.live} / ${r.third.live} after each burst of 50 switches`);
-    for (const b of [r.first, r.second, r.third]) expect(b.key).toContain(`hdri/${b.expected}.hdr|`);
+    const lives = r.bursts.map((b) => b.live);
+    console.log(`live GPU textures: ${r.start} before, ${lives.join(' / ')} after each burst of 50 switches`);
+    for (const b of r.bursts) expect(b.key).toContain(`hdri/${b.expected}.hdr|`);
     // The cache holds at most 4 environments beyond the one on screen, of 2–3 textures each (the cube, its shading
-    // atlas, the sky when it is the background).
-    expect(r.second.live).toBeLessThanOrEqual(r.start + 12);
-    expect(r.third.live).toBeLessThanOrEqual(r.second.live);
+    // atlas, the sky when it is the background); once it is full, switching more creates nothing that stays.
+    for (const live of lives) expect(live).toBeLessThanOrEqual(r.start + 12);
+    expect(lives[4]).toBeLessThanOrEqual(lives[3]);
+    expect(lives[5]).toBeLessThanOrEqual(lives[3]);
     expect(opened.errors).toEqual([]);
     await opened.page.close();
   }, 600_000);
