@@ -5,7 +5,7 @@ import { mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { build } from 'esbuild';
-import { bytesPerSplat } from '../src/loader/splat-layout.ts';
+import { bytesPerSplat } from '../src/format/splat-layout.ts';
 import {
   BENCH_FORMATS, decodeOursToFloats, FORMAT_PEERS, formatInfo, loadOurs, type BenchFormat, type FormatPeer,
 } from './lib/format-peers.ts';
@@ -38,7 +38,7 @@ interface TimingRow {
   splats: number;
   fileBytes: number;
   fileBytesPerSplat: number;
-  /** What our packed scene uploads per splat (src/loader/splat-layout.ts). */
+  /** What our packed scene uploads per splat (src/format/splat-layout.ts). */
   gpuBytesPerSplat: number;
   /** runLoadPipeline: 1 MiB chunks, detect, decode + pack, up axis, Morton reorder: the worker's whole load. */
   oursMs: Sample;

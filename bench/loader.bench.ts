@@ -5,9 +5,9 @@ import { packSplats, quaternionNormal, unpackSplat } from '../src/loader/splat-p
 import { mortonReorder } from '../src/loader/morton-reorder.ts';
 import { guessUpAxis } from '../src/loader/up-axis.ts';
 import { streamingPackSink } from '../src/loader/streaming-pack.ts';
-import { bytesPerSplat } from '../src/loader/splat-layout.ts';
+import { bytesPerSplat } from '../src/format/splat-layout.ts';
 import { baseColorBound } from '../src/loader/base-color-bound.ts';
-import type { SplatKind } from '../src/loader/splat-kind.ts';
+import type { SplatKind } from '../src/format/splat-kind.ts';
 import type { SplatCloud } from '../src/loader/splat-cloud.ts';
 import { syntheticPly } from './lib/synthetic-ply.ts';
 import { fmt, spread, summarize, table, timeRuns, type Sample } from './lib/stats.ts';

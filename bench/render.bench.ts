@@ -10,7 +10,7 @@ import { buildEnvironmentMaps, destroyEnvironmentMaps } from '../src/ibl/environ
 import { environmentRotation } from '../src/ibl/environment-rotation.ts';
 import { packSplats } from '../src/loader/splat-packing.ts';
 import { DepthSorter } from '../src/loader/depth-sort.ts';
-import { bytesPerSplat } from '../src/loader/splat-layout.ts';
+import { bytesPerSplat } from '../src/format/splat-layout.ts';
 import { SplatBuffers } from '../src/render/splat-buffers.ts';
 import { GBUFFER_FORMATS, GBUFFER_LAYOUT_FORMATS, GBUFFER_LAYOUTS, GBufferPass, MATERIAL_TARGETS, SURFEL_NEAR, type GBufferLayout } from '../src/render/gbuffer-pass.ts';
 import { ReferenceShadePass } from '../src/render/shade-pass.ts';

@@ -2,18 +2,20 @@
 // The embeddable element (src/ui) is added by a later module on top of this.
 export { RelightError, isRelightError, type RelightErrorCode } from './errors.ts';
 export { PlyStreamParser, parsePly, type PlyParseOptions, type PlyParseResult } from './loader/ply-parser.ts';
-export type { SplatKind } from './loader/splat-kind.ts';
+export type { SplatKind } from './format/splat-kind.ts';
 export type { SplatCloud, SplatMaterial, DroppedCounts } from './loader/splat-cloud.ts';
 export { packSplats, unpackSplat, type DecodedSplat } from './loader/splat-packing.ts';
 export type { PackedSplats, SplatStreams, SplatStream } from './loader/packed-splats.ts';
-export { RECORD_WORDS, bytesPerSplat, splatLayoutWgsl } from './loader/splat-layout.ts';
+export { RECORD_WORDS, bytesPerSplat, splatLayoutWgsl } from './format/splat-layout.ts';
 export { mortonReorder, reorderSplats } from './loader/morton-reorder.ts';
 export { DepthSorter, orderErrorFraction, viewDepth, type SortPrecision } from './loader/depth-sort.ts';
-export { runLoadPipeline, parseSource, type ByteSource } from './loader/load-pipeline.ts';
+export { runLoadPipeline, parseSource } from './loader/load-pipeline.ts';
+export type { ByteSource } from './util/byte-source.ts';
 export { SplatLoader, startLoaderWorker, type WorkerLike, type LoadProgress, type LoadResult } from './loader/splat-loader.ts';
 export { SortScheduler, type DrawOrder } from './loader/sort-scheduler.ts';
 export type { LoadedScene, LoadSource } from './loader/messages.ts';
-export { guessUpAxis, type UpAxis } from './loader/up-axis.ts';
+export { guessUpAxis } from './loader/up-axis.ts';
+export type { UpAxis } from './format/up-axis.ts';
 export { summarizeScene, type SceneSummary } from './loader/inspect.ts';
 export { SplatBuffers } from './render/splat-buffers.ts';
 export { composeWgsl, type ShaderSources } from './gpu/wgsl-compose.ts';

@@ -3,8 +3,8 @@
 // are common cheaper encodings, applied to the float32 values, to show where the default sits on the curve.
 import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
 import { packSplats, unpackSplat } from '../../src/loader/splat-packing.ts';
-import { fromHalf, halfFromFloatBits } from '../../src/loader/half.ts';
-import { bytesPerSplat } from '../../src/loader/splat-layout.ts';
+import { fromHalf, halfFromFloatBits } from '../../src/util/half.ts';
+import { bytesPerSplat } from '../../src/format/splat-layout.ts';
 
 export interface CloudVariant {
   readonly name: string;

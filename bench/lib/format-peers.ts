@@ -5,7 +5,8 @@
 import {
   createChunkDataPool, materializeToDataTable, MemoryReadFileSystem, readFile,
 } from '@playcanvas/splat-transform';
-import { chunksOf, parseSource, runLoadPipeline, type PipelineResult } from '../../src/loader/load-pipeline.ts';
+import { parseSource, runLoadPipeline, type PipelineResult } from '../../src/loader/load-pipeline.ts';
+import { chunksOf } from '../../src/util/byte-source.ts';
 import type { PeerLoad } from './peer-loaders.ts';
 import { startSparkWorker, type SparkWorker } from './spark-worker.ts';
 

@@ -7,7 +7,8 @@
 import { readFileSync } from 'node:fs';
 import { residentPeak } from './resident-peak.ts';
 
-import { chunksOf, runLoadPipeline } from '../../src/loader/load-pipeline.ts';
+import { runLoadPipeline } from '../../src/loader/load-pipeline.ts';
+import { chunksOf } from '../../src/util/byte-source.ts';
 import { PEER_LOADERS } from './peer-loaders.ts';
 
 export interface LoadMemory {

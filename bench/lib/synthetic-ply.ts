@@ -1,5 +1,5 @@
 import { REF_GAUSSIAN_PROPERTIES } from '../../src/loader/refgaussian-properties.ts';
-import type { SplatKind } from '../../src/loader/splat-kind.ts';
+import type { SplatKind } from '../../src/format/splat-kind.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
 
 /** Property lists of the three kinds as real files store them (INRIA order for 3DGS/2DGS). */

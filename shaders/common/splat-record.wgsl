@@ -1,5 +1,5 @@
 // Decoding of one packed splat record. The layout and its constants (RECORD_WORDS, WORD_*, HAS_MATERIAL, …)
-// come from src/loader/splat-layout.ts, which generates them as a prelude; this file only reads them.
+// come from src/format/splat-layout.ts, which generates them as a prelude; this file only reads them.
 #include "common/quaternion.wgsl"
 
 struct Quantization {

@@ -1,5 +1,5 @@
 // Higher SH bands from the scene's SH stream (f16 pairs, coefficient-major RGB: half j = 3k + c of a splat at word
-// j/2, high half when j is odd; src/loader/splat-layout.ts). Bound only when the scene has SH above degree 0.
+// j/2, high half when j is odd; src/format/splat-layout.ts). Bound only when the scene has SH above degree 0.
 #include "common/sh.wgsl"
 
 @group(0) @binding(4) var<storage, read> sh_rest: array<u32>;

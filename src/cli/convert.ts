@@ -10,9 +10,11 @@ import {
   type CompactQuality,
 } from '../loader/formats/compact-writer.ts';
 import type { ResourceResolver, SplatFormat } from '../loader/formats/splat-format.ts';
-import { chunksOf, parseSource } from '../loader/load-pipeline.ts';
+import { parseSource } from '../loader/load-pipeline.ts';
+import { chunksOf } from '../util/byte-source.ts';
 import type { SplatCloud } from '../loader/splat-cloud.ts';
-import { guessUpAxis, type UpAxis } from '../loader/up-axis.ts';
+import { guessUpAxis } from '../loader/up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 import type { PinholeCamera } from '../render/camera.ts';
 import { orbitCamera } from '../viewer/camera-orbit.ts';
 

@@ -1,7 +1,8 @@
 import { createReadStream, statSync, writeFileSync } from 'node:fs';
 import { siblingFileResolver } from './sibling-files.ts';
 import { RelightError } from '../errors.ts';
-import { parseSource, type ByteSource } from '../loader/load-pipeline.ts';
+import { parseSource } from '../loader/load-pipeline.ts';
+import type { ByteSource } from '../util/byte-source.ts';
 import { formatSceneSummary, summarizeScene } from '../loader/inspect.ts';
 import { guessUpAxis } from '../loader/up-axis.ts';
 import { decodeRgbeSource } from '../ibl/rgbe-source.ts';

@@ -1,4 +1,4 @@
-import { fromHalf } from '../loader/half.ts';
+import { fromHalf } from '../util/half.ts';
 
 /**
  * Copies one mip level of `texture` to the CPU (copyTextureToBuffer with 256-byte row padding) and hands each

@@ -1,4 +1,4 @@
-import type { UpAxis } from '../loader/up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 import type { Vec3 } from './cube-faces.ts';
 
 /** 3×3 matrix, column-major (gl-matrix order): element (row r, column c) is m[c * 3 + r]. */

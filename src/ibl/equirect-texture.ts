@@ -1,5 +1,5 @@
 import { RelightError } from '../errors.ts';
-import { halfFromFloatBits } from '../loader/half.ts';
+import { halfFromFloatBits } from '../util/half.ts';
 import type { HdrImage } from './rgbe-image.ts';
 
 /** Half bits of one float32 (given as bits) as radiance: negatives, −0 and NaN → 0, above 65504 (and +Inf) → 65504. */

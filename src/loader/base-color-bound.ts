@@ -1,6 +1,6 @@
 import type { PackedSplats, Vec3Tuple } from './packed-splats.ts';
-import { RECORD_WORDS, WORD, shRestPerChannel, shWords } from './splat-layout.ts';
-import { fromHalf } from './half.ts';
+import { RECORD_WORDS, WORD, shRestPerChannel, shWords } from '../format/splat-layout.ts';
+import { fromHalf } from '../util/half.ts';
 
 let halfTable: Float32Array | null = null;
 

@@ -1,8 +1,9 @@
 import { SPLAT_FORMAT_NAMES, type SplatFormat } from './formats/splat-format.ts';
 import type { SplatCloud, DroppedCounts } from './splat-cloud.ts';
-import type { SplatKind } from './splat-kind.ts';
-import { guessUpAxis, type UpAxis, type UpAxisGuess } from './up-axis.ts';
-import { bytesPerSplat } from './splat-layout.ts';
+import type { SplatKind } from '../format/splat-kind.ts';
+import { guessUpAxis, type UpAxisGuess } from './up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
+import { bytesPerSplat } from '../format/splat-layout.ts';
 import { usedShDegree } from './splat-packing.ts';
 
 /** What `relight inspect --json` prints. */

@@ -1,18 +1,17 @@
-import { RelightError } from '../errors.ts';
 import type { SplatSinkFactory } from './ply-parser.ts';
 import { SplatCloudBuilder } from './splat-cloud.ts';
-import { readSplatSource, yieldToTasks, type ByteSource, type ReadSourceOptions, type SourceDecodeResult, type SourceProgress } from './formats/read-source.ts';
+import type { ByteSource } from '../util/byte-source.ts';
+import { readSplatSource, yieldToTasks, type ReadSourceOptions, type SourceDecodeResult, type SourceProgress } from './formats/read-source.ts';
 import type { ResourceResolver, SplatFormat } from './formats/splat-format.ts';
 import { streamingPackSink, type StreamingPackSink, type StreamPacked } from './streaming-pack.ts';
 import { PreviewSchedule } from './preview-schedule.ts';
 import { throwIfAborted } from './formats/decode-guards.ts';
 import { mortonReorderInPlace } from './morton-reorder.ts';
 import type { SplatCloud } from './splat-cloud.ts';
-import { guessUpAxis, type UpAxis } from './up-axis.ts';
+import { guessUpAxis } from './up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 import type { PackedSplats } from './packed-splats.ts';
 import type { LoadOptions, LoadTimings } from './messages.ts';
-
-export type { ByteSource } from './formats/read-source.ts';
 
 export type PipelineProgress = SourceProgress;
 
@@ -115,46 +114,4 @@ async function parsePackAndGuess(
   const streamed = read.cloud;
   const upAxis = read.upAxis ?? guessUpAxis(streamed.upAxisInput, { lean: read.upAxisLean }).axis;
   return { scene: streamed.packed, format: read.format, upAxis, upAxisSource: read.upAxis ? 'format' as const : 'guess' as const, sourceBytes: read.sourceBytes, t1 };
-}
-
-/** Splits an in-memory file into chunks, so tests and the worker's `bytes` source share the streaming path. */
-export async function* chunksOf(bytes: Uint8Array, chunkSize = 1 << 20): AsyncIterable<Uint8Array> {
-  for (let i = 0; i < bytes.length; i += chunkSize) yield bytes.subarray(i, Math.min(bytes.length, i + chunkSize));
-}
-
-/** Streams a fetch response body; Content-Length counts only when the body is not content-encoded. */
-export async function fetchSource(url: string, init: RequestInit): Promise<ByteSource> {
-  let response: Response;
-  try {
-    response = await fetch(url, init);
-  } catch (e) {
-    if (init.signal?.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
-    throw new RelightError('fetch-failed', `cannot fetch ${url}: ${e instanceof Error ? e.message : String(e)}`);
-  }
-  if (!response.ok || !response.body) {
-    throw new RelightError('fetch-failed', `cannot fetch ${url}: HTTP ${response.status}`);
-  }
-  const length = Number(response.headers.get('content-length'));
-  const encoded = (response.headers.get('content-encoding') ?? 'identity') !== 'identity';
-  const body = response.body;
-  return {
-    totalBytes: Number.isFinite(length) && length > 0 && !encoded ? length : null,
-    chunks: (async function* () {
-      const reader = body.getReader();
-      let finished = false;
-      try {
-        for (;;) {
-          const { done, value } = await reader.read();
-          if (done) {
-            finished = true;
-            return;
-          }
-          yield value;
-        }
-      } finally {
-        // The parser may stop early (data after the vertex element): stop the download too.
-        if (!finished) await reader.cancel().catch(() => undefined);
-      }
-    })(),
-  };
 }

@@ -1,12 +1,13 @@
 import { RelightError, isRelightError } from '../errors.ts';
 import { DepthSorter, type SortImplementation } from './depth-sort.ts';
 import { baseColorBound } from './base-color-bound.ts';
-import { chunksOf, fetchSource, runLoadPipeline, type ByteSource } from './load-pipeline.ts';
+import { runLoadPipeline } from './load-pipeline.ts';
+import { chunksOf, fetchSource, type ByteSource } from '../util/byte-source.ts';
 import type { FromWorker, LoadedScene, ToWorker } from './messages.ts';
 import type { ResourceResolver, SplatFormat } from './formats/splat-format.ts';
 import { concatChunks } from '../util/bytes.ts';
 import type { PackedSplats } from './packed-splats.ts';
-import type { UpAxis } from './up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 
 /**
  * Files a multi-file asset names (an unzipped SOG's images, a .gltf's buffers), fetched relative to the asset's URL

@@ -1,9 +1,9 @@
 import type { RelightErrorCode } from '../errors.ts';
 import type { SortImplementation, SortPrecision } from './depth-sort.ts';
-import type { SplatKind } from './splat-kind.ts';
+import type { SplatKind } from '../format/splat-kind.ts';
 import type { DroppedCounts } from './splat-cloud.ts';
 import type { Vec3Tuple } from './packed-splats.ts';
-import type { UpAxis } from './up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 import type { SplatFormat } from './formats/splat-format.ts';
 
 /**

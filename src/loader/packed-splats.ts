@@ -1,4 +1,4 @@
-import type { SplatKind } from './splat-kind.ts';
+import type { SplatKind } from '../format/splat-kind.ts';
 import type { DroppedCounts } from './splat-cloud.ts';
 
 export type Vec3Tuple = [number, number, number];

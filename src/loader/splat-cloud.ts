@@ -1,4 +1,5 @@
-import type { SplatFieldMap, SplatKind } from './splat-kind.ts';
+import type { SplatFieldMap } from './splat-kind.ts';
+import type { SplatKind } from '../format/splat-kind.ts';
 
 /** SH band-0 constant: Y_0^0 = 1 / (2√π). */
 export const SH_C0 = 0.28209479177387814;

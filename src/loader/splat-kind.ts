@@ -1,8 +1,6 @@
 import { RelightError } from '../errors.ts';
+import type { SplatKind } from '../format/splat-kind.ts';
 import type { PlyElement } from './ply-header.ts';
-
-/** The three splat layouts the loader recognises. */
-export type SplatKind = '3dgs' | '2dgs' | 'ref-gaussian';
 
 /**
  * The fields the loader reads, by role. Indices into a record's scalar properties, or -1 when absent.

@@ -1,8 +1,8 @@
 import { RelightError } from '../errors.ts';
 import type { SplatCloud } from './splat-cloud.ts';
 import type { PackedSplats, Vec3Tuple } from './packed-splats.ts';
-import { POSITION_BITS, RECORD_WORDS, WORD, shRestPerChannel, shWords } from './splat-layout.ts';
-import { fromHalf, halfFromFloatBits, halvesFromFloats } from './half.ts';
+import { POSITION_BITS, RECORD_WORDS, WORD, shRestPerChannel, shWords } from '../format/splat-layout.ts';
+import { fromHalf, halfFromFloatBits, halvesFromFloats } from '../util/half.ts';
 
 export interface PackOptions {
   /** Drop SH bands above this degree, an integer from 0 to 3 (default: keep what the file has). */

@@ -1,7 +1,7 @@
 import { SplatCloudBuilder, type DroppedCounts, type SplatCloud, type SplatSink } from './splat-cloud.ts';
 import type { SplatFieldMap } from './splat-kind.ts';
 import type { PackedSplats } from './packed-splats.ts';
-import { RECORD_WORDS, shRestPerChannel, shWords } from './splat-layout.ts';
+import { RECORD_WORDS, shRestPerChannel, shWords } from '../format/splat-layout.ts';
 import { checkPackOptions, identity, packedScene, packPositions, packRecordBodies, packShRows, quantizationBox, usedShDegree, type PackOptions } from './splat-packing.ts';
 import type { UpAxisInput } from './up-axis.ts';
 

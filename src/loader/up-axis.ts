@@ -1,11 +1,7 @@
 import type { SplatCloud } from './splat-cloud.ts';
 import { RadixSorter } from './radix-sort.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 
-/**
- * The scene's up direction: +Y (OpenGL, glTF, SPZ, the reference), −Y (COLMAP's y-down camera frame, which raw
- * 3DGS captures keep: guitar.ply is one) or +Z (Blender, the Ref-Gaussian synthetic sets).
- */
-export type UpAxis = 'y' | '-y' | 'z';
 /** The vertical candidates the guess compares before choosing the sign of Y. */
 export type VerticalAxis = 'y' | 'z';
 

@@ -1,6 +1,6 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { splatLayoutWgsl } from '../loader/splat-layout.ts';
+import { splatLayoutWgsl } from '../format/splat-layout.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 
 /**

@@ -1,6 +1,6 @@
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { composeWgsl, type ShaderSources } from '../gpu/wgsl-compose.ts';
-import { splatLayoutWgsl } from '../loader/splat-layout.ts';
+import { splatLayoutWgsl } from '../format/splat-layout.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 
 /** Entry file of the preview shader, below shaders/. */

@@ -1,5 +1,6 @@
 import type { SplatCloud } from '../loader/splat-cloud.ts';
-import { guessUpAxis, type UpAxis } from '../loader/up-axis.ts';
+import { guessUpAxis } from '../loader/up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 import type { HdrImage } from '../ibl/rgbe-image.ts';
 import { buildEnvironmentMaps, destroyEnvironmentMaps, type EnvironmentMaps, type ShadingMode } from '../ibl/environment.ts';
 import { createEquirectTexture } from '../ibl/equirect-texture.ts';

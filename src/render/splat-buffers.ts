@@ -1,6 +1,6 @@
-import type { SplatKind } from '../loader/splat-kind.ts';
+import type { SplatKind } from '../format/splat-kind.ts';
 import type { Vec3Tuple } from '../loader/packed-splats.ts';
-import { RECORD_WORDS, shWords } from '../loader/splat-layout.ts';
+import { RECORD_WORDS, shWords } from '../format/splat-layout.ts';
 
 /** What the GPU needs of a loaded scene: the worker's LoadedScene and a PackedSplats both fit. */
 export interface UploadableSplats {

@@ -2,7 +2,7 @@ import { RelightError } from '../errors.ts';
 import { DEBUG_VIEWS, type Background, type DebugView } from '../render/shade-pass.ts';
 import { TONE_MAPS, type ToneMap } from '../render/tonemap.ts';
 import { GBUFFER_LAYOUT_CHOICES, type GBufferLayoutChoice } from '../render/gbuffer-choice.ts';
-import type { UpAxis } from '../loader/up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 import type { ShadingMode } from '../ibl/environment.ts';
 
 /** Parsers of the element's non-camera attributes (camera ones: src/viewer/camera-orbit.ts). Each throws 'bad-attribute'. */

@@ -1,7 +1,7 @@
 import { RelightError, isRelightError, type RelightErrorCode } from '../errors.ts';
 import { SplatLoader, startLoaderWorker, type LoadResult } from '../loader/splat-loader.ts';
 import { SortScheduler } from '../loader/sort-scheduler.ts';
-import type { UpAxis } from '../loader/up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 import { cameraMatrices, type PinholeCamera } from '../render/camera.ts';
 import { SURFEL_NEAR } from '../render/gbuffer-pass.ts';
 import type { GBufferLayoutChoice } from '../render/gbuffer-choice.ts';

@@ -1,5 +1,5 @@
 import { RelightError } from '../errors.ts';
-import type { UpAxis } from '../loader/up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 import type { PinholeCamera } from '../render/camera.ts';
 
 /**

@@ -3,7 +3,7 @@ import { createSafariLikeDevice } from './dawn-device.ts';
 import { readBuffer, withErrorScopes } from './webgpu-common.ts';
 import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../../src/gpu/shader-sources.ts';
-import { splatLayoutWgsl } from '../../src/loader/splat-layout.ts';
+import { splatLayoutWgsl } from '../../src/format/splat-layout.ts';
 import { parsePly } from '../../src/loader/ply-parser.ts';
 import { packSplats, quaternionNormal, unpackSplat } from '../../src/loader/splat-packing.ts';
 import { mortonReorder } from '../../src/loader/morton-reorder.ts';

@@ -4,7 +4,7 @@ import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { lookUpEnvironment, studioEnvLodOnGpu } from './env-lookup.ts';
 import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
-import { fromHalf, toHalf } from '../../src/loader/half.ts';
+import { fromHalf, toHalf } from '../../src/util/half.ts';
 import { equirectPixelDirection } from '../../src/ibl/equirect.ts';
 import { cubeTexelDirection, type CubeFace, type Vec3 } from '../../src/ibl/cube-faces.ts';
 import { cubeRadiantIntegral, equirectRadiantIntegral } from '../../src/ibl/cube-solid-angle.ts';

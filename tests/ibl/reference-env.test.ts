@@ -4,7 +4,7 @@ import { runCompute, withErrorScopes } from '../gpu/webgpu-common.ts';
 import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../../src/gpu/shader-sources.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
-import { toHalf } from '../../src/loader/half.ts';
+import { toHalf } from '../../src/util/half.ts';
 import { equirectPixelDirection } from '../../src/ibl/equirect.ts';
 import { createEquirectTexture } from '../../src/ibl/equirect-texture.ts';
 import { buildReferenceEnvironment, type ReferenceEnvironment } from '../../src/ibl/reference-env.ts';

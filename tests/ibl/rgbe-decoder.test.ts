@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { RgbeStreamDecoder, decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
 import { decodeRgbeSource } from '../../src/ibl/rgbe-source.ts';
-import { chunksOf } from '../../src/loader/load-pipeline.ts';
+import { chunksOf } from '../../src/util/byte-source.ts';
 import {
   encodeScanline,
   radianceOf,

@@ -4,7 +4,7 @@ import { SplatLoader, type LoadProgress } from '../../src/loader/splat-loader.ts
 import { SortScheduler, type DrawOrder } from '../../src/loader/sort-scheduler.ts';
 import { RelightError } from '../../src/errors.ts';
 import { orderErrorFraction } from '../../src/loader/depth-sort.ts';
-import { bytesPerSplat } from '../../src/loader/splat-layout.ts';
+import { bytesPerSplat } from '../../src/format/splat-layout.ts';
 import { parsePly } from '../../src/loader/ply-parser.ts';
 import { floatElement, gaussianProperties, randomRow, rng, writePly } from '../helpers/ply-writer.ts';
 import { InProcessWorker } from '../helpers/in-process-worker.ts';

@@ -1,8 +1,8 @@
 import { describe, expect, it } from 'vitest';
 import { parsePly } from '../../src/loader/ply-parser.ts';
 import { packQuaternion, packSplats, quaternionNormal, unpackQuaternion, unpackSplat, usedShDegree } from '../../src/loader/splat-packing.ts';
-import { bytesPerSplat, RECORD_WORDS } from '../../src/loader/splat-layout.ts';
-import { fromHalf, toHalf } from '../../src/loader/half.ts';
+import { bytesPerSplat, RECORD_WORDS } from '../../src/format/splat-layout.ts';
+import { fromHalf, toHalf } from '../../src/util/half.ts';
 import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
 import { floatElement, gaussianProperties, randomRow, rng, writePly } from '../helpers/ply-writer.ts';
 
@@ -115,7 +115,7 @@ describe('splat packing', () => {
 
 describe('fast half conversion from float bits', () => {
   it('matches the reference conversion everywhere, saturating instead of overflowing', async () => {
-    const { halfFromFloatBits } = await import('../../src/loader/half.ts');
+    const { halfFromFloatBits } = await import('../../src/util/half.ts');
     const f = new Float32Array(1), u = new Uint32Array(f.buffer);
     const r = rng(4);
     const values = [0, -0, 1, -1, 65504, 65519, 65520, 1e6, -1e6, 6.1e-5, 5.96e-8, 1e-9, 2 ** -14, 1 + 2 ** -11, NaN];

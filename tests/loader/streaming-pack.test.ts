@@ -3,7 +3,8 @@ import { floatElement, gaussianProperties, randomRow, rng, writePly } from '../h
 import { parsePly, PlyStreamParser } from '../../src/loader/ply-parser.ts';
 import { packSplats, type PackOptions } from '../../src/loader/splat-packing.ts';
 import { STREAMING_PACK_ROWS, streamingPackSink, type StreamPacked } from '../../src/loader/streaming-pack.ts';
-import { chunksOf, runLoadPipeline } from '../../src/loader/load-pipeline.ts';
+import { runLoadPipeline } from '../../src/loader/load-pipeline.ts';
+import { chunksOf } from '../../src/util/byte-source.ts';
 import { mortonReorder } from '../../src/loader/morton-reorder.ts';
 import { guessUpAxis } from '../../src/loader/up-axis.ts';
 import type { PackedSplats } from '../../src/loader/packed-splats.ts';

@@ -6,7 +6,8 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
-import { chunksOf, parseSource } from '../../src/loader/load-pipeline.ts';
+import { parseSource } from '../../src/loader/load-pipeline.ts';
+import { chunksOf } from '../../src/util/byte-source.ts';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
 import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { expectCode } from '../helpers/expect-code.ts';

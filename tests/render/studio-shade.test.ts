@@ -7,7 +7,7 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
 import { withErrorScopes } from '../gpu/webgpu-common.ts';
-import { fromHalf, toHalf } from '../../src/loader/half.ts';
+import { fromHalf, toHalf } from '../../src/util/half.ts';
 import { buildStudioEnvironment, type StudioEnvironment } from '../../src/ibl/studio-env.ts';
 import { createEquirectTexture } from '../../src/ibl/equirect-texture.ts';
 import type { HdrImage } from '../../src/ibl/rgbe-image.ts';

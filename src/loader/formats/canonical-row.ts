@@ -1,4 +1,5 @@
-import type { SplatFieldMap, SplatKind } from '../splat-kind.ts';
+import type { SplatFieldMap } from '../splat-kind.ts';
+import type { SplatKind } from '../../format/splat-kind.ts';
 
 /**
  * Every reader other than PLY hands its splats to the same sinks as the PLY parser (SplatCloudBuilder,

@@ -4,7 +4,7 @@ import { RelightError } from '../../errors.ts';
 import { mortonCodes } from '../morton-reorder.ts';
 import { RadixSorter } from '../radix-sort.ts';
 import { SH_C0, type SplatCloud } from '../splat-cloud.ts';
-import type { UpAxis } from '../up-axis.ts';
+import type { UpAxis } from '../../format/up-axis.ts';
 import { COMPONENT } from './gltf-accessors.ts';
 import {
   RELIGHT_MATERIAL_ATTRIBUTES, RELIGHT_MATERIAL_EXTENSION, RELIGHT_MATERIAL_MODEL,

@@ -2,7 +2,7 @@ import { RelightError, isRelightError } from '../../errors.ts';
 import { maxSplatsOf, noUsableSplats, throwIfAborted } from './decode-guards.ts';
 import { type PlyElement, type PlyHeader, findHeaderEnd, parsePlyHeader, MAX_HEADER_BYTES } from '../ply-header.ts';
 import { SCALAR_SIZE, type PlyScalarType } from '../ply-types.ts';
-import type { SplatKind } from '../splat-kind.ts';
+import type { SplatKind } from '../../format/splat-kind.ts';
 import { canonicalRowLayout, dcFromColor, logit } from './canonical-row.ts';
 import type { SplatFormatReader } from './splat-format.ts';
 

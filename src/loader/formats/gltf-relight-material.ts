@@ -1,5 +1,5 @@
 import { RelightError } from '../../errors.ts';
-import type { SplatKind } from '../splat-kind.ts';
+import type { SplatKind } from '../../format/splat-kind.ts';
 import { COMPONENT, asObject, type AccessorReader, type AccessorRule, type JsonObject } from './gltf-accessors.ts';
 
 /**

@@ -14,7 +14,7 @@ import {
   RELIGHT_MATERIAL_ATTRIBUTES as RELIGHT_NAMES, RELIGHT_MATERIAL_RULES, checkRelightMaterial, planRelightMaterial,
   type RelightMaterialAccessors, type RelightPrimitivePlan,
 } from './gltf-relight-material.ts';
-import type { SplatKind } from '../splat-kind.ts';
+import type { SplatKind } from '../../format/splat-kind.ts';
 
 /**
  * glTF 2.0 (.glb or .gltf) with KHR_gaussian_splatting primitives:

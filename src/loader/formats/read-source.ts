@@ -1,8 +1,9 @@
 import { RelightError } from '../../errors.ts';
 import { findHeaderEnd, parsePlyHeader, MAX_HEADER_BYTES, type PlyHeader } from '../ply-header.ts';
 import { DEFAULT_MAX_SPLATS, PlyStreamParser, type SplatSinkFactory } from '../ply-parser.ts';
-import type { UpAxis } from '../up-axis.ts';
+import type { UpAxis } from '../../format/up-axis.ts';
 import { concatBytes, concatChunks } from '../../util/bytes.ts';
+import type { ByteSource } from '../../util/byte-source.ts';
 import { throwIfAborted } from './decode-guards.ts';
 import { jsonFormat, sniffContainer, SNIFF_BYTES, unknownFormatError } from './detect.ts';
 import type { FormatDecodeOptions, ResourceResolver, SplatFormat, SplatFormatReader } from './splat-format.ts';
@@ -10,13 +11,6 @@ import type { FormatDecodeOptions, ResourceResolver, SplatFormat, SplatFormatRea
 import {
   looksLikeAntimatterSplat, plausibleSplatRows, readAntimatterSplat, SPLAT_ROW_BYTES, SPLAT_SNIFF_BYTES, SplatRowStream,
 } from './antimatter-splat.ts';
-
-/** Where the bytes come from: chunks as they arrive, and the total size when known. */
-export interface ByteSource {
-  /** Total size when known (Content-Length, file size). */
-  readonly totalBytes: number | null;
-  readonly chunks: AsyncIterable<Uint8Array>;
-}
 
 export interface SourceProgress {
   readonly loadedBytes: number;

@@ -1,6 +1,6 @@
 import type { SplatSinkFactory } from '../ply-parser.ts';
-import type { SplatKind } from '../splat-kind.ts';
-import type { UpAxis } from '../up-axis.ts';
+import type { SplatKind } from '../../format/splat-kind.ts';
+import type { UpAxis } from '../../format/up-axis.ts';
 
 /** Every container the loader reads, as `detectSplatFormat` names it. */
 export type SplatFormat = 'ply' | 'compressed-ply' | 'spz' | 'splat' | 'sog' | 'gltf';

@@ -1,6 +1,6 @@
 import { RelightError } from '../../errors.ts';
 import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
-import type { UpAxis } from '../up-axis.ts';
+import type { UpAxis } from '../../format/up-axis.ts';
 import {
   gunzipBounded, gunzipPrefix, isGzip, zstdDecompressBounded, zstdMaxDecompressedSize,
 } from './bounded-inflate.ts';

@@ -9,7 +9,7 @@ import { SplatLoader, startLoaderWorker, type LoadProgress, type LoadResult } fr
 import { SortScheduler, type DrawOrder } from '../../../src/loader/sort-scheduler.ts';
 import type { LoadSource } from '../../../src/loader/messages.ts';
 import { viewDepth, type SortPrecision } from '../../../src/loader/depth-sort.ts';
-import { POSITION_BITS, RECORD_WORDS, WORD } from '../../../src/loader/splat-layout.ts';
+import { POSITION_BITS, RECORD_WORDS, WORD } from '../../../src/format/splat-layout.ts';
 import { SplatBuffers } from '../../../src/render/splat-buffers.ts';
 import { PointPreviewPass } from '../../../src/render/point-preview-pass.ts';
 

@@ -16,7 +16,7 @@ import type { Background, DebugView } from '../../../src/render/shade-pass.ts';
 import type { PinholeCamera } from '../../../src/render/camera.ts';
 import { decodeRgbe } from '../../../src/ibl/rgbe-decoder.ts';
 import { buildEnvironmentMaps } from '../../../src/ibl/environment.ts';
-import type { UpAxis } from '../../../src/loader/up-axis.ts';
+import type { UpAxis } from '../../../src/format/up-axis.ts';
 import { safariLikeDeviceDescriptor } from '../../../src/gpu/safari-like.ts';
 
 export interface RenderRequest {

@@ -7,7 +7,7 @@ import { isSpzHeader, readSpz } from '../../../src/loader/formats/spz.ts';
 import type { FormatDecodeOptions, FormatDecodeResult } from '../../../src/loader/formats/splat-format.ts';
 import { parsePly, type SplatSinkFactory } from '../../../src/loader/ply-parser.ts';
 import { SH_C0, SplatCloudBuilder, type SplatCloud } from '../../../src/loader/splat-cloud.ts';
-import type { UpAxis } from '../../../src/loader/up-axis.ts';
+import type { UpAxis } from '../../../src/format/up-axis.ts';
 import { expectCodeAsync } from '../../helpers/expect-code.ts';
 import {
   gzipBomb, randomSplats, writeSpz, zstdRawFrame, zstdRleBomb, type SpzSplats, type SpzWriteOptions,

@@ -64,7 +64,7 @@ export function bytesPerSplat(kind: SplatKind, degree: number): number {
 /** WGSL constants mirroring this layout, prepended to shaders that decode splats. */
 export function splatLayoutWgsl(kind: SplatKind, degree: number): string {
   return [
-    `// Generated from src/loader/splat-layout.ts for kind ${kind}, SH degree ${degree}.`,
+    `// Generated from src/format/splat-layout.ts for kind ${kind}, SH degree ${degree}.`,
     `const RECORD_WORDS: u32 = ${RECORD_WORDS[kind]}u;`,
     // Decoders take records as array<u32, MAX_RECORD_WORDS> so that word indices of other kinds, in branches
     // a constant switches off, still pass WGSL's constant bounds check.

@@ -1,0 +1,127 @@
+import { readdirSync, readFileSync, statSync } from 'node:fs';
+import { dirname, join, relative, resolve, sep } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { describe, expect, it } from 'vitest';
+
+// Protects the one-way layering of docs/ARCHITECTURE.md ("Layers"): ui → viewer → render / ibl / loader →
+// gpu / format / util, with cli above everything but ui and Node-only code (src/node) below viewer, imported
+// only by the CLI. A room may import only the rooms listed for it; a new folder under src/ must be placed here.
+
+const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
+const SRC = join(ROOT, 'src');
+
+/** Rooms: a folder directly under src/, or a module at src/'s top level by its name. */
+type Room =
+  | 'ui' | 'viewer' | 'cli' | 'index' | 'render' | 'ibl' | 'loader' | 'node' | 'gpu' | 'format' | 'util' | 'errors';
+
+const BASE: readonly Room[] = ['format', 'util', 'errors'];
+const ALLOWED: Readonly<Record<Room, readonly Room[]>> = {
+  ui: ['viewer', 'render', 'ibl', 'loader', 'gpu', ...BASE],
+  cli: ['viewer', 'render', 'ibl', 'loader', 'node', 'gpu', ...BASE],
+  // The library's public entry: the DOM-free core, no element, no Node-only code.
+  index: ['viewer', 'render', 'ibl', 'loader', 'gpu', ...BASE],
+  viewer: ['render', 'ibl', 'loader', 'gpu', ...BASE],
+  // render draws loaded scenes under built environments; ibl and loader know nothing of each other or of render.
+  render: ['ibl', 'loader', 'gpu', ...BASE],
+  ibl: ['gpu', ...BASE],
+  loader: ['gpu', ...BASE],
+  node: ['render', 'ibl', 'loader', 'gpu', ...BASE],
+  gpu: [...BASE],
+  format: ['util', 'errors'],
+  util: ['errors'],
+  errors: [],
+};
+
+/**
+ * Imports that leave src/ for a file outside it (src/ ships alone in the package).
+ * dawn-node's reach into scripts/ goes when issue 16 moves Node's GPU set-up to src/node/.
+ */
+const OUTSIDE_SRC_ALLOWED = new Set(['src/gpu/dawn-node.ts -> scripts/gpu-env.mjs']);
+
+function sourceFiles(dir: string): string[] {
+  return readdirSync(dir).flatMap((name) => {
+    const full = join(dir, name);
+    if (statSync(full).isDirectory()) return sourceFiles(full);
+    return /\.(ts|mts|mjs|js)$/.test(name) && !name.endsWith('.d.ts') ? [full] : [];
+  });
+}
+
+/** Module specifiers of a file: static imports and re-exports (type-only included), dynamic imports, worker URLs. */
+function importSpecifiers(text: string): string[] {
+  const patterns = [
+    /^[ \t]*(?:import|export)\s[^;'"`]*?\bfrom\s*['"]([^'"]+)['"]/gm,
+    /^[ \t]*import\s*['"]([^'"]+)['"]/gm,
+    /\bimport\(\s*['"]([^'"]+)['"]\s*\)/g,
+    /\bnew URL\(\s*['"](\.{1,2}\/[^'"]+)['"]\s*,\s*import\.meta\.url/g,
+    /\bimport\.meta\.glob\(\s*['"]([^'"]+)['"]/g,
+  ];
+  return patterns.flatMap((p) => [...text.matchAll(p)].map((m) => m[1]));
+}
+
+const posix = (p: string): string => p.split(sep).join('/');
+
+function roomOf(file: string): Room {
+  const [first, ...rest] = posix(relative(SRC, file)).split('/');
+  const room = rest.length === 0 ? first.replace(/\.[^.]+$/, '') : first;
+  if (!(room in ALLOWED)) throw new Error(`src/${posix(relative(SRC, file))} is in room '${room}', which the layer table does not place`);
+  return room as Room;
+}
+
+interface Edge {
+  readonly from: string;
+  readonly to: string;
+}
+
+/** Every relative import of every module under src/, resolved to a path relative to the repository. */
+function importEdges(): Edge[] {
+  return sourceFiles(SRC).flatMap((file) =>
+    importSpecifiers(readFileSync(file, 'utf8'))
+      .filter((s) => s.startsWith('.'))
+      .map((s) => ({ from: posix(relative(ROOT, file)), to: posix(relative(ROOT, resolve(dirname(file), s))) })),
+  );
+}
+
+describe('src layers', () => {
+  const edges = importEdges();
+
+  it('finds the imports it checks (multi-line, type-only, dynamic, worker URLs)', () => {
+    expect(importSpecifiers(`import {\n  a,\n  type B,\n} from './x.ts';\nexport type { C } from '../y.ts';\n`)).toEqual(['./x.ts', '../y.ts']);
+    expect(importSpecifiers(`const m = await import('./z.ts');\nnew Worker(new URL('./w.ts', import.meta.url));`)).toEqual(['./z.ts', './w.ts']);
+    expect(importSpecifiers(`export const NAME = 'from';\nconst s = "import x from 'nope'";`)).toEqual([]);
+    expect(edges.length).toBeGreaterThan(300);
+  });
+
+  it('every relative import names a file that exists', () => {
+    const missing = edges.filter((e) => !statSafe(join(ROOT, e.to)) && !e.to.includes('*')).map((e) => `${e.from} -> ${e.to}`);
+    expect(missing).toEqual([]);
+  });
+
+  it('src imports nothing outside src/ but the shaders it inlines', () => {
+    const outside = edges
+      .filter((e) => !e.to.startsWith('src/') && !e.to.startsWith('shaders/'))
+      .map((e) => `${e.from} -> ${e.to}`)
+      .filter((e) => !OUTSIDE_SRC_ALLOWED.has(e));
+    expect(outside).toEqual([]);
+  });
+
+  it('no room imports one above it or beside it that the layer table does not allow', () => {
+    const upward = edges
+      .filter((e) => e.to.startsWith('src/'))
+      .filter((e) => {
+        const from = roomOf(join(ROOT, e.from));
+        const to = roomOf(join(ROOT, e.to));
+        return from !== to && !ALLOWED[from].includes(to);
+      })
+      .map((e) => `${e.from} -> ${e.to}`);
+    expect(upward).toEqual([]);
+  });
+});
+
+function statSafe(path: string): boolean {
+  try {
+    statSync(path);
+    return true;
+  } catch {
+    return false;
+  }
+}
