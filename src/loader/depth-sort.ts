@@ -1,5 +1,6 @@
 
 import { DepthBounds } from './depth-bounds.ts';
+import type { DepthSortResult } from './depth-sort-result.ts';
 import { WasmDepthSorter } from './wasm-depth-sort.ts';
 import { exclusivePrefixSum } from './radix-sort.ts';
 
@@ -11,13 +12,6 @@ import { exclusivePrefixSum } from './radix-sort.ts';
  * may swap. One pass.
  */
 export type SortPrecision = 'precise' | 'balanced' | 'fast';
-
-export interface DepthSortResult {
-  /** Splat indices back to front, visible ones only; a view into `out`. */
-  readonly indices: Uint32Array;
-  /** Number of splats in front of the near plane. */
-  readonly visible: number;
-}
 
 export interface DepthSorterOptions {
   /**

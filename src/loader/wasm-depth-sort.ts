@@ -1,5 +1,5 @@
 import type { DepthBounds } from './depth-bounds.ts';
-import type { DepthSortResult } from './depth-sort.ts';
+import type { DepthSortResult } from './depth-sort-result.ts';
 import { DEPTH_SORT_WASM_BASE64 } from './wasm/depth-sort-wasm.ts';
 import { exclusivePrefixSum } from './radix-sort.ts';
 
