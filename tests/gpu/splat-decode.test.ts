@@ -2,7 +2,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from './dawn-device.ts';
 import { readBuffer, withErrorScopes } from './webgpu-common.ts';
 import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
-import { SHADER_SOURCES } from '../../src/gpu/shader-sources.ts';
+import { TEST_SHADER_SOURCES } from '../support/test-shader-sources.ts';
 import { splatLayoutWgsl } from '../../src/format/splat-layout.ts';
 import { parsePly } from '../../src/loader/ply-parser.ts';
 import { packSplats, quaternionNormal, unpackSplat } from '../../src/loader/splat-packing.ts';
@@ -25,9 +25,9 @@ function packedScene(names: string[], n: number): PackedSplats {
   return mortonReorder(packSplats(parsePly(writePly('binary_little_endian', [floatElement(names, rows)])).cloud));
 }
 
-/** Uploads the scene with SplatBuffers and decodes every splat with shaders/debug/decode-splats.wgsl. */
+/** Uploads the scene with SplatBuffers and decodes every splat with tests/shaders/decode-splats.wgsl. */
 async function decodeOnGpu(packed: PackedSplats): Promise<Float32Array> {
-  const code = composeWgsl('debug/decode-splats.wgsl', SHADER_SOURCES, splatLayoutWgsl(packed.kind, packed.shDegree));
+  const code = composeWgsl('tests/decode-splats.wgsl', TEST_SHADER_SOURCES, splatLayoutWgsl(packed.kind, packed.shDegree));
   const buffers = new SplatBuffers(device, { ...packed, records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null });
   const out = device.createBuffer({ size: packed.count * DECODED_FLOATS * 4, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
   const count = device.createBuffer({ size: 16, usage: GPUBufferUsage.UNIFORM, mappedAtCreation: true });

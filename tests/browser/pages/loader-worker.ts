@@ -11,7 +11,7 @@ import type { LoadSource } from '../../../src/loader/messages.ts';
 import { viewDepth, type SortPrecision } from '../../../src/loader/depth-sort.ts';
 import { POSITION_BITS, RECORD_WORDS, WORD } from '../../../src/format/splat-layout.ts';
 import { SplatBuffers } from '../../../src/render/splat-buffers.ts';
-import { PointPreviewPass } from '../../../src/render/point-preview-pass.ts';
+import { PointPreviewPass } from '../../support/point-preview-pass.ts';
 
 export interface LoadReport {
   progress: LoadProgress[];

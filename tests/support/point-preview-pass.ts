@@ -1,12 +1,12 @@
-import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { composeWgsl, type ShaderSources } from '../gpu/wgsl-compose.ts';
-import { splatLayoutWgsl } from '../format/splat-layout.ts';
-import type { SplatBuffers } from './splat-buffers.ts';
+import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
+import { splatLayoutWgsl } from '../../src/format/splat-layout.ts';
+import type { SplatBuffers } from '../../src/render/splat-buffers.ts';
+import { TEST_SHADER_SOURCES } from './test-shader-sources.ts';
 
-/** Entry file of the preview shader, below shaders/. */
-export const POINT_PREVIEW_SHADER = 'debug/point-preview.wgsl';
+/** Entry file of the preview shader (tests/shaders/point-preview.wgsl). */
+const POINT_PREVIEW_SHADER = 'tests/point-preview.wgsl';
 
-/** Byte size of PreviewUniforms in shaders/debug/point-preview.wgsl: mat4x4f + vec4f. */
+/** Byte size of PreviewUniforms in tests/shaders/point-preview.wgsl: mat4x4f + vec4f. */
 const UNIFORM_BYTES = 64 + 16;
 
 export interface PointPreviewOptions {
@@ -14,8 +14,6 @@ export interface PointPreviewOptions {
   readonly pointSize?: number;
   /** Colour the target is cleared to; premultiplied, as the target stores it (default opaque dark grey). */
   readonly clearColor?: GPUColorDict;
-  /** Shader sources to compose from (default: the project's shaders/). */
-  readonly sources?: ShaderSources;
 }
 
 export interface ViewportSize {
@@ -24,7 +22,7 @@ export interface ViewportSize {
 }
 
 /**
- * Debug view of a loaded scene: each splat centre as a small screen-space square in its decoded colour,
+ * Test view of a loaded scene (the loader-worker browser test): each splat centre as a small screen-space square in its decoded colour,
  * drawn back to front from the scene's sorted `order` buffer with premultiplied alpha blending.
  * DOM-free: give it any colour target (a canvas texture, an offscreen texture).
  *
@@ -48,7 +46,7 @@ export class PointPreviewPass {
     this.buffers = buffers;
     this.pointSize = options.pointSize ?? 2.5;
     this.clearColor = options.clearColor ?? { r: 0.09, g: 0.095, b: 0.105, a: 1 };
-    const code = composeWgsl(POINT_PREVIEW_SHADER, options.sources ?? SHADER_SOURCES, splatLayoutWgsl(buffers.kind, buffers.shDegree));
+    const code = composeWgsl(POINT_PREVIEW_SHADER, TEST_SHADER_SOURCES, splatLayoutWgsl(buffers.kind, buffers.shDegree));
     const module = device.createShaderModule({ label: 'PointPreviewPass', code });
     const layout = device.createBindGroupLayout({
       label: 'PointPreviewPass',
