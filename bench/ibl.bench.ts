@@ -1,10 +1,10 @@
-// Environment precompute: error against run time of both profiles and the BRDF LUT (src/ibl/ibl-report.ts), on a
+// Environment precompute: error against run time of both profiles and the BRDF LUT (src/ibl/verification/ibl-report.ts), on a
 // few bundled maps, on the machine's WebGPU adapter through Dawn (timestamp queries where it has them).
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { createSafariLikeDevice, describeGpu } from '../src/gpu/dawn-node.ts';
-import { decodeRgbe } from '../src/ibl/rgbe-decoder.ts';
-import { formatIblReport, iblReport, type IblReport } from '../src/ibl/ibl-report.ts';
+import { decodeRgbe } from '../src/ibl/rgbe/rgbe-decoder.ts';
+import { formatIblReport, iblReport, type IblReport } from '../src/ibl/verification/ibl-report.ts';
 
 export interface IblBenchOptions {
   readonly root: string;

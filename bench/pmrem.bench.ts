@@ -1,6 +1,6 @@
 // IBL against a peer: three.js's PMREMGenerator (WebGPU renderer) and our studio profile prefilter the same
 // sanitised HDR map in one headless Chromium (bench/pages/pmrem.ts); build time of each, and the error of each
-// level against the float64 prefiltered radiance (src/ibl/prefilter-reference.ts) at 64 probe texels per level,
+// level against the float64 prefiltered radiance (src/ibl/verification/prefilter-reference.ts) at 64 probe texels per level,
 // by the IBL report's relative RMSE. Both filter GGX with α = roughness² and V = N.
 //
 // three's cube is registered to our axes once: level 0 of a PMREM is the source itself, so of the 48 signed axis
@@ -9,11 +9,11 @@
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { startBrowserSession } from '../tests/browser/harness.ts';
-import { decodeRgbe } from '../src/ibl/rgbe-decoder.ts';
+import { decodeRgbe } from '../src/ibl/rgbe/rgbe-decoder.ts';
 import { prepareStudioSource } from '../src/ibl/studio-env-source.ts';
-import { prefilteredRadiance } from '../src/ibl/prefilter-reference.ts';
-import { cubeProbes, type CubeProbe } from '../src/ibl/cube-probes.ts';
-import { relRmse } from '../src/ibl/ibl-report.ts';
+import { prefilteredRadiance } from '../src/ibl/verification/prefilter-reference.ts';
+import { cubeProbes, type CubeProbe } from '../src/ibl/verification/cube-probes.ts';
+import { relRmse } from '../src/ibl/verification/ibl-report.ts';
 import { STUDIO_ENV_FAST_OPTIONS } from '../src/ibl/studio-env.ts';
 import type { Vec3 } from '../src/ibl/cube-faces.ts';
 import type { OurVariant, PmremBenchApi, PmremBuild, PmremLevel } from './pages/pmrem.ts';

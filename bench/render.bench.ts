@@ -5,7 +5,7 @@
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { createSafariLikeDevice, describeGpu } from '../src/gpu/dawn-node.ts';
-import { decodeRgbe } from '../src/ibl/rgbe-decoder.ts';
+import { decodeRgbe } from '../src/ibl/rgbe/rgbe-decoder.ts';
 import { buildEnvironmentMaps, destroyEnvironmentMaps } from '../src/ibl/environment.ts';
 import { environmentRotation } from '../src/ibl/environment-rotation.ts';
 import { packSplats } from '../src/loader/splat-packing.ts';

@@ -4,7 +4,7 @@
 // element does the rest.
 import '../src/ui/index.ts';
 import { BUNDLED_HDRIS, type RelightViewerElement, type RelightViewerErrorDetail, type RelightViewerProgressDetail } from '../src/ui/index.ts';
-import { decodeRgbe } from '../src/ibl/rgbe-decoder.ts';
+import { decodeRgbe } from '../src/ibl/rgbe/rgbe-decoder.ts';
 import { DEBUG_VIEWS } from '../src/render/shade-pass.ts';
 
 const $ = <T extends HTMLElement>(id: string): T => {

@@ -10,7 +10,7 @@ import { ColorRenderer } from '../../src/render/color-renderer.ts';
 import { RelitRenderer } from '../../src/render/relit-renderer.ts';
 import type { SplatRenderer } from '../../src/render/splat-renderer.ts';
 import type { PinholeCamera } from '../../src/render/camera.ts';
-import { decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
+import { decodeRgbe } from '../../src/ibl/rgbe/rgbe-decoder.ts';
 import { buildEnvironmentMaps } from '../../src/ibl/environment.ts';
 import type { ShadingMode } from '../../src/ibl/environment.ts';
 import { safariLikeDeviceDescriptor } from '../../src/gpu/safari-like.ts';

@@ -3,7 +3,7 @@
 // from its first command to onSubmittedWorkDone of its device (the first build of each includes pipeline creation).
 // three's PMREM texels are read back for the bench to score against the float64 reference. Exposes window.pmremBench.
 import * as THREE from 'three/webgpu';
-import { decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
+import { decodeRgbe } from '../../src/ibl/rgbe/rgbe-decoder.ts';
 import { buildEnvironmentMaps, destroyEnvironmentMaps } from '../../src/ibl/environment.ts';
 import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
 import { prepareStudioSource } from '../../src/ibl/studio-env-source.ts';

@@ -18,7 +18,7 @@ fn equirect_direction(uv: vec2f) -> vec3f {
 }
 
 // Bilinear read of an equirect texture along d from textureLoad (exact f32 weights on every device): texel centres at
-// (i + .5)/size, u wraps, rows clamp at the poles (as sampleEquirectBilinear's 'clamp' in src/ibl/prefilter-reference.ts).
+// (i + .5)/size, u wraps, rows clamp at the poles (as sampleEquirectBilinear's 'clamp' in src/ibl/verification/prefilter-reference.ts).
 fn equirect_bilinear_load(equirect: texture_2d<f32>, d: vec3f) -> vec3f {
   let dims = vec2i(textureDimensions(equirect));
   let p = equirect_uv(d) * vec2f(dims) - 0.5;

@@ -1,5 +1,5 @@
 // GGX microfacet terms shared by the BRDF LUT and the environment filter. `alpha_sq` is α² with α = roughness²
-// (so α² = roughness⁴); the float64 twins are in src/ibl/cpu-reference.ts.
+// (so α² = roughness⁴); the float64 twins are in src/ibl/verification/cpu-reference.ts.
 
 const GGX_PI: f32 = 3.141592653589793;
 

@@ -3,8 +3,8 @@ import { siblingFileResolver } from './sibling-files.ts';
 import { dirname, resolve as resolvePath } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { RelightError } from '../errors.ts';
-import type { HdrImage } from '../ibl/rgbe-image.ts';
-import { decodeRgbeSource } from '../ibl/rgbe-source.ts';
+import type { HdrImage } from '../ibl/rgbe/rgbe-image.ts';
+import { decodeRgbeSource } from '../ibl/rgbe/rgbe-source.ts';
 import {
   COMPACT_QUALITIES, compactFrameRotation, encodeCompactGltf, prepareCompactWriter, type CompactEncoding,
   type CompactQuality,

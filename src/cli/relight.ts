@@ -5,10 +5,10 @@ import { parseSource } from '../loader/load-pipeline.ts';
 import type { ByteSource } from '../util/byte-source.ts';
 import { formatSceneSummary, summarizeScene } from '../loader/inspect.ts';
 import { guessUpAxis } from '../loader/up-axis.ts';
-import { decodeRgbeSource } from '../ibl/rgbe-source.ts';
-import { encodePfm } from '../ibl/rgbe-pfm.ts';
-import { sanitizeRadiance } from '../ibl/rgbe-sanitize.ts';
-import { formatHdrSummary, summarizeHdr } from '../ibl/rgbe-summary.ts';
+import { decodeRgbeSource } from '../ibl/rgbe/rgbe-source.ts';
+import { encodePfm } from '../ibl/rgbe/rgbe-pfm.ts';
+import { sanitizeRadiance } from '../ibl/rgbe/rgbe-sanitize.ts';
+import { formatHdrSummary, summarizeHdr } from '../ibl/rgbe/rgbe-summary.ts';
 import type { GBufferLayout } from '../render/gbuffer-pass.ts';
 
 const USAGE = `usage: relight inspect <splat file> [--json]
@@ -119,7 +119,7 @@ async function iblReportCommand(args: string[]): Promise<void> {
   if (files.length !== 1) throw new UsageError(USAGE);
   const image = await decodeHdrFile(files[0]);
   const { createSafariLikeDevice, describeGpu } = await import('../gpu/dawn-node.ts');
-  const { iblReport, formatIblReport } = await import('../ibl/ibl-report.ts');
+  const { iblReport, formatIblReport } = await import('../ibl/verification/ibl-report.ts');
   const { device } = await createSafariLikeDevice('relight ibl-report', { timestamps: true });
   try {
     const report = await iblReport(device, image, {

@@ -1,4 +1,4 @@
-import type { HdrImage } from './rgbe-image.ts';
+import type { HdrImage } from './rgbe/rgbe-image.ts';
 
 /**
  * Exact solid angles of cube texels and equirect pixels (the equirect one also weighs the studio build's bright

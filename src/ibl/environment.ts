@@ -1,4 +1,4 @@
-import type { HdrImage } from './rgbe-image.ts';
+import type { HdrImage } from './rgbe/rgbe-image.ts';
 import { brdfLutFor } from './brdf-lut.ts';
 import { buildReferenceEnvironment, type ReferenceEnvironment, type ReferenceEnvironmentOptions } from './reference-env.ts';
 import { createEquirectTexture } from './equirect-texture.ts';

@@ -1,6 +1,6 @@
 import { RelightError } from '../errors.ts';
 import { halfFromFloatBits } from '../util/half.ts';
-import type { HdrImage } from './rgbe-image.ts';
+import type { HdrImage } from './rgbe/rgbe-image.ts';
 
 /** Half bits of one float32 (given as bits) as radiance: negatives, −0 and NaN → 0, above 65504 (and +Inf) → 65504. */
 function radianceHalf(bits: number): number {

@@ -1,5 +1,5 @@
 import { createEquirectTexture } from './equirect-texture.ts';
-import type { HdrImage } from './rgbe-image.ts';
+import type { HdrImage } from './rgbe/rgbe-image.ts';
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';

@@ -1,4 +1,4 @@
-import { radicalInverse } from './cpu-reference.ts';
+import { radicalInverse } from './hammersley.ts';
 
 /**
  * The GGX sample kernel of one studio level, computed once in float64 and uploaded (ibl.md §1, Filament's

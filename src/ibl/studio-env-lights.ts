@@ -1,4 +1,4 @@
-import type { HdrImage } from './rgbe-image.ts';
+import type { HdrImage } from './rgbe/rgbe-image.ts';
 import { equirectPixelDirection } from './equirect.ts';
 import { equirectPixelSolidAngle } from './cube-solid-angle.ts';
 
@@ -14,7 +14,7 @@ import { equirectPixelSolidAngle } from './cube-solid-angle.ts';
  * which sum back to the map exactly. The residual is what the sampled and summed levels see (smooth: few samples
  * converge); each light is a point at its pixel centre with the pixel's exact solid angle, added to every texel of
  * every filtered level with its exact GGX weight (shaders/ibl/studio-bright-lights.wgsl). A point per pixel is what
- * the float64 reference does outside a lobe's core too (src/ibl/prefilter-reference.ts).
+ * the float64 reference does outside a lobe's core too (src/ibl/verification/prefilter-reference.ts).
  *
  * T is the largest value left in the map: the (maxCount + 1)-th brightest pixel's largest channel, and never below
  * `minContrast` × the map's mean (solid-angle weighted) largest channel, so a map without outliers keeps every pixel

@@ -1,5 +1,5 @@
-import type { HdrImage } from './rgbe-image.ts';
-import { sanitizeRadiance, type SanitizeCounts } from './rgbe-sanitize.ts';
+import type { HdrImage } from './rgbe/rgbe-image.ts';
+import { sanitizeRadiance, type SanitizeCounts } from './rgbe/rgbe-sanitize.ts';
 
 /**
  * The studio profile's source upload: the equirect as rgba16float (filterable everywhere) after sanitising a copy of

@@ -1,5 +1,5 @@
-import type { HdrImage } from './rgbe-image.ts';
-import type { SanitizeCounts } from './rgbe-sanitize.ts';
+import type { HdrImage } from './rgbe/rgbe-image.ts';
+import type { SanitizeCounts } from './rgbe/rgbe-sanitize.ts';
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import type { TimedStage } from '../gpu/stage-timer.ts';

@@ -1,7 +1,7 @@
 import type { SplatCloud } from '../loader/splat-cloud.ts';
 import { guessUpAxis } from '../loader/up-axis.ts';
 import type { UpAxis } from '../format/up-axis.ts';
-import type { HdrImage } from '../ibl/rgbe-image.ts';
+import type { HdrImage } from '../ibl/rgbe/rgbe-image.ts';
 import { buildEnvironmentMaps, destroyEnvironmentMaps, type EnvironmentMaps, type ShadingMode } from '../ibl/environment.ts';
 import { createEquirectTexture } from '../ibl/equirect-texture.ts';
 import type { ToneMap } from './tonemap.ts';

@@ -1,7 +1,7 @@
 import { RelightError } from '../errors.ts';
-import { decodeRgbe } from '../ibl/rgbe-decoder.ts';
-import { fetchRgbe } from '../ibl/rgbe-source.ts';
-import type { HdrImage } from '../ibl/rgbe-image.ts';
+import { decodeRgbe } from '../ibl/rgbe/rgbe-decoder.ts';
+import { fetchRgbe } from '../ibl/rgbe/rgbe-source.ts';
+import type { HdrImage } from '../ibl/rgbe/rgbe-image.ts';
 import { buildEnvironmentMaps, destroyEnvironmentMaps, type EnvironmentMaps, type ShadingMode } from '../ibl/environment.ts';
 import { createEquirectTexture } from '../ibl/equirect-texture.ts';
 

@@ -5,25 +5,32 @@ import { describe, expect, it } from 'vitest';
 
 // Protects the one-way layering of docs/ARCHITECTURE.md ("Layers"): ui → viewer → render / ibl / loader →
 // gpu / format / util, with cli above everything but ui and Node-only code (src/node) below viewer, imported
-// only by the CLI. A room may import only the rooms listed for it; a new folder under src/ must be placed here.
+// only by the CLI; ibl's float64 verification (src/ibl/verification) is a room of its own that only the CLI may
+// import, so it never ships in the element. A room may import only the rooms listed for it; a new folder under
+// src/ must be placed here.
 
 const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const SRC = join(ROOT, 'src');
 
 /** Rooms: a folder directly under src/, or a module at src/'s top level by its name. */
 type Room =
-  | 'ui' | 'viewer' | 'cli' | 'index' | 'render' | 'ibl' | 'loader' | 'node' | 'gpu' | 'format' | 'util' | 'errors';
+  | 'ui' | 'viewer' | 'cli' | 'index' | 'render' | 'ibl' | 'ibl/verification' | 'loader' | 'node' | 'gpu' | 'format'
+  | 'util' | 'errors';
+
+/** Folders below a room that are rooms of their own. */
+const SUBROOMS: readonly Room[] = ['ibl/verification'];
 
 const BASE: readonly Room[] = ['format', 'util', 'errors'];
 const ALLOWED: Readonly<Record<Room, readonly Room[]>> = {
   ui: ['viewer', 'render', 'ibl', 'loader', 'gpu', ...BASE],
-  cli: ['viewer', 'render', 'ibl', 'loader', 'node', 'gpu', ...BASE],
+  cli: ['viewer', 'render', 'ibl', 'ibl/verification', 'loader', 'node', 'gpu', ...BASE],
   // The library's public entry: the DOM-free core, no element, no Node-only code.
   index: ['viewer', 'render', 'ibl', 'loader', 'gpu', ...BASE],
   viewer: ['render', 'ibl', 'loader', 'gpu', ...BASE],
   // render draws loaded scenes under built environments; ibl and loader know nothing of each other or of render.
   render: ['ibl', 'loader', 'gpu', ...BASE],
   ibl: ['gpu', ...BASE],
+  'ibl/verification': ['ibl', 'gpu', ...BASE],
   loader: ['gpu', ...BASE],
   node: ['render', 'ibl', 'loader', 'gpu', ...BASE],
   gpu: [...BASE],
@@ -61,7 +68,10 @@ function importSpecifiers(text: string): string[] {
 const posix = (p: string): string => p.split(sep).join('/');
 
 function roomOf(file: string): Room {
-  const [first, ...rest] = posix(relative(SRC, file)).split('/');
+  const path = posix(relative(SRC, file));
+  const sub = SUBROOMS.find((r) => path.startsWith(`${r}/`));
+  if (sub) return sub;
+  const [first, ...rest] = path.split('/');
   const room = rest.length === 0 ? first.replace(/\.[^.]+$/, '') : first;
   if (!(room in ALLOWED)) throw new Error(`src/${posix(relative(SRC, file))} is in room '${room}', which the layer table does not place`);
   return room as Room;

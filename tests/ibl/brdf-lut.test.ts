@@ -2,7 +2,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
 import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { BRDF_LUT_FORMAT, BRDF_LUT_GRAZING_SAMPLES, BRDF_LUT_SAMPLES, BRDF_LUT_SIZE, brdfLutFor, brdfLutSamples } from '../../src/ibl/brdf-lut.ts';
-import { splitSumDfg } from '../../src/ibl/cpu-reference.ts';
+import { splitSumDfg } from '../../src/ibl/verification/cpu-reference.ts';
 import { readHalfTextureLevel as readHalfTexture } from '../../src/gpu/read-half-texture.ts';
 
 const N = BRDF_LUT_SIZE;

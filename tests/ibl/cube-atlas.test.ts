@@ -5,7 +5,7 @@ import { cubeAtlasSize, cubeAtlasTileOrigin } from '../../src/ibl/cube-atlas.ts'
 import { buildStudioEnvironment, type StudioEnvironment } from '../../src/ibl/studio-env.ts';
 import { buildReferenceEnvironmentFromImage, type ReferenceEnvironment } from '../../src/ibl/reference-env.ts';
 import { studioEnvWgslConstants } from '../../src/ibl/studio-env-levels.ts';
-import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
+import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
 import { lookUpEnvironment } from './env-lookup.ts';
 

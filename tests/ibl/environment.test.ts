@@ -2,7 +2,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
 import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { buildEnvironmentMaps, destroyEnvironmentMaps, type ShadingMode } from '../../src/ibl/environment.ts';
-import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
+import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 
 let device: GPUDevice;
 const created: string[] = [];

@@ -2,7 +2,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
 import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { createEquirectTexture } from '../../src/ibl/equirect-texture.ts';
-import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
+import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 
 /**
  * The equirect upload (src/ibl/equirect-texture.ts): every texel is its pixel × scale in f16, finite and non-negative,

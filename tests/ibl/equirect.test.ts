@@ -9,7 +9,7 @@ import { equirectDirection, equirectPixelDirection, equirectPixelOf, equirectUv 
 import { cubeFaceCoordinates, cubeTexelDirection, nvdiffrecTexelArea, type CubeFace, type Vec3 } from '../../src/ibl/cube-faces.ts';
 import { environmentRotation, mat3ToWgsl, rotateDirection } from '../../src/ibl/environment-rotation.ts';
 import { buildReferenceEnvironmentFromImage } from '../../src/ibl/reference-env.ts';
-import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
+import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 
 let device: GPUDevice;
 beforeAll(async () => {

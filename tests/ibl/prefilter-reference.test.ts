@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { prefilteredRadiance, sampleEquirectBilinear } from '../../src/ibl/prefilter-reference.ts';
-import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
+import { prefilteredRadiance, sampleEquirectBilinear } from '../../src/ibl/verification/prefilter-reference.ts';
+import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 import { equirectPixelDirection } from '../../src/ibl/equirect.ts';
 
 function image(width: number, height: number, f: (row: number, col: number) => [number, number, number]): HdrImage {

@@ -11,9 +11,9 @@ import { buildReferenceEnvironment, type ReferenceEnvironment } from '../../src/
 import { ggxConeCosine, referenceEnvLevels, referenceEnvMip } from '../../src/ibl/reference-env-levels.ts';
 import {
   downsampleCube, equirectToLogitCube, ggxFilterTexel, logit, referenceEnvironmentCpu, referenceEnvLogit, sigmoid, type CpuCube,
-} from '../../src/ibl/cpu-reference.ts';
+} from '../../src/ibl/verification/cpu-reference.ts';
 import type { CubeFace, Vec3 } from '../../src/ibl/cube-faces.ts';
-import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
+import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 import { readHalfTextureLevel as readHalfTexture } from '../../src/gpu/read-half-texture.ts';
 import { lookUpEnvironment } from './env-lookup.ts';
 import { buildCubeAtlas } from '../../src/ibl/cube-atlas.ts';

@@ -1,9 +1,9 @@
 import { describe, expect, it } from 'vitest';
 import { readFileSync, readdirSync } from 'node:fs';
 import { resolve } from 'node:path';
-import { decodeRgbe, RgbeStreamDecoder } from '../../src/ibl/rgbe-decoder.ts';
-import { sanitizeRadiance } from '../../src/ibl/rgbe-sanitize.ts';
-import { radianceStats } from '../../src/ibl/rgbe-stats.ts';
+import { decodeRgbe, RgbeStreamDecoder } from '../../src/ibl/rgbe/rgbe-decoder.ts';
+import { sanitizeRadiance } from '../../src/ibl/rgbe/rgbe-sanitize.ts';
+import { radianceStats } from '../../src/ibl/rgbe/rgbe-stats.ts';
 
 const dir = resolve(import.meta.dirname, '../../public/hdri');
 

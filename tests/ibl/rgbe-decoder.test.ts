@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { RgbeStreamDecoder, decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
-import { decodeRgbeSource } from '../../src/ibl/rgbe-source.ts';
+import { RgbeStreamDecoder, decodeRgbe } from '../../src/ibl/rgbe/rgbe-decoder.ts';
+import { decodeRgbeSource } from '../../src/ibl/rgbe/rgbe-source.ts';
 import { chunksOf } from '../../src/util/byte-source.ts';
 import {
   encodeScanline,

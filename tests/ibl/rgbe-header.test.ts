@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { RgbeStreamDecoder, decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
-import { MAX_RGBE_HEADER_BYTES, scanRgbeHeader } from '../../src/ibl/rgbe-header.ts';
+import { RgbeStreamDecoder, decodeRgbe } from '../../src/ibl/rgbe/rgbe-decoder.ts';
+import { MAX_RGBE_HEADER_BYTES, scanRgbeHeader } from '../../src/ibl/rgbe/rgbe-header.ts';
 import { radianceOf, rgbeHeaderBytes, writeRgbe, type Quad } from '../helpers/rgbe-writer.ts';
 import { expectCode } from '../helpers/expect-code.ts';
 

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
-import { RGBE_ORIENTATIONS, type RgbeOrientation } from '../../src/ibl/rgbe-orientation.ts';
+import { decodeRgbe } from '../../src/ibl/rgbe/rgbe-decoder.ts';
+import { RGBE_ORIENTATIONS, type RgbeOrientation } from '../../src/ibl/rgbe/rgbe-orientation.ts';
 import { radianceOf, randomQuads, rng, writeRgbe, type Quad } from '../helpers/rgbe-writer.ts';
 
 // The picture, as it must come out (top row first, left to right):

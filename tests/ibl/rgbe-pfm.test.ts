@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { encodePfm } from '../../src/ibl/rgbe-pfm.ts';
+import { encodePfm } from '../../src/ibl/rgbe/rgbe-pfm.ts';
 
 /** A minimal PFM reader, written from the format's definition: text header, then rows bottom to top. */
 function readPfm(bytes: Uint8Array): { width: number; height: number; data: Float32Array } {

@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
-import { decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
-import { sanitizeRadiance } from '../../src/ibl/rgbe-sanitize.ts';
-import { radianceStats } from '../../src/ibl/rgbe-stats.ts';
+import { decodeRgbe } from '../../src/ibl/rgbe/rgbe-decoder.ts';
+import { sanitizeRadiance } from '../../src/ibl/rgbe/rgbe-sanitize.ts';
+import { radianceStats } from '../../src/ibl/rgbe/rgbe-stats.ts';
 import { writeRgbe, type Quad } from '../helpers/rgbe-writer.ts';
 
 describe('radiance sanitiser', () => {

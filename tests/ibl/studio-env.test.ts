@@ -5,11 +5,11 @@ import { studioEnvLodOnGpu } from './env-lookup.ts';
 import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
 import { equirectPixelDirection } from '../../src/ibl/equirect.ts';
-import { cubeProbes } from '../../src/ibl/cube-probes.ts';
+import { cubeProbes } from '../../src/ibl/verification/cube-probes.ts';
 import { cubeTexelDirection, type CubeFace, type Vec3 } from '../../src/ibl/cube-faces.ts';
-import { prefilteredRadiance, sampleEquirectBilinear } from '../../src/ibl/prefilter-reference.ts';
-import { sanitizeRadiance } from '../../src/ibl/rgbe-sanitize.ts';
-import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
+import { prefilteredRadiance, sampleEquirectBilinear } from '../../src/ibl/verification/prefilter-reference.ts';
+import { sanitizeRadiance } from '../../src/ibl/rgbe/rgbe-sanitize.ts';
+import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 import { buildStudioEnvironment, planStudioEnvironment, STUDIO_ENV_FORMAT, type StudioEnvironment } from '../../src/ibl/studio-env.ts';
 import {
   STUDIO_ENV_BASE_SIZE, STUDIO_ENV_DEFAULT_SAMPLES, STUDIO_ENV_INTEGRATE_FROM, STUDIO_ENV_INTEGRATE_SOURCE_SIZE, STUDIO_ENV_LEVEL_COUNT, studioEnvLevels, studioEnvLod,

@@ -3,7 +3,7 @@
 // read (the environment is an input of the renderer, not what the comparison checks), through this lookup.
 import { cubeFaceCoordinates, cubeFaceDirection, type CubeFace, type Vec3 } from '../../src/ibl/cube-faces.ts';
 import { referenceEnvMip } from '../../src/ibl/reference-env-levels.ts';
-import { sigmoid } from '../../src/ibl/cpu-reference.ts';
+import { sigmoid } from '../../src/ibl/verification/cpu-reference.ts';
 
 /** One mip level: rgba per texel, index ((face·n + y)·n + x)·4. */
 export interface CubeLevel {

@@ -16,7 +16,7 @@ import { GBUFFER_HAS_DEPTH, GBufferPass, type GBufferLayout } from '../../src/re
 import { expectCode } from '../helpers/expect-code.ts';
 import { DEBUG_VIEWS, type DebugView } from '../../src/render/shade-pass.ts';
 import type { PinholeCamera } from '../../src/render/camera.ts';
-import { decodeRgbe } from '../../src/ibl/rgbe-decoder.ts';
+import { decodeRgbe } from '../../src/ibl/rgbe/rgbe-decoder.ts';
 import { buildEnvironmentMaps, type EnvironmentMaps } from '../../src/ibl/environment.ts';
 import { environmentRotation, rotateDirection, type EnvironmentOrientation } from '../../src/ibl/environment-rotation.ts';
 import { BRDF_LUT_SIZE } from '../../src/ibl/brdf-lut.ts';

@@ -22,7 +22,7 @@ import type { PinholeCamera } from '../../src/render/camera.ts';
 import type { Background, DebugView, ReferenceShadePass } from '../../src/render/shade-pass.ts';
 import { GBUFFER_BASE_RANGE, type GBufferLayout } from '../../src/render/gbuffer-pass.ts';
 import { buildEnvironmentMaps, type EnvironmentMapOptions, type EnvironmentMaps } from '../../src/ibl/environment.ts';
-import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
+import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
 import { makeSurfelScene, quatFromNormal, type TestSurfel } from './cpu-reference/test-scene.ts';
 import { coveredPixels, createUnclampedShadePass, gbufferAlpha, pipelineCachingDevice, problems, stressRender, type StressResult } from './stress/stress-harness.ts';

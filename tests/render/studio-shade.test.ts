@@ -10,7 +10,7 @@ import { withErrorScopes } from '../gpu/webgpu-common.ts';
 import { fromHalf, toHalf } from '../../src/util/half.ts';
 import { buildStudioEnvironment, type StudioEnvironment } from '../../src/ibl/studio-env.ts';
 import { createEquirectTexture } from '../../src/ibl/equirect-texture.ts';
-import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
+import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 import { environmentRotation } from '../../src/ibl/environment-rotation.ts';
 import { readRgba8Texture } from '../../src/gpu/read-rgba8-texture.ts';
 import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';

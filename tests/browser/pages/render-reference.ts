@@ -14,7 +14,7 @@ import { createEquirectTexture } from '../../../src/ibl/equirect-texture.ts';
 import type { SplatCloud } from '../../../src/loader/splat-cloud.ts';
 import type { Background, DebugView } from '../../../src/render/shade-pass.ts';
 import type { PinholeCamera } from '../../../src/render/camera.ts';
-import { decodeRgbe } from '../../../src/ibl/rgbe-decoder.ts';
+import { decodeRgbe } from '../../../src/ibl/rgbe/rgbe-decoder.ts';
 import { buildEnvironmentMaps } from '../../../src/ibl/environment.ts';
 import type { UpAxis } from '../../../src/format/up-axis.ts';
 import { safariLikeDeviceDescriptor } from '../../../src/gpu/safari-like.ts';

@@ -21,7 +21,7 @@ import { cameraMatrices, type PinholeCamera } from '../../../src/render/camera.t
 import { renderStill } from '../../../src/render/render-scene.ts';
 import { environmentRotation } from '../../../src/ibl/environment-rotation.ts';
 import type { EnvironmentMaps } from '../../../src/ibl/environment.ts';
-import type { HdrImage } from '../../../src/ibl/rgbe-image.ts';
+import type { HdrImage } from '../../../src/ibl/rgbe/rgbe-image.ts';
 import { readHalfTextureLevel, readRgb10a2Texture } from '../../../src/gpu/read-half-texture.ts';
 import { withErrorScopes } from '../../gpu/webgpu-common.ts';
 

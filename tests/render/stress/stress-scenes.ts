@@ -6,7 +6,7 @@
 import { parsePly } from '../../../src/loader/ply-parser.ts';
 import type { SplatCloud } from '../../../src/loader/splat-cloud.ts';
 import { REF_GAUSSIAN_PROPERTIES } from '../../../src/loader/refgaussian-properties.ts';
-import type { HdrImage } from '../../../src/ibl/rgbe-image.ts';
+import type { HdrImage } from '../../../src/ibl/rgbe/rgbe-image.ts';
 import { floatElement, writePly } from '../../helpers/ply-writer.ts';
 
 type Vec3 = readonly [number, number, number];

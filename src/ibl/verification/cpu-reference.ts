@@ -3,22 +3,12 @@
  * DFG (shaders/ibl/brdf-lut.wgsl) and Ref-Gaussian's EnvLight chain (shaders/ibl/*-cube*.wgsl). They follow the
  * reference's formulas directly (brute force, no culling), so they also check the GPU's shortcuts.
  */
-import type { HdrImage } from './rgbe-image.ts';
-import { cubeTexelDirection, nvdiffrecTexelArea, type CubeFace } from './cube-faces.ts';
-import { equirectUv } from './equirect.ts';
+import type { HdrImage } from '../rgbe/rgbe-image.ts';
+import { cubeTexelDirection, nvdiffrecTexelArea, type CubeFace } from '../cube-faces.ts';
+import { equirectUv } from '../equirect.ts';
+import { radicalInverse } from '../hammersley.ts';
 
 // --- BRDF LUT ---------------------------------------------------------------------------------------------------
-
-/** Van der Corput radical inverse of a 32-bit index: the second Hammersley coordinate. */
-export function radicalInverse(i: number): number {
-  let b = i >>> 0;
-  b = ((b << 16) | (b >>> 16)) >>> 0;
-  b = (((b & 0x55555555) << 1) | ((b & 0xaaaaaaaa) >>> 1)) >>> 0;
-  b = (((b & 0x33333333) << 2) | ((b & 0xcccccccc) >>> 2)) >>> 0;
-  b = (((b & 0x0f0f0f0f) << 4) | ((b & 0xf0f0f0f0) >>> 4)) >>> 0;
-  b = (((b & 0x00ff00ff) << 8) | ((b & 0xff00ff00) >>> 8)) >>> 0;
-  return b * 2 ** -32;
-}
 
 /** Height-correlated Smith visibility V = G₂/(4 n·v n·l), α² = roughness⁴. */
 export function smithGgxCorrelatedVisibility(nov: number, nol: number, alphaSq: number): number {

@@ -1,5 +1,5 @@
-import { RelightError } from '../errors.ts';
-import { fetchSource, type ByteSource } from '../util/byte-source.ts';
+import { RelightError } from '../../errors.ts';
+import { fetchSource, type ByteSource } from '../../util/byte-source.ts';
 import { RgbeStreamDecoder, type RgbeDecodeOptions } from './rgbe-decoder.ts';
 import type { RgbeImage } from './rgbe-image.ts';
 

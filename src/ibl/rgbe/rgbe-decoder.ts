@@ -1,9 +1,9 @@
-import { RelightError } from '../errors.ts';
+import { RelightError } from '../../errors.ts';
 import { scanRgbeHeader, type RgbeHeader } from './rgbe-header.ts';
 import { RgbeScanlineReader } from './rgbe-scanline.ts';
 import { rgbeToRadiance } from './rgbe-radiance.ts';
 import type { RgbeImage } from './rgbe-image.ts';
-import { concatBytes } from '../util/bytes.ts';
+import { concatBytes } from '../../util/bytes.ts';
 
 export interface RgbeDecodeOptions {
   /**

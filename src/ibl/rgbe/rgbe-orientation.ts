@@ -1,4 +1,4 @@
-import { RelightError } from '../errors.ts';
+import { RelightError } from '../../errors.ts';
 
 /**
  * The resolution line of a Radiance picture (`resolu.h`): two signed axes, the first being the slow one (the axis

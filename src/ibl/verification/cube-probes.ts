@@ -1,4 +1,4 @@
-import { cubeTexelDirection, type CubeFace, type Vec3 } from './cube-faces.ts';
+import { cubeTexelDirection, type CubeFace, type Vec3 } from '../cube-faces.ts';
 
 /** A texel of an N×N cube level, with the direction through its centre. */
 export interface CubeProbe {

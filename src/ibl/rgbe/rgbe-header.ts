@@ -1,4 +1,4 @@
-import { RelightError } from '../errors.ts';
+import { RelightError } from '../../errors.ts';
 import { parseResolution, type RgbeOrientation } from './rgbe-orientation.ts';
 
 /**

@@ -1,6 +1,6 @@
-import type { HdrImage } from './rgbe-image.ts';
-import type { Vec3 } from './cube-faces.ts';
-import { equirectPixelDirection, equirectUv } from './equirect.ts';
+import type { HdrImage } from '../rgbe/rgbe-image.ts';
+import type { Vec3 } from '../cube-faces.ts';
+import { equirectPixelDirection, equirectUv } from '../equirect.ts';
 
 /**
  * Float64 reference of the split-sum prefiltered radiance: what every specular mip approximates.

@@ -1,4 +1,4 @@
-import { RelightError } from '../errors.ts';
+import { RelightError } from '../../errors.ts';
 
 /** New-style run-length scanlines exist only for these lengths (Radiance MINELEN / MAXELEN); others are flat. */
 export const RLE_MIN_LENGTH = 8;

@@ -1,15 +1,15 @@
-import type { HdrImage } from './rgbe-image.ts';
-import type { Vec3 } from './cube-faces.ts';
+import type { HdrImage } from '../rgbe/rgbe-image.ts';
+import type { Vec3 } from '../cube-faces.ts';
 import { cubeProbes, type CubeProbe } from './cube-probes.ts';
 import { prefilteredRadiance } from './prefilter-reference.ts';
 import { downsampleCube, equirectToLogitCube, ggxFilterTexel, sigmoid, splitSumDfg, type CpuCube } from './cpu-reference.ts';
-import { planStudioEnvironment, STUDIO_ENV_FAST_OPTIONS, type StudioEnvironmentOptions } from './studio-env.ts';
-import { STUDIO_ENV_LEVEL_COUNT, studioEnvLevels, type StudioEnvMethod } from './studio-env-levels.ts';
-import { prepareStudioSource } from './studio-env-source.ts';
-import { buildReferenceEnvironmentFromImage } from './reference-env.ts';
-import { BRDF_LUT_SIZE, createBrdfLut } from './brdf-lut.ts';
-import { readHalfTextureLevel } from '../gpu/read-half-texture.ts';
-import { timeStages, type TimingMethod } from '../gpu/stage-timer.ts';
+import { planStudioEnvironment, STUDIO_ENV_FAST_OPTIONS, type StudioEnvironmentOptions } from '../studio-env.ts';
+import { STUDIO_ENV_LEVEL_COUNT, studioEnvLevels, type StudioEnvMethod } from '../studio-env-levels.ts';
+import { prepareStudioSource } from '../studio-env-source.ts';
+import { buildReferenceEnvironmentFromImage } from '../reference-env.ts';
+import { BRDF_LUT_SIZE, createBrdfLut } from '../brdf-lut.ts';
+import { readHalfTextureLevel } from '../../gpu/read-half-texture.ts';
+import { timeStages, type TimingMethod } from '../../gpu/stage-timer.ts';
 
 /**
  * Error against run time of the environment precompute (`relight ibl-report`, `npm run bench -- ibl`):
