@@ -2,6 +2,8 @@ import { RelightError } from '../errors.ts';
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
+import { packUniform } from '../gpu/uniform-layout.ts';
+import { ATLAS_LEVEL_LAYOUT } from './precompute-uniforms.ts';
 
 /**
  * A cube mip chain as one 2D texture for the shading passes: every face of every level in its own tile with a
@@ -77,8 +79,8 @@ export function planCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string
   const bindGroups: GPUBindGroup[] = [];
   const scratch: GPUBuffer[] = [];
   for (let level = 0; level < levels; level++) {
-    const params = device.createBuffer({ label: 'CubeAtlas.level', size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
-    device.queue.writeBuffer(params, 0, Uint32Array.of(level, base >> level, base, 0));
+    const params = device.createBuffer({ label: 'CubeAtlas.level', size: ATLAS_LEVEL_LAYOUT.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    device.queue.writeBuffer(params, 0, packUniform(ATLAS_LEVEL_LAYOUT, { level: [level, base >> level, base, 0] }));
     scratch.push(params);
     bindGroups.push(device.createBindGroup({
       label: 'CubeAtlas.bindGroup',

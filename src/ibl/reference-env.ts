@@ -4,6 +4,8 @@ import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 import { planCubeAtlas, type CubeAtlas } from './cube-atlas.ts';
+import { packUniform } from '../gpu/uniform-layout.ts';
+import { LOGIT_DOWNSAMPLE_PARAMS_LAYOUT, LOGIT_ENCODE_PARAMS_LAYOUT, LOGIT_FILTER_PARAMS_LAYOUT } from './precompute-uniforms.ts';
 import { REFERENCE_ENV_BASE_SIZE, REFERENCE_ENV_LEVEL_COUNT, referenceEnvLevels, type ReferenceEnvLevel } from './reference-env-levels.ts';
 
 /**
@@ -89,7 +91,6 @@ export function buildReferenceEnvironment(device: GPUDevice, equirect: GPUTextur
     uniforms.push(b);
     return b;
   };
-  const u32s = (...v: number[]) => Uint32Array.from([...v, 0, 0, 0, 0].slice(0, 4)).buffer;
 
   const encoder = device.createCommandEncoder({ label: 'ReferenceEnvironment.encoder' });
   const dispatch = (pass: GPUComputePassEncoder, pipeline: GPUComputePipeline, entries: GPUBindGroupEntry[], size: number) => {
@@ -101,18 +102,16 @@ export function buildReferenceEnvironment(device: GPUDevice, equirect: GPUTextur
   dispatch(pass, pipelines.encode, [
     { binding: 0, resource: equirect.createView({ label: 'ReferenceEnvironment.equirectView' }) },
     { binding: 1, resource: { buffer: chain } },
-    { binding: 2, resource: { buffer: uniform('encodeParams', u32s(baseSize, 0)) } },
+    { binding: 2, resource: { buffer: uniform('encodeParams', packUniform(LOGIT_ENCODE_PARAMS_LAYOUT, { size: baseSize, dstOffset: 0 }, 16)) } },
   ], baseSize);
   for (let k = 1; k < levels.length; k++) {
     dispatch(pass, pipelines.downsample, [
       { binding: 0, resource: { buffer: chain } },
-      { binding: 1, resource: { buffer: uniform(`downsampleParams${k}`, u32s(levels[k].size, offsets[k - 1], offsets[k])) } },
+      { binding: 1, resource: { buffer: uniform(`downsampleParams${k}`, packUniform(LOGIT_DOWNSAMPLE_PARAMS_LAYOUT, { size: levels[k].size, srcOffset: offsets[k - 1], dstOffset: offsets[k] }, 16)) } },
     ], levels[k].size);
   }
   for (const l of levels) {
-    const params = new ArrayBuffer(16);
-    new Uint32Array(params, 0, 2).set([l.size, offsets[l.level]]);
-    new Float32Array(params, 8, 2).set([l.roughness ** 4, l.coneCosine]);
+    const params = packUniform(LOGIT_FILTER_PARAMS_LAYOUT, { size: l.size, srcOffset: offsets[l.level], alphaSq: l.roughness ** 4, coneCosine: l.coneCosine }, 16);
     dispatch(pass, pipelines.filter, [
       { binding: 0, resource: { buffer: chain } },
       { binding: 1, resource: texture.createView({ label: `ReferenceEnvironment.level${l.level}`, dimension: '2d-array', baseMipLevel: l.level, mipLevelCount: 1 }) },

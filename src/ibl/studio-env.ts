@@ -4,11 +4,15 @@ import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import type { TimedStage } from '../gpu/stage-timer.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
+import { packUniform } from '../gpu/uniform-layout.ts';
+import {
+  BRIGHT_LIGHT_LOBE_LAYOUT, BRIGHT_LIGHTS_LAYOUT, STUDIO_FILTER_PARAMS_LAYOUT, STUDIO_INTEGRATE_PARAMS_LAYOUT, STUDIO_RESAMPLE_PARAMS_LAYOUT,
+} from './precompute-uniforms.ts';
 import { prepareStudioSource } from './studio-env-source.ts';
 import { createEquirectTexture, encodeEquirectTexels, EQUIRECT_TEXEL_BYTES } from './equirect-texture.ts';
 import { planCubeAtlas, type CubeAtlas } from './cube-atlas.ts';
 import { studioEnvKernel } from './studio-env-kernel.ts';
-import { extractBrightPixels, STUDIO_ENV_DEFAULT_LIGHTS, STUDIO_ENV_LIGHT_FLOATS, STUDIO_ENV_MAX_LIGHTS, studioEnvLightNorm, studioEnvLightsWgslConstants } from './studio-env-lights.ts';
+import { extractBrightPixels, STUDIO_ENV_DEFAULT_LIGHTS, STUDIO_ENV_LIGHT_FLOATS, studioEnvLightNorm, studioEnvLightsWgslConstants } from './studio-env-lights.ts';
 import {
   STUDIO_ENV_BASE_SIZE, STUDIO_ENV_DEFAULT_SAMPLES, STUDIO_ENV_LEVEL_COUNT, STUDIO_ENV_LOD_BIAS, studioEnvLevels, type StudioEnvLevel,
 } from './studio-env-levels.ts';
@@ -181,7 +185,7 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
   const texture = device.createTexture({ label: 'StudioEnvironment.texture', size: [baseSize, baseSize, 6], format: STUDIO_ENV_FORMAT, mipLevelCount: levels.length, usage });
   const scratch: { destroy(): void }[] = lightTexels ? [equirect, lightTexels, chain] : [equirect, chain];
   const mipView = (t: GPUTexture, level: number, name: string) => t.createView({ label: `StudioEnvironment.${name}${level}`, dimension: '2d-array', baseMipLevel: level, mipLevelCount: 1 });
-  const uniform = (name: string, words: Uint32Array): GPUBuffer => {
+  const uniform = (name: string, words: ArrayBuffer): GPUBuffer => {
     const b = device.createBuffer({ label: `StudioEnvironment.${name}`, size: Math.max(16, words.byteLength), usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     device.queue.writeBuffer(b, 0, words);
     scratch.push(b);
@@ -201,20 +205,17 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
   // Lights (when the map has any): one uniform array for every level, and per level α² and the normaliser.
   let lightsBuffer: GPUBuffer | undefined;
   if (lit) {
-    const words = new Uint32Array(4 + 2 * 4 * STUDIO_ENV_MAX_LIGHTS);
-    words[0] = bright.count;
-    new Float32Array(words.buffer, 16, bright.count * STUDIO_ENV_LIGHT_FLOATS).set(bright.lights);
-    lightsBuffer = uniform('lights', words);
+    lightsBuffer = uniform('lights', packUniform(BRIGHT_LIGHTS_LAYOUT, { count: bright.count, entries: bright.lights.subarray(0, bright.count * STUDIO_ENV_LIGHT_FLOATS) }));
   }
   const lightEntries = (l: StudioEnvLevel): GPUBindGroupEntry[] | undefined => {
     if (!lightsBuffer) return undefined;
     const alphaSq = l.roughness ** 4;
-    const lobe = uniform(`lightLobe${l.level}`, new Uint32Array(Float32Array.of(alphaSq, studioEnvLightNorm(alphaSq), 0, 0).buffer));
+    const lobe = uniform(`lightLobe${l.level}`, packUniform(BRIGHT_LIGHT_LOBE_LAYOUT, { alphaSq, norm: studioEnvLightNorm(alphaSq) }, 16));
     return [{ binding: 0, resource: { buffer: lightsBuffer } }, { binding: 1, resource: { buffer: lobe } }];
   };
 
   const stages: StudioEnvStage[] = [];
-  const resampleParams = uniform('resampleParams', Uint32Array.of(baseSize, studioResampleFactor(source.image.width, baseSize), 0, 0));
+  const resampleParams = uniform('resampleParams', packUniform(STUDIO_RESAMPLE_PARAMS_LAYOUT, { size: baseSize, sub: studioResampleFactor(source.image.width, baseSize) }, 16));
   const resample = (p: GPUComputePassEncoder, from: GPUTexture, to: GPUTextureView) => dispatch(p, pipelineFor(device, 'resample'), [
     { binding: 0, resource: from.createView({ label: `${from.label}.view` }) },
     { binding: 1, resource: to },
@@ -255,10 +256,7 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
   const chainView = chain.createView({ label: 'StudioEnvironment.sourceChain', dimension: '2d-array' });
   for (const l of levels) {
     if (l.method === 'integrate') {
-      const params = new ArrayBuffer(16);
-      new Uint32Array(params, 0, 1)[0] = l.size;
-      new Float32Array(params, 4, 1)[0] = l.roughness ** 4;
-      const buffer = uniform(`integrateParams${l.level}`, new Uint32Array(params));
+      const buffer = uniform(`integrateParams${l.level}`, packUniform(STUDIO_INTEGRATE_PARAMS_LAYOUT, { size: l.size, alphaSq: l.roughness ** 4 }, 16));
       const lights = lightEntries(l);
       stages.push({
         name: `level${l.level}`,
@@ -275,7 +273,7 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
     const kernelBuffer = device.createBuffer({ label: `StudioEnvironment.kernel${l.level}`, size: kernel.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
     device.queue.writeBuffer(kernelBuffer, 0, kernel);
     scratch.push(kernelBuffer);
-    const params = uniform(`filterParams${l.level}`, Uint32Array.of(l.size, kernel.length / 4, 0, 0));
+    const params = uniform(`filterParams${l.level}`, packUniform(STUDIO_FILTER_PARAMS_LAYOUT, { size: l.size, count: kernel.length / 4 }, 16));
     const lights = lightEntries(l);
     stages.push({
       name: `level${l.level}`,

@@ -1,7 +1,8 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { RelightError } from '../errors.ts';
-import { backgroundVec4, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { backgroundVec4, SHADE_FRAME_LAYOUT, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { writeUniform } from '../gpu/uniform-layout.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 import { DEBUG_VIEWS, SHADE_UNIFORM_BYTES, type Background, type DebugView } from './shade-pass.ts';
 
@@ -54,9 +55,9 @@ export class CompositePass {
     }
     const sky = frame.background === 'environment';
     if (sky && !inputs.sky) throw new RelightError('render-unsupported', 'the environment background needs the sky texture');
-    const u = new Float32Array(SHADE_UNIFORM_BYTES / 4);
+    const u = new ArrayBuffer(SHADE_UNIFORM_BYTES);
     writeShadeFrameHead(u, { ...frame, materialOverride: null });
-    u.set(backgroundVec4(frame.background), 28);
+    writeUniform(SHADE_FRAME_LAYOUT, u, { background: backgroundVec4(frame.background) });
     this.device.queue.writeBuffer(this.uniform, 0, u);
     const pipeline = this.pipeline(view, sky ? 'sky' : 'solid');
     const bindGroup = this.device.createBindGroup({

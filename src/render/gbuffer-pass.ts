@@ -1,6 +1,7 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { splatLayoutWgsl } from '../format/splat-layout.ts';
+import { writeUniform, type UniformLayout } from '../gpu/uniform-layout.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 
 /**
@@ -51,8 +52,19 @@ export const MATERIAL_TARGETS: readonly GBufferTarget[] = ['base', 'normal', 'al
 export const COLOR_TARGETS: readonly GBufferTarget[] = ['base'];
 /** The reference's near cull: centres and hits nearer than this (view depth) are skipped. */
 export const SURFEL_NEAR = 0.2;
-/** Frame uniform: view_proj, view (2 × 64 B), camera + drawn count (16 B), viewport + 1/far + focal (16 B). */
-export const GBUFFER_FRAME_BYTES = 160;
+/** Frame (shaders/render/gbuffer-common.wgsl): view_proj, view, camera + drawn count, viewport + 1/far + focal. */
+export const GBUFFER_FRAME_LAYOUT: UniformLayout<'viewProj' | 'view' | 'camera' | 'viewport'> = {
+  struct: 'Frame',
+  shader: 'render/gbuffer-common.wgsl',
+  size: 160,
+  fields: {
+    viewProj: { offset: 0, type: 'mat4x4f' },
+    view: { offset: 64, type: 'mat4x4f' },
+    camera: { offset: 128, type: 'vec4f' },
+    viewport: { offset: 144, type: 'vec4f' },
+  },
+};
+export const GBUFFER_FRAME_BYTES = GBUFFER_FRAME_LAYOUT.size;
 /**
  * Splat quads per instance (gbuffer-common.wgsl's quad_vertex): one instance of 4 vertices per splat spends most of
  * SwiftShader's vertex time on per-instance overhead. 128 quads = 512 vertices, indexable by u16.
@@ -133,12 +145,16 @@ export class GBufferPass {
   /** Writes the frame uniform and records the pass into `encoder`, clearing the targets (views in `targets` order). */
   encode(encoder: GPUCommandEncoder, views: readonly GPUTextureView[], frame: GBufferFrame, timestampWrites?: GPURenderPassTimestampWrites): void {
     if (views.length !== this.targets.length) throw new Error(`GBufferPass: ${views.length} target views for ${this.targets.length} targets`);
-    const u = new Float32Array(GBUFFER_FRAME_BYTES / 4);
-    u.set(frame.viewProjection, 0);
-    u.set(frame.view, 16);
-    u.set(frame.cameraPosition, 32);
-    new Uint32Array(u.buffer)[35] = this.splats.visibleCount;
-    u.set([frame.width, frame.height, 1 / frame.depthFar, frame.focal], 36);
+    const u = new ArrayBuffer(GBUFFER_FRAME_BYTES);
+    const F = GBUFFER_FRAME_LAYOUT.fields;
+    writeUniform(GBUFFER_FRAME_LAYOUT, u, {
+      viewProj: frame.viewProjection,
+      view: frame.view,
+      camera: frame.cameraPosition,
+      viewport: [frame.width, frame.height, 1 / frame.depthFar, frame.focal],
+    });
+    // camera.w holds the bits of the u32 count of splats to draw.
+    new Uint32Array(u, F.camera.offset + 12, 1)[0] = this.splats.visibleCount;
     this.device.queue.writeBuffer(this.frameBuffer, 0, u);
     const pass = encoder.beginRenderPass({
       label: 'GBufferPass',

@@ -1,6 +1,7 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { backgroundVec4, shadeInputEntries, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { backgroundVec4, SHADE_FRAME_LAYOUT, shadeInputEntries, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { writeUniform } from '../gpu/uniform-layout.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 import { gbufferLayoutWgsl, type GBufferLayout } from './gbuffer-pass.ts';
 
@@ -12,8 +13,8 @@ import { gbufferLayoutWgsl, type GBufferLayout } from './gbuffer-pass.ts';
 export const DEBUG_VIEWS = ['shaded', 'base', 'normal', 'roughness', 'reflectance', 'albedo', 'env', 'alpha', 'depth'] as const;
 export type DebugView = (typeof DEBUG_VIEWS)[number];
 
-/** Uniform: 10 vec4f (camera basis + position, environment rotation, background, viewport, material override). */
-export const SHADE_UNIFORM_BYTES = 10 * 16;
+/** Bytes of the uniform (SHADE_FRAME_LAYOUT: camera basis + position, environment rotation, background, viewport, material override). */
+export const SHADE_UNIFORM_BYTES = SHADE_FRAME_LAYOUT.size;
 
 export interface ShadeInputs {
   /** base, normal, albedo, surface (GBufferPass order). */
@@ -81,9 +82,9 @@ export class ReferenceShadePass {
   }
 
   encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: ShadeInputs, frame: ShadeFrame, view: DebugView = 'shaded', timestampWrites?: GPURenderPassTimestampWrites): void {
-    const u = new Float32Array(SHADE_UNIFORM_BYTES / 4);
+    const u = new ArrayBuffer(SHADE_UNIFORM_BYTES);
     writeShadeFrameHead(u, frame);
-    u.set(backgroundVec4(frame.background), 28);
+    writeUniform(SHADE_FRAME_LAYOUT, u, { background: backgroundVec4(frame.background) });
     this.device.queue.writeBuffer(this.uniform, 0, u);
     const sky = frame.background === 'environment';
     if (sky && !inputs.sky) throw new Error('ReferenceShadePass: the environment background needs the sky texture');

@@ -1,4 +1,28 @@
 import type { Mat3 } from '../ibl/environment-rotation.ts';
+import { writeUniform, type UniformLayout } from '../gpu/uniform-layout.ts';
+
+type ShadeFrameField = 'cameraX' | 'cameraY' | 'cameraZ' | 'cameraPos' | 'envX' | 'envY' | 'envZ' | 'background' | 'viewport' | 'material';
+const vec4 = (slot: number) => ({ offset: 16 * slot, type: 'vec4f' as const });
+
+/** ShadeFrame (shaders/render/shade-frame.wgsl): the reference shading and the colour composite pass's uniform. */
+export const SHADE_FRAME_LAYOUT: UniformLayout<ShadeFrameField> = {
+  struct: 'ShadeFrame',
+  shader: 'render/shade-frame.wgsl',
+  size: 160,
+  fields: {
+    cameraX: vec4(0), cameraY: vec4(1), cameraZ: vec4(2), cameraPos: vec4(3),
+    envX: vec4(4), envY: vec4(5), envZ: vec4(6),
+    background: vec4(7), viewport: vec4(8), material: vec4(9),
+  },
+};
+
+/** StudioShade (shaders/render/shade-studio.wgsl): ShadeFrame's fields at the same offsets, then `light`. */
+export const STUDIO_SHADE_LAYOUT: UniformLayout<ShadeFrameField | 'light'> = {
+  struct: 'StudioShade',
+  shader: 'render/shade-studio.wgsl',
+  size: 176,
+  fields: { ...SHADE_FRAME_LAYOUT.fields, light: vec4(10) },
+};
 
 /**
  * "Use trained material" off: every splat shades with these (each in [0, 1]); the G-buffer is unchanged, the shading
@@ -10,8 +34,8 @@ export interface MaterialOverride {
 }
 
 /**
- * vec4f 7 of every shading uniform: rgb = the solid colour (display sRGB), w = 1 when a background (solid or the
- * sky) is drawn, 0 for transparent.
+ * The `background` of every shading uniform: rgb = the solid colour (display sRGB), w = 1 when a background (solid
+ * or the sky) is drawn, 0 for transparent.
  */
 export function backgroundVec4(background: readonly [number, number, number] | 'environment' | null): [number, number, number, number] {
   if (background === null) return [0, 0, 0, 0];
@@ -41,25 +65,26 @@ export interface ShadeFrameHead {
 }
 
 /**
- * Writes vec4f 0–3 (camera → world rotation columns, camera position), 4–6 (environment rotation columns), 8
- * (viewport: width, height, focal) and 9 (material override: reflectance, roughness) of a shading uniform; vec4f 7
- * (background) and those after 9 are the pass's own.
+ * Writes ShadeFrame's camera, environment rotation, viewport and material override into a shading uniform (either
+ * layout: StudioShade starts with the same fields); the background and any later field are the pass's own.
  */
-export function writeShadeFrameHead(u: Float32Array, frame: ShadeFrameHead): void {
+export function writeShadeFrameHead(u: ArrayBufferLike, frame: ShadeFrameHead): void {
   const v = frame.view;
-  // The camera → world rotation is the transpose of the view matrix's rotation (column-major: row k = v[k], v[4+k], v[8+k]).
-  u.set([v[0], v[4], v[8], 0], 0);
-  u.set([v[1], v[5], v[9], 0], 4);
-  u.set([v[2], v[6], v[10], 0], 8);
-  u.set([...frame.cameraPosition, 0], 12);
   const m = frame.environmentRotation;
-  u.set([m[0], m[1], m[2], 0], 16);
-  u.set([m[3], m[4], m[5], 0], 20);
-  u.set([m[6], m[7], m[8], 0], 24);
-  u.set([frame.width, frame.height, frame.focal, 0], 32);
   const material = frame.materialOverride;
   if (material) checkMaterialOverride(material);
-  u.set(material ? [material.reflectance, material.roughness, 0, 0] : [0, 0, 0, 0], 36);
+  writeUniform(SHADE_FRAME_LAYOUT, u, {
+    // The camera → world rotation is the transpose of the view matrix's rotation (column-major: row k = v[k], v[4+k], v[8+k]).
+    cameraX: [v[0], v[4], v[8], 0],
+    cameraY: [v[1], v[5], v[9], 0],
+    cameraZ: [v[2], v[6], v[10], 0],
+    cameraPos: [...frame.cameraPosition, 0],
+    envX: [m[0], m[1], m[2], 0],
+    envY: [m[3], m[4], m[5], 0],
+    envZ: [m[6], m[7], m[8], 0],
+    viewport: [frame.width, frame.height, frame.focal, 0],
+    material: material ? [material.reflectance, material.roughness, 0, 0] : [0, 0, 0, 0],
+  });
 }
 
 /**

@@ -1,6 +1,15 @@
 import type { SplatKind } from '../format/splat-kind.ts';
 import type { Vec3Tuple } from '../loader/packed-splats.ts';
 import { RECORD_WORDS, shWords } from '../format/splat-layout.ts';
+import { packUniform, type UniformLayout } from '../gpu/uniform-layout.ts';
+
+/** Quantization (shaders/common/splat-record.wgsl): the box the fixed-point positions are relative to. */
+export const QUANTIZATION_LAYOUT: UniformLayout<'boxMin' | 'boxExtent'> = {
+  struct: 'Quantization',
+  shader: 'common/splat-record.wgsl',
+  size: 32,
+  fields: { boxMin: { offset: 0, type: 'vec4f' }, boxExtent: { offset: 16, type: 'vec4f' } },
+};
 
 /** What the GPU needs of a loaded scene: the worker's LoadedScene and a PackedSplats both fit. */
 export interface UploadableSplats {
@@ -50,10 +59,8 @@ export class SplatBuffers {
     } else {
       this.shRest = null;
     }
-    const q = new Float32Array(8);
-    q.set(splats.quantization.min, 0);
-    q.set(splats.quantization.extent, 4);
-    this.quantization = this.createFilled('SplatBuffers.quantization', GPUBufferUsage.UNIFORM, new Uint8Array(q.buffer));
+    const q = packUniform(QUANTIZATION_LAYOUT, { boxMin: splats.quantization.min, boxExtent: splats.quantization.extent });
+    this.quantization = this.createFilled('SplatBuffers.quantization', GPUBufferUsage.UNIFORM, new Uint8Array(q));
     this.order = device.createBuffer({
       label: 'SplatBuffers.order',
       size: Math.max(4, splats.count * 4),

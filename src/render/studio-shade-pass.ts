@@ -1,6 +1,7 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { backgroundVec4, shadeInputEntries, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { backgroundVec4, shadeInputEntries, STUDIO_SHADE_LAYOUT, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { writeUniform } from '../gpu/uniform-layout.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 import type { StudioEnvironment } from '../ibl/studio-env.ts';
 import { studioEnvWgslConstants } from '../ibl/studio-env-levels.ts';
@@ -20,8 +21,8 @@ import { gbufferLayoutWgsl, type GBufferLayout } from './gbuffer-pass.ts';
 /** The views whose output goes through exposure and the tone map; the others show raw G-buffer quantities. */
 const TONE_MAPPED_VIEWS: ReadonlySet<DebugView> = new Set<DebugView>(['shaded', 'env']);
 
-/** Uniform: 11 vec4f (camera basis + position, environment rotation, background, viewport, material override, light). */
-export const STUDIO_SHADE_UNIFORM_BYTES = 11 * 16;
+/** Bytes of the uniform (STUDIO_SHADE_LAYOUT: ShadeFrame's fields, then exposure, intensity and 1/scale). */
+export const STUDIO_SHADE_UNIFORM_BYTES = STUDIO_SHADE_LAYOUT.size;
 
 export interface StudioShadeInputs {
   /** base, normal, albedo, surface (GBufferPass order). */
@@ -50,9 +51,11 @@ export interface StudioShadeFrame extends ShadeFrameHead {
 /** The uniform's contents for one frame (exported for tests). */
 export function studioShadeUniform(frame: StudioShadeFrame, environment: Pick<StudioEnvironment, 'scale'>): Float32Array {
   const u = new Float32Array(STUDIO_SHADE_UNIFORM_BYTES / 4);
-  writeShadeFrameHead(u, frame);
-  u.set(backgroundVec4(frame.background), 28);
-  u.set([2 ** frame.exposureEv, frame.intensity, 1 / environment.scale, 0], 40);
+  writeShadeFrameHead(u.buffer, frame);
+  writeUniform(STUDIO_SHADE_LAYOUT, u.buffer, {
+    background: backgroundVec4(frame.background),
+    light: [2 ** frame.exposureEv, frame.intensity, 1 / environment.scale, 0],
+  });
   return u;
 }
 
