@@ -1,9 +1,4 @@
-/**
- * GPU time of separately recorded stages (each one compute pass, or a span of passes that takes the begin/end
- * writes of one `timestampWrites`). With 'timestamp-query' on the device every stage is timed by the GPU itself in
- * one submission; without it each stage is submitted alone and timed on the CPU from submit to
- * `onSubmittedWorkDone` (which adds the submit and wake-up latency, about 0.1–1 ms, to every stage).
- */
+/** One stage to time: a compute pass, or a span of passes sharing one `timestampWrites`. */
 export interface TimedStage {
   readonly name: string;
   /** Compute and render passes take the same timestampWrites shape. */
@@ -23,6 +18,12 @@ const median = (xs: number[]) => {
   return s.length % 2 ? s[(s.length - 1) / 2] : 0.5 * (s[s.length / 2 - 1] + s[s.length / 2]);
 };
 
+/**
+ * GPU time of separately recorded stages (each one compute pass, or a span of passes that takes the begin/end
+ * writes of one `timestampWrites`). With 'timestamp-query' on the device every stage is timed by the GPU itself in
+ * one submission; without it each stage is submitted alone and timed on the CPU from submit to
+ * `onSubmittedWorkDone` (which adds the submit and wake-up latency, about 0.1–1 ms, to every stage).
+ */
 export async function timeStages(device: GPUDevice, stages: readonly TimedStage[], repeats = 3): Promise<StageTimes> {
   const runs: number[][] = stages.map(() => []);
   if (device.features.has('timestamp-query')) {

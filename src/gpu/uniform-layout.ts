@@ -1,8 +1,4 @@
-/**
- * The byte layout of one WGSL uniform struct as a table: the code that fills the buffer writes through it, and
- * tests/gpu/uniform-layouts.test.ts checks it against the struct in shaders/ by WGSL's alignment rules
- * (https://www.w3.org/TR/WGSL/#alignment-and-size), so TS and WGSL cannot drift apart.
- */
+/** The WGSL types a uniform field may have (the project's structs use no others). */
 export type UniformType = 'f32' | 'u32' | 'vec2f' | 'vec3f' | 'vec4f' | 'vec4u' | 'mat4x4f';
 
 export interface UniformField {
@@ -13,6 +9,11 @@ export interface UniformField {
   readonly count?: number;
 }
 
+/**
+ * The byte layout of one WGSL uniform struct as a table: the code that fills the buffer writes through it, and
+ * tests/gpu/uniform-layouts.test.ts checks it against the struct in shaders/ by WGSL's alignment rules
+ * (https://www.w3.org/TR/WGSL/#alignment-and-size), so TS and WGSL cannot drift apart.
+ */
 export interface UniformLayout<F extends string = string> {
   /** The WGSL struct's name. */
   readonly struct: string;

@@ -1,12 +1,13 @@
+/** WGSL files by their path below shaders/ ("common/quaternion.wgsl"). */
+export type ShaderSources = Readonly<Record<string, string>>;
+
+const INCLUDE = /^[ \t]*#include\s+"([^"]+)"[ \t]*$/gm;
+
 /**
  * Minimal WGSL module system: `#include "common/x.wgsl"` lines are replaced by that file (each file at most
  * once per shader, so shared helpers can include each other), and a generated prelude of constants
  * (layouts defined in TS) goes first. Shared files hold functions, structs and constants, never bindings.
  */
-export type ShaderSources = Readonly<Record<string, string>>;
-
-const INCLUDE = /^[ \t]*#include\s+"([^"]+)"[ \t]*$/gm;
-
 export function composeWgsl(entry: string, sources: ShaderSources, prelude = ''): string {
   const included = new Set<string>();
   const stack: string[] = [];

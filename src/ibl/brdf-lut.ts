@@ -2,14 +2,7 @@ import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 
-/**
- * The split-sum BRDF LUT of the reference profile (refgaussian.md §2.4): DFG with height-correlated Smith GGX,
- * α = roughness², row = roughness, column = n·v, texel centres (i + .5)/256; channel 0 = A (scale on F0),
- * channel 1 = B (bias). Built once per device by shaders/ibl/brdf-lut.wgsl.
- *
- * Stored as rg16float: filterable on every WebGPU device (Safari lacks float32-filterable). rg16float is no
- * storage format in core WebGPU, so the shader writes pack2x16float words to a buffer that is copied into it.
- */
+/** Side of the LUT in texels (n·v across, roughness down). */
 export const BRDF_LUT_SIZE = 256;
 export const BRDF_LUT_FORMAT: GPUTextureFormat = 'rg16float';
 /**
@@ -34,7 +27,16 @@ export interface BrdfLutOptions {
   readonly grazingSamples?: number;
 }
 
-/** Records the LUT build on the device's queue and returns the texture (usable at once; the queue orders it). */
+/**
+ * The split-sum BRDF LUT of the reference profile (refgaussian.md §2.4): DFG with height-correlated Smith GGX,
+ * α = roughness², row = roughness, column = n·v, texel centres (i + .5)/256; channel 0 = A (scale on F0),
+ * channel 1 = B (bias). Built once per device by shaders/ibl/brdf-lut.wgsl.
+ *
+ * Stored as rg16float: filterable on every WebGPU device (Safari lacks float32-filterable). rg16float is no
+ * storage format in core WebGPU, so the shader writes pack2x16float words to a buffer that is copied into it.
+ *
+ * Records the LUT build on the device's queue and returns the texture (usable at once; the queue orders it).
+ */
 export function createBrdfLut(device: GPUDevice, options: BrdfLutOptions = {}): GPUTexture {
   const samples = options.samples ?? BRDF_LUT_SAMPLES;
   const grazing = options.grazingSamples ?? BRDF_LUT_GRAZING_SAMPLES;

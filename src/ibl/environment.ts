@@ -5,11 +5,7 @@ import { createEquirectTexture } from './equirect-texture.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 import { buildStudioEnvironment, type StudioEnvironment, type StudioEnvironmentOptions } from './studio-env.ts';
 
-/**
- * What the shading pass samples, for one shading mode: the environment of that mode's profile and the device's shared
- * BRDF LUT. Only the active mode's profile is built (switching mode builds the other and lets this one go), and no
- * diffuse-irradiance map exists in either: Ref-Gaussian's shading has no such term.
- */
+/** Which environment profile a relit scene is shaded with. */
 export type ShadingMode = 'reference' | 'studio';
 
 interface SharedMaps {
@@ -25,6 +21,11 @@ interface SharedMaps {
  */
 export type CubeOptional<E extends { readonly texture: GPUTexture }> = Omit<E, 'texture'> & { readonly texture: GPUTexture | null };
 
+/**
+ * What the shading pass samples, for one shading mode: the environment of that mode's profile and the device's shared
+ * BRDF LUT. Only the active mode's profile is built (switching mode builds the other and lets this one go), and no
+ * diffuse-irradiance map exists in either: Ref-Gaussian's shading has no such term.
+ */
 export type EnvironmentMaps =
   | ({ readonly mode: 'reference'; readonly environment: CubeOptional<ReferenceEnvironment> } & SharedMaps)
   | ({ readonly mode: 'studio'; readonly environment: CubeOptional<StudioEnvironment> } & SharedMaps);

@@ -1,5 +1,15 @@
 import { radicalInverse } from './hammersley.ts';
 
+/** One level's kernel parameters (studioEnvKernel). */
+export interface StudioKernelOptions {
+  /** Perceptual roughness, α = roughness². Must be > 0 (level 0 is a copy). */
+  readonly roughness: number;
+  readonly samples: number;
+  /** Face size of the source chain's base level (dim0). */
+  readonly sourceSize: number;
+  readonly lodBias: number;
+}
+
 /**
  * The GGX sample kernel of one studio level, computed once in float64 and uploaded (ibl.md §1, Filament's
  * roughnessFilter / IBLPrefilterContext): with N = V = R = +Z, Hammersley point i gives the half vector h
@@ -11,15 +21,6 @@ import { radicalInverse } from './hammersley.ts';
  *
  * Entries: vec4f(l.x, l.y, l.z = n·l (the weight), lod), sorted by weight ascending (Filament: better f32 sums).
  */
-export interface StudioKernelOptions {
-  /** Perceptual roughness, α = roughness². Must be > 0 (level 0 is a copy). */
-  readonly roughness: number;
-  readonly samples: number;
-  /** Face size of the source chain's base level (dim0). */
-  readonly sourceSize: number;
-  readonly lodBias: number;
-}
-
 export function studioEnvKernel(options: StudioKernelOptions): Float32Array {
   const { roughness, samples: n, sourceSize, lodBias } = options;
   const alphaSq = roughness ** 4;

@@ -2,24 +2,7 @@ import type { HdrImage } from './rgbe/rgbe-image.ts';
 import { equirectPixelDirection } from './equirect.ts';
 import { equirectPixelSolidAngle } from './cube-solid-angle.ts';
 
-/**
- * The brightest pixels of a studio source, taken out of the map and summed exactly (ibl.md §8 on suns).
- *
- * Filtered importance sampling and sums over a coarse mip both fail on small, very bright lights: a sample that
- * hits the sun is a firefly, and a coarse texel moves the sun to its centre. park.hdr has 49 % of its energy in 4
- * of its 131 072 pixels. So the build splits the sanitised map into
- *
- *   residual = min(L, T) per channel   and   lights = the excess L − min(L, T) of the ≤ maxCount pixels above T,
- *
- * which sum back to the map exactly. The residual is what the sampled and summed levels see (smooth: few samples
- * converge); each light is a point at its pixel centre with the pixel's exact solid angle, added to every texel of
- * every filtered level with its exact GGX weight (shaders/ibl/studio-bright-lights.wgsl). A point per pixel is what
- * the float64 reference does outside a lobe's core too (src/ibl/verification/prefilter-reference.ts).
- *
- * T is the largest value left in the map: the (maxCount + 1)-th brightest pixel's largest channel, and never below
- * `minContrast` × the map's mean (solid-angle weighted) largest channel, so a map without outliers keeps every pixel
- * and its build has no light pass at all.
- */
+/** Limits on the lights taken out (extractBrightPixels). */
 export interface BrightPixelOptions {
   /** At most this many pixels become lights (≤ STUDIO_ENV_MAX_LIGHTS). */
   readonly maxCount?: number;
@@ -60,7 +43,25 @@ export interface BrightPixels {
   readonly energyShare: number;
 }
 
-/** Splits a sanitised (finite, non-negative) map into residual and lights; see the module comment. */
+/**
+ * Splits a sanitised (finite, non-negative) studio source into a residual and its brightest pixels, which the build
+ * sums exactly as lights (ibl.md §8 on suns).
+ *
+ * Filtered importance sampling and sums over a coarse mip both fail on small, very bright lights: a sample that
+ * hits the sun is a firefly, and a coarse texel moves the sun to its centre. park.hdr has 49 % of its energy in 4
+ * of its 131 072 pixels. So the build splits the sanitised map into
+ *
+ *   residual = min(L, T) per channel   and   lights = the excess L − min(L, T) of the ≤ maxCount pixels above T,
+ *
+ * which sum back to the map exactly. The residual is what the sampled and summed levels see (smooth: few samples
+ * converge); each light is a point at its pixel centre with the pixel's exact solid angle, added to every texel of
+ * every filtered level with its exact GGX weight (shaders/ibl/studio-bright-lights.wgsl). A point per pixel is what
+ * the float64 reference does outside a lobe's core too (src/ibl/verification/prefilter-reference.ts).
+ *
+ * T is the largest value left in the map: the (maxCount + 1)-th brightest pixel's largest channel, and never below
+ * `minContrast` × the map's mean (solid-angle weighted) largest channel, so a map without outliers keeps every pixel
+ * and its build has no light pass at all.
+ */
 export function extractBrightPixels(image: HdrImage, options: BrightPixelOptions = {}): BrightPixels {
   const maxCount = options.maxCount ?? STUDIO_ENV_DEFAULT_LIGHTS;
   const minContrast = options.minContrast ?? STUDIO_ENV_LIGHT_MIN_CONTRAST;

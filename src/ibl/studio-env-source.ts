@@ -1,13 +1,7 @@
 import type { HdrImage } from './rgbe/rgbe-image.ts';
 import { sanitizeRadiance, type SanitizeCounts } from './rgbe/rgbe-sanitize.ts';
 
-/**
- * The studio profile's source upload: the equirect as rgba16float (filterable everywhere) after sanitising a copy of
- * the radiance and multiplying it by a power of two `scale` so the brightest channel is ≤ 32768 (ibl.md §8: one
- * binade below the f16 limit 65504, so f16 rounding can never reach Inf). Radiance is never clamped; the lookup
- * divides by `scale` again. A power of two changes only exponents, so scaling is exact (until f16 subnormals,
- * below 6e-8·max/32768, which carry no visible light next to such a maximum).
- */
+/** Largest stored channel value: one binade below f16's 65504, so f16 rounding never reaches Inf. */
 export const STUDIO_ENV_SOURCE_MAX = 32768;
 
 /** 2^−k, k ≥ 0 the smallest integer with max·2^−k ≤ 32768; 1 for max ≤ 32768 (dim maps are not scaled up). */
@@ -30,6 +24,13 @@ export interface StudioEnvSource {
   readonly sanitized: SanitizeCounts;
 }
 
+/**
+ * The studio profile's source upload: the equirect as rgba16float (filterable everywhere) after sanitising a copy of
+ * the radiance and multiplying it by a power of two `scale` so the brightest channel is ≤ 32768 (ibl.md §8: one
+ * binade below the f16 limit 65504, so f16 rounding can never reach Inf). Radiance is never clamped; the lookup
+ * divides by `scale` again. A power of two changes only exponents, so scaling is exact (until f16 subnormals,
+ * below 6e-8·max/32768, which carry no visible light next to such a maximum).
+ */
 export function prepareStudioSource(image: HdrImage): StudioEnvSource {
   const { width, height } = image;
   const data = Float32Array.from(image.data.subarray(0, width * height * 3));

@@ -66,6 +66,15 @@ function ascendingOrder(values: Float32Array): Uint32Array {
   return new RadixSorter(n).sort(keys, n, 32);
 }
 
+/** What a format says about its up axis, short of naming it (guessUpAxis). */
+export interface UpAxisGuessOptions {
+  /**
+   * The axis the file's format names but its writers do not always follow (SPZ: +Y): the sign leans to it instead
+   * of to COLMAP's −Y.
+   */
+  readonly lean?: 'y' | '-y' | null;
+}
+
 /**
  * Guesses whether the capture is Y-up, −Y-up (raw COLMAP captures) or Z-up (Blender, the Ref-Gaussian synthetic
  * datasets), for the formats that do not say (PLY, compressed PLY, SOG, .splat). Three cues per candidate axis,
@@ -79,14 +88,6 @@ function ascendingOrder(values: Float32Array): Uint32Array {
  * Then the sign of Y from where the mass and the shadow sit along it (SignCues), with a lean towards COLMAP's −Y
  * for captures. The override (`up-axis` = y | -y | z) exists because no heuristic is always right.
  */
-export interface UpAxisGuessOptions {
-  /**
-   * The axis the file's format names but its writers do not always follow (SPZ: +Y): the sign leans to it instead
-   * of to COLMAP's −Y.
-   */
-  readonly lean?: 'y' | '-y' | null;
-}
-
 export function guessUpAxis(cloud: UpAxisInput, options: UpAxisGuessOptions = {}): UpAxisGuess {
   const n = cloud.count;
   const stats = (axis: 1 | 2) => {

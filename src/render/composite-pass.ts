@@ -6,11 +6,7 @@ import { writeUniform } from '../gpu/uniform-layout.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 import { DEBUG_VIEWS, SHADE_UNIFORM_BYTES, type Background, type DebugView } from './shade-pass.ts';
 
-/**
- * The fullscreen pass of scenes without material (shaders/render/composite-color.wgsl): the G-buffer's colour
- * target over the background (solid, the sky, or transparent), no lighting, no IBL maps. One pipeline per
- * (debug view, background kind), made on first use.
- */
+/** The debug views a scene without material can show. */
 export const COLOR_DEBUG_VIEWS: readonly DebugView[] = ['shaded', 'base', 'alpha'];
 
 export interface CompositeInputs {
@@ -19,6 +15,11 @@ export interface CompositeInputs {
   readonly sky?: GPUTextureView;
 }
 
+/**
+ * The fullscreen pass of scenes without material (shaders/render/composite-color.wgsl): the G-buffer's colour
+ * target over the background (solid, the sky, or transparent), no lighting, no IBL maps. One pipeline per
+ * (debug view, background kind), made on first use.
+ */
 export class CompositePass {
   private readonly device: GPUDevice;
   private readonly format: GPUTextureFormat;

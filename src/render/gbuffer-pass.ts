@@ -4,26 +4,7 @@ import { splatLayoutWgsl } from '../format/splat-layout.ts';
 import { writeUniform, type UniformLayout } from '../gpu/uniform-layout.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 
-/**
- * The G-buffer pass: premultiplied "over" blending of every visible splat, back to front, into the targets of a
- * layout. The relit (material) targets hold the reference's unnormalised sums Σw·x (w = α·T) of base colour, normal,
- * albedo, reflectance, roughness and α, in one of two layouts (shaders/render/gbuffer-layout-<layout>.wgsl encodes
- * and decodes them, for this pass and the shading passes alike):
- *   precise  base, normal rgba16float (each with α); albedo, surface (refl, rough, depth/far) rgb10a2unorm: 24 B/px
- *   compact  all four rgb10a2unorm: base / GBUFFER_BASE_RANGE, (n + 1)/2, albedo, (refl, rough, α); no depth: 16 B/px
- * Every target blends with the fragment's own α (src = one, dst = one − src_alpha), which comes from the shader
- * output whatever the target stores, so the 2-bit alpha of the unorm targets is never read. Albedo and surface were
- * rgba16float: 10-bit unorm sums (each blend step rounded to 1/2046) cost 24 instead of 32 B per pixel of memory
- * (bandwidth is the draw's physical limit) and made SwiftShader's G-buffer 28 % faster on guitar.ply at 640×480.
- * (Against maxColorAttachmentBytesPerSample an rgb10a2unorm target still counts 8 B, webgpu-safari.md: 4 × 8 = 32,
- * the default limit exactly.) The precise layout keeps the normal in f16: in 10 bits the reflection direction's
- * error took the chrome sphere's shaded PSNR against float64 from 55.6 to 45.1 dB; the compact layout makes that
- * trade for a third less memory and bandwidth (bench/README.md's draw table gives both sides).
- * Surfels (2DGS, Ref-Gaussian) are intersected exactly (shaders/render/gbuffer-surfel.wgsl), 3D Gaussians (3DGS)
- * splatted with EWA (gbuffer-ewa.wgsl). Scenes without material (2DGS, 3DGS) get the base target alone, in f16
- * whatever the layout. One pipeline per (kind, SH degree, layout): the SH stream is bound only when the scene has
- * one, the material targets only when it has material; no per-pixel branch on what the scene lacks.
- */
+/** The G-buffer's targets, in attachment order (a colour scene has only `base`). */
 export type GBufferTarget = 'base' | 'normal' | 'albedo' | 'surface';
 export type GBufferLayout = 'precise' | 'compact';
 export const GBUFFER_LAYOUTS: readonly GBufferLayout[] = ['precise', 'compact'];
@@ -93,6 +74,26 @@ const BLEND: GPUBlendState = {
   alpha: { srcFactor: 'one', dstFactor: 'one-minus-src-alpha', operation: 'add' },
 };
 
+/**
+ * The G-buffer pass: premultiplied "over" blending of every visible splat, back to front, into the targets of a
+ * layout. The relit (material) targets hold the reference's unnormalised sums Σw·x (w = α·T) of base colour, normal,
+ * albedo, reflectance, roughness and α, in one of two layouts (shaders/render/gbuffer-layout-<layout>.wgsl encodes
+ * and decodes them, for this pass and the shading passes alike):
+ *   precise  base, normal rgba16float (each with α); albedo, surface (refl, rough, depth/far) rgb10a2unorm: 24 B/px
+ *   compact  all four rgb10a2unorm: base / GBUFFER_BASE_RANGE, (n + 1)/2, albedo, (refl, rough, α); no depth: 16 B/px
+ * Every target blends with the fragment's own α (src = one, dst = one − src_alpha), which comes from the shader
+ * output whatever the target stores, so the 2-bit alpha of the unorm targets is never read. Albedo and surface were
+ * rgba16float: 10-bit unorm sums (each blend step rounded to 1/2046) cost 24 instead of 32 B per pixel of memory
+ * (bandwidth is the draw's physical limit) and made SwiftShader's G-buffer 28 % faster on guitar.ply at 640×480.
+ * (Against maxColorAttachmentBytesPerSample an rgb10a2unorm target still counts 8 B, webgpu-safari.md: 4 × 8 = 32,
+ * the default limit exactly.) The precise layout keeps the normal in f16: in 10 bits the reflection direction's
+ * error took the chrome sphere's shaded PSNR against float64 from 55.6 to 45.1 dB; the compact layout makes that
+ * trade for a third less memory and bandwidth (bench/README.md's draw table gives both sides).
+ * Surfels (2DGS, Ref-Gaussian) are intersected exactly (shaders/render/gbuffer-surfel.wgsl), 3D Gaussians (3DGS)
+ * splatted with EWA (gbuffer-ewa.wgsl). Scenes without material (2DGS, 3DGS) get the base target alone, in f16
+ * whatever the layout. One pipeline per (kind, SH degree, layout): the SH stream is bound only when the scene has
+ * one, the material targets only when it has material; no per-pixel branch on what the scene lacks.
+ */
 export class GBufferPass {
   readonly targets: readonly GBufferTarget[];
   /** The material targets' layout (a scene without material has the precise layout's base target). */

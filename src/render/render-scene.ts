@@ -16,13 +16,7 @@ import type { MaterialOverride } from './shade-uniform.ts';
 import type { PinholeCamera } from './camera.ts';
 import type { Background, DebugView } from './shade-pass.ts';
 
-/**
- * One still frame of a scene under an environment, start to finish on a given device (what `relight render` and
- * the render tests run): pack → precise depth sort → upload → environment maps for the mode → render graph → RGBA8.
- * Reference mode writes its sRGB-domain values as they are; studio mode tone-maps and encodes sRGB. A scene without
- * material (3DGS, 2DGS) shows its captured colour: no maps are built, and the environment (optional) serves only
- * as the sky background. DOM-free: the same code runs under Dawn in Node and in a browser.
- */
+/** The view, shading and output settings of one still (renderStill). */
 export interface StillRenderOptions {
   readonly camera: PinholeCamera;
   /** Shading mode of a scene with material (ignored for scenes without). */
@@ -55,7 +49,15 @@ export interface StillRender {
   readonly visibleSplats: number;
 }
 
-/** `environment` may be null for a scene without material on a background other than the environment. */
+/**
+ * One still frame of a scene under an environment, start to finish on a given device (what `relight render` and
+ * the render tests run): pack → precise depth sort → upload → environment maps for the mode → render graph → RGBA8.
+ * Reference mode writes its sRGB-domain values as they are; studio mode tone-maps and encodes sRGB. A scene without
+ * material (3DGS, 2DGS) shows its captured colour: no maps are built, and the environment (optional) serves only
+ * as the sky background. DOM-free: the same code runs under Dawn in Node and in a browser.
+ *
+ * `environment` may be null for a scene without material on a background other than the environment.
+ */
 export async function renderStill(device: GPUDevice, cloud: SplatCloud, environment: HdrImage | null, options: StillRenderOptions): Promise<StillRender> {
   const { camera } = options;
   const relit = cloud.kind === 'ref-gaussian';

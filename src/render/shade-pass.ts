@@ -5,11 +5,7 @@ import { writeUniform } from '../gpu/uniform-layout.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 import { gbufferLayoutWgsl, type GBufferLayout } from './gbuffer-pass.ts';
 
-/**
- * The fullscreen shading pass of `reference` mode (shaders/render/shade-reference.wgsl): reads the four G-buffer
- * targets, the reference environment's mips and the BRDF LUT, writes display values in [0, 1] to an 8-bit target.
- * One pipeline per debug view (a WGSL override), made on first use.
- */
+/** What a shading pass can show, in the order of the shaders' `VIEW` override. */
 export const DEBUG_VIEWS = ['shaded', 'base', 'normal', 'roughness', 'reflectance', 'albedo', 'env', 'alpha', 'depth'] as const;
 export type DebugView = (typeof DEBUG_VIEWS)[number];
 
@@ -33,6 +29,11 @@ export interface ShadeFrame extends ShadeFrameHead {
   readonly background: Background;
 }
 
+/**
+ * The fullscreen shading pass of `reference` mode (shaders/render/shade-reference.wgsl): reads the four G-buffer
+ * targets, the reference environment's mips and the BRDF LUT, writes display values in [0, 1] to an 8-bit target.
+ * One pipeline per debug view (a WGSL override), made on first use.
+ */
 export class ReferenceShadePass {
   private readonly device: GPUDevice;
   private readonly format: GPUTextureFormat;

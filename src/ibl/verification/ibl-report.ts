@@ -11,20 +11,7 @@ import { BRDF_LUT_SIZE, createBrdfLut } from '../brdf-lut.ts';
 import { readHalfTextureLevel } from '../../gpu/read-half-texture.ts';
 import { timeStages, type TimingMethod } from '../../gpu/stage-timer.ts';
 
-/**
- * Error against run time of the environment precompute (`relight ibl-report`, `npm run bench -- ibl`):
- *
- * - studio profile: for every level and GGX sample count (and the full sum over the source mip where its cost is
- *   bounded), the relative RMSE of the level's texels at fixed probe texels against the float64 prefiltered
- *   radiance (prefilter-reference.ts: deterministic quadrature over the source equirect), and the level's GPU time;
- * - reference profile: each level against a float64 port of Ref-Gaussian's brute-force cone filter (cpu-reference.ts),
- *   in radiance after the sigmoid;
- * - the BRDF LUT against a 2^18-point float64 estimate, by n·v band;
- * - the total build time of each profile with its defaults (wall time from the decoded image to the GPU being done,
- *   and the GPU time of its stages).
- *
- * Relative RMSE = sqrt(Σ|gpu − ref|² / Σ|ref|²) over the probes and rgb.
- */
+/** How much of the report to run (iblReport). */
 export interface IblReportOptions {
   /** Probe texels per level (default 64; the cube corners and face centres first). */
   readonly probes?: number;
@@ -125,6 +112,20 @@ async function wallMs(device: GPUDevice, repeats: number, run: () => { destroy()
   return median(times);
 }
 
+/**
+ * Error against run time of the environment precompute (`relight ibl-report`, `npm run bench -- ibl`):
+ *
+ * - studio profile: for every level and GGX sample count (and the full sum over the source mip where its cost is
+ *   bounded), the relative RMSE of the level's texels at fixed probe texels against the float64 prefiltered
+ *   radiance (prefilter-reference.ts: deterministic quadrature over the source equirect), and the level's GPU time;
+ * - reference profile: each level against a float64 port of Ref-Gaussian's brute-force cone filter (cpu-reference.ts),
+ *   in radiance after the sigmoid;
+ * - the BRDF LUT against a 2^18-point float64 estimate, by n·v band;
+ * - the total build time of each profile with its defaults (wall time from the decoded image to the GPU being done,
+ *   and the GPU time of its stages).
+ *
+ * Relative RMSE = sqrt(Σ|gpu − ref|² / Σ|ref|²) over the probes and rgb.
+ */
 export async function iblReport(device: GPUDevice, image: HdrImage, options: IblReportOptions = {}): Promise<IblReport> {
   const log = options.log ?? (() => {});
   const probeCount = options.probes ?? 64;

@@ -2,28 +2,7 @@ import type { HdrImage } from '../rgbe/rgbe-image.ts';
 import type { Vec3 } from '../cube-faces.ts';
 import { equirectPixelDirection, equirectUv } from '../equirect.ts';
 
-/**
- * Float64 reference of the split-sum prefiltered radiance: what every specular mip approximates.
- *
- *   L̃(R, r) = ∫ L(l) · D(h) · max(n·l, 0) dl  /  ∫ D(h) · max(n·l, 0) dl,    n = v = R, h = normalize(n + l)
- *
- * with D = GGX, α = r² (so α² = r⁴). This is the kernel of Karis' NdotL-weighted importance sampling and of
- * Ref-Gaussian's brute-force cone filter in expectation. No random sampling: a deterministic product quadrature
- * in the half vector, θh at the midpoints of equal-probability strata of the GGX distribution of h (pdf D·n·h)
- * and φ uniform, so the narrow core of a glossy lobe and its long tail both get their share of the points.
- * With that pdf, l = reflect(−n, h) has pdf D/4, so the estimator is Σ L(l)·(n·l) / Σ (n·l). The source is read
- * with bilinear reconstruction (u wraps; v clamps at the poles, or wraps as nvdiffrast's 'wrap' does).
- *
- * GGX's tail is long (for α = 0.018, 1 % of the lobe lies beyond 20°), and real maps have isolated pixels thousands
- * of times brighter than their surroundings (suns, codec hot pixels): a quadrature over the whole lobe gives such a
- * pixel in the tail only the few points that land on it (measured on park.hdr: the blue channel of one glossy
- * texel moved from 1.20 to 0.94 to 0.96 between 256×512, 512×1024 and 1024×2048 points; the hybrid gives 0.9832
- * at both 128×256 and 256×512). So by default a lobe wider than 4 pixel rows is summed over pixels alone, and a
- * narrower one has its core (l within prefilterCoreAngle of R) integrated by the quadrature, restricted to the core, and
- * everything outside it by a sum over every source pixel (centre direction, exact solid angle), which counts each
- * pixel's energy exactly once. The core's absolute weight is known in closed form: with h drawn from D·(n·h), l has
- * pdf D/4, so ∫_core D·(n·l) dl = 4·P_core·E[n·l | core], P_core = the GGX CDF at the core's half-vector angle.
- */
+/** Quadrature and pixel-sum settings of prefilteredRadiance. */
 export interface PrefilterReferenceOptions {
   /** Quadrature steps in θ (from R) and φ (about R). */
   readonly thetaSteps?: number;
@@ -176,7 +155,30 @@ export function prefilterCoreAngle(roughness: number, imageHeight: number): numb
 /** Lobes at least this many pixel rows wide (α ≥ 4·π/H) are summed over pixels alone: the integrand is smooth per pixel. */
 export const PIXEL_SUM_MIN_LOBE_ROWS = 4;
 
-/** L̃(R, roughness) in float64. Roughness 0 is the mirror: the bilinear source value along R. */
+/**
+ * Float64 reference of the split-sum prefiltered radiance: what every specular mip approximates.
+ *
+ *   L̃(R, r) = ∫ L(l) · D(h) · max(n·l, 0) dl  /  ∫ D(h) · max(n·l, 0) dl,    n = v = R, h = normalize(n + l)
+ *
+ * with D = GGX, α = r² (so α² = r⁴). This is the kernel of Karis' NdotL-weighted importance sampling and of
+ * Ref-Gaussian's brute-force cone filter in expectation. No random sampling: a deterministic product quadrature
+ * in the half vector, θh at the midpoints of equal-probability strata of the GGX distribution of h (pdf D·n·h)
+ * and φ uniform, so the narrow core of a glossy lobe and its long tail both get their share of the points.
+ * With that pdf, l = reflect(−n, h) has pdf D/4, so the estimator is Σ L(l)·(n·l) / Σ (n·l). The source is read
+ * with bilinear reconstruction (u wraps; v clamps at the poles, or wraps as nvdiffrast's 'wrap' does).
+ *
+ * GGX's tail is long (for α = 0.018, 1 % of the lobe lies beyond 20°), and real maps have isolated pixels thousands
+ * of times brighter than their surroundings (suns, codec hot pixels): a quadrature over the whole lobe gives such a
+ * pixel in the tail only the few points that land on it (measured on park.hdr: the blue channel of one glossy
+ * texel moved from 1.20 to 0.94 to 0.96 between 256×512, 512×1024 and 1024×2048 points; the hybrid gives 0.9832
+ * at both 128×256 and 256×512). So by default a lobe wider than 4 pixel rows is summed over pixels alone, and a
+ * narrower one has its core (l within prefilterCoreAngle of R) integrated by the quadrature, restricted to the core, and
+ * everything outside it by a sum over every source pixel (centre direction, exact solid angle), which counts each
+ * pixel's energy exactly once. The core's absolute weight is known in closed form: with h drawn from D·(n·h), l has
+ * pdf D/4, so ∫_core D·(n·l) dl = 4·P_core·E[n·l | core], P_core = the GGX CDF at the core's half-vector angle.
+ *
+ * L̃(R, roughness) in float64. Roughness 0 is the mirror: the bilinear source value along R.
+ */
 export function prefilteredRadiance(image: HdrImage, direction: Vec3, roughness: number, options: PrefilterReferenceOptions = {}): [number, number, number] {
   const vb = options.vBoundary ?? 'clamp';
   const len = Math.hypot(direction[0], direction[1], direction[2]);
