@@ -1,7 +1,7 @@
 // Seamless trilinear reads of a cube mip chain from textureLoad (bound as texture_2d_array, all mips): the same
 // value on every device, with exact f32 weights. Hardware cube filtering is not trusted for the precompute: the
-// harness's SwiftShader blends face edges and every texel of the smallest mips with zeros (measured: a constant
-// 2.0 cube samples as low as 0.5), and the build must give the same numbers on the harness as on a phone.
+// harness's SwiftShader blends face edges and every texel of the smallest mips with zeros (a constant cube samples
+// far below its value there), and the build must give the same numbers on the harness as on a phone.
 // A bilinear tap that falls off its face is re-projected onto the face its direction enters (Vulkan's and D3D's
 // cube edge rule); at a corner two taps may land on the same texel.
 #include "common/cube.wgsl"

@@ -38,7 +38,7 @@ fn fetch_splat(index: u32) -> Splat {
 
 // Quads are drawn QUADS_PER_INSTANCE to an instance from one shared index buffer (src/render/gbuffer-pass.ts), not
 // one 4-vertex instance per splat: per-instance overhead dominates tiny instances on some implementations
-// (SwiftShader: 1.4 s of vertex work for 91k splats). A vertex's splat (its index from the order buffer), quad
+// (bench/README.md, draw: "What brought ours here"). A vertex's splat (its index from the order buffer), quad
 // corner (0–3), and whether its slot is past the drawn count (the last instance's tail: no splat).
 struct QuadVertex {
   index: u32,

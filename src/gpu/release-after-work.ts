@@ -1,7 +1,7 @@
 /**
  * Destroys scratch resources once the work submitted so far is done. WebGPU allows destroy() right after submit,
  * but on the harness's Dawn + SwiftShader a long compute pass read a destroyed uniform buffer's memory after it
- * was reused (measured: negative GGX weights in a pass running for seconds), so scratch is only let go when the
+ * was reused (negative GGX weights in a pass running for seconds), so scratch is only let go when the
  * queue says the work that uses it has finished.
  */
 export function releaseAfterSubmittedWork(device: GPUDevice, resources: readonly { destroy(): void }[]): void {

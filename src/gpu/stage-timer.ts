@@ -22,7 +22,7 @@ const median = (xs: number[]) => {
  * GPU time of separately recorded stages (each one compute pass, or a span of passes that takes the begin/end
  * writes of one `timestampWrites`). With 'timestamp-query' on the device every stage is timed by the GPU itself in
  * one submission; without it each stage is submitted alone and timed on the CPU from submit to
- * `onSubmittedWorkDone` (which adds the submit and wake-up latency, about 0.1–1 ms, to every stage).
+ * `onSubmittedWorkDone`, which adds the submit and wake-up latency to every stage (bench/README.md, ibl).
  */
 export async function timeStages(device: GPUDevice, stages: readonly TimedStage[], repeats = 3): Promise<StageTimes> {
   const runs: number[][] = stages.map(() => []);

@@ -6,11 +6,10 @@ import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 export const BRDF_LUT_SIZE = 256;
 export const BRDF_LUT_FORMAT: GPUTextureFormat = 'rg16float';
 /**
- * Hammersley points per texel. Grazing n·v converges slowly (the integrand peaks at n·h → 0): against a 2^18-point
- * float64 integral, 4096 points leave up to 5.7e-3 absolute error below n·v = 0.25 and under 1e-3 above it, 16384
- * points 2.4e-3 below (float64, measured at roughness 0.05 … 1). So the columns with n·v < 0.25 take
- * BRDF_LUT_GRAZING_SAMPLES, the rest BRDF_LUT_SAMPLES: 1.75× the cost of 4096 everywhere, for the part of the
- * table that silhouettes and grazing reflections read. tests/ibl/brdf-lut.test.ts measures it on the GPU.
+ * Hammersley points per texel. Grazing n·v converges slowly (the integrand peaks at n·h → 0), so the columns with
+ * n·v < 0.25 take BRDF_LUT_GRAZING_SAMPLES, the rest BRDF_LUT_SAMPLES: the extra cost goes to the part of the table
+ * that silhouettes and grazing reflections read (bench/README.md, ibl: the errors of each count).
+ * tests/ibl/brdf-lut.test.ts measures it on the GPU.
  */
 export const BRDF_LUT_SAMPLES = 4096;
 export const BRDF_LUT_GRAZING_SAMPLES = 16384;

@@ -11,8 +11,8 @@ import { ATLAS_LEVEL_LAYOUT } from './precompute-uniforms.ts';
  * bilinear sample is the seamless bilinear read that common/cube-load.wgsl assembles from four textureLoads and
  * their edge tests (common/cube-atlas.wgsl). The precompute and the exact lookups keep reading the cube itself.
  *
- * Measured (`npm run bench -- draw`, SwiftShader): the studio shading pass's environment reads were nearly all of its
- * cost; see bench/README.md. The atlas costs 6·(B + 2) × Σ((B >> L) + 2) texels of rgba16float: 6.3 MB for the
+ * Why: the studio shading pass's environment reads were nearly all of its cost (bench/README.md, draw: "Where a
+ * relit frame's time goes"). The atlas costs 6·(B + 2) × Σ((B >> L) + 2) texels of rgba16float: 6.3 MB for the
  * studio profile's 256² five-level chain (the cube itself is 4.2 MB, kept for readback: the IBL report and tests).
  */
 export interface CubeAtlas {

@@ -24,11 +24,8 @@ export const STUDIO_ENV_LOD_BIAS = 1;
 /**
  * GGX samples per filtered-importance-sampling level (index = level; level 0 is the mirror copy and takes none;
  * only level 1 uses FIS with the default STUDIO_ENV_INTEGRATE_FROM). The sampled source is the map without its 256
- * brightest pixels (studio-env-lights.ts: they are summed exactly), so nothing in it is a firefly. Measured at 64
- * probes against the float64 reference: level 1 (128², roughness 0.134) at 256 samples 0.66 % on park.hdr
- * (`npm run bench -- pmrem`), 0.63 / 0.68 / 1.04 % on studio / sunset / night.hdr (a one-off sweep of these options
- * through planStudioEnvironment, not a repo command); without the lights it took 2048 samples to reach 3.2 % on
- * park.hdr (the sun's fireflies), 8× the time.
+ * brightest pixels (studio-env-lights.ts: they are summed exactly), so nothing in it is a firefly and 256 samples
+ * do better than 2048 did with the sun left in (bench/README.md, ibl: "How the defaults follow").
  */
 export const STUDIO_ENV_DEFAULT_SAMPLES: readonly number[] = [0, 256, 256, 256, 256];
 
@@ -40,18 +37,16 @@ export const STUDIO_ENV_DEFAULT_SAMPLES: readonly number[] = [0, 256, 256, 256, 
 export type StudioEnvMethod = 'mirror' | 'fis' | 'integrate';
 
 /**
- * First level made by `integrate` (levels 1 … below it use `fis`). A sum has no noise at all; level 2 (64²,
- * roughness 0.29) summed over the 32² mip measured 0.06–0.44 % on the four maps above (same runs), for 6·64²·6·32² = 1.5e8 texel
- * pairs (a sample of FIS costs about 30 pairs on SwiftShader). Level 1's lobe (about 1°) needs the 128² mip: 1e10
- * pairs, so FIS there.
+ * First level made by `integrate` (levels 1 … below it use `fis`). A sum has no noise at all, and from level 2 (64²,
+ * roughness 0.29) on, the 32² mip it sums is cheap: 6·64²·6·32² = 1.5e8 texel pairs. Level 1's lobe (about 1°)
+ * needs the 128² mip: 1e10 pairs, so FIS there (bench/README.md, ibl: the errors and costs of both).
  */
 export const STUDIO_ENV_INTEGRATE_FROM = 2;
 
 /**
  * Face size of the source mip that 'integrate' levels sum over (at most the base). With the bright pixels summed
- * exactly the rest of the map is smooth, so a coarse mip is enough: over the 32² mip levels 2–4 measured ≤ 0.44 %
- * (above); without the lights a coarse texel moved park.hdr's sun to its centre (level 4 over the 16² mip: 5.3 %),
- * and the sums needed the 64² mip, 4× the work.
+ * exactly the rest of the map is smooth, so a coarse mip is enough; without the lights a coarse texel moved a sun
+ * to its centre and the sums needed the 64² mip, 4× the work (bench/README.md, ibl: "How the defaults follow").
  */
 export const STUDIO_ENV_INTEGRATE_SOURCE_SIZE = 32;
 

@@ -18,9 +18,8 @@ export interface BrightPixelOptions {
 /** The uniform array in studio-bright-lights.wgsl holds this many lights; the WGSL constant comes from studioEnvLightsWgslConstants. */
 export const STUDIO_ENV_MAX_LIGHTS = 256;
 /**
- * studio.hdr's softboxes span hundreds of pixels: its 64 brightest hold 60 % of its energy, 256 hold 72 %, and level
- * 1 at 256 samples measured 2.0 % with 64 lights, 0.63 % with 256 (one-off sweep, not a repo command); park.hdr's sun is 4
- * pixels (49 %). 256 lights cost each filtered texel 256 GGX terms, about 1/8 of level 1's sampling on SwiftShader.
+ * Enough lights for softboxes that span hundreds of pixels, not only a sun of a few, at a cost per filtered texel
+ * well below level 1's sampling (bench/README.md, ibl: the studio.hdr sweep).
  */
 export const STUDIO_ENV_DEFAULT_LIGHTS = 256;
 export const STUDIO_ENV_LIGHT_MIN_CONTRAST = 16;
@@ -48,8 +47,8 @@ export interface BrightPixels {
  * sums exactly as lights (ibl.md §8 on suns).
  *
  * Filtered importance sampling and sums over a coarse mip both fail on small, very bright lights: a sample that
- * hits the sun is a firefly, and a coarse texel moves the sun to its centre. park.hdr has 49 % of its energy in 4
- * of its 131 072 pixels. So the build splits the sanitised map into
+ * hits the sun is a firefly, and a coarse texel moves the sun to its centre, and real maps hold much of their
+ * energy in a handful of pixels (bench/README.md, ibl). So the build splits the sanitised map into
  *
  *   residual = min(L, T) per channel   and   lights = the excess L − min(L, T) of the ≤ maxCount pixels above T,
  *

@@ -70,9 +70,8 @@ export const STUDIO_ENV_FORMAT: GPUTextureFormat = 'rgba16float';
 
 /**
  * A build about 8× cheaper than the defaults, for swapping environments on slow devices: 16 GGX samples on level 1,
- * levels 2–4 summed over the 16² mip, 64 lights. `npm run bench -- pmrem` sets it against three.js's PMREMGenerator
- * (park.hdr: 6.3 / 0.5 / 0.1 / 0.06 % on levels 1–4); a one-off sweep (not a repo command) gave level 1 6.7 / 4.6 /
- * 10.1 % on studio / sunset / night.hdr, levels 2–4 within 3 % on studio and night.
+ * levels 2–4 summed over the 16² mip, 64 lights: still below three.js's PMREMGenerator's error on every level
+ * (bench/README.md, pmrem).
  */
 export const STUDIO_ENV_FAST_OPTIONS: StudioEnvironmentOptions = Object.freeze({ samples: 16, integrateFrom: 2, integrateSourceSize: 16, lights: 64 });
 

@@ -50,11 +50,10 @@ interface PreciseScratch {
  * one per scene.
  *
  * The JS hot loops are specialised rather than built on RadixSorter: depth, culling, key and histograms happen
- * in one pass over the centres, then two 16-bit scatter passes (precise) or one (fast). On this project's
- * 2-core CI machine a pass over 1M splats costs ~4–5 ms whatever the digit width (it is bound by memory
- * latency), so the number of passes is what matters. Centres arrive in Morton order, so neighbours have
+ * in one pass over the centres, then two 16-bit scatter passes (precise) or one (fast). A pass costs about the
+ * same whatever the digit width (it is bound by memory latency), so the number of passes is what matters. Centres arrive in Morton order, so neighbours have
  * similar depths: that makes the scatters cache-friendly, and is why the precise mode's high histogram is split.
- * (Measured and dropped: three 11/11/10-bit passes for the precise keys, 15–35 % slower in `npm run bench -- sort`.)
+ * (Tried and dropped: three 11/11/10-bit passes for the precise keys, slower; bench/README.md, sort.)
  * `fast` and `balanced` run in WebAssembly SIMD where they can (src/loader/wasm-depth-sort.ts): there the pass over
  * the centres, which the JS loop spends on per-splat arithmetic, takes half the time.
  */
@@ -166,8 +165,8 @@ export class DepthSorter {
     const v2 = view[2], v6 = view[6], v10 = view[10], v14 = view[14];
     const { min: dMin, max: dMax } = this.bounds.range(view, near);
     const scale = dMax > dMin ? FAST_LEVELS / (dMax - dMin) : 0;
-    // 16-bit keys and one 256 KiB histogram: at 100k splats, 32-bit keys and four interleaved histograms (1 MiB
-    // to clear and fold) cost 2.5× this (`npm run bench -- sort`); at 1M and more the passes dominate either way.
+    // 16-bit keys and one 256 KiB histogram: 32-bit keys and four interleaved histograms (1 MiB to clear and fold)
+    // cost far more at small scenes; at 1M and more the passes dominate either way (bench/README.md, sort).
     const keys = (this.keys16 ??= new Uint16Array(n)), hist = (this.hist16 ??= new Uint32Array(65536));
     hist.fill(0);
     let culled = 0;

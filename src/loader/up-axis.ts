@@ -53,7 +53,7 @@ function quantile(sorted: Float32Array, fraction: number): number {
 /**
  * Indices of `values` in ascending order, ties in index order: a stable radix sort of the float32 bits made
  * order-preserving (negatives: all bits flipped; the rest: the sign bit set). A comparator sort of an index array
- * took 1.4 s of a 3.3 s load of 1M splats; this takes a few tens of ms.
+ * cost more than parsing and packing together (bench/README.md, loader: the up-axis guess).
  */
 function ascendingOrder(values: Float32Array): Uint32Array {
   const n = values.length;

@@ -16,7 +16,8 @@ export const GBUFFER_LAYOUT_FORMATS: Readonly<Record<GBufferLayout, Readonly<Rec
 export const GBUFFER_FORMATS = GBUFFER_LAYOUT_FORMATS.precise;
 /**
  * The compact layout stores Σw·base / GBUFFER_BASE_RANGE: base colours (SH + 0.5, unbounded above) sum to at most this
- * per pixel before they clamp. guitar.ply's largest is 1.75 (3.7 % of its channels above 1); the step is 2/1023.
+ * per pixel before they clamp: a capture's base colours pass 1 (guitar.ply's stay under 2: bench/README.md, draw);
+ * the step is 2/1023.
  */
 export const GBUFFER_BASE_RANGE = 2;
 /** Which layouts keep Σw·depth (the depth debug view's only input). */
@@ -83,12 +84,12 @@ const BLEND: GPUBlendState = {
  *   compact  all four rgb10a2unorm: base / GBUFFER_BASE_RANGE, (n + 1)/2, albedo, (refl, rough, α); no depth: 16 B/px
  * Every target blends with the fragment's own α (src = one, dst = one − src_alpha), which comes from the shader
  * output whatever the target stores, so the 2-bit alpha of the unorm targets is never read. Albedo and surface were
- * rgba16float: 10-bit unorm sums (each blend step rounded to 1/2046) cost 24 instead of 32 B per pixel of memory
- * (bandwidth is the draw's physical limit) and made SwiftShader's G-buffer 28 % faster on guitar.ply at 640×480.
+ * rgba16float: 10-bit unorm sums (each blend step rounded to 1/2046) cost 24 instead of 32 B per pixel of memory,
+ * and bandwidth is the draw's physical limit (bench/README.md, draw: the G-buffer's time before and after).
  * (Against maxColorAttachmentBytesPerSample an rgb10a2unorm target still counts 8 B, webgpu-safari.md: 4 × 8 = 32,
- * the default limit exactly.) The precise layout keeps the normal in f16: in 10 bits the reflection direction's
- * error took the chrome sphere's shaded PSNR against float64 from 55.6 to 45.1 dB; the compact layout makes that
- * trade for a third less memory and bandwidth (bench/README.md's draw table gives both sides).
+ * the default limit exactly.) The precise layout keeps the normal in f16: a mirror shows the reflection direction's
+ * 10-bit step; the compact layout makes that trade for a third less memory and bandwidth (bench/README.md, draw:
+ * "G-buffer layouts: error against time" gives both sides).
  * Surfels (2DGS, Ref-Gaussian) are intersected exactly (shaders/render/gbuffer-surfel.wgsl), 3D Gaussians (3DGS)
  * splatted with EWA (gbuffer-ewa.wgsl). Scenes without material (2DGS, 3DGS) get the base target alone, in f16
  * whatever the layout. One pipeline per (kind, SH degree, layout): the SH stream is bound only when the scene has

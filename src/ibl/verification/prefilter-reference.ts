@@ -81,8 +81,8 @@ const coreNodeTables = new Map<string, Float64Array>();
  * θh nodes of the core quadrature and their weights: midpoints of nt equal strata of G(θh) = ½ (P(θh)/P(θc) +
  * θh/θc), θc = the core's half-vector angle, P the GGX CDF of θh. Equal-probability strata alone (G = P/P(θc)) are
  * dense at the peak but leave the core's outer part with a node every degree or so, where a lone pixel-sized sun
- * can fall between nodes (measured: a 1e4 pixel 13.9° from a glossy probe's centre read as 0.001 instead of 0.113);
- * the angle term puts a node every θc/(nt/2) there too. Entry i: (cos θh, sin θh, w) with w = p(θh)·Δθh, the
+ * can fall between nodes (bench/README.md, ibl: the float64 reference's correction; tests/ibl/prefilter-reference.test.ts
+ * has the case); the angle term puts a node every θc/(nt/2) there too. Entry i: (cos θh, sin θh, w) with w = p(θh)·Δθh, the
  * probability the stratum stands for (p = dP/dθh), so Σ w·f is ∫ f over the core's share of the lobe.
  */
 function coreNodes(alphaSq: number, xiMax: number, nt: number): Float64Array {
@@ -169,9 +169,8 @@ export const PIXEL_SUM_MIN_LOBE_ROWS = 4;
  *
  * GGX's tail is long (for α = 0.018, 1 % of the lobe lies beyond 20°), and real maps have isolated pixels thousands
  * of times brighter than their surroundings (suns, codec hot pixels): a quadrature over the whole lobe gives such a
- * pixel in the tail only the few points that land on it (measured on park.hdr: the blue channel of one glossy
- * texel moved from 1.20 to 0.94 to 0.96 between 256×512, 512×1024 and 1024×2048 points; the hybrid gives 0.9832
- * at both 128×256 and 256×512). So by default a lobe wider than 4 pixel rows is summed over pixels alone, and a
+ * pixel in the tail only the few points that land on it, so the result wanders with the point count where the
+ * hybrid below does not (bench/README.md, ibl: the float64 reference). So by default a lobe wider than 4 pixel rows is summed over pixels alone, and a
  * narrower one has its core (l within prefilterCoreAngle of R) integrated by the quadrature, restricted to the core, and
  * everything outside it by a sum over every source pixel (centre direction, exact solid angle), which counts each
  * pixel's energy exactly once. The core's absolute weight is known in closed form: with h drawn from D·(n·h), l has
