@@ -1,6 +1,7 @@
 // Depth-sort time and order error, per precision mode, for growing splat counts: error against run time.
 import { mat4 } from 'gl-matrix';
-import { DepthSorter, orderErrorFraction, type SortPrecision } from '../src/loader/depth-sort.ts';
+import { DepthSorter, orderErrorFraction, type SortImplementation, type SortPrecision } from '../src/loader/depth-sort.ts';
+import { balancedKeyBits } from '../src/loader/wasm-depth-sort.ts';
 import { mortonCodes } from '../src/loader/morton-reorder.ts';
 import { RadixSorter } from '../src/loader/radix-sort.ts';
 import { spread, summarize, table, fmt, timeRuns, type Sample } from './lib/stats.ts';
@@ -95,6 +96,12 @@ interface PeerSorter {
 
 /** The projection the gaussian-splats-3d peer's view-projection uses (it sorts by clip-space depth). */
 const PEER_PROJECTION = mat4.perspective(new Float32Array(16), Math.PI / 4, 1, 0.1, 1000) as Float32Array;
+
+/** Key bits a mode sorts by where it ran: `balanced` in JS falls back to `precise`'s 32. */
+function keyBitsOf(precision: SortPrecision, implementation: SortImplementation, count: number): number {
+  if (precision === 'fast') return 16;
+  return precision === 'balanced' && implementation === 'wasm' ? balancedKeyBits(count) : 32;
+}
 
 /** gaussian-splats-3d's WASM sort (bench/lib/gs3d-sorter.ts) behind the same interface, given view matrices. */
 async function gaussianSplats3dSorter(centers: Float32Array): Promise<PeerSorter | null> {
@@ -206,7 +213,7 @@ export async function runSortBench(options: SortBenchOptions) {
       });
       // Order error for one view, against the exact float64 order.
       const { indices } = sorter.sort(views[1], precision, out);
-      rows.push({ splats: n, precision, implementation: sorter.implementation(precision), keyBits: sorter.keyBits(precision), ms: summarize(times), orderError: orderErrorFraction(centers, views[1], indices) });
+      rows.push({ splats: n, precision, implementation: sorter.implementation(precision), keyBits: keyBitsOf(precision, sorter.implementation(precision), n), ms: summarize(times), orderError: orderErrorFraction(centers, views[1], indices) });
     }
     for (const make of [playcanvasSorter, gaussianSplats3dSorter, sparkPeerSorter]) {
       const peer = await make(centers);

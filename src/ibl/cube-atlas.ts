@@ -1,7 +1,6 @@
 import { RelightError } from '../errors.ts';
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 import { packUniform } from '../gpu/uniform-layout.ts';
 import { ATLAS_LEVEL_LAYOUT } from './precompute-uniforms.ts';
 
@@ -102,14 +101,4 @@ export function planCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string
       pass.end();
     },
   };
-}
-
-/** Plans, records and submits the atlas of `cube` at once (for a cube built elsewhere). */
-export function buildCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string): CubeAtlas {
-  const plan = planCubeAtlas(device, cube, label);
-  const encoder = device.createCommandEncoder({ label: `${label}.atlasEncoder` });
-  plan.encode(encoder);
-  device.queue.submit([encoder.finish()]);
-  releaseAfterSubmittedWork(device, plan.scratch);
-  return plan.atlas;
 }

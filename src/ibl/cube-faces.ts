@@ -10,8 +10,6 @@ export type Vec3 = readonly [number, number, number];
 
 export type CubeFace = 0 | 1 | 2 | 3 | 4 | 5;
 
-export const CUBE_FACE_NAMES = ['+X', '-X', '+Y', '-Y', '+Z', '-Z'] as const;
-
 export interface CubeFaceBasis {
   /** Direction of increasing fx (columns). */
   readonly a: Vec3;

@@ -84,13 +84,6 @@ export class DepthSorter {
     return precision !== 'precise' && this.wasmSorter() ? 'wasm' : 'js';
   }
 
-  /** Key bits of `precision` on this sorter (balanced: 21 up to 4M splats; 32 where it falls back to precise). */
-  keyBits(precision: SortPrecision): number {
-    if (precision === 'fast') return 16;
-    if (precision === 'balanced') return this.wasmSorter()?.balancedKeyBits ?? 32;
-    return 32;
-  }
-
   /**
    * Writes the back-to-front order of splats whose depth exceeds `near` into `out` (length ≥ count).
    */

@@ -29,8 +29,6 @@ export class SortScheduler {
   private inFlight = false;
   private lastRequested: Float32Array | null = null;
   private pending: Float32Array | null = null;
-  /** Completed sorts, for statistics and tests. */
-  sortsCompleted = 0;
 
   constructor(loader: SplatLoader, sceneId: number, count: number, options: { precision: SortPrecision; near: number; onOrder: (order: DrawOrder) => void }) {
     this.loader = loader;
@@ -39,11 +37,6 @@ export class SortScheduler {
     this.near = options.near;
     this.onOrder = options.onOrder;
     this.free = [new Uint32Array(count), new Uint32Array(count)];
-  }
-
-  /** The latest completed order, or null before the first sort finishes. */
-  get current(): DrawOrder | null {
-    return this.front;
   }
 
   /** Tell the scheduler about the camera; returns true if a sort was started or queued. */
@@ -70,7 +63,6 @@ export class SortScheduler {
     // The order that was on screen returns to the pool; the new one goes on screen.
     if (this.front) this.free.push(new Uint32Array(this.front.indices.buffer));
     this.front = { indices: result.indices, visible: result.visible, view };
-    this.sortsCompleted++;
     this.onOrder(this.front);
     const next = this.pending;
     this.pending = null;

@@ -18,6 +18,14 @@ const FAST_BITS = 16;
 /** `balanced` keys: an 11-bit low digit (its histogram and 2048 write streams stay in L1/L2) and a high digit of up to 10. */
 const BALANCED_LOW_BITS = 11;
 const BALANCED_HIGH_BITS = 10;
+/** Bits of a splat index for `count` splats, padded to whole SIMD lanes (the packed word holds key digit and index). */
+const indexBits = (count: number): number => Math.max(1, Math.ceil(Math.log2(Math.max(Math.ceil(count / 4) * 4, 1))));
+
+/** Key width of the balanced sort for `count` splats: 21 bits up to 4M, one less for each doubling past that. */
+export function balancedKeyBits(count: number): number {
+  return BALANCED_LOW_BITS + Math.min(BALANCED_HIGH_BITS, 32 - indexBits(count));
+}
+
 /** Bytes between the two copies of the high digit's histogram. */
 const HIGH_COPY_BYTES = (1 << BALANCED_HIGH_BITS) * 4;
 
@@ -75,8 +83,8 @@ export class WasmDepthSorter {
     const n = Math.floor(centers.length / 3);
     const nPad = Math.ceil(n / 4) * 4;
     this.nPad = nPad;
-    this.idxBits = Math.max(1, Math.ceil(Math.log2(Math.max(nPad, 1))));
-    this.highBits = Math.min(BALANCED_HIGH_BITS, 32 - this.idxBits);
+    this.idxBits = indexBits(n);
+    this.highBits = balancedKeyBits(n) - BALANCED_LOW_BITS;
     const plane = nPad * 4;
     this.at = { keys: 3 * plane, words: 4 * plane, out: 5 * plane, lo: 6 * plane, hi: 6 * plane + (1 << FAST_BITS) * 4 };
     const bytes = this.at.hi + 2 * HIGH_COPY_BYTES;
@@ -93,11 +101,6 @@ export class WasmDepthSorter {
     this.lo = new Uint32Array(memory.buffer, this.at.lo, 1 << FAST_BITS);
     this.hi = new Uint32Array(memory.buffer, this.at.hi, (2 * HIGH_COPY_BYTES) / 4);
     this.outView = new Uint32Array(memory.buffer, this.at.out, nPad);
-  }
-
-  /** Key width of the balanced sort: 21 bits up to 4M splats, one less for each doubling past that. */
-  get balancedKeyBits(): number {
-    return BALANCED_LOW_BITS + this.highBits;
   }
 
   sortFast(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSortResult {

@@ -21,8 +21,6 @@ export interface UploadableSplats {
   readonly shRest: ArrayBufferView | ArrayBuffer | null;
 }
 
-/** Byte size of the Quantization uniform (shaders/common/splat-record.wgsl): box_min vec4f + box_extent vec4f. */
-export const QUANTIZATION_UNIFORM_BYTES = 16 + 16;
 
 /**
  * The GPU side of a scene: packed records, optional SH, the quantisation box and the sorted index buffer
@@ -73,11 +71,6 @@ export class SplatBuffers {
     if (visible > this.count || indices.length < visible) throw new Error('SplatBuffers.setOrder: order longer than the scene');
     this.device.queue.writeBuffer(this.order, 0, indices.buffer, indices.byteOffset, visible * 4);
     this.visibleCount = visible;
-  }
-
-  /** GPU bytes held for this scene. */
-  get byteSize(): number {
-    return this.records.size + (this.shRest?.size ?? 0) + this.quantization.size + this.order.size;
   }
 
   destroy(): void {

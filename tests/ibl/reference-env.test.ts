@@ -16,7 +16,8 @@ import type { CubeFace, Vec3 } from '../../src/ibl/cube-faces.ts';
 import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 import { readHalfTextureLevel as readHalfTexture } from '../../src/gpu/read-half-texture.ts';
 import { lookUpEnvironment } from './env-lookup.ts';
-import { buildCubeAtlas } from '../../src/ibl/cube-atlas.ts';
+import { planCubeAtlas, type CubeAtlas } from '../../src/ibl/cube-atlas.ts';
+import { releaseAfterSubmittedWork } from '../../src/gpu/release-after-work.ts';
 
 let device: GPUDevice;
 beforeAll(async () => {
@@ -243,3 +244,13 @@ describe('reference environment lookup (sample_reference_env)', () => {
     env.destroy();
   });
 });
+
+/** Plans, records and submits the atlas of a cube the test built itself. */
+function buildCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string): CubeAtlas {
+  const plan = planCubeAtlas(device, cube, label);
+  const encoder = device.createCommandEncoder({ label: `${label}.atlasEncoder` });
+  plan.encode(encoder);
+  device.queue.submit([encoder.finish()]);
+  releaseAfterSubmittedWork(device, plan.scratch);
+  return plan.atlas;
+}

@@ -97,7 +97,7 @@ describe('sort scheduler', () => {
     const { sceneId, scene } = await loader.load({ bytes: buffer(bytes) });
     const orders: DrawOrder[] = [];
     const scheduler = new SortScheduler(loader, sceneId, scene.count, { precision: 'precise', near: 0, onOrder: (o) => orders.push(o) });
-    expect(scheduler.current).toBeNull();
+    expect(orders).toEqual([]); // nothing is sorted before the first view
 
     const a = view([0, 0, 40]);
     expect(scheduler.update(a)).toBe(true);

@@ -4,6 +4,7 @@ import { readFileSync } from 'node:fs';
 import { DepthSorter, orderErrorFraction, viewDepth, type SortPrecision } from '../../src/loader/depth-sort.ts';
 import { DepthBounds } from '../../src/loader/depth-bounds.ts';
 import { DEPTH_SORT_WASM_BASE64 } from '../../src/loader/wasm/depth-sort-wasm.ts';
+import { balancedKeyBits } from '../../src/loader/wasm-depth-sort.ts';
 import { rng } from '../helpers/ply-writer.ts';
 // @ts-expect-error: a plain .mjs script without declarations
 import { assembleDepthSort, moduleSource, MODULE_PATH } from '../../scripts/build-wasm.mjs';
@@ -46,10 +47,9 @@ describe('depth sort in WebAssembly', () => {
     const centers = new Float32Array([0, 0, 0, 1, 1, 1]);
     const sorter = new DepthSorter(centers);
     expect(['precise', 'balanced', 'fast'].map((p) => sorter.implementation(p as SortPrecision))).toEqual(['js', 'wasm', 'wasm']);
-    expect(sorter.keyBits('balanced')).toBe(21);
+    expect(balancedKeyBits(centers.length / 3)).toBe(21);
     const js = new DepthSorter(centers, { wasm: false });
     expect(['precise', 'balanced', 'fast'].map((p) => js.implementation(p as SortPrecision))).toEqual(['js', 'js', 'js']);
-    expect(js.keyBits('balanced')).toBe(32);
   });
 
   const r = rng(21);
@@ -116,7 +116,7 @@ describe('depth sort in WebAssembly', () => {
     const line = new Float32Array(3 * n);
     for (let i = 0; i < n; i++) line[i * 3 + 2] = -(i % 1000); // 1000 depths, each shared by ~4200 splats
     const big = new DepthSorter(line);
-    expect(big.keyBits('balanced')).toBe(20);
+    expect(balancedKeyBits(n)).toBe(20);
     const { indices, visible } = big.sort(lookAt([0, 0, 10]), 'balanced', new Uint32Array(n));
     expect(visible).toBe(n);
     // Farthest (z = −999) first; within one depth, index order (the passes are stable).

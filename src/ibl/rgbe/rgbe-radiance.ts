@@ -2,15 +2,8 @@ import type { RgbeHeader } from './rgbe-header.ts';
 import { scanlinePlacement } from './rgbe-orientation.ts';
 
 /**
- * Radiance's own decode (`colr_color` in `src/common/color.c`): e = 0 is exactly 0, otherwise
- * (m + 0.5)·2^(e − 136). Exact in float32 for every byte pair (at most 9 significant bits, exponent −136…119).
- */
-export function rgbeComponent(m: number, e: number): number {
-  return e === 0 ? 0 : (m + 0.5) * 2 ** (e - 136);
-}
-
-/**
- * Turns RGBE quads in file order into linear float RGB radiance: top row first, left to right, +Y up, whatever the
+ * Turns RGBE quads in file order into linear float RGB radiance, (m + 0.5)·2^(e − 136) and exactly 0 for e = 0 as
+ * Radiance's own `colr_color` decodes (`src/common/color.c`): top row first, left to right, +Y up, whatever the
  * file's orientation; divided by the header's EXPOSURE product and per-channel COLORCORR product, so values are
  * true radiance. Nothing is clamped or replaced here: an EXPOSURE of 0 gives Inf (and 0/0 = NaN for black), a
  * tiny one can overflow float32 to Inf; `sanitizeRadiance` deals with both.

@@ -162,7 +162,7 @@ function inflateGzip(bytes: Uint8Array, out: Output, stopAt: number, what: strin
 export function gunzipBounded(bytes: Uint8Array, maxBytes: number, what = 'gzip stream'): Uint8Array {
   const cap = checkCap(maxBytes);
   gzipBodyStart(bytes, what, true);
-  const declared = readU32(bytes, bytes.length - 4);
+  const declared = gzipDeclaredSize(bytes);
   const plausible = Math.min(cap, declared, (bytes.length - 18) * DEFLATE_MAX_RATIO);
   const out = new Output(plausible, cap, what);
   // A declared size over the cap is not refused up front: a truncated stream's "trailer" is arbitrary bytes,

@@ -70,21 +70,6 @@ function blockSizes(h: SpzHeader): number[] {
 
 const bytesPerSplat = (h: SpzHeader): number => blockSizes({ ...h, count: 1 }).reduce((a, b) => a + b, 0);
 
-/**
- * True when `bytes` (the whole file or its start: a kilobyte covers a gzip stream's tables) begin like an SPZ
- * file: "NGSP" (version 4), or gzip whose content begins "NGSP" (versions 2 and 3).
- */
-export function isSpzHeader(bytes: Uint8Array): boolean {
-  if (bytes.length >= 4 && u32(bytes, 0) === MAGIC) return true;
-  if (!isGzip(bytes)) return false;
-  try {
-    const head = gunzipPrefix(bytes, 4);
-    return head.length === 4 && u32(head, 0) === MAGIC;
-  } catch {
-    return false;
-  }
-}
-
 /** The 16 bytes every version shares, checked for what the decoder relies on. */
 function parseHeader(b: Uint8Array, where: string): SpzHeader {
   if (u32(b, 0) !== MAGIC) {

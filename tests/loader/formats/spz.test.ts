@@ -3,7 +3,8 @@ import { resolve } from 'node:path';
 import { gzipSync } from 'fflate';
 import { describe, expect, it } from 'vitest';
 import { canonicalRowLayout } from '../../../src/loader/formats/canonical-row.ts';
-import { isSpzHeader, readSpz } from '../../../src/loader/formats/spz.ts';
+import { readSpz } from '../../../src/loader/formats/spz.ts';
+import { sniffContainer, SNIFF_BYTES } from '../../../src/loader/formats/detect.ts';
 import type { FormatDecodeOptions, FormatDecodeResult } from '../../../src/loader/formats/splat-format.ts';
 import { parsePly, type SplatSinkFactory } from '../../../src/loader/ply-parser.ts';
 import { SH_C0, SplatCloudBuilder, type SplatCloud } from '../../../src/loader/splat-cloud.ts';
@@ -191,16 +192,12 @@ describe('SPZ fixtures (written by splat-transform 3.10.2 from the PLY sources)'
     }
   });
 
-  it('recognises both containers by content (isSpzHeader) and nothing else', () => {
-    expect(isSpzHeader(fixture('guitar-3k.spz'))).toBe(true);
-    expect(isSpzHeader(fixture('guitar-3k.v3.spz'))).toBe(true);
-    // From a sniffed prefix alone.
-    expect(isSpzHeader(fixture('guitar-3k.v3.spz').subarray(0, 1024))).toBe(true);
-    expect(isSpzHeader(fixture('guitar-3k.spz').subarray(0, 4))).toBe(true);
-    expect(isSpzHeader(fixture('guitar-3k.ply'))).toBe(false);
-    expect(isSpzHeader(gzipSync(new TextEncoder().encode('not a splat file')))).toBe(false);
-    expect(isSpzHeader(new Uint8Array(0))).toBe(false);
-    expect(isSpzHeader(Uint8Array.of(0x1f, 0x8b, 8))).toBe(false);
+  it('recognises both containers by content, from the sniffed prefix alone (a gzip that is not SPZ: the reader refuses it, below)', () => {
+    expect(sniffContainer(fixture('guitar-3k.spz').subarray(0, SNIFF_BYTES))).toEqual({ container: 'spz-raw' });
+    expect(sniffContainer(fixture('guitar-3k.spz').subarray(0, 4))).toEqual({ container: 'spz-raw' });
+    expect(sniffContainer(fixture('guitar-3k.v3.spz').subarray(0, SNIFF_BYTES))).toEqual({ container: 'gzip' });
+    expect(sniffContainer(fixture('guitar-3k.ply').subarray(0, SNIFF_BYTES))).toEqual({ container: 'ply' });
+    expect(sniffContainer(new Uint8Array(0))).toEqual({ container: 'other' });
   });
 });
 
