@@ -40,7 +40,7 @@ const ALLOWED: Readonly<Record<Room, readonly Room[]>> = {
 };
 
 /**
- * Imports that leave src/ for a file outside it (src/ ships alone in the package).
+ * Imports that leave src/ for a file outside it and shaders/ (the package ships those two, not scripts/ or tests/).
  * dawn-node's reach into scripts/ goes when issue 16 moves Node's GPU set-up to src/node/.
  */
 const OUTSIDE_SRC_ALLOWED = new Set(['src/gpu/dawn-node.ts -> scripts/gpu-env.mjs']);
