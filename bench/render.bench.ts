@@ -5,12 +5,12 @@
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { createSafariLikeDevice, describeGpu } from '../src/gpu/dawn-node.ts';
-import { decodeRgbe } from '../src/ibl/rgbe-decoder.ts';
+import { decodeRgbe } from '../src/ibl/rgbe/rgbe-decoder.ts';
 import { buildEnvironmentMaps, destroyEnvironmentMaps } from '../src/ibl/environment.ts';
 import { environmentRotation } from '../src/ibl/environment-rotation.ts';
 import { packSplats } from '../src/loader/splat-packing.ts';
 import { DepthSorter } from '../src/loader/depth-sort.ts';
-import { bytesPerSplat } from '../src/loader/splat-layout.ts';
+import { bytesPerSplat } from '../src/format/splat-layout.ts';
 import { SplatBuffers } from '../src/render/splat-buffers.ts';
 import { GBUFFER_FORMATS, GBUFFER_LAYOUT_FORMATS, GBUFFER_LAYOUTS, GBufferPass, MATERIAL_TARGETS, SURFEL_NEAR, type GBufferLayout } from '../src/render/gbuffer-pass.ts';
 import { ReferenceShadePass } from '../src/render/shade-pass.ts';

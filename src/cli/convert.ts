@@ -3,16 +3,18 @@ import { siblingFileResolver } from './sibling-files.ts';
 import { dirname, resolve as resolvePath } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { RelightError } from '../errors.ts';
-import type { HdrImage } from '../ibl/rgbe-image.ts';
-import { decodeRgbeSource } from '../ibl/rgbe-source.ts';
+import type { HdrImage } from '../ibl/rgbe/rgbe-image.ts';
+import { decodeRgbeSource } from '../ibl/rgbe/rgbe-source.ts';
 import {
   COMPACT_QUALITIES, compactFrameRotation, encodeCompactGltf, prepareCompactWriter, type CompactEncoding,
   type CompactQuality,
 } from '../loader/formats/compact-writer.ts';
 import type { ResourceResolver, SplatFormat } from '../loader/formats/splat-format.ts';
-import { chunksOf, parseSource } from '../loader/load-pipeline.ts';
+import { parseSource } from '../loader/load-pipeline.ts';
+import { chunksOf } from '../util/byte-source.ts';
 import type { SplatCloud } from '../loader/splat-cloud.ts';
-import { guessUpAxis, type UpAxis } from '../loader/up-axis.ts';
+import { guessUpAxis } from '../loader/up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 import type { PinholeCamera } from '../render/camera.ts';
 import { orbitCamera } from '../viewer/camera-orbit.ts';
 

@@ -2,22 +2,14 @@ import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 
-/**
- * The split-sum BRDF LUT of the reference profile (refgaussian.md §2.4): DFG with height-correlated Smith GGX,
- * α = roughness², row = roughness, column = n·v, texel centres (i + .5)/256; channel 0 = A (scale on F0),
- * channel 1 = B (bias). Built once per device by shaders/ibl/brdf-lut.wgsl.
- *
- * Stored as rg16float: filterable on every WebGPU device (Safari lacks float32-filterable). rg16float is no
- * storage format in core WebGPU, so the shader writes pack2x16float words to a buffer that is copied into it.
- */
+/** Side of the LUT in texels (n·v across, roughness down). */
 export const BRDF_LUT_SIZE = 256;
 export const BRDF_LUT_FORMAT: GPUTextureFormat = 'rg16float';
 /**
- * Hammersley points per texel. Grazing n·v converges slowly (the integrand peaks at n·h → 0): against a 2^18-point
- * float64 integral, 4096 points leave up to 5.7e-3 absolute error below n·v = 0.25 and under 1e-3 above it, 16384
- * points 2.4e-3 below (float64, measured at roughness 0.05 … 1). So the columns with n·v < 0.25 take
- * BRDF_LUT_GRAZING_SAMPLES, the rest BRDF_LUT_SAMPLES: 1.75× the cost of 4096 everywhere, for the part of the
- * table that silhouettes and grazing reflections read. tests/ibl/brdf-lut.test.ts measures it on the GPU.
+ * Hammersley points per texel. Grazing n·v converges slowly (the integrand peaks at n·h → 0), so the columns with
+ * n·v < 0.25 take BRDF_LUT_GRAZING_SAMPLES, the rest BRDF_LUT_SAMPLES: the extra cost goes to the part of the table
+ * that silhouettes and grazing reflections read (bench/README.md, ibl: the errors of each count).
+ * tests/ibl/brdf-lut.test.ts measures it on the GPU.
  */
 export const BRDF_LUT_SAMPLES = 4096;
 export const BRDF_LUT_GRAZING_SAMPLES = 16384;
@@ -34,7 +26,16 @@ export interface BrdfLutOptions {
   readonly grazingSamples?: number;
 }
 
-/** Records the LUT build on the device's queue and returns the texture (usable at once; the queue orders it). */
+/**
+ * The split-sum BRDF LUT of the reference profile (refgaussian.md §2.4): DFG with height-correlated Smith GGX,
+ * α = roughness², row = roughness, column = n·v, texel centres (i + .5)/256; channel 0 = A (scale on F0),
+ * channel 1 = B (bias). Built once per device by shaders/ibl/brdf-lut.wgsl.
+ *
+ * Stored as rg16float: filterable on every WebGPU device (Safari lacks float32-filterable). rg16float is no
+ * storage format in core WebGPU, so the shader writes pack2x16float words to a buffer that is copied into it.
+ *
+ * Records the LUT build on the device's queue and returns the texture (usable at once; the queue orders it).
+ */
 export function createBrdfLut(device: GPUDevice, options: BrdfLutOptions = {}): GPUTexture {
   const samples = options.samples ?? BRDF_LUT_SAMPLES;
   const grazing = options.grazingSamples ?? BRDF_LUT_GRAZING_SAMPLES;

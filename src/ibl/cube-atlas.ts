@@ -1,7 +1,8 @@
 import { RelightError } from '../errors.ts';
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
+import { packUniform } from '../gpu/uniform-layout.ts';
+import { ATLAS_LEVEL_LAYOUT } from './precompute-uniforms.ts';
 
 /**
  * A cube mip chain as one 2D texture for the shading passes: every face of every level in its own tile with a
@@ -9,8 +10,8 @@ import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
  * bilinear sample is the seamless bilinear read that common/cube-load.wgsl assembles from four textureLoads and
  * their edge tests (common/cube-atlas.wgsl). The precompute and the exact lookups keep reading the cube itself.
  *
- * Measured (`npm run bench -- draw`, SwiftShader): the studio shading pass's environment reads were nearly all of its
- * cost; see bench/README.md. The atlas costs 6·(B + 2) × Σ((B >> L) + 2) texels of rgba16float: 6.3 MB for the
+ * Why: the studio shading pass's environment reads were nearly all of its cost (bench/README.md, draw: "Where a
+ * relit frame's time goes"). The atlas costs 6·(B + 2) × Σ((B >> L) + 2) texels of rgba16float: 6.3 MB for the
  * studio profile's 256² five-level chain (the cube itself is 4.2 MB, kept for readback: the IBL report and tests).
  */
 export interface CubeAtlas {
@@ -77,8 +78,8 @@ export function planCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string
   const bindGroups: GPUBindGroup[] = [];
   const scratch: GPUBuffer[] = [];
   for (let level = 0; level < levels; level++) {
-    const params = device.createBuffer({ label: 'CubeAtlas.level', size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
-    device.queue.writeBuffer(params, 0, Uint32Array.of(level, base >> level, base, 0));
+    const params = device.createBuffer({ label: 'CubeAtlas.level', size: ATLAS_LEVEL_LAYOUT.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    device.queue.writeBuffer(params, 0, packUniform(ATLAS_LEVEL_LAYOUT, { level: [level, base >> level, base, 0] }));
     scratch.push(params);
     bindGroups.push(device.createBindGroup({
       label: 'CubeAtlas.bindGroup',
@@ -100,14 +101,4 @@ export function planCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string
       pass.end();
     },
   };
-}
-
-/** Plans, records and submits the atlas of `cube` at once (for a cube built elsewhere). */
-export function buildCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string): CubeAtlas {
-  const plan = planCubeAtlas(device, cube, label);
-  const encoder = device.createCommandEncoder({ label: `${label}.atlasEncoder` });
-  plan.encode(encoder);
-  device.queue.submit([encoder.finish()]);
-  releaseAfterSubmittedWork(device, plan.scratch);
-  return plan.atlas;
 }

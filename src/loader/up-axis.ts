@@ -1,11 +1,7 @@
 import type { SplatCloud } from './splat-cloud.ts';
 import { RadixSorter } from './radix-sort.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 
-/**
- * The scene's up direction: +Y (OpenGL, glTF, SPZ, the reference), −Y (COLMAP's y-down camera frame, which raw
- * 3DGS captures keep: guitar.ply is one) or +Z (Blender, the Ref-Gaussian synthetic sets).
- */
-export type UpAxis = 'y' | '-y' | 'z';
 /** The vertical candidates the guess compares before choosing the sign of Y. */
 export type VerticalAxis = 'y' | 'z';
 
@@ -57,7 +53,7 @@ function quantile(sorted: Float32Array, fraction: number): number {
 /**
  * Indices of `values` in ascending order, ties in index order: a stable radix sort of the float32 bits made
  * order-preserving (negatives: all bits flipped; the rest: the sign bit set). A comparator sort of an index array
- * took 1.4 s of a 3.3 s load of 1M splats; this takes a few tens of ms.
+ * cost more than parsing and packing together (bench/README.md, loader: the up-axis guess).
  */
 function ascendingOrder(values: Float32Array): Uint32Array {
   const n = values.length;
@@ -68,6 +64,15 @@ function ascendingOrder(values: Float32Array): Uint32Array {
     keys[i] = (b & 0x80000000 ? ~b : b | 0x80000000) >>> 0;
   }
   return new RadixSorter(n).sort(keys, n, 32);
+}
+
+/** What a format says about its up axis, short of naming it (guessUpAxis). */
+export interface UpAxisGuessOptions {
+  /**
+   * The axis the file's format names but its writers do not always follow (SPZ: +Y): the sign leans to it instead
+   * of to COLMAP's −Y.
+   */
+  readonly lean?: 'y' | '-y' | null;
 }
 
 /**
@@ -83,14 +88,6 @@ function ascendingOrder(values: Float32Array): Uint32Array {
  * Then the sign of Y from where the mass and the shadow sit along it (SignCues), with a lean towards COLMAP's −Y
  * for captures. The override (`up-axis` = y | -y | z) exists because no heuristic is always right.
  */
-export interface UpAxisGuessOptions {
-  /**
-   * The axis the file's format names but its writers do not always follow (SPZ: +Y): the sign leans to it instead
-   * of to COLMAP's −Y.
-   */
-  readonly lean?: 'y' | '-y' | null;
-}
-
 export function guessUpAxis(cloud: UpAxisInput, options: UpAxisGuessOptions = {}): UpAxisGuess {
   const n = cloud.count;
   const stats = (axis: 1 | 2) => {

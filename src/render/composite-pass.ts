@@ -1,15 +1,12 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { RelightError } from '../errors.ts';
-import { backgroundVec4, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { backgroundVec4, SHADE_FRAME_LAYOUT, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { writeUniform } from '../gpu/uniform-layout.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 import { DEBUG_VIEWS, SHADE_UNIFORM_BYTES, type Background, type DebugView } from './shade-pass.ts';
 
-/**
- * The fullscreen pass of scenes without material (shaders/render/composite-color.wgsl): the G-buffer's colour
- * target over the background (solid, the sky, or transparent), no lighting, no IBL maps. One pipeline per
- * (debug view, background kind), made on first use.
- */
+/** The debug views a scene without material can show. */
 export const COLOR_DEBUG_VIEWS: readonly DebugView[] = ['shaded', 'base', 'alpha'];
 
 export interface CompositeInputs {
@@ -18,6 +15,11 @@ export interface CompositeInputs {
   readonly sky?: GPUTextureView;
 }
 
+/**
+ * The fullscreen pass of scenes without material (shaders/render/composite-color.wgsl): the G-buffer's colour
+ * target over the background (solid, the sky, or transparent), no lighting, no IBL maps. One pipeline per
+ * (debug view, background kind), made on first use.
+ */
 export class CompositePass {
   private readonly device: GPUDevice;
   private readonly format: GPUTextureFormat;
@@ -54,9 +56,9 @@ export class CompositePass {
     }
     const sky = frame.background === 'environment';
     if (sky && !inputs.sky) throw new RelightError('render-unsupported', 'the environment background needs the sky texture');
-    const u = new Float32Array(SHADE_UNIFORM_BYTES / 4);
+    const u = new ArrayBuffer(SHADE_UNIFORM_BYTES);
     writeShadeFrameHead(u, { ...frame, materialOverride: null });
-    u.set(backgroundVec4(frame.background), 28);
+    writeUniform(SHADE_FRAME_LAYOUT, u, { background: backgroundVec4(frame.background) });
     this.device.queue.writeBuffer(this.uniform, 0, u);
     const pipeline = this.pipeline(view, sky ? 'sky' : 'solid');
     const bindGroup = this.device.createBindGroup({

@@ -1,28 +1,10 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { splatLayoutWgsl } from '../loader/splat-layout.ts';
+import { splatLayoutWgsl } from '../format/splat-layout.ts';
+import { writeUniform, type UniformLayout } from '../gpu/uniform-layout.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 
-/**
- * The G-buffer pass: premultiplied "over" blending of every visible splat, back to front, into the targets of a
- * layout. The relit (material) targets hold the reference's unnormalised sums Σw·x (w = α·T) of base colour, normal,
- * albedo, reflectance, roughness and α, in one of two layouts (shaders/render/gbuffer-layout-<layout>.wgsl encodes
- * and decodes them, for this pass and the shading passes alike):
- *   precise  base, normal rgba16float (each with α); albedo, surface (refl, rough, depth/far) rgb10a2unorm: 24 B/px
- *   compact  all four rgb10a2unorm: base / GBUFFER_BASE_RANGE, (n + 1)/2, albedo, (refl, rough, α); no depth: 16 B/px
- * Every target blends with the fragment's own α (src = one, dst = one − src_alpha), which comes from the shader
- * output whatever the target stores, so the 2-bit alpha of the unorm targets is never read. Albedo and surface were
- * rgba16float: 10-bit unorm sums (each blend step rounded to 1/2046) cost 24 instead of 32 B per pixel of memory
- * (bandwidth is the draw's physical limit) and made SwiftShader's G-buffer 28 % faster on guitar.ply at 640×480.
- * (Against maxColorAttachmentBytesPerSample an rgb10a2unorm target still counts 8 B, webgpu-safari.md: 4 × 8 = 32,
- * the default limit exactly.) The precise layout keeps the normal in f16: in 10 bits the reflection direction's
- * error took the chrome sphere's shaded PSNR against float64 from 55.6 to 45.1 dB; the compact layout makes that
- * trade for a third less memory and bandwidth (bench/README.md's draw table gives both sides).
- * Surfels (2DGS, Ref-Gaussian) are intersected exactly (shaders/render/gbuffer-surfel.wgsl), 3D Gaussians (3DGS)
- * splatted with EWA (gbuffer-ewa.wgsl). Scenes without material (2DGS, 3DGS) get the base target alone, in f16
- * whatever the layout. One pipeline per (kind, SH degree, layout): the SH stream is bound only when the scene has
- * one, the material targets only when it has material; no per-pixel branch on what the scene lacks.
- */
+/** The G-buffer's targets, in attachment order (a colour scene has only `base`). */
 export type GBufferTarget = 'base' | 'normal' | 'albedo' | 'surface';
 export type GBufferLayout = 'precise' | 'compact';
 export const GBUFFER_LAYOUTS: readonly GBufferLayout[] = ['precise', 'compact'];
@@ -34,7 +16,8 @@ export const GBUFFER_LAYOUT_FORMATS: Readonly<Record<GBufferLayout, Readonly<Rec
 export const GBUFFER_FORMATS = GBUFFER_LAYOUT_FORMATS.precise;
 /**
  * The compact layout stores Σw·base / GBUFFER_BASE_RANGE: base colours (SH + 0.5, unbounded above) sum to at most this
- * per pixel before they clamp. guitar.ply's largest is 1.75 (3.7 % of its channels above 1); the step is 2/1023.
+ * per pixel before they clamp: a capture's base colours pass 1 (guitar.ply's stay under 2: bench/README.md, draw);
+ * the step is 2/1023.
  */
 export const GBUFFER_BASE_RANGE = 2;
 /** Which layouts keep Σw·depth (the depth debug view's only input). */
@@ -51,8 +34,19 @@ export const MATERIAL_TARGETS: readonly GBufferTarget[] = ['base', 'normal', 'al
 export const COLOR_TARGETS: readonly GBufferTarget[] = ['base'];
 /** The reference's near cull: centres and hits nearer than this (view depth) are skipped. */
 export const SURFEL_NEAR = 0.2;
-/** Frame uniform: view_proj, view (2 × 64 B), camera + drawn count (16 B), viewport + 1/far + focal (16 B). */
-export const GBUFFER_FRAME_BYTES = 160;
+/** Frame (shaders/render/gbuffer-common.wgsl): view_proj, view, camera + drawn count, viewport + 1/far + focal. */
+export const GBUFFER_FRAME_LAYOUT: UniformLayout<'viewProj' | 'view' | 'camera' | 'viewport'> = {
+  struct: 'Frame',
+  shader: 'render/gbuffer-common.wgsl',
+  size: 160,
+  fields: {
+    viewProj: { offset: 0, type: 'mat4x4f' },
+    view: { offset: 64, type: 'mat4x4f' },
+    camera: { offset: 128, type: 'vec4f' },
+    viewport: { offset: 144, type: 'vec4f' },
+  },
+};
+export const GBUFFER_FRAME_BYTES = GBUFFER_FRAME_LAYOUT.size;
 /**
  * Splat quads per instance (gbuffer-common.wgsl's quad_vertex): one instance of 4 vertices per splat spends most of
  * SwiftShader's vertex time on per-instance overhead. 128 quads = 512 vertices, indexable by u16.
@@ -81,6 +75,26 @@ const BLEND: GPUBlendState = {
   alpha: { srcFactor: 'one', dstFactor: 'one-minus-src-alpha', operation: 'add' },
 };
 
+/**
+ * The G-buffer pass: premultiplied "over" blending of every visible splat, back to front, into the targets of a
+ * layout. The relit (material) targets hold the reference's unnormalised sums Σw·x (w = α·T) of base colour, normal,
+ * albedo, reflectance, roughness and α, in one of two layouts (shaders/render/gbuffer-layout-<layout>.wgsl encodes
+ * and decodes them, for this pass and the shading passes alike):
+ *   precise  base, normal rgba16float (each with α); albedo, surface (refl, rough, depth/far) rgb10a2unorm: 24 B/px
+ *   compact  all four rgb10a2unorm: base / GBUFFER_BASE_RANGE, (n + 1)/2, albedo, (refl, rough, α); no depth: 16 B/px
+ * Every target blends with the fragment's own α (src = one, dst = one − src_alpha), which comes from the shader
+ * output whatever the target stores, so the 2-bit alpha of the unorm targets is never read. Albedo and surface were
+ * rgba16float: 10-bit unorm sums (each blend step rounded to 1/2046) cost 24 instead of 32 B per pixel of memory,
+ * and bandwidth is the draw's physical limit (bench/README.md, draw: the G-buffer's time before and after).
+ * (Against maxColorAttachmentBytesPerSample an rgb10a2unorm target still counts 8 B, webgpu-safari.md: 4 × 8 = 32,
+ * the default limit exactly.) The precise layout keeps the normal in f16: a mirror shows the reflection direction's
+ * 10-bit step; the compact layout makes that trade for a third less memory and bandwidth (bench/README.md, draw:
+ * "G-buffer layouts: error against time" gives both sides).
+ * Surfels (2DGS, Ref-Gaussian) are intersected exactly (shaders/render/gbuffer-surfel.wgsl), 3D Gaussians (3DGS)
+ * splatted with EWA (gbuffer-ewa.wgsl). Scenes without material (2DGS, 3DGS) get the base target alone, in f16
+ * whatever the layout. One pipeline per (kind, SH degree, layout): the SH stream is bound only when the scene has
+ * one, the material targets only when it has material; no per-pixel branch on what the scene lacks.
+ */
 export class GBufferPass {
   readonly targets: readonly GBufferTarget[];
   /** The material targets' layout (a scene without material has the precise layout's base target). */
@@ -133,12 +147,16 @@ export class GBufferPass {
   /** Writes the frame uniform and records the pass into `encoder`, clearing the targets (views in `targets` order). */
   encode(encoder: GPUCommandEncoder, views: readonly GPUTextureView[], frame: GBufferFrame, timestampWrites?: GPURenderPassTimestampWrites): void {
     if (views.length !== this.targets.length) throw new Error(`GBufferPass: ${views.length} target views for ${this.targets.length} targets`);
-    const u = new Float32Array(GBUFFER_FRAME_BYTES / 4);
-    u.set(frame.viewProjection, 0);
-    u.set(frame.view, 16);
-    u.set(frame.cameraPosition, 32);
-    new Uint32Array(u.buffer)[35] = this.splats.visibleCount;
-    u.set([frame.width, frame.height, 1 / frame.depthFar, frame.focal], 36);
+    const u = new ArrayBuffer(GBUFFER_FRAME_BYTES);
+    const F = GBUFFER_FRAME_LAYOUT.fields;
+    writeUniform(GBUFFER_FRAME_LAYOUT, u, {
+      viewProj: frame.viewProjection,
+      view: frame.view,
+      camera: frame.cameraPosition,
+      viewport: [frame.width, frame.height, 1 / frame.depthFar, frame.focal],
+    });
+    // camera.w holds the bits of the u32 count of splats to draw.
+    new Uint32Array(u, F.camera.offset + 12, 1)[0] = this.splats.visibleCount;
     this.device.queue.writeBuffer(this.frameBuffer, 0, u);
     const pass = encoder.beginRenderPass({
       label: 'GBufferPass',

@@ -1,6 +1,15 @@
-import type { SplatKind } from '../loader/splat-kind.ts';
+import type { SplatKind } from '../format/splat-kind.ts';
 import type { Vec3Tuple } from '../loader/packed-splats.ts';
-import { RECORD_WORDS, shWords } from '../loader/splat-layout.ts';
+import { RECORD_WORDS, shWords } from '../format/splat-layout.ts';
+import { packUniform, type UniformLayout } from '../gpu/uniform-layout.ts';
+
+/** Quantization (shaders/common/splat-record.wgsl): the box the fixed-point positions are relative to. */
+export const QUANTIZATION_LAYOUT: UniformLayout<'boxMin' | 'boxExtent'> = {
+  struct: 'Quantization',
+  shader: 'common/splat-record.wgsl',
+  size: 32,
+  fields: { boxMin: { offset: 0, type: 'vec4f' }, boxExtent: { offset: 16, type: 'vec4f' } },
+};
 
 /** What the GPU needs of a loaded scene: the worker's LoadedScene and a PackedSplats both fit. */
 export interface UploadableSplats {
@@ -12,8 +21,6 @@ export interface UploadableSplats {
   readonly shRest: ArrayBufferView | ArrayBuffer | null;
 }
 
-/** Byte size of the Quantization uniform (shaders/common/splat-record.wgsl): box_min vec4f + box_extent vec4f. */
-export const QUANTIZATION_UNIFORM_BYTES = 16 + 16;
 
 /**
  * The GPU side of a scene: packed records, optional SH, the quantisation box and the sorted index buffer
@@ -50,10 +57,8 @@ export class SplatBuffers {
     } else {
       this.shRest = null;
     }
-    const q = new Float32Array(8);
-    q.set(splats.quantization.min, 0);
-    q.set(splats.quantization.extent, 4);
-    this.quantization = this.createFilled('SplatBuffers.quantization', GPUBufferUsage.UNIFORM, new Uint8Array(q.buffer));
+    const q = packUniform(QUANTIZATION_LAYOUT, { boxMin: splats.quantization.min, boxExtent: splats.quantization.extent });
+    this.quantization = this.createFilled('SplatBuffers.quantization', GPUBufferUsage.UNIFORM, new Uint8Array(q));
     this.order = device.createBuffer({
       label: 'SplatBuffers.order',
       size: Math.max(4, splats.count * 4),
@@ -66,11 +71,6 @@ export class SplatBuffers {
     if (visible > this.count || indices.length < visible) throw new Error('SplatBuffers.setOrder: order longer than the scene');
     this.device.queue.writeBuffer(this.order, 0, indices.buffer, indices.byteOffset, visible * 4);
     this.visibleCount = visible;
-  }
-
-  /** GPU bytes held for this scene. */
-  get byteSize(): number {
-    return this.records.size + (this.shRest?.size ?? 0) + this.quantization.size + this.order.size;
   }
 
   destroy(): void {

@@ -1,7 +1,7 @@
 // `import type {} from 'relight-viewer/react'` in a React 19 app types <relight-viewer> in JSX: its attributes as
 // strings (boolean ones as booleans) and a ref to RelightViewerElement. Types only; nothing here runs.
 import type { DetailedHTMLProps, HTMLAttributes } from 'react';
-import type { OPTION_ATTRIBUTES } from '../viewer/options.ts';
+import type { OPTION_ATTRIBUTES } from '../viewer/index.ts';
 import type { ELEMENT_ATTRIBUTES } from './element-attributes.ts';
 import type { RelightViewerElement } from './relight-viewer.ts';
 

@@ -3,7 +3,7 @@ import { DEBUG_VIEWS, type Background, type DebugView } from '../render/shade-pa
 import { TONE_MAPS, type ToneMap } from '../render/tonemap.ts';
 import { GBUFFER_LAYOUT_CHOICES, type GBufferLayoutChoice } from '../render/gbuffer-choice.ts';
 import { checkMaterialOverride, type MaterialOverride } from '../render/shade-uniform.ts';
-import type { UpAxis } from '../loader/up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 import type { ShadingMode } from '../ibl/environment.ts';
 import { DEFAULT_ORBIT, parseFieldOfView, parseOrbit, parseTarget } from './camera-orbit.ts';
 

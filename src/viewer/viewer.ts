@@ -2,7 +2,7 @@ import { RelightError, isRelightError, type RelightErrorCode } from '../errors.t
 import { SplatLoader, startLoaderWorker, type LoadResult } from '../loader/splat-loader.ts';
 import { SortScheduler } from '../loader/sort-scheduler.ts';
 import type { LoadSource } from '../loader/messages.ts';
-import type { UpAxis } from '../loader/up-axis.ts';
+import type { UpAxis } from '../format/up-axis.ts';
 import { cameraMatrices, type PinholeCamera } from '../render/camera.ts';
 import { SURFEL_NEAR } from '../render/gbuffer-pass.ts';
 import { SceneView } from './scene-view.ts';

@@ -4,19 +4,20 @@ import { runCompute, withErrorScopes } from '../gpu/webgpu-common.ts';
 import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../../src/gpu/shader-sources.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
-import { toHalf } from '../../src/loader/half.ts';
+import { toHalf } from '../../src/util/half.ts';
 import { equirectPixelDirection } from '../../src/ibl/equirect.ts';
 import { createEquirectTexture } from '../../src/ibl/equirect-texture.ts';
 import { buildReferenceEnvironment, type ReferenceEnvironment } from '../../src/ibl/reference-env.ts';
 import { ggxConeCosine, referenceEnvLevels, referenceEnvMip } from '../../src/ibl/reference-env-levels.ts';
 import {
   downsampleCube, equirectToLogitCube, ggxFilterTexel, logit, referenceEnvironmentCpu, referenceEnvLogit, sigmoid, type CpuCube,
-} from '../../src/ibl/cpu-reference.ts';
+} from '../../src/ibl/verification/cpu-reference.ts';
 import type { CubeFace, Vec3 } from '../../src/ibl/cube-faces.ts';
-import type { HdrImage } from '../../src/ibl/rgbe-image.ts';
+import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 import { readHalfTextureLevel as readHalfTexture } from '../../src/gpu/read-half-texture.ts';
 import { lookUpEnvironment } from './env-lookup.ts';
-import { buildCubeAtlas } from '../../src/ibl/cube-atlas.ts';
+import { planCubeAtlas, type CubeAtlas } from '../../src/ibl/cube-atlas.ts';
+import { releaseAfterSubmittedWork } from '../../src/gpu/release-after-work.ts';
 
 let device: GPUDevice;
 beforeAll(async () => {
@@ -243,3 +244,13 @@ describe('reference environment lookup (sample_reference_env)', () => {
     env.destroy();
   });
 });
+
+/** Plans, records and submits the atlas of a cube the test built itself. */
+function buildCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string): CubeAtlas {
+  const plan = planCubeAtlas(device, cube, label);
+  const encoder = device.createCommandEncoder({ label: `${label}.atlasEncoder` });
+  plan.encode(encoder);
+  device.queue.submit([encoder.finish()]);
+  releaseAfterSubmittedWork(device, plan.scratch);
+  return plan.atlas;
+}

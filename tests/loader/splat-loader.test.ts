@@ -4,7 +4,7 @@ import { SplatLoader, type LoadProgress } from '../../src/loader/splat-loader.ts
 import { SortScheduler, type DrawOrder } from '../../src/loader/sort-scheduler.ts';
 import { RelightError } from '../../src/errors.ts';
 import { orderErrorFraction } from '../../src/loader/depth-sort.ts';
-import { bytesPerSplat } from '../../src/loader/splat-layout.ts';
+import { bytesPerSplat } from '../../src/format/splat-layout.ts';
 import { parsePly } from '../../src/loader/ply-parser.ts';
 import { floatElement, gaussianProperties, randomRow, rng, writePly } from '../helpers/ply-writer.ts';
 import { InProcessWorker } from '../helpers/in-process-worker.ts';
@@ -97,7 +97,7 @@ describe('sort scheduler', () => {
     const { sceneId, scene } = await loader.load({ bytes: buffer(bytes) });
     const orders: DrawOrder[] = [];
     const scheduler = new SortScheduler(loader, sceneId, scene.count, { precision: 'precise', near: 0, onOrder: (o) => orders.push(o) });
-    expect(scheduler.current).toBeNull();
+    expect(orders).toEqual([]); // nothing is sorted before the first view
 
     const a = view([0, 0, 40]);
     expect(scheduler.update(a)).toBe(true);
