@@ -109,6 +109,11 @@ export class SplatRowStream<R> {
     return this.rows;
   }
 
+  /** A `.splat` is rows to its end: the whole stream is always needed. */
+  get done(): boolean {
+    return false;
+  }
+
   /** Feeds the next bytes of the file; every row they complete is in the sink when it returns. */
   push(chunk: Uint8Array): void {
     let at = 0;

@@ -712,6 +712,17 @@ function logScales(values: AccessorValues, count: number, components: number): F
   return out;
 }
 
+/** A splat's position, f_dc and rotation (glTF's x, y, z, w → the row's w, x, y, z), read at the given offsets. */
+function copyShared(
+  row: Float64Array, out: CanonicalRowLayout, P: Float32Array, p: number, D: Float32Array, d: number,
+  R: Float32Array, r: number,
+): void {
+  const pos = out.position, dc = out.dc, rot = out.rotation;
+  row[pos] = P[p]; row[pos + 1] = P[p + 1]; row[pos + 2] = P[p + 2];
+  row[dc] = D[d]; row[dc + 1] = D[d + 1]; row[dc + 2] = D[d + 2];
+  row[rot] = R[r + 3]; row[rot + 1] = R[r]; row[rot + 2] = R[r + 1]; row[rot + 3] = R[r + 2];
+}
+
 /** Splats whose SH rest emitActivatedRows interleaves at once (48 KB of scratch at degree 3). */
 const STORED_REST_BLOCK = 256;
 
@@ -750,20 +761,15 @@ function emitActivatedRows(
   const { data: A, stride: aStep } = m ? m.albedo.values() : { data: new Float32Array(0), stride: 0 };
   const k = out.shRestPerChannel;
   const rest = new Float32Array(Math.max(1, STORED_REST_BLOCK * 3 * k));
-  const pos = out.position, dc = out.dc, opacity = out.opacity, scale = out.scale, rot = out.rotation;
-  const scales = rot - scale;
+  const opacity = out.opacity, scale = out.scale;
+  const scales = out.rotation - scale;
   for (let i = 0; i < n; i++) {
     if ((++emitted & 0xffff) === 0) throwIfAborted(signal);
-    let p = i * pStep;
-    row[pos] = P[p]; row[pos + 1] = P[p + 1]; row[pos + 2] = P[p + 2];
-    p = i * dStep;
-    row[dc] = D[p]; row[dc + 1] = D[p + 1]; row[dc + 2] = D[p + 2];
+    copyShared(row, out, P, i * pStep, D, i * dStep, R, i * rStep);
     row[opacity] = O[i * oStep];
-    p = i * sStep;
+    let p = i * sStep;
     row[scale] = S[p]; row[scale + 1] = S[p + 1];
     if (scales === 3) row[scale + 2] = S[p + 2];
-    p = i * rStep; // x, y, z, w → w, x, y, z
-    row[rot] = R[p + 3]; row[rot + 1] = R[p]; row[rot + 2] = R[p + 1]; row[rot + 3] = R[p + 2];
     if (mat) {
       row[mat.reflectance] = F[i * fStep];
       row[mat.roughness] = G[i * gStep];
@@ -808,21 +814,16 @@ function emitAccessorRows(
   const none = new Float32Array(3);
   const [c0 = none, c1 = none, c2 = none, c3 = none, c4 = none, c5 = none, c6 = none, c7 = none, c8 = none,
     c9 = none, c10 = none, c11 = none, c12 = none, c13 = none, c14 = none] = restData;
-  const pos = out.position, dc = out.dc, opacity = out.opacity, scale = out.scale, rot = out.rotation;
-  const scales = rot - scale, sh = out.shRest, sh2 = sh + k, sh3 = sh + 2 * k;
+  const opacity = out.opacity, scale = out.scale;
+  const scales = out.rotation - scale, sh = out.shRest, sh2 = sh + k, sh3 = sh + 2 * k;
   const S = logScales(src.scale.values(), n, scales);
   for (let i = 0; i < n; i++) {
     if ((++emitted & 0xffff) === 0) throwIfAborted(signal);
-    let p = i * pStep;
-    row[pos] = P[p]; row[pos + 1] = P[p + 1]; row[pos + 2] = P[p + 2];
-    p = i * dStep;
-    row[dc] = D[p]; row[dc + 1] = D[p + 1]; row[dc + 2] = D[p + 2];
+    copyShared(row, out, P, i * pStep, D, i * dStep, R, i * rStep);
     row[opacity] = O[i];
-    p = i * scales;
+    let p = i * scales;
     row[scale] = S[p]; row[scale + 1] = S[p + 1];
     if (scales === 3) row[scale + 2] = S[p + 2];
-    p = i * rStep; // x, y, z, w → w, x, y, z
-    row[rot] = R[p + 3]; row[rot + 1] = R[p]; row[rot + 2] = R[p + 1]; row[rot + 3] = R[p + 2];
     if (mat) {
       row[mat.reflectance] = reflectance![i];
       row[mat.roughness] = roughness![i];

@@ -217,6 +217,42 @@ async function gather(
   return collecting ? concatChunks(chunks) : out!.subarray(0, size);
 }
 
+/** A reader that takes a file chunk by chunk, whole rows in the sink after each (PlyStreamParser, SplatRowStream). */
+interface RowStream {
+  push(chunk: Uint8Array): void;
+  /** Rows read so far. */
+  readonly splatCount: number;
+  /** Whether the rest of the file is not needed (PLY: data after the vertex element). */
+  readonly done: boolean;
+}
+
+/** Feeds the chunks already read and then the rest as they arrive, reporting after each; ends with the stream. */
+async function feedRows(
+  stream: RowStream,
+  totalBytes: number | null,
+  options: ReadSourceOptions,
+  pending: Uint8Array[],
+  pull: () => Promise<Uint8Array | null>,
+  loaded: () => number,
+): Promise<void> {
+  const report = () => {
+    const p = { loadedBytes: loaded(), totalBytes, splats: stream.splatCount };
+    options.onProgress?.(p);
+    if (!stream.done) options.onRowsChunk?.(p);
+  };
+  for (const chunk of pending) {
+    stream.push(chunk);
+    if (stream.done) break;
+  }
+  report();
+  while (!stream.done) {
+    const chunk = await pull();
+    if (!chunk) break;
+    stream.push(chunk);
+    report();
+  }
+}
+
 /** A `.splat`: whole rows into the sink as each chunk arrives. */
 async function streamSplat<R>(
   source: ByteSource,
@@ -231,21 +267,8 @@ async function streamSplat<R>(
     ...(options.maxSplats !== undefined ? { maxSplats: options.maxSplats } : {}),
     ...(options.signal ? { signal: options.signal } : {}),
   });
-  const report = (last: boolean) => {
-    const p = { loadedBytes: loaded(), totalBytes: source.totalBytes, splats: stream.splatCount };
-    options.onProgress?.(p);
-    if (!last) options.onRowsChunk?.(p);
-  };
-  for (const chunk of pending) stream.push(chunk);
-  report(false);
-  for (;;) {
-    const chunk = await pull();
-    if (!chunk) break;
-    stream.push(chunk);
-    report(false);
-  }
+  await feedRows(stream, source.totalBytes, options, pending, pull, loaded);
   const { cloud, declaredCount } = stream.finish();
-  report(true);
   return {
     format: 'splat', cloud, declaredCount, upAxis: null, upAxisLean: null, header: null, sourceBytes: loaded(),
   };
@@ -264,22 +287,7 @@ async function streamPly<R>(
     ...(source.totalBytes !== null ? { totalBytes: source.totalBytes } : {}),
     ...(options.maxSplats !== undefined ? { maxSplats: options.maxSplats } : {}),
   }, makeSink);
-  const report = () => {
-    const p = { loadedBytes: loaded(), totalBytes: source.totalBytes, splats: parser.splatCount };
-    options.onProgress?.(p);
-    if (!parser.done) options.onRowsChunk?.(p);
-  };
-  for (const chunk of pending) {
-    parser.push(chunk);
-    if (parser.done) break;
-  }
-  report();
-  while (!parser.done) {
-    const chunk = await pull();
-    if (!chunk) break;
-    parser.push(chunk);
-    report();
-  }
+  await feedRows(parser, source.totalBytes, options, pending, pull, loaded);
   const { header, cloud } = parser.finish();
   return {
     format: 'ply',
