@@ -1,9 +1,9 @@
-import { RenderGraph } from './render-graph.ts';
 import { GBufferPass } from './gbuffer-pass.ts';
 import { CompositePass } from './composite-pass.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 import { RelightError } from '../errors.ts';
-import { frameOf, gbufferGraphPass, shadeFrameHead, type FrameInputs, type RenderInputs, type SplatRenderer } from './splat-renderer.ts';
+import { SplatPipeline } from './splat-pipeline.ts';
+import { shadeFrameHead, type RenderInputs, type RenderPlan, type SplatRenderer } from './splat-renderer.ts';
 
 export interface ColorRendererOptions {
   /** The linear equirect (createEquirectTexture) for the 'environment' background; nothing else of the environment is used. */
@@ -18,54 +18,38 @@ export interface ColorRendererOptions {
 export class ColorRenderer implements SplatRenderer {
   private readonly gbuffer: GBufferPass;
   private readonly composite: CompositePass;
-  private readonly graph: RenderGraph<FrameInputs>;
+  private readonly pipeline: SplatPipeline;
   private sky: GPUTextureView | undefined;
-  private skyVersion = 0;
 
   constructor(device: GPUDevice, splats: SplatBuffers, outputFormat: GPUTextureFormat, options: ColorRendererOptions = {}) {
     if (splats.kind === 'ref-gaussian') throw new RelightError('render-unsupported', 'Ref-Gaussian scenes render relit (RelitRenderer)');
     this.gbuffer = new GBufferPass(device, splats);
     this.composite = new CompositePass(device, outputFormat);
     this.sky = options.sky ? options.sky.createView({ label: 'ColorRenderer.sky' }) : undefined;
-    const gbufferNode = gbufferGraphPass(this.gbuffer);
-    const names = gbufferNode.writes;
-    this.graph = new RenderGraph<FrameInputs>(device, {
-      label: 'ColorRenderer',
-      imports: ['output'],
-      outputs: ['output'],
-      passes: [
-        gbufferNode,
-        {
-          name: 'shade',
-          reads: names,
-          writes: ['output'],
-          execute: (encoder, resources, ctx) => {
-            const frame = ctx.settings;
-            this.composite.encode(encoder, resources.view('output'), { color: resources.view(names[0]), ...(this.sky ? { sky: this.sky } : {}) }, {
-              ...shadeFrameHead(frame, ctx.size.width, ctx.size.height), background: frame.settings.background,
-            }, frame.settings.view);
-          },
-        },
-      ],
+    this.pipeline = new SplatPipeline(device, this.gbuffer, 'ColorRenderer', (encoder, output, [color], frame) => {
+      const { background, view } = frame.settings;
+      this.composite.encode(encoder, output, { color, ...(this.sky ? { sky: this.sky } : {}) }, {
+        ...shadeFrameHead(frame, frame.camera.width, frame.camera.height), background,
+      }, view);
     });
   }
 
-  get plan() {
-    return this.graph.plan;
+  get plan(): RenderPlan {
+    return this.pipeline.plan;
   }
 
   /** The sky equirect for the 'environment' background from the next frame on (the caller owns it), or null. */
   setSky(sky: GPUTexture | null): void {
     this.sky = sky ? sky.createView({ label: 'ColorRenderer.sky' }) : undefined;
-    this.skyVersion++;
+    this.pipeline.shadingChanged();
   }
 
   render(inputs: RenderInputs): boolean {
-    return this.graph.frame(frameOf(inputs, { environment: this.skyVersion }));
+    return this.pipeline.record(inputs);
   }
 
   destroy(): void {
-    this.graph.dispose();
+    this.pipeline.destroy();
     this.gbuffer.destroy();
     this.composite.destroy();
   }

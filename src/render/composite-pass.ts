@@ -1,14 +1,16 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { RelightError } from '../errors.ts';
-import { backgroundVec4, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { writeBackground, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { BindGroupCache } from './bind-group-cache.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 import { DEBUG_VIEWS, SHADE_UNIFORM_BYTES, type Background, type DebugView } from './shade-pass.ts';
 
 /**
  * The fullscreen pass of scenes without material (shaders/render/composite-color.wgsl): the G-buffer's colour
  * target over the background (solid, the sky, or transparent), no lighting, no IBL maps. One pipeline per
- * (debug view, background kind), made on first use.
+ * (debug view, background kind), made on first use; its bind group is made again only when the colour target or
+ * the sky is another object than last frame's.
  */
 export const COLOR_DEBUG_VIEWS: readonly DebugView[] = ['shaded', 'base', 'alpha'];
 
@@ -21,8 +23,12 @@ export interface CompositeInputs {
 export class CompositePass {
   private readonly device: GPUDevice;
   private readonly format: GPUTextureFormat;
-  private readonly pipelines = new Map<string, GPURenderPipeline>();
+  /** Keyed by view index × 2 + sky (no string is built per frame). */
+  private readonly pipelines = new Map<number, GPURenderPipeline>();
+  private readonly bindGroups = new BindGroupCache();
   private readonly uniform: GPUBuffer;
+  /** The uniform's contents, written in place each frame (writeBuffer copies them at once). */
+  private readonly uniformData = new Float32Array(SHADE_UNIFORM_BYTES / 4);
 
   constructor(device: GPUDevice, format: GPUTextureFormat) {
     this.device = device;
@@ -31,13 +37,13 @@ export class CompositePass {
   }
 
   private pipeline(view: DebugView, background: 'sky' | 'solid'): GPURenderPipeline {
-    const key = `${view}/${background}`;
+    const key = DEBUG_VIEWS.indexOf(view) * 2 + (background === 'sky' ? 1 : 0);
     let p = this.pipelines.get(key);
     if (!p) {
       const sources = { ...SHADER_SOURCES, 'render/shade-background-select.wgsl': `#include "render/background-${background}.wgsl"\n` };
       const module = this.device.createShaderModule({ label: `CompositePass.${background}`, code: composeWgsl('render/composite-color.wgsl', sources) });
       p = this.device.createRenderPipeline({
-        label: `CompositePass.${key}`,
+        label: `CompositePass.${view}/${background}`,
         layout: 'auto',
         vertex: { module, entryPoint: 'vs_fullscreen' },
         fragment: { module, entryPoint: 'fs_main', targets: [{ format: this.format }], constants: { VIEW: DEBUG_VIEWS.indexOf(view) } },
@@ -54,20 +60,22 @@ export class CompositePass {
     }
     const sky = frame.background === 'environment';
     if (sky && !inputs.sky) throw new RelightError('render-unsupported', 'the environment background needs the sky texture');
-    const u = new Float32Array(SHADE_UNIFORM_BYTES / 4);
-    writeShadeFrameHead(u, { ...frame, materialOverride: null });
-    u.set(backgroundVec4(frame.background), 28);
+    const u = this.uniformData;
+    writeShadeFrameHead(u, frame.materialOverride ? { ...frame, materialOverride: null } : frame);
+    writeBackground(u, frame.background);
     this.device.queue.writeBuffer(this.uniform, 0, u);
     const pipeline = this.pipeline(view, sky ? 'sky' : 'solid');
-    const bindGroup = this.device.createBindGroup({
-      label: 'CompositePass.bindGroup',
-      layout: pipeline.getBindGroupLayout(0),
-      entries: [
-        { binding: 0, resource: inputs.color },
-        { binding: 7, resource: { buffer: this.uniform } },
-        ...(sky ? [{ binding: 8, resource: inputs.sky! }] : []),
-      ],
-    });
+    const skyView = sky ? inputs.sky! : null;
+    const bindGroup = this.bindGroups.get(pipeline, [inputs.color, skyView], () =>
+      this.device.createBindGroup({
+        label: 'CompositePass.bindGroup',
+        layout: pipeline.getBindGroupLayout(0),
+        entries: [
+          { binding: 0, resource: inputs.color },
+          { binding: 7, resource: { buffer: this.uniform } },
+          ...(skyView ? [{ binding: 8, resource: skyView }] : []),
+        ],
+      }));
     drawFullscreen(encoder, `CompositePass.${view}`, target, pipeline, bindGroup, timestampWrites);
   }
 

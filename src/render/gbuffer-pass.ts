@@ -90,6 +90,9 @@ export class GBufferPass {
   private readonly splats: SplatBuffers;
   private readonly pipeline: GPURenderPipeline;
   private readonly frameBuffer: GPUBuffer;
+  /** The frame uniform's contents, written in place each frame (writeBuffer copies them at once). */
+  private readonly frameData = new Float32Array(GBUFFER_FRAME_BYTES / 4);
+  private readonly frameWords = new Uint32Array(this.frameData.buffer);
   private readonly quadIndices: GPUBuffer;
   private readonly bindGroup: GPUBindGroup;
 
@@ -133,12 +136,15 @@ export class GBufferPass {
   /** Writes the frame uniform and records the pass into `encoder`, clearing the targets (views in `targets` order). */
   encode(encoder: GPUCommandEncoder, views: readonly GPUTextureView[], frame: GBufferFrame, timestampWrites?: GPURenderPassTimestampWrites): void {
     if (views.length !== this.targets.length) throw new Error(`GBufferPass: ${views.length} target views for ${this.targets.length} targets`);
-    const u = new Float32Array(GBUFFER_FRAME_BYTES / 4);
+    const u = this.frameData;
     u.set(frame.viewProjection, 0);
     u.set(frame.view, 16);
     u.set(frame.cameraPosition, 32);
-    new Uint32Array(u.buffer)[35] = this.splats.visibleCount;
-    u.set([frame.width, frame.height, 1 / frame.depthFar, frame.focal], 36);
+    this.frameWords[35] = this.splats.visibleCount;
+    u[36] = frame.width;
+    u[37] = frame.height;
+    u[38] = 1 / frame.depthFar;
+    u[39] = frame.focal;
     this.device.queue.writeBuffer(this.frameBuffer, 0, u);
     const pass = encoder.beginRenderPass({
       label: 'GBufferPass',

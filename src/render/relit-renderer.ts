@@ -1,4 +1,3 @@
-import { RenderGraph } from './render-graph.ts';
 import { GBUFFER_HAS_DEPTH, GBufferPass, type GBufferLayout } from './gbuffer-pass.ts';
 import { ReferenceShadePass } from './shade-pass.ts';
 import { StudioShadePass } from './studio-shade-pass.ts';
@@ -6,30 +5,30 @@ import { DEFAULT_TONE_MAP } from './tonemap.ts';
 import type { EnvironmentMaps } from '../ibl/environment.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 import { RelightError } from '../errors.ts';
-import { frameOf, gbufferGraphPass, shadeFrameHead, type FrameInputs, type RenderInputs, type SplatRenderer } from './splat-renderer.ts';
+import { SplatPipeline } from './splat-pipeline.ts';
+import { shadeFrameHead, type FrameInputs, type RenderInputs, type RenderPlan, type SplatRenderer } from './splat-renderer.ts';
 
-/**
- * A Ref-Gaussian scene relit in the shading mode of its environment maps (`reference` or `studio`), as a render
- * graph of two passes: gbuffer (surfels → 4 transients, gbuffer-pass.ts) → shade (fullscreen, → the output texture).
- * The depth-sorted order is uploaded to `splats` by the caller (SplatBuffers.setOrder) and bumps `orderVersion`.
- * Nothing is recorded when nothing changed; only the shading pass runs when only shading inputs changed
- * (splat-renderer.ts), a new environment included: setEnvironment swaps the maps (and the mode with them) and keeps
- * the G-buffer. Each mode's shading pass is made on first use and kept, so switching back costs no compilation.
- * The G-buffer's layout (`precise`, 24 B per pixel, or `compact`, 16 B: gbuffer-pass.ts) is fixed per renderer.
- */
 export interface RelitRendererOptions {
   /** Default 'precise'. 'compact' has no depth, so the depth debug view fails with 'render-unsupported'. */
   readonly gbuffer?: GBufferLayout;
 }
 
+/**
+ * A Ref-Gaussian scene relit in the shading mode of its environment maps (`reference` or `studio`), in two passes
+ * (splat-pipeline.ts): gbuffer (surfels → 4 targets, gbuffer-pass.ts) → shade (fullscreen, → the output texture).
+ * The depth-sorted order is uploaded to `splats` by the caller (SplatBuffers.setOrder) and bumps `orderVersion`.
+ * Nothing is recorded when nothing changed; only the shading pass runs when only shading inputs changed
+ * (splat-pipeline.ts), a new environment included: setEnvironment swaps the maps (and the mode with them) and keeps
+ * the G-buffer. Each mode's shading pass is made on first use and kept, so switching back costs no compilation.
+ * The G-buffer's layout (`precise`, 24 B per pixel, or `compact`, 16 B: gbuffer-pass.ts) is fixed per renderer.
+ */
 export class RelitRenderer implements SplatRenderer {
   private readonly device: GPUDevice;
   private readonly format: GPUTextureFormat;
   private readonly gbuffer: GBufferPass;
-  private readonly graph: RenderGraph<FrameInputs>;
+  private readonly pipeline: SplatPipeline;
   private maps: EnvironmentMaps;
   private sky: GPUTextureView | undefined;
-  private environmentVersion = 0;
   private referencePass: ReferenceShadePass | null = null;
   private studioPass: StudioShadePass | null = null;
 
@@ -41,27 +40,11 @@ export class RelitRenderer implements SplatRenderer {
     this.gbuffer = new GBufferPass(device, splats, options.gbuffer ?? 'precise');
     this.maps = maps;
     this.sky = maps.sky ? maps.sky.createView({ label: 'RelitRenderer.sky' }) : undefined;
-    const gbufferNode = gbufferGraphPass(this.gbuffer);
-    const targetNames = gbufferNode.writes;
-    this.graph = new RenderGraph<FrameInputs>(device, {
-      label: 'RelitRenderer',
-      imports: ['output'],
-      outputs: ['output'],
-      passes: [
-        gbufferNode,
-        {
-          name: 'shade',
-          reads: targetNames,
-          writes: ['output'],
-          execute: (encoder, resources, ctx) =>
-            this.shade(encoder, resources.view('output'), targetNames.map((n) => resources.view(n)), ctx.settings, ctx.size.width, ctx.size.height),
-        },
-      ],
-    });
+    this.pipeline = new SplatPipeline(device, this.gbuffer, 'RelitRenderer', (encoder, output, gbuffer, frame) => this.shade(encoder, output, gbuffer, frame));
   }
 
-  get plan() {
-    return this.graph.plan;
+  get plan(): RenderPlan {
+    return this.pipeline.plan;
   }
 
   /** Shades with `maps` from the next frame on (which re-runs the shading pass only). The caller owns the maps. */
@@ -69,22 +52,23 @@ export class RelitRenderer implements SplatRenderer {
     if (maps === this.maps) return;
     this.maps = maps;
     this.sky = maps.sky ? maps.sky.createView({ label: 'RelitRenderer.sky' }) : undefined;
-    this.environmentVersion++;
+    this.pipeline.shadingChanged();
   }
 
   render(inputs: RenderInputs): boolean {
-    return this.graph.frame(frameOf(inputs, { environment: this.environmentVersion }));
+    return this.pipeline.record(inputs);
   }
 
   destroy(): void {
-    this.graph.dispose();
+    this.pipeline.destroy();
     this.gbuffer.destroy();
     this.referencePass?.destroy();
     this.studioPass?.destroy();
   }
 
-  private shade(encoder: GPUCommandEncoder, target: GPUTextureView, gbuffer: GPUTextureView[], frame: FrameInputs, width: number, height: number): void {
+  private shade(encoder: GPUCommandEncoder, target: GPUTextureView, gbuffer: readonly GPUTextureView[], frame: FrameInputs): void {
     const s = frame.settings;
+    const { width, height } = frame.camera;
     const layout = this.gbuffer.layout;
     if (s.view === 'depth' && !GBUFFER_HAS_DEPTH[layout]) {
       throw new RelightError('render-unsupported', `the depth view needs the precise G-buffer; this renderer's is ${layout}`);

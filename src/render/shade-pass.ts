@@ -1,13 +1,15 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { backgroundVec4, shadeInputEntries, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { shadeInputEntries, writeBackground, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { BindGroupCache } from './bind-group-cache.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 import { gbufferLayoutWgsl, type GBufferLayout } from './gbuffer-pass.ts';
 
 /**
  * The fullscreen shading pass of `reference` mode (shaders/render/shade-reference.wgsl): reads the four G-buffer
  * targets, the reference environment's mips and the BRDF LUT, writes display values in [0, 1] to an 8-bit target.
- * One pipeline per debug view (a WGSL override), made on first use.
+ * One pipeline per debug view (a WGSL override), made on first use; its bind group is made again only when an
+ * input view or texture is another object than last frame's.
  */
 export const DEBUG_VIEWS = ['shaded', 'base', 'normal', 'roughness', 'reflectance', 'albedo', 'env', 'alpha', 'depth'] as const;
 export type DebugView = (typeof DEBUG_VIEWS)[number];
@@ -36,8 +38,12 @@ export class ReferenceShadePass {
   private readonly device: GPUDevice;
   private readonly format: GPUTextureFormat;
   private readonly modules = new Map<'sky' | 'solid', GPUShaderModule>();
-  private readonly pipelines = new Map<string, GPURenderPipeline>();
+  /** Keyed by pipelineKey (a number: no string is built per frame). */
+  private readonly pipelines = new Map<number, GPURenderPipeline>();
+  private readonly bindGroups = new BindGroupCache();
   private readonly uniform: GPUBuffer;
+  /** The uniform's contents, written in place each frame (writeBuffer copies them at once). */
+  private readonly uniformData = new Float32Array(SHADE_UNIFORM_BYTES / 4);
   private readonly sampler: GPUSampler;
   private readonly layout: GBufferLayout;
 
@@ -64,12 +70,12 @@ export class ReferenceShadePass {
   }
 
   private pipeline(view: DebugView, background: 'sky' | 'solid', materialOverride: boolean): GPURenderPipeline {
-    const key = `${view}/${background}${materialOverride ? '/override' : ''}`;
+    const key = (DEBUG_VIEWS.indexOf(view) * 2 + (background === 'sky' ? 1 : 0)) * 2 + (materialOverride ? 1 : 0);
     let p = this.pipelines.get(key);
     if (!p) {
       const module = this.module(background);
       p = this.device.createRenderPipeline({
-        label: `ReferenceShadePass.${key}`,
+        label: `ReferenceShadePass.${view}/${background}${materialOverride ? '/override' : ''}`,
         layout: 'auto',
         vertex: { module, entryPoint: 'vs_fullscreen' },
         fragment: { module, entryPoint: 'fs_main', targets: [{ format: this.format }], constants: { VIEW: DEBUG_VIEWS.indexOf(view), MATERIAL_OVERRIDE: materialOverride ? 1 : 0 } },
@@ -81,18 +87,21 @@ export class ReferenceShadePass {
   }
 
   encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: ShadeInputs, frame: ShadeFrame, view: DebugView = 'shaded', timestampWrites?: GPURenderPassTimestampWrites): void {
-    const u = new Float32Array(SHADE_UNIFORM_BYTES / 4);
+    const u = this.uniformData;
     writeShadeFrameHead(u, frame);
-    u.set(backgroundVec4(frame.background), 28);
+    writeBackground(u, frame.background);
     this.device.queue.writeBuffer(this.uniform, 0, u);
     const sky = frame.background === 'environment';
     if (sky && !inputs.sky) throw new Error('ReferenceShadePass: the environment background needs the sky texture');
     const pipeline = this.pipeline(view, sky ? 'sky' : 'solid', !!frame.materialOverride);
-    const bindGroup = this.device.createBindGroup({
-      label: 'ReferenceShadePass.bindGroup',
-      layout: pipeline.getBindGroupLayout(0),
-      entries: shadeInputEntries(inputs.gbuffer, inputs.environment, inputs.brdfLut, this.sampler, this.uniform, sky ? inputs.sky! : null),
-    });
+    const skyView = sky ? inputs.sky! : null;
+    const [base, normal, albedo, surface] = inputs.gbuffer;
+    const bindGroup = this.bindGroups.get(pipeline, [base, normal, albedo, surface, inputs.environment, inputs.brdfLut, skyView], () =>
+      this.device.createBindGroup({
+        label: 'ReferenceShadePass.bindGroup',
+        layout: pipeline.getBindGroupLayout(0),
+        entries: shadeInputEntries(inputs.gbuffer, inputs.environment, inputs.brdfLut, this.sampler, this.uniform, skyView),
+      }));
     drawFullscreen(encoder, `ReferenceShadePass.${view}`, target, pipeline, bindGroup, timestampWrites);
   }
 

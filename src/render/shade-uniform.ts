@@ -9,16 +9,6 @@ export interface MaterialOverride {
   readonly roughness: number;
 }
 
-/**
- * vec4f 7 of every shading uniform: rgb = the solid colour (display sRGB), w = 1 when a background (solid or the
- * sky) is drawn, 0 for transparent.
- */
-export function backgroundVec4(background: readonly [number, number, number] | 'environment' | null): [number, number, number, number] {
-  if (background === null) return [0, 0, 0, 0];
-  if (background === 'environment') return [0, 0, 0, 1];
-  return [background[0], background[1], background[2], 1];
-}
-
 /** Throws on a value outside [0, 1] (NaN included). */
 export function checkMaterialOverride(m: MaterialOverride): void {
   for (const [name, v] of [['reflectance', m.reflectance], ['roughness', m.roughness]] as const) {
@@ -48,18 +38,33 @@ export interface ShadeFrameHead {
 export function writeShadeFrameHead(u: Float32Array, frame: ShadeFrameHead): void {
   const v = frame.view;
   // The camera → world rotation is the transpose of the view matrix's rotation (column-major: row k = v[k], v[4+k], v[8+k]).
-  u.set([v[0], v[4], v[8], 0], 0);
-  u.set([v[1], v[5], v[9], 0], 4);
-  u.set([v[2], v[6], v[10], 0], 8);
-  u.set([...frame.cameraPosition, 0], 12);
+  for (let k = 0; k < 3; k++) writeVec4(u, 4 * k, v[k], v[4 + k], v[8 + k], 0);
+  const p = frame.cameraPosition;
+  writeVec4(u, 12, p[0], p[1], p[2], 0);
   const m = frame.environmentRotation;
-  u.set([m[0], m[1], m[2], 0], 16);
-  u.set([m[3], m[4], m[5], 0], 20);
-  u.set([m[6], m[7], m[8], 0], 24);
-  u.set([frame.width, frame.height, frame.focal, 0], 32);
+  for (let c = 0; c < 3; c++) writeVec4(u, 16 + 4 * c, m[3 * c], m[3 * c + 1], m[3 * c + 2], 0);
+  writeVec4(u, 32, frame.width, frame.height, frame.focal, 0);
   const material = frame.materialOverride;
   if (material) checkMaterialOverride(material);
-  u.set(material ? [material.reflectance, material.roughness, 0, 0] : [0, 0, 0, 0], 36);
+  writeVec4(u, 36, material ? material.reflectance : 0, material ? material.roughness : 0, 0, 0);
+}
+
+/**
+ * Writes vec4f 7 of a shading uniform: rgb = the solid colour (display sRGB), w = 1 when a background (solid or the
+ * sky) is drawn, 0 for transparent.
+ */
+export function writeBackground(u: Float32Array, background: readonly [number, number, number] | 'environment' | null): void {
+  if (background === null) writeVec4(u, 28, 0, 0, 0, 0);
+  else if (background === 'environment') writeVec4(u, 28, 0, 0, 0, 1);
+  else writeVec4(u, 28, background[0], background[1], background[2], 1);
+}
+
+/** u[at..at+3] = (x, y, z, w): the uniforms are written in place, frame after frame, with no temporary arrays. */
+export function writeVec4(u: Float32Array, at: number, x: number, y: number, z: number, w: number): void {
+  u[at] = x;
+  u[at + 1] = y;
+  u[at + 2] = z;
+  u[at + 3] = w;
 }
 
 /**

@@ -1,6 +1,7 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { backgroundVec4, shadeInputEntries, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import { shadeInputEntries, writeBackground, writeShadeFrameHead, writeVec4, type ShadeFrameHead } from './shade-uniform.ts';
+import { BindGroupCache } from './bind-group-cache.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 import type { StudioEnvironment } from '../ibl/studio-env.ts';
 import { studioEnvWgslConstants } from '../ibl/studio-env-levels.ts';
@@ -14,7 +15,8 @@ import { gbufferLayoutWgsl, type GBufferLayout } from './gbuffer-pass.ts';
  * G-buffer sums (base and albedo through the exact sRGB EOTF), the studio environment's prefiltered radiance ×
  * intensity, × 2^EV, a tone map (Khronos PBR Neutral by default, or Narkowicz's ACES fit: src/render/tonemap.ts)
  * and the sRGB OETF, into an 8-bit target; over the sky (linear, tone-mapped with the object), a solid colour
- * (display space, as given) or nothing (premultiplied). One pipeline per (debug view, tone map, environment level count), made on first use.
+ * (display space, as given) or nothing (premultiplied). One pipeline per (debug view, tone map, environment level count), made on first use;
+ * its bind group is made again only when an input view or texture is another object than last frame's.
  */
 
 /** The views whose output goes through exposure and the tone map; the others show raw G-buffer quantities. */
@@ -47,13 +49,11 @@ export interface StudioShadeFrame extends ShadeFrameHead {
   readonly toneMap: ToneMap;
 }
 
-/** The uniform's contents for one frame (exported for tests). */
-export function studioShadeUniform(frame: StudioShadeFrame, environment: Pick<StudioEnvironment, 'scale'>): Float32Array {
-  const u = new Float32Array(STUDIO_SHADE_UNIFORM_BYTES / 4);
+/** Writes the uniform's contents for one frame into `u` (STUDIO_SHADE_UNIFORM_BYTES / 4 floats), in place. */
+export function writeStudioShadeUniform(u: Float32Array, frame: StudioShadeFrame, environment: Pick<StudioEnvironment, 'scale'>): void {
   writeShadeFrameHead(u, frame);
-  u.set(backgroundVec4(frame.background), 28);
-  u.set([2 ** frame.exposureEv, frame.intensity, 1 / environment.scale, 0], 40);
-  return u;
+  writeBackground(u, frame.background);
+  writeVec4(u, 40, 2 ** frame.exposureEv, frame.intensity, 1 / environment.scale, 0);
 }
 
 export class StudioShadePass {
@@ -61,8 +61,12 @@ export class StudioShadePass {
   private readonly format: GPUTextureFormat;
   /** One module per (environment level count: STUDIO_ENV_MAX_LOD is a prelude constant, background kind). */
   private readonly modules = new Map<string, GPUShaderModule>();
-  private readonly pipelines = new Map<string, GPURenderPipeline>();
+  /** Keyed by a number made of the pipeline's choices (no string is built per frame). */
+  private readonly pipelines = new Map<number, GPURenderPipeline>();
+  private readonly bindGroups = new BindGroupCache();
   private readonly uniform: GPUBuffer;
+  /** The uniform's contents, written in place each frame (writeBuffer copies them at once). */
+  private readonly uniformData = new Float32Array(STUDIO_SHADE_UNIFORM_BYTES / 4);
   private readonly sampler: GPUSampler;
   private readonly layout: GBufferLayout;
 
@@ -93,12 +97,13 @@ export class StudioShadePass {
   }
 
   private pipeline(view: DebugView, toneMap: ToneMap, levelCount: number, background: 'sky' | 'solid', materialOverride: boolean): GPURenderPipeline {
-    const key = `${view}/${toneMap}/${levelCount}/${background}${materialOverride ? '/override' : ''}`;
+    const choice = (DEBUG_VIEWS.indexOf(view) * TONE_MAPS.length + TONE_MAPS.indexOf(toneMap)) * 2 + (background === 'sky' ? 1 : 0);
+    const key = (levelCount * DEBUG_VIEWS.length * TONE_MAPS.length * 2 + choice) * 2 + (materialOverride ? 1 : 0);
     let p = this.pipelines.get(key);
     if (!p) {
       const module = this.module(levelCount, background);
       p = this.device.createRenderPipeline({
-        label: `StudioShadePass.${key}`,
+        label: `StudioShadePass.${view}/${toneMap}/${levelCount}/${background}${materialOverride ? '/override' : ''}`,
         layout: 'auto',
         vertex: { module, entryPoint: 'vs_fullscreen' },
         fragment: {
@@ -126,16 +131,21 @@ export class StudioShadePass {
     if (!Number.isFinite(frame.exposureEv) || !Number.isFinite(frame.intensity)) {
       throw new Error(`StudioShadePass: exposure (${frame.exposureEv}) and intensity (${frame.intensity}) must be finite`);
     }
-    this.device.queue.writeBuffer(this.uniform, 0, studioShadeUniform(frame, inputs.environment));
+    writeStudioShadeUniform(this.uniformData, frame, inputs.environment);
+    this.device.queue.writeBuffer(this.uniform, 0, this.uniformData);
     // Only the shaded and env views tone-map: the other views share one pipeline whatever the tone map.
     const sky = frame.background === 'environment';
     if (sky && !inputs.sky) throw new Error('StudioShadePass: the environment background needs the sky texture');
     const pipeline = this.pipeline(view, TONE_MAPPED_VIEWS.has(view) ? toneMap : DEFAULT_TONE_MAP, inputs.environment.levels.length, sky ? 'sky' : 'solid', !!frame.materialOverride);
-    const bindGroup = this.device.createBindGroup({
-      label: 'StudioShadePass.bindGroup',
-      layout: pipeline.getBindGroupLayout(0),
-      entries: shadeInputEntries(inputs.gbuffer, inputs.environment.atlas.view, inputs.brdfLut, this.sampler, this.uniform, sky ? inputs.sky! : null),
-    });
+    const skyView = sky ? inputs.sky! : null;
+    const atlas = inputs.environment.atlas.view;
+    const [base, normal, albedo, surface] = inputs.gbuffer;
+    const bindGroup = this.bindGroups.get(pipeline, [base, normal, albedo, surface, atlas, inputs.brdfLut, skyView], () =>
+      this.device.createBindGroup({
+        label: 'StudioShadePass.bindGroup',
+        layout: pipeline.getBindGroupLayout(0),
+        entries: shadeInputEntries(inputs.gbuffer, atlas, inputs.brdfLut, this.sampler, this.uniform, skyView),
+      }));
     drawFullscreen(encoder, `StudioShadePass.${view}`, target, pipeline, bindGroup, timestampWrites);
   }
 
