@@ -17,7 +17,7 @@ import type { Background, DebugView } from './shade-pass.ts';
 
 /**
  * One still frame of a scene under an environment, start to finish on a given device (what `relight render` and
- * the render tests run): pack → precise depth sort → upload → environment maps for the mode → render graph → RGBA8.
+ * the render tests run): pack → precise depth sort → upload → environment maps for the mode → renderer → RGBA8.
  * Reference mode writes its sRGB-domain values as they are; studio mode tone-maps and encodes sRGB. A scene without
  * material (3DGS, 2DGS) shows its captured colour: no maps are built, and the environment (optional) serves only
  * as the sky background. DOM-free: the same code runs under Dawn in Node and in a browser.
