@@ -104,6 +104,8 @@ export class GBufferPass {
   private readonly splats: SplatBuffers;
   private readonly pipeline: GPURenderPipeline;
   private readonly frameBuffer: GPUBuffer;
+  /** The frame uniform's contents, written in place each frame (writeBuffer copies them at once). */
+  private readonly frameData = new ArrayBuffer(GBUFFER_FRAME_BYTES);
   private readonly quadIndices: GPUBuffer;
   private readonly bindGroup: GPUBindGroup;
 
@@ -147,7 +149,7 @@ export class GBufferPass {
   /** Writes the frame uniform and records the pass into `encoder`, clearing the targets (views in `targets` order). */
   encode(encoder: GPUCommandEncoder, views: readonly GPUTextureView[], frame: GBufferFrame, timestampWrites?: GPURenderPassTimestampWrites): void {
     if (views.length !== this.targets.length) throw new Error(`GBufferPass: ${views.length} target views for ${this.targets.length} targets`);
-    const u = new ArrayBuffer(GBUFFER_FRAME_BYTES);
+    const u = this.frameData;
     const F = GBUFFER_FRAME_LAYOUT.fields;
     writeUniform(GBUFFER_FRAME_LAYOUT, u, {
       viewProj: frame.viewProjection,

@@ -1,6 +1,6 @@
 // Analytic checks of the GPU reference mode, independent of the CPU renderer: the sky and the reflections use one
 // environment matrix (a mirror sphere shows the sky along R), a black environment leaves (1 − refl)·base, and the
-// render graph records nothing when no input changed.
+// renderer records nothing when no input changed.
 import { uploadSortedScene } from '../../src/render/scene-upload.ts';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';

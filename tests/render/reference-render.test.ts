@@ -1,4 +1,4 @@
-// The GPU reference-mode renderer (G-buffer + shading passes through the render graph) against the float64 CPU
+// The GPU reference-mode renderer (G-buffer + shading passes of the renderer) against the float64 CPU
 // reference renderer (tests/render/cpu-reference/, written from refgaussian.md, not from the GPU code), on the
 // generated scenes at 128×128 under two bundled HDRIs: PSNR ≥ 40 dB for the shaded image and every debug view.
 // The CPU side reads the environment through the float64 twin of the runtime lookup, from the same texels.
