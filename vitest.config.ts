@@ -1,5 +1,5 @@
 import { defineConfig } from 'vitest/config';
-import { gpuEnv } from './scripts/gpu-env.mjs';
+import { gpuEnv } from './src/node/gpu-env.ts';
 
 // Dawn (tests/gpu) needs LD_LIBRARY_PATH / VK_ICD_FILENAMES in the env of the
 // worker *processes*; glibc reads LD_LIBRARY_PATH only at process start.

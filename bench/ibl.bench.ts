@@ -2,7 +2,7 @@
 // few bundled maps, on the machine's WebGPU adapter through Dawn (timestamp queries where it has them).
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { createSafariLikeDevice, describeGpu } from '../src/gpu/dawn-node.ts';
+import { createSafariLikeDevice, describeGpu } from '../src/node/dawn-node.ts';
 import { decodeRgbe } from '../src/ibl/rgbe-decoder.ts';
 import { formatIblReport, iblReport, type IblReport } from '../src/ibl/ibl-report.ts';
 

@@ -4,7 +4,7 @@
 // and the real capture ../shared/scenes/guitar.ply.
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { createSafariLikeDevice, describeGpu } from '../src/gpu/dawn-node.ts';
+import { createSafariLikeDevice, describeGpu } from '../src/node/dawn-node.ts';
 import { decodeRgbe } from '../src/ibl/rgbe-decoder.ts';
 import { buildEnvironmentMaps, destroyEnvironmentMaps } from '../src/ibl/environment.ts';
 import { environmentRotation } from '../src/ibl/environment-rotation.ts';

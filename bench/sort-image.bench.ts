@@ -3,7 +3,7 @@
 // with an exact float64 depth order; PSNR per view (identical frames give ∞).
 import { readFileSync, existsSync } from 'node:fs';
 import { mat4 } from 'gl-matrix';
-import { createSafariLikeDevice, describeGpu } from '../src/gpu/dawn-node.ts';
+import { createSafariLikeDevice, describeGpu } from '../src/node/dawn-node.ts';
 import { parsePly } from '../src/loader/ply-parser.ts';
 import { packSplats } from '../src/loader/splat-packing.ts';
 import { DepthSorter, viewDepth, type SortPrecision } from '../src/loader/depth-sort.ts';

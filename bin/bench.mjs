@@ -1,12 +1,13 @@
 #!/usr/bin/env node
 // `npm run bench`: runs bench/run.ts through tsx. The GPU parts (ibl, render) use Dawn, which needs
-// LD_LIBRARY_PATH / VK_ICD_FILENAMES from process start (see scripts/gpu-env.mjs): when some are missing, run again
+// LD_LIBRARY_PATH / VK_ICD_FILENAMES from process start (see src/node/gpu-env.ts): when some are missing, run again
 // as a child with them set, as bin/relight.mjs does.
 import { spawnSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
 import { register } from 'tsx/esm/api';
-import { gpuEnv } from '../scripts/gpu-env.mjs';
 
+register();
+const { gpuEnv } = await import('../src/node/gpu-env.ts');
 const missing = gpuEnv();
 if (Object.keys(missing).length > 0 && !process.env.RELIGHT_GPU_ENV_APPLIED) {
   const child = spawnSync(process.execPath, [...process.execArgv, fileURLToPath(import.meta.url), ...process.argv.slice(2)], {
@@ -15,6 +16,5 @@ if (Object.keys(missing).length > 0 && !process.env.RELIGHT_GPU_ENV_APPLIED) {
   });
   process.exitCode = child.status ?? 1;
 } else {
-  register();
   await import('../bench/run.ts');
 }

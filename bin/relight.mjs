@@ -1,13 +1,25 @@
 #!/usr/bin/env node
-// The `relight` command. Runs the TypeScript sources through tsx, so a checkout needs no build step.
-// Commands that use the GPU (Dawn) need LD_LIBRARY_PATH / VK_ICD_FILENAMES from process start (glibc reads
-// LD_LIBRARY_PATH only then): when scripts/gpu-env.mjs says some are missing, run again as a child with them set.
+// The `relight` command. In a checkout it runs the TypeScript sources through tsx (a devDependency), so tests and
+// benches need no build step; installed from the package (no src/) it runs the bundle `npm run build` made,
+// dist/cli/relight.js. Commands that use the GPU (Dawn) need LD_LIBRARY_PATH / VK_ICD_FILENAMES from process start
+// (glibc reads LD_LIBRARY_PATH only then): when gpu-env says some are missing, run again as a child with them set.
 import { spawnSync } from 'node:child_process';
+import { existsSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import { register } from 'tsx/esm/api';
-import { gpuEnv } from '../scripts/gpu-env.mjs';
+
+async function loadCli() {
+  if (existsSync(new URL('../src/cli/relight.ts', import.meta.url))) {
+    const tsx = await import('tsx/esm/api').catch(() => null);
+    if (tsx) {
+      tsx.register();
+      return import('../src/cli/relight.ts');
+    }
+  }
+  return import('../dist/cli/relight.js');
+}
 
 const args = process.argv.slice(2);
+const { main, gpuEnv } = await loadCli();
 const GPU_COMMANDS = new Set(['ibl-report', 'render', 'convert']);
 const missing = GPU_COMMANDS.has(args[0]) ? gpuEnv() : {};
 if (Object.keys(missing).length > 0 && !process.env.RELIGHT_GPU_ENV_APPLIED) {
@@ -17,7 +29,5 @@ if (Object.keys(missing).length > 0 && !process.env.RELIGHT_GPU_ENV_APPLIED) {
   });
   process.exitCode = child.status ?? 1;
 } else {
-  register();
-  const { main } = await import('../src/cli/relight.ts');
   process.exitCode = await main(args);
 }

@@ -1,4 +1,6 @@
+import { existsSync } from 'node:fs';
 import { readFile, writeFile } from 'node:fs/promises';
+import { loadDawn } from './dawn.ts';
 import { siblingFileResolver } from './sibling-files.ts';
 import { dirname, resolve as resolvePath } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -27,9 +29,11 @@ export const CONVERT_USAGE = `usage: relight convert <splat file> <out.glb> [--q
          (--quality: default medium; --sh-degree: keep SH bands up to N; --check-size: the comparison renders'
           side, 16–1024, default 256, 0 skips them)`;
 
-/** The two environments of the relit comparison (public/hdri): soft studio light and a low warm sun. */
+/** The two environments of the relit comparison (the bundled panoramas): soft studio light and a low warm sun. */
 const CHECK_ENVIRONMENTS = ['studio', 'sunset'] as const;
-const HDRI_DIR = resolvePath(dirname(fileURLToPath(import.meta.url)), '../../public/hdri');
+// The panoramas sit in dist/hdri beside the packaged CLI (dist/cli/*.js) and in public/hdri beside the sources.
+const HERE = dirname(fileURLToPath(import.meta.url));
+const HDRI_DIR = [resolvePath(HERE, '../hdri'), resolvePath(HERE, '../../public/hdri')].find((dir) => existsSync(dir)) ?? resolvePath(HERE, '../../public/hdri');
 const CHECK_FOV_DEG = 40;
 /** Three views round the object: azimuth and polar angle from the up axis (degrees). */
 const CHECK_VIEWS = [
@@ -201,7 +205,7 @@ export interface CheckImage {
 
 /** A Dawn device (SwiftShader without a GPU) for the comparison renders, destroyed after `run`. */
 export async function withCheckDevice<T>(run: (device: GPUDevice) => Promise<T>): Promise<T> {
-  const { createSafariLikeDevice } = await import('../gpu/dawn-node.ts');
+  const { createSafariLikeDevice } = await loadDawn('convert');
   const { device } = await createSafariLikeDevice('relight convert');
   try {
     return await run(device);
@@ -341,6 +345,8 @@ export async function convertCommand(
   args: string[], usage: (message: string) => Error = (m) => new RelightError('bad-option', m),
 ): Promise<void> {
   const { files, options } = parseArgs(args, usage);
+  // The check renders need Dawn: say so before the conversion rather than after it.
+  if (options.checkSize > 0) await loadDawn('convert');
   const report = await convertFile(files[0], files[1], options);
   process.stdout.write(formatConvertReport(report) + '\n');
 }

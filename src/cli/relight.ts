@@ -1,4 +1,5 @@
 import { createReadStream, statSync, writeFileSync } from 'node:fs';
+import { loadDawn, MissingDawnError } from './dawn.ts';
 import { siblingFileResolver } from './sibling-files.ts';
 import { RelightError } from '../errors.ts';
 import { parseSource, type ByteSource } from '../loader/load-pipeline.ts';
@@ -116,8 +117,8 @@ async function iblReportCommand(args: string[]): Promise<void> {
     else files.push(a);
   }
   if (files.length !== 1) throw new UsageError(USAGE);
+  const { createSafariLikeDevice, describeGpu } = await loadDawn('ibl-report');
   const image = await decodeHdrFile(files[0]);
-  const { createSafariLikeDevice, describeGpu } = await import('../gpu/dawn-node.ts');
   const { iblReport, formatIblReport } = await import('../ibl/ibl-report.ts');
   const { device } = await createSafariLikeDevice('relight ibl-report', { timestamps: true });
   try {
@@ -197,13 +198,13 @@ async function renderCommand(args: string[]): Promise<void> {
   const out = need('--out');
   const { parseCamera } = await import('../render/camera.ts');
   const camera = parseCamera(need('--camera'), width, height);
+  const { createSafariLikeDevice } = await loadDawn('render');
   const parsed = await parseSplatFile(files[0]);
   const { cloud } = parsed;
   if (cloud.kind === 'ref-gaussian') need('--mode');
   else if (flags.has('--mode') || flags.has('--gbuffer') || materialOverride) throw new UsageError(`relight: this scene (${cloud.kind}) has no material: --mode, --gbuffer, --reflectance and --roughness do not apply`);
   const envPath = cloud.kind === 'ref-gaussian' || backgroundName === 'environment' ? need('--env') : flags.get('--env');
   const environment = envPath === undefined ? null : await decodeHdrFile(envPath);
-  const { createSafariLikeDevice } = await import('../gpu/dawn-node.ts');
   const { renderStill } = await import('../render/render-scene.ts');
   const { encode } = await import('fast-png');
   const { device } = await createSafariLikeDevice('relight render');
@@ -222,6 +223,9 @@ async function renderCommand(args: string[]): Promise<void> {
 }
 
 class UsageError extends Error {}
+
+// bin/relight.mjs asks it which Vulkan variables a GPU command's process must start with.
+export { gpuEnv } from '../node/gpu-env.ts';
 
 export async function main(argv: string[]): Promise<number> {
   const [command, ...rest] = argv;
@@ -250,7 +254,7 @@ export async function main(argv: string[]): Promise<number> {
       process.stderr.write(`relight: ${e.code}: ${e.message}\n`);
       return 2;
     }
-    if (e instanceof UsageError) {
+    if (e instanceof UsageError || e instanceof MissingDawnError) {
       process.stderr.write(`${e.message}\n`);
       return 2;
     }

@@ -8,14 +8,13 @@
 //
 // On Linux, Dawn needs a Vulkan loader + driver. `npm test` (scripts/test.mjs),
 // vitest.config.ts and bin/relight.mjs put the right LD_LIBRARY_PATH /
-// VK_ICD_FILENAMES in the environment (scripts/gpu-env.mjs decides: system
+// VK_ICD_FILENAMES in the environment (./gpu-env.ts decides: system
 // Vulkan if present, else the SwiftShader that ships with Debian's chromium
 // package). When no adapter appears, the errors below say what is missing.
 
 import { create, globals } from 'webgpu';
-import { gpuEnvInfo } from '../../scripts/gpu-env.mjs';
-import { adapterInfoOf, assertSafariLike, formatAdapterInfo, safariLikeDeviceDescriptor, type AdapterInfo } from './safari-like.ts';
-
+import { adapterInfoOf, assertSafariLike, formatAdapterInfo, safariLikeDeviceDescriptor, type AdapterInfo } from '../gpu/safari-like.ts';
+import { gpuEnvInfo } from './gpu-env.ts';
 
 // Dawn's GPUBufferUsage, GPUMapMode, GPUTextureUsage, ... as globals, the way
 // browser code expects them. Never overwrite ones that already exist.
@@ -43,7 +42,7 @@ function missingAdapterReason(): string {
     ? env.problem
     : missingVars.length > 0
       ? `this process was started without ${missingVars.join(' ')}; run the tests with \`npm test\` (scripts/test.mjs sets them) or export them before starting node`
-      : 'the Vulkan environment looks right, so the driver itself failed to start (run `node scripts/gpu-env.mjs` and check Dawn\'s warnings on stderr)';
+      : 'the Vulkan environment looks right, so the driver itself failed to start (check Dawn\'s warnings on stderr; in a checkout `node scripts/gpu-env.mjs` prints what was found)';
   return `Dawn (npm package 'webgpu') returned no GPU adapter: ${(fix ?? '').replace(/\.$/, '')}. [gpu-env: ${env.summary}; ${vars}]`;
 }
 
