@@ -1,41 +1,79 @@
 #!/usr/bin/env node
-// `npm run build`: the library in dist/ — ES modules (the DOM-free core `relight-viewer.js`, the element
-// `relight-viewer-element.js` that registers <relight-viewer>, the loader worker as its own chunk) and the type
-// declarations under dist/types/ — then the gzipped size of each bundle, the element's first.
+// `npm run build` (and `npm pack`, through prepack): the package's dist/ —
+//   - the library (vite.config.ts): minified ES2020 modules, the DOM-free core `relight-viewer.js`, the element
+//     `relight-viewer-element.js` that registers <relight-viewer>, shared chunks, the loader worker as its own chunk
+//     under assets/, and the bundled panoramas in hdri/;
+//   - the type declarations under types/ (tsconfig.build.json), whose entries reference @webgpu/types;
+//   - the CLI, cli/relight.js (esbuild, Node ESM), which bin/relight.mjs runs where there are no sources;
+// then the gzipped size of each bundle and of what the element loads before its first frame.
 import { spawnSync } from 'node:child_process';
-import { readdirSync, readFileSync, statSync } from 'node:fs';
-import { dirname, join } from 'node:path';
+import { readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { dirname, join, relative } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { gzipSync } from 'node:zlib';
+import { build } from 'esbuild';
+import { bundleSizes, kib } from './bundle-sizes.mjs';
 
 const root = dirname(dirname(fileURLToPath(import.meta.url)));
+const dist = join(root, 'dist');
 const bin = (name) => join(root, 'node_modules', '.bin', name);
 const run = (cmd, args) => {
   const r = spawnSync(cmd, args, { cwd: root, stdio: 'inherit' });
   if (r.status !== 0) process.exit(r.status ?? 1);
 };
-run(bin('vite'), ['build']);
-run(bin('tsc'), ['-p', 'tsconfig.build.json']);
 
-const dist = join(root, 'dist');
-const files = [];
-const walk = (dir) => {
-  for (const e of readdirSync(dir, { withFileTypes: true })) {
-    const p = join(dir, e.name);
-    if (e.isDirectory()) walk(p);
-    else if (e.name.endsWith('.js')) files.push(p);
-  }
-};
-walk(dist);
-const kb = (n) => `${(n / 1024).toFixed(1)} KiB`;
-const rows = files
-  .map((f) => ({ file: f.slice(dist.length + 1), raw: statSync(f).size, gzip: gzipSync(readFileSync(f), { level: 9 }).length }))
-  .sort((a, b) => (a.file.startsWith('relight-viewer-element') ? -1 : b.file.startsWith('relight-viewer-element') ? 1 : a.file.localeCompare(b.file)));
-process.stdout.write('\nbundle sizes (gzip -9):\n');
-for (const r of rows) process.stdout.write(`  ${r.file.padEnd(48)} ${kb(r.raw).padStart(10)}  gzip ${kb(r.gzip).padStart(9)}\n`);
-const element = rows.find((r) => r.file === 'relight-viewer-element.js');
-if (element) {
-  // The element imports the shared chunks; its page cost is the element file plus the chunks it pulls in.
-  const chunks = rows.filter((r) => !r.file.startsWith('relight-viewer') || r.file === 'relight-viewer-element.js');
-  process.stdout.write(`element bundle: ${kb(element.gzip)} gzip (with its chunks and the worker: ${kb(chunks.reduce((s, r) => s + r.gzip, 0))})\n`);
+run(bin('vite'), ['build']);
+
+// Declarations. The entries name @webgpu/types (a peer dependency) so a consumer's tsc knows GPUDevice & co.
+// without adding it to its own `types`.
+rmSync(join(dist, 'types'), { recursive: true, force: true });
+run(bin('tsc'), ['-p', 'tsconfig.build.json']);
+for (const entry of ['index.d.ts', 'ui/index.d.ts']) {
+  const file = join(dist, 'types', entry);
+  writeFileSync(file, `/// <reference types="@webgpu/types" />\n${readFileSync(file, 'utf8')}`);
 }
+
+// The CLI. Runtime dependencies stay imports (they are the package's dependencies; @jsquash/webp finds its wasm
+// through them); `webgpu` is an optional peer that src/cli/dawn.ts imports when a GPU command runs, so with
+// splitting it stays in its own chunk and `relight inspect` loads without it. Chunks sit beside the entry, where
+// src/cli/convert.ts looks for ../hdri.
+const SHADERS_GLOB = "import.meta.glob('../../shaders/**/*.wgsl', { query: '?raw', import: 'default', eager: true })";
+/** The shaders inlined as Vite's glob would give them (src/gpu/shader-sources.ts), so the CLI reads no files for them. */
+const inlineShaders = {
+  name: 'relight-inline-shaders',
+  setup(b) {
+    b.onLoad({ filter: /[\\/]src[\\/]gpu[\\/]shader-sources\.ts$/ }, (args) => {
+      const text = readFileSync(args.path, 'utf8');
+      if (!text.includes(SHADERS_GLOB)) throw new Error(`${args.path}: the shader glob changed; update scripts/build.mjs`);
+      const shaders = {};
+      const walk = (dir) => {
+        for (const e of readdirSync(dir, { withFileTypes: true })) {
+          const p = join(dir, e.name);
+          if (e.isDirectory()) walk(p);
+          else if (e.name.endsWith('.wgsl')) shaders[`../../${relative(root, p).split('\\').join('/')}`] = readFileSync(p, 'utf8');
+        }
+      };
+      walk(join(root, 'shaders'));
+      return { contents: text.replace(SHADERS_GLOB, JSON.stringify(shaders)), loader: 'ts' };
+    });
+  },
+};
+rmSync(join(dist, 'cli'), { recursive: true, force: true });
+await build({
+  entryPoints: { relight: join(root, 'src/cli/relight.ts') },
+  outdir: join(dist, 'cli'),
+  chunkNames: '[name]-[hash]',
+  bundle: true,
+  splitting: true,
+  platform: 'node',
+  format: 'esm',
+  target: 'node20',
+  packages: 'external',
+  plugins: [inlineShaders],
+  logLevel: 'warning',
+});
+
+const sizes = bundleSizes(dist, { skip: (f) => f.startsWith('cli/') });
+process.stdout.write('\nbundle sizes (gzip -9):\n');
+for (const r of sizes.files) process.stdout.write(`  ${r.file.padEnd(48)} ${kib(r.raw).padStart(10)}  gzip ${kib(r.gzip).padStart(9)}\n`);
+const parts = sizes.firstFrame.map((f) => `${f.file.replace(/-[\w-]{8}\.js$/, '')} ${kib(f.gzip)}`).join(' + ');
+process.stdout.write(`element before its first frame: ${kib(sizes.firstFrameGzip)} gzip (${parts}); loaded on demand: ${sizes.lazy.map((f) => f.file).join(', ') || 'none'}\n`);
