@@ -1,5 +1,6 @@
 // The embeddable element's entry: importing it registers <relight-viewer> (the core, src/index.ts, stays DOM-free).
-import { defineRelightViewer } from './relight-viewer.ts';
+import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
+import { defineRelightViewer, RelightViewerElement } from './relight-viewer.ts';
 
 export {
   RelightViewerElement, defineRelightViewer,
@@ -8,5 +9,9 @@ export {
 export { BUNDLED_HDRIS, type BundledHdri } from '../viewer/environment-source.ts';
 export type { MaterialOverride } from '../render/shade-uniform.ts';
 export type { Orbit } from '../viewer/camera-orbit.ts';
+export { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
 
+// Bundled names resolve beside the module, not the page, until the element's own default says so
+// (`static hdriBase = BUNDLED_HDRI_BASE` in relight-viewer.ts).
+RelightViewerElement.hdriBase = BUNDLED_HDRI_BASE;
 defineRelightViewer();
