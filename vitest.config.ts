@@ -8,11 +8,14 @@ import { gpuEnv } from './src/node/gpu-env.ts';
 // into each worker it spawns. gpuEnv() returns nothing that is already set.
 Object.assign(process.env, gpuEnv());
 
-// Two groups, run one after the other (sequence.groupOrder):
-//   unit    – everything outside tests/browser/, in parallel (<= 2 workers; the
-//             CI box has 2 cores and SwiftShader is itself multi-threaded).
+// Three groups, run one after the other (sequence.groupOrder):
+//   unit    – everything outside tests/browser/ and tests/package/, in parallel
+//             (<= 2 workers; the CI box has 2 cores and SwiftShader is itself
+//             multi-threaded).
 //   browser – tests/browser/**: each file launches a headless Chromium and a
 //             Vite dev server, so run one file at a time, after the unit group.
+//   package – tests/package/**: npm pack, offline installs into fresh projects,
+//             their builds and a Chromium, alone at the end (minutes, not seconds).
 export default defineConfig({
   test: {
     pool: 'forks',
@@ -25,7 +28,7 @@ export default defineConfig({
         test: {
           name: 'unit',
           include: ['tests/**/*.test.ts'],
-          exclude: ['tests/browser/**', '**/node_modules/**'],
+          exclude: ['tests/browser/**', 'tests/package/**', '**/node_modules/**'],
           sequence: { groupOrder: 0 },
         },
       },
@@ -39,6 +42,18 @@ export default defineConfig({
           maxWorkers: 1,
           fileParallelism: false,
           sequence: { groupOrder: 1 },
+        },
+      },
+      {
+        extends: true,
+        test: {
+          name: 'package',
+          include: ['tests/package/**/*.test.ts'],
+          testTimeout: 240_000,
+          hookTimeout: 240_000,
+          maxWorkers: 1,
+          fileParallelism: false,
+          sequence: { groupOrder: 2 },
         },
       },
     ],

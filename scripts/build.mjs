@@ -16,12 +16,14 @@ import { bundleSizes, kib } from './bundle-sizes.mjs';
 const root = dirname(dirname(fileURLToPath(import.meta.url)));
 const dist = join(root, 'dist');
 const bin = (name) => join(root, 'node_modules', '.bin', name);
-const run = (cmd, args) => {
-  const r = spawnSync(cmd, args, { cwd: root, stdio: 'inherit' });
+const run = (cmd, args, env = process.env) => {
+  const r = spawnSync(cmd, args, { cwd: root, stdio: 'inherit', env });
   if (r.status !== 0) process.exit(r.status ?? 1);
 };
 
-run(bin('vite'), ['build']);
+// Always a production build: Vite derives import.meta.env.DEV from NODE_ENV, and a caller's NODE_ENV=test (npm pack
+// run from Vitest) would otherwise ship the dev-server paths (src/ui/bundled-assets.ts).
+run(bin('vite'), ['build'], { ...process.env, NODE_ENV: 'production' });
 
 // Declarations. The entries name @webgpu/types (a peer dependency) so a consumer's tsc knows GPUDevice & co.
 // without adding it to its own `types`.
