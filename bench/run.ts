@@ -1,4 +1,4 @@
-// `npm run bench [-- loader|sort|packing|ibl|pmrem|render|draw|stream|compact|formats ...] [--quick]`: prints Markdown tables and writes bench/results/<part>.json.
+// `npm run bench [-- loader|sort|packing|ibl|pmrem|render|draw|stream|compact|formats|size ...] [--quick]`: prints Markdown tables and writes bench/results/<part>.json.
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { machine } from './lib/stats.ts';
@@ -20,6 +20,7 @@ const PARTS = {
   packing: async () => (await import('./packing.bench.ts')).runPackingBench({ guitarPath: resolve(root, '../shared/scenes/guitar.ply'), size: quick ? 96 : 256, runs: quick ? 3 : 9 }),
   compact: async () => (await import('./compact.bench.ts')).runCompactBench({ root, runs: quick ? 3 : 7, checkSize: quick ? 64 : 256 }),
   stream: async () => (await import('./stream.bench.ts')).runStreamBench({ root, megabytes: quick ? 4 : 20, megabitsPerSecond: 20, runs: quick ? 1 : 3 }),
+  size: async () => (await import('./size.bench.ts')).runSizeBench({ root, build: !quick }),
   draw: async () => (await import('./draw.bench.ts')).runDrawBench({ root, width: quick ? 320 : 640, height: quick ? 240 : 480, frames: quick ? 3 : 9, screenshotDir: process.env.BENCH_SCREENSHOTS ?? null }),
 } as const;
 type Part = keyof typeof PARTS;
