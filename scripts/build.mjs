@@ -7,11 +7,12 @@
 //   - the CLI, cli/relight.js (esbuild, Node ESM), which bin/relight.mjs runs where there are no sources;
 // then the gzipped size of each bundle and of what the element loads before its first frame.
 import { spawnSync } from 'node:child_process';
-import { readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
-import { dirname, join, relative } from 'node:path';
+import { readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { build } from 'esbuild';
 import { bundleSizes, kib } from './bundle-sizes.mjs';
+import { inlineShaders } from './inline-shaders.mjs';
 
 const root = dirname(dirname(fileURLToPath(import.meta.url)));
 const dist = join(root, 'dist');
@@ -37,28 +38,7 @@ for (const entry of ['index.d.ts', 'ui/index.d.ts']) {
 // The CLI. Runtime dependencies stay imports (they are the package's dependencies; @jsquash/webp finds its wasm
 // through them); `webgpu` is an optional peer that src/cli/dawn.ts imports when a GPU command runs, so with
 // splitting it stays in its own chunk and `relight inspect` loads without it. Chunks sit beside the entry, where
-// src/cli/convert.ts looks for ../hdri.
-const SHADERS_GLOB = "import.meta.glob('../../shaders/**/*.wgsl', { query: '?raw', import: 'default', eager: true })";
-/** The shaders inlined as Vite's glob would give them (src/gpu/shader-sources.ts), so the CLI reads no files for them. */
-const inlineShaders = {
-  name: 'relight-inline-shaders',
-  setup(b) {
-    b.onLoad({ filter: /[\\/]src[\\/]gpu[\\/]shader-sources\.ts$/ }, (args) => {
-      const text = readFileSync(args.path, 'utf8');
-      if (!text.includes(SHADERS_GLOB)) throw new Error(`${args.path}: the shader glob changed; update scripts/build.mjs`);
-      const shaders = {};
-      const walk = (dir) => {
-        for (const e of readdirSync(dir, { withFileTypes: true })) {
-          const p = join(dir, e.name);
-          if (e.isDirectory()) walk(p);
-          else if (e.name.endsWith('.wgsl')) shaders[`../../${relative(root, p).split('\\').join('/')}`] = readFileSync(p, 'utf8');
-        }
-      };
-      walk(join(root, 'shaders'));
-      return { contents: text.replace(SHADERS_GLOB, JSON.stringify(shaders)), loader: 'ts' };
-    });
-  },
-};
+// src/cli/convert.ts looks for ../hdri. The shaders are inlined (scripts/inline-shaders.mjs).
 rmSync(join(dist, 'cli'), { recursive: true, force: true });
 await build({
   entryPoints: { relight: join(root, 'src/cli/relight.ts') },
@@ -70,7 +50,7 @@ await build({
   format: 'esm',
   target: 'node20',
   packages: 'external',
-  plugins: [inlineShaders],
+  plugins: [inlineShaders(root)],
   logLevel: 'warning',
 });
 

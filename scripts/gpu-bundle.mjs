@@ -4,8 +4,9 @@
 //   node scripts/gpu-bundle.mjs  →  .gpubundle/bench/run.mjs + its chunks   (git-ignored; carry it with .gpu)
 // bench/run.ts imports each part when it runs; with code splitting each part is its own chunk, so the browser and
 // peer packages (left external: they are not on that machine) are only imported by the parts that need them.
-// Shaders are read from ./shaders at run time (src/gpu/shader-sources.ts, two folders above the bundle).
+// The shaders are inlined (scripts/inline-shaders.mjs), so the bundle reads no files for them.
 import { build } from 'esbuild';
+import { inlineShaders } from './inline-shaders.mjs';
 import { mkdirSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -24,6 +25,7 @@ await build({
   external: ['webgpu', 'vite', 'playwright-core', 'playcanvas', 'three', 'three/webgpu', 'esbuild', '@playcanvas/splat-transform', '@mkkellogg/gaussian-splats-3d'],
   // Bundled CommonJS dependencies (gl-matrix is ESM, but keep require() working if one appears).
   banner: { js: "import { createRequire as __cr } from 'node:module'; const require = __cr(import.meta.url);" },
+  plugins: [inlineShaders(root)],
   logLevel: 'warning',
 });
 process.stdout.write('gpu-bundle: .gpubundle/bench/run.mjs\n');
