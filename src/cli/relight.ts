@@ -1,4 +1,5 @@
 import { createReadStream, statSync, writeFileSync } from 'node:fs';
+import { loadDawn, MissingDawnError } from './dawn.ts';
 import { siblingFileResolver } from './sibling-files.ts';
 import { RelightError } from '../errors.ts';
 import { parseSource } from '../loader/load-pipeline.ts';
@@ -121,8 +122,8 @@ async function iblReportCommand(args: string[]): Promise<void> {
     else files.push(a);
   }
   if (files.length !== 1) throw new UsageError(USAGE);
+  const { createSafariLikeDevice, describeGpu } = await loadDawn('ibl-report');
   const image = await decodeHdrFile(files[0]);
-  const { createSafariLikeDevice, describeGpu } = await import('../gpu/dawn-node.ts');
   const { iblReport, formatIblReport } = await import('../ibl/verification/ibl-report.ts');
   const { device } = await createSafariLikeDevice('relight ibl-report', { timestamps: true });
   try {
@@ -205,6 +206,7 @@ async function renderCommand(args: string[]): Promise<void> {
   const out = need('--out');
   const { parseCamera } = await import('../render/camera.ts');
   const camera = parseCamera(need('--camera'), width, height);
+  const { createSafariLikeDevice } = await loadDawn('render');
   const parsed = await parseSplatFile(files[0]);
   const { cloud } = parsed;
   if (cloud.kind === 'ref-gaussian') need('--mode');
@@ -212,7 +214,6 @@ async function renderCommand(args: string[]): Promise<void> {
   const envPath = cloud.kind === 'ref-gaussian' || background === 'environment' ? need('--environment-image') : flags.get('--environment-image');
 
   const environment = envPath === undefined ? null : await decodeHdrFile(envPath);
-  const { createSafariLikeDevice } = await import('../gpu/dawn-node.ts');
   const { renderStill } = await import('../render/render-scene.ts');
   const { encode } = await import('fast-png');
   const { device } = await createSafariLikeDevice('relight render');
@@ -231,6 +232,9 @@ async function renderCommand(args: string[]): Promise<void> {
 }
 
 class UsageError extends Error {}
+
+// bin/relight.mjs asks it which Vulkan variables a GPU command's process must start with.
+export { gpuEnv } from '../node/gpu-env.ts';
 
 export async function main(argv: string[]): Promise<number> {
   const [command, ...rest] = argv;
@@ -259,7 +263,7 @@ export async function main(argv: string[]): Promise<number> {
       process.stderr.write(`relight: ${e.code}: ${e.message}\n`);
       return 2;
     }
-    if (e instanceof UsageError) {
+    if (e instanceof UsageError || e instanceof MissingDawnError) {
       process.stderr.write(`${e.message}\n`);
       return 2;
     }

@@ -7,5 +7,5 @@ export {
   type RelightViewerPreviewDetail,
 } from './relight-viewer.ts';
 export { BUNDLED_HDRIS, type BundledHdri, type MaterialOverride, type Orbit } from '../viewer/index.ts';
-
+export { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
 defineRelightViewer();

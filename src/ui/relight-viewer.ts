@@ -5,6 +5,7 @@ import {
 } from '../viewer/index.ts';
 import { OrbitControls } from './orbit-controls.ts';
 import { OBSERVED_ATTRIBUTES } from './element-attributes.ts';
+import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
 
 /**
  * `<relight-viewer>`: a Ref-Gaussian (relit) or 3DGS/2DGS (captured colour) splat scene on a product page, in the
@@ -60,8 +61,11 @@ canvas:focus-visible { outline: 2px solid Highlight; outline-offset: -2px; }
 
 export class RelightViewerElement extends HTMLElement {
   static readonly observedAttributes = OBSERVED_ATTRIBUTES;
-  /** Where bundled environment names resolve (`${hdriBase}${name}.hdr`), relative to the document. */
-  static hdriBase = 'hdri/';
+  /**
+   * Where bundled environment names resolve (`${hdriBase}${name}.hdr`): by default the package's dist/hdri beside
+   * this module (src/ui/bundled-assets.ts), not the page; a page that serves them elsewhere sets it.
+   */
+  static hdriBase = BUNDLED_HDRI_BASE;
   /**
    * Draw the splats read so far while a file streams in (each preview costs a copy, an upload and a sort of what
    * has arrived); false shows the scene only once it is whole.
