@@ -21,7 +21,11 @@ function minifiedWgsl(): Plugin {
     load(id) {
       const [file, query] = id.split('?');
       if (!file.endsWith('.wgsl') || query !== 'raw') return null;
-      const text = readFileSync(file, 'utf8').split('\n').map((line) => line.replace(/\/\/.*$/, '').trim()).filter((line) => line !== '').join('\n');
+      const text = readFileSync(file, 'utf8')
+        .split('\n')
+        .map((line) => line.replace(/\/\/.*$/, '').trim())
+        .filter((line) => line !== '')
+        .join('\n');
       return `export default ${JSON.stringify(text)};`;
     },
   };
@@ -35,7 +39,8 @@ function bundledHdris(): Plugin {
     apply: 'build',
     generateBundle() {
       for (const name of readdirSync(dir)) {
-        if (name.endsWith('.hdr') || name === 'ATTRIBUTION.md') this.emitFile({ type: 'asset', fileName: `hdri/${name}`, source: readFileSync(resolve(dir, name)) });
+        if (name.endsWith('.hdr') || name === 'ATTRIBUTION.md')
+          this.emitFile({ type: 'asset', fileName: `hdri/${name}`, source: readFileSync(resolve(dir, name)) });
       }
     },
   };
@@ -77,7 +82,10 @@ export default defineConfig(({ command }) => ({
     rolldownOptions: { output: { minify: { codegen: { removeWhitespace: true } } } },
     lib: {
       // The DOM-free core and the element (which registers <relight-viewer> on import); shared code is a chunk.
-      entry: { 'relight-viewer': resolve(root, 'src/index.ts'), 'relight-viewer-element': resolve(root, 'src/ui/index.ts') },
+      entry: {
+        'relight-viewer': resolve(root, 'src/index.ts'),
+        'relight-viewer-element': resolve(root, 'src/ui/index.ts'),
+      },
       formats: ['es'],
       fileName: (_format, name) => `${name}.js`,
     },

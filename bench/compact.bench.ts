@@ -5,11 +5,20 @@ import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { MeshoptDecoder } from 'meshoptimizer/decoder';
 import {
-  checkCameras, compareCheckImages, loadCheckEnvironments, parseBytes, renderCheckImages, withCheckDevice,
+  checkCameras,
+  compareCheckImages,
+  loadCheckEnvironments,
+  parseBytes,
+  renderCheckImages,
+  withCheckDevice,
   type PsnrCell,
 } from '../src/cli/convert.ts';
 import {
-  COMPACT_QUALITIES, compactFrameRotation, encodeCompactGltf, prepareCompactWriter, type CompactQuality,
+  COMPACT_QUALITIES,
+  compactFrameRotation,
+  encodeCompactGltf,
+  prepareCompactWriter,
+  type CompactQuality,
 } from '../src/loader/formats/compact-writer.ts';
 import { findHeaderEnd } from '../src/loader/ply-header.ts';
 import { parsePly } from '../src/loader/ply-parser.ts';
@@ -62,7 +71,8 @@ export function withSh3(ply: Uint8Array): Uint8Array {
     const k = (2 * Math.PI) / 0.4 / Math.hypot(d[0], d[1], d[2]);
     return { k: d.map((v) => v * k), phase: random() * 2 * Math.PI };
   });
-  const x = COLUMN.x, rest = COLUMN.f_rest_0;
+  const x = COLUMN.x,
+    rest = COLUMN.f_rest_0;
   for (let i = 0; i < n; i++) {
     const row = i * FLOATS_PER_SPLAT * 4;
     const p = [0, 1, 2].map((a) => view.getFloat32(row + (x + a) * 4, true));
@@ -96,10 +106,15 @@ function meshoptOnly(decoder: typeof MeshoptDecoder, glb: Uint8Array): void {
  * The PLY parse and the .glb decode timed in alternation, run by run, so that load from other processes on the
  * machine falls on both alike (their ratio is the figure the goal reads).
  */
-async function timeAlternating(ply: () => unknown, glb: () => Promise<unknown>, runs: number): Promise<{ ply: Sample; glb: Sample }> {
+async function timeAlternating(
+  ply: () => unknown,
+  glb: () => Promise<unknown>,
+  runs: number,
+): Promise<{ ply: Sample; glb: Sample }> {
   ply();
   await glb();
-  const a: number[] = [], b: number[] = [];
+  const a: number[] = [],
+    b: number[] = [];
   for (let i = 0; i < runs; i++) {
     let t0 = performance.now();
     ply();
@@ -127,24 +142,43 @@ export async function runCompactBench(options: CompactBenchOptions) {
     const cloud: SplatCloud = scene.maxShDegree === 0 ? { ...full, shDegree: 0, shRest: null } : full;
     const up = guessUpAxis(cloud).axis;
     const files = COMPACT_QUALITIES.map((quality) => ({
-      quality, encoding: encodeCompactGltf(cloud, { quality, upAxis: up }),
+      quality,
+      encoding: encodeCompactGltf(cloud, { quality, upAxis: up }),
     }));
     const decoded: { quality: CompactQuality; cloud: SplatCloud; upAxis: 'y' | '-y' | 'z' }[] = [];
     for (const { quality, encoding } of files) {
-      const encodeMs = timeRuns(() => { encodeCompactGltf(cloud, { quality, upAxis: up }); }, Math.min(options.runs, 3));
-      const timed = await timeAlternating(() => parsePly(scene.ply), () => parseBytes(encoding.bytes), options.runs);
-      const decodeMs = timed.glb, plyParseMs = timed.ply;
+      const encodeMs = timeRuns(
+        () => {
+          encodeCompactGltf(cloud, { quality, upAxis: up });
+        },
+        Math.min(options.runs, 3),
+      );
+      const timed = await timeAlternating(
+        () => parsePly(scene.ply),
+        () => parseBytes(encoding.bytes),
+        options.runs,
+      );
+      const decodeMs = timed.glb,
+        plyParseMs = timed.ply;
       const meshoptMs = timeRuns(() => meshoptOnly(MeshoptDecoder, encoding.bytes), options.runs);
       const readBack = await parseBytes(encoding.bytes);
       const materialRead = readBack.cloud.kind === cloud.kind;
       if (materialRead) decoded.push({ quality, cloud: readBack.cloud, upAxis: readBack.upAxis ?? 'y' });
       rows.push({
-        scene: scene.name, quality, splats: cloud.count, plyBytesPerSplat: scene.ply.length / cloud.count,
+        scene: scene.name,
+        quality,
+        splats: cloud.count,
+        plyBytesPerSplat: scene.ply.length / cloud.count,
         bytesPerSplat: encoding.bytes.length / cloud.count,
         attributeBytesPerSplat: Object.fromEntries(
           Object.entries(encoding.attributeBytes).map(([k, v]) => [k, v / cloud.count]),
         ),
-        encodeMs, decodeMs, meshoptMs, plyParseMs, materialRead, psnr: [],
+        encodeMs,
+        decodeMs,
+        meshoptMs,
+        plyParseMs,
+        materialRead,
+        psnr: [],
       });
     }
     if (options.checkSize > 0 && decoded.length > 0) {
@@ -178,8 +212,14 @@ export async function runCompactBench(options: CompactBenchOptions) {
     table(
       ['scene', 'quality', 'splats', 'PLY B/splat', '.glb B/splat', 'per attribute B/splat', 'relit PSNR worst / mean'],
       rows.map((r) => [
-        r.scene, r.quality, r.splats, fmt(r.plyBytesPerSplat, 0), fmt(r.bytesPerSplat, 2),
-        Object.entries(r.attributeBytesPerSplat).map(([k, v]) => `${short(k)} ${fmt(v, 2)}`).join(', '),
+        r.scene,
+        r.quality,
+        r.splats,
+        fmt(r.plyBytesPerSplat, 0),
+        fmt(r.bytesPerSplat, 2),
+        Object.entries(r.attributeBytesPerSplat)
+          .map(([k, v]) => `${short(k)} ${fmt(v, 2)}`)
+          .join(', '),
         psnrCell(r),
       ]),
     ),
@@ -187,11 +227,26 @@ export async function runCompactBench(options: CompactBenchOptions) {
     `### Decode against the PLY parse (${options.runs} runs each after one warm-up, alternating; median (min–max) ms, µs per splat)`,
     '',
     table(
-      ['scene', 'quality', 'encode ms', '.glb decode ms', '.glb µs/splat', 'of which meshopt µs/splat', 'parsePly ms',
-        'parsePly µs/splat', 'PLY time ÷ .glb time'],
+      [
+        'scene',
+        'quality',
+        'encode ms',
+        '.glb decode ms',
+        '.glb µs/splat',
+        'of which meshopt µs/splat',
+        'parsePly ms',
+        'parsePly µs/splat',
+        'PLY time ÷ .glb time',
+      ],
       rows.map((r) => [
-        r.scene, r.quality, spread(r.encodeMs, 0), spread(r.decodeMs, 1), perSplatUs(r.decodeMs, r.splats),
-        perSplatUs(r.meshoptMs, r.splats), spread(r.plyParseMs, 1), perSplatUs(r.plyParseMs, r.splats),
+        r.scene,
+        r.quality,
+        spread(r.encodeMs, 0),
+        spread(r.decodeMs, 1),
+        perSplatUs(r.decodeMs, r.splats),
+        perSplatUs(r.meshoptMs, r.splats),
+        spread(r.plyParseMs, 1),
+        perSplatUs(r.plyParseMs, r.splats),
         fmt(r.plyParseMs.median / r.decodeMs.median, 2),
       ]),
     ),

@@ -19,7 +19,12 @@ export interface DrawBenchOptions {
 }
 
 const RENDERERS: readonly DrawRenderer[] = [
-  'playcanvas', 'ours colour', 'ours relit studio', 'ours relit reference', 'ours relit studio, compact', 'ours relit reference, compact',
+  'playcanvas',
+  'ours colour',
+  'ours relit studio',
+  'ours relit reference',
+  'ours relit studio, compact',
+  'ours relit reference, compact',
 ];
 
 /** Our frame targets' bytes per pixel: G-buffer (src/render/gbuffer-pass.ts's layouts) + the 4 B output. */
@@ -28,7 +33,11 @@ function targetBytes(r: DrawRenderer): number | null {
 }
 
 function sceneBytes(setup: DrawSetupResult, r: DrawRenderer): number {
-  return r === 'playcanvas' ? setup.sceneGpuBytes.playcanvas : r === 'ours colour' ? setup.sceneGpuBytes.oursColour : setup.sceneGpuBytes.oursRelit;
+  return r === 'playcanvas'
+    ? setup.sceneGpuBytes.playcanvas
+    : r === 'ours colour'
+      ? setup.sceneGpuBytes.oursColour
+      : setup.sceneGpuBytes.oursRelit;
 }
 
 /** The compact G-buffer's rows and the precise path each is compared with (image PSNR). */
@@ -48,12 +57,18 @@ interface Row {
 
 export async function runDrawBench(o: DrawBenchOptions): Promise<{ markdown: string; json: Record<string, unknown> }> {
   const guitar = join(o.root, '..', 'shared', 'scenes', 'guitar.ply');
-  if (!existsSync(guitar)) return { markdown: 'Skipped: ../shared/scenes/guitar.ply is missing.', json: { skipped: true } };
+  if (!existsSync(guitar))
+    return { markdown: 'Skipped: ../shared/scenes/guitar.ply is missing.', json: { skipped: true } };
   const session = await startBrowserSession();
   try {
     const opened = await session.open('/bench/pages/draw.html', { viewport: { width: o.width, height: o.height } });
     const { page } = opened;
-    const camera: DrawSetup['camera'] = { eye: [1.5, -2.4, 5.5], target: [0.08, -2.0, 0.2], up: [0, -1, 0], fovyDeg: 45 };
+    const camera: DrawSetup['camera'] = {
+      eye: [1.5, -2.4, 5.5],
+      target: [0.08, -2.0, 0.2],
+      up: [0, -1, 0],
+      fovyDeg: 45,
+    };
     const setup: DrawSetupResult = await page.evaluate(
       (s) => (window as unknown as { drawBench: DrawBenchApi }).drawBench.setup(s),
       { scene: '/shared/scenes/guitar.ply', width: o.width, height: o.height, camera },
@@ -64,7 +79,8 @@ export async function runDrawBench(o: DrawBenchOptions): Promise<{ markdown: str
     for (let round = -1; round < o.frames; round++) {
       const order = RENDERERS.map((_, i) => RENDERERS[(i + Math.max(0, round)) % RENDERERS.length]);
       const ms = new Map<DrawRenderer, number>();
-      for (const r of order) ms.set(r, await page.evaluate((w) => (window as unknown as { drawBench: DrawBenchApi }).drawBench.frame(w), r));
+      for (const r of order)
+        ms.set(r, await page.evaluate((w) => (window as unknown as { drawBench: DrawBenchApi }).drawBench.frame(w), r));
       if (round < 0) continue;
       for (const r of RENDERERS) {
         times.get(r)!.push(ms.get(r)!);
@@ -74,27 +90,54 @@ export async function runDrawBench(o: DrawBenchOptions): Promise<{ markdown: str
     if (o.screenshotDir) {
       for (const which of ['ours', 'playcanvas'] as const) {
         await page.evaluate((w) => (window as unknown as { drawBench: DrawBenchApi }).drawBench.show(w), which);
-        if (which === 'ours') await page.evaluate(() => (window as unknown as { drawBench: DrawBenchApi }).drawBench.frame('ours colour'));
-        else await page.evaluate(() => (window as unknown as { drawBench: DrawBenchApi }).drawBench.frame('playcanvas'));
+        if (which === 'ours')
+          await page.evaluate(() => (window as unknown as { drawBench: DrawBenchApi }).drawBench.frame('ours colour'));
+        else
+          await page.evaluate(() => (window as unknown as { drawBench: DrawBenchApi }).drawBench.frame('playcanvas'));
         await page.locator(`#${which}`).screenshot({ path: join(o.screenshotDir, `draw-${which}.png`) });
       }
     }
     const psnrs = new Map<DrawRenderer, number>();
     for (const [r, precise] of Object.entries(COMPACT_OF) as [DrawRenderer, DrawRenderer][]) {
-      psnrs.set(r, await page.evaluate(([a, b]) => (window as unknown as { drawBench: DrawBenchApi }).drawBench.psnr(a, b), [r, precise] as const));
+      psnrs.set(
+        r,
+        await page.evaluate(([a, b]) => (window as unknown as { drawBench: DrawBenchApi }).drawBench.psnr(a, b), [
+          r,
+          precise,
+        ] as const),
+      );
     }
     await page.close();
     const rows: Row[] = RENDERERS.map((r) => ({
-      renderer: r, frameMs: summarize(times.get(r)!), overPlayCanvas: r === 'playcanvas' ? null : summarize(ratios.get(r)!), psnrVsPrecise: psnrs.get(r) ?? null,
+      renderer: r,
+      frameMs: summarize(times.get(r)!),
+      overPlayCanvas: r === 'playcanvas' ? null : summarize(ratios.get(r)!),
+      psnrVsPrecise: psnrs.get(r) ?? null,
     }));
-    const markdown = `guitar.ply (${setup.splats.toLocaleString('en')} splats, ${setup.visible.toLocaleString('en')} in front of the camera) at ${o.width}×${o.height} in headless Chromium ` +
+    const markdown =
+      `guitar.ply (${setup.splats.toLocaleString('en')} splats, ${setup.visible.toLocaleString('en')} in front of the camera) at ${o.width}×${o.height} in headless Chromium ` +
       `(adapter: ${setup.adapter}); PlayCanvas ${setup.playcanvas.version} (${setup.playcanvas.deviceType}, unified gsplat: ${setup.playcanvas.unified}). ` +
       `Wall ms from a frame's first command to onSubmittedWorkDone, median (min–max) of ${o.frames} rounds; the ratio is per round.\n\n` +
-      table(['renderer', 'frame ms', '× PlayCanvas', 'scene GPU B/splat', 'frame targets B/pixel', 'image PSNR vs precise G-buffer'], rows.map((r) => [
-        r.renderer, spread(r.frameMs), r.overPlayCanvas ? `${fmt(r.overPlayCanvas.median)} (${fmt(r.overPlayCanvas.min)}–${fmt(r.overPlayCanvas.max)})` : '1',
-        fmt(sceneBytes(setup, r.renderer) / setup.splats, 1), targetBytes(r.renderer)?.toString() ?? '–',
-        r.psnrVsPrecise === null ? '–' : `${r.psnrVsPrecise.toFixed(1)} dB`,
-      ])) +
+      table(
+        [
+          'renderer',
+          'frame ms',
+          '× PlayCanvas',
+          'scene GPU B/splat',
+          'frame targets B/pixel',
+          'image PSNR vs precise G-buffer',
+        ],
+        rows.map((r) => [
+          r.renderer,
+          spread(r.frameMs),
+          r.overPlayCanvas
+            ? `${fmt(r.overPlayCanvas.median)} (${fmt(r.overPlayCanvas.min)}–${fmt(r.overPlayCanvas.max)})`
+            : '1',
+          fmt(sceneBytes(setup, r.renderer) / setup.splats, 1),
+          targetBytes(r.renderer)?.toString() ?? '–',
+          r.psnrVsPrecise === null ? '–' : `${r.psnrVsPrecise.toFixed(1)} dB`,
+        ]),
+      ) +
       '\n\nScene GPU bytes: buffers and textures each device holds for the splats (counted by wrapping createBuffer/createTexture), ' +
       'ours the uploaded records, SH and order; PlayCanvas everything loading and drawing the splats added after an empty frame. ' +
       'Frame targets (ours: G-buffer + output) are not in the scene bytes; `compact` is the 16 B/pixel G-buffer layout (src/render/gbuffer-pass.ts).' +

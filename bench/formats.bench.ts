@@ -7,7 +7,13 @@ import { fileURLToPath } from 'node:url';
 import { build } from 'esbuild';
 import { bytesPerSplat } from '../src/format/splat-layout.ts';
 import {
-  BENCH_FORMATS, decodeOursToFloats, FORMAT_PEERS, formatInfo, loadOurs, type BenchFormat, type FormatPeer,
+  BENCH_FORMATS,
+  decodeOursToFloats,
+  FORMAT_PEERS,
+  formatInfo,
+  loadOurs,
+  type BenchFormat,
+  type FormatPeer,
 } from './lib/format-peers.ts';
 import type { FormatLoadMemory } from './lib/format-load-memory.ts';
 import { prepareFormatSources, type FormatFile, type FormatSource } from './lib/format-sources.ts';
@@ -145,7 +151,9 @@ async function timeFormat(root: string, source: FormatSource, file: FormatFile, 
     gpuBytesPerSplat: gpuBytes,
     oursMs: summarize(ours.times),
     oursPhasesMs: {
-      decodePack: median(phases.decodePack), upAxis: median(phases.upAxis), reorder: median(phases.reorder),
+      decodePack: median(phases.decodePack),
+      upAxis: median(phases.upAxis),
+      reorder: median(phases.reorder),
     },
     oursFloatsMs: summarize(floats.times),
     peers: peers.map((p) => ({ peer: peerName(root, p.peer), ms: p.note ? null : summarize(p.times), note: p.note })),
@@ -170,7 +178,12 @@ async function loadMemory(
     const script = join(dir, 'format-load-memory.mjs');
     await build({
       entryPoints: [fileURLToPath(new URL('./lib/format-load-memory.ts', import.meta.url))],
-      bundle: true, platform: 'node', format: 'esm', packages: 'external', outfile: script, logLevel: 'warning',
+      bundle: true,
+      platform: 'node',
+      format: 'esm',
+      packages: 'external',
+      outfile: script,
+      logLevel: 'warning',
     });
     const rows: MemoryRow[] = [];
     for (const source of sources) {
@@ -186,8 +199,12 @@ async function loadMemory(
           }
           const peer = FORMAT_PEERS.find((p) => p.id === loader);
           rows.push({
-            source: source.label, format: file.format, splats: samples[0].splats, fileBytes: file.bytes,
-            loader: peer ? peerName(root, peer) : 'ours', peakBytes: summarize(samples.map((s) => s.peakBytes)),
+            source: source.label,
+            format: file.format,
+            splats: samples[0].splats,
+            fileBytes: file.bytes,
+            loader: peer ? peerName(root, peer) : 'ours',
+            peakBytes: summarize(samples.map((s) => s.peakBytes)),
           });
         }
       }
@@ -212,52 +229,83 @@ export async function runFormatsBench(options: FormatsBenchOptions) {
   const [st, spark] = FORMAT_PEERS.map((p) => peerName(root, p));
   const writer = `@playcanvas/splat-transform ${packageVersion(root, '@playcanvas/splat-transform')}`;
 
-  const timingTable = (source: FormatSource) => table(
-    ['format', 'file MB', 'file B/splat', 'GPU B/splat', 'ours load ms', 'decode+pack / up axis / reorder ms',
-      'ours ns/splat', 'ours to floats ms', `${st} ms`, '÷ ours load', '÷ ours floats', `${spark} ms`, '÷ ours load',
-      '÷ ours floats'],
-    timings.filter((t) => t.source === source.label).map((t) => [
-      t.formatLabel, fmt(t.fileBytes / 1e6, 2), fmt(t.fileBytesPerSplat, 1), t.gpuBytesPerSplat,
-      spread(t.oursMs, 1),
-      [t.oursPhasesMs.decodePack, t.oursPhasesMs.upAxis, t.oursPhasesMs.reorder].map((x) => fmt(x, 0)).join(' / '),
-      fmt((t.oursMs.median * 1e6) / t.splats, 0), spread(t.oursFloatsMs, 1),
-      ...t.peers.flatMap((p) => [p.ms ? spread(p.ms, 1) : p.note, ratio(p.ms, t.oursMs), ratio(p.ms, t.oursFloatsMs)]),
-    ]),
-  );
-  const memoryTable = (source: FormatSource) => table(
-    ['format', 'file B/splat', 'ours peak MB', 'ours B/splat', `${st} B/splat`, `${spark} B/splat`],
-    source.files.map((file) => {
-      const row = (loader: string) =>
-        memory.find((m) => m.source === source.label && m.format === file.format && m.loader === loader);
-      const perSplat = (m: MemoryRow | undefined) => (m ? fmt(m.peakBytes.median / m.splats, 0) : '–');
-      const ours = row('ours');
-      return [
-        formatInfo(file.format).label, fmt(file.bytes / source.splats, 1),
-        ours ? fmt(ours.peakBytes.median / 1e6, 1) : '–', perSplat(ours), perSplat(row(st)), perSplat(row(spark)),
-      ];
-    }),
-  );
+  const timingTable = (source: FormatSource) =>
+    table(
+      [
+        'format',
+        'file MB',
+        'file B/splat',
+        'GPU B/splat',
+        'ours load ms',
+        'decode+pack / up axis / reorder ms',
+        'ours ns/splat',
+        'ours to floats ms',
+        `${st} ms`,
+        '÷ ours load',
+        '÷ ours floats',
+        `${spark} ms`,
+        '÷ ours load',
+        '÷ ours floats',
+      ],
+      timings
+        .filter((t) => t.source === source.label)
+        .map((t) => [
+          t.formatLabel,
+          fmt(t.fileBytes / 1e6, 2),
+          fmt(t.fileBytesPerSplat, 1),
+          t.gpuBytesPerSplat,
+          spread(t.oursMs, 1),
+          [t.oursPhasesMs.decodePack, t.oursPhasesMs.upAxis, t.oursPhasesMs.reorder].map((x) => fmt(x, 0)).join(' / '),
+          fmt((t.oursMs.median * 1e6) / t.splats, 0),
+          spread(t.oursFloatsMs, 1),
+          ...t.peers.flatMap((p) => [
+            p.ms ? spread(p.ms, 1) : p.note,
+            ratio(p.ms, t.oursMs),
+            ratio(p.ms, t.oursFloatsMs),
+          ]),
+        ]),
+    );
+  const memoryTable = (source: FormatSource) =>
+    table(
+      ['format', 'file B/splat', 'ours peak MB', 'ours B/splat', `${st} B/splat`, `${spark} B/splat`],
+      source.files.map((file) => {
+        const row = (loader: string) =>
+          memory.find((m) => m.source === source.label && m.format === file.format && m.loader === loader);
+        const perSplat = (m: MemoryRow | undefined) => (m ? fmt(m.peakBytes.median / m.splats, 0) : '–');
+        const ours = row('ours');
+        return [
+          formatInfo(file.format).label,
+          fmt(file.bytes / source.splats, 1),
+          ours ? fmt(ours.peakBytes.median / 1e6, 1) : '–',
+          perSplat(ours),
+          perSplat(row(st)),
+          perSplat(row(spark)),
+        ];
+      }),
+    );
   const reused = prepared.sources.every((s) => s.reused);
   const markdown = [
-    `Sources: ${prepared.sources.map((s) => `${s.label}, ${s.splats.toLocaleString('en-US')} splats`).join('; ')}. `
-      + `Every format written by ${writer} (\`-g cpu\`; SOG with \`-i 1\`) except \`.splat\` `
-      + `(bench/lib/format-sources.ts); files in ${prepared.sources.map((s) => s.dir).join(', ')}`
-      + `${reused ? ' (reused from an earlier run)' : ''}.`,
+    `Sources: ${prepared.sources.map((s) => `${s.label}, ${s.splats.toLocaleString('en-US')} splats`).join('; ')}. ` +
+      `Every format written by ${writer} (\`-g cpu\`; SOG with \`-i 1\`) except \`.splat\` ` +
+      `(bench/lib/format-sources.ts); files in ${prepared.sources.map((s) => s.dir).join(', ')}` +
+      `${reused ? ' (reused from an earlier run)' : ''}.`,
     '',
-    'Ours: `runLoadPipeline` on the file in 1 MiB chunks (detect, decode + pack, up axis, Morton reorder: the '
-      + 'worker\'s whole load; its phases beside it), and `readSplatSource` into `SplatCloudBuilder` (to activated '
-      + 'float arrays). '
-      + `${FORMAT_PEERS.map((p) => `${p.packageName}: ${p.what}.`).join(' ')} `
-      + '"÷ ours" is the peer\'s time over ours in the same loop (> 1: ours is faster).',
+    'Ours: `runLoadPipeline` on the file in 1 MiB chunks (detect, decode + pack, up axis, Morton reorder: the ' +
+      "worker's whole load; its phases beside it), and `readSplatSource` into `SplatCloudBuilder` (to activated " +
+      'float arrays). ' +
+      `${FORMAT_PEERS.map((p) => `${p.packageName}: ${p.what}.`).join(' ')} ` +
+      '"÷ ours" is the peer\'s time over ours in the same loop (> 1: ours is faster).',
     '',
     ...prepared.sources.flatMap((s) => [
       `### Load time: ${s.label} (${runs} runs after one warm-up, rotated order; median (min–max))`,
-      '', timingTable(s), '',
+      '',
+      timingTable(s),
+      '',
     ]),
-    `Memory: each load in a fresh process (bench/lib/format-load-memory.ts), median of ${options.memoryRuns}; peak `
-      + 'is the resident high-water mark (VmHWM, reset just before the load) minus the resident memory then, with the '
-      + 'file already in memory and a 4096-splat file of the same format loaded once before (one-time codec starts '
-      + 'are not the file\'s).',
+    `Memory: each load in a fresh process (bench/lib/format-load-memory.ts), median of ${options.memoryRuns}; peak ` +
+      'is the resident high-water mark (VmHWM, reset just before the load) minus the resident memory then, with the ' +
+      'file already in memory and a 4096-splat file of the same format loaded once before (one-time codec starts ' +
+      "are not the file's).",
     '',
     ...prepared.sources.flatMap((s) => [`### Peak load memory: ${s.label}`, '', memoryTable(s), '']),
   ].join('\n');
@@ -265,7 +313,10 @@ export async function runFormatsBench(options: FormatsBenchOptions) {
     markdown,
     json: {
       sources: prepared.sources.map((s) => ({
-        name: s.name, label: s.label, splats: s.splats, shDegree: s.shDegree,
+        name: s.name,
+        label: s.label,
+        splats: s.splats,
+        shDegree: s.shDegree,
         files: s.files.map((f) => ({ format: f.format, bytes: f.bytes })),
       })),
       writer: `${writer} (-g cpu; SOG -i 1); .splat by bench/lib/format-sources.ts`,

@@ -14,7 +14,9 @@ export interface IblBenchOptions {
   readonly quick: boolean;
 }
 
-export async function runIblBench(options: IblBenchOptions): Promise<{ markdown: string; json: { adapter: string; reports: Record<string, IblReport> } }> {
+export async function runIblBench(
+  options: IblBenchOptions,
+): Promise<{ markdown: string; json: { adapter: string; reports: Record<string, IblReport> } }> {
   const { device } = await createSafariLikeDevice('bench ibl', { timestamps: true });
   const adapter = await describeGpu();
   const parts: string[] = [];
@@ -32,5 +34,5 @@ export async function runIblBench(options: IblBenchOptions): Promise<{ markdown:
   } finally {
     device.destroy();
   }
-  return { markdown: parts.join("\n\n"), json: { adapter, reports } };
+  return { markdown: parts.join('\n\n'), json: { adapter, reports } };
 }

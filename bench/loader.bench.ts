@@ -51,7 +51,13 @@ interface ThroughputRow {
 }
 
 function measure(scene: string, bytes: Uint8Array, runs: number): ThroughputRow {
-  const parse: number[] = [], upAxis: number[] = [], pack: number[] = [], streamed: number[] = [], reorder: number[] = [], total: number[] = [], bound: number[] = [];
+  const parse: number[] = [],
+    upAxis: number[] = [],
+    pack: number[] = [],
+    streamed: number[] = [],
+    reorder: number[] = [],
+    total: number[] = [],
+    bound: number[] = [];
   let cloud: SplatCloud | null = null;
   let gpuBytes = 0;
   for (let r = 0; r < runs + 1; r++) {
@@ -72,7 +78,11 @@ function measure(scene: string, bytes: Uint8Array, runs: number): ThroughputRow 
     const t6 = performance.now();
     if (r === 0) continue; // warm-up
     bound.push(t6 - t5);
-    parse.push(tParsed - t0); upAxis.push(t1 - tParsed); pack.push(t2 - t1); reorder.push(t3 - t2); total.push(t3 - t0);
+    parse.push(tParsed - t0);
+    upAxis.push(t1 - tParsed);
+    pack.push(t2 - t1);
+    reorder.push(t3 - t2);
+    total.push(t3 - t0);
     streamed.push(t5 - t4);
   }
   const c = cloud!;
@@ -112,7 +122,9 @@ function packingErrors(cloud: SplatCloud): PackingErrorRow[] {
   const acc = new Map<string, { max: number; sum2: number; n: number }>();
   const add = (k: string, e: number) => {
     const a = acc.get(k) ?? { max: 0, sum2: 0, n: 0 };
-    a.max = Math.max(a.max, e); a.sum2 += e * e; a.n++;
+    a.max = Math.max(a.max, e);
+    a.sum2 += e * e;
+    a.n++;
     acc.set(k, a);
   };
   const ext = Math.max(...packed.quantization.extent);
@@ -150,7 +162,13 @@ function packingErrors(cloud: SplatCloud): PackingErrorRow[] {
     albedo: ['unorm8', 'absolute'],
     'SH rest': ['f16', 'absolute'],
   };
-  return [...acc.entries()].map(([k, a]) => ({ attribute: k, encoding: encodings[k][0], maxError: a.max, rmsError: Math.sqrt(a.sum2 / a.n), unit: encodings[k][1] }));
+  return [...acc.entries()].map(([k, a]) => ({
+    attribute: k,
+    encoding: encodings[k][0],
+    maxError: a.max,
+    rmsError: Math.sqrt(a.sum2 / a.n),
+    unit: encodings[k][1],
+  }));
 }
 
 interface PeerRow {
@@ -185,8 +203,10 @@ function peerVersion(name: string): string {
  * alternating the two in the same loop so machine drift hits both alike.
  */
 async function peerParse(scene: string, bytes: Uint8Array, runs: number, peer: PeerLoader): Promise<PeerRow> {
-  const ours: number[] = [], theirs: number[] = [];
-  let splats = 0, note = '';
+  const ours: number[] = [],
+    theirs: number[] = [];
+  let splats = 0,
+    note = '';
   try {
     await peer.setUp?.();
   } catch (e) {
@@ -196,7 +216,8 @@ async function peerParse(scene: string, bytes: Uint8Array, runs: number, peer: P
     const t0 = performance.now();
     splats = parseChunked(bytes).count;
     const t1 = performance.now();
-    let t2 = t1, t3 = t1;
+    let t2 = t1,
+      t3 = t1;
     if (!note) {
       try {
         t2 = performance.now();
@@ -211,7 +232,15 @@ async function peerParse(scene: string, bytes: Uint8Array, runs: number, peer: P
     ours.push(t1 - t0);
     if (!note) theirs.push(t3 - t2);
   }
-  return { scene, peer: peerName(peer), splats, fileBytes: bytes.length, oursMs: summarize(ours), peerMs: note ? null : summarize(theirs), peerNote: note };
+  return {
+    scene,
+    peer: peerName(peer),
+    splats,
+    fileBytes: bytes.length,
+    oursMs: summarize(ours),
+    peerMs: note ? null : summarize(theirs),
+    peerNote: note,
+  };
 }
 
 const peerName = (peer: PeerLoader) => `${peer.packageName} ${peerVersion(peer.packageName)}`;
@@ -231,17 +260,39 @@ interface MemoryRow {
  * reader, each in a fresh Node process running bench/lib/load-memory.ts bundled by esbuild (no module compilation
  * before the load to inflate the peak). Median of `runs` processes per loader.
  */
-async function loadMemory(files: { scene: string; path: string; fileBytes: number }[], runs: number): Promise<MemoryRow[]> {
+async function loadMemory(
+  files: { scene: string; path: string; fileBytes: number }[],
+  runs: number,
+): Promise<MemoryRow[]> {
   const dir = mkdtempSync(join(tmpdir(), 'relight-load-memory-'));
   try {
     const script = join(dir, 'load-memory.mjs');
-    await build({ entryPoints: [fileURLToPath(new URL('./lib/load-memory.ts', import.meta.url))], bundle: true, platform: 'node', format: 'esm', outfile: script, logLevel: 'warning' });
+    await build({
+      entryPoints: [fileURLToPath(new URL('./lib/load-memory.ts', import.meta.url))],
+      bundle: true,
+      platform: 'node',
+      format: 'esm',
+      outfile: script,
+      logLevel: 'warning',
+    });
     const rows: MemoryRow[] = [];
     for (const f of files) {
       for (const loader of ['ours', ...PEER_LOADERS.map((p) => p.id)]) {
         const samples: LoadMemory[] = [];
-        for (let r = 0; r < runs; r++) samples.push(JSON.parse(execFileSync(process.execPath, ['--expose-gc', script, loader, f.path], { encoding: 'utf8' })) as LoadMemory);
-        rows.push({ scene: f.scene, splats: samples[0].splats, fileBytes: f.fileBytes, loader, peakBytes: summarize(samples.map((x) => x.peakBytes)).median, runs });
+        for (let r = 0; r < runs; r++)
+          samples.push(
+            JSON.parse(
+              execFileSync(process.execPath, ['--expose-gc', script, loader, f.path], { encoding: 'utf8' }),
+            ) as LoadMemory,
+          );
+        rows.push({
+          scene: f.scene,
+          splats: samples[0].splats,
+          fileBytes: f.fileBytes,
+          loader,
+          peakBytes: summarize(samples.map((x) => x.peakBytes)).median,
+          runs,
+        });
       }
     }
     return rows;
@@ -273,7 +324,8 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
   if (existsSync(options.guitarPath)) {
     const guitar = new Uint8Array(readFileSync(options.guitarPath));
     rows.push(measure('guitar.ply (real 3DGS)', guitar, Math.max(options.runs, 5)));
-    for (const peer of PEER_LOADERS) peers.push(await peerParse('guitar.ply (real 3DGS)', guitar, Math.max(options.runs, 5), peer));
+    for (const peer of PEER_LOADERS)
+      peers.push(await peerParse('guitar.ply (real 3DGS)', guitar, Math.max(options.runs, 5), peer));
     guitarErrors = packingErrors(parseChunked(guitar));
     memoryFiles.push({ scene: 'guitar.ply (real 3DGS)', path: options.guitarPath, fileBytes: guitar.length });
   }
@@ -290,41 +342,106 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
     `### Parse + pack throughput (${options.runs} runs after one warm-up; median (min–max))`,
     '',
     table(
-      ['scene', 'splats', 'file MB', 'parse ms', 'up-axis guess ms', 'pack ms', 'parse+pack streamed ms', 'Morton reorder ms', 'base bound ms', 'parse+pack MB/s', 'copy floor MB/s', 'parse+pack Msplats/s', 'file B/splat', 'GPU B/splat'],
-      rows.map((r) => [r.scene, r.splats, fmt(r.fileBytes / 1e6, 1), spread(r.parseMs, 1), spread(r.upAxisMs, 1), spread(r.packMs, 1), spread(r.streamedMs, 1), spread(r.reorderMs, 1), r.baseBoundMs ? spread(r.baseBoundMs, 1) : '—', fmt(r.parsePackMBps, 0), fmt(r.copyMBps, 0), fmt(r.parsePackSplatsPerS / 1e6, 2), fmt(r.fileBytesPerSplat, 0), r.gpuBytesPerSplat]),
+      [
+        'scene',
+        'splats',
+        'file MB',
+        'parse ms',
+        'up-axis guess ms',
+        'pack ms',
+        'parse+pack streamed ms',
+        'Morton reorder ms',
+        'base bound ms',
+        'parse+pack MB/s',
+        'copy floor MB/s',
+        'parse+pack Msplats/s',
+        'file B/splat',
+        'GPU B/splat',
+      ],
+      rows.map((r) => [
+        r.scene,
+        r.splats,
+        fmt(r.fileBytes / 1e6, 1),
+        spread(r.parseMs, 1),
+        spread(r.upAxisMs, 1),
+        spread(r.packMs, 1),
+        spread(r.streamedMs, 1),
+        spread(r.reorderMs, 1),
+        r.baseBoundMs ? spread(r.baseBoundMs, 1) : '—',
+        fmt(r.parsePackMBps, 0),
+        fmt(r.copyMBps, 0),
+        fmt(r.parsePackSplatsPerS / 1e6, 2),
+        fmt(r.fileBytesPerSplat, 0),
+        r.gpuBytesPerSplat,
+      ]),
     ),
     '',
     `GPU bytes/splat without higher SH: ref-gaussian ${bytesPerSplat('ref-gaussian', 0)}, 3dgs ${bytesPerSplat('3dgs', 0)}, 2dgs ${bytesPerSplat('2dgs', 0)}; each SH degree-3 splat adds ${bytesPerSplat('3dgs', 3) - bytesPerSplat('3dgs', 0)}.`,
     '',
-    '### Parse against the peers\' loaders (same run, alternating with ours; median (min–max))',
+    "### Parse against the peers' loaders (same run, alternating with ours; median (min–max))",
     '',
     `Ours: header + decoding + activation into float arrays. ${PEER_LOADERS.map((p) => `${p.packageName}: ${p.what}.`).join(' ')}`,
     '',
     table(
       ['scene', 'splats', 'peer', 'ours ms', 'ours MB/s', 'peer ms', 'peer MB/s', 'peer time ÷ ours'],
       peers.map((p) => [
-        p.scene, p.splats, p.peer, spread(p.oursMs, 1), fmt(p.fileBytes / 1e6 / (p.oursMs.median / 1000), 0),
-        p.peerMs ? spread(p.peerMs, 1) : p.peerNote, p.peerMs ? fmt(p.fileBytes / 1e6 / (p.peerMs.median / 1000), 0) : '–',
+        p.scene,
+        p.splats,
+        p.peer,
+        spread(p.oursMs, 1),
+        fmt(p.fileBytes / 1e6 / (p.oursMs.median / 1000), 0),
+        p.peerMs ? spread(p.peerMs, 1) : p.peerNote,
+        p.peerMs ? fmt(p.fileBytes / 1e6 / (p.peerMs.median / 1000), 0) : '–',
         p.peerMs ? fmt(p.peerMs.median / p.oursMs.median, 2) : '–',
       ]),
     ),
     '',
     `### Memory during load, ours against the peers (fresh process per load, median of ${memory[0]?.runs ?? 0})`,
     '',
-    'Peak: the process\'s resident high-water mark (VmHWM) minus its resident memory just before the load (the file already in memory): ' +
+    "Peak: the process's resident high-water mark (VmHWM) minus its resident memory just before the load (the file already in memory): " +
       'JS heap, ArrayBuffers and everything else the load touched.',
     '',
     table(
       ['scene', 'file MB', 'loader', 'peak MB', 'peak B/splat'],
-      memory.map((m) => [m.scene, fmt(m.fileBytes / 1e6, 1), loaderName(m.loader), fmt(m.peakBytes / 1e6, 1), fmt(m.peakBytes / m.splats, 0)]),
+      memory.map((m) => [
+        m.scene,
+        fmt(m.fileBytes / 1e6, 1),
+        loaderName(m.loader),
+        fmt(m.peakBytes / 1e6, 1),
+        fmt(m.peakBytes / m.splats, 0),
+      ]),
     ),
     '',
     '### Packing error against float32 (synthetic Ref-Gaussian scene)',
     '',
-    table(['attribute', 'encoding', 'max error', 'RMS error', 'unit'], refErrors.map((e) => [e.attribute, e.encoding, e.maxError.toExponential(2), e.rmsError.toExponential(2), e.unit])),
+    table(
+      ['attribute', 'encoding', 'max error', 'RMS error', 'unit'],
+      refErrors.map((e) => [e.attribute, e.encoding, e.maxError.toExponential(2), e.rmsError.toExponential(2), e.unit]),
+    ),
     ...(guitarErrors.length
-      ? ['', '### Packing error on guitar.ply', '', table(['attribute', 'encoding', 'max error', 'RMS error', 'unit'], guitarErrors.map((e) => [e.attribute, e.encoding, e.maxError.toExponential(2), e.rmsError.toExponential(2), e.unit]))]
+      ? [
+          '',
+          '### Packing error on guitar.ply',
+          '',
+          table(
+            ['attribute', 'encoding', 'max error', 'RMS error', 'unit'],
+            guitarErrors.map((e) => [
+              e.attribute,
+              e.encoding,
+              e.maxError.toExponential(2),
+              e.rmsError.toExponential(2),
+              e.unit,
+            ]),
+          ),
+        ]
       : []),
   ].join('\n');
-  return { markdown, json: { throughput: rows, peers: { parse: { rows: peers }, memory: { rows: memory.map((m) => ({ ...m, loader: loaderName(m.loader) })) } }, packingError: { syntheticRefGaussian: refErrors, guitar: guitarErrors } } };
+  return {
+    markdown,
+    json: {
+      throughput: rows,
+      peers: { parse: { rows: peers }, memory: { rows: memory.map((m) => ({ ...m, loader: loaderName(m.loader) })) } },
+      packingError: { syntheticRefGaussian: refErrors, guitar: guitarErrors },
+    },
+  };
 }

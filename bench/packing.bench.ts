@@ -22,7 +22,8 @@ export interface PackingBenchOptions {
 function draw(cloud: SplatCloud, camera: PinholeCamera): Float64Array {
   const r = renderGaussiansCpu(cloud, camera);
   const out = new Float64Array(r.color.length);
-  for (let i = 0; i < r.alpha.length; i++) for (let c = 0; c < 3; c++) out[3 * i + c] = Math.min(1, Math.max(0, r.color[3 * i + c] + 1 - r.alpha[i]));
+  for (let i = 0; i < r.alpha.length; i++)
+    for (let c = 0; c < 3; c++) out[3 * i + c] = Math.min(1, Math.max(0, r.color[3 * i + c] + 1 - r.alpha[i]));
   return out;
 }
 
@@ -32,22 +33,44 @@ function psnr(a: Float64Array, b: Float64Array): number {
   return se === 0 ? Infinity : 10 * Math.log10(a.length / se);
 }
 
-export async function runPackingBench(o: PackingBenchOptions): Promise<{ markdown: string; json: Record<string, unknown> }> {
-  if (!existsSync(o.guitarPath)) return { markdown: 'Skipped: ../shared/scenes/guitar.ply is missing.', json: { skipped: true } };
+export async function runPackingBench(
+  o: PackingBenchOptions,
+): Promise<{ markdown: string; json: Record<string, unknown> }> {
+  if (!existsSync(o.guitarPath))
+    return { markdown: 'Skipped: ../shared/scenes/guitar.ply is missing.', json: { skipped: true } };
   const cloud = parsePly(new Uint8Array(readFileSync(o.guitarPath))).cloud;
   const target: [number, number, number] = [0.08, -2.0, 0.2];
-  const cameras: PinholeCamera[] = ([[1.5, -2.4, 5.5], [-4.5, -3.0, 1.0], [0.5, -6.5, -3.5]] as [number, number, number][]).map((eye) => ({
-    eye, target, up: [0, -1, 0], fovyDeg: 45, width: o.size, height: o.size,
+  const cameras: PinholeCamera[] = (
+    [
+      [1.5, -2.4, 5.5],
+      [-4.5, -3.0, 1.0],
+      [0.5, -6.5, -3.5],
+    ] as [number, number, number][]
+  ).map((eye) => ({
+    eye,
+    target,
+    up: [0, -1, 0],
+    fovyDeg: 45,
+    width: o.size,
+    height: o.size,
   }));
   const reference = cameras.map((c) => draw(cloud, c));
   const packMs = timeRuns(() => packSplats(cloud), o.runs);
   const rows = cloudVariants(cloud).map((v) => {
     const decoded = v.decode(cloud);
-    return { encoding: v.name, bytesPerSplat: v.bytesPerSplat, psnrDb: cameras.map((c, i) => psnr(draw(decoded, c), reference[i])) };
+    return {
+      encoding: v.name,
+      bytesPerSplat: v.bytesPerSplat,
+      psnrDb: cameras.map((c, i) => psnr(draw(decoded, c), reference[i])),
+    };
   });
   const dB = (x: number) => (Number.isFinite(x) ? fmt(x, 1) : '∞');
-  const markdown = `guitar.ply (${cloud.count.toLocaleString('en')} splats, SH degree ${cloud.shDegree}) drawn by the float64 CPU rasteriser at ${o.size}×${o.size} from 3 views, ` +
+  const markdown =
+    `guitar.ply (${cloud.count.toLocaleString('en')} splats, SH degree ${cloud.shDegree}) drawn by the float64 CPU rasteriser at ${o.size}×${o.size} from 3 views, ` +
     `over white; PSNR against the float32 attributes (∞ = identical). Packing ours takes ${spread(packMs)} ms here (median of ${o.runs}, one core).\n\n` +
-    table(['encoding', 'GPU B/splat', 'PSNR view 1 / 2 / 3 (dB)'], rows.map((r) => [r.encoding, r.bytesPerSplat, r.psnrDb.map(dB).join(' / ')]));
+    table(
+      ['encoding', 'GPU B/splat', 'PSNR view 1 / 2 / 3 (dB)'],
+      rows.map((r) => [r.encoding, r.bytesPerSplat, r.psnrDb.map(dB).join(' / ')]),
+    );
   return { markdown, json: { scene: 'guitar.ply', size: o.size, packMs, rows } };
 }

@@ -27,10 +27,26 @@ export interface PmremBenchOptions {
 }
 
 type AxisMap = { perm: [number, number, number]; sign: [number, number, number] };
-const PERMS: [number, number, number][] = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
-const AXIS_MAPS: AxisMap[] = PERMS.flatMap((perm) => [-1, 1].flatMap((a) => [-1, 1].flatMap((b) => [-1, 1].map((c) => ({ perm, sign: [a, b, c] as [number, number, number] })))));
-const apply = (m: AxisMap, d: Vec3): Vec3 => [m.sign[0] * d[m.perm[0]], m.sign[1] * d[m.perm[1]], m.sign[2] * d[m.perm[2]]];
-const describe = (m: AxisMap): string => `(${m.perm.map((p, i) => `${m.sign[i] < 0 ? '−' : ''}${'xyz'[p]}`).join(', ')})`;
+const PERMS: [number, number, number][] = [
+  [0, 1, 2],
+  [0, 2, 1],
+  [1, 0, 2],
+  [1, 2, 0],
+  [2, 0, 1],
+  [2, 1, 0],
+];
+const AXIS_MAPS: AxisMap[] = PERMS.flatMap((perm) =>
+  [-1, 1].flatMap((a) =>
+    [-1, 1].flatMap((b) => [-1, 1].map((c) => ({ perm, sign: [a, b, c] as [number, number, number] }))),
+  ),
+);
+const apply = (m: AxisMap, d: Vec3): Vec3 => [
+  m.sign[0] * d[m.perm[0]],
+  m.sign[1] * d[m.perm[1]],
+  m.sign[2] * d[m.perm[2]],
+];
+const describe = (m: AxisMap): string =>
+  `(${m.perm.map((p, i) => `${m.sign[i] < 0 ? '−' : ''}${'xyz'[p]}`).join(', ')})`;
 
 /** Our defaults, and the fast preset (STUDIO_ENV_FAST_OPTIONS: 16 GGX samples on level 1, levels 2–4 summed over the 16² mip, 64 lights). */
 const OUR_VARIANTS: readonly OurVariant[] = [
@@ -46,7 +62,9 @@ interface LevelRow {
   relRmse: number;
 }
 
-export async function runPmremBench(o: PmremBenchOptions): Promise<{ markdown: string; json: Record<string, unknown> }> {
+export async function runPmremBench(
+  o: PmremBenchOptions,
+): Promise<{ markdown: string; json: Record<string, unknown> }> {
   const image = decodeRgbe(new Uint8Array(readFileSync(join(o.root, 'public/hdri', `${o.map}.hdr`))));
   const source = prepareStudioSource(image);
   const sanitized = { width: image.width, height: image.height, data: source.image.data.map((v) => v / source.scale) };
@@ -54,7 +72,8 @@ export async function runPmremBench(o: PmremBenchOptions): Promise<{ markdown: s
   try {
     const { page } = await session.open('/bench/pages/pmrem.html');
     const build: PmremBuild = await page.evaluate(
-      ({ url, builds, variants }) => (window as unknown as { pmremBench: PmremBenchApi }).pmremBench.build(url, builds, variants),
+      ({ url, builds, variants }) =>
+        (window as unknown as { pmremBench: PmremBenchApi }).pmremBench.build(url, builds, variants),
       { url: `/hdri/${o.map}.hdr`, builds: o.builds, variants: OUR_VARIANTS },
     );
     const texels = async (which: string, level: number, probes: CubeProbe[]) => {
@@ -67,7 +86,12 @@ export async function runPmremBench(o: PmremBenchOptions): Promise<{ markdown: s
     // Registration on three's level 0 (the mirror).
     const probes0 = cubeProbes(build.levels[0].size, o.probes);
     const three0 = await texels('three', 0, probes0);
-    const scored = AXIS_MAPS.map((m) => ({ m, err: relRmse(probes0.map((p, i) => [three0[i], prefilteredRadiance(sanitized, apply(m, p.direction), 0)] as const)) }));
+    const scored = AXIS_MAPS.map((m) => ({
+      m,
+      err: relRmse(
+        probes0.map((p, i) => [three0[i], prefilteredRadiance(sanitized, apply(m, p.direction), 0)] as const),
+      ),
+    }));
     scored.sort((a, b) => a.err - b.err);
     const axis = scored[0].m;
     const rows: LevelRow[] = [];
@@ -84,17 +108,54 @@ export async function runPmremBench(o: PmremBenchOptions): Promise<{ markdown: s
     for (const v of build.ours) await score(v.name, v.levels, (d) => d);
     await page.close();
     const warm = (ms: number[]) => summarize(ms.length > 1 ? ms.slice(1) : ms);
-    const threeWarm = warm(build.threeMs), oursWarm = warm(build.ours[0].ms);
+    const threeWarm = warm(build.threeMs),
+      oursWarm = warm(build.ours[0].ms);
     const pct = (x: number) => `${fmt(100 * x, 2)} %`;
-    const markdown = `${o.map}.hdr (${image.width}×${image.height}) in headless Chromium (adapter: ${build.adapter}); three.js r${build.version} PMREMGenerator.fromEquirectangular against our ` +
+    const markdown =
+      `${o.map}.hdr (${image.width}×${image.height}) in headless Chromium (adapter: ${build.adapter}); three.js r${build.version} PMREMGenerator.fromEquirectangular against our ` +
       `studio build (buildEnvironmentMaps 'studio': the prefiltered cube levels; the BRDF LUT is the device's, built once with its first build), with its defaults and its fast preset (STUDIO_ENV_FAST_OPTIONS). Wall ms to onSubmittedWorkDone; cold = the first build (pipelines created), ` +
       `warm = median (min–max) of the other ${o.builds - 1}. three's axes registered as ${describe(axis)} (level-0 error ${pct(scored[0].err)}; the next best map ${pct(scored[1].err)}).\n\n` +
-      table(['builder', 'cold ms', 'warm ms', 'warm ÷ our defaults'], [
-        ['three.js PMREMGenerator', fmt(build.threeMs[0], 0), spread(threeWarm, 0), fmt(threeWarm.median / oursWarm.median, 3)],
-        ...build.ours.map((v) => [v.name, fmt(v.ms[0], 0), spread(warm(v.ms), 0), fmt(warm(v.ms).median / oursWarm.median, 3)]),
-      ]) + `\n\nError per level against the float64 prefiltered radiance (${o.probes} probe texels per level, relative RMSE):\n\n` +
-      table(['builder', 'level', 'face size', 'roughness', 'rel. RMSE'], rows.map((r) => [r.peer === 'three' ? 'three.js PMREMGenerator' : r.peer, r.level, r.size, fmt(r.roughness, 3), pct(r.relRmse)]));
-    return { markdown, json: { map: o.map, width: image.width, height: image.height, ...build, axisMap: describe(axis), registrationError: scored[0].err, nextBest: scored[1].err, rows } };
+      table(
+        ['builder', 'cold ms', 'warm ms', 'warm ÷ our defaults'],
+        [
+          [
+            'three.js PMREMGenerator',
+            fmt(build.threeMs[0], 0),
+            spread(threeWarm, 0),
+            fmt(threeWarm.median / oursWarm.median, 3),
+          ],
+          ...build.ours.map((v) => [
+            v.name,
+            fmt(v.ms[0], 0),
+            spread(warm(v.ms), 0),
+            fmt(warm(v.ms).median / oursWarm.median, 3),
+          ]),
+        ],
+      ) +
+      `\n\nError per level against the float64 prefiltered radiance (${o.probes} probe texels per level, relative RMSE):\n\n` +
+      table(
+        ['builder', 'level', 'face size', 'roughness', 'rel. RMSE'],
+        rows.map((r) => [
+          r.peer === 'three' ? 'three.js PMREMGenerator' : r.peer,
+          r.level,
+          r.size,
+          fmt(r.roughness, 3),
+          pct(r.relRmse),
+        ]),
+      );
+    return {
+      markdown,
+      json: {
+        map: o.map,
+        width: image.width,
+        height: image.height,
+        ...build,
+        axisMap: describe(axis),
+        registrationError: scored[0].err,
+        nextBest: scored[1].err,
+        rows,
+      },
+    };
   } finally {
     await session.close();
   }

@@ -12,7 +12,15 @@ import { packSplats } from '../src/loader/splat-packing.ts';
 import { DepthSorter } from '../src/loader/depth-sort.ts';
 import { bytesPerSplat } from '../src/format/splat-layout.ts';
 import { SplatBuffers } from '../src/render/splat-buffers.ts';
-import { GBUFFER_FORMATS, GBUFFER_LAYOUT_FORMATS, GBUFFER_LAYOUTS, GBufferPass, MATERIAL_TARGETS, SURFEL_NEAR, type GBufferLayout } from '../src/render/gbuffer-pass.ts';
+import {
+  GBUFFER_FORMATS,
+  GBUFFER_LAYOUT_FORMATS,
+  GBUFFER_LAYOUTS,
+  GBufferPass,
+  MATERIAL_TARGETS,
+  SURFEL_NEAR,
+  type GBufferLayout,
+} from '../src/render/gbuffer-pass.ts';
 import { ReferenceShadePass } from '../src/render/shade-pass.ts';
 import { StudioShadePass } from '../src/render/studio-shade-pass.ts';
 import { CompositePass } from '../src/render/composite-pass.ts';
@@ -50,8 +58,12 @@ interface Row {
 function upload(device: GPUDevice, cloud: SplatCloud, view: Float32Array) {
   const packed = packSplats(cloud);
   const splats = new SplatBuffers(device, {
-    kind: packed.kind, count: packed.count, shDegree: packed.shDegree, quantization: packed.quantization,
-    records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null,
+    kind: packed.kind,
+    count: packed.count,
+    shDegree: packed.shDegree,
+    quantization: packed.quantization,
+    records: packed.streams.records.data,
+    shRest: packed.streams.shRest?.data ?? null,
   });
   const order = new Uint32Array(packed.count);
   const { visible } = new DepthSorter(packed.streams.centers.data).sort(view, 'precise', order, SURFEL_NEAR);
@@ -61,7 +73,9 @@ function upload(device: GPUDevice, cloud: SplatCloud, view: Float32Array) {
   return { splats, visible, bytes };
 }
 
-export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown: string; json: { adapter: string; timing: string; rows: Row[] } }> {
+export async function runRenderBench(
+  o: RenderBenchOptions,
+): Promise<{ markdown: string; json: { adapter: string; timing: string; rows: Row[] } }> {
   const { device } = await createSafariLikeDevice('bench render', { timestamps: true });
   const adapter = await describeGpu();
   const rows: Row[] = [];
@@ -73,22 +87,75 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
     if (maps.mode !== 'reference' || studio.mode !== 'studio') throw new Error('maps of both modes expected');
     const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING;
     // Per G-buffer layout: its four targets and both shading passes reading them.
-    const targetsOf = (layout: GBufferLayout) => MATERIAL_TARGETS.map((t) => device.createTexture({ label: `bench.gbuffer.${layout}.${t}`, size: [o.width, o.height], format: GBUFFER_LAYOUT_FORMATS[layout][t], usage }));
-    const layouts = new Map(GBUFFER_LAYOUTS.map((layout) => {
-      const textures = targetsOf(layout);
-      return [layout, { textures, views: textures.map((t) => t.createView()), shade: new ReferenceShadePass(device, 'rgba8unorm', layout), studioShade: new StudioShadePass(device, 'rgba8unorm', layout) }];
-    }));
-    const colourTarget = device.createTexture({ label: 'bench.colour', size: [o.width, o.height], format: GBUFFER_FORMATS.base, usage });
-    const output = device.createTexture({ label: 'bench.output', size: [o.width, o.height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT });
+    const targetsOf = (layout: GBufferLayout) =>
+      MATERIAL_TARGETS.map((t) =>
+        device.createTexture({
+          label: `bench.gbuffer.${layout}.${t}`,
+          size: [o.width, o.height],
+          format: GBUFFER_LAYOUT_FORMATS[layout][t],
+          usage,
+        }),
+      );
+    const layouts = new Map(
+      GBUFFER_LAYOUTS.map((layout) => {
+        const textures = targetsOf(layout);
+        return [
+          layout,
+          {
+            textures,
+            views: textures.map((t) => t.createView()),
+            shade: new ReferenceShadePass(device, 'rgba8unorm', layout),
+            studioShade: new StudioShadePass(device, 'rgba8unorm', layout),
+          },
+        ];
+      }),
+    );
+    const colourTarget = device.createTexture({
+      label: 'bench.colour',
+      size: [o.width, o.height],
+      format: GBUFFER_FORMATS.base,
+      usage,
+    });
+    const output = device.createTexture({
+      label: 'bench.output',
+      size: [o.width, o.height],
+      format: 'rgba8unorm',
+      usage: GPUTextureUsage.RENDER_ATTACHMENT,
+    });
     const composite = new CompositePass(device, 'rgba8unorm');
     const colourView = colourTarget.createView();
-    const shellCamera: PinholeCamera = { eye: [0.4, 0.5, 2.6], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 45, width: o.width, height: o.height };
-    const guitarCamera: PinholeCamera = { eye: [1.5, -2.4, 5.5], target: [0.08, -2.0, 0.2], up: [0, -1, 0], fovyDeg: 45, width: o.width, height: o.height };
+    const shellCamera: PinholeCamera = {
+      eye: [0.4, 0.5, 2.6],
+      target: [0, 0, 0],
+      up: [0, 1, 0],
+      fovyDeg: 45,
+      width: o.width,
+      height: o.height,
+    };
+    const guitarCamera: PinholeCamera = {
+      eye: [1.5, -2.4, 5.5],
+      target: [0.08, -2.0, 0.2],
+      up: [0, -1, 0],
+      fovyDeg: 45,
+      width: o.width,
+      height: o.height,
+    };
     const head = (camera: PinholeCamera, m: ReturnType<typeof cameraMatrices>) => ({
-      view: m.view, cameraPosition: camera.eye, focal: m.focal, width: o.width, height: o.height, environmentRotation: environmentRotation({ up: 'y', yaw: 0 }),
+      view: m.view,
+      cameraPosition: camera.eye,
+      focal: m.focal,
+      width: o.width,
+      height: o.height,
+      environmentRotation: environmentRotation({ up: 'y', yaw: 0 }),
     });
     const frameOf = (camera: PinholeCamera, m: ReturnType<typeof cameraMatrices>) => ({
-      viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye, width: o.width, height: o.height, depthFar: 10, focal: m.focal,
+      viewProjection: m.viewProjection,
+      view: m.view,
+      cameraPosition: camera.eye,
+      width: o.width,
+      height: o.height,
+      depthFar: 10,
+      focal: m.focal,
     });
 
     const relit = async (scene: string, cloud: SplatCloud, camera: PinholeCamera, layout: GBufferLayout) => {
@@ -96,20 +163,62 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
       const { splats, visible, bytes } = upload(device, cloud, m.view);
       const pass = new GBufferPass(device, splats, layout);
       const { views, shade, studioShade } = layouts.get(layout)!;
-      const times = await timeStages(device, [
-        { name: 'gbuffer', encode: (e, tw) => pass.encode(e, views, frameOf(camera, m), tw) },
-        { name: 'shade', encode: (e, tw) => shade.encode(e, output.createView(), { gbuffer: views, environment: maps.environment.atlas.view, brdfLut: maps.brdfLut }, { ...head(camera, m), background: [1, 1, 1] }, 'shaded', tw) },
-        {
-          name: 'studio shade',
-          encode: (e, tw) => studioShade.encode(e, output.createView(), { gbuffer: views, environment: studio.environment, brdfLut: studio.brdfLut }, {
-            ...head(camera, m), background: [1, 1, 1], exposureEv: 0, intensity: 1, toneMap: 'neutral',
-          }, 'shaded', tw),
-        },
-      ], o.repeats);
+      const times = await timeStages(
+        device,
+        [
+          { name: 'gbuffer', encode: (e, tw) => pass.encode(e, views, frameOf(camera, m), tw) },
+          {
+            name: 'shade',
+            encode: (e, tw) =>
+              shade.encode(
+                e,
+                output.createView(),
+                { gbuffer: views, environment: maps.environment.atlas.view, brdfLut: maps.brdfLut },
+                { ...head(camera, m), background: [1, 1, 1] },
+                'shaded',
+                tw,
+              ),
+          },
+          {
+            name: 'studio shade',
+            encode: (e, tw) =>
+              studioShade.encode(
+                e,
+                output.createView(),
+                { gbuffer: views, environment: studio.environment, brdfLut: studio.brdfLut },
+                {
+                  ...head(camera, m),
+                  background: [1, 1, 1],
+                  exposureEv: 0,
+                  intensity: 1,
+                  toneMap: 'neutral',
+                },
+                'shaded',
+                tw,
+              ),
+          },
+        ],
+        o.repeats,
+      );
       timing = times.method;
       // The four G-buffer targets (gbuffer-pass.ts: 2 × 8 + 2 × 4 B precise, 4 × 4 B compact) + the 8-bit output.
-      const bytesPerPixel = MATERIAL_TARGETS.reduce((sum, t) => sum + (GBUFFER_LAYOUT_FORMATS[layout][t] === 'rgba16float' ? 8 : 4), 4);
-      rows.push({ scene, path: `relit (${layout})`, splats: cloud.count, width: o.width, height: o.height, visible, gbufferMs: times.ms[0], shadeMs: times.ms[1], studioShadeMs: times.ms[2], bytesPerSplat: bytes, bytesPerPixel });
+      const bytesPerPixel = MATERIAL_TARGETS.reduce(
+        (sum, t) => sum + (GBUFFER_LAYOUT_FORMATS[layout][t] === 'rgba16float' ? 8 : 4),
+        4,
+      );
+      rows.push({
+        scene,
+        path: `relit (${layout})`,
+        splats: cloud.count,
+        width: o.width,
+        height: o.height,
+        visible,
+        gbufferMs: times.ms[0],
+        shadeMs: times.ms[1],
+        studioShadeMs: times.ms[2],
+        bytesPerSplat: bytes,
+        bytesPerPixel,
+      });
       pass.destroy();
       splats.destroy();
     };
@@ -117,13 +226,40 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
       const m = cameraMatrices(camera, 0.01, 1e4);
       const { splats, visible, bytes } = upload(device, cloud, m.view);
       const pass = new GBufferPass(device, splats);
-      const times = await timeStages(device, [
-        { name: 'gbuffer', encode: (e, tw) => pass.encode(e, [colourView], frameOf(camera, m), tw) },
-        { name: 'composite', encode: (e, tw) => composite.encode(e, output.createView(), { color: colourView }, { ...head(camera, m), background: [1, 1, 1] }, 'shaded', tw) },
-      ], o.repeats);
+      const times = await timeStages(
+        device,
+        [
+          { name: 'gbuffer', encode: (e, tw) => pass.encode(e, [colourView], frameOf(camera, m), tw) },
+          {
+            name: 'composite',
+            encode: (e, tw) =>
+              composite.encode(
+                e,
+                output.createView(),
+                { color: colourView },
+                { ...head(camera, m), background: [1, 1, 1] },
+                'shaded',
+                tw,
+              ),
+          },
+        ],
+        o.repeats,
+      );
       timing = times.method;
       // One rgba16float colour target + the 8-bit output.
-      rows.push({ scene, path: `colour (${cloud.kind})`, splats: cloud.count, width: o.width, height: o.height, visible, gbufferMs: times.ms[0], shadeMs: times.ms[1], studioShadeMs: null, bytesPerSplat: bytes, bytesPerPixel: 8 + 4 });
+      rows.push({
+        scene,
+        path: `colour (${cloud.kind})`,
+        splats: cloud.count,
+        width: o.width,
+        height: o.height,
+        visible,
+        gbufferMs: times.ms[0],
+        shadeMs: times.ms[1],
+        studioShadeMs: null,
+        bytesPerSplat: bytes,
+        bytesPerPixel: 8 + 4,
+      });
       pass.destroy();
       splats.destroy();
     };
@@ -134,7 +270,8 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
       await colour('shell (3DGS)', syntheticGaussianCloud(n), shellCamera);
     }
     const guitarPath = join(o.root, '..', 'shared', 'scenes', 'guitar.ply');
-    if (existsSync(guitarPath)) await colour('guitar.ply', parsePly(new Uint8Array(readFileSync(guitarPath))).cloud, guitarCamera);
+    if (existsSync(guitarPath))
+      await colour('guitar.ply', parsePly(new Uint8Array(readFileSync(guitarPath))).cloud, guitarCamera);
     for (const l of layouts.values()) {
       l.shade.destroy();
       l.studioShade.destroy();
@@ -148,9 +285,35 @@ export async function runRenderBench(o: RenderBenchOptions): Promise<{ markdown:
   } finally {
     device.destroy();
   }
-  const markdown = `Adapter ${adapter}; GPU times by ${timing} (median of ${o.repeats}). "shade" is the reference shading (relit) or the colour composite; "frame" = G-buffer + shade.\n\n` + table(
-    ['scene', 'path', 'splats', 'visible', 'size', 'G-buffer ms', 'shade + sky ms', 'studio shade ms', 'frame ms', 'GPU B/splat', 'GPU B/pixel'],
-    rows.map((r) => [r.scene, r.path, r.splats.toLocaleString('en'), r.visible.toLocaleString('en'), `${r.width}×${r.height}`, fmt(r.gbufferMs), fmt(r.shadeMs), r.studioShadeMs === null ? '–' : fmt(r.studioShadeMs), fmt(r.gbufferMs + r.shadeMs), r.bytesPerSplat, r.bytesPerPixel]),
-  );
+  const markdown =
+    `Adapter ${adapter}; GPU times by ${timing} (median of ${o.repeats}). "shade" is the reference shading (relit) or the colour composite; "frame" = G-buffer + shade.\n\n` +
+    table(
+      [
+        'scene',
+        'path',
+        'splats',
+        'visible',
+        'size',
+        'G-buffer ms',
+        'shade + sky ms',
+        'studio shade ms',
+        'frame ms',
+        'GPU B/splat',
+        'GPU B/pixel',
+      ],
+      rows.map((r) => [
+        r.scene,
+        r.path,
+        r.splats.toLocaleString('en'),
+        r.visible.toLocaleString('en'),
+        `${r.width}×${r.height}`,
+        fmt(r.gbufferMs),
+        fmt(r.shadeMs),
+        r.studioShadeMs === null ? '–' : fmt(r.studioShadeMs),
+        fmt(r.gbufferMs + r.shadeMs),
+        r.bytesPerSplat,
+        r.bytesPerPixel,
+      ]),
+    );
   return { markdown, json: { adapter, timing, rows } };
 }

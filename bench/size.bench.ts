@@ -34,7 +34,8 @@ function bytesBySource(file: string): [string, number][] {
     for (const segment of line.split(',')) {
       if (!segment) continue;
       const fields: number[] = [];
-      let value = 0, shift = 0;
+      let value = 0,
+        shift = 0;
       for (const ch of segment) {
         const digit = BASE64.indexOf(ch);
         value += (digit & 31) << shift;
@@ -69,24 +70,48 @@ export async function runSizeBench(o: SizeBenchOptions): Promise<{ markdown: str
   const sizes = bundleSizes(dist, { skip: (f) => f.startsWith('cli/') });
   const met = sizes.firstFrameGzip <= FIRST_FRAME_BUDGET;
   const firstFrame = sizes.firstFrame.map((f) => ({
-    file: f.file, role: f.role, raw: f.raw, gzip: f.gzip,
-    largestSources: bytesBySource(join(dist, f.file)).slice(0, 5).map(([source, bytes]) => ({ source, bytes })),
+    file: f.file,
+    role: f.role,
+    raw: f.raw,
+    gzip: f.gzip,
+    largestSources: bytesBySource(join(dist, f.file))
+      .slice(0, 5)
+      .map(([source, bytes]) => ({ source, bytes })),
   }));
   const markdown = [
     `What a page loads before the element's first frame, gzip -9 (budget ${kib(FIRST_FRAME_BUDGET)}):`,
     '',
-    table(['file', 'role', 'raw', 'gzip', 'largest sources (minified bytes)'], [
-      ...firstFrame.map((f) => [f.file, f.role, kib(f.raw), kib(f.gzip),
-        f.largestSources.map((s) => `${s.source.replace(/^.*node_modules\//, '')} ${(s.bytes / 1024).toFixed(1)}k`).join(', ')]),
-      ['**total**', '', kib(firstFrame.reduce((s, f) => s + f.raw, 0)), `**${kib(sizes.firstFrameGzip)}**`, met ? 'within the budget' : 'OVER the budget'],
-    ]),
+    table(
+      ['file', 'role', 'raw', 'gzip', 'largest sources (minified bytes)'],
+      [
+        ...firstFrame.map((f) => [
+          f.file,
+          f.role,
+          kib(f.raw),
+          kib(f.gzip),
+          f.largestSources
+            .map((s) => `${s.source.replace(/^.*node_modules\//, '')} ${(s.bytes / 1024).toFixed(1)}k`)
+            .join(', '),
+        ]),
+        [
+          '**total**',
+          '',
+          kib(firstFrame.reduce((s, f) => s + f.raw, 0)),
+          `**${kib(sizes.firstFrameGzip)}**`,
+          met ? 'within the budget' : 'OVER the budget',
+        ],
+      ],
+    ),
     '',
     `Loaded on demand (a format's reader, when such a file is opened): ${sizes.lazy.map((f) => `${f.file} ${kib(f.gzip)}`).join(', ')}.`,
   ].join('\n');
   return {
     markdown,
     json: {
-      budgetBytes: FIRST_FRAME_BUDGET, firstFrameGzip: sizes.firstFrameGzip, met, firstFrame,
+      budgetBytes: FIRST_FRAME_BUDGET,
+      firstFrameGzip: sizes.firstFrameGzip,
+      met,
+      firstFrame,
       lazy: sizes.lazy.map((f) => ({ file: f.file, raw: f.raw, gzip: f.gzip })),
       files: sizes.files.map((f) => ({ file: f.file, raw: f.raw, gzip: f.gzip })),
     },

@@ -1,6 +1,11 @@
 // Depth-sort time and order error, per precision mode, for growing splat counts: error against run time.
 import { mat4 } from 'gl-matrix';
-import { DepthSorter, orderErrorFraction, type SortImplementation, type SortPrecision } from '../src/loader/depth-sort.ts';
+import {
+  DepthSorter,
+  orderErrorFraction,
+  type SortImplementation,
+  type SortPrecision,
+} from '../src/loader/depth-sort.ts';
 import { balancedKeyBits } from '../src/loader/wasm-depth-sort.ts';
 import { mortonCodes } from '../src/loader/morton-reorder.ts';
 import { RadixSorter } from '../src/loader/radix-sort.ts';
@@ -26,7 +31,8 @@ function objectCenters(n: number, seed: number): Float32Array {
   const random = mulberry32(seed);
   const c = new Float32Array(n * 3);
   for (let i = 0; i < n; i++) {
-    const u = random() * 2 - 1, phi = random() * Math.PI * 2;
+    const u = random() * 2 - 1,
+      phi = random() * Math.PI * 2;
     const r = random() < 0.8 ? 1 + 0.02 * (random() - 0.5) : random();
     const s = Math.sqrt(1 - u * u);
     c[i * 3] = r * s * Math.cos(phi) * 1.5;
@@ -62,8 +68,10 @@ function floors(n: number, runs: number): { streamMs: Sample; scatterMs: Sample 
   const places = new Uint32Array(n);
   for (let i = 0; i < n; i++) places[i] = i;
   for (let i = n - 1; i > 0; i--) {
-    const j = Math.floor(((i * 2654435761) >>> 0) / 4294967296 * (i + 1));
-    const t = places[i]; places[i] = places[j]; places[j] = t;
+    const j = Math.floor((((i * 2654435761) >>> 0) / 4294967296) * (i + 1));
+    const t = places[i];
+    places[i] = places[j];
+    places[j] = t;
   }
   const streamMs = timeRuns(() => streamPass(c, depth, n), runs, 3);
   const scatterMs = timeRuns(() => scatterPass(places, target, n), runs, 3);
@@ -142,10 +150,14 @@ async function playcanvasSorter(centers: Float32Array): Promise<PeerSorter | nul
   const { SortWorker } = (await import(pathToFileURL(file).href)) as { SortWorker: (scope: FakeWorkerScope) => void };
   let listener: ((message: { data: unknown }) => void) | null = null;
   let result: Uint32Array | null = null;
-  SortWorker({ addEventListener: (_type, fn) => (listener = fn), postMessage: (m) => (result = new Uint32Array(m.order)) });
+  SortWorker({
+    addEventListener: (_type, fn) => (listener = fn),
+    postMessage: (m) => (result = new Uint32Array(m.order)),
+  });
   listener!({ data: { centers: centers.slice().buffer } });
   const n = centers.length / 3;
-  const version = JSON.parse(readFileSync(join(dirname(require.resolve('playcanvas')), '..', 'package.json'), 'utf8')).version as string;
+  const version = JSON.parse(readFileSync(join(dirname(require.resolve('playcanvas')), '..', 'package.json'), 'utf8'))
+    .version as string;
   return {
     name: `playcanvas ${version} SortWorker`,
     backToFront: false,
@@ -201,7 +213,12 @@ export async function runSortBench(options: SortBenchOptions) {
     const out = new Uint32Array(n);
     const views = Array.from({ length: options.runs + 1 }, (_, i) => {
       const angle = (i / (options.runs + 1)) * Math.PI * 2;
-      return mat4.lookAt(new Float32Array(16), [4 * Math.cos(angle), 1.5, 4 * Math.sin(angle)], [0, 0, 0], [0, 1, 0]) as Float32Array;
+      return mat4.lookAt(
+        new Float32Array(16),
+        [4 * Math.cos(angle), 1.5, 4 * Math.sin(angle)],
+        [0, 0, 0],
+        [0, 1, 0],
+      ) as Float32Array;
     });
     for (const precision of ['precise', 'balanced', 'fast'] as const) {
       const times: number[] = [];
@@ -213,13 +230,23 @@ export async function runSortBench(options: SortBenchOptions) {
       });
       // Order error for one view, against the exact float64 order.
       const { indices } = sorter.sort(views[1], precision, out);
-      rows.push({ splats: n, precision, implementation: sorter.implementation(precision), keyBits: keyBitsOf(precision, sorter.implementation(precision), n), ms: summarize(times), orderError: orderErrorFraction(centers, views[1], indices) });
+      rows.push({
+        splats: n,
+        precision,
+        implementation: sorter.implementation(precision),
+        keyBits: keyBitsOf(precision, sorter.implementation(precision), n),
+        ms: summarize(times),
+        orderError: orderErrorFraction(centers, views[1], indices),
+      });
     }
     for (const make of [playcanvasSorter, gaussianSplats3dSorter, sparkPeerSorter]) {
       const peer = await make(centers);
       if (!peer) continue;
       // Alternate ours (every mode) and the peer view by view, so all see the same machine.
-      const oursTimes: number[] = [], balancedTimes: number[] = [], fastTimes: number[] = [], peerTimes: number[] = [];
+      const oursTimes: number[] = [],
+        balancedTimes: number[] = [],
+        fastTimes: number[] = [],
+        peerTimes: number[] = [];
       let peerOrder = new Uint32Array(0);
       for (const [i, view] of views.entries()) {
         peer.prepare?.(view);
@@ -240,39 +267,80 @@ export async function runSortBench(options: SortBenchOptions) {
         }
         if (i === 1) peerOrder = peer.backToFront ? order.slice() : order.slice().reverse();
       }
-      peerRows.push({ splats: n, peer: peer.name, ms: summarize(peerTimes), oursPreciseMs: summarize(oursTimes), oursBalancedMs: summarize(balancedTimes), oursFastMs: summarize(fastTimes), orderError: orderErrorFraction(centers, views[1], peerOrder) });
+      peerRows.push({
+        splats: n,
+        peer: peer.name,
+        ms: summarize(peerTimes),
+        oursPreciseMs: summarize(oursTimes),
+        oursBalancedMs: summarize(balancedTimes),
+        oursFastMs: summarize(fastTimes),
+        orderError: orderErrorFraction(centers, views[1], peerOrder),
+      });
     }
   }
-  const image = await runSortImageBench(options.guitarPath, [peerOrder(playcanvasSorter), peerOrder(gaussianSplats3dSorter), peerOrder(sparkPeerSorter)]);
+  const image = await runSortImageBench(options.guitarPath, [
+    peerOrder(playcanvasSorter),
+    peerOrder(gaussianSplats3dSorter),
+    peerOrder(sparkPeerSorter),
+  ]);
   const markdown = [
     `### Depth sort: time against order error (one core, ${options.runs} views, median (min–max))`,
     '',
     table(
       ['splats', 'mode', 'code', 'key bits', 'sort ms', 'Msplats/s', 'order error (pairs out of order)'],
-      rows.map((r) => [r.splats.toLocaleString('en'), r.precision, r.implementation, r.keyBits, spread(r.ms, 2), fmt(r.splats / 1e3 / r.ms.median, 1), r.orderError.toExponential(2)]),
+      rows.map((r) => [
+        r.splats.toLocaleString('en'),
+        r.precision,
+        r.implementation,
+        r.keyBits,
+        spread(r.ms, 2),
+        fmt(r.splats / 1e3 / r.ms.median, 1),
+        r.orderError.toExponential(2),
+      ]),
     ),
     '',
     'Floors measured in the same run (no sort can beat one pass over the centres; a radix pass costs up to one random scatter):',
     '',
-    table(['splats', 'one streaming pass ms', 'one random scatter ms'], limits.map((l) => [l.splats.toLocaleString('en'), spread(l.streamMs, 2), spread(l.scatterMs, 2)])),
+    table(
+      ['splats', 'one streaming pass ms', 'one random scatter ms'],
+      limits.map((l) => [l.splats.toLocaleString('en'), spread(l.streamMs, 2), spread(l.scatterMs, 2)]),
+    ),
     '',
     'Order error is the fraction of all splat pairs drawn in the wrong order against an exact float64 depth sort. ' +
       'Each sort is one pass over the centres (depth, near-plane cull, key, histograms) plus LSD radix scatters: ' +
-      'two 16-bit passes for precise\'s 32-bit keys, an 11-bit and a 10-bit one for balanced\'s 21-bit keys, one for fast\'s 16-bit keys.',
+      "two 16-bit passes for precise's 32-bit keys, an 11-bit and a 10-bit one for balanced's 21-bit keys, one for fast's 16-bit keys.",
     ...(peerRows.length
       ? [
-        '',
-        '### Against the peers (same centres and views, alternating view by view; median (min–max))',
-        '',
-        table(
-          ['splats', 'peer', 'peer ms', 'peer order error', 'ours fast ms (same loop)', 'peer ÷ ours fast', 'ours balanced ms', 'peer ÷ ours balanced', 'ours precise ms', 'peer ÷ ours precise'],
-          peerRows.map((r) => [
-            r.splats.toLocaleString('en'), r.peer, spread(r.ms, 2), r.orderError.toExponential(2),
-            spread(r.oursFastMs, 2), fmt(r.ms.median / r.oursFastMs.median, 2), spread(r.oursBalancedMs, 2), fmt(r.ms.median / r.oursBalancedMs.median, 2),
-            spread(r.oursPreciseMs, 2), fmt(r.ms.median / r.oursPreciseMs.median, 2),
-          ]),
-        ),
-      ]
+          '',
+          '### Against the peers (same centres and views, alternating view by view; median (min–max))',
+          '',
+          table(
+            [
+              'splats',
+              'peer',
+              'peer ms',
+              'peer order error',
+              'ours fast ms (same loop)',
+              'peer ÷ ours fast',
+              'ours balanced ms',
+              'peer ÷ ours balanced',
+              'ours precise ms',
+              'peer ÷ ours precise',
+            ],
+            peerRows.map((r) => [
+              r.splats.toLocaleString('en'),
+              r.peer,
+              spread(r.ms, 2),
+              r.orderError.toExponential(2),
+              spread(r.oursFastMs, 2),
+              fmt(r.ms.median / r.oursFastMs.median, 2),
+              spread(r.oursBalancedMs, 2),
+              fmt(r.ms.median / r.oursBalancedMs.median, 2),
+              spread(r.oursPreciseMs, 2),
+              fmt(r.ms.median / r.oursPreciseMs.median, 2),
+            ]),
+          ),
+        ]
       : []),
     ...(image ? ['', image.markdown] : []),
   ].join('\n');

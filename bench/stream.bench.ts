@@ -19,7 +19,25 @@ export interface StreamBenchOptions {
 
 /** A binary 3DGS PLY (INRIA property order, SH0) of about `bytes`: a seeded blob of splats around a vase's shape. */
 function generatedPly(bytes: number): { data: Uint8Array; splats: number } {
-  const names = ['x', 'y', 'z', 'nx', 'ny', 'nz', 'f_dc_0', 'f_dc_1', 'f_dc_2', 'opacity', 'scale_0', 'scale_1', 'scale_2', 'rot_0', 'rot_1', 'rot_2', 'rot_3'];
+  const names = [
+    'x',
+    'y',
+    'z',
+    'nx',
+    'ny',
+    'nz',
+    'f_dc_0',
+    'f_dc_1',
+    'f_dc_2',
+    'opacity',
+    'scale_0',
+    'scale_1',
+    'scale_2',
+    'rot_0',
+    'rot_1',
+    'rot_2',
+    'rot_3',
+  ];
   const header = `ply\nformat binary_little_endian 1.0\nelement vertex COUNT\n${names.map((n) => `property float ${n}`).join('\n')}\nend_header\n`;
   const splats = Math.floor(bytes / (names.length * 4));
   const head = new TextEncoder().encode(header.replace('COUNT', String(splats)));
@@ -30,7 +48,25 @@ function generatedPly(bytes: number): { data: Uint8Array; splats: number } {
     const h = random();
     const theta = random() * 2 * Math.PI;
     const radius = 0.4 + 0.3 * Math.sin(h * Math.PI);
-    row.set([radius * Math.cos(theta), -h * 2, radius * Math.sin(theta), 0, 0, 0, (random() - 0.5) * 2, (random() - 0.5) * 2, (random() - 0.5) * 2, 1 + random() * 3, -4.5 + random(), -4.5 + random(), -4.5 + random(), random(), random() - 0.5, random() - 0.5, random() - 0.5]);
+    row.set([
+      radius * Math.cos(theta),
+      -h * 2,
+      radius * Math.sin(theta),
+      0,
+      0,
+      0,
+      (random() - 0.5) * 2,
+      (random() - 0.5) * 2,
+      (random() - 0.5) * 2,
+      1 + random() * 3,
+      -4.5 + random(),
+      -4.5 + random(),
+      -4.5 + random(),
+      random(),
+      random() - 0.5,
+      random() - 0.5,
+      random() - 0.5,
+    ]);
   }
   const data = new Uint8Array(head.length + values.byteLength);
   data.set(head);
@@ -38,7 +74,9 @@ function generatedPly(bytes: number): { data: Uint8Array; splats: number } {
   return { data, splats };
 }
 
-export async function runStreamBench(o: StreamBenchOptions): Promise<{ markdown: string; json: Record<string, unknown> }> {
+export async function runStreamBench(
+  o: StreamBenchOptions,
+): Promise<{ markdown: string; json: Record<string, unknown> }> {
   const { data, splats } = generatedPly(o.megabytes * 1e6);
   const dir = join(o.root, 'test-results');
   mkdirSync(dir, { recursive: true });
@@ -49,9 +87,11 @@ export async function runStreamBench(o: StreamBenchOptions): Promise<{ markdown:
   const runs: Record<'preview' | 'whole file', StreamRun[]> = { preview: [], 'whole file': [] };
   try {
     const opened = await session.open('/bench/pages/stream.html', { viewport: { width: 320, height: 240 } });
-    const bench = (preview: boolean) => opened.page.evaluate(
-      ({ u, p }) => (window as unknown as { streamBench: StreamBenchApi }).streamBench.run(u, p), { u: url, p: preview },
-    );
+    const bench = (preview: boolean) =>
+      opened.page.evaluate(({ u, p }) => (window as unknown as { streamBench: StreamBenchApi }).streamBench.run(u, p), {
+        u: url,
+        p: preview,
+      });
     for (let r = 0; r < o.runs; r++) {
       runs.preview.push(await bench(true));
       runs['whole file'].push(await bench(false));
@@ -66,9 +106,15 @@ export async function runStreamBench(o: StreamBenchOptions): Promise<{ markdown:
     const full: Sample = summarize(runs[mode].map((x) => x.fullFrameMs));
     return { mode, first, full, firstSplats: runs[mode].map((x) => x.firstFrameSplats) };
   });
-  const markdown = `A generated 3DGS PLY of ${(data.length / 1e6).toFixed(1)} MB (${splats.toLocaleString('en')} splats) served at ${o.megabitsPerSecond} Mbit/s ` +
+  const markdown =
+    `A generated 3DGS PLY of ${(data.length / 1e6).toFixed(1)} MB (${splats.toLocaleString('en')} splats) served at ${o.megabitsPerSecond} Mbit/s ` +
     `(the transfer alone takes ${fmt(transferMs, 0)} ms) to one 320×240 <relight-viewer> in headless Chromium (SwiftShader), ${o.runs} runs of each, alternating.\n\n` +
-    table(['mode', 'first frame (ms)', 'whole scene drawn (ms)', 'splats in the first frame, per run'],
-      rows.map((r) => [r.mode, spread(r.first, 0), spread(r.full, 0), r.firstSplats.join(', ')]));
-  return { markdown, json: { file: { bytes: data.length, splats, megabitsPerSecond: o.megabitsPerSecond, transferMs }, runs } };
+    table(
+      ['mode', 'first frame (ms)', 'whole scene drawn (ms)', 'splats in the first frame, per run'],
+      rows.map((r) => [r.mode, spread(r.first, 0), spread(r.full, 0), r.firstSplats.join(', ')]),
+    );
+  return {
+    markdown,
+    json: { file: { bytes: data.length, splats, megabitsPerSecond: o.megabitsPerSecond, transferMs }, runs },
+  };
 }

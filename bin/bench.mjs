@@ -10,10 +10,14 @@ register();
 const { gpuEnv } = await import('../src/node/gpu-env.ts');
 const missing = gpuEnv();
 if (Object.keys(missing).length > 0 && !process.env.RELIGHT_GPU_ENV_APPLIED) {
-  const child = spawnSync(process.execPath, [...process.execArgv, fileURLToPath(import.meta.url), ...process.argv.slice(2)], {
-    stdio: 'inherit',
-    env: { ...process.env, ...missing, RELIGHT_GPU_ENV_APPLIED: '1' },
-  });
+  const child = spawnSync(
+    process.execPath,
+    [...process.execArgv, fileURLToPath(import.meta.url), ...process.argv.slice(2)],
+    {
+      stdio: 'inherit',
+      env: { ...process.env, ...missing, RELIGHT_GPU_ENV_APPLIED: '1' },
+    },
+  );
   process.exitCode = child.status ?? 1;
 } else {
   await import('../bench/run.ts');

@@ -3,7 +3,12 @@
 // scene or an .hdr environment, a progress bar and a frame-time readout. All DOM code of the demo lives here; the
 // element does the rest.
 import '../src/ui/index.ts';
-import { BUNDLED_HDRIS, type RelightViewerElement, type RelightViewerErrorDetail, type RelightViewerProgressDetail } from '../src/ui/index.ts';
+import {
+  BUNDLED_HDRIS,
+  type RelightViewerElement,
+  type RelightViewerErrorDetail,
+  type RelightViewerProgressDetail,
+} from '../src/ui/index.ts';
 import { DEBUG_VIEWS, decodeRgbe } from '../src/viewer/index.ts';
 
 const $ = <T extends HTMLElement>(id: string): T => {
@@ -43,11 +48,13 @@ const ui = {
 async function thumbnail(name: string, canvas: HTMLCanvasElement): Promise<void> {
   const bytes = new Uint8Array(await (await fetch(`hdri/${name}.hdr`)).arrayBuffer());
   const image = decodeRgbe(bytes);
-  const w = canvas.width, h = canvas.height;
+  const w = canvas.width,
+    h = canvas.height;
   const out = new ImageData(w, h);
   for (let y = 0; y < h; y++) {
     for (let x = 0; x < w; x++) {
-      const sx = Math.floor(((x + 0.5) / w) * image.width), sy = Math.floor(((y + 0.5) / h) * image.height);
+      const sx = Math.floor(((x + 0.5) / w) * image.width),
+        sy = Math.floor(((y + 0.5) / h) * image.height);
       for (let c = 0; c < 3; c++) {
         const v = image.data[(sy * image.width + sx) * 3 + c];
         const t = v / (1 + v);
@@ -103,7 +110,9 @@ ui.debugView.addEventListener('change', () => viewer.setAttribute('debug-view', 
 function applyMaterial(): void {
   const trained = ui.trained.checked;
   ui.roughness.disabled = ui.reflectance.disabled = trained;
-  viewer.materialOverride = trained ? null : { roughness: Number(ui.roughness.value), reflectance: Number(ui.reflectance.value) };
+  viewer.materialOverride = trained
+    ? null
+    : { roughness: Number(ui.roughness.value), reflectance: Number(ui.reflectance.value) };
 }
 for (const input of [ui.trained, ui.roughness, ui.reflectance]) input.addEventListener('input', applyMaterial);
 

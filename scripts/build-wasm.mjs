@@ -13,7 +13,10 @@ export const MODULE_PATH = join(root, 'src/loader/wasm/depth-sort-wasm.ts');
 /** The .wat source assembled to wasm bytes (SIMD and saturating conversions on), validated. */
 export async function assembleDepthSort() {
   const wabt = await (await import('wabt')).default();
-  const module = wabt.parseWat('depth-sort.wat', readFileSync(WAT_PATH, 'utf8'), { simd: true, saturating_float_to_int: true });
+  const module = wabt.parseWat('depth-sort.wat', readFileSync(WAT_PATH, 'utf8'), {
+    simd: true,
+    saturating_float_to_int: true,
+  });
   try {
     module.validate();
     return Uint8Array.from(module.toBinary({}).buffer);

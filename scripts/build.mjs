@@ -57,6 +57,9 @@ await build({
 
 const sizes = bundleSizes(dist, { skip: (f) => f.startsWith('cli/') });
 process.stdout.write('\nbundle sizes (gzip -9):\n');
-for (const r of sizes.files) process.stdout.write(`  ${r.file.padEnd(48)} ${kib(r.raw).padStart(10)}  gzip ${kib(r.gzip).padStart(9)}\n`);
+for (const r of sizes.files)
+  process.stdout.write(`  ${r.file.padEnd(48)} ${kib(r.raw).padStart(10)}  gzip ${kib(r.gzip).padStart(9)}\n`);
 const parts = sizes.firstFrame.map((f) => `${f.file.replace(/-[\w-]{8}\.js$/, '')} ${kib(f.gzip)}`).join(' + ');
-process.stdout.write(`element before its first frame: ${kib(sizes.firstFrameGzip)} gzip (${parts}); loaded on demand: ${sizes.lazy.map((f) => f.file).join(', ') || 'none'}\n`);
+process.stdout.write(
+  `element before its first frame: ${kib(sizes.firstFrameGzip)} gzip (${parts}); loaded on demand: ${sizes.lazy.map((f) => f.file).join(', ') || 'none'}\n`,
+);

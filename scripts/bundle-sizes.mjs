@@ -27,18 +27,32 @@ const matches = (re, text) => [...text.matchAll(re)].map((m) => m[1]);
  * @param {{ entry?: string, skip?: (file: string) => boolean }} [options] skip: files left out of the table (the CLI)
  */
 export function bundleSizes(dist, { entry = 'relight-viewer-element.js', skip = () => false } = {}) {
-  const files = jsFiles(dist).map((f) => relative(dist, f).split(sep).join('/')).filter((f) => !skip(f)).sort();
-  const info = new Map(files.map((file) => {
-    const bytes = readFileSync(join(dist, file));
-    const text = bytes.toString('utf8');
-    const near = (spec) => relative(dist, resolve(dirname(join(dist, file)), spec)).split(sep).join('/');
-    return [file, {
-      file, raw: statSync(join(dist, file)).size, gzip: gzipSync(bytes, { level: 9 }).length,
-      imports: matches(STATIC_IMPORT, text).map(near), lazy: matches(DYNAMIC_IMPORT, text).map(near),
-      // `new URL('assets/x.js', import.meta.url)` is relative to the file, without "./".
-      workers: matches(URL_REFERENCE, text).map((spec) => near(spec.startsWith('.') ? spec : `./${spec}`)),
-    }];
-  }));
+  const files = jsFiles(dist)
+    .map((f) => relative(dist, f).split(sep).join('/'))
+    .filter((f) => !skip(f))
+    .sort();
+  const info = new Map(
+    files.map((file) => {
+      const bytes = readFileSync(join(dist, file));
+      const text = bytes.toString('utf8');
+      const near = (spec) =>
+        relative(dist, resolve(dirname(join(dist, file)), spec))
+          .split(sep)
+          .join('/');
+      return [
+        file,
+        {
+          file,
+          raw: statSync(join(dist, file)).size,
+          gzip: gzipSync(bytes, { level: 9 }).length,
+          imports: matches(STATIC_IMPORT, text).map(near),
+          lazy: matches(DYNAMIC_IMPORT, text).map(near),
+          // `new URL('assets/x.js', import.meta.url)` is relative to the file, without "./".
+          workers: matches(URL_REFERENCE, text).map((spec) => near(spec.startsWith('.') ? spec : `./${spec}`)),
+        },
+      ];
+    }),
+  );
   // Static closure from the entry; a worker starts a closure of its own, which the page also loads.
   const firstFrame = [];
   const visit = (file, role) => {
@@ -50,7 +64,9 @@ export function bundleSizes(dist, { entry = 'relight-viewer-element.js', skip = 
   };
   visit(entry, 'entry');
   const inFirst = new Set(firstFrame.map((f) => f.file));
-  const lazy = [...new Set(firstFrame.flatMap((f) => f.lazy))].filter((f) => !inFirst.has(f) && info.has(f)).map((f) => info.get(f));
+  const lazy = [...new Set(firstFrame.flatMap((f) => f.lazy))]
+    .filter((f) => !inFirst.has(f) && info.has(f))
+    .map((f) => info.get(f));
   return {
     files: files.map((f) => info.get(f)),
     firstFrame,

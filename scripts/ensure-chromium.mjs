@@ -54,7 +54,9 @@ function playwrightCacheCandidates(env) {
 export function findChromium(env = process.env) {
   if (env.CHROMIUM_PATH) {
     if (isExecutable(env.CHROMIUM_PATH)) return env.CHROMIUM_PATH;
-    throw new Error(`CHROMIUM_PATH=${env.CHROMIUM_PATH} is not an executable file; point it at a Chromium/Chrome binary or unset it.`);
+    throw new Error(
+      `CHROMIUM_PATH=${env.CHROMIUM_PATH} is not an executable file; point it at a Chromium/Chrome binary or unset it.`,
+    );
   }
   for (const p of [...SYSTEM_PATHS, ...playwrightCacheCandidates(env)]) {
     if (isExecutable(p)) return p;
@@ -76,9 +78,7 @@ function osRelease() {
 }
 
 function commandExists(cmd) {
-  return (process.env.PATH || '/usr/sbin:/usr/bin:/sbin:/bin')
-    .split(':')
-    .some((d) => d && isExecutable(join(d, cmd)));
+  return (process.env.PATH || '/usr/sbin:/usr/bin:/sbin:/bin').split(':').some((d) => d && isExecutable(join(d, cmd)));
 }
 
 /** Root on Debian/Ubuntu with apt-get: we may install the `chromium` package. */
@@ -93,7 +93,10 @@ function aptInstallChromium(log) {
   const env = { ...process.env, DEBIAN_FRONTEND: 'noninteractive' };
   for (const args of [['update'], ['install', '-y', 'chromium']]) {
     const r = spawnSync('apt-get', args, { stdio: ['ignore', 'inherit', 'inherit'], env });
-    if (r.status !== 0) throw new Error(`\`apt-get ${args.join(' ')}\` failed (exit ${r.status ?? r.signal}); install Debian's \`chromium\` package by hand or set CHROMIUM_PATH.`);
+    if (r.status !== 0)
+      throw new Error(
+        `\`apt-get ${args.join(' ')}\` failed (exit ${r.status ?? r.signal}); install Debian's \`chromium\` package by hand or set CHROMIUM_PATH.`,
+      );
   }
 }
 
@@ -129,7 +132,11 @@ export function ensureChromium(opts = {}) {
 }
 
 // CLI
-if (process.argv[1] && existsSync(process.argv[1]) && realpathSync(process.argv[1]) === realpathSync(fileURLToPath(import.meta.url))) {
+if (
+  process.argv[1] &&
+  existsSync(process.argv[1]) &&
+  realpathSync(process.argv[1]) === realpathSync(fileURLToPath(import.meta.url))
+) {
   try {
     const p = ensureChromium({ install: !process.argv.includes('--no-install') });
     process.stdout.write(`${p}\n`);

@@ -65,7 +65,7 @@ function syntheticSh3Ply(count: number): Uint8Array {
     row[2] = radius * Math.sin(theta);
     const shade = base ? -1.2 : 0.4;
     for (let c = 0; c < 3; c++) row[3 + c] = shade + (random() - 0.5) * 0.8;
-    for (let k = 0; k < 45; k++) row[6 + k] = (random() - 0.5) * 0.6 / (1 + Math.floor(k % 15 / 3));
+    for (let k = 0; k < 45; k++) row[6 + k] = ((random() - 0.5) * 0.6) / (1 + Math.floor((k % 15) / 3));
     row[51] = -1 + random() * 5;
     for (let s = 0; s < 3; s++) row[52 + s] = -4.5 + random() * 1.5;
     for (let q = 0; q < 4; q++) row[55 + q] = random() * 2 - 1;
@@ -78,7 +78,8 @@ function syntheticSh3Ply(count: number): Uint8Array {
 
 function writeFormats(name: string): void {
   const src = resolve(out, `${name}.ply`);
-  const run = (...args: string[]) => execFileSync(writer, ['-q', '-w', '-g', 'cpu', src, ...args], { stdio: 'inherit' });
+  const run = (...args: string[]) =>
+    execFileSync(writer, ['-q', '-w', '-g', 'cpu', src, ...args], { stdio: 'inherit' });
   run(resolve(out, `${name}.compressed.ply`));
   run(resolve(out, `${name}.spz`));
   run('--spz-version', '3', resolve(out, `${name}.v3.spz`));
@@ -94,5 +95,8 @@ mkdirSync(out, { recursive: true });
 writeFileSync(resolve(out, 'guitar-3k.ply'), subsamplePly(new Uint8Array(readFileSync(guitar)), 30));
 writeFileSync(resolve(out, 'sh3-2k.ply'), syntheticSh3Ply(2048));
 writeFormats('guitar-3k');
-writeFileSync(resolve(out, 'guitar-3k.splat'), writeSplat(parsePly(new Uint8Array(readFileSync(resolve(out, 'guitar-3k.ply')))).cloud));
+writeFileSync(
+  resolve(out, 'guitar-3k.splat'),
+  writeSplat(parsePly(new Uint8Array(readFileSync(resolve(out, 'guitar-3k.ply')))).cloud),
+);
 writeFormats('sh3-2k');

@@ -22,7 +22,17 @@ await build({
   platform: 'node',
   format: 'esm',
   target: 'node20',
-  external: ['webgpu', 'vite', 'playwright-core', 'playcanvas', 'three', 'three/webgpu', 'esbuild', '@playcanvas/splat-transform', '@mkkellogg/gaussian-splats-3d'],
+  external: [
+    'webgpu',
+    'vite',
+    'playwright-core',
+    'playcanvas',
+    'three',
+    'three/webgpu',
+    'esbuild',
+    '@playcanvas/splat-transform',
+    '@mkkellogg/gaussian-splats-3d',
+  ],
   // Bundled CommonJS dependencies (gl-matrix is ESM, but keep require() working if one appears).
   banner: { js: "import { createRequire as __cr } from 'node:module'; const require = __cr(import.meta.url);" },
   plugins: [inlineShaders(root)],

@@ -17,9 +17,14 @@ try {
 export const { gpuEnv, gpuEnvInfo, chromiumLibDirCandidates, findChromiumSwiftShader } = gpuEnvModule;
 
 // Guarded by the file name too: bundled into another script, import.meta.url is that script's.
-if (process.argv[1] && process.argv[1].endsWith('gpu-env.mjs') && realpathSync(process.argv[1]) === realpathSync(fileURLToPath(import.meta.url))) {
+if (
+  process.argv[1] &&
+  process.argv[1].endsWith('gpu-env.mjs') &&
+  realpathSync(process.argv[1]) === realpathSync(fileURLToPath(import.meta.url))
+) {
   const info = gpuEnvInfo();
-  for (const [k, v] of Object.entries(info.additions)) process.stdout.write(`export ${k}='${v.replaceAll("'", "'\\''")}'\n`);
+  for (const [k, v] of Object.entries(info.additions))
+    process.stdout.write(`export ${k}='${v.replaceAll("'", "'\\''")}'\n`);
   process.stderr.write(`# gpu-env: ${info.summary}\n`);
   if (!info.ok) {
     process.stderr.write(`${info.problem}\n`);

@@ -13,13 +13,15 @@ export function inlineShaders(root) {
       build.onLoad({ filter: /[\\/]src[\\/]gpu[\\/]shader-sources\.ts$/ }, (args) => {
         const text = readFileSync(args.path, 'utf8');
         // Fails loudly rather than shipping a bundle that looks for files, should the glob change.
-        if (!text.includes(SHADERS_GLOB)) throw new Error(`${args.path}: the shader glob changed; update scripts/inline-shaders.mjs`);
+        if (!text.includes(SHADERS_GLOB))
+          throw new Error(`${args.path}: the shader glob changed; update scripts/inline-shaders.mjs`);
         const shaders = {};
         const walk = (dir) => {
           for (const e of readdirSync(dir, { withFileTypes: true })) {
             const p = join(dir, e.name);
             if (e.isDirectory()) walk(p);
-            else if (e.name.endsWith('.wgsl')) shaders[`../../${relative(root, p).split('\\').join('/')}`] = readFileSync(p, 'utf8');
+            else if (e.name.endsWith('.wgsl'))
+              shaders[`../../${relative(root, p).split('\\').join('/')}`] = readFileSync(p, 'utf8');
           }
         };
         walk(join(root, 'shaders'));

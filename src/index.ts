@@ -3,9 +3,22 @@
 // element is the `relight-viewer/element` entry (src/ui).
 export { RelightError, isRelightError, type RelightErrorCode } from './errors.ts';
 export {
-  Viewer, DEFAULT_OPTIONS, OPTION_ATTRIBUTES, checkOptions, parseOption,
-  type ViewerConfig, type ViewerEventMap, type ViewerListener, type ViewerSource, type ViewerState, type ViewerErrorDetail,
-  type ViewerProgressDetail, type ViewerLoadDetail, type ViewerGpu, type ViewerOptions, type TextOption,
+  Viewer,
+  DEFAULT_OPTIONS,
+  OPTION_ATTRIBUTES,
+  checkOptions,
+  parseOption,
+  type ViewerConfig,
+  type ViewerEventMap,
+  type ViewerListener,
+  type ViewerSource,
+  type ViewerState,
+  type ViewerErrorDetail,
+  type ViewerProgressDetail,
+  type ViewerLoadDetail,
+  type ViewerGpu,
+  type ViewerOptions,
+  type TextOption,
 } from './viewer/index.ts';
 export { PlyStreamParser, parsePly, type PlyParseOptions, type PlyParseResult } from './loader/ply-parser.ts';
 export type { SplatKind } from './format/splat-kind.ts';
@@ -17,7 +30,13 @@ export { mortonReorder, reorderSplats } from './loader/morton-reorder.ts';
 export { DepthSorter, orderErrorFraction, viewDepth, type SortPrecision } from './loader/depth-sort.ts';
 export { runLoadPipeline, parseSource } from './loader/load-pipeline.ts';
 export type { ByteSource } from './util/byte-source.ts';
-export { SplatLoader, startLoaderWorker, type WorkerLike, type LoadProgress, type LoadResult } from './loader/splat-loader.ts';
+export {
+  SplatLoader,
+  startLoaderWorker,
+  type WorkerLike,
+  type LoadProgress,
+  type LoadResult,
+} from './loader/splat-loader.ts';
 export { SortScheduler, type DrawOrder } from './loader/sort-scheduler.ts';
 export type { LoadedScene, LoadSource } from './loader/messages.ts';
 export { guessUpAxis } from './loader/up-axis.ts';
@@ -30,9 +49,30 @@ export { RgbeStreamDecoder, decodeRgbe, type RgbeDecodeOptions } from './ibl/rgb
 export { decodeRgbeSource, fetchRgbe } from './ibl/rgbe/rgbe-source.ts';
 export type { HdrImage, RgbeImage } from './ibl/rgbe/rgbe-image.ts';
 export { sanitizeRadiance, type SanitizeCounts } from './ibl/rgbe/rgbe-sanitize.ts';
-export { environmentRotation, rotateDirection, mat3ToWgsl, type Mat3, type EnvironmentOrientation } from './ibl/environment-rotation.ts';
+export {
+  environmentRotation,
+  rotateDirection,
+  mat3ToWgsl,
+  type Mat3,
+  type EnvironmentOrientation,
+} from './ibl/environment-rotation.ts';
 export { brdfLutFor, createBrdfLut, BRDF_LUT_FORMAT, BRDF_LUT_SIZE } from './ibl/brdf-lut.ts';
-export { buildReferenceEnvironment, buildReferenceEnvironmentFromImage, type ReferenceEnvironment } from './ibl/reference-env.ts';
-export { buildStudioEnvironment, planStudioEnvironment, STUDIO_ENV_FAST_OPTIONS, type StudioEnvironment, type StudioEnvironmentOptions } from './ibl/studio-env.ts';
+export {
+  buildReferenceEnvironment,
+  buildReferenceEnvironmentFromImage,
+  type ReferenceEnvironment,
+} from './ibl/reference-env.ts';
+export {
+  buildStudioEnvironment,
+  planStudioEnvironment,
+  STUDIO_ENV_FAST_OPTIONS,
+  type StudioEnvironment,
+  type StudioEnvironmentOptions,
+} from './ibl/studio-env.ts';
 export { studioEnvLevels, studioEnvLod, studioEnvWgslConstants, type StudioEnvLevel } from './ibl/studio-env-levels.ts';
-export { buildEnvironmentMaps, destroyEnvironmentMaps, type EnvironmentMaps, type ShadingMode } from './ibl/environment.ts';
+export {
+  buildEnvironmentMaps,
+  destroyEnvironmentMaps,
+  type EnvironmentMaps,
+  type ShadingMode,
+} from './ibl/environment.ts';

@@ -22,15 +22,18 @@ const toHalf = (x: number): number => {
 
 /** Uniform quantisation of `values` to `bits` over their own range per component (stride `k`). */
 function quantise(values: Float32Array, k: number, bits: number): Float32Array {
-  const out = new Float32Array(values.length), levels = 2 ** bits - 1;
+  const out = new Float32Array(values.length),
+    levels = 2 ** bits - 1;
   for (let c = 0; c < k; c++) {
-    let lo = Infinity, hi = -Infinity;
+    let lo = Infinity,
+      hi = -Infinity;
     for (let i = c; i < values.length; i += k) {
       lo = Math.min(lo, values[i]);
       hi = Math.max(hi, values[i]);
     }
     const span = hi - lo || 1;
-    for (let i = c; i < values.length; i += k) out[i] = lo + (Math.round(((values[i] - lo) / span) * levels) / levels) * span;
+    for (let i = c; i < values.length; i += k)
+      out[i] = lo + (Math.round(((values[i] - lo) / span) * levels) / levels) * span;
   }
   return out;
 }
@@ -38,9 +41,13 @@ function quantise(values: Float32Array, k: number, bits: number): Float32Array {
 /** The cloud decoded from our packed GPU record, splat by splat. */
 export function decodeOurs(cloud: SplatCloud): SplatCloud {
   const packed = packSplats(cloud);
-  const n = cloud.count, s = cloud.scaleComponents;
-  const positions = new Float32Array(3 * n), scales = new Float32Array(s * n), rotations = new Float32Array(4 * n);
-  const opacities = new Float32Array(n), colors = new Float32Array(3 * n);
+  const n = cloud.count,
+    s = cloud.scaleComponents;
+  const positions = new Float32Array(3 * n),
+    scales = new Float32Array(s * n),
+    rotations = new Float32Array(4 * n);
+  const opacities = new Float32Array(n),
+    colors = new Float32Array(3 * n);
   const per = cloud.shRest ? cloud.shRest.length / n : 0;
   const shRest = cloud.shRest ? new Float32Array(cloud.shRest.length) : null;
   const material = cloud.material

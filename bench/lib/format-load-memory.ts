@@ -10,7 +10,6 @@ import { residentPeak } from './resident-peak.ts';
 import { BENCH_FORMATS, FORMAT_PEERS, loadOurs, type BenchFormat } from './format-peers.ts';
 import type { PeerLoad } from './peer-loaders.ts';
 
-
 export interface FormatLoadMemory {
   /** The process's peak resident memory minus its resident memory just before the load (bytes). */
   peakBytes: number;
@@ -22,8 +21,8 @@ const gc = (globalThis as { gc?: () => void }).gc;
 const peer = FORMAT_PEERS.find((p) => p.id === loader);
 if (!gc || !file || !warmFile || !BENCH_FORMATS.some((f) => f.id === format) || (loader !== 'ours' && !peer)) {
   process.stderr.write(
-    'usage: node --expose-gc <bundled format-load-memory.mjs> <ours|splat-transform|spark> <format> <file> '
-      + '<warm-up file>\n',
+    'usage: node --expose-gc <bundled format-load-memory.mjs> <ours|splat-transform|spark> <format> <file> ' +
+      '<warm-up file>\n',
   );
   process.exit(2);
 }

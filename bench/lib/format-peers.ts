@@ -3,7 +3,10 @@
 // Each ends where its viewer would upload: ours at the worker's packed, Morton-ordered scene, splat-transform at a
 // materialised DataTable, Spark at the packed records and SH arrays its worker returns.
 import {
-  createChunkDataPool, materializeToDataTable, MemoryReadFileSystem, readFile,
+  createChunkDataPool,
+  materializeToDataTable,
+  MemoryReadFileSystem,
+  readFile,
 } from '@playcanvas/splat-transform';
 import { parseSource, runLoadPipeline, type PipelineResult } from '../../src/loader/load-pipeline.ts';
 import { chunksOf } from '../../src/util/byte-source.ts';
@@ -29,8 +32,10 @@ export interface BenchFormatInfo {
 export const BENCH_FORMATS: readonly BenchFormatInfo[] = [
   { id: 'ply', label: 'PLY', splatTransform: { inputFormat: 'ply', filename: 'scene.ply' }, spark: 'ply' },
   {
-    id: 'compressed-ply', label: 'compressed PLY',
-    splatTransform: { inputFormat: 'ply', filename: 'scene.compressed.ply' }, spark: 'ply',
+    id: 'compressed-ply',
+    label: 'compressed PLY',
+    splatTransform: { inputFormat: 'ply', filename: 'scene.compressed.ply' },
+    spark: 'ply',
   },
   { id: 'spz', label: 'SPZ v4', splatTransform: { inputFormat: 'spz', filename: 'scene.spz' }, spark: 'spz' },
   { id: 'spz-v3', label: 'SPZ v3', splatTransform: { inputFormat: 'spz', filename: 'scene.spz' }, spark: 'spz' },
@@ -74,8 +79,9 @@ export const FORMAT_PEERS: readonly FormatPeer[] = [
   {
     id: 'splat-transform',
     packageName: '@playcanvas/splat-transform',
-    what: '`readFile({ filename, inputFormat, fileSystem })` on an in-memory file system + `materializeToDataTable` '
-      + '(every column decoded to floats, nothing activated)',
+    what:
+      '`readFile({ filename, inputFormat, fileSystem })` on an in-memory file system + `materializeToDataTable` ' +
+      '(every column decoded to floats, nothing activated)',
     reads: (format) => formatInfo(format).splatTransform !== null,
     async load(bytes, format) {
       const st = formatInfo(format).splatTransform;
@@ -91,8 +97,9 @@ export const FORMAT_PEERS: readonly FormatPeer[] = [
   {
     id: 'spark',
     packageName: '@sparkjsdev/spark',
-    what: 'its worker\'s `loadPackedSplats` RPC with the format\'s `fileType` (the WASM decoder to its packed records '
-      + 'and SH arrays; worker and module started once, untimed)',
+    what:
+      "its worker's `loadPackedSplats` RPC with the format's `fileType` (the WASM decoder to its packed records " +
+      'and SH arrays; worker and module started once, untimed)',
     reads: (format) => formatInfo(format).spark !== null,
     async setUp() {
       sparkWorker ??= await startSparkWorker();

@@ -63,12 +63,29 @@ const SUFFIX: Readonly<Record<BenchFormat, string>> = {
 export function syntheticSh3Ply(count: number, seed: number): Uint8Array {
   const rest = Array.from({ length: 45 }, (_, i) => `f_rest_${i}`);
   const names = [
-    'x', 'y', 'z', 'nx', 'ny', 'nz', 'f_dc_0', 'f_dc_1', 'f_dc_2', ...rest,
-    'opacity', 'scale_0', 'scale_1', 'scale_2', 'rot_0', 'rot_1', 'rot_2', 'rot_3',
+    'x',
+    'y',
+    'z',
+    'nx',
+    'ny',
+    'nz',
+    'f_dc_0',
+    'f_dc_1',
+    'f_dc_2',
+    ...rest,
+    'opacity',
+    'scale_0',
+    'scale_1',
+    'scale_2',
+    'rot_0',
+    'rot_1',
+    'rot_2',
+    'rot_3',
   ];
   const header = new TextEncoder().encode(
-    `ply\nformat binary_little_endian 1.0\ncomment synthetic SH3 3DGS scene (formats bench)\nelement vertex ${count}\n`
-      + names.map((n) => `property float ${n}\n`).join('') + 'end_header\n',
+    `ply\nformat binary_little_endian 1.0\ncomment synthetic SH3 3DGS scene (formats bench)\nelement vertex ${count}\n` +
+      names.map((n) => `property float ${n}\n`).join('') +
+      'end_header\n',
   );
   const random = mulberry32(seed);
   // One wave per colour coefficient (3 DC + 45 rest): frequency vector and phase.
@@ -80,15 +97,22 @@ export function syntheticSh3Ply(count: number, seed: number): Uint8Array {
   const body = new Float32Array(count * stride);
   for (let i = 0; i < count; i++) {
     const o = i * stride;
-    const u = random() * 2 - 1, phi = random() * 2 * Math.PI, r = 1 + 0.05 * (random() - 0.5);
+    const u = random() * 2 - 1,
+      phi = random() * 2 * Math.PI,
+      r = 1 + 0.05 * (random() - 0.5);
     const s = Math.sqrt(1 - u * u);
-    const x = r * s * Math.cos(phi), y = r * u, z = r * s * Math.sin(phi);
-    body[o] = x; body[o + 1] = y; body[o + 2] = z;
+    const x = r * s * Math.cos(phi),
+      y = r * u,
+      z = r * s * Math.sin(phi);
+    body[o] = x;
+    body[o + 1] = y;
+    body[o + 2] = z;
     const wave = (c: number) => Math.sin(waves[c].k[0] * x + waves[c].k[1] * y + waves[c].k[2] * z + waves[c].phase);
     for (let c = 0; c < 3; c++) body[o + 6 + c] = 1.5 * wave(c) + (random() - 0.5) * 0.2;
     for (let k = 0; k < 45; k++) {
       // Channel-major f_rest: coefficient k % 15 of channel ⌊k / 15⌋; bands 1, 2, 3 hold 3, 5, 7 coefficients.
-      const j = k % 15, band = j < 3 ? 1 : j < 8 ? 2 : 3;
+      const j = k % 15,
+        band = j < 3 ? 1 : j < 8 ? 2 : 3;
       body[o + 9 + k] = (0.15 / band) * wave(3 + k) + (random() - 0.5) * 0.004;
     }
     body[o + 54] = (random() - 0.5) * 6;
@@ -160,7 +184,12 @@ function writeFormats(
   const dir = join(base, `${name}-${key}`);
   const manifestPath = join(dir, 'manifest.json');
   const result = (m: Manifest, reused: boolean): FormatSource => ({
-    name, label, splats: m.splats, shDegree: m.shDegree, reused, dir,
+    name,
+    label,
+    splats: m.splats,
+    shDegree: m.shDegree,
+    reused,
+    dir,
     files: m.files.map((f) => ({ format: f.format, path: join(dir, f.file), bytes: f.bytes })),
   });
   if (existsSync(manifestPath)) {

@@ -48,17 +48,36 @@ export async function gs3dSorter(centers: Float32Array): Promise<Gs3dSorter | nu
     if (m.sortDone) sorted = m;
   };
   const bytes = Buffer.from(wasm, 'base64');
-  scope.onmessage!({ data: { init: { sorterWasmBytes: bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength), splatCount: n, useSharedMemory: true, integerBasedSort: true, dynamicMode: false, distanceMapRange: 1 << DISTANCE_MAP_PRECISION, Constants: CONSTANTS } } });
+  scope.onmessage!({
+    data: {
+      init: {
+        sorterWasmBytes: bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength),
+        splatCount: n,
+        useSharedMemory: true,
+        integerBasedSort: true,
+        dynamicMode: false,
+        distanceMapRange: 1 << DISTANCE_MAP_PRECISION,
+        Constants: CONSTANTS,
+      },
+    },
+  });
   for (let i = 0; i < 500 && !setup; i++) await new Promise((r) => setTimeout(r, 10));
   if (!setup) throw new Error('gaussian-splats-3d sort worker did not finish its set-up');
-  const s = setup as { indexesToSortBuffer: ArrayBuffer; indexesToSortOffset: number; sortedIndexesBuffer: ArrayBuffer; sortedIndexesOffset: number };
+  const s = setup as {
+    indexesToSortBuffer: ArrayBuffer;
+    indexesToSortOffset: number;
+    sortedIndexesBuffer: ArrayBuffer;
+    sortedIndexesOffset: number;
+  };
   // What the viewer uploads: centres ×1000 as Int32 (x, y, z, 1000), and the indices to sort (all of them).
   const intCenters = new Int32Array(4 * n);
   for (let i = 0; i < n; i++) {
     for (let a = 0; a < 3; a++) intCenters[4 * i + a] = Math.round(centers[3 * i + a] * 1000);
     intCenters[4 * i + 3] = 1000;
   }
-  scope.onmessage!({ data: { centers: intCenters.buffer, sceneIndexes: new Uint32Array(n).buffer, range: { from: 0, count: n } } });
+  scope.onmessage!({
+    data: { centers: intCenters.buffer, sceneIndexes: new Uint32Array(n).buffer, range: { from: 0, count: n } },
+  });
   const indexes = new Uint32Array(s.indexesToSortBuffer, s.indexesToSortOffset, n);
   for (let i = 0; i < n; i++) indexes[i] = i;
   const out = new Uint32Array(s.sortedIndexesBuffer, s.sortedIndexesOffset, n);
@@ -66,7 +85,17 @@ export async function gs3dSorter(centers: Float32Array): Promise<Gs3dSorter | nu
     name: `gaussian-splats-3d ${pkg.version} sort worker (WASM)`,
     sort: (viewProjection) => {
       sorted = null;
-      scope.onmessage!({ data: { sort: { modelViewProj: Array.from(viewProjection), cameraPosition: [0, 0, 0], splatRenderCount: n, splatSortCount: n, usePrecomputedDistances: false } } });
+      scope.onmessage!({
+        data: {
+          sort: {
+            modelViewProj: Array.from(viewProjection),
+            cameraPosition: [0, 0, 0],
+            splatRenderCount: n,
+            splatSortCount: n,
+            usePrecomputedDistances: false,
+          },
+        },
+      });
       if (!sorted) throw new Error('gaussian-splats-3d sort worker did not answer');
       return out.slice();
     },

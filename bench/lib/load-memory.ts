@@ -20,7 +20,9 @@ export interface LoadMemory {
 const [loader, file] = process.argv.slice(2);
 const gc = (globalThis as { gc?: () => void }).gc;
 if (!gc || !loader || !file) {
-  process.stderr.write('usage: node --expose-gc <bundled load-memory.mjs> <ours|splat-transform|gaussian-splats-3d|spark> <file.ply>\n');
+  process.stderr.write(
+    'usage: node --expose-gc <bundled load-memory.mjs> <ours|splat-transform|gaussian-splats-3d|spark> <file.ply>\n',
+  );
   process.exit(2);
 }
 // The Buffer itself (its own ArrayBuffer for a file this size): copying it would leave a freed file-sized block
@@ -31,8 +33,10 @@ await peer?.setUp?.();
 gc();
 gc();
 const before = process.memoryUsage.rss();
-if (residentPeak() > before + (8 << 20)) process.stderr.write('load-memory: start-up peaked above the baseline; run the bundled script, not through tsx\n');
-let held: unknown, splats = 0;
+if (residentPeak() > before + (8 << 20))
+  process.stderr.write('load-memory: start-up peaked above the baseline; run the bundled script, not through tsx\n');
+let held: unknown,
+  splats = 0;
 if (loader === 'ours') {
   // The loader worker's own path (parse 1 MiB chunks as they arrive, pack, Morton order), on the file in memory.
   const result = await runLoadPipeline({ totalBytes: bytes.length, chunks: chunksOf(bytes) }, {});

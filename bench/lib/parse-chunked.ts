@@ -6,6 +6,7 @@ export function parseChunked(bytes: Uint8Array): SplatCloud;
 export function parseChunked<R>(bytes: Uint8Array, sink: SplatSinkFactory<R>): R;
 export function parseChunked<R>(bytes: Uint8Array, sink?: SplatSinkFactory<R>): R | SplatCloud {
   const parser = new PlyStreamParser<R | SplatCloud>({ totalBytes: bytes.length }, sink);
-  for (let i = 0; i < bytes.length && !parser.done; i += 1 << 20) parser.push(bytes.subarray(i, Math.min(bytes.length, i + (1 << 20))));
+  for (let i = 0; i < bytes.length && !parser.done; i += 1 << 20)
+    parser.push(bytes.subarray(i, Math.min(bytes.length, i + (1 << 20))));
   return parser.finish().cloud;
 }

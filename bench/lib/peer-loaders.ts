@@ -1,6 +1,11 @@
 // The peers' PLY loaders behind one interface, for the loader bench's parse table (timed in-process) and its memory
 // table (bench/lib/load-memory.ts, one fresh process per load). Each ends where the peer's viewer would upload.
-import { createChunkDataPool, materializeToDataTable, MemoryReadFileSystem, readFile } from '@playcanvas/splat-transform';
+import {
+  createChunkDataPool,
+  materializeToDataTable,
+  MemoryReadFileSystem,
+  readFile,
+} from '@playcanvas/splat-transform';
 import { PlyParser } from '@mkkellogg/gaussian-splats-3d';
 import { findHeaderEnd, parsePlyHeader } from '../../src/loader/ply-header.ts';
 import { mapSplatFields } from '../../src/loader/splat-kind.ts';
@@ -50,10 +55,13 @@ export const PEER_LOADERS: readonly PeerLoader[] = [
   {
     id: 'gaussian-splats-3d',
     packageName: '@mkkellogg/gaussian-splats-3d',
-    what: '`PlyParser.parseToUncompressedSplatBuffer` at the file\'s SH degree (what its `PlyLoader.loadFromFileData` runs without `optimizeSplatData`, minus a timer)',
+    what: "`PlyParser.parseToUncompressedSplatBuffer` at the file's SH degree (what its `PlyLoader.loadFromFileData` runs without `optimizeSplatData`, minus a timer)",
     async load(bytes) {
       // It takes an ArrayBuffer of the file alone: the bench's files already are one (a copy only for a view into more).
-      const file = bytes.byteOffset === 0 && bytes.byteLength === bytes.buffer.byteLength ? (bytes.buffer as ArrayBuffer) : bytes.slice().buffer;
+      const file =
+        bytes.byteOffset === 0 && bytes.byteLength === bytes.buffer.byteLength
+          ? (bytes.buffer as ArrayBuffer)
+          : bytes.slice().buffer;
       const buffer = PlyParser.parseToUncompressedSplatBuffer(file, shDegreeOfHeader(bytes));
       return { held: buffer, splats: buffer.getSplatCount() };
     },
@@ -61,14 +69,19 @@ export const PEER_LOADERS: readonly PeerLoader[] = [
   {
     id: 'spark',
     packageName: '@sparkjsdev/spark',
-    what: 'its worker\'s `loadPackedSplats` RPC on the file bytes (the WASM decoder to its packed GPU records and SH arrays, what `PackedSplats` asks its worker for; the worker and its WASM module started once, untimed)',
+    what: "its worker's `loadPackedSplats` RPC on the file bytes (the WASM decoder to its packed GPU records and SH arrays, what `PackedSplats` asks its worker for; the worker and its WASM module started once, untimed)",
     async setUp() {
       sparkWorker ??= await startSparkWorker();
-      if (!sparkWorker) throw new Error('peer-loaders: @sparkjsdev/spark is not installed or its module has changed shape');
+      if (!sparkWorker)
+        throw new Error('peer-loaders: @sparkjsdev/spark is not installed or its module has changed shape');
     },
     async load(bytes) {
       if (!sparkWorker) throw new Error('peer-loaders: spark loader used before setUp()');
-      const result = await sparkWorker.call('loadPackedSplats', { fileBytes: bytes, fileType: 'ply', pathName: 'scene.ply' });
+      const result = await sparkWorker.call('loadPackedSplats', {
+        fileBytes: bytes,
+        fileType: 'ply',
+        pathName: 'scene.ply',
+      });
       return { held: result, splats: result.numSplats as number };
     },
   },

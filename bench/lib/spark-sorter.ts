@@ -34,9 +34,15 @@ export async function sparkSorter(centers: Float32Array): Promise<SparkSorter | 
       const px = -(view[0] * t[0] + view[1] * t[1] + view[2] * t[2]);
       const py = -(view[4] * t[0] + view[5] * t[1] + view[6] * t[2]);
       const pz = -(view[8] * t[0] + view[9] * t[1] + view[10] * t[2]);
-      const fx = -view[2], fy = -view[6], fz = -view[10];
+      const fx = -view[2],
+        fy = -view[6],
+        fz = -view[10];
       for (let i = 0; i < n; i++) {
-        metric[i] = (centers[3 * i] - px) * fx + (centers[3 * i + 1] - py) * fy + (centers[3 * i + 2] - pz) * fz + SPARK_VIEW_BIAS;
+        metric[i] =
+          (centers[3 * i] - px) * fx +
+          (centers[3 * i + 1] - py) * fy +
+          (centers[3 * i + 2] - pz) * fz +
+          SPARK_VIEW_BIAS;
       }
     },
     sort: async () => {

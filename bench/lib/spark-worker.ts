@@ -35,7 +35,10 @@ export async function startSparkWorker(): Promise<SparkWorker | null> {
   const start = text.indexOf('var jsContent = "');
   // A string literal holds no raw newline, so the first `";` + newline after its start ends it.
   const end = start < 0 ? -1 : text.indexOf('";\n', start);
-  const wasm = /var spark_rs_bg_default = \(typeof atob === "function" \? toUint8 : base64ToUint8\)\("([A-Za-z0-9+/=]+)"\)/.exec(text)?.[1];
+  const wasm =
+    /var spark_rs_bg_default = \(typeof atob === "function" \? toUint8 : base64ToUint8\)\("([A-Za-z0-9+/=]+)"\)/.exec(
+      text,
+    )?.[1];
   if (start < 0 || end < 0 || !wasm || !text.includes('sortSplats32')) return null;
   const workerScript = new Function(`return ${text.slice(start + 'var jsContent = '.length, end + 1)};`)() as string;
   const pkg = JSON.parse(readFileSync(join(dir, '..', 'package.json'), 'utf8')) as { version: string };
@@ -46,23 +49,27 @@ export async function startSparkWorker(): Promise<SparkWorker | null> {
     addEventListener: (_type: string, fn: Listener) => listeners.add(fn),
     removeEventListener: (_type: string, fn: Listener) => listeners.delete(fn),
     // Status messages (load progress) carry no result; only the final reply settles a call.
-    postMessage: (data: Record<string, unknown>) => { if (data.status === undefined) replies.get(data.id as number)?.(data); },
+    postMessage: (data: Record<string, unknown>) => {
+      if (data.status === undefined) replies.get(data.id as number)?.(data);
+    },
   };
   new Function('self', workerScript)(scope);
-  const send = (data: Record<string, unknown>) => { for (const fn of [...listeners]) fn({ data }); };
+  const send = (data: Record<string, unknown>) => {
+    for (const fn of [...listeners]) fn({ data });
+  };
   send({ name: 'init-wasm', module: await WebAssembly.compile(Buffer.from(wasm, 'base64')) });
   let nextId = 1;
   return {
     version: pkg.version,
-    call: (name, args) => new Promise((resolve, reject) => {
-      const id = nextId++;
-      replies.set(id, (data) => {
-        replies.delete(id);
-        if (data.error !== undefined) reject(new Error(`Spark worker ${name}: ${String(data.error)}`));
-        else resolve(data.result as Record<string, unknown>);
-      });
-      send({ id, name, args });
-    }),
+    call: (name, args) =>
+      new Promise((resolve, reject) => {
+        const id = nextId++;
+        replies.set(id, (data) => {
+          replies.delete(id);
+          if (data.error !== undefined) reject(new Error(`Spark worker ${name}: ${String(data.error)}`));
+          else resolve(data.result as Record<string, unknown>);
+        });
+        send({ id, name, args });
+      }),
   };
 }
-

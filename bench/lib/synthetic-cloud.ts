@@ -5,18 +5,28 @@ import { mulberry32 } from '../../scripts/scenes/prng.ts';
 
 export function syntheticSurfelCloud(n: number, seed = 1): SplatCloud {
   const random = mulberry32(seed);
-  const positions = new Float32Array(n * 3), scales = new Float32Array(n * 2), rotations = new Float32Array(n * 4);
-  const opacities = new Float32Array(n), colors = new Float32Array(n * 3);
-  const reflectance = new Float32Array(n), roughness = new Float32Array(n), albedo = new Float32Array(n * 3);
+  const positions = new Float32Array(n * 3),
+    scales = new Float32Array(n * 2),
+    rotations = new Float32Array(n * 4);
+  const opacities = new Float32Array(n),
+    colors = new Float32Array(n * 3);
+  const reflectance = new Float32Array(n),
+    roughness = new Float32Array(n),
+    albedo = new Float32Array(n * 3);
   // Surfel size so that the shell (area 4π) is covered about 3 times over.
   const sigma = Math.sqrt((3 * 4 * Math.PI) / n / Math.PI) / 2;
   for (let i = 0; i < n; i++) {
-    const u = random() * 2 - 1, phi = random() * 2 * Math.PI, s = Math.sqrt(1 - u * u);
+    const u = random() * 2 - 1,
+      phi = random() * 2 * Math.PI,
+      s = Math.sqrt(1 - u * u);
     const r = 1 + 0.01 * (random() - 0.5);
-    const nx = s * Math.cos(phi), ny = u, nz = s * Math.sin(phi);
+    const nx = s * Math.cos(phi),
+      ny = u,
+      nz = s * Math.sin(phi);
     positions.set([r * nx, r * ny, r * nz], i * 3);
     // Quaternion turning +Z onto the normal: axis z × n, half angle.
-    const w = Math.sqrt(Math.max(0, (1 + nz) / 2)), k = w > 1e-6 ? 1 / (2 * w) : 0;
+    const w = Math.sqrt(Math.max(0, (1 + nz) / 2)),
+      k = w > 1e-6 ? 1 / (2 * w) : 0;
     rotations.set(w > 1e-6 ? [w, -ny * k, nx * k, 0] : [0, 1, 0, 0], i * 4);
     scales.set([sigma * (0.6 + 0.8 * random()), sigma * (0.6 + 0.8 * random())], i * 2);
     opacities[i] = 0.5 + 0.5 * random();
@@ -26,8 +36,19 @@ export function syntheticSurfelCloud(n: number, seed = 1): SplatCloud {
     albedo.set([random(), random(), random()], i * 3);
   }
   return {
-    kind: 'ref-gaussian', count: n, shDegree: 0, positions, scaleComponents: 2, scales, rotations, opacities, colors, shRest: null,
-    material: { reflectance, roughness, albedo }, dropped: { nan: 0, zeroQuaternion: 0 }, saturatedLogits: 0,
+    kind: 'ref-gaussian',
+    count: n,
+    shDegree: 0,
+    positions,
+    scaleComponents: 2,
+    scales,
+    rotations,
+    opacities,
+    colors,
+    shRest: null,
+    material: { reflectance, roughness, albedo },
+    dropped: { nan: 0, zeroQuaternion: 0 },
+    saturatedLogits: 0,
   };
 }
 
@@ -35,6 +56,7 @@ export function syntheticSurfelCloud(n: number, seed = 1): SplatCloud {
 export function syntheticGaussianCloud(n: number, seed = 1): SplatCloud {
   const s = syntheticSurfelCloud(n, seed);
   const scales = new Float32Array(n * 3);
-  for (let i = 0; i < n; i++) scales.set([s.scales[2 * i], s.scales[2 * i + 1], 0.1 * Math.min(s.scales[2 * i], s.scales[2 * i + 1])], i * 3);
+  for (let i = 0; i < n; i++)
+    scales.set([s.scales[2 * i], s.scales[2 * i + 1], 0.1 * Math.min(s.scales[2 * i], s.scales[2 * i + 1])], i * 3);
   return { ...s, kind: '3dgs', scaleComponents: 3, scales, material: null };
 }

@@ -21,7 +21,13 @@ import { installGpuByteCounter, liveGpuBytes, unknownFormats } from './gpu-bytes
 
 installGpuByteCounter();
 
-export type DrawRenderer = 'ours colour' | 'ours relit studio' | 'ours relit reference' | 'ours relit studio, compact' | 'ours relit reference, compact' | 'playcanvas';
+export type DrawRenderer =
+  | 'ours colour'
+  | 'ours relit studio'
+  | 'ours relit reference'
+  | 'ours relit studio, compact'
+  | 'ours relit reference, compact'
+  | 'playcanvas';
 
 export interface DrawSetup {
   readonly scene: string;
@@ -63,7 +69,13 @@ declare global {
   }
 }
 
-let ours: { device: GPUDevice; context: GPUCanvasContext; format: GPUTextureFormat; renderers: Map<DrawRenderer, SplatRenderer>; camera: PinholeCamera } | null = null;
+let ours: {
+  device: GPUDevice;
+  context: GPUCanvasContext;
+  format: GPUTextureFormat;
+  renderers: Map<DrawRenderer, SplatRenderer>;
+  camera: PinholeCamera;
+} | null = null;
 let playcanvas: { app: pc.AppBase; device: GPUDevice } | null = null;
 let orderVersion = 0;
 
@@ -71,22 +83,40 @@ async function ourDevice(): Promise<{ device: GPUDevice; adapter: string }> {
   const adapter = await navigator.gpu.requestAdapter();
   if (!adapter) throw new Error('no WebGPU adapter');
   const info = adapter.info;
-  return { device: await adapter.requestDevice(safariLikeDeviceDescriptor('draw bench')), adapter: `${info.vendor} ${info.architecture} ${info.device} ${info.description}`.trim() };
+  return {
+    device: await adapter.requestDevice(safariLikeDeviceDescriptor('draw bench')),
+    adapter: `${info.vendor} ${info.architecture} ${info.device} ${info.description}`.trim(),
+  };
 }
 
-async function setupPlayCanvas(s: DrawSetup, canvas: HTMLCanvasElement): Promise<{ unified: boolean; deviceType: string; sceneBytes: number }> {
+async function setupPlayCanvas(
+  s: DrawSetup,
+  canvas: HTMLCanvasElement,
+): Promise<{ unified: boolean; deviceType: string; sceneBytes: number }> {
   canvas.width = s.width;
   canvas.height = s.height;
   canvas.style.width = `${s.width}px`;
   canvas.style.height = `${s.height}px`;
-  const graphicsDevice = await pc.createGraphicsDevice(canvas, { deviceTypes: ['webgpu'], antialias: false, alpha: false });
+  const graphicsDevice = await pc.createGraphicsDevice(canvas, {
+    deviceTypes: ['webgpu'],
+    antialias: false,
+    alpha: false,
+  });
   const app = new pc.Application(canvas, { graphicsDevice });
   app.setCanvasFillMode(pc.FILLMODE_NONE, s.width, s.height);
   app.setCanvasResolution(pc.RESOLUTION_FIXED, s.width, s.height);
   const camera = new pc.Entity('camera');
-  camera.addComponent('camera', { clearColor: new pc.Color(1, 1, 1, 1), fov: s.camera.fovyDeg, nearClip: 0.01, farClip: 1000 });
+  camera.addComponent('camera', {
+    clearColor: new pc.Color(1, 1, 1, 1),
+    fov: s.camera.fovyDeg,
+    nearClip: 0.01,
+    farClip: 1000,
+  });
   camera.setPosition(...(s.camera.eye as [number, number, number]));
-  camera.lookAt(new pc.Vec3(...(s.camera.target as [number, number, number])), new pc.Vec3(...(s.camera.up as [number, number, number])));
+  camera.lookAt(
+    new pc.Vec3(...(s.camera.target as [number, number, number])),
+    new pc.Vec3(...(s.camera.up as [number, number, number])),
+  );
   app.root.addChild(camera);
   const device = (graphicsDevice as unknown as { wgpu: GPUDevice }).wgpu;
   // An empty frame first: what it allocates (frame targets, default resources) is not the scene's.
@@ -107,7 +137,8 @@ async function setupPlayCanvas(s: DrawSetup, canvas: HTMLCanvasElement): Promise
   // Not app.start(): frames are driven one by one below. The release build reports no sort event, so draw until the
   // picture is not blank and has stayed the same for three frames (its sort worker has answered and nothing moves).
   const probe = new OffscreenCanvas(s.width, s.height).getContext('2d', { willReadFrequently: true })!;
-  let last = '', same = 0;
+  let last = '',
+    same = 0;
   for (let i = 0; i < 400 && same < 3; i++) {
     app.update(0);
     app.render();
@@ -115,7 +146,8 @@ async function setupPlayCanvas(s: DrawSetup, canvas: HTMLCanvasElement): Promise
     await new Promise((r) => setTimeout(r, 100));
     probe.drawImage(canvas, 0, 0);
     const pixels = probe.getImageData(0, 0, s.width, s.height).data;
-    let sum = 0, blank = true;
+    let sum = 0,
+      blank = true;
     for (let p = 0; p < pixels.length; p += 4) {
       sum = (sum * 31 + pixels[p] + 7 * pixels[p + 1] + 13 * pixels[p + 2]) % 1_000_000_007;
       if (pixels[p] < 250 || pixels[p + 1] < 250 || pixels[p + 2] < 250) blank = false;
@@ -126,7 +158,11 @@ async function setupPlayCanvas(s: DrawSetup, canvas: HTMLCanvasElement): Promise
   }
   if (same < 3) throw new Error('PlayCanvas never drew a settled, non-blank frame');
   playcanvas = { app, device };
-  return { unified: (entity.gsplat as unknown as { unified: boolean }).unified, deviceType: graphicsDevice.deviceType, sceneBytes: liveGpuBytes(device) - emptyBytes };
+  return {
+    unified: (entity.gsplat as unknown as { unified: boolean }).unified,
+    deviceType: graphicsDevice.deviceType,
+    sceneBytes: liveGpuBytes(device) - emptyBytes,
+  };
 }
 
 async function environment(device: GPUDevice, mode: ShadingMode) {
@@ -153,20 +189,31 @@ window.drawBench = {
     const bytes1 = liveGpuBytes(device);
     const surfels = uploadSortedScene(device, surfelsFrom3dgs(cloud, { reflectance: 0.3, roughness: 0.4 }), camera);
     const bytes2 = liveGpuBytes(device);
-    const studio = await environment(device, 'studio'), reference = await environment(device, 'reference');
+    const studio = await environment(device, 'studio'),
+      reference = await environment(device, 'reference');
     const renderers = new Map<DrawRenderer, SplatRenderer>([
       ['ours colour', new ColorRenderer(device, colour.splats, format, { sky: null })],
       ['ours relit studio', new RelitRenderer(device, surfels.splats, studio, format)],
       ['ours relit reference', new RelitRenderer(device, surfels.splats, reference, format)],
       ['ours relit studio, compact', new RelitRenderer(device, surfels.splats, studio, format, { gbuffer: 'compact' })],
-      ['ours relit reference, compact', new RelitRenderer(device, surfels.splats, reference, format, { gbuffer: 'compact' })],
+      [
+        'ours relit reference, compact',
+        new RelitRenderer(device, surfels.splats, reference, format, { gbuffer: 'compact' }),
+      ],
     ]);
     await device.queue.onSubmittedWorkDone();
     ours = { device, context, format, renderers, camera };
-    const { sceneBytes, ...pcInfo } = await setupPlayCanvas(s, document.getElementById('playcanvas') as HTMLCanvasElement);
+    const { sceneBytes, ...pcInfo } = await setupPlayCanvas(
+      s,
+      document.getElementById('playcanvas') as HTMLCanvasElement,
+    );
     return {
-      splats: cloud.count, visible: colour.visible, adapter, playcanvas: { version: pc.version, ...pcInfo },
-      sceneGpuBytes: { oursColour: bytes1 - bytes0, oursRelit: bytes2 - bytes1, playcanvas: sceneBytes }, unknownFormats: [...unknownFormats],
+      splats: cloud.count,
+      visible: colour.visible,
+      adapter,
+      playcanvas: { version: pc.version, ...pcInfo },
+      sceneGpuBytes: { oursColour: bytes1 - bytes0, oursRelit: bytes2 - bytes1, playcanvas: sceneBytes },
+      unknownFormats: [...unknownFormats],
     };
   },
 
@@ -185,7 +232,10 @@ window.drawBench = {
     const t0 = performance.now();
     // A new order version re-runs the G-buffer as a camera move would (the order itself is the one uploaded).
     const submitted = renderer.render({
-      camera: ours.camera, orientation: { up: '-y', yaw: 0 }, orderVersion: ++orderVersion, output: ours.context.getCurrentTexture(),
+      camera: ours.camera,
+      orientation: { up: '-y', yaw: 0 },
+      orderVersion: ++orderVersion,
+      output: ours.context.getCurrentTexture(),
       settings: { view: 'shaded', background: [1, 1, 1], depthFar: 20 },
     });
     if (!submitted || renderer.plan.kept.length > 0) throw new Error(`${which} did not draw a full frame`);
@@ -200,8 +250,18 @@ window.drawBench = {
     for (const r of [which, reference]) {
       const renderer = ours.renderers.get(r);
       if (!renderer) throw new Error(`unknown renderer ${r}`);
-      const output = device.createTexture({ size: [camera.width, camera.height], format: ours.format, usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
-      renderer.render({ camera, orientation: { up: '-y', yaw: 0 }, orderVersion: ++orderVersion, output, settings: { view: 'shaded', background: [1, 1, 1], depthFar: 20 } });
+      const output = device.createTexture({
+        size: [camera.width, camera.height],
+        format: ours.format,
+        usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC,
+      });
+      renderer.render({
+        camera,
+        orientation: { up: '-y', yaw: 0 },
+        orderVersion: ++orderVersion,
+        output,
+        settings: { view: 'shaded', background: [1, 1, 1], depthFar: 20 },
+      });
       pictures.push(await readRgba8Texture(device, output));
       output.destroy();
     }
@@ -209,6 +269,7 @@ window.drawBench = {
   },
 
   show(which) {
-    for (const id of ['ours', 'playcanvas']) (document.getElementById(id) as HTMLCanvasElement).style.display = id === which ? 'block' : 'none';
+    for (const id of ['ours', 'playcanvas'])
+      (document.getElementById(id) as HTMLCanvasElement).style.display = id === which ? 'block' : 'none';
   },
 };

@@ -45,7 +45,10 @@ declare global {
 
 // Static in three r187, not yet in @types/three.
 const lodToRoughness = (lod: number, maxLod: number): number =>
-  (THREE.PMREMGenerator as unknown as { lodToRoughness(lod: number, maxLod: number): number }).lodToRoughness(lod, maxLod);
+  (THREE.PMREMGenerator as unknown as { lodToRoughness(lod: number, maxLod: number): number }).lodToRoughness(
+    lod,
+    maxLod,
+  );
 
 interface Cube {
   device: GPUDevice;
@@ -87,9 +90,14 @@ window.pmremBench = {
       await device.queue.onSubmittedWorkDone();
       threeMs.push(performance.now() - t0);
     }
-    const texture = (renderer.backend as unknown as { get(t: unknown): { texture: GPUTexture } }).get(target!.texture).texture;
+    const texture = (renderer.backend as unknown as { get(t: unknown): { texture: GPUTexture } }).get(
+      target!.texture,
+    ).texture;
     const mips = target!.texture.mipmaps.length;
-    const levels = Array.from({ length: mips }, (_, lod) => ({ size: texture.width >> lod, roughness: lodToRoughness(lod, mips - 1) }));
+    const levels = Array.from({ length: mips }, (_, lod) => ({
+      size: texture.width >> lod,
+      roughness: lodToRoughness(lod, mips - 1),
+    }));
     last.set('three', { device, texture, scale: 1 });
 
     // Ours on a Safari-like device of its own, the same image already decoded.
@@ -110,7 +118,11 @@ window.pmremBench = {
       }
       if (maps?.mode !== 'studio' || !maps.environment.texture) throw new Error('studio maps with their cube expected');
       last.set(variant.name, { device: ourDevice, texture: maps.environment.texture, scale: maps.environment.scale });
-      ours.push({ name: variant.name, ms, levels: maps.environment.levels.map((l) => ({ size: l.size, roughness: l.roughness })) });
+      ours.push({
+        name: variant.name,
+        ms,
+        levels: maps.environment.levels.map((l) => ({ size: l.size, roughness: l.roughness })),
+      });
     }
     const info = adapter.info;
     return { version: THREE.REVISION, adapter: `${info.vendor} ${info.architecture}`.trim(), threeMs, levels, ours };

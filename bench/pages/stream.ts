@@ -29,8 +29,12 @@ async function run(url: string, preview: boolean): Promise<StreamRun> {
   };
   viewer.addEventListener('preview', onPreview);
   const loaded = new Promise<number>((resolve, reject) => {
-    viewer.addEventListener('load', (e) => resolve((e as CustomEvent<{ splats: number }>).detail.splats), { once: true });
-    viewer.addEventListener('error', (e) => reject(new Error(JSON.stringify((e as CustomEvent).detail))), { once: true });
+    viewer.addEventListener('load', (e) => resolve((e as CustomEvent<{ splats: number }>).detail.splats), {
+      once: true,
+    });
+    viewer.addEventListener('error', (e) => reject(new Error(JSON.stringify((e as CustomEvent).detail))), {
+      once: true,
+    });
   });
   viewer.setAttribute('src', url);
   const splats = await loaded;

@@ -263,11 +263,26 @@ export function buildProductScene(): BuiltScene {
   ];
   for (const w of wheels) {
     parts.push({ name: `tyre-${w.name}`, surface: tyre(w.center), keep: () => true, material: () => MAT.rubber });
-    parts.push({ name: `hubcap-${w.name}`, surface: hubCap(w.center, w.side), keep: () => true, material: () => MAT.chrome });
+    parts.push({
+      name: `hubcap-${w.name}`,
+      surface: hubCap(w.center, w.side),
+      keep: () => true,
+      material: () => MAT.chrome,
+    });
   }
   for (const w of wheels) {
-    parts.push({ name: `well-${w.name}`, surface: wellCylinder(w.center, w.side), keep: insideBody, material: () => MAT.trim });
-    parts.push({ name: `wellwall-${w.name}`, surface: wellWall(w.center, w.side), keep: insideBody, material: () => MAT.trim });
+    parts.push({
+      name: `well-${w.name}`,
+      surface: wellCylinder(w.center, w.side),
+      keep: insideBody,
+      material: () => MAT.trim,
+    });
+    parts.push({
+      name: `wellwall-${w.name}`,
+      surface: wellWall(w.center, w.side),
+      keep: insideBody,
+      material: () => MAT.trim,
+    });
   }
 
   const rng = mulberry32(CAR.seed);

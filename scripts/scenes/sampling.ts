@@ -21,7 +21,10 @@ export function fibonacciSphere(center: Vec3, radius: number, count: number): Su
     const r = Math.sqrt(Math.max(0, 1 - y * y));
     const phi = i * GOLDEN_ANGLE;
     const n: Vec3 = [r * Math.cos(phi), y, r * Math.sin(phi)];
-    out.push({ position: [center[0] + radius * n[0], center[1] + radius * n[1], center[2] + radius * n[2]], normal: n });
+    out.push({
+      position: [center[0] + radius * n[0], center[1] + radius * n[1], center[2] + radius * n[2]],
+      normal: n,
+    });
   }
   return out;
 }
@@ -68,7 +71,13 @@ export function areaTable(surface: ParametricSurface, res = 192): AreaTable {
 }
 
 /** `count` area-uniform random points on the surface (cell chosen by area, uniform (u,v) inside the cell). */
-export function sampleSurface(surface: ParametricSurface, table: AreaTable, count: number, rng: Rng, tag: number): Candidate[] {
+export function sampleSurface(
+  surface: ParametricSurface,
+  table: AreaTable,
+  count: number,
+  rng: Rng,
+  tag: number,
+): Candidate[] {
   const { res, cumulative, area } = table;
   const out: Candidate[] = [];
   for (let k = 0; k < count; k++) {

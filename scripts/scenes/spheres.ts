@@ -79,7 +79,13 @@ export function buildSpheresScene(): BuiltScene {
     builder.beginPart(materials[i].name);
     const first = builder.count;
     sigma = addSphere(builder, center, SPHERE_ROW.radius, SPHERE_ROW.splatsPerSphere, i, rng);
-    spheres.push({ center, radius: SPHERE_ROW.radius, material: materials[i].name, firstSplat: first, splats: builder.count - first });
+    spheres.push({
+      center,
+      radius: SPHERE_ROW.radius,
+      material: materials[i].name,
+      firstSplat: first,
+      splats: builder.count - first,
+    });
   });
   const comments = [
     `Y-up; ${SPHERE_ROW.count} spheres radius ${SPHERE_ROW.radius} along +X, pitch ${SPHERE_ROW.pitch}, centred on the origin`,

@@ -8,7 +8,11 @@ import { RelightError } from '../errors.ts';
 import type { HdrImage } from '../ibl/rgbe/rgbe-image.ts';
 import { decodeRgbeSource } from '../ibl/rgbe/rgbe-source.ts';
 import {
-  COMPACT_QUALITIES, compactFrameRotation, encodeCompactGltf, prepareCompactWriter, type CompactEncoding,
+  COMPACT_QUALITIES,
+  compactFrameRotation,
+  encodeCompactGltf,
+  prepareCompactWriter,
+  type CompactEncoding,
   type CompactQuality,
 } from '../loader/formats/compact-writer.ts';
 import type { ResourceResolver, SplatFormat } from '../loader/formats/splat-format.ts';
@@ -35,7 +39,9 @@ export const CONVERT_USAGE = `usage: relight convert <splat file> <out.glb> [--q
 const CHECK_ENVIRONMENTS = ['studio', 'sunset'] as const;
 // The panoramas sit in dist/hdri beside the packaged CLI (dist/cli/*.js) and in public/hdri beside the sources.
 const HERE = dirname(fileURLToPath(import.meta.url));
-const HDRI_DIR = [resolvePath(HERE, '../hdri'), resolvePath(HERE, '../../public/hdri')].find((dir) => existsSync(dir)) ?? resolvePath(HERE, '../../public/hdri');
+const HDRI_DIR =
+  [resolvePath(HERE, '../hdri'), resolvePath(HERE, '../../public/hdri')].find((dir) => existsSync(dir)) ??
+  resolvePath(HERE, '../../public/hdri');
 const CHECK_FOV_DEG = 40;
 /** Three views round the object: azimuth and polar angle from the up axis (degrees). */
 const CHECK_VIEWS = [
@@ -130,8 +136,12 @@ export function parseBytes(bytes: Uint8Array, resolve?: ResourceResolver) {
 function rotate(q: readonly number[], v: readonly number[]): [number, number, number] {
   const [x, y, z, w] = q;
   // v' = v + 2w(u × v) + 2u × (u × v), u = (x, y, z)
-  const cx = y * v[2] - z * v[1], cy = z * v[0] - x * v[2], cz = x * v[1] - y * v[0];
-  const ccx = y * cz - z * cy, ccy = z * cx - x * cz, ccz = x * cy - y * cx;
+  const cx = y * v[2] - z * v[1],
+    cy = z * v[0] - x * v[2],
+    cz = x * v[1] - y * v[0];
+  const ccx = y * cz - z * cy,
+    ccy = z * cx - x * cz,
+    ccz = x * cy - y * cx;
   return [v[0] + 2 * (w * cx + ccx), v[1] + 2 * (w * cy + ccy), v[2] + 2 * (w * cz + ccz)];
 }
 
@@ -151,7 +161,8 @@ function robustFraming(cloud: SplatCloud): { center: [number, number, number]; r
     const values: number[] = [];
     for (let i = 0; i < n; i += stride) values.push(cloud.positions[i * 3 + a]);
     values.sort((x, y) => x - y);
-    const lo = values[Math.floor(0.01 * (values.length - 1))], hi = values[Math.ceil(0.99 * (values.length - 1))];
+    const lo = values[Math.floor(0.01 * (values.length - 1))],
+      hi = values[Math.ceil(0.99 * (values.length - 1))];
     center[a] = (lo + hi) / 2;
     diagonal2 += (hi - lo) ** 2;
   }
@@ -166,7 +177,12 @@ export function checkCameras(cloud: SplatCloud, up: UpAxis, size: number): { nam
   return CHECK_VIEWS.map((v) => ({
     name: v.name,
     camera: orbitCamera(
-      { theta: rad(v.theta), phi: rad(v.phi), radius: distance }, center, up, CHECK_FOV_DEG, size, size,
+      { theta: rad(v.theta), phi: rad(v.phi), radius: distance },
+      center,
+      up,
+      CHECK_FOV_DEG,
+      size,
+      size,
     ),
   }));
 }
@@ -176,7 +192,8 @@ export function checkCameras(cloud: SplatCloud, up: UpAxis, size: number): { nam
  * background, transparent in both, is left out, so the number speaks of the object alone.
  */
 export function objectPsnr(a: Uint8Array, b: Uint8Array): { psnr: number; pixels: number } {
-  let se = 0, pixels = 0;
+  let se = 0,
+    pixels = 0;
   for (let i = 0; i < a.length; i += 4) {
     if (a[i + 3] === 0 && b[i + 3] === 0) continue;
     pixels++;
@@ -193,10 +210,12 @@ export interface CheckEnvironment {
 }
 
 export async function loadCheckEnvironments(): Promise<CheckEnvironment[]> {
-  return Promise.all(CHECK_ENVIRONMENTS.map(async (name) => {
-    const bytes = await readBytes(resolvePath(HDRI_DIR, `${name}.hdr`));
-    return { name, image: await decodeRgbeSource({ totalBytes: bytes.length, chunks: chunksOf(bytes) }) };
-  }));
+  return Promise.all(
+    CHECK_ENVIRONMENTS.map(async (name) => {
+      const bytes = await readBytes(resolvePath(HDRI_DIR, `${name}.hdr`));
+      return { name, image: await decodeRgbeSource({ totalBytes: bytes.length, chunks: chunksOf(bytes) }) };
+    }),
+  );
 }
 
 export interface CheckImage {
@@ -222,15 +241,22 @@ export async function withCheckDevice<T>(run: (device: GPUDevice) => Promise<T>)
  * views' (a compact file's node rotation), so the cameras turn with it.
  */
 export async function renderCheckImages(
-  device: GPUDevice, cloud: SplatCloud, up: UpAxis, views: readonly { name: string; camera: PinholeCamera }[],
-  environments: readonly CheckEnvironment[], rotation: readonly number[] | null,
+  device: GPUDevice,
+  cloud: SplatCloud,
+  up: UpAxis,
+  views: readonly { name: string; camera: PinholeCamera }[],
+  environments: readonly CheckEnvironment[],
+  rotation: readonly number[] | null,
 ): Promise<CheckImage[]> {
   const { renderStill } = await import('../render/render-scene.ts');
   const images: CheckImage[] = [];
   for (const { name, camera } of views) {
     for (const env of cloud.kind === 'ref-gaussian' ? environments : [null]) {
       const frame = await renderStill(device, cloud, env?.image ?? null, {
-        camera: rotatedCamera(camera, rotation), mode: 'reference', background: null, up,
+        camera: rotatedCamera(camera, rotation),
+        mode: 'reference',
+        background: null,
+        up,
       });
       images.push({ view: name, environment: env?.name ?? null, rgba: frame.rgba });
     }
@@ -267,33 +293,52 @@ export async function convertFile(input: string, output: string, options: Conver
   }
   const readBack = await parseBytes(encoding.bytes);
   if (readBack.cloud.kind !== cloud.kind || readBack.cloud.count !== cloud.count) {
-    throw new RelightError('internal',
+    throw new RelightError(
+      'internal',
       `the written file reads back as ${readBack.cloud.count} ${readBack.cloud.kind} splats, ` +
-      `not ${cloud.count} ${cloud.kind} ` +
-      '(does the glTF reader decode RELIGHT_gaussian_splatting_material yet?)');
+        `not ${cloud.count} ${cloud.kind} ` +
+        '(does the glTF reader decode RELIGHT_gaussian_splatting_material yet?)',
+    );
   }
   let psnr: PsnrCell[] = [];
   if (options.checkSize > 0) {
     const views = checkCameras(cloud, upAxis, options.checkSize);
     const environments = cloud.kind === 'ref-gaussian' ? await loadCheckEnvironments() : [];
     const frame = compactFrameRotation(upAxis);
-    psnr = await withCheckDevice(async (device) => compareCheckImages(
-      await renderCheckImages(device, cloud, upAxis, views, environments, null),
-      await renderCheckImages(device, readBack.cloud, readBack.upAxis ?? 'y', views, environments, frame),
-    ));
+    psnr = await withCheckDevice(async (device) =>
+      compareCheckImages(
+        await renderCheckImages(device, cloud, upAxis, views, environments, null),
+        await renderCheckImages(device, readBack.cloud, readBack.upAxis ?? 'y', views, environments, frame),
+      ),
+    );
   }
   return {
-    input, output, format: parsed.format, kind: cloud.kind, splats: cloud.count, shDegree: encoding.shDegree,
-    upAxis, upAxisSource: parsed.upAxis ? 'format' : 'guess', quality: options.quality,
-    inputBytes: inputBytes.length, outputBytes: encoding.bytes.length, attributeBytes: encoding.attributeBytes,
-    jsonBytes: encoding.jsonBytes, checkSize: options.checkSize, psnr,
+    input,
+    output,
+    format: parsed.format,
+    kind: cloud.kind,
+    splats: cloud.count,
+    shDegree: encoding.shDegree,
+    upAxis,
+    upAxisSource: parsed.upAxis ? 'format' : 'guess',
+    quality: options.quality,
+    inputBytes: inputBytes.length,
+    outputBytes: encoding.bytes.length,
+    attributeBytes: encoding.attributeBytes,
+    jsonBytes: encoding.jsonBytes,
+    checkSize: options.checkSize,
+    psnr,
   };
 }
 
 const ATTRIBUTE_LABELS: readonly [string, string][] = [
-  ['POSITION', 'position'], ['KHR_gaussian_splatting:ROTATION', 'rotation'], ['KHR_gaussian_splatting:SCALE', 'scale'],
-  ['KHR_gaussian_splatting:OPACITY', 'opacity'], ['KHR_gaussian_splatting:SH_DEGREE_0_COEF_0', 'SH degree 0'],
-  ['SH_REST', 'SH degrees 1–3'], ['RELIGHT_gaussian_splatting_material:ALBEDO', 'albedo'],
+  ['POSITION', 'position'],
+  ['KHR_gaussian_splatting:ROTATION', 'rotation'],
+  ['KHR_gaussian_splatting:SCALE', 'scale'],
+  ['KHR_gaussian_splatting:OPACITY', 'opacity'],
+  ['KHR_gaussian_splatting:SH_DEGREE_0_COEF_0', 'SH degree 0'],
+  ['SH_REST', 'SH degrees 1–3'],
+  ['RELIGHT_gaussian_splatting_material:ALBEDO', 'albedo'],
   ['RELIGHT_gaussian_splatting_material:REFLECTANCE', 'reflectance'],
   ['RELIGHT_gaussian_splatting_material:ROUGHNESS', 'roughness'],
 ];
@@ -314,8 +359,9 @@ export function formatConvertReport(r: ConvertReport): string {
     '|---|---:|---:|',
     row(`input (${r.format})`, r.inputBytes),
     row('output (.glb)', r.outputBytes),
-    ...ATTRIBUTE_LABELS.filter(([key]) => r.attributeBytes[key] !== undefined)
-      .map(([key, label]) => row(`· ${label}`, r.attributeBytes[key])),
+    ...ATTRIBUTE_LABELS.filter(([key]) => r.attributeBytes[key] !== undefined).map(([key, label]) =>
+      row(`· ${label}`, r.attributeBytes[key]),
+    ),
     row('· JSON and headers', container),
   ];
   if (r.psnr.length > 0) {
@@ -344,7 +390,8 @@ export function formatConvertReport(r: ConvertReport): string {
  * default a RelightError 'bad-option'); both exit with status 2.
  */
 export async function convertCommand(
-  args: string[], usage: (message: string) => Error = (m) => new RelightError('bad-option', m),
+  args: string[],
+  usage: (message: string) => Error = (m) => new RelightError('bad-option', m),
 ): Promise<void> {
   const { files, options } = parseArgs(args, usage);
   // The check renders need Dawn: say so before the conversion rather than after it.

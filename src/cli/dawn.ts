@@ -8,7 +8,11 @@ export class MissingDawnError extends Error {}
 
 function isMissingWebgpu(e: unknown): boolean {
   const code = (e as { code?: unknown } | null)?.code;
-  return (code === 'ERR_MODULE_NOT_FOUND' || code === 'MODULE_NOT_FOUND') && e instanceof Error && /['"]webgpu['"]/.test(e.message);
+  return (
+    (code === 'ERR_MODULE_NOT_FOUND' || code === 'MODULE_NOT_FOUND') &&
+    e instanceof Error &&
+    /['"]webgpu['"]/.test(e.message)
+  );
 }
 
 /** src/node/dawn-node.ts, loaded on first use; `command` names what needed it in the message. */

@@ -91,7 +91,9 @@ async function hdr(args: string[]): Promise<void> {
     try {
       writeFileSync(pfm, encodePfm(image));
     } catch (e) {
-      throw new UsageError(`relight: cannot write "${pfm}": ${e instanceof Error ? e.message.split('\n')[0] : String(e)}`);
+      throw new UsageError(
+        `relight: cannot write "${pfm}": ${e instanceof Error ? e.message.split('\n')[0] : String(e)}`,
+      );
     }
   }
   const summary = summarizeHdr(image, sanitizeRadiance(image.data));
@@ -106,7 +108,10 @@ async function hdr(args: string[]): Promise<void> {
  * 1024 and 32 probes, for CPU adapters; --base-size: the studio cube's face (default 256), small for tests.
  */
 async function iblReportCommand(args: string[]): Promise<void> {
-  let json = false, quick = false, probes: number | undefined, baseSize: number | undefined;
+  let json = false,
+    quick = false,
+    probes: number | undefined,
+    baseSize: number | undefined;
   const files: string[] = [];
   for (let i = 0; i < args.length; i++) {
     const a = args[i];
@@ -114,10 +119,12 @@ async function iblReportCommand(args: string[]): Promise<void> {
     else if (a === '--quick') quick = true;
     else if (a === '--probes' && i + 1 < args.length && probes === undefined) {
       probes = Number(args[++i]);
-      if (!(Number.isInteger(probes) && probes >= 1 && probes <= 4096)) throw new UsageError('relight: --probes takes an integer from 1 to 4096');
+      if (!(Number.isInteger(probes) && probes >= 1 && probes <= 4096))
+        throw new UsageError('relight: --probes takes an integer from 1 to 4096');
     } else if (a === '--base-size' && i + 1 < args.length && baseSize === undefined) {
       baseSize = Number(args[++i]);
-      if (![16, 32, 64, 128, 256, 512, 1024].includes(baseSize)) throw new UsageError('relight: --base-size takes a power of two from 16 to 1024');
+      if (![16, 32, 64, 128, 256, 512, 1024].includes(baseSize))
+        throw new UsageError('relight: --base-size takes a power of two from 16 to 1024');
     } else if (a.startsWith('--')) throw new UsageError(USAGE);
     else files.push(a);
   }
@@ -134,12 +141,13 @@ async function iblReportCommand(args: string[]): Promise<void> {
       log: (line) => process.stderr.write(`${line}\n`),
     });
     const adapter = await describeGpu();
-    process.stdout.write(json ? JSON.stringify({ file: files[0], adapter, ...report }) + '\n' : formatIblReport(report, adapter) + '\n');
+    process.stdout.write(
+      json ? JSON.stringify({ file: files[0], adapter, ...report }) + '\n' : formatIblReport(report, adapter) + '\n',
+    );
   } finally {
     device.destroy();
   }
 }
-
 
 /**
  * `relight render`: one still frame on this machine's WebGPU adapter (Dawn; SwiftShader without a GPU), written as an
@@ -148,7 +156,24 @@ async function iblReportCommand(args: string[]): Promise<void> {
 async function renderCommand(args: string[]): Promise<void> {
   const flags = new Map<string, string>();
   const files: string[] = [];
-  const known = ['--environment-image', '--camera', '--size', '--mode', '--debug-view', '--environment-rotation', '--up-axis', '--background', '--out', '--exposure', '--intensity', '--tone-mapping', '--studio-size', '--reflectance', '--roughness', '--gbuffer'];
+  const known = [
+    '--environment-image',
+    '--camera',
+    '--size',
+    '--mode',
+    '--debug-view',
+    '--environment-rotation',
+    '--up-axis',
+    '--background',
+    '--out',
+    '--exposure',
+    '--intensity',
+    '--tone-mapping',
+    '--studio-size',
+    '--reflectance',
+    '--roughness',
+    '--gbuffer',
+  ];
   for (let i = 0; i < args.length; i++) {
     const a = args[i];
     if (a.startsWith('--')) {
@@ -172,14 +197,20 @@ async function renderCommand(args: string[]): Promise<void> {
   };
   if (files.length !== 1) throw new UsageError(USAGE);
   const size = /^(\d{1,5})x(\d{1,5})$/.exec(need('--size'));
-  const width = size ? Number(size[1]) : 0, height = size ? Number(size[2]) : 0;
-  if (!size || width < 1 || height < 1 || width > 8192 || height > 8192) throw new UsageError('relight: --size takes WxH, each from 1 to 8192');
+  const width = size ? Number(size[1]) : 0,
+    height = size ? Number(size[2]) : 0;
+  if (!size || width < 1 || height < 1 || width > 8192 || height > 8192)
+    throw new UsageError('relight: --size takes WxH, each from 1 to 8192');
   const mode = option('mode', '--mode');
-  if (flags.has('--reflectance') !== flags.has('--roughness')) throw new UsageError('relight: --reflectance and --roughness override the material together');
+  if (flags.has('--reflectance') !== flags.has('--roughness'))
+    throw new UsageError('relight: --reflectance and --roughness override the material together');
   let materialOverride: { reflectance: number; roughness: number } | null = null;
   if (flags.has('--reflectance')) {
     materialOverride = { reflectance: Number(flags.get('--reflectance')), roughness: Number(flags.get('--roughness')) };
-    if (!(materialOverride.reflectance >= 0 && materialOverride.reflectance <= 1) || !(materialOverride.roughness >= 0 && materialOverride.roughness <= 1)) {
+    if (
+      !(materialOverride.reflectance >= 0 && materialOverride.reflectance <= 1) ||
+      !(materialOverride.roughness >= 0 && materialOverride.roughness <= 1)
+    ) {
       throw new UsageError('relight: --reflectance and --roughness take numbers from 0 to 1');
     }
   }
@@ -188,21 +219,30 @@ async function renderCommand(args: string[]): Promise<void> {
   const toneMap = option('toneMapping', '--tone-mapping');
   if (!(intensity >= 0 && intensity <= 1e6)) throw new UsageError('relight: --intensity takes a number from 0 to 1e6');
   const studioSize = Number(flags.get('--studio-size') ?? '256');
-  if (![16, 32, 64, 128, 256, 512].includes(studioSize)) throw new UsageError('relight: --studio-size takes a power of two from 16 to 512');
-  if (mode === 'reference' && ['--exposure', '--intensity', '--tone-mapping', '--studio-size'].some((f) => flags.has(f))) {
-    throw new UsageError('relight: --exposure, --intensity, --tone-mapping and --studio-size apply to --mode studio (reference mode has no tone map)');
+  if (![16, 32, 64, 128, 256, 512].includes(studioSize))
+    throw new UsageError('relight: --studio-size takes a power of two from 16 to 512');
+  if (
+    mode === 'reference' &&
+    ['--exposure', '--intensity', '--tone-mapping', '--studio-size'].some((f) => flags.has(f))
+  ) {
+    throw new UsageError(
+      'relight: --exposure, --intensity, --tone-mapping and --studio-size apply to --mode studio (reference mode has no tone map)',
+    );
   }
   const view = option('debugView', '--debug-view');
   const up = option('upAxis', '--up-axis');
   const rotation = option('environmentRotationDeg', '--environment-rotation');
   // A still's default background is white (a document's page), where the element's is transparent.
-  const background = flags.has('--background') ? option('background', '--background') : [1, 1, 1] as const;
+  const background = flags.has('--background') ? option('background', '--background') : ([1, 1, 1] as const);
   const { GBUFFER_HAS_DEPTH } = await import('../render/gbuffer-pass.ts');
   // A still is drawn at the layout asked: 'auto' would need the packed scene's colour bound (the element has it).
   const gbufferChoice = flags.has('--gbuffer') ? option('gbuffer', '--gbuffer') : 'precise';
   if (gbufferChoice === 'auto') throw new UsageError('relight: --gbuffer takes precise or compact for a still');
   const gbuffer: GBufferLayout = gbufferChoice;
-  if (view === 'depth' && !GBUFFER_HAS_DEPTH[gbuffer]) throw new UsageError(`relight: --debug-view depth needs --gbuffer precise (the ${gbuffer} G-buffer keeps no depth)`);
+  if (view === 'depth' && !GBUFFER_HAS_DEPTH[gbuffer])
+    throw new UsageError(
+      `relight: --debug-view depth needs --gbuffer precise (the ${gbuffer} G-buffer keeps no depth)`,
+    );
   const out = need('--out');
   const { parseCamera } = await import('../render/camera.ts');
   const camera = parseCamera(need('--camera'), width, height);
@@ -210,8 +250,14 @@ async function renderCommand(args: string[]): Promise<void> {
   const parsed = await parseSplatFile(files[0]);
   const { cloud } = parsed;
   if (cloud.kind === 'ref-gaussian') need('--mode');
-  else if (flags.has('--mode') || flags.has('--gbuffer') || materialOverride) throw new UsageError(`relight: this scene (${cloud.kind}) has no material: --mode, --gbuffer, --reflectance and --roughness do not apply`);
-  const envPath = cloud.kind === 'ref-gaussian' || background === 'environment' ? need('--environment-image') : flags.get('--environment-image');
+  else if (flags.has('--mode') || flags.has('--gbuffer') || materialOverride)
+    throw new UsageError(
+      `relight: this scene (${cloud.kind}) has no material: --mode, --gbuffer, --reflectance and --roughness do not apply`,
+    );
+  const envPath =
+    cloud.kind === 'ref-gaussian' || background === 'environment'
+      ? need('--environment-image')
+      : flags.get('--environment-image');
 
   const environment = envPath === undefined ? null : await decodeHdrFile(envPath);
   const { renderStill } = await import('../render/render-scene.ts');
@@ -219,12 +265,25 @@ async function renderCommand(args: string[]): Promise<void> {
   const { device } = await createSafariLikeDevice('relight render');
   try {
     const frame = await renderStill(device, cloud, environment, {
-      camera, mode, materialOverride, exposureEv: exposure > 0 ? Math.log2(exposure) : -30, intensity, toneMap, studioBaseSize: studioSize, view, up: up === 'auto' ? parsed.upAxis ?? guessUpAxis(cloud, { lean: parsed.upAxisLean }).axis : up, envRotationDeg: rotation, background, gbuffer,
+      camera,
+      mode,
+      materialOverride,
+      exposureEv: exposure > 0 ? Math.log2(exposure) : -30,
+      intensity,
+      toneMap,
+      studioBaseSize: studioSize,
+      view,
+      up: up === 'auto' ? (parsed.upAxis ?? guessUpAxis(cloud, { lean: parsed.upAxisLean }).axis) : up,
+      envRotationDeg: rotation,
+      background,
+      gbuffer,
     });
     try {
       writeFileSync(out, encode({ width: frame.width, height: frame.height, data: frame.rgba, channels: 4 }));
     } catch (e) {
-      throw new UsageError(`relight: cannot write "${out}": ${e instanceof Error ? e.message.split('\n')[0] : String(e)}`);
+      throw new UsageError(
+        `relight: cannot write "${out}": ${e instanceof Error ? e.message.split('\n')[0] : String(e)}`,
+      );
     }
   } finally {
     device.destroy();

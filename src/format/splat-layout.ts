@@ -74,7 +74,9 @@ export function splatLayoutWgsl(kind: SplatKind, degree: number): string {
     `const HAS_SCALE2: bool = ${kind === '3dgs'};`,
     `const HAS_MATERIAL: bool = ${kind === 'ref-gaussian'};`,
     `const POSITION_BITS = vec3u(${POSITION_BITS.join('u, ')}u);`,
-    ...Object.entries(WORD).map(([name, w]) => `const WORD_${name.replace(/[A-Z]/g, (c) => '_' + c).toUpperCase()}: u32 = ${w}u;`),
+    ...Object.entries(WORD).map(
+      ([name, w]) => `const WORD_${name.replace(/[A-Z]/g, (c) => '_' + c).toUpperCase()}: u32 = ${w}u;`,
+    ),
     '',
   ].join('\n');
 }

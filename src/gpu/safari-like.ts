@@ -97,14 +97,19 @@ export function safariLikeProblems(device: GPUDevice, allowedFeatures: readonly 
     if (device.features.has(f)) problems.push(`device has feature '${f}', which Safari/iOS lacks`);
   }
   for (const f of features) {
-    if (!IMPLICIT_FEATURES.includes(f) && !allowedFeatures.includes(f as GPUFeatureName) && !SAFARI_MISSING_FEATURES.includes(f as GPUFeatureName)) {
+    if (
+      !IMPLICIT_FEATURES.includes(f) &&
+      !allowedFeatures.includes(f as GPUFeatureName) &&
+      !SAFARI_MISSING_FEATURES.includes(f as GPUFeatureName)
+    ) {
       problems.push(`device has non-default feature '${f}' (create devices with no requiredFeatures)`);
     }
   }
   for (const name of Object.keys(SPEC_DEFAULT_LIMITS) as SpecLimitName[]) {
     const want = SPEC_DEFAULT_LIMITS[name];
     const got = device.limits[name];
-    if (got !== want) problems.push(`device.limits.${name} is ${got}, spec default is ${want} (create devices with no requiredLimits)`);
+    if (got !== want)
+      problems.push(`device.limits.${name} is ${got}, spec default is ${want} (create devices with no requiredLimits)`);
   }
   return problems;
 }
@@ -116,6 +121,9 @@ export function assertSafariLike(device: GPUDevice, allowedFeatures: readonly GP
 }
 
 /** The descriptor every test device is created with: nothing required. */
-export function safariLikeDeviceDescriptor(label: string, allowedFeatures: readonly GPUFeatureName[] = []): GPUDeviceDescriptor {
+export function safariLikeDeviceDescriptor(
+  label: string,
+  allowedFeatures: readonly GPUFeatureName[] = [],
+): GPUDeviceDescriptor {
   return { label, requiredFeatures: [...allowedFeatures], requiredLimits: {} };
 }

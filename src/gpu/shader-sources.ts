@@ -10,7 +10,10 @@ import type { ShaderSources } from './wgsl-compose.ts';
 function loadSources(): ShaderSources {
   let globbed: Record<string, string> | null = null;
   try {
-    globbed = import.meta.glob('../../shaders/**/*.wgsl', { query: '?raw', import: 'default', eager: true }) as Record<string, string>;
+    globbed = import.meta.glob('../../shaders/**/*.wgsl', { query: '?raw', import: 'default', eager: true }) as Record<
+      string,
+      string
+    >;
   } catch {
     globbed = null; // not running under Vite
   }
@@ -23,7 +26,9 @@ function loadSources(): ShaderSources {
 /** Plain Node: the files under ../../shaders, read through `process.getBuiltinModule` so bundles for the web keep no node: import. */
 function readSourcesFromDisk(): ShaderSources {
   if (typeof process !== 'object' || typeof process.getBuiltinModule !== 'function') {
-    throw new Error('shader sources: not bundled by Vite, and this runtime has no process.getBuiltinModule (Node >= 20.16)');
+    throw new Error(
+      'shader sources: not bundled by Vite, and this runtime has no process.getBuiltinModule (Node >= 20.16)',
+    );
   }
   const fs = process.getBuiltinModule('node:fs');
   const path = process.getBuiltinModule('node:path');
@@ -34,7 +39,8 @@ function readSourcesFromDisk(): ShaderSources {
     for (const entry of fs.readdirSync(dir, { withFileTypes: true })) {
       const full = path.join(dir, entry.name);
       if (entry.isDirectory()) walk(full);
-      else if (entry.name.endsWith('.wgsl')) out[path.relative(root, full).split(path.sep).join('/')] = fs.readFileSync(full, 'utf8');
+      else if (entry.name.endsWith('.wgsl'))
+        out[path.relative(root, full).split(path.sep).join('/')] = fs.readFileSync(full, 'utf8');
     }
   };
   walk(root);

@@ -2,7 +2,10 @@
 export interface TimedStage {
   readonly name: string;
   /** Compute and render passes take the same timestampWrites shape. */
-  encode(encoder: GPUCommandEncoder, timestampWrites?: GPUComputePassTimestampWrites & GPURenderPassTimestampWrites): void;
+  encode(
+    encoder: GPUCommandEncoder,
+    timestampWrites?: GPUComputePassTimestampWrites & GPURenderPassTimestampWrites,
+  ): void;
 }
 
 export type TimingMethod = 'timestamp-query' | 'wall-clock';
@@ -29,12 +32,22 @@ export async function timeStages(device: GPUDevice, stages: readonly TimedStage[
   if (device.features.has('timestamp-query')) {
     const count = 2 * stages.length;
     const querySet = device.createQuerySet({ label: 'timeStages.querySet', type: 'timestamp', count });
-    const resolve = device.createBuffer({ label: 'timeStages.resolve', size: count * 8, usage: GPUBufferUsage.QUERY_RESOLVE | GPUBufferUsage.COPY_SRC });
-    const read = device.createBuffer({ label: 'timeStages.read', size: count * 8, usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
+    const resolve = device.createBuffer({
+      label: 'timeStages.resolve',
+      size: count * 8,
+      usage: GPUBufferUsage.QUERY_RESOLVE | GPUBufferUsage.COPY_SRC,
+    });
+    const read = device.createBuffer({
+      label: 'timeStages.read',
+      size: count * 8,
+      usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ,
+    });
     try {
       for (let r = 0; r < repeats; r++) {
         const encoder = device.createCommandEncoder({ label: 'timeStages.encoder' });
-        stages.forEach((s, i) => s.encode(encoder, { querySet, beginningOfPassWriteIndex: 2 * i, endOfPassWriteIndex: 2 * i + 1 }));
+        stages.forEach((s, i) =>
+          s.encode(encoder, { querySet, beginningOfPassWriteIndex: 2 * i, endOfPassWriteIndex: 2 * i + 1 }),
+        );
         encoder.resolveQuerySet(querySet, 0, count, resolve, 0);
         encoder.copyBufferToBuffer(resolve, 0, read, 0, count * 8);
         device.queue.submit([encoder.finish()]);

@@ -15,11 +15,15 @@ export function composeWgsl(entry: string, sources: ShaderSources, prelude = '')
     if (stack.includes(name)) throw new Error(`WGSL include cycle: ${[...stack, name].join(' → ')}`);
     const source = sources[name];
     if (source === undefined) {
-      throw new Error(`WGSL source "${name}" not found${stack.length ? ` (included from ${stack[stack.length - 1]})` : ''}`);
+      throw new Error(
+        `WGSL source "${name}" not found${stack.length ? ` (included from ${stack[stack.length - 1]})` : ''}`,
+      );
     }
     included.add(name);
     stack.push(name);
-    const body = source.replace(INCLUDE, (_, dep: string) => (included.has(dep) ? `// (${dep} already included)` : expand(dep)));
+    const body = source.replace(INCLUDE, (_, dep: string) =>
+      included.has(dep) ? `// (${dep} already included)` : expand(dep),
+    );
     stack.pop();
     return `// ---- ${name}\n${body}`;
   };

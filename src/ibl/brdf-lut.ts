@@ -17,7 +17,11 @@ export const BRDF_LUT_GRAZING_SAMPLES = 16384;
 export const BRDF_LUT_GRAZING_COLUMNS = 64;
 
 /** Points used for LUT column `col` (the estimator the GPU evaluates there). */
-export function brdfLutSamples(col: number, samples = BRDF_LUT_SAMPLES, grazingSamples = BRDF_LUT_GRAZING_SAMPLES): number {
+export function brdfLutSamples(
+  col: number,
+  samples = BRDF_LUT_SAMPLES,
+  grazingSamples = BRDF_LUT_GRAZING_SAMPLES,
+): number {
   return col < BRDF_LUT_GRAZING_COLUMNS ? grazingSamples : samples;
 }
 
@@ -48,16 +52,28 @@ export function createBrdfLut(device: GPUDevice, options: BrdfLutOptions = {}): 
   ].join('\n');
   const code = composeWgsl('ibl/brdf-lut.wgsl', SHADER_SOURCES, prelude);
   const module = device.createShaderModule({ label: 'BrdfLut.shader', code });
-  const pipeline = device.createComputePipeline({ label: 'BrdfLut.pipeline', layout: 'auto', compute: { module, entryPoint: 'main' } });
+  const pipeline = device.createComputePipeline({
+    label: 'BrdfLut.pipeline',
+    layout: 'auto',
+    compute: { module, entryPoint: 'main' },
+  });
   const bytesPerRow = size * 4;
-  const words = device.createBuffer({ label: 'BrdfLut.words', size: bytesPerRow * size, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
+  const words = device.createBuffer({
+    label: 'BrdfLut.words',
+    size: bytesPerRow * size,
+    usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC,
+  });
   const texture = device.createTexture({
     label: 'BrdfLut.texture',
     size: [size, size],
     format: BRDF_LUT_FORMAT,
     usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST | GPUTextureUsage.COPY_SRC,
   });
-  const bindGroup = device.createBindGroup({ label: 'BrdfLut.bindGroup', layout: pipeline.getBindGroupLayout(0), entries: [{ binding: 0, resource: { buffer: words } }] });
+  const bindGroup = device.createBindGroup({
+    label: 'BrdfLut.bindGroup',
+    layout: pipeline.getBindGroupLayout(0),
+    entries: [{ binding: 0, resource: { buffer: words } }],
+  });
   const encoder = device.createCommandEncoder({ label: 'BrdfLut.encoder' });
   const pass = encoder.beginComputePass({ label: 'BrdfLut.pass' });
   pass.setPipeline(pipeline);

@@ -53,16 +53,27 @@ export interface CubeAtlasPlan {
 
 /** Prepares the atlas of every mip of `cube` (six layers, rgba16float, TEXTURE_BINDING). */
 export function planCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string): CubeAtlasPlan {
-  const base = cube.width, levels = cube.mipLevelCount;
+  const base = cube.width,
+    levels = cube.mipLevelCount;
   const { width, height } = cubeAtlasSize(base, levels);
   const max = device.limits.maxTextureDimension2D;
-  if (width > max || height > max) throw new RelightError('render-unsupported', `${label}: a ${base}² environment needs a ${width}×${height} atlas, above this device's ${max}`);
+  if (width > max || height > max)
+    throw new RelightError(
+      'render-unsupported',
+      `${label}: a ${base}² environment needs a ${width}×${height} atlas, above this device's ${max}`,
+    );
   let pipeline = pipelines.get(device);
   if (!pipeline) {
     pipeline = device.createComputePipeline({
       label: 'CubeAtlas.build',
       layout: 'auto',
-      compute: { module: device.createShaderModule({ label: 'CubeAtlas.build', code: composeWgsl('ibl/cube-atlas-build.wgsl', SHADER_SOURCES) }), entryPoint: 'main' },
+      compute: {
+        module: device.createShaderModule({
+          label: 'CubeAtlas.build',
+          code: composeWgsl('ibl/cube-atlas-build.wgsl', SHADER_SOURCES),
+        }),
+        entryPoint: 'main',
+      },
     });
     pipelines.set(device, pipeline);
   }
@@ -78,20 +89,32 @@ export function planCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string
   const bindGroups: GPUBindGroup[] = [];
   const scratch: GPUBuffer[] = [];
   for (let level = 0; level < levels; level++) {
-    const params = device.createBuffer({ label: 'CubeAtlas.level', size: ATLAS_LEVEL_LAYOUT.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    const params = device.createBuffer({
+      label: 'CubeAtlas.level',
+      size: ATLAS_LEVEL_LAYOUT.size,
+      usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST,
+    });
     device.queue.writeBuffer(params, 0, packUniform(ATLAS_LEVEL_LAYOUT, { level: [level, base >> level, base, 0] }));
     scratch.push(params);
-    bindGroups.push(device.createBindGroup({
-      label: 'CubeAtlas.bindGroup',
-      layout: built.getBindGroupLayout(0),
-      entries: [{ binding: 0, resource: source }, { binding: 1, resource: target }, { binding: 2, resource: { buffer: params } }],
-    }));
+    bindGroups.push(
+      device.createBindGroup({
+        label: 'CubeAtlas.bindGroup',
+        layout: built.getBindGroupLayout(0),
+        entries: [
+          { binding: 0, resource: source },
+          { binding: 1, resource: target },
+          { binding: 2, resource: { buffer: params } },
+        ],
+      }),
+    );
   }
   return {
     atlas: { texture, view: texture.createView({ label: `${label}.atlasView` }) },
     scratch,
     encode: (encoder, timestampWrites) => {
-      const pass = encoder.beginComputePass(timestampWrites ? { label: 'CubeAtlas.build', timestampWrites } : { label: 'CubeAtlas.build' });
+      const pass = encoder.beginComputePass(
+        timestampWrites ? { label: 'CubeAtlas.build', timestampWrites } : { label: 'CubeAtlas.build' },
+      );
       pass.setPipeline(built);
       bindGroups.forEach((group, level) => {
         const tile = (base >> level) + 2;

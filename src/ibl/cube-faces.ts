@@ -62,8 +62,11 @@ export interface CubeFaceCoordinates {
 
 /** Inverse of `cubeFaceDirection`: the face whose major axis dominates d (ties: lower face index), and (fx, fy). */
 export function cubeFaceCoordinates(d: Vec3): CubeFaceCoordinates {
-  const ax = Math.abs(d[0]), ay = Math.abs(d[1]), az = Math.abs(d[2]);
-  const face: CubeFace = ax >= ay && ax >= az ? (d[0] >= 0 ? 0 : 1) : ay >= az ? (d[1] >= 0 ? 2 : 3) : d[2] >= 0 ? 4 : 5;
+  const ax = Math.abs(d[0]),
+    ay = Math.abs(d[1]),
+    az = Math.abs(d[2]);
+  const face: CubeFace =
+    ax >= ay && ax >= az ? (d[0] >= 0 ? 0 : 1) : ay >= az ? (d[1] >= 0 ? 2 : 3) : d[2] >= 0 ? 4 : 5;
   const { a, b, m } = CUBE_FACE_BASES[face];
   const major = dot(d, m);
   return { face, fx: dot(d, a) / major, fy: dot(d, b) / major };
@@ -78,7 +81,8 @@ export function cubeFaceCoordinates(d: Vec3): CubeFaceCoordinates {
 export function nvdiffrecTexelArea(x: number, y: number, size: number): number {
   if (size <= 1) return 1;
   const h = Math.floor(size / 2);
-  const xd = Math.abs(x - h), yd = Math.abs(y - h);
+  const xd = Math.abs(x - h),
+    yd = Math.abs(y - h);
   const dx = Math.atan((xd + 1) / h) - Math.atan(xd / h);
   const dy = Math.atan((yd + 1) / h) - Math.atan(yd / h);
   return dx * dy;

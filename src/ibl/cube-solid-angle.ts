@@ -10,7 +10,10 @@ const faceAreaTo = (x: number, y: number) => Math.atan2(x * y, Math.sqrt(x * x +
 
 /** Exact solid angle of texel (x, y) of an N×N cube face (the GPU build uses the centre-Jacobian approximation). */
 export function cubeTexelSolidAngle(x: number, y: number, size: number): number {
-  const x0 = (2 * x) / size - 1, y0 = (2 * y) / size - 1, x1 = x0 + 2 / size, y1 = y0 + 2 / size;
+  const x0 = (2 * x) / size - 1,
+    y0 = (2 * y) / size - 1,
+    x1 = x0 + 2 / size,
+    y1 = y0 + 2 / size;
   return faceAreaTo(x0, y0) - faceAreaTo(x0, y1) - faceAreaTo(x1, y0) + faceAreaTo(x1, y1);
 }
 

@@ -25,7 +25,8 @@ export interface EnvironmentOrientation {
  * (x, y, z) → (x, −y, −z) (−Y up: a half turn about X).
  */
 export function environmentRotation(orientation: EnvironmentOrientation): Mat3 {
-  const c = Math.cos(orientation.yaw), s = Math.sin(orientation.yaw);
+  const c = Math.cos(orientation.yaw),
+    s = Math.sin(orientation.yaw);
   if (orientation.up === 'y') {
     // R_y(−yaw): x' = c·x − s·z, z' = s·x + c·z.
     return [c, 0, s, 0, 1, 0, -s, 0, c];

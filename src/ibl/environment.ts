@@ -1,6 +1,10 @@
 import type { HdrImage } from './rgbe/rgbe-image.ts';
 import { brdfLutFor } from './brdf-lut.ts';
-import { buildReferenceEnvironment, type ReferenceEnvironment, type ReferenceEnvironmentOptions } from './reference-env.ts';
+import {
+  buildReferenceEnvironment,
+  type ReferenceEnvironment,
+  type ReferenceEnvironmentOptions,
+} from './reference-env.ts';
 import { createEquirectTexture } from './equirect-texture.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 import { buildStudioEnvironment, type StudioEnvironment, type StudioEnvironmentOptions } from './studio-env.ts';
@@ -19,7 +23,9 @@ interface SharedMaps {
  * asked for (`keepCube`): the shading never reads the cube, so by default it is let go once the build is done
  * (4.2 MB per studio environment at 256², 1 MB per reference one at 128²).
  */
-export type CubeOptional<E extends { readonly texture: GPUTexture }> = Omit<E, 'texture'> & { readonly texture: GPUTexture | null };
+export type CubeOptional<E extends { readonly texture: GPUTexture }> = Omit<E, 'texture'> & {
+  readonly texture: GPUTexture | null;
+};
 
 /**
  * What the shading pass samples, for one shading mode: the environment of that mode's profile and the device's shared
@@ -40,24 +46,46 @@ export interface EnvironmentMapOptions {
 }
 
 /** The environment with its cube let go once the submitted build is done, unless kept. */
-function dropCubeUnlessKept<E extends { readonly texture: GPUTexture }>(device: GPUDevice, environment: E, keepCube: boolean | undefined): CubeOptional<E> {
+function dropCubeUnlessKept<E extends { readonly texture: GPUTexture }>(
+  device: GPUDevice,
+  environment: E,
+  keepCube: boolean | undefined,
+): CubeOptional<E> {
   if (keepCube) return environment;
   releaseAfterSubmittedWork(device, [environment.texture]);
   return { ...environment, texture: null };
 }
 
 /** Records the build of `mode`'s profile from a decoded equirect (usable at once; the queue orders it). */
-export function buildEnvironmentMaps(device: GPUDevice, image: HdrImage, mode: ShadingMode, options: EnvironmentMapOptions = {}): EnvironmentMaps {
+export function buildEnvironmentMaps(
+  device: GPUDevice,
+  image: HdrImage,
+  mode: ShadingMode,
+  options: EnvironmentMapOptions = {},
+): EnvironmentMaps {
   const brdfLut = brdfLutFor(device);
   if (mode === 'reference') {
     const equirect = createEquirectTexture(device, image);
-    const environment = dropCubeUnlessKept(device, buildReferenceEnvironment(device, equirect, options.reference), options.keepCube);
+    const environment = dropCubeUnlessKept(
+      device,
+      buildReferenceEnvironment(device, equirect, options.reference),
+      options.keepCube,
+    );
     if (!options.sky) releaseAfterSubmittedWork(device, [equirect]);
     return { mode, environment, brdfLut, sky: options.sky ? equirect : null };
   }
-  const environment = dropCubeUnlessKept(device, buildStudioEnvironment(device, image, options.studio), options.keepCube);
+  const environment = dropCubeUnlessKept(
+    device,
+    buildStudioEnvironment(device, image, options.studio),
+    options.keepCube,
+  );
   // The sky shares the cube's scale, so one 1/scale in the shader undoes both.
-  return { mode, environment, brdfLut, sky: options.sky ? createEquirectTexture(device, image, environment.scale) : null };
+  return {
+    mode,
+    environment,
+    brdfLut,
+    sky: options.sky ? createEquirectTexture(device, image, environment.scale) : null,
+  };
 }
 
 /** Frees the environment and the sky; the LUT stays (it belongs to the device and is shared). */

@@ -33,11 +33,19 @@ export const EQUIRECT_UPLOAD_CHUNK_TEXELS = 1 << 20;
  * Rows are scaled, encoded and written a chunk at a time (`chunkTexels`, whole rows), so the upload holds no copy of
  * the map.
  */
-export function createEquirectTexture(device: GPUDevice, image: HdrImage, scale = 1, chunkTexels = EQUIRECT_UPLOAD_CHUNK_TEXELS): GPUTexture {
+export function createEquirectTexture(
+  device: GPUDevice,
+  image: HdrImage,
+  scale = 1,
+  chunkTexels = EQUIRECT_UPLOAD_CHUNK_TEXELS,
+): GPUTexture {
   const { width, height } = image;
   const max = device.limits.maxTextureDimension2D;
   if (width > max || height > max) {
-    throw new RelightError('rgbe-too-large', `equirect ${width}×${height} exceeds this device's texture limit of ${max}`);
+    throw new RelightError(
+      'rgbe-too-large',
+      `equirect ${width}×${height} exceeds this device's texture limit of ${max}`,
+    );
   }
   const texture = device.createTexture({
     label: 'EquirectTexture.texture',
@@ -60,7 +68,12 @@ export function createEquirectTexture(device: GPUDevice, image: HdrImage, scale 
       bits = new Uint32Array(pixels.buffer, pixels.byteOffset, texels * 3);
     }
     encodeEquirectTexels(bits, halves, texels);
-    device.queue.writeTexture({ texture, origin: [0, row] }, halves.subarray(0, texels * 4), { bytesPerRow: width * EQUIRECT_TEXEL_BYTES, rowsPerImage: rows }, [width, rows]);
+    device.queue.writeTexture(
+      { texture, origin: [0, row] },
+      halves.subarray(0, texels * 4),
+      { bytesPerRow: width * EQUIRECT_TEXEL_BYTES, rowsPerImage: rows },
+      [width, rows],
+    );
   }
   return texture;
 }

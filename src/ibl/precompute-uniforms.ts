@@ -22,7 +22,11 @@ export const LOGIT_DOWNSAMPLE_PARAMS_LAYOUT: UniformLayout<'size' | 'srcOffset' 
   struct: 'Params',
   shader: 'ibl/logit-cube-downsample.wgsl',
   size: 12,
-  fields: { size: { offset: 0, type: 'u32' }, srcOffset: { offset: 4, type: 'u32' }, dstOffset: { offset: 8, type: 'u32' } },
+  fields: {
+    size: { offset: 0, type: 'u32' },
+    srcOffset: { offset: 4, type: 'u32' },
+    dstOffset: { offset: 8, type: 'u32' },
+  },
 };
 
 export const LOGIT_FILTER_PARAMS_LAYOUT: UniformLayout<'size' | 'srcOffset' | 'alphaSq' | 'coneCosine'> = {
@@ -62,7 +66,10 @@ export const BRIGHT_LIGHTS_LAYOUT: UniformLayout<'count' | 'entries'> = {
   struct: 'BrightLights',
   shader: 'ibl/studio-bright-lights.wgsl',
   size: 16 + 2 * STUDIO_ENV_MAX_LIGHTS * 16,
-  fields: { count: { offset: 0, type: 'u32' }, entries: { offset: 16, type: 'vec4f', count: 2 * STUDIO_ENV_MAX_LIGHTS } },
+  fields: {
+    count: { offset: 0, type: 'u32' },
+    entries: { offset: 16, type: 'vec4f', count: 2 * STUDIO_ENV_MAX_LIGHTS },
+  },
 };
 
 export const BRIGHT_LIGHT_LOBE_LAYOUT: UniformLayout<'alphaSq' | 'norm'> = {

@@ -53,14 +53,19 @@ function cachedConeCosine(roughness: number): number {
 }
 
 /** The level table for a chain starting at `baseSize` (a power of two ≥ 8). */
-export function referenceEnvLevels(baseSize = REFERENCE_ENV_BASE_SIZE, levelCount = REFERENCE_ENV_LEVEL_COUNT): ReferenceEnvLevel[] {
+export function referenceEnvLevels(
+  baseSize = REFERENCE_ENV_BASE_SIZE,
+  levelCount = REFERENCE_ENV_LEVEL_COUNT,
+): ReferenceEnvLevel[] {
   if (!Number.isInteger(Math.log2(baseSize)) || baseSize >> (levelCount - 1) < 1) {
     throw new RangeError(`reference environment: base size ${baseSize} cannot hold ${levelCount} halving levels`);
   }
   return Array.from({ length: levelCount }, (_, level) => {
-    const roughness = level === levelCount - 1
-      ? 1
-      : (level / (levelCount - 2)) * (REFERENCE_ENV_MID_ROUGHNESS - REFERENCE_ENV_MIN_ROUGHNESS) + REFERENCE_ENV_MIN_ROUGHNESS;
+    const roughness =
+      level === levelCount - 1
+        ? 1
+        : (level / (levelCount - 2)) * (REFERENCE_ENV_MID_ROUGHNESS - REFERENCE_ENV_MIN_ROUGHNESS) +
+          REFERENCE_ENV_MIN_ROUGHNESS;
     return { level, size: baseSize >> level, roughness, coneCosine: cachedConeCosine(roughness) };
   });
 }
@@ -71,7 +76,8 @@ export function referenceEnvLevels(baseSize = REFERENCE_ENV_BASE_SIZE, levelCoun
  * The WGSL twin (L = 4) is `reference_env_mip` in shaders/common/reference-env.wgsl.
  */
 export function referenceEnvMip(roughness: number, levelCount = REFERENCE_ENV_LEVEL_COUNT): number {
-  const lo = REFERENCE_ENV_MIN_ROUGHNESS, mid = REFERENCE_ENV_MID_ROUGHNESS;
+  const lo = REFERENCE_ENV_MIN_ROUGHNESS,
+    mid = REFERENCE_ENV_MID_ROUGHNESS;
   if (roughness < mid) return ((Math.min(mid, Math.max(lo, roughness)) - lo) / (mid - lo)) * (levelCount - 2);
   return (Math.min(1, Math.max(mid, roughness)) - mid) / (1 - mid) + levelCount - 2;
 }

@@ -94,11 +94,15 @@ export function studioEnvLevels(
     if (level === 0) return { level, method: 'mirror', size, roughness, samples: 0 };
     if (level >= Math.max(1, integrateFrom)) {
       const source = Math.min(baseSize, integrateSourceSize);
-      if (!(Number.isInteger(Math.log2(source)) && source >= 1)) throw new RangeError(`studio environment: integrate source size must be a power of two, got ${integrateSourceSize}`);
+      if (!(Number.isInteger(Math.log2(source)) && source >= 1))
+        throw new RangeError(
+          `studio environment: integrate source size must be a power of two, got ${integrateSourceSize}`,
+        );
       return { level, method: 'integrate', size, roughness, samples: 6 * source * source };
     }
     const n = typeof samples === 'number' ? samples : samples[Math.min(level, samples.length - 1)];
-    if (!(Number.isInteger(n) && n >= 1)) throw new RangeError(`studio environment: level ${level} needs a positive sample count, got ${n}`);
+    if (!(Number.isInteger(n) && n >= 1))
+      throw new RangeError(`studio environment: level ${level} needs a positive sample count, got ${n}`);
     return { level, method: 'fis', size, roughness, samples: n };
   });
 }

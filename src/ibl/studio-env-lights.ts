@@ -65,7 +65,9 @@ export function extractBrightPixels(image: HdrImage, options: BrightPixelOptions
   const maxCount = options.maxCount ?? STUDIO_ENV_DEFAULT_LIGHTS;
   const minContrast = options.minContrast ?? STUDIO_ENV_LIGHT_MIN_CONTRAST;
   if (!(Number.isInteger(maxCount) && maxCount >= 0 && maxCount <= STUDIO_ENV_MAX_LIGHTS)) {
-    throw new RangeError(`studio environment: light count must be an integer in [0, ${STUDIO_ENV_MAX_LIGHTS}], got ${maxCount}`);
+    throw new RangeError(
+      `studio environment: light count must be an integer in [0, ${STUDIO_ENV_MAX_LIGHTS}], got ${maxCount}`,
+    );
   }
   if (!(minContrast >= 1)) throw new RangeError(`studio environment: light contrast must be ≥ 1, got ${minContrast}`);
   const { width, height, data } = image;
@@ -76,10 +78,15 @@ export function extractBrightPixels(image: HdrImage, options: BrightPixelOptions
   const keep = maxCount + 1;
   const heap = new Int32Array(keep);
   let size = 0;
-  const below = (a: number, b: number) => { const pa = peak(a), pb = peak(b); return pa < pb || (pa === pb && a > b); };
+  const below = (a: number, b: number) => {
+    const pa = peak(a),
+      pb = peak(b);
+    return pa < pb || (pa === pb && a > b);
+  };
   const siftDown = (at: number) => {
     for (;;) {
-      const l = 2 * at + 1, r = l + 1;
+      const l = 2 * at + 1,
+        r = l + 1;
       let m = at;
       if (l < size && below(heap[l], heap[m])) m = l;
       if (r < size && below(heap[r], heap[m])) m = r;
@@ -98,7 +105,7 @@ export function extractBrightPixels(image: HdrImage, options: BrightPixelOptions
       energy += omega * (data[3 * i] + data[3 * i + 1] + data[3 * i + 2]);
       if (size < keep) {
         heap[size] = i;
-        for (let at = size++; at > 0;) {
+        for (let at = size++; at > 0; ) {
           const up = (at - 1) >> 1;
           if (!below(heap[at], heap[up])) break;
           [heap[at], heap[up]] = [heap[up], heap[at]];
@@ -121,7 +128,8 @@ export function extractBrightPixels(image: HdrImage, options: BrightPixelOptions
   const original = new Float32Array(chosen.length * 3);
   let lightEnergy = 0;
   chosen.forEach((i, k) => {
-    const row = Math.floor(i / width), col = i % width;
+    const row = Math.floor(i / width),
+      col = i % width;
     const omega = equirectPixelSolidAngle(row, width, height);
     const d = equirectPixelDirection(row, col, width, height);
     const o = k * STUDIO_ENV_LIGHT_FLOATS;

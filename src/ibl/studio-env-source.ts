@@ -6,7 +6,8 @@ export const STUDIO_ENV_SOURCE_MAX = 32768;
 
 /** 2^−k, k ≥ 0 the smallest integer with max·2^−k ≤ 32768; 1 for max ≤ 32768 (dim maps are not scaled up). */
 export function studioEnvScale(maxRadiance: number): number {
-  if (Number.isNaN(maxRadiance) || maxRadiance === Infinity) throw new RangeError(`studio environment: maximum radiance must be finite (sanitise first), got ${maxRadiance}`);
+  if (Number.isNaN(maxRadiance) || maxRadiance === Infinity)
+    throw new RangeError(`studio environment: maximum radiance must be finite (sanitise first), got ${maxRadiance}`);
   if (!(maxRadiance > STUDIO_ENV_SOURCE_MAX)) return 1;
   let k = Math.max(0, Math.ceil(Math.log2(maxRadiance / STUDIO_ENV_SOURCE_MAX)));
   while (maxRadiance * 2 ** -k > STUDIO_ENV_SOURCE_MAX) k++; // log2 rounding at exact powers of two

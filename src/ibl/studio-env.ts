@@ -6,15 +6,30 @@ import type { TimedStage } from '../gpu/stage-timer.ts';
 import { releaseAfterSubmittedWork } from '../gpu/release-after-work.ts';
 import { packUniform } from '../gpu/uniform-layout.ts';
 import {
-  BRIGHT_LIGHT_LOBE_LAYOUT, BRIGHT_LIGHTS_LAYOUT, STUDIO_FILTER_PARAMS_LAYOUT, STUDIO_INTEGRATE_PARAMS_LAYOUT, STUDIO_RESAMPLE_PARAMS_LAYOUT,
+  BRIGHT_LIGHT_LOBE_LAYOUT,
+  BRIGHT_LIGHTS_LAYOUT,
+  STUDIO_FILTER_PARAMS_LAYOUT,
+  STUDIO_INTEGRATE_PARAMS_LAYOUT,
+  STUDIO_RESAMPLE_PARAMS_LAYOUT,
 } from './precompute-uniforms.ts';
 import { prepareStudioSource } from './studio-env-source.ts';
 import { createEquirectTexture, encodeEquirectTexels, EQUIRECT_TEXEL_BYTES } from './equirect-texture.ts';
 import { planCubeAtlas, type CubeAtlas } from './cube-atlas.ts';
 import { studioEnvKernel } from './studio-env-kernel.ts';
-import { extractBrightPixels, STUDIO_ENV_DEFAULT_LIGHTS, STUDIO_ENV_LIGHT_FLOATS, studioEnvLightNorm, studioEnvLightsWgslConstants } from './studio-env-lights.ts';
 import {
-  STUDIO_ENV_BASE_SIZE, STUDIO_ENV_DEFAULT_SAMPLES, STUDIO_ENV_LEVEL_COUNT, STUDIO_ENV_LOD_BIAS, studioEnvLevels, type StudioEnvLevel,
+  extractBrightPixels,
+  STUDIO_ENV_DEFAULT_LIGHTS,
+  STUDIO_ENV_LIGHT_FLOATS,
+  studioEnvLightNorm,
+  studioEnvLightsWgslConstants,
+} from './studio-env-lights.ts';
+import {
+  STUDIO_ENV_BASE_SIZE,
+  STUDIO_ENV_DEFAULT_SAMPLES,
+  STUDIO_ENV_LEVEL_COUNT,
+  STUDIO_ENV_LOD_BIAS,
+  studioEnvLevels,
+  type StudioEnvLevel,
 } from './studio-env-levels.ts';
 
 /**
@@ -73,7 +88,12 @@ export const STUDIO_ENV_FORMAT: GPUTextureFormat = 'rgba16float';
  * levels 2–4 summed over the 16² mip, 64 lights: still below three.js's PMREMGenerator's error on every level
  * (bench/README.md, pmrem).
  */
-export const STUDIO_ENV_FAST_OPTIONS: StudioEnvironmentOptions = Object.freeze({ samples: 16, integrateFrom: 2, integrateSourceSize: 16, lights: 64 });
+export const STUDIO_ENV_FAST_OPTIONS: StudioEnvironmentOptions = Object.freeze({
+  samples: 16,
+  integrateFrom: 2,
+  integrateSourceSize: 16,
+  lights: 64,
+});
 
 /** One separately timeable part of the build (src/gpu/stage-timer.ts). */
 export type StudioEnvStage = TimedStage;
@@ -97,7 +117,10 @@ const PIPELINE_FILES: Record<PipelineName, string> = {
 };
 
 /** The level shaders of a map without lights include the stand-in (no bindings, nothing added), not the light sum. */
-const UNLIT_SOURCES = { ...SHADER_SOURCES, 'ibl/studio-bright-lights.wgsl': SHADER_SOURCES['ibl/studio-no-bright-lights.wgsl'] };
+const UNLIT_SOURCES = {
+  ...SHADER_SOURCES,
+  'ibl/studio-bright-lights.wgsl': SHADER_SOURCES['ibl/studio-no-bright-lights.wgsl'],
+};
 
 const pipelinesPerDevice = new WeakMap<GPUDevice, Map<PipelineName, GPUComputePipeline>>();
 
@@ -108,7 +131,11 @@ function pipelineFor(device: GPUDevice, name: PipelineName): GPUComputePipeline 
   let p = cache.get(name);
   if (!p) {
     const lit = name.endsWith('Lit');
-    const code = composeWgsl(PIPELINE_FILES[name], lit ? SHADER_SOURCES : UNLIT_SOURCES, lit ? studioEnvLightsWgslConstants() : '');
+    const code = composeWgsl(
+      PIPELINE_FILES[name],
+      lit ? SHADER_SOURCES : UNLIT_SOURCES,
+      lit ? studioEnvLightsWgslConstants() : '',
+    );
     p = device.createComputePipeline({
       label: `StudioEnvironment.${name}`,
       layout: 'auto',
@@ -140,86 +167,194 @@ function cachedKernel(roughness: number, samples: number, sourceSize: number, lo
  * One stage timed across several passes: the stage's start goes on its first pass, its end on its last, nothing on
  * the ones between (undefined when the pass gets neither).
  */
-function spanPart(tw: GPUComputePassTimestampWrites | undefined, first: boolean, last: boolean): GPUComputePassTimestampWrites | undefined {
+function spanPart(
+  tw: GPUComputePassTimestampWrites | undefined,
+  first: boolean,
+  last: boolean,
+): GPUComputePassTimestampWrites | undefined {
   if (!tw) return undefined;
-  const begin = first && tw.beginningOfPassWriteIndex !== undefined ? { beginningOfPassWriteIndex: tw.beginningOfPassWriteIndex } : {};
+  const begin =
+    first && tw.beginningOfPassWriteIndex !== undefined
+      ? { beginningOfPassWriteIndex: tw.beginningOfPassWriteIndex }
+      : {};
   const end = last && tw.endOfPassWriteIndex !== undefined ? { endOfPassWriteIndex: tw.endOfPassWriteIndex } : {};
-  return 'beginningOfPassWriteIndex' in begin || 'endOfPassWriteIndex' in end ? { querySet: tw.querySet, ...begin, ...end } : undefined;
+  return 'beginningOfPassWriteIndex' in begin || 'endOfPassWriteIndex' in end
+    ? { querySet: tw.querySet, ...begin, ...end }
+    : undefined;
 }
 
 /**
  * The lights' pixels as rgba16float texels in a copy-source buffer: first the map's own values (`original`, what the
  * upload holds), then the residual's, one texel per light each.
  */
-function lightTexelPatches(device: GPUDevice, original: Float32Array, residual: HdrImage, pixels: Uint32Array): GPUBuffer {
+function lightTexelPatches(
+  device: GPUDevice,
+  original: Float32Array,
+  residual: HdrImage,
+  pixels: Uint32Array,
+): GPUBuffer {
   const n = pixels.length;
   const rgb = new Float32Array(2 * n * 3);
   rgb.set(original.subarray(0, 3 * n));
   pixels.forEach((pixel, k) => rgb.set(residual.data.subarray(3 * pixel, 3 * pixel + 3), 3 * (n + k)));
   const texels = new Uint16Array(2 * n * 4);
   encodeEquirectTexels(new Uint32Array(rgb.buffer), texels, 2 * n);
-  const buffer = device.createBuffer({ label: 'StudioEnvironment.lightTexels', size: texels.byteLength, usage: GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST });
+  const buffer = device.createBuffer({
+    label: 'StudioEnvironment.lightTexels',
+    size: texels.byteLength,
+    usage: GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST,
+  });
   device.queue.writeBuffer(buffer, 0, texels);
   return buffer;
 }
 
 /** Uploads the source and prepares every stage of the build without recording anything yet. */
-export function planStudioEnvironment(device: GPUDevice, image: HdrImage, options: StudioEnvironmentOptions = {}): StudioEnvPlan {
+export function planStudioEnvironment(
+  device: GPUDevice,
+  image: HdrImage,
+  options: StudioEnvironmentOptions = {},
+): StudioEnvPlan {
   const baseSize = options.baseSize ?? STUDIO_ENV_BASE_SIZE;
-  const levels = studioEnvLevels(baseSize, options.levelCount ?? STUDIO_ENV_LEVEL_COUNT, options.samples ?? STUDIO_ENV_DEFAULT_SAMPLES, options.integrateFrom, options.integrateSourceSize);
+  const levels = studioEnvLevels(
+    baseSize,
+    options.levelCount ?? STUDIO_ENV_LEVEL_COUNT,
+    options.samples ?? STUDIO_ENV_DEFAULT_SAMPLES,
+    options.integrateFrom,
+    options.integrateSourceSize,
+  );
   const lodBias = options.lodBias ?? STUDIO_ENV_LOD_BIAS;
   const source = prepareStudioSource(image);
   // Exact in rgba16float: every scaled value is finite and ≤ 32768. The upload copies the data, so the build's own
   // scaled copy can then become the residual in place.
   const equirect = createEquirectTexture(device, source.image);
-  const bright = extractBrightPixels(source.image, { maxCount: options.lights ?? STUDIO_ENV_DEFAULT_LIGHTS, inPlace: true });
+  const bright = extractBrightPixels(source.image, {
+    maxCount: options.lights ?? STUDIO_ENV_DEFAULT_LIGHTS,
+    inPlace: true,
+  });
   const lit = bright.count > 0;
   // The residual differs from the map only at the lights' pixels: once the mirror level is resampled from the whole
   // map, those texels are overwritten in place (no second equirect texture: 268 MB for an 8192×4096 map), and put
   // back before it, so the stages can be recorded again (the stage timers repeat them).
   const lightTexels = lit ? lightTexelPatches(device, bright.original, bright.residual, bright.pixels) : undefined;
   const sourceMips = Math.log2(baseSize) + 1;
-  const usage = GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.STORAGE_BINDING | GPUTextureUsage.COPY_SRC | GPUTextureUsage.COPY_DST;
-  const chain = device.createTexture({ label: 'StudioEnvironment.sourceChain', size: [baseSize, baseSize, 6], format: STUDIO_ENV_FORMAT, mipLevelCount: sourceMips, usage });
-  const texture = device.createTexture({ label: 'StudioEnvironment.texture', size: [baseSize, baseSize, 6], format: STUDIO_ENV_FORMAT, mipLevelCount: levels.length, usage });
+  const usage =
+    GPUTextureUsage.TEXTURE_BINDING |
+    GPUTextureUsage.STORAGE_BINDING |
+    GPUTextureUsage.COPY_SRC |
+    GPUTextureUsage.COPY_DST;
+  const chain = device.createTexture({
+    label: 'StudioEnvironment.sourceChain',
+    size: [baseSize, baseSize, 6],
+    format: STUDIO_ENV_FORMAT,
+    mipLevelCount: sourceMips,
+    usage,
+  });
+  const texture = device.createTexture({
+    label: 'StudioEnvironment.texture',
+    size: [baseSize, baseSize, 6],
+    format: STUDIO_ENV_FORMAT,
+    mipLevelCount: levels.length,
+    usage,
+  });
   const scratch: { destroy(): void }[] = lightTexels ? [equirect, lightTexels, chain] : [equirect, chain];
-  const mipView = (t: GPUTexture, level: number, name: string) => t.createView({ label: `StudioEnvironment.${name}${level}`, dimension: '2d-array', baseMipLevel: level, mipLevelCount: 1 });
+  const mipView = (t: GPUTexture, level: number, name: string) =>
+    t.createView({
+      label: `StudioEnvironment.${name}${level}`,
+      dimension: '2d-array',
+      baseMipLevel: level,
+      mipLevelCount: 1,
+    });
   const uniform = (name: string, words: ArrayBuffer): GPUBuffer => {
-    const b = device.createBuffer({ label: `StudioEnvironment.${name}`, size: Math.max(16, words.byteLength), usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    const b = device.createBuffer({
+      label: `StudioEnvironment.${name}`,
+      size: Math.max(16, words.byteLength),
+      usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST,
+    });
     device.queue.writeBuffer(b, 0, words);
     scratch.push(b);
     return b;
   };
-  const pass = (encoder: GPUCommandEncoder, name: string, timestampWrites: GPUComputePassTimestampWrites | undefined, body: (p: GPUComputePassEncoder) => void) => {
-    const p = encoder.beginComputePass(timestampWrites ? { label: `StudioEnvironment.${name}`, timestampWrites } : { label: `StudioEnvironment.${name}` });
+  const pass = (
+    encoder: GPUCommandEncoder,
+    name: string,
+    timestampWrites: GPUComputePassTimestampWrites | undefined,
+    body: (p: GPUComputePassEncoder) => void,
+  ) => {
+    const p = encoder.beginComputePass(
+      timestampWrites
+        ? { label: `StudioEnvironment.${name}`, timestampWrites }
+        : { label: `StudioEnvironment.${name}` },
+    );
     body(p);
     p.end();
   };
-  const dispatch = (p: GPUComputePassEncoder, pipeline: GPUComputePipeline, entries: GPUBindGroupEntry[], size: number, lights?: GPUBindGroupEntry[]) => {
+  const dispatch = (
+    p: GPUComputePassEncoder,
+    pipeline: GPUComputePipeline,
+    entries: GPUBindGroupEntry[],
+    size: number,
+    lights?: GPUBindGroupEntry[],
+  ) => {
     p.setPipeline(pipeline);
-    p.setBindGroup(0, device.createBindGroup({ label: `${pipeline.label}.bindGroup`, layout: pipeline.getBindGroupLayout(0), entries }));
-    if (lights) p.setBindGroup(1, device.createBindGroup({ label: `${pipeline.label}.lights`, layout: pipeline.getBindGroupLayout(1), entries: lights }));
+    p.setBindGroup(
+      0,
+      device.createBindGroup({ label: `${pipeline.label}.bindGroup`, layout: pipeline.getBindGroupLayout(0), entries }),
+    );
+    if (lights)
+      p.setBindGroup(
+        1,
+        device.createBindGroup({
+          label: `${pipeline.label}.lights`,
+          layout: pipeline.getBindGroupLayout(1),
+          entries: lights,
+        }),
+      );
     p.dispatchWorkgroups(Math.ceil(size / 8), Math.ceil(size / 8), 6);
   };
   // Lights (when the map has any): one uniform array for every level, and per level α² and the normaliser.
   let lightsBuffer: GPUBuffer | undefined;
   if (lit) {
-    lightsBuffer = uniform('lights', packUniform(BRIGHT_LIGHTS_LAYOUT, { count: bright.count, entries: bright.lights.subarray(0, bright.count * STUDIO_ENV_LIGHT_FLOATS) }));
+    lightsBuffer = uniform(
+      'lights',
+      packUniform(BRIGHT_LIGHTS_LAYOUT, {
+        count: bright.count,
+        entries: bright.lights.subarray(0, bright.count * STUDIO_ENV_LIGHT_FLOATS),
+      }),
+    );
   }
   const lightEntries = (l: StudioEnvLevel): GPUBindGroupEntry[] | undefined => {
     if (!lightsBuffer) return undefined;
     const alphaSq = l.roughness ** 4;
-    const lobe = uniform(`lightLobe${l.level}`, packUniform(BRIGHT_LIGHT_LOBE_LAYOUT, { alphaSq, norm: studioEnvLightNorm(alphaSq) }, 16));
-    return [{ binding: 0, resource: { buffer: lightsBuffer } }, { binding: 1, resource: { buffer: lobe } }];
+    const lobe = uniform(
+      `lightLobe${l.level}`,
+      packUniform(BRIGHT_LIGHT_LOBE_LAYOUT, { alphaSq, norm: studioEnvLightNorm(alphaSq) }, 16),
+    );
+    return [
+      { binding: 0, resource: { buffer: lightsBuffer } },
+      { binding: 1, resource: { buffer: lobe } },
+    ];
   };
 
   const stages: StudioEnvStage[] = [];
-  const resampleParams = uniform('resampleParams', packUniform(STUDIO_RESAMPLE_PARAMS_LAYOUT, { size: baseSize, sub: studioResampleFactor(source.image.width, baseSize) }, 16));
-  const resample = (p: GPUComputePassEncoder, from: GPUTexture, to: GPUTextureView) => dispatch(p, pipelineFor(device, 'resample'), [
-    { binding: 0, resource: from.createView({ label: `${from.label}.view` }) },
-    { binding: 1, resource: to },
-    { binding: 2, resource: { buffer: resampleParams } },
-  ], baseSize);
+  const resampleParams = uniform(
+    'resampleParams',
+    packUniform(
+      STUDIO_RESAMPLE_PARAMS_LAYOUT,
+      { size: baseSize, sub: studioResampleFactor(source.image.width, baseSize) },
+      16,
+    ),
+  );
+  const resample = (p: GPUComputePassEncoder, from: GPUTexture, to: GPUTextureView) =>
+    dispatch(
+      p,
+      pipelineFor(device, 'resample'),
+      [
+        { binding: 0, resource: from.createView({ label: `${from.label}.view` }) },
+        { binding: 1, resource: to },
+        { binding: 2, resource: { buffer: resampleParams } },
+      ],
+      baseSize,
+    );
   stages.push({
     name: 'resample',
     encode: (encoder, tw) => {
@@ -227,61 +362,107 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
       // chain the residual: the lights' texels are patched between the two passes (the encoder keeps them in order).
       if (!lightTexels) {
         pass(encoder, 'resample', tw, (p) => resample(p, equirect, mipView(chain, 0, 'sourceLevel')));
-        encoder.copyTextureToTexture({ texture: chain, mipLevel: 0 }, { texture, mipLevel: 0 }, [baseSize, baseSize, 6]);
+        encoder.copyTextureToTexture({ texture: chain, mipLevel: 0 }, { texture, mipLevel: 0 }, [
+          baseSize,
+          baseSize,
+          6,
+        ]);
         return;
       }
-      const patch = (which: 0 | 1) => bright.pixels.forEach((pixel, k) => encoder.copyBufferToTexture(
-        { buffer: lightTexels, offset: (which * bright.count + k) * EQUIRECT_TEXEL_BYTES },
-        { texture: equirect, origin: [pixel % source.image.width, Math.floor(pixel / source.image.width)] },
-        [1, 1],
-      ));
+      const patch = (which: 0 | 1) =>
+        bright.pixels.forEach((pixel, k) =>
+          encoder.copyBufferToTexture(
+            { buffer: lightTexels, offset: (which * bright.count + k) * EQUIRECT_TEXEL_BYTES },
+            { texture: equirect, origin: [pixel % source.image.width, Math.floor(pixel / source.image.width)] },
+            [1, 1],
+          ),
+        );
       patch(0);
-      pass(encoder, 'resampleMirror', spanPart(tw, true, false), (p) => resample(p, equirect, mipView(texture, 0, 'level')));
+      pass(encoder, 'resampleMirror', spanPart(tw, true, false), (p) =>
+        resample(p, equirect, mipView(texture, 0, 'level')),
+      );
       patch(1);
-      pass(encoder, 'resampleResidual', spanPart(tw, false, true), (p) => resample(p, equirect, mipView(chain, 0, 'sourceLevel')));
+      pass(encoder, 'resampleResidual', spanPart(tw, false, true), (p) =>
+        resample(p, equirect, mipView(chain, 0, 'sourceLevel')),
+      );
     },
   });
   stages.push({
     name: 'source-mips',
     encode: (encoder, tw) => {
       for (let k = 1; k < sourceMips; k++) {
-        pass(encoder, `sourceMip${k}`, spanPart(tw, k === 1, k === sourceMips - 1), (p) => dispatch(p, pipelineFor(device, 'downsample'), [
-          { binding: 0, resource: mipView(chain, k - 1, 'sourceLevel') },
-          { binding: 1, resource: mipView(chain, k, 'sourceLevel') },
-        ], baseSize >> k));
+        pass(encoder, `sourceMip${k}`, spanPart(tw, k === 1, k === sourceMips - 1), (p) =>
+          dispatch(
+            p,
+            pipelineFor(device, 'downsample'),
+            [
+              { binding: 0, resource: mipView(chain, k - 1, 'sourceLevel') },
+              { binding: 1, resource: mipView(chain, k, 'sourceLevel') },
+            ],
+            baseSize >> k,
+          ),
+        );
       }
     },
   });
   const chainView = chain.createView({ label: 'StudioEnvironment.sourceChain', dimension: '2d-array' });
   for (const l of levels) {
     if (l.method === 'integrate') {
-      const buffer = uniform(`integrateParams${l.level}`, packUniform(STUDIO_INTEGRATE_PARAMS_LAYOUT, { size: l.size, alphaSq: l.roughness ** 4 }, 16));
+      const buffer = uniform(
+        `integrateParams${l.level}`,
+        packUniform(STUDIO_INTEGRATE_PARAMS_LAYOUT, { size: l.size, alphaSq: l.roughness ** 4 }, 16),
+      );
       const lights = lightEntries(l);
       stages.push({
         name: `level${l.level}`,
-        encode: (encoder, tw) => pass(encoder, `integrate${l.level}`, tw, (p) => dispatch(p, pipelineFor(device, lit ? 'integrateLit' : 'integrate'), [
-          // The level table's count for an integrate level is every texel of the mip it sums: 6·(face size)².
-          { binding: 0, resource: mipView(chain, Math.log2(baseSize / Math.sqrt(l.samples / 6)), 'sourceLevel') },
-          { binding: 1, resource: mipView(texture, l.level, 'level') },
-          { binding: 2, resource: { buffer } },
-        ], l.size, lights)),
+        encode: (encoder, tw) =>
+          pass(encoder, `integrate${l.level}`, tw, (p) =>
+            dispatch(
+              p,
+              pipelineFor(device, lit ? 'integrateLit' : 'integrate'),
+              [
+                // The level table's count for an integrate level is every texel of the mip it sums: 6·(face size)².
+                { binding: 0, resource: mipView(chain, Math.log2(baseSize / Math.sqrt(l.samples / 6)), 'sourceLevel') },
+                { binding: 1, resource: mipView(texture, l.level, 'level') },
+                { binding: 2, resource: { buffer } },
+              ],
+              l.size,
+              lights,
+            ),
+          ),
       });
     }
     if (l.method !== 'fis') continue;
     const kernel = cachedKernel(l.roughness, l.samples, baseSize, lodBias);
-    const kernelBuffer = device.createBuffer({ label: `StudioEnvironment.kernel${l.level}`, size: kernel.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
+    const kernelBuffer = device.createBuffer({
+      label: `StudioEnvironment.kernel${l.level}`,
+      size: kernel.byteLength,
+      usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST,
+    });
     device.queue.writeBuffer(kernelBuffer, 0, kernel);
     scratch.push(kernelBuffer);
-    const params = uniform(`filterParams${l.level}`, packUniform(STUDIO_FILTER_PARAMS_LAYOUT, { size: l.size, count: kernel.length / 4 }, 16));
+    const params = uniform(
+      `filterParams${l.level}`,
+      packUniform(STUDIO_FILTER_PARAMS_LAYOUT, { size: l.size, count: kernel.length / 4 }, 16),
+    );
     const lights = lightEntries(l);
     stages.push({
       name: `level${l.level}`,
-      encode: (encoder, tw) => pass(encoder, `filter${l.level}`, tw, (p) => dispatch(p, pipelineFor(device, lit ? 'filterLit' : 'filter'), [
-        { binding: 0, resource: chainView },
-        { binding: 1, resource: { buffer: kernelBuffer } },
-        { binding: 2, resource: mipView(texture, l.level, 'level') },
-        { binding: 3, resource: { buffer: params } },
-      ], l.size, lights)),
+      encode: (encoder, tw) =>
+        pass(encoder, `filter${l.level}`, tw, (p) =>
+          dispatch(
+            p,
+            pipelineFor(device, lit ? 'filterLit' : 'filter'),
+            [
+              { binding: 0, resource: chainView },
+              { binding: 1, resource: { buffer: kernelBuffer } },
+              { binding: 2, resource: mipView(texture, l.level, 'level') },
+              { binding: 3, resource: { buffer: params } },
+            ],
+            l.size,
+            lights,
+          ),
+        ),
     });
   }
 
@@ -310,7 +491,11 @@ export function planStudioEnvironment(device: GPUDevice, image: HdrImage, option
  * Records the whole build on the device's queue and returns the result (usable at once; the queue orders it).
  * `image` is not modified (a copy is sanitised; see `sanitized` in the result).
  */
-export function buildStudioEnvironment(device: GPUDevice, image: HdrImage, options: StudioEnvironmentOptions = {}): StudioEnvironment {
+export function buildStudioEnvironment(
+  device: GPUDevice,
+  image: HdrImage,
+  options: StudioEnvironmentOptions = {},
+): StudioEnvironment {
   const plan = planStudioEnvironment(device, image, options);
   const encoder = device.createCommandEncoder({ label: 'StudioEnvironment.encoder' });
   for (const s of plan.stages) s.encode(encoder);

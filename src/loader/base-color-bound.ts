@@ -21,23 +21,34 @@ function halves(): Float32Array {
  */
 export function baseColorBound(packed: PackedSplats): Vec3Tuple {
   const table = halves();
-  const records = packed.streams.records.data, stride = RECORD_WORDS[packed.kind];
+  const records = packed.streams.records.data,
+    stride = RECORD_WORDS[packed.kind];
   const rest = packed.streams.shRest?.data ?? null;
   // Halves per splat (RGB triplets, coefficient-major) and where each band's triplets end: bands 1–3 hold 3, 5, 7.
-  const restHalves = rest ? 3 * shRestPerChannel(packed.shDegree) : 0, restStride = shWords(packed.shDegree);
+  const restHalves = rest ? 3 * shRestPerChannel(packed.shDegree) : 0,
+    restStride = shWords(packed.shDegree);
   const bandEnd = [9, 24, 45].map((e) => Math.min(e, restHalves));
   const w = [1, 2, 3].map((l) => Math.sqrt((2 * l + 1) / (4 * Math.PI)));
-  let r = 0, g = 0, b = 0;
+  let r = 0,
+    g = 0,
+    b = 0;
   for (let i = 0; i < packed.count; i++) {
-    const rg = records[i * stride + WORD.colorRg], bo = records[i * stride + WORD.colorBOpacity];
-    let br = table[rg & 0xffff], bg = table[rg >>> 16], bb = table[bo & 0xffff];
+    const rg = records[i * stride + WORD.colorRg],
+      bo = records[i * stride + WORD.colorBOpacity];
+    let br = table[rg & 0xffff],
+      bg = table[rg >>> 16],
+      bb = table[bo & 0xffff];
     if (restHalves > 0) {
       const base = i * restStride;
       let h = 0;
       for (let band = 0; band < 3; band++) {
-        let sr = 0, sg = 0, sb = 0;
+        let sr = 0,
+          sg = 0,
+          sb = 0;
         for (; h < bandEnd[band]; h += 3) {
-          const v0 = half(rest!, base, h, table), v1 = half(rest!, base, h + 1, table), v2 = half(rest!, base, h + 2, table);
+          const v0 = half(rest!, base, h, table),
+            v1 = half(rest!, base, h + 1, table),
+            v2 = half(rest!, base, h + 2, table);
           sr += v0 * v0;
           sg += v1 * v1;
           sb += v2 * v2;

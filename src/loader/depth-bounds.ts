@@ -12,8 +12,10 @@ export class DepthBounds {
     const n = Math.floor(centers.length / 3);
     // Non-finite centres (the loader drops them; DepthSorter is public) have no finite depth and are culled by
     // every sort, so they are left out here rather than stretching the bounds to infinity.
-    const finite = (i: number) => Number.isFinite(centers[i * 3]) && Number.isFinite(centers[i * 3 + 1]) && Number.isFinite(centers[i * 3 + 2]);
-    const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
+    const finite = (i: number) =>
+      Number.isFinite(centers[i * 3]) && Number.isFinite(centers[i * 3 + 1]) && Number.isFinite(centers[i * 3 + 2]);
+    const min = [Infinity, Infinity, Infinity],
+      max = [-Infinity, -Infinity, -Infinity];
     let kept = 0;
     for (let i = 0; i < n; i++) {
       if (!finite(i)) continue;
@@ -28,7 +30,9 @@ export class DepthBounds {
     let r2 = 0;
     for (let i = 0; i < n; i++) {
       if (!finite(i)) continue;
-      const dx = centers[i * 3] - c[0], dy = centers[i * 3 + 1] - c[1], dz = centers[i * 3 + 2] - c[2];
+      const dx = centers[i * 3] - c[0],
+        dy = centers[i * 3 + 1] - c[1],
+        dz = centers[i * 3 + 2] - c[2];
       r2 = Math.max(r2, dx * dx + dy * dy + dz * dz);
     }
     this.center = [c[0], c[1], c[2]];
@@ -44,7 +48,10 @@ export class DepthBounds {
    * clipped at the near plane; `center` is the depth of the box's centre.
    */
   range(view: ArrayLike<number>, near: number): { center: number; min: number; max: number } {
-    const v2 = view[2], v6 = view[6], v10 = view[10], v14 = view[14];
+    const v2 = view[2],
+      v6 = view[6],
+      v10 = view[10],
+      v14 = view[14];
     const [cx, cy, cz] = this.center;
     const [hx, hy, hz] = this.halfBox;
     const center = -(v2 * cx + v6 * cy + v10 * cz + v14);

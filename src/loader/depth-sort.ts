@@ -1,4 +1,3 @@
-
 import { DepthBounds } from './depth-bounds.ts';
 import type { DepthSortResult } from './depth-sort-result.ts';
 import { WasmDepthSorter } from './wasm-depth-sort.ts';
@@ -119,9 +118,21 @@ export class DepthSorter {
   // loops free of compaction (a dependent write index costs more than the extra keys).
 
   private sortPrecise(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSorterResult {
-    const n = this.count, c = this.centers;
-    const v2 = view[2], v6 = view[6], v10 = view[10], v14 = view[14];
-    const { depth, depthBits: bits, keysA: keys, histLo: lo, histHi: hi, keysB, indicesB: idxB } = this.preciseScratch();
+    const n = this.count,
+      c = this.centers;
+    const v2 = view[2],
+      v6 = view[6],
+      v10 = view[10],
+      v14 = view[14];
+    const {
+      depth,
+      depthBits: bits,
+      keysA: keys,
+      histLo: lo,
+      histHi: hi,
+      keysB,
+      indicesB: idxB,
+    } = this.preciseScratch();
     lo.fill(0);
     hi.fill(0);
     let culled = 0;
@@ -154,13 +165,18 @@ export class DepthSorter {
   }
 
   private sortFast(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSorterResult {
-    const n = this.count, c = this.centers;
-    const v2 = view[2], v6 = view[6], v10 = view[10], v14 = view[14];
+    const n = this.count,
+      c = this.centers;
+    const v2 = view[2],
+      v6 = view[6],
+      v10 = view[10],
+      v14 = view[14];
     const { min: dMin, max: dMax } = this.bounds.range(view, near);
     const scale = dMax > dMin ? FAST_LEVELS / (dMax - dMin) : 0;
     // 16-bit keys and one 256 KiB histogram: 32-bit keys and four interleaved histograms (1 MiB to clear and fold)
     // cost far more at small scenes; at 1M and more the passes dominate either way (bench/README.md, sort).
-    const keys = (this.keys16 ??= new Uint16Array(n)), hist = (this.hist16 ??= new Uint32Array(65536));
+    const keys = (this.keys16 ??= new Uint16Array(n)),
+      hist = (this.hist16 ??= new Uint32Array(65536));
     hist.fill(0);
     let culled = 0;
     for (let i = 0, j = 0; i < n; i++, j += 3) {
@@ -199,7 +215,6 @@ function prefixSumInterleaved(h: Uint32Array): void {
   }
 }
 
-
 /**
  * Fraction of splat pairs drawn in the wrong order: pairs (i before j) where i is strictly nearer than j,
  * over all n(n−1)/2 pairs. Counted exactly by merge sort in O(n log n).
@@ -217,8 +232,11 @@ export function orderErrorFraction(centers: Float32Array, view: ArrayLike<number
   let inversions = 0;
   for (let width = 1; width < n; width *= 2) {
     for (let lo = 0; lo < n; lo += 2 * width) {
-      const mid = Math.min(lo + width, n), hi = Math.min(lo + 2 * width, n);
-      let i = lo, j = mid, k = lo;
+      const mid = Math.min(lo + width, n),
+        hi = Math.min(lo + 2 * width, n);
+      let i = lo,
+        j = mid,
+        k = lo;
       while (i < mid && j < hi) {
         if (a[i] >= a[j]) b[k++] = a[i++];
         else {
@@ -229,7 +247,9 @@ export function orderErrorFraction(centers: Float32Array, view: ArrayLike<number
       while (i < mid) b[k++] = a[i++];
       while (j < hi) b[k++] = a[j++];
     }
-    const t = a; a = b; b = t;
+    const t = a;
+    a = b;
+    b = t;
   }
   return inversions / ((n * (n - 1)) / 2);
 }

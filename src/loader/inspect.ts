@@ -87,7 +87,7 @@ export function formatSceneSummary(file: string, s: SceneSummary): string {
     `material:    ${s.hasMaterial ? 'yes (reflectance, roughness, albedo)' : 'no'}`,
     `bounds:      ${v(s.bounds.min)} – ${v(s.bounds.max)}`,
     `up axis:     ${s.upAxis} (${s.upAxisSource === 'format' ? 'as the format defines' : `guess: ${formatEvidence(s.upAxisGuess)}`})`,
-    `GPU memory:  ${s.gpuBytesPerSplat} B/splat, ${(s.gpuBytesPerSplat * s.count / 1048576).toFixed(2)} MiB`,
+    `GPU memory:  ${s.gpuBytesPerSplat} B/splat, ${((s.gpuBytesPerSplat * s.count) / 1048576).toFixed(2)} MiB`,
   ].join('\n');
 }
 

@@ -1,7 +1,13 @@
 import type { SplatSinkFactory } from './ply-parser.ts';
 import { SplatCloudBuilder } from './splat-cloud.ts';
 import type { ByteSource } from '../util/byte-source.ts';
-import { readSplatSource, yieldToTasks, type ReadSourceOptions, type SourceDecodeResult, type SourceProgress } from './formats/read-source.ts';
+import {
+  readSplatSource,
+  yieldToTasks,
+  type ReadSourceOptions,
+  type SourceDecodeResult,
+  type SourceProgress,
+} from './formats/read-source.ts';
 import type { ResourceResolver, SplatFormat } from './formats/splat-format.ts';
 import { streamingPackSink, type StreamingPackSink, type StreamPacked } from './streaming-pack.ts';
 import { PreviewSchedule } from './preview-schedule.ts';
@@ -49,7 +55,11 @@ export function parseSource(
   return readSplatSource(source, cloudSink, readOptions(options, onProgress, signal));
 }
 
-function readOptions(options: LoadOptions & SourceOptions, onProgress?: (p: PipelineProgress) => void, signal?: AbortSignal): ReadSourceOptions {
+function readOptions(
+  options: LoadOptions & SourceOptions,
+  onProgress?: (p: PipelineProgress) => void,
+  signal?: AbortSignal,
+): ReadSourceOptions {
   return {
     ...(options.maxSplats !== undefined ? { maxSplats: options.maxSplats } : {}),
     ...(options.resolve ? { resolve: options.resolve } : {}),
@@ -73,7 +83,13 @@ export async function runLoadPipeline(
   onPreview?: (preview: PipelinePreview) => void,
 ): Promise<PipelineResult> {
   const t0 = performance.now();
-  const { scene, format, upAxis, upAxisSource, sourceBytes, t1 } = await parsePackAndGuess(source, options, onProgress, signal, onPreview);
+  const { scene, format, upAxis, upAxisSource, sourceBytes, t1 } = await parsePackAndGuess(
+    source,
+    options,
+    onProgress,
+    signal,
+    onPreview,
+  );
   await yieldToTasks();
   throwIfAborted(signal);
   const t2 = performance.now();
@@ -103,15 +119,33 @@ async function parsePackAndGuess(
   const capture: SplatSinkFactory<StreamPacked> = (map, capacity) => (sink = makeSink(map, capacity));
   const schedule = new PreviewSchedule(performance.now());
   // Between two chunks the sink holds whole rows only, so a snapshot never sees a half-written record.
-  const onRowsChunk = !onPreview ? undefined : (p: PipelineProgress) => {
-    if (sink && schedule.take(performance.now(), sink.size, p.loadedBytes, p.totalBytes)) {
-      const packed = sink.snapshot();
-      if (packed) onPreview({ packed, upAxis: guessUpAxis(sink.upAxisInputSoFar()).axis, upAxisSource: 'guess', loadedBytes: p.loadedBytes });
-    }
-  };
-  const read = await readSplatSource(source, capture, { ...readOptions(options, onProgress, signal), ...(onRowsChunk ? { onRowsChunk } : {}) });
+  const onRowsChunk = !onPreview
+    ? undefined
+    : (p: PipelineProgress) => {
+        if (sink && schedule.take(performance.now(), sink.size, p.loadedBytes, p.totalBytes)) {
+          const packed = sink.snapshot();
+          if (packed)
+            onPreview({
+              packed,
+              upAxis: guessUpAxis(sink.upAxisInputSoFar()).axis,
+              upAxisSource: 'guess',
+              loadedBytes: p.loadedBytes,
+            });
+        }
+      };
+  const read = await readSplatSource(source, capture, {
+    ...readOptions(options, onProgress, signal),
+    ...(onRowsChunk ? { onRowsChunk } : {}),
+  });
   const t1 = performance.now();
   const streamed = read.cloud;
   const upAxis = read.upAxis ?? guessUpAxis(streamed.upAxisInput, { lean: read.upAxisLean }).axis;
-  return { scene: streamed.packed, format: read.format, upAxis, upAxisSource: read.upAxis ? 'format' as const : 'guess' as const, sourceBytes: read.sourceBytes, t1 };
+  return {
+    scene: streamed.packed,
+    format: read.format,
+    upAxis,
+    upAxisSource: read.upAxis ? ('format' as const) : ('guess' as const),
+    sourceBytes: read.sourceBytes,
+    t1,
+  };
 }

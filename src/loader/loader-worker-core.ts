@@ -13,7 +13,11 @@ import type { UpAxis } from '../format/up-axis.ts';
  * Files a multi-file asset names (an unzipped SOG's images, a .gltf's buffers), fetched relative to the asset's URL
  * with its credentials, and cancelled with its load. Only what the asset names is fetched.
  */
-function siblingResolver(base: string, credentials: RequestCredentials | undefined, signal: AbortSignal): ResourceResolver {
+function siblingResolver(
+  base: string,
+  credentials: RequestCredentials | undefined,
+  signal: AbortSignal,
+): ResourceResolver {
   return async (uri) => {
     let url: URL;
     const baseUrl = new URL(base, globalThis.location?.href);
@@ -24,7 +28,10 @@ function siblingResolver(base: string, credentials: RequestCredentials | undefin
     }
     // Only files beside the asset, on its origin: a file cannot make the viewer fetch elsewhere with its credentials.
     if (url.origin !== baseUrl.origin && url.protocol !== 'data:') {
-      throw new RelightError('format-missing-resource', `the asset names "${uri}" on another origin; only its own origin is read`);
+      throw new RelightError(
+        'format-missing-resource',
+        `the asset names "${uri}" on another origin; only its own origin is read`,
+      );
     }
     const sibling = await fetchSource(url.href, { signal, credentials: credentials ?? 'same-origin' });
     const parts: Uint8Array[] = [];
@@ -32,7 +39,10 @@ function siblingResolver(base: string, credentials: RequestCredentials | undefin
     for await (const chunk of sibling.chunks) {
       size += chunk.length;
       if (size > MAX_SIBLING_BYTES) {
-        throw new RelightError('format-malformed', `the asset names "${uri}", which is over ${MAX_SIBLING_BYTES} bytes`);
+        throw new RelightError(
+          'format-malformed',
+          `the asset names "${uri}", which is over ${MAX_SIBLING_BYTES} bytes`,
+        );
       }
       parts.push(chunk);
     }
@@ -82,27 +92,56 @@ export class LoaderWorkerCore {
     let lastProgress = -Infinity;
     const lastSent = { loadedBytes: -1, splats: -1 };
     try {
-      const source: ByteSource = 'url' in message.source
-        ? await fetchSource(message.source.url, { signal: abort.signal, credentials: message.source.credentials ?? 'same-origin' })
-        : { totalBytes: message.source.bytes.byteLength, chunks: chunksOf(new Uint8Array(message.source.bytes)) };
-      const resolve = 'url' in message.source ? siblingResolver(message.source.url, message.source.credentials, abort.signal) : undefined;
-      const result = await runLoadPipeline(source, { ...message.options, ...(resolve ? { resolve } : {}) }, (p) => {
-        const now = performance.now();
-        if (now - lastProgress < PROGRESS_INTERVAL_MS && p.loadedBytes !== p.totalBytes) return;
-        lastProgress = now;
-        lastSent.loadedBytes = p.loadedBytes;
-        lastSent.splats = p.splats;
-        this.post({ type: 'progress', requestId, ...p }, []);
-      }, abort.signal, message.options.preview ? (preview) => {
-        if (abort.signal.aborted) return;
-        const kept = this.keepForSorting(requestId, preview.packed, { ...preview, format: 'ply' }, preview.loadedBytes);
-        this.post({ type: 'partial', requestId, sceneId: kept.sceneId, scene: kept.scene }, kept.transfer);
-      } : undefined);
+      const source: ByteSource =
+        'url' in message.source
+          ? await fetchSource(message.source.url, {
+              signal: abort.signal,
+              credentials: message.source.credentials ?? 'same-origin',
+            })
+          : { totalBytes: message.source.bytes.byteLength, chunks: chunksOf(new Uint8Array(message.source.bytes)) };
+      const resolve =
+        'url' in message.source
+          ? siblingResolver(message.source.url, message.source.credentials, abort.signal)
+          : undefined;
+      const result = await runLoadPipeline(
+        source,
+        { ...message.options, ...(resolve ? { resolve } : {}) },
+        (p) => {
+          const now = performance.now();
+          if (now - lastProgress < PROGRESS_INTERVAL_MS && p.loadedBytes !== p.totalBytes) return;
+          lastProgress = now;
+          lastSent.loadedBytes = p.loadedBytes;
+          lastSent.splats = p.splats;
+          this.post({ type: 'progress', requestId, ...p }, []);
+        },
+        abort.signal,
+        message.options.preview
+          ? (preview) => {
+              if (abort.signal.aborted) return;
+              const kept = this.keepForSorting(
+                requestId,
+                preview.packed,
+                { ...preview, format: 'ply' },
+                preview.loadedBytes,
+              );
+              this.post({ type: 'partial', requestId, sceneId: kept.sceneId, scene: kept.scene }, kept.transfer);
+            }
+          : undefined,
+      );
       if (abort.signal.aborted) throw new RelightError('aborted', 'load cancelled by a newer request');
       const { packed } = result;
       // A final progress message, also when the size was unknown or data after the vertices was skipped.
       if (lastSent.loadedBytes !== result.sourceBytes || lastSent.splats !== packed.count) {
-        this.post({ type: 'progress', requestId, loadedBytes: result.sourceBytes, totalBytes: result.sourceBytes, splats: packed.count }, []);
+        this.post(
+          {
+            type: 'progress',
+            requestId,
+            loadedBytes: result.sourceBytes,
+            totalBytes: result.sourceBytes,
+            splats: packed.count,
+          },
+          [],
+        );
       }
       const { sceneId, scene, transfer } = this.keepForSorting(requestId, packed, result, result.sourceBytes);
       this.post({ type: 'loaded', requestId, sceneId, scene, timings: result.timings }, transfer);
@@ -164,6 +203,9 @@ export class LoaderWorkerCore {
       visible = scene.sorter.sort(message.view, message.precision, new Uint32Array(indices), message.near).visible;
       implementation = scene.sorter.implementation(message.precision);
     }
-    this.post({ type: 'sorted', requestId, version, indices, visible, milliseconds: performance.now() - t0, implementation }, [indices]);
+    this.post(
+      { type: 'sorted', requestId, version, indices, visible, milliseconds: performance.now() - t0, implementation },
+      [indices],
+    );
   }
 }

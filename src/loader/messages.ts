@@ -66,7 +66,13 @@ export interface LoadedScene {
 }
 
 export type FromWorker =
-  | { readonly type: 'progress'; readonly requestId: number; readonly loadedBytes: number; readonly totalBytes: number | null; readonly splats: number }
+  | {
+      readonly type: 'progress';
+      readonly requestId: number;
+      readonly loadedBytes: number;
+      readonly totalBytes: number | null;
+      readonly splats: number;
+    }
   | {
       readonly type: 'loaded';
       readonly requestId: number;

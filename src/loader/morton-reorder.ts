@@ -20,7 +20,10 @@ export function mortonCodes(centers: Float32Array, n: number): Uint32Array {
   const lo = [0, 0, 0];
   const scale = [0, 0, 0];
   for (let a = 0; a < 3; a++) {
-    let sum = 0, sum2 = 0, mn = Infinity, mx = -Infinity;
+    let sum = 0,
+      sum2 = 0,
+      mn = Infinity,
+      mx = -Infinity;
     for (let i = 0; i < n; i++) {
       const v = centers[i * 3 + a];
       sum += v;
@@ -61,18 +64,24 @@ function permuteWords(data: Uint32Array, stride: number, order: Uint32Array): Ui
   return out;
 }
 
-function permuteStream<T extends Uint32Array | Float32Array>(stream: SplatStream<T>, order: Uint32Array): SplatStream<T> {
+function permuteStream<T extends Uint32Array | Float32Array>(
+  stream: SplatStream<T>,
+  order: Uint32Array,
+): SplatStream<T> {
   const { data, stride } = stream;
   const out = permuteWords(new Uint32Array(data.buffer, data.byteOffset, data.length), stride, order);
   return { data: (data instanceof Float32Array ? new Float32Array(out.buffer) : out) as T, stride };
 }
 
 function checkStreams(packed: PackedSplats, order: Uint32Array, caller: string): [string, SplatStream][] {
-  if (order.length !== packed.count) throw new Error(`${caller}: permutation has ${order.length} entries for ${packed.count} splats`);
+  if (order.length !== packed.count)
+    throw new Error(`${caller}: permutation has ${order.length} entries for ${packed.count} splats`);
   const entries = Object.entries(packed.streams) as [string, SplatStream][];
   for (const [name, stream] of entries) {
     if (stream.data.length !== packed.count * stream.stride) {
-      throw new Error(`${caller}: stream "${name}" holds ${stream.data.length} words, expected ${packed.count}×${stream.stride}`);
+      throw new Error(
+        `${caller}: stream "${name}" holds ${stream.data.length} words, expected ${packed.count}×${stream.stride}`,
+      );
     }
   }
   return entries;
@@ -85,7 +94,8 @@ function checkStreams(packed: PackedSplats, order: Uint32Array, caller: string):
  */
 export function reorderSplats(packed: PackedSplats, order: Uint32Array): PackedSplats {
   const streams = {} as Record<string, SplatStream>;
-  for (const [name, stream] of checkStreams(packed, order, 'reorderSplats')) streams[name] = permuteStream(stream, order);
+  for (const [name, stream] of checkStreams(packed, order, 'reorderSplats'))
+    streams[name] = permuteStream(stream, order);
   return { ...packed, streams: streams as unknown as SplatStreams };
 }
 
@@ -107,6 +117,7 @@ export function mortonReorder(packed: PackedSplats): PackedSplats {
 export function mortonReorderInPlace(packed: PackedSplats): PackedSplats {
   const order = mortonOrder(packed);
   const streams = packed.streams as unknown as Record<string, SplatStream>;
-  for (const [name, stream] of checkStreams(packed, order, 'mortonReorderInPlace')) streams[name] = permuteStream(stream, order);
+  for (const [name, stream] of checkStreams(packed, order, 'mortonReorderInPlace'))
+    streams[name] = permuteStream(stream, order);
   return packed;
 }

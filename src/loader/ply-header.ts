@@ -57,7 +57,10 @@ export function findHeaderEnd(bytes: Uint8Array): number {
     if (j >= limit && bytes.length < MAX_HEADER_BYTES) return -1;
   }
   if (bytes.length >= MAX_HEADER_BYTES) {
-    throw new RelightError('ply-missing-end-header', `PLY header has no end_header within the first ${MAX_HEADER_BYTES} bytes`);
+    throw new RelightError(
+      'ply-missing-end-header',
+      `PLY header has no end_header within the first ${MAX_HEADER_BYTES} bytes`,
+    );
   }
   return -1;
 }

@@ -81,7 +81,10 @@ export class PlyStreamParser<R = SplatCloud> {
     this.bytesSeen += chunk.length;
     if (this.phase === 'done' || chunk.length === 0) return;
     if (this.phase === 'header') {
-      const joined = concatBytes(this.headerBytes, chunk.subarray(0, Math.max(0, MAX_HEADER_BYTES - this.headerBytes.length)));
+      const joined = concatBytes(
+        this.headerBytes,
+        chunk.subarray(0, Math.max(0, MAX_HEADER_BYTES - this.headerBytes.length)),
+      );
       checkMagic(joined);
       const end = findHeaderEnd(joined);
       if (end < 0) {
@@ -127,7 +130,9 @@ export class PlyStreamParser<R = SplatCloud> {
       const d = sink.dropped;
       throw new RelightError(
         'ply-empty',
-        vertex.count === 0 ? 'PLY has no vertices' : `PLY has no usable splats (${d.nan} non-finite, ${d.zeroQuaternion} zero quaternions dropped)`,
+        vertex.count === 0
+          ? 'PLY has no vertices'
+          : `PLY has no usable splats (${d.nan} non-finite, ${d.zeroQuaternion} zero quaternions dropped)`,
       );
     }
     return { header: this.header, cloud: sink.build() };
@@ -233,9 +238,10 @@ export class PlyStreamParser<R = SplatCloud> {
     let pos = 0;
     while (this.phase === 'body' && pos < data.length) {
       const element = this.header!.elements[this.elementIndex];
-      const used = this.header!.format === 'ascii'
-        ? this.consumeAscii(element, data, pos)
-        : this.consumeBinary(element, data, pos);
+      const used =
+        this.header!.format === 'ascii'
+          ? this.consumeAscii(element, data, pos)
+          : this.consumeBinary(element, data, pos);
       if (used < 0) {
         // Incomplete record or line: keep the tail for the next chunk.
         this.carry = data.slice(pos);
@@ -375,7 +381,6 @@ function checkMagic(bytes: Uint8Array, complete = false): void {
   }
   if (complete && n < 4) throw new RelightError('ply-not-ply', 'not a PLY file: the first line is not "ply"');
 }
-
 
 /** Parses a whole PLY held in memory. */
 export function parsePly(bytes: Uint8Array | ArrayBuffer, options: PlyParseOptions = {}): PlyParseResult {

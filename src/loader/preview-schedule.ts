@@ -24,7 +24,8 @@ export class PreviewSchedule {
   take(now: number, rows: number, loadedBytes: number, totalBytes: number | null): boolean {
     if (rows === 0 || now - this.start < PREVIEW_FIRST_MS) return false;
     if (totalBytes !== null && loadedBytes >= PREVIEW_LAST_FRACTION * totalBytes) return false;
-    if (this.lastRows > 0 && (rows < PREVIEW_GROWTH * this.lastRows || now - this.lastTime < PREVIEW_MIN_INTERVAL_MS)) return false;
+    if (this.lastRows > 0 && (rows < PREVIEW_GROWTH * this.lastRows || now - this.lastTime < PREVIEW_MIN_INTERVAL_MS))
+      return false;
     this.lastRows = rows;
     this.lastTime = now;
     return true;

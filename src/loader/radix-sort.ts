@@ -40,8 +40,10 @@ export class RadixSorter {
       for (let p = 0; p < passes; p++) hist[p * buckets + ((k >>> (p * digitBits)) & mask)]++;
     }
     for (let p = 0; p < passes; p++) exclusivePrefixSum(hist, p * buckets, (p + 1) * buckets);
-    let kIn = keys, kOut = this.keysB;
-    let iIn = this.indicesA, iOut = this.indicesB;
+    let kIn = keys,
+      kOut = this.keysB;
+    let iIn = this.indicesA,
+      iOut = this.indicesB;
     for (let p = 0; p < passes; p++) {
       const shift = p * digitBits;
       const o = p * buckets;
@@ -61,8 +63,12 @@ export class RadixSorter {
           if (!last) kOut[dst] = k;
         }
       }
-      const tk = kIn; kIn = kOut; kOut = tk;
-      const ti = iIn; iIn = iOut; iOut = ti;
+      const tk = kIn;
+      kIn = kOut;
+      kOut = tk;
+      const ti = iIn;
+      iIn = iOut;
+      iOut = ti;
     }
     return iIn.subarray(0, n);
   }

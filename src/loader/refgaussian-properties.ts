@@ -8,9 +8,15 @@ function range(prefix: string, n: number): string[] {
 }
 
 export const REF_GAUSSIAN_PROPERTIES: readonly string[] = [
-  'x', 'y', 'z',
-  'nx', 'ny', 'nz',
-  'nx2', 'ny2', 'nz2',
+  'x',
+  'y',
+  'z',
+  'nx',
+  'ny',
+  'nz',
+  'nx2',
+  'ny2',
+  'nz2',
   ...range('f_dc_', 3),
   ...range('f_rest_', 45),
   ...range('ind_dc_', 3),

@@ -30,7 +30,12 @@ export class SortScheduler {
   private lastRequested: Float32Array | null = null;
   private pending: Float32Array | null = null;
 
-  constructor(loader: SplatLoader, sceneId: number, count: number, options: { precision: SortPrecision; near: number; onOrder: (order: DrawOrder) => void }) {
+  constructor(
+    loader: SplatLoader,
+    sceneId: number,
+    count: number,
+    options: { precision: SortPrecision; near: number; onOrder: (order: DrawOrder) => void },
+  ) {
     this.loader = loader;
     this.sceneId = sceneId;
     this.precision = options.precision;
@@ -55,7 +60,9 @@ export class SortScheduler {
     const buffer = this.free.pop()!;
     this.inFlight = true;
     this.lastRequested = view;
-    void this.loader.sort(this.sceneId, view, this.precision, this.near, buffer).then((result) => this.finish(result, view));
+    void this.loader
+      .sort(this.sceneId, view, this.precision, this.near, buffer)
+      .then((result) => this.finish(result, view));
   }
 
   private finish(result: SortResult, view: Float32Array): void {

@@ -111,7 +111,11 @@ export class SplatCloudBuilder implements SplatSink<SplatCloud> {
     this.restN = map.shRest.length;
     const m = map.material;
     this.propertyOrder = [
-      ...map.position, ...map.dc, map.opacity, ...map.scale, ...map.rotation,
+      ...map.position,
+      ...map.dc,
+      map.opacity,
+      ...map.scale,
+      ...map.rotation,
       ...(m ? [m.reflectance, m.roughness, ...m.albedo] : []),
       ...map.shRest,
     ];
@@ -190,7 +194,10 @@ export class SplatCloudBuilder implements SplatSink<SplatCloud> {
     }
     const s = this.scaleN;
     const r = 7 + s;
-    const qw = v[r], qx = v[r + 1], qy = v[r + 2], qz = v[r + 3];
+    const qw = v[r],
+      qx = v[r + 1],
+      qy = v[r + 2],
+      qz = v[r + 3];
     const qn2 = qw * qw + qx * qx + qy * qy + qz * qz;
     if (!(qn2 > 1e-30)) {
       this.dropped.zeroQuaternion++;
@@ -208,8 +215,22 @@ export class SplatCloudBuilder implements SplatSink<SplatCloud> {
     if (activated) {
       const m = r + 4;
       if (!(v[6] > 0 && v[6] < 1)) saturated = true;
-      if (this.reflectance && !(v[m] > 0 && v[m] < 1 && v[m + 1] > 0 && v[m + 1] < 1 && v[m + 2] > 0 &&
-        v[m + 2] < 1 && v[m + 3] > 0 && v[m + 3] < 1 && v[m + 4] > 0 && v[m + 4] < 1)) saturated = true;
+      if (
+        this.reflectance &&
+        !(
+          v[m] > 0 &&
+          v[m] < 1 &&
+          v[m + 1] > 0 &&
+          v[m + 1] < 1 &&
+          v[m + 2] > 0 &&
+          v[m + 2] < 1 &&
+          v[m + 3] > 0 &&
+          v[m + 3] < 1 &&
+          v[m + 4] > 0 &&
+          v[m + 4] < 1
+        )
+      )
+        saturated = true;
     }
     if (saturated) this.saturatedLogits++;
     if (this.count === this.capacity) this.grow();
@@ -267,8 +288,7 @@ export class SplatCloudBuilder implements SplatSink<SplatCloud> {
 
   build(): SplatCloud {
     const n = this.count;
-    const trim = (a: Float32Array, per: number): Float32Array =>
-      a.length === n * per ? a : a.slice(0, n * per);
+    const trim = (a: Float32Array, per: number): Float32Array => (a.length === n * per ? a : a.slice(0, n * per));
     return {
       kind: this.map.kind,
       count: n,
@@ -280,9 +300,10 @@ export class SplatCloudBuilder implements SplatSink<SplatCloud> {
       opacities: trim(this.opacities, 1),
       colors: trim(this.colors, 3),
       shRest: this.shRest ? trim(this.shRest, this.restN) : null,
-      material: this.reflectance && this.roughness && this.albedo
-        ? { reflectance: trim(this.reflectance, 1), roughness: trim(this.roughness, 1), albedo: trim(this.albedo, 3) }
-        : null,
+      material:
+        this.reflectance && this.roughness && this.albedo
+          ? { reflectance: trim(this.reflectance, 1), roughness: trim(this.roughness, 1), albedo: trim(this.albedo, 3) }
+          : null,
       dropped: { ...this.dropped },
       saturatedLogits: this.saturatedLogits,
     };

@@ -62,9 +62,10 @@ export function mapSplatFields(vertex: PlyElement): SplatFieldMap {
   }
   const perChannel = restCount / 3;
 
-  const scale = kind === '3dgs'
-    ? [need('scale_0', 'shape'), need('scale_1', 'shape'), need('scale_2', 'shape')]
-    : [need('scale_0', 'shape'), need('scale_1', 'shape')];
+  const scale =
+    kind === '3dgs'
+      ? [need('scale_0', 'shape'), need('scale_1', 'shape'), need('scale_2', 'shape')]
+      : [need('scale_0', 'shape'), need('scale_1', 'shape')];
   if (kind === 'ref-gaussian' && hasScale2) {
     throw new RelightError('ply-missing-property', 'Ref-Gaussian PLY has scale_2; its surfels have exactly two scales');
   }
@@ -78,7 +79,12 @@ export function mapSplatFields(vertex: PlyElement): SplatFieldMap {
     shRest: Array.from({ length: restCount }, (_, i) => need(`f_rest_${i}`, 'view-dependent colour')),
     opacity: need('opacity', 'opacity'),
     scale,
-    rotation: [need('rot_0', 'rotation'), need('rot_1', 'rotation'), need('rot_2', 'rotation'), need('rot_3', 'rotation')],
+    rotation: [
+      need('rot_0', 'rotation'),
+      need('rot_1', 'rotation'),
+      need('rot_2', 'rotation'),
+      need('rot_3', 'rotation'),
+    ],
     material: isRef
       ? {
           reflectance: need('refl_strength', 'material'),

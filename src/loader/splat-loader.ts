@@ -39,7 +39,10 @@ let originAwareWorker: (new (url: URL, options: WorkerOptions) => Worker) | null
 function originAwareWorkerClass(): new (url: URL, options: WorkerOptions) => Worker {
   if (originAwareWorker) return originAwareWorker;
   if (typeof globalThis.Worker !== 'function') {
-    throw new RelightError('worker-unavailable', 'this environment has no Web Worker; use SplatLoader with a WorkerLike');
+    throw new RelightError(
+      'worker-unavailable',
+      'this environment has no Web Worker; use SplatLoader with a WorkerLike',
+    );
   }
   originAwareWorker = class OriginAwareWorker extends globalThis.Worker {
     constructor(url: URL, options: WorkerOptions) {
@@ -127,10 +130,14 @@ export class SplatLoader {
     const { onProgress, onPartial, ...rest } = options;
     const loadOptions: LoadOptions = onPartial ? { ...rest, preview: true } : rest;
     return new Promise<LoadResult>((resolve, reject) => {
-      this.loading = { id, pending: { resolve, reject, ...(onProgress ? { onProgress } : {}), ...(onPartial ? { onPartial } : {}) } };
+      this.loading = {
+        id,
+        pending: { resolve, reject, ...(onProgress ? { onProgress } : {}), ...(onPartial ? { onPartial } : {}) },
+      };
       const transfer = 'bytes' in source ? [source.bytes] : [];
       // A relative URL means relative to the page, not to the worker script (or its blob bootstrap).
-      const resolved: LoadSource = 'url' in source ? { ...source, url: new URL(source.url, globalThis.location?.href).href } : source;
+      const resolved: LoadSource =
+        'url' in source ? { ...source, url: new URL(source.url, globalThis.location?.href).href } : source;
       this.worker.postMessage({ command: 'load', requestId: id, source: resolved, options: loadOptions }, transfer);
     });
   }
@@ -148,12 +155,21 @@ export class SplatLoader {
    * Sorts the scene `sceneId` for a view; `indices` is transferred to the worker and comes back filled.
    * Versions are numbered by the loader, so any number of callers can have sorts in flight.
    */
-  sort(sceneId: number, view: Float32Array, precision: SortPrecision, near: number, indices: Uint32Array): Promise<SortResult> {
+  sort(
+    sceneId: number,
+    view: Float32Array,
+    precision: SortPrecision,
+    near: number,
+    indices: Uint32Array,
+  ): Promise<SortResult> {
     const version = this.nextSortVersion++;
     return new Promise((resolve) => {
       this.sortWaiters.set(version, resolve);
       const buffer = indices.buffer as ArrayBuffer;
-      this.worker.postMessage({ command: 'sort', requestId: sceneId, version, view: view.slice(), precision, near, indices: buffer }, [buffer]);
+      this.worker.postMessage(
+        { command: 'sort', requestId: sceneId, version, view: view.slice(), precision, near, indices: buffer },
+        [buffer],
+      );
     });
   }
 
@@ -180,7 +196,11 @@ export class SplatLoader {
         return;
       case 'partial':
         if (this.loading?.id === message.requestId) {
-          this.loading.pending.onPartial?.({ sceneId: message.sceneId, scene: message.scene, timings: PARTIAL_TIMINGS });
+          this.loading.pending.onPartial?.({
+            sceneId: message.sceneId,
+            scene: message.scene,
+            timings: PARTIAL_TIMINGS,
+          });
         }
         return;
       case 'error':
@@ -193,7 +213,13 @@ export class SplatLoader {
       case 'sorted': {
         const waiter = this.sortWaiters.get(message.version);
         this.sortWaiters.delete(message.version);
-        waiter?.({ indices: new Uint32Array(message.indices), visible: message.visible, version: message.version, milliseconds: message.milliseconds, implementation: message.implementation });
+        waiter?.({
+          indices: new Uint32Array(message.indices),
+          visible: message.visible,
+          version: message.version,
+          milliseconds: message.milliseconds,
+          implementation: message.implementation,
+        });
         return;
       }
     }

@@ -55,15 +55,28 @@ export function usedShDegree(cloud: SplatCloud): number {
 /** Smallest-three quaternion code: 2-bit index of the largest |component|, then three 10-bit components. */
 export function packQuaternion(w: number, x: number, y: number, z: number): number {
   // Largest |component| is dropped; q and −q are the same rotation, so flip to make it positive.
-  let big = 0, m = Math.abs(w);
-  if (Math.abs(x) > m) { big = 1; m = Math.abs(x); }
-  if (Math.abs(y) > m) { big = 2; m = Math.abs(y); }
+  let big = 0,
+    m = Math.abs(w);
+  if (Math.abs(x) > m) {
+    big = 1;
+    m = Math.abs(x);
+  }
+  if (Math.abs(y) > m) {
+    big = 2;
+    m = Math.abs(y);
+  }
   if (Math.abs(z) > m) big = 3;
   const sign = (big === 0 ? w : big === 1 ? x : big === 2 ? y : z) < 0 ? -1 : 1;
   const a = big === 0 ? x : w;
   const b = big <= 1 ? y : x;
   const c = big <= 2 ? z : y;
-  return (big | (quantizeRotation(sign * a) << 2) | (quantizeRotation(sign * b) << 12) | (quantizeRotation(sign * c) << 22)) >>> 0;
+  return (
+    (big |
+      (quantizeRotation(sign * a) << 2) |
+      (quantizeRotation(sign * b) << 12) |
+      (quantizeRotation(sign * c) << 22)) >>>
+    0
+  );
 }
 
 /** A non-largest component, in [−1/√2, 1/√2], to 10 bits. */
@@ -78,7 +91,7 @@ export function unpackQuaternion(code: number): [number, number, number, number]
   let sum = 0;
   for (let i = 0; i < 4; i++) {
     if (i === big) continue;
-    const v = (((code >>> shift) & ROT_MAX) / ROT_MAX * 2 - 1) / SQRT2;
+    const v = ((((code >>> shift) & ROT_MAX) / ROT_MAX) * 2 - 1) / SQRT2;
     q[i] = v;
     sum += v * v;
     shift += 10;
@@ -88,7 +101,10 @@ export function unpackQuaternion(code: number): [number, number, number, number]
 }
 
 /** The box the fixed-point positions are relative to: the centres' bounds, never of zero size. */
-export function quantizationBox(positions: Float32Array, n: number): { min: Vec3Tuple; max: Vec3Tuple; extent: Vec3Tuple } {
+export function quantizationBox(
+  positions: Float32Array,
+  n: number,
+): { min: Vec3Tuple; max: Vec3Tuple; extent: Vec3Tuple } {
   const min: Vec3Tuple = [Infinity, Infinity, Infinity];
   const max: Vec3Tuple = [-Infinity, -Infinity, -Infinity];
   for (let i = 0; i < n; i++) {
@@ -99,12 +115,20 @@ export function quantizationBox(positions: Float32Array, n: number): { min: Vec3
     }
   }
   // A flat or single-splat scene still needs a non-zero box to divide by.
-  const extent: Vec3Tuple = [0, 1, 2].map((a) => Math.max(max[a] - min[a], 1e-6 * Math.max(1, Math.abs(min[a])))) as Vec3Tuple;
+  const extent: Vec3Tuple = [0, 1, 2].map((a) =>
+    Math.max(max[a] - min[a], 1e-6 * Math.max(1, Math.abs(min[a]))),
+  ) as Vec3Tuple;
   return { min, max, extent };
 }
 
 /** Writes words 0–1 (the fixed-point position) of the first `n` records. */
-export function packPositions(positions: Float32Array, n: number, records: Uint32Array, stride: number, box: { min: Vec3Tuple; extent: Vec3Tuple }): void {
+export function packPositions(
+  positions: Float32Array,
+  n: number,
+  records: Uint32Array,
+  stride: number,
+  box: { min: Vec3Tuple; extent: Vec3Tuple },
+): void {
   const { min, extent } = box;
   const qMax = POSITION_BITS.map((b) => 2 ** b - 1);
   for (let i = 0; i < n; i++) {
@@ -125,14 +149,21 @@ export function packRecordBodies(cloud: SplatCloud, records: Uint32Array, first:
   for (let i = 0; i < cloud.count; i++) {
     const o = (first + i) * stride;
     const r = i * 4;
-    records[o + WORD.rotation] = packQuaternion(cloud.rotations[r], cloud.rotations[r + 1], cloud.rotations[r + 2], cloud.rotations[r + 3]);
+    records[o + WORD.rotation] = packQuaternion(
+      cloud.rotations[r],
+      cloud.rotations[r + 1],
+      cloud.rotations[r + 2],
+      cloud.rotations[r + 3],
+    );
     records[o + WORD.scale01] = (half(cloud.scales[i * s]) | (half(cloud.scales[i * s + 1]) << 16)) >>> 0;
     records[o + WORD.colorRg] = (half(cloud.colors[i * 3]) | (half(cloud.colors[i * 3 + 1]) << 16)) >>> 0;
     records[o + WORD.colorBOpacity] = (half(cloud.colors[i * 3 + 2]) | (unorm16(cloud.opacities[i]) << 16)) >>> 0;
     if (cloud.kind === '3dgs') records[o + WORD.scale2] = half(cloud.scales[i * 3 + 2]);
     if (mat) {
       records[o + WORD.material] = (unorm16(mat.reflectance[i]) | (unorm16(mat.roughness[i]) << 16)) >>> 0;
-      records[o + WORD.albedo] = (unorm8(mat.albedo[i * 3]) | (unorm8(mat.albedo[i * 3 + 1]) << 8) | (unorm8(mat.albedo[i * 3 + 2]) << 16)) >>> 0;
+      records[o + WORD.albedo] =
+        (unorm8(mat.albedo[i * 3]) | (unorm8(mat.albedo[i * 3 + 1]) << 8) | (unorm8(mat.albedo[i * 3 + 2]) << 16)) >>>
+        0;
     }
   }
 }
@@ -147,7 +178,14 @@ export function packShRows(cloud: SplatCloud, degree: number, sh: Uint32Array, f
   const words = shWords(degree);
   const bits = new Uint32Array(rest.buffer, rest.byteOffset, rest.length);
   const halves = new Uint16Array(sh.buffer, sh.byteOffset + first * words * 4, cloud.count * words * 2);
-  halvesFromFloats(bits, 3 * shRestPerChannel(degree), rest.length / Math.max(1, cloud.count), halves, words * 2, cloud.count);
+  halvesFromFloats(
+    bits,
+    3 * shRestPerChannel(degree),
+    rest.length / Math.max(1, cloud.count),
+    halves,
+    words * 2,
+    cloud.count,
+  );
 }
 
 /** Packs activated splats into GPU records (layout: splat-layout.ts), in file order. */
@@ -176,8 +214,11 @@ export function packSplats(cloud: SplatCloud, options: PackOptions = {}): Packed
 
 /** The scene around its streams (counts from `source`), as packSplats and the streaming sink both return it. */
 export function packedScene(
-  source: Pick<SplatCloud, 'kind' | 'dropped' | 'saturatedLogits'>, count: number, shDegree: number,
-  box: { min: Vec3Tuple; max: Vec3Tuple; extent: Vec3Tuple }, streams: PackedSplats['streams'],
+  source: Pick<SplatCloud, 'kind' | 'dropped' | 'saturatedLogits'>,
+  count: number,
+  shDegree: number,
+  box: { min: Vec3Tuple; max: Vec3Tuple; extent: Vec3Tuple },
+  streams: PackedSplats['streams'],
 ): PackedSplats {
   return {
     kind: source.kind,
@@ -216,7 +257,8 @@ export function unpackSplat(packed: PackedSplats, i: number): DecodedSplat {
   const w = records.data;
   const { min, extent } = packed.quantization;
   const qMax = POSITION_BITS.map((b) => 2 ** b - 1);
-  const lo = w[o + WORD.positionLo], hi = w[o + WORD.positionHi];
+  const lo = w[o + WORD.positionLo],
+    hi = w[o + WORD.positionHi];
   const qx = lo & 0x1fffff;
   const qy = (lo >>> 21) | ((hi & 0x3ff) << 11);
   const qz = hi >>> 10;
@@ -239,13 +281,18 @@ export function unpackSplat(packed: PackedSplats, i: number): DecodedSplat {
     color: [h(w[o + WORD.colorRg], false), h(w[o + WORD.colorRg], true), h(w[o + WORD.colorBOpacity], false)],
     opacity: (w[o + WORD.colorBOpacity] >>> 16) / 65535,
     shRest: rest,
-    material: packed.kind === 'ref-gaussian'
-      ? {
-          reflectance: (w[o + WORD.material] & 0xffff) / 65535,
-          roughness: (w[o + WORD.material] >>> 16) / 65535,
-          albedo: [(w[o + WORD.albedo] & 0xff) / 255, ((w[o + WORD.albedo] >>> 8) & 0xff) / 255, ((w[o + WORD.albedo] >>> 16) & 0xff) / 255],
-        }
-      : null,
+    material:
+      packed.kind === 'ref-gaussian'
+        ? {
+            reflectance: (w[o + WORD.material] & 0xffff) / 65535,
+            roughness: (w[o + WORD.material] >>> 16) / 65535,
+            albedo: [
+              (w[o + WORD.albedo] & 0xff) / 255,
+              ((w[o + WORD.albedo] >>> 8) & 0xff) / 255,
+              ((w[o + WORD.albedo] >>> 16) & 0xff) / 255,
+            ],
+          }
+        : null,
   };
 }
 

@@ -2,7 +2,17 @@ import { SplatCloudBuilder, type DroppedCounts, type SplatCloud, type SplatSink 
 import type { SplatFieldMap } from './splat-kind.ts';
 import type { PackedSplats } from './packed-splats.ts';
 import { RECORD_WORDS, shRestPerChannel, shWords } from '../format/splat-layout.ts';
-import { checkPackOptions, identity, packedScene, packPositions, packRecordBodies, packShRows, quantizationBox, usedShDegree, type PackOptions } from './splat-packing.ts';
+import {
+  checkPackOptions,
+  identity,
+  packedScene,
+  packPositions,
+  packRecordBodies,
+  packShRows,
+  quantizationBox,
+  usedShDegree,
+  type PackOptions,
+} from './splat-packing.ts';
 import type { UpAxisInput } from './up-axis.ts';
 
 /** Rows activated into float arrays before they are packed: a few MB whatever the scene's size. */
@@ -82,7 +92,13 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     const degree = Math.min(this.maxShDegree ?? this.fileDegree, this.highestUsedDegree);
     const sh = degree > 0 && this.sh ? this.compactSh(degree, n) : null;
     return {
-      packed: this.scene(last, this.positions.subarray(0, n * 3), this.records.subarray(0, n * this.stride), degree, sh),
+      packed: this.scene(
+        last,
+        this.positions.subarray(0, n * 3),
+        this.records.subarray(0, n * this.stride),
+        degree,
+        sh,
+      ),
       upAxisInput: this.upAxisInputSoFar(),
     };
   }
@@ -102,7 +118,13 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
   }
 
   /** A packed scene of the first rows: their positions' words written in the box of those rows. */
-  private scene(last: SplatCloud, positions: Float32Array, records: Uint32Array, degree: number, sh: Uint32Array | null): PackedSplats {
+  private scene(
+    last: SplatCloud,
+    positions: Float32Array,
+    records: Uint32Array,
+    degree: number,
+    sh: Uint32Array | null,
+  ): PackedSplats {
     const n = positions.length / 3;
     const box = quantizationBox(positions, n);
     packPositions(positions, n, records, this.stride, box);
@@ -118,7 +140,13 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
   /** The float values the up-axis guess reads, for the rows so far (views, not copies). */
   upAxisInputSoFar(): StreamPacked['upAxisInput'] {
     const n = this.packedRows;
-    return { kind: this.kind, count: n, positions: this.positions.subarray(0, n * 3), opacities: this.opacities.subarray(0, n), colors: this.colors.subarray(0, n * 3) };
+    return {
+      kind: this.kind,
+      count: n,
+      positions: this.positions.subarray(0, n * 3),
+      opacities: this.opacities.subarray(0, n),
+      colors: this.colors.subarray(0, n * 3),
+    };
   }
 
   /** Packs the rows collected so far and empties the block; returns the block's cloud (its counts are running totals). */
@@ -163,13 +191,15 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
    * what it has yet to read), the padding half of an odd count zeroed as packSplats leaves it.
    */
   private compactSh(degree: number, n: number): Uint32Array {
-    const from = shWords(this.storedDegree), to = shWords(degree);
+    const from = shWords(this.storedDegree),
+      to = shWords(degree);
     const sh = this.sh!;
     if (to === from) return sh.subarray(0, n * to);
     const halves = new Uint16Array(sh.buffer, sh.byteOffset, sh.length * 2);
     const keep = 3 * shRestPerChannel(degree);
     for (let i = 0; i < n; i++) {
-      const src = i * from * 2, dst = i * to * 2;
+      const src = i * from * 2,
+        dst = i * to * 2;
       for (let j = 0; j < keep; j++) halves[dst + j] = halves[src + j];
       if (keep < to * 2) halves[dst + keep] = 0;
     }
@@ -179,5 +209,6 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
 
 /** The factory PlyStreamParser takes (`new PlyStreamParser(options, streamingPackSink(packOptions))`). */
 export function streamingPackSink(options: PackOptions = {}) {
-  return (map: SplatFieldMap, exactCapacity: number | null): StreamingPackSink => new StreamingPackSink(map, exactCapacity, options);
+  return (map: SplatFieldMap, exactCapacity: number | null): StreamingPackSink =>
+    new StreamingPackSink(map, exactCapacity, options);
 }

@@ -96,12 +96,14 @@ export function guessUpAxis(cloud: UpAxisInput, options: UpAxisGuessOptions = {}
     const order = ascendingOrder(values);
     const sorted = new Float32Array(n);
     for (let k = 0; k < n; k++) sorted[k] = values[order[k]];
-    const lo = quantile(sorted, 0.02), hi = quantile(sorted, 0.98);
+    const lo = quantile(sorted, 0.02),
+      hi = quantile(sorted, 0.98);
     const range = Math.max(hi - lo, 1e-12);
     // Opacity-weighted median along the axis.
     let total = 0;
     for (let i = 0; i < n; i++) total += cloud.opacities[i];
-    let acc = 0, median = lo;
+    let acc = 0,
+      median = lo;
     for (let k = 0; k < n; k++) {
       const i = order[k];
       acc += cloud.opacities[i];
@@ -112,21 +114,39 @@ export function guessUpAxis(cloud: UpAxisInput, options: UpAxisGuessOptions = {}
     }
     const asymmetry = Math.abs((median - lo) / range - 0.5) * 2;
     // Mean luminance of the lowest and highest 15 % along the axis.
-    const bandLo = quantile(sorted, 0.15), bandHi = quantile(sorted, 0.85);
-    let lumLo = 0, wLo = 0, lumHi = 0, wHi = 0, lumAll = 0;
+    const bandLo = quantile(sorted, 0.15),
+      bandHi = quantile(sorted, 0.85);
+    let lumLo = 0,
+      wLo = 0,
+      lumHi = 0,
+      wHi = 0,
+      lumAll = 0;
     for (let i = 0; i < n; i++) {
       const c = cloud.colors;
       const lum = Math.max(0, 0.2126 * c[i * 3] + 0.7152 * c[i * 3 + 1] + 0.0722 * c[i * 3 + 2]);
       const w = cloud.opacities[i];
       lumAll += lum * w;
-      if (values[i] <= bandLo) { lumLo += lum * w; wLo += w; }
-      if (values[i] >= bandHi) { lumHi += lum * w; wHi += w; }
+      if (values[i] <= bandLo) {
+        lumLo += lum * w;
+        wLo += w;
+      }
+      if (values[i] >= bandHi) {
+        lumHi += lum * w;
+        wHi += w;
+      }
     }
     const mean = lumAll / Math.max(total, 1e-12);
     const signedLight = wLo > 0 && wHi > 0 && mean > 0 ? (lumHi / wHi - lumLo / wLo) / mean : 0;
-    return { extent: range, asymmetry, darkness: Math.abs(signedLight), mass: (0.5 - (median - lo) / range) * 2, signedLight };
+    return {
+      extent: range,
+      asymmetry,
+      darkness: Math.abs(signedLight),
+      mass: (0.5 - (median - lo) / range) * 2,
+      signedLight,
+    };
   };
-  const y = stats(1), z = stats(2);
+  const y = stats(1),
+    z = stats(2);
   // > 0 when Z is the shorter candidate; bounded so a tall object (a standing guitar) can still win on the other cues.
   const shortness = Math.max(-0.5, Math.min(0.5, Math.log(y.extent / z.extent)));
   // Plain 3DGS/2DGS files come from COLMAP reconstructions of real captures, whose vertical is ±Y; a flat object
@@ -137,10 +157,21 @@ export function guessUpAxis(cloud: UpAxisInput, options: UpAxisGuessOptions = {}
   const scoreZ = shortness + 3 * z.asymmetry + z.darkness;
   const scoreY = -shortness + 3 * y.asymmetry + y.darkness + prior;
   // Which end of Y: the heavy end (a body, a base, the ground) and the darker end (contact shadow) are the bottom.
-  const signPrior = options.lean ? (options.lean === 'y' ? SIGN_PRIOR : -SIGN_PRIOR) : cloud.kind === 'ref-gaussian' ? 0 : -SIGN_PRIOR;
+  const signPrior = options.lean
+    ? options.lean === 'y'
+      ? SIGN_PRIOR
+      : -SIGN_PRIOR
+    : cloud.kind === 'ref-gaussian'
+      ? 0
+      : -SIGN_PRIOR;
   const signScore = 3 * y.mass + y.signedLight + signPrior;
   const vertical: VerticalAxis = scoreZ > scoreY + UNDECIDED_MARGIN ? 'z' : 'y';
-  const cues = (c: typeof y, score: number): AxisCues => ({ extent: c.extent, asymmetry: c.asymmetry, darkness: c.darkness, score });
+  const cues = (c: typeof y, score: number): AxisCues => ({
+    extent: c.extent,
+    asymmetry: c.asymmetry,
+    darkness: c.darkness,
+    score,
+  });
   return {
     // Without clear evidence (a sphere, a cube): +Y for Ref-Gaussian data (the reference's frame), −Y for captures.
     axis: vertical === 'z' ? 'z' : signScore < -UNDECIDED_MARGIN ? '-y' : 'y',

@@ -6,8 +6,22 @@ import { exclusivePrefixSum } from './radix-sort.ts';
 /** The exports of src/loader/wasm/depth-sort.wat (pointers are byte offsets into `memory`). */
 interface DepthSortExports {
   readonly memory: WebAssembly.Memory;
-  keys(xs: number, nPad: number, keys: number, lo: number, hi: number, hiCopy: number, a: number, b: number, c: number,
-    nearRel: number, dMinRel: number, scale: number, top: number, loBits: number): number;
+  keys(
+    xs: number,
+    nPad: number,
+    keys: number,
+    lo: number,
+    hi: number,
+    hiCopy: number,
+    a: number,
+    b: number,
+    c: number,
+    nearRel: number,
+    dMinRel: number,
+    scale: number,
+    top: number,
+    loBits: number,
+  ): number;
   scatterByKey(keys: number, n: number, offsets: number, out: number): void;
   scatterLow(keys: number, n: number, offsets: number, words: number, loBits: number, idxBits: number): void;
   scatterHigh(words: number, n: number, offsets: number, out: number, idxBits: number): void;
@@ -71,7 +85,11 @@ export class WasmDepthSorter {
     const module = depthSortModule();
     if (!module) return null;
     try {
-      return new WasmDepthSorter(new WebAssembly.Instance(module, {}).exports as unknown as DepthSortExports, centers, bounds);
+      return new WasmDepthSorter(
+        new WebAssembly.Instance(module, {}).exports as unknown as DepthSortExports,
+        centers,
+        bounds,
+      );
     } catch {
       return null; // memory.grow refused (RangeError): the JS loops need less
     }
@@ -86,7 +104,13 @@ export class WasmDepthSorter {
     this.idxBits = indexBits(n);
     this.highBits = balancedKeyBits(n) - BALANCED_LOW_BITS;
     const plane = nPad * 4;
-    this.at = { keys: 3 * plane, words: 4 * plane, out: 5 * plane, lo: 6 * plane, hi: 6 * plane + (1 << FAST_BITS) * 4 };
+    this.at = {
+      keys: 3 * plane,
+      words: 4 * plane,
+      out: 5 * plane,
+      lo: 6 * plane,
+      hi: 6 * plane + (1 << FAST_BITS) * 4,
+    };
     const bytes = this.at.hi + 2 * HIGH_COPY_BYTES;
     const memory = exports.memory;
     if (bytes > memory.buffer.byteLength) memory.grow(Math.ceil((bytes - memory.buffer.byteLength) / 65536));
@@ -111,7 +135,9 @@ export class WasmDepthSorter {
   }
 
   sortBalanced(view: ArrayLike<number>, out: Uint32Array, near: number): DepthSortResult {
-    const lowBits = BALANCED_LOW_BITS, highBuckets = 1 << this.highBits, copy = HIGH_COPY_BYTES / 4;
+    const lowBits = BALANCED_LOW_BITS,
+      highBuckets = 1 << this.highBits,
+      copy = HIGH_COPY_BYTES / 4;
     const visible = this.keys(view, near, lowBits + this.highBits, lowBits, this.at.hi);
     exclusivePrefixSum(this.lo, 0, 1 << lowBits);
     const hi = this.hi;
@@ -134,8 +160,22 @@ export class WasmDepthSorter {
     this.lo.fill(0, 0, 1 << (hi ? loBits : bits));
     if (hi) this.hi.fill(0);
     // Depth = −(V·p).z = −(v2·x + v6·y + v10·z) + depth of the box centre, with (x, y, z) relative to that centre.
-    return this.exports.keys(0, this.nPad, this.at.keys, this.at.lo, hi, HIGH_COPY_BYTES, -view[2], -view[6], -view[10],
-      near - center, min - center, scale, top, hi ? loBits : bits);
+    return this.exports.keys(
+      0,
+      this.nPad,
+      this.at.keys,
+      this.at.lo,
+      hi,
+      HIGH_COPY_BYTES,
+      -view[2],
+      -view[6],
+      -view[10],
+      near - center,
+      min - center,
+      scale,
+      top,
+      hi ? loBits : bits,
+    );
   }
 
   private result(out: Uint32Array, visible: number): DepthSortResult {

@@ -13,7 +13,13 @@
 // package). When no adapter appears, the errors below say what is missing.
 
 import { create, globals } from 'webgpu';
-import { adapterInfoOf, assertSafariLike, formatAdapterInfo, safariLikeDeviceDescriptor, type AdapterInfo } from '../gpu/safari-like.ts';
+import {
+  adapterInfoOf,
+  assertSafariLike,
+  formatAdapterInfo,
+  safariLikeDeviceDescriptor,
+  type AdapterInfo,
+} from '../gpu/safari-like.ts';
 import { gpuEnvInfo } from './gpu-env.ts';
 
 // Dawn's GPUBufferUsage, GPUMapMode, GPUTextureUsage, ... as globals, the way
@@ -42,7 +48,7 @@ function missingAdapterReason(): string {
     ? env.problem
     : missingVars.length > 0
       ? `this process was started without ${missingVars.join(' ')}; run the tests with \`npm test\` (scripts/test.mjs sets them) or export them before starting node`
-      : 'the Vulkan environment looks right, so the driver itself failed to start (check Dawn\'s warnings on stderr; in a checkout `node scripts/gpu-env.mjs` prints what was found)';
+      : "the Vulkan environment looks right, so the driver itself failed to start (check Dawn's warnings on stderr; in a checkout `node scripts/gpu-env.mjs` prints what was found)";
   return `Dawn (npm package 'webgpu') returned no GPU adapter: ${(fix ?? '').replace(/\.$/, '')}. [gpu-env: ${env.summary}; ${vars}]`;
 }
 
@@ -56,7 +62,10 @@ export function gpuAvailable(): Promise<GpuAvailability> {
       if (!adapter) return { ok: false, reason: missingAdapterReason() };
       return { ok: true, adapterInfo: adapterInfoOf(adapter) };
     } catch (e) {
-      return { ok: false, reason: `Dawn (npm package 'webgpu') failed to load or request an adapter: ${e instanceof Error ? e.message : String(e)}. ${missingAdapterReason()}` };
+      return {
+        ok: false,
+        reason: `Dawn (npm package 'webgpu') failed to load or request an adapter: ${e instanceof Error ? e.message : String(e)}. ${missingAdapterReason()}`,
+      };
     }
   })();
   return availability;
@@ -82,12 +91,16 @@ export interface SafariLikeDevice {
  * adapter's info. Uncaptured GPU errors are printed to stderr. Destroy the
  * device when done (`device.destroy()`), e.g. in afterAll.
  */
-export async function createSafariLikeDevice(label = 'test device', options: { timestamps?: boolean } = {}): Promise<SafariLikeDevice> {
+export async function createSafariLikeDevice(
+  label = 'test device',
+  options: { timestamps?: boolean } = {},
+): Promise<SafariLikeDevice> {
   await requireGpu();
   const adapter = await dawnGpu().requestAdapter();
   if (!adapter) throw new Error(missingAdapterReason());
   // Benches may ask for timestamp queries where the adapter has them: measurement only, no shader depends on it.
-  const extra: GPUFeatureName[] = options.timestamps && adapter.features.has('timestamp-query') ? ['timestamp-query'] : [];
+  const extra: GPUFeatureName[] =
+    options.timestamps && adapter.features.has('timestamp-query') ? ['timestamp-query'] : [];
   const device = await adapter.requestDevice(safariLikeDeviceDescriptor(label, extra));
   try {
     assertSafariLike(device, extra);

@@ -72,11 +72,7 @@ const SYSTEM_LIB_DIRS = [
   '/lib',
 ];
 
-const SYSTEM_ICD_DIRS = [
-  '/etc/vulkan/icd.d',
-  '/usr/local/share/vulkan/icd.d',
-  '/usr/share/vulkan/icd.d',
-];
+const SYSTEM_ICD_DIRS = ['/etc/vulkan/icd.d', '/usr/local/share/vulkan/icd.d', '/usr/share/vulkan/icd.d'];
 
 function isFile(p: string): boolean {
   try {
@@ -107,7 +103,10 @@ function findSystemVulkanLoader(): string | null {
 /** JSON manifests of system-installed Vulkan ICDs. */
 function findSystemIcds(): string[] {
   const found: string[] = [];
-  const xdg = (process.env.XDG_DATA_DIRS || '').split(':').filter(Boolean).map((d) => join(d, 'vulkan/icd.d'));
+  const xdg = (process.env.XDG_DATA_DIRS || '')
+    .split(':')
+    .filter(Boolean)
+    .map((d) => join(d, 'vulkan/icd.d'));
   for (const dir of [...new Set([...SYSTEM_ICD_DIRS, ...xdg])]) {
     try {
       for (const f of readdirSync(dir)) if (f.endsWith('.json')) found.push(join(dir, f));
@@ -136,7 +135,8 @@ export function chromiumLibDirCandidates(env: Env = process.env): string[] {
   try {
     for (const d of readdirSync(pwCache).sort().reverse()) {
       if (!d.startsWith('chromium')) continue;
-      for (const sub of ['chrome-linux64', 'chrome-linux', 'chrome-headless-shell-linux64']) dirs.push(join(pwCache, d, sub));
+      for (const sub of ['chrome-linux64', 'chrome-linux', 'chrome-headless-shell-linux64'])
+        dirs.push(join(pwCache, d, sub));
     }
   } catch {
     // no playwright cache
@@ -163,7 +163,13 @@ function pathListHas(list: string | undefined, dir: string): boolean {
 /** Full diagnosis: where Dawn's Vulkan loader and driver come from, and what a child process must be given. */
 export function gpuEnvInfo(env: Env = process.env): GpuEnvInfo {
   if (process.platform !== 'linux') {
-    return { ok: true, source: 'not-linux', additions: {}, summary: `${process.platform}: Dawn uses the native GPU API`, problem: null };
+    return {
+      ok: true,
+      source: 'not-linux',
+      additions: {},
+      summary: `${process.platform}: Dawn uses the native GPU API`,
+      problem: null,
+    };
   }
   const forceSwiftShader = env.RELIGHT_GPU === 'swiftshader';
   const userIcd = env.VK_ICD_FILENAMES || env.VK_DRIVER_FILES;
@@ -177,7 +183,9 @@ export function gpuEnvInfo(env: Env = process.env): GpuEnvInfo {
   if (!loader && chromium?.loader) {
     loader = chromium.loader;
     if (!pathListHas(env.LD_LIBRARY_PATH, chromium.dir)) {
-      additions.LD_LIBRARY_PATH = env.LD_LIBRARY_PATH ? `${chromium.dir}${delimiter}${env.LD_LIBRARY_PATH}` : chromium.dir;
+      additions.LD_LIBRARY_PATH = env.LD_LIBRARY_PATH
+        ? `${chromium.dir}${delimiter}${env.LD_LIBRARY_PATH}`
+        : chromium.dir;
     }
   }
   if (!loader) {
@@ -187,7 +195,7 @@ export function gpuEnvInfo(env: Env = process.env): GpuEnvInfo {
       additions,
       summary: 'no Vulkan loader found',
       problem:
-        'No Vulkan loader (libvulkan.so.1) found for Dawn: install Debian\'s `chromium` package (it ships /usr/lib/chromium/libvulkan.so.1 and SwiftShader) or `libvulkan1` plus a Vulkan driver (e.g. `mesa-vulkan-drivers`).',
+        "No Vulkan loader (libvulkan.so.1) found for Dawn: install Debian's `chromium` package (it ships /usr/lib/chromium/libvulkan.so.1 and SwiftShader) or `libvulkan1` plus a Vulkan driver (e.g. `mesa-vulkan-drivers`).",
     };
   }
 
@@ -217,7 +225,7 @@ export function gpuEnvInfo(env: Env = process.env): GpuEnvInfo {
       additions,
       summary: `Vulkan loader ${loader} but no ICD`,
       problem:
-        'A Vulkan loader exists but no Vulkan driver (ICD) was found for Dawn: install Debian\'s `chromium` package (provides /usr/lib/chromium/vk_swiftshader_icd.json) or `mesa-vulkan-drivers`.',
+        "A Vulkan loader exists but no Vulkan driver (ICD) was found for Dawn: install Debian's `chromium` package (provides /usr/lib/chromium/vk_swiftshader_icd.json) or `mesa-vulkan-drivers`.",
     };
   }
   const icdDesc = userIcd ?? additions.VK_ICD_FILENAMES ?? systemIcds.join(',');

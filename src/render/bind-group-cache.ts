@@ -4,7 +4,10 @@
  * between pipelines: https://www.w3.org/TR/webgpu/#default-pipeline-layout
  */
 export class BindGroupCache {
-  private readonly groups = new Map<GPURenderPipeline, { readonly resources: readonly unknown[]; readonly group: GPUBindGroup }>();
+  private readonly groups = new Map<
+    GPURenderPipeline,
+    { readonly resources: readonly unknown[]; readonly group: GPUBindGroup }
+  >();
 
   /** The cached group of `pipeline` if it was made from the same `resources` (compared one by one, by identity), else `create()`'s. */
   get(pipeline: GPURenderPipeline, resources: readonly unknown[], create: () => GPUBindGroup): GPUBindGroup {

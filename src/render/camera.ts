@@ -35,7 +35,8 @@ export interface CameraMatrices {
 export function validateCamera(c: PinholeCamera): void {
   const finite = [...c.eye, ...c.target, ...c.up, c.fovyDeg].every(Number.isFinite);
   if (!finite) throw new RelightError('bad-camera', 'camera values must be finite numbers');
-  if (!(c.fovyDeg > 0 && c.fovyDeg < 180)) throw new RelightError('bad-camera', `fovy must be in (0, 180) degrees, got ${c.fovyDeg}`);
+  if (!(c.fovyDeg > 0 && c.fovyDeg < 180))
+    throw new RelightError('bad-camera', `fovy must be in (0, 180) degrees, got ${c.fovyDeg}`);
   if (!(Number.isInteger(c.width) && Number.isInteger(c.height) && c.width >= 1 && c.height >= 1)) {
     throw new RelightError('bad-camera', `image size must be positive integers, got ${c.width}×${c.height}`);
   }
@@ -54,7 +55,13 @@ export function focalLengthPixels(c: Pick<PinholeCamera, 'fovyDeg' | 'height'>):
 export function cameraMatrices(c: PinholeCamera, near: number, far: number): CameraMatrices {
   validateCamera(c);
   const view = mat4.lookAt(new Float32Array(16), c.eye as vec3, c.target as vec3, c.up as vec3) as Float32Array;
-  const projection = mat4.perspectiveZO(new Float32Array(16), (c.fovyDeg * Math.PI) / 180, c.width / c.height, near, far) as Float32Array;
+  const projection = mat4.perspectiveZO(
+    new Float32Array(16),
+    (c.fovyDeg * Math.PI) / 180,
+    c.width / c.height,
+    near,
+    far,
+  ) as Float32Array;
   const viewProjection = mat4.multiply(new Float32Array(16), projection, view) as Float32Array;
   return { view, projection, viewProjection, focal: focalLengthPixels(c) };
 }
@@ -65,7 +72,10 @@ export function cameraMatrices(c: PinholeCamera, near: number, far: number): Cam
  */
 export function parseCamera(text: string, width: number, height: number): PinholeCamera {
   const fields = new Map<string, string>();
-  for (const part of text.split(';').map((p) => p.trim()).filter(Boolean)) {
+  for (const part of text
+    .split(';')
+    .map((p) => p.trim())
+    .filter(Boolean)) {
     const eq = part.indexOf('=');
     const key = eq > 0 ? part.slice(0, eq).trim() : '';
     if (!['eye', 'target', 'up', 'fovy'].includes(key) || fields.has(key)) {
@@ -76,7 +86,8 @@ export function parseCamera(text: string, width: number, height: number): Pinhol
   const vec = (key: string): [number, number, number] => {
     const v = fields.get(key);
     const xs = v === undefined ? [] : v.split(',').map((s) => Number(s.trim()));
-    if (xs.length !== 3 || xs.some((x) => !Number.isFinite(x))) throw new RelightError('bad-camera', `camera: ${key} needs three numbers x,y,z`);
+    if (xs.length !== 3 || xs.some((x) => !Number.isFinite(x)))
+      throw new RelightError('bad-camera', `camera: ${key} needs three numbers x,y,z`);
     return xs as [number, number, number];
   };
   const fovy = Number(fields.get('fovy'));

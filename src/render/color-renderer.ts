@@ -21,16 +21,29 @@ export class ColorRenderer implements SplatRenderer {
   private readonly pipeline: SplatPipeline;
   private sky: GPUTextureView | undefined;
 
-  constructor(device: GPUDevice, splats: SplatBuffers, outputFormat: GPUTextureFormat, options: ColorRendererOptions = {}) {
-    if (splats.kind === 'ref-gaussian') throw new RelightError('render-unsupported', 'Ref-Gaussian scenes render relit (RelitRenderer)');
+  constructor(
+    device: GPUDevice,
+    splats: SplatBuffers,
+    outputFormat: GPUTextureFormat,
+    options: ColorRendererOptions = {},
+  ) {
+    if (splats.kind === 'ref-gaussian')
+      throw new RelightError('render-unsupported', 'Ref-Gaussian scenes render relit (RelitRenderer)');
     this.gbuffer = new GBufferPass(device, splats);
     this.composite = new CompositePass(device, outputFormat);
     this.sky = options.sky ? options.sky.createView({ label: 'ColorRenderer.sky' }) : undefined;
     this.pipeline = new SplatPipeline(device, this.gbuffer, 'ColorRenderer', (encoder, output, [color], frame) => {
       const { background, view } = frame.settings;
-      this.composite.encode(encoder, output, { color, ...(this.sky ? { sky: this.sky } : {}) }, {
-        ...shadeFrameHead(frame, frame.camera.width, frame.camera.height), background,
-      }, view);
+      this.composite.encode(
+        encoder,
+        output,
+        { color, ...(this.sky ? { sky: this.sky } : {}) },
+        {
+          ...shadeFrameHead(frame, frame.camera.width, frame.camera.height),
+          background,
+        },
+        view,
+      );
     });
   }
 

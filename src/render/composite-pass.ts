@@ -35,20 +35,35 @@ export class CompositePass {
   constructor(device: GPUDevice, format: GPUTextureFormat) {
     this.device = device;
     this.format = format;
-    this.uniform = device.createBuffer({ label: 'CompositePass.uniform', size: SHADE_UNIFORM_BYTES, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    this.uniform = device.createBuffer({
+      label: 'CompositePass.uniform',
+      size: SHADE_UNIFORM_BYTES,
+      usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST,
+    });
   }
 
   private pipeline(view: DebugView, background: 'sky' | 'solid'): GPURenderPipeline {
     const key = DEBUG_VIEWS.indexOf(view) * 2 + (background === 'sky' ? 1 : 0);
     let p = this.pipelines.get(key);
     if (!p) {
-      const sources = { ...SHADER_SOURCES, 'render/shade-background-select.wgsl': `#include "render/background-${background}.wgsl"\n` };
-      const module = this.device.createShaderModule({ label: `CompositePass.${background}`, code: composeWgsl('render/composite-color.wgsl', sources) });
+      const sources = {
+        ...SHADER_SOURCES,
+        'render/shade-background-select.wgsl': `#include "render/background-${background}.wgsl"\n`,
+      };
+      const module = this.device.createShaderModule({
+        label: `CompositePass.${background}`,
+        code: composeWgsl('render/composite-color.wgsl', sources),
+      });
       p = this.device.createRenderPipeline({
         label: `CompositePass.${view}/${background}`,
         layout: 'auto',
         vertex: { module, entryPoint: 'vs_fullscreen' },
-        fragment: { module, entryPoint: 'fs_main', targets: [{ format: this.format }], constants: { VIEW: DEBUG_VIEWS.indexOf(view) } },
+        fragment: {
+          module,
+          entryPoint: 'fs_main',
+          targets: [{ format: this.format }],
+          constants: { VIEW: DEBUG_VIEWS.indexOf(view) },
+        },
         primitive: { topology: 'triangle-list' },
       });
       this.pipelines.set(key, p);
@@ -56,12 +71,23 @@ export class CompositePass {
     return p;
   }
 
-  encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: CompositeInputs, frame: ShadeFrameHead & { readonly background: Background }, view: DebugView, timestampWrites?: GPURenderPassTimestampWrites): void {
+  encode(
+    encoder: GPUCommandEncoder,
+    target: GPUTextureView,
+    inputs: CompositeInputs,
+    frame: ShadeFrameHead & { readonly background: Background },
+    view: DebugView,
+    timestampWrites?: GPURenderPassTimestampWrites,
+  ): void {
     if (!COLOR_DEBUG_VIEWS.includes(view)) {
-      throw new RelightError('render-unsupported', `the ${view} view needs material; a scene without it shows ${COLOR_DEBUG_VIEWS.join(', ')}`);
+      throw new RelightError(
+        'render-unsupported',
+        `the ${view} view needs material; a scene without it shows ${COLOR_DEBUG_VIEWS.join(', ')}`,
+      );
     }
     const sky = frame.background === 'environment';
-    if (sky && !inputs.sky) throw new RelightError('render-unsupported', 'the environment background needs the sky texture');
+    if (sky && !inputs.sky)
+      throw new RelightError('render-unsupported', 'the environment background needs the sky texture');
     const u = this.uniformData;
     writeShadeFrameHead(u, frame.materialOverride ? { ...frame, materialOverride: null } : frame);
     writeUniform(SHADE_FRAME_LAYOUT, u, { background: backgroundVec4(frame.background) });
@@ -77,7 +103,8 @@ export class CompositePass {
           { binding: 7, resource: { buffer: this.uniform } },
           ...(skyView ? [{ binding: 8, resource: skyView }] : []),
         ],
-      }));
+      }),
+    );
     drawFullscreen(encoder, `CompositePass.${view}`, target, pipeline, bindGroup, timestampWrites);
   }
 

@@ -48,7 +48,8 @@ export class LastFrame {
 
   /** The FrameChange bits in which `inputs` differs from the last remembered frame (all of them before the first). */
   changes(inputs: RenderInputs): number {
-    if (!this.recorded) return FrameChange.camera | FrameChange.geometry | FrameChange.orientation | FrameChange.shading;
+    if (!this.recorded)
+      return FrameChange.camera | FrameChange.geometry | FrameChange.orientation | FrameChange.shading;
     let mask = 0;
     if (!this.sameCamera(inputs)) mask |= FrameChange.camera;
     const s = inputs.settings;
@@ -96,17 +97,20 @@ export class LastFrame {
 
   private sameCamera({ camera: c }: RenderInputs): boolean {
     const k = this.camera;
-    for (let i = 0; i < 3; i++) if (!same(k[i], c.eye[i]) || !same(k[3 + i], c.target[i]) || !same(k[6 + i], c.up[i])) return false;
+    for (let i = 0; i < 3; i++)
+      if (!same(k[i], c.eye[i]) || !same(k[3 + i], c.target[i]) || !same(k[6 + i], c.up[i])) return false;
     return same(k[9], c.fovyDeg) && k[10] === c.width && k[11] === c.height;
   }
 
   private sameShading({ settings: s, output }: RenderInputs): boolean {
     if (output !== this.output || s.view !== this.view) return false;
-    if (!same(this.exposureEv, s.exposureEv) || !same(this.intensity, s.intensity) || !same(this.toneMap, s.toneMap)) return false;
+    if (!same(this.exposureEv, s.exposureEv) || !same(this.intensity, s.intensity) || !same(this.toneMap, s.toneMap))
+      return false;
     const bg = s.background;
     const kind = bg === null ? -1 : bg === 'environment' ? 0 : 1;
     if (kind !== this.backgroundKind) return false;
-    if (kind === 1) for (let i = 0; i < 3; i++) if (!same(this.background[i], (bg as readonly number[])[i])) return false;
+    if (kind === 1)
+      for (let i = 0; i < 3; i++) if (!same(this.background[i], (bg as readonly number[])[i])) return false;
     const m = s.materialOverride;
     if ((m != null) !== this.override) return false;
     return m == null || (same(this.reflectance, m.reflectance) && same(this.roughness, m.roughness));

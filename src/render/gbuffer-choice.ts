@@ -11,7 +11,11 @@ export const GBUFFER_LAYOUT_CHOICES: readonly GBufferLayoutChoice[] = ['auto', .
  * scene's bound from its SH coefficients, src/loader/base-color-bound.ts), which compact would saturate. An
  * explicit layout is kept as asked.
  */
-export function resolveGBufferLayout(choice: GBufferLayoutChoice, view: DebugView, baseBound: readonly number[] | null): GBufferLayout {
+export function resolveGBufferLayout(
+  choice: GBufferLayoutChoice,
+  view: DebugView,
+  baseBound: readonly number[] | null,
+): GBufferLayout {
   if (choice !== 'auto') return choice;
   const needsDepth = view === 'depth' && !GBUFFER_HAS_DEPTH.compact;
   const baseFits = baseBound !== null && baseBound.every((b) => b <= GBUFFER_BASE_RANGE);

@@ -8,7 +8,9 @@ import type { SplatBuffers } from './splat-buffers.ts';
 export type GBufferTarget = 'base' | 'normal' | 'albedo' | 'surface';
 export type GBufferLayout = 'precise' | 'compact';
 export const GBUFFER_LAYOUTS: readonly GBufferLayout[] = ['precise', 'compact'];
-export const GBUFFER_LAYOUT_FORMATS: Readonly<Record<GBufferLayout, Readonly<Record<GBufferTarget, GPUTextureFormat>>>> = {
+export const GBUFFER_LAYOUT_FORMATS: Readonly<
+  Record<GBufferLayout, Readonly<Record<GBufferTarget, GPUTextureFormat>>>
+> = {
   precise: { base: 'rgba16float', normal: 'rgba16float', albedo: 'rgb10a2unorm', surface: 'rgb10a2unorm' },
   compact: { base: 'rgb10a2unorm', normal: 'rgb10a2unorm', albedo: 'rgb10a2unorm', surface: 'rgb10a2unorm' },
 };
@@ -24,7 +26,10 @@ export const GBUFFER_BASE_RANGE = 2;
 export const GBUFFER_HAS_DEPTH: Readonly<Record<GBufferLayout, boolean>> = { precise: true, compact: false };
 
 /** WGSL sources selecting a layout's encode/decode (render/gbuffer-layout-select.wgsl) and its prelude constants. */
-export function gbufferLayoutWgsl(layout: GBufferLayout): { readonly sources: Readonly<Record<string, string>>; readonly prelude: string } {
+export function gbufferLayoutWgsl(layout: GBufferLayout): {
+  readonly sources: Readonly<Record<string, string>>;
+  readonly prelude: string;
+} {
   return {
     sources: { 'render/gbuffer-layout-select.wgsl': `#include "render/gbuffer-layout-${layout}.wgsl"\n` },
     prelude: `const GBUFFER_BASE_RANGE: f32 = ${GBUFFER_BASE_RANGE.toFixed(1)};\n`,
@@ -53,7 +58,10 @@ export const GBUFFER_FRAME_BYTES = GBUFFER_FRAME_LAYOUT.size;
  */
 export const QUADS_PER_INSTANCE = 128;
 /** Two triangles per quad over its corners 0–3 (corner bits: x = bit 0, y = bit 1). */
-const QUAD_INDICES = Uint16Array.from({ length: QUADS_PER_INSTANCE * 6 }, (_, i) => 4 * Math.floor(i / 6) + [0, 1, 2, 2, 1, 3][i % 6]);
+const QUAD_INDICES = Uint16Array.from(
+  { length: QUADS_PER_INSTANCE * 6 },
+  (_, i) => 4 * Math.floor(i / 6) + [0, 1, 2, 2, 1, 3][i % 6],
+);
 
 export interface GBufferFrame {
   readonly viewProjection: Float32Array;
@@ -120,7 +128,8 @@ export class GBufferPass {
     const sources = {
       ...SHADER_SOURCES,
       ...layoutWgsl.sources,
-      'render/gbuffer-sh-select.wgsl': splats.shDegree > 0 ? '#include "render/gbuffer-sh.wgsl"\n' : '#include "render/gbuffer-no-sh.wgsl"\n',
+      'render/gbuffer-sh-select.wgsl':
+        splats.shDegree > 0 ? '#include "render/gbuffer-sh.wgsl"\n' : '#include "render/gbuffer-no-sh.wgsl"\n',
     };
     const prelude = `${splatLayoutWgsl(splats.kind, splats.shDegree)}const SURFEL_NEAR: f32 = ${SURFEL_NEAR};\nconst QUADS_PER_INSTANCE: u32 = ${QUADS_PER_INSTANCE}u;\n${layoutWgsl.prelude}`;
     const shader = splats.kind === '3dgs' ? 'render/gbuffer-ewa.wgsl' : 'render/gbuffer-surfel.wgsl';
@@ -130,12 +139,24 @@ export class GBufferPass {
       label,
       layout: 'auto',
       vertex: { module, entryPoint: 'vs_main' },
-      fragment: { module, entryPoint: material ? 'fs_material' : 'fs_color', targets: this.formats.map((format) => ({ format, blend: BLEND })) },
+      fragment: {
+        module,
+        entryPoint: material ? 'fs_material' : 'fs_color',
+        targets: this.formats.map((format) => ({ format, blend: BLEND })),
+      },
       primitive: { topology: 'triangle-list' },
     });
-    this.quadIndices = device.createBuffer({ label: 'GBufferPass.quadIndices', size: QUAD_INDICES.byteLength, usage: GPUBufferUsage.INDEX | GPUBufferUsage.COPY_DST });
+    this.quadIndices = device.createBuffer({
+      label: 'GBufferPass.quadIndices',
+      size: QUAD_INDICES.byteLength,
+      usage: GPUBufferUsage.INDEX | GPUBufferUsage.COPY_DST,
+    });
     device.queue.writeBuffer(this.quadIndices, 0, QUAD_INDICES);
-    this.frameBuffer = device.createBuffer({ label: 'GBufferPass.frame', size: GBUFFER_FRAME_BYTES, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    this.frameBuffer = device.createBuffer({
+      label: 'GBufferPass.frame',
+      size: GBUFFER_FRAME_BYTES,
+      usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST,
+    });
     const entries: GPUBindGroupEntry[] = [
       { binding: 0, resource: { buffer: splats.records } },
       { binding: 1, resource: { buffer: splats.quantization } },
@@ -143,12 +164,22 @@ export class GBufferPass {
       { binding: 3, resource: { buffer: this.frameBuffer } },
     ];
     if (splats.shRest) entries.push({ binding: 4, resource: { buffer: splats.shRest } });
-    this.bindGroup = device.createBindGroup({ label: 'GBufferPass.bindGroup', layout: this.pipeline.getBindGroupLayout(0), entries });
+    this.bindGroup = device.createBindGroup({
+      label: 'GBufferPass.bindGroup',
+      layout: this.pipeline.getBindGroupLayout(0),
+      entries,
+    });
   }
 
   /** Writes the frame uniform and records the pass into `encoder`, clearing the targets (views in `targets` order). */
-  encode(encoder: GPUCommandEncoder, views: readonly GPUTextureView[], frame: GBufferFrame, timestampWrites?: GPURenderPassTimestampWrites): void {
-    if (views.length !== this.targets.length) throw new Error(`GBufferPass: ${views.length} target views for ${this.targets.length} targets`);
+  encode(
+    encoder: GPUCommandEncoder,
+    views: readonly GPUTextureView[],
+    frame: GBufferFrame,
+    timestampWrites?: GPURenderPassTimestampWrites,
+  ): void {
+    if (views.length !== this.targets.length)
+      throw new Error(`GBufferPass: ${views.length} target views for ${this.targets.length} targets`);
     const u = this.frameData;
     const F = GBUFFER_FRAME_LAYOUT.fields;
     writeUniform(GBUFFER_FRAME_LAYOUT, u, {
@@ -163,7 +194,12 @@ export class GBufferPass {
     const pass = encoder.beginRenderPass({
       label: 'GBufferPass',
       ...(timestampWrites ? { timestampWrites } : {}),
-      colorAttachments: views.map((view) => ({ view, loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } })),
+      colorAttachments: views.map((view) => ({
+        view,
+        loadOp: 'clear',
+        storeOp: 'store',
+        clearValue: { r: 0, g: 0, b: 0, a: 0 },
+      })),
     });
     if (this.splats.visibleCount > 0) {
       pass.setPipeline(this.pipeline);

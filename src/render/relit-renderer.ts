@@ -6,7 +6,13 @@ import type { EnvironmentMaps } from '../ibl/environment.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 import { RelightError } from '../errors.ts';
 import { SplatPipeline } from './splat-pipeline.ts';
-import { shadeFrameHead, type FrameInputs, type RenderInputs, type RenderPlan, type SplatRenderer } from './splat-renderer.ts';
+import {
+  shadeFrameHead,
+  type FrameInputs,
+  type RenderInputs,
+  type RenderPlan,
+  type SplatRenderer,
+} from './splat-renderer.ts';
 
 export interface RelitRendererOptions {
   /** Default 'precise'. 'compact' has no depth, so the depth debug view fails with 'render-unsupported'. */
@@ -33,14 +39,26 @@ export class RelitRenderer implements SplatRenderer {
   private studioPass: StudioShadePass | null = null;
 
   /** The maps decide the mode; their sky (if kept) serves the 'environment' background. */
-  constructor(device: GPUDevice, splats: SplatBuffers, maps: EnvironmentMaps, outputFormat: GPUTextureFormat, options: RelitRendererOptions = {}) {
-    if (splats.kind !== 'ref-gaussian') throw new RelightError('render-unsupported', `relit rendering needs Ref-Gaussian splats (material); this scene is ${splats.kind}`);
+  constructor(
+    device: GPUDevice,
+    splats: SplatBuffers,
+    maps: EnvironmentMaps,
+    outputFormat: GPUTextureFormat,
+    options: RelitRendererOptions = {},
+  ) {
+    if (splats.kind !== 'ref-gaussian')
+      throw new RelightError(
+        'render-unsupported',
+        `relit rendering needs Ref-Gaussian splats (material); this scene is ${splats.kind}`,
+      );
     this.device = device;
     this.format = outputFormat;
     this.gbuffer = new GBufferPass(device, splats, options.gbuffer ?? 'precise');
     this.maps = maps;
     this.sky = maps.sky ? maps.sky.createView({ label: 'RelitRenderer.sky' }) : undefined;
-    this.pipeline = new SplatPipeline(device, this.gbuffer, 'RelitRenderer', (encoder, output, gbuffer, frame) => this.shade(encoder, output, gbuffer, frame));
+    this.pipeline = new SplatPipeline(device, this.gbuffer, 'RelitRenderer', (encoder, output, gbuffer, frame) =>
+      this.shade(encoder, output, gbuffer, frame),
+    );
   }
 
   get plan(): RenderPlan {
@@ -66,12 +84,20 @@ export class RelitRenderer implements SplatRenderer {
     this.studioPass?.destroy();
   }
 
-  private shade(encoder: GPUCommandEncoder, target: GPUTextureView, gbuffer: readonly GPUTextureView[], frame: FrameInputs): void {
+  private shade(
+    encoder: GPUCommandEncoder,
+    target: GPUTextureView,
+    gbuffer: readonly GPUTextureView[],
+    frame: FrameInputs,
+  ): void {
     const s = frame.settings;
     const { width, height } = frame.camera;
     const layout = this.gbuffer.layout;
     if (s.view === 'depth' && !GBUFFER_HAS_DEPTH[layout]) {
-      throw new RelightError('render-unsupported', `the depth view needs the precise G-buffer; this renderer's is ${layout}`);
+      throw new RelightError(
+        'render-unsupported',
+        `the depth view needs the precise G-buffer; this renderer's is ${layout}`,
+      );
     }
     if (s.background === 'environment' && !this.sky) {
       throw new RelightError('render-unsupported', 'the environment background needs maps built with { sky: true }');
@@ -80,15 +106,31 @@ export class RelitRenderer implements SplatRenderer {
     const maps = this.maps;
     if (maps.mode === 'reference') {
       this.referencePass ??= new ReferenceShadePass(this.device, this.format, layout);
-      this.referencePass.encode(encoder, target, { environment: maps.environment.atlas.view, brdfLut: maps.brdfLut, gbuffer, ...sky }, {
-        ...shadeFrameHead(frame, width, height), background: s.background,
-      }, s.view);
+      this.referencePass.encode(
+        encoder,
+        target,
+        { environment: maps.environment.atlas.view, brdfLut: maps.brdfLut, gbuffer, ...sky },
+        {
+          ...shadeFrameHead(frame, width, height),
+          background: s.background,
+        },
+        s.view,
+      );
     } else {
       this.studioPass ??= new StudioShadePass(this.device, this.format, layout);
-      this.studioPass.encode(encoder, target, { environment: maps.environment, brdfLut: maps.brdfLut, gbuffer, ...sky }, {
-        ...shadeFrameHead(frame, width, height),
-        background: s.background, exposureEv: s.exposureEv ?? 0, intensity: s.intensity ?? 1, toneMap: s.toneMap ?? DEFAULT_TONE_MAP,
-      }, s.view);
+      this.studioPass.encode(
+        encoder,
+        target,
+        { environment: maps.environment, brdfLut: maps.brdfLut, gbuffer, ...sky },
+        {
+          ...shadeFrameHead(frame, width, height),
+          background: s.background,
+          exposureEv: s.exposureEv ?? 0,
+          intensity: s.intensity ?? 1,
+          toneMap: s.toneMap ?? DEFAULT_TONE_MAP,
+        },
+        s.view,
+      );
     }
   }
 }

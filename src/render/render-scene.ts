@@ -2,7 +2,12 @@ import type { SplatCloud } from '../loader/splat-cloud.ts';
 import { guessUpAxis } from '../loader/up-axis.ts';
 import type { UpAxis } from '../format/up-axis.ts';
 import type { HdrImage } from '../ibl/rgbe/rgbe-image.ts';
-import { buildEnvironmentMaps, destroyEnvironmentMaps, type EnvironmentMaps, type ShadingMode } from '../ibl/environment.ts';
+import {
+  buildEnvironmentMaps,
+  destroyEnvironmentMaps,
+  type EnvironmentMaps,
+  type ShadingMode,
+} from '../ibl/environment.ts';
 import { createEquirectTexture } from '../ibl/equirect-texture.ts';
 import type { ToneMap } from './tonemap.ts';
 import { RelightError } from '../errors.ts';
@@ -58,14 +63,24 @@ export interface StillRender {
  *
  * `environment` may be null for a scene without material on a background other than the environment.
  */
-export async function renderStill(device: GPUDevice, cloud: SplatCloud, environment: HdrImage | null, options: StillRenderOptions): Promise<StillRender> {
+export async function renderStill(
+  device: GPUDevice,
+  cloud: SplatCloud,
+  environment: HdrImage | null,
+  options: StillRenderOptions,
+): Promise<StillRender> {
   const { camera } = options;
   const relit = cloud.kind === 'ref-gaussian';
   const upAxis = !options.up || options.up === 'auto' ? guessUpAxis(cloud).axis : options.up;
   const background: Background = options.background === undefined ? [1, 1, 1] : options.background;
   const sky = background === 'environment';
   if (!environment && (relit || sky)) {
-    throw new RelightError('render-unsupported', relit ? 'a scene with material needs an environment to be lit by' : 'the environment background needs an environment');
+    throw new RelightError(
+      'render-unsupported',
+      relit
+        ? 'a scene with material needs an environment to be lit by'
+        : 'the environment background needs an environment',
+    );
   }
   // First the environment: anything refused there is refused before the scene is uploaded.
   let maps: EnvironmentMaps | null = null;
@@ -79,15 +94,24 @@ export async function renderStill(device: GPUDevice, cloud: SplatCloud, environm
     skyTexture = createEquirectTexture(device, environment!);
   }
   const { splats, visible } = uploadSortedScene(device, cloud, camera);
-  const output = device.createTexture({ label: 'renderStill.output', size: [camera.width, camera.height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+  const output = device.createTexture({
+    label: 'renderStill.output',
+    size: [camera.width, camera.height],
+    format: 'rgba8unorm',
+    usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC,
+  });
   let renderer: SplatRenderer | null = null;
   try {
-    renderer = maps ? new RelitRenderer(device, splats, maps, 'rgba8unorm', { gbuffer: options.gbuffer }) : new ColorRenderer(device, splats, 'rgba8unorm', { sky: skyTexture });
+    renderer = maps
+      ? new RelitRenderer(device, splats, maps, 'rgba8unorm', { gbuffer: options.gbuffer })
+      : new ColorRenderer(device, splats, 'rgba8unorm', { sky: skyTexture });
     renderer.render({
       camera,
       orientation: { up: upAxis, yaw: ((options.envRotationDeg ?? 0) * Math.PI) / 180 },
       settings: {
-        view: options.view ?? 'shaded', background, depthFar: depthRange(cloud, camera),
+        view: options.view ?? 'shaded',
+        background,
+        depthFar: depthRange(cloud, camera),
         ...(options.exposureEv !== undefined ? { exposureEv: options.exposureEv } : {}),
         ...(options.intensity !== undefined ? { intensity: options.intensity } : {}),
         ...(options.toneMap !== undefined ? { toneMap: options.toneMap } : {}),
@@ -109,7 +133,8 @@ export async function renderStill(device: GPUDevice, cloud: SplatCloud, environm
 
 /** Far end of the depth view: the eye's distance to the scene's box centre plus the box's largest extent. */
 function depthRange(cloud: SplatCloud, camera: PinholeCamera): number {
-  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  const lo = [Infinity, Infinity, Infinity],
+    hi = [-Infinity, -Infinity, -Infinity];
   for (let i = 0; i < cloud.count; i++) {
     for (let a = 0; a < 3; a++) {
       const v = cloud.positions[i * 3 + a];

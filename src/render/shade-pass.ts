@@ -1,13 +1,29 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { backgroundVec4, SHADE_FRAME_LAYOUT, shadeInputEntries, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import {
+  backgroundVec4,
+  SHADE_FRAME_LAYOUT,
+  shadeInputEntries,
+  writeShadeFrameHead,
+  type ShadeFrameHead,
+} from './shade-uniform.ts';
 import { writeUniform } from '../gpu/uniform-layout.ts';
 import { BindGroupCache } from './bind-group-cache.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 import { gbufferLayoutWgsl, type GBufferLayout } from './gbuffer-pass.ts';
 
 /** What a shading pass can show, in the order of the shaders' `VIEW` override. */
-export const DEBUG_VIEWS = ['shaded', 'base', 'normal', 'roughness', 'reflectance', 'albedo', 'env', 'alpha', 'depth'] as const;
+export const DEBUG_VIEWS = [
+  'shaded',
+  'base',
+  'normal',
+  'roughness',
+  'reflectance',
+  'albedo',
+  'env',
+  'alpha',
+  'depth',
+] as const;
 export type DebugView = (typeof DEBUG_VIEWS)[number];
 
 /** Bytes of the uniform (SHADE_FRAME_LAYOUT: camera basis + position, environment rotation, background, viewport, material override). */
@@ -53,9 +69,17 @@ export class ReferenceShadePass {
     this.device = device;
     this.format = format;
     this.layout = layout;
-    this.uniform = device.createBuffer({ label: 'ReferenceShadePass.uniform', size: SHADE_UNIFORM_BYTES, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    this.uniform = device.createBuffer({
+      label: 'ReferenceShadePass.uniform',
+      size: SHADE_UNIFORM_BYTES,
+      usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST,
+    });
     // nvdiffrast's linear + clamp: texel centres at (i + ½)/256.
-    this.sampler = device.createSampler({ label: 'ReferenceShadePass.lutSampler', magFilter: 'linear', minFilter: 'linear' });
+    this.sampler = device.createSampler({
+      label: 'ReferenceShadePass.lutSampler',
+      magFilter: 'linear',
+      minFilter: 'linear',
+    });
   }
 
   /** The sky variant binds the equirect; the solid one has no such binding at all. */
@@ -63,8 +87,15 @@ export class ReferenceShadePass {
     let m = this.modules.get(background);
     if (!m) {
       const layout = gbufferLayoutWgsl(this.layout);
-      const sources = { ...SHADER_SOURCES, ...layout.sources, 'render/shade-background-select.wgsl': `#include "render/background-${background}.wgsl"\n` };
-      m = this.device.createShaderModule({ label: `ReferenceShadePass.${background}.${this.layout}`, code: composeWgsl('render/shade-reference.wgsl', sources, layout.prelude) });
+      const sources = {
+        ...SHADER_SOURCES,
+        ...layout.sources,
+        'render/shade-background-select.wgsl': `#include "render/background-${background}.wgsl"\n`,
+      };
+      m = this.device.createShaderModule({
+        label: `ReferenceShadePass.${background}.${this.layout}`,
+        code: composeWgsl('render/shade-reference.wgsl', sources, layout.prelude),
+      });
       this.modules.set(background, m);
     }
     return m;
@@ -79,7 +110,12 @@ export class ReferenceShadePass {
         label: `ReferenceShadePass.${view}/${background}${materialOverride ? '/override' : ''}`,
         layout: 'auto',
         vertex: { module, entryPoint: 'vs_fullscreen' },
-        fragment: { module, entryPoint: 'fs_main', targets: [{ format: this.format }], constants: { VIEW: DEBUG_VIEWS.indexOf(view), MATERIAL_OVERRIDE: materialOverride ? 1 : 0 } },
+        fragment: {
+          module,
+          entryPoint: 'fs_main',
+          targets: [{ format: this.format }],
+          constants: { VIEW: DEBUG_VIEWS.indexOf(view), MATERIAL_OVERRIDE: materialOverride ? 1 : 0 },
+        },
         primitive: { topology: 'triangle-list' },
       });
       this.pipelines.set(key, p);
@@ -87,7 +123,14 @@ export class ReferenceShadePass {
     return p;
   }
 
-  encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: ShadeInputs, frame: ShadeFrame, view: DebugView = 'shaded', timestampWrites?: GPURenderPassTimestampWrites): void {
+  encode(
+    encoder: GPUCommandEncoder,
+    target: GPUTextureView,
+    inputs: ShadeInputs,
+    frame: ShadeFrame,
+    view: DebugView = 'shaded',
+    timestampWrites?: GPURenderPassTimestampWrites,
+  ): void {
     const u = this.uniformData;
     writeShadeFrameHead(u, frame);
     writeUniform(SHADE_FRAME_LAYOUT, u, { background: backgroundVec4(frame.background) });
@@ -97,12 +140,23 @@ export class ReferenceShadePass {
     const pipeline = this.pipeline(view, sky ? 'sky' : 'solid', !!frame.materialOverride);
     const skyView = sky ? inputs.sky! : null;
     const [base, normal, albedo, surface] = inputs.gbuffer;
-    const bindGroup = this.bindGroups.get(pipeline, [base, normal, albedo, surface, inputs.environment, inputs.brdfLut, skyView], () =>
-      this.device.createBindGroup({
-        label: 'ReferenceShadePass.bindGroup',
-        layout: pipeline.getBindGroupLayout(0),
-        entries: shadeInputEntries(inputs.gbuffer, inputs.environment, inputs.brdfLut, this.sampler, this.uniform, skyView),
-      }));
+    const bindGroup = this.bindGroups.get(
+      pipeline,
+      [base, normal, albedo, surface, inputs.environment, inputs.brdfLut, skyView],
+      () =>
+        this.device.createBindGroup({
+          label: 'ReferenceShadePass.bindGroup',
+          layout: pipeline.getBindGroupLayout(0),
+          entries: shadeInputEntries(
+            inputs.gbuffer,
+            inputs.environment,
+            inputs.brdfLut,
+            this.sampler,
+            this.uniform,
+            skyView,
+          ),
+        }),
+    );
     drawFullscreen(encoder, `ReferenceShadePass.${view}`, target, pipeline, bindGroup, timestampWrites);
   }
 

@@ -1,7 +1,17 @@
 import type { Mat3 } from '../ibl/environment-rotation.ts';
 import { writeUniform, type UniformLayout } from '../gpu/uniform-layout.ts';
 
-type ShadeFrameField = 'cameraX' | 'cameraY' | 'cameraZ' | 'cameraPos' | 'envX' | 'envY' | 'envZ' | 'background' | 'viewport' | 'material';
+type ShadeFrameField =
+  | 'cameraX'
+  | 'cameraY'
+  | 'cameraZ'
+  | 'cameraPos'
+  | 'envX'
+  | 'envY'
+  | 'envZ'
+  | 'background'
+  | 'viewport'
+  | 'material';
 const vec4 = (slot: number) => ({ offset: 16 * slot, type: 'vec4f' as const });
 
 /** ShadeFrame (shaders/render/shade-frame.wgsl): the reference shading and the colour composite pass's uniform. */
@@ -10,9 +20,16 @@ export const SHADE_FRAME_LAYOUT: UniformLayout<ShadeFrameField> = {
   shader: 'render/shade-frame.wgsl',
   size: 160,
   fields: {
-    cameraX: vec4(0), cameraY: vec4(1), cameraZ: vec4(2), cameraPos: vec4(3),
-    envX: vec4(4), envY: vec4(5), envZ: vec4(6),
-    background: vec4(7), viewport: vec4(8), material: vec4(9),
+    cameraX: vec4(0),
+    cameraY: vec4(1),
+    cameraZ: vec4(2),
+    cameraPos: vec4(3),
+    envX: vec4(4),
+    envY: vec4(5),
+    envZ: vec4(6),
+    background: vec4(7),
+    viewport: vec4(8),
+    material: vec4(9),
   },
 };
 
@@ -37,7 +54,9 @@ export interface MaterialOverride {
  * The `background` of every shading uniform: rgb = the solid colour (display sRGB), w = 1 when a background (solid
  * or the sky) is drawn, 0 for transparent.
  */
-export function backgroundVec4(background: readonly [number, number, number] | 'environment' | null): [number, number, number, number] {
+export function backgroundVec4(
+  background: readonly [number, number, number] | 'environment' | null,
+): [number, number, number, number] {
   if (background === null) return [0, 0, 0, 0];
   if (background === 'environment') return [0, 0, 0, 1];
   return [background[0], background[1], background[2], 1];
@@ -45,7 +64,10 @@ export function backgroundVec4(background: readonly [number, number, number] | '
 
 /** Throws on a value outside [0, 1] (NaN included). */
 export function checkMaterialOverride(m: MaterialOverride): void {
-  for (const [name, v] of [['reflectance', m.reflectance], ['roughness', m.roughness]] as const) {
+  for (const [name, v] of [
+    ['reflectance', m.reflectance],
+    ['roughness', m.roughness],
+  ] as const) {
     if (!(v >= 0 && v <= 1)) throw new RangeError(`material override: ${name} must be in [0, 1], got ${v}`);
   }
 }

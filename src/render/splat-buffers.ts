@@ -21,7 +21,6 @@ export interface UploadableSplats {
   readonly shRest: ArrayBufferView | ArrayBuffer | null;
 }
 
-
 /**
  * The GPU side of a scene: packed records, optional SH, the quantisation box and the sorted index buffer
  * the draw reads. Buffers exist only for what the scene has (no SH buffer at degree 0).
@@ -46,18 +45,24 @@ export class SplatBuffers {
     const records = asBytes(splats.records);
     const expected = splats.count * RECORD_WORDS[splats.kind] * 4;
     if (records.byteLength !== expected) {
-      throw new Error(`SplatBuffers: ${records.byteLength} record bytes for ${splats.count} ${splats.kind} splats, expected ${expected}`);
+      throw new Error(
+        `SplatBuffers: ${records.byteLength} record bytes for ${splats.count} ${splats.kind} splats, expected ${expected}`,
+      );
     }
     this.records = this.createFilled('SplatBuffers.records', GPUBufferUsage.STORAGE, records);
     if (splats.shDegree > 0) {
       if (!splats.shRest) throw new Error('SplatBuffers: scene has SH degree > 0 but no SH stream');
       const sh = asBytes(splats.shRest);
-      if (sh.byteLength !== splats.count * shWords(splats.shDegree) * 4) throw new Error('SplatBuffers: SH stream has the wrong size');
+      if (sh.byteLength !== splats.count * shWords(splats.shDegree) * 4)
+        throw new Error('SplatBuffers: SH stream has the wrong size');
       this.shRest = this.createFilled('SplatBuffers.shRest', GPUBufferUsage.STORAGE, sh);
     } else {
       this.shRest = null;
     }
-    const q = packUniform(QUANTIZATION_LAYOUT, { boxMin: splats.quantization.min, boxExtent: splats.quantization.extent });
+    const q = packUniform(QUANTIZATION_LAYOUT, {
+      boxMin: splats.quantization.min,
+      boxExtent: splats.quantization.extent,
+    });
     this.quantization = this.createFilled('SplatBuffers.quantization', GPUBufferUsage.UNIFORM, new Uint8Array(q));
     this.order = device.createBuffer({
       label: 'SplatBuffers.order',
@@ -68,7 +73,8 @@ export class SplatBuffers {
 
   /** Uploads a back-to-front order (from the sort worker). */
   setOrder(indices: Uint32Array, visible: number): void {
-    if (visible > this.count || indices.length < visible) throw new Error('SplatBuffers.setOrder: order longer than the scene');
+    if (visible > this.count || indices.length < visible)
+      throw new Error('SplatBuffers.setOrder: order longer than the scene');
     this.device.queue.writeBuffer(this.order, 0, indices.buffer, indices.byteOffset, visible * 4);
     this.visibleCount = visible;
   }
@@ -90,5 +96,7 @@ export class SplatBuffers {
 }
 
 function asBytes(data: ArrayBufferView | ArrayBuffer): Uint8Array {
-  return data instanceof ArrayBuffer ? new Uint8Array(data) : new Uint8Array(data.buffer, data.byteOffset, data.byteLength);
+  return data instanceof ArrayBuffer
+    ? new Uint8Array(data)
+    : new Uint8Array(data.buffer, data.byteOffset, data.byteLength);
 }

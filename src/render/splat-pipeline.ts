@@ -10,10 +10,16 @@ import type { FrameInputs, RenderInputs, RenderPlan, RenderPass } from './splat-
  * Records the fullscreen pass of a frame into `output`: `gbuffer` holds the G-buffer pass's targets, in its
  * `targets` order, drawn this frame or kept from an earlier one.
  */
-export type ShadeStage = (encoder: GPUCommandEncoder, output: GPUTextureView, gbuffer: readonly GPUTextureView[], frame: FrameInputs) => void;
+export type ShadeStage = (
+  encoder: GPUCommandEncoder,
+  output: GPUTextureView,
+  gbuffer: readonly GPUTextureView[],
+  frame: FrameInputs,
+) => void;
 
 /** Clip planes for the G-buffer's projection: only x and y of clip space are used (the passes ignore clip depth). */
-const NEAR = 0.01, FAR = 1e4;
+const NEAR = 0.01,
+  FAR = 1e4;
 
 const ORDER: readonly RenderPass[] = ['gbuffer', 'shade'];
 const SHADE_ONLY: readonly RenderPass[] = ['shade'];
@@ -71,14 +77,18 @@ export class SplatPipeline {
   record(inputs: RenderInputs): boolean {
     const { camera, output } = inputs;
     if (output.width !== camera.width || output.height !== camera.height) {
-      throw new RelightError('internal', `output is ${output.width}×${output.height}, camera ${camera.width}×${camera.height}`);
+      throw new RelightError(
+        'internal',
+        `output is ${output.width}×${output.height}, camera ${camera.width}×${camera.height}`,
+      );
     }
     const changes = this.last.changes(inputs);
     if (changes === 0 && !this.shadeStale) return false;
 
     // Derived values are kept only once the frame is submitted: a frame that throws leaves the last one intact.
     const matrices = changes & FrameChange.camera || !this.matrices ? cameraMatrices(camera, NEAR, FAR) : this.matrices;
-    const rotation = changes & FrameChange.orientation || !this.rotation ? environmentRotation(inputs.orientation) : this.rotation;
+    const rotation =
+      changes & FrameChange.orientation || !this.rotation ? environmentRotation(inputs.orientation) : this.rotation;
     const targets = this.targetsOf(camera.width, camera.height);
     const drawGBuffer = !this.gbufferDrawn || (changes & GBUFFER_CHANGES) !== 0;
     const frame: FrameInputs = { ...inputs, matrices, environmentRotation: rotation };
@@ -87,8 +97,13 @@ export class SplatPipeline {
     encoder.pushDebugGroup(this.label);
     if (drawGBuffer) {
       this.gbuffer.encode(encoder, targets.views, {
-        viewProjection: matrices.viewProjection, view: matrices.view, depthFar: inputs.settings.depthFar, cameraPosition: camera.eye,
-        width: camera.width, height: camera.height, focal: matrices.focal,
+        viewProjection: matrices.viewProjection,
+        view: matrices.view,
+        depthFar: inputs.settings.depthFar,
+        cameraPosition: camera.eye,
+        width: camera.width,
+        height: camera.height,
+        focal: matrices.focal,
       });
     }
     this.shade(encoder, this.outputView(output), targets.views, frame);
@@ -100,7 +115,12 @@ export class SplatPipeline {
     this.rotation = rotation;
     this.gbufferDrawn = true;
     this.shadeStale = false;
-    this.lastPlan = { order: ORDER, passes: drawGBuffer ? ORDER : SHADE_ONLY, kept: drawGBuffer ? NONE : KEPT_GBUFFER, transients: this.lastPlan.transients };
+    this.lastPlan = {
+      order: ORDER,
+      passes: drawGBuffer ? ORDER : SHADE_ONLY,
+      kept: drawGBuffer ? NONE : KEPT_GBUFFER,
+      transients: this.lastPlan.transients,
+    };
     return true;
   }
 
@@ -120,7 +140,9 @@ export class SplatPipeline {
     if (old) releaseAfterSubmittedWork(this.device, old.textures);
     const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING;
     const names = this.gbuffer.targets.map((t) => `gbuffer.${t}`);
-    const textures = this.gbuffer.formats.map((format, i) => this.device.createTexture({ label: `${this.label}.${names[i]}`, size: [width, height], format, usage }));
+    const textures = this.gbuffer.formats.map((format, i) =>
+      this.device.createTexture({ label: `${this.label}.${names[i]}`, size: [width, height], format, usage }),
+    );
     const views = textures.map((t) => t.createView({ label: t.label }));
     this.targets = { textures, views, width, height };
     this.gbufferDrawn = false;
@@ -130,7 +152,8 @@ export class SplatPipeline {
 
   /** The output's view, made again only for another output texture (a canvas gives a new one every frame). */
   private outputView(texture: GPUTexture): GPUTextureView {
-    if (this.output?.texture !== texture) this.output = { texture, view: texture.createView({ label: `${this.label}.output` }) };
+    if (this.output?.texture !== texture)
+      this.output = { texture, view: texture.createView({ label: `${this.label}.output` }) };
     return this.output.view;
   }
 }

@@ -66,7 +66,11 @@ export interface RenderPlan {
 export function shadeFrameHead(frame: FrameInputs, width: number, height: number): ShadeFrameHead {
   const { camera, settings, matrices: m } = frame;
   return {
-    view: m.view, cameraPosition: camera.eye, focal: m.focal, width, height,
+    view: m.view,
+    cameraPosition: camera.eye,
+    focal: m.focal,
+    width,
+    height,
     environmentRotation: frame.environmentRotation,
     materialOverride: settings.materialOverride ?? null,
   };

@@ -1,6 +1,12 @@
 import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
-import { backgroundVec4, shadeInputEntries, STUDIO_SHADE_LAYOUT, writeShadeFrameHead, type ShadeFrameHead } from './shade-uniform.ts';
+import {
+  backgroundVec4,
+  shadeInputEntries,
+  STUDIO_SHADE_LAYOUT,
+  writeShadeFrameHead,
+  type ShadeFrameHead,
+} from './shade-uniform.ts';
 import { writeUniform } from '../gpu/uniform-layout.ts';
 import { BindGroupCache } from './bind-group-cache.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
@@ -51,7 +57,11 @@ export interface StudioShadeFrame extends ShadeFrameHead {
 }
 
 /** Writes the uniform's contents for one frame into `u` (STUDIO_SHADE_UNIFORM_BYTES), in place. */
-function writeStudioShadeUniform(u: ArrayBuffer, frame: StudioShadeFrame, environment: Pick<StudioEnvironment, 'scale'>): void {
+function writeStudioShadeUniform(
+  u: ArrayBuffer,
+  frame: StudioShadeFrame,
+  environment: Pick<StudioEnvironment, 'scale'>,
+): void {
   writeShadeFrameHead(u, frame);
   writeUniform(STUDIO_SHADE_LAYOUT, u, {
     background: backgroundVec4(frame.background),
@@ -78,9 +88,17 @@ export class StudioShadePass {
     this.device = device;
     this.format = format;
     this.layout = layout;
-    this.uniform = device.createBuffer({ label: 'StudioShadePass.uniform', size: STUDIO_SHADE_UNIFORM_BYTES, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    this.uniform = device.createBuffer({
+      label: 'StudioShadePass.uniform',
+      size: STUDIO_SHADE_UNIFORM_BYTES,
+      usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST,
+    });
     // The LUT as the reference reads it: linear + clamp, texel centres at (i + ½)/256.
-    this.sampler = device.createSampler({ label: 'StudioShadePass.lutSampler', magFilter: 'linear', minFilter: 'linear' });
+    this.sampler = device.createSampler({
+      label: 'StudioShadePass.lutSampler',
+      magFilter: 'linear',
+      minFilter: 'linear',
+    });
   }
 
   /** The sky variant binds the equirect; the solid one has no such binding at all. */
@@ -89,7 +107,11 @@ export class StudioShadePass {
     let m = this.modules.get(key);
     if (!m) {
       const layout = gbufferLayoutWgsl(this.layout);
-      const sources = { ...SHADER_SOURCES, ...layout.sources, 'render/shade-studio-background-select.wgsl': `#include "render/background-studio-${background}.wgsl"\n` };
+      const sources = {
+        ...SHADER_SOURCES,
+        ...layout.sources,
+        'render/shade-studio-background-select.wgsl': `#include "render/background-studio-${background}.wgsl"\n`,
+      };
       m = this.device.createShaderModule({
         label: `StudioShadePass.levels${levelCount}.${background}.${this.layout}`,
         code: composeWgsl('render/shade-studio.wgsl', sources, studioEnvWgslConstants(levelCount) + layout.prelude),
@@ -99,8 +121,15 @@ export class StudioShadePass {
     return m;
   }
 
-  private pipeline(view: DebugView, toneMap: ToneMap, levelCount: number, background: 'sky' | 'solid', materialOverride: boolean): GPURenderPipeline {
-    const choice = (DEBUG_VIEWS.indexOf(view) * TONE_MAPS.length + TONE_MAPS.indexOf(toneMap)) * 2 + (background === 'sky' ? 1 : 0);
+  private pipeline(
+    view: DebugView,
+    toneMap: ToneMap,
+    levelCount: number,
+    background: 'sky' | 'solid',
+    materialOverride: boolean,
+  ): GPURenderPipeline {
+    const choice =
+      (DEBUG_VIEWS.indexOf(view) * TONE_MAPS.length + TONE_MAPS.indexOf(toneMap)) * 2 + (background === 'sky' ? 1 : 0);
     const key = (levelCount * DEBUG_VIEWS.length * TONE_MAPS.length * 2 + choice) * 2 + (materialOverride ? 1 : 0);
     let p = this.pipelines.get(key);
     if (!p) {
@@ -113,7 +142,11 @@ export class StudioShadePass {
           module,
           entryPoint: 'fs_main',
           targets: [{ format: this.format }],
-          constants: { VIEW: DEBUG_VIEWS.indexOf(view), TONE_MAP: TONE_MAPS.indexOf(toneMap), MATERIAL_OVERRIDE: materialOverride ? 1 : 0 },
+          constants: {
+            VIEW: DEBUG_VIEWS.indexOf(view),
+            TONE_MAP: TONE_MAPS.indexOf(toneMap),
+            MATERIAL_OVERRIDE: materialOverride ? 1 : 0,
+          },
         },
         primitive: { topology: 'triangle-list' },
       });
@@ -126,29 +159,50 @@ export class StudioShadePass {
    * Records the pass into `encoder`. The uniform is written through the queue at once, so submit before encoding
    * this pass again with another frame (as with ReferenceShadePass).
    */
-  encode(encoder: GPUCommandEncoder, target: GPUTextureView, inputs: StudioShadeInputs, frame: StudioShadeFrame, view: DebugView = 'shaded', timestampWrites?: GPURenderPassTimestampWrites): void {
-    if (inputs.gbuffer.length !== 4) throw new Error(`StudioShadePass: expected 4 G-buffer views, got ${inputs.gbuffer.length}`);
+  encode(
+    encoder: GPUCommandEncoder,
+    target: GPUTextureView,
+    inputs: StudioShadeInputs,
+    frame: StudioShadeFrame,
+    view: DebugView = 'shaded',
+    timestampWrites?: GPURenderPassTimestampWrites,
+  ): void {
+    if (inputs.gbuffer.length !== 4)
+      throw new Error(`StudioShadePass: expected 4 G-buffer views, got ${inputs.gbuffer.length}`);
     if (!DEBUG_VIEWS.includes(view)) throw new Error(`StudioShadePass: unknown debug view "${String(view)}"`);
     const toneMap = frame.toneMap ?? DEFAULT_TONE_MAP;
-    if (!TONE_MAPS.includes(toneMap)) throw new Error(`StudioShadePass: unknown tone map "${String(toneMap)}" (expected ${TONE_MAPS.join(' or ')})`);
+    if (!TONE_MAPS.includes(toneMap))
+      throw new Error(`StudioShadePass: unknown tone map "${String(toneMap)}" (expected ${TONE_MAPS.join(' or ')})`);
     if (!Number.isFinite(frame.exposureEv) || !Number.isFinite(frame.intensity)) {
-      throw new Error(`StudioShadePass: exposure (${frame.exposureEv}) and intensity (${frame.intensity}) must be finite`);
+      throw new Error(
+        `StudioShadePass: exposure (${frame.exposureEv}) and intensity (${frame.intensity}) must be finite`,
+      );
     }
     writeStudioShadeUniform(this.uniformData, frame, inputs.environment);
     this.device.queue.writeBuffer(this.uniform, 0, this.uniformData);
     // Only the shaded and env views tone-map: the other views share one pipeline whatever the tone map.
     const sky = frame.background === 'environment';
     if (sky && !inputs.sky) throw new Error('StudioShadePass: the environment background needs the sky texture');
-    const pipeline = this.pipeline(view, TONE_MAPPED_VIEWS.has(view) ? toneMap : DEFAULT_TONE_MAP, inputs.environment.levels.length, sky ? 'sky' : 'solid', !!frame.materialOverride);
+    const pipeline = this.pipeline(
+      view,
+      TONE_MAPPED_VIEWS.has(view) ? toneMap : DEFAULT_TONE_MAP,
+      inputs.environment.levels.length,
+      sky ? 'sky' : 'solid',
+      !!frame.materialOverride,
+    );
     const skyView = sky ? inputs.sky! : null;
     const atlas = inputs.environment.atlas.view;
     const [base, normal, albedo, surface] = inputs.gbuffer;
-    const bindGroup = this.bindGroups.get(pipeline, [base, normal, albedo, surface, atlas, inputs.brdfLut, skyView], () =>
-      this.device.createBindGroup({
-        label: 'StudioShadePass.bindGroup',
-        layout: pipeline.getBindGroupLayout(0),
-        entries: shadeInputEntries(inputs.gbuffer, atlas, inputs.brdfLut, this.sampler, this.uniform, skyView),
-      }));
+    const bindGroup = this.bindGroups.get(
+      pipeline,
+      [base, normal, albedo, surface, atlas, inputs.brdfLut, skyView],
+      () =>
+        this.device.createBindGroup({
+          label: 'StudioShadePass.bindGroup',
+          layout: pipeline.getBindGroupLayout(0),
+          entries: shadeInputEntries(inputs.gbuffer, atlas, inputs.brdfLut, this.sampler, this.uniform, skyView),
+        }),
+    );
     drawFullscreen(encoder, `StudioShadePass.${view}`, target, pipeline, bindGroup, timestampWrites);
   }
 

@@ -36,14 +36,14 @@ export const PBR_NEUTRAL_DESATURATION = 0.15;
 /** Khronos PBR Neutral, as pbrNeutral.glsl (input non-negative linear, output linear in [0, 1]). */
 export function toneMapPbrNeutral(c: Rgb): [number, number, number] {
   const x = Math.min(c[0], c[1], c[2]);
-  const offset = x < 2 * PBR_NEUTRAL_F90 ? x - x * x / (4 * PBR_NEUTRAL_F90) : PBR_NEUTRAL_F90;
+  const offset = x < 2 * PBR_NEUTRAL_F90 ? x - (x * x) / (4 * PBR_NEUTRAL_F90) : PBR_NEUTRAL_F90;
   const v = [c[0] - offset, c[1] - offset, c[2] - offset];
   const peak = Math.max(v[0], v[1], v[2]);
   if (peak < PBR_NEUTRAL_START_COMPRESSION) return v as [number, number, number];
   const d = 1 - PBR_NEUTRAL_START_COMPRESSION;
   const newPeak = 1 - (d * d) / (peak + d - PBR_NEUTRAL_START_COMPRESSION);
   const g = 1 - 1 / (PBR_NEUTRAL_DESATURATION * (peak - newPeak) + 1);
-  return v.map((y) => (y * newPeak) / peak * (1 - g) + newPeak * g) as [number, number, number];
+  return v.map((y) => ((y * newPeak) / peak) * (1 - g) + newPeak * g) as [number, number, number];
 }
 
 /** Narkowicz's ACES fit, one channel. */
@@ -66,5 +66,9 @@ export function toneMap(c: Rgb, which: ToneMap): [number, number, number] {
  */
 export function displayFromLinear(c: Rgb, exposureEv: number, which: ToneMap): [number, number, number] {
   const k = 2 ** exposureEv;
-  return toneMap([c[0] * k, c[1] * k, c[2] * k], which).map((y) => Math.min(1, Math.max(0, linearToSrgb(y)))) as [number, number, number];
+  return toneMap([c[0] * k, c[1] * k, c[2] * k], which).map((y) => Math.min(1, Math.max(0, linearToSrgb(y)))) as [
+    number,
+    number,
+    number,
+  ];
 }

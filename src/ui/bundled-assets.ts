@@ -7,4 +7,5 @@
  *   Vite replaces `import.meta.env.DEV` with false in the build; plain Node has no `import.meta.env`.
  * A site that serves the files elsewhere (a bundler that does not copy dist/hdri) sets `hdriBase` itself.
  */
-export const BUNDLED_HDRI_BASE: string = new URL(import.meta.env?.DEV ? '../../hdri/' : './hdri/', import.meta.url).href;
+export const BUNDLED_HDRI_BASE: string = new URL(import.meta.env?.DEV ? '../../hdri/' : './hdri/', import.meta.url)
+  .href;

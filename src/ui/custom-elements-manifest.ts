@@ -1,5 +1,10 @@
 import { OPTION_ATTRIBUTES, type TextOption } from '../viewer/index.ts';
-import { ELEMENT_ATTRIBUTES, ELEMENT_EVENTS, ELEMENT_MEMBERS, OPTION_ATTRIBUTE_DESCRIPTIONS } from './element-attributes.ts';
+import {
+  ELEMENT_ATTRIBUTES,
+  ELEMENT_EVENTS,
+  ELEMENT_MEMBERS,
+  OPTION_ATTRIBUTE_DESCRIPTIONS,
+} from './element-attributes.ts';
 
 /** The element's module in the package, as consumers import it. */
 const MODULE = 'dist/relight-viewer-element.js';
@@ -11,10 +16,14 @@ const MODULE = 'dist/relight-viewer-element.js';
 export function customElementsManifest(): unknown {
   const attributes = [
     ...(Object.entries(OPTION_ATTRIBUTES) as [TextOption, string][]).map(([option, name]) => ({
-      name, description: OPTION_ATTRIBUTE_DESCRIPTIONS[option], type: { text: option === 'autoRotate' ? 'boolean' : 'string' },
+      name,
+      description: OPTION_ATTRIBUTE_DESCRIPTIONS[option],
+      type: { text: option === 'autoRotate' ? 'boolean' : 'string' },
     })),
     ...Object.entries(ELEMENT_ATTRIBUTES).map(([name, description]) => ({
-      name, description, type: { text: name === 'camera-controls' ? 'boolean' : 'string' },
+      name,
+      description,
+      type: { text: name === 'camera-controls' ? 'boolean' : 'string' },
     })),
   ];
   const declaration = {
@@ -25,20 +34,31 @@ export function customElementsManifest(): unknown {
     description: 'A relit Gaussian-splat capture on a product page, in the manner of <model-viewer>.',
     superclass: { name: 'HTMLElement' },
     attributes,
-    events: Object.entries(ELEMENT_EVENTS).map(([name, description]) => ({ name, description, type: { text: 'CustomEvent' } })),
-    members: Object.entries(ELEMENT_MEMBERS).map(([name, m]) => ({ kind: m.kind, name, description: m.description, type: { text: m.type } })),
+    events: Object.entries(ELEMENT_EVENTS).map(([name, description]) => ({
+      name,
+      description,
+      type: { text: 'CustomEvent' },
+    })),
+    members: Object.entries(ELEMENT_MEMBERS).map(([name, m]) => ({
+      kind: m.kind,
+      name,
+      description: m.description,
+      type: { text: m.type },
+    })),
   };
   const reference = { name: 'RelightViewerElement', module: MODULE };
   return {
     schemaVersion: '2.1.0',
-    modules: [{
-      kind: 'javascript-module',
-      path: MODULE,
-      declarations: [declaration],
-      exports: [
-        { kind: 'js', name: 'RelightViewerElement', declaration: reference },
-        { kind: 'custom-element-definition', name: 'relight-viewer', declaration: reference },
-      ],
-    }],
+    modules: [
+      {
+        kind: 'javascript-module',
+        path: MODULE,
+        declarations: [declaration],
+        exports: [
+          { kind: 'js', name: 'RelightViewerElement', declaration: reference },
+          { kind: 'custom-element-definition', name: 'relight-viewer', declaration: reference },
+        ],
+      },
+    ],
   };
 }

@@ -2,8 +2,12 @@
 import { defineRelightViewer } from './relight-viewer.ts';
 
 export {
-  RelightViewerElement, defineRelightViewer,
-  type RelightViewerErrorDetail, type RelightViewerProgressDetail, type RelightViewerLoadDetail, type RelightViewerEventMap,
+  RelightViewerElement,
+  defineRelightViewer,
+  type RelightViewerErrorDetail,
+  type RelightViewerProgressDetail,
+  type RelightViewerLoadDetail,
+  type RelightViewerEventMap,
   type RelightViewerPreviewDetail,
 } from './relight-viewer.ts';
 export { BUNDLED_HDRIS, type BundledHdri, type MaterialOverride, type Orbit } from '../viewer/index.ts';

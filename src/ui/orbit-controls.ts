@@ -21,11 +21,15 @@ export class OrbitControls {
   private readonly pointers = new Map<number, { x: number; y: number }>();
   private readonly abort = new AbortController();
 
-  constructor(private readonly target: HTMLElement, private readonly input: OrbitInput) {
+  constructor(
+    private readonly target: HTMLElement,
+    private readonly input: OrbitInput,
+  ) {
     const opts = { signal: this.abort.signal };
     target.addEventListener('pointerdown', (e) => this.down(e), opts);
     target.addEventListener('pointermove', (e) => this.move(e), opts);
-    for (const type of ['pointerup', 'pointercancel', 'lostpointercapture'] as const) target.addEventListener(type, (e) => this.up(e), opts);
+    for (const type of ['pointerup', 'pointercancel', 'lostpointercapture'] as const)
+      target.addEventListener(type, (e) => this.up(e), opts);
     target.addEventListener('wheel', (e) => this.wheel(e), { ...opts, passive: false });
     target.addEventListener('keydown', (e) => this.key(e), opts);
   }

@@ -6,12 +6,15 @@ import type { ELEMENT_ATTRIBUTES } from './element-attributes.ts';
 import type { RelightViewerElement } from './relight-viewer.ts';
 
 type BooleanAttribute = 'auto-rotate' | 'camera-controls';
-type TextAttribute = Exclude<(typeof OPTION_ATTRIBUTES)[keyof typeof OPTION_ATTRIBUTES] | keyof typeof ELEMENT_ATTRIBUTES, BooleanAttribute>;
+type TextAttribute = Exclude<
+  (typeof OPTION_ATTRIBUTES)[keyof typeof OPTION_ATTRIBUTES] | keyof typeof ELEMENT_ATTRIBUTES,
+  BooleanAttribute
+>;
 
 /** The props of `<relight-viewer>` in JSX. */
-export type RelightViewerProps = DetailedHTMLProps<HTMLAttributes<RelightViewerElement>, RelightViewerElement>
-  & { readonly [A in TextAttribute]?: string }
-  & { readonly [A in BooleanAttribute]?: boolean };
+export type RelightViewerProps = DetailedHTMLProps<HTMLAttributes<RelightViewerElement>, RelightViewerElement> & {
+  readonly [A in TextAttribute]?: string;
+} & { readonly [A in BooleanAttribute]?: boolean };
 
 declare module 'react' {
   // eslint-disable-next-line @typescript-eslint/no-namespace

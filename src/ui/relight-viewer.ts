@@ -1,6 +1,15 @@
 import {
-  OPTION_ATTRIBUTES, RelightError, Viewer, checkOptions, isRelightError, parseOption,
-  type MaterialOverride, type Orbit, type RelightErrorCode, type TextOption, type ViewerErrorDetail,
+  OPTION_ATTRIBUTES,
+  RelightError,
+  Viewer,
+  checkOptions,
+  isRelightError,
+  parseOption,
+  type MaterialOverride,
+  type Orbit,
+  type RelightErrorCode,
+  type TextOption,
+  type ViewerErrorDetail,
   type ViewerOptions,
 } from '../viewer/index.ts';
 import { OrbitControls } from './orbit-controls.ts';
@@ -22,7 +31,10 @@ export interface RelightViewerErrorDetail {
   readonly message: string;
 }
 
-export type { ViewerProgressDetail as RelightViewerProgressDetail, ViewerLoadDetail as RelightViewerLoadDetail } from '../viewer/index.ts';
+export type {
+  ViewerProgressDetail as RelightViewerProgressDetail,
+  ViewerLoadDetail as RelightViewerLoadDetail,
+} from '../viewer/index.ts';
 
 /** The first frame drawn from the splats read so far, while the file still streams in. */
 export interface RelightViewerPreviewDetail {
@@ -120,9 +132,21 @@ export class RelightViewerElement extends HTMLElement {
 
   // ---- public API ---------------------------------------------------------------------------------------
 
-  override addEventListener<K extends keyof RelightViewerEventMap>(type: K, listener: (this: RelightViewerElement, ev: RelightViewerEventMap[K]) => unknown, options?: boolean | AddEventListenerOptions): void;
-  override addEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | AddEventListenerOptions): void;
-  override addEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | AddEventListenerOptions): void {
+  override addEventListener<K extends keyof RelightViewerEventMap>(
+    type: K,
+    listener: (this: RelightViewerElement, ev: RelightViewerEventMap[K]) => unknown,
+    options?: boolean | AddEventListenerOptions,
+  ): void;
+  override addEventListener(
+    type: string,
+    listener: EventListenerOrEventListenerObject,
+    options?: boolean | AddEventListenerOptions,
+  ): void;
+  override addEventListener(
+    type: string,
+    listener: EventListenerOrEventListenerObject,
+    options?: boolean | AddEventListenerOptions,
+  ): void {
     super.addEventListener(type, listener, options);
   }
 
@@ -183,7 +207,13 @@ export class RelightViewerElement extends HTMLElement {
     await this.renderFrame();
     // The canvas keeps its last frame only until the next task; render and read in one go.
     this.draw(performance.now(), true);
-    return new Promise((resolve, reject) => this.canvas.toBlob((b) => (b ? resolve(b) : reject(new RelightError('internal', 'toBlob produced nothing'))), type, quality));
+    return new Promise((resolve, reject) =>
+      this.canvas.toBlob(
+        (b) => (b ? resolve(b) : reject(new RelightError('internal', 'toBlob produced nothing'))),
+        type,
+        quality,
+      ),
+    );
   }
 
   // ---- lifecycle ----------------------------------------------------------------------------------------
@@ -193,13 +223,16 @@ export class RelightViewerElement extends HTMLElement {
     // (the canvas keeps its last frame).
     this.resize = new ResizeObserver(() => this.schedule());
     this.resize.observe(this);
-    this.intersection = new IntersectionObserver((entries) => {
-      this.visible = entries.some((e) => e.isIntersecting);
-      if (this.visible) {
-        this.start();
-        this.schedule();
-      }
-    }, { rootMargin: '200px' });
+    this.intersection = new IntersectionObserver(
+      (entries) => {
+        this.visible = entries.some((e) => e.isIntersecting);
+        if (this.visible) {
+          this.start();
+          this.schedule();
+        }
+      },
+      { rootMargin: '200px' },
+    );
     this.intersection.observe(this);
     this.updateControls();
     this.updatePoster();
@@ -264,7 +297,10 @@ export class RelightViewerElement extends HTMLElement {
 
   private ensureViewer(): Viewer {
     if (this.viewer) return this.viewer;
-    const viewer = new Viewer({ hdriBase: RelightViewerElement.hdriBase, streamingPreview: RelightViewerElement.streamingPreview });
+    const viewer = new Viewer({
+      hdriBase: RelightViewerElement.hdriBase,
+      streamingPreview: RelightViewerElement.streamingPreview,
+    });
     viewer.applyOptions(this.options);
     viewer.on('invalidate', () => this.schedule());
     viewer.on('state', ({ state }) => {
@@ -361,7 +397,8 @@ export class RelightViewerElement extends HTMLElement {
     const viewer = this.viewer;
     if (!viewer || (!this.visible && !force)) return;
     const dpr = Math.min(MAX_PIXEL_RATIO, globalThis.devicePixelRatio || 1);
-    const width = Math.max(1, Math.round(this.clientWidth * dpr)), height = Math.max(1, Math.round(this.clientHeight * dpr));
+    const width = Math.max(1, Math.round(this.clientWidth * dpr)),
+      height = Math.max(1, Math.round(this.clientHeight * dpr));
     const resized = this.canvas.width !== width || this.canvas.height !== height;
     if (viewer.tick(time, force || resized)) {
       const context = this.canvasContext();
@@ -421,7 +458,9 @@ function userMessage(code: RelightErrorCode, message: string): string {
     case 'bad-attribute':
       return `Setting ignored: ${message}`;
     default:
-      return /^(ply|rgbe|format|archive)-/.test(code) ? `The file could not be read (${code}).` : `The 3D view failed (${code}).`;
+      return /^(ply|rgbe|format|archive)-/.test(code)
+        ? `The file could not be read (${code}).`
+        : `The 3D view failed (${code}).`;
   }
 }
 

@@ -19,12 +19,12 @@ export function toHalf(value: number): number {
     const half = 1 << (shift - 1);
     let m = mant >>> shift;
     const rest = mant & ((1 << shift) - 1);
-    if (rest > half || (rest === half && (m & 1))) m++;
+    if (rest > half || (rest === half && m & 1)) m++;
     return sign | m;
   }
   let m = mant >>> 13;
   const rest = mant & 0x1fff;
-  if (rest > 0x1000 || (rest === 0x1000 && (m & 1))) {
+  if (rest > 0x1000 || (rest === 0x1000 && m & 1)) {
     m++;
     if (m === 0x400) {
       m = 0;
@@ -58,7 +58,7 @@ export function halfFromFloatBits(x: number): number {
     // nearest even; a carry moves into the exponent by itself.
     const r = x + 0xfff + ((x >>> 13) & 1);
     const h = ((x >>> 16) & 0x8000) | ((((r >>> 23) & 0xff) - 112) << 10) | ((r >>> 13) & 0x3ff);
-    return (h & 0x7c00) === 0x7c00 ? h & 0x8000 | 0x7bff : h;
+    return (h & 0x7c00) === 0x7c00 ? (h & 0x8000) | 0x7bff : h;
   }
   return halfFromFloatBitsSlow(x);
 }
@@ -73,10 +73,16 @@ function halfFromFloatBitsSlow(x: number): number {
 
 /** Converts float32 values (given as their bits) to halves: dst[dstOffset + i·dstStride + j] for j < per. */
 export function halvesFromFloats(
-  src: Uint32Array, per: number, srcStride: number, dst: Uint16Array, dstStride: number, count: number,
+  src: Uint32Array,
+  per: number,
+  srcStride: number,
+  dst: Uint16Array,
+  dstStride: number,
+  count: number,
 ): void {
   for (let i = 0; i < count; i++) {
-    const s = i * srcStride, d = i * dstStride;
+    const s = i * srcStride,
+      d = i * dstStride;
     for (let j = 0; j < per; j++) dst[d + j] = halfFromFloatBits(src[s + j]);
   }
 }

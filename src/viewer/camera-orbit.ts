@@ -41,7 +41,14 @@ function badAttribute(name: string, text: string, expected: string): never {
   throw new RelightError('bad-attribute', `${name}="${text}": expected ${expected}`);
 }
 
-function parseTerm(token: string, units: Record<string, number>, allowPercent: boolean, name: string, text: string, expected: string): OrbitTerm {
+function parseTerm(
+  token: string,
+  units: Record<string, number>,
+  allowPercent: boolean,
+  name: string,
+  text: string,
+  expected: string,
+): OrbitTerm {
   if (token === 'auto') return 'auto';
   const m = /^([+-]?(?:\d+\.?\d*|\.\d+)(?:e[+-]?\d+)?)([a-z%]*)$/i.exec(token);
   if (!m) badAttribute(name, text, expected);
@@ -108,7 +115,8 @@ export function framingDistance(sphereRadius: number, fovDeg: number): number {
 
 /** Resolves a spec against the defaults and the framing; `auto` terms take `fallback`'s values. */
 export function resolveOrbit(spec: OrbitSpec, fallback: Orbit, framing: Framing, fovDeg: number): Orbit {
-  const pick = (t: OrbitTerm, d: number, scale = 1): number => (t === 'auto' ? d : t.percent ? t.value * scale : t.value);
+  const pick = (t: OrbitTerm, d: number, scale = 1): number =>
+    t === 'auto' ? d : t.percent ? t.value * scale : t.value;
   return {
     theta: pick(spec.theta, fallback.theta),
     phi: pick(spec.phi, fallback.phi),
@@ -148,10 +156,22 @@ const BASES: Record<UpAxis, { right: Vec3; up: Vec3; front: Vec3 }> = {
 };
 
 /** The pinhole camera of an orbit about `target` in a scene whose up axis is `up`. */
-export function orbitCamera(o: Orbit, target: Vec3, up: UpAxis, fovDeg: number, width: number, height: number): PinholeCamera {
+export function orbitCamera(
+  o: Orbit,
+  target: Vec3,
+  up: UpAxis,
+  fovDeg: number,
+  width: number,
+  height: number,
+): PinholeCamera {
   const b = BASES[up];
-  const s = Math.sin(o.phi), c = Math.cos(o.phi), st = Math.sin(o.theta), ct = Math.cos(o.theta);
-  const eye = [0, 1, 2].map((k) => target[k] + o.radius * (s * (st * b.right[k] + ct * b.front[k]) + c * b.up[k])) as unknown as Vec3;
+  const s = Math.sin(o.phi),
+    c = Math.cos(o.phi),
+    st = Math.sin(o.theta),
+    ct = Math.cos(o.theta);
+  const eye = [0, 1, 2].map(
+    (k) => target[k] + o.radius * (s * (st * b.right[k] + ct * b.front[k]) + c * b.up[k]),
+  ) as unknown as Vec3;
   return { eye, target, up: b.up, fovyDeg: fovDeg, width, height };
 }
 

@@ -2,7 +2,12 @@ import { RelightError } from '../errors.ts';
 import { decodeRgbe } from '../ibl/rgbe/rgbe-decoder.ts';
 import { fetchRgbe } from '../ibl/rgbe/rgbe-source.ts';
 import type { HdrImage } from '../ibl/rgbe/rgbe-image.ts';
-import { buildEnvironmentMaps, destroyEnvironmentMaps, type EnvironmentMaps, type ShadingMode } from '../ibl/environment.ts';
+import {
+  buildEnvironmentMaps,
+  destroyEnvironmentMaps,
+  type EnvironmentMaps,
+  type ShadingMode,
+} from '../ibl/environment.ts';
 import { createEquirectTexture } from '../ibl/equirect-texture.ts';
 
 /** The CC0 panoramas shipped in public/hdri/ (names usable as `environment-image`). */
@@ -20,7 +25,8 @@ export function resolveEnvironmentUrl(nameOrUrl: string, hdriBase: string): stri
 /** A stable identity for the cache: the URL, or a 64-bit FNV-1a hash of the bytes with their length. */
 export function sourceId(source: EnvironmentSource): string {
   if ('url' in source) return `url:${source.url}`;
-  let h1 = 0x811c9dc5, h2 = 0xcbf29ce4;
+  let h1 = 0x811c9dc5,
+    h2 = 0xcbf29ce4;
   const b = source.bytes;
   for (let i = 0; i < b.length; i++) {
     h1 = Math.imul(h1 ^ b[i], 0x01000193);
@@ -35,7 +41,10 @@ export async function decodeEnvironment(source: EnvironmentSource, signal?: Abor
     return await fetchRgbe(source.url, signal ? { signal } : {});
   } catch (e) {
     if (e instanceof RelightError) throw e;
-    throw new RelightError('fetch-failed', `cannot load the environment "${source.url}": ${e instanceof Error ? e.message : String(e)}`);
+    throw new RelightError(
+      'fetch-failed',
+      `cannot load the environment "${source.url}": ${e instanceof Error ? e.message : String(e)}`,
+    );
   }
 }
 
@@ -57,7 +66,11 @@ export function environmentKey(id: string, need: EnvironmentNeed): string {
 }
 
 /** Records the build and resolves once the GPU has finished it (the old environment stays on screen meanwhile). */
-export async function buildEnvironment(device: GPUDevice, image: HdrImage, need: EnvironmentNeed): Promise<BuiltEnvironment> {
+export async function buildEnvironment(
+  device: GPUDevice,
+  image: HdrImage,
+  need: EnvironmentNeed,
+): Promise<BuiltEnvironment> {
   if (need.relit) {
     const maps = buildEnvironmentMaps(device, image, need.mode, { sky: need.sky });
     await device.queue.onSubmittedWorkDone();

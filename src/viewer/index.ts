@@ -1,10 +1,23 @@
 // The Viewer's public API: what the element (src/ui), the demo and other hosts may import from the core.
 export {
-  Viewer, type ViewerConfig, type ViewerEventMap, type ViewerListener, type ViewerSource, type ViewerState,
-  type ViewerErrorDetail, type ViewerProgressDetail, type ViewerLoadDetail, type ViewerGpu,
+  Viewer,
+  type ViewerConfig,
+  type ViewerEventMap,
+  type ViewerListener,
+  type ViewerSource,
+  type ViewerState,
+  type ViewerErrorDetail,
+  type ViewerProgressDetail,
+  type ViewerLoadDetail,
+  type ViewerGpu,
 } from './viewer.ts';
 export {
-  DEFAULT_OPTIONS, OPTION_ATTRIBUTES, checkOptions, parseOption, type TextOption, type ViewerOptions,
+  DEFAULT_OPTIONS,
+  OPTION_ATTRIBUTES,
+  checkOptions,
+  parseOption,
+  type TextOption,
+  type ViewerOptions,
 } from './options.ts';
 export { BUNDLED_HDRIS, type BundledHdri } from './environment-source.ts';
 export type { Orbit } from './camera-orbit.ts';

@@ -103,7 +103,8 @@ export function parseBackground(value: string, name = 'background'): Background 
     return [0, 2, 4].map((i) => parseInt(hex.slice(i, i + 2), 16) / 255) as [number, number, number];
   }
   m = /^rgb\(\s*(\d{1,3})\s*,\s*(\d{1,3})\s*,\s*(\d{1,3})\s*\)$/.exec(v);
-  if (m && m.slice(1).every((c) => Number(c) <= 255)) return m.slice(1).map((c) => Number(c) / 255) as [number, number, number];
+  if (m && m.slice(1).every((c) => Number(c) <= 255))
+    return m.slice(1).map((c) => Number(c) / 255) as [number, number, number];
   return bad(name, value, 'environment, transparent or a colour (#rrggbb, #rgb, rgb(r, g, b), white, black)');
 }
 
@@ -115,7 +116,8 @@ function oneOf<T extends string>(name: string, value: string, allowed: readonly 
 /** A finite number in [min, max] (a trailing "deg" allowed, for angles). */
 export function parseNumber(name: string, value: string, min: number, max: number): number {
   const n = Number(value.trim().replace(/deg$/, ''));
-  if (value.trim() === '' || !Number.isFinite(n) || n < min || n > max) bad(name, value, `a number from ${min} to ${max}`);
+  if (value.trim() === '' || !Number.isFinite(n) || n < min || n > max)
+    bad(name, value, `a number from ${min} to ${max}`);
   return n;
 }
 
@@ -125,7 +127,11 @@ const UP_AXES = ['auto', 'y', '-y', 'z'] as const;
  * One option from its text form (an attribute's value, a CLI flag's argument); throws 'bad-attribute' naming
  * `name` (the attribute or flag) for a value the option does not take. `null` (an absent attribute) is the default.
  */
-export function parseOption<K extends TextOption>(key: K, text: string | null, name: string = OPTION_ATTRIBUTES[key]): ViewerOptions[K] {
+export function parseOption<K extends TextOption>(
+  key: K,
+  text: string | null,
+  name: string = OPTION_ATTRIBUTES[key],
+): ViewerOptions[K] {
   if (text === null) return DEFAULT_OPTIONS[key];
   const parsed: { [P in TextOption]: () => ViewerOptions[P] } = {
     environmentImage: () => (text.trim() === '' ? bad(name, text, 'a bundled environment name or a URL') : text),
@@ -161,7 +167,9 @@ export function checkOptions(partial: Partial<ViewerOptions>): void {
       continue;
     }
     if (key === 'background') {
-      const ok = value === null || value === 'environment' ||
+      const ok =
+        value === null ||
+        value === 'environment' ||
         (Array.isArray(value) && value.length === 3 && value.every((c) => typeof c === 'number' && c >= 0 && c <= 1));
       if (!ok) throw new RelightError('bad-option', `background must be 'environment', null or [r, g, b] in [0, 1]`);
       continue;

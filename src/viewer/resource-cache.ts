@@ -27,7 +27,8 @@ export class ResourceCache<T> {
     readonly capacity: number,
     private readonly destroyValue: (value: T) => void,
   ) {
-    if (!(Number.isInteger(capacity) && capacity >= 1)) throw new RangeError(`ResourceCache: capacity must be a positive integer, got ${capacity}`);
+    if (!(Number.isInteger(capacity) && capacity >= 1))
+      throw new RangeError(`ResourceCache: capacity must be a positive integer, got ${capacity}`);
   }
 
   /** Entries that exist now (built or building), most recently used first; for tests and stats. */
@@ -98,7 +99,9 @@ export class ResourceCache<T> {
 
   private evict(): void {
     if (this.entries.size <= this.capacity) return;
-    const idle = [...this.entries.values()].filter((e) => e.refs === 0 && e.value !== null).sort((a, b) => a.lastUse - b.lastUse);
+    const idle = [...this.entries.values()]
+      .filter((e) => e.refs === 0 && e.value !== null)
+      .sort((a, b) => a.lastUse - b.lastUse);
     for (const e of idle) {
       if (this.entries.size <= this.capacity) break;
       this.entries.delete(e.key);

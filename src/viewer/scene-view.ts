@@ -33,7 +33,12 @@ export class SceneView {
    * `gbuffer`: the relit G-buffer's layout (src/render/gbuffer-pass.ts), or `auto` (src/render/gbuffer-choice.ts:
    * compact where the scene and the view allow); colour scenes have none to choose.
    */
-  constructor(device: GPUDevice, scene: LoadedScene, format: GPUTextureFormat, gbuffer: GBufferLayoutChoice = 'precise') {
+  constructor(
+    device: GPUDevice,
+    scene: LoadedScene,
+    format: GPUTextureFormat,
+    gbuffer: GBufferLayoutChoice = 'precise',
+  ) {
     this.device = device;
     this.scene = scene;
     this.format = format;

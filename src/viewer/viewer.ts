@@ -8,12 +8,29 @@ import { SURFEL_NEAR } from '../render/gbuffer-pass.ts';
 import { SceneView } from './scene-view.ts';
 import type { CacheHandle } from './resource-cache.ts';
 import {
-  buildEnvironment, decodeEnvironment, environmentKey, resolveEnvironmentUrl, sourceId,
-  type BuiltEnvironment, type EnvironmentNeed, type EnvironmentSource,
+  buildEnvironment,
+  decodeEnvironment,
+  environmentKey,
+  resolveEnvironmentUrl,
+  sourceId,
+  type BuiltEnvironment,
+  type EnvironmentNeed,
+  type EnvironmentSource,
 } from './environment-source.ts';
 import {
-  clampOrbit, defaultLimits, formatOrbit, framingOf, orbitCamera, parseFieldOfView, parseOrbit, parseTarget,
-  resolveOrbit, type Framing, type Orbit, type OrbitLimits, type Vec3,
+  clampOrbit,
+  defaultLimits,
+  formatOrbit,
+  framingOf,
+  orbitCamera,
+  parseFieldOfView,
+  parseOrbit,
+  parseTarget,
+  resolveOrbit,
+  type Framing,
+  type Orbit,
+  type OrbitLimits,
+  type Vec3,
 } from './camera-orbit.ts';
 import { checkOptions, DEFAULT_OPTIONS, parseOption, type ViewerOptions } from './options.ts';
 import { onGpuLost, sharedGpu, type SharedGpu } from './shared-gpu.ts';
@@ -95,7 +112,10 @@ export type ViewerSource = string | Uint8Array | ArrayBuffer | LoadSource;
  * event paths: they end in `error` (and, where the view cannot go on, state 'failed').
  */
 export class Viewer {
-  private readonly config: Required<Omit<ViewerConfig, 'hdriBase' | 'streamingPreview'>> & { hdriBase: string; streamingPreview: boolean };
+  private readonly config: Required<Omit<ViewerConfig, 'hdriBase' | 'streamingPreview'>> & {
+    hdriBase: string;
+    streamingPreview: boolean;
+  };
   private readonly listeners = new Map<keyof ViewerEventMap, Set<(detail: never) => void>>();
   private opts: ViewerOptions = DEFAULT_OPTIONS;
   private gpu: ViewerGpu | null = null;
@@ -227,7 +247,14 @@ export class Viewer {
     if (changed('environmentImage')) this.environmentBytes = null;
     if (changed('gbuffer')) this.view?.setGBufferLayout(this.opts.gbuffer);
     if (changed('environmentImage') || changed('mode') || changed('background')) this.requestEnvironment();
-    const camera = ['cameraOrbit', 'cameraTarget', 'fieldOfView', 'minCameraOrbit', 'maxCameraOrbit', 'upAxis'] as const;
+    const camera = [
+      'cameraOrbit',
+      'cameraTarget',
+      'fieldOfView',
+      'minCameraOrbit',
+      'maxCameraOrbit',
+      'upAxis',
+    ] as const;
     if (camera.some(changed)) {
       this.resetCamera();
       this.emit('camera-change', { source: 'none' });
@@ -259,33 +286,46 @@ export class Viewer {
       const loader = this.loader;
       const result: LoadResult = await loader.load(loadSource(source), {
         onProgress: (p) => {
-          if (request === this.request) this.emit('progress', { loadedBytes: p.loadedBytes, totalBytes: p.totalBytes, splats: p.splats });
+          if (request === this.request)
+            this.emit('progress', { loadedBytes: p.loadedBytes, totalBytes: p.totalBytes, splats: p.splats });
         },
         // Draw what has arrived while the file streams in; the environment starts building with the first preview.
-        ...(this.config.streamingPreview ? { onPartial: (partial: LoadResult) => {
-          if (request !== this.request || !this.gpu) return;
-          try {
-            this.installScene(partial, request, loader);
-            if (this.stateNow === 'loading') {
-              this.setState('preview');
-              this.requestEnvironment();
+        ...(this.config.streamingPreview
+          ? {
+              onPartial: (partial: LoadResult) => {
+                if (request !== this.request || !this.gpu) return;
+                try {
+                  this.installScene(partial, request, loader);
+                  if (this.stateNow === 'loading') {
+                    this.setState('preview');
+                    this.requestEnvironment();
+                  }
+                  this.invalidate();
+                } catch (e) {
+                  this.fail(e);
+                }
+              },
             }
-            this.invalidate();
-          } catch (e) {
-            this.fail(e);
-          }
-        } } : {}),
+          : {}),
       });
       if (request !== this.request || !this.gpu) throw new RelightError('aborted', 'a newer load replaced this one');
       const { scene } = result;
       this.installScene(result, request, loader);
       this.setState('ready');
       this.requestEnvironment();
-      this.emit('load', { splats: scene.count, kind: scene.kind, format: scene.format, upAxis: this.upAxis(), upAxisSource: scene.upAxisSource });
+      this.emit('load', {
+        splats: scene.count,
+        kind: scene.kind,
+        format: scene.format,
+        upAxis: this.upAxis(),
+        upAxisSource: scene.upAxisSource,
+      });
       this.invalidate();
     } catch (e) {
       if (request !== this.request || (isRelightError(e) && e.code === 'aborted')) {
-        throw isRelightError(e) && e.code === 'aborted' ? e : new RelightError('aborted', 'a newer load replaced this one');
+        throw isRelightError(e) && e.code === 'aborted'
+          ? e
+          : new RelightError('aborted', 'a newer load replaced this one');
       }
       this.fail(e);
       throw this.asError(e);
@@ -372,7 +412,11 @@ export class Viewer {
   private requestEnvironment(): string | null {
     const view = this.view;
     if (!view || !this.gpu) return null;
-    const need: EnvironmentNeed = { relit: view.relit, mode: this.opts.mode, sky: this.opts.background === 'environment' };
+    const need: EnvironmentNeed = {
+      relit: view.relit,
+      mode: this.opts.mode,
+      sky: this.opts.background === 'environment',
+    };
     if (!need.relit && !need.sky) {
       // A colour scene on a solid or transparent background needs no environment at all.
       this.wantedEnvironment = null;
@@ -404,7 +448,9 @@ export class Viewer {
       const gpu = this.gpu;
       let handle: CacheHandle<BuiltEnvironment>;
       try {
-        handle = await gpu.environments.acquire(wanted.key, async () => buildEnvironment(gpu.device, await decodeEnvironment(wanted.source), wanted.need));
+        handle = await gpu.environments.acquire(wanted.key, async () =>
+          buildEnvironment(gpu.device, await decodeEnvironment(wanted.source), wanted.need),
+        );
       } catch (e) {
         if (this.wantedEnvironment === wanted) {
           this.wantedEnvironment = null;
@@ -438,7 +484,7 @@ export class Viewer {
   private settleEnvironment(key: string, error: RelightError | null): void {
     const waiting = this.environmentWaiters;
     this.environmentWaiters = waiting.filter((w) => w.key !== key);
-    for (const w of waiting) if (w.key === key) (error ? w.reject(error) : w.resolve());
+    for (const w of waiting) if (w.key === key) error ? w.reject(error) : w.resolve();
   }
 
   // ---- camera ---------------------------------------------------------------------------------------------
@@ -457,7 +503,8 @@ export class Viewer {
     const framing = this.framing!;
     const fov = this.getFieldOfView();
     const base = defaultLimits(framing, fov);
-    const read = (text: string, name: string, fallback: Orbit): Orbit => resolveOrbit(parseOrbit(text, name), fallback, framing, fov);
+    const read = (text: string, name: string, fallback: Orbit): Orbit =>
+      resolveOrbit(parseOrbit(text, name), fallback, framing, fov);
     return {
       min: read(this.opts.minCameraOrbit, 'min-camera-orbit', base.min),
       max: read(this.opts.maxCameraOrbit, 'max-camera-orbit', base.max),
@@ -470,7 +517,12 @@ export class Viewer {
     try {
       const fov = this.getFieldOfView();
       const spec = parseOrbit(this.opts.cameraOrbit);
-      const fallback = resolveOrbit(parseOrbit(DEFAULT_OPTIONS.cameraOrbit), { theta: 0, phi: 0, radius: 0 }, this.framing, fov);
+      const fallback = resolveOrbit(
+        parseOrbit(DEFAULT_OPTIONS.cameraOrbit),
+        { theta: 0, phi: 0, radius: 0 },
+        this.framing,
+        fov,
+      );
       this.orbit = clampOrbit(resolveOrbit(spec, fallback, this.framing, fov), this.limits());
       const t = parseTarget(this.opts.cameraTarget);
       this.target = t === 'auto' ? this.framing.center : t;
@@ -502,7 +554,14 @@ export class Viewer {
     if (!this.orbit || !this.framing) return;
     try {
       const o = this.orbit;
-      this.orbit = clampOrbit({ theta: o.theta + (change.theta ?? 0), phi: o.phi + (change.phi ?? 0), radius: o.radius * (change.radiusFactor ?? 1) }, this.limits());
+      this.orbit = clampOrbit(
+        {
+          theta: o.theta + (change.theta ?? 0),
+          phi: o.phi + (change.phi ?? 0),
+          radius: o.radius * (change.radiusFactor ?? 1),
+        },
+        this.limits(),
+      );
       this.invalidate();
       this.emit('camera-change', { source: 'user-interaction' });
     } catch (e) {
@@ -516,8 +575,10 @@ export class Viewer {
     const camera = this.camera(1, 1)!;
     const m = cameraMatrices(camera, 0.01, 1e4);
     // World units per pixel at the target's distance.
-    const perPixel = (2 * this.orbit.radius * Math.tan((this.getFieldOfView() * Math.PI) / 360)) / Math.max(1, viewHeight);
-    const right = [m.view[0], m.view[4], m.view[8]], up = [m.view[1], m.view[5], m.view[9]];
+    const perPixel =
+      (2 * this.orbit.radius * Math.tan((this.getFieldOfView() * Math.PI) / 360)) / Math.max(1, viewHeight);
+    const right = [m.view[0], m.view[4], m.view[8]],
+      up = [m.view[1], m.view[5], m.view[9]];
     this.target = [0, 1, 2].map((k) => this.target![k] - perPixel * (dx * right[k] - dy * up[k])) as unknown as Vec3;
     this.invalidate();
     this.emit('camera-change', { source: 'user-interaction' });
@@ -569,8 +630,12 @@ export class Viewer {
         camera,
         orientation: { up: this.upAxis(), yaw: (o.environmentRotationDeg * Math.PI) / 180 },
         settings: {
-          view: o.debugView, background: o.background, depthFar: 2 * (this.orbit.radius + this.framing.sphereRadius),
-          exposureEv: o.exposure > 0 ? Math.log2(o.exposure) : -30, toneMap: o.toneMapping, materialOverride: o.materialOverride,
+          view: o.debugView,
+          background: o.background,
+          depthFar: 2 * (this.orbit.radius + this.framing.sphereRadius),
+          exposureEv: o.exposure > 0 ? Math.log2(o.exposure) : -30,
+          toneMap: o.toneMapping,
+          materialOverride: o.materialOverride,
         },
         output: target,
       });
@@ -596,7 +661,9 @@ export class Viewer {
     await this.settled();
     const gpu = this.gpu!;
     const texture = gpu.device.createTexture({
-      label: 'viewer snapshot', size: [width, height], format: gpu.format,
+      label: 'viewer snapshot',
+      size: [width, height],
+      format: gpu.format,
       usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC,
     });
     try {

@@ -14,8 +14,19 @@ const SRC = join(ROOT, 'src');
 
 /** Rooms: a folder directly under src/, or a module at src/'s top level by its name. */
 type Room =
-  | 'ui' | 'viewer' | 'cli' | 'index' | 'render' | 'ibl' | 'ibl/verification' | 'loader' | 'node' | 'gpu' | 'format'
-  | 'util' | 'errors';
+  | 'ui'
+  | 'viewer'
+  | 'cli'
+  | 'index'
+  | 'render'
+  | 'ibl'
+  | 'ibl/verification'
+  | 'loader'
+  | 'node'
+  | 'gpu'
+  | 'format'
+  | 'util'
+  | 'errors';
 
 /** Folders below a room that are rooms of their own. */
 const SUBROOMS: readonly Room[] = ['ibl/verification'];
@@ -73,7 +84,8 @@ function roomOf(file: string): Room {
   if (sub) return sub;
   const [first, ...rest] = path.split('/');
   const room = rest.length === 0 ? first.replace(/\.[^.]+$/, '') : first;
-  if (!(room in ALLOWED)) throw new Error(`src/${posix(relative(SRC, file))} is in room '${room}', which the layer table does not place`);
+  if (!(room in ALLOWED))
+    throw new Error(`src/${posix(relative(SRC, file))} is in room '${room}', which the layer table does not place`);
   return room as Room;
 }
 
@@ -132,14 +144,20 @@ describe('src layers', () => {
   const edges = importEdges();
 
   it('finds the imports it checks (multi-line, type-only, dynamic, worker URLs)', () => {
-    expect(importSpecifiers(`import {\n  a,\n  type B,\n} from './x.ts';\nexport type { C } from '../y.ts';\n`)).toEqual(['./x.ts', '../y.ts']);
-    expect(importSpecifiers(`const m = await import('./z.ts');\nnew Worker(new URL('./w.ts', import.meta.url));`)).toEqual(['./z.ts', './w.ts']);
+    expect(
+      importSpecifiers(`import {\n  a,\n  type B,\n} from './x.ts';\nexport type { C } from '../y.ts';\n`),
+    ).toEqual(['./x.ts', '../y.ts']);
+    expect(
+      importSpecifiers(`const m = await import('./z.ts');\nnew Worker(new URL('./w.ts', import.meta.url));`),
+    ).toEqual(['./z.ts', './w.ts']);
     expect(importSpecifiers(`export const NAME = 'from';\nconst s = "import x from 'nope'";`)).toEqual([]);
     expect(edges.length).toBeGreaterThan(300);
   });
 
   it('every relative import names a file that exists', () => {
-    const missing = edges.filter((e) => !statSafe(join(ROOT, e.to)) && !e.to.includes('*')).map((e) => `${e.from} -> ${e.to}`);
+    const missing = edges
+      .filter((e) => !statSafe(join(ROOT, e.to)) && !e.to.includes('*'))
+      .map((e) => `${e.from} -> ${e.to}`);
     expect(missing).toEqual([]);
   });
 
@@ -171,7 +189,13 @@ describe('src layers', () => {
   });
 
   it('src has no import cycle (type-only imports included)', () => {
-    expect(importCycles([{ from: 'a', to: 'b' }, { from: 'b', to: 'a' }, { from: 'b', to: 'c' }])).toEqual([['a', 'b']]);
+    expect(
+      importCycles([
+        { from: 'a', to: 'b' },
+        { from: 'b', to: 'a' },
+        { from: 'b', to: 'c' },
+      ]),
+    ).toEqual([['a', 'b']]);
     expect(importCycles(edges.filter((e) => e.to.startsWith('src/')))).toEqual([]);
   });
 });

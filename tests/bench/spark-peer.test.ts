@@ -26,7 +26,7 @@ describe('Spark peer (its worker script and WASM module, in-process)', () => {
     expect(orderErrorFraction(centers, view, order.slice().reverse())).toBeGreaterThan(0.99);
   }, 60_000);
 
-  it('loads a generated 3DGS PLY through its loadPackedSplats RPC to the file\'s splat count', async () => {
+  it("loads a generated 3DGS PLY through its loadPackedSplats RPC to the file's splat count", async () => {
     const spark = PEER_LOADERS.find((p) => p.id === 'spark')!;
     await spark.setUp!();
     const loaded = await spark.load(syntheticPly('3dgs', 3000, 2));

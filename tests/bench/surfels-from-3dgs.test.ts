@@ -13,7 +13,8 @@ function covariance(q: ArrayLike<number>, s: readonly number[]): number[] {
     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
   ];
   const out: number[] = [];
-  for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) out.push(s.reduce((acc, sk, k) => acc + r[i][k] * sk * sk * r[j][k], 0));
+  for (let i = 0; i < 3; i++)
+    for (let j = 0; j < 3; j++) out.push(s.reduce((acc, sk, k) => acc + r[i][k] * sk * sk * r[j][k], 0));
   return out;
 }
 
@@ -21,16 +22,40 @@ function cloudOf(rotations: number[][], scales: number[][]): SplatCloud {
   const n = rotations.length;
   const unit = rotations.map((q) => q.map((c) => c / Math.hypot(...q)));
   return {
-    kind: '3dgs', count: n, shDegree: 0, positions: new Float32Array(3 * n), scaleComponents: 3, scales: Float32Array.from(scales.flat()),
-    rotations: Float32Array.from(unit.flat()), opacities: new Float32Array(n).fill(0.5), colors: new Float32Array(3 * n).fill(1.2), shRest: null,
-    material: null, dropped: { nan: 0, zeroQuaternion: 0 }, saturatedLogits: 0,
+    kind: '3dgs',
+    count: n,
+    shDegree: 0,
+    positions: new Float32Array(3 * n),
+    scaleComponents: 3,
+    scales: Float32Array.from(scales.flat()),
+    rotations: Float32Array.from(unit.flat()),
+    opacities: new Float32Array(n).fill(0.5),
+    colors: new Float32Array(3 * n).fill(1.2),
+    shRest: null,
+    material: null,
+    dropped: { nan: 0, zeroQuaternion: 0 },
+    saturatedLogits: 0,
   };
 }
 
 describe('surfelsFrom3dgs', () => {
   it('keeps the two largest axes of every Gaussian, in place, whichever axis is the smallest', () => {
-    const rotations = [[1, 0, 0, 0], [0.3, -0.5, 0.7, 0.2], [-0.1, 0.9, 0.2, -0.4], [0, 0, 0, 1], [0.5, 0.5, -0.5, 0.5], [0.2, 0.1, -0.9, 0.3]];
-    const scales = [[0.3, 0.2, 0.01], [0.01, 0.3, 0.2], [0.3, 0.01, 0.2], [0.05, 0.4, 0.6], [0.2, 0.2, 0.2], [1e-6, 2e-3, 5e-4]];
+    const rotations = [
+      [1, 0, 0, 0],
+      [0.3, -0.5, 0.7, 0.2],
+      [-0.1, 0.9, 0.2, -0.4],
+      [0, 0, 0, 1],
+      [0.5, 0.5, -0.5, 0.5],
+      [0.2, 0.1, -0.9, 0.3],
+    ];
+    const scales = [
+      [0.3, 0.2, 0.01],
+      [0.01, 0.3, 0.2],
+      [0.3, 0.01, 0.2],
+      [0.05, 0.4, 0.6],
+      [0.2, 0.2, 0.2],
+      [1e-6, 2e-3, 5e-4],
+    ];
     const cloud = cloudOf(rotations, scales);
     const surfels = surfelsFrom3dgs(cloud, { reflectance: 0.3, roughness: 0.4 });
     expect(surfels.kind).toBe('ref-gaussian');
@@ -38,7 +63,10 @@ describe('surfelsFrom3dgs', () => {
     for (let i = 0; i < cloud.count; i++) {
       const s = scales[i];
       const k = s.indexOf(Math.min(...s));
-      const flattened = covariance(cloud.rotations.subarray(4 * i, 4 * i + 4), s.map((v, j) => (j === k ? 0 : v)));
+      const flattened = covariance(
+        cloud.rotations.subarray(4 * i, 4 * i + 4),
+        s.map((v, j) => (j === k ? 0 : v)),
+      );
       const q = surfels.rotations.subarray(4 * i, 4 * i + 4);
       expect(Math.hypot(...q)).toBeCloseTo(1, 6);
       const surfel = covariance(q, [surfels.scales[2 * i], surfels.scales[2 * i + 1], 0]);

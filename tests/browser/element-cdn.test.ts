@@ -14,9 +14,18 @@ import { REPO_ROOT, launchChromium } from './harness.ts';
 import { generateScenes } from '../../scripts/generate-scenes.ts';
 import type { Browser } from 'playwright-core';
 
-const TYPES: Record<string, string> = { '.js': 'text/javascript', '.html': 'text/html', '.ply': 'application/octet-stream', '.hdr': 'application/octet-stream', '.map': 'application/json' };
+const TYPES: Record<string, string> = {
+  '.js': 'text/javascript',
+  '.html': 'text/html',
+  '.ply': 'application/octet-stream',
+  '.hdr': 'application/octet-stream',
+  '.map': 'application/json',
+};
 
-function serve(files: (path: string) => string | null, headers: Record<string, string>): Promise<{ server: Server; origin: string }> {
+function serve(
+  files: (path: string) => string | null,
+  headers: Record<string, string>,
+): Promise<{ server: Server; origin: string }> {
   return new Promise((resolve) => {
     const server = createServer((req, res) => {
       const path = decodeURIComponent((req.url ?? '/').split('?')[0]);
@@ -48,7 +57,12 @@ let browser: Browser;
 beforeAll(async () => {
   if (!existsSync(join(REPO_ROOT, 'public/scenes/spheres.ply'))) await generateScenes(join(REPO_ROOT, 'public/scenes'));
   dist = mkdtempSync(join(tmpdir(), 'relight-dist-'));
-  await build({ configFile: join(REPO_ROOT, 'vite.config.ts'), root: REPO_ROOT, logLevel: 'warn', build: { outDir: dist, emptyOutDir: true } });
+  await build({
+    configFile: join(REPO_ROOT, 'vite.config.ts'),
+    root: REPO_ROOT,
+    logLevel: 'warn',
+    build: { outDir: dist, emptyOutDir: true },
+  });
   cdn = await serve((p) => inside(dist, p), { 'Access-Control-Allow-Origin': '*' });
   const page = `<!doctype html><html><head><meta charset="utf-8">
 <title>relight-viewer from a CDN under a strict CSP</title></head><body style="margin:0">
@@ -64,7 +78,8 @@ beforeAll(async () => {
   window.__drawn = v.renderFrame().then(() => true, (e) => String(e));
 });`;
   site = await new Promise((resolve) => {
-    const csp = "default-src 'self'; script-src 'self' CDN; worker-src blob: CDN; connect-src 'self' CDN; img-src 'self' data:; style-src 'self' 'unsafe-inline'";
+    const csp =
+      "default-src 'self'; script-src 'self' CDN; worker-src blob: CDN; connect-src 'self' CDN; img-src 'self' data:; style-src 'self' 'unsafe-inline'";
     const server = createServer((req, res) => {
       const path = (req.url ?? '/').split('?')[0];
       const origin = cdnOrigin();
@@ -120,16 +135,27 @@ describe('the built element from another origin, under a strict CSP, without cro
     });
     page.on('requestfailed', (r) => problems.push(`failed ${r.url()}: ${r.failure()?.errorText}`));
     await page.goto(site.origin + '/', { waitUntil: 'load' });
-    const drawn = await page.waitForFunction(() => (window as unknown as { __drawn?: Promise<unknown> }).__drawn, undefined, { timeout: 60_000 })
-      .catch((e: unknown) => { throw new Error(`never drawn: ${String(e)}; page said: ${problems.join(' | ')}`); })
+    const drawn = await page
+      .waitForFunction(() => (window as unknown as { __drawn?: Promise<unknown> }).__drawn, undefined, {
+        timeout: 60_000,
+      })
+      .catch((e: unknown) => {
+        throw new Error(`never drawn: ${String(e)}; page said: ${problems.join(' | ')}`);
+      })
       .then(() => page.evaluate(() => (window as unknown as { __drawn: Promise<unknown> }).__drawn));
-    const state = await page.evaluate(() => ({ isolated: crossOriginIsolated, sab: typeof SharedArrayBuffer, error: (window as unknown as { __error?: string }).__error ?? null }));
+    const state = await page.evaluate(() => ({
+      isolated: crossOriginIsolated,
+      sab: typeof SharedArrayBuffer,
+      error: (window as unknown as { __error?: string }).__error ?? null,
+    }));
     expect(state.isolated).toBe(false);
     expect(state.error).toBeNull();
     expect(drawn).toBe(true);
     const png = decode(await page.locator('#viewer').screenshot({ type: 'png' }));
     let covered = 0;
-    for (let i = 0; i < png.width * png.height; i++) if (png.data[i * png.channels] + png.data[i * png.channels + 1] + png.data[i * png.channels + 2] < 3 * 230) covered++;
+    for (let i = 0; i < png.width * png.height; i++)
+      if (png.data[i * png.channels] + png.data[i * png.channels + 1] + png.data[i * png.channels + 2] < 3 * 230)
+        covered++;
     expect(covered).toBeGreaterThan(300);
     // The PLY and RGBE readers stop the download once the last vertex / scanline is read (shown as ERR_ABORTED).
     expect(problems.filter((p) => !/(scenes\/spheres\.ply|hdri\/park\.hdr): net::ERR_ABORTED/.test(p))).toEqual([]);

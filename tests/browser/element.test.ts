@@ -75,7 +75,8 @@ async function shot(opened: OpenedPage, selector = '#viewer'): Promise<Shot> {
 
 /** Mean absolute 8-bit difference over the pixels where `mask` holds (all when absent). */
 function meanDiff(a: Shot, b: Shot, mask?: (i: number) => boolean): number {
-  let sum = 0, n = 0;
+  let sum = 0,
+    n = 0;
   for (let i = 0; i < a.width * a.height; i++) {
     if (mask && !mask(i)) continue;
     for (let k = 0; k < 3; k++) sum += Math.abs(a.data[i * a.channels + k] - b.data[i * b.channels + k]);
@@ -85,7 +86,10 @@ function meanDiff(a: Shot, b: Shot, mask?: (i: number) => boolean): number {
 }
 
 /** The product page, the viewer set up by `attributes`, drawn once (renderFrame). */
-async function productPage(attributes: Record<string, string>, viewport = { width: 640, height: 360 }): Promise<OpenedPage> {
+async function productPage(
+  attributes: Record<string, string>,
+  viewport = { width: 640, height: 360 },
+): Promise<OpenedPage> {
   const opened = await session.open('/index.html', { viewport, init: INSTRUMENT });
   await opened.page.evaluate(async (attrs) => {
     const v = document.getElementById('viewer')!;
@@ -104,7 +108,13 @@ async function setAndDraw(opened: OpenedPage, attributes: Record<string, string>
   return shot(opened);
 }
 
-const REFERENCE = { mode: 'reference', background: 'environment', 'environment-image': 'studio', src: 'scenes/chrome-sphere.ply', 'camera-orbit': '0deg 75deg 105%' };
+const REFERENCE = {
+  mode: 'reference',
+  background: 'environment',
+  'environment-image': 'studio',
+  src: 'scenes/chrome-sphere.ply',
+  'camera-orbit': '0deg 75deg 105%',
+};
 
 describe('<relight-viewer> on the demo product page', () => {
   it('requests a Safari-like device: no optional features, default limits', async () => {
@@ -123,7 +133,9 @@ describe('<relight-viewer> on the demo product page', () => {
     const baseA = await setAndDraw(opened, { 'debug-view': 'base' });
     const alpha = await setAndDraw(opened, { 'debug-view': 'alpha' });
     await opened.page.evaluate(async () => {
-      const v = document.getElementById('viewer') as unknown as HTMLElement & { setEnvironment(s: string): Promise<void> };
+      const v = document.getElementById('viewer') as unknown as HTMLElement & {
+        setEnvironment(s: string): Promise<void>;
+      };
       v.setAttribute('debug-view', 'base');
       await v.setEnvironment('sunset');
     });
@@ -131,8 +143,12 @@ describe('<relight-viewer> on the demo product page', () => {
     const shadedB = await setAndDraw(opened, { 'debug-view': 'shaded' });
     const onObject = (i: number) => alpha.data[i * alpha.channels] > 250;
     const sky = (i: number) => alpha.data[i * alpha.channels] < 5;
-    const object = meanDiff(shadedA, shadedB, onObject), background = meanDiff(shadedA, shadedB, sky), base = meanDiff(baseA, baseB);
-    console.log(`studio → sunset: reflections Δ ${object.toFixed(1)}, sky Δ ${background.toFixed(1)}, base Δ ${base.toFixed(2)} (8-bit means)`);
+    const object = meanDiff(shadedA, shadedB, onObject),
+      background = meanDiff(shadedA, shadedB, sky),
+      base = meanDiff(baseA, baseB);
+    console.log(
+      `studio → sunset: reflections Δ ${object.toFixed(1)}, sky Δ ${background.toFixed(1)}, base Δ ${base.toFixed(2)} (8-bit means)`,
+    );
     expect(object).toBeGreaterThan(5);
     expect(background).toBeGreaterThan(5);
     expect(base).toBeLessThan(0.5);
@@ -140,15 +156,18 @@ describe('<relight-viewer> on the demo product page', () => {
     await opened.page.close();
   }, 300_000);
 
-  it('gbuffer: auto (the default) draws the compact 16 B/pixel G-buffer where the scene fits it, precise for the depth view; bad values and compact\'s missing depth view report their codes', async () => {
+  it("gbuffer: auto (the default) draws the compact 16 B/pixel G-buffer where the scene fits it, precise for the depth view; bad values and compact's missing depth view report their codes", async () => {
     const opened = await productPage(REFERENCE);
     const auto = await shot(opened);
     const precise = await setAndDraw(opened, { gbuffer: 'precise' });
     const compact = await setAndDraw(opened, { gbuffer: 'compact' });
     const alpha = await setAndDraw(opened, { 'debug-view': 'alpha' });
     const onObject = (i: number) => alpha.data[i * alpha.channels] > 250;
-    const object = meanDiff(precise, compact, onObject), whole = meanDiff(precise, compact);
-    console.log(`precise → compact G-buffer: chrome sphere Δ ${object.toFixed(2)}, whole frame Δ ${whole.toFixed(2)} (8-bit means)`);
+    const object = meanDiff(precise, compact, onObject),
+      whole = meanDiff(precise, compact);
+    console.log(
+      `precise → compact G-buffer: chrome sphere Δ ${object.toFixed(2)}, whole frame Δ ${whole.toFixed(2)} (8-bit means)`,
+    );
     // The product page's base colours are bounded well inside the compact range, so auto is compact, pixel for pixel.
     expect(meanDiff(auto, compact)).toBe(0);
     // 10-bit normals move a mirror's reflections a little (reference-render.test.ts: 55.6 → 45.1 dB against float64);
@@ -162,7 +181,12 @@ describe('<relight-viewer> on the demo product page', () => {
     expect(meanDiff(depthAuto, alpha)).toBeGreaterThan(1);
     const codes = await opened.page.evaluate(async () => {
       const v = document.getElementById('viewer') as unknown as HTMLElement & { renderFrame(): Promise<void> };
-      const wait = () => new Promise<string>((resolve) => v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), { once: true }));
+      const wait = () =>
+        new Promise<string>((resolve) =>
+          v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), {
+            once: true,
+          }),
+        );
       const depth = wait();
       v.setAttribute('gbuffer', 'compact');
       void v.renderFrame().catch(() => undefined);
@@ -184,8 +208,11 @@ describe('<relight-viewer> on the demo product page', () => {
     const a = await shot(opened);
     const both = await setAndDraw(opened, { 'environment-rotation': '70', 'camera-orbit': '70deg 75deg 105%' });
     const envOnly = await setAndDraw(opened, { 'environment-rotation': '70', 'camera-orbit': '0deg 75deg 105%' });
-    const together = meanDiff(a, both), apart = meanDiff(a, envOnly);
-    console.log(`environment and camera turned together: Δ ${together.toFixed(2)}; environment alone: Δ ${apart.toFixed(2)}`);
+    const together = meanDiff(a, both),
+      apart = meanDiff(a, envOnly);
+    console.log(
+      `environment and camera turned together: Δ ${together.toFixed(2)}; environment alone: Δ ${apart.toFixed(2)}`,
+    );
     expect(apart).toBeGreaterThan(5);
     expect(together).toBeLessThan(0.25 * apart);
     await opened.page.close();
@@ -195,13 +222,23 @@ describe('<relight-viewer> on the demo product page', () => {
     const opened = await productPage({ mode: 'reference', src: 'scenes/product.ply' }, { width: 400, height: 300 });
     const before = await shot(opened);
     const result = await opened.page.evaluate(async () => {
-      const v = document.getElementById('viewer') as unknown as HTMLElement & { getCameraOrbit(): { theta: number }; renderFrame(): Promise<void> };
+      const v = document.getElementById('viewer') as unknown as HTMLElement & {
+        getCameraOrbit(): { theta: number };
+        renderFrame(): Promise<void>;
+      };
       const canvas = v.shadowRoot!.querySelector('canvas')!;
       const theta0 = v.getCameraOrbit().theta;
       let changes = 0;
       v.addEventListener('camera-change', () => changes++);
       const r = canvas.getBoundingClientRect();
-      const at = (x: number) => ({ pointerId: 7, pointerType: 'touch', isPrimary: true, clientX: r.left + x, clientY: r.top + r.height / 2, bubbles: true });
+      const at = (x: number) => ({
+        pointerId: 7,
+        pointerType: 'touch',
+        isPrimary: true,
+        clientX: r.left + x,
+        clientY: r.top + r.height / 2,
+        bubbles: true,
+      });
       canvas.dispatchEvent(new PointerEvent('pointerdown', at(100)));
       for (let x = 110; x <= 200; x += 10) canvas.dispatchEvent(new PointerEvent('pointermove', at(x)));
       canvas.dispatchEvent(new PointerEvent('pointerup', at(200)));
@@ -209,7 +246,9 @@ describe('<relight-viewer> on the demo product page', () => {
       return { dTheta: v.getCameraOrbit().theta - theta0, changes };
     });
     const after = await shot(opened);
-    console.log(`touch drag of 100 px: Δθ ${result.dTheta.toFixed(3)} rad, ${result.changes} camera-change events, image Δ ${meanDiff(before, after).toFixed(1)}`);
+    console.log(
+      `touch drag of 100 px: Δθ ${result.dTheta.toFixed(3)} rad, ${result.changes} camera-change events, image Δ ${meanDiff(before, after).toFixed(1)}`,
+    );
     expect(result.dTheta).toBeLessThan(-0.1); // dragging right turns the object right: the camera goes left
     expect(result.changes).toBeGreaterThan(0);
     expect(meanDiff(before, after)).toBeGreaterThan(1);
@@ -221,7 +260,10 @@ describe('<relight-viewer> on the demo product page', () => {
     const trained = await shot(opened);
     const r = await opened.page.evaluate(async () => {
       const v = document.getElementById('viewer') as unknown as HTMLElement & {
-        materialOverride: { reflectance: number; roughness: number } | null; renderFrame(): Promise<void>; toBlob(): Promise<Blob>; setEnvironment(s: string | Uint8Array): Promise<void>;
+        materialOverride: { reflectance: number; roughness: number } | null;
+        renderFrame(): Promise<void>;
+        toBlob(): Promise<Blob>;
+        setEnvironment(s: string | Uint8Array): Promise<void>;
       };
       v.materialOverride = { reflectance: 0, roughness: 1 };
       await v.renderFrame();
@@ -238,8 +280,18 @@ describe('<relight-viewer> on the demo product page', () => {
       await v.setEnvironment('hdri/does-not-exist.hdr').catch(() => undefined);
       await v.setEnvironment(new Uint8Array([1, 2, 3, 4])).catch(() => undefined);
       // The environment on screen stays: the viewer still draws.
-      const stillDraws = await v.renderFrame().then(() => true, () => false);
-      return { stillDraws, type: blob.type, size: blob.size, png: [...head.slice(1, 4)].map((c) => String.fromCharCode(c)).join(''), rangeError, codes };
+      const stillDraws = await v.renderFrame().then(
+        () => true,
+        () => false,
+      );
+      return {
+        stillDraws,
+        type: blob.type,
+        size: blob.size,
+        png: [...head.slice(1, 4)].map((c) => String.fromCharCode(c)).join(''),
+        rangeError,
+        codes,
+      };
     });
     // A matte override turns the chrome sphere from a mirror into a flat, lighter diffuse disc.
     const matte = await shot(opened);
@@ -261,19 +313,24 @@ describe('<relight-viewer> on the demo product page', () => {
       return opened.page.evaluate(async (reduce) => {
         const v = document.getElementById('viewer') as unknown as HTMLElement & { getCameraOrbit(): { theta: number } };
         v.setAttribute('auto-rotate', '');
-        const t0 = v.getCameraOrbit().theta, start = performance.now();
+        const t0 = v.getCameraOrbit().theta,
+          start = performance.now();
         const deadline = start + (reduce ? 1500 : 60_000);
         while (performance.now() < deadline && (reduce || v.getCameraOrbit().theta - t0 <= 0.05)) {
           await new Promise((r) => setTimeout(r, 50));
         }
-        const dt = v.getCameraOrbit().theta - t0, seconds = (performance.now() - start) / 1000;
+        const dt = v.getCameraOrbit().theta - t0,
+          seconds = (performance.now() - start) / 1000;
         v.removeAttribute('auto-rotate');
         return { dt, seconds };
       }, reduce);
     };
-    const reduced = await turn(true), normal = await turn(false);
-    console.log(`auto-rotate: Δθ ${reduced.dt.toFixed(3)} rad in ${reduced.seconds.toFixed(1)} s with reduced motion, ` +
-      `${normal.dt.toFixed(3)} rad in ${normal.seconds.toFixed(1)} s without`);
+    const reduced = await turn(true),
+      normal = await turn(false);
+    console.log(
+      `auto-rotate: Δθ ${reduced.dt.toFixed(3)} rad in ${reduced.seconds.toFixed(1)} s with reduced motion, ` +
+        `${normal.dt.toFixed(3)} rad in ${normal.seconds.toFixed(1)} s without`,
+    );
     expect(reduced.dt).toBe(0);
     expect(normal.dt).toBeGreaterThan(0.05);
     // The first frame's step may cover up to the 0.1 s cap of time before the attribute was set.
@@ -282,13 +339,27 @@ describe('<relight-viewer> on the demo product page', () => {
   }, 300_000);
 
   it('pinch zooms, a two-finger drag pans, the keyboard orbits and zooms; all within the orbit limits', async () => {
-    const opened = await productPage({ mode: 'reference', src: 'scenes/product.ply', 'max-camera-orbit': 'auto 100deg 130%' }, { width: 400, height: 300 });
+    const opened = await productPage(
+      { mode: 'reference', src: 'scenes/product.ply', 'max-camera-orbit': 'auto 100deg 130%' },
+      { width: 400, height: 300 },
+    );
     const r = await opened.page.evaluate(async () => {
-      const v = document.getElementById('viewer') as unknown as HTMLElement & { getCameraOrbit(): { theta: number; phi: number; radius: number }; renderFrame(): Promise<void> };
+      const v = document.getElementById('viewer') as unknown as HTMLElement & {
+        getCameraOrbit(): { theta: number; phi: number; radius: number };
+        renderFrame(): Promise<void>;
+      };
       const canvas = v.shadowRoot!.querySelector('canvas')!;
       const rect = canvas.getBoundingClientRect();
       const ev = (type: string, id: number, x: number, y: number) =>
-        canvas.dispatchEvent(new PointerEvent(type, { pointerId: id, pointerType: 'touch', clientX: rect.left + x, clientY: rect.top + y, bubbles: true }));
+        canvas.dispatchEvent(
+          new PointerEvent(type, {
+            pointerId: id,
+            pointerType: 'touch',
+            clientX: rect.left + x,
+            clientY: rect.top + y,
+            bubbles: true,
+          }),
+        );
       const o0 = v.getCameraOrbit();
       // Pinch out: two fingers move apart, the distance shrinks.
       ev('pointerdown', 1, 150, 150);
@@ -310,7 +381,8 @@ describe('<relight-viewer> on the demo product page', () => {
       const panned = v.getCameraOrbit();
       // Keyboard: ArrowUp raises φ by 10° per press until max-camera-orbit's 100°; '-' zooms out to 130 % at most.
       canvas.focus();
-      for (let i = 0; i < 10; i++) canvas.dispatchEvent(new KeyboardEvent('keydown', { key: 'ArrowUp', bubbles: true }));
+      for (let i = 0; i < 10; i++)
+        canvas.dispatchEvent(new KeyboardEvent('keydown', { key: 'ArrowUp', bubbles: true }));
       for (let i = 0; i < 30; i++) canvas.dispatchEvent(new KeyboardEvent('keydown', { key: '-', bubbles: true }));
       const keyed = v.getCameraOrbit();
       await v.renderFrame();
@@ -326,23 +398,34 @@ describe('<relight-viewer> on the demo product page', () => {
   }, 300_000);
 
   it('a viewer scrolled out of view stops drawing (no GPU submits while auto-rotating off screen)', async () => {
-    const opened = await session.open('/grid.html?count=6&mode=reference', { viewport: { width: 480, height: 300 }, init: INSTRUMENT + `
+    const opened = await session.open('/grid.html?count=6&mode=reference', {
+      viewport: { width: 480, height: 300 },
+      init:
+        INSTRUMENT +
+        `
       (() => { const s = window.__gpuStats; s.submits = 0; const submit = GPUQueue.prototype.submit;
-        GPUQueue.prototype.submit = function (b) { s.submits++; return submit.call(this, b); }; })();` });
+        GPUQueue.prototype.submit = function (b) { s.submits++; return submit.call(this, b); }; })();`,
+    });
     const r = await opened.page.evaluate(async () => {
       const stats = (window as unknown as { __gpuStats: { submits: number } }).__gpuStats;
-      const viewers = [...document.querySelectorAll('relight-viewer')] as unknown as (HTMLElement & { ready: Promise<void>; renderFrame(): Promise<void> })[];
+      const viewers = [...document.querySelectorAll('relight-viewer')] as unknown as (HTMLElement & {
+        ready: Promise<void>;
+        renderFrame(): Promise<void>;
+      })[];
       await Promise.all(viewers.map((v) => v.ready));
       // Draw every tile once and let them settle, so only the auto-rotating one has a reason to draw.
       await Promise.all(viewers.map((v) => v.renderFrame()));
       window.scrollTo(0, 0);
       const first = viewers[0] as unknown as HTMLElement & { getCameraOrbit(): { theta: number } };
       const errors: string[] = [];
-      first.addEventListener('error', (e) => errors.push((e as unknown as CustomEvent<{ code: string; message: string }>).detail.message));
+      first.addEventListener('error', (e) =>
+        errors.push((e as unknown as CustomEvent<{ code: string; message: string }>).detail.message),
+      );
       first.setAttribute('auto-rotate', '');
       const count = async () => {
         await new Promise((res) => setTimeout(res, 1000));
-        const before = stats.submits, theta = first.getCameraOrbit().theta;
+        const before = stats.submits,
+          theta = first.getCameraOrbit().theta;
         await new Promise((res) => setTimeout(res, 4000)); // SwiftShader draws a frame in about a second
         return { submits: stats.submits - before, turned: first.getCameraOrbit().theta - theta };
       };
@@ -355,7 +438,9 @@ describe('<relight-viewer> on the demo product page', () => {
       const offScreen = await count();
       return { onScreen, offScreen };
     });
-    console.log(`in 4 s of auto-rotate: on screen ${r.onScreen.submits} GPU submits, Δθ ${r.onScreen.turned.toFixed(3)}; scrolled away ${r.offScreen.submits} submits, Δθ ${r.offScreen.turned.toFixed(3)}`);
+    console.log(
+      `in 4 s of auto-rotate: on screen ${r.onScreen.submits} GPU submits, Δθ ${r.onScreen.turned.toFixed(3)}; scrolled away ${r.offScreen.submits} submits, Δθ ${r.offScreen.turned.toFixed(3)}`,
+    );
     expect(r.onScreen.submits).toBeGreaterThan(0);
     expect(r.onScreen.turned).toBeGreaterThan(0);
     expect(r.offScreen.submits).toBe(0);
@@ -367,7 +452,12 @@ describe('<relight-viewer> on the demo product page', () => {
     const opened = await productPage({ mode: 'reference' }, { width: 320, height: 240 });
     const codes = await opened.page.evaluate(async () => {
       const v = document.getElementById('viewer')!;
-      const wait = () => new Promise<string>((resolve) => v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), { once: true }));
+      const wait = () =>
+        new Promise<string>((resolve) =>
+          v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), {
+            once: true,
+          }),
+        );
       const missing = wait();
       v.setAttribute('src', 'scenes/does-not-exist.ply');
       const a = await missing;
@@ -389,15 +479,28 @@ describe('<relight-viewer> on the demo product page', () => {
   }, 300_000);
 
   it('without WebGPU: the poster and a message in the element, an error event, no uncaught error', async () => {
-    const opened = await session.open('/index.html', { viewport: { width: 320, height: 240 }, init: 'Object.defineProperty(Navigator.prototype, "gpu", { get: () => undefined });' });
+    const opened = await session.open('/index.html', {
+      viewport: { width: 320, height: 240 },
+      init: 'Object.defineProperty(Navigator.prototype, "gpu", { get: () => undefined });',
+    });
     const r = await opened.page.evaluate(async () => {
       const v = document.getElementById('viewer')!;
-      const code = new Promise<string>((resolve) => v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), { once: true }));
+      const code = new Promise<string>((resolve) =>
+        v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), {
+          once: true,
+        }),
+      );
       v.setAttribute('poster', 'data:image/gif;base64,R0lGODlhAQABAAAAACw=');
       v.setAttribute('src', 'scenes/spheres.ply');
       const c = await code;
       const root = v.shadowRoot!;
-      return { code: c, message: (root.querySelector('.message') as HTMLElement).hidden ? null : root.querySelector('.message')!.textContent, poster: !(root.querySelector('img.poster') as HTMLElement).hidden };
+      return {
+        code: c,
+        message: (root.querySelector('.message') as HTMLElement).hidden
+          ? null
+          : root.querySelector('.message')!.textContent,
+        poster: !(root.querySelector('img.poster') as HTMLElement).hidden,
+      };
     });
     expect(r.code).toBe('webgpu-unavailable');
     expect(r.message).toMatch(/WebGPU/);
@@ -411,8 +514,15 @@ describe('<relight-viewer> on the demo product page', () => {
     const before = await shot(opened);
     const r = await opened.page.evaluate(async () => {
       const stats = (window as unknown as { __gpuStats: { devices: GPUDevice[] } }).__gpuStats;
-      const v = document.getElementById('viewer') as unknown as HTMLElement & { ready: Promise<void>; renderFrame(): Promise<void> };
-      const lost = new Promise<string>((resolve) => v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), { once: true }));
+      const v = document.getElementById('viewer') as unknown as HTMLElement & {
+        ready: Promise<void>;
+        renderFrame(): Promise<void>;
+      };
+      const lost = new Promise<string>((resolve) =>
+        v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), {
+          once: true,
+        }),
+      );
       stats.devices[0].destroy();
       const code = await lost;
       await new Promise((res) => v.addEventListener('load', res, { once: true }));
@@ -430,7 +540,9 @@ describe('<relight-viewer> on the demo product page', () => {
     const opened = await productPage(REFERENCE, { width: 320, height: 240 });
     const r = await opened.page.evaluate(async () => {
       const stats = (window as unknown as { __gpuStats: { live: number } }).__gpuStats;
-      const v = document.getElementById('viewer') as unknown as HTMLElement & { setEnvironment(s: string): Promise<void> };
+      const v = document.getElementById('viewer') as unknown as HTMLElement & {
+        setEnvironment(s: string): Promise<void>;
+      };
       const names = ['apartment', 'city', 'forest', 'night', 'park', 'studio', 'sunset', 'warehouse'];
       let lastKey = '';
       v.addEventListener('environment-change', (e) => (lastKey = (e as CustomEvent<{ key: string }>).detail.key));
@@ -461,41 +573,81 @@ describe('<relight-viewer> on the demo product page', () => {
   it.each([
     // Pinned to the precise G-buffer: at the mirror's grazing edge compact's 10-bit normal moves 7 of 129,600 pixels by
     // up to ΔE 25.6, past the golden's worst-pixel bound; the product golden below checks the default (auto: compact).
-    ['element-reference-spheres', { gbuffer: 'precise', mode: 'reference', src: 'scenes/spheres.ply', 'environment-image': 'park', background: 'white', 'camera-orbit': '0deg 80deg 60%' }],
-    ['element-studio-product-sky', { mode: 'studio', src: 'scenes/product.ply', 'environment-image': 'sunset', background: 'environment', 'camera-orbit': '30deg 70deg 105%' }],
-  ] as const)('%s matches its golden', async (name, attributes) => {
-    const opened = await productPage(attributes, { width: 480, height: 270 });
-    const s = await shot(opened);
-    const file = join(GOLDENS, `${name}.png`);
-    if (UPDATE || !existsSync(file)) {
-      if (!UPDATE) throw new Error(`no golden ${file}: run UPDATE_GOLDENS=1 npm test -- tests/browser/element.test.ts`);
-      writeFileSync(file, encode({ width: s.width, height: s.height, data: s.data, channels: s.channels }));
-      return;
-    }
-    const golden = decode(readFileSync(file));
-    const { different, worst } = compareImages(s.data, golden.data as Uint8Array, s.width * s.height, s.channels, golden.channels);
-    console.log(`${name}: ${(100 * different).toFixed(2)} % of pixels over ΔE ${DELTA_E}, worst ΔE ${worst.toFixed(1)}`);
-    expect(different).toBeLessThanOrEqual(MAX_DIFFERENT);
-    expect(worst).toBeLessThanOrEqual(MAX_DELTA_E);
-    await opened.page.close();
-  }, 600_000);
+    [
+      'element-reference-spheres',
+      {
+        gbuffer: 'precise',
+        mode: 'reference',
+        src: 'scenes/spheres.ply',
+        'environment-image': 'park',
+        background: 'white',
+        'camera-orbit': '0deg 80deg 60%',
+      },
+    ],
+    [
+      'element-studio-product-sky',
+      {
+        mode: 'studio',
+        src: 'scenes/product.ply',
+        'environment-image': 'sunset',
+        background: 'environment',
+        'camera-orbit': '30deg 70deg 105%',
+      },
+    ],
+  ] as const)(
+    '%s matches its golden',
+    async (name, attributes) => {
+      const opened = await productPage(attributes, { width: 480, height: 270 });
+      const s = await shot(opened);
+      const file = join(GOLDENS, `${name}.png`);
+      if (UPDATE || !existsSync(file)) {
+        if (!UPDATE)
+          throw new Error(`no golden ${file}: run UPDATE_GOLDENS=1 npm test -- tests/browser/element.test.ts`);
+        writeFileSync(file, encode({ width: s.width, height: s.height, data: s.data, channels: s.channels }));
+        return;
+      }
+      const golden = decode(readFileSync(file));
+      const { different, worst } = compareImages(
+        s.data,
+        golden.data as Uint8Array,
+        s.width * s.height,
+        s.channels,
+        golden.channels,
+      );
+      console.log(
+        `${name}: ${(100 * different).toFixed(2)} % of pixels over ΔE ${DELTA_E}, worst ΔE ${worst.toFixed(1)}`,
+      );
+      expect(different).toBeLessThanOrEqual(MAX_DIFFERENT);
+      expect(worst).toBeLessThanOrEqual(MAX_DELTA_E);
+      await opened.page.close();
+    },
+    600_000,
+  );
 });
 
 describe('the grid page: many viewers, one device', () => {
   it('12 viewers share one GPUDevice and all render; lazy ones fetch nothing before they are scrolled to', async () => {
     const plyServed = () => session.server.served.filter((p) => p.endsWith('.ply')).length;
     const start = plyServed();
-    const opened = await session.open('/grid.html?count=12&mode=reference', { viewport: { width: 480, height: 300 }, init: INSTRUMENT });
+    const opened = await session.open('/grid.html?count=12&mode=reference', {
+      viewport: { width: 480, height: 300 },
+      init: INSTRUMENT,
+    });
     // The eager eight load now (drawn or not: most are off screen); the lazy four must have fetched nothing.
     await opened.page.evaluate(async () => {
-      const viewers = [...document.querySelectorAll('relight-viewer')].slice(0, 8) as unknown as { ready: Promise<void> }[];
+      const viewers = [...document.querySelectorAll('relight-viewer')].slice(0, 8) as unknown as {
+        ready: Promise<void>;
+      }[];
       await Promise.all(viewers.map((v) => v.ready));
     });
     const eagerRequests = plyServed() - start;
     expect(eagerRequests).toBe(8);
     // Scroll the rest into view: they load and draw.
     const drawn = await opened.page.evaluate(async () => {
-      const viewers = [...document.querySelectorAll('relight-viewer')] as unknown as (HTMLElement & { ready: Promise<void>; renderFrame(): Promise<void> })[];
+      const viewers = [...document.querySelectorAll('relight-viewer')] as unknown as (HTMLElement & {
+        ready: Promise<void>;
+        renderFrame(): Promise<void>;
+      })[];
       for (const v of viewers) {
         v.scrollIntoView();
         await new Promise((r) => setTimeout(r, 50));
@@ -505,7 +657,9 @@ describe('the grid page: many viewers, one device', () => {
     });
     expect(drawn).toBe(12);
     expect(plyServed() - start).toBe(12);
-    const stats = await opened.page.evaluate(() => (window as unknown as { __gpuStats: GpuStats }).__gpuStats.devices.length);
+    const stats = await opened.page.evaluate(
+      () => (window as unknown as { __gpuStats: GpuStats }).__gpuStats.devices.length,
+    );
     expect(stats).toBe(1);
     // Every tile shows something other than its white background.
     for (let i = 0; i < 12; i++) {

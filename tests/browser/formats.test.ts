@@ -16,7 +16,12 @@ import { prepareCompactWriter, writeCompactGltf } from '../../src/loader/formats
  * codebooks fewer, glTF stores float32 (near-identical).
  */
 const MIN_PSNR_DB: Readonly<Record<string, number>> = {
-  'compressed.ply': 55, spz: 55, 'v3.spz': 55, sog: 55, splat: 45, glb: 75,
+  'compressed.ply': 55,
+  spz: 55,
+  'v3.spz': 55,
+  sog: 55,
+  splat: 45,
+  glb: 75,
 };
 
 /**
@@ -45,22 +50,35 @@ async function viewerPage(): Promise<OpenedPage> {
 }
 
 /** Sets `src` and fixed camera attributes, waits for `load` and `ready`, draws once; returns the load event. */
-async function loadInto(opened: OpenedPage, src: string, thetaDeg = 30, extra: Record<string, string> = {}): Promise<Loaded> {
-  return opened.page.evaluate(async ({ url, thetaDeg, extra }) => {
-    const v = document.getElementById('viewer') as unknown as HTMLElement & { ready: Promise<void>; renderFrame(): Promise<void> };
-    const loaded = new Promise<Loaded>((resolve, reject) => {
-      v.addEventListener('load', (e) => resolve((e as CustomEvent<Loaded>).detail), { once: true });
-      v.addEventListener('error', (e) => reject(new Error(JSON.stringify((e as unknown as CustomEvent).detail))), { once: true });
-    });
-    v.setAttribute('background', 'white');
-    v.setAttribute('camera-orbit', `${thetaDeg}deg 75deg 110%`);
-    for (const [k, value] of Object.entries(extra)) v.setAttribute(k, value);
-    v.setAttribute('src', url);
-    const detail = await loaded;
-    await v.ready;
-    await v.renderFrame();
-    return detail;
-  }, { url: src, thetaDeg, extra });
+async function loadInto(
+  opened: OpenedPage,
+  src: string,
+  thetaDeg = 30,
+  extra: Record<string, string> = {},
+): Promise<Loaded> {
+  return opened.page.evaluate(
+    async ({ url, thetaDeg, extra }) => {
+      const v = document.getElementById('viewer') as unknown as HTMLElement & {
+        ready: Promise<void>;
+        renderFrame(): Promise<void>;
+      };
+      const loaded = new Promise<Loaded>((resolve, reject) => {
+        v.addEventListener('load', (e) => resolve((e as CustomEvent<Loaded>).detail), { once: true });
+        v.addEventListener('error', (e) => reject(new Error(JSON.stringify((e as unknown as CustomEvent).detail))), {
+          once: true,
+        });
+      });
+      v.setAttribute('background', 'white');
+      v.setAttribute('camera-orbit', `${thetaDeg}deg 75deg 110%`);
+      for (const [k, value] of Object.entries(extra)) v.setAttribute(k, value);
+      v.setAttribute('src', url);
+      const detail = await loaded;
+      await v.ready;
+      await v.renderFrame();
+      return detail;
+    },
+    { url: src, thetaDeg, extra },
+  );
 }
 
 async function frame(opened: OpenedPage): Promise<{ data: Uint8Array; channels: number; pixels: number }> {
@@ -70,7 +88,8 @@ async function frame(opened: OpenedPage): Promise<{ data: Uint8Array; channels: 
 
 function psnr(a: { data: Uint8Array; channels: number; pixels: number }, b: typeof a): number {
   let sum = 0;
-  for (let i = 0; i < a.pixels; i++) for (let k = 0; k < 3; k++) sum += (a.data[i * a.channels + k] - b.data[i * b.channels + k]) ** 2;
+  for (let i = 0; i < a.pixels; i++)
+    for (let k = 0; k < 3; k++) sum += (a.data[i * a.channels + k] - b.data[i * b.channels + k]) ** 2;
   const mse = sum / (3 * a.pixels);
   return mse === 0 ? Infinity : 10 * Math.log10((255 * 255) / mse);
 }
@@ -92,14 +111,18 @@ describe('<relight-viewer> reads every splat format', () => {
       results[suffix] = psnr(reference, await frame(opened));
       expect(results[suffix], `${suffix} PSNR`).toBeGreaterThan(minDb);
     }
-    console.log(`frame PSNR against the PLY: ${Object.entries(results).map(([k, v]) => `${k} ${v.toFixed(1)} dB`).join(', ')}`);
+    console.log(
+      `frame PSNR against the PLY: ${Object.entries(results)
+        .map(([k, v]) => `${k} ${v.toFixed(1)} dB`)
+        .join(', ')}`,
+    );
     // An unzipped SOG: meta.json, its images fetched beside it.
     expect(await loadInto(opened, `${base}-sog/meta.json`)).toMatchObject({ format: 'sog', splats: 3029 });
     expect(opened.errors).toEqual([]);
     await opened.page.close();
   }, 300_000);
 
-  it('relights the compact relightable .glb (written from the PLY by relight convert\'s writer) like the PLY itself', async () => {
+  it("relights the compact relightable .glb (written from the PLY by relight convert's writer) like the PLY itself", async () => {
     const scenes = join(REPO_ROOT, 'public/scenes');
     if (!existsSync(join(scenes, 'product.ply'))) await generateScenes(scenes);
     const cloud = parsePly(new Uint8Array(readFileSync(join(scenes, 'product.ply')))).cloud;
@@ -111,9 +134,15 @@ describe('<relight-viewer> reads every splat format', () => {
     const relit = { mode: 'reference', 'environment-image': 'studio' };
     expect(await loadInto(opened, '/scenes/product.ply', 30, relit)).toMatchObject({ format: 'ply', upAxis: 'z' });
     const reference = await frame(opened);
-    expect(await loadInto(opened, '/test-results/product.glb', 30, relit)).toMatchObject({ format: 'gltf', upAxis: 'y', splats: cloud.count });
+    expect(await loadInto(opened, '/test-results/product.glb', 30, relit)).toMatchObject({
+      format: 'gltf',
+      upAxis: 'y',
+      splats: cloud.count,
+    });
     const db = psnr(reference, await frame(opened));
-    console.log(`compact .glb (${(glb.length / cloud.count).toFixed(1)} B/splat) relit in the element: ${db.toFixed(1)} dB against the PLY`);
+    console.log(
+      `compact .glb (${(glb.length / cloud.count).toFixed(1)} B/splat) relit in the element: ${db.toFixed(1)} dB against the PLY`,
+    );
     expect(glb.length / cloud.count).toBeLessThan(24);
     expect(db).toBeGreaterThan(50);
     expect(opened.errors).toEqual([]);
@@ -137,7 +166,10 @@ describe('<relight-viewer> reads every splat format', () => {
         out.writeFloatLE(out.readFloatLE(o) + 2.2 * c, o);
       }
     }
-    const header = Buffer.from(text.slice(0, headerEnd).replace('element vertex 2048', `element vertex ${2048 * copies}`), 'latin1');
+    const header = Buffer.from(
+      text.slice(0, headerEnd).replace('element vertex 2048', `element vertex ${2048 * copies}`),
+      'latin1',
+    );
     mkdirSync(join(REPO_ROOT, 'test-results'), { recursive: true });
     writeFileSync(join(REPO_ROOT, 'test-results/streaming.ply'), Buffer.concat([header, out]));
     const opened = await viewerPage();
@@ -145,12 +177,22 @@ describe('<relight-viewer> reads every splat format', () => {
       const v = document.getElementById('viewer') as unknown as HTMLElement & { ready: Promise<void> };
       const t0 = performance.now();
       const events: { type: string; t: number; splats?: number; loadedBytes?: number }[] = [];
-      v.addEventListener('progress', (e) => events.push({ type: 'progress', t: performance.now() - t0, ...(e as unknown as CustomEvent).detail }));
-      v.addEventListener('preview', (e) => events.push({ type: 'preview', t: performance.now() - t0, ...(e as CustomEvent).detail }));
-      const loaded = new Promise<void>((resolve) => v.addEventListener('load', (e) => {
-        events.push({ type: 'load', t: performance.now() - t0, ...(e as CustomEvent).detail });
-        resolve();
-      }, { once: true }));
+      v.addEventListener('progress', (e) =>
+        events.push({ type: 'progress', t: performance.now() - t0, ...(e as unknown as CustomEvent).detail }),
+      );
+      v.addEventListener('preview', (e) =>
+        events.push({ type: 'preview', t: performance.now() - t0, ...(e as CustomEvent).detail }),
+      );
+      const loaded = new Promise<void>((resolve) =>
+        v.addEventListener(
+          'load',
+          (e) => {
+            events.push({ type: 'load', t: performance.now() - t0, ...(e as CustomEvent).detail });
+            resolve();
+          },
+          { once: true },
+        ),
+      );
       v.setAttribute('background', 'white');
       v.setAttribute('src', '/throttled/1000000/test-results/streaming.ply');
       await loaded;
@@ -159,7 +201,9 @@ describe('<relight-viewer> reads every splat format', () => {
     });
     const preview = timeline.find((e) => e.type === 'preview');
     const load = timeline.find((e) => e.type === 'load')!;
-    console.log(`streaming PLY (${2048 * copies} splats, 1 MB/s): first preview frame at ${preview?.t.toFixed(0)} ms with ${preview?.splats} splats, load at ${load.t.toFixed(0)} ms`);
+    console.log(
+      `streaming PLY (${2048 * copies} splats, 1 MB/s): first preview frame at ${preview?.t.toFixed(0)} ms with ${preview?.splats} splats, load at ${load.t.toFixed(0)} ms`,
+    );
     expect(preview).toBeDefined();
     expect(preview!.t).toBeLessThan(load.t);
     expect(preview!.splats).toBeGreaterThan(0);

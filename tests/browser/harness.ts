@@ -91,7 +91,9 @@ function assetMimePlugin(root: string, publicDir: string, served: string[]): Plu
         const type = ASSET_MIME_TYPES[extname(pathname).toLowerCase()];
         if (!type) return next();
         // /shared/… is the read-only ../shared beside the checkout (the real captures, e.g. scenes/guitar.ply).
-        const shared = pathname.startsWith('/shared/') ? [[normalize(join(root, '..', 'shared')), pathname.slice('/shared'.length)] as const] : [];
+        const shared = pathname.startsWith('/shared/')
+          ? [[normalize(join(root, '..', 'shared')), pathname.slice('/shared'.length)] as const]
+          : [];
         for (const [base, path] of [...shared, [publicDir, pathname] as const, [root, pathname] as const]) {
           const file = normalize(join(base, path));
           if (!file.startsWith(base + sep)) continue; // no ../ escapes
@@ -246,7 +248,10 @@ export interface OpenPageOptions {
  * `url` and waited for `load`.
  */
 export async function openPage(browser: Browser, url: string, opts: OpenPageOptions = {}): Promise<OpenedPage> {
-  const context = await browser.newContext({ viewport: opts.viewport ?? { width: 256, height: 256 }, deviceScaleFactor: 1 });
+  const context = await browser.newContext({
+    viewport: opts.viewport ?? { width: 256, height: 256 },
+    deviceScaleFactor: 1,
+  });
   if (opts.init) await context.addInitScript(opts.init);
   const page = await context.newPage();
   page.on('close', () => void context.close().catch(() => {}));
@@ -315,7 +320,8 @@ export interface DecodedImage {
 export function decodePng(png: Uint8Array): DecodedImage {
   const img = decodeFastPng(png);
   if (img.depth !== 8) throw new Error(`expected an 8-bit PNG, got ${img.depth}-bit`);
-  const n = img.width * img.height, c = img.channels;
+  const n = img.width * img.height,
+    c = img.channels;
   const data = new Uint8Array(n * 4);
   for (let i = 0; i < n; i++) {
     const grey = c < 3;

@@ -10,7 +10,15 @@
 import { existsSync, readFileSync, statSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { decodePng, openPage, pixelAt, REPO_ROOT, startBrowserSession, type BrowserSession, type OpenedPage } from './harness.ts';
+import {
+  decodePng,
+  openPage,
+  pixelAt,
+  REPO_ROOT,
+  startBrowserSession,
+  type BrowserSession,
+  type OpenedPage,
+} from './harness.ts';
 import { generateScenes } from '../../scripts/generate-scenes.ts';
 import { parsePly } from '../../src/loader/ply-parser.ts';
 import type {} from './pages/loader-worker.ts'; // window.loaderWorkerTest typing
@@ -67,7 +75,9 @@ describe('loader worker in Chromium', () => {
 
   it('sorts back to front through SortScheduler and uploads the order to the GPU', async () => {
     const r = await opened.page.evaluate(() => window.loaderWorkerTest!.sortAndUpload('precise'));
-    console.log(`[loader] precise sort of ${r.count} splats: ${r.sortMs.toFixed(1)} ms round trip, depth ${r.firstDepth.toFixed(3)} → ${r.lastDepth.toFixed(3)}, ${r.rawIncreases} quantisation-level ties`);
+    console.log(
+      `[loader] precise sort of ${r.count} splats: ${r.sortMs.toFixed(1)} ms round trip, depth ${r.firstDepth.toFixed(3)} → ${r.lastDepth.toFixed(3)}, ${r.rawIncreases} quantisation-level ties`,
+    );
     expect(r.visible).toBe(expectedCount); // the camera is outside the car: everything is in front of it
     expect(r.isPermutation).toBe(true);
     expect(r.inversions).toBe(0);
@@ -100,20 +110,30 @@ describe('loader worker in Chromium', () => {
     // PointPreviewPass's default clear colour, (0.09, 0.095, 0.105) in 8 bits.
     const background = [23, 24, 27];
     const isBackground = (p: number[]) => p.slice(0, 3).every((v, i) => Math.abs(v - background[i]!) <= 3);
-    for (const [x, y] of [[2, 2], [253, 2], [2, 253], [253, 253]] as const) {
+    for (const [x, y] of [
+      [2, 2],
+      [253, 2],
+      [2, 253],
+      [253, 253],
+    ] as const) {
       expect(isBackground(pixelAt(img, x, y)), `corner (${x}, ${y}) = ${pixelAt(img, x, y)}`).toBe(true);
     }
     let object = 0;
     let red = 0;
-    let minX = 256, maxX = -1, minY = 256, maxY = -1;
+    let minX = 256,
+      maxX = -1,
+      minY = 256,
+      maxY = -1;
     for (let y = 0; y < img.height; y++) {
       for (let x = 0; x < img.width; x++) {
         const p = pixelAt(img, x, y);
         if (isBackground(p)) continue;
         object++;
         if (p[0] > 90 && p[0] > 2 * p[1] && p[0] > 2 * p[2]) red++; // the coupe's paint
-        minX = Math.min(minX, x); maxX = Math.max(maxX, x);
-        minY = Math.min(minY, y); maxY = Math.max(maxY, y);
+        minX = Math.min(minX, x);
+        maxX = Math.max(maxX, x);
+        minY = Math.min(minY, y);
+        maxY = Math.max(maxY, y);
       }
     }
     console.log(`[preview] ${object} object pixels (${red} red), bbox x ${minX}–${maxX}, y ${minY}–${maxY}`);
@@ -135,7 +155,9 @@ describe('loader worker in Chromium', () => {
   });
 
   it('reports a bad URL as fetch-failed and a file of no supported format as format-unknown, without a page error', async () => {
-    const missing = await opened.page.evaluate(() => window.loaderWorkerTest!.loadError({ url: '/scenes/no-such-scene.ply' }));
+    const missing = await opened.page.evaluate(() =>
+      window.loaderWorkerTest!.loadError({ url: '/scenes/no-such-scene.ply' }),
+    );
     expect(missing).toMatchObject({ isRelightError: true, name: 'RelightError', code: 'fetch-failed' });
     expect(missing!.message).toContain('404');
     const html = await opened.page.evaluate((url) => window.loaderWorkerTest!.loadError({ url }), PAGE);
@@ -161,7 +183,10 @@ describe('loader worker in Chromium', () => {
     const shop = await openPage(session.browser, `${pageOrigin}${PAGE}`, { viewport: { width: 64, height: 64 } });
     try {
       await shop.page.waitForFunction(() => window.loaderWorkerTest !== undefined, undefined, { timeout: 30_000 });
-      const r = await shop.page.evaluate(({ w, s }) => window.loaderWorkerTest!.workerUrlLoad(w, s), { w: workerUrl, s: SCENE });
+      const r = await shop.page.evaluate(({ w, s }) => window.loaderWorkerTest!.workerUrlLoad(w, s), {
+        w: workerUrl,
+        s: SCENE,
+      });
       expect(r).toEqual({ count: expectedCount, blobBootstrap: true, workerOrigin: session.server.origin });
       const iso = await shop.page.evaluate(() => window.loaderWorkerTest!.isolation());
       expect(iso.origin).toBe(pageOrigin);

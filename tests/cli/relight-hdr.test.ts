@@ -8,7 +8,6 @@ const repo = resolve(import.meta.dirname, '../..');
 const park = join(repo, 'public/hdri/park.hdr');
 let dir: string;
 
-
 beforeAll(() => {
   dir = mkdtempSync(join(tmpdir(), 'relight-hdr-'));
 });
@@ -21,7 +20,13 @@ describe('relight hdr', () => {
     expect(code).toBe(0);
     const s = JSON.parse(stdout);
     expect(Object.keys(s)).toEqual(['width', 'height', 'orientation', 'exposure', 'min', 'max', 'mean', 'sanitized']);
-    expect(s).toMatchObject({ width: 512, height: 256, orientation: '-Y +X', exposure: 1, sanitized: { nan: 0, inf: 0, negative: 0 } });
+    expect(s).toMatchObject({
+      width: 512,
+      height: 256,
+      orientation: '-Y +X',
+      exposure: 1,
+      sanitized: { nan: 0, inf: 0, negative: 0 },
+    });
     expect(s.min).toEqual([0, 0, 0]);
     expect(s.max).toHaveLength(3);
     expect(Math.abs(s.max[2] - 11800) / 11800).toBeLessThan(0.01); // the pure-blue sun
@@ -63,7 +68,13 @@ describe('relight hdr', () => {
     const { code, stdout } = await relight('hdr', file, '--json', '--pfm', out);
     expect(code).toBe(0);
     const s = JSON.parse(stdout);
-    expect(s).toMatchObject({ width: 2, height: 1, orientation: '+Y +X', exposure: 0, sanitized: { nan: 1, inf: 1, negative: 0 } });
+    expect(s).toMatchObject({
+      width: 2,
+      height: 1,
+      orientation: '+Y +X',
+      exposure: 0,
+      sanitized: { nan: 1, inf: 1, negative: 0 },
+    });
     expect(s.max).toEqual([0, 0, 0]); // +Inf → brightest finite value of its channel (none), NaN → 0
     const pfm = readFileSync(out);
     const at = 'PF\n2 1\n-1.0\n'.length;

@@ -5,11 +5,19 @@ import { join, resolve } from 'node:path';
 const repo = resolve(import.meta.dirname, '../..');
 const park = join(repo, 'public/hdri/park.hdr');
 
-
 describe('relight ibl-report', () => {
   it('measures every studio level against the float64 reference, the reference profile against its port, and the LUT, with GPU times', async () => {
     // A 16² studio cube keeps this quick on the CPU adapter; the numbers that choose the defaults come from the bench.
-    const { code, stdout, stderr } = await relight('ibl-report', park, '--json', '--quick', '--base-size', '16', '--probes', '8');
+    const { code, stdout, stderr } = await relight(
+      'ibl-report',
+      park,
+      '--json',
+      '--quick',
+      '--base-size',
+      '16',
+      '--probes',
+      '8',
+    );
     expect(code, stderr).toBe(0);
     const r = JSON.parse(stdout);
     expect(r).toMatchObject({ width: 512, height: 256, probes: 8 });
@@ -25,10 +33,28 @@ describe('relight ibl-report', () => {
       expect(Number.isFinite(s.relRmse)).toBe(true);
       expect(s.gpuMs).toBeGreaterThanOrEqual(0);
     }
-    expect(r.studioDefault.map((s: { method: string }) => s.method)).toEqual(['mirror', 'fis', 'integrate', 'integrate', 'integrate']);
+    expect(r.studioDefault.map((s: { method: string }) => s.method)).toEqual([
+      'mirror',
+      'fis',
+      'integrate',
+      'integrate',
+      'integrate',
+    ]);
     // The same schedule without the bright-pixel split, and the fast preset, level by level; park's sun is split off.
-    expect(r.studioDefaultNoLights.map((s: { method: string }) => s.method)).toEqual(['mirror', 'fis', 'integrate', 'integrate', 'integrate']);
-    expect(r.studioFast.map((s: { samples: number }) => s.samples)).toEqual([0, 16, 6 * 16 * 16, 6 * 16 * 16, 6 * 16 * 16]);
+    expect(r.studioDefaultNoLights.map((s: { method: string }) => s.method)).toEqual([
+      'mirror',
+      'fis',
+      'integrate',
+      'integrate',
+      'integrate',
+    ]);
+    expect(r.studioFast.map((s: { samples: number }) => s.samples)).toEqual([
+      0,
+      16,
+      6 * 16 * 16,
+      6 * 16 * 16,
+      6 * 16 * 16,
+    ]);
     for (const s of [...r.studioDefaultNoLights, ...r.studioFast]) expect(Number.isFinite(s.relRmse)).toBe(true);
     expect(r.lights.count).toBeGreaterThan(0);
     expect(r.lights.energyShare).toBeGreaterThan(0.2);

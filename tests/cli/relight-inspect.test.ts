@@ -9,7 +9,6 @@ const repo = resolve(import.meta.dirname, '../..');
 const guitar = resolve(repo, '../shared/scenes/guitar.ply');
 let dir: string;
 
-
 beforeAll(async () => {
   dir = mkdtempSync(join(tmpdir(), 'relight-cli-'));
   await generateScenes(dir);
@@ -17,40 +16,64 @@ beforeAll(async () => {
 afterAll(() => rmSync(dir, { recursive: true, force: true }));
 
 describe('relight inspect', () => {
-  it.each(['spheres.ply', 'chrome-sphere.ply', 'product.ply'])('reports a generated %s as a Ref-Gaussian scene with material', async (file) => {
-    const { code, stdout, stderr } = await relight('inspect', join(dir, file), '--json');
-    expect(stderr).toBe('');
-    expect(code).toBe(0);
-    const s = JSON.parse(stdout);
-    expect(Object.keys(s)).toEqual(expect.arrayContaining(['kind', 'count', 'shDegree', 'hasMaterial', 'bounds', 'upAxis', 'dropped']));
-    expect(s.kind).toBe('ref-gaussian');
-    expect(s.hasMaterial).toBe(true);
-    expect(s.shDegree).toBe(3);
-    expect(s.count).toBeGreaterThan(1000);
-    expect(s.dropped).toEqual({ nan: 0, zeroQuaternion: 0 });
-    expect(s.bounds.min).toHaveLength(3);
-    expect(s.gpuBytesPerSplat).toBe(32); // generated f_rest are all zero, so no SH stream
-  });
+  it.each(['spheres.ply', 'chrome-sphere.ply', 'product.ply'])(
+    'reports a generated %s as a Ref-Gaussian scene with material',
+    async (file) => {
+      const { code, stdout, stderr } = await relight('inspect', join(dir, file), '--json');
+      expect(stderr).toBe('');
+      expect(code).toBe(0);
+      const s = JSON.parse(stdout);
+      expect(Object.keys(s)).toEqual(
+        expect.arrayContaining(['kind', 'count', 'shDegree', 'hasMaterial', 'bounds', 'upAxis', 'dropped']),
+      );
+      expect(s.kind).toBe('ref-gaussian');
+      expect(s.hasMaterial).toBe(true);
+      expect(s.shDegree).toBe(3);
+      expect(s.count).toBeGreaterThan(1000);
+      expect(s.dropped).toEqual({ nan: 0, zeroQuaternion: 0 });
+      expect(s.bounds.min).toHaveLength(3);
+      expect(s.gpuBytesPerSplat).toBe(32); // generated f_rest are all zero, so no SH stream
+    },
+  );
 
   it('guesses Z-up for the Blender-style product and −Y (COLMAP) for the real capture, with the evidence', async () => {
     expect(JSON.parse((await relight('inspect', join(dir, 'product.ply'), '--json')).stdout).upAxis).toBe('z');
     if (existsSync(guitar)) {
       const s = JSON.parse((await relight('inspect', guitar, '--json')).stdout);
-      expect(s).toMatchObject({ format: 'ply', kind: '3dgs', count: 90854, shDegree: 0, hasMaterial: false, upAxis: '-y', upAxisSource: 'guess', dropped: { nan: 0, zeroQuaternion: 0 } });
+      expect(s).toMatchObject({
+        format: 'ply',
+        kind: '3dgs',
+        count: 90854,
+        shDegree: 0,
+        hasMaterial: false,
+        upAxis: '-y',
+        upAxisSource: 'guess',
+        dropped: { nan: 0, zeroQuaternion: 0 },
+      });
       expect(s.upAxisGuess.evidence.sign.score).toBeLessThan(-0.5);
       expect(s.saturatedLogits).toBe(667);
     }
   });
 
   it.each([
-    ['guitar-3k.compressed.ply', 'compressed-ply', '-y', 'guess'], ['guitar-3k.spz', 'spz', '-y', 'guess'],
-    ['guitar-3k.splat', 'splat', '-y', 'guess'], ['guitar-3k.sog', 'sog', '-y', 'guess'],
-    ['guitar-3k-sog/meta.json', 'sog', '-y', 'guess'], ['guitar-3k.glb', 'gltf', 'y', 'format'],
+    ['guitar-3k.compressed.ply', 'compressed-ply', '-y', 'guess'],
+    ['guitar-3k.spz', 'spz', '-y', 'guess'],
+    ['guitar-3k.splat', 'splat', '-y', 'guess'],
+    ['guitar-3k.sog', 'sog', '-y', 'guess'],
+    ['guitar-3k-sog/meta.json', 'sog', '-y', 'guess'],
+    ['guitar-3k.glb', 'gltf', 'y', 'format'],
   ])('reads %s as %s, up %s (%s)', async (file, format, upAxis, upAxisSource) => {
     const { code, stdout, stderr } = await relight('inspect', resolve(repo, 'tests/fixtures/formats', file), '--json');
     expect(stderr).toBe('');
     expect(code).toBe(0);
-    expect(JSON.parse(stdout)).toMatchObject({ format, kind: '3dgs', count: 3029, vertices: 3029, upAxis, upAxisSource });
+    expect(JSON.parse(stdout)).toMatchObject({
+      format,
+      kind: '3dgs',
+      count: 3029,
+      vertices: 3029,
+      upAxis,
+      upAxisSource,
+    });
   });
 
   it('prints a readable summary without --json', async () => {

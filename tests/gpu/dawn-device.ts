@@ -1,5 +1,13 @@
 // Dawn devices for the GPU tests: src/node/dawn-node.ts (shared with benches and the CLI), plus the portable helpers.
-export { dawnGpu, gpuAvailable, requireGpu, createSafariLikeDevice, describeGpu, type GpuAvailability, type SafariLikeDevice } from '../../src/node/dawn-node.ts';
+export {
+  dawnGpu,
+  gpuAvailable,
+  requireGpu,
+  createSafariLikeDevice,
+  describeGpu,
+  type GpuAvailability,
+  type SafariLikeDevice,
+} from '../../src/node/dawn-node.ts';
 export {
   readBuffer,
   runCompute,

@@ -27,9 +27,20 @@ function packedScene(names: string[], n: number): PackedSplats {
 
 /** Uploads the scene with SplatBuffers and decodes every splat with tests/shaders/decode-splats.wgsl. */
 async function decodeOnGpu(packed: PackedSplats): Promise<Float32Array> {
-  const code = composeWgsl('tests/decode-splats.wgsl', TEST_SHADER_SOURCES, splatLayoutWgsl(packed.kind, packed.shDegree));
-  const buffers = new SplatBuffers(device, { ...packed, records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null });
-  const out = device.createBuffer({ size: packed.count * DECODED_FLOATS * 4, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
+  const code = composeWgsl(
+    'tests/decode-splats.wgsl',
+    TEST_SHADER_SOURCES,
+    splatLayoutWgsl(packed.kind, packed.shDegree),
+  );
+  const buffers = new SplatBuffers(device, {
+    ...packed,
+    records: packed.streams.records.data,
+    shRest: packed.streams.shRest?.data ?? null,
+  });
+  const out = device.createBuffer({
+    size: packed.count * DECODED_FLOATS * 4,
+    usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC,
+  });
   const count = device.createBuffer({ size: 16, usage: GPUBufferUsage.UNIFORM, mappedAtCreation: true });
   new Uint32Array(count.getMappedRange()).set([packed.count, 0, 0, 0]);
   count.unmap();

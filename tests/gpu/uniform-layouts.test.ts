@@ -12,7 +12,10 @@ import { QUANTIZATION_LAYOUT } from '../../src/render/splat-buffers.ts';
 // and every struct a shader binds as a uniform must have a table.
 
 const TABLES: readonly UniformLayout[] = [
-  SHADE_FRAME_LAYOUT, STUDIO_SHADE_LAYOUT, GBUFFER_FRAME_LAYOUT, QUANTIZATION_LAYOUT,
+  SHADE_FRAME_LAYOUT,
+  STUDIO_SHADE_LAYOUT,
+  GBUFFER_FRAME_LAYOUT,
+  QUANTIZATION_LAYOUT,
   ...Object.values(precompute),
 ];
 
@@ -36,7 +39,8 @@ const roundUp = (k: number, n: number): number => Math.ceil(n / k) * k;
 function wgslConstants(): Map<string, number> {
   const text = [...Object.values(SHADER_SOURCES), studioEnvLightsWgslConstants()].join('\n');
   const out = new Map<string, number>();
-  for (const m of stripComments(text).matchAll(/\bconst\s+(\w+)\s*(?::\s*\w+\s*)?=\s*([0-9.]+)[uif]?\s*;/g)) out.set(m[1], Number(m[2]));
+  for (const m of stripComments(text).matchAll(/\bconst\s+(\w+)\s*(?::\s*\w+\s*)?=\s*([0-9.]+)[uif]?\s*;/g))
+    out.set(m[1], Number(m[2]));
   return out;
 }
 
@@ -53,7 +57,8 @@ function evalCount(expr: string, constants: ReadonlyMap<string, number>): number
 /** Splits a struct body at top-level commas (not those inside `<…>`). */
 function members(body: string): { name: string; type: string; attrs: string }[] {
   const parts: string[] = [];
-  let depth = 0, start = 0;
+  let depth = 0,
+    start = 0;
   for (let i = 0; i < body.length; i++) {
     if (body[i] === '<') depth++;
     else if (body[i] === '>') depth--;
@@ -63,18 +68,26 @@ function members(body: string): { name: string; type: string; attrs: string }[] 
     }
   }
   parts.push(body.slice(start));
-  return parts.map((p) => p.trim()).filter(Boolean).map((p) => {
-    const m = /^((?:@\w+\([^)]*\)\s*)*)(\w+)\s*:\s*([\s\S]+)$/.exec(p);
-    if (!m) throw new Error(`cannot parse struct member "${p}"`);
-    return { attrs: m[1], name: m[2], type: m[3].replace(/\s+/g, ' ').trim() };
-  });
+  return parts
+    .map((p) => p.trim())
+    .filter(Boolean)
+    .map((p) => {
+      const m = /^((?:@\w+\([^)]*\)\s*)*)(\w+)\s*:\s*([\s\S]+)$/.exec(p);
+      if (!m) throw new Error(`cannot parse struct member "${p}"`);
+      return { attrs: m[1], name: m[2], type: m[3].replace(/\s+/g, ' ').trim() };
+    });
 }
 
 /** One spelling per type: vec4<f32> → vec4f, mat4x4<f32> → mat4x4f. */
-const canonical = (type: string): string => type.replace(/^(vec[234]|mat[234]x[234])<(f32|u32|i32)>$/, (_, base: string, scalar: string) => base + scalar[0]);
+const canonical = (type: string): string =>
+  type.replace(/^(vec[234]|mat[234]x[234])<(f32|u32|i32)>$/, (_, base: string, scalar: string) => base + scalar[0]);
 
 /** Alignment and size of a type in the uniform address space. */
-function typeLayout(type: string, source: string, constants: ReadonlyMap<string, number>): { align: number; size: number } {
+function typeLayout(
+  type: string,
+  source: string,
+  constants: ReadonlyMap<string, number>,
+): { align: number; size: number } {
   const t = canonical(type);
   if (/^(f32|u32|i32)$/.test(t)) return { align: 4, size: 4 };
   const vec = /^vec([234])[fui]$/.exec(t);
@@ -102,7 +115,8 @@ function typeLayout(type: string, source: string, constants: ReadonlyMap<string,
 function parseStruct(name: string, source: string, constants: ReadonlyMap<string, number>): WgslStruct {
   const m = new RegExp(`\\bstruct\\s+${name}\\s*\\{([^}]*)\\}`).exec(stripComments(source));
   if (!m) throw new Error(`struct ${name} not found`);
-  let end = 0, align = 0;
+  let end = 0,
+    align = 0;
   const out: WgslMember[] = members(m[1]).map((member) => {
     const layout = typeLayout(member.type, source, constants);
     const a = Number(/@align\((\d+)\)/.exec(member.attrs)?.[1] ?? layout.align);
@@ -119,10 +133,17 @@ const camelCase = (name: string): string => name.replace(/_([a-z0-9])/g, (_, c: 
 
 /** The table's fields as WGSL would spell them (`array<vec4f, N>` for a field with a count). */
 function tableMembers(layout: UniformLayout): { name: string; type: string; offset: number }[] {
-  return Object.entries(layout.fields).map(([name, f]) => ({ name, type: f.count === undefined ? f.type : `array<${f.type}, ${f.count}>`, offset: f.offset }));
+  return Object.entries(layout.fields).map(([name, f]) => ({
+    name,
+    type: f.count === undefined ? f.type : `array<${f.type}, ${f.count}>`,
+    offset: f.offset,
+  }));
 }
 
-function wgslMembers(struct: WgslStruct, constants: ReadonlyMap<string, number>): { name: string; type: string; offset: number }[] {
+function wgslMembers(
+  struct: WgslStruct,
+  constants: ReadonlyMap<string, number>,
+): { name: string; type: string; offset: number }[] {
   return struct.members.map((m) => {
     const arr = /^array<\s*(.+?)\s*,\s*([^>]+)>$/.exec(m.type);
     const type = arr ? `array<${canonical(arr[1])}, ${evalCount(arr[2], constants)}>` : m.type;
@@ -149,7 +170,15 @@ describe('uniform layout tables', () => {
       }`;
     const s = parseStruct('S', source, constants);
     expect(s.members.map((m) => [m.name, m.offset])).toEqual([
-      ['a', 0], ['b', 16], ['c', 28], ['d', 32], ['e', 48], ['f', 112], ['g', 160], ['h', 176], ['i', 180],
+      ['a', 0],
+      ['b', 16],
+      ['c', 28],
+      ['d', 32],
+      ['e', 48],
+      ['f', 112],
+      ['g', 160],
+      ['h', 176],
+      ['i', 180],
     ]);
     expect(s.size).toBe(224);
     expect(parseStruct('P', 'struct P { size: u32, alpha_sq: f32, }', constants).size).toBe(8);
@@ -175,7 +204,8 @@ describe('uniform layout tables', () => {
         const declaring = new RegExp(`\\bstruct\\s+${struct}\\b`).test(text)
           ? file
           : Object.keys(SHADER_SOURCES).find((f) => new RegExp(`\\bstruct\\s+${struct}\\b`).test(SHADER_SOURCES[f]));
-        if (!TABLES.some((t) => t.struct === struct && t.shader === declaring)) missing.push(`${struct} (${declaring}, bound in ${file})`);
+        if (!TABLES.some((t) => t.struct === struct && t.shader === declaring))
+          missing.push(`${struct} (${declaring}, bound in ${file})`);
       }
     }
     expect(missing).toEqual([]);
@@ -188,10 +218,16 @@ describe('uniform layout tables', () => {
   });
 
   it('writes u32 fields as integers and the others as f32, and refuses values that would spill into the next field', () => {
-    const bytes = packUniform(precompute.LOGIT_FILTER_PARAMS_LAYOUT, { size: 64, srcOffset: 7, alphaSq: 0.25, coneCosine: 0.5 }, 32);
+    const bytes = packUniform(
+      precompute.LOGIT_FILTER_PARAMS_LAYOUT,
+      { size: 64, srcOffset: 7, alphaSq: 0.25, coneCosine: 0.5 },
+      32,
+    );
     expect(bytes.byteLength).toBe(32);
     expect([...new Uint32Array(bytes, 0, 2)]).toEqual([64, 7]);
     expect([...new Float32Array(bytes, 8, 2)]).toEqual([0.25, 0.5]);
-    expect(() => writeUniform(QUANTIZATION_LAYOUT, new ArrayBuffer(32), { boxMin: [1, 2, 3, 4, 5] })).toThrow(RangeError);
+    expect(() => writeUniform(QUANTIZATION_LAYOUT, new ArrayBuffer(32), { boxMin: [1, 2, 3, 4, 5] })).toThrow(
+      RangeError,
+    );
   });
 });

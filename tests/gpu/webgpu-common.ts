@@ -5,8 +5,16 @@
 //
 // 1. What "Safari-like" means: src/gpu/safari-like.ts (the devices of benches and the CLI use it too).
 export {
-  SAFARI_MISSING_FEATURES, IMPLICIT_FEATURES, SPEC_DEFAULT_LIMITS, adapterInfoOf, formatAdapterInfo, safariLikeProblems, assertSafariLike,
-  safariLikeDeviceDescriptor, type SpecLimitName, type AdapterInfo,
+  SAFARI_MISSING_FEATURES,
+  IMPLICIT_FEATURES,
+  SPEC_DEFAULT_LIMITS,
+  adapterInfoOf,
+  formatAdapterInfo,
+  safariLikeProblems,
+  assertSafariLike,
+  safariLikeDeviceDescriptor,
+  type SpecLimitName,
+  type AdapterInfo,
 } from '../../src/gpu/safari-like.ts';
 
 // ---------------------------------------------------------------------------
@@ -34,7 +42,10 @@ export async function withErrorScopes<T>(device: GPUDevice, what: string, fn: ()
   for (let i = 0; i < kinds.length; i++) errors.push(await device.popErrorScope());
   const i = errors.findIndex((e) => e !== null);
   if (i >= 0) {
-    throw new Error(`GPU ${kinds[i]} error during ${what}: ${errors[i]!.message}`, failure ? { cause: failure.error } : undefined);
+    throw new Error(
+      `GPU ${kinds[i]} error during ${what}: ${errors[i]!.message}`,
+      failure ? { cause: failure.error } : undefined,
+    );
   }
   if (failure) throw failure.error;
   return result as T;
@@ -45,7 +56,11 @@ export async function withErrorScopes<T>(device: GPUDevice, what: string, fn: ()
  * `offset` into a fresh ArrayBuffer. Sizes/offsets must be multiples of 4.
  */
 export async function readBuffer(device: GPUDevice, buffer: GPUBuffer, size: number, offset = 0): Promise<ArrayBuffer> {
-  const staging = device.createBuffer({ label: 'readBuffer staging', size, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });
+  const staging = device.createBuffer({
+    label: 'readBuffer staging',
+    size,
+    usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST,
+  });
   try {
     await withErrorScopes(device, 'readBuffer copy', () => {
       const enc = device.createCommandEncoder({ label: 'readBuffer' });
@@ -87,7 +102,9 @@ export async function runCompute(
   const info = await module.getCompilationInfo();
   const errs = info.messages.filter((m) => m.type === 'error');
   if (errs.length > 0) {
-    throw new Error(`WGSL compilation failed:\n${errs.map((m) => `  ${m.lineNum}:${m.linePos} ${m.message}`).join('\n')}`);
+    throw new Error(
+      `WGSL compilation failed:\n${errs.map((m) => `  ${m.lineNum}:${m.linePos} ${m.message}`).join('\n')}`,
+    );
   }
   const usageOf: Record<ComputeBinding['type'], number> = {
     uniform: GPUBufferUsage.UNIFORM,
@@ -99,14 +116,27 @@ export async function runCompute(
     const sizes: number[] = [];
     await withErrorScopes(device, 'runCompute dispatch', () => {
       for (const b of bindings) {
-        const bytes = typeof b.data === 'number' ? null : b.data instanceof ArrayBuffer ? new Uint8Array(b.data) : new Uint8Array(b.data.buffer, b.data.byteOffset, b.data.byteLength);
+        const bytes =
+          typeof b.data === 'number'
+            ? null
+            : b.data instanceof ArrayBuffer
+              ? new Uint8Array(b.data)
+              : new Uint8Array(b.data.buffer, b.data.byteOffset, b.data.byteLength);
         const size = Math.max(16, Math.ceil((bytes ? bytes.byteLength : (b.data as number)) / 16) * 16);
         sizes.push(size);
-        const buf = device.createBuffer({ label: `runCompute binding ${b.binding}`, size, usage: usageOf[b.type] | GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST });
+        const buf = device.createBuffer({
+          label: `runCompute binding ${b.binding}`,
+          size,
+          usage: usageOf[b.type] | GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST,
+        });
         buffers.push(buf);
         if (bytes) device.queue.writeBuffer(buf, 0, bytes, 0, bytes.byteLength);
       }
-      const pipeline = device.createComputePipeline({ label: 'runCompute', layout: 'auto', compute: { module, entryPoint } });
+      const pipeline = device.createComputePipeline({
+        label: 'runCompute',
+        layout: 'auto',
+        compute: { module, entryPoint },
+      });
       const bindGroup = device.createBindGroup({
         label: 'runCompute',
         layout: pipeline.getBindGroupLayout(0),

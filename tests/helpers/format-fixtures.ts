@@ -29,14 +29,23 @@ export function rotationAngle(a: ArrayLike<number>, i: number, b: ArrayLike<numb
  * to be a permutation; with `noNearTies`, also that the second nearest is at least 10× farther, so the pairing
  * cannot be an accident of quantisation.
  */
-export function matchByPosition(decoded: SplatCloud, source: SplatCloud, options: { noNearTies?: boolean } = {}): Int32Array {
+export function matchByPosition(
+  decoded: SplatCloud,
+  source: SplatCloud,
+  options: { noNearTies?: boolean } = {},
+): Int32Array {
   const match = new Int32Array(decoded.count);
   const used = new Uint8Array(source.count);
-  const p = decoded.positions, q = source.positions;
+  const p = decoded.positions,
+    q = source.positions;
   for (let i = 0; i < decoded.count; i++) {
-    let best = -1, bestD = Infinity, secondD = Infinity;
+    let best = -1,
+      bestD = Infinity,
+      secondD = Infinity;
     for (let j = 0; j < source.count; j++) {
-      const dx = p[3 * i] - q[3 * j], dy = p[3 * i + 1] - q[3 * j + 1], dz = p[3 * i + 2] - q[3 * j + 2];
+      const dx = p[3 * i] - q[3 * j],
+        dy = p[3 * i + 1] - q[3 * j + 1],
+        dz = p[3 * i + 2] - q[3 * j + 2];
       const d = dx * dx + dy * dy + dz * dz;
       if (d < bestD) {
         secondD = bestD;

@@ -4,7 +4,12 @@ import { MeshoptEncoder } from 'meshoptimizer/encoder';
 import { rng } from './ply-writer.ts';
 
 export const GL = {
-  BYTE: 5120, UNSIGNED_BYTE: 5121, SHORT: 5122, UNSIGNED_SHORT: 5123, UNSIGNED_INT: 5125, FLOAT: 5126,
+  BYTE: 5120,
+  UNSIGNED_BYTE: 5121,
+  SHORT: 5122,
+  UNSIGNED_SHORT: 5123,
+  UNSIGNED_INT: 5125,
+  FLOAT: 5126,
 } as const;
 
 /** The meshopt encoder must be ready before a builder compresses a view. */
@@ -31,7 +36,8 @@ export function randomSplats(count: number, shDegree: number, seed = 1): GltfSpl
   const r = rng(seed);
   const coefs = (shDegree + 1) ** 2;
   const s: GltfSplats = {
-    count, shDegree,
+    count,
+    shDegree,
     positions: new Float64Array(count * 3),
     rotations: new Float64Array(count * 4),
     scales: new Float64Array(count * 3),
@@ -121,7 +127,11 @@ export interface GltfJson {
 
 const SIZE: Record<number, number> = { 5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4 };
 const RANGE: Record<number, [number, number]> = {
-  5120: [-127, 127], 5121: [0, 255], 5122: [-32767, 32767], 5123: [0, 65535], 5125: [0, 4294967295],
+  5120: [-127, 127],
+  5121: [0, 255],
+  5122: [-32767, 32767],
+  5123: [0, 65535],
+  5125: [0, 4294967295],
 };
 const COMPONENTS: Record<string, number> = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4 };
 const align4 = (n: number) => (n + 3) & ~3;
@@ -135,11 +145,20 @@ function writeComponent(view: DataView, at: number, componentType: number, norma
   const [lo, hi] = RANGE[componentType];
   const v = Math.min(hi, Math.max(lo, Math.round(normalized ? value * hi : value)));
   switch (componentType) {
-    case GL.BYTE: view.setInt8(at, v); break;
-    case GL.UNSIGNED_BYTE: view.setUint8(at, v); break;
-    case GL.SHORT: view.setInt16(at, v, true); break;
-    case GL.UNSIGNED_SHORT: view.setUint16(at, v, true); break;
-    default: view.setUint32(at, v, true);
+    case GL.BYTE:
+      view.setInt8(at, v);
+      break;
+    case GL.UNSIGNED_BYTE:
+      view.setUint8(at, v);
+      break;
+    case GL.SHORT:
+      view.setInt16(at, v, true);
+      break;
+    case GL.UNSIGNED_SHORT:
+      view.setUint16(at, v, true);
+      break;
+    default:
+      view.setUint32(at, v, true);
   }
 }
 
@@ -191,10 +210,18 @@ export class GltfBuilder {
     this.fallbackLength = fallbackOffset + bytes.length;
     this.json.buffers[1].byteLength = this.fallbackLength;
     this.json.bufferViews.push({
-      buffer: 1, byteOffset: fallbackOffset, byteLength: bytes.length, byteStride,
+      buffer: 1,
+      byteOffset: fallbackOffset,
+      byteLength: bytes.length,
+      byteStride,
       extensions: {
         EXT_meshopt_compression: {
-          buffer: 0, byteOffset: at, byteLength: compressed.length, byteStride, count, mode: 'ATTRIBUTES',
+          buffer: 0,
+          byteOffset: at,
+          byteLength: compressed.length,
+          byteStride,
+          count,
+          mode: 'ATTRIBUTES',
         },
       },
     });
@@ -258,13 +285,16 @@ export class GltfBuilder {
       for (let i = 0; i < n; i++) rgba.set([0.2, 0.4, 0.6, s.opacities[i]], i * 4);
       attributes.COLOR_0 = this.addAccessor(rgba, 'VEC4', { componentType: GL.UNSIGNED_BYTE, normalized: true });
     }
-    return this.addPrimitive({
-      attributes,
-      mode: 0,
-      extensions: {
-        KHR_gaussian_splatting: options.extension ?? { kernel: 'ellipse', colorSpace: 'srgb_rec709_display' },
+    return this.addPrimitive(
+      {
+        attributes,
+        mode: 0,
+        extensions: {
+          KHR_gaussian_splatting: options.extension ?? { kernel: 'ellipse', colorSpace: 'srgb_rec709_display' },
+        },
       },
-    }, mesh);
+      mesh,
+    );
   }
 
   /**
@@ -272,7 +302,10 @@ export class GltfBuilder {
    * accessors (no buffer view) of `count` elements, as the draft's example has them.
    */
   addSpzPrimitive(
-    spz: Uint8Array, count: number, mesh?: number, name = 'KHR_gaussian_splatting_compression_spz_2',
+    spz: Uint8Array,
+    count: number,
+    mesh?: number,
+    name = 'KHR_gaussian_splatting_compression_spz_2',
   ): number {
     const bufferView = this.addView(spz);
     const placeholder = (type: string) => {
@@ -280,21 +313,26 @@ export class GltfBuilder {
       return this.json.accessors.length - 1;
     };
     this.useExtension(name, true);
-    return this.addPrimitive({
-      attributes: {
-        POSITION: placeholder('VEC3'),
-        'KHR_gaussian_splatting:ROTATION': placeholder('VEC4'),
-        'KHR_gaussian_splatting:SCALE': placeholder('VEC3'),
-        'KHR_gaussian_splatting:OPACITY': placeholder('SCALAR'),
-        'KHR_gaussian_splatting:SH_DEGREE_0_COEF_0': placeholder('VEC3'),
-      },
-      mode: 0,
-      extensions: {
-        KHR_gaussian_splatting: {
-          kernel: 'ellipse', colorSpace: 'srgb_rec709_display', extensions: { [name]: { bufferView } },
+    return this.addPrimitive(
+      {
+        attributes: {
+          POSITION: placeholder('VEC3'),
+          'KHR_gaussian_splatting:ROTATION': placeholder('VEC4'),
+          'KHR_gaussian_splatting:SCALE': placeholder('VEC3'),
+          'KHR_gaussian_splatting:OPACITY': placeholder('SCALAR'),
+          'KHR_gaussian_splatting:SH_DEGREE_0_COEF_0': placeholder('VEC3'),
+        },
+        mode: 0,
+        extensions: {
+          KHR_gaussian_splatting: {
+            kernel: 'ellipse',
+            colorSpace: 'srgb_rec709_display',
+            extensions: { [name]: { bufferView } },
+          },
         },
       },
-    }, mesh);
+      mesh,
+    );
   }
 
   addPrimitive(primitive: GltfPrimitive, mesh?: number): number {

@@ -20,39 +20,88 @@ export interface TestElement {
 }
 
 const SIZES: Record<string, number> = {
-  char: 1, int8: 1, uchar: 1, uint8: 1, short: 2, int16: 2, ushort: 2, uint16: 2,
-  int: 4, int32: 4, uint: 4, uint32: 4, float: 4, float32: 4, double: 8, float64: 8,
+  char: 1,
+  int8: 1,
+  uchar: 1,
+  uint8: 1,
+  short: 2,
+  int16: 2,
+  ushort: 2,
+  uint16: 2,
+  int: 4,
+  int32: 4,
+  uint: 4,
+  uint32: 4,
+  float: 4,
+  float32: 4,
+  double: 8,
+  float64: 8,
 };
 
 function writeScalar(view: DataView, offset: number, type: string, value: number, le: boolean): number {
   switch (type) {
-    case 'char': case 'int8': view.setInt8(offset, value); break;
-    case 'uchar': case 'uint8': view.setUint8(offset, value); break;
-    case 'short': case 'int16': view.setInt16(offset, value, le); break;
-    case 'ushort': case 'uint16': view.setUint16(offset, value, le); break;
-    case 'int': case 'int32': view.setInt32(offset, value, le); break;
-    case 'uint': case 'uint32': view.setUint32(offset, value, le); break;
-    case 'float': case 'float32': view.setFloat32(offset, value, le); break;
-    case 'double': case 'float64': view.setFloat64(offset, value, le); break;
-    default: throw new Error(`test writer: unknown type ${type}`);
+    case 'char':
+    case 'int8':
+      view.setInt8(offset, value);
+      break;
+    case 'uchar':
+    case 'uint8':
+      view.setUint8(offset, value);
+      break;
+    case 'short':
+    case 'int16':
+      view.setInt16(offset, value, le);
+      break;
+    case 'ushort':
+    case 'uint16':
+      view.setUint16(offset, value, le);
+      break;
+    case 'int':
+    case 'int32':
+      view.setInt32(offset, value, le);
+      break;
+    case 'uint':
+    case 'uint32':
+      view.setUint32(offset, value, le);
+      break;
+    case 'float':
+    case 'float32':
+      view.setFloat32(offset, value, le);
+      break;
+    case 'double':
+    case 'float64':
+      view.setFloat64(offset, value, le);
+      break;
+    default:
+      throw new Error(`test writer: unknown type ${type}`);
   }
   return SIZES[type];
 }
 
-export function writePly(format: TestFormat, elements: TestElement[], options: { comments?: string[]; crlf?: boolean } = {}): Uint8Array {
+export function writePly(
+  format: TestFormat,
+  elements: TestElement[],
+  options: { comments?: string[]; crlf?: boolean } = {},
+): Uint8Array {
   const nl = options.crlf ? '\r\n' : '\n';
   const lines = ['ply', `format ${format} 1.0`, ...(options.comments ?? []).map((c) => `comment ${c}`)];
   for (const e of elements) {
     lines.push(`element ${e.name} ${e.declaredCount ?? e.rows.length}`);
     for (const p of e.properties) {
-      lines.push(p.list ? `property list ${p.list.countType} ${p.list.itemType} ${p.name}` : `property ${p.type} ${p.name}`);
+      lines.push(
+        p.list ? `property list ${p.list.countType} ${p.list.itemType} ${p.name}` : `property ${p.type} ${p.name}`,
+      );
     }
   }
   lines.push('end_header');
   const header = new TextEncoder().encode(lines.join(nl) + nl);
   if (format === 'ascii') {
     const body = elements
-      .map((e) => e.rows.map((r) => r.map((v) => (Array.isArray(v) ? [v.length, ...v].join(' ') : String(v))).join(' ')).join('\n'))
+      .map((e) =>
+        e.rows
+          .map((r) => r.map((v) => (Array.isArray(v) ? [v.length, ...v].join(' ') : String(v))).join(' '))
+          .join('\n'),
+      )
       .filter((s) => s.length > 0)
       .join('\n');
     const bytes = new TextEncoder().encode(body + '\n');
@@ -99,7 +148,8 @@ export function gaussianProperties(options: { shRest?: number; scales?: 2 | 3; m
   names.push('opacity');
   for (let i = 0; i < (options.scales ?? 3); i++) names.push(`scale_${i}`);
   names.push('rot_0', 'rot_1', 'rot_2', 'rot_3');
-  if (options.material) names.push('refl_strength', 'metalness', 'roughness', 'ori_color_0', 'ori_color_1', 'ori_color_2');
+  if (options.material)
+    names.push('refl_strength', 'metalness', 'roughness', 'ori_color_0', 'ori_color_1', 'ori_color_2');
   return names;
 }
 

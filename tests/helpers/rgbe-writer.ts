@@ -12,7 +12,7 @@ export function toRgbe(r: number, g: number, b: number): Quad {
   let x = Math.ceil(Math.log2(v));
   if (v / 2 ** x >= 1) x++;
   if (v / 2 ** x < 0.5) x--;
-  const f = (v / 2 ** x) * 256 / v;
+  const f = ((v / 2 ** x) * 256) / v;
   const q = (c: number) => (c > 0 ? Math.floor(c * f) : 0);
   return [q(r), q(g), q(b), x + 128];
 }
@@ -29,7 +29,7 @@ export function radianceOf(m: number, e: number): number {
 /** One plane (component) of a new-style scanline: runs of 4+ equal bytes as (128+n, v), the rest as dumps ≤ 128. */
 function encodePlane(bytes: number[]): number[] {
   const out: number[] = [];
-  let literal: number[] = [];
+  const literal: number[] = [];
   const flush = () => {
     while (literal.length > 0) {
       const take = literal.splice(0, 128);
@@ -56,7 +56,8 @@ function encodePlane(bytes: number[]): number[] {
 export function encodeScanline(quads: readonly Quad[], encoding: ScanlineEncoding): number[] {
   if (encoding === 'flat') return quads.flatMap((q) => [...q]);
   if (encoding === 'rle') {
-    if (quads.length < 8 || quads.length > 0x7fff) throw new Error(`test writer: no new-style RLE for ${quads.length} pixels`);
+    if (quads.length < 8 || quads.length > 0x7fff)
+      throw new Error(`test writer: no new-style RLE for ${quads.length} pixels`);
     const out = [2, 2, quads.length >> 8, quads.length & 255];
     for (let c = 0; c < 4; c++) out.push(...encodePlane(quads.map((q) => q[c])));
     return out;
@@ -66,7 +67,8 @@ export function encodeScanline(quads: readonly Quad[], encoding: ScanlineEncodin
   let i = 0;
   while (i < quads.length) {
     const q = quads[i];
-    if (q[0] === 1 && q[1] === 1 && q[2] === 1) throw new Error('test writer: (1,1,1,x) cannot be stored in old-style RLE');
+    if (q[0] === 1 && q[1] === 1 && q[2] === 1)
+      throw new Error('test writer: (1,1,1,x) cannot be stored in old-style RLE');
     out.push(...q);
     let repeats = 0;
     while (i + 1 + repeats < quads.length && quads[i + 1 + repeats].every((v, k) => v === q[k])) repeats++;
@@ -90,7 +92,13 @@ export interface RgbeFileSpec {
 }
 
 export function writeRgbe(spec: RgbeFileSpec): Uint8Array {
-  const lines = [spec.magic ?? '#?RADIANCE', ...(spec.headerLines ?? ['FORMAT=32-bit_rle_rgbe']), '', spec.resolution, ''];
+  const lines = [
+    spec.magic ?? '#?RADIANCE',
+    ...(spec.headerLines ?? ['FORMAT=32-bit_rle_rgbe']),
+    '',
+    spec.resolution,
+    '',
+  ];
   const head = Array.from(lines.join('\n'), (ch) => ch.charCodeAt(0));
   const body = spec.scanlines.flatMap((line, s) => {
     const enc = Array.isArray(spec.encoding) ? spec.encoding[s] : (spec.encoding ?? 'rle');
@@ -100,7 +108,11 @@ export function writeRgbe(spec: RgbeFileSpec): Uint8Array {
 }
 
 /** Header bytes alone (magic, lines, blank line, resolution line), for hand-made bodies. */
-export function rgbeHeaderBytes(resolution: string, headerLines: string[] = ['FORMAT=32-bit_rle_rgbe'], magic = '#?RADIANCE'): number[] {
+export function rgbeHeaderBytes(
+  resolution: string,
+  headerLines: string[] = ['FORMAT=32-bit_rle_rgbe'],
+  magic = '#?RADIANCE',
+): number[] {
   return Array.from([magic, ...headerLines, '', resolution, ''].join('\n'), (ch) => ch.charCodeAt(0));
 }
 

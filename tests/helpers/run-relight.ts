@@ -12,8 +12,13 @@ export interface RelightRun {
 
 export function relight(...args: string[]): Promise<RelightRun> {
   return new Promise((done) => {
-    execFile(process.execPath, [join(REPO, 'bin/relight.mjs'), ...args], { cwd: REPO, maxBuffer: 1 << 24 }, (error, stdout, stderr) => {
-      done({ code: error ? (typeof error.code === 'number' ? error.code : 1) : 0, stdout, stderr });
-    });
+    execFile(
+      process.execPath,
+      [join(REPO, 'bin/relight.mjs'), ...args],
+      { cwd: REPO, maxBuffer: 1 << 24 },
+      (error, stdout, stderr) => {
+        done({ code: error ? (typeof error.code === 'number' ? error.code : 1) : 0, stdout, stderr });
+      },
+    );
   });
 }

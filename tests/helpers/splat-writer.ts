@@ -38,7 +38,10 @@ export function encodeSplat(rows: readonly SplatFileRow[]): Uint8Array {
 /** The rows of an activated SplatCloud (3DGS), in its order. */
 export function splatRowsFromCloud(cloud: SplatCloud): SplatFileRow[] {
   if (cloud.scaleComponents !== 3) throw new Error('splat writer: .splat holds 3D Gaussians only');
-  const p = cloud.positions, s = cloud.scales, c = cloud.colors, q = cloud.rotations;
+  const p = cloud.positions,
+    s = cloud.scales,
+    c = cloud.colors,
+    q = cloud.rotations;
   return Array.from({ length: cloud.count }, (_, i) => ({
     position: [p[3 * i], p[3 * i + 1], p[3 * i + 2]],
     scale: [s[3 * i], s[3 * i + 1], s[3 * i + 2]],

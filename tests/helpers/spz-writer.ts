@@ -114,7 +114,7 @@ export function encodeSpzBlocks(s: SpzSplats, options: SpzWriteOptions = {}): Ui
       new DataView(rotations.buffer).setUint32(4 * i, packed, true);
     }
     for (let j = 0; j < k; j++) {
-      const bits = j < 3 ? options.sh1Bits ?? 5 : options.shRestBits ?? 4;
+      const bits = j < 3 ? (options.sh1Bits ?? 5) : (options.shRestBits ?? 4);
       const bucket = 1 << (8 - bits);
       for (let c = 0; c < 3; c++) {
         const q8 = Math.round((s.shRest?.[3 * k * i + c * k + j] ?? 0) * 128) + 128;
@@ -126,12 +126,14 @@ export function encodeSpzBlocks(s: SpzSplats, options: SpzWriteOptions = {}): Ui
 }
 
 function extensionBytes(records: readonly SpzExtensionRecord[]): Uint8Array {
-  return concatChunks(records.flatMap((r) => {
-    const head = new Uint8Array(8);
-    new DataView(head.buffer).setUint32(0, r.type, true);
-    new DataView(head.buffer).setUint32(4, r.payload.length, true);
-    return [head, r.payload];
-  }));
+  return concatChunks(
+    records.flatMap((r) => {
+      const head = new Uint8Array(8);
+      new DataView(head.buffer).setUint32(0, r.type, true);
+      new DataView(head.buffer).setUint32(4, r.payload.length, true);
+      return [head, r.payload];
+    }),
+  );
 }
 
 /** One zstd frame (RFC 8878) of raw blocks holding `data`; `contentSize` false leaves the size undeclared. */
@@ -160,14 +162,15 @@ export function zstdRawFrame(data: Uint8Array, contentSize: number | false = dat
  * size undeclared; `windowLog` sets the window descriptor's exponent (10 + e) when it is undeclared.
  */
 export function zstdRleBomb(blocks: number, contentSize: number | false = false, windowLog = 17): Uint8Array {
-  const head = contentSize === false
-    ? Uint8Array.of(0x28, 0xb5, 0x2f, 0xfd, 0x00, (windowLog - 10) << 3)
-    : (() => {
-      const h = new Uint8Array(13);
-      h.set([0x28, 0xb5, 0x2f, 0xfd, 0xe0]); // single segment, 8-byte content size
-      new DataView(h.buffer).setBigUint64(5, BigInt(contentSize), true);
-      return h;
-    })();
+  const head =
+    contentSize === false
+      ? Uint8Array.of(0x28, 0xb5, 0x2f, 0xfd, 0x00, (windowLog - 10) << 3)
+      : (() => {
+          const h = new Uint8Array(13);
+          h.set([0x28, 0xb5, 0x2f, 0xfd, 0xe0]); // single segment, 8-byte content size
+          new DataView(h.buffer).setBigUint64(5, BigInt(contentSize), true);
+          return h;
+        })();
   const body = new Uint8Array(4 * blocks);
   for (let b = 0; b < blocks; b++) {
     const header = (b === blocks - 1 ? 1 : 0) | (1 << 1) | ((128 * 1024) << 3);
@@ -201,7 +204,7 @@ export function writeSpz(splats: SpzSplats, options: SpzWriteOptions = {}): Uint
   const blocks = encodeSpzBlocks(splats, options);
   const h = options.header ?? {};
   const extensions = extensionBytes(options.extensions ?? []);
-  const flags = h.flags ?? ((options.antialiased ? 1 : 0) | (extensions.length > 0 ? 2 : 0));
+  const flags = h.flags ?? (options.antialiased ? 1 : 0) | (extensions.length > 0 ? 2 : 0);
   const fixed = (size: number): Uint8Array => {
     const b = new Uint8Array(size);
     const v = new DataView(b.buffer);

@@ -1,7 +1,14 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
 import { withErrorScopes } from '../gpu/webgpu-common.ts';
-import { BRDF_LUT_FORMAT, BRDF_LUT_GRAZING_SAMPLES, BRDF_LUT_SAMPLES, BRDF_LUT_SIZE, brdfLutFor, brdfLutSamples } from '../../src/ibl/brdf-lut.ts';
+import {
+  BRDF_LUT_FORMAT,
+  BRDF_LUT_GRAZING_SAMPLES,
+  BRDF_LUT_SAMPLES,
+  BRDF_LUT_SIZE,
+  brdfLutFor,
+  brdfLutSamples,
+} from '../../src/ibl/brdf-lut.ts';
 import { splitSumDfg } from '../../src/ibl/verification/cpu-reference.ts';
 import { readHalfTextureLevel as readHalfTexture } from '../../src/gpu/read-half-texture.ts';
 
@@ -35,7 +42,8 @@ describe(`split-sum BRDF LUT (${N}², ${BRDF_LUT_SAMPLES} Hammersley samples, ${
   it('has no NaN or Inf and A + B ≤ 1 (+ f16 rounding) in every texel, at n·v → 0 and roughness → 0 too', () => {
     let maxSum = 0;
     for (let i = 0; i < N * N; i++) {
-      const a = lut[2 * i], b = lut[2 * i + 1];
+      const a = lut[2 * i],
+        b = lut[2 * i + 1];
       expect(Number.isFinite(a) && Number.isFinite(b)).toBe(true);
       expect(Math.min(a, b)).toBeGreaterThanOrEqual(0);
       maxSum = Math.max(maxSum, a + b);
@@ -49,15 +57,17 @@ describe(`split-sum BRDF LUT (${N}², ${BRDF_LUT_SAMPLES} Hammersley samples, ${
     const [roughGrazingA] = texel(N - 1, 0);
     const [smoothNormalA, smoothNormalB] = texel(0, N - 1);
     const [smoothGrazingA, smoothGrazingB] = texel(0, 0);
-    console.log(`LUT vs reference file: A(0.5, 0.5) = ${mid.toFixed(4)} (file 0.834); A(rough≈1, n·v≈0) = ${roughGrazingA.toFixed(4)} (file 0.942); ` +
-      `(rough≈0, n·v≈1) = (${smoothNormalA.toFixed(4)}, ${smoothNormalB.toFixed(4)}) (file 1, 0); (rough≈0, n·v≈0) = (${smoothGrazingA.toFixed(4)}, ${smoothGrazingB.toFixed(4)}) (file 0.0097, 0.990)`);
+    console.log(
+      `LUT vs reference file: A(0.5, 0.5) = ${mid.toFixed(4)} (file 0.834); A(rough≈1, n·v≈0) = ${roughGrazingA.toFixed(4)} (file 0.942); ` +
+        `(rough≈0, n·v≈1) = (${smoothNormalA.toFixed(4)}, ${smoothNormalB.toFixed(4)}) (file 1, 0); (rough≈0, n·v≈0) = (${smoothGrazingA.toFixed(4)}, ${smoothGrazingB.toFixed(4)}) (file 0.0097, 0.990)`,
+    );
     expect(Math.abs(mid - 0.834)).toBeLessThan(2e-3);
     // Grazing n·v converges slowly: 4096 points leave about −0.002 here (1024: −0.008), see the float64 test below.
     expect(Math.abs(roughGrazingA - 0.942)).toBeLessThan(4e-3);
     expect(Math.abs(smoothNormalA - 1)).toBeLessThan(1e-3);
     expect(Math.abs(smoothNormalB)).toBeLessThan(1e-3);
     expect(Math.abs(smoothGrazingA - 0.0097)).toBeLessThan(5e-4);
-    expect(Math.abs(smoothGrazingB - 0.990)).toBeLessThan(1e-3);
+    expect(Math.abs(smoothGrazingB - 0.99)).toBeLessThan(1e-3);
   });
 
   const grid = [0, 1, 2, 4, 8, 16, 32, 64, 96, 127, 160, 192, 224, 255];
@@ -76,7 +86,10 @@ describe(`split-sum BRDF LUT (${N}², ${BRDF_LUT_SAMPLES} Hammersley samples, ${
   });
 
   it('is within the sampling error of its point count of the float64 integral (2^18 points)', () => {
-    let maxGrazing = 0, maxRest = 0, sumRest = 0, nRest = 0;
+    let maxGrazing = 0,
+      maxRest = 0,
+      sumRest = 0,
+      nRest = 0;
     const rows = [0, 8, 32, 64, 127, 192, 255];
     const cols = [0, 1, 4, 16, 64, 127, 192, 255];
     for (const row of rows) {
@@ -92,7 +105,9 @@ describe(`split-sum BRDF LUT (${N}², ${BRDF_LUT_SAMPLES} Hammersley samples, ${
         }
       }
     }
-    console.log(`LUT vs float64 2^18-point integral: max |Δ| n·v < 1/16: ${maxGrazing.toExponential(2)}; n·v ≥ 1/16: max ${maxRest.toExponential(2)}, mean ${(sumRest / nRest).toExponential(2)}`);
+    console.log(
+      `LUT vs float64 2^18-point integral: max |Δ| n·v < 1/16: ${maxGrazing.toExponential(2)}; n·v ≥ 1/16: max ${maxRest.toExponential(2)}, mean ${(sumRest / nRest).toExponential(2)}`,
+    );
     expect(maxGrazing).toBeLessThan(3.5e-3); // 16384 points below n·v = 0.25 (4096 there gave up to 5.7e-3)
     expect(maxRest).toBeLessThan(5e-3);
   }, 60_000);

@@ -17,7 +17,14 @@ import { lookUpEnvironment } from './env-lookup.ts';
 
 describe('cube atlas layout', () => {
   it('places every face of every level in its own tile, rows stacked without gaps, inside the atlas', () => {
-    for (const [base, levels] of [[256, 5], [128, 4], [32, 4], [32, 6], [4, 1], [1, 1]] as const) {
+    for (const [base, levels] of [
+      [256, 5],
+      [128, 4],
+      [32, 4],
+      [32, 6],
+      [4, 1],
+      [1, 1],
+    ] as const) {
       const { width, height } = cubeAtlasSize(base, levels);
       expect(width).toBe(6 * (base + 2));
       let y = 0;
@@ -28,10 +35,11 @@ describe('cube atlas layout', () => {
           const [x0, y0] = cubeAtlasTileOrigin(base, level, face);
           expect([x0, y0]).toEqual([face * tile, y]);
           expect(x0 + tile).toBeLessThanOrEqual(width);
-          for (let j = 0; j < tile; j++) for (let i = 0; i < tile; i++) {
-            const cell = (y0 + j) * width + x0 + i;
-            cells[cell]++;
-          }
+          for (let j = 0; j < tile; j++)
+            for (let i = 0; i < tile; i++) {
+              const cell = (y0 + j) * width + x0 + i;
+              cells[cell]++;
+            }
         }
         y += tile;
       }
@@ -51,11 +59,12 @@ describe('cube atlas layout', () => {
 function busyMap(width: number, height: number): HdrImage {
   const random = mulberry32(17);
   const data = new Float32Array(width * height * 3);
-  for (let r = 0; r < height; r++) for (let c = 0; c < width; c++) {
-    const cell = ((r >> 2) + (c >> 2)) & 1;
-    const v = (cell ? 4 : 0.05) * (0.5 + random());
-    data.set([v, v * 0.6, v * (0.3 + random())], (r * width + c) * 3);
-  }
+  for (let r = 0; r < height; r++)
+    for (let c = 0; c < width; c++) {
+      const cell = ((r >> 2) + (c >> 2)) & 1;
+      const v = (cell ? 4 : 0.05) * (0.5 + random());
+      data.set([v, v * 0.6, v * (0.3 + random())], (r * width + c) * 3);
+    }
   data.set([300, 200, 100], ((height >> 2) * width + (width >> 3)) * 3);
   return { width, height, data };
 }
@@ -66,10 +75,12 @@ function probeDirections(): number[][] {
   const dirs: number[][] = [];
   for (let k = 0; k < 400; k++) dirs.push([2 * random() - 1, 2 * random() - 1, 2 * random() - 1]);
   for (const e of [0, 1e-4, 0.01, 0.03, 0.08]) {
-    for (const s of [1, -1]) for (const t of [-0.9, -0.3, 0.2, 0.7]) {
-      dirs.push([s, s * (1 - e), t], [s * (1 - e), t, s], [t, s, s * (1 - e)]);
-    }
-    for (const sx of [1, -1]) for (const sy of [1, -1]) for (const sz of [1, -1]) dirs.push([sx, sy * (1 - e), sz * (1 - 2 * e)]);
+    for (const s of [1, -1])
+      for (const t of [-0.9, -0.3, 0.2, 0.7]) {
+        dirs.push([s, s * (1 - e), t], [s * (1 - e), t, s], [t, s, s * (1 - e)]);
+      }
+    for (const sx of [1, -1])
+      for (const sy of [1, -1]) for (const sz of [1, -1]) dirs.push([sx, sy * (1 - e), sz * (1 - 2 * e)]);
   }
   return dirs;
 }
@@ -83,8 +94,18 @@ describe('cube atlas lookups against the seamless textureLoad path (GPU, Safari-
   beforeAll(async () => {
     ({ device } = await createSafariLikeDevice('cube-atlas'));
     const map = busyMap(128, 64);
-    studio = await withErrorScopes(device, 'studio build', () => buildStudioEnvironment(device, map, { baseSize: 32, levelCount: 4, samples: 16, integrateFrom: 2, integrateSourceSize: 16 }));
-    reference = await withErrorScopes(device, 'reference build', () => buildReferenceEnvironmentFromImage(device, map, { baseSize: 32 }));
+    studio = await withErrorScopes(device, 'studio build', () =>
+      buildStudioEnvironment(device, map, {
+        baseSize: 32,
+        levelCount: 4,
+        samples: 16,
+        integrateFrom: 2,
+        integrateSourceSize: 16,
+      }),
+    );
+    reference = await withErrorScopes(device, 'reference build', () =>
+      buildReferenceEnvironmentFromImage(device, map, { baseSize: 32 }),
+    );
   }, 120_000);
   afterAll(() => {
     studio?.destroy();
@@ -93,16 +114,26 @@ describe('cube atlas lookups against the seamless textureLoad path (GPU, Safari-
   });
 
   /** The same probes (direction, roughness) through the atlas lookup and the textureLoad one: rgb per probe, each. */
-  async function both(include: string, atlasCall: string, exactCall: string, prelude: string, atlas: GPUTextureView, levels: GPUTextureView, u: Float32Array) {
+  async function both(
+    include: string,
+    atlasCall: string,
+    exactCall: string,
+    prelude: string,
+    atlas: GPUTextureView,
+    levels: GPUTextureView,
+    u: Float32Array,
+  ) {
     const dirs = probeDirections();
     const probes = new Float32Array(dirs.flatMap((d) => ROUGHNESS.flatMap((r) => [...d, r])));
-    const lookup = (call: string) => lookUpEnvironment(device, { include, call, prelude, atlas, levels, probes, uniform: u });
+    const lookup = (call: string) =>
+      lookUpEnvironment(device, { include, call, prelude, atlas, levels, probes, uniform: u });
     return { atlas: await lookup(atlasCall), exact: await lookup(exactCall) };
   }
 
   /** Largest |atlas − exact| over all probes and channels, and the largest exact value. */
   function worst(r: { atlas: Float32Array; exact: Float32Array }): { maxDiff: number; maxValue: number } {
-    let maxDiff = 0, maxValue = 0;
+    let maxDiff = 0,
+      maxValue = 0;
     for (let i = 0; i < r.exact.length; i++) {
       maxDiff = Math.max(maxDiff, Math.abs(r.atlas[i] - r.exact[i]));
       maxValue = Math.max(maxValue, Math.abs(r.exact[i]));
@@ -111,24 +142,38 @@ describe('cube atlas lookups against the seamless textureLoad path (GPU, Safari-
   }
 
   it('studio: sample_studio_env on the atlas is cube_load_trilinear on the cube, at edges, corners and every roughness', async () => {
-    const raw = await both('common/studio-env.wgsl',
+    const raw = await both(
+      'common/studio-env.wgsl',
       'sample_studio_env(atlas, env_sampler, normalize(p.xyz), p.w, u.x)',
       'cube_load_trilinear(levels, normalize(p.xyz), studio_env_lod(p.w)) * u.x',
-      studioEnvWgslConstants(studio.levels.length), studio.atlas.view, studio.texture.createView({ dimension: '2d-array' }), Float32Array.of(1 / studio.scale, 0, 0, 0));
+      studioEnvWgslConstants(studio.levels.length),
+      studio.atlas.view,
+      studio.texture.createView({ dimension: '2d-array' }),
+      Float32Array.of(1 / studio.scale, 0, 0, 0),
+    );
     const { maxDiff, maxValue } = worst(raw);
-    console.log(`studio atlas vs textureLoad: max |Δ| ${maxDiff.toExponential(2)} of max value ${maxValue.toFixed(2)} over ${raw.exact.length / 3} lookups`);
+    console.log(
+      `studio atlas vs textureLoad: max |Δ| ${maxDiff.toExponential(2)} of max value ${maxValue.toFixed(2)} over ${raw.exact.length / 3} lookups`,
+    );
     expect(maxValue).toBeGreaterThan(1);
     // 8-bit filtering weights (the least a GPU may use) would allow |Δ| up to 1/512 of the largest neighbour step.
     expect(maxDiff / maxValue).toBeLessThan(1 / 512);
   });
 
   it('reference: sample_reference_env on the atlas is sigmoid(cube_load_trilinear) on the cube, at edges, corners and every roughness', async () => {
-    const raw = await both('common/reference-env.wgsl',
+    const raw = await both(
+      'common/reference-env.wgsl',
       'sample_reference_env(atlas, env_sampler, normalize(p.xyz), p.w)',
       'sigmoid(cube_load_trilinear(levels, normalize(p.xyz), reference_env_mip(p.w)))',
-      '', reference.atlas.view, reference.texture.createView({ dimension: '2d-array' }), new Float32Array(4));
+      '',
+      reference.atlas.view,
+      reference.texture.createView({ dimension: '2d-array' }),
+      new Float32Array(4),
+    );
     const { maxDiff } = worst(raw);
-    console.log(`reference atlas vs textureLoad: max |Δ| ${maxDiff.toExponential(2)} (display values in (0, 1)) over ${raw.exact.length / 3} lookups`);
+    console.log(
+      `reference atlas vs textureLoad: max |Δ| ${maxDiff.toExponential(2)} (display values in (0, 1)) over ${raw.exact.length / 3} lookups`,
+    );
     expect(maxDiff).toBeLessThan(1 / 512);
   });
 });

@@ -26,7 +26,11 @@ export interface EnvLookup {
 
 /** rgb per probe. */
 export async function lookUpEnvironment(device: GPUDevice, lookup: EnvLookup): Promise<Float32Array> {
-  const code = composeWgsl('env-lookup.wgsl', { ...SHADER_SOURCES, 'env-lookup.wgsl': `
+  const code = composeWgsl(
+    'env-lookup.wgsl',
+    {
+      ...SHADER_SOURCES,
+      'env-lookup.wgsl': `
 #include "${lookup.include}"
 @group(0) @binding(0) var atlas: texture_2d<f32>;
 @group(0) @binding(1) var env_sampler: sampler;
@@ -39,36 +43,68 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
   if (id.x >= arrayLength(&probes)) { return; }
   let p = probes[id.x];
   out[id.x] = vec4f(${lookup.call}, u.w);
-}` }, lookup.prelude ?? '');
+}`,
+    },
+    lookup.prelude ?? '',
+  );
   const { probes } = lookup;
   const reads = (name: string) => new RegExp(`\\b${name}\\b`).test(lookup.call);
   const required = (view: GPUTextureView | undefined, name: string): GPUTextureView => {
     if (!view) throw new Error(`lookUpEnvironment: the call reads ${name} but none was given`);
     return view;
   };
-  const inBuf = device.createBuffer({ label: 'lookUpEnvironment.in', size: probes.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
-  const outBuf = device.createBuffer({ label: 'lookUpEnvironment.out', size: probes.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
-  const uniform = device.createBuffer({ label: 'lookUpEnvironment.uniform', size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+  const inBuf = device.createBuffer({
+    label: 'lookUpEnvironment.in',
+    size: probes.byteLength,
+    usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST,
+  });
+  const outBuf = device.createBuffer({
+    label: 'lookUpEnvironment.out',
+    size: probes.byteLength,
+    usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC,
+  });
+  const uniform = device.createBuffer({
+    label: 'lookUpEnvironment.uniform',
+    size: 16,
+    usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST,
+  });
   device.queue.writeBuffer(inBuf, 0, probes);
   device.queue.writeBuffer(uniform, 0, lookup.uniform ?? new Float32Array(4));
   try {
     await withErrorScopes(device, `lookup ${lookup.include}`, () => {
-      const pipeline = device.createComputePipeline({ layout: 'auto', compute: { module: device.createShaderModule({ code }), entryPoint: 'main' } });
+      const pipeline = device.createComputePipeline({
+        layout: 'auto',
+        compute: { module: device.createShaderModule({ code }), entryPoint: 'main' },
+      });
       const enc = device.createCommandEncoder();
       const pass = enc.beginComputePass();
       pass.setPipeline(pipeline);
-      pass.setBindGroup(0, device.createBindGroup({
-        layout: pipeline.getBindGroupLayout(0),
-        entries: [
-          // Only what the call reads is in the pipeline's layout.
-          ...(reads('atlas') ? [{ binding: 0, resource: required(lookup.atlas, 'atlas') }] : []),
-          ...(reads('env_sampler') ? [{ binding: 1, resource: device.createSampler({ label: 'lookUpEnvironment.filter', magFilter: 'linear', minFilter: 'linear' }) }] : []),
-          { binding: 2, resource: { buffer: inBuf } },
-          { binding: 3, resource: { buffer: outBuf } },
-          { binding: 4, resource: { buffer: uniform } },
-          ...(reads('levels') ? [{ binding: 5, resource: required(lookup.levels, 'levels') }] : []),
-        ],
-      }));
+      pass.setBindGroup(
+        0,
+        device.createBindGroup({
+          layout: pipeline.getBindGroupLayout(0),
+          entries: [
+            // Only what the call reads is in the pipeline's layout.
+            ...(reads('atlas') ? [{ binding: 0, resource: required(lookup.atlas, 'atlas') }] : []),
+            ...(reads('env_sampler')
+              ? [
+                  {
+                    binding: 1,
+                    resource: device.createSampler({
+                      label: 'lookUpEnvironment.filter',
+                      magFilter: 'linear',
+                      minFilter: 'linear',
+                    }),
+                  },
+                ]
+              : []),
+            { binding: 2, resource: { buffer: inBuf } },
+            { binding: 3, resource: { buffer: outBuf } },
+            { binding: 4, resource: { buffer: uniform } },
+            ...(reads('levels') ? [{ binding: 5, resource: required(lookup.levels, 'levels') }] : []),
+          ],
+        }),
+      );
       pass.dispatchWorkgroups(Math.ceil(probes.length / 4 / 64));
       pass.end();
       device.queue.submit([enc.finish()]);
@@ -83,18 +119,34 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
 }
 
 /** `studio_env_lod` (shaders/common/studio-env.wgsl) of each roughness, on the GPU. */
-export async function studioEnvLodOnGpu(device: GPUDevice, roughness: readonly number[], levelCount?: number): Promise<number[]> {
-  const code = composeWgsl('test.wgsl', { ...SHADER_SOURCES, 'test.wgsl': `
+export async function studioEnvLodOnGpu(
+  device: GPUDevice,
+  roughness: readonly number[],
+  levelCount?: number,
+): Promise<number[]> {
+  const code = composeWgsl(
+    'test.wgsl',
+    {
+      ...SHADER_SOURCES,
+      'test.wgsl': `
 #include "common/studio-env.wgsl"
 @group(0) @binding(0) var<storage, read> rough: array<f32>;
 @group(0) @binding(1) var<storage, read_write> lod: array<f32>;
 @compute @workgroup_size(16)
 fn main(@builtin(global_invocation_id) id: vec3u) {
   if (id.x < arrayLength(&rough)) { lod[id.x] = studio_env_lod(rough[id.x]); }
-}` }, studioEnvWgslConstants(levelCount));
-  const [, lod] = await runCompute(device, code, [
-    { binding: 0, type: 'read-only-storage', data: new Float32Array(roughness) },
-    { binding: 1, type: 'storage', data: roughness.length * 4 },
-  ], Math.ceil(roughness.length / 16));
+}`,
+    },
+    studioEnvWgslConstants(levelCount),
+  );
+  const [, lod] = await runCompute(
+    device,
+    code,
+    [
+      { binding: 0, type: 'read-only-storage', data: new Float32Array(roughness) },
+      { binding: 1, type: 'storage', data: roughness.length * 4 },
+    ],
+    Math.ceil(roughness.length / 16),
+  );
   return [...new Float32Array(lod!)];
 }

@@ -46,34 +46,44 @@ describe('environment maps per shading mode', () => {
     expect(made.some((l) => /irradiance/i.test(l))).toBe(false);
   });
 
-  it.each(['reference', 'studio'] as const)('%s: lets the cube go once built (the shading reads the atlas), unless keepCube', async (mode) => {
-    const destroyed = new Set<string>();
-    const createTexture = device.createTexture;
-    device.createTexture = (descriptor: GPUTextureDescriptor) => {
-      const t = createTexture(descriptor);
-      const destroy = t.destroy.bind(t);
-      t.destroy = () => { destroyed.add(descriptor.label ?? '(no label)'); destroy(); };
-      return t;
-    };
-    try {
-      const cube = mode === 'reference' ? 'ReferenceEnvironment.texture' : 'StudioEnvironment.texture';
-      const dropped = await withErrorScopes(device, `${mode} maps`, () => buildEnvironmentMaps(device, image, mode, options));
-      const kept = await withErrorScopes(device, `${mode} maps, cube kept`, () => buildEnvironmentMaps(device, image, mode, { ...options, keepCube: true }));
-      await device.queue.onSubmittedWorkDone();
-      await new Promise((r) => setTimeout(r, 0));
-      expect(dropped.environment.texture).toBeNull();
-      expect(destroyed.has(cube)).toBe(true);
-      expect(destroyed.has(`${cube.replace('.texture', '')}.atlas`)).toBe(false);
-      expect(kept.environment.texture).not.toBeNull();
-      expect(kept.environment.texture!.label).toBe(cube);
-      destroyed.clear();
-      destroyEnvironmentMaps(dropped);
-      destroyEnvironmentMaps(kept);
-      expect(destroyed.has(cube)).toBe(true);
-    } finally {
-      device.createTexture = createTexture;
-    }
-  });
+  it.each(['reference', 'studio'] as const)(
+    '%s: lets the cube go once built (the shading reads the atlas), unless keepCube',
+    async (mode) => {
+      const destroyed = new Set<string>();
+      const createTexture = device.createTexture;
+      device.createTexture = (descriptor: GPUTextureDescriptor) => {
+        const t = createTexture(descriptor);
+        const destroy = t.destroy.bind(t);
+        t.destroy = () => {
+          destroyed.add(descriptor.label ?? '(no label)');
+          destroy();
+        };
+        return t;
+      };
+      try {
+        const cube = mode === 'reference' ? 'ReferenceEnvironment.texture' : 'StudioEnvironment.texture';
+        const dropped = await withErrorScopes(device, `${mode} maps`, () =>
+          buildEnvironmentMaps(device, image, mode, options),
+        );
+        const kept = await withErrorScopes(device, `${mode} maps, cube kept`, () =>
+          buildEnvironmentMaps(device, image, mode, { ...options, keepCube: true }),
+        );
+        await device.queue.onSubmittedWorkDone();
+        await new Promise((r) => setTimeout(r, 0));
+        expect(dropped.environment.texture).toBeNull();
+        expect(destroyed.has(cube)).toBe(true);
+        expect(destroyed.has(`${cube.replace('.texture', '')}.atlas`)).toBe(false);
+        expect(kept.environment.texture).not.toBeNull();
+        expect(kept.environment.texture!.label).toBe(cube);
+        destroyed.clear();
+        destroyEnvironmentMaps(dropped);
+        destroyEnvironmentMaps(kept);
+        expect(destroyed.has(cube)).toBe(true);
+      } finally {
+        device.createTexture = createTexture;
+      }
+    },
+  );
 
   it('hands out the same LUT texture for both modes', () => {
     const a = buildEnvironmentMaps(device, image, 'reference', options);

@@ -9,12 +9,14 @@ import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
  * alpha 1, whatever the chunking of the rows (the upload encodes a bounded number of rows at a time).
  */
 
-const WIDTH = 37, HEIGHT = 29;
+const WIDTH = 37,
+  HEIGHT = 29;
 const SPECIAL = [Number.NaN, -3, -0, Number.POSITIVE_INFINITY, Number.NEGATIVE_INFINITY, 1e6, 65504, 70000, 1e-6, 3e-8];
 
 function testMap(): HdrImage {
   const data = new Float32Array(WIDTH * HEIGHT * 3);
-  for (let i = 0; i < data.length; i++) data[i] = i % 7 === 3 ? SPECIAL[(i / 7) % SPECIAL.length | 0] : ((i * 2654435761) % 1000) / 97;
+  for (let i = 0; i < data.length; i++)
+    data[i] = i % 7 === 3 ? SPECIAL[((i / 7) % SPECIAL.length) | 0] : ((i * 2654435761) % 1000) / 97;
   return { width: WIDTH, height: HEIGHT, data };
 }
 
@@ -33,14 +35,26 @@ async function readTexels(device: GPUDevice, texture: GPUTexture): Promise<Float
     @compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3u) {
       if (id.x < ${width}u && id.y < ${height}u) { dst[id.y * ${width}u + id.x] = textureLoad(src, vec2u(id.xy), 0); }
     }`;
-  const pipeline = device.createComputePipeline({ layout: 'auto', compute: { module: device.createShaderModule({ code }), entryPoint: 'main' } });
+  const pipeline = device.createComputePipeline({
+    layout: 'auto',
+    compute: { module: device.createShaderModule({ code }), entryPoint: 'main' },
+  });
   const size = width * height * 16;
   const out = device.createBuffer({ size, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
   const staging = device.createBuffer({ size, usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
   const encoder = device.createCommandEncoder();
   const pass = encoder.beginComputePass();
   pass.setPipeline(pipeline);
-  pass.setBindGroup(0, device.createBindGroup({ layout: pipeline.getBindGroupLayout(0), entries: [{ binding: 0, resource: texture.createView() }, { binding: 1, resource: { buffer: out } }] }));
+  pass.setBindGroup(
+    0,
+    device.createBindGroup({
+      layout: pipeline.getBindGroupLayout(0),
+      entries: [
+        { binding: 0, resource: texture.createView() },
+        { binding: 1, resource: { buffer: out } },
+      ],
+    }),
+  );
   pass.dispatchWorkgroups(Math.ceil(width / 8), Math.ceil(height / 8));
   pass.end();
   encoder.copyBufferToBuffer(out, 0, staging, 0, size);
@@ -60,7 +74,9 @@ describe('createEquirectTexture (GPU, Safari-like device)', () => {
   afterAll(() => device?.destroy());
 
   const upload = async (image: HdrImage, scale: number, chunkTexels?: number) => {
-    const texture = await withErrorScopes(device, 'equirect upload', () => createEquirectTexture(device, image, scale, chunkTexels));
+    const texture = await withErrorScopes(device, 'equirect upload', () =>
+      createEquirectTexture(device, image, scale, chunkTexels),
+    );
     try {
       return await readTexels(device, texture);
     } finally {
@@ -85,7 +101,7 @@ describe('createEquirectTexture (GPU, Safari-like device)', () => {
     });
   }
 
-  it('leaves the caller\'s pixels as they were', async () => {
+  it("leaves the caller's pixels as they were", async () => {
     const image = testMap();
     const before = Float32Array.from(image.data);
     await upload(image, 4, WIDTH);

@@ -6,7 +6,13 @@ import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../../src/gpu/shader-sources.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
 import { equirectDirection, equirectPixelDirection, equirectPixelOf, equirectUv } from '../../src/ibl/equirect.ts';
-import { cubeFaceCoordinates, cubeTexelDirection, nvdiffrecTexelArea, type CubeFace, type Vec3 } from '../../src/ibl/cube-faces.ts';
+import {
+  cubeFaceCoordinates,
+  cubeTexelDirection,
+  nvdiffrecTexelArea,
+  type CubeFace,
+  type Vec3,
+} from '../../src/ibl/cube-faces.ts';
 import { environmentRotation, mat3ToWgsl, rotateDirection } from '../../src/ibl/environment-rotation.ts';
 import { buildReferenceEnvironmentFromImage } from '../../src/ibl/reference-env.ts';
 import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
@@ -17,12 +23,15 @@ beforeAll(async () => {
 });
 afterAll(() => device?.destroy());
 
-const compose = (code: string, prelude = '') => composeWgsl('test.wgsl', { ...SHADER_SOURCES, 'test.wgsl': code }, prelude);
+const compose = (code: string, prelude = '') =>
+  composeWgsl('test.wgsl', { ...SHADER_SOURCES, 'test.wgsl': code }, prelude);
 
 function randomDirections(count: number, seed: number): Vec3[] {
   const rng = mulberry32(seed);
   return Array.from({ length: count }, () => {
-    const z = 2 * rng() - 1, phi = 2 * Math.PI * rng(), r = Math.sqrt(1 - z * z);
+    const z = 2 * rng() - 1,
+      phi = 2 * Math.PI * rng(),
+      r = Math.sqrt(1 - z * z);
     return [r * Math.cos(phi), r * Math.sin(phi), z] as Vec3;
   });
 }
@@ -38,7 +47,7 @@ describe('equirect convention (Ref-Gaussian: u = atan2(x, −z)/2π + ½, v = ac
     expect(equirectUv([0, -1, 0])[1]).toBe(1);
     expect([0, 1]).toContain(equirectUv([0, 0, 1])[0]);
     expect(equirectPixelOf([0, 0, -1], 64, 32)).toEqual({ row: 16, col: 32 });
-    expect(close(equirectPixelDirection(0, 47, 64, 32), [0.04901, 0.99880, -0.00241], 1e-4)).toBe(true);
+    expect(close(equirectPixelDirection(0, 47, 64, 32), [0.04901, 0.9988, -0.00241], 1e-4)).toBe(true);
   });
 
   it('inverts exactly in float64 (direction → uv → direction)', () => {
@@ -64,13 +73,20 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
   uvs[id.x] = equirect_uv(probes[id.x].d.xyz);
   back[id.x] = vec4f(equirect_direction(probes[id.x].uv.xy), 0.0);
 }`);
-    const [, uvs, back] = await runCompute(device, code, [
-      { binding: 0, type: 'read-only-storage', data: input },
-      { binding: 1, type: 'storage', data: dirs.length * 8 },
-      { binding: 2, type: 'storage', data: dirs.length * 16 },
-    ], Math.ceil(dirs.length / 64));
-    const gUv = new Float32Array(uvs!), gBack = new Float32Array(back!);
-    let maxUv = 0, maxDir = 0;
+    const [, uvs, back] = await runCompute(
+      device,
+      code,
+      [
+        { binding: 0, type: 'read-only-storage', data: input },
+        { binding: 1, type: 'storage', data: dirs.length * 8 },
+        { binding: 2, type: 'storage', data: dirs.length * 16 },
+      ],
+      Math.ceil(dirs.length / 64),
+    );
+    const gUv = new Float32Array(uvs!),
+      gBack = new Float32Array(back!);
+    let maxUv = 0,
+      maxDir = 0;
     dirs.forEach((d, i) => {
       const [u, v] = equirectUv(d);
       maxUv = Math.max(maxUv, Math.abs(gUv[2 * i] - u), Math.abs(gUv[2 * i + 1] - v));
@@ -87,7 +103,14 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
 describe('cube faces (+X, −X, +Y, −Y, +Z, −Z; Ref-Gaussian cube_to_dir = WebGPU cube layers)', () => {
   it('maps texel centres to the reference face formulas, and back', () => {
     // N = 4, texel (x = 0, y = 3): fx = −0.75, fy = 0.75.
-    const want: Vec3[] = [[1, -0.75, 0.75], [-1, -0.75, -0.75], [-0.75, 1, 0.75], [-0.75, -1, -0.75], [-0.75, -0.75, 1], [0.75, -0.75, -1]];
+    const want: Vec3[] = [
+      [1, -0.75, 0.75],
+      [-1, -0.75, -0.75],
+      [-0.75, 1, 0.75],
+      [-0.75, -1, -0.75],
+      [-0.75, -0.75, 1],
+      [0.75, -0.75, -1],
+    ];
     want.forEach((w, face) => {
       const l = Math.hypot(...w);
       expect(close(cubeTexelDirection(face as CubeFace, 0, 3, 4), [w[0] / l, w[1] / l, w[2] / l], 1e-15)).toBe(true);
@@ -133,14 +156,25 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
 
   it('is the convention WebGPU samples cube textures with: sampling along texel (face, x, y)’s direction returns that texel', async () => {
     const n = 4;
-    const texture = device.createTexture({ label: 'test.cube', size: [n, n, 6], format: 'rgba16float', usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST });
+    const texture = device.createTexture({
+      label: 'test.cube',
+      size: [n, n, 6],
+      format: 'rgba16float',
+      usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
+    });
     // Texel value = (face, x, y, 1) as halves (small integers are exact).
-    const half = (v: number) => (v === 0 ? 0 : 0x3c00 + (Math.log2(v) << 10) + ((v / 2 ** Math.floor(Math.log2(v)) - 1) * 1024));
+    const half = (v: number) =>
+      v === 0 ? 0 : 0x3c00 + (Math.log2(v) << 10) + (v / 2 ** Math.floor(Math.log2(v)) - 1) * 1024;
     const data = new Uint16Array(6 * n * n * 4);
-    for (let f = 0; f < 6; f++) for (let y = 0; y < n; y++) for (let x = 0; x < n; x++) data.set([half(f), half(x), half(y), 0x3c00], ((f * n + y) * n + x) * 4);
+    for (let f = 0; f < 6; f++)
+      for (let y = 0; y < n; y++)
+        for (let x = 0; x < n; x++) data.set([half(f), half(x), half(y), 0x3c00], ((f * n + y) * n + x) * 4);
     device.queue.writeTexture({ texture }, data, { bytesPerRow: n * 8, rowsPerImage: n }, [n, n, 6]);
     const dirs = new Float32Array(6 * n * n * 4);
-    for (let f = 0; f < 6; f++) for (let y = 0; y < n; y++) for (let x = 0; x < n; x++) dirs.set([...cubeTexelDirection(f as CubeFace, x, y, n), 0], ((f * n + y) * n + x) * 4);
+    for (let f = 0; f < 6; f++)
+      for (let y = 0; y < n; y++)
+        for (let x = 0; x < n; x++)
+          dirs.set([...cubeTexelDirection(f as CubeFace, x, y, n), 0], ((f * n + y) * n + x) * 4);
     const code = compose(`
 @group(0) @binding(0) var cube: texture_cube<f32>;
 @group(0) @binding(1) var samp: sampler;
@@ -151,32 +185,46 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
   if (id.x >= arrayLength(&dirs)) { return; }
   out[id.x] = textureSampleLevel(cube, samp, dirs[id.x].xyz, 0.0);
 }`);
-    const dirBuf = device.createBuffer({ size: dirs.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
-    const outBuf = device.createBuffer({ size: dirs.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
+    const dirBuf = device.createBuffer({
+      size: dirs.byteLength,
+      usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST,
+    });
+    const outBuf = device.createBuffer({
+      size: dirs.byteLength,
+      usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC,
+    });
     device.queue.writeBuffer(dirBuf, 0, dirs);
     await withErrorScopes(device, 'cube sampling', () => {
-      const pipeline = device.createComputePipeline({ layout: 'auto', compute: { module: device.createShaderModule({ code }), entryPoint: 'main' } });
+      const pipeline = device.createComputePipeline({
+        layout: 'auto',
+        compute: { module: device.createShaderModule({ code }), entryPoint: 'main' },
+      });
       const enc = device.createCommandEncoder();
       const pass = enc.beginComputePass();
       pass.setPipeline(pipeline);
-      pass.setBindGroup(0, device.createBindGroup({
-        layout: pipeline.getBindGroupLayout(0),
-        entries: [
-          { binding: 0, resource: texture.createView({ dimension: 'cube' }) },
-          { binding: 1, resource: device.createSampler({ magFilter: 'nearest', minFilter: 'nearest' }) },
-          { binding: 2, resource: { buffer: dirBuf } },
-          { binding: 3, resource: { buffer: outBuf } },
-        ],
-      }));
+      pass.setBindGroup(
+        0,
+        device.createBindGroup({
+          layout: pipeline.getBindGroupLayout(0),
+          entries: [
+            { binding: 0, resource: texture.createView({ dimension: 'cube' }) },
+            { binding: 1, resource: device.createSampler({ magFilter: 'nearest', minFilter: 'nearest' }) },
+            { binding: 2, resource: { buffer: dirBuf } },
+            { binding: 3, resource: { buffer: outBuf } },
+          ],
+        }),
+      );
       pass.dispatchWorkgroups(Math.ceil((6 * n * n) / 64));
       pass.end();
       device.queue.submit([enc.finish()]);
     });
     const got = new Float32Array(await readBuffer(device, outBuf, dirs.byteLength));
-    for (let f = 0; f < 6; f++) for (let y = 0; y < n; y++) for (let x = 0; x < n; x++) {
-      const k = ((f * n + y) * n + x) * 4;
-      expect([got[k], got[k + 1], got[k + 2]]).toEqual([f, x, y]);
-    }
+    for (let f = 0; f < 6; f++)
+      for (let y = 0; y < n; y++)
+        for (let x = 0; x < n; x++) {
+          const k = ((f * n + y) * n + x) * 4;
+          expect([got[k], got[k + 1], got[k + 2]]).toEqual([f, x, y]);
+        }
     texture.destroy();
     dirBuf.destroy();
     outBuf.destroy();
@@ -184,7 +232,8 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
 });
 
 describe('environment rotation (world → environment-map lookup)', () => {
-  const H = 64, W = 128;
+  const H = 64,
+    W = 128;
 
   it('in Z-up upright mode sends the probe (0, 0, 1) to the HDR’s top row, at any yaw', () => {
     for (const yaw of [0, 0.7, Math.PI]) {
@@ -209,10 +258,14 @@ describe('environment rotation (world → environment-map lookup)', () => {
     expect(u).toBeCloseTo(0.5, 12);
     expect(v).toBeCloseTo(0.5, 12);
     // Z-up, yaw +90°: what world +X saw at yaw 0 is seen at world R_z(90°)·(1, 0, 0) = (0, 1, 0).
-    const z0 = environmentRotation({ up: 'z', yaw: 0 }), z90 = environmentRotation({ up: 'z', yaw: Math.PI / 2 });
+    const z0 = environmentRotation({ up: 'z', yaw: 0 }),
+      z90 = environmentRotation({ up: 'z', yaw: Math.PI / 2 });
     expect(close(rotateDirection(z90, [0, 1, 0]), rotateDirection(z0, [1, 0, 0]), 1e-12)).toBe(true);
     // and Z-up yaw 0 maps (x, y, z) → (x, z, −y): world −Y (into the screen of a Blender front view) reads the centre column.
-    expect(close(rotateDirection(z0, [0, -1, 0]), [0, 0, 1], 1e-12) || close(rotateDirection(z0, [0, 1, 0]), [0, 0, -1], 1e-12)).toBe(true);
+    expect(
+      close(rotateDirection(z0, [0, -1, 0]), [0, 0, 1], 1e-12) ||
+        close(rotateDirection(z0, [0, 1, 0]), [0, 0, -1], 1e-12),
+    ).toBe(true);
   });
 
   it('stands the map upside down for −Y up: world −Y reads row 0, and a positive yaw turns counter-clockwise seen from −Y', () => {
@@ -221,11 +274,15 @@ describe('environment rotation (world → environment-map lookup)', () => {
       expect(close(rotateDirection(m, [0, -1, 0]), [0, 1, 0], 1e-12)).toBe(true);
       // A rotation: orthonormal columns, determinant +1.
       const cols = [0, 1, 2].map((k) => [m[3 * k], m[3 * k + 1], m[3 * k + 2]] as Vec3);
-      const det = cols[0][0] * (cols[1][1] * cols[2][2] - cols[2][1] * cols[1][2]) - cols[1][0] * (cols[0][1] * cols[2][2] - cols[2][1] * cols[0][2]) + cols[2][0] * (cols[0][1] * cols[1][2] - cols[1][1] * cols[0][2]);
+      const det =
+        cols[0][0] * (cols[1][1] * cols[2][2] - cols[2][1] * cols[1][2]) -
+        cols[1][0] * (cols[0][1] * cols[2][2] - cols[2][1] * cols[0][2]) +
+        cols[2][0] * (cols[0][1] * cols[1][2] - cols[1][1] * cols[0][2]);
       expect(det).toBeCloseTo(1, 12);
     }
     // Counter-clockwise about −Y by 90°: what world +X saw at yaw 0 is seen at R_−y(90°)·(1, 0, 0) = (0, 0, 1).
-    const m0 = environmentRotation({ up: '-y', yaw: 0 }), m90 = environmentRotation({ up: '-y', yaw: Math.PI / 2 });
+    const m0 = environmentRotation({ up: '-y', yaw: 0 }),
+      m90 = environmentRotation({ up: '-y', yaw: Math.PI / 2 });
     expect(close(rotateDirection(m90, [0, 0, 1]), rotateDirection(m0, [1, 0, 0]), 1e-12)).toBe(true);
   });
 
@@ -238,19 +295,27 @@ describe('environment rotation (world → environment-map lookup)', () => {
 @group(0) @binding(2) var<storage, read_write> out: array<vec4f>;
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3u) { out[id.x] = vec4f(m * dirs[id.x].xyz, 0.0); }`);
-    const [, , out] = await runCompute(device, code, [
-      { binding: 0, type: 'uniform', data: mat3ToWgsl(m) },
-      { binding: 1, type: 'read-only-storage', data: new Float32Array(dirs.flatMap((d) => [...d, 0])) },
-      { binding: 2, type: 'storage', data: 64 * 16 },
-    ], 1);
+    const [, , out] = await runCompute(
+      device,
+      code,
+      [
+        { binding: 0, type: 'uniform', data: mat3ToWgsl(m) },
+        { binding: 1, type: 'read-only-storage', data: new Float32Array(dirs.flatMap((d) => [...d, 0])) },
+        { binding: 2, type: 'storage', data: 64 * 16 },
+      ],
+      1,
+    );
     const g = new Float32Array(out!);
-    dirs.forEach((d, i) => expect(close([g[4 * i], g[4 * i + 1], g[4 * i + 2]], rotateDirection(m, d), 1e-6)).toBe(true));
+    dirs.forEach((d, i) =>
+      expect(close([g[4 * i], g[4 * i + 1], g[4 * i + 2]], rotateDirection(m, d), 1e-6)).toBe(true),
+    );
   });
 });
 
 describe('equirect marker through the reference environment build (GPU)', () => {
   it('is found along equirectDirection(u, v) of the marker, not mirrored in x', async () => {
-    const W = 64, H = 32;
+    const W = 64,
+      H = 32;
     const data = new Float32Array(W * H * 3).fill(0.01);
     // A 3×3 bright patch centred on pixel (row 10, col 52): u = 52.5/64 = 0.82, v = 10.5/32 = 0.33 (upper, +X side).
     for (let r = 9; r <= 11; r++) for (let c = 51; c <= 53; c++) data.fill(1, (r * W + c) * 3, (r * W + c) * 3 + 3);
@@ -258,7 +323,9 @@ describe('equirect marker through the reference environment build (GPU)', () => 
     const marker = equirectPixelDirection(10, 52, W, H);
     expect(marker[0]).toBeGreaterThan(0.5); // the +X side
     const mirrored: Vec3 = [-marker[0], marker[1], marker[2]];
-    const env = await withErrorScopes(device, 'reference env build', () => buildReferenceEnvironmentFromImage(device, image, { baseSize: 32 }));
+    const env = await withErrorScopes(device, 'reference env build', () =>
+      buildReferenceEnvironmentFromImage(device, image, { baseSize: 32 }),
+    );
     const got = await lookUpEnvironment(device, {
       include: 'common/reference-env.wgsl',
       call: 'sample_reference_env(atlas, env_sampler, p.xyz, 0.0)',

@@ -12,7 +12,11 @@ import { sampleEquirectBilinear } from '../../src/ibl/verification/prefilter-ref
 import { sanitizeRadiance } from '../../src/ibl/rgbe/rgbe-sanitize.ts';
 import { BRDF_LUT_SIZE, brdfLutFor } from '../../src/ibl/brdf-lut.ts';
 import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
-import { buildStudioEnvironment, type StudioEnvironment, type StudioEnvironmentOptions } from '../../src/ibl/studio-env.ts';
+import {
+  buildStudioEnvironment,
+  type StudioEnvironment,
+  type StudioEnvironmentOptions,
+} from '../../src/ibl/studio-env.ts';
 import { STUDIO_ENV_LEVEL_COUNT, studioEnvLod, studioEnvWgslConstants } from '../../src/ibl/studio-env-levels.ts';
 import { STUDIO_ENV_SOURCE_MAX } from '../../src/ibl/studio-env-source.ts';
 
@@ -26,28 +30,42 @@ import { STUDIO_ENV_SOURCE_MAX } from '../../src/ibl/studio-env-source.ts';
 
 const MAX_LOD = STUDIO_ENV_LEVEL_COUNT - 1;
 const SMALL: StudioEnvironmentOptions = { baseSize: 32, samples: 128 };
-const W = 64, H = 32;
+const W = 64,
+  H = 32;
 
 let device: GPUDevice;
 
-function imageOf(width: number, height: number, radiance: (d: Vec3, row: number, col: number) => [number, number, number]): HdrImage {
+function imageOf(
+  width: number,
+  height: number,
+  radiance: (d: Vec3, row: number, col: number) => [number, number, number],
+): HdrImage {
   const data = new Float32Array(width * height * 3);
-  for (let r = 0; r < height; r++) for (let c = 0; c < width; c++) data.set(radiance(equirectPixelDirection(r, c, width, height), r, c), (r * width + c) * 3);
+  for (let r = 0; r < height; r++)
+    for (let c = 0; c < width; c++)
+      data.set(radiance(equirectPixelDirection(r, c, width, height), r, c), (r * width + c) * 3);
   return { width, height, data };
 }
 
-const SUN_ROW = 8, SUN_COL = 40, SUN_BACKGROUND = 0.05;
+const SUN_ROW = 8,
+  SUN_COL = 40,
+  SUN_BACKGROUND = 0.05;
 /**
  * The sun maps are built at 64² (levels 64, 32, 16, 8, 4): at 32² the 8² and 4² levels are coarser than their GGX
  * lobes, so ∫ L dΩ summed at texel centres misses a sharp peak by several % whatever the filter does (measured at
  * 32² with the old fis/fis/integrate/integrate split: +2.1 %, +6.2 %, +2.5 %, −1.9 %).
  */
 const SUN_OPTIONS: StudioEnvironmentOptions = { baseSize: 64, samples: 256 };
-const sunImage = (sun: number) => imageOf(W, H, (_, r, c) => (r === SUN_ROW && c === SUN_COL ? [sun, sun, sun] : [SUN_BACKGROUND, SUN_BACKGROUND, SUN_BACKGROUND]));
+const sunImage = (sun: number) =>
+  imageOf(W, H, (_, r, c) =>
+    r === SUN_ROW && c === SUN_COL ? [sun, sun, sun] : [SUN_BACKGROUND, SUN_BACKGROUND, SUN_BACKGROUND],
+  );
 
 /** A soft map with a 1e5 sun and, at seeded texels, NaN, +Inf, −Inf and negative channels. */
 function dirtyImage(): HdrImage {
-  const image = imageOf(W, H, (d, r, c) => (r === 20 && c === 10 ? [1e5, 9e4, 8e4] : [0.1 + 0.4 * Math.max(0, d[1]), 0.2, 0.3 + 0.1 * d[0]]));
+  const image = imageOf(W, H, (d, r, c) =>
+    r === 20 && c === 10 ? [1e5, 9e4, 8e4] : [0.1 + 0.4 * Math.max(0, d[1]), 0.2, 0.3 + 0.1 * d[0]],
+  );
   const rng = mulberry32(17);
   const bad = [NaN, NaN, NaN, Infinity, Infinity, -Infinity, -Infinity, -1, -1e-20, -3e38];
   for (const v of bad) image.data[Math.floor(rng() * W * H) * 3 + Math.floor(rng() * 3)] = v;
@@ -87,8 +105,20 @@ beforeAll(async () => {
   built.set('white', await build(imageOf(W, H, () => [...WHITE])));
   built.set('coloured', await build(imageOf(W, H, () => [...COLOURED])));
   // The same furnace with every filtered level made one way: all fis (level 4 reads the 1² source mip), all integrate.
-  built.set('white fis', await build(imageOf(W, H, () => [...WHITE]), { ...SMALL, integrateFrom: STUDIO_ENV_LEVEL_COUNT }));
-  built.set('white integrate', await build(imageOf(W, H, () => [...WHITE]), { ...SMALL, integrateFrom: 1 }));
+  built.set(
+    'white fis',
+    await build(
+      imageOf(W, H, () => [...WHITE]),
+      { ...SMALL, integrateFrom: STUDIO_ENV_LEVEL_COUNT },
+    ),
+  );
+  built.set(
+    'white integrate',
+    await build(
+      imageOf(W, H, () => [...WHITE]),
+      { ...SMALL, integrateFrom: 1 },
+    ),
+  );
   sunImages = new Map(SUNS.map((s) => [s, sunImage(s)]));
   for (const s of SUNS) built.set(`sun ${s}`, await build(sunImages.get(s)!, SUN_OPTIONS));
   dirty = dirtyImage();
@@ -108,7 +138,8 @@ afterAll(() => {
 const get = (name: string): Built => built.get(name)!;
 
 /** How many values of each level are NaN, ±Inf or negative (one expect per level keeps the loops fast). */
-const unsafeCounts = (levels: readonly Float32Array[]) => levels.map((level) => level.reduce((n, v) => (Number.isFinite(v) && v >= 0 ? n : n + 1), 0));
+const unsafeCounts = (levels: readonly Float32Array[]) =>
+  levels.map((level) => level.reduce((n, v) => (Number.isFinite(v) && v >= 0 ? n : n + 1), 0));
 const halfOf = (x: number) => fromHalf(toHalf(x));
 
 describe('white furnace: a constant environment stays constant on every level', () => {
@@ -130,14 +161,18 @@ describe('white furnace: a constant environment stays constant on every level', 
       }
       return maxRel;
     });
-    console.log(`furnace ${name}: max relative deviation per level (${env.levels.map((l) => l.method).join(', ')}) ` +
-      `${perLevel.map((e) => e.toExponential(2)).join(', ')}; values ≠ f16(input): ${offHalf}`);
+    console.log(
+      `furnace ${name}: max relative deviation per level (${env.levels.map((l) => l.method).join(', ')}) ` +
+        `${perLevel.map((e) => e.toExponential(2)).join(', ')}; values ≠ f16(input): ${offHalf}`,
+    );
     // f16 rounding of the input is ≤ 2^−11 = 4.9e-4 relative; one more f16 ulp for the f32 weighted mean: 1e-3.
     for (const e of perLevel) expect(e).toBeLessThanOrEqual(1e-3);
   });
 
   it('has a BRDF LUT with A, B ≥ 0 and A + B ≤ 1 + 2e-3 in every texel (energy: the split-sum DFG never exceeds 1)', () => {
-    let maxSum = 0, minAB = Infinity, nonFinite = 0;
+    let maxSum = 0,
+      minAB = Infinity,
+      nonFinite = 0;
     for (let i = 0; i < lut.length; i += 2) {
       if (!(Number.isFinite(lut[i]) && Number.isFinite(lut[i + 1]))) nonFinite++;
       minAB = Math.min(minAB, lut[i], lut[i + 1]);
@@ -165,28 +200,45 @@ describe.each(SUNS)('a single-texel sun of %d on a 0.05 background', (sun) => {
     expect(env.maxRadiance).toBe(Math.fround(sun));
   });
 
-  it('keeps level 0\'s maximum (÷ scale) at the float64 bilinear maximum to f16 rounding: the sun is not clamped', () => {
+  it("keeps level 0's maximum (÷ scale) at the float64 bilinear maximum to f16 rounding: the sun is not clamped", () => {
     const { env, levels } = get(`sun ${sun}`);
     const size = env.levels[0].size;
-    let want = 0, got = 0;
+    let want = 0,
+      got = 0;
     for (let f = 0; f < 6; f++) {
       for (let y = 0; y < size; y++) {
         for (let x = 0; x < size; x++) {
-          want = Math.max(want, ...sampleEquirectBilinear(sunImages.get(sun)!, cubeTexelDirection(f as CubeFace, x, y, size)));
+          want = Math.max(
+            want,
+            ...sampleEquirectBilinear(sunImages.get(sun)!, cubeTexelDirection(f as CubeFace, x, y, size)),
+          );
         }
       }
     }
     for (const v of levels[0]) got = Math.max(got, v / env.scale);
-    console.log(`sun ${sun}: level 0 max ÷ scale ${got.toPrecision(6)}, float64 bilinear max ${want.toPrecision(6)} (relative ${((got - want) / want).toExponential(2)})`);
+    console.log(
+      `sun ${sun}: level 0 max ÷ scale ${got.toPrecision(6)}, float64 bilinear max ${want.toPrecision(6)} (relative ${((got - want) / want).toExponential(2)})`,
+    );
     expect(want).toBeGreaterThan(65504); // above the f16 limit: without the pre-scale it would be clamped
     expect(Math.abs(got - want) / want).toBeLessThan(1e-3);
   });
 
-  it('preserves ∫ L dΩ on every filtered level (fis within 3 %, integrate within 1 % of the equirect\'s): a normalised GGX convolution keeps it', () => {
+  it("preserves ∫ L dΩ on every filtered level (fis within 3 %, integrate within 1 % of the equirect's): a normalised GGX convolution keeps it", () => {
     const { env, levels } = get(`sun ${sun}`);
     const want = equirectRadiantIntegral(sunImages.get(sun)!)[0];
-    const errors = env.levels.map((l, k) => cubeRadiantIntegral(levels[k].map((v) => v / env.scale), l.size, 3)[0] / want - 1);
-    console.log(`sun ${sun}: ∫L dΩ relative error per level (${env.levels.map((l) => l.method).join(', ')}) ${errors.map((e) => `${(e * 100).toFixed(2)} %`).join(', ')}`);
+    const errors = env.levels.map(
+      (l, k) =>
+        cubeRadiantIntegral(
+          levels[k].map((v) => v / env.scale),
+          l.size,
+          3,
+        )[0] /
+          want -
+        1,
+    );
+    console.log(
+      `sun ${sun}: ∫L dΩ relative error per level (${env.levels.map((l) => l.method).join(', ')}) ${errors.map((e) => `${(e * 100).toFixed(2)} %`).join(', ')}`,
+    );
     // Measured (SwiftShader, both suns alike): mirror −0.2 %, fis +1.1 %, integrate +0.2 %, +0.3 %, −0.3 %. (fis on
     // level 2 instead, 256 samples: +4.6 %, 1024: +1.7 %: FIS energy converges with the count; the default integrates it.)
     env.levels.forEach((l, k) => {
@@ -259,8 +311,14 @@ describe('roughness 0 / 1 / out of range and grazing n·v', () => {
     // The brightest level-0 texel's centre: at roughness 0 the lookup returns that texel ÷ scale (> 65504).
     let best = 0;
     for (let i = 0; i < levels[0].length; i += 3) if (levels[0][i] > levels[0][best]) best = i;
-    const size = env.levels[0].size, texel = best / 3;
-    const bright = cubeTexelDirection(Math.floor(texel / (size * size)) as CubeFace, texel % size, Math.floor(texel / size) % size, size);
+    const size = env.levels[0].size,
+      texel = best / 3;
+    const bright = cubeTexelDirection(
+      Math.floor(texel / (size * size)) as CubeFace,
+      texel % size,
+      Math.floor(texel / size) % size,
+      size,
+    );
     dirs.push(bright, [0, 1, 0], [0, -1, 0], [1, 1, 1]);
     const roughness = [0, 1, -1, 2, 0.5];
     const got = await lookUp(env, dirs, roughness);
@@ -271,7 +329,9 @@ describe('roughness 0 / 1 / out of range and grazing n·v', () => {
     }
     const atBright = got[(dirs.length - 4) * roughness.length * 3];
     const wantBright = levels[0][best] / env.scale;
-    console.log(`sample_studio_env at the brightest texel, roughness 0: ${atBright.toPrecision(6)} (texel ÷ scale ${wantBright.toPrecision(6)})`);
+    console.log(
+      `sample_studio_env at the brightest texel, roughness 0: ${atBright.toPrecision(6)} (texel ÷ scale ${wantBright.toPrecision(6)})`,
+    );
     expect(Math.abs(atBright - wantBright) / wantBright).toBeLessThan(1e-2);
   });
 });

@@ -29,7 +29,8 @@ describe('float64 prefiltered-radiance reference', () => {
 
   it('averages a linear gradient in y to the value at R for small lobes, and spreads it for rough ones', () => {
     // L(l) = l.y is linear: a symmetric lobe around R keeps the mean at R.y·(mean cos) — exactly R.y at r→0.
-    const w = 256, h = 128;
+    const w = 256,
+      h = 128;
     const env = image(w, h, (r) => {
       const y = equirectPixelDirection(r, 0, w, h)[1];
       return [y + 2, y + 2, y + 2];
@@ -45,7 +46,8 @@ describe('float64 prefiltered-radiance reference', () => {
   });
 
   it('converges: doubling the quadrature changes a glossy and a rough result by far less than 0.1 %', () => {
-    const w = 128, h = 64;
+    const w = 128,
+      h = 64;
     const env = image(w, h, (r, c) => [1 + Math.sin(c / 3) * Math.cos(r / 2) * 0.8, 1 + ((r * 7 + c * 3) % 5) / 5, 1]);
     const R: [number, number, number] = [0.2, 0.5, -0.84];
     for (const r of [0.1, 0.6]) {
@@ -66,10 +68,11 @@ describe('float64 prefiltered-radiance reference', () => {
     }
   });
 
-  it('sees a lone bright pixel in the outer part of a glossy lobe\'s core as the pixel sum does (no node may miss it)', () => {
+  it("sees a lone bright pixel in the outer part of a glossy lobe's core as the pixel sum does (no node may miss it)", () => {
     // roughness 0.134 (α² = 3.2e-4): the core reaches 16α = 16.5°; a 1e4 pixel 13.9° from R lies in its outer part,
     // where equal-probability strata alone left a node every degree and read 0.001 instead of 0.113.
-    const w = 512, h = 256;
+    const w = 512,
+      h = 256;
     const env = image(w, h, (r, c) => (r === 60 && c === 300 ? [0, 0, 1e4] : [0.001, 0.001, 0.001]));
     const sun = equirectPixelDirection(60, 300, w, h);
     const r = 0.134;
@@ -77,7 +80,11 @@ describe('float64 prefiltered-radiance reference', () => {
       // R turned away from the sun by `angle` degrees about an axis perpendicular to it.
       const axis = [sun[1], -sun[0], 0].map((x) => x / Math.hypot(sun[0], sun[1])) as [number, number, number];
       const a = (angle * Math.PI) / 180;
-      const cross = [axis[1] * sun[2] - axis[2] * sun[1], axis[2] * sun[0] - axis[0] * sun[2], axis[0] * sun[1] - axis[1] * sun[0]];
+      const cross = [
+        axis[1] * sun[2] - axis[2] * sun[1],
+        axis[2] * sun[0] - axis[0] * sun[2],
+        axis[0] * sun[1] - axis[1] * sun[0],
+      ];
       const R = sun.map((s, i) => s * Math.cos(a) + cross[i] * Math.sin(a)) as [number, number, number];
       const hybrid = prefilteredRadiance(env, R, r)[2];
       const sum = prefilteredRadiance(env, R, r, { method: 'sum' })[2];

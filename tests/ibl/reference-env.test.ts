@@ -10,7 +10,14 @@ import { createEquirectTexture } from '../../src/ibl/equirect-texture.ts';
 import { buildReferenceEnvironment, type ReferenceEnvironment } from '../../src/ibl/reference-env.ts';
 import { ggxConeCosine, referenceEnvLevels, referenceEnvMip } from '../../src/ibl/reference-env-levels.ts';
 import {
-  downsampleCube, equirectToLogitCube, ggxFilterTexel, logit, referenceEnvironmentCpu, referenceEnvLogit, sigmoid, type CpuCube,
+  downsampleCube,
+  equirectToLogitCube,
+  ggxFilterTexel,
+  logit,
+  referenceEnvironmentCpu,
+  referenceEnvLogit,
+  sigmoid,
+  type CpuCube,
 } from '../../src/ibl/verification/cpu-reference.ts';
 import type { CubeFace, Vec3 } from '../../src/ibl/cube-faces.ts';
 import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
@@ -25,11 +32,18 @@ beforeAll(async () => {
 });
 afterAll(() => device?.destroy());
 
-const LOGIT_MIN = logit(0.001), LOGIT_MAX = logit(0.999);
+const LOGIT_MIN = logit(0.001),
+  LOGIT_MAX = logit(0.999);
 
-function imageOf(width: number, height: number, radiance: (d: Vec3, row: number, col: number) => [number, number, number]): HdrImage {
+function imageOf(
+  width: number,
+  height: number,
+  radiance: (d: Vec3, row: number, col: number) => [number, number, number],
+): HdrImage {
   const data = new Float32Array(width * height * 3);
-  for (let r = 0; r < height; r++) for (let c = 0; c < width; c++) data.set(radiance(equirectPixelDirection(r, c, width, height), r, c), (r * width + c) * 3);
+  for (let r = 0; r < height; r++)
+    for (let c = 0; c < width; c++)
+      data.set(radiance(equirectPixelDirection(r, c, width, height), r, c), (r * width + c) * 3);
   return { width, height, data };
 }
 
@@ -42,14 +56,20 @@ function syntheticEnvironment(width: number, height: number): HdrImage {
     const phi = Math.atan2(d[0], -d[2]);
     const blob = 0.9 * Math.exp(-((d[0] - 0.6) ** 2 + (d[1] - 0.5) ** 2 + (d[2] + 0.6) ** 2) / 0.05);
     const sky = 0.02 + 0.5 * Math.max(0, d[1]);
-    return [sky + 0.3 * (0.5 + 0.5 * Math.sin(3 * phi)) + blob, sky + 0.2 * (0.5 + 0.5 * Math.cos(2 * phi)), sky * 0.5 + 0.002 + blob * 0.5];
+    return [
+      sky + 0.3 * (0.5 + 0.5 * Math.sin(3 * phi)) + blob,
+      sky + 0.2 * (0.5 + 0.5 * Math.cos(2 * phi)),
+      sky * 0.5 + 0.002 + blob * 0.5,
+    ];
   });
 }
 
 async function build(image: HdrImage, baseSize: number): Promise<{ env: ReferenceEnvironment; ms: number }> {
   const equirect = createEquirectTexture(device, image);
   const t0 = performance.now();
-  const env = await withErrorScopes(device, 'reference env build', () => buildReferenceEnvironment(device, equirect, { baseSize }));
+  const env = await withErrorScopes(device, 'reference env build', () =>
+    buildReferenceEnvironment(device, equirect, { baseSize }),
+  );
   await device.queue.onSubmittedWorkDone();
   const ms = performance.now() - t0;
   equirect.destroy();
@@ -68,7 +88,8 @@ async function readLevels(env: ReferenceEnvironment): Promise<Float32Array[]> {
 
 /** Relative RMSE in radiance (after the sigmoid) of GPU logits against float64 logits. */
 function radianceRelRmse(gpu: ArrayLike<number>, cpu: ArrayLike<number>): number {
-  let num = 0, den = 0;
+  let num = 0,
+    den = 0;
   for (let i = 0; i < cpu.length; i++) {
     const c = sigmoid(cpu[i]);
     num += (sigmoid(gpu[i]) - c) ** 2;
@@ -97,18 +118,26 @@ describe('reference environment levels (EnvLight.build_mips)', () => {
     const rough = [0, 0.05, 0.08, 0.185, 0.29, 0.4, 0.5, 0.75, 1, 1.5];
     const want = [0, 0, 0, 0.5, 1, 1.5238095238, 2, 2.5, 3, 3];
     rough.forEach((r, i) => expect(referenceEnvMip(r)).toBeCloseTo(want[i], 9));
-    const code = composeWgsl('test.wgsl', { ...SHADER_SOURCES, 'test.wgsl': `
+    const code = composeWgsl('test.wgsl', {
+      ...SHADER_SOURCES,
+      'test.wgsl': `
 #include "common/reference-env.wgsl"
 @group(0) @binding(0) var<storage, read> rough: array<f32>;
 @group(0) @binding(1) var<storage, read_write> mip: array<f32>;
 @compute @workgroup_size(16)
 fn main(@builtin(global_invocation_id) id: vec3u) {
   if (id.x < arrayLength(&rough)) { mip[id.x] = reference_env_mip(rough[id.x]); }
-}` });
-    const [, mip] = await runCompute(device, code, [
-      { binding: 0, type: 'read-only-storage', data: new Float32Array(rough) },
-      { binding: 1, type: 'storage', data: rough.length * 4 },
-    ], 1);
+}`,
+    });
+    const [, mip] = await runCompute(
+      device,
+      code,
+      [
+        { binding: 0, type: 'read-only-storage', data: new Float32Array(rough) },
+        { binding: 1, type: 'storage', data: rough.length * 4 },
+      ],
+      1,
+    );
     new Float32Array(mip!).forEach((m, i) => expect(m).toBeCloseTo(want[i], 5));
   });
 });
@@ -119,7 +148,10 @@ describe('reference environment build (GPU, Safari-like device)', () => {
     ['grey 0.18', [0.18, 0.18, 0.18]],
     ['coloured (0.02, 0.3, 5)', [0.02, 0.3, 5]],
   ] as const)('keeps a constant %s environment at its input logit on every level, to f16 rounding', async (_, rgb) => {
-    const { env } = await build(imageOf(32, 16, () => [...rgb]), 32);
+    const { env } = await build(
+      imageOf(32, 16, () => [...rgb]),
+      32,
+    );
     const want = rgb.map(referenceEnvLogit);
     // One f16 ulp, plus 3e-4 for the f32 pow/log of the encoding (WGSL's pow is only as exact as exp2(y·log2 x);
     // SwiftShader is 2.2e-4 off at 0.18, i.e. 1.2e-4 relative in radiance). The filter itself adds nothing: a
@@ -132,24 +164,33 @@ describe('reference environment build (GPU, Safari-like device)', () => {
   });
 
   it('encodes an all-black map as logit(0.001) = −6.9068 everywhere, without 0/0', async () => {
-    const { env } = await build(imageOf(32, 16, () => [0, 0, 0]), 32);
+    const { env } = await build(
+      imageOf(32, 16, () => [0, 0, 0]),
+      32,
+    );
     for (const level of await readLevels(env)) {
       for (const v of level) expect(Math.abs(v - LOGIT_MIN)).toBeLessThanOrEqual(halfUlp(LOGIT_MIN));
     }
     env.destroy();
   });
 
-  it.each([1e5, 1e6, 3e38, Infinity, NaN])('stays finite and inside [logit 0.001, logit 0.999] with a single-texel sun of %d', async (sun) => {
-    const { env } = await build(imageOf(64, 32, (_, r, c) => (r === 8 && c === 40 ? [sun, sun, sun] : [0.05, 0.05, 0.05])), 32);
-    for (const level of await readLevels(env)) {
-      for (const v of level) {
-        expect(Number.isFinite(v)).toBe(true);
-        expect(v).toBeGreaterThanOrEqual(LOGIT_MIN - halfUlp(LOGIT_MIN));
-        expect(v).toBeLessThanOrEqual(LOGIT_MAX + halfUlp(LOGIT_MAX));
+  it.each([1e5, 1e6, 3e38, Infinity, NaN])(
+    'stays finite and inside [logit 0.001, logit 0.999] with a single-texel sun of %d',
+    async (sun) => {
+      const { env } = await build(
+        imageOf(64, 32, (_, r, c) => (r === 8 && c === 40 ? [sun, sun, sun] : [0.05, 0.05, 0.05])),
+        32,
+      );
+      for (const level of await readLevels(env)) {
+        for (const v of level) {
+          expect(Number.isFinite(v)).toBe(true);
+          expect(v).toBeGreaterThanOrEqual(LOGIT_MIN - halfUlp(LOGIT_MIN));
+          expect(v).toBeLessThanOrEqual(LOGIT_MAX + halfUlp(LOGIT_MAX));
+        }
       }
-    }
-    env.destroy();
-  });
+      env.destroy();
+    },
+  );
 
   it('matches the float64 port of the whole chain within 0.5 % relative RMSE in radiance (32² base)', async () => {
     const image = syntheticEnvironment(96, 48);
@@ -159,7 +200,9 @@ describe('reference environment build (GPU, Safari-like device)', () => {
     const cpu = referenceEnvironmentCpu(image, 32, env.levels);
     const cpuMs = performance.now() - t0;
     const errors = gpu.map((g, k) => radianceRelRmse(g, cpu[k].data));
-    console.log(`reference env 32² vs float64 (CPU ${cpuMs.toFixed(0)} ms): relative RMSE per level ${errors.map((e) => `${(e * 100).toFixed(3)} %`).join(', ')}`);
+    console.log(
+      `reference env 32² vs float64 (CPU ${cpuMs.toFixed(0)} ms): relative RMSE per level ${errors.map((e) => `${(e * 100).toFixed(3)} %`).join(', ')}`,
+    );
     for (const e of errors) expect(e).toBeLessThan(5e-3);
     env.destroy();
   });
@@ -180,11 +223,23 @@ describe('reference environment build (GPU, Safari-like device)', () => {
     while (base.length < env!.levels.length) base.push(downsampleCube(base[base.length - 1]));
     const rng = mulberry32(11);
     const errors = env!.levels.map((l, k) => {
-      const g: number[] = [], c: number[] = [];
+      const g: number[] = [],
+        c: number[] = [];
       // Corners and edge midpoints (where cones cross faces), then random texels.
-      const e = l.size - 1, h = l.size / 2;
-      const texels: [CubeFace, number, number][] = [[0, 0, 0], [1, e, 0], [2, 0, e], [3, e, e], [4, h, 0], [5, 0, h], [2, e, h], [3, h, e]];
-      while (texels.length < 48) texels.push([Math.floor(rng() * 6) as CubeFace, Math.floor(rng() * l.size), Math.floor(rng() * l.size)]);
+      const e = l.size - 1,
+        h = l.size / 2;
+      const texels: [CubeFace, number, number][] = [
+        [0, 0, 0],
+        [1, e, 0],
+        [2, 0, e],
+        [3, e, e],
+        [4, h, 0],
+        [5, 0, h],
+        [2, e, h],
+        [3, h, e],
+      ];
+      while (texels.length < 48)
+        texels.push([Math.floor(rng() * 6) as CubeFace, Math.floor(rng() * l.size), Math.floor(rng() * l.size)]);
       for (const [face, x, y] of texels) {
         c.push(...ggxFilterTexel(base[k], face, x, y, l.roughness, l.coneCosine));
         const i = ((face * l.size + y) * l.size + x) * 3;
@@ -193,8 +248,10 @@ describe('reference environment build (GPU, Safari-like device)', () => {
       return radianceRelRmse(g, c);
     });
     times.sort((a, b) => a - b);
-    console.log(`reference env 128² GPU build (after onSubmittedWorkDone, 256×128 equirect): median ${times[1].toFixed(0)} ms (runs ${times.map((t) => t.toFixed(0)).join(', ')} ms); ` +
-      `relative RMSE on 48 texels per level (corners, edges, random) ${errors.map((e) => `${(e * 100).toFixed(3)} %`).join(', ')}`);
+    console.log(
+      `reference env 128² GPU build (after onSubmittedWorkDone, 256×128 equirect): median ${times[1].toFixed(0)} ms (runs ${times.map((t) => t.toFixed(0)).join(', ')} ms); ` +
+        `relative RMSE on 48 texels per level (corners, edges, random) ${errors.map((e) => `${(e * 100).toFixed(3)} %`).join(', ')}`,
+    );
     for (const e of errors) expect(e).toBeLessThan(5e-3);
     env!.destroy();
   }, 120_000);
@@ -213,15 +270,22 @@ function lookUp(atlas: GPUTextureView, dirs: readonly Vec3[], roughness: readonl
 describe('reference environment lookup (sample_reference_env)', () => {
   it('applies the sigmoid after the interpolation: halfway between logits −4 and 0 gives 0.119, not 0.259', async () => {
     const n = 4;
-    const texture = device.createTexture({ label: 'test.logitCube', size: [n, n, 6], format: 'rgba16float', usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST });
+    const texture = device.createTexture({
+      label: 'test.logitCube',
+      size: [n, n, 6],
+      format: 'rgba16float',
+      usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
+    });
     const data = new Uint16Array(6 * n * n * 4).fill(toHalf(-4));
     // Face +Z (layer 4): columns 2 and 3 hold logit 0, so direction (0, 0, 1) (fx = 0) lies halfway between
     // the centres of columns 1 (fx = −0.25) and 2 (fx = +0.25).
-    for (let y = 0; y < n; y++) for (let x = 2; x < n; x++) data.fill(0, ((4 * n + y) * n + x) * 4, ((4 * n + y) * n + x) * 4 + 4);
+    for (let y = 0; y < n; y++)
+      for (let x = 2; x < n; x++) data.fill(0, ((4 * n + y) * n + x) * 4, ((4 * n + y) * n + x) * 4 + 4);
     device.queue.writeTexture({ texture }, data, { bytesPerRow: n * 8, rowsPerImage: n }, [n, n, 6]);
     const atlas = buildCubeAtlas(device, texture, 'test.logitCube');
     const got = await lookUp(atlas.view, [[0, 0, 1]], [0.08]);
-    const lerpThenSigmoid = sigmoid(-2), sigmoidThenLerp = (sigmoid(-4) + sigmoid(0)) / 2;
+    const lerpThenSigmoid = sigmoid(-2),
+      sigmoidThenLerp = (sigmoid(-4) + sigmoid(0)) / 2;
     expect(lerpThenSigmoid).toBeCloseTo(0.1192, 4);
     expect(sigmoidThenLerp).toBeCloseTo(0.259, 3);
     // The filtering weight is exactly ½ (representable at any GPU's weight precision) and the logits −4 and 0 are exact in f16.
@@ -231,7 +295,10 @@ describe('reference environment lookup (sample_reference_env)', () => {
   });
 
   it('returns finite radiance in (0, 1) at roughness 0, 1 and out of range, in every direction, next to a 1e6 sun', async () => {
-    const { env } = await build(imageOf(64, 32, (_, r, c) => (r === 4 && c === 10 ? [1e6, 1e6, 1e6] : [0.1, 0.2, 0.3])), 32);
+    const { env } = await build(
+      imageOf(64, 32, (_, r, c) => (r === 4 && c === 10 ? [1e6, 1e6, 1e6] : [0.1, 0.2, 0.3])),
+      32,
+    );
     const rng = mulberry32(5);
     const dirs: Vec3[] = Array.from({ length: 256 }, () => [2 * rng() - 1, 2 * rng() - 1, 2 * rng() - 1] as Vec3);
     dirs.push([0, 1, 0], [0, -1, 0], [1, 0, 0], [0, 0, -1], equirectPixelDirection(4, 10, 64, 32));

@@ -30,17 +30,20 @@ describe('bundled HDR environments', () => {
     for (const f of Object.keys(PEAKS)) expect(attribution).toContain(f);
   });
 
-  it.each(Object.entries(PEAKS))('decodes %s as a 512 × 256 standard-orientation panorama peaking at %s within 1 %', (file, peak) => {
-    const img = decodeRgbe(readFileSync(resolve(dir, file)));
-    expect([img.width, img.height]).toEqual([512, 256]);
-    expect(img.header.orientation).toBe('-Y +X');
-    expect(img.header.exposure).toBe(1);
-    // RGBE holds neither NaN/Inf nor negatives (the source's negatives were clamped to 0 in the conversion).
-    expect(sanitizeRadiance(img.data)).toEqual({ nan: 0, inf: 0, negative: 0 });
-    const { min, max } = radianceStats(img);
-    expect(Math.min(...min)).toBe(0);
-    expect(Math.abs(Math.max(...max) - peak) / peak).toBeLessThan(0.01);
-  });
+  it.each(Object.entries(PEAKS))(
+    'decodes %s as a 512 × 256 standard-orientation panorama peaking at %s within 1 %',
+    (file, peak) => {
+      const img = decodeRgbe(readFileSync(resolve(dir, file)));
+      expect([img.width, img.height]).toEqual([512, 256]);
+      expect(img.header.orientation).toBe('-Y +X');
+      expect(img.header.exposure).toBe(1);
+      // RGBE holds neither NaN/Inf nor negatives (the source's negatives were clamped to 0 in the conversion).
+      expect(sanitizeRadiance(img.data)).toEqual({ nan: 0, inf: 0, negative: 0 });
+      const { min, max } = radianceStats(img);
+      expect(Math.min(...min)).toBe(0);
+      expect(Math.abs(Math.max(...max) - peak) / peak).toBeLessThan(0.01);
+    },
+  );
 
   it('finds the pure-blue sun of park.hdr in the upper half (the sky), so rows come out top first', () => {
     const img = decodeRgbe(readFileSync(resolve(dir, 'park.hdr')));

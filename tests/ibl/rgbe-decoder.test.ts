@@ -28,13 +28,16 @@ function image(width: number, height: number, seed = 1): Quad[][] {
 const bytes = (...parts: (number[] | Uint8Array)[]) => Uint8Array.from(parts.flatMap((p) => Array.from(p)));
 
 describe('RGBE scanlines', () => {
-  it.each<ScanlineEncoding>(['flat', 'rle', 'old-rle'])('decodes %s scanlines to (m+0.5)·2^(e−136) per channel', (encoding) => {
-    const lines = image(40, 5);
-    const out = decodeRgbe(writeRgbe({ resolution: '-Y 5 +X 40', scanlines: lines, encoding }));
-    expect(out.width).toBe(40);
-    expect(out.height).toBe(5);
-    expect(Array.from(out.data)).toEqual(expected(lines.flat()));
-  });
+  it.each<ScanlineEncoding>(['flat', 'rle', 'old-rle'])(
+    'decodes %s scanlines to (m+0.5)·2^(e−136) per channel',
+    (encoding) => {
+      const lines = image(40, 5);
+      const out = decodeRgbe(writeRgbe({ resolution: '-Y 5 +X 40', scanlines: lines, encoding }));
+      expect(out.width).toBe(40);
+      expect(out.height).toBe(5);
+      expect(Array.from(out.data)).toEqual(expected(lines.flat()));
+    },
+  );
 
   it('gives the same image for flat, new-style and old-style run-length files', () => {
     const lines = image(300, 7, 3);
@@ -56,7 +59,12 @@ describe('RGBE scanlines', () => {
   });
 
   it('decodes e = 0 as exactly 0 whatever the mantissas, and e = 255 as a finite value', () => {
-    const quads: Quad[] = [[200, 100, 50, 0], [255, 255, 255, 255], [0, 0, 0, 1], [128, 64, 32, 136]];
+    const quads: Quad[] = [
+      [200, 100, 50, 0],
+      [255, 255, 255, 255],
+      [0, 0, 0, 1],
+      [128, 64, 32, 136],
+    ];
     const out = decodeRgbe(writeRgbe({ resolution: '-Y 1 +X 4', scanlines: [quads], encoding: 'flat' })).data;
     expect(Array.from(out.subarray(0, 3))).toEqual([0, 0, 0]);
     expect(out[3]).toBe(255.5 * 2 ** 119);
@@ -68,7 +76,9 @@ describe('RGBE scanlines', () => {
   it('round-trips radiance through an RGBE encoder within RGBE precision (1 %)', () => {
     const values = [1e-20, 0.001, 0.18, 1, 3.14159, 42, 11800, 1e30];
     const quads = values.map((v) => toRgbe(v, v / 2, v / 7));
-    const out = decodeRgbe(writeRgbe({ resolution: `-Y 1 +X ${values.length}`, scanlines: [quads], encoding: 'flat' })).data;
+    const out = decodeRgbe(
+      writeRgbe({ resolution: `-Y 1 +X ${values.length}`, scanlines: [quads], encoding: 'flat' }),
+    ).data;
     values.forEach((v, i) => {
       expect(Math.abs(out[i * 3] - v) / v).toBeLessThan(0.01);
       expect(Math.abs(out[i * 3 + 1] - v / 2) / (v / 2)).toBeLessThan(0.01);
@@ -76,7 +86,15 @@ describe('RGBE scanlines', () => {
   });
 
   it('reads scanlines shorter than 8 pixels as flat, even when the first pixel looks like a run-length header', () => {
-    const quads: Quad[] = [[2, 2, 0, 7], [10, 20, 30, 128], [2, 2, 0, 7], [40, 50, 60, 129], [7, 7, 7, 130], [9, 9, 9, 131], [11, 12, 13, 132]];
+    const quads: Quad[] = [
+      [2, 2, 0, 7],
+      [10, 20, 30, 128],
+      [2, 2, 0, 7],
+      [40, 50, 60, 129],
+      [7, 7, 7, 130],
+      [9, 9, 9, 131],
+      [11, 12, 13, 132],
+    ];
     const out = decodeRgbe(writeRgbe({ resolution: '-Y 1 +X 7', scanlines: [quads], encoding: 'flat' }));
     expect(Array.from(out.data)).toEqual(expected(quads));
   });
@@ -112,7 +130,10 @@ describe('RGBE scanlines', () => {
   });
 
   it('rejects an old-style run before the first pixel of the file', () => {
-    const e = expectCode(() => decodeRgbe(bytes(rgbeHeaderBytes('-Y 1 +X 3'), [1, 1, 1, 2, 50, 60, 70, 130])), 'rgbe-bad-scanline');
+    const e = expectCode(
+      () => decodeRgbe(bytes(rgbeHeaderBytes('-Y 1 +X 3'), [1, 1, 1, 2, 50, 60, 70, 130])),
+      'rgbe-bad-scanline',
+    );
     expect(e.message).toContain('scanline 0');
   });
 
@@ -123,7 +144,10 @@ describe('RGBE scanlines', () => {
     const e = expectCode(() => decodeRgbe(bytes(rgbeHeaderBytes('-Y 3 +X 8'), good, bad, good)), 'rgbe-run-overflow');
     expect(e.message).toContain('scanline 1');
     // The same run split as 5 + 4 overruns at its second part.
-    expectCode(() => decodeRgbe(bytes(rgbeHeaderBytes('-Y 1 +X 8'), [2, 2, 0, 8, 128 + 5, 1, 128 + 4, 2])), 'rgbe-run-overflow');
+    expectCode(
+      () => decodeRgbe(bytes(rgbeHeaderBytes('-Y 1 +X 8'), [2, 2, 0, 8, 128 + 5, 1, 128 + 4, 2])),
+      'rgbe-run-overflow',
+    );
   });
 
   it('rejects a new-style literal dump past the end of the line', () => {
@@ -134,30 +158,42 @@ describe('RGBE scanlines', () => {
 
   it('rejects an old-style run past the end of the line', () => {
     const p: Quad = [50, 60, 70, 130];
-    const e = expectCode(() => decodeRgbe(bytes(rgbeHeaderBytes('-Y 2 +X 4'), [...p, ...p, ...p, ...p], [...p, 1, 1, 1, 4])), 'rgbe-run-overflow');
+    const e = expectCode(
+      () => decodeRgbe(bytes(rgbeHeaderBytes('-Y 2 +X 4'), [...p, ...p, ...p, ...p], [...p, 1, 1, 1, 4])),
+      'rgbe-run-overflow',
+    );
     expect(e.message).toContain('scanline 1');
   });
 
   it('rejects a run-length header whose length is not the scanline length, and a zero-length dump', () => {
-    const e = expectCode(() => decodeRgbe(bytes(rgbeHeaderBytes('-Y 1 +X 10'), [2, 2, 0, 9], Array(40).fill(1))), 'rgbe-bad-scanline');
+    const e = expectCode(
+      () => decodeRgbe(bytes(rgbeHeaderBytes('-Y 1 +X 10'), [2, 2, 0, 9], Array(40).fill(1))),
+      'rgbe-bad-scanline',
+    );
     expect(e.message).toMatch(/9.*10/);
-    expectCode(() => decodeRgbe(bytes(rgbeHeaderBytes('-Y 1 +X 8'), [2, 2, 0, 8, 0], Array(40).fill(130))), 'rgbe-bad-scanline');
+    expectCode(
+      () => decodeRgbe(bytes(rgbeHeaderBytes('-Y 1 +X 8'), [2, 2, 0, 8, 0], Array(40).fill(130))),
+      'rgbe-bad-scanline',
+    );
   });
 
-  it.each<ScanlineEncoding>(['flat', 'rle', 'old-rle'])('reports a truncated %s file with the scanline it ends in', (encoding) => {
-    const lines = image(50, 10, 7);
-    const file = writeRgbe({ resolution: '-Y 10 +X 50', scanlines: lines, encoding });
-    const header = rgbeHeaderBytes('-Y 10 +X 50').length;
-    const firstFour = lines.slice(0, 4).reduce((n, l) => n + encodeScanline(l, encoding).length, 0);
-    // Cut in the middle of scanline 4, and exactly at its start.
-    for (const cut of [header + firstFour + 5, header + firstFour]) {
-      const decoder = new RgbeStreamDecoder();
-      decoder.push(file.subarray(0, cut));
-      expect(decoder.scanlinesDecoded).toBe(4);
-      const e = expectCode(() => decoder.finish(), 'rgbe-truncated');
-      expect(e.message).toContain('scanline 4 of 10');
-    }
-  });
+  it.each<ScanlineEncoding>(['flat', 'rle', 'old-rle'])(
+    'reports a truncated %s file with the scanline it ends in',
+    (encoding) => {
+      const lines = image(50, 10, 7);
+      const file = writeRgbe({ resolution: '-Y 10 +X 50', scanlines: lines, encoding });
+      const header = rgbeHeaderBytes('-Y 10 +X 50').length;
+      const firstFour = lines.slice(0, 4).reduce((n, l) => n + encodeScanline(l, encoding).length, 0);
+      // Cut in the middle of scanline 4, and exactly at its start.
+      for (const cut of [header + firstFour + 5, header + firstFour]) {
+        const decoder = new RgbeStreamDecoder();
+        decoder.push(file.subarray(0, cut));
+        expect(decoder.scanlinesDecoded).toBe(4);
+        const e = expectCode(() => decoder.finish(), 'rgbe-truncated');
+        expect(e.message).toContain('scanline 4 of 10');
+      }
+    },
+  );
 
   it('reports a file that ends right after its resolution line as truncated in scanline 0', () => {
     const e = expectCode(() => decodeRgbe(Uint8Array.from(rgbeHeaderBytes('-Y 3 +X 3'))), 'rgbe-truncated');
@@ -175,9 +211,17 @@ describe('RGBE scanlines', () => {
     const decoder = new RgbeStreamDecoder();
     const e = expectCode(() => decoder.push(Uint8Array.from(rgbeHeaderBytes('-Y 100000 +X 100000'))), 'rgbe-too-large');
     expect(e.message).toContain('100000 × 100000');
-    expectCode(() => new RgbeStreamDecoder().push(Uint8Array.from(rgbeHeaderBytes('-Y 99999999999999 +X 1'))), 'rgbe-too-large');
-    expectCode(() => new RgbeStreamDecoder({ maxPixels: 100 }).push(Uint8Array.from(rgbeHeaderBytes('-Y 11 +X 10'))), 'rgbe-too-large');
-    expect(() => new RgbeStreamDecoder({ maxPixels: 110 }).push(Uint8Array.from(rgbeHeaderBytes('-Y 11 +X 10')))).not.toThrow();
+    expectCode(
+      () => new RgbeStreamDecoder().push(Uint8Array.from(rgbeHeaderBytes('-Y 99999999999999 +X 1'))),
+      'rgbe-too-large',
+    );
+    expectCode(
+      () => new RgbeStreamDecoder({ maxPixels: 100 }).push(Uint8Array.from(rgbeHeaderBytes('-Y 11 +X 10'))),
+      'rgbe-too-large',
+    );
+    expect(() =>
+      new RgbeStreamDecoder({ maxPixels: 110 }).push(Uint8Array.from(rgbeHeaderBytes('-Y 11 +X 10'))),
+    ).not.toThrow();
   });
 
   it('rejects a size that no encoding could fit in the known file size, before allocating', () => {
@@ -193,7 +237,12 @@ describe('RGBE scanlines', () => {
   it('decodes the same image whatever the chunk boundaries', () => {
     const lines = image(33, 9, 11);
     const encodings: ScanlineEncoding[] = ['rle', 'flat', 'old-rle', 'rle', 'rle', 'flat', 'old-rle', 'flat', 'rle'];
-    const file = writeRgbe({ resolution: '-Y 9 +X 33', headerLines: ['# a comment', 'FORMAT=32-bit_rle_rgbe', 'EXPOSURE=2'], scanlines: lines, encoding: encodings });
+    const file = writeRgbe({
+      resolution: '-Y 9 +X 33',
+      headerLines: ['# a comment', 'FORMAT=32-bit_rle_rgbe', 'EXPOSURE=2'],
+      scanlines: lines,
+      encoding: encodings,
+    });
     const whole = Array.from(decodeRgbe(file).data);
     expect(whole).toEqual(expected(lines.flat(), [2, 2, 2]));
     for (const size of [1, 2, 3, 7, 64, 1000]) {
@@ -235,6 +284,8 @@ describe('RGBE scanlines', () => {
     expect(progress.at(-1)).toBe(20);
     const controller = new AbortController();
     controller.abort();
-    await expect(decodeRgbeSource({ totalBytes: null, chunks: chunksOf(file, 100) }, { signal: controller.signal })).rejects.toMatchObject({ code: 'aborted' });
+    await expect(
+      decodeRgbeSource({ totalBytes: null, chunks: chunksOf(file, 100) }, { signal: controller.signal }),
+    ).rejects.toMatchObject({ code: 'aborted' });
   });
 });

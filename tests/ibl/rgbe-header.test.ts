@@ -5,7 +5,10 @@ import { radianceOf, rgbeHeaderBytes, writeRgbe, type Quad } from '../helpers/rg
 import { expectCode } from '../helpers/expect-code.ts';
 
 const text = (s: string) => Uint8Array.from(s, (c) => c.charCodeAt(0));
-const PIXELS: Quad[] = [[100, 50, 25, 130], [200, 150, 100, 131]];
+const PIXELS: Quad[] = [
+  [100, 50, 25, 130],
+  [200, 150, 100, 131],
+];
 const file = (headerLines: string[], magic = '#?RADIANCE') =>
   writeRgbe({ magic, headerLines, resolution: '-Y 1 +X 2', scanlines: [PIXELS], encoding: 'flat' });
 const stored = PIXELS.flatMap((q) => [0, 1, 2].map((c) => radianceOf(q[c], q[3])));
@@ -35,9 +38,16 @@ describe('RGBE header', () => {
   });
 
   it('accepts a header without FORMAT (Radiance assumes RGBE), comments and other lines, and keeps them', () => {
-    const out = decodeRgbe(file(['# made by a test', 'SOFTWARE=relight tests', 'pfilt -x /2 -y /2', 'VIEW= -vta -vh 180']));
+    const out = decodeRgbe(
+      file(['# made by a test', 'SOFTWARE=relight tests', 'pfilt -x /2 -y /2', 'VIEW= -vta -vh 180']),
+    );
     expect(out.header.format).toBe('32-bit_rle_rgbe');
-    expect(out.header.otherLines).toEqual(['# made by a test', 'SOFTWARE=relight tests', 'pfilt -x /2 -y /2', 'VIEW= -vta -vh 180']);
+    expect(out.header.otherLines).toEqual([
+      '# made by a test',
+      'SOFTWARE=relight tests',
+      'pfilt -x /2 -y /2',
+      'VIEW= -vta -vh 180',
+    ]);
     expect(Array.from(out.data)).toEqual(stored);
   });
 
@@ -48,7 +58,9 @@ describe('RGBE header', () => {
   });
 
   it('multiplies EXPOSURE lines in any float notation and divides the stored values by the product', () => {
-    const out = decodeRgbe(file(['FORMAT=32-bit_rle_rgbe', 'EXPOSURE=2', 'EXPOSURE= 5.0e-1', 'EXPOSURE=.25', 'EXPOSURE=1.000000e+00']));
+    const out = decodeRgbe(
+      file(['FORMAT=32-bit_rle_rgbe', 'EXPOSURE=2', 'EXPOSURE= 5.0e-1', 'EXPOSURE=.25', 'EXPOSURE=1.000000e+00']),
+    );
     expect(out.header.exposure).toBe(0.25);
     expect(Array.from(out.data)).toEqual(stored.map((v) => Math.fround(v / 0.25)));
   });
@@ -61,7 +73,9 @@ describe('RGBE header', () => {
   });
 
   it('reports PIXASPECT (cumulative) and PRIMARIES without applying them', () => {
-    const out = decodeRgbe(file(['PIXASPECT=2', 'PIXASPECT=0.75', 'PRIMARIES= 0.64 0.33 0.3 0.6 0.15 0.06 0.3127 0.329']));
+    const out = decodeRgbe(
+      file(['PIXASPECT=2', 'PIXASPECT=0.75', 'PRIMARIES= 0.64 0.33 0.3 0.6 0.15 0.06 0.3127 0.329']),
+    );
     expect(out.header.pixelAspect).toBe(1.5);
     expect(out.header.primaries).toEqual([0.64, 0.33, 0.3, 0.6, 0.15, 0.06, 0.3127, 0.329]);
     expect(Array.from(out.data)).toEqual(stored);
@@ -76,7 +90,9 @@ describe('RGBE header', () => {
 
   it('accepts CRLF line ends in the header and resolution line', () => {
     const body = PIXELS.flat();
-    const out = decodeRgbe(Uint8Array.from([...text('#?RADIANCE\r\nFORMAT=32-bit_rle_rgbe\r\n\r\n-Y 1 +X 2\r\n'), ...body]));
+    const out = decodeRgbe(
+      Uint8Array.from([...text('#?RADIANCE\r\nFORMAT=32-bit_rle_rgbe\r\n\r\n-Y 1 +X 2\r\n'), ...body]),
+    );
     expect(Array.from(out.data)).toEqual(stored);
   });
 
@@ -89,9 +105,15 @@ describe('RGBE header', () => {
     expectCode(() => decodeRgbe(text(content)), 'rgbe-missing-resolution');
   });
 
-  it.each(['-Y 0 +X 2', '-Y 2 -Y 2', 'Y 1 X 2', '-Y -1 +X 2'])('rejects the resolution line "%s" as rgbe-bad-resolution', (line) => {
-    expectCode(() => decodeRgbe(Uint8Array.from([...rgbeHeaderBytes(line), ...PIXELS.flat()])), 'rgbe-bad-resolution');
-  });
+  it.each(['-Y 0 +X 2', '-Y 2 -Y 2', 'Y 1 X 2', '-Y -1 +X 2'])(
+    'rejects the resolution line "%s" as rgbe-bad-resolution',
+    (line) => {
+      expectCode(
+        () => decodeRgbe(Uint8Array.from([...rgbeHeaderBytes(line), ...PIXELS.flat()])),
+        'rgbe-bad-resolution',
+      );
+    },
+  );
 
   it('gives up on a header longer than 64 KiB without its blank line', () => {
     const long = text('#?RADIANCE\n' + '# padding\n'.repeat(MAX_RGBE_HEADER_BYTES / 10 + 1));
@@ -104,6 +126,13 @@ describe('RGBE header', () => {
     expect(scanRgbeHeader(bytes.subarray(0, headerLength - 1), false)).toBeNull();
     const scan = scanRgbeHeader(bytes, false)!;
     expect(scan.dataOffset).toBe(headerLength);
-    expect(scan.header).toMatchObject({ width: 2, height: 1, orientation: '-Y +X', exposure: 1, scanlines: 1, scanlineLength: 2 });
+    expect(scan.header).toMatchObject({
+      width: 2,
+      height: 1,
+      orientation: '-Y +X',
+      exposure: 1,
+      scanlines: 1,
+      scanlineLength: 2,
+    });
   });
 });

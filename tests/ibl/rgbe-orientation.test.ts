@@ -9,7 +9,8 @@ import { radianceOf, randomQuads, rng, writeRgbe, type Quad } from '../helpers/r
 // Each label is a distinct quad; its red channel identifies it after decoding.
 const LABELS = 'abcdef';
 const quadOf = (label: string): Quad => [10 + 20 * LABELS.indexOf(label), 33, 44, 130];
-const labelOf = (red: number): string => [...LABELS].find((l) => Math.fround(radianceOf(quadOf(l)[0], 130)) === red) ?? '?';
+const labelOf = (red: number): string =>
+  [...LABELS].find((l) => Math.fround(radianceOf(quadOf(l)[0], 130)) === red) ?? '?';
 
 // How each orientation stores that picture: the file's scanlines in order, written out by hand from
 // Radiance's definition (origin lower left, +X right, +Y up; the first axis is the one scanlines advance along).
@@ -29,21 +30,29 @@ describe('RGBE orientation', () => {
     expect(Object.keys(RGBE_ORIENTATIONS).sort()).toEqual(FILE_ORDER.map(([r]) => r.replace(/ \d+/g, '')).sort());
   });
 
-  it.each(FILE_ORDER)('puts every pixel of a "%s" file where it belongs: top row first, left to right', (resolution, scanlines) => {
-    const file = writeRgbe({ resolution, scanlines: scanlines.map((line) => [...line].map(quadOf)), encoding: 'flat' });
-    const out = decodeRgbe(file);
-    expect(out.width).toBe(3);
-    expect(out.height).toBe(2);
-    expect(out.header.orientation).toBe(resolution.replace(/ \d+/g, ''));
-    expect(out.header.scanlines).toBe(scanlines.length);
-    expect(out.header.scanlineLength).toBe(scanlines[0].length);
-    const grid = Array.from({ length: 6 }, (_, i) => labelOf(out.data[i * 3])).join('');
-    expect(grid).toBe('abcdef');
-  });
+  it.each(FILE_ORDER)(
+    'puts every pixel of a "%s" file where it belongs: top row first, left to right',
+    (resolution, scanlines) => {
+      const file = writeRgbe({
+        resolution,
+        scanlines: scanlines.map((line) => [...line].map(quadOf)),
+        encoding: 'flat',
+      });
+      const out = decodeRgbe(file);
+      expect(out.width).toBe(3);
+      expect(out.height).toBe(2);
+      expect(out.header.orientation).toBe(resolution.replace(/ \d+/g, ''));
+      expect(out.header.scanlines).toBe(scanlines.length);
+      expect(out.header.scanlineLength).toBe(scanlines[0].length);
+      const grid = Array.from({ length: 6 }, (_, i) => labelOf(out.data[i * 3])).join('');
+      expect(grid).toBe('abcdef');
+    },
+  );
 
   it('maps a run-length encoded X-first file onto the same picture as its standard form', () => {
     // 20 wide, 12 high: X-first scanlines hold 12 pixels, long enough for new-style RLE.
-    const W = 20, H = 12;
+    const W = 20,
+      H = 12;
     const r = rng(21);
     const picture = Array.from({ length: H }, () => randomQuads(W, r)); // picture[row][col], top row first
     const standard = decodeRgbe(writeRgbe({ resolution: `-Y ${H} +X ${W}`, scanlines: picture })).data;

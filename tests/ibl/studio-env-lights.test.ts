@@ -7,9 +7,19 @@ import { equirectPixelDirection } from '../../src/ibl/equirect.ts';
 import { cubeProbes } from '../../src/ibl/verification/cube-probes.ts';
 import { prefilteredRadiance } from '../../src/ibl/verification/prefilter-reference.ts';
 import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
-import { buildStudioEnvironment, planStudioEnvironment, type StudioEnvironment, type StudioEnvironmentOptions } from '../../src/ibl/studio-env.ts';
+import {
+  buildStudioEnvironment,
+  planStudioEnvironment,
+  type StudioEnvironment,
+  type StudioEnvironmentOptions,
+} from '../../src/ibl/studio-env.ts';
 import { equirectPixelSolidAngle } from '../../src/ibl/cube-solid-angle.ts';
-import { extractBrightPixels, ggxLobeNormalization, STUDIO_ENV_LIGHT_FLOATS, STUDIO_ENV_MAX_LIGHTS } from '../../src/ibl/studio-env-lights.ts';
+import {
+  extractBrightPixels,
+  ggxLobeNormalization,
+  STUDIO_ENV_LIGHT_FLOATS,
+  STUDIO_ENV_MAX_LIGHTS,
+} from '../../src/ibl/studio-env-lights.ts';
 
 /**
  * The studio build's bright-pixel split (src/ibl/studio-env-lights.ts): the map's brightest pixels are taken out and
@@ -25,9 +35,12 @@ function mapOf(width: number, height: number, f: (row: number, col: number) => [
 /** A dim, noisy sky with a 2-pixel blue sun of 1e4 and a few hot pixels of 50–500. */
 function sunnyMap(width = 256, height = 128): HdrImage {
   const rand = mulberry32(7);
-  const hot = new Map<number, number>(Array.from({ length: 12 }, () => [Math.floor(rand() * width * height), 50 + 450 * rand()] as [number, number]));
+  const hot = new Map<number, number>(
+    Array.from({ length: 12 }, () => [Math.floor(rand() * width * height), 50 + 450 * rand()] as [number, number]),
+  );
   return mapOf(width, height, (r, c) => {
-    if (r === Math.floor(height / 4) && (c === Math.floor(0.59 * width) || c === Math.floor(0.59 * width) + 1)) return [200, 900, 1e4];
+    if (r === Math.floor(height / 4) && (c === Math.floor(0.59 * width) || c === Math.floor(0.59 * width) + 1))
+      return [200, 900, 1e4];
     const h = hot.get(r * width + c);
     if (h !== undefined) return [h, 0.8 * h, 0.5 * h];
     const sky = 0.05 + 0.6 * Math.max(0, Math.cos((Math.PI * (r + 0.5)) / height));
@@ -50,7 +63,10 @@ describe('extractBrightPixels (CPU)', () => {
       for (let r = 0; r < map.height && found < 0; r++) {
         for (let c = 0; c < map.width; c++) {
           const p = equirectPixelDirection(r, c, map.width, map.height);
-          if (Math.abs(p[0] - d[0]) + Math.abs(p[1] - d[1]) + Math.abs(p[2] - d[2]) < 1e-6) { found = r * map.width + c; break; }
+          if (Math.abs(p[0] - d[0]) + Math.abs(p[1] - d[1]) + Math.abs(p[2] - d[2]) < 1e-6) {
+            found = r * map.width + c;
+            break;
+          }
         }
       }
       expect(found).toBeGreaterThanOrEqual(0);
@@ -59,8 +75,10 @@ describe('extractBrightPixels (CPU)', () => {
       const omega = equirectPixelSolidAngle(Math.floor(found / map.width), map.width, map.height);
       for (let ch = 0; ch < 3; ch++) back[3 * found + ch] += split.lights[o + 4 + ch] / omega;
     }
-    for (let i = 0; i < back.length; i++) expect(Math.abs(back[i] - map.data[i])).toBeLessThanOrEqual(1e-9 * Math.max(1, map.data[i]) * 1e3);
-    for (let i = 0; i < split.residual.data.length; i++) expect(split.residual.data[i]).toBeLessThanOrEqual(Math.fround(split.threshold));
+    for (let i = 0; i < back.length; i++)
+      expect(Math.abs(back[i] - map.data[i])).toBeLessThanOrEqual(1e-9 * Math.max(1, map.data[i]) * 1e3);
+    for (let i = 0; i < split.residual.data.length; i++)
+      expect(split.residual.data[i]).toBeLessThanOrEqual(Math.fround(split.threshold));
     // The build patches only the lights' pixels into the uploaded map: every other pixel must be unchanged.
     const lightPixels = new Set(split.pixels);
     for (let i = 0; i < map.width * map.height; i++) {
@@ -74,10 +92,15 @@ describe('extractBrightPixels (CPU)', () => {
   it('takes exactly the brightest pixels by their largest channel, brightest first, ties broken by pixel index', () => {
     const map = sunnyMap();
     const peak = (i: number) => Math.max(map.data[3 * i], map.data[3 * i + 1], map.data[3 * i + 2]);
-    const order = Array.from({ length: map.width * map.height }, (_, i) => i).sort((a, b) => peak(b) - peak(a) || a - b);
+    const order = Array.from({ length: map.width * map.height }, (_, i) => i).sort(
+      (a, b) => peak(b) - peak(a) || a - b,
+    );
     const split = extractBrightPixels(map, { maxCount: 5 });
-    const want = order.slice(0, 5).map((i) => equirectPixelDirection(Math.floor(i / map.width), i % map.width, map.width, map.height));
-    for (let k = 0; k < 5; k++) for (let c = 0; c < 3; c++) expect(split.lights[k * STUDIO_ENV_LIGHT_FLOATS + c]).toBeCloseTo(want[k][c], 6);
+    const want = order
+      .slice(0, 5)
+      .map((i) => equirectPixelDirection(Math.floor(i / map.width), i % map.width, map.width, map.height));
+    for (let k = 0; k < 5; k++)
+      for (let c = 0; c < 3; c++) expect(split.lights[k * STUDIO_ENV_LIGHT_FLOATS + c]).toBeCloseTo(want[k][c], 6);
     expect(split.threshold).toBe(peak(order[5]));
     // The two sun pixels have the same value: the lower index comes first.
     expect(split.lights[2]).toBeCloseTo(equirectPixelDirection(32, 151, map.width, map.height)[2], 6);
@@ -91,11 +114,14 @@ describe('extractBrightPixels (CPU)', () => {
       expect(Array.from(split.residual.data)).toEqual(Array.from(map.data));
     }
     // A plateau of more equal pixels than fit is smooth at that size too: none is above the (count + 1)-th.
-    const plateau = extractBrightPixels(mapOf(64, 32, (r, c) => (r < 10 ? [1000, 1000, 1000] : [0.1, 0.1, 0.1])), { maxCount: 16 });
+    const plateau = extractBrightPixels(
+      mapOf(64, 32, (r, c) => (r < 10 ? [1000, 1000, 1000] : [0.1, 0.1, 0.1])),
+      { maxCount: 16 },
+    );
     expect(plateau.count).toBe(0);
   });
 
-  it('gives the same split in place (the build\'s own copy becomes the residual, no second copy of the map)', () => {
+  it("gives the same split in place (the build's own copy becomes the residual, no second copy of the map)", () => {
     const map = sunnyMap(64, 32);
     const copy = extractBrightPixels(map, { maxCount: 8 });
     const own = { ...map, data: Float32Array.from(map.data) };
@@ -165,7 +191,8 @@ describe('studio build with bright pixels (GPU, Safari-like device)', () => {
     const out: number[] = [];
     for (const l of env.levels.slice(1)) {
       const data = await readHalfTextureLevel(device, env.texture, 4, l.level);
-      let num = 0, den = 0;
+      let num = 0,
+        den = 0;
       for (const p of cubeProbes(l.size, 32)) {
         const want = prefilteredRadiance(image, p.direction, l.roughness);
         const o = ((p.face * l.size + p.y) * l.size + p.x) * 4;
@@ -186,8 +213,10 @@ describe('studio build with bright pixels (GPU, Safari-like device)', () => {
     expect(unlit.lights).toBe(0);
     const litErr = await levelErrors(lit, MAP);
     const unlitErr = await levelErrors(unlit, MAP);
-    console.log(`sunny ${MAP.width}×${MAP.height} map, 64² base, 32 samples: ${lit.lights} lights (${(100 * lit.lightEnergyShare).toFixed(1)} % of the energy); ` +
-      `relative RMSE per filtered level with lights ${litErr.map((e) => `${(100 * e).toFixed(2)} %`).join(' / ')}, without ${unlitErr.map((e) => `${(100 * e).toFixed(2)} %`).join(' / ')}`);
+    console.log(
+      `sunny ${MAP.width}×${MAP.height} map, 64² base, 32 samples: ${lit.lights} lights (${(100 * lit.lightEnergyShare).toFixed(1)} % of the energy); ` +
+        `relative RMSE per filtered level with lights ${litErr.map((e) => `${(100 * e).toFixed(2)} %`).join(' / ')}, without ${unlitErr.map((e) => `${(100 * e).toFixed(2)} %`).join(' / ')}`,
+    );
     // Level 1 (α = 0.018, a lobe about one equirect pixel wide) carries the point-versus-bilinear difference of the sun.
     litErr.forEach((e) => expect(e).toBeLessThan(0.02));
     // Without the split the same schedule misses the bound by far (the sun's fireflies): the bound separates them.

@@ -15,14 +15,17 @@ function scene(count: number, shRest: number) {
 /** Unit directions spread over the sphere (a Fibonacci lattice). */
 function directions(count: number): [number, number, number][] {
   return Array.from({ length: count }, (_, i) => {
-    const z = 1 - (2 * (i + 0.5)) / count, r = Math.sqrt(1 - z * z), phi = i * Math.PI * (3 - Math.sqrt(5));
+    const z = 1 - (2 * (i + 0.5)) / count,
+      r = Math.sqrt(1 - z * z),
+      phi = i * Math.PI * (3 - Math.sqrt(5));
     return [r * Math.cos(phi), r * Math.sin(phi), z];
   });
 }
 
 /** The largest base colour per channel over the directions, from the parsed floats (cpu-reference's SH). */
 function sampledMax(cloud: ReturnType<typeof parsePly>['cloud'], dirs: [number, number, number][]): number[] {
-  const basis = new Float64Array(15), max = [0, 0, 0];
+  const basis = new Float64Array(15),
+    max = [0, 0, 0];
   const stride = cloud.shRest ? cloud.shRest.length / cloud.count : 0;
   for (let i = 0; i < cloud.count; i++) {
     for (const d of dirs) {
@@ -34,7 +37,7 @@ function sampledMax(cloud: ReturnType<typeof parsePly>['cloud'], dirs: [number, 
 }
 
 describe('base colour bound', () => {
-  it('bounds every splat\'s base colour from every direction (degree 3, random coefficients)', () => {
+  it("bounds every splat's base colour from every direction (degree 3, random coefficients)", () => {
     const { cloud } = scene(300, 45);
     expect(cloud.shDegree).toBe(3);
     const bound = baseColorBound(packSplats(cloud));
@@ -49,7 +52,9 @@ describe('base colour bound', () => {
     const names = gaussianProperties({ shRest: 9, scales: 2, material: true });
     const row = randomRow(names, rng(3));
     const at = (n: string) => names.indexOf(n);
-    row[at('f_dc_0')] = 1; row[at('f_dc_1')] = -0.5; row[at('f_dc_2')] = 0.25;
+    row[at('f_dc_0')] = 1;
+    row[at('f_dc_1')] = -0.5;
+    row[at('f_dc_2')] = 0.25;
     // f_rest is channel-major in the file: 3 coefficients of red, then green, then blue.
     [0.8, -0.3, 0.5, 0.1, 0.1, -0.9, 0, 0, 0].forEach((v, k) => (row[at(`f_rest_${k}`)] = v));
     const { cloud } = parsePly(writePly('binary_little_endian', [floatElement(names, [row])]));

@@ -35,12 +35,15 @@ describe('depth sort', () => {
     for (const view of views) {
       const { indices, visible } = sorter.sort(view, 'precise', out);
       expect(visible).toBe(20000);
-      const depth32 = (s: number) => Math.fround(viewDepth(view, centers[s * 3], centers[s * 3 + 1], centers[s * 3 + 2]));
+      const depth32 = (s: number) =>
+        Math.fround(viewDepth(view, centers[s * 3], centers[s * 3 + 1], centers[s * 3 + 2]));
       for (let i = 1; i < visible; i++) expect(depth32(indices[i])).toBeLessThanOrEqual(depth32(indices[i - 1]));
       expect(orderErrorFraction(centers, view, indices)).toBeLessThan(1e-6);
-      const first = indices[0], last = indices[visible - 1];
-      expect(viewDepth(view, centers[first * 3], centers[first * 3 + 1], centers[first * 3 + 2]))
-        .toBeGreaterThan(viewDepth(view, centers[last * 3], centers[last * 3 + 1], centers[last * 3 + 2]));
+      const first = indices[0],
+        last = indices[visible - 1];
+      expect(viewDepth(view, centers[first * 3], centers[first * 3 + 1], centers[first * 3 + 2])).toBeGreaterThan(
+        viewDepth(view, centers[last * 3], centers[last * 3 + 1], centers[last * 3 + 2]),
+      );
     }
   });
 
@@ -53,7 +56,9 @@ describe('depth sort', () => {
     const order = new Uint32Array(n);
     for (const view of [lookAt([0, 0, 30]), lookAt([25, 10, -5]), lookAt([0.5, 0.25, 3])]) {
       const depth32 = (s: number) => Math.fround(viewDepth(view, grid[s * 3], grid[s * 3 + 1], grid[s * 3 + 2]));
-      const expected = Array.from({ length: n }, (_, i) => i).filter((i) => depth32(i) > 0.2).sort((a, b) => depth32(b) - depth32(a) || a - b);
+      const expected = Array.from({ length: n }, (_, i) => i)
+        .filter((i) => depth32(i) > 0.2)
+        .sort((a, b) => depth32(b) - depth32(a) || a - b);
       const { indices, visible } = gridSorter.sort(view, 'precise', order, 0.2);
       expect(visible).toBe(expected.length);
       expect(Array.from(indices)).toEqual(expected);
@@ -63,7 +68,9 @@ describe('depth sort', () => {
   it('misorders only splats closer in depth than one 16-bit step in fast mode', () => {
     for (const view of views) {
       const { indices, visible } = sorter.sort(view, 'fast', out);
-      const depths = Array.from(indices.subarray(0, visible), (s) => viewDepth(view, centers[s * 3], centers[s * 3 + 1], centers[s * 3 + 2]));
+      const depths = Array.from(indices.subarray(0, visible), (s) =>
+        viewDepth(view, centers[s * 3], centers[s * 3 + 1], centers[s * 3 + 2]),
+      );
       // One key step is the depth range of the centres' bounding sphere over 65535 (20×20×20 box: radius ≤ 10√3).
       const step = (2 * 10 * Math.sqrt(3)) / 65535;
       for (let i = 1; i < depths.length; i++) expect(depths[i]).toBeLessThanOrEqual(depths[i - 1] + step * 1.001);
@@ -73,7 +80,7 @@ describe('depth sort', () => {
     }
   });
 
-  it('quantises fast keys over the box\'s depth range when it is narrower than the sphere\'s (a flat object seen face on)', () => {
+  it("quantises fast keys over the box's depth range when it is narrower than the sphere's (a flat object seen face on)", () => {
     // A 20 × 20 × 0.2 plank seen along its thin axis: the sphere spans ±14.1 in depth, the box ±0.1.
     const r = rng(9);
     const n = 20000;
@@ -102,10 +109,12 @@ describe('depth sort', () => {
     const view = lookAt([0, 0, 0.5], [0, 0, -1]);
     const { indices, visible } = sorter.sort(view, 'precise', out, 0.2);
     let expected = 0;
-    for (let i = 0; i < 20000; i++) if (viewDepth(view, centers[i * 3], centers[i * 3 + 1], centers[i * 3 + 2]) > 0.2) expected++;
+    for (let i = 0; i < 20000; i++)
+      if (viewDepth(view, centers[i * 3], centers[i * 3 + 1], centers[i * 3 + 2]) > 0.2) expected++;
     expect(visible).toBe(expected);
     expect(visible).toBeLessThan(20000);
-    for (const s of indices) expect(viewDepth(view, centers[s * 3], centers[s * 3 + 1], centers[s * 3 + 2])).toBeGreaterThan(0.2);
+    for (const s of indices)
+      expect(viewDepth(view, centers[s * 3], centers[s * 3 + 1], centers[s * 3 + 2])).toBeGreaterThan(0.2);
   });
 
   it('measures order error as the fraction of pairs drawn out of order', () => {

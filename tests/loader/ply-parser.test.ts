@@ -2,7 +2,15 @@ import { describe, expect, it } from 'vitest';
 import { PlyStreamParser, parsePly } from '../../src/loader/ply-parser.ts';
 import { RelightError } from '../../src/errors.ts';
 import { SH_C0 } from '../../src/loader/splat-cloud.ts';
-import { floatElement, gaussianProperties, randomRow, rng, writePly, type TestElement, type TestFormat } from '../helpers/ply-writer.ts';
+import {
+  floatElement,
+  gaussianProperties,
+  randomRow,
+  rng,
+  writePly,
+  type TestElement,
+  type TestFormat,
+} from '../helpers/ply-writer.ts';
 import { expectCode } from '../helpers/expect-code.ts';
 
 const sigmoid = (x: number) => 1 / (1 + Math.exp(-x));
@@ -18,11 +26,20 @@ describe('PLY parser', () => {
     const names = gaussianProperties();
     const row = names.map(() => 0);
     const set = (n: string, v: number) => (row[names.indexOf(n)] = v);
-    set('x', 1.5); set('y', -2); set('z', 3);
-    set('f_dc_0', 1); set('f_dc_1', -1); set('f_dc_2', 0.25);
+    set('x', 1.5);
+    set('y', -2);
+    set('z', 3);
+    set('f_dc_0', 1);
+    set('f_dc_1', -1);
+    set('f_dc_2', 0.25);
     set('opacity', 0.7);
-    set('scale_0', -3); set('scale_1', -2); set('scale_2', 0.5);
-    set('rot_0', 2); set('rot_1', 0); set('rot_2', 0); set('rot_3', 2);
+    set('scale_0', -3);
+    set('scale_1', -2);
+    set('scale_2', 0.5);
+    set('rot_0', 2);
+    set('rot_1', 0);
+    set('rot_2', 0);
+    set('rot_3', 2);
     const { cloud } = parsePly(writePly('binary_little_endian', [floatElement(names, [row])]));
     expect(cloud.kind).toBe('3dgs');
     expect(Array.from(cloud.positions)).toEqual([1.5, -2, 3]);
@@ -39,11 +56,22 @@ describe('PLY parser', () => {
   it.each(FORMATS)('reads every scalar type and alias in %s', (format) => {
     // One property of each type carries a field the loader uses; values fit every type exactly.
     const types: [string, string, number][] = [
-      ['x', 'char', -7], ['y', 'uchar', 200], ['z', 'short', -3000],
-      ['f_dc_0', 'ushort', 60000], ['f_dc_1', 'int', -100000], ['f_dc_2', 'uint', 3000000000],
-      ['opacity', 'float', 0.25], ['scale_0', 'double', -1.125], ['scale_1', 'int8', -2],
-      ['scale_2', 'uint8', 1], ['rot_0', 'int16', 3], ['rot_1', 'uint16', 0], ['rot_2', 'int32', 0],
-      ['rot_3', 'uint32', 4], ['nx', 'float32', 0], ['ny', 'float64', 0],
+      ['x', 'char', -7],
+      ['y', 'uchar', 200],
+      ['z', 'short', -3000],
+      ['f_dc_0', 'ushort', 60000],
+      ['f_dc_1', 'int', -100000],
+      ['f_dc_2', 'uint', 3000000000],
+      ['opacity', 'float', 0.25],
+      ['scale_0', 'double', -1.125],
+      ['scale_1', 'int8', -2],
+      ['scale_2', 'uint8', 1],
+      ['rot_0', 'int16', 3],
+      ['rot_1', 'uint16', 0],
+      ['rot_2', 'int32', 0],
+      ['rot_3', 'uint32', 4],
+      ['nx', 'float32', 0],
+      ['ny', 'float64', 0],
     ];
     const element: TestElement = {
       name: 'vertex',
@@ -78,7 +106,14 @@ describe('PLY parser', () => {
     const rows = sceneRows(names, 20);
     const shuffled = [...names.keys()].sort((a, b) => ((a * 7919) % 31) - ((b * 7919) % 31));
     const a = parsePly(writePly('binary_little_endian', [floatElement(names, rows)])).cloud;
-    const b = parsePly(writePly('binary_little_endian', [floatElement(shuffled.map((i) => names[i]), rows.map((r) => shuffled.map((i) => r[i])))])).cloud;
+    const b = parsePly(
+      writePly('binary_little_endian', [
+        floatElement(
+          shuffled.map((i) => names[i]),
+          rows.map((r) => shuffled.map((i) => r[i])),
+        ),
+      ]),
+    ).cloud;
     expect(Array.from(b.positions)).toEqual(Array.from(a.positions));
     expect(Array.from(b.colors)).toEqual(Array.from(a.colors));
     expect(Array.from(b.shRest!)).toEqual(Array.from(a.shRest!));
@@ -94,7 +129,12 @@ describe('PLY parser', () => {
     expect(Array.from(cloud.shRest!)).toEqual([0, 10, 20, 1, 11, 21, 2, 12, 22]);
   });
 
-  it.each([[0, 0], [9, 1], [24, 2], [45, 3]])('reports SH degree from %i f_rest properties', (rest, degree) => {
+  it.each([
+    [0, 0],
+    [9, 1],
+    [24, 2],
+    [45, 3],
+  ])('reports SH degree from %i f_rest properties', (rest, degree) => {
     const names = gaussianProperties({ shRest: rest });
     const { cloud } = parsePly(writePly('binary_little_endian', [floatElement(names, sceneRows(names, 3))]));
     expect(cloud.shDegree).toBe(degree);
@@ -103,7 +143,10 @@ describe('PLY parser', () => {
 
   it('rejects an f_rest count that is no SH degree', () => {
     const names = gaussianProperties({ shRest: 12 });
-    expectCode(() => parsePly(writePly('binary_little_endian', [floatElement(names, sceneRows(names, 2))])), 'ply-bad-sh-count');
+    expectCode(
+      () => parsePly(writePly('binary_little_endian', [floatElement(names, sceneRows(names, 2))])),
+      'ply-bad-sh-count',
+    );
   });
 
   it('recognises 3DGS, 2DGS surfels and Ref-Gaussian by their properties', () => {
@@ -133,7 +176,10 @@ describe('PLY parser', () => {
 
   it('lists a missing required property by name', () => {
     const names = gaussianProperties().filter((n) => n !== 'rot_2');
-    const e = expectCode(() => parsePly(writePly('binary_little_endian', [floatElement(names, sceneRows(names, 1))])), 'ply-missing-property');
+    const e = expectCode(
+      () => parsePly(writePly('binary_little_endian', [floatElement(names, sceneRows(names, 1))])),
+      'ply-missing-property',
+    );
     expect(e.message).toContain('rot_2');
   });
 
@@ -143,12 +189,22 @@ describe('PLY parser', () => {
     const chunk: TestElement = {
       name: 'chunk',
       properties: ['min_x', 'min_y', 'min_z', 'max_x'].map((n) => ({ name: n, type: 'float' })),
-      rows: [[1, 2, 3, 4], [5, 6, 7, 8]],
+      rows: [
+        [1, 2, 3, 4],
+        [5, 6, 7, 8],
+      ],
     };
     const listBefore: TestElement = {
       name: 'camera',
-      properties: [{ name: 'id', type: 'uchar' }, { name: 'data', type: 'float', list: { countType: 'uchar', itemType: 'double' } }],
-      rows: [[1, [1, 2, 3]], [2, []], [3, [9]]],
+      properties: [
+        { name: 'id', type: 'uchar' },
+        { name: 'data', type: 'float', list: { countType: 'uchar', itemType: 'double' } },
+      ],
+      rows: [
+        [1, [1, 2, 3]],
+        [2, []],
+        [3, [9]],
+      ],
     };
     const faces: TestElement = {
       name: 'face',
@@ -167,7 +223,9 @@ describe('PLY parser', () => {
     const names = gaussianProperties({ shRest: 9, scales: 2, material: true });
     const chunk: TestElement = { name: 'chunk', properties: [{ name: 'a', type: 'double' }], rows: [[1], [2], [3]] };
     for (const format of FORMATS) {
-      const bytes = writePly(format, [chunk, floatElement(names, sceneRows(names, 40))], { comments: ['made by a test'] });
+      const bytes = writePly(format, [chunk, floatElement(names, sceneRows(names, 40))], {
+        comments: ['made by a test'],
+      });
       const whole = parsePly(bytes).cloud;
       for (const size of [1, 3, 7, 100, 1123]) {
         const parser = new PlyStreamParser({ totalBytes: bytes.length });
@@ -185,8 +243,16 @@ describe('PLY parser', () => {
     const rows = sceneRows(names, 2);
     const lf = writePly('binary_little_endian', [floatElement(names, rows)]);
     const body = lf.subarray(new TextDecoder('latin1').decode(lf).indexOf('end_header\n') + 11);
-    const header = ['ply', 'format binary_little_endian 1.0', 'comment made by hand', 'obj_info scanner 3',
-      `element vertex 2`, ...names.map((n) => `property float ${n}`), 'end_header', ''].join('\r\n');
+    const header = [
+      'ply',
+      'format binary_little_endian 1.0',
+      'comment made by hand',
+      'obj_info scanner 3',
+      `element vertex 2`,
+      ...names.map((n) => `property float ${n}`),
+      'end_header',
+      '',
+    ].join('\r\n');
     const bytes = new Uint8Array([...new TextEncoder().encode(header), ...body]);
     const { header: parsed, cloud } = parsePly(bytes);
     expect(cloud.count).toBe(2);
@@ -237,7 +303,9 @@ describe('PLY parser on bad input', () => {
   const good = writePly('binary_little_endian', [floatElement(names, sceneRows(names, 100))]);
 
   it('rejects a header that promises more vertices than the file holds, before allocating, naming both sizes', () => {
-    const lying = writePly('binary_little_endian', [{ ...floatElement(names, sceneRows(names, 3)), declaredCount: 2_000_000_000 }]);
+    const lying = writePly('binary_little_endian', [
+      { ...floatElement(names, sceneRows(names, 3)), declaredCount: 2_000_000_000 },
+    ]);
     const before = process.memoryUsage().arrayBuffers;
     const e = expectCode(() => parsePly(lying, { maxSplats: Number.MAX_SAFE_INTEGER }), 'ply-truncated');
     expect(process.memoryUsage().arrayBuffers - before).toBeLessThan(16 << 20);
@@ -246,7 +314,9 @@ describe('PLY parser on bad input', () => {
   });
 
   it('reports a stream that ends early as truncated, growing storage only as data arrives', () => {
-    const lying = writePly('binary_little_endian', [{ ...floatElement(names, sceneRows(names, 3)), declaredCount: 1_000_000_000 }]);
+    const lying = writePly('binary_little_endian', [
+      { ...floatElement(names, sceneRows(names, 3)), declaredCount: 1_000_000_000 },
+    ]);
     const parser = new PlyStreamParser({ maxSplats: Number.MAX_SAFE_INTEGER });
     const before = process.memoryUsage().arrayBuffers;
     parser.push(lying);

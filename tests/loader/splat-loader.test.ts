@@ -12,11 +12,17 @@ import { InProcessWorker } from '../helpers/in-process-worker.ts';
 function plyBytes(n: number, seed = 1): Uint8Array {
   const names = gaussianProperties({ scales: 2, material: true });
   const r = rng(seed);
-  return writePly('binary_little_endian', [floatElement(names, Array.from({ length: n }, () => randomRow(names, r)))]);
+  return writePly('binary_little_endian', [
+    floatElement(
+      names,
+      Array.from({ length: n }, () => randomRow(names, r)),
+    ),
+  ]);
 }
 
 const buffer = (bytes: Uint8Array) => bytes.slice().buffer as ArrayBuffer;
-const view = (eye: [number, number, number]) => mat4.lookAt(new Float32Array(16), eye, [0, 0, 0], [0, 1, 0]) as Float32Array;
+const view = (eye: [number, number, number]) =>
+  mat4.lookAt(new Float32Array(16), eye, [0, 0, 0], [0, 1, 0]) as Float32Array;
 const until = async (cond: () => boolean) => {
   for (let i = 0; i < 200 && !cond(); i++) await new Promise((r) => setTimeout(r, 5));
   expect(cond()).toBe(true);
@@ -33,7 +39,8 @@ describe('loader worker protocol', () => {
     expect(scene.records.byteLength).toBe(3000 * bytesPerSplat('ref-gaussian', 0));
     expect(scene.shRest).toBeNull();
     expect(progress.at(-1)).toEqual({ loadedBytes: bytes.length, totalBytes: bytes.length, splats: 3000 });
-    for (const ms of [timings.fetchParseAndPackMs, timings.upAxisMs, timings.reorderMs]) expect(ms).toBeGreaterThanOrEqual(0);
+    for (const ms of [timings.fetchParseAndPackMs, timings.upAxisMs, timings.reorderMs])
+      expect(ms).toBeGreaterThanOrEqual(0);
   });
 
   it('cancels the previous load when a new one starts: the first rejects with "aborted", the second wins', async () => {
@@ -44,7 +51,7 @@ describe('loader worker protocol', () => {
     expect((await second).scene.count).toBe(10);
   });
 
-  it('reports bad input with the parser\'s error code', async () => {
+  it("reports bad input with the parser's error code", async () => {
     const loader = new SplatLoader(new InProcessWorker());
     const bad = new TextEncoder().encode('not a ply at all');
     const err = await loader.load({ bytes: buffer(bad) }).catch((e: unknown) => e);
@@ -78,11 +85,16 @@ describe('loader worker protocol', () => {
     try {
       const loader = new SplatLoader(new InProcessWorker());
       const progress: LoadProgress[] = [];
-      const { scene } = await loader.load({ url: `http://127.0.0.1:${port}/scene.ply` }, { onProgress: (p) => progress.push(p) });
+      const { scene } = await loader.load(
+        { url: `http://127.0.0.1:${port}/scene.ply` },
+        { onProgress: (p) => progress.push(p) },
+      );
       expect(scene.count).toBe(2000);
       expect(progress.at(-1)!.totalBytes).toBe(bytes.length);
       expect(progress.at(-1)!.splats).toBe(2000);
-      await expect(loader.load({ url: `http://127.0.0.1:${port}/missing.ply` })).rejects.toMatchObject({ code: 'fetch-failed' });
+      await expect(loader.load({ url: `http://127.0.0.1:${port}/missing.ply` })).rejects.toMatchObject({
+        code: 'fetch-failed',
+      });
     } finally {
       server.close();
     }
@@ -96,7 +108,11 @@ describe('sort scheduler', () => {
     const bytes = plyBytes(5000);
     const { sceneId, scene } = await loader.load({ bytes: buffer(bytes) });
     const orders: DrawOrder[] = [];
-    const scheduler = new SortScheduler(loader, sceneId, scene.count, { precision: 'precise', near: 0, onOrder: (o) => orders.push(o) });
+    const scheduler = new SortScheduler(loader, sceneId, scene.count, {
+      precision: 'precise',
+      near: 0,
+      onOrder: (o) => orders.push(o),
+    });
     expect(orders).toEqual([]); // nothing is sorted before the first view
 
     const a = view([0, 0, 40]);
@@ -104,7 +120,11 @@ describe('sort scheduler', () => {
     await until(() => orders.length === 1);
     // The same view, or a roll about the viewing axis, keeps the depth order: no new sort.
     expect(scheduler.update(a)).toBe(false);
-    const rolled = mat4.multiply(new Float32Array(16), mat4.fromZRotation(new Float32Array(16), 0.7), a) as Float32Array;
+    const rolled = mat4.multiply(
+      new Float32Array(16),
+      mat4.fromZRotation(new Float32Array(16), 0.7),
+      a,
+    ) as Float32Array;
     expect(scheduler.update(rolled)).toBe(false);
 
     // The worker sorted the Morton-reordered centres; check against them via a fresh parse + the same pipeline.
@@ -120,7 +140,10 @@ describe('sort scheduler', () => {
     await until(() => orders.length === 3);
     await new Promise((r) => setTimeout(r, 30));
     const sorts = worker.received.filter((m) => m.command === 'sort').slice(sortsBefore);
-    expect(sorts.map((m) => (m.command === 'sort' ? Array.from(m.view) : []))).toEqual([Array.from(view([40, 0, 0])), Array.from(view([-40, 0, 1]))]);
+    expect(sorts.map((m) => (m.command === 'sort' ? Array.from(m.view) : []))).toEqual([
+      Array.from(view([40, 0, 0])),
+      Array.from(view([-40, 0, 1])),
+    ]);
     expect(Array.from(orders[2].view)).toEqual(Array.from(view([-40, 0, 1])));
     // Two buffers in all, alternating: the order that left the screen was transferred back to the
     // worker for the next sort (so it is detached here) instead of a new one being allocated.
@@ -139,7 +162,11 @@ describe('sort scheduler', () => {
     const packed = mortonReorder(packSplats(parsePly(bytes).cloud));
     expect(new Uint32Array(scene.records)).toEqual(packed.streams.records.data);
     const orders: DrawOrder[] = [];
-    const scheduler = new SortScheduler(loader, sceneId, scene.count, { precision: 'fast', near: 0, onOrder: (o) => orders.push(o) });
+    const scheduler = new SortScheduler(loader, sceneId, scene.count, {
+      precision: 'fast',
+      near: 0,
+      onOrder: (o) => orders.push(o),
+    });
     const v = view([10, 20, 30]);
     scheduler.update(v);
     await until(() => orders.length === 1);

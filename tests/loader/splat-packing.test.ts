@@ -1,6 +1,13 @@
 import { describe, expect, it } from 'vitest';
 import { parsePly } from '../../src/loader/ply-parser.ts';
-import { packQuaternion, packSplats, quaternionNormal, unpackQuaternion, unpackSplat, usedShDegree } from '../../src/loader/splat-packing.ts';
+import {
+  packQuaternion,
+  packSplats,
+  quaternionNormal,
+  unpackQuaternion,
+  unpackSplat,
+  usedShDegree,
+} from '../../src/loader/splat-packing.ts';
 import { bytesPerSplat, RECORD_WORDS } from '../../src/format/splat-layout.ts';
 import { fromHalf, toHalf } from '../../src/util/half.ts';
 import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
@@ -14,7 +21,8 @@ function cloudOf(names: string[], n: number, seed = 5): SplatCloud {
 
 const angleDeg = (a: number[], b: number[]) => {
   const d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-  const na = Math.hypot(a[0], a[1], a[2]), nb = Math.hypot(b[0], b[1], b[2]);
+  const na = Math.hypot(a[0], a[1], a[2]),
+    nb = Math.hypot(b[0], b[1], b[2]);
   return (Math.acos(Math.min(1, Math.abs(d) / (na * nb))) * 180) / Math.PI;
 };
 
@@ -76,12 +84,16 @@ describe('splat packing', () => {
       const q = Array.from(cloud.rotations.subarray(i * 4, i * 4 + 4));
       expect(angleDeg(quaternionNormal(q[0], q[1], q[2], q[3]), quaternionNormal(...d.rotation))).toBeLessThan(0.25);
       for (let k = 0; k < 2; k++) expect(Math.abs(d.scale[k] / cloud.scales[i * 2 + k] - 1)).toBeLessThan(2 ** -10);
-      for (let c = 0; c < 3; c++) expect(Math.abs(d.color[c] - cloud.colors[i * 3 + c])).toBeLessThan(Math.abs(cloud.colors[i * 3 + c]) * 2 ** -10 + 1e-6);
+      for (let c = 0; c < 3; c++)
+        expect(Math.abs(d.color[c] - cloud.colors[i * 3 + c])).toBeLessThan(
+          Math.abs(cloud.colors[i * 3 + c]) * 2 ** -10 + 1e-6,
+        );
       expect(Math.abs(d.opacity - cloud.opacities[i])).toBeLessThanOrEqual(0.5 / 65535 + 1e-9);
       const m = cloud.material!;
       expect(Math.abs(d.material!.reflectance - m.reflectance[i])).toBeLessThanOrEqual(0.5 / 65535 + 1e-9);
       expect(Math.abs(d.material!.roughness - m.roughness[i])).toBeLessThanOrEqual(0.5 / 65535 + 1e-9);
-      for (let c = 0; c < 3; c++) expect(Math.abs(d.material!.albedo[c] - m.albedo[i * 3 + c])).toBeLessThanOrEqual(0.5 / 255 + 1e-9);
+      for (let c = 0; c < 3; c++)
+        expect(Math.abs(d.material!.albedo[c] - m.albedo[i * 3 + c])).toBeLessThanOrEqual(0.5 / 255 + 1e-9);
       for (let j = 0; j < 45; j++) {
         const x = cloud.shRest![i * 45 + j];
         expect(Math.abs(d.shRest[j] - x)).toBeLessThanOrEqual(Math.abs(x) * 2 ** -11 + 2 ** -24);
@@ -116,7 +128,8 @@ describe('splat packing', () => {
 describe('fast half conversion from float bits', () => {
   it('matches the reference conversion everywhere, saturating instead of overflowing', async () => {
     const { halfFromFloatBits } = await import('../../src/util/half.ts');
-    const f = new Float32Array(1), u = new Uint32Array(f.buffer);
+    const f = new Float32Array(1),
+      u = new Uint32Array(f.buffer);
     const r = rng(4);
     const values = [0, -0, 1, -1, 65504, 65519, 65520, 1e6, -1e6, 6.1e-5, 5.96e-8, 1e-9, 2 ** -14, 1 + 2 ** -11, NaN];
     for (let i = 0; i < 20000; i++) values.push((r() - 0.5) * 2 ** (Math.floor(r() * 44) - 28));

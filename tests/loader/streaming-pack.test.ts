@@ -27,7 +27,11 @@ interface FileSpec {
 }
 
 function plyFile(spec: FileSpec, seed: number): Uint8Array {
-  const names = gaussianProperties({ shRest: spec.shRest, ...(spec.scales ? { scales: spec.scales } : {}), ...(spec.material ? { material: true } : {}) });
+  const names = gaussianProperties({
+    shRest: spec.shRest,
+    ...(spec.scales ? { scales: spec.scales } : {}),
+    ...(spec.material ? { material: true } : {}),
+  });
   const random = rng(seed);
   const perChannel = spec.shRest / 3;
   const rows = Array.from({ length: spec.rows }, (_, r) => {
@@ -49,13 +53,15 @@ function plyFile(spec: FileSpec, seed: number): Uint8Array {
 function streamPack(bytes: Uint8Array, options: PackOptions, knownSize: boolean): StreamPacked {
   const parser = new PlyStreamParser(knownSize ? { totalBytes: bytes.length } : {}, streamingPackSink(options));
   // Chunks that cut records: 1 MiB minus a few bytes.
-  for (let i = 0; i < bytes.length && !parser.done; i += (1 << 20) - 13) parser.push(bytes.subarray(i, Math.min(bytes.length, i + (1 << 20) - 13)));
+  for (let i = 0; i < bytes.length && !parser.done; i += (1 << 20) - 13)
+    parser.push(bytes.subarray(i, Math.min(bytes.length, i + (1 << 20) - 13)));
   return parser.finish().cloud;
 }
 
 /** Index of the first word where two arrays differ (-1: none); a loop, since deep equality of 10⁶ numbers is slow. */
 function firstDifference(a: Uint32Array | Float32Array, b: Uint32Array | Float32Array): number {
-  const x = new Uint32Array(a.buffer, a.byteOffset, a.length), y = new Uint32Array(b.buffer, b.byteOffset, b.length);
+  const x = new Uint32Array(a.buffer, a.byteOffset, a.length),
+    y = new Uint32Array(b.buffer, b.byteOffset, b.length);
   if (x.length !== y.length) return Math.min(x.length, y.length);
   for (let i = 0; i < x.length; i++) if (x[i] !== y[i]) return i;
   return -1;
@@ -79,9 +85,17 @@ function expectSameScene(got: PackedSplats, want: PackedSplats): void {
 const ROWS = 2 * STREAMING_PACK_ROWS + 1234;
 const CASES: { name: string; spec: FileSpec; options: PackOptions }[] = [
   { name: 'Ref-Gaussian, SH3', spec: { shRest: 45, scales: 2, material: true, rows: ROWS }, options: {} },
-  { name: '3DGS, SH3, with dropped rows and infinite logits', spec: { shRest: 45, rows: ROWS, faults: true }, options: {} },
+  {
+    name: '3DGS, SH3, with dropped rows and infinite logits',
+    spec: { shRest: 45, rows: ROWS, faults: true },
+    options: {},
+  },
   { name: '2DGS, SH1', spec: { shRest: 9, scales: 2, rows: STREAMING_PACK_ROWS + 1 }, options: {} },
-  { name: '3DGS, SH3 in the file but bands 2 and 3 all zero (odd half count: padding)', spec: { shRest: 45, rows: ROWS, usedPerChannel: 3 }, options: {} },
+  {
+    name: '3DGS, SH3 in the file but bands 2 and 3 all zero (odd half count: padding)',
+    spec: { shRest: 45, rows: ROWS, usedPerChannel: 3 },
+    options: {},
+  },
   { name: '3DGS, SH3 with SH degree 1 asked for', spec: { shRest: 45, rows: ROWS }, options: { maxShDegree: 1 } },
   { name: '3DGS, SH2 with SH degree 0 asked for', spec: { shRest: 24, rows: 999 }, options: { maxShDegree: 0 } },
 ];
@@ -107,12 +121,26 @@ describe('StreamingPackSink', () => {
   it('rejects an SH degree or splat limit outside its domain with a typed error: packer, parser and load pipeline', async () => {
     const bytes = plyFile({ shRest: 9, scales: 2, rows: 10 }, 1);
     const cloud = parsePly(bytes).cloud;
-    for (const maxShDegree of [-1, 1.5, Number.NaN, 4]) expect(() => packSplats(cloud, { maxShDegree })).toThrow(expect.objectContaining({ code: 'bad-option' }));
-    for (const maxSplats of [0, 2.5, Number.NaN]) expect(() => parsePly(bytes, { maxSplats })).toThrow(expect.objectContaining({ code: 'bad-option' }));
-    for (const options of [{ maxShDegree: -1 }, { maxShDegree: 1.5 }, { maxShDegree: Number.NaN }, { maxShDegree: 4 }, { maxSplats: 0 }, { maxSplats: 2.5 }]) {
-      await expect(runLoadPipeline({ totalBytes: bytes.length, chunks: chunksOf(bytes) }, options)).rejects.toMatchObject({ code: 'bad-option' });
+    for (const maxShDegree of [-1, 1.5, Number.NaN, 4])
+      expect(() => packSplats(cloud, { maxShDegree })).toThrow(expect.objectContaining({ code: 'bad-option' }));
+    for (const maxSplats of [0, 2.5, Number.NaN])
+      expect(() => parsePly(bytes, { maxSplats })).toThrow(expect.objectContaining({ code: 'bad-option' }));
+    for (const options of [
+      { maxShDegree: -1 },
+      { maxShDegree: 1.5 },
+      { maxShDegree: Number.NaN },
+      { maxShDegree: 4 },
+      { maxSplats: 0 },
+      { maxSplats: 2.5 },
+    ]) {
+      await expect(
+        runLoadPipeline({ totalBytes: bytes.length, chunks: chunksOf(bytes) }, options),
+      ).rejects.toMatchObject({ code: 'bad-option' });
     }
-    expect((await runLoadPipeline({ totalBytes: bytes.length, chunks: chunksOf(bytes) }, { maxShDegree: 0, maxSplats: 10 })).packed.shDegree).toBe(0);
+    expect(
+      (await runLoadPipeline({ totalBytes: bytes.length, chunks: chunksOf(bytes) }, { maxShDegree: 0, maxSplats: 10 }))
+        .packed.shDegree,
+    ).toBe(0);
   });
 
   it('the load pipeline gives the scene of parse → pack → Morton reorder, and the same up axis', async () => {

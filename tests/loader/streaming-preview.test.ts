@@ -3,7 +3,12 @@ import { floatElement, gaussianProperties, randomRow, rng, writePly } from '../h
 import { parsePly, PlyStreamParser } from '../../src/loader/ply-parser.ts';
 import { packSplats } from '../../src/loader/splat-packing.ts';
 import { STREAMING_PACK_ROWS, StreamingPackSink, streamingPackSink } from '../../src/loader/streaming-pack.ts';
-import { PREVIEW_FIRST_MS, PREVIEW_LAST_FRACTION, PREVIEW_MIN_INTERVAL_MS, PreviewSchedule } from '../../src/loader/preview-schedule.ts';
+import {
+  PREVIEW_FIRST_MS,
+  PREVIEW_LAST_FRACTION,
+  PREVIEW_MIN_INTERVAL_MS,
+  PreviewSchedule,
+} from '../../src/loader/preview-schedule.ts';
 import type { PackedSplats } from '../../src/loader/packed-splats.ts';
 
 /**
@@ -16,13 +21,19 @@ import type { PackedSplats } from '../../src/loader/packed-splats.ts';
 function plyFile(rows: number, shRest: number, seed: number): Uint8Array {
   const names = gaussianProperties({ shRest });
   const random = rng(seed);
-  return writePly('binary_little_endian', [floatElement(names, Array.from({ length: rows }, () => randomRow(names, random)))]);
+  return writePly('binary_little_endian', [
+    floatElement(
+      names,
+      Array.from({ length: rows }, () => randomRow(names, random)),
+    ),
+  ]);
 }
 
 /** Index of the first differing word (-1: none); a loop, since deep equality of 10⁶ numbers is slow. */
 function firstDifference(a: Uint32Array | Float32Array | undefined, b: Uint32Array | Float32Array | undefined): number {
   if (!a || !b) return a === b ? -1 : 0;
-  const x = new Uint32Array(a.buffer, a.byteOffset, a.length), y = new Uint32Array(b.buffer, b.byteOffset, b.length);
+  const x = new Uint32Array(a.buffer, a.byteOffset, a.length),
+    y = new Uint32Array(b.buffer, b.byteOffset, b.length);
   if (x.length !== y.length) return Math.min(x.length, y.length);
   for (let i = 0; i < x.length; i++) if (x[i] !== y[i]) return i;
   return -1;
@@ -52,14 +63,22 @@ describe('StreamingPackSink.snapshot', () => {
     }
     const final = parser.finish().cloud.packed;
     expect(snapshots.length).toBeGreaterThan(3);
-    expect(snapshots.some((s) => s.count < STREAMING_PACK_ROWS) && snapshots.some((s) => s.count > STREAMING_PACK_ROWS)).toBe(true);
+    expect(
+      snapshots.some((s) => s.count < STREAMING_PACK_ROWS) && snapshots.some((s) => s.count > STREAMING_PACK_ROWS),
+    ).toBe(true);
     // Each snapshot: what packing its first rows alone gives (the scene of a file cut after them).
     const whole = parsePly(bytes).cloud;
     for (const snapshot of [snapshots[0], snapshots.at(-1)!]) {
       const n = snapshot.count;
       const prefix = {
-        ...whole, count: n, positions: whole.positions.slice(0, n * 3), scales: whole.scales.slice(0, n * 3), rotations: whole.rotations.slice(0, n * 4),
-        opacities: whole.opacities.slice(0, n), colors: whole.colors.slice(0, n * 3), shRest: whole.shRest!.slice(0, n * 45),
+        ...whole,
+        count: n,
+        positions: whole.positions.slice(0, n * 3),
+        scales: whole.scales.slice(0, n * 3),
+        rotations: whole.rotations.slice(0, n * 4),
+        opacities: whole.opacities.slice(0, n),
+        colors: whole.colors.slice(0, n * 3),
+        shRest: whole.shRest!.slice(0, n * 45),
       };
       expectSameStreams(snapshot, packSplats(prefix));
       expect(snapshot.shDegree).toBe(3);

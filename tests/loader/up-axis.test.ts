@@ -13,15 +13,25 @@ import { encodePly } from '../../scripts/scenes/scene.ts';
  * (quantile extent, opacity-weighted median, band luminance), computed here the slow, obvious way as the oracle.
  */
 
-function cloudOf(points: readonly { p: [number, number, number]; opacity: number; lum: number }[], kind: SplatCloud['kind'] = '3dgs'): SplatCloud {
+function cloudOf(
+  points: readonly { p: [number, number, number]; opacity: number; lum: number }[],
+  kind: SplatCloud['kind'] = '3dgs',
+): SplatCloud {
   const n = points.length;
   return {
-    kind, count: n, shDegree: 0, scaleComponents: 3,
+    kind,
+    count: n,
+    shDegree: 0,
+    scaleComponents: 3,
     positions: Float32Array.from(points.flatMap((q) => q.p)),
-    scales: new Float32Array(n * 3), rotations: new Float32Array(n * 4),
+    scales: new Float32Array(n * 3),
+    rotations: new Float32Array(n * 4),
     opacities: Float32Array.from(points, (q) => q.opacity),
     colors: Float32Array.from(points.flatMap((q) => [q.lum, q.lum, q.lum])),
-    shRest: null, material: null, dropped: { nan: 0, zeroQuaternion: 0 }, saturatedLogits: 0,
+    shRest: null,
+    material: null,
+    dropped: { nan: 0, zeroQuaternion: 0 },
+    saturatedLogits: 0,
   };
 }
 
@@ -32,24 +42,46 @@ function oracle(cloud: SplatCloud, axis: 1 | 2) {
   const order = Array.from({ length: n }, (_, i) => i).sort((a, b) => values[a] - values[b] || a - b);
   const sorted = order.map((i) => values[i]);
   const q = (f: number) => sorted[Math.min(n - 1, Math.max(0, Math.floor(f * (n - 1))))];
-  const lo = q(0.02), hi = q(0.98), range = Math.max(hi - lo, 1e-12);
+  const lo = q(0.02),
+    hi = q(0.98),
+    range = Math.max(hi - lo, 1e-12);
   const total = order.reduce((s, i) => s + cloud.opacities[i], 0);
-  let acc = 0, median = lo;
+  let acc = 0,
+    median = lo;
   for (const i of order) {
     acc += cloud.opacities[i];
-    if (acc >= total / 2) { median = values[i]; break; }
+    if (acc >= total / 2) {
+      median = values[i];
+      break;
+    }
   }
-  const lum = (i: number) => Math.max(0, 0.2126 * cloud.colors[i * 3] + 0.7152 * cloud.colors[i * 3 + 1] + 0.0722 * cloud.colors[i * 3 + 2]);
-  const bandLo = q(0.15), bandHi = q(0.85);
-  let lumLo = 0, wLo = 0, lumHi = 0, wHi = 0, lumAll = 0;
+  const lum = (i: number) =>
+    Math.max(0, 0.2126 * cloud.colors[i * 3] + 0.7152 * cloud.colors[i * 3 + 1] + 0.0722 * cloud.colors[i * 3 + 2]);
+  const bandLo = q(0.15),
+    bandHi = q(0.85);
+  let lumLo = 0,
+    wLo = 0,
+    lumHi = 0,
+    wHi = 0,
+    lumAll = 0;
   for (let i = 0; i < n; i++) {
     const w = cloud.opacities[i];
     lumAll += lum(i) * w;
-    if (values[i] <= bandLo) { lumLo += lum(i) * w; wLo += w; }
-    if (values[i] >= bandHi) { lumHi += lum(i) * w; wHi += w; }
+    if (values[i] <= bandLo) {
+      lumLo += lum(i) * w;
+      wLo += w;
+    }
+    if (values[i] >= bandHi) {
+      lumHi += lum(i) * w;
+      wHi += w;
+    }
   }
   const mean = lumAll / Math.max(total, 1e-12);
-  return { extent: range, asymmetry: Math.abs((median - lo) / range - 0.5) * 2, darkness: wLo > 0 && wHi > 0 && mean > 0 ? Math.abs(lumHi / wHi - lumLo / wLo) / mean : 0 };
+  return {
+    extent: range,
+    asymmetry: Math.abs((median - lo) / range - 0.5) * 2,
+    darkness: wLo > 0 && wHi > 0 && mean > 0 ? Math.abs(lumHi / wHi - lumLo / wLo) / mean : 0,
+  };
 }
 
 /** A heavy, dark base at the bottom of `up` (index 1 or 2) with a lighter, wider top: a product standing on a table. */
@@ -74,7 +106,10 @@ describe('guessUpAxis', () => {
     });
     const cloud = cloudOf(points);
     const guess = guessUpAxis(cloud);
-    for (const [name, axis] of [['y', 1], ['z', 2]] as const) {
+    for (const [name, axis] of [
+      ['y', 1],
+      ['z', 2],
+    ] as const) {
       const want = oracle(cloud, axis);
       expect(guess.evidence[name].extent).toBeCloseTo(want.extent, 12);
       expect(guess.evidence[name].asymmetry).toBeCloseTo(want.asymmetry, 12);
@@ -86,7 +121,11 @@ describe('guessUpAxis', () => {
     expect(guessUpAxis(cloudOf(standingObject(2, 20000, 3), 'ref-gaussian')).axis).toBe('z');
     expect(guessUpAxis(cloudOf(standingObject(1, 20000, 3), 'ref-gaussian')).axis).toBe('y');
     const random = mulberry32(5);
-    const blob = Array.from({ length: 5000 }, () => ({ p: [random() - 0.5, random() - 0.5, random() - 0.5] as [number, number, number], opacity: 0.5, lum: 0.5 }));
+    const blob = Array.from({ length: 5000 }, () => ({
+      p: [random() - 0.5, random() - 0.5, random() - 0.5] as [number, number, number],
+      opacity: 0.5,
+      lum: 0.5,
+    }));
     expect(guessUpAxis(cloudOf(blob, 'ref-gaussian')).axis).toBe('y');
   });
 
@@ -102,7 +141,11 @@ describe('guessUpAxis', () => {
     // A Ref-Gaussian scene gets no lean to −Y: the same mirrored object still reads −Y from its cues alone.
     expect(guessUpAxis(cloudOf(mirrored, 'ref-gaussian')).axis).toBe('-y');
     const random = mulberry32(9);
-    const blob = Array.from({ length: 5000 }, () => ({ p: [random() - 0.5, random() - 0.5, random() - 0.5] as [number, number, number], opacity: 0.5, lum: 0.5 }));
+    const blob = Array.from({ length: 5000 }, () => ({
+      p: [random() - 0.5, random() - 0.5, random() - 0.5] as [number, number, number],
+      opacity: 0.5,
+      lum: 0.5,
+    }));
     expect(guessUpAxis(cloudOf(blob, '3dgs')).axis).toBe('-y');
   });
 
@@ -112,7 +155,11 @@ describe('guessUpAxis', () => {
     // examples turn it upright): shortness and the face's light both speak for Z.
     const board = Array.from({ length: 8000 }, () => {
       const z = (random() - 0.5) * 0.1;
-      return { p: [(random() - 0.5) * 2, (random() - 0.5) * 1.5, z] as [number, number, number], opacity: 0.8, lum: z > 0.03 ? 0.8 : 0.4 };
+      return {
+        p: [(random() - 0.5) * 2, (random() - 0.5) * 1.5, z] as [number, number, number],
+        opacity: 0.8,
+        lum: z > 0.03 ? 0.8 : 0.4,
+      };
     });
     const cues = guessUpAxis(cloudOf(board, '3dgs')).evidence;
     expect(cues.z.score - (cues.y.score - 2.5)).toBeGreaterThan(0.5);
@@ -121,7 +168,8 @@ describe('guessUpAxis', () => {
   });
 
   it('is right on the real capture in the repo (guitar subset: −Y), the synthetic SH3 jar (+Y) and every generated scene', () => {
-    const fixture = (name: string) => parsePly(new Uint8Array(readFileSync(resolve(import.meta.dirname, '../fixtures/formats', name)))).cloud;
+    const fixture = (name: string) =>
+      parsePly(new Uint8Array(readFileSync(resolve(import.meta.dirname, '../fixtures/formats', name)))).cloud;
     expect(guessUpAxis(fixture('guitar-3k.ply')).axis).toBe('-y');
     expect(guessUpAxis(fixture('sh3-2k.ply')).axis).toBe('y');
     for (const scene of SCENES) {
@@ -132,9 +180,16 @@ describe('guessUpAxis', () => {
 
   it('leans to the axis a format names (SPZ: +Y) where the cues are weak, and follows clear cues against it', async () => {
     const random = mulberry32(21);
-    const blob = Array.from({ length: 5000 }, () => ({ p: [random() - 0.5, random() - 0.5, random() - 0.5] as [number, number, number], opacity: 0.5, lum: 0.5 }));
+    const blob = Array.from({ length: 5000 }, () => ({
+      p: [random() - 0.5, random() - 0.5, random() - 0.5] as [number, number, number],
+      opacity: 0.5,
+      lum: 0.5,
+    }));
     expect(guessUpAxis(cloudOf(blob, '3dgs'), { lean: 'y' }).axis).toBe('y');
-    const mirrored = standingObject(1, 20000, 7).map((q) => ({ ...q, p: [q.p[0], -q.p[1], q.p[2]] as [number, number, number] }));
+    const mirrored = standingObject(1, 20000, 7).map((q) => ({
+      ...q,
+      p: [q.p[0], -q.p[1], q.p[2]] as [number, number, number],
+    }));
     expect(guessUpAxis(cloudOf(mirrored, '3dgs'), { lean: 'y' }).axis).toBe('-y');
   });
 });

@@ -43,14 +43,21 @@ export interface ConsumerLockOptions {
   /** Top-level packages taken from the repo's lock, by the consumer's name → the repo's lock path. */
   readonly fromRepo: Readonly<Record<string, string>>;
   /** The tarball under test: its package.json and its file name beside the consumer's package.json's folder. */
-  readonly tarball: { readonly manifest: LockEntry & { name: string; version: string }; readonly file: string; readonly integrity: string };
+  readonly tarball: {
+    readonly manifest: LockEntry & { name: string; version: string };
+    readonly file: string;
+    readonly integrity: string;
+  };
 }
 
 /**
  * The consumer's lockfile and the dependencies its package.json must list (npm ci checks the two agree). The
  * tarball's own dependencies and non-optional peers are resolved in the repo's lock like any other.
  */
-export function consumerLock(repo: Lockfile, options: ConsumerLockOptions): { lock: Lockfile; dependencies: Record<string, string> } {
+export function consumerLock(
+  repo: Lockfile,
+  options: ConsumerLockOptions,
+): { lock: Lockfile; dependencies: Record<string, string> } {
   const source = repo.packages;
   const out: Record<string, LockEntry> = {};
   const strip = (entry: LockEntry): LockEntry => {
@@ -74,7 +81,11 @@ export function consumerLock(repo: Lockfile, options: ConsumerLockOptions): { lo
     add(repoPath, `node_modules/${name}`);
   }
   const needs = (entry: LockEntry): string[] => {
-    const optionalPeers = new Set(Object.entries(entry.peerDependenciesMeta ?? {}).filter(([, m]) => m.optional).map(([n]) => n));
+    const optionalPeers = new Set(
+      Object.entries(entry.peerDependenciesMeta ?? {})
+        .filter(([, m]) => m.optional)
+        .map(([n]) => n),
+    );
     return [
       ...Object.keys(entry.dependencies ?? {}),
       ...Object.keys(entry.optionalDependencies ?? {}),
@@ -83,9 +94,14 @@ export function consumerLock(repo: Lockfile, options: ConsumerLockOptions): { lo
   };
   // The tarball's dependencies come from the repo's top level, where its own dependencies are installed.
   out[`node_modules/${manifest.name}`] = {
-    version: manifest.version, resolved: `file:${options.tarball.file}`, integrity: options.tarball.integrity,
-    ...Object.fromEntries(['license', 'dependencies', 'peerDependencies', 'peerDependenciesMeta', 'bin', 'engines']
-      .filter((k) => manifest[k] !== undefined).map((k) => [k, manifest[k]])),
+    version: manifest.version,
+    resolved: `file:${options.tarball.file}`,
+    integrity: options.tarball.integrity,
+    ...Object.fromEntries(
+      ['license', 'dependencies', 'peerDependencies', 'peerDependenciesMeta', 'bin', 'engines']
+        .filter((k) => manifest[k] !== undefined)
+        .map((k) => [k, manifest[k]]),
+    ),
   };
   for (const dep of needs(manifest)) {
     const at = resolveFrom(source, '', dep);

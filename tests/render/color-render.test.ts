@@ -38,22 +38,45 @@ afterAll(() => device?.destroy());
 function randomGaussians(): SplatCloud {
   const rng = mulberry32(0x3d65);
   const n = 600;
-  const positions = new Float32Array(3 * n), scales = new Float32Array(3 * n), rotations = new Float32Array(4 * n);
-  const opacities = new Float32Array(n), colors = new Float32Array(3 * n), shRest = new Float32Array(9 * n);
+  const positions = new Float32Array(3 * n),
+    scales = new Float32Array(3 * n),
+    rotations = new Float32Array(4 * n);
+  const opacities = new Float32Array(n),
+    colors = new Float32Array(3 * n),
+    shRest = new Float32Array(9 * n);
   for (let i = 0; i < n; i++) {
     const side = i >= n - 24;
-    positions.set(side ? [(i % 2 ? 1 : -1) * (2.2 + rng()), rng() * 2 - 1, rng() - 0.5] : [rng() * 2 - 1, rng() * 2 - 1, rng() * 2 - 1], 3 * i);
+    positions.set(
+      side
+        ? [(i % 2 ? 1 : -1) * (2.2 + rng()), rng() * 2 - 1, rng() - 0.5]
+        : [rng() * 2 - 1, rng() * 2 - 1, rng() * 2 - 1],
+      3 * i,
+    );
     for (let a = 0; a < 3; a++) scales[3 * i + a] = side ? 0.3 + 0.4 * rng() : 0.004 * Math.exp(rng() * Math.log(40));
     const q = [rng() - 0.5, rng() - 0.5, rng() - 0.5, rng() - 0.5];
     const l = Math.hypot(...q);
-    rotations.set(q.map((v) => v / l), 4 * i);
+    rotations.set(
+      q.map((v) => v / l),
+      4 * i,
+    );
     opacities[i] = 0.15 + 0.84 * rng();
     for (let c = 0; c < 3; c++) colors[3 * i + c] = 0.5 + SH_C0 * (rng() * 3 - 1.5);
     for (let k = 0; k < 9; k++) shRest[9 * i + k] = (rng() - 0.5) * 0.4;
   }
   return {
-    kind: '3dgs', count: n, shDegree: 1, positions, scaleComponents: 3, scales, rotations, opacities, colors, shRest,
-    material: null, dropped: { nan: 0, zeroQuaternion: 0 }, saturatedLogits: 0,
+    kind: '3dgs',
+    count: n,
+    shDegree: 1,
+    positions,
+    scaleComponents: 3,
+    scales,
+    rotations,
+    opacities,
+    colors,
+    shRest,
+    material: null,
+    dropped: { nan: 0, zeroQuaternion: 0 },
+    saturatedLogits: 0,
   };
 }
 
@@ -75,15 +98,30 @@ const cameras = {
   spheres: { eye: [1.2, 1.0, 3.4], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 50, width: SIZE, height: SIZE },
 } satisfies Record<string, PinholeCamera>;
 
-async function renderGpu(cloud: SplatCloud, camera: PinholeCamera, views: readonly [DebugView, Background][]): Promise<Uint8Array[]> {
+async function renderGpu(
+  cloud: SplatCloud,
+  camera: PinholeCamera,
+  views: readonly [DebugView, Background][],
+): Promise<Uint8Array[]> {
   const { splats } = uploadSortedScene(device, cloud, camera);
   const renderer = new ColorRenderer(device, splats, 'rgba8unorm');
-  const output = device.createTexture({ size: [camera.width, camera.height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+  const output = device.createTexture({
+    size: [camera.width, camera.height],
+    format: 'rgba8unorm',
+    usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC,
+  });
   try {
     const out: Uint8Array[] = [];
     for (const [view, background] of views) {
       await withErrorScopes(device, `colour ${view}`, () =>
-        renderer.render({ camera, orientation: { up: 'y', yaw: 0 }, settings: { view, background, depthFar: 10 }, orderVersion: 1, output }));
+        renderer.render({
+          camera,
+          orientation: { up: 'y', yaw: 0 },
+          settings: { view, background, depthFar: 10 },
+          orderVersion: 1,
+          output,
+        }),
+      );
       out.push(await readRgba8Texture(device, output));
     }
     expect(renderer.plan.passes).toEqual(['shade']); // after the first frame only the composite re-ran
@@ -100,16 +138,24 @@ async function renderGpu(cloud: SplatCloud, camera: PinholeCamera, views: readon
 function cpuImages(color: Float64Array, alpha: Float64Array) {
   const n = alpha.length;
   const clamp = (x: number) => Math.min(1, Math.max(0, x));
-  const base = new Float64Array(3 * n), overWhite = new Float64Array(3 * n), a3 = new Float64Array(3 * n);
-  for (let i = 0; i < n; i++) for (let k = 0; k < 3; k++) {
-    base[3 * i + k] = clamp(color[3 * i + k]);
-    overWhite[3 * i + k] = clamp(color[3 * i + k] + (1 - alpha[i]));
-    a3[3 * i + k] = alpha[i];
-  }
+  const base = new Float64Array(3 * n),
+    overWhite = new Float64Array(3 * n),
+    a3 = new Float64Array(3 * n);
+  for (let i = 0; i < n; i++)
+    for (let k = 0; k < 3; k++) {
+      base[3 * i + k] = clamp(color[3 * i + k]);
+      overWhite[3 * i + k] = clamp(color[3 * i + k] + (1 - alpha[i]));
+      a3[3 * i + k] = alpha[i];
+    }
   return { base, overWhite, alpha: a3 };
 }
 
-const VIEWS: [DebugView, Background][] = [['shaded', [1, 1, 1]], ['base', [1, 1, 1]], ['alpha', null], ['shaded', null]];
+const VIEWS: [DebugView, Background][] = [
+  ['shaded', [1, 1, 1]],
+  ['base', [1, 1, 1]],
+  ['alpha', null],
+  ['shaded', null],
+];
 
 function compare(name: string, gpu: Uint8Array[], color: Float64Array, alpha: Float64Array): void {
   const cpu = cpuImages(color, alpha);
@@ -151,7 +197,12 @@ describe('colour path (scenes without material) on the GPU against float64 CPU r
   it('2DGS surfels (the spheres scene without material): ≥ 40 dB', async () => {
     const cloud = surfels2dgs();
     const gpu = await renderGpu(cloud, cameras.spheres, VIEWS);
-    const cpu = renderReferenceCpu(cloud, cameras.spheres, { light: () => [0, 0, 0], lut: () => [0, 0], background: [0, 0, 0] }, { earlyOut: false });
+    const cpu = renderReferenceCpu(
+      cloud,
+      cameras.spheres,
+      { light: () => [0, 0, 0], lut: () => [0, 0], background: [0, 0, 0] },
+      { earlyOut: false },
+    );
     compare('2DGS spheres', gpu, cpu.base, cpu.alpha);
   }, 300_000);
 
@@ -160,12 +211,36 @@ describe('colour path (scenes without material) on the GPU against float64 CPU r
     const camera = cameras.random;
     const { splats } = uploadSortedScene(device, cloud, camera);
     const renderer = new ColorRenderer(device, splats, 'rgba8unorm');
-    const output = device.createTexture({ size: [SIZE, SIZE], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+    const output = device.createTexture({
+      size: [SIZE, SIZE],
+      format: 'rgba8unorm',
+      usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC,
+    });
     try {
       for (const view of ['normal', 'roughness', 'env', 'depth'] as const) {
-        expectCode(() => renderer.render({ camera, orientation: { up: 'y', yaw: 0 }, settings: { view, background: null, depthFar: 10 }, orderVersion: 1, output }), 'render-unsupported');
+        expectCode(
+          () =>
+            renderer.render({
+              camera,
+              orientation: { up: 'y', yaw: 0 },
+              settings: { view, background: null, depthFar: 10 },
+              orderVersion: 1,
+              output,
+            }),
+          'render-unsupported',
+        );
       }
-      expectCode(() => renderer.render({ camera, orientation: { up: 'y', yaw: 0 }, settings: { view: 'shaded', background: 'environment', depthFar: 10 }, orderVersion: 1, output }), 'render-unsupported');
+      expectCode(
+        () =>
+          renderer.render({
+            camera,
+            orientation: { up: 'y', yaw: 0 },
+            settings: { view: 'shaded', background: 'environment', depthFar: 10 },
+            orderVersion: 1,
+            output,
+          }),
+        'render-unsupported',
+      );
       const relit = parsePly(encodePly(SCENES.find((s) => s.name === 'spheres')!.build())).cloud;
       const up = uploadSortedScene(device, relit, camera);
       expectCode(() => new ColorRenderer(device, up.splats, 'rgba8unorm'), 'render-unsupported');
@@ -179,56 +254,120 @@ describe('colour path (scenes without material) on the GPU against float64 CPU r
 });
 
 /** n Gaussians of one σ (all three axes) spread over a box around `center`. */
-function gaussianBlob(center: readonly number[], spread: number, sigma: readonly number[], n: number, seed: number, opacity = 0.8): SplatCloud {
+function gaussianBlob(
+  center: readonly number[],
+  spread: number,
+  sigma: readonly number[],
+  n: number,
+  seed: number,
+  opacity = 0.8,
+): SplatCloud {
   const rng = mulberry32(seed);
-  const positions = new Float32Array(3 * n), scales = new Float32Array(3 * n), rotations = new Float32Array(4 * n);
-  const opacities = new Float32Array(n).fill(opacity), colors = new Float32Array(3 * n);
+  const positions = new Float32Array(3 * n),
+    scales = new Float32Array(3 * n),
+    rotations = new Float32Array(4 * n);
+  const opacities = new Float32Array(n).fill(opacity),
+    colors = new Float32Array(3 * n);
   for (let i = 0; i < n; i++) {
     for (let a = 0; a < 3; a++) positions[3 * i + a] = center[a] + (rng() - 0.5) * spread;
     scales.set(sigma, 3 * i);
     const q = [rng() - 0.5, rng() - 0.5, rng() - 0.5, rng() - 0.5];
     const l = Math.hypot(...q);
-    rotations.set(q.map((v) => v / l), 4 * i);
+    rotations.set(
+      q.map((v) => v / l),
+      4 * i,
+    );
     colors.set([rng(), rng(), rng()], 3 * i);
   }
-  return { kind: '3dgs', count: n, shDegree: 0, positions, scaleComponents: 3, scales, rotations, opacities, colors, shRest: null, material: null, dropped: { nan: 0, zeroQuaternion: 0 }, saturatedLogits: 0 };
+  return {
+    kind: '3dgs',
+    count: n,
+    shDegree: 0,
+    positions,
+    scaleComponents: 3,
+    scales,
+    rotations,
+    opacities,
+    colors,
+    shRest: null,
+    material: null,
+    dropped: { nan: 0, zeroQuaternion: 0 },
+    saturatedLogits: 0,
+  };
 }
 
 describe('EWA on stiff and extreme 3DGS inputs (64×64): the raw G-buffer colour target is finite, α in [0, 1], and the image matches float64', () => {
   const S = 64;
   const cases: [string, SplatCloud, PinholeCamera][] = [
-    ['σ = 1e-6 dots (the 0.3 px dilation alone)', gaussianBlob([0, 0, 0], 1, [1e-6, 1e-6, 1e-6], 300, 1), { eye: [0, 0, 3], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 40, width: S, height: S }],
-    ['σ = 1e-6 × 1e3 needles', gaussianBlob([0, 0, 0], 1, [1e-6, 1e3, 1e-6], 40, 2, 0.3), { eye: [0, 0, 3], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 40, width: S, height: S }],
-    ['σ = 1e3 Gaussians around the camera', gaussianBlob([0, 0, 0], 6, [1e3, 1e3, 1e3], 12, 3, 0.05), { eye: [0, 0, 0.5], target: [0, 0, -1], up: [0, 1, 0], fovyDeg: 60, width: S, height: S }],
-    ['a cluster 1e5 from the origin, the camera 3 units away', gaussianBlob([1e5, -1e5, 1e5], 1, [0.05, 0.02, 0.08], 300, 4), { eye: [1e5, -1e5, 1e5 + 3], target: [1e5, -1e5, 1e5], up: [0, 1, 0], fovyDeg: 40, width: S, height: S }],
-    ['the camera inside a cloud (centres from 0.2 to 2 away, straddling the frustum guard)', gaussianBlob([0, 0, 0], 4, [0.1, 0.3, 0.05], 400, 5), { eye: [0, 0, 0], target: [0, 0, -1], up: [0, 1, 0], fovyDeg: 70, width: S, height: S }],
+    [
+      'σ = 1e-6 dots (the 0.3 px dilation alone)',
+      gaussianBlob([0, 0, 0], 1, [1e-6, 1e-6, 1e-6], 300, 1),
+      { eye: [0, 0, 3], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 40, width: S, height: S },
+    ],
+    [
+      'σ = 1e-6 × 1e3 needles',
+      gaussianBlob([0, 0, 0], 1, [1e-6, 1e3, 1e-6], 40, 2, 0.3),
+      { eye: [0, 0, 3], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 40, width: S, height: S },
+    ],
+    [
+      'σ = 1e3 Gaussians around the camera',
+      gaussianBlob([0, 0, 0], 6, [1e3, 1e3, 1e3], 12, 3, 0.05),
+      { eye: [0, 0, 0.5], target: [0, 0, -1], up: [0, 1, 0], fovyDeg: 60, width: S, height: S },
+    ],
+    [
+      'a cluster 1e5 from the origin, the camera 3 units away',
+      gaussianBlob([1e5, -1e5, 1e5], 1, [0.05, 0.02, 0.08], 300, 4),
+      { eye: [1e5, -1e5, 1e5 + 3], target: [1e5, -1e5, 1e5], up: [0, 1, 0], fovyDeg: 40, width: S, height: S },
+    ],
+    [
+      'the camera inside a cloud (centres from 0.2 to 2 away, straddling the frustum guard)',
+      gaussianBlob([0, 0, 0], 4, [0.1, 0.3, 0.05], 400, 5),
+      { eye: [0, 0, 0], target: [0, 0, -1], up: [0, 1, 0], fovyDeg: 70, width: S, height: S },
+    ],
   ];
   for (const [name, cloud, camera] of cases) {
     it(name, async () => {
       const { splats } = uploadSortedScene(device, cloud, camera);
       const pass = new GBufferPass(device, splats);
-      const target = device.createTexture({ size: [S, S], format: GBUFFER_FORMATS.base, usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+      const target = device.createTexture({
+        size: [S, S],
+        format: GBUFFER_FORMATS.base,
+        usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC,
+      });
       try {
         const m = cameraMatrices(camera, 0.01, 1e4);
         await withErrorScopes(device, name, () => {
           const encoder = device.createCommandEncoder();
-          pass.encode(encoder, [target.createView()], { viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye, width: S, height: S, depthFar: 10, focal: m.focal });
+          pass.encode(encoder, [target.createView()], {
+            viewProjection: m.viewProjection,
+            view: m.view,
+            cameraPosition: camera.eye,
+            width: S,
+            height: S,
+            depthFar: 10,
+            focal: m.focal,
+          });
           device.queue.submit([encoder.finish()]);
         });
         const raw = await readHalfTextureLevel(device, target, 4, 0);
-        let bad = 0, badAlpha = 0;
+        let bad = 0,
+          badAlpha = 0;
         for (let i = 0; i < raw.length; i++) if (!Number.isFinite(raw[i])) bad++;
         for (let i = 3; i < raw.length; i += 4) if (!(raw[i] >= 0 && raw[i] <= 1)) badAlpha++;
         const cpu = renderGaussiansCpu(cloud, camera);
-        const gpu8 = new Uint8Array(S * S * 4), want = new Float64Array(S * S * 3);
-        for (let i = 0; i < S * S; i++) for (let k = 0; k < 3; k++) {
-          gpu8[4 * i + k] = Math.round(255 * Math.min(1, Math.max(0, raw[4 * i + k] + (1 - raw[4 * i + 3]))));
-          want[3 * i + k] = Math.min(1, Math.max(0, cpu.color[3 * i + k] + (1 - cpu.alpha[i])));
-        }
+        const gpu8 = new Uint8Array(S * S * 4),
+          want = new Float64Array(S * S * 3);
+        for (let i = 0; i < S * S; i++)
+          for (let k = 0; k < 3; k++) {
+            gpu8[4 * i + k] = Math.round(255 * Math.min(1, Math.max(0, raw[4 * i + k] + (1 - raw[4 * i + 3]))));
+            want[3 * i + k] = Math.min(1, Math.max(0, cpu.color[3 * i + k] + (1 - cpu.alpha[i])));
+          }
         let covered = 0;
         for (const a of cpu.alpha) if (a > 0.05) covered++;
         const p = psnr(gpu8, want);
-        console.log(`${name}: ${bad} non-finite, ${badAlpha} α outside [0, 1], ${covered} px covered, ${p.psnr.toFixed(1)} dB against float64`);
+        console.log(
+          `${name}: ${bad} non-finite, ${badAlpha} α outside [0, 1], ${covered} px covered, ${p.psnr.toFixed(1)} dB against float64`,
+        );
         expect(bad).toBe(0);
         expect(badAlpha).toBe(0);
         expect(p.psnr).toBeGreaterThanOrEqual(35);
@@ -240,4 +379,3 @@ describe('EWA on stiff and extreme 3DGS inputs (64×64): the raw G-buffer colour
     }, 120_000);
   }
 });
-

@@ -28,17 +28,25 @@ function texel(level: CubeLevel, face: CubeFace, x: number, y: number): [number,
 function bilinear(level: CubeLevel, d: Vec3): [number, number, number] {
   const { face, fx, fy } = cubeFaceCoordinates(d);
   const n = level.size;
-  const px = (fx * 0.5 + 0.5) * n - 0.5, py = (fy * 0.5 + 0.5) * n - 0.5;
-  const x0 = Math.floor(px), y0 = Math.floor(py);
-  const tx = px - x0, ty = py - y0;
-  const t00 = texel(level, face, x0, y0), t10 = texel(level, face, x0 + 1, y0);
-  const t01 = texel(level, face, x0, y0 + 1), t11 = texel(level, face, x0 + 1, y0 + 1);
-  return [0, 1, 2].map((c) => (t00[c] * (1 - tx) + t10[c] * tx) * (1 - ty) + (t01[c] * (1 - tx) + t11[c] * tx) * ty) as [number, number, number];
+  const px = (fx * 0.5 + 0.5) * n - 0.5,
+    py = (fy * 0.5 + 0.5) * n - 0.5;
+  const x0 = Math.floor(px),
+    y0 = Math.floor(py);
+  const tx = px - x0,
+    ty = py - y0;
+  const t00 = texel(level, face, x0, y0),
+    t10 = texel(level, face, x0 + 1, y0);
+  const t01 = texel(level, face, x0, y0 + 1),
+    t11 = texel(level, face, x0 + 1, y0 + 1);
+  return [0, 1, 2].map(
+    (c) => (t00[c] * (1 - tx) + t10[c] * tx) * (1 - ty) + (t01[c] * (1 - tx) + t11[c] * tx) * ty,
+  ) as [number, number, number];
 }
 
 export function trilinear(levels: readonly CubeLevel[], d: Vec3, lod: number): [number, number, number] {
   const l = Math.min(levels.length - 1, Math.max(0, lod));
-  const l0 = Math.floor(l), t = l - l0;
+  const l0 = Math.floor(l),
+    t = l - l0;
   const lo = bilinear(levels[l0], d);
   if (t <= 0) return lo;
   const hi = bilinear(levels[l0 + 1], d);
@@ -49,4 +57,3 @@ export function trilinear(levels: readonly CubeLevel[], d: Vec3, lod: number): [
 export function referenceLight(levels: readonly CubeLevel[], d: Vec3, roughness: number): [number, number, number] {
   return trilinear(levels, d, referenceEnvMip(roughness)).map(sigmoid) as [number, number, number];
 }
-

@@ -34,8 +34,15 @@ const CAMERA: PinholeCamera = { eye: [0, 0, DIST], target: [0, 0, 0], up: [0, 1,
 const F = focalLengthPixels(CAMERA);
 
 const BLACK: Rgb = [0, 0, 0];
-const lighting = (light: CpuLighting['light'], lut: CpuLighting['lut'], background: Rgb = BLACK): CpuLighting => ({ light, lut, background });
-const NO_LIGHT = lighting(() => BLACK, () => [0, 0]);
+const lighting = (light: CpuLighting['light'], lut: CpuLighting['lut'], background: Rgb = BLACK): CpuLighting => ({
+  light,
+  lut,
+  background,
+});
+const NO_LIGHT = lighting(
+  () => BLACK,
+  () => [0, 0],
+);
 
 const px = (col: number, row: number): number => row * W + col;
 const rgbAt = (a: Float64Array, col: number, row: number, w = W): [number, number, number] => {
@@ -62,7 +69,12 @@ const storedNormal = (scene: SplatCloud, i: number): [number, number, number] =>
   return [2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)];
 };
 
-function render(surfels: readonly TestSurfel[], light: CpuLighting, options?: CpuRenderOptions, kind?: '2dgs' | 'ref-gaussian'): CpuRenderResult {
+function render(
+  surfels: readonly TestSurfel[],
+  light: CpuLighting,
+  options?: CpuRenderOptions,
+  kind?: '2dgs' | 'ref-gaussian',
+): CpuRenderResult {
   return renderReferenceCpu(makeSurfelScene(surfels, { kind }), CAMERA, light, options);
 }
 
@@ -104,7 +116,8 @@ describe('surfel footprint (2DGS ray–splat intersection)', () => {
       expect(r.alpha[px(CX + d, CY)]).toBeCloseTo(OPA * Math.exp(-0.5 * (d / sigmaX) ** 2), 12);
       expect(r.alpha[px(CX - d, CY)]).toBeCloseTo(OPA * Math.exp(-0.5 * (d / sigmaX) ** 2), 12);
     }
-    for (const d of [1, 3, 6]) expect(r.alpha[px(CX, CY + d)]).toBeCloseTo(OPA * Math.exp(-0.5 * (d / sigmaY) ** 2), 12);
+    for (const d of [1, 3, 6])
+      expect(r.alpha[px(CX, CY + d)]).toBeCloseTo(OPA * Math.exp(-0.5 * (d / sigmaY) ** 2), 12);
     expect(r.alpha[px(CX + 3, CY - 2)]).toBeCloseTo(OPA * Math.exp(-0.5 * ((3 / sigmaX) ** 2 + (2 / sigmaY) ** 2)), 12);
     // Just outside 3σ the Gaussian is still above 1/255, but the AABB cuts it.
     expect(OPA * Math.exp(-0.5 * (11 / sigmaX) ** 2)).toBeGreaterThan(1 / 255);
@@ -155,7 +168,13 @@ describe('surfel footprint (2DGS ray–splat intersection)', () => {
   });
 
   it('culls splats at view depth ≤ 0.2 and surfels seen exactly edge-on', () => {
-    const near = render([{ ...big, position: [0, 0, DIST - 0.15] }, { ...big, position: [0, 0, DIST - 0.2] }], NO_LIGHT);
+    const near = render(
+      [
+        { ...big, position: [0, 0, DIST - 0.15] },
+        { ...big, position: [0, 0, DIST - 0.2] },
+      ],
+      NO_LIGHT,
+    );
     expect(near.stats.culledNear).toBe(2);
     expect(near.alpha.every((a) => a === 0)).toBe(true);
     const side: PinholeCamera = { ...CAMERA, eye: [5, 0, 0] };
@@ -170,7 +189,14 @@ describe('surfel footprint (2DGS ray–splat intersection)', () => {
     rest[3 * 11 + 1] = 0.1; // SH index 12 (C3[3]·z·(2z² − 3x² − 3y²)), green
     rest[3 * 2 + 2] = 0.3; // SH index 3 (−C1·x), blue
     const color: Rgb = [f32(0.6), f32(0.5), f32(0.05)];
-    const s: TestSurfel = { position: [0, 0, 0], scale: [1, 1], normal: [1, 0, 1], opacity: 0.9, color, shRest: rest.map(f32) };
+    const s: TestSurfel = {
+      position: [0, 0, 0],
+      scale: [1, 1],
+      normal: [1, 0, 1],
+      opacity: 0.9,
+      color,
+      shRest: rest.map(f32),
+    };
     const scene = makeSurfelScene([s], { shDegree: 3 });
     const baseAtCentre = (cam: PinholeCamera): number[] => {
       const r = renderReferenceCpu(scene, cam, NO_LIGHT);
@@ -181,24 +207,46 @@ describe('surfel footprint (2DGS ray–splat intersection)', () => {
     expectVec(baseAtCentre(CAMERA), [color[0] - SH_C1 * f32(0.2), color[1] - 2 * SH_C3[3] * f32(0.1), color[2]]);
     // From +X: dir = (−1, 0, 0); blue gains +C1·0.3; from −X it would lose it and clamp at 0.
     expectVec(baseAtCentre({ ...CAMERA, eye: [5, 0, 0] }), [color[0], color[1], color[2] + SH_C1 * f32(0.3)]);
-    const fromMinusX = renderReferenceCpu(makeSurfelScene([{ ...s, normal: [-1, 0, 0] }], { shDegree: 3 }), { ...CAMERA, eye: [-5, 0, 0] }, NO_LIGHT);
+    const fromMinusX = renderReferenceCpu(
+      makeSurfelScene([{ ...s, normal: [-1, 0, 0] }], { shDegree: 3 }),
+      { ...CAMERA, eye: [-5, 0, 0] },
+      NO_LIGHT,
+    );
     expect(color[2] - SH_C1 * f32(0.3)).toBeLessThan(0);
     expect(rgbAt(fromMinusX.base, CX, CY)[2]).toBe(0);
     // shDegree 0 option ignores the higher bands.
     const dc = renderReferenceCpu(scene, CAMERA, NO_LIGHT, { shDegree: 0 });
-    expectVec(rgbAt(dc.base, CX, CY).map((v) => v / dc.alpha[px(CX, CY)]), color);
+    expectVec(
+      rgbAt(dc.base, CX, CY).map((v) => v / dc.alpha[px(CX, CY)]),
+      color,
+    );
   });
 
   it('projects like the camera module (gl view/projection) and bounds the 3σ ellipse like a sampled outline', () => {
     // Off-axis camera, tilted anisotropic surfel: compute_aabb must give the bounding box of the projected
     // 3σ ellipse; here the outline is sampled and projected through gl-matrix in float64, independently.
-    const cam: PinholeCamera = { eye: [1.5, 2, 6], target: [0.2, -0.1, 0], up: [0.1, 1, 0], fovyDeg: 45, width: 48, height: 36 };
+    const cam: PinholeCamera = {
+      eye: [1.5, 2, 6],
+      target: [0.2, -0.1, 0],
+      up: [0.1, 1, 0],
+      fovyDeg: 45,
+      width: 48,
+      height: 36,
+    };
     const p: Vec3 = [0.7, -0.4, 0.3];
-    const scene = makeSurfelScene([{ position: p, scale: [0.5, 0.2], normal: [0.5, 0.3, 0.8], opacity: 0.9, color: [1, 1, 1] }]);
+    const scene = makeSurfelScene([
+      { position: p, scale: [0.5, 0.2], normal: [0.5, 0.3, 0.8], opacity: 0.9, color: [1, 1, 1] },
+    ]);
     const counts = { culledNear: 0, culledEdgeOn: 0, culledFootprint: 0 };
     const [s] = setupSurfels(scene, colmapCamera(cam), { near: 0.2, shDegree: 0, footprint: 'aabb' }, counts);
     const view = mat4.lookAt(new Float64Array(16), cam.eye as vec3, cam.target as vec3, cam.up as vec3);
-    const proj = mat4.perspectiveZO(new Float64Array(16), (cam.fovyDeg * Math.PI) / 180, cam.width / cam.height, 0.01, 100);
+    const proj = mat4.perspectiveZO(
+      new Float64Array(16),
+      (cam.fovyDeg * Math.PI) / 180,
+      cam.width / cam.height,
+      0.01,
+      100,
+    );
     const vp = mat4.multiply(new Float64Array(16), proj, view);
     const toPixel = (q: Vec3): [number, number] => {
       const c = vec3.transformMat4(new Float64Array(3), q as vec3, vp); // NDC (perspective divide included)
@@ -208,7 +256,11 @@ describe('surfel footprint (2DGS ray–splat intersection)', () => {
     const [w, qx, qy, qz] = scene.rotations;
     const rotate = (v: Vec3): [number, number, number] => {
       const q: Vec3 = [qx, qy, qz];
-      const cross = (a: Vec3, b: Vec3): [number, number, number] => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+      const cross = (a: Vec3, b: Vec3): [number, number, number] => [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+      ];
       const t = cross(q, v);
       const u = cross(q, t);
       return [v[0] + 2 * w * t[0] + 2 * u[0], v[1] + 2 * w * t[1] + 2 * u[1], v[2] + 2 * w * t[2] + 2 * u[2]];
@@ -221,7 +273,11 @@ describe('surfel footprint (2DGS ray–splat intersection)', () => {
       const t = (2 * Math.PI * k) / 20000;
       const a = 3 * Math.cos(t) * s0;
       const b = 3 * Math.sin(t) * s1;
-      const [u, v] = toPixel([p[0] + a * ax[0] + b * ay[0], p[1] + a * ax[1] + b * ay[1], p[2] + a * ax[2] + b * ay[2]]);
+      const [u, v] = toPixel([
+        p[0] + a * ax[0] + b * ay[0],
+        p[1] + a * ax[1] + b * ay[1],
+        p[2] + a * ax[2] + b * ay[2],
+      ]);
       [x0, x1, y0, y1] = [Math.min(x0, u), Math.max(x1, u), Math.min(y0, v), Math.max(y1, v)];
     }
     expect(s.px).toBeCloseTo((x0 + x1) / 2, 4);
@@ -237,9 +293,30 @@ describe('surfel footprint (2DGS ray–splat intersection)', () => {
   });
 
   it('shadingRayOffset 0 reproduces sample_camera_rays (integer pixel, cx = W/2)', () => {
-    const s: TestSurfel = { position: [0, 0, 0], scale: [2, 2], opacity: 0.9, color: COLOR0, reflectance: 0.5, roughness: 0.5, albedo: [1, 1, 1] };
-    const centre = render([s], lighting(() => [1, 1, 1], () => [1, 0]));
-    const shifted = render([s], lighting(() => [1, 1, 1], () => [1, 0]), { shadingRayOffset: 0 });
+    const s: TestSurfel = {
+      position: [0, 0, 0],
+      scale: [2, 2],
+      opacity: 0.9,
+      color: COLOR0,
+      reflectance: 0.5,
+      roughness: 0.5,
+      albedo: [1, 1, 1],
+    };
+    const centre = render(
+      [s],
+      lighting(
+        () => [1, 1, 1],
+        () => [1, 0],
+      ),
+    );
+    const shifted = render(
+      [s],
+      lighting(
+        () => [1, 1, 1],
+        () => [1, 0],
+      ),
+      { shadingRayOffset: 0 },
+    );
     expect(centre.nDotV[px(CX, CY)]).toBeCloseTo(1, 14);
     // Ray through continuous (20, 16) instead of (20.5, 16.5): half a pixel left and up.
     expect(shifted.nDotV[px(CX, CY)]).toBeCloseTo(1 / Math.sqrt(1 + 0.5 / (F * F)), 14);
@@ -247,7 +324,10 @@ describe('surfel footprint (2DGS ray–splat intersection)', () => {
   });
 
   it('refuses 3D Gaussian scenes', () => {
-    const cloud: SplatCloud = { ...makeSurfelScene([{ position: [0, 0, 0], scale: [1, 1], opacity: 0.5, color: [1, 1, 1] }]), kind: '3dgs' };
+    const cloud: SplatCloud = {
+      ...makeSurfelScene([{ position: [0, 0, 0], scale: [1, 1], opacity: 0.5, color: [1, 1, 1] }]),
+      kind: '3dgs',
+    };
     expect(() => renderReferenceCpu(cloud, CAMERA, NO_LIGHT)).toThrow('not supported by the CPU reference');
   });
 });
@@ -257,10 +337,24 @@ describe('deferred shading (render_surfel §2.3)', () => {
   const COLOR: Rgb = [f32(0.7), f32(0.4), f32(0.2)];
   const BG: Rgb = [0.1, 0.2, 0.3];
   const tilted = normalize([Math.sin(0.45), 0, Math.cos(0.45)]);
-  const surfel: TestSurfel = { position: [0, 0, 0], scale: [f32(0.8), f32(0.6)], normal: tilted, opacity: f32(0.95), color: COLOR, ...material };
+  const surfel: TestSurfel = {
+    position: [0, 0, 0],
+    scale: [f32(0.8), f32(0.6)],
+    normal: tilted,
+    opacity: f32(0.95),
+    color: COLOR,
+    ...material,
+  };
 
   it('black environment: shaded = (1 − refl_p)·base_p + bg·(1 − alpha) exactly (pitfall 2)', () => {
-    const r = render([surfel], lighting(() => BLACK, () => [0.7, 0.2], BG));
+    const r = render(
+      [surfel],
+      lighting(
+        () => BLACK,
+        () => [0.7, 0.2],
+        BG,
+      ),
+    );
     let covered = 0;
     for (let i = 0; i < W * H; i++) {
       const a = r.alpha[i];
@@ -282,7 +376,15 @@ describe('deferred shading (render_surfel §2.3)', () => {
     const scene = makeSurfelScene([surfel]);
     const n = storedNormal(scene, 0); // = tilted up to float32 rounding; faces the camera (+z)
     expect(dot(n, tilted)).toBeGreaterThan(1 - 1e-6);
-    const r = renderReferenceCpu(scene, CAMERA, lighting(() => env, (nov, ro) => [lutA(nov, ro), lutB(nov, ro)], BG));
+    const r = renderReferenceCpu(
+      scene,
+      CAMERA,
+      lighting(
+        () => env,
+        (nov, ro) => [lutA(nov, ro), lutB(nov, ro)],
+        BG,
+      ),
+    );
     let covered = 0;
     for (let row = 0; row < H; row++) {
       for (let col = 0; col < W; col++) {
@@ -361,36 +463,56 @@ describe('deferred shading (render_surfel §2.3)', () => {
     const reflP = a.reflectance[i];
     for (let c = 0; c < 3; c++) {
       expect(Math.abs(b.base[3 * i + c] - a.base[3 * i + c])).toBeGreaterThan(0.05);
-      expect(b.shaded[3 * i + c] - a.shaded[3 * i + c]).toBeCloseTo((1 - reflP) * (b.base[3 * i + c] - a.base[3 * i + c]), 12);
+      expect(b.shaded[3 * i + c] - a.shaded[3 * i + c]).toBeCloseTo(
+        (1 - reflP) * (b.base[3 * i + c] - a.base[3 * i + c]),
+        12,
+      );
     }
   });
 
   it('uses premultiplied materials: alpha 0.5 with refl 1 gives refl_p = 0.5 (pitfall 9)', () => {
     const s: TestSurfel = {
-      position: [0, 0, 0], scale: [1, 1], opacity: 0.5, color: COLOR, reflectance: 1, roughness: f32(0.6), albedo: [f32(0.8), f32(0.8), f32(0.8)],
+      position: [0, 0, 0],
+      scale: [1, 1],
+      opacity: 0.5,
+      color: COLOR,
+      reflectance: 1,
+      roughness: f32(0.6),
+      albedo: [f32(0.8), f32(0.8), f32(0.8)],
     };
     // The light reports the roughness it was given; the LUT is closed-form in (nov, rough).
     const light: CpuLighting['light'] = (_d, rough) => [rough, 0.5, 1 - rough];
     const lA = (nov: number, r: number): number => 0.5 + 0.4 * nov - 0.3 * r;
     const lB = (_nov: number, r: number): number => 0.02 + 0.1 * r;
     const BGW: Rgb = [1, 1, 1];
-    const r = render([s], lighting(light, (nov, ro) => [lA(nov, ro), lB(nov, ro)], BGW));
+    const r = render(
+      [s],
+      lighting(light, (nov, ro) => [lA(nov, ro), lB(nov, ro)], BGW),
+    );
     const i = px(CX, CY);
     expect(r.alpha[i]).toBe(0.5);
     expect(r.reflectance[i]).toBe(0.5);
     expect(r.roughness[i]).toBeCloseTo(0.5 * f32(0.6), 14);
-    expectVec(rgbAt(r.albedo, CX, CY), [0, 1, 2].map(() => 0.5 * f32(0.8)));
+    expectVec(
+      rgbAt(r.albedo, CX, CY),
+      [0, 1, 2].map(() => 0.5 * f32(0.8)),
+    );
     expect(r.nDotV[i]).toBeCloseTo(1, 14); // the centre pixel's ray is the optical axis
     const roughP = 0.5 * f32(0.6);
     expectVec(rgbAt(r.envAtR, CX, CY), [roughP, 0.5, 1 - roughP]); // light() got rough_p, not rough
     const A = lA(1, roughP);
     const B = lB(1, roughP);
     const envAt = [roughP, 0.5, 1 - roughP];
-    const want = [0, 1, 2].map((c) => (1 - 0.5) * 0.5 * COLOR[c] + envAt[c] * 0.5 * ((0.04 * 0.5 + 0.5 * f32(0.8) * 0.5) * A + B) + BGW[c] * 0.5);
+    const want = [0, 1, 2].map(
+      (c) => (1 - 0.5) * 0.5 * COLOR[c] + envAt[c] * 0.5 * ((0.04 * 0.5 + 0.5 * f32(0.8) * 0.5) * A + B) + BGW[c] * 0.5,
+    );
     expectVec(rgbAt(r.shaded, CX, CY), want);
     // "Normalise, shade, ×alpha" would give something else: no diffuse at refl 1, and F0 = albedo.
     const diffuse = [0, 1, 2].map((c) => r.shaded[3 * i + c] - r.specular[3 * i + c] - BGW[c] * 0.5);
-    expectVec(diffuse, [0, 1, 2].map((c) => 0.25 * COLOR[c]));
+    expectVec(
+      diffuse,
+      [0, 1, 2].map((c) => 0.25 * COLOR[c]),
+    );
     const rough = f32(0.6);
     const normalisedSpecular = [rough, 0.5, 1 - rough].map((l) => 0.5 * l * (f32(0.8) * lA(1, rough) + lB(1, rough)));
     expect(Math.abs(r.specular[3 * i + 1] - normalisedSpecular[1])).toBeGreaterThan(0.05);
@@ -398,7 +520,16 @@ describe('deferred shading (render_surfel §2.3)', () => {
 
   it('roughness-0 mirror: R is the reflection of the view ray about the surfel normal, whichever way the normal points', () => {
     const n = normalize([0.3, -0.2, 1]);
-    const mirror: TestSurfel = { position: [0, 0, 0], scale: [3, 3], normal: n, opacity: 0.9, color: COLOR, reflectance: 1, roughness: 0, albedo: [1, 1, 1] };
+    const mirror: TestSurfel = {
+      position: [0, 0, 0],
+      scale: [3, 3],
+      normal: n,
+      opacity: 0.9,
+      color: COLOR,
+      reflectance: 1,
+      roughness: 0,
+      albedo: [1, 1, 1],
+    };
     const seen: number[] = [];
     const light: CpuLighting['light'] = (d, rough) => {
       seen.push(rough);
@@ -411,9 +542,17 @@ describe('deferred shading (render_surfel §2.3)', () => {
       const stored = storedNormal(scene, 0);
       const facing = stored[2] > 0 ? stored : neg(stored); // the camera is on +z
       expect(dot(facing, n)).toBeGreaterThan(1 - 1e-6);
-      const r = renderReferenceCpu(scene, CAMERA, lighting(light, () => [1, 0]));
+      const r = renderReferenceCpu(
+        scene,
+        CAMERA,
+        lighting(light, () => [1, 0]),
+      );
       expect(seen.every((v) => v === 0)).toBe(true);
-      for (const [col, row] of [[CX, CY], [5, 25], [35, 3]]) {
+      for (const [col, row] of [
+        [CX, CY],
+        [5, 25],
+        [35, 3],
+      ]) {
         expect(r.alpha[px(col, row)]).toBeGreaterThan(0.1);
         const d = rayDir(col, row);
         // Mirror reflection d − 2(d·n)n, normalised (the stored normal is unit only to float32 precision).
@@ -421,14 +560,22 @@ describe('deferred shading (render_surfel §2.3)', () => {
         const want = normalize([d[0] - 2 * dn * facing[0], d[1] - 2 * dn * facing[1], d[2] - 2 * dn * facing[2]]);
         expectVec(rgbAt(r.normal, col, row), facing); // flipped to face the camera
         expectVec(rgbAt(r.reflDir, col, row), want);
-        expectVec(rgbAt(r.envAtR, col, row), want.map((v) => 0.5 + 0.5 * v));
+        expectVec(
+          rgbAt(r.envAtR, col, row),
+          want.map((v) => 0.5 + 0.5 * v),
+        );
       }
     }
   });
 });
 
 describe('front-to-back blending', () => {
-  const flat = (z: number, opacity: number, color: Rgb): TestSurfel => ({ position: [0, 0, z], scale: [2, 2], opacity, color });
+  const flat = (z: number, opacity: number, color: Rgb): TestSurfel => ({
+    position: [0, 0, z],
+    scale: [2, 2],
+    opacity,
+    color,
+  });
   const RED: Rgb = [1, 0, 0];
   const BLUE: Rgb = [0, 0, 1];
 
@@ -446,12 +593,29 @@ describe('front-to-back blending', () => {
     expect(s.alpha[i]).toBeCloseTo(r.alpha[i], 14);
     // No material ('2dgs'): shaded = C + bg·(1 − alpha).
     const bg: Rgb = [0.2, 0.4, 0.6];
-    const g = render([flat(0, 0.5, BLUE), flat(1, f32(0.6), RED)], lighting(() => [9, 9, 9], () => [9, 9], bg), {}, '2dgs');
-    expectVec(rgbAt(g.shaded, CX, CY), [0, 1, 2].map((c) => g.base[3 * i + c] + bg[c] * (1 - g.alpha[i])));
+    const g = render(
+      [flat(0, 0.5, BLUE), flat(1, f32(0.6), RED)],
+      lighting(
+        () => [9, 9, 9],
+        () => [9, 9],
+        bg,
+      ),
+      {},
+      '2dgs',
+    );
+    expectVec(
+      rgbAt(g.shaded, CX, CY),
+      [0, 1, 2].map((c) => g.base[3 * i + c] + bg[c] * (1 - g.alpha[i])),
+    );
   });
 
   it('stops at T·(1 − alpha) < 1e-4 without adding that splat or any later one (earlyOut), and blends all without it', () => {
-    const c = [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0.5, 0.5, 0.5]] as Rgb[];
+    const c = [
+      [1, 0, 0],
+      [0, 1, 0],
+      [0, 0, 1],
+      [0.5, 0.5, 0.5],
+    ] as Rgb[];
     const ops = [0.999, f32(0.98), f32(0.6), f32(0.3)];
     const alphas = [0.99, ops[1], ops[2], ops[3]];
     const surfels = [1, 0.5, 0, -0.5].map((z, k) => flat(z, ops[k], c[k]));
@@ -480,7 +644,11 @@ describe('front-to-back blending', () => {
 
 describe('generated scenes', () => {
   const repo = resolve(import.meta.dirname, '../..');
-  const constantLight = lighting(() => [0.6, 0.6, 0.6], (nov, r) => [Math.max(0, 1 - 0.5 * r - 0.3 * (1 - nov)), 0.05 * r], [1, 1, 1]);
+  const constantLight = lighting(
+    () => [0.6, 0.6, 0.6],
+    (nov, r) => [Math.max(0, 1 - 0.5 * r - 0.3 * (1 - nov)), 0.05 * r],
+    [1, 1, 1],
+  );
 
   it.each(SCENES.map((s) => s.file))('%s loads and renders at 32×32 without NaN/Inf', (file) => {
     // public/scenes/*.ply are git-ignored build outputs (npm run scenes); use the file when present, else the
@@ -512,7 +680,21 @@ describe('generated scenes', () => {
       height: 32,
     };
     const r = renderReferenceCpu(cloud, camera, constantLight);
-    const arrays = [r.shaded, r.base, r.normal, r.roughness, r.reflectance, r.albedo, r.envAtR, r.specular, r.alpha, r.depth, r.depthSum, r.reflDir, r.nDotV];
+    const arrays = [
+      r.shaded,
+      r.base,
+      r.normal,
+      r.roughness,
+      r.reflectance,
+      r.albedo,
+      r.envAtR,
+      r.specular,
+      r.alpha,
+      r.depth,
+      r.depthSum,
+      r.reflDir,
+      r.nDotV,
+    ];
     const bad = arrays.reduce((n, a) => n + a.filter((v) => !Number.isFinite(v)).length, 0);
     expect(bad).toBe(0);
     expect(Math.max(...r.alpha)).toBeGreaterThan(0.5);

@@ -16,7 +16,14 @@ import { renderGaussiansCpu } from './cpu-reference/gaussian-raster.ts';
 import { renderReferenceCpu } from './cpu-reference/index.ts';
 
 const S = 96;
-const camera: PinholeCamera = { eye: [0.3, 0.2, 3], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 45, width: S, height: S };
+const camera: PinholeCamera = {
+  eye: [0.3, 0.2, 3],
+  target: [0, 0, 0],
+  up: [0, 1, 0],
+  fovyDeg: 45,
+  width: S,
+  height: S,
+};
 let device: GPUDevice;
 beforeAll(async () => {
   ({ device } = await createSafariLikeDevice('faint splat quads'));
@@ -27,31 +34,63 @@ afterAll(() => device?.destroy());
 function faint(kind: '3dgs' | '2dgs', n: number, seed: number): SplatCloud {
   const rng = mulberry32(seed);
   const k = kind === '3dgs' ? 3 : 2;
-  const positions = new Float32Array(3 * n), scales = new Float32Array(k * n), rotations = new Float32Array(4 * n);
-  const opacities = new Float32Array(n), colors = new Float32Array(3 * n);
+  const positions = new Float32Array(3 * n),
+    scales = new Float32Array(k * n),
+    rotations = new Float32Array(4 * n);
+  const opacities = new Float32Array(n),
+    colors = new Float32Array(3 * n);
   for (let i = 0; i < n; i++) {
     positions.set([(rng() - 0.5) * 2.4, (rng() - 0.5) * 2.4, (rng() - 0.5) * 0.5], 3 * i);
     const axes = [0.02 + 0.25 * rng(), 0.005 + 0.05 * rng(), 0.01 + 0.02 * rng()];
     scales.set(axes.slice(0, k), k * i);
     const q = [rng() - 0.5, rng() - 0.5, rng() - 0.5, rng() - 0.5];
     const l = Math.hypot(...q);
-    rotations.set(q.map((v) => v / l), 4 * i);
+    rotations.set(
+      q.map((v) => v / l),
+      4 * i,
+    );
     // Log-uniform: as many splats near the 1/255 floor as near 0.5.
     opacities[i] = (1.02 / 255) * Math.exp(rng() * Math.log((0.5 * 255) / 1.02));
     colors.set([rng(), rng(), rng()], 3 * i);
   }
-  return { kind, count: n, shDegree: 0, positions, scaleComponents: k, scales, rotations, opacities, colors, shRest: null, material: null, dropped: { nan: 0, zeroQuaternion: 0 }, saturatedLogits: 0 };
+  return {
+    kind,
+    count: n,
+    shDegree: 0,
+    positions,
+    scaleComponents: k,
+    scales,
+    rotations,
+    opacities,
+    colors,
+    shRest: null,
+    material: null,
+    dropped: { nan: 0, zeroQuaternion: 0 },
+    saturatedLogits: 0,
+  };
 }
 
 async function gpuAlpha(cloud: SplatCloud): Promise<Float32Array> {
   const { splats } = uploadSortedScene(device, cloud, camera);
   const pass = new GBufferPass(device, splats);
-  const target = device.createTexture({ size: [S, S], format: GBUFFER_FORMATS.base, usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+  const target = device.createTexture({
+    size: [S, S],
+    format: GBUFFER_FORMATS.base,
+    usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC,
+  });
   try {
     const m = cameraMatrices(camera, 0.01, 1e4);
     await withErrorScopes(device, 'faint splats', () => {
       const encoder = device.createCommandEncoder();
-      pass.encode(encoder, [target.createView()], { viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye, width: S, height: S, depthFar: 10, focal: m.focal });
+      pass.encode(encoder, [target.createView()], {
+        viewProjection: m.viewProjection,
+        view: m.view,
+        cameraPosition: camera.eye,
+        width: S,
+        height: S,
+        depthFar: 10,
+        focal: m.focal,
+      });
       device.queue.submit([encoder.finish()]);
     });
     const raw = await readHalfTextureLevel(device, target, 4, 0);
@@ -64,7 +103,9 @@ async function gpuAlpha(cloud: SplatCloud): Promise<Float32Array> {
 }
 
 function compareAlpha(name: string, gpu: Float32Array, cpu: Float64Array): void {
-  let faintPixels = 0, sum = 0, off = 0;
+  let faintPixels = 0,
+    sum = 0,
+    off = 0;
   for (let i = 0; i < cpu.length; i++) {
     const d = gpu[i] - cpu[i];
     sum += d;
@@ -72,7 +113,9 @@ function compareAlpha(name: string, gpu: Float32Array, cpu: Float64Array): void 
     if (cpu[i] > 0 && cpu[i] < 0.02) faintPixels++;
   }
   const mean = sum / cpu.length;
-  console.log(`${name}: mean Δα ${mean.toExponential(2)}, ${off} of ${cpu.length} px off by more than 2/255 (${faintPixels} px with 0 < α < 0.02)`);
+  console.log(
+    `${name}: mean Δα ${mean.toExponential(2)}, ${off} of ${cpu.length} px off by more than 2/255 (${faintPixels} px with 0 < α < 0.02)`,
+  );
   // The scene is mostly faint edges, or the test would not test anything.
   expect(faintPixels).toBeGreaterThan(cpu.length / 10);
   // Lost pixels take α away: quads 20 % too small in r² (a hand-made mutation) gave a mean of −1.0e-3 / −5.6e-4
@@ -90,7 +133,12 @@ describe('quads sized by α ≥ 1/255 draw every pixel the 3σ box would', () =>
 
   it('surfels (2DGS, the shrunk compute_aabb box united with the low-pass disk)', async () => {
     const cloud = faint('2dgs', 400, 12);
-    const cpu = renderReferenceCpu(cloud, camera, { light: () => [0, 0, 0], lut: () => [0, 0], background: [0, 0, 0] }, { earlyOut: false });
+    const cpu = renderReferenceCpu(
+      cloud,
+      camera,
+      { light: () => [0, 0, 0], lut: () => [0, 0], background: [0, 0, 0] },
+      { earlyOut: false },
+    );
     compareAlpha('faint 2DGS', await gpuAlpha(cloud), cpu.alpha);
   }, 120_000);
 });

@@ -1,6 +1,7 @@
 /** PSNR (peak 1) of an RGBA8 GPU readback against a float RGB image in [0, 1] (alpha ignored), and its non-finite count. */
 export function psnr(gpu: Uint8Array, cpu: Float64Array): { psnr: number; nonFinite: number } {
-  let se = 0, nonFinite = 0;
+  let se = 0,
+    nonFinite = 0;
   const n = cpu.length / 3;
   for (let i = 0; i < n; i++) {
     for (let k = 0; k < 3; k++) {

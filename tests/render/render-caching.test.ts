@@ -21,15 +21,26 @@ import type { RenderInputs, RenderSettings, SplatRenderer } from '../../src/rend
 const fakeOutput = (): GPUTexture => ({ width: 8, height: 6 }) as GPUTexture;
 const cam: PinholeCamera = { eye: [0, 0, 3], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 45, width: 8, height: 6 };
 const look: RenderInputs = {
-  camera: cam, orientation: { up: 'y', yaw: 0 }, settings: { view: 'shaded', background: [1, 1, 1], depthFar: 10 }, orderVersion: 1, output: fakeOutput(),
+  camera: cam,
+  orientation: { up: 'y', yaw: 0 },
+  settings: { view: 'shaded', background: [1, 1, 1], depthFar: 10 },
+  orderVersion: 1,
+  output: fakeOutput(),
 };
 
 describe('LastFrame', () => {
   it('reports every change before the first frame, none for equal values in new objects, and each input in its own bit', () => {
     const last = new LastFrame();
-    expect(last.changes(look)).toBe(FrameChange.camera | FrameChange.geometry | FrameChange.orientation | FrameChange.shading);
+    expect(last.changes(look)).toBe(
+      FrameChange.camera | FrameChange.geometry | FrameChange.orientation | FrameChange.shading,
+    );
     last.remember(look);
-    const copy: RenderInputs = { ...look, camera: { ...cam, eye: [0, 0, 3] }, settings: { ...look.settings, background: [1, 1, 1], materialOverride: null }, orientation: { up: 'y', yaw: 0 } };
+    const copy: RenderInputs = {
+      ...look,
+      camera: { ...cam, eye: [0, 0, 3] },
+      settings: { ...look.settings, background: [1, 1, 1], materialOverride: null },
+      orientation: { up: 'y', yaw: 0 },
+    };
     expect(last.changes(copy)).toBe(0);
     const cases: [string, Partial<RenderInputs>, number][] = [
       ['eye', { camera: { ...cam, eye: [0, 0, 3.1] } }, FrameChange.camera],
@@ -44,14 +55,31 @@ describe('LastFrame', () => {
       ['background kind', { settings: { ...look.settings, background: 'environment' } }, FrameChange.shading],
       ['transparent', { settings: { ...look.settings, background: null } }, FrameChange.shading],
       ['exposure', { settings: { ...look.settings, exposureEv: 0 } }, FrameChange.shading],
-      ['material override', { settings: { ...look.settings, materialOverride: { reflectance: 0.5, roughness: 0.5 } } }, FrameChange.shading],
+      [
+        'material override',
+        { settings: { ...look.settings, materialOverride: { reflectance: 0.5, roughness: 0.5 } } },
+        FrameChange.shading,
+      ],
       ['output', { output: fakeOutput() }, FrameChange.shading],
     ];
     for (const [what, change, bit] of cases) expect(last.changes({ ...look, ...change }), what).toBe(bit);
-    const overridden: RenderInputs = { ...look, settings: { ...look.settings, materialOverride: { reflectance: 0.5, roughness: 0.5 } } };
+    const overridden: RenderInputs = {
+      ...look,
+      settings: { ...look.settings, materialOverride: { reflectance: 0.5, roughness: 0.5 } },
+    };
     last.remember(overridden);
-    expect(last.changes({ ...overridden, settings: { ...overridden.settings, materialOverride: { reflectance: 0.5, roughness: 0.5 } } })).toBe(0);
-    expect(last.changes({ ...overridden, settings: { ...overridden.settings, materialOverride: { reflectance: 0.5, roughness: 0.25 } } })).toBe(FrameChange.shading);
+    expect(
+      last.changes({
+        ...overridden,
+        settings: { ...overridden.settings, materialOverride: { reflectance: 0.5, roughness: 0.5 } },
+      }),
+    ).toBe(0);
+    expect(
+      last.changes({
+        ...overridden,
+        settings: { ...overridden.settings, materialOverride: { reflectance: 0.5, roughness: 0.25 } },
+      }),
+    ).toBe(FrameChange.shading);
   });
 });
 
@@ -78,9 +106,17 @@ afterAll(() => device?.destroy());
 
 /** What `fn` creates on the device (labels). */
 async function createdBy(fn: () => void): Promise<Created> {
-  const start = { textures: created.textures.length, bindGroups: created.bindGroups.length, buffers: created.buffers.length };
+  const start = {
+    textures: created.textures.length,
+    bindGroups: created.bindGroups.length,
+    buffers: created.buffers.length,
+  };
   await withErrorScopes(device, 'frame', fn);
-  return { textures: created.textures.slice(start.textures), bindGroups: created.bindGroups.slice(start.bindGroups), buffers: created.buffers.slice(start.buffers) };
+  return {
+    textures: created.textures.slice(start.textures),
+    bindGroups: created.bindGroups.slice(start.bindGroups),
+    buffers: created.buffers.slice(start.buffers),
+  };
 }
 
 const NOTHING: Created = { textures: [], bindGroups: [], buffers: [] };
@@ -89,12 +125,25 @@ function sky(level: number): HdrImage {
   return { width: 64, height: 32, data: new Float32Array(64 * 32 * 3).fill(level) };
 }
 
-const W = 48, H = 36;
-const camera: PinholeCamera = { eye: [0.8, 0.6, 4.2], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 40, width: W, height: H };
+const W = 48,
+  H = 36;
+const camera: PinholeCamera = {
+  eye: [0.8, 0.6, 4.2],
+  target: [0, 0, 0],
+  up: [0, 1, 0],
+  fovyDeg: 40,
+  width: W,
+  height: H,
+};
 const settings: RenderSettings = { view: 'shaded', background: [1, 1, 1], depthFar: 10 };
 
 function outputTexture(width: number, height: number): GPUTexture {
-  return device.createTexture({ label: 'test.output', size: [width, height], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT });
+  return device.createTexture({
+    label: 'test.output',
+    size: [width, height],
+    format: 'rgba8unorm',
+    usage: GPUTextureUsage.RENDER_ATTACHMENT,
+  });
 }
 
 /** Renders `frames` in turn; the first one warms up (pipelines, targets), then each later one's creations are returned. */
@@ -110,12 +159,21 @@ describe('a relit renderer creates only what changed', () => {
   for (const mode of ['reference', 'studio'] as const) {
     it(`${mode}: camera and shading changes create nothing; a resize makes the targets and one bind group; a new environment one bind group`, async () => {
       const { splats } = uploadSortedScene(device, chrome(), camera);
-      const build = (level: number): EnvironmentMaps => buildEnvironmentMaps(device, sky(level), mode, { sky: true, studio: { baseSize: 16 } });
-      const maps = build(0.5), other = build(0.8);
+      const build = (level: number): EnvironmentMaps =>
+        buildEnvironmentMaps(device, sky(level), mode, { sky: true, studio: { baseSize: 16 } });
+      const maps = build(0.5),
+        other = build(0.8);
       await device.queue.onSubmittedWorkDone();
       const renderer = new RelitRenderer(device, splats, maps, 'rgba8unorm');
       let output = outputTexture(W, H);
-      const inputs = (change: Partial<RenderInputs> = {}): RenderInputs => ({ camera, orientation: { up: 'y', yaw: 0 }, settings, orderVersion: 1, output, ...change });
+      const inputs = (change: Partial<RenderInputs> = {}): RenderInputs => ({
+        camera,
+        orientation: { up: 'y', yaw: 0 },
+        settings,
+        orderVersion: 1,
+        output,
+        ...change,
+      });
       try {
         const [first, moved, movedBack, darker, turned, reordered] = await framesOf(renderer, [
           () => inputs(),
@@ -125,13 +183,23 @@ describe('a relit renderer creates only what changed', () => {
           () => inputs({ orientation: { up: 'y', yaw: 1 } }),
           () => inputs({ orderVersion: 2 }),
         ]);
-        expect(first.textures).toEqual(['RelitRenderer.gbuffer.base', 'RelitRenderer.gbuffer.normal', 'RelitRenderer.gbuffer.albedo', 'RelitRenderer.gbuffer.surface']);
+        expect(first.textures).toEqual([
+          'RelitRenderer.gbuffer.base',
+          'RelitRenderer.gbuffer.normal',
+          'RelitRenderer.gbuffer.albedo',
+          'RelitRenderer.gbuffer.surface',
+        ]);
         expect(first.bindGroups).toHaveLength(1);
-        for (const [what, c] of Object.entries({ moved, movedBack, darker, turned, reordered })) expect(c, what).toEqual(NOTHING);
+        for (const [what, c] of Object.entries({ moved, movedBack, darker, turned, reordered }))
+          expect(c, what).toEqual(NOTHING);
         expect(renderer.plan.passes).toEqual(['gbuffer', 'shade']);
 
         // Another debug view is another pipeline: its bind group is made once, then both are kept.
-        const views = await framesOf(renderer, [() => inputs({ settings: { ...settings, view: 'normal' } }), () => inputs(), () => inputs({ settings: { ...settings, view: 'normal' } })]);
+        const views = await framesOf(renderer, [
+          () => inputs({ settings: { ...settings, view: 'normal' } }),
+          () => inputs(),
+          () => inputs({ settings: { ...settings, view: 'normal' } }),
+        ]);
         expect(views.map((c) => c.bindGroups.length)).toEqual([1, 0, 0]);
         expect(views.flatMap((c) => [...c.textures, ...c.buffers])).toEqual([]);
 
@@ -139,7 +207,10 @@ describe('a relit renderer creates only what changed', () => {
         output.destroy();
         output = outputTexture(W + 8, H);
         const bigger = { ...camera, width: W + 8 };
-        const [resized, resizedMoved] = await framesOf(renderer, [() => inputs({ camera: bigger }), () => inputs({ camera: { ...bigger, fovyDeg: 41 } })]);
+        const [resized, resizedMoved] = await framesOf(renderer, [
+          () => inputs({ camera: bigger }),
+          () => inputs({ camera: { ...bigger, fovyDeg: 41 } }),
+        ]);
         expect(resized.textures).toEqual(first.textures);
         expect(resized.bindGroups).toEqual(first.bindGroups);
         expect(resized.buffers).toEqual([]);
@@ -147,7 +218,10 @@ describe('a relit renderer creates only what changed', () => {
 
         // A new environment: the shading pass alone re-runs, with one new bind group; the G-buffer is kept.
         renderer.setEnvironment(other);
-        const [switched, switchedAgain] = await framesOf(renderer, [() => inputs({ camera: { ...bigger, fovyDeg: 41 } }), () => inputs({ camera: bigger })]);
+        const [switched, switchedAgain] = await framesOf(renderer, [
+          () => inputs({ camera: { ...bigger, fovyDeg: 41 } }),
+          () => inputs({ camera: bigger }),
+        ]);
         expect(renderer.plan.passes).toEqual(['gbuffer', 'shade']);
         expect(switched).toEqual({ ...NOTHING, bindGroups: first.bindGroups });
         expect(switchedAgain).toEqual(NOTHING);
@@ -174,7 +248,14 @@ describe('a colour renderer creates only what changed', () => {
     const renderer = new ColorRenderer(device, splats, 'rgba8unorm', { sky: skies[0] });
     let output = outputTexture(W, H);
     const onSky = { ...settings, background: 'environment' as const };
-    const inputs = (change: Partial<RenderInputs> = {}): RenderInputs => ({ camera, orientation: { up: 'y', yaw: 0 }, settings: onSky, orderVersion: 1, output, ...change });
+    const inputs = (change: Partial<RenderInputs> = {}): RenderInputs => ({
+      camera,
+      orientation: { up: 'y', yaw: 0 },
+      settings: onSky,
+      orderVersion: 1,
+      output,
+      ...change,
+    });
     try {
       const [first, moved, turned] = await framesOf(renderer, [
         () => inputs(),

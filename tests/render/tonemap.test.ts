@@ -7,12 +7,21 @@ import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../../src/gpu/shader-sources.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
 import {
-  acesNarkowicz, displayFromLinear, linearToSrgb, srgbToLinear, toneMap, toneMapAces, toneMapPbrNeutral, type Rgb,
+  acesNarkowicz,
+  displayFromLinear,
+  linearToSrgb,
+  srgbToLinear,
+  toneMap,
+  toneMapAces,
+  toneMapPbrNeutral,
+  type Rgb,
 } from '../../src/render/tonemap.ts';
 
 /** PBR Neutral written again from the specification's equations (KhronosGroup/ToneMapping PBR_Neutral/README.md). */
 function neutralFromSpec(c: Rgb): number[] {
-  const F90 = 0.04, Ks = 0.8 - F90, Kd = 0.15;
+  const F90 = 0.04,
+    Ks = 0.8 - F90,
+    Kd = 0.15;
   const x = Math.min(...c);
   const f = x <= 2 * F90 ? x - (x * x) / (4 * F90) : F90;
   const p = Math.max(c[0] - f, c[1] - f, c[2] - f);
@@ -23,8 +32,10 @@ function neutralFromSpec(c: Rgb): number[] {
 
 /** HSV hue in [0, 6) (undefined for greys). */
 function hue([r, g, b]: readonly number[]): number {
-  const max = Math.max(r, g, b), min = Math.min(r, g, b), d = max - min;
-  if (max === r) return (((g - b) / d) % 6 + 6) % 6;
+  const max = Math.max(r, g, b),
+    min = Math.min(r, g, b),
+    d = max - min;
+  if (max === r) return ((((g - b) / d) % 6) + 6) % 6;
   if (max === g) return (b - r) / d + 2;
   return (r - g) / d + 4;
 }
@@ -45,7 +56,8 @@ describe('Khronos PBR Neutral', () => {
   });
 
   it('has the toe: offset x − 6.25x², so greys below 0.08 map to 6.25x²; continuous at 0.08 and at the compression start', () => {
-    for (const x of [0, 0.001, 0.01, 0.03, 0.05, 0.0799]) expect(toneMapPbrNeutral(grey(x))[0]).toBeCloseTo(6.25 * x * x, 14);
+    for (const x of [0, 0.001, 0.01, 0.03, 0.05, 0.0799])
+      expect(toneMapPbrNeutral(grey(x))[0]).toBeCloseTo(6.25 * x * x, 14);
     expect(toneMapPbrNeutral(grey(0))).toEqual([0, 0, 0]);
     expect(toneMapPbrNeutral(grey(0.08 - 1e-9))[0]).toBeCloseTo(0.04, 8);
     expect(toneMapPbrNeutral(grey(0.8 - 1e-9))[0]).toBeCloseTo(0.76, 8);
@@ -65,7 +77,8 @@ describe('Khronos PBR Neutral', () => {
     for (let i = 0; i < 2000; i++) {
       const s = 10 ** (4 * rng() - 2);
       const c: Rgb = [s * rng(), s * rng(), s * rng()];
-      const a = toneMapPbrNeutral(c), b = neutralFromSpec(c);
+      const a = toneMapPbrNeutral(c),
+        b = neutralFromSpec(c);
       for (let k = 0; k < 3; k++) expect(Math.abs(a[k] - b[k])).toBeLessThan(1e-12);
     }
   });
@@ -77,7 +90,11 @@ describe('Khronos PBR Neutral', () => {
       expect(y).toBeGreaterThan(prev);
       prev = y;
     }
-    for (const dir of [[1, 0.5, 0.2], [0.1, 1, 0.3], [0.9, 0.9, 0.05]] as const) {
+    for (const dir of [
+      [1, 0.5, 0.2],
+      [0.1, 1, 0.3],
+      [0.9, 0.9, 0.05],
+    ] as const) {
       const last = [-1, -1, -1];
       for (let k = 0.01; k < 500; k *= 1.02) {
         const y = toneMapPbrNeutral([dir[0] * k, dir[1] * k, dir[2] * k]);
@@ -114,7 +131,10 @@ describe('Khronos PBR Neutral', () => {
       if (p > 0.76) {
         const pn = 1 - 0.0576 / (p + 0.24 - 0.76);
         const g = 1 / (0.15 * (p - pn) + 1);
-        expect(Math.max(...y) - Math.min(...y)).toBeCloseTo((Math.max(...shifted) - Math.min(...shifted)) * (pn / p) * g, 12);
+        expect(Math.max(...y) - Math.min(...y)).toBeCloseTo(
+          (Math.max(...shifted) - Math.min(...shifted)) * (pn / p) * g,
+          12,
+        );
       }
     }
   });
@@ -210,10 +230,15 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     const data = new Float32Array(colours.length * 4);
     colours.forEach((c, i) => data.set(c, i * 4));
     const code = composeWgsl('tonemap-test.wgsl', { ...SHADER_SOURCES, 'tonemap-test.wgsl': KERNEL });
-    const [, out] = await runCompute(device, code, [
-      { binding: 0, type: 'read-only-storage', data },
-      { binding: 1, type: 'storage', data: data.byteLength * 4 },
-    ], Math.ceil(colours.length / 64));
+    const [, out] = await runCompute(
+      device,
+      code,
+      [
+        { binding: 0, type: 'read-only-storage', data },
+        { binding: 1, type: 'storage', data: data.byteLength * 4 },
+      ],
+      Math.ceil(colours.length / 64),
+    );
     const got = new Float32Array(out!);
     const worst = [0, 0, 0, 0];
     colours.forEach((_, i) => {
@@ -221,13 +246,16 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
       const want = [toneMapPbrNeutral(c), toneMapAces(c), c.map(srgbToLinear), c.map(linearToSrgb)];
       for (let f = 0; f < 4; f++) {
         for (let k = 0; k < 3; k++) {
-          const w = want[f][k], g = got[(i * 4 + f) * 4 + k];
+          const w = want[f][k],
+            g = got[(i * 4 + f) * 4 + k];
           const err = Math.abs(g - w) / Math.max(1, Math.abs(w));
           if (!(err <= worst[f])) worst[f] = Number.isNaN(err) ? Infinity : err;
         }
       }
     });
-    console.log(`tonemap.wgsl vs float64 on ${colours.length} colours, worst (relative above 1): neutral ${worst[0].toExponential(2)}, aces ${worst[1].toExponential(2)}, eotf ${worst[2].toExponential(2)}, oetf ${worst[3].toExponential(2)}`);
+    console.log(
+      `tonemap.wgsl vs float64 on ${colours.length} colours, worst (relative above 1): neutral ${worst[0].toExponential(2)}, aces ${worst[1].toExponential(2)}, eotf ${worst[2].toExponential(2)}, oetf ${worst[3].toExponential(2)}`,
+    );
     for (const w of worst) expect(w).toBeLessThanOrEqual(1e-5);
   });
 });

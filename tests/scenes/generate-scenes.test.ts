@@ -22,11 +22,28 @@ import { REF_GAUSSIAN_PROPERTIES } from '../../src/loader/refgaussian-properties
 // Written out independently of the project's table (refgaussian.md §1.1).
 const range = (p: string, n: number) => Array.from({ length: n }, (_, i) => `${p}${i}`);
 const EXPECTED_NAMES = [
-  'x', 'y', 'z', 'nx', 'ny', 'nz', 'nx2', 'ny2', 'nz2',
-  ...range('f_dc_', 3), ...range('f_rest_', 45),
-  ...range('ind_dc_', 3), ...range('ind_rest_', 45), ...range('ind_asg_', 160),
-  'opacity', 'refl_strength', 'metalness', 'roughness',
-  ...range('ori_color_', 3), ...range('diffuse_color_', 3), ...range('scale_', 2), ...range('rot_', 4),
+  'x',
+  'y',
+  'z',
+  'nx',
+  'ny',
+  'nz',
+  'nx2',
+  'ny2',
+  'nz2',
+  ...range('f_dc_', 3),
+  ...range('f_rest_', 45),
+  ...range('ind_dc_', 3),
+  ...range('ind_rest_', 45),
+  ...range('ind_asg_', 160),
+  'opacity',
+  'refl_strength',
+  'metalness',
+  'roughness',
+  ...range('ori_color_', 3),
+  ...range('diffuse_color_', 3),
+  ...range('scale_', 2),
+  ...range('rot_', 4),
 ];
 const SH_C0 = 0.28209479177387814;
 const STRIDE = 281;
@@ -79,7 +96,7 @@ function quatAt(f: Float32Array, i: number): [number, number, number, number] {
 }
 
 let scenes: { scene: BuiltScene; bytes: Uint8Array; ply: ParsedPly }[] = [];
-let tmp: string[] = [];
+const tmp: string[] = [];
 
 beforeAll(() => {
   scenes = [buildSpheresScene(), buildChromeSphereScene(), buildProductScene()].map((scene) => {
@@ -160,7 +177,8 @@ describe.each(['spheres', 'chrome-sphere', 'product'])('%s.ply layout', (name) =
     const f = ply.floats;
     for (let i = 0; i < ply.count; i++) {
       const o = i * STRIDE;
-      for (let k = 0; k < STRIDE; k++) if (!Number.isFinite(f[o + k])) throw new Error(`splat ${i} col ${k} not finite`);
+      for (let k = 0; k < STRIDE; k++)
+        if (!Number.isFinite(f[o + k])) throw new Error(`splat ${i} col ${k} not finite`);
       for (const c of zeroCols) if (f[o + c] !== 0) throw new Error(`splat ${i} ${EXPECTED_NAMES[c]} = ${f[o + c]}`);
       const q = quatAt(f, i);
       expect(Math.abs(Math.hypot(...q) - 1)).toBeLessThan(1e-5);
@@ -273,7 +291,11 @@ describe.each(['spheres', 'chrome-sphere'])('%s.ply surfels', (name) => {
       const zz = 2 * rng() - 1;
       const t = 2 * Math.PI * rng();
       const rr = Math.sqrt(1 - zz * zz);
-      const p = [s.center[0] + s.radius * rr * Math.cos(t), s.center[1] + s.radius * zz, s.center[2] + s.radius * rr * Math.sin(t)];
+      const p = [
+        s.center[0] + s.radius * rr * Math.cos(t),
+        s.center[1] + s.radius * zz,
+        s.center[2] + s.radius * rr * Math.sin(t),
+      ];
       let T = 1;
       for (let i = s.firstSplat; i < s.firstSplat + s.splats; i++) {
         const o = i * STRIDE;
@@ -372,7 +394,8 @@ describe('product.ply', () => {
     expect(json).toEqual(scene.description);
     expect(scene.description.parts.reduce((a, p) => a + p.splats, 0)).toBe(scene.description.splats);
     for (const [k, p] of scene.description.parts.entries()) {
-      for (let i = p.firstSplat; i < p.firstSplat + p.splats; i++) if (scene.partIndex[i] !== k) throw new Error(`part ${i}`);
+      for (let i = p.firstSplat; i < p.firstSplat + p.splats; i++)
+        if (scene.partIndex[i] !== k) throw new Error(`part ${i}`);
     }
   });
 });
@@ -381,7 +404,14 @@ describe('quatFromNormal', () => {
   it('maps local +Z onto the normal for any direction and twist (incl. ±Z and axes)', () => {
     const rng = mulberry32(99);
     const dirs: [number, number, number][] = [
-      [0, 0, 1], [0, 0, -1], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [1e-9, 0, -1], [0, 1e-12, 1],
+      [0, 0, 1],
+      [0, 0, -1],
+      [1, 0, 0],
+      [-1, 0, 0],
+      [0, 1, 0],
+      [0, -1, 0],
+      [1e-9, 0, -1],
+      [0, 1e-12, 1],
     ];
     for (let i = 0; i < 2000; i++) {
       const z = 2 * rng() - 1;

@@ -46,7 +46,11 @@ export class PointPreviewPass {
     this.buffers = buffers;
     this.pointSize = options.pointSize ?? 2.5;
     this.clearColor = options.clearColor ?? { r: 0.09, g: 0.095, b: 0.105, a: 1 };
-    const code = composeWgsl(POINT_PREVIEW_SHADER, TEST_SHADER_SOURCES, splatLayoutWgsl(buffers.kind, buffers.shDegree));
+    const code = composeWgsl(
+      POINT_PREVIEW_SHADER,
+      TEST_SHADER_SOURCES,
+      splatLayoutWgsl(buffers.kind, buffers.shDegree),
+    );
     const module = device.createShaderModule({ label: 'PointPreviewPass', code });
     const layout = device.createBindGroupLayout({
       label: 'PointPreviewPass',
@@ -57,7 +61,11 @@ export class PointPreviewPass {
         { binding: 3, visibility: GPUShaderStage.VERTEX, buffer: { type: 'uniform' } },
       ],
     });
-    const premultipliedOver: GPUBlendComponent = { srcFactor: 'one', dstFactor: 'one-minus-src-alpha', operation: 'add' };
+    const premultipliedOver: GPUBlendComponent = {
+      srcFactor: 'one',
+      dstFactor: 'one-minus-src-alpha',
+      operation: 'add',
+    };
     this.pipeline = device.createRenderPipeline({
       label: 'PointPreviewPass',
       layout: device.createPipelineLayout({ label: 'PointPreviewPass', bindGroupLayouts: [layout] }),
@@ -90,7 +98,12 @@ export class PointPreviewPass {
    * Like the constructor, but reports shader and pipeline validation errors as a rejected promise
    * instead of an uncaptured device error.
    */
-  static async create(device: GPUDevice, format: GPUTextureFormat, buffers: SplatBuffers, options: PointPreviewOptions = {}): Promise<PointPreviewPass> {
+  static async create(
+    device: GPUDevice,
+    format: GPUTextureFormat,
+    buffers: SplatBuffers,
+    options: PointPreviewOptions = {},
+  ): Promise<PointPreviewPass> {
     device.pushErrorScope('validation');
     let pass: PointPreviewPass | null = null;
     let thrown: unknown = null;
@@ -113,7 +126,12 @@ export class PointPreviewPass {
    * `viewProj`: column-major clip-from-world matrix with WebGPU's [0, 1] depth range (gl-matrix
    * `perspectiveZO`); `viewport`: the target's size in pixels (a texture view does not know it).
    */
-  encode(encoder: GPUCommandEncoder, targetView: GPUTextureView, viewProj: ArrayLike<number>, viewport: ViewportSize): void {
+  encode(
+    encoder: GPUCommandEncoder,
+    targetView: GPUTextureView,
+    viewProj: ArrayLike<number>,
+    viewport: ViewportSize,
+  ): void {
     const u = this.staging;
     for (let i = 0; i < 16; i++) u[i] = viewProj[i];
     u[16] = viewport.width;

@@ -3,11 +3,24 @@
 import type {} from '../../src/ui/react.ts';
 import type { RelightViewerElement } from '../../src/ui/relight-viewer.ts';
 
-export function Product(props: { readonly onLoad: () => void; readonly ref: { current: RelightViewerElement | null } }) {
+export function Product(props: {
+  readonly onLoad: () => void;
+  readonly ref: { current: RelightViewerElement | null };
+}) {
   return (
     <>
-      <relight-viewer src="product.glb" environment-image="studio" exposure="1.5" camera-orbit="30deg 70deg 105%"
-        camera-controls auto-rotate background="#ffffff" loading="lazy" alt="A chair" ref={props.ref} />
+      <relight-viewer
+        src="product.glb"
+        environment-image="studio"
+        exposure="1.5"
+        camera-orbit="30deg 70deg 105%"
+        camera-controls
+        auto-rotate
+        background="#ffffff"
+        loading="lazy"
+        alt="A chair"
+        ref={props.ref}
+      />
       {/* @ts-expect-error: no such attribute */}
       <relight-viewer srcc="product.glb" />
       {/* @ts-expect-error: attributes are text */}

@@ -2,7 +2,15 @@
 import { describe, expect, it } from 'vitest';
 import { expectCode } from '../helpers/expect-code.ts';
 import {
-  clampOrbit, defaultLimits, framingDistance, framingOf, orbitCamera, parseFieldOfView, parseOrbit, parseTarget, resolveOrbit,
+  clampOrbit,
+  defaultLimits,
+  framingDistance,
+  framingOf,
+  orbitCamera,
+  parseFieldOfView,
+  parseOrbit,
+  parseTarget,
+  resolveOrbit,
 } from '../../src/viewer/camera-orbit.ts';
 
 const framing = framingOf({ min: [-1, -1, -1], max: [1, 1, 1] });
@@ -17,11 +25,21 @@ describe('camera attributes', () => {
     const auto = resolveOrbit(parseOrbit('auto 60deg auto'), { theta: 0.5, phi: 0, radius: 7 }, framing, 30);
     expect([auto.theta, auto.radius]).toEqual([0.5, 7]);
     expect(resolveOrbit(parseOrbit('0 90 2m'), { theta: 0, phi: 0, radius: 1 }, framing, 30).radius).toBe(2);
-    expect(resolveOrbit(parseOrbit('0deg 90deg 250cm'), { theta: 0, phi: 0, radius: 1 }, framing, 30).radius).toBeCloseTo(2.5, 12);
+    expect(
+      resolveOrbit(parseOrbit('0deg 90deg 250cm'), { theta: 0, phi: 0, radius: 1 }, framing, 30).radius,
+    ).toBeCloseTo(2.5, 12);
   });
 
   it('refuses malformed values with bad-attribute', () => {
-    for (const bad of ['', '0deg 90deg', '0deg 90deg 1m 2m', 'left 90deg 1m', '0deg 90% 1m', '0deg 90deg 1parsec', 'NaNdeg 0 0']) {
+    for (const bad of [
+      '',
+      '0deg 90deg',
+      '0deg 90deg 1m 2m',
+      'left 90deg 1m',
+      '0deg 90% 1m',
+      '0deg 90deg 1parsec',
+      'NaNdeg 0 0',
+    ]) {
       expectCode(() => parseOrbit(bad), 'bad-attribute');
     }
     expectCode(() => parseTarget('1 2'), 'bad-attribute');
@@ -46,7 +64,10 @@ describe('camera attributes', () => {
 
 describe('orbitCamera', () => {
   it('θ = 0, φ = 90° looks from the front of each up axis; θ turns counter-clockwise seen from above', () => {
-    const front = (up: 'y' | '-y' | 'z', theta = 0) => orbitCamera({ theta, phi: 90 * deg, radius: 2 }, [0, 0, 0], up, 30, 4, 4).eye.map((v) => Math.round(v * 1e9) / 1e9 + 0);
+    const front = (up: 'y' | '-y' | 'z', theta = 0) =>
+      orbitCamera({ theta, phi: 90 * deg, radius: 2 }, [0, 0, 0], up, 30, 4, 4).eye.map(
+        (v) => Math.round(v * 1e9) / 1e9 + 0,
+      );
     expect(front('y')).toEqual([0, 0, 2]);
     expect(front('z')).toEqual([0, -2, 0]);
     expect(front('-y')).toEqual([0, 0, -2]);

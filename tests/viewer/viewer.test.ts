@@ -2,7 +2,13 @@ import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { Viewer, type ViewerErrorDetail, type ViewerState } from '../../src/viewer/viewer.ts';
-import { DEFAULT_OPTIONS, OPTION_ATTRIBUTES, checkOptions, parseOption, type TextOption } from '../../src/viewer/options.ts';
+import {
+  DEFAULT_OPTIONS,
+  OPTION_ATTRIBUTES,
+  checkOptions,
+  parseOption,
+  type TextOption,
+} from '../../src/viewer/options.ts';
 import { ResourceCache } from '../../src/viewer/resource-cache.ts';
 import { destroyEnvironment, type BuiltEnvironment } from '../../src/viewer/environment-source.ts';
 import { SplatLoader } from '../../src/loader/splat-loader.ts';
@@ -36,7 +42,8 @@ const meanDiff = (a: Uint8Array, b: Uint8Array) => {
 
 describe('parseOption and checkOptions: one table for the element, the CLI and setOptions', () => {
   it('gives DEFAULT_OPTIONS for an absent attribute, and each option from its attribute text', () => {
-    for (const key of Object.keys(OPTION_ATTRIBUTES) as TextOption[]) expect(parseOption(key, null), key).toEqual(DEFAULT_OPTIONS[key]);
+    for (const key of Object.keys(OPTION_ATTRIBUTES) as TextOption[])
+      expect(parseOption(key, null), key).toEqual(DEFAULT_OPTIONS[key]);
     expect(parseOption('exposure', '2.5')).toBe(2.5);
     expect(parseOption('environmentRotationDeg', '90deg')).toBe(90);
     expect(parseOption('background', '#ff8000')).toEqual([1, 128 / 255, 0]);
@@ -49,7 +56,9 @@ describe('parseOption and checkOptions: one table for the element, the CLI and s
   it('refuses a bad value with bad-attribute, naming the attribute or the flag it came from', () => {
     const e = expectCode(() => parseOption('mode', 'fancy'), 'bad-attribute');
     expect(e.message).toBe('mode="fancy": expected studio or reference');
-    expect(expectCode(() => parseOption('exposure', '-1', '--exposure'), 'bad-attribute').message).toContain('--exposure="-1"');
+    expect(expectCode(() => parseOption('exposure', '-1', '--exposure'), 'bad-attribute').message).toContain(
+      '--exposure="-1"',
+    );
     expectCode(() => parseOption('cameraOrbit', '10deg 80deg'), 'bad-attribute');
     expectCode(() => parseOption('fieldOfView', '400deg'), 'bad-attribute');
     expectCode(() => parseOption('debugView', 'x-ray'), 'bad-attribute');

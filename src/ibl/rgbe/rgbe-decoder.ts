@@ -164,4 +164,3 @@ export function decodeRgbe(bytes: Uint8Array | ArrayBuffer, options: RgbeDecodeO
   decoder.push(view);
   return decoder.finish();
 }
-

@@ -76,19 +76,31 @@ export function scanRgbeHeader(bytes: Uint8Array, atEnd: boolean): RgbeHeaderSca
   // No complete line left within the limit.
   if (lineNo === 0) {
     const firstLine = latin1.decode(bytes.subarray(0, Math.min(bytes.length, MAX_MAGIC_LINE)));
-    if (bytes.length > MAX_MAGIC_LINE) throw new RelightError('rgbe-not-rgbe', `not a Radiance RGBE file: no "#?" line in the first ${MAX_MAGIC_LINE} bytes`);
+    if (bytes.length > MAX_MAGIC_LINE)
+      throw new RelightError(
+        'rgbe-not-rgbe',
+        `not a Radiance RGBE file: no "#?" line in the first ${MAX_MAGIC_LINE} bytes`,
+      );
     if (atEnd) state.magic(stripCr(firstLine)); // throws if it is not a magic line
   }
   if (bytes.length >= MAX_RGBE_HEADER_BYTES) {
-    if (state.inResolution) throw new RelightError('rgbe-missing-resolution', 'RGBE header ends but no resolution line follows it');
-    throw new RelightError('rgbe-malformed-header', `RGBE header is longer than ${MAX_RGBE_HEADER_BYTES} bytes without the blank line that ends it`);
+    if (state.inResolution)
+      throw new RelightError('rgbe-missing-resolution', 'RGBE header ends but no resolution line follows it');
+    throw new RelightError(
+      'rgbe-malformed-header',
+      `RGBE header is longer than ${MAX_RGBE_HEADER_BYTES} bytes without the blank line that ends it`,
+    );
   }
   if (!atEnd) return null;
   if (!state.inResolution) {
-    throw new RelightError('rgbe-missing-resolution', 'RGBE file ends inside its header, before the blank line and resolution line');
+    throw new RelightError(
+      'rgbe-missing-resolution',
+      'RGBE file ends inside its header, before the blank line and resolution line',
+    );
   }
   const rest = stripCr(latin1.decode(bytes.subarray(pos))).trim();
-  if (rest === '') throw new RelightError('rgbe-missing-resolution', 'RGBE file ends after its header, without a resolution line');
+  if (rest === '')
+    throw new RelightError('rgbe-missing-resolution', 'RGBE file ends after its header, without a resolution line');
   return { header: state.finish(rest), dataOffset: bytes.length };
 }
 
@@ -100,7 +112,10 @@ function checkMagicPrefix(bytes: Uint8Array, atEnd: boolean): void {
   const ok = bytes[0] === 0x23 && (bytes.length < 2 || bytes[1] === 0x3f); // "#?"
   if (!ok || (atEnd && bytes.length < 2)) {
     const start = latin1.decode(bytes.subarray(0, Math.min(bytes.length, 16)));
-    throw new RelightError('rgbe-not-rgbe', `not a Radiance RGBE file: it starts with ${JSON.stringify(start)}, not "#?RADIANCE"`);
+    throw new RelightError(
+      'rgbe-not-rgbe',
+      `not a Radiance RGBE file: it starts with ${JSON.stringify(start)}, not "#?RADIANCE"`,
+    );
   }
 }
 
@@ -109,12 +124,19 @@ function stripCr(line: string): string {
 }
 
 function parseFloats(text: string, count: number, what: string): number[] {
-  const parts = text.trim().split(/\s+/).filter((p) => p.length > 0);
+  const parts = text
+    .trim()
+    .split(/\s+/)
+    .filter((p) => p.length > 0);
   if (parts.length !== count || !parts.every((p) => FLOAT.test(p))) {
-    throw new RelightError('rgbe-malformed-header', `RGBE header line ${what}=${text.trim()} needs ${count} number${count > 1 ? 's' : ''}`);
+    throw new RelightError(
+      'rgbe-malformed-header',
+      `RGBE header line ${what}=${text.trim()} needs ${count} number${count > 1 ? 's' : ''}`,
+    );
   }
   const values = parts.map(Number);
-  if (!values.every(Number.isFinite)) throw new RelightError('rgbe-malformed-header', `RGBE header line ${what}=${text.trim()} is out of range`);
+  if (!values.every(Number.isFinite))
+    throw new RelightError('rgbe-malformed-header', `RGBE header line ${what}=${text.trim()} is out of range`);
   return values;
 }
 
@@ -130,7 +152,10 @@ class HeaderState {
   magic(line: string): void {
     const m = /^#\?(\S+)\s*$/.exec(line);
     if (!m) {
-      throw new RelightError('rgbe-not-rgbe', `not a Radiance RGBE file: first line is ${JSON.stringify(line.slice(0, 40))}, not "#?RADIANCE"`);
+      throw new RelightError(
+        'rgbe-not-rgbe',
+        `not a Radiance RGBE file: first line is ${JSON.stringify(line.slice(0, 40))}, not "#?RADIANCE"`,
+      );
     }
     this.programType = m[1];
   }
@@ -139,18 +164,32 @@ class HeaderState {
     if (line.startsWith('FORMAT=')) {
       const value = line.slice(7).trim();
       if (value === '32-bit_rle_xyze') {
-        throw new RelightError('rgbe-unsupported-format', 'RGBE FORMAT=32-bit_rle_xyze (CIE XYZ primaries) is not supported; convert the file to 32-bit_rle_rgbe');
+        throw new RelightError(
+          'rgbe-unsupported-format',
+          'RGBE FORMAT=32-bit_rle_xyze (CIE XYZ primaries) is not supported; convert the file to 32-bit_rle_rgbe',
+        );
       }
       if (value !== '32-bit_rle_rgbe') {
-        throw new RelightError('rgbe-unsupported-format', `unsupported Radiance FORMAT=${value}; only 32-bit_rle_rgbe is read`);
+        throw new RelightError(
+          'rgbe-unsupported-format',
+          `unsupported Radiance FORMAT=${value}; only 32-bit_rle_rgbe is read`,
+        );
       }
     } else if (line.startsWith('EXPOSURE=')) {
       this.exposure *= parseFloats(line.slice(9), 1, 'EXPOSURE')[0];
-      if (!Number.isFinite(this.exposure)) throw new RelightError('rgbe-malformed-header', 'RGBE EXPOSURE lines multiply to a value beyond the float range');
+      if (!Number.isFinite(this.exposure))
+        throw new RelightError(
+          'rgbe-malformed-header',
+          'RGBE EXPOSURE lines multiply to a value beyond the float range',
+        );
     } else if (line.startsWith('COLORCORR=')) {
       const c = parseFloats(line.slice(10), 3, 'COLORCORR');
       for (let i = 0; i < 3; i++) this.colorCorrection[i] *= c[i];
-      if (!this.colorCorrection.every(Number.isFinite)) throw new RelightError('rgbe-malformed-header', 'RGBE COLORCORR lines multiply to a value beyond the float range');
+      if (!this.colorCorrection.every(Number.isFinite))
+        throw new RelightError(
+          'rgbe-malformed-header',
+          'RGBE COLORCORR lines multiply to a value beyond the float range',
+        );
     } else if (line.startsWith('PIXASPECT=')) {
       this.pixelAspect *= parseFloats(line.slice(10), 1, 'PIXASPECT')[0];
     } else if (line.startsWith('PRIMARIES=')) {
@@ -163,7 +202,10 @@ class HeaderState {
   finish(resolutionLine: string): RgbeHeader {
     const r = parseResolution(resolutionLine);
     if (!r) {
-      throw new RelightError('rgbe-missing-resolution', `RGBE header is not followed by a resolution line (got ${JSON.stringify(resolutionLine.slice(0, 40))})`);
+      throw new RelightError(
+        'rgbe-missing-resolution',
+        `RGBE header is not followed by a resolution line (got ${JSON.stringify(resolutionLine.slice(0, 40))})`,
+      );
     }
     return {
       programType: this.programType,

@@ -66,11 +66,16 @@ export function parseResolution(line: string): RgbeResolution | null {
   const text = line.trim();
   const m = RESOLUTION.exec(text);
   if (!m) {
-    if (RESOLUTION_LIKE.test(text)) throw new RelightError('rgbe-bad-resolution', `bad RGBE resolution line ${JSON.stringify(text)}`);
+    if (RESOLUTION_LIKE.test(text))
+      throw new RelightError('rgbe-bad-resolution', `bad RGBE resolution line ${JSON.stringify(text)}`);
     return null;
   }
   const [, s1, a1, n1, s2, a2, n2] = m;
-  if (a1 === a2) throw new RelightError('rgbe-bad-resolution', `RGBE resolution line ${JSON.stringify(text)} names axis ${a1} twice`);
+  if (a1 === a2)
+    throw new RelightError(
+      'rgbe-bad-resolution',
+      `RGBE resolution line ${JSON.stringify(text)} names axis ${a1} twice`,
+    );
   const first = parseSize(n1, text);
   const second = parseSize(n2, text);
   const orientation = `${s1}${a1} ${s2}${a2}` as RgbeOrientation;
@@ -82,7 +87,8 @@ export function parseResolution(line: string): RgbeResolution | null {
 function parseSize(digits: string, line: string): number {
   // More than 9 digits is beyond any size limit; keep the value exact and let the caller reject it.
   const n = digits.length > 9 ? Number.MAX_SAFE_INTEGER : Number(digits);
-  if (n <= 0) throw new RelightError('rgbe-bad-resolution', `RGBE resolution line ${JSON.stringify(line)} has a zero size`);
+  if (n <= 0)
+    throw new RelightError('rgbe-bad-resolution', `RGBE resolution line ${JSON.stringify(line)} has a zero size`);
   return n;
 }
 

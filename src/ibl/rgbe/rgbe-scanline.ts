@@ -79,7 +79,9 @@ export class RgbeScanlineReader {
         this.flatQuad(q[0], q[1], q[2], q[3], out, outPos, scanline);
       }
     }
-    return this.phase === RLE ? this.readRle(src, p, end, out, outPos, scanline) : this.readFlat(src, p, end, out, outPos, scanline);
+    return this.phase === RLE
+      ? this.readRle(src, p, end, out, outPos, scanline)
+      : this.readFlat(src, p, end, out, outPos, scanline);
   }
 
   private readRle(src: Uint8Array, p: number, end: number, out: Uint8Array, outPos: number, scanline: number): number {
@@ -115,7 +117,10 @@ export class RgbeScanlineReader {
           this.runLeft = n;
         } else {
           if (code === 0) {
-            throw new RelightError('rgbe-bad-scanline', `RGBE scanline ${scanline}: zero-length dump in component ${c} at pixel ${j}`);
+            throw new RelightError(
+              'rgbe-bad-scanline',
+              `RGBE scanline ${scanline}: zero-length dump in component ${c} at pixel ${j}`,
+            );
           }
           if (j + code > length) throw runOverflow(scanline, 'dump', code, j, length, c);
           this.dumpLeft = code;
@@ -170,14 +175,23 @@ export class RgbeScanlineReader {
   }
 
   /** One quad of a flat scanline: a pixel, or an old-style run of the previous one. */
-  private flatQuad(r: number, g: number, b: number, e: number, out: Uint8Array, outPos: number, scanline: number): void {
+  private flatQuad(
+    r: number,
+    g: number,
+    b: number,
+    e: number,
+    out: Uint8Array,
+    outPos: number,
+    scanline: number,
+  ): void {
     const length = this.length;
     let j = this.pixel;
     let q = outPos + j * 4;
     if (r === 1 && g === 1 && b === 1) {
       // Repeat the previous pixel e << shift times (a float multiply: the shift may pass 31).
       const count = e * 2 ** this.shift;
-      if (q === 0) throw new RelightError('rgbe-bad-scanline', `RGBE scanline ${scanline}: run-length repeat before any pixel`);
+      if (q === 0)
+        throw new RelightError('rgbe-bad-scanline', `RGBE scanline ${scanline}: run-length repeat before any pixel`);
       if (j + count > length) throw runOverflow(scanline, 'old-style run', count, j, length, -1);
       for (let stop = q + count * 4; q < stop; q += 4) {
         out[q] = out[q - 4];
@@ -200,7 +214,14 @@ export class RgbeScanlineReader {
   }
 }
 
-function runOverflow(scanline: number, what: string, count: number, at: number, length: number, component: number): RelightError {
+function runOverflow(
+  scanline: number,
+  what: string,
+  count: number,
+  at: number,
+  length: number,
+  component: number,
+): RelightError {
   const where = component >= 0 ? ` in component ${component}` : '';
   return new RelightError(
     'rgbe-run-overflow',

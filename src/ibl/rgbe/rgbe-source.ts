@@ -20,7 +20,10 @@ export interface RgbeSourceOptions extends Omit<RgbeDecodeOptions, 'totalBytes'>
  * Streams a byte source (a fetch body, a file stream, `chunksOf(bytes)`) through the incremental RGBE decoder,
  * stopping as soon as the last scanline is in (which also stops a fetch). Runs unchanged in a worker.
  */
-export async function decodeRgbeSource(source: ByteSource, options: RgbeSourceOptions = {}): Promise<RgbeImage & { sourceBytes: number }> {
+export async function decodeRgbeSource(
+  source: ByteSource,
+  options: RgbeSourceOptions = {},
+): Promise<RgbeImage & { sourceBytes: number }> {
   const { onProgress, signal, ...decodeOptions } = options;
   const decoder = new RgbeStreamDecoder({
     ...decodeOptions,
@@ -45,7 +48,10 @@ export async function decodeRgbeSource(source: ByteSource, options: RgbeSourceOp
 }
 
 /** Fetches and decodes a `.hdr` URL, streaming. */
-export async function fetchRgbe(url: string, options: RgbeSourceOptions = {}): Promise<RgbeImage & { sourceBytes: number }> {
+export async function fetchRgbe(
+  url: string,
+  options: RgbeSourceOptions = {},
+): Promise<RgbeImage & { sourceBytes: number }> {
   const source = await fetchSource(url, options.signal ? { signal: options.signal } : {});
   return decodeRgbeSource(source, options);
 }

@@ -17,11 +17,19 @@ export function radianceStats(image: HdrImage): RadianceStats {
   const { data } = image;
   const n = image.width * image.height;
   if (n === 0) return { min: [0, 0, 0], max: [0, 0, 0], mean: [0, 0, 0] };
-  let r0 = Infinity, g0 = Infinity, b0 = Infinity;
-  let r1 = -Infinity, g1 = -Infinity, b1 = -Infinity;
-  let rs = 0, gs = 0, bs = 0;
+  let r0 = Infinity,
+    g0 = Infinity,
+    b0 = Infinity;
+  let r1 = -Infinity,
+    g1 = -Infinity,
+    b1 = -Infinity;
+  let rs = 0,
+    gs = 0,
+    bs = 0;
   for (let i = 0; i < n * 3; i += 3) {
-    const r = data[i], g = data[i + 1], b = data[i + 2];
+    const r = data[i],
+      g = data[i + 1],
+      b = data[i + 2];
     if (r < r0) r0 = r;
     if (r > r1) r1 = r;
     if (g < g0) g0 = g;

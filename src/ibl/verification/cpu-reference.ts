@@ -26,7 +26,8 @@ export function smithGgxCorrelatedVisibility(nov: number, nol: number, alphaSq: 
 export function splitSumDfg(nov: number, roughness: number, samples: number): [a: number, b: number] {
   const alphaSq = roughness ** 4;
   const vx = Math.sqrt(Math.max(1 - nov * nov, 0));
-  let a = 0, b = 0;
+  let a = 0,
+    b = 0;
   for (let i = 0; i < samples; i++) {
     const phi = (2 * Math.PI * i) / samples;
     const u = radicalInverse(i);
@@ -79,16 +80,20 @@ export function equirectToLogitCube(image: HdrImage, size: number): CpuCube {
   const { width: w, height: h, data: src } = image;
   const data = new Float64Array(6 * size * size * 3);
   const tap = (row: number, col: number, c: number): number => {
-    const r = ((row % h) + h) % h, k = ((col % w) + w) % w;
+    const r = ((row % h) + h) % h,
+      k = ((col % w) + w) % w;
     return referenceEnvLogit(src[(r * w + k) * 3 + c]);
   };
   for (let face = 0; face < 6; face++) {
     for (let y = 0; y < size; y++) {
       for (let x = 0; x < size; x++) {
         const [u, v] = equirectUv(cubeTexelDirection(face as CubeFace, x, y, size));
-        const px = u * w - 0.5, py = v * h - 0.5;
-        const x0 = Math.floor(px), y0 = Math.floor(py);
-        const fx = px - x0, fy = py - y0;
+        const px = u * w - 0.5,
+          py = v * h - 0.5;
+        const x0 = Math.floor(px),
+          y0 = Math.floor(py);
+        const fx = px - x0,
+          fy = py - y0;
         for (let c = 0; c < 3; c++) {
           const top = tap(y0, x0, c) * (1 - fx) + tap(y0, x0 + 1, c) * fx;
           const bottom = tap(y0 + 1, x0, c) * (1 - fx) + tap(y0 + 1, x0 + 1, c) * fx;
@@ -109,7 +114,12 @@ export function downsampleCube(cube: CpuCube): CpuCube {
     for (let y = 0; y < n; y++) {
       for (let x = 0; x < n; x++) {
         for (let c = 0; c < 3; c++) {
-          data[((f * n + y) * n + x) * 3 + c] = 0.25 * (at(f, 2 * y, 2 * x, c) + at(f, 2 * y, 2 * x + 1, c) + at(f, 2 * y + 1, 2 * x, c) + at(f, 2 * y + 1, 2 * x + 1, c));
+          data[((f * n + y) * n + x) * 3 + c] =
+            0.25 *
+            (at(f, 2 * y, 2 * x, c) +
+              at(f, 2 * y, 2 * x + 1, c) +
+              at(f, 2 * y + 1, 2 * x, c) +
+              at(f, 2 * y + 1, 2 * x + 1, c));
         }
       }
     }
@@ -157,18 +167,34 @@ export function cubeTexelTable(size: number): CubeTexelTable {
  * SpecularCubemapFwdKernel for one output texel (N = V = R = its direction), brute force over every texel l of
  * the same cube with n·l ≥ coneCosine: Σ w L / Σ w, w = max(n·l, 0) D(α², n·h) area(l)/4, h = normalize(l + n).
  */
-export function ggxFilterTexel(cube: CpuCube, face: CubeFace, x: number, y: number, roughness: number, coneCosine: number): [number, number, number] {
+export function ggxFilterTexel(
+  cube: CpuCube,
+  face: CubeFace,
+  x: number,
+  y: number,
+  roughness: number,
+  coneCosine: number,
+): [number, number, number] {
   const n = cube.size;
   const { directions: dirs, areas } = cubeTexelTable(n);
   const alphaSq = roughness ** 4;
   const o = ((face * n + y) * n + x) * 3;
-  const nx = dirs[o], ny = dirs[o + 1], nz = dirs[o + 2];
-  let r = 0, g = 0, b = 0, wsum = 0;
+  const nx = dirs[o],
+    ny = dirs[o + 1],
+    nz = dirs[o + 2];
+  let r = 0,
+    g = 0,
+    b = 0,
+    wsum = 0;
   for (let i = 0, k = 0; i < 6 * n * n; i++, k += 3) {
-    const lx = dirs[k], ly = dirs[k + 1], lz = dirs[k + 2];
+    const lx = dirs[k],
+      ly = dirs[k + 1],
+      lz = dirs[k + 2];
     const nl = lx * nx + ly * ny + lz * nz;
     if (nl < coneCosine) continue;
-    const hx = lx + nx, hy = ly + ny, hz = lz + nz;
+    const hx = lx + nx,
+      hy = ly + ny,
+      hz = lz + nz;
     const nh = (hx * nx + hy * ny + hz * nz) / Math.hypot(hx, hy, hz);
     const w = (Math.max(nl, 0) * ggxNdf(alphaSq, nh) * areas[i]) / 4;
     r += w * cube.data[k];
@@ -185,7 +211,8 @@ export function ggxFilterCube(cube: CpuCube, roughness: number, coneCosine: numb
   const data = new Float64Array(cube.data.length);
   for (let f = 0; f < 6; f++) {
     for (let y = 0; y < n; y++) {
-      for (let x = 0; x < n; x++) data.set(ggxFilterTexel(cube, f as CubeFace, x, y, roughness, coneCosine), ((f * n + y) * n + x) * 3);
+      for (let x = 0; x < n; x++)
+        data.set(ggxFilterTexel(cube, f as CubeFace, x, y, roughness, coneCosine), ((f * n + y) * n + x) * 3);
     }
   }
   return { size: n, data };

@@ -2,7 +2,14 @@ import type { HdrImage } from '../rgbe/rgbe-image.ts';
 import type { Vec3 } from '../cube-faces.ts';
 import { cubeProbes, type CubeProbe } from './cube-probes.ts';
 import { prefilteredRadiance } from './prefilter-reference.ts';
-import { downsampleCube, equirectToLogitCube, ggxFilterTexel, sigmoid, splitSumDfg, type CpuCube } from './cpu-reference.ts';
+import {
+  downsampleCube,
+  equirectToLogitCube,
+  ggxFilterTexel,
+  sigmoid,
+  splitSumDfg,
+  type CpuCube,
+} from './cpu-reference.ts';
 import { planStudioEnvironment, STUDIO_ENV_FAST_OPTIONS, type StudioEnvironmentOptions } from '../studio-env.ts';
 import { STUDIO_ENV_LEVEL_COUNT, studioEnvLevels, type StudioEnvMethod } from '../studio-env-levels.ts';
 import { prepareStudioSource } from '../studio-env-source.ts';
@@ -84,7 +91,8 @@ const median = (xs: number[]) => [...xs].sort((a, b) => a - b)[Math.floor((xs.le
 
 /** Relative RMSE sqrt(Σ|got − want|² / Σ|want|²) over RGB pairs: the IBL report's error measure (also the PMREM peer's). */
 export function relRmse(pairs: readonly (readonly [ArrayLike<number>, ArrayLike<number>])[]): number {
-  let num = 0, den = 0;
+  let num = 0,
+    den = 0;
   for (const [got, want] of pairs) {
     for (let c = 0; c < 3; c++) {
       num += (got[c] - want[c]) ** 2;
@@ -126,7 +134,11 @@ async function wallMs(device: GPUDevice, repeats: number, run: () => { destroy()
  *
  * Relative RMSE = sqrt(Σ|gpu − ref|² / Σ|ref|²) over the probes and rgb.
  */
-export async function iblReport(device: GPUDevice, image: HdrImage, options: IblReportOptions = {}): Promise<IblReport> {
+export async function iblReport(
+  device: GPUDevice,
+  image: HdrImage,
+  options: IblReportOptions = {},
+): Promise<IblReport> {
   const log = options.log ?? (() => {});
   const probeCount = options.probes ?? 64;
   const sampleCounts = options.sampleCounts ?? [64, 128, 256, 512, 1024, 2048, 4096];
@@ -153,9 +165,19 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
       const rows: StudioRow[] = [];
       for (const l of env.levels) {
         const data = await readHalfTextureLevel(device, env.texture, 4, l.level);
-        const err = relRmse(probes[l.level].map((p, i) => [texelOf(data, p, l.size, env.scale), want[l.level][i]] as const));
+        const err = relRmse(
+          probes[l.level].map((p, i) => [texelOf(data, p, l.size, env.scale), want[l.level][i]] as const),
+        );
         const stage = plan.stages.findIndex((s) => s.name === (l.level === 0 ? 'resample' : `level${l.level}`));
-        rows.push({ level: l.level, size: l.size, roughness: l.roughness, method: l.method, samples: l.samples, relRmse: err, gpuMs: times.ms[stage] });
+        rows.push({
+          level: l.level,
+          size: l.size,
+          roughness: l.roughness,
+          method: l.method,
+          samples: l.samples,
+          relRmse: err,
+          gpuMs: times.ms[stage],
+        });
       }
       return { rows, lights: { count: env.lights, energyShare: env.lightEnergyShare } };
     } finally {
@@ -174,7 +196,11 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
   const sumFrom = summed.find((l) => l.level > 0 && 6 * l.size * l.size * l.samples <= maxSumReads)?.level;
   if (sumFrom !== undefined) {
     log(`ibl-report: studio, full sum over the source mip from level ${sumFrom}`);
-    studio.push(...(await runStudio({ samples: sampleCounts[0], integrateFrom: sumFrom })).rows.filter((r) => r.method === 'integrate'));
+    studio.push(
+      ...(await runStudio({ samples: sampleCounts[0], integrateFrom: sumFrom })).rows.filter(
+        (r) => r.method === 'integrate',
+      ),
+    );
   }
   log('ibl-report: studio defaults');
   const { rows: studioDefault, lights } = await runStudio({});
@@ -216,12 +242,17 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
   const lutTexture = createBrdfLut(device);
   const lutData = await readHalfTextureLevel(device, lutTexture, 2, 0);
   lutTexture.destroy();
-  const bands: [number, number][] = [[0, 0.05], [0.05, 0.25], [0.25, 1]];
+  const bands: [number, number][] = [
+    [0, 0.05],
+    [0.05, 0.25],
+    [0.25, 1],
+  ];
   const lutErr = bands.map(() => 0);
   const n = BRDF_LUT_SIZE;
   for (let row = 0; row < n; row += 17) {
     for (let col = 0; col < n; col += col < 16 ? 1 : 15) {
-      const nov = (col + 0.5) / n, rough = (row + 0.5) / n;
+      const nov = (col + 0.5) / n,
+        rough = (row + 0.5) / n;
       const [a, b] = splitSumDfg(nov, rough, 1 << 18);
       const o = (row * n + col) * 2;
       const e = Math.max(Math.abs(lutData[o] - a), Math.abs(lutData[o + 1] - b));
@@ -246,7 +277,12 @@ export async function iblReport(device: GPUDevice, image: HdrImage, options: Ibl
     reference,
     lut: bands.map((nov, k) => ({ nov, maxAbsError: lutErr[k] })),
     builds: [
-      { profile: 'studio', wallMs: studioWall, gpuMs: studioDefault.reduce((s, r) => s + r.gpuMs, 0), worstError: worst(studioDefault) },
+      {
+        profile: 'studio',
+        wallMs: studioWall,
+        gpuMs: studioDefault.reduce((s, r) => s + r.gpuMs, 0),
+        worstError: worst(studioDefault),
+      },
       { profile: 'reference', wallMs: refWall, gpuMs: refWall, worstError: worst(reference) },
       { profile: 'brdf-lut', wallMs: lutWall, gpuMs: lutWall, worstError: Math.max(...lutErr) },
     ],
@@ -259,14 +295,33 @@ const ms = (x: number) => (x < 10 ? x.toFixed(2) : x.toFixed(1));
 /** Markdown tables of a report. */
 export function formatIblReport(r: IblReport, adapter: string): string {
   const lines: string[] = [];
-  lines.push(`Environment ${r.width}×${r.height}, brightest channel ${r.maxRadiance.toPrecision(4)} (stored × ${r.scale}); adapter ${adapter}; GPU times by ${r.timing}; ${r.probes} probe texels per level.`, '');
-  lines.push('### studio profile: relative RMSE against the float64 prefiltered radiance (every row with the bright pixels summed exactly)', '');
-  lines.push('| level | face | roughness | method | samples | rel. RMSE | GPU ms |', '|---:|---:|---:|---|---:|---:|---:|');
-  const row = (s: StudioRow) => `| ${s.level} | ${s.size}² | ${s.roughness.toFixed(3)} | ${s.method} | ${s.method === 'integrate' ? `all ${s.samples}` : s.samples} | ${pct(s.relRmse)} | ${ms(s.gpuMs)} |`;
-  const sorted = [...r.studio].sort((a, b) => a.level - b.level || (a.method === b.method ? a.samples - b.samples : a.method === 'integrate' ? 1 : -1));
+  lines.push(
+    `Environment ${r.width}×${r.height}, brightest channel ${r.maxRadiance.toPrecision(4)} (stored × ${r.scale}); adapter ${adapter}; GPU times by ${r.timing}; ${r.probes} probe texels per level.`,
+    '',
+  );
+  lines.push(
+    '### studio profile: relative RMSE against the float64 prefiltered radiance (every row with the bright pixels summed exactly)',
+    '',
+  );
+  lines.push(
+    '| level | face | roughness | method | samples | rel. RMSE | GPU ms |',
+    '|---:|---:|---:|---|---:|---:|---:|',
+  );
+  const row = (s: StudioRow) =>
+    `| ${s.level} | ${s.size}² | ${s.roughness.toFixed(3)} | ${s.method} | ${s.method === 'integrate' ? `all ${s.samples}` : s.samples} | ${pct(s.relRmse)} | ${ms(s.gpuMs)} |`;
+  const sorted = [...r.studio].sort(
+    (a, b) => a.level - b.level || (a.method === b.method ? a.samples - b.samples : a.method === 'integrate' ? 1 : -1),
+  );
   for (const s of sorted) lines.push(row(s));
-  const head = ['| level | face | roughness | method | samples | rel. RMSE | GPU ms |', '|---:|---:|---:|---|---:|---:|---:|'];
-  lines.push('', `### studio profile: the defaults, as built (${r.lights.count} bright pixels summed exactly, ${(100 * r.lights.energyShare).toFixed(1)} % of the map's energy)`, '');
+  const head = [
+    '| level | face | roughness | method | samples | rel. RMSE | GPU ms |',
+    '|---:|---:|---:|---|---:|---:|---:|',
+  ];
+  lines.push(
+    '',
+    `### studio profile: the defaults, as built (${r.lights.count} bright pixels summed exactly, ${(100 * r.lights.energyShare).toFixed(1)} % of the map's energy)`,
+    '',
+  );
   lines.push(...head);
   for (const s of r.studioDefault) lines.push(row(s));
   lines.push('', '### studio profile: the defaults without the bright-pixel split (lights: 0), same samples', '');
@@ -275,14 +330,22 @@ export function formatIblReport(r: IblReport, adapter: string): string {
   lines.push('', '### studio profile: the fast preset (STUDIO_ENV_FAST_OPTIONS), as built', '');
   lines.push(...head);
   for (const s of r.studioFast) lines.push(row(s));
-  lines.push('', '### reference profile: relative RMSE (radiance after the sigmoid) against a float64 port of its filter', '');
+  lines.push(
+    '',
+    '### reference profile: relative RMSE (radiance after the sigmoid) against a float64 port of its filter',
+    '',
+  );
   lines.push('| level | face | roughness | rel. RMSE |', '|---:|---:|---:|---:|');
-  for (const s of r.reference) lines.push(`| ${s.level} | ${s.size}² | ${s.roughness.toFixed(3)} | ${pct(s.relRmse)} |`);
+  for (const s of r.reference)
+    lines.push(`| ${s.level} | ${s.size}² | ${s.roughness.toFixed(3)} | ${pct(s.relRmse)} |`);
   lines.push('', '### BRDF LUT: largest absolute error of A and B against 2^18 float64 samples', '');
   lines.push('| n·v | max abs error |', '|---|---:|');
   for (const b of r.lut) lines.push(`| [${b.nov[0]}, ${b.nov[1]}) | ${b.maxAbsError.toExponential(2)} |`);
   lines.push('', '### build time with the defaults', '');
   lines.push('| profile | wall ms (image → GPU done) | GPU ms | worst error |', '|---|---:|---:|---:|');
-  for (const b of r.builds) lines.push(`| ${b.profile} | ${ms(b.wallMs)} | ${ms(b.gpuMs)} | ${b.profile === 'brdf-lut' ? b.worstError.toExponential(2) : pct(b.worstError)} |`);
+  for (const b of r.builds)
+    lines.push(
+      `| ${b.profile} | ${ms(b.wallMs)} | ${ms(b.gpuMs)} | ${b.profile === 'brdf-lut' ? b.worstError.toExponential(2) : pct(b.worstError)} |`,
+    );
   return lines.join('\n');
 }

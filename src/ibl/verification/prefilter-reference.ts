@@ -14,16 +14,28 @@ export interface PrefilterReferenceOptions {
 }
 
 /** Bilinear read of the equirect at direction d (texel centres at (i + 0.5)/size). */
-export function sampleEquirectBilinear(image: HdrImage, d: Vec3, vBoundary: 'clamp' | 'wrap' = 'clamp'): [number, number, number] {
+export function sampleEquirectBilinear(
+  image: HdrImage,
+  d: Vec3,
+  vBoundary: 'clamp' | 'wrap' = 'clamp',
+): [number, number, number] {
   const { width: w, height: h, data } = image;
   const [u, v] = equirectUv(d);
-  const x = u * w - 0.5, y = v * h - 0.5;
-  const x0 = Math.floor(x), y0 = Math.floor(y);
-  const fx = x - x0, fy = y - y0;
+  const x = u * w - 0.5,
+    y = v * h - 0.5;
+  const x0 = Math.floor(x),
+    y0 = Math.floor(y);
+  const fx = x - x0,
+    fy = y - y0;
   const col = (c: number) => ((c % w) + w) % w;
   const row = (r: number) => (vBoundary === 'wrap' ? ((r % h) + h) % h : Math.min(h - 1, Math.max(0, r)));
   const out: [number, number, number] = [0, 0, 0];
-  const taps: [number, number, number][] = [[x0, y0, (1 - fx) * (1 - fy)], [x0 + 1, y0, fx * (1 - fy)], [x0, y0 + 1, (1 - fx) * fy], [x0 + 1, y0 + 1, fx * fy]];
+  const taps: [number, number, number][] = [
+    [x0, y0, (1 - fx) * (1 - fy)],
+    [x0 + 1, y0, fx * (1 - fy)],
+    [x0, y0 + 1, (1 - fx) * fy],
+    [x0 + 1, y0 + 1, fx * fy],
+  ];
   for (const [c, r, wt] of taps) {
     const o = (row(r) * w + col(c)) * 3;
     out[0] += wt * data[o];
@@ -90,15 +102,23 @@ function coreNodes(alphaSq: number, xiMax: number, nt: number): Float64Array {
   let t = coreNodeTables.get(key);
   if (t) return t;
   // P(θh) = tan²θh/(α² + tan²θh); θc from P(θc) = xiMax.
-  const cdf = (th: number) => { const t2 = Math.tan(th) ** 2; return t2 / (alphaSq + t2); };
+  const cdf = (th: number) => {
+    const t2 = Math.tan(th) ** 2;
+    return t2 / (alphaSq + t2);
+  };
   const thetaC = Math.atan(Math.sqrt((alphaSq * xiMax) / (1 - xiMax)));
   const g = (th: number) => 0.5 * (cdf(th) / xiMax + th / thetaC);
   // dP/dθh = 2α² tanθh sec²θh / (α² + tan²θh)².
-  const pdf = (th: number) => { const tn = Math.tan(th), c = Math.cos(th); return (2 * alphaSq * tn) / (c * c * (alphaSq + tn * tn) ** 2); };
+  const pdf = (th: number) => {
+    const tn = Math.tan(th),
+      c = Math.cos(th);
+    return (2 * alphaSq * tn) / (c * c * (alphaSq + tn * tn) ** 2);
+  };
   t = new Float64Array(nt * 3);
   for (let i = 0; i < nt; i++) {
     const target = (i + 0.5) / nt;
-    let lo = 0, hi = thetaC;
+    let lo = 0,
+      hi = thetaC;
     for (let k = 0; k < 64; k++) {
       const mid = 0.5 * (lo + hi);
       if (g(mid) < target) lo = mid;
@@ -113,22 +133,40 @@ function coreNodes(alphaSq: number, xiMax: number, nt: number): Float64Array {
 }
 
 /** Quadrature over the half vectors with GGX CDF ξ < xiMax (θh nodes from coreNodes, φ uniform). */
-function coreQuadrature(image: HdrImage, n: Vec3, alphaSq: number, xiMax: number, nt: number, np: number, vb: 'clamp' | 'wrap'): Part {
+function coreQuadrature(
+  image: HdrImage,
+  n: Vec3,
+  alphaSq: number,
+  xiMax: number,
+  nt: number,
+  np: number,
+  vb: 'clamp' | 'wrap',
+): Part {
   const up: Vec3 = Math.abs(n[1]) < 0.999 ? [0, 1, 0] : [1, 0, 0];
   const t0: Vec3 = [up[1] * n[2] - up[2] * n[1], up[2] * n[0] - up[0] * n[2], up[0] * n[1] - up[1] * n[0]];
   const tl = Math.hypot(...t0);
   const t: Vec3 = [t0[0] / tl, t0[1] / tl, t0[2] / tl];
   const b: Vec3 = [n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2], n[0] * t[1] - n[1] * t[0]];
   const nodes = coreNodes(alphaSq, xiMax, nt);
-  let sr = 0, sg = 0, sb = 0, sw = 0;
+  let sr = 0,
+    sg = 0,
+    sb = 0,
+    sw = 0;
   for (let i = 0; i < nt; i++) {
-    const cosH = nodes[3 * i], sinH = nodes[3 * i + 1], wi = nodes[3 * i + 2];
+    const cosH = nodes[3 * i],
+      sinH = nodes[3 * i + 1],
+      wi = nodes[3 * i + 2];
     const nol = 2 * cosH * cosH - 1;
     if (nol <= 0) continue;
     for (let j = 0; j < np; j++) {
       const phi = ((j + 0.5) / np) * 2 * Math.PI;
-      const hx = Math.cos(phi) * sinH, hy = Math.sin(phi) * sinH;
-      const h: Vec3 = [t[0] * hx + b[0] * hy + n[0] * cosH, t[1] * hx + b[1] * hy + n[1] * cosH, t[2] * hx + b[2] * hy + n[2] * cosH];
+      const hx = Math.cos(phi) * sinH,
+        hy = Math.sin(phi) * sinH;
+      const h: Vec3 = [
+        t[0] * hx + b[0] * hy + n[0] * cosH,
+        t[1] * hx + b[1] * hy + n[1] * cosH,
+        t[2] * hx + b[2] * hy + n[2] * cosH,
+      ];
       const l: Vec3 = [2 * cosH * h[0] - n[0], 2 * cosH * h[1] - n[1], 2 * cosH * h[2] - n[2]];
       const c = sampleEquirectBilinear(image, l, vb);
       const w = wi * nol;
@@ -178,7 +216,12 @@ export const PIXEL_SUM_MIN_LOBE_ROWS = 4;
  *
  * L̃(R, roughness) in float64. Roughness 0 is the mirror: the bilinear source value along R.
  */
-export function prefilteredRadiance(image: HdrImage, direction: Vec3, roughness: number, options: PrefilterReferenceOptions = {}): [number, number, number] {
+export function prefilteredRadiance(
+  image: HdrImage,
+  direction: Vec3,
+  roughness: number,
+  options: PrefilterReferenceOptions = {},
+): [number, number, number] {
   const vb = options.vBoundary ?? 'clamp';
   const len = Math.hypot(direction[0], direction[1], direction[2]);
   const n: Vec3 = [direction[0] / len, direction[1] / len, direction[2] / len];
@@ -197,7 +240,17 @@ export function prefilteredRadiance(image: HdrImage, direction: Vec3, roughness:
     } else {
       // GGX CDF of the half-vector angle θh = core/2: tan²θh / (α² + tan²θh).
       const tan2 = Math.tan(core / 2) ** 2;
-      parts.push(coreQuadrature(image, n, alphaSq, tan2 / (alphaSq + tan2), options.thetaSteps ?? 128, options.phiSteps ?? 256, vb));
+      parts.push(
+        coreQuadrature(
+          image,
+          n,
+          alphaSq,
+          tan2 / (alphaSq + tan2),
+          options.thetaSteps ?? 128,
+          options.phiSteps ?? 256,
+          vb,
+        ),
+      );
       parts.push(pixelSum(image, n, alphaSq, Math.cos(core)));
     }
   }

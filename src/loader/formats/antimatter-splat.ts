@@ -139,8 +139,10 @@ export class SplatRowStream<R> {
     if (bytes === 0) throw new RelightError('format-malformed', `${NAME}: the file is empty`);
     if (this.carried > 0) throw truncated(bytes);
     if (this.totalBytes !== null && bytes < this.totalBytes) {
-      throw new RelightError('format-truncated',
-        `${NAME} is truncated: the stream ended after ${bytes} of its ${this.totalBytes} bytes`);
+      throw new RelightError(
+        'format-truncated',
+        `${NAME} is truncated: the stream ended after ${bytes} of its ${this.totalBytes} bytes`,
+      );
     }
     if (this.sink.size === 0) throw noUsableSplats(NAME, this.sink.dropped);
     return { cloud: this.sink.build(), declaredCount: this.rows };
@@ -149,14 +151,16 @@ export class SplatRowStream<R> {
   private emit(bytes: Uint8Array, offset: number, count: number): void {
     if (this.rows + count > this.max) throw tooMany(this.rows + count, this.max);
     if (this.totalBytes !== null && (this.rows + count) * SPLAT_ROW_BYTES > this.totalBytes) {
-      throw new RelightError('format-malformed',
-        `${NAME}: the stream runs past its declared ${this.totalBytes} bytes`);
+      throw new RelightError('format-malformed', `${NAME}: the stream runs past its declared ${this.totalBytes} bytes`);
     }
     const view = new DataView(bytes.buffer, bytes.byteOffset + offset, count * SPLAT_ROW_BYTES);
-    const row = this.row, sink = this.sink, rot = this.layout.rotation;
+    const row = this.row,
+      sink = this.sink,
+      rot = this.layout.rotation;
     for (let i = 0; i < count; i++) {
       if ((++this.rows & 0xffff) === 0) throwIfAborted(this.signal);
-      const o = i * SPLAT_ROW_BYTES, b = offset + o;
+      const o = i * SPLAT_ROW_BYTES,
+        b = offset + o;
       row[0] = view.getFloat32(o, true);
       row[1] = view.getFloat32(o + 4, true);
       row[2] = view.getFloat32(o + 8, true);
@@ -174,11 +178,12 @@ export class SplatRowStream<R> {
   }
 }
 
-const truncated = (bytes: number) => new RelightError(
-  'format-truncated',
-  `${NAME} is truncated: ${bytes} bytes is not a whole number of ${SPLAT_ROW_BYTES}-byte rows `
-    + `(the last row has ${bytes % SPLAT_ROW_BYTES} bytes)`,
-);
+const truncated = (bytes: number) =>
+  new RelightError(
+    'format-truncated',
+    `${NAME} is truncated: ${bytes} bytes is not a whole number of ${SPLAT_ROW_BYTES}-byte rows ` +
+      `(the last row has ${bytes % SPLAT_ROW_BYTES} bytes)`,
+  );
 
 const tooMany = (count: number, max: number) =>
   new RelightError('format-too-many-splats', `${NAME} holds ${count} splats; the limit is ${max}`);

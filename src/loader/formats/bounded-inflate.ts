@@ -45,7 +45,11 @@ class Output {
   private buffer: Uint8Array;
   length = 0;
 
-  constructor(initial: number, readonly cap: number, private readonly what: string) {
+  constructor(
+    initial: number,
+    readonly cap: number,
+    private readonly what: string,
+  ) {
     this.buffer = new Uint8Array(Math.min(initial, cap));
   }
 
@@ -109,7 +113,8 @@ function gzipBodyStart(bytes: Uint8Array, what: string, whole: boolean): number 
   if (flags & 0xe0) throw corrupt(what, `gzip header has reserved flag bits set (0x${flags.toString(16)})`);
   let at = 10;
   if (flags & 0x04) at += 2 + (bytes[10] | (bytes[11] << 8)); // FEXTRA
-  for (const bit of [0x08, 0x10]) { // FNAME, FCOMMENT: zero-terminated
+  for (const bit of [0x08, 0x10]) {
+    // FNAME, FCOMMENT: zero-terminated
     if (!(flags & bit)) continue;
     while (at < bytes.length && bytes[at] !== 0) at++;
     at++;
@@ -134,7 +139,7 @@ function inflateGzip(bytes: Uint8Array, out: Output, stopAt: number, what: strin
   });
   let idle = 0;
   try {
-    for (let at = 0; at < body.length && !stop && idle <= DEFLATE_IDLE_LIMIT;) {
+    for (let at = 0; at < body.length && !stop && idle <= DEFLATE_IDLE_LIMIT; ) {
       // Small enough that one slice cannot inflate far past what is still allowed (1032 bytes per input byte).
       const room = Math.max(0, Math.min(stopAt, out.cap) - out.length);
       const slice = Math.max(1024, Math.min(65536, Math.ceil(room / DEFLATE_MAX_RATIO)));
@@ -170,8 +175,11 @@ export function gunzipBounded(bytes: Uint8Array, maxBytes: number, what = 'gzip 
   inflateGzip(bytes, out, Infinity, what, true);
   const result = out.result();
   if (result.length !== declared) {
-    throw corrupt(what, `gzip inflates to ${result.length} bytes but its trailer declares ${declared} `
-      + '(truncated, padded or concatenated)');
+    throw corrupt(
+      what,
+      `gzip inflates to ${result.length} bytes but its trailer declares ${declared} ` +
+        '(truncated, padded or concatenated)',
+    );
   }
   const crc = readU32(bytes, bytes.length - 8);
   if (crc32(result) !== crc) throw corrupt(what, 'gzip CRC-32 does not match its content');
@@ -265,12 +273,14 @@ function zstdFrames(bytes: Uint8Array, cap: number, what: string): ZstdFrame[] {
     if (contentSize > cap) throw tooLarge(what, cap);
     // The decoder allocates the window up front; a frame cannot need more history than the output may hold.
     if (window > Math.max(cap, ZSTD_WINDOW_FREE)) {
-      throw new RelightError('archive-too-large',
-        `${what}: zstd frame asks for a ${bytesText(window)} window, more than the ${bytesText(cap)} it may produce`);
+      throw new RelightError(
+        'archive-too-large',
+        `${what}: zstd frame asks for a ${bytesText(window)} window, more than the ${bytesText(cap)} it may produce`,
+      );
     }
     const blockMax = Math.min(ZSTD_BLOCK_MAX, singleSegment ? Math.max(contentSize, 1) : window);
     let bound = 0;
-    for (let last = false; !last;) {
+    for (let last = false; !last; ) {
       if (at + 3 > bytes.length) throw truncated('a block header');
       const header = bytes[at] | (bytes[at + 1] << 8) | (bytes[at + 2] << 16);
       at += 3;

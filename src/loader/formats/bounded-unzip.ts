@@ -135,9 +135,14 @@ interface SizeFields {
 }
 
 function applyZip64(
-  view: DataView, extraStart: number, extraEnd: number, fields: SizeFields, label: string, name: string,
+  view: DataView,
+  extraStart: number,
+  extraEnd: number,
+  fields: SizeFields,
+  label: string,
+  name: string,
 ): void {
-  for (let at = extraStart; at + 4 <= extraEnd;) {
+  for (let at = extraStart; at + 4 <= extraEnd; ) {
     const id = view.getUint16(at, true);
     const length = view.getUint16(at + 2, true);
     const body = at + 4;
@@ -253,8 +258,10 @@ function readEntry(bytes: Uint8Array, view: DataView, entry: ZipEntry, dirOffset
   } else {
     // A declared size that no deflate stream of this length can reach is refused before it is allocated.
     if (entry.size > entry.compressedSize * MAX_DEFLATE_RATIO + 1024) {
-      throw corrupt(label,
-        `entry ${name} declares ${entry.size} bytes, more than ${entry.compressedSize} deflated bytes can make`);
+      throw corrupt(
+        label,
+        `entry ${name} declares ${entry.size} bytes, more than ${entry.compressedSize} deflated bytes can make`,
+      );
     }
     data = inflateBounded(raw, entry.size, label, name);
   }

@@ -44,7 +44,7 @@ export function canonicalRowLayout(kind: SplatKind, shDegree: number): Canonical
   const perChannel = (shDegree + 1) * (shDegree + 1) - 1;
   const rotation = 7 + scaleN;
   const material = kind === 'ref-gaussian' ? rotation + 4 : -1;
-  const rest = (material >= 0 ? material + 5 : rotation + 4);
+  const rest = material >= 0 ? material + 5 : rotation + 4;
   const width = rest + 3 * perChannel;
   const map: SplatFieldMap = {
     kind,
@@ -55,9 +55,10 @@ export function canonicalRowLayout(kind: SplatKind, shDegree: number): Canonical
     opacity: 6,
     scale: range(7, scaleN),
     rotation: [rotation, rotation + 1, rotation + 2, rotation + 3],
-    material: material >= 0
-      ? { reflectance: material, roughness: material + 1, albedo: [material + 2, material + 3, material + 4] }
-      : null,
+    material:
+      material >= 0
+        ? { reflectance: material, roughness: material + 1, albedo: [material + 2, material + 3, material + 4] }
+        : null,
     shRest: range(rest, 3 * perChannel),
   };
   return {

@@ -7,7 +7,9 @@ import { SH_C0, type SplatCloud } from '../splat-cloud.ts';
 import type { UpAxis } from '../../format/up-axis.ts';
 import { COMPONENT } from './gltf-accessors.ts';
 import {
-  RELIGHT_MATERIAL_ATTRIBUTES, RELIGHT_MATERIAL_EXTENSION, RELIGHT_MATERIAL_MODEL,
+  RELIGHT_MATERIAL_ATTRIBUTES,
+  RELIGHT_MATERIAL_EXTENSION,
+  RELIGHT_MATERIAL_MODEL,
 } from './gltf-relight-material.ts';
 
 /**
@@ -45,15 +47,30 @@ export interface CompactPreset {
 
 export const COMPACT_PRESETS: Readonly<Record<CompactQuality, CompactPreset>> = {
   high: {
-    positionBits: 18, rotationBits: 14, scaleBits: 10, opacityBits: 16, dcStepLog2: -10, restStepLog2: -8,
+    positionBits: 18,
+    rotationBits: 14,
+    scaleBits: 10,
+    opacityBits: 16,
+    dcStepLog2: -10,
+    restStepLog2: -8,
     materialBits: 16,
   },
   medium: {
-    positionBits: 16, rotationBits: 12, scaleBits: 8, opacityBits: 8, dcStepLog2: -8, restStepLog2: -5,
+    positionBits: 16,
+    rotationBits: 12,
+    scaleBits: 8,
+    opacityBits: 8,
+    dcStepLog2: -8,
+    restStepLog2: -5,
     materialBits: 8,
   },
   low: {
-    positionBits: 14, rotationBits: 10, scaleBits: 6, opacityBits: 8, dcStepLog2: -7, restStepLog2: -4,
+    positionBits: 14,
+    rotationBits: 10,
+    scaleBits: 6,
+    opacityBits: 8,
+    dcStepLog2: -7,
+    restStepLog2: -4,
     materialBits: 8,
   },
 };
@@ -158,7 +175,9 @@ function toGltfFrame(cloud: SplatCloud, up: UpAxis): SplatCloud {
     const out = new Float32Array(rest.length);
     const scratch = new Float64Array(7);
     for (let l = 1; (l + 1) * (l + 1) - 1 <= perSplat; l++) {
-      const g = shBandRotation(l, frameMatrix(frame)), m = 2 * l + 1, first = l * l - 1;
+      const g = shBandRotation(l, frameMatrix(frame)),
+        m = 2 * l + 1,
+        first = l * l - 1;
       for (let i = 0; i < n; i++) {
         for (let c = 0; c < 3; c++) {
           for (let j = 0; j < m; j++) scratch[j] = rest[(i * perSplat + first + j) * 3 + c];
@@ -181,7 +200,8 @@ function usedShDegree(cloud: SplatCloud): number {
   if (!rest) return 0;
   const perSplat = rest.length / Math.max(1, cloud.count);
   for (let degree = cloud.shDegree; degree > 0; degree--) {
-    const from = 3 * (degree * degree - 1), to = 3 * ((degree + 1) * (degree + 1) - 1);
+    const from = 3 * (degree * degree - 1),
+      to = 3 * ((degree + 1) * (degree + 1) - 1);
     for (let i = 0; i < cloud.count; i++) {
       for (let j = from; j < to; j++) if (rest[i * perSplat + j] !== 0) return degree;
     }
@@ -196,7 +216,7 @@ export function compactOrder(cloud: SplatCloud): Uint32Array {
 }
 
 /** An exponential-filter word: value m · 2^e, e in the top byte, m a signed 24-bit integer below it. */
-const expWord = (e: number, m: number): number => ((e << 24) | (m & 0xffffff)) | 0;
+const expWord = (e: number, m: number): number => (e << 24) | (m & 0xffffff) | 0;
 
 /**
  * The exponent of a uniform grid of step 2^stepLog2 for values up to `maxAbs`, coarsened where the mantissa would
@@ -248,7 +268,11 @@ interface EncodedView {
 }
 
 function encodeView(
-  semantic: string, raw: Uint8Array, count: number, stride: number, filter: EncodedView['filter'],
+  semantic: string,
+  raw: Uint8Array,
+  count: number,
+  stride: number,
+  filter: EncodedView['filter'],
   accessor: EncodedView['accessor'],
 ): EncodedView {
   const compressed = MeshoptEncoder.encodeVertexBufferLevel(raw, count, stride, ENCODE_LEVEL, BITSTREAM_VERSION);
@@ -277,7 +301,8 @@ function unorm(values: ArrayLike<number>, order: Uint32Array, components: number
 function positionView(cloud: SplatCloud, order: Uint32Array, p: CompactPreset): EncodedView {
   const n = order.length;
   const ordered = new Float64Array(n * 3);
-  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  const lo = [Infinity, Infinity, Infinity],
+    hi = [-Infinity, -Infinity, -Infinity];
   let maxAbs = 0;
   for (let k = 0; k < n; k++) {
     for (let a = 0; a < 3; a++) {
@@ -294,7 +319,8 @@ function positionView(cloud: SplatCloud, order: Uint32Array, p: CompactPreset): 
   const e = gridExponent(Math.floor(Math.log2(target)), maxAbs);
   const words = gridWords(ordered, e);
   // POSITION's min and max are required, and must be those of the decoded values.
-  const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
+  const min = [Infinity, Infinity, Infinity],
+    max = [-Infinity, -Infinity, -Infinity];
   for (let k = 0; k < n; k++) {
     for (let a = 0; a < 3; a++) {
       const v = decodeExpWord(words[k * 3 + a]);
@@ -303,7 +329,10 @@ function positionView(cloud: SplatCloud, order: Uint32Array, p: CompactPreset): 
     }
   }
   return encodeView('POSITION', bytesOf(words), n, 12, 'EXPONENTIAL', {
-    componentType: COMPONENT.FLOAT, type: 'VEC3', min, max,
+    componentType: COMPONENT.FLOAT,
+    type: 'VEC3',
+    min,
+    max,
   });
 }
 
@@ -319,12 +348,15 @@ function rotationView(cloud: SplatCloud, order: Uint32Array, p: CompactPreset): 
   }
   const raw = MeshoptEncoder.encodeFilterQuat(xyzw, n, 8, p.rotationBits);
   return encodeView(`${KHR}:ROTATION`, raw, n, 8, 'QUATERNION', {
-    componentType: COMPONENT.SHORT, type: 'VEC4', normalized: true,
+    componentType: COMPONENT.SHORT,
+    type: 'VEC4',
+    normalized: true,
   });
 }
 
 function scaleView(cloud: SplatCloud, order: Uint32Array, p: CompactPreset): EncodedView {
-  const n = order.length, s = cloud.scaleComponents;
+  const n = order.length,
+    s = cloud.scaleComponents;
   const words = new Int32Array(n * 3);
   for (let k = 0; k < n; k++) {
     for (let a = 0; a < s; a++) words[k * 3 + a] = relativeWord(cloud.scales[order[k] * s + a], p.scaleBits);
@@ -386,8 +418,13 @@ function materialViews(cloud: SplatCloud, order: Uint32Array, p: CompactPreset):
 
 function checkPreset(p: CompactPreset): void {
   const int = (v: number, lo: number, hi: number) => Number.isInteger(v) && v >= lo && v <= hi;
-  const ok = int(p.positionBits, 1, 24) && int(p.rotationBits, 4, 16) && int(p.scaleBits, 1, 23) &&
-    int(p.dcStepLog2, -100, 100) && int(p.restStepLog2, -100, 100) && [8, 16].includes(p.opacityBits) &&
+  const ok =
+    int(p.positionBits, 1, 24) &&
+    int(p.rotationBits, 4, 16) &&
+    int(p.scaleBits, 1, 23) &&
+    int(p.dcStepLog2, -100, 100) &&
+    int(p.restStepLog2, -100, 100) &&
+    [8, 16].includes(p.opacityBits) &&
     [8, 16].includes(p.materialBits);
   if (!ok) {
     throw new RelightError('bad-option', `compact preset out of range: ${JSON.stringify(p)}`);
@@ -426,8 +463,10 @@ export function encodeCompactGltf(source: SplatCloud, options: CompactWriteOptio
   }
   checkPreset(preset);
   if (!encoderReady) {
-    throw new RelightError('internal',
-      'writeCompactGltf: await prepareCompactWriter() first (the meshopt encoder is WebAssembly)');
+    throw new RelightError(
+      'internal',
+      'writeCompactGltf: await prepareCompactWriter() first (the meshopt encoder is WebAssembly)',
+    );
   }
   if (source.count < 1) throw new RelightError('bad-option', 'the scene has no splats to write');
   const maxDegree = options.maxShDegree ?? source.shDegree;
@@ -452,16 +491,26 @@ export function encodeCompactGltf(source: SplatCloud, options: CompactWriteOptio
   const accessors: object[] = [];
   const attributes: Record<string, number> = {};
   const attributeBytes: Record<string, number> = {};
-  let binOffset = 0, fallbackOffset = 0;
+  let binOffset = 0,
+    fallbackOffset = 0;
   for (const v of views) {
     bin.set(v.compressed, binOffset);
     const byteLength = v.count * v.stride;
     bufferViews.push({
-      buffer: 1, byteOffset: fallbackOffset, byteLength, byteStride: v.stride, target: ARRAY_BUFFER,
+      buffer: 1,
+      byteOffset: fallbackOffset,
+      byteLength,
+      byteStride: v.stride,
+      target: ARRAY_BUFFER,
       extensions: {
         [MESHOPT]: {
-          buffer: 0, byteOffset: binOffset, byteLength: v.compressed.length, byteStride: v.stride,
-          mode: 'ATTRIBUTES', count: v.count, ...(v.filter !== 'NONE' ? { filter: v.filter } : {}),
+          buffer: 0,
+          byteOffset: binOffset,
+          byteLength: v.compressed.length,
+          byteStride: v.stride,
+          mode: 'ATTRIBUTES',
+          count: v.count,
+          ...(v.filter !== 'NONE' ? { filter: v.filter } : {}),
         },
       },
     });
@@ -484,19 +533,25 @@ export function encodeCompactGltf(source: SplatCloud, options: CompactWriteOptio
     scene: 0,
     scenes: [{ nodes: [0] }],
     nodes: [{ mesh: 0 }],
-    meshes: [{
-      primitives: [{
-        mode: 0,
-        attributes,
-        extensions: {
-          [KHR]: {
-            kernel: 'ellipse', colorSpace: 'srgb_rec709_display', projection: 'perspective',
-            sortingMethod: 'cameraDistance',
-            ...(relight ? { extensions: { [RELIGHT_MATERIAL_EXTENSION]: relight } } : {}),
+    meshes: [
+      {
+        primitives: [
+          {
+            mode: 0,
+            attributes,
+            extensions: {
+              [KHR]: {
+                kernel: 'ellipse',
+                colorSpace: 'srgb_rec709_display',
+                projection: 'perspective',
+                sortingMethod: 'cameraDistance',
+                ...(relight ? { extensions: { [RELIGHT_MATERIAL_EXTENSION]: relight } } : {}),
+              },
+            },
           },
-        },
-      }],
-    }],
+        ],
+      },
+    ],
     accessors,
     bufferViews,
     buffers: [{ byteLength: binLength }, { byteLength: fallbackOffset, extensions: { [MESHOPT]: { fallback: true } } }],

@@ -18,8 +18,18 @@ const NAME = 'compressed PLY';
 const SPLATS_PER_CHUNK = 256;
 
 const CHUNK_BOUNDS = [
-  'min_x', 'min_y', 'min_z', 'max_x', 'max_y', 'max_z',
-  'min_scale_x', 'min_scale_y', 'min_scale_z', 'max_scale_x', 'max_scale_y', 'max_scale_z',
+  'min_x',
+  'min_y',
+  'min_z',
+  'max_x',
+  'max_y',
+  'max_z',
+  'min_scale_x',
+  'min_scale_y',
+  'min_scale_z',
+  'max_scale_x',
+  'max_scale_y',
+  'max_scale_z',
 ] as const;
 /** Colour bounds; files written before SuperSplat added them store the colour itself in [0, 1]. */
 const CHUNK_COLOR = ['min_r', 'min_g', 'min_b', 'max_r', 'max_g', 'max_b'] as const;
@@ -116,8 +126,8 @@ function locate(header: PlyHeader, bytes: Uint8Array, needed: readonly PlyElemen
     if (needed.includes(element) && offset + length > bytes.length) {
       throw new RelightError(
         'format-truncated',
-        `${NAME} is truncated: its ${element.name} element (${element.count} × ${stride} bytes) needs `
-          + `${offset + length} bytes in all, the file has ${bytes.length}`,
+        `${NAME} is truncated: its ${element.name} element (${element.count} × ${stride} bytes) needs ` +
+          `${offset + length} bytes in all, the file has ${bytes.length}`,
       );
     }
     sections.set(element, { element, offset, stride });
@@ -158,7 +168,11 @@ export const readCompressedPly: SplatFormatReader = async (bytes, makeSink, opti
       const what = `the sh element has ${restCount} properties; expected 9, 24 or 45`;
       throw new RelightError('format-malformed', `${NAME}: ${what}`);
     }
-    restOffsets = propertyOffsets(sh, Array.from({ length: restCount }, (_, i) => `f_rest_${i}`), 'uchar');
+    restOffsets = propertyOffsets(
+      sh,
+      Array.from({ length: restCount }, (_, i) => `f_rest_${i}`),
+      'uchar',
+    );
     if (sh.count !== vertex.count) {
       throw new RelightError('format-malformed', `${NAME}: ${sh.count} sh records for ${vertex.count} splats`);
     }
@@ -240,7 +254,9 @@ function unpackRotation(packed: number, row: Float64Array, at: number): void {
   const a = ((packed >>> 20) & 1023) / 1023 - 0.5;
   const b = ((packed >>> 10) & 1023) / 1023 - 0.5;
   const c = (packed & 1023) / 1023 - 0.5;
-  const qa = a * ROTATION_RANGE, qb = b * ROTATION_RANGE, qc = c * ROTATION_RANGE;
+  const qa = a * ROTATION_RANGE,
+    qb = b * ROTATION_RANGE,
+    qc = c * ROTATION_RANGE;
   const largest = Math.sqrt(Math.max(0, 1 - (qa * qa + qb * qb + qc * qc)));
   const which = packed >>> 30;
   row[at] = which === 0 ? largest : qa;

@@ -24,12 +24,14 @@ const startsWith = (b: Uint8Array, magic: readonly number[]): boolean =>
 export function sniffContainer(prefix: Uint8Array): Container {
   if (startsWith(prefix, [0x70, 0x6c, 0x79]) && (prefix[3] === 0x0a || prefix[3] === 0x0d)) return { container: 'ply' };
   if (startsWith(prefix, [0x1f, 0x8b])) return { container: 'gzip' };
-  if (startsWith(prefix, [0x50, 0x4b, 0x03, 0x04]) || startsWith(prefix, [0x50, 0x4b, 0x05, 0x06])) return { container: 'zip' };
+  if (startsWith(prefix, [0x50, 0x4b, 0x03, 0x04]) || startsWith(prefix, [0x50, 0x4b, 0x05, 0x06]))
+    return { container: 'zip' };
   if (startsWith(prefix, [0x28, 0xb5, 0x2f, 0xfd])) return { container: 'zstd' };
   if (startsWith(prefix, [0x67, 0x6c, 0x54, 0x46])) return { container: 'glb' }; // "glTF"
   if (startsWith(prefix, [0x4e, 0x47, 0x53, 0x50])) return { container: 'spz-raw' }; // "NGSP" (SPZ 4: header outside zstd)
   let i = startsWith(prefix, [0xef, 0xbb, 0xbf]) ? 3 : 0;
-  while (i < prefix.length && (prefix[i] === 0x20 || prefix[i] === 0x09 || prefix[i] === 0x0a || prefix[i] === 0x0d)) i++;
+  while (i < prefix.length && (prefix[i] === 0x20 || prefix[i] === 0x09 || prefix[i] === 0x0a || prefix[i] === 0x0d))
+    i++;
   if (prefix[i] === 0x7b) return { container: 'json' }; // "{"
   return { container: 'other' };
 }
@@ -49,7 +51,8 @@ export function jsonFormat(document: unknown): SplatFormat | null {
 /** "starts with the text "…"" or "starts with the bytes 00 01 …", for a message about an unrecognised file. */
 export function describeBytes(prefix: Uint8Array): string {
   const head = prefix.subarray(0, 24);
-  const printable = head.length > 0 && head.every((b) => (b >= 0x20 && b < 0x7f) || b === 0x0a || b === 0x0d || b === 0x09);
+  const printable =
+    head.length > 0 && head.every((b) => (b >= 0x20 && b < 0x7f) || b === 0x0a || b === 0x0d || b === 0x09);
   if (head.length === 0) return 'is empty';
   if (printable) return `starts with the text "${new TextDecoder('latin1').decode(head).replace(/\s+/g, ' ').trim()}"`;
   return `starts with the bytes ${Array.from(head.subarray(0, 8), (b) => b.toString(16).padStart(2, '0')).join(' ')}`;

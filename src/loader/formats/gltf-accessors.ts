@@ -57,11 +57,20 @@ export function item(doc: JsonObject, list: string, index: unknown, what: string
 
 /** Component types (WebGL enums) and their sizes. */
 export const COMPONENT = {
-  BYTE: 5120, UNSIGNED_BYTE: 5121, SHORT: 5122, UNSIGNED_SHORT: 5123, UNSIGNED_INT: 5125, FLOAT: 5126,
+  BYTE: 5120,
+  UNSIGNED_BYTE: 5121,
+  SHORT: 5122,
+  UNSIGNED_SHORT: 5123,
+  UNSIGNED_INT: 5125,
+  FLOAT: 5126,
 } as const;
 const COMPONENT_SIZE: Readonly<Record<number, number>> = { 5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4 };
 const COMPONENT_NAME: Readonly<Record<number, string>> = {
-  5120: 'signed byte', 5121: 'unsigned byte', 5122: 'signed short', 5123: 'unsigned short', 5125: 'unsigned int',
+  5120: 'signed byte',
+  5121: 'unsigned byte',
+  5122: 'signed short',
+  5123: 'unsigned short',
+  5125: 'unsigned int',
   5126: 'float',
 };
 const TYPE_COMPONENTS: Readonly<Record<string, number>> = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4 };
@@ -129,21 +138,30 @@ const MESHOPT_FILTERS = ['NONE', 'OCTAHEDRAL', 'QUATERNION', 'EXPONENTIAL', 'COL
 interface MeshoptDecoderApi {
   readonly ready: Promise<void>;
   decodeGltfBuffer(
-    target: Uint8Array, count: number, size: number, source: Uint8Array, mode: string, filter?: string,
+    target: Uint8Array,
+    count: number,
+    size: number,
+    source: Uint8Array,
+    mode: string,
+    filter?: string,
   ): void;
 }
 
 /** Loaded on first use only, so files without meshopt views never fetch the decoder's WebAssembly. */
 let meshoptDecoder: Promise<MeshoptDecoderApi> | null = null;
 function loadMeshoptDecoder(): Promise<MeshoptDecoderApi> {
-  meshoptDecoder ??= import('meshoptimizer/decoder').then(async (m) => {
-    await m.MeshoptDecoder.ready;
-    return m.MeshoptDecoder;
-  }).catch((e: unknown) => {
-    meshoptDecoder = null;
-    throw new RelightError('format-unsupported',
-      `glTF: meshopt-compressed buffer views need the meshoptimizer decoder, which did not load (${oneLine(e)})`);
-  });
+  meshoptDecoder ??= import('meshoptimizer/decoder')
+    .then(async (m) => {
+      await m.MeshoptDecoder.ready;
+      return m.MeshoptDecoder;
+    })
+    .catch((e: unknown) => {
+      meshoptDecoder = null;
+      throw new RelightError(
+        'format-unsupported',
+        `glTF: meshopt-compressed buffer views need the meshoptimizer decoder, which did not load (${oneLine(e)})`,
+      );
+    });
   return meshoptDecoder;
 }
 
@@ -175,8 +193,10 @@ export class BufferViews {
     const buffer = item(this.doc, 'buffers', bufferRef, `${what}.buffer`);
     const declared = asIndex(buffer.byteLength, `buffers[${bufferRef}].byteLength`);
     if (byteOffset + byteLength > declared) {
-      fail(`${what} spans bytes ${byteOffset}–${byteOffset + byteLength} of buffer ${bufferRef}, ` +
-        `whose byteLength is ${declared}`);
+      fail(
+        `${what} spans bytes ${byteOffset}–${byteOffset + byteLength} of buffer ${bufferRef}, ` +
+          `whose byteLength is ${declared}`,
+      );
     }
     const bytes = await this.loadBuffer(bufferRef as number);
     return bytes.subarray(byteOffset, byteOffset + byteLength);
@@ -195,8 +215,11 @@ export class BufferViews {
     const extensions = view.extensions === undefined ? {} : asObject(view.extensions, `${name}.extensions`);
     const meshoptName = MESHOPT_EXTENSIONS.find((n) => extensions[n] !== undefined);
     if (meshoptName) {
-      const bytes = await this.decodeMeshopt(asObject(extensions[meshoptName], `${name}.extensions.${meshoptName}`),
-        byteLength, `${name}.extensions.${meshoptName}`);
+      const bytes = await this.decodeMeshopt(
+        asObject(extensions[meshoptName], `${name}.extensions.${meshoptName}`),
+        byteLength,
+        `${name}.extensions.${meshoptName}`,
+      );
       return { bytes, byteStride };
     }
     const bytes = await this.range(view.buffer, byteOffset, byteLength, name);
@@ -223,28 +246,33 @@ export class BufferViews {
       fail(`${what} decodes ${count} × ${stride} bytes, but its bufferView's byteLength is ${viewLength}`);
     }
     if (count > this.maxElements) {
-      throw new RelightError('format-too-many-splats',
+      throw new RelightError(
+        'format-too-many-splats',
         `glTF: ${what} decodes ${count.toLocaleString('en-US')} elements, more than the limit of ` +
-        `${this.maxElements.toLocaleString('en-US')} splats`);
+          `${this.maxElements.toLocaleString('en-US')} splats`,
+      );
     }
     // No splat attribute needs more than 64 bytes an element (an SH triplet is 12, a float quaternion 16).
     if (viewLength > this.maxElements * 64) {
-      throw new RelightError('format-too-many-splats',
-        `glTF: ${what} decodes to ${viewLength} bytes, more than ${this.maxElements.toLocaleString('en-US')} splats need`);
+      throw new RelightError(
+        'format-too-many-splats',
+        `glTF: ${what} decodes to ${viewLength} bytes, more than ${this.maxElements.toLocaleString('en-US')} splats need`,
+      );
     }
     const source = await this.range(ext.buffer, byteOffset, byteLength, what);
     if (viewLength > source.length * MESHOPT_MAX_RATIO + 4096) {
-      throw new RelightError('archive-corrupt',
+      throw new RelightError(
+        'archive-corrupt',
         `glTF: ${what} claims ${viewLength} bytes from ${source.length} compressed bytes, ` +
-        'more than the codec can expand');
+          'more than the codec can expand',
+      );
     }
     const decoder = await loadMeshoptDecoder();
     const target = new Uint8Array(viewLength);
     try {
       decoder.decodeGltfBuffer(target, count, stride, source, mode as string, filter as string);
     } catch (e) {
-      throw new RelightError('archive-corrupt',
-        `glTF: ${what} does not decode (${oneLine(e)})`);
+      throw new RelightError('archive-corrupt', `glTF: ${what} does not decode (${oneLine(e)})`);
     }
     return target;
   }
@@ -264,7 +292,11 @@ interface DenseLayout {
 type IntegerArray = Int8Array | Uint8Array | Int16Array | Uint16Array | Uint32Array;
 type IntegerArrayType = new (buffer: ArrayBuffer, byteOffset: number, length: number) => IntegerArray;
 const INTEGER_ARRAY: Readonly<Record<number, IntegerArrayType>> = {
-  5120: Int8Array, 5121: Uint8Array, 5122: Int16Array, 5123: Uint16Array, 5125: Uint32Array,
+  5120: Int8Array,
+  5121: Uint8Array,
+  5122: Int16Array,
+  5123: Uint16Array,
+  5125: Uint32Array,
 };
 /** glTF's normalisation divisors (spec §3.11): unsigned c / max, signed max(c / max, −1). */
 const NORMALIZED_MAX: Readonly<Record<number, number>> = { 5120: 127, 5121: 255, 5122: 32767, 5123: 65535 };
@@ -277,12 +309,18 @@ function getter(bytes: Uint8Array, base: number, stride: number, componentType: 
   const size = COMPONENT_SIZE[componentType];
   const view = new DataView(bytes.buffer, bytes.byteOffset + base, bytes.length - base);
   switch (componentType) {
-    case COMPONENT.BYTE: return (i, c) => view.getInt8(i * stride + c);
-    case COMPONENT.UNSIGNED_BYTE: return (i, c) => view.getUint8(i * stride + c);
-    case COMPONENT.SHORT: return (i, c) => view.getInt16(i * stride + c * size, true);
-    case COMPONENT.UNSIGNED_SHORT: return (i, c) => view.getUint16(i * stride + c * size, true);
-    case COMPONENT.UNSIGNED_INT: return (i, c) => view.getUint32(i * stride + c * size, true);
-    default: return (i, c) => view.getFloat32(i * stride + c * size, true);
+    case COMPONENT.BYTE:
+      return (i, c) => view.getInt8(i * stride + c);
+    case COMPONENT.UNSIGNED_BYTE:
+      return (i, c) => view.getUint8(i * stride + c);
+    case COMPONENT.SHORT:
+      return (i, c) => view.getInt16(i * stride + c * size, true);
+    case COMPONENT.UNSIGNED_SHORT:
+      return (i, c) => view.getUint16(i * stride + c * size, true);
+    case COMPONENT.UNSIGNED_INT:
+      return (i, c) => view.getUint32(i * stride + c * size, true);
+    default:
+      return (i, c) => view.getFloat32(i * stride + c * size, true);
   }
 }
 
@@ -295,7 +333,12 @@ function aligned(bytes: Uint8Array, base: number, span: number, size: number): {
 
 /** Integer components `step` elements apart into `out`, tightly, divided by `max` (1: raw) and clamped if signed. */
 function copyIntegers(
-  src: IntegerArray, step: number, count: number, components: number, out: Float32Array, max: number,
+  src: IntegerArray,
+  step: number,
+  count: number,
+  components: number,
+  out: Float32Array,
+  max: number,
   signed: boolean,
 ): void {
   let o = 0;
@@ -340,15 +383,16 @@ function decodeDense(layout: DenseLayout, count: number, components: number): Ac
 }
 
 /** Every decoded value through `f` (see AccessorReader.mapped). */
-function mapDense(
-  layout: DenseLayout, count: number, components: number, f: (value: number) => number,
-): Float64Array {
+function mapDense(layout: DenseLayout, count: number, components: number, f: (value: number) => number): Float64Array {
   const { bytes, base, stride, componentType, normalized } = layout;
   const size = COMPONENT_SIZE[componentType];
   const max = NORMALIZED_MAX[componentType];
   const out = new Float64Array(count * components);
   // A table pays where the values outnumber its entries; else (and for floats) `f` runs once per value.
-  const tabulate = normalized && max !== undefined && (size === 1 || (LITTLE_ENDIAN && stride % size === 0)) &&
+  const tabulate =
+    normalized &&
+    max !== undefined &&
+    (size === 1 || (LITTLE_ENDIAN && stride % size === 0)) &&
     count * components >= (max + 1) / 4;
   if (!tabulate) {
     const { data, stride: step } = decodeDense(layout, count, components);
@@ -383,7 +427,12 @@ function mapDense(
  * before anything is allocated. `what` names the attribute in messages.
  */
 export async function openAccessor(
-  doc: JsonObject, index: unknown, views: BufferViews, rule: AccessorRule, maxCount: number, what: string,
+  doc: JsonObject,
+  index: unknown,
+  views: BufferViews,
+  rule: AccessorRule,
+  maxCount: number,
+  what: string,
 ): Promise<AccessorReader> {
   const accessor = item(doc, 'accessors', index, what);
   const name = `accessors[${index}] (${what})`;
@@ -398,9 +447,11 @@ export async function openAccessor(
     fail(`${name} must be ${rule.type} of ${rule.storages.map(describeStorage).join(', ')} (found ${found})`);
   }
   if (count > maxCount) {
-    throw new RelightError('format-too-many-splats',
+    throw new RelightError(
+      'format-too-many-splats',
       `glTF: ${name} holds ${count.toLocaleString('en-US')} elements, more than the limit of ` +
-      `${maxCount.toLocaleString('en-US')} splats`);
+        `${maxCount.toLocaleString('en-US')} splats`,
+    );
   }
   if (normalized === true && NORMALIZED_MAX[componentType] === undefined) {
     fail('normalized accessors must be of byte or short components');
@@ -423,10 +474,19 @@ export async function openAccessor(
     }
     dense = { bytes: view.bytes, base: byteOffset, stride, componentType, normalized: normalized as boolean };
   }
-  const sparse = accessor.sparse === undefined
-    ? null
-    : await openSparse(doc, asObject(accessor.sparse, `${name}.sparse`), views, count, components, componentType,
-      normalized as boolean, name);
+  const sparse =
+    accessor.sparse === undefined
+      ? null
+      : await openSparse(
+          doc,
+          asObject(accessor.sparse, `${name}.sparse`),
+          views,
+          count,
+          components,
+          componentType,
+          normalized as boolean,
+          name,
+        );
   return new CheckedAccessor(count, components, dense, sparse);
 }
 
@@ -475,8 +535,14 @@ interface SparseSubstitution {
 
 /** Checks a sparse accessor and reads its indices, which must increase strictly and stay below `count`. */
 async function openSparse(
-  doc: JsonObject, sparse: JsonObject, views: BufferViews, count: number, components: number, componentType: number,
-  normalized: boolean, name: string,
+  doc: JsonObject,
+  sparse: JsonObject,
+  views: BufferViews,
+  count: number,
+  components: number,
+  componentType: number,
+  normalized: boolean,
+  name: string,
 ): Promise<SparseSubstitution> {
   const n = asIndex(sparse.count, `${name}.sparse.count`);
   if (n < 1 || n > count) fail(`${name}.sparse.count ${n} must be between 1 and the accessor's count ${count}`);
@@ -514,7 +580,10 @@ async function openSparse(
 
 /** Materialises a sparse accessor: the base values (or zeros) with the substituted elements replaced. */
 function applySparse(
-  base: DenseLayout | null, sparse: SparseSubstitution, count: number, components: number,
+  base: DenseLayout | null,
+  sparse: SparseSubstitution,
+  count: number,
+  components: number,
 ): AccessorValues {
   const dense = new Float32Array(count * components);
   if (base) {
@@ -527,7 +596,8 @@ function applySparse(
   const n = sparse.indices.length;
   const v = decodeDense(sparse.values, n, components);
   for (let k = 0; k < n; k++) {
-    const to = sparse.indices[k] * components, from = k * v.stride;
+    const to = sparse.indices[k] * components,
+      from = k * v.stride;
     for (let c = 0; c < components; c++) dense[to + c] = v.data[from + c];
   }
   return { data: dense, stride: components };

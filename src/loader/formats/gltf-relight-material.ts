@@ -60,11 +60,12 @@ const malformed = (message: string): never => {
  * without the extension would.
  */
 export function planRelightMaterial(
-  khr: JsonObject, attributes: JsonObject, where: string,
+  khr: JsonObject,
+  attributes: JsonObject,
+  where: string,
 ): RelightPrimitivePlan | null {
-  const inner = khr.extensions === undefined
-    ? {}
-    : asObject(khr.extensions, `${where}'s KHR_gaussian_splatting.extensions`);
+  const inner =
+    khr.extensions === undefined ? {} : asObject(khr.extensions, `${where}'s KHR_gaussian_splatting.extensions`);
   if (inner[RELIGHT_MATERIAL_EXTENSION] === undefined) return null;
   const what = `${where}'s ${RELIGHT_MATERIAL_EXTENSION}`;
   const ext = asObject(inner[RELIGHT_MATERIAL_EXTENSION], what);
@@ -107,9 +108,7 @@ type Shape = Pick<AccessorReader, 'count' | 'components'>;
 type MaterialShapes = { readonly [name in keyof RelightMaterialAccessors]: Shape };
 
 /** Checks the opened material attributes against the primitive's splat count (POSITION's) before any is read. */
-export function checkRelightMaterial(
-  accessors: MaterialShapes, count: number, where: string,
-): void {
+export function checkRelightMaterial(accessors: MaterialShapes, count: number, where: string): void {
   for (const name of ['albedo', 'reflectance', 'roughness'] as const) {
     const accessor = accessors[name];
     const what = `${where}'s ${RELIGHT_MATERIAL_ATTRIBUTES[name]}`;
@@ -123,4 +122,3 @@ export function checkRelightMaterial(
     }
   }
 }
-

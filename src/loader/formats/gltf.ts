@@ -5,14 +5,30 @@ import type { DroppedCounts, SplatSink } from '../splat-cloud.ts';
 import type { SplatFieldMap } from '../splat-kind.ts';
 import { canonicalRowLayout, logit, logScale, type CanonicalRowLayout } from './canonical-row.ts';
 import {
-  BufferViews, COMPONENT, asArray, asIndex, asObject, item, oneLine, openAccessor, shown,
-  type AccessorReader, type AccessorRule, type AccessorStorage, type AccessorValues, type JsonObject,
+  BufferViews,
+  COMPONENT,
+  asArray,
+  asIndex,
+  asObject,
+  item,
+  oneLine,
+  openAccessor,
+  shown,
+  type AccessorReader,
+  type AccessorRule,
+  type AccessorStorage,
+  type AccessorValues,
+  type JsonObject,
 } from './gltf-accessors.ts';
 import type { FormatDecodeOptions, SplatFormatReader } from './splat-format.ts';
 import { readSpz } from './spz.ts';
 import {
-  RELIGHT_MATERIAL_ATTRIBUTES as RELIGHT_NAMES, RELIGHT_MATERIAL_RULES, checkRelightMaterial, planRelightMaterial,
-  type RelightMaterialAccessors, type RelightPrimitivePlan,
+  RELIGHT_MATERIAL_ATTRIBUTES as RELIGHT_NAMES,
+  RELIGHT_MATERIAL_RULES,
+  checkRelightMaterial,
+  planRelightMaterial,
+  type RelightMaterialAccessors,
+  type RelightPrimitivePlan,
 } from './gltf-relight-material.ts';
 import type { SplatKind } from '../../format/splat-kind.ts';
 
@@ -37,7 +53,11 @@ const ATTR = `${EXT}:`;
 const SPZ_EXTENSIONS = ['KHR_gaussian_splatting_compression_spz_2', 'KHR_gaussian_splatting_compression_spz'];
 const QUANTIZATION = 'KHR_mesh_quantization';
 const SUPPORTED_REQUIRED = new Set([
-  EXT, ...SPZ_EXTENSIONS, 'EXT_meshopt_compression', 'KHR_meshopt_compression', QUANTIZATION,
+  EXT,
+  ...SPZ_EXTENSIONS,
+  'EXT_meshopt_compression',
+  'KHR_meshopt_compression',
+  QUANTIZATION,
 ]);
 const MAX_SH_DEGREE = 3;
 
@@ -86,18 +106,24 @@ function parseJson(bytes: Uint8Array, where: string): JsonObject {
 /** A GLB (spec §4.4): 12-byte header, a JSON chunk, then optionally a BIN chunk; other chunk types are skipped. */
 function parseGlb(bytes: Uint8Array): Container {
   if (bytes.length < 12) {
-    throw new RelightError('format-truncated',
-      `${NAME}: the ${bytes.length}-byte file ends inside the 12-byte GLB header`);
+    throw new RelightError(
+      'format-truncated',
+      `${NAME}: the ${bytes.length}-byte file ends inside the 12-byte GLB header`,
+    );
   }
   const version = u32(bytes, 4);
   if (version !== 2) {
-    throw new RelightError('format-unsupported-version',
-      `${NAME}: GLB container version ${version}; only version 2 is read`);
+    throw new RelightError(
+      'format-unsupported-version',
+      `${NAME}: GLB container version ${version}; only version 2 is read`,
+    );
   }
   const length = u32(bytes, 8);
   if (length > bytes.length) {
-    throw new RelightError('format-truncated',
-      `${NAME}: the GLB header declares ${count(length)} bytes, but the file holds ${count(bytes.length)}`);
+    throw new RelightError(
+      'format-truncated',
+      `${NAME}: the GLB header declares ${count(length)} bytes, but the file holds ${count(bytes.length)}`,
+    );
   }
   if (length < 20) malformed(`the GLB header declares ${length} bytes, too few for its JSON chunk`);
   const chunk = (at: number): { length: number; type: number } => {
@@ -106,8 +132,11 @@ function parseGlb(bytes: Uint8Array): Container {
     }
     const chunkLength = u32(bytes, at);
     if (at + 8 + chunkLength > length) {
-      throw new RelightError('format-truncated', `${NAME}: a GLB chunk at byte ${count(at)} declares ` +
-        `${count(chunkLength)} bytes, past the end of the ${count(length)}-byte file`);
+      throw new RelightError(
+        'format-truncated',
+        `${NAME}: a GLB chunk at byte ${count(at)} declares ` +
+          `${count(chunkLength)} bytes, past the end of the ${count(length)}-byte file`,
+      );
     }
     return { length: chunkLength, type: u32(bytes, at + 4) };
   };
@@ -115,7 +144,7 @@ function parseGlb(bytes: Uint8Array): Container {
   if (json.type !== CHUNK_JSON) malformed('the first GLB chunk is not the JSON chunk');
   const doc = parseJson(bytes.subarray(20, 20 + json.length), 'the GLB JSON chunk');
   let bin: Uint8Array | null = null;
-  for (let at = 20 + json.length; at < length;) {
+  for (let at = 20 + json.length; at < length; ) {
     const c = chunk(at);
     if (c.type === CHUNK_BIN && bin === null) bin = bytes.subarray(at + 8, at + 8 + c.length);
     at += 8 + c.length;
@@ -141,15 +170,19 @@ function checkAsset(doc: JsonObject): void {
     throw new RelightError('format-unsupported-version', `${NAME}: asset.version ${version}; only glTF 2.x is read`);
   }
   if (asset.minVersion !== undefined && asset.minVersion !== '2.0') {
-    throw new RelightError('format-unsupported-version',
-      `${NAME}: asset.minVersion ${shown(asset.minVersion)} needs a reader newer than glTF 2.0`);
+    throw new RelightError(
+      'format-unsupported-version',
+      `${NAME}: asset.minVersion ${shown(asset.minVersion)} needs a reader newer than glTF 2.0`,
+    );
   }
   const required = asArray(doc.extensionsRequired, 'extensionsRequired');
   const missing = required.filter((e) => typeof e !== 'string' || !SUPPORTED_REQUIRED.has(e));
   if (missing.length > 0) {
     const names = missing.slice(0, 10).map((e) => (typeof e === 'string' ? e.slice(0, 60) : shown(e)));
-    unsupported(`the file requires extensions this reader lacks: ${names.join(', ')}` +
-      (missing.length > 10 ? ` and ${missing.length - 10} more` : ''));
+    unsupported(
+      `the file requires extensions this reader lacks: ${names.join(', ')}` +
+        (missing.length > 10 ? ` and ${missing.length - 10} more` : ''),
+    );
   }
 }
 
@@ -162,10 +195,12 @@ function decodeDataUri(uri: string, declared: number, what: string): Uint8Array 
   if (!/;base64$/i.test(uri.slice(0, comma))) unsupported(`${what}'s data: URI is not base64`);
   const payload = uri.slice(comma + 1).replace(/\s+/g, '');
   const padding = payload.endsWith('==') ? 2 : payload.endsWith('=') ? 1 : 0;
-  const size = Math.floor(payload.length * 3 / 4) - padding;
+  const size = Math.floor((payload.length * 3) / 4) - padding;
   if (size < declared) {
-    throw new RelightError('format-truncated',
-      `${NAME}: ${what} declares ${count(declared)} bytes; its data: URI holds ${count(size)}`);
+    throw new RelightError(
+      'format-truncated',
+      `${NAME}: ${what} declares ${count(declared)} bytes; its data: URI holds ${count(size)}`,
+    );
   }
   let binary: string;
   try {
@@ -197,21 +232,27 @@ function bufferLoader(c: Container, options: FormatDecodeOptions): (index: numbe
     } else {
       // The uri is passed as the file writes it (a relative URI reference, possibly percent-encoded).
       if (!options.resolve) {
-        throw new RelightError('format-missing-resource',
-          `${NAME}: ${what} is the external file "${uri.slice(0, 200)}", and no resolver was given to fetch it`);
+        throw new RelightError(
+          'format-missing-resource',
+          `${NAME}: ${what} is the external file "${uri.slice(0, 200)}", and no resolver was given to fetch it`,
+        );
       }
       try {
         bytes = await options.resolve(uri);
       } catch (e) {
         if (e instanceof RelightError && e.code === 'aborted') throw e;
-        throw new RelightError('format-missing-resource',
-          `${NAME}: ${what}'s file "${uri.slice(0, 200)}" could not be fetched (${oneLine(e)})`);
+        throw new RelightError(
+          'format-missing-resource',
+          `${NAME}: ${what}'s file "${uri.slice(0, 200)}" could not be fetched (${oneLine(e)})`,
+        );
       }
       throwIfAborted(options.signal);
     }
     if (bytes.length < declared) {
-      throw new RelightError('format-truncated',
-        `${NAME}: ${what} declares ${count(declared)} bytes, but only ${count(bytes.length)} are present`);
+      throw new RelightError(
+        'format-truncated',
+        `${NAME}: ${what} declares ${count(declared)} bytes, but only ${count(bytes.length)} are present`,
+      );
     }
     return bytes;
   };
@@ -266,12 +307,27 @@ function localMatrix(node: JsonObject, what: string): Mat4 {
   const [sx, sy, sz] = node.scale === undefined ? [1, 1, 1] : numbers(node.scale, 3, `${what}.scale`);
   const n = Math.hypot(x, y, z, w);
   if (!(n > 0)) malformed(`${what}.rotation is a zero quaternion`);
-  x /= n; y /= n; z /= n; w /= n;
+  x /= n;
+  y /= n;
+  z /= n;
+  w /= n;
   return Float64Array.of(
-    (1 - 2 * (y * y + z * z)) * sx, 2 * (x * y + w * z) * sx, 2 * (x * z - w * y) * sx, 0,
-    2 * (x * y - w * z) * sy, (1 - 2 * (x * x + z * z)) * sy, 2 * (y * z + w * x) * sy, 0,
-    2 * (x * z + w * y) * sz, 2 * (y * z - w * x) * sz, (1 - 2 * (x * x + y * y)) * sz, 0,
-    tx, ty, tz, 1,
+    (1 - 2 * (y * y + z * z)) * sx,
+    2 * (x * y + w * z) * sx,
+    2 * (x * z - w * y) * sx,
+    0,
+    2 * (x * y - w * z) * sy,
+    (1 - 2 * (x * x + z * z)) * sy,
+    2 * (y * z + w * x) * sy,
+    0,
+    2 * (x * z + w * y) * sz,
+    2 * (y * z - w * x) * sz,
+    (1 - 2 * (x * x + y * y)) * sz,
+    0,
+    tx,
+    ty,
+    tz,
+    1,
   );
 }
 
@@ -370,8 +426,10 @@ function splatTransform(w: Mat4, shDegree: number, where: string): SplatTransfor
   if (!lengths.every((s) => s > 0)) unsupported(`${where}'s world matrix has a zero scale`);
   const scale = (lengths[0] + lengths[1] + lengths[2]) / 3;
   if (lengths.some((s) => Math.abs(s - scale) > DECOMPOSE_TOLERANCE * scale)) {
-    unsupported(`${where} scales its splats non-uniformly (${lengths.map((s) => s.toPrecision(4)).join(', ')}); ` +
-      'only uniform node scale is supported');
+    unsupported(
+      `${where} scales its splats non-uniformly (${lengths.map((s) => s.toPrecision(4)).join(', ')}); ` +
+        'only uniform node scale is supported',
+    );
   }
   const linear = Float64Array.of(w[0], w[1], w[2], w[4], w[5], w[6], w[8], w[9], w[10]);
   const r = linear.map((v, i) => v / lengths[Math.floor(i / 3)]);
@@ -379,8 +437,8 @@ function splatTransform(w: Mat4, shDegree: number, where: string): SplatTransfor
   if ([dot(0, 1), dot(0, 2), dot(1, 2)].some((d) => Math.abs(d) > DECOMPOSE_TOLERANCE)) {
     unsupported(`${where}'s world matrix shears (its axes are not orthogonal)`);
   }
-  const det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[3] * (r[1] * r[8] - r[2] * r[7])
-    + r[6] * (r[1] * r[5] - r[2] * r[4]);
+  const det =
+    r[0] * (r[4] * r[8] - r[5] * r[7]) - r[3] * (r[1] * r[8] - r[2] * r[7]) + r[6] * (r[1] * r[5] - r[2] * r[4]);
   if (det < 0) unsupported(`${where}'s world matrix mirrors (negative determinant); the spec leaves that undefined`);
   const rotated = [1, 0, 0, 0, 1, 0, 0, 0, 1].some((v, i) => Math.abs(r[i] - v) > 1e-12);
   const translation = [w[12], w[13], w[14]] as const;
@@ -398,7 +456,9 @@ function splatTransform(w: Mat4, shDegree: number, where: string): SplatTransfor
 function transformRow(row: Float64Array, layout: CanonicalRowLayout, t: SplatTransform, scratch: Float64Array): void {
   if (t.identity) return;
   const m = t.linear;
-  const x = row[0], y = row[1], z = row[2];
+  const x = row[0],
+    y = row[1],
+    z = row[2];
   row[0] = m[0] * x + m[3] * y + m[6] * z + t.translation[0];
   row[1] = m[1] * x + m[4] * y + m[7] * z + t.translation[1];
   row[2] = m[2] * x + m[5] * y + m[8] * z + t.translation[2];
@@ -406,7 +466,10 @@ function transformRow(row: Float64Array, layout: CanonicalRowLayout, t: SplatTra
   if (t.rotation) {
     const [w1, x1, y1, z1] = t.rotation;
     const r = layout.rotation;
-    const w2 = row[r], x2 = row[r + 1], y2 = row[r + 2], z2 = row[r + 3];
+    const w2 = row[r],
+      x2 = row[r + 1],
+      y2 = row[r + 2],
+      z2 = row[r + 3];
     row[r] = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2;
     row[r + 1] = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2;
     row[r + 2] = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2;
@@ -449,7 +512,8 @@ const RULES = {
     storages: [FLOAT, ...both([COMPONENT.UNSIGNED_BYTE, COMPONENT.UNSIGNED_SHORT])],
   },
   opacity: {
-    type: 'SCALAR', storages: [FLOAT, storage(COMPONENT.UNSIGNED_BYTE, true), storage(COMPONENT.UNSIGNED_SHORT, true)],
+    type: 'SCALAR',
+    storages: [FLOAT, storage(COMPONENT.UNSIGNED_BYTE, true), storage(COMPONENT.UNSIGNED_SHORT, true)],
   },
   sh: { type: 'VEC3', storages: [FLOAT] },
 } as const satisfies Record<string, AccessorRule>;
@@ -477,7 +541,8 @@ function attributeShDegree(attributes: JsonObject, where: string): number {
   for (const name of Object.keys(attributes)) {
     const m = SH_ATTRIBUTE.exec(name);
     if (!m) continue;
-    const l = Number(m[1]), n = Number(m[2]);
+    const l = Number(m[1]),
+      n = Number(m[2]);
     if (l > MAX_SH_DEGREE) unsupported(`${where} has SH degree ${l}; up to ${MAX_SH_DEGREE} is read`);
     if (n > 2 * l) malformed(`${where} has ${name}, but degree ${l} has only coefficients 0–${2 * l}`);
     top = Math.max(top, l);
@@ -500,13 +565,14 @@ function planPrimitive(doc: JsonObject, primitive: JsonObject, extension: JsonOb
   // colorSpace is required by the spec; the SPZ draft's own example omits it, so absent means the 3DGS default.
   const colorSpace = extension.colorSpace ?? 'srgb_rec709_display';
   if (colorSpace !== 'srgb_rec709_display') {
-    unsupported(`${where} has colorSpace ${shown(colorSpace)}; only "srgb_rec709_display" (the ` +
-      '3DGS convention the renderer assumes) is read');
+    unsupported(
+      `${where} has colorSpace ${shown(colorSpace)}; only "srgb_rec709_display" (the ` +
+        '3DGS convention the renderer assumes) is read',
+    );
   }
   const attributes = asObject(primitive.attributes, `${where}.attributes`);
-  const inner = extension.extensions === undefined
-    ? {}
-    : asObject(extension.extensions, `${where}'s ${EXT}.extensions`);
+  const inner =
+    extension.extensions === undefined ? {} : asObject(extension.extensions, `${where}'s ${EXT}.extensions`);
   const spzName = SPZ_EXTENSIONS.find((n) => inner[n] !== undefined);
   if (spzName) {
     const spz = asObject(inner[spzName], `${where}'s ${spzName}`);
@@ -570,7 +636,10 @@ interface SpzSource {
 type PrimitiveSource = AccessorSource | SpzSource;
 
 async function openAccessors(
-  doc: JsonObject, plan: PrimitivePlan, views: BufferViews, maxCount: number,
+  doc: JsonObject,
+  plan: PrimitivePlan,
+  views: BufferViews,
+  maxCount: number,
 ): Promise<AccessorSource> {
   const quantized = asArray(doc.extensionsUsed, 'extensionsUsed').includes(QUANTIZATION);
   const open = async (name: string, rule: AccessorRule): Promise<AccessorReader> => {
@@ -600,7 +669,15 @@ async function openAccessors(
   }
   const splatKind = plan.relight?.kind ?? '3dgs';
   return {
-    kind: 'accessors', count: plan.count, shDegree: plan.shDegree, position, rotation, scale, opacity, sh, splatKind,
+    kind: 'accessors',
+    count: plan.count,
+    shDegree: plan.shDegree,
+    position,
+    rotation,
+    scale,
+    opacity,
+    sh,
+    splatKind,
     material,
   };
 }
@@ -613,7 +690,10 @@ class RowCollector implements SplatSink<RowCollector> {
   rows: Float32Array;
   private n = 0;
 
-  constructor(readonly map: SplatFieldMap, capacity: number | null) {
+  constructor(
+    readonly map: SplatFieldMap,
+    capacity: number | null,
+  ) {
     if (map.kind !== '3dgs' || map.material) unsupported(`an SPZ primitive decoded to ${map.kind} splats`);
     // The same order SplatCloudBuilder reads, so `add` receives the canonical row of this map's degree.
     this.propertyOrder = [...map.position, ...map.dc, map.opacity, ...map.scale, ...map.rotation, ...map.shRest];
@@ -641,14 +721,19 @@ class RowCollector implements SplatSink<RowCollector> {
 }
 
 async function decodeSpz(
-  doc: JsonObject, plan: PrimitivePlan, views: BufferViews, budget: number, options: FormatDecodeOptions,
+  doc: JsonObject,
+  plan: PrimitivePlan,
+  views: BufferViews,
+  budget: number,
+  options: FormatDecodeOptions,
 ): Promise<SpzSource> {
   const view = await views.get(plan.spzView!, `${plan.where}'s SPZ bufferView`);
   if (budget < 1) {
     throw new RelightError('format-too-many-splats', `${NAME}: ${plan.where}'s SPZ splats exceed the splat limit`);
   }
   const result = await readSpz(view.bytes, (map, capacity) => new RowCollector(map, capacity), {
-    maxSplats: budget, signal: options.signal,
+    maxSplats: budget,
+    signal: options.signal,
   }).catch((e: unknown) => {
     if (e instanceof RelightError && e.code !== 'aborted') {
       throw new RelightError(e.code, `${NAME}: ${plan.where}'s SPZ data: ${e.message}`);
@@ -663,8 +748,10 @@ async function decodeSpz(
   if (plan.attributes.POSITION !== undefined) {
     const position = item(doc, 'accessors', plan.attributes.POSITION, `${plan.where}'s POSITION`);
     if (position.count !== result.declaredCount) {
-      malformed(`${plan.where}'s POSITION accessor declares ${String(position.count)} splats, ` +
-        `its SPZ data ${count(result.declaredCount)}`);
+      malformed(
+        `${plan.where}'s POSITION accessor declares ${String(position.count)} splats, ` +
+          `its SPZ data ${count(result.declaredCount)}`,
+      );
     }
   }
   const collector = result.cloud;
@@ -714,26 +801,49 @@ function logScales(values: AccessorValues, count: number, components: number): F
 
 /** A splat's position, f_dc and rotation (glTF's x, y, z, w → the row's w, x, y, z), read at the given offsets. */
 function copyShared(
-  row: Float64Array, out: CanonicalRowLayout, P: Float32Array, p: number, D: Float32Array, d: number,
-  R: Float32Array, r: number,
+  row: Float64Array,
+  out: CanonicalRowLayout,
+  P: Float32Array,
+  p: number,
+  D: Float32Array,
+  d: number,
+  R: Float32Array,
+  r: number,
 ): void {
-  const pos = out.position, dc = out.dc, rot = out.rotation;
-  row[pos] = P[p]; row[pos + 1] = P[p + 1]; row[pos + 2] = P[p + 2];
-  row[dc] = D[d]; row[dc + 1] = D[d + 1]; row[dc + 2] = D[d + 2];
-  row[rot] = R[r + 3]; row[rot + 1] = R[r]; row[rot + 2] = R[r + 1]; row[rot + 3] = R[r + 2];
+  const pos = out.position,
+    dc = out.dc,
+    rot = out.rotation;
+  row[pos] = P[p];
+  row[pos + 1] = P[p + 1];
+  row[pos + 2] = P[p + 2];
+  row[dc] = D[d];
+  row[dc + 1] = D[d + 1];
+  row[dc + 2] = D[d + 2];
+  row[rot] = R[r + 3];
+  row[rot + 1] = R[r];
+  row[rot + 2] = R[r + 1];
+  row[rot + 3] = R[r + 2];
 }
 
 /** Splats whose SH rest emitActivatedRows interleaves at once (48 KB of scratch at degree 3). */
 const STORED_REST_BLOCK = 256;
 
 /** Splats [from, to) of the tightly packed per-coefficient arrays as stored triplets (k·3 + c per splat) in `dst`. */
-function interleaveRest(coefficients: readonly Float32Array[], k: number, from: number, to: number, dst: Float32Array): void {
+function interleaveRest(
+  coefficients: readonly Float32Array[],
+  k: number,
+  from: number,
+  to: number,
+  dst: Float32Array,
+): void {
   const width = 3 * k;
   for (let j = 0; j < k; j++) {
     const d = coefficients[j];
     for (let i = from, o = j * 3; i < to; i++, o += width) {
       const p = i * 3;
-      dst[o] = d[p]; dst[o + 1] = d[p + 1]; dst[o + 2] = d[p + 2];
+      dst[o] = d[p];
+      dst[o + 1] = d[p + 1];
+      dst[o + 2] = d[p + 2];
     }
   }
 }
@@ -744,8 +854,12 @@ function interleaveRest(coefficients: readonly Float32Array[], k: number, from: 
  * as stored triplets interleaved a block at a time.
  */
 function emitActivatedRows(
-  src: AccessorSource, restData: readonly Float32Array[], out: CanonicalRowLayout,
-  add: NonNullable<SplatSink<unknown>['addActivated']>, row: Float64Array, emitted: number,
+  src: AccessorSource,
+  restData: readonly Float32Array[],
+  out: CanonicalRowLayout,
+  add: NonNullable<SplatSink<unknown>['addActivated']>,
+  row: Float64Array,
+  emitted: number,
   signal: AbortSignal | undefined,
 ): number {
   const n = src.count;
@@ -761,20 +875,24 @@ function emitActivatedRows(
   const { data: A, stride: aStep } = m ? m.albedo.values() : { data: new Float32Array(0), stride: 0 };
   const k = out.shRestPerChannel;
   const rest = new Float32Array(Math.max(1, STORED_REST_BLOCK * 3 * k));
-  const opacity = out.opacity, scale = out.scale;
+  const opacity = out.opacity,
+    scale = out.scale;
   const scales = out.rotation - scale;
   for (let i = 0; i < n; i++) {
     if ((++emitted & 0xffff) === 0) throwIfAborted(signal);
     copyShared(row, out, P, i * pStep, D, i * dStep, R, i * rStep);
     row[opacity] = O[i * oStep];
     let p = i * sStep;
-    row[scale] = S[p]; row[scale + 1] = S[p + 1];
+    row[scale] = S[p];
+    row[scale + 1] = S[p + 1];
     if (scales === 3) row[scale + 2] = S[p + 2];
     if (mat) {
       row[mat.reflectance] = F[i * fStep];
       row[mat.roughness] = G[i * gStep];
       p = i * aStep;
-      row[mat.albedo[0]] = A[p]; row[mat.albedo[1]] = A[p + 1]; row[mat.albedo[2]] = A[p + 2];
+      row[mat.albedo[0]] = A[p];
+      row[mat.albedo[1]] = A[p + 1];
+      row[mat.albedo[2]] = A[p + 2];
     }
     const inBlock = i % STORED_REST_BLOCK;
     if (k > 0 && inBlock === 0) interleaveRest(restData, k, i, Math.min(n, i + STORED_REST_BLOCK), rest);
@@ -789,8 +907,14 @@ function emitActivatedRows(
  * primitive is done; the loop then only reads arrays. Returns the running row count (abort checks).
  */
 function emitAccessorRows(
-  src: AccessorSource, out: CanonicalRowLayout, t: SplatTransform, sink: Pick<SplatSink<unknown>, 'add'>,
-  row: Float64Array, scratch: Float64Array, emitted: number, signal: AbortSignal | undefined,
+  src: AccessorSource,
+  out: CanonicalRowLayout,
+  t: SplatTransform,
+  sink: Pick<SplatSink<unknown>, 'add'>,
+  row: Float64Array,
+  scratch: Float64Array,
+  emitted: number,
+  signal: AbortSignal | undefined,
 ): number {
   const n = src.count;
   const { data: P, stride: pStep } = src.position.values();
@@ -812,52 +936,108 @@ function emitAccessorRows(
   const restUniform = rest.every((v) => v.stride === 3);
   const degree3 = restUniform && k === 15;
   const none = new Float32Array(3);
-  const [c0 = none, c1 = none, c2 = none, c3 = none, c4 = none, c5 = none, c6 = none, c7 = none, c8 = none,
-    c9 = none, c10 = none, c11 = none, c12 = none, c13 = none, c14 = none] = restData;
-  const opacity = out.opacity, scale = out.scale;
-  const scales = out.rotation - scale, sh = out.shRest, sh2 = sh + k, sh3 = sh + 2 * k;
+  const [
+    c0 = none,
+    c1 = none,
+    c2 = none,
+    c3 = none,
+    c4 = none,
+    c5 = none,
+    c6 = none,
+    c7 = none,
+    c8 = none,
+    c9 = none,
+    c10 = none,
+    c11 = none,
+    c12 = none,
+    c13 = none,
+    c14 = none,
+  ] = restData;
+  const opacity = out.opacity,
+    scale = out.scale;
+  const scales = out.rotation - scale,
+    sh = out.shRest,
+    sh2 = sh + k,
+    sh3 = sh + 2 * k;
   const S = logScales(src.scale.values(), n, scales);
   for (let i = 0; i < n; i++) {
     if ((++emitted & 0xffff) === 0) throwIfAborted(signal);
     copyShared(row, out, P, i * pStep, D, i * dStep, R, i * rStep);
     row[opacity] = O[i];
     let p = i * scales;
-    row[scale] = S[p]; row[scale + 1] = S[p + 1];
+    row[scale] = S[p];
+    row[scale + 1] = S[p + 1];
     if (scales === 3) row[scale + 2] = S[p + 2];
     if (mat) {
       row[mat.reflectance] = reflectance![i];
       row[mat.roughness] = roughness![i];
       p = i * 3;
-      row[mat.albedo[0]] = albedo![p]; row[mat.albedo[1]] = albedo![p + 1]; row[mat.albedo[2]] = albedo![p + 2];
+      row[mat.albedo[0]] = albedo![p];
+      row[mat.albedo[1]] = albedo![p + 1];
+      row[mat.albedo[2]] = albedo![p + 2];
     }
     if (degree3) {
       p = i * 3;
-      row[sh] = c0[p]; row[sh2] = c0[p + 1]; row[sh3] = c0[p + 2];
-      row[sh + 1] = c1[p]; row[sh2 + 1] = c1[p + 1]; row[sh3 + 1] = c1[p + 2];
-      row[sh + 2] = c2[p]; row[sh2 + 2] = c2[p + 1]; row[sh3 + 2] = c2[p + 2];
-      row[sh + 3] = c3[p]; row[sh2 + 3] = c3[p + 1]; row[sh3 + 3] = c3[p + 2];
-      row[sh + 4] = c4[p]; row[sh2 + 4] = c4[p + 1]; row[sh3 + 4] = c4[p + 2];
-      row[sh + 5] = c5[p]; row[sh2 + 5] = c5[p + 1]; row[sh3 + 5] = c5[p + 2];
-      row[sh + 6] = c6[p]; row[sh2 + 6] = c6[p + 1]; row[sh3 + 6] = c6[p + 2];
-      row[sh + 7] = c7[p]; row[sh2 + 7] = c7[p + 1]; row[sh3 + 7] = c7[p + 2];
-      row[sh + 8] = c8[p]; row[sh2 + 8] = c8[p + 1]; row[sh3 + 8] = c8[p + 2];
-      row[sh + 9] = c9[p]; row[sh2 + 9] = c9[p + 1]; row[sh3 + 9] = c9[p + 2];
-      row[sh + 10] = c10[p]; row[sh2 + 10] = c10[p + 1]; row[sh3 + 10] = c10[p + 2];
-      row[sh + 11] = c11[p]; row[sh2 + 11] = c11[p + 1]; row[sh3 + 11] = c11[p + 2];
-      row[sh + 12] = c12[p]; row[sh2 + 12] = c12[p + 1]; row[sh3 + 12] = c12[p + 2];
-      row[sh + 13] = c13[p]; row[sh2 + 13] = c13[p + 1]; row[sh3 + 13] = c13[p + 2];
-      row[sh + 14] = c14[p]; row[sh2 + 14] = c14[p + 1]; row[sh3 + 14] = c14[p + 2];
+      row[sh] = c0[p];
+      row[sh2] = c0[p + 1];
+      row[sh3] = c0[p + 2];
+      row[sh + 1] = c1[p];
+      row[sh2 + 1] = c1[p + 1];
+      row[sh3 + 1] = c1[p + 2];
+      row[sh + 2] = c2[p];
+      row[sh2 + 2] = c2[p + 1];
+      row[sh3 + 2] = c2[p + 2];
+      row[sh + 3] = c3[p];
+      row[sh2 + 3] = c3[p + 1];
+      row[sh3 + 3] = c3[p + 2];
+      row[sh + 4] = c4[p];
+      row[sh2 + 4] = c4[p + 1];
+      row[sh3 + 4] = c4[p + 2];
+      row[sh + 5] = c5[p];
+      row[sh2 + 5] = c5[p + 1];
+      row[sh3 + 5] = c5[p + 2];
+      row[sh + 6] = c6[p];
+      row[sh2 + 6] = c6[p + 1];
+      row[sh3 + 6] = c6[p + 2];
+      row[sh + 7] = c7[p];
+      row[sh2 + 7] = c7[p + 1];
+      row[sh3 + 7] = c7[p + 2];
+      row[sh + 8] = c8[p];
+      row[sh2 + 8] = c8[p + 1];
+      row[sh3 + 8] = c8[p + 2];
+      row[sh + 9] = c9[p];
+      row[sh2 + 9] = c9[p + 1];
+      row[sh3 + 9] = c9[p + 2];
+      row[sh + 10] = c10[p];
+      row[sh2 + 10] = c10[p + 1];
+      row[sh3 + 10] = c10[p + 2];
+      row[sh + 11] = c11[p];
+      row[sh2 + 11] = c11[p + 1];
+      row[sh3 + 11] = c11[p + 2];
+      row[sh + 12] = c12[p];
+      row[sh2 + 12] = c12[p + 1];
+      row[sh3 + 12] = c12[p + 2];
+      row[sh + 13] = c13[p];
+      row[sh2 + 13] = c13[p + 1];
+      row[sh3 + 13] = c13[p + 2];
+      row[sh + 14] = c14[p];
+      row[sh2 + 14] = c14[p + 1];
+      row[sh3 + 14] = c14[p + 2];
     } else if (restUniform) {
       p = i * 3;
       for (let j = 0; j < k; j++) {
         const d = restData[j];
-        row[sh + j] = d[p]; row[sh2 + j] = d[p + 1]; row[sh3 + j] = d[p + 2];
+        row[sh + j] = d[p];
+        row[sh2 + j] = d[p + 1];
+        row[sh3 + j] = d[p + 2];
       }
     } else {
       for (let j = 0; j < k; j++) {
         const d = restData[j];
         p = i * restStep[j];
-        row[sh + j] = d[p]; row[sh2 + j] = d[p + 1]; row[sh3 + j] = d[p + 2];
+        row[sh + j] = d[p];
+        row[sh2 + j] = d[p + 1];
+        row[sh3 + j] = d[p + 2];
       }
     }
     if (!t.identity) transformRow(row, out, t, scratch);
@@ -871,7 +1051,8 @@ function spzRow(src: SpzSource, i: number, out: CanonicalRowLayout, row: Float64
   const inner = src.layout;
   const base = i * inner.width;
   for (let j = 0; j < inner.rotation + 4; j++) row[j] = src.rows[base + j];
-  const kIn = inner.shRestPerChannel, kOut = out.shRestPerChannel;
+  const kIn = inner.shRestPerChannel,
+    kOut = out.shRestPerChannel;
   for (let c = 0; c < 3; c++) {
     for (let j = 0; j < kOut; j++) row[out.shRest + c * kOut + j] = src.rows[base + inner.shRest + c * kIn + j];
   }
@@ -899,8 +1080,11 @@ export const readGltf: SplatFormatReader = async (bytes, makeSink, options) => {
   if (drawn.length === 0) unsupported(`the scene draws no ${EXT} primitive`);
   let accessorTotal = 0;
   for (const { plans } of drawn) for (const p of plans) accessorTotal += p.count;
-  const tooMany = (n: number) => new RelightError('format-too-many-splats',
-    `${NAME}: the scene draws ${count(n)} splats, more than the limit of ${count(maxSplats)}`);
+  const tooMany = (n: number) =>
+    new RelightError(
+      'format-too-many-splats',
+      `${NAME}: the scene draws ${count(n)} splats, more than the limit of ${count(maxSplats)}`,
+    );
   if (accessorTotal > maxSplats) throw tooMany(accessorTotal);
 
   // Open every drawn primitive once (an instanced mesh shares its source).
@@ -933,11 +1117,13 @@ export const readGltf: SplatFormatReader = async (bytes, makeSink, options) => {
   const kinds = new Set([...sources.values()].map((s) => (s.kind === 'spz' ? '3dgs' : s.splatKind)));
   const kind: SplatKind = kinds.size === 1 ? [...kinds][0] : kinds.has('3dgs') ? '3dgs' : '2dgs';
   const layout = canonicalRowLayout(kind, shDegree);
-  const jobs = drawn.flatMap(({ instance, plans }) => plans.map((plan) => {
-    const source = sources.get(plan)!;
-    const matrix = source.kind === 'spz' ? multiply(instance.matrix, RUB_TO_LUF) : instance.matrix;
-    return { source, transform: splatTransform(matrix, shDegree, instance.where) };
-  }));
+  const jobs = drawn.flatMap(({ instance, plans }) =>
+    plans.map((plan) => {
+      const source = sources.get(plan)!;
+      const matrix = source.kind === 'spz' ? multiply(instance.matrix, RUB_TO_LUF) : instance.matrix;
+      return { source, transform: splatTransform(matrix, shDegree, instance.where) };
+    }),
+  );
 
   const sink = makeSink(layout.map, total);
   const row = new Float64Array(layout.width);
@@ -946,10 +1132,18 @@ export const readGltf: SplatFormatReader = async (bytes, makeSink, options) => {
   for (const { source, transform } of jobs) {
     if (source.kind === 'accessors') {
       const rest = source.sh.slice(1, layout.shRestPerChannel + 1).map((a) => a.values());
-      emitted = transform.identity && rest.every((v) => v.stride === 3) && sink.addActivated
-        ? emitActivatedRows(source, rest.map((v) => v.data), layout, sink.addActivated.bind(sink), row, emitted,
-          options.signal)
-        : emitAccessorRows(source, layout, transform, sink, row, tmp, emitted, options.signal);
+      emitted =
+        transform.identity && rest.every((v) => v.stride === 3) && sink.addActivated
+          ? emitActivatedRows(
+              source,
+              rest.map((v) => v.data),
+              layout,
+              sink.addActivated.bind(sink),
+              row,
+              emitted,
+              options.signal,
+            )
+          : emitAccessorRows(source, layout, transform, sink, row, tmp, emitted, options.signal);
       continue;
     }
     for (let i = 0; i < source.count; i++) {

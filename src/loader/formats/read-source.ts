@@ -9,7 +9,12 @@ import { jsonFormat, sniffContainer, SNIFF_BYTES, unknownFormatError } from './d
 import type { FormatDecodeOptions, ResourceResolver, SplatFormat, SplatFormatReader } from './splat-format.ts';
 // .splat has no magic number: its reader is the detection itself, and small, so it loads with this module.
 import {
-  looksLikeAntimatterSplat, plausibleSplatRows, readAntimatterSplat, SPLAT_ROW_BYTES, SPLAT_SNIFF_BYTES, SplatRowStream,
+  looksLikeAntimatterSplat,
+  plausibleSplatRows,
+  readAntimatterSplat,
+  SPLAT_ROW_BYTES,
+  SPLAT_SNIFF_BYTES,
+  SplatRowStream,
 } from './antimatter-splat.ts';
 
 export interface SourceProgress {
@@ -92,8 +97,10 @@ export async function readSplatSource<R>(
     for (;;) {
       const sniffed = sniffContainer(prefix).container;
       // A PLY's whole header; for bytes without a magic number, the rows the .splat check reads.
-      const enough = sniffed === 'ply' ? findHeaderEnd(prefix) >= 0 || prefix.length >= MAX_HEADER_BYTES
-        : prefix.length >= (sniffed === 'other' && prefix.length > 0 ? SPLAT_SNIFF_BYTES : SNIFF_BYTES);
+      const enough =
+        sniffed === 'ply'
+          ? findHeaderEnd(prefix) >= 0 || prefix.length >= MAX_HEADER_BYTES
+          : prefix.length >= (sniffed === 'other' && prefix.length > 0 ? SPLAT_SNIFF_BYTES : SNIFF_BYTES);
       if (enough) break;
       const chunk = await pull();
       if (!chunk) break;
@@ -106,10 +113,12 @@ export async function readSplatSource<R>(
     if (container === 'ply') {
       const end = findHeaderEnd(prefix);
       const header = end >= 0 ? parsePlyHeader(prefix.subarray(0, end)) : null;
-      const { isCompressedPlyHeader } = header && header.elements.some((e) => e.name === 'chunk')
-        ? await import('./compressed-ply.ts')
-        : { isCompressedPlyHeader: () => false };
-      if (!header || !isCompressedPlyHeader(header)) return await streamPly(source, makeSink, options, pending, pull, () => loaded);
+      const { isCompressedPlyHeader } =
+        header && header.elements.some((e) => e.name === 'chunk')
+          ? await import('./compressed-ply.ts')
+          : { isCompressedPlyHeader: () => false };
+      if (!header || !isCompressedPlyHeader(header))
+        return await streamPly(source, makeSink, options, pending, pull, () => loaded);
     }
     if (container === 'other') {
       // Row-major with no header: a file whose first rows look like .splat streams like a PLY. A file that ended
@@ -150,7 +159,10 @@ export async function readSplatSource<R>(
 }
 
 /** The format of a file read whole, from its container (and, for JSON and bare data, its content). */
-async function wholeFileFormat(container: ReturnType<typeof sniffContainer>['container'], bytes: Uint8Array): Promise<Exclude<SplatFormat, 'ply'>> {
+async function wholeFileFormat(
+  container: ReturnType<typeof sniffContainer>['container'],
+  bytes: Uint8Array,
+): Promise<Exclude<SplatFormat, 'ply'>> {
   switch (container) {
     case 'ply':
       return 'compressed-ply';
@@ -162,13 +174,19 @@ async function wholeFileFormat(container: ReturnType<typeof sniffContainer>['con
     case 'glb':
       return 'gltf';
     case 'zstd':
-      throw unknownFormatError(bytes, 'a bare zstd stream; SPZ 4 keeps its "NGSP" header outside zstd, so this is not SPZ');
+      throw unknownFormatError(
+        bytes,
+        'a bare zstd stream; SPZ 4 keeps its "NGSP" header outside zstd, so this is not SPZ',
+      );
     case 'json': {
       let document: unknown;
       try {
         document = JSON.parse(new TextDecoder('utf-8', { fatal: false }).decode(bytes));
       } catch (e) {
-        throw new RelightError('format-malformed', `the file is JSON that does not parse: ${e instanceof Error ? e.message : String(e)}`);
+        throw new RelightError(
+          'format-malformed',
+          `the file is JSON that does not parse: ${e instanceof Error ? e.message : String(e)}`,
+        );
       }
       const format = jsonFormat(document);
       if (format === 'gltf' || format === 'sog') return format;
@@ -189,7 +207,11 @@ async function gather(
   loaded: () => number,
   onProgress?: (p: SourceProgress) => void,
 ): Promise<Uint8Array> {
-  const tooLarge = () => new RelightError('format-too-many-splats', `the file is over ${MAX_WHOLE_FILE_BYTES} bytes, more than can be decoded in one piece`);
+  const tooLarge = () =>
+    new RelightError(
+      'format-too-many-splats',
+      `the file is over ${MAX_WHOLE_FILE_BYTES} bytes, more than can be decoded in one piece`,
+    );
   if (totalBytes !== null && totalBytes > MAX_WHOLE_FILE_BYTES) throw tooLarge();
   // A known size: one array filled in place, no second copy. A stream that runs past it falls back to collecting.
   const out = totalBytes !== null ? new Uint8Array(totalBytes) : null;
@@ -270,7 +292,13 @@ async function streamSplat<R>(
   await feedRows(stream, source.totalBytes, options, pending, pull, loaded);
   const { cloud, declaredCount } = stream.finish();
   return {
-    format: 'splat', cloud, declaredCount, upAxis: null, upAxisLean: null, header: null, sourceBytes: loaded(),
+    format: 'splat',
+    cloud,
+    declaredCount,
+    upAxis: null,
+    upAxisLean: null,
+    header: null,
+    sourceBytes: loaded(),
   };
 }
 
@@ -283,10 +311,13 @@ async function streamPly<R>(
   pull: () => Promise<Uint8Array | null>,
   loaded: () => number,
 ): Promise<SourceDecodeResult<R>> {
-  const parser = new PlyStreamParser<R>({
-    ...(source.totalBytes !== null ? { totalBytes: source.totalBytes } : {}),
-    ...(options.maxSplats !== undefined ? { maxSplats: options.maxSplats } : {}),
-  }, makeSink);
+  const parser = new PlyStreamParser<R>(
+    {
+      ...(source.totalBytes !== null ? { totalBytes: source.totalBytes } : {}),
+      ...(options.maxSplats !== undefined ? { maxSplats: options.maxSplats } : {}),
+    },
+    makeSink,
+  );
   await feedRows(parser, source.totalBytes, options, pending, pull, loaded);
   const { header, cloud } = parser.finish();
   return {

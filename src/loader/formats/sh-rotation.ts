@@ -8,16 +8,27 @@ const SH_C3 = [0.5900435899266435, 2.890611442640554, 0.4570457994644657, 0.3731
 
 /** Band ℓ's real SH basis at unit direction (x, y, z), m = −ℓ…ℓ, as the extension's Lighting section has it. */
 function shBand(l: number, x: number, y: number, z: number, out: Float64Array): void {
-  const xx = x * x, yy = y * y, zz = z * z;
+  const xx = x * x,
+    yy = y * y,
+    zz = z * z;
   if (l === 1) {
-    out[0] = -SH_C1 * y; out[1] = SH_C1 * z; out[2] = -SH_C1 * x;
+    out[0] = -SH_C1 * y;
+    out[1] = SH_C1 * z;
+    out[2] = -SH_C1 * x;
   } else if (l === 2) {
-    out[0] = SH_C2[0] * x * y; out[1] = -SH_C2[0] * y * z; out[2] = SH_C2[1] * (2 * zz - xx - yy);
-    out[3] = -SH_C2[0] * x * z; out[4] = SH_C2[2] * (xx - yy);
+    out[0] = SH_C2[0] * x * y;
+    out[1] = -SH_C2[0] * y * z;
+    out[2] = SH_C2[1] * (2 * zz - xx - yy);
+    out[3] = -SH_C2[0] * x * z;
+    out[4] = SH_C2[2] * (xx - yy);
   } else {
-    out[0] = -SH_C3[0] * y * (3 * xx - yy); out[1] = SH_C3[1] * x * y * z; out[2] = -SH_C3[2] * y * (4 * zz - xx - yy);
-    out[3] = SH_C3[3] * z * (2 * zz - 3 * xx - 3 * yy); out[4] = -SH_C3[2] * x * (4 * zz - xx - yy);
-    out[5] = SH_C3[4] * z * (xx - yy); out[6] = -SH_C3[0] * x * (xx - 3 * yy);
+    out[0] = -SH_C3[0] * y * (3 * xx - yy);
+    out[1] = SH_C3[1] * x * y * z;
+    out[2] = -SH_C3[2] * y * (4 * zz - xx - yy);
+    out[3] = SH_C3[3] * z * (2 * zz - 3 * xx - 3 * yy);
+    out[4] = -SH_C3[2] * x * (4 * zz - xx - yy);
+    out[5] = SH_C3[4] * z * (xx - yy);
+    out[6] = -SH_C3[0] * x * (xx - 3 * yy);
   }
 }
 
@@ -36,8 +47,10 @@ const SAMPLE_DIRECTIONS: readonly (readonly [number, number, number])[] = Array.
  */
 export function shBandRotation(l: number, r: Float64Array): Float64Array {
   const n = 2 * l + 1;
-  const ata = new Float64Array(n * n), atb = new Float64Array(n * n);
-  const a = new Float64Array(n), b = new Float64Array(n);
+  const ata = new Float64Array(n * n),
+    atb = new Float64Array(n * n);
+  const a = new Float64Array(n),
+    b = new Float64Array(n);
   for (const [x, y, z] of SAMPLE_DIRECTIONS) {
     shBand(l, x, y, z, a);
     // (Rᵀd)ᵢ is column i of R dotted with d.
@@ -76,4 +89,3 @@ export function shBandRotation(l: number, r: Float64Array): Float64Array {
   }
   return atb;
 }
-

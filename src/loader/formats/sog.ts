@@ -89,8 +89,14 @@ function files(parent: JsonObject, length: number, where: string): string[] {
     throw malformed(`meta.json ${where}.files does not name ${length} file(s)`);
   }
   return v.slice(0, length).map((name) => {
-    if (typeof name !== 'string' || name.length === 0 || name.length > 1024 || /[\0\\:]/.test(name) ||
-      name.startsWith('/') || name.split('/').includes('..')) {
+    if (
+      typeof name !== 'string' ||
+      name.length === 0 ||
+      name.length > 1024 ||
+      /[\0\\:]/.test(name) ||
+      name.startsWith('/') ||
+      name.split('/').includes('..')
+    ) {
       throw malformed(`meta.json ${where}.files entry ${JSON.stringify(name)} is not a plain relative file name`);
     }
     return name;
@@ -221,8 +227,10 @@ function parseMeta(bytes: Uint8Array): SogLayout {
     if (isObject(meta['means']) && Array.isArray(meta['means']['shape'])) return parseV1(meta);
     throw malformed('meta.json has neither a version nor the version-1 means.shape');
   }
-  throw new RelightError('format-unsupported-version',
-    `${FORMAT}: meta.json version ${JSON.stringify(version)} is not supported (versions 1 and 2 are read)`);
+  throw new RelightError(
+    'format-unsupported-version',
+    `${FORMAT}: meta.json version ${JSON.stringify(version)} is not supported (versions 1 and 2 are read)`,
+  );
 }
 
 /**
@@ -244,12 +252,13 @@ interface Textures {
 
 type Fetch = (name: string, maxBytes: number) => Promise<Uint8Array>;
 
-
 function checkLossless(info: WebpInfo, name: string): void {
   if (info.animated) throw new RelightError('format-unsupported', `${FORMAT}: ${name} is an animated WebP`);
   if (!info.lossless) {
-    throw new RelightError('format-unsupported',
-      `${FORMAT}: ${name} is lossy WebP; SOG textures must be lossless, since every byte is an exact value`);
+    throw new RelightError(
+      'format-unsupported',
+      `${FORMAT}: ${name} is lossy WebP; SOG textures must be lossless, since every byte is an exact value`,
+    );
   }
 }
 
@@ -293,8 +302,10 @@ async function loadTextures(layout: SogLayout, fetchFile: Fetch, signal: AbortSi
     const bands = layout.shN.bands ?? SH_COEFFS.findIndex((c, b) => b > 0 && info.width === 64 * c);
     coeffs = SH_COEFFS[bands] ?? 0;
     if (bands < 1 || info.width !== 64 * coeffs) {
-      throw malformed(`${centroidsName} is ${info.width} pixels wide, not 64 palette entries of ` +
-        `${layout.shN.bands === null ? '3, 8 or 15' : coeffs} coefficients`);
+      throw malformed(
+        `${centroidsName} is ${info.width} pixels wide, not 64 palette entries of ` +
+          `${layout.shN.bands === null ? '3, 8 or 15' : coeffs} coefficients`,
+      );
     }
     if (info.height > MAX_PALETTE / 64) {
       throw malformed(`${centroidsName} has ${info.height} rows, more than a 16-bit palette needs`);
@@ -323,10 +334,18 @@ async function loadTextures(layout: SogLayout, fetchFile: Fetch, signal: AbortSi
 const unlog = (v: number): number => (v < 0 ? -Math.expm1(-v) : Math.expm1(v));
 
 /** Component order (w, x, y, z indices) of the three stored values, for each dropped component. */
-const QUAT_KEPT = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]] as const;
+const QUAT_KEPT = [
+  [1, 2, 3],
+  [0, 2, 3],
+  [0, 1, 3],
+  [0, 1, 2],
+] as const;
 
 function fillRows(
-  layout: SogLayout, row: CanonicalRowLayout, tex: Textures, sink: Pick<SplatSink<unknown>, 'add'>,
+  layout: SogLayout,
+  row: CanonicalRowLayout,
+  tex: Textures,
+  sink: Pick<SplatSink<unknown>, 'add'>,
 ): void {
   const values = new Float64Array(row.width);
   const { mins, maxs } = layout.means;
@@ -386,8 +405,12 @@ function fillRows(
 }
 
 function isZip(bytes: Uint8Array): boolean {
-  return bytes.length >= 4 && bytes[0] === 0x50 && bytes[1] === 0x4b &&
-    ((bytes[2] === 3 && bytes[3] === 4) || (bytes[2] === 5 && bytes[3] === 6));
+  return (
+    bytes.length >= 4 &&
+    bytes[0] === 0x50 &&
+    bytes[1] === 0x4b &&
+    ((bytes[2] === 3 && bytes[3] === 4) || (bytes[2] === 5 && bytes[3] === 6))
+  );
 }
 
 function looksLikeJson(bytes: Uint8Array): boolean {
@@ -411,14 +434,20 @@ function zipSource(bytes: Uint8Array): { meta: Uint8Array; fetch: Fetch } {
     metaName = nested[0]!;
   }
   const read = (path: string, maxBytes: number): Uint8Array | undefined =>
-    unzipBounded(bytes, { label: FORMAT, maxEntryBytes: maxBytes, maxTotalBytes: maxBytes, include: (n) => n === path })
-      .get(path);
+    unzipBounded(bytes, {
+      label: FORMAT,
+      maxEntryBytes: maxBytes,
+      maxTotalBytes: maxBytes,
+      include: (n) => n === path,
+    }).get(path);
   const base = dirOf(metaName);
   const fetch: Fetch = async (name, maxBytes) => {
     const entry = read(base + name, maxBytes);
     if (!entry) {
-      throw new RelightError('format-missing-resource',
-        `${FORMAT}: the archive has no ${base + name}, which meta.json names`);
+      throw new RelightError(
+        'format-missing-resource',
+        `${FORMAT}: the archive has no ${base + name}, which meta.json names`,
+      );
     }
     return entry;
   };
@@ -429,16 +458,20 @@ function resolverSource(options: FormatDecodeOptions): Fetch {
   return async (name, maxBytes) => {
     const { resolve } = options;
     if (!resolve) {
-      throw new RelightError('format-missing-resource',
-        `${FORMAT}: meta.json names ${name}, but the asset came as bytes alone with no way to fetch its textures`);
+      throw new RelightError(
+        'format-missing-resource',
+        `${FORMAT}: meta.json names ${name}, but the asset came as bytes alone with no way to fetch its textures`,
+      );
     }
     let data: Uint8Array;
     try {
       data = await resolve(name);
     } catch (e) {
       if (e instanceof RelightError && e.code === 'aborted') throw e;
-      throw new RelightError('format-missing-resource',
-        `${FORMAT}: could not fetch ${name}, which meta.json names (${e instanceof Error ? e.message : String(e)})`);
+      throw new RelightError(
+        'format-missing-resource',
+        `${FORMAT}: could not fetch ${name}, which meta.json names (${e instanceof Error ? e.message : String(e)})`,
+      );
     }
     if (!(data instanceof Uint8Array)) {
       throw new RelightError('format-missing-resource', `${FORMAT}: the resolver gave no bytes for ${name}`);
@@ -474,9 +507,11 @@ export const readSog: SplatFormatReader = async (bytes, makeSink, options) => {
   }
   const layout = parseMeta(metaBytes);
   if (layout.count > maxSplats) {
-    throw new RelightError('format-too-many-splats',
+    throw new RelightError(
+      'format-too-many-splats',
       `${FORMAT}: meta.json declares ${layout.count.toLocaleString('en-US')} splats, over the limit of ` +
-      `${maxSplats.toLocaleString('en-US')}`);
+        `${maxSplats.toLocaleString('en-US')}`,
+    );
   }
   const textures = await loadTextures(layout, fetchFile, options.signal);
   const shDegree = textures.shN ? SH_COEFFS.indexOf(textures.shN.coeffs as 3 | 8 | 15) : 0;

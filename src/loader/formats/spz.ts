@@ -2,7 +2,11 @@ import { RelightError } from '../../errors.ts';
 import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
 import type { UpAxis } from '../../format/up-axis.ts';
 import {
-  gunzipBounded, gunzipPrefix, isGzip, zstdDecompressBounded, zstdMaxDecompressedSize,
+  gunzipBounded,
+  gunzipPrefix,
+  isGzip,
+  zstdDecompressBounded,
+  zstdMaxDecompressedSize,
 } from './bounded-inflate.ts';
 import { canonicalRowLayout, logit } from './canonical-row.ts';
 import type { SplatFormatReader } from './splat-format.ts';
@@ -78,8 +82,10 @@ function parseHeader(b: Uint8Array, where: string): SpzHeader {
   const version = u32(b, 4);
   if (version < 2 || version > 4) {
     const why = version === 1 ? ' (it stored float16 positions and was never released)' : '';
-    throw new RelightError('format-unsupported-version', `${NAME} version ${version} is not supported${why}; `
-      + 'versions 2 to 4 are');
+    throw new RelightError(
+      'format-unsupported-version',
+      `${NAME} version ${version} is not supported${why}; ` + 'versions 2 to 4 are',
+    );
   }
   const shDegree = b[12];
   if (shDegree === 4) {
@@ -90,8 +96,11 @@ function parseHeader(b: Uint8Array, where: string): SpzHeader {
   }
   const flags = b[14];
   if (flags & ~(FLAG_ANTIALIASED | FLAG_EXTENSIONS)) {
-    throw new RelightError('format-unsupported', `${NAME} header has unknown flag bits `
-      + `0x${(flags & ~3).toString(16)} (known: 0x1 antialiased, 0x2 extensions), which may change its layout`);
+    throw new RelightError(
+      'format-unsupported',
+      `${NAME} header has unknown flag bits ` +
+        `0x${(flags & ~3).toString(16)} (known: 0x1 antialiased, 0x2 extensions), which may change its layout`,
+    );
   }
   const n = u32(b, 8);
   if (n === 0) throw new RelightError('format-malformed', `${NAME} header declares no splats`);
@@ -100,8 +109,10 @@ function parseHeader(b: Uint8Array, where: string): SpzHeader {
 
 function checkCount(h: SpzHeader, maxSplats: number): void {
   if (h.count > maxSplats) {
-    throw new RelightError('format-too-many-splats', `${NAME} header declares ${count(h.count)} splats; `
-      + `the limit is ${count(maxSplats)}`);
+    throw new RelightError(
+      'format-too-many-splats',
+      `${NAME} header declares ${count(h.count)} splats; ` + `the limit is ${count(maxSplats)}`,
+    );
   }
 }
 
@@ -113,7 +124,7 @@ function checkCount(h: SpzHeader, maxSplats: number): void {
  */
 function upAxisFromExtensions(zone: Uint8Array): UpAxis | null {
   let axis: UpAxis | null = null;
-  for (let at = 0; at + 8 <= zone.length;) {
+  for (let at = 0; at + 8 <= zone.length; ) {
     const type = u32(zone, at);
     const length = u32(zone, at + 4);
     if (length > zone.length - at - 8) break;
@@ -128,8 +139,22 @@ function upAxisFromExtensions(zone: Uint8Array): UpAxis | null {
  * 16 = RBU): the letters give +X, +Y, +Z. Z down has no UpAxis (null); 0 or an unknown value means RUB.
  */
 const FRAME_UP: readonly (UpAxis | null)[] = [
-  '-y', '-y', 'y', 'y', '-y', '-y', 'y', 'y', // LDB RDB LUB RUB LDF RDF LUF RUF
-  null, null, 'z', 'z', null, null, 'z', 'z', // LFD RFD LFU RFU LBD RBD LBU RBU
+  '-y',
+  '-y',
+  'y',
+  'y',
+  '-y',
+  '-y',
+  'y',
+  'y', // LDB RDB LUB RUB LDF RDF LUF RUF
+  null,
+  null,
+  'z',
+  'z',
+  null,
+  null,
+  'z',
+  'z', // LFD RFD LFU RFU LBD RBD LBU RBU
 ];
 
 function axisOfFrame(frame: number): UpAxis | null {
@@ -141,9 +166,13 @@ function legacyBlocks(data: Uint8Array, h: SpzHeader, where: string): SpzBlocks 
   const sizes = blockSizes(h);
   const need = LEGACY_HEADER_BYTES + sizes.reduce((a, b) => a + b, 0);
   if (data.length < need) {
-    throw new RelightError('format-truncated', `${NAME} header declares ${count(h.count)} splats (${count(need)} `
-      + `bytes), but ${where} holds ${count(data.length)} bytes, room for ${count(Math.max(0, Math.floor(
-        (data.length - LEGACY_HEADER_BYTES) / bytesPerSplat(h))))}`);
+    throw new RelightError(
+      'format-truncated',
+      `${NAME} header declares ${count(h.count)} splats (${count(need)} ` +
+        `bytes), but ${where} holds ${count(data.length)} bytes, room for ${count(
+          Math.max(0, Math.floor((data.length - LEGACY_HEADER_BYTES) / bytesPerSplat(h))),
+        )}`,
+    );
   }
   const streams: Uint8Array[] = [];
   let at = LEGACY_HEADER_BYTES;
@@ -159,8 +188,10 @@ function gzipBlocks(bytes: Uint8Array, maxSplats: number): SpzBlocks {
   const what = `${NAME} file`;
   const head = gunzipPrefix(bytes, LEGACY_HEADER_BYTES, what, true);
   if (head.length < LEGACY_HEADER_BYTES) {
-    throw new RelightError('format-truncated', `${NAME} gzip stream inflates to ${head.length} bytes, `
-      + `less than its ${LEGACY_HEADER_BYTES}-byte header`);
+    throw new RelightError(
+      'format-truncated',
+      `${NAME} gzip stream inflates to ${head.length} bytes, ` + `less than its ${LEGACY_HEADER_BYTES}-byte header`,
+    );
   }
   const h = parseHeader(head, 'the inflated gzip stream');
   checkCount(h, maxSplats);
@@ -168,9 +199,12 @@ function gzipBlocks(bytes: Uint8Array, maxSplats: number): SpzBlocks {
   // Refuse a count no stream of this size can hold before inflating anything more.
   const most = (bytes.length - 18) * DEFLATE_MAX_RATIO;
   if (need > most) {
-    throw new RelightError('format-truncated', `${NAME} header declares ${count(h.count)} splats, but the `
-      + `${sizeText(bytes.length)} gzip stream inflates to at most ${count(most)} bytes, room for at most `
-      + `${count(Math.floor(Math.max(0, most - LEGACY_HEADER_BYTES) / bytesPerSplat(h)))}`);
+    throw new RelightError(
+      'format-truncated',
+      `${NAME} header declares ${count(h.count)} splats, but the ` +
+        `${sizeText(bytes.length)} gzip stream inflates to at most ${count(most)} bytes, room for at most ` +
+        `${count(Math.floor(Math.max(0, most - LEGACY_HEADER_BYTES) / bytesPerSplat(h)))}`,
+    );
   }
   const data = gunzipBounded(bytes, need + LEGACY_TRAILER_SLACK, what);
   return legacyBlocks(data, h, 'the inflated gzip stream');
@@ -178,8 +212,10 @@ function gzipBlocks(bytes: Uint8Array, maxSplats: number): SpzBlocks {
 
 function v4Blocks(bytes: Uint8Array, h: SpzHeader): SpzBlocks {
   if (bytes.length < V4_HEADER_BYTES) {
-    throw new RelightError('format-truncated', `${NAME} file of ${bytes.length} bytes ends inside its `
-      + `${V4_HEADER_BYTES}-byte header`);
+    throw new RelightError(
+      'format-truncated',
+      `${NAME} file of ${bytes.length} bytes ends inside its ` + `${V4_HEADER_BYTES}-byte header`,
+    );
   }
   const numStreams = bytes[15];
   const toc = u32(bytes, 16);
@@ -187,16 +223,21 @@ function v4Blocks(bytes: Uint8Array, h: SpzHeader): SpzBlocks {
   // The writer leaves out empty blocks (SH at degree 0).
   const present = sizes.map((s, i) => ({ size: s, name: STREAM_NAMES[i] })).filter((s) => s.size > 0);
   if (numStreams !== present.length) {
-    throw new RelightError('format-malformed', `${NAME} header declares ${numStreams} streams; SH degree `
-      + `${h.shDegree} needs ${present.length}`);
+    throw new RelightError(
+      'format-malformed',
+      `${NAME} header declares ${numStreams} streams; SH degree ` + `${h.shDegree} needs ${present.length}`,
+    );
   }
   if (toc < V4_HEADER_BYTES) {
     throw new RelightError('format-malformed', `${NAME} table of contents at byte ${toc} overlaps the header`);
   }
   const dataStart = toc + 16 * numStreams;
   if (dataStart > bytes.length) {
-    throw new RelightError('format-truncated', `${NAME} file of ${count(bytes.length)} bytes ends inside its `
-      + `table of contents (bytes ${toc} to ${dataStart})`);
+    throw new RelightError(
+      'format-truncated',
+      `${NAME} file of ${count(bytes.length)} bytes ends inside its ` +
+        `table of contents (bytes ${toc} to ${dataStart})`,
+    );
   }
   const entries = present.map((s, i) => {
     const e = toc + 16 * i;
@@ -206,19 +247,27 @@ function v4Blocks(bytes: Uint8Array, h: SpzHeader): SpzBlocks {
     const compressed = u32(bytes, e);
     const uncompressed = u32(bytes, e + 8);
     if (uncompressed !== s.size) {
-      throw new RelightError('format-malformed', `${NAME} table of contents gives the ${s.name} stream `
-        + `${count(uncompressed)} bytes, but the header's ${count(h.count)} splats need ${count(s.size)}`);
+      throw new RelightError(
+        'format-malformed',
+        `${NAME} table of contents gives the ${s.name} stream ` +
+          `${count(uncompressed)} bytes, but the header's ${count(h.count)} splats need ${count(s.size)}`,
+      );
     }
     return { ...s, compressed };
   });
   const total = entries.reduce((a, e) => a + e.compressed, 0);
   if (dataStart + total > bytes.length) {
-    throw new RelightError('format-truncated', `${NAME} streams need ${count(total)} bytes after byte `
-      + `${dataStart}, but the file ends ${count(bytes.length - dataStart)} bytes after it`);
+    throw new RelightError(
+      'format-truncated',
+      `${NAME} streams need ${count(total)} bytes after byte ` +
+        `${dataStart}, but the file ends ${count(bytes.length - dataStart)} bytes after it`,
+    );
   }
   if (dataStart + total < bytes.length) {
-    throw new RelightError('format-malformed', `${NAME} file has ${count(bytes.length - dataStart - total)} `
-      + 'bytes after its last stream');
+    throw new RelightError(
+      'format-malformed',
+      `${NAME} file has ${count(bytes.length - dataStart - total)} ` + 'bytes after its last stream',
+    );
   }
   let at = dataStart;
   const streams = entries.map((e) => {
@@ -229,14 +278,19 @@ function v4Blocks(bytes: Uint8Array, h: SpzHeader): SpzBlocks {
     const most = zstdMaxDecompressedSizeOf(compressed, what);
     if (most < e.size) {
       const per = e.size / h.count;
-      throw new RelightError('format-truncated', `${NAME} header declares ${count(h.count)} splats, but its `
-        + `${sizeText(e.compressed)} ${e.name} stream decompresses to at most ${count(most)} bytes, room for `
-        + `${count(Math.floor(most / per))}`);
+      throw new RelightError(
+        'format-truncated',
+        `${NAME} header declares ${count(h.count)} splats, but its ` +
+          `${sizeText(e.compressed)} ${e.name} stream decompresses to at most ${count(most)} bytes, room for ` +
+          `${count(Math.floor(most / per))}`,
+      );
     }
     const out = zstdDecompressBounded(compressed, e.size, what);
     if (out.length !== e.size) {
-      throw new RelightError('format-truncated', `${what} decompresses to ${count(out.length)} bytes; `
-        + `${count(h.count)} splats need ${count(e.size)}`);
+      throw new RelightError(
+        'format-truncated',
+        `${what} decompresses to ${count(out.length)} bytes; ` + `${count(h.count)} splats need ${count(e.size)}`,
+      );
     }
     return out;
   });
@@ -314,7 +368,7 @@ export const readSpz: SplatFormatReader = async (bytes, makeSink, options) => {
       let sum = 0;
       for (let c = 3; c >= 0; c--) {
         if (c === largest) continue;
-        const magnitude = (packed & 511) * Math.SQRT1_2 / 511;
+        const magnitude = ((packed & 511) * Math.SQRT1_2) / 511;
         quat[c] = (packed >>> 9) & 1 ? -magnitude : magnitude;
         sum += magnitude * magnitude;
         packed >>>= 10;

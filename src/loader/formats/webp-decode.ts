@@ -46,7 +46,7 @@ export function readWebpInfo(bytes: Uint8Array, name: string): WebpInfo {
   let height = 0;
   let animated = false;
   let extended = false;
-  for (let at = 12; at + 8 <= riffEnd;) {
+  for (let at = 12; at + 8 <= riffEnd; ) {
     const id = fourcc(bytes, at);
     const size = u32(bytes, at + 4);
     const body = at + 8;
@@ -157,7 +157,10 @@ export async function decodeWebp(bytes: Uint8Array, name: string, maxPixels: num
   } catch (e) {
     const why = e instanceof Error ? e.message : String(e);
     // Most often a page's Content-Security-Policy without 'wasm-unsafe-eval': SOG cannot be read there.
-    throw new RelightError('format-unsupported', `SOG's WebP decoder (WebAssembly) could not start: ${why}; a Content-Security-Policy must allow 'wasm-unsafe-eval' for SOG files`);
+    throw new RelightError(
+      'format-unsupported',
+      `SOG's WebP decoder (WebAssembly) could not start: ${why}; a Content-Security-Policy must allow 'wasm-unsafe-eval' for SOG files`,
+    );
   }
   let image: ImageData;
   try {

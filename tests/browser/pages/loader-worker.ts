@@ -5,7 +5,12 @@
 
 import { mat4 } from 'gl-matrix';
 import { isRelightError } from '../../../src/errors.ts';
-import { SplatLoader, startLoaderWorker, type LoadProgress, type LoadResult } from '../../../src/loader/splat-loader.ts';
+import {
+  SplatLoader,
+  startLoaderWorker,
+  type LoadProgress,
+  type LoadResult,
+} from '../../../src/loader/splat-loader.ts';
 import { SortScheduler, type DrawOrder } from '../../../src/loader/sort-scheduler.ts';
 import type { LoadSource } from '../../../src/loader/messages.ts';
 import { viewDepth, type SortPrecision } from '../../../src/loader/depth-sort.ts';
@@ -64,7 +69,10 @@ export interface LoaderWorkerTestApi {
   abortRace(url: string): Promise<{ first: ErrorReport | 'resolved'; second: ErrorReport | { count: number } }>;
   loadError(source: { url: string } | { text: string }): Promise<ErrorReport | null>;
   /** Loads through startLoaderWorker({ workerUrl }) with a fresh worker. */
-  workerUrlLoad(workerUrl: string, sceneUrl: string): Promise<{ count: number; blobBootstrap: boolean; workerOrigin: string } | ErrorReport>;
+  workerUrlLoad(
+    workerUrl: string,
+    sceneUrl: string,
+  ): Promise<{ count: number; blobBootstrap: boolean; workerOrigin: string } | ErrorReport>;
   isolation(): { crossOriginIsolated: boolean; sharedArrayBufferDefined: boolean; origin: string };
   renderPreview(): Promise<{ width: number; height: number; visible: number; gpuErrors: string[] }>;
 }
@@ -117,7 +125,13 @@ function testCamera(result: LoadResult, aspect: number): { view: Float32Array; v
   const eye: [number, number, number] = [center[0] + 1.6 * radius, center[1] - 1.9 * radius, center[2] + 1.1 * radius];
   const up: [number, number, number] = result.scene.upAxis === 'z' ? [0, 0, 1] : [0, 1, 0];
   const view = mat4.lookAt(mat4.create(), eye, center, up) as Float32Array;
-  const proj = mat4.perspectiveZO(mat4.create(), (40 * Math.PI) / 180, aspect, 0.01 * radius, 20 * radius) as Float32Array;
+  const proj = mat4.perspectiveZO(
+    mat4.create(),
+    (40 * Math.PI) / 180,
+    aspect,
+    0.01 * radius,
+    20 * radius,
+  ) as Float32Array;
   const viewProj = mat4.multiply(mat4.create(), proj, view) as Float32Array;
   return { view, viewProj };
 }
@@ -210,7 +224,11 @@ const api: LoaderWorkerTestApi = {
     const { view } = testCamera(result, 1);
     const t0 = performance.now();
     const order = await new Promise<DrawOrder>((resolve) => {
-      const scheduler = new SortScheduler(loader, result.sceneId, scene.count, { precision, near: 0, onOrder: resolve });
+      const scheduler = new SortScheduler(loader, result.sceneId, scene.count, {
+        precision,
+        near: 0,
+        onOrder: resolve,
+      });
       if (!scheduler.update(view)) throw new Error('SortScheduler.update started no sort');
     });
     const sortMs = performance.now() - t0;
@@ -227,7 +245,10 @@ const api: LoaderWorkerTestApi = {
     // a quantisation step per axis, so only increases beyond twice that bound count as wrong.
     const pos = decodePositions(result);
     const { extent } = scene.quantization;
-    const bound = [0, 1, 2].reduce((s, a) => s + Math.abs(view[2 + 4 * a]!) * (extent[a]! / (2 ** POSITION_BITS[a]! - 1)) * 0.5, 0);
+    const bound = [0, 1, 2].reduce(
+      (s, a) => s + Math.abs(view[2 + 4 * a]!) * (extent[a]! / (2 ** POSITION_BITS[a]! - 1)) * 0.5,
+      0,
+    );
     // Plus float32 rounding of the worker's depths.
     const tolerance = (d: number): number => 2 * bound + 2e-7 * Math.max(1, Math.abs(d));
     let inversions = 0;
@@ -239,7 +260,8 @@ const api: LoaderWorkerTestApi = {
       // 16-bit (fast) or 21-bit (balanced) keys over (at most) the depth range of the scene's bounding sphere, whose
       // diameter is at most the bounding box diagonal: splats closer than one key step may come in either order.
       const { min, max } = scene.bounds;
-      fastTolerance = Math.hypot(max[0] - min[0], max[1] - min[1], max[2] - min[2]) / (precision === 'fast' ? 65535 : 2 ** 21 - 1);
+      fastTolerance =
+        Math.hypot(max[0] - min[0], max[1] - min[1], max[2] - min[2]) / (precision === 'fast' ? 65535 : 2 ** 21 - 1);
     }
     for (let k = 1; k < indices.length; k++) {
       const d = depthOf(indices[k]!);
@@ -288,7 +310,10 @@ const api: LoaderWorkerTestApi = {
   },
 
   async loadError(source) {
-    const loadSource: LoadSource = 'url' in source ? { url: abs(source.url) } : { bytes: new TextEncoder().encode(source.text).buffer as ArrayBuffer };
+    const loadSource: LoadSource =
+      'url' in source
+        ? { url: abs(source.url) }
+        : { bytes: new TextEncoder().encode(source.text).buffer as ArrayBuffer };
     try {
       await loader.load(loadSource);
       return null;
@@ -314,7 +339,11 @@ const api: LoaderWorkerTestApi = {
     const own = new SplatLoader(worker);
     try {
       const result = await own.load({ url: abs(sceneUrl) });
-      return { count: result.scene.count, blobBootstrap: created.includes('text/javascript'), workerOrigin: new URL(workerUrl).origin };
+      return {
+        count: result.scene.count,
+        blobBootstrap: created.includes('text/javascript'),
+        workerOrigin: new URL(workerUrl).origin,
+      };
     } catch (e) {
       return errorReport(e);
     } finally {
@@ -325,7 +354,8 @@ const api: LoaderWorkerTestApi = {
   isolation() {
     return {
       crossOriginIsolated: globalThis.crossOriginIsolated === true,
-      sharedArrayBufferDefined: typeof (globalThis as { SharedArrayBuffer?: unknown }).SharedArrayBuffer !== 'undefined',
+      sharedArrayBufferDefined:
+        typeof (globalThis as { SharedArrayBuffer?: unknown }).SharedArrayBuffer !== 'undefined',
       origin: location.origin,
     };
   },
@@ -342,7 +372,10 @@ const api: LoaderWorkerTestApi = {
     const pass = await PointPreviewPass.create(device, format, buffers, { pointSize: 2.5 });
     const { viewProj } = testCamera(result, canvas.width / canvas.height);
     const encoder = device.createCommandEncoder();
-    pass.encode(encoder, context.getCurrentTexture().createView(), viewProj, { width: canvas.width, height: canvas.height });
+    pass.encode(encoder, context.getCurrentTexture().createView(), viewProj, {
+      width: canvas.width,
+      height: canvas.height,
+    });
     device.queue.submit([encoder.finish()]);
     await device.queue.onSubmittedWorkDone();
     pass.destroy();

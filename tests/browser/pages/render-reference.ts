@@ -95,7 +95,9 @@ window.renderReference = {
       camera,
       orientation: { up: request.up, yaw: (request.yawDeg * Math.PI) / 180 },
       settings: {
-        view: request.view, background: request.background, depthFar: 12,
+        view: request.view,
+        background: request.background,
+        depthFar: 12,
         ...(request.exposureEv !== undefined ? { exposureEv: request.exposureEv } : {}),
         ...(request.toneMap ? { toneMap: request.toneMap } : {}),
         materialOverride: request.materialOverride ?? null,

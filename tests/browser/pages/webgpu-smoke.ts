@@ -44,7 +44,9 @@ async function getDevice(label: string): Promise<{ adapter: GPUAdapter; device: 
   const adapter = await navigator.gpu.requestAdapter();
   if (!adapter) throw new Error('navigator.gpu.requestAdapter() returned null');
   const device = await adapter.requestDevice(safariLikeDeviceDescriptor(label));
-  device.addEventListener('uncapturederror', (ev) => console.error(`[${label}] uncaptured WebGPU error: ${(ev as GPUUncapturedErrorEvent).error.message}`));
+  device.addEventListener('uncapturederror', (ev) =>
+    console.error(`[${label}] uncaptured WebGPU error: ${(ev as GPUUncapturedErrorEvent).error.message}`),
+  );
   return { adapter, device };
 }
 
@@ -95,11 +97,21 @@ const api: WebgpuSmokeApi = {
     });
     const ubo = device.createBuffer({ size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     device.queue.writeBuffer(ubo, 0, new Float32Array([canvas.width / 2, 0, 0, 0]));
-    const bindGroup = device.createBindGroup({ layout: pipeline.getBindGroupLayout(0), entries: [{ binding: 0, resource: { buffer: ubo } }] });
+    const bindGroup = device.createBindGroup({
+      layout: pipeline.getBindGroupLayout(0),
+      entries: [{ binding: 0, resource: { buffer: ubo } }],
+    });
     device.pushErrorScope('validation');
     const enc = device.createCommandEncoder();
     const pass = enc.beginRenderPass({
-      colorAttachments: [{ view: ctx.getCurrentTexture().createView(), loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 1, b: 0, a: 1 } }],
+      colorAttachments: [
+        {
+          view: ctx.getCurrentTexture().createView(),
+          loadOp: 'clear',
+          storeOp: 'store',
+          clearValue: { r: 0, g: 1, b: 0, a: 1 },
+        },
+      ],
     });
     pass.setPipeline(pipeline);
     pass.setBindGroup(0, bindGroup);

@@ -22,7 +22,7 @@ const TOLERANCE = {
   scaleRelative: 3e-7,
   colorRounded: 0.5 / 255,
   colorTruncated: 1 / 255,
-  rotationRad: 2 * Math.asin((2 / 128) / (1 - 2 / 128)),
+  rotationRad: 2 * Math.asin(2 / 128 / (1 - 2 / 128)),
   /** float32 rounding of the decoded cloud's colours and opacities. */
   slack: 1e-6,
 };
@@ -30,8 +30,13 @@ const TOLERANCE = {
 const decode = (bytes: Uint8Array, options: FormatDecodeOptions = {}) => readAntimatterSplat(bytes, cloudSink, options);
 const clamp01 = (v: number) => Math.min(1, Math.max(0, v));
 
-
-interface Errors { position: number; scaleRelative: number; color: number; opacity: number; rotation: number }
+interface Errors {
+  position: number;
+  scaleRelative: number;
+  color: number;
+  opacity: number;
+  rotation: number;
+}
 
 /** Largest error per attribute between decoded splat i and source splat order[i]. */
 function compare(decoded: SplatCloud, source: SplatCloud, order: ArrayLike<number>): Errors {
@@ -77,7 +82,10 @@ function convertPyStyle(ply: Uint8Array): { bytes: Uint8Array; order: number[] }
   const toByte = (v: number) => Math.trunc(Math.min(255, Math.max(0, v)));
   order.forEach((src, row) => {
     f32.set([get('x', src), get('y', src), get('z', src)], row * 8);
-    f32.set([0, 1, 2].map((k) => Math.exp(get(`scale_${k}`, src))), row * 8 + 3);
+    f32.set(
+      [0, 1, 2].map((k) => Math.exp(get(`scale_${k}`, src))),
+      row * 8 + 3,
+    );
     const rgba = [0, 1, 2].map((k) => 0.5 + C0 * get(`f_dc_${k}`, src)).concat(sigmoid(get('opacity', src)));
     rgba.forEach((v, k) => (bytes[row * 32 + 24 + k] = toByte(v * 255)));
     const q = [0, 1, 2, 3].map((k) => get(`rot_${k}`, src));
@@ -88,7 +96,11 @@ function convertPyStyle(ply: Uint8Array): { bytes: Uint8Array; order: number[] }
 }
 
 const row = (overrides: Partial<SplatFileRow> = {}): SplatFileRow => ({
-  position: [0.5, -1, 2], scale: [0.01, 0.02, 0.03], rgba: [0.2, 0.4, 0.6, 0.8], rotation: [1, 0, 0, 0], ...overrides,
+  position: [0.5, -1, 2],
+  scale: [0.01, 0.02, 0.03],
+  rgba: [0.2, 0.4, 0.6, 0.8],
+  rotation: [1, 0, 0, 0],
+  ...overrides,
 });
 
 describe('.splat: round trips', () => {
@@ -101,7 +113,11 @@ describe('.splat: round trips', () => {
     expect(cloud.count).toBe(source.count);
     expect(cloud.shRest).toBeNull();
     expect(cloud.dropped).toEqual({ nan: 0, zeroQuaternion: 0 });
-    const e = compare(cloud, source, Array.from({ length: source.count }, (_, i) => i));
+    const e = compare(
+      cloud,
+      source,
+      Array.from({ length: source.count }, (_, i) => i),
+    );
     expect(e.position).toBe(TOLERANCE.position);
     expect(e.scaleRelative).toBeLessThanOrEqual(TOLERANCE.scaleRelative);
     expect(e.color).toBeLessThanOrEqual(TOLERANCE.colorRounded + TOLERANCE.slack);
@@ -166,7 +182,7 @@ describe('.splat: content check used for detection', () => {
       expect(looksLikeAntimatterSplat(multipleOf32(fixture(`guitar-3k.${ext}`))), ext).toBe(false);
     }
     let seed = 12345;
-    const noise = Uint8Array.from({ length: 32 * 64 }, () => ((seed = (seed * 1103515245 + 12345) >>> 0) >>> 24));
+    const noise = Uint8Array.from({ length: 32 * 64 }, () => (seed = (seed * 1103515245 + 12345) >>> 0) >>> 24);
     expect(looksLikeAntimatterSplat(noise)).toBe(false);
     const text = (s: string) => new TextEncoder().encode(s.repeat(Math.ceil(512 / s.length)).slice(0, 512));
     expect(looksLikeAntimatterSplat(text('the quick brown fox jumps over the lazy dog. '))).toBe(false);

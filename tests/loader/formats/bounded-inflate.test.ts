@@ -5,7 +5,11 @@ import { gzipSync } from 'fflate';
 import { decompress as fzstdDecompress } from 'fzstd';
 import { describe, expect, it } from 'vitest';
 import {
-  gunzipBounded, gunzipPrefix, gzipDeclaredSize, zstdDecompressBounded, zstdMaxDecompressedSize,
+  gunzipBounded,
+  gunzipPrefix,
+  gzipDeclaredSize,
+  zstdDecompressBounded,
+  zstdMaxDecompressedSize,
 } from '../../../src/loader/formats/bounded-inflate.ts';
 import { expectCode } from '../../helpers/expect-code.ts';
 import { gzipBomb, zstdRawFrame, zstdRleBomb } from '../../helpers/spz-writer.ts';
@@ -132,8 +136,11 @@ describe('gunzipBounded', () => {
     const truthful = gzipBomb(new Uint8Array(0), 1024 * MIB);
     expect(gzipDeclaredSize(truthful)).toBe(1024 * MIB);
     expectCodeWithin(() => gunzipBounded(truthful, 4 * MIB), 'archive-too-large', 2000);
-    expectCodeWithin(() => gunzipBounded(gzipBomb(new Uint8Array(0), 1024 * MIB, 1000), 4 * MIB),
-      'archive-too-large', 2000);
+    expectCodeWithin(
+      () => gunzipBounded(gzipBomb(new Uint8Array(0), 1024 * MIB, 1000), 4 * MIB),
+      'archive-too-large',
+      2000,
+    );
   });
 
   it('refuses a cap that is not a non-negative integer', () => {
@@ -161,7 +168,7 @@ describe('gunzipPrefix', () => {
 });
 
 describe('zstdDecompressBounded', () => {
-  it('decompresses the SPZ fixtures\' zstd streams (written by libzstd) exactly as fzstd does', () => {
+  it("decompresses the SPZ fixtures' zstd streams (written by libzstd) exactly as fzstd does", () => {
     for (const name of ['guitar-3k.spz', 'sh3-2k.spz']) {
       for (const { bytes, size } of fixtureStreams(name)) {
         const out = zstdDecompressBounded(bytes, size);
@@ -220,8 +227,11 @@ describe('zstdDecompressBounded', () => {
     const blocks = 8192; // 128 kB RLE blocks, 4 bytes each
     expect(zstdMaxDecompressedSize(zstdRleBomb(blocks))).toBe(blocks * 128 * 1024);
     expectCodeWithin(() => zstdDecompressBounded(zstdRleBomb(blocks), 16 * MIB), 'archive-too-large', 1500);
-    expectCodeWithin(() => zstdDecompressBounded(zstdRleBomb(blocks, blocks * 128 * 1024), 16 * MIB),
-      'archive-too-large', 100);
+    expectCodeWithin(
+      () => zstdDecompressBounded(zstdRleBomb(blocks, blocks * 128 * 1024), 16 * MIB),
+      'archive-too-large',
+      100,
+    );
     expectCodeWithin(() => zstdDecompressBounded(zstdRleBomb(1, false, 31), 16 * MIB), 'archive-too-large', 100);
     // Within the cap the same RLE frame decodes.
     expectBytes(zstdDecompressBounded(zstdRleBomb(4), 4 * 128 * 1024), new Uint8Array(4 * 128 * 1024).fill(0x2a));

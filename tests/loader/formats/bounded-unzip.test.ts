@@ -14,7 +14,7 @@ const OPEN: UnzipOptions = { label: 'test', maxEntryBytes: 64 * MB, maxTotalByte
  * where compressing the zeros would take seconds.
  */
 function zeroBomb(n: number): Uint8Array {
-  const out = new Uint8Array(Math.ceil((n / 258) * 13 / 8) + 300);
+  const out = new Uint8Array(Math.ceil(((n / 258) * 13) / 8) + 300);
   let bitPos = 0;
   const bits = (value: number, count: number): void => {
     for (let i = 0; i < count; i++, bitPos++) if ((value >> i) & 1) out[bitPos >> 3]! |= 1 << (bitPos & 7);
@@ -115,8 +115,14 @@ describe('unzipBounded: well-formed archives', () => {
     const bytes = new Uint8Array(readFileSync(FIXTURE));
     const entries = listZipEntries(bytes, 'SOG');
     expect(entries.map((e) => e.name)).toEqual([
-      'means_l.webp', 'means_u.webp', 'quats.webp', 'scales.webp', 'sh0.webp', 'shN_centroids.webp',
-      'shN_labels.webp', 'meta.json',
+      'means_l.webp',
+      'means_u.webp',
+      'quats.webp',
+      'scales.webp',
+      'sh0.webp',
+      'shN_centroids.webp',
+      'shN_labels.webp',
+      'meta.json',
     ]);
     const files = unzipBounded(bytes, OPEN);
     const meta = JSON.parse(new TextDecoder().decode(files.get('meta.json'))) as { version: number; count: number };
@@ -249,7 +255,10 @@ describe('unzipBounded: damaged and hostile archives', () => {
     for (const name of ['../meta.json', 'a/../../b', '/etc/passwd', 'C:/x', 'a\\b', './meta.json', 'a\0b']) {
       expectCode(() => unzipBounded(buildZip([{ name, data: text('x') }]), OPEN), 'archive-corrupt');
     }
-    const dup = buildZip([{ name: 'a', data: text('1') }, { name: 'a', data: text('2') }]);
+    const dup = buildZip([
+      { name: 'a', data: text('1') },
+      { name: 'a', data: text('2') },
+    ]);
     expectCode(() => unzipBounded(dup, OPEN), 'archive-corrupt');
   });
 

@@ -4,12 +4,21 @@ import { MeshoptDecoder } from 'meshoptimizer/decoder';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { canonicalRowLayout, logit, type CanonicalRowLayout } from '../../../src/loader/formats/canonical-row.ts';
 import {
-  COMPACT_PRESETS, COMPACT_QUALITIES, encodeCompactGltf, prepareCompactWriter, writeCompactGltf,
-  type CompactEncoding, type CompactQuality,
+  COMPACT_PRESETS,
+  COMPACT_QUALITIES,
+  encodeCompactGltf,
+  prepareCompactWriter,
+  writeCompactGltf,
+  type CompactEncoding,
+  type CompactQuality,
 } from '../../../src/loader/formats/compact-writer.ts';
 import {
-  RELIGHT_MATERIAL_ATTRIBUTES, RELIGHT_MATERIAL_EXTENSION, checkRelightMaterial,
-  planRelightMaterial, type MaterialAccessor, type RelightMaterialAccessors,
+  RELIGHT_MATERIAL_ATTRIBUTES,
+  RELIGHT_MATERIAL_EXTENSION,
+  checkRelightMaterial,
+  planRelightMaterial,
+  type MaterialAccessor,
+  type RelightMaterialAccessors,
 } from '../../../src/loader/formats/gltf-relight-material.ts';
 import { readGltf } from '../../../src/loader/formats/gltf.ts';
 import { mortonCodes } from '../../../src/loader/morton-reorder.ts';
@@ -29,25 +38,49 @@ import { floatElement, gaussianProperties, randomRow, rng, writePly } from '../.
  * the activated 0.5 + C0·f_dc (half a grid step of f_dc, times C0); SH rest absolute (half a grid step).
  */
 const quatAngleDeg = (bits: number): number => {
-  const component = (Math.SQRT1_2 / (2 ** (bits - 1) - 1)) / 2 + 0.5 / 32767;
+  const component = Math.SQRT1_2 / (2 ** (bits - 1) - 1) / 2 + 0.5 / 32767;
   return (2 * Math.sqrt(12) * component * 180) / Math.PI;
 };
 interface Bounds {
-  position: number; rotationDeg: number; scale: number; opacity: number; color: number; shRest: number;
-  unit: number; albedo: number;
+  position: number;
+  rotationDeg: number;
+  scale: number;
+  opacity: number;
+  color: number;
+  shRest: number;
+  unit: number;
+  albedo: number;
 }
 const TOLERANCE: Readonly<Record<CompactQuality, Bounds>> = {
   high: {
-    position: 2 ** -19, rotationDeg: quatAngleDeg(14), scale: 2 ** -10, opacity: 0.5 / 65535 + 1e-7,
-    color: SH_C0 * 2 ** -11 + 1e-6, shRest: 2 ** -9 + 1e-6, unit: 0.5 / 65535 + 1e-7, albedo: 0.5 / 255 + 1e-7,
+    position: 2 ** -19,
+    rotationDeg: quatAngleDeg(14),
+    scale: 2 ** -10,
+    opacity: 0.5 / 65535 + 1e-7,
+    color: SH_C0 * 2 ** -11 + 1e-6,
+    shRest: 2 ** -9 + 1e-6,
+    unit: 0.5 / 65535 + 1e-7,
+    albedo: 0.5 / 255 + 1e-7,
   },
   medium: {
-    position: 2 ** -17, rotationDeg: quatAngleDeg(12), scale: 2 ** -8, opacity: 0.5 / 255 + 1e-7,
-    color: SH_C0 * 2 ** -9 + 1e-6, shRest: 2 ** -6 + 1e-6, unit: 0.5 / 255 + 1e-7, albedo: 0.5 / 255 + 1e-7,
+    position: 2 ** -17,
+    rotationDeg: quatAngleDeg(12),
+    scale: 2 ** -8,
+    opacity: 0.5 / 255 + 1e-7,
+    color: SH_C0 * 2 ** -9 + 1e-6,
+    shRest: 2 ** -6 + 1e-6,
+    unit: 0.5 / 255 + 1e-7,
+    albedo: 0.5 / 255 + 1e-7,
   },
   low: {
-    position: 2 ** -15, rotationDeg: quatAngleDeg(10), scale: 2 ** -6, opacity: 0.5 / 255 + 1e-7,
-    color: SH_C0 * 2 ** -8 + 1e-6, shRest: 2 ** -5 + 1e-6, unit: 0.5 / 255 + 1e-7, albedo: 0.5 / 255 + 1e-7,
+    position: 2 ** -15,
+    rotationDeg: quatAngleDeg(10),
+    scale: 2 ** -6,
+    opacity: 0.5 / 255 + 1e-7,
+    color: SH_C0 * 2 ** -8 + 1e-6,
+    shRest: 2 ** -5 + 1e-6,
+    unit: 0.5 / 255 + 1e-7,
+    albedo: 0.5 / 255 + 1e-7,
   },
 };
 
@@ -58,6 +91,7 @@ const fixture = (name: string) => new Uint8Array(readFileSync(resolve(__dirname,
 // A direct decoder: the GLB's JSON and BIN, meshopt on each view, accessors read as typed arrays.
 
 interface Glb {
+  // biome-ignore lint/suspicious/noExplicitAny: the test walks the file's JSON as written, whatever it holds
   readonly json: { [key: string]: any };
   readonly bin: Uint8Array;
 }
@@ -73,6 +107,7 @@ function parseGlb(bytes: Uint8Array): Glb {
 }
 
 /** Accessor values of `semantic`, normalised integers mapped to [0, 1] or [−1, 1], `components` per splat. */
+// biome-ignore lint/suspicious/noExplicitAny: the accessor is the file's JSON object
 function readAttribute(glb: Glb, semantic: string): { values: Float64Array; components: number; accessor: any } {
   const { json, bin } = glb;
   const accessor = json.accessors[json.meshes[0].primitives[0].attributes[semantic]];
@@ -130,7 +165,10 @@ function readRelightMaterial(accessors: RelightMaterialAccessors): RelightMateri
  * ori_color_0..2). An exact 0 or 1 becomes ∓Infinity, which the sinks keep as that exact limit.
  */
 function fillRelightMaterial(
-  values: RelightMaterialValues, i: number, row: Float64Array, layout: CanonicalRowLayout,
+  values: RelightMaterialValues,
+  i: number,
+  row: Float64Array,
+  layout: CanonicalRowLayout,
 ): void {
   const m = layout.material;
   if (m < 0) throw new Error(`fillRelightMaterial: the row layout (${layout.kind}) has no material`);
@@ -196,14 +234,22 @@ function decodeCompact(bytes: Uint8Array): SplatCloud {
 // Comparison of a decoded cloud with its source, splat k of the file against source splat order[k].
 
 interface Errors {
-  position: number; rotationDeg: number; scale: number; opacity: number; color: number; shRest: number;
-  reflectance: number; roughness: number; albedo: number;
+  position: number;
+  rotationDeg: number;
+  scale: number;
+  opacity: number;
+  color: number;
+  shRest: number;
+  reflectance: number;
+  roughness: number;
+  albedo: number;
 }
 
 function extentOf(cloud: SplatCloud): number {
   let extent = 0;
   for (let a = 0; a < 3; a++) {
-    let lo = Infinity, hi = -Infinity;
+    let lo = Infinity,
+      hi = -Infinity;
     for (let i = 0; i < cloud.count; i++) {
       lo = Math.min(lo, cloud.positions[i * 3 + a]);
       hi = Math.max(hi, cloud.positions[i * 3 + a]);
@@ -218,11 +264,13 @@ function extentOf(cloud: SplatCloud): number {
  * sign matched to a's): acos of a float32 dot product alone floors near 0.04°.
  */
 function rotationAngleDeg(a: ArrayLike<number>, b: ArrayLike<number>): number {
-  const na = Math.hypot(a[0], a[1], a[2], a[3]), nb = Math.hypot(b[0], b[1], b[2], b[3]);
+  const na = Math.hypot(a[0], a[1], a[2], a[3]),
+    nb = Math.hypot(b[0], b[1], b[2], b[3]);
   let dot = 0;
   for (let c = 0; c < 4; c++) dot += a[c] * b[c];
   const sign = dot < 0 ? -1 : 1;
-  let minus = 0, plus = 0;
+  let minus = 0,
+    plus = 0;
   for (let c = 0; c < 4; c++) {
     minus += (a[c] / na - (sign * b[c]) / nb) ** 2;
     plus += (a[c] / na + (sign * b[c]) / nb) ** 2;
@@ -234,7 +282,15 @@ function rotationAngleDeg(a: ArrayLike<number>, b: ArrayLike<number>): number {
 function maxErrors(source: SplatCloud, decoded: SplatCloud, order: Uint32Array): Errors {
   expect(decoded.count).toBe(source.count);
   const e: Errors = {
-    position: 0, rotationDeg: 0, scale: 0, opacity: 0, color: 0, shRest: 0, reflectance: 0, roughness: 0, albedo: 0,
+    position: 0,
+    rotationDeg: 0,
+    scale: 0,
+    opacity: 0,
+    color: 0,
+    shRest: 0,
+    reflectance: 0,
+    roughness: 0,
+    albedo: 0,
   };
   const worse = (key: keyof Errors, error: number) => {
     e[key] = Math.max(e[key], error);
@@ -429,7 +485,10 @@ describe('compact glTF in a KHR_gaussian_splatting reader that does not know the
     // (x, y, z) → (x, z, −y) for positions, q ⊗ r for rotations.
     const [qw, qx] = [Math.SQRT1_2, -Math.SQRT1_2];
     const extent = extentOf(source);
-    let position = 0, rotationDeg = 0, color = 0, opacity = 0;
+    let position = 0,
+      rotationDeg = 0,
+      color = 0,
+      opacity = 0;
     for (let k = 0; k < cloud.count; k++) {
       const i = encoding.order[k];
       const [x, y, z] = source.positions.subarray(i * 3, i * 3 + 3);
@@ -485,17 +544,30 @@ describe('compact glTF in a KHR_gaussian_splatting reader that does not know the
   });
 });
 
-describe('compact glTF through the loader\'s activated path', () => {
+describe("compact glTF through the loader's activated path", () => {
   // The reader hands decoded [0, 1] material and linear scales to the sink (addActivated); hiding that method
   // sends the same file through logits and log scales. Both must store the same scene.
-  it.each(['high', 'low'] as const)('stores the row path\'s Ref-Gaussian SH3 scene at %s', async (quality) => {
+  it.each(['high', 'low'] as const)("stores the row path's Ref-Gaussian SH3 scene at %s", async (quality) => {
     const bytes = encodeCompactGltf(sh3Ref, { quality }).bytes;
     const fast = (await readGltf(bytes, (map, n) => new SplatCloudBuilder(map, n), {})).cloud;
-    const rows = (await readGltf(bytes, (map, n) => {
-      const b = new SplatCloudBuilder(map, n);
-      return { propertyOrder: b.propertyOrder, dropped: b.dropped, get size() { return b.size; },
-        add: (v: Float64Array) => b.add(v), build: () => b.build() };
-    }, {})).cloud;
+    const rows = (
+      await readGltf(
+        bytes,
+        (map, n) => {
+          const b = new SplatCloudBuilder(map, n);
+          return {
+            propertyOrder: b.propertyOrder,
+            dropped: b.dropped,
+            get size() {
+              return b.size;
+            },
+            add: (v: Float64Array) => b.add(v),
+            build: () => b.build(),
+          };
+        },
+        {},
+      )
+    ).cloud;
     expect(fast.kind).toBe('ref-gaussian');
     expect(fast.material).toEqual(rows.material);
     expect(fast.opacities).toEqual(rows.opacities);
@@ -521,15 +593,22 @@ describe('compact glTF, damaged', () => {
 describe('RELIGHT_gaussian_splatting_material decode side', () => {
   const attributes = Object.fromEntries(Object.values(RELIGHT_MATERIAL_ATTRIBUTES).map((name, i) => [name, 10 + i]));
   const khr = (ext: unknown) => ({
-    kernel: 'ellipse', colorSpace: 'srgb_rec709_display', extensions: { [RELIGHT_MATERIAL_EXTENSION]: ext },
+    kernel: 'ellipse',
+    colorSpace: 'srgb_rec709_display',
+    extensions: { [RELIGHT_MATERIAL_EXTENSION]: ext },
   });
 
   it('plans a Ref-Gaussian primitive, colour-only surfels, or nothing', () => {
     expect(planRelightMaterial(khr({ surfels: true, model: 'ref-gaussian' }), attributes, 'p')).toEqual({
-      kind: 'ref-gaussian', surfels: true, material: { albedo: 10, reflectance: 11, roughness: 12 },
+      kind: 'ref-gaussian',
+      surfels: true,
+      material: { albedo: 10, reflectance: 11, roughness: 12 },
     });
-    expect(planRelightMaterial(khr({ surfels: true }), {}, 'p'))
-      .toEqual({ kind: '2dgs', surfels: true, material: null });
+    expect(planRelightMaterial(khr({ surfels: true }), {}, 'p')).toEqual({
+      kind: '2dgs',
+      surfels: true,
+      material: null,
+    });
     expect(planRelightMaterial({ kernel: 'ellipse' }, attributes, 'p')).toBeNull();
     expect(planRelightMaterial(khr({}), attributes, 'p')).toBeNull();
   });
@@ -543,14 +622,20 @@ describe('RELIGHT_gaussian_splatting_material decode side', () => {
     ['surfels that is not a boolean', { surfels: 'yes' }, attributes],
     ['a model that is not a string', { surfels: true, model: 7 }, attributes],
     ['a model without surfels', { model: 'ref-gaussian' }, attributes],
-    ['a missing ROUGHNESS attribute', { surfels: true, model: 'ref-gaussian' },
-      { ...attributes, [RELIGHT_MATERIAL_ATTRIBUTES.roughness]: undefined }],
+    [
+      'a missing ROUGHNESS attribute',
+      { surfels: true, model: 'ref-gaussian' },
+      { ...attributes, [RELIGHT_MATERIAL_ATTRIBUTES.roughness]: undefined },
+    ],
   ])('refuses %s as format-malformed', (_what, ext, attrs) => {
     expectCode(() => planRelightMaterial(khr(ext), attrs, 'p'), 'format-malformed');
   });
 
   it('refuses material attributes whose counts or components do not match POSITION', () => {
-    const [vec3, scalar] = [{ count: 4, components: 3 }, { count: 4, components: 1 }];
+    const [vec3, scalar] = [
+      { count: 4, components: 3 },
+      { count: 4, components: 1 },
+    ];
     const ok = { albedo: vec3, reflectance: scalar, roughness: scalar };
     checkRelightMaterial(ok, 4, 'p');
     const five = { count: 5, components: 1 };
@@ -587,7 +672,11 @@ describe('RELIGHT_gaussian_splatting_material decode side', () => {
         albedo: Float32Array.from({ length: 3 * n }, (_, i) => (i % 3 === 0 ? 1 : m.albedo[i])),
       },
     };
-    const read = await readGltf(writeCompactGltf(extreme, { quality: 'medium' }), (map, k) => new SplatCloudBuilder(map, k), {});
+    const read = await readGltf(
+      writeCompactGltf(extreme, { quality: 'medium' }),
+      (map, k) => new SplatCloudBuilder(map, k),
+      {},
+    );
     const got = read.cloud.material!;
     expect(got.reflectance.every((v) => v === 0)).toBe(true);
     expect(Array.from({ length: n }, (_, i) => got.albedo[3 * i]).every((v) => v === 1)).toBe(true);
@@ -617,6 +706,7 @@ describe('docs/schema/RELIGHT_gaussian_splatting_material.schema.json', () => {
   const schema = JSON.parse(readFileSync(schemaPath, 'utf8'));
 
   /** The subset of JSON Schema the extension's schema uses: type, properties, required, enum, additionalProperties. */
+  // biome-ignore lint/suspicious/noExplicitAny: a JSON Schema node, read as written
   function violations(value: unknown, s: { [key: string]: any }, path = '$'): string[] {
     const out: string[] = [];
     const typeOf = (v: unknown) => {

@@ -36,10 +36,13 @@ const TOLERANCE = {
 
 const decode = (bytes: Uint8Array, options: FormatDecodeOptions = {}) => readCompressedPly(bytes, cloudSink, options);
 
-
-
 interface Errors {
-  position: number; logScale: number; color: number; opacity: number; rotation: number; sh: number;
+  position: number;
+  logScale: number;
+  color: number;
+  opacity: number;
+  rotation: number;
+  sh: number;
   /** Largest error as a fraction of its bound (≤ 1 passes). */
   worstOfBound: number;
 }
@@ -63,7 +66,11 @@ function compare(decoded: SplatCloud, source: SplatCloud, match: Int32Array): Er
     };
     const posBound = [0, 1, 2].map((k) => halfStep(extent(source.positions, 3, k), TOLERANCE.positionSteps[k]));
     const scaleBound = [0, 1, 2].map((k) =>
-      halfStep(extent(source.scales, 3, k, (s) => clampLog(Math.log(s))), TOLERANCE.logScaleSteps[k]));
+      halfStep(
+        extent(source.scales, 3, k, (s) => clampLog(Math.log(s))),
+        TOLERANCE.logScaleSteps[k],
+      ),
+    );
     const colorBound = [0, 1, 2].map((k) => halfStep(extent(source.colors, 3, k), TOLERANCE.colorSteps));
     members.forEach((j, m) => {
       const i = c * 256 + m;
@@ -162,7 +169,7 @@ describe('compressed PLY: splat-transform fixtures', () => {
     }
   });
 
-  it('finds the splats in the writer\'s Morton order (splat-transform\'s sortMortonColumns)', async () => {
+  it("finds the splats in the writer's Morton order (splat-transform's sortMortonColumns)", async () => {
     const { sortMortonColumns } = await import('@playcanvas/splat-transform');
     const source = parsePly(fixture('guitar-3k.ply')).cloud;
     const { cloud } = await decode(fixture('guitar-3k.compressed.ply'));
@@ -205,7 +212,8 @@ describe('compressed PLY: splat-transform fixtures', () => {
     const [head, chunkEnd, vertexEnd] = boundaries(bytes);
     const chunks = (chunkEnd - head) / 72;
     const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-    const header = new TextDecoder('latin1').decode(bytes.subarray(0, head))
+    const header = new TextDecoder('latin1')
+      .decode(bytes.subarray(0, head))
       .replace(/property float (min|max)_[rgb]\n/g, '');
     const headerBytes = new TextEncoder().encode(header);
     const out = new Uint8Array(headerBytes.length + chunks * 48 + (vertexEnd - chunkEnd));
@@ -220,7 +228,8 @@ describe('compressed PLY: splat-transform fixtures', () => {
       let recoded = packed & 255;
       for (let k = 0; k < 3; k++) {
         const t = ((packed >>> (24 - 8 * k)) & 255) / 255;
-        const min = view.getFloat32(chunk + 48 + 4 * k, true), max = view.getFloat32(chunk + 60 + 4 * k, true);
+        const min = view.getFloat32(chunk + 48 + 4 * k, true),
+          max = view.getFloat32(chunk + 60 + 4 * k, true);
         const colour = Math.min(1, Math.max(0, min + (max - min) * t));
         recoded |= Math.round(colour * 255) << (24 - 8 * k);
       }
@@ -279,9 +288,11 @@ describe('compressed PLY: hostile input', () => {
   });
 
   it('refuses huge declared counts from the header, before allocating', async () => {
-    const huge = withHeader(guitar(), (h) => h
-      .replace('element chunk 12', 'element chunk 8388608')
-      .replace('element vertex 3029', `element vertex ${2 ** 31}`));
+    const huge = withHeader(guitar(), (h) =>
+      h
+        .replace('element chunk 12', 'element chunk 8388608')
+        .replace('element vertex 3029', `element vertex ${2 ** 31}`),
+    );
     const start = performance.now();
     await expectCodeAsync(() => decode(huge), 'format-too-many-splats');
     // Under the cap but beyond the bytes: truncated, still before any allocation.

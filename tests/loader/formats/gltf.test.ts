@@ -22,8 +22,10 @@ const TOLERANCE = {
   float: { position: 2e-7, scaleRelative: 2e-7, rotation: 2e-7, color: 2e-7, opacity: 2e-7, sh: 2e-7 },
   // Normalised integers: half a quantisation step of the stored value (rotation: the angle that half a step
   // in each of the 4 components can turn, 2·√4·step/2). Measured: i8 0.012 rad, i16 5.1e-5 rad, u8 0.00196.
-  i8Rotation: 2 * 0.5 / 127 * 2, i16Rotation: 2 * 0.5 / 32767 * 2,
-  u8: 0.5 / 255 + 1e-7, u16: 0.5 / 65535 + 1e-7,
+  i8Rotation: ((2 * 0.5) / 127) * 2,
+  i16Rotation: ((2 * 0.5) / 32767) * 2,
+  u8: 0.5 / 255 + 1e-7,
+  u16: 0.5 / 65535 + 1e-7,
   // A node transform applied in float64 to float32 data (positions up to 10 units away), SH bands turned by a
   // numerical Wigner matrix. Measured: position 5.4e-7, rotation 1.2e-7, SH 5.5e-8.
   transformed: { position: 2e-6, scaleRelative: 2e-7, rotation: 5e-7, color: 2e-7, opacity: 2e-7, sh: 5e-7 },
@@ -68,8 +70,16 @@ function expected(s: GltfSplats): CloudLike {
     for (let c = 0; c < 3; c++) colors[i * 3 + c] = 0.5 + SH_C0 * s.sh[i * coefs * 3 + c];
     if (shRest) shRest.set(s.sh.subarray(i * coefs * 3 + 3, (i + 1) * coefs * 3), i * rest * 3);
   }
-  return { count: s.count, shDegree: s.shDegree, positions: s.positions, scales: s.scales, rotations,
-    opacities: s.opacities, colors, shRest };
+  return {
+    count: s.count,
+    shDegree: s.shDegree,
+    positions: s.positions,
+    scales: s.scales,
+    rotations,
+    opacities: s.opacities,
+    colors,
+    shRest,
+  };
 }
 
 /** A similarity transform x ↦ s·R·x + t (R column-major), with its quaternion. */
@@ -83,9 +93,15 @@ interface Similarity {
 function rotationOf(q: Quat): number[] {
   const [w, x, y, z] = q;
   return [
-    1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y),
-    2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x),
-    2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y),
+    1 - 2 * (y * y + z * z),
+    2 * (x * y + w * z),
+    2 * (x * z - w * y),
+    2 * (x * y - w * z),
+    1 - 2 * (x * x + z * z),
+    2 * (y * z + w * x),
+    2 * (x * z + w * y),
+    2 * (y * z - w * x),
+    1 - 2 * (x * x + y * y),
   ];
 }
 
@@ -109,7 +125,8 @@ function multiplyQ(a: Quat, b: Quat): Quat {
 
 /** Angle between two rotations (either sign of either quaternion). */
 function angle(a: Quat, b: Quat): number {
-  const na = Math.hypot(...a), nb = Math.hypot(...b);
+  const na = Math.hypot(...a),
+    nb = Math.hypot(...b);
   const d = multiplyQ([a[0] / na, -a[1] / na, -a[2] / na, -a[3] / na], [b[0] / nb, b[1] / nb, b[2] / nb, b[3] / nb]);
   return 2 * Math.atan2(Math.hypot(d[1], d[2], d[3]), Math.abs(d[0]));
 }
@@ -117,12 +134,20 @@ function angle(a: Quat, b: Quat): number {
 /** The higher SH bands' RGB at unit direction d, in the 3DGS / KHR_gaussian_splatting basis. */
 function shColour(c: CloudLike, i: number, [x, y, z]: Vec3): Vec3 {
   const basis = [
-    -0.4886025119029199 * y, 0.4886025119029199 * z, -0.4886025119029199 * x,
-    1.092548430592079 * x * y, -1.092548430592079 * y * z, 0.31539156525252 * (2 * z * z - x * x - y * y),
-    -1.092548430592079 * x * z, 0.5462742152960395 * (x * x - y * y),
-    -0.5900435899266435 * y * (3 * x * x - y * y), 2.890611442640554 * x * y * z,
-    -0.4570457994644657 * y * (4 * z * z - x * x - y * y), 0.3731763325901154 * z * (2 * z * z - 3 * x * x - 3 * y * y),
-    -0.4570457994644657 * x * (4 * z * z - x * x - y * y), 1.445305721320277 * z * (x * x - y * y),
+    -0.4886025119029199 * y,
+    0.4886025119029199 * z,
+    -0.4886025119029199 * x,
+    1.092548430592079 * x * y,
+    -1.092548430592079 * y * z,
+    0.31539156525252 * (2 * z * z - x * x - y * y),
+    -1.092548430592079 * x * z,
+    0.5462742152960395 * (x * x - y * y),
+    -0.5900435899266435 * y * (3 * x * x - y * y),
+    2.890611442640554 * x * y * z,
+    -0.4570457994644657 * y * (4 * z * z - x * x - y * y),
+    0.3731763325901154 * z * (2 * z * z - 3 * x * x - 3 * y * y),
+    -0.4570457994644657 * x * (4 * z * z - x * x - y * y),
+    1.445305721320277 * z * (x * x - y * y),
     -0.5900435899266435 * x * (x * x - 3 * y * y),
   ];
   const k = (c.shDegree + 1) ** 2 - 1;
@@ -133,21 +158,30 @@ function shColour(c: CloudLike, i: number, [x, y, z]: Vec3): Vec3 {
 
 /** 26 view directions: the cube's faces, edges and corners. */
 const DIRECTIONS: Vec3[] = [];
-for (const x of [-1, 0, 1]) for (const y of [-1, 0, 1]) for (const z of [-1, 0, 1]) {
-  const n = Math.hypot(x, y, z);
-  if (n > 0) DIRECTIONS.push([x / n, y / n, z / n]);
-}
+for (const x of [-1, 0, 1])
+  for (const y of [-1, 0, 1])
+    for (const z of [-1, 0, 1]) {
+      const n = Math.hypot(x, y, z);
+      if (n > 0) DIRECTIONS.push([x / n, y / n, z / n]);
+    }
 
 interface Errors {
-  position: number; scaleRelative: number; scaleAbsolute: number; rotation: number;
-  color: number; opacity: number; sh: number;
+  position: number;
+  scaleRelative: number;
+  scaleAbsolute: number;
+  rotation: number;
+  color: number;
+  opacity: number;
+  sh: number;
 }
 
 /** Largest errors of `got` against `want` carried through `t` (got ≈ t(want)), splat by splat in order. */
 function compare(got: CloudLike, want: CloudLike, t: Similarity = similarity()): Errors {
   expect(got.count).toBe(want.count);
   const e: Errors = { position: 0, scaleRelative: 0, scaleAbsolute: 0, rotation: 0, color: 0, opacity: 0, sh: 0 };
-  const max = (key: keyof Errors, v: number) => { e[key] = Math.max(e[key], v); };
+  const max = (key: keyof Errors, v: number) => {
+    e[key] = Math.max(e[key], v);
+  };
   for (let i = 0; i < want.count; i++) {
     const p = apply(t.r, [want.positions[i * 3], want.positions[i * 3 + 1], want.positions[i * 3 + 2]]);
     for (let a = 0; a < 3; a++) {
@@ -157,14 +191,19 @@ function compare(got: CloudLike, want: CloudLike, t: Similarity = similarity()):
       max('scaleAbsolute', Math.abs(got.scales[i * 3 + a] - s));
       max('color', Math.abs(got.colors[i * 3 + a] - want.colors[i * 3 + a]));
     }
-    const q = (c: CloudLike): Quat =>
-      [c.rotations[i * 4], c.rotations[i * 4 + 1], c.rotations[i * 4 + 2], c.rotations[i * 4 + 3]];
+    const q = (c: CloudLike): Quat => [
+      c.rotations[i * 4],
+      c.rotations[i * 4 + 1],
+      c.rotations[i * 4 + 2],
+      c.rotations[i * 4 + 3],
+    ];
     max('rotation', angle(q(got), multiplyQ(t.q, q(want))));
     max('opacity', Math.abs(got.opacities[i] - want.opacities[i]));
     if (want.shDegree > 0) {
       // The turned scene seen from t(d) must look as the original did from d.
       for (const d of DIRECTIONS) {
-        const a = shColour(got, i, apply(t.r, d)), b = shColour(want, i, d);
+        const a = shColour(got, i, apply(t.r, d)),
+          b = shColour(want, i, d);
         for (let c = 0; c < 3; c++) max('sh', Math.abs(a[c] - b[c]));
       }
     }
@@ -207,7 +246,8 @@ describe('glTF reader: splat-transform fixtures', () => {
 
   it('reads the guitar upright: its neck (the long axis) points up +Y in the .glb', async () => {
     const { cloud } = await decode(fixture('guitar-3k.glb'));
-    let minY = Infinity, maxY = -Infinity;
+    let minY = Infinity,
+      maxY = -Infinity;
     for (let i = 0; i < cloud.count; i++) {
       minY = Math.min(minY, cloud.positions[i * 3 + 1]);
       maxY = Math.max(maxY, cloud.positions[i * 3 + 1]);
@@ -236,8 +276,12 @@ describe('glTF reader: writer-built assets', () => {
       opacity: { componentType: GL.UNSIGNED_BYTE, normalized: true },
     });
     const e = compare((await decode(b.glb())).cloud, expected(s));
-    expectWithin(e, { position: TOLERANCE.float.position, rotation: TOLERANCE.i8Rotation, scaleAbsolute: TOLERANCE.u8,
-      opacity: TOLERANCE.u8 });
+    expectWithin(e, {
+      position: TOLERANCE.float.position,
+      rotation: TOLERANCE.i8Rotation,
+      scaleAbsolute: TOLERANCE.u8,
+      opacity: TOLERANCE.u8,
+    });
     expect(e.opacity).toBeGreaterThan(0); // really quantised
   });
 
@@ -250,13 +294,17 @@ describe('glTF reader: writer-built assets', () => {
       opacity: { componentType: GL.UNSIGNED_SHORT, normalized: true },
     });
     const e = compare((await decode(b.glb())).cloud, expected(s));
-    expectWithin(e, { rotation: TOLERANCE.i16Rotation, scaleAbsolute: TOLERANCE.u16, opacity: TOLERANCE.u16,
-      sh: TOLERANCE.float.sh });
+    expectWithin(e, {
+      rotation: TOLERANCE.i16Rotation,
+      scaleAbsolute: TOLERANCE.u16,
+      opacity: TOLERANCE.u16,
+      sh: TOLERANCE.float.sh,
+    });
   });
 
   it.each([GL.UNSIGNED_BYTE, GL.UNSIGNED_SHORT])('reads un-normalised integer scales (type %i) as is', async (type) => {
     const s = randomSplats(50, 0, 5);
-    for (let i = 0; i < s.scales.length; i++) s.scales[i] = 1 + (i * 37) % 200;
+    for (let i = 0; i < s.scales.length; i++) s.scales[i] = 1 + ((i * 37) % 200);
     const b = new GltfBuilder();
     b.addSplatPrimitive(s, { scale: { componentType: type } });
     expectWithin(compare((await decode(b.glb())).cloud, expected(s)), { scaleRelative: 1e-7 });
@@ -267,8 +315,11 @@ describe('glTF reader: writer-built assets', () => {
     const b = new GltfBuilder();
     const padded = { padding: 8, offset: 12 };
     b.addSplatPrimitive(s, {
-      position: padded, rotation: { padding: 4, offset: 4 }, scale: padded,
-      opacity: { componentType: GL.UNSIGNED_BYTE, normalized: true, padding: 3, offset: 1 }, sh: { padding: 4 },
+      position: padded,
+      rotation: { padding: 4, offset: 4 },
+      scale: padded,
+      opacity: { componentType: GL.UNSIGNED_BYTE, normalized: true, padding: 3, offset: 1 },
+      sh: { padding: 4 },
     });
     const view = b.json.bufferViews[b.json.accessors[0].bufferView!];
     expect(view.byteStride).toBe(20);
@@ -334,8 +385,11 @@ describe('glTF reader: the activated fast path', () => {
   const rowsOnly = (map: SplatFieldMap, n: number | null): SplatSink<SplatCloud> => {
     const b = new SplatCloudBuilder(map, n);
     return {
-      propertyOrder: b.propertyOrder, dropped: b.dropped,
-      get size() { return b.size; },
+      propertyOrder: b.propertyOrder,
+      dropped: b.dropped,
+      get size() {
+        return b.size;
+      },
       add: (v) => b.add(v),
       build: () => b.build(),
     };
@@ -343,7 +397,7 @@ describe('glTF reader: the activated fast path', () => {
 
   // The sink's addActivated (untransformed primitives, tightly packed SH) must keep, drop and count splats as
   // the row path does, and store the same float32 values: a faulty splat every few rows exercises each rule.
-  it.each([0, 3])('gives the row path\'s scene at SH degree %i, faults included', async (degree) => {
+  it.each([0, 3])("gives the row path's scene at SH degree %i, faults included", async (degree) => {
     const s = randomSplats(400, degree, 40 + degree);
     const coefs = (degree + 1) ** 2;
     for (let i = 0; i < s.count; i++) {
@@ -357,8 +411,12 @@ describe('glTF reader: the activated fast path', () => {
     }
     const b = new GltfBuilder();
     const meshopt = { meshopt: true };
-    b.addSplatPrimitive(s, { rotation: meshopt, scale: meshopt, sh: degree > 0 ? meshopt : {},
-      opacity: { componentType: GL.UNSIGNED_SHORT, normalized: true } });
+    b.addSplatPrimitive(s, {
+      rotation: meshopt,
+      scale: meshopt,
+      sh: degree > 0 ? meshopt : {},
+      opacity: { componentType: GL.UNSIGNED_SHORT, normalized: true },
+    });
     const bytes = b.glb();
     const fast = (await decode(bytes)).cloud;
     const rows = (await readGltf(bytes, rowsOnly, {})).cloud;
@@ -414,7 +472,8 @@ describe('glTF reader: node transforms', () => {
     const mesh = b.addSplatPrimitive(s);
     const k = 3;
     const matrix = [...r.slice(0, 3), 0, ...r.slice(3, 6), 0, ...r.slice(6, 9), 0, 4, 5, 6, 1].map((v, i) =>
-      (i < 12 && i % 4 < 3 ? v * k : v));
+      i < 12 && i % 4 < 3 ? v * k : v,
+    );
     b.scene([b.addNode({ mesh, matrix })]);
     const { cloud } = await decode(b.glb());
     expectWithin(compare(cloud, expected(s), similarity(q, 3, [4, 5, 6])), TOLERANCE.transformed);
@@ -435,14 +494,20 @@ describe('glTF reader: node transforms', () => {
 
 describe('glTF reader: several primitives', () => {
   it('concatenates primitives, meshes and instances in document order at the lowest common SH degree', async () => {
-    const a = randomSplats(10, 3, 16), c = randomSplats(7, 1, 17), d = randomSplats(5, 2, 18);
+    const a = randomSplats(10, 3, 16),
+      c = randomSplats(7, 1, 17),
+      d = randomSplats(5, 2, 18);
     const b = new GltfBuilder();
     const m0 = b.addSplatPrimitive(a);
     b.addSplatPrimitive(c, {}, m0); // second primitive of mesh 0
     const m1 = b.addSplatPrimitive(d);
     b.json.meshes.push({ primitives: [{ attributes: { POSITION: 0 }, mode: 4 }] }); // a triangle mesh: skipped
-    b.scene([b.addNode({ mesh: m0 }), b.addNode({ mesh: m1, translation: [5, 0, 0] }), b.addNode({ mesh: m1 }),
-      b.addNode({ mesh: 2 })]);
+    b.scene([
+      b.addNode({ mesh: m0 }),
+      b.addNode({ mesh: m1, translation: [5, 0, 0] }),
+      b.addNode({ mesh: m1 }),
+      b.addNode({ mesh: 2 }),
+    ]);
     const result = await decode(b.glb());
     expect(result.shDegree).toBe(1);
     expect(result.declaredCount).toBe(10 + 7 + 5 + 5);
@@ -454,7 +519,8 @@ describe('glTF reader: several primitives', () => {
       return { ...s, shDegree: 1, sh };
     };
     const slice = (c0: CloudLike, from: number, n: number): CloudLike => ({
-      count: n, shDegree: c0.shDegree,
+      count: n,
+      shDegree: c0.shDegree,
       positions: Array.from(c0.positions).slice(from * 3, (from + n) * 3),
       scales: Array.from(c0.scales).slice(from * 3, (from + n) * 3),
       rotations: Array.from(c0.rotations).slice(from * 4, (from + n) * 4),
@@ -473,7 +539,8 @@ describe('glTF reader: several primitives', () => {
 
 describe('glTF reader: KHR_gaussian_splatting_compression_spz_2', () => {
   it.each(['KHR_gaussian_splatting_compression_spz_2', 'KHR_gaussian_splatting_compression_spz'])(
-    'decodes a buffer view holding an SPZ file (%s), turned from SPZ\'s RUB to glTF\'s LUF', async (name) => {
+    "decodes a buffer view holding an SPZ file (%s), turned from SPZ's RUB to glTF's LUF",
+    async (name) => {
       const spz = fixture('sh3-2k.v3.spz');
       const reference = (await readSpz(spz, cloudSink, {})).cloud;
       const b = new GltfBuilder();
@@ -483,7 +550,8 @@ describe('glTF reader: KHR_gaussian_splatting_compression_spz_2', () => {
       expect(result.declaredCount).toBe(2048);
       // The draft requires unpacking SPZ to LUF: x and z negated, a half turn about Y.
       expectWithin(compare(result.cloud, reference, HALF_TURN_Y), TOLERANCE.spz);
-    });
+    },
+  );
 
   it('mixes an SPZ primitive with an accessor primitive under one node transform', async () => {
     const spz = fixture('sh3-2k.v3.spz');
@@ -497,13 +565,14 @@ describe('glTF reader: KHR_gaussian_splatting_compression_spz_2', () => {
     expect(shDegree).toBe(3);
     expect(cloud.count).toBe(2048 + 9);
     const head: CloudLike = {
-      ...asCloud(cloud), count: 2048,
+      ...asCloud(cloud),
+      count: 2048,
     };
     const move = similarity([0, 0, 1, 0], 1, [0, 1, 0]);
     expectWithin(compare(head, reference, move), TOLERANCE.spz);
   });
 
-  it('refuses SPZ data that does not decode, with the SPZ reader\'s code and the primitive named', async () => {
+  it("refuses SPZ data that does not decode, with the SPZ reader's code and the primitive named", async () => {
     const b = new GltfBuilder();
     b.addSpzPrimitive(new Uint8Array(64).fill(7), 10);
     const e = await expectCodeAsync(() => decode(b.glb()), 'format-unknown');
@@ -538,8 +607,26 @@ describe('glTF reader: hostile files', () => {
   it('refuses zero bytes and a GLB cut at every structural boundary as format-truncated', async () => {
     const glb = small().glb();
     const jsonEnd = 20 + new DataView(glb.buffer).getUint32(12, true);
-    const cuts = [0, 1, 3, 4, 8, 11, 12, 16, 19, 20, 21, jsonEnd - 1, jsonEnd, jsonEnd + 4, jsonEnd + 8, jsonEnd + 9,
-      Math.floor((jsonEnd + glb.length) / 2), glb.length - 1];
+    const cuts = [
+      0,
+      1,
+      3,
+      4,
+      8,
+      11,
+      12,
+      16,
+      19,
+      20,
+      21,
+      jsonEnd - 1,
+      jsonEnd,
+      jsonEnd + 4,
+      jsonEnd + 8,
+      jsonEnd + 9,
+      Math.floor((jsonEnd + glb.length) / 2),
+      glb.length - 1,
+    ];
     for (const cut of cuts) await expectQuickly(glb.subarray(0, cut), 'format-truncated');
   });
 
@@ -596,7 +683,10 @@ describe('glTF reader: hostile files', () => {
     await expectQuickly(enc('{"asset": {"version": "2.0"'), 'format-malformed');
     await expectQuickly(small().glb({ jsonText: '{"asset": [' }), 'format-malformed');
     await expectQuickly(Uint8Array.of(0x7b, 0xff, 0xfe, 0x7d), 'format-malformed');
-    await expectQuickly(Uint8Array.from({ length: 256 }, (_, i) => (i * 97) & 0xff), 'format-malformed');
+    await expectQuickly(
+      Uint8Array.from({ length: 256 }, (_, i) => (i * 97) & 0xff),
+      'format-malformed',
+    );
     await expectQuickly(enc('[1, 2]'), 'format-malformed');
     await expectQuickly(enc('{"meshes": []}'), 'format-malformed'); // no asset
   });
@@ -611,33 +701,113 @@ describe('glTF reader: hostile files', () => {
     await expectQuickly(c.glb(), 'format-unsupported-version');
   });
 
-  it('refuses splat primitives that break the extension\'s rules', async () => {
+  it("refuses splat primitives that break the extension's rules", async () => {
     const primitive = (b: GltfBuilder) => b.json.meshes[0].primitives[0];
     const attrs = (b: GltfBuilder) => primitive(b).attributes;
     const KHR = 'KHR_gaussian_splatting:';
     const cases: [string, (b: GltfBuilder) => void, string][] = [
-      ['triangles mode', (b) => { primitive(b).mode = 4; }, 'format-malformed'],
-      ['no mode (TRIANGLES by default)', (b) => { delete primitive(b).mode; }, 'format-malformed'],
-      ['linear colour space', (b) => {
-        primitive(b).extensions!.KHR_gaussian_splatting.colorSpace = 'lin_rec709_display';
-      }, 'format-unsupported'],
-      ['a missing SCALE', (b) => { delete attrs(b)[`${KHR}SCALE`]; }, 'format-malformed'],
-      ['a missing degree-0 SH', (b) => { delete attrs(b)[`${KHR}SH_DEGREE_0_COEF_0`]; }, 'format-malformed'],
-      ['a partial SH degree', (b) => { delete attrs(b)[`${KHR}SH_DEGREE_1_COEF_2`]; }, 'format-malformed'],
-      ['SH degree 4', (b) => { attrs(b)[`${KHR}SH_DEGREE_4_COEF_0`] = 4; }, 'format-unsupported'],
-      ['a VEC3 rotation', (b) => { b.json.accessors[1].type = 'VEC3'; }, 'format-malformed'],
-      ['signed-byte scales', (b) => { b.json.accessors[2].componentType = GL.BYTE; }, 'format-malformed'],
-      ['an accessor index out of range', (b) => { attrs(b).POSITION = 99; }, 'format-malformed'],
-      ['a negative count', (b) => { b.json.accessors[0].count = -1; }, 'format-malformed'],
-      ['a node cycle', (b) => { b.json.nodes[0].children = [0]; }, 'format-malformed'],
-      ['no splat primitive in the scene', (b) => { delete b.json.nodes[0].mesh; }, 'format-unsupported'],
-      ['a sparse index out of range', (b) => {
-        b.json.accessors[0].sparse = {
-          count: 1,
-          indices: { bufferView: b.addView(Uint8Array.of(200, 0, 0, 0)), componentType: GL.UNSIGNED_BYTE },
-          values: { bufferView: b.addView(new Uint8Array(12)) },
-        };
-      }, 'format-malformed'],
+      [
+        'triangles mode',
+        (b) => {
+          primitive(b).mode = 4;
+        },
+        'format-malformed',
+      ],
+      [
+        'no mode (TRIANGLES by default)',
+        (b) => {
+          delete primitive(b).mode;
+        },
+        'format-malformed',
+      ],
+      [
+        'linear colour space',
+        (b) => {
+          primitive(b).extensions!.KHR_gaussian_splatting.colorSpace = 'lin_rec709_display';
+        },
+        'format-unsupported',
+      ],
+      [
+        'a missing SCALE',
+        (b) => {
+          delete attrs(b)[`${KHR}SCALE`];
+        },
+        'format-malformed',
+      ],
+      [
+        'a missing degree-0 SH',
+        (b) => {
+          delete attrs(b)[`${KHR}SH_DEGREE_0_COEF_0`];
+        },
+        'format-malformed',
+      ],
+      [
+        'a partial SH degree',
+        (b) => {
+          delete attrs(b)[`${KHR}SH_DEGREE_1_COEF_2`];
+        },
+        'format-malformed',
+      ],
+      [
+        'SH degree 4',
+        (b) => {
+          attrs(b)[`${KHR}SH_DEGREE_4_COEF_0`] = 4;
+        },
+        'format-unsupported',
+      ],
+      [
+        'a VEC3 rotation',
+        (b) => {
+          b.json.accessors[1].type = 'VEC3';
+        },
+        'format-malformed',
+      ],
+      [
+        'signed-byte scales',
+        (b) => {
+          b.json.accessors[2].componentType = GL.BYTE;
+        },
+        'format-malformed',
+      ],
+      [
+        'an accessor index out of range',
+        (b) => {
+          attrs(b).POSITION = 99;
+        },
+        'format-malformed',
+      ],
+      [
+        'a negative count',
+        (b) => {
+          b.json.accessors[0].count = -1;
+        },
+        'format-malformed',
+      ],
+      [
+        'a node cycle',
+        (b) => {
+          b.json.nodes[0].children = [0];
+        },
+        'format-malformed',
+      ],
+      [
+        'no splat primitive in the scene',
+        (b) => {
+          delete b.json.nodes[0].mesh;
+        },
+        'format-unsupported',
+      ],
+      [
+        'a sparse index out of range',
+        (b) => {
+          b.json.accessors[0].sparse = {
+            count: 1,
+            indices: { bufferView: b.addView(Uint8Array.of(200, 0, 0, 0)), componentType: GL.UNSIGNED_BYTE },
+            values: { bufferView: b.addView(new Uint8Array(12)) },
+          };
+        },
+        'format-malformed',
+      ],
     ];
     for (const [what, breakIt, code] of cases) {
       const b = small();
@@ -653,7 +823,11 @@ describe('glTF reader: hostile files', () => {
     const b = small();
     const { json, files } = b.gltf('external');
     await expectQuickly(json, 'format-missing-resource');
-    await expectQuickly(json, 'format-missing-resource', { resolve: async () => { throw new Error('HTTP 404'); } });
+    await expectQuickly(json, 'format-missing-resource', {
+      resolve: async () => {
+        throw new Error('HTTP 404');
+      },
+    });
     const short = files.get('splats.bin')!.subarray(0, 100);
     await expectQuickly(json, 'format-truncated', { resolve: async () => short });
     const embedded = b.gltf('data-uri');

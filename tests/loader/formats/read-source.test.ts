@@ -20,7 +20,8 @@ import { expectCodeAsync } from '../../helpers/expect-code.ts';
 
 const FIXTURES = resolve(import.meta.dirname, '../../fixtures/formats');
 const fixture = (name: string): Uint8Array => new Uint8Array(readFileSync(resolve(FIXTURES, name)));
-const sink = (map: ConstructorParameters<typeof SplatCloudBuilder>[0], n: number | null) => new SplatCloudBuilder(map, n);
+const sink = (map: ConstructorParameters<typeof SplatCloudBuilder>[0], n: number | null) =>
+  new SplatCloudBuilder(map, n);
 
 function source(bytes: Uint8Array, chunk = 4096, knownSize = true): ByteSource {
   return { totalBytes: knownSize ? bytes.length : null, chunks: chunksOf(bytes, chunk) };
@@ -30,19 +31,27 @@ const read = (bytes: Uint8Array, options: Parameters<typeof readSplatSource>[2] 
   readSplatSource<SplatCloud>(source(bytes), sink, options);
 
 describe('sniffContainer', () => {
-  it('names each fixture\'s container from its first bytes', () => {
+  it("names each fixture's container from its first bytes", () => {
     const cases: [string, string][] = [
-      ['guitar-3k.ply', 'ply'], ['guitar-3k.compressed.ply', 'ply'], ['guitar-3k.spz', 'spz-raw'],
-      ['guitar-3k.v3.spz', 'gzip'], ['guitar-3k.sog', 'zip'], ['guitar-3k.glb', 'glb'], ['guitar-3k-sog/meta.json', 'json'],
+      ['guitar-3k.ply', 'ply'],
+      ['guitar-3k.compressed.ply', 'ply'],
+      ['guitar-3k.spz', 'spz-raw'],
+      ['guitar-3k.v3.spz', 'gzip'],
+      ['guitar-3k.sog', 'zip'],
+      ['guitar-3k.glb', 'glb'],
+      ['guitar-3k-sog/meta.json', 'json'],
     ];
-    for (const [name, container] of cases) expect(sniffContainer(fixture(name).subarray(0, 64)).container, name).toBe(container);
+    for (const [name, container] of cases)
+      expect(sniffContainer(fixture(name).subarray(0, 64)).container, name).toBe(container);
     expect(sniffContainer(Uint8Array.of(0x28, 0xb5, 0x2f, 0xfd, 0)).container).toBe('zstd');
     expect(sniffContainer(new TextEncoder().encode('\ufeff  \n{"asset":{}}')).container).toBe('json');
     expect(sniffContainer(new TextEncoder().encode('plyx')).container).toBe('other');
   });
 
   it('describes unknown bytes as text or as hex', () => {
-    expect(describeBytes(new TextEncoder().encode('#?RADIANCE\nFORMAT=32-bit'))).toBe('starts with the text "#?RADIANCE FORMAT=32-bit"');
+    expect(describeBytes(new TextEncoder().encode('#?RADIANCE\nFORMAT=32-bit'))).toBe(
+      'starts with the text "#?RADIANCE FORMAT=32-bit"',
+    );
     expect(describeBytes(Uint8Array.of(0, 1, 2, 0xff))).toBe('starts with the bytes 00 01 02 ff');
     expect(describeBytes(new Uint8Array(0))).toBe('is empty');
   });
@@ -52,7 +61,11 @@ describe('readSplatSource', () => {
   it('streams a plain PLY into the sink as parsePly reads it, whatever the chunking and with or without a size', async () => {
     const bytes = fixture('sh3-2k.ply');
     const want = parsePly(bytes).cloud;
-    for (const [chunk, known] of [[7, true], [4096, false], [1 << 20, true]] as const) {
+    for (const [chunk, known] of [
+      [7, true],
+      [4096, false],
+      [1 << 20, true],
+    ] as const) {
       const got = await readSplatSource<SplatCloud>(source(bytes, chunk, known), sink);
       expect(got.format).toBe('ply');
       expect(got.upAxis).toBeNull();
@@ -66,7 +79,12 @@ describe('readSplatSource', () => {
   it('streams a .splat row by row, whatever the chunking and with or without a size, as the whole-file reader reads it', async () => {
     const bytes = fixture('guitar-3k.splat');
     const want = (await readAntimatterSplat(bytes, sink, {})).cloud;
-    for (const [chunk, known] of [[7, true], [33, false], [4096, false], [1 << 20, true]] as const) {
+    for (const [chunk, known] of [
+      [7, true],
+      [33, false],
+      [4096, false],
+      [1 << 20, true],
+    ] as const) {
       const chunked: number[] = [];
       const got = await readSplatSource<SplatCloud>(source(bytes, chunk, known), sink, {
         onRowsChunk: (p) => chunked.push(p.splats),
@@ -91,7 +109,10 @@ describe('readSplatSource', () => {
     const cut = bytes.subarray(0, bytes.length - 5);
     const partial = await expectCodeAsync(() => readSplatSource(source(cut, 1000, false), sink), 'format-truncated');
     expect(partial.message).toContain(`${cut.length} bytes`);
-    const short: ByteSource = { totalBytes: bytes.length, chunks: chunksOf(bytes.subarray(0, bytes.length - 64), 1000) };
+    const short: ByteSource = {
+      totalBytes: bytes.length,
+      chunks: chunksOf(bytes.subarray(0, bytes.length - 64), 1000),
+    };
     await expectCodeAsync(() => readSplatSource(short, sink), 'format-truncated');
     const long: ByteSource = { totalBytes: bytes.length - 64, chunks: chunksOf(bytes, 1000) };
     await expectCodeAsync(() => readSplatSource(long, sink), 'format-malformed');
@@ -101,9 +122,15 @@ describe('readSplatSource', () => {
       return new SplatCloudBuilder(m, n);
     };
     // A known size is checked before the sink is made; an unknown one stops at the first chunk past the limit.
-    await expectCodeAsync(() => readSplatSource(source(bytes, 1000, true), counting, { maxSplats: 100 }), 'format-too-many-splats');
+    await expectCodeAsync(
+      () => readSplatSource(source(bytes, 1000, true), counting, { maxSplats: 100 }),
+      'format-too-many-splats',
+    );
     expect(made).toBe(0);
-    const e = await expectCodeAsync(() => readSplatSource(source(bytes, 1024, false), sink, { maxSplats: 100 }), 'format-too-many-splats');
+    const e = await expectCodeAsync(
+      () => readSplatSource(source(bytes, 1024, false), sink, { maxSplats: 100 }),
+      'format-too-many-splats',
+    );
     expect(e.message).toContain('the limit is 100');
   });
 
@@ -112,7 +139,8 @@ describe('readSplatSource', () => {
     const progress: { loadedBytes: number; splats: number }[] = [];
     await read(bytes, { onProgress: (p) => progress.push(p) });
     expect(progress.at(-1)).toMatchObject({ loadedBytes: bytes.length, splats: 3029 });
-    for (let i = 1; i < progress.length; i++) expect(progress[i].loadedBytes).toBeGreaterThanOrEqual(progress[i - 1].loadedBytes);
+    for (let i = 1; i < progress.length; i++)
+      expect(progress[i].loadedBytes).toBeGreaterThanOrEqual(progress[i - 1].loadedBytes);
   });
 
   it('loads every format splat-transform wrote from the same scene, recognised by content under a wrong name', async () => {
@@ -157,7 +185,7 @@ describe('readSplatSource', () => {
     await expectCodeAsync(() => read(new TextEncoder().encode('{"asset": ')), 'format-malformed');
   });
 
-  it('still reports PLY\'s own errors for a broken PLY, and a compressed PLY is never taken for 2DGS', async () => {
+  it("still reports PLY's own errors for a broken PLY, and a compressed PLY is never taken for 2DGS", async () => {
     await expectCodeAsync(() => read(fixture('guitar-3k.ply').subarray(0, 5000)), 'ply-truncated');
     await expectCodeAsync(() => read(new TextEncoder().encode('ply\nformat ascii 1.0\n')), 'ply-missing-end-header');
     const compressed = await read(fixture('guitar-3k.compressed.ply'));

@@ -82,7 +82,6 @@ function decodeLoose(meta: unknown, files: Map<string, Uint8Array>, options: For
   return decode(text(JSON.stringify(meta)), { resolve: resolverFor(files), ...options });
 }
 
-
 function nearestEntry(book: readonly number[], v: number): number {
   let best = book[0]!;
   for (const c of book) if (Math.abs(c - v) < Math.abs(best - v)) best = c;
@@ -90,8 +89,9 @@ function nearestEntry(book: readonly number[], v: number): number {
 }
 
 const sameFloats = (a: Float32Array | null, b: Float32Array | null): boolean =>
-  a === null || b === null ? a === b : Buffer.from(a.buffer, a.byteOffset, a.byteLength).equals(
-    Buffer.from(b.buffer, b.byteOffset, b.byteLength));
+  a === null || b === null
+    ? a === b
+    : Buffer.from(a.buffer, a.byteOffset, a.byteLength).equals(Buffer.from(b.buffer, b.byteOffset, b.byteLength));
 
 function expectSameCloud(a: SplatCloud, b: SplatCloud): void {
   expect(a.count).toBe(b.count);
@@ -242,8 +242,8 @@ describe('readSog: version 1 (no codebooks: per-channel mins/maxs)', () => {
     const img = async (f: string) => decodeWebp(files.get(f)!, f, 1 << 24);
     const [scales, sh0, centroids] = [await img('scales.webp'), await img('sh0.webp'), await img('shN_centroids.webp')];
     const count = meta.count;
-    const rangeOf = (values: number[]): [number, number] => values.reduce<[number, number]>(
-      ([lo, hi], v) => [Math.min(lo, v), Math.max(hi, v)], [Infinity, -Infinity]);
+    const rangeOf = (values: number[]): [number, number] =>
+      values.reduce<[number, number]>(([lo, hi], v) => [Math.min(lo, v), Math.max(hi, v)], [Infinity, -Infinity]);
     const quant = (v: number, [lo, hi]: number[]): number => Math.round(((v - lo) / (hi - lo)) * 255);
     const scaleBook = meta.scales.codebook as number[];
     const dcBook = meta.sh0.codebook;
@@ -282,7 +282,11 @@ describe('readSog: version 1 (no codebooks: per-channel mins/maxs)', () => {
       quats: { shape: [count, 4], dtype: 'uint8', encoding: 'quaternion_packed', files: ['quats.webp'] },
       sh0: { shape: [count, 1, 4], dtype: 'float32', ...minsMaxs(ranges.sh0), files: ['sh0.webp'] },
       shN: {
-        shape: [count, 15, 3], dtype: 'float32', mins: ranges.sh[0], maxs: ranges.sh[1], quantization: 8,
+        shape: [count, 15, 3],
+        dtype: 'float32',
+        mins: ranges.sh[0],
+        maxs: ranges.sh[1],
+        quantization: 8,
         files: meta.shN!.files,
       },
     };
@@ -358,8 +362,10 @@ describe('readSog: hostile and broken inputs', () => {
   it('unknown versions are refused by number, before any texture is fetched', async () => {
     for (const version of [3, 99, 0, '2', null]) {
       const resolver = resolverFor(files);
-      const err = await expectCodeAsync(() => decode(text(JSON.stringify({ ...meta, version })), { resolve: resolver }),
-        'format-unsupported-version');
+      const err = await expectCodeAsync(
+        () => decode(text(JSON.stringify({ ...meta, version })), { resolve: resolver }),
+        'format-unsupported-version',
+      );
       expect(err.message).toContain(JSON.stringify(version));
       expect(resolver.asked).toEqual([]);
     }
@@ -369,8 +375,10 @@ describe('readSog: hostile and broken inputs', () => {
 
   it('a count over maxSplats is refused before any texture is fetched', async () => {
     const resolver = resolverFor(files);
-    const err = await expectCodeAsync(() => decode(files.get('meta.json')!, { resolve: resolver, maxSplats: 2047 }),
-      'format-too-many-splats');
+    const err = await expectCodeAsync(
+      () => decode(files.get('meta.json')!, { resolve: resolver, maxSplats: 2047 }),
+      'format-too-many-splats',
+    );
     expect(err.message).toContain('2,048');
     expect(resolver.asked).toEqual([]);
     await expectCodeAsync(() => decode(sog, { maxSplats: 0 }), 'bad-option');

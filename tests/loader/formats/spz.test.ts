@@ -11,7 +11,13 @@ import { SH_C0, SplatCloudBuilder, type SplatCloud } from '../../../src/loader/s
 import type { UpAxis } from '../../../src/format/up-axis.ts';
 import { expectCodeAsync } from '../../helpers/expect-code.ts';
 import {
-  gzipBomb, randomSplats, writeSpz, zstdRawFrame, zstdRleBomb, type SpzSplats, type SpzWriteOptions,
+  gzipBomb,
+  randomSplats,
+  writeSpz,
+  zstdRawFrame,
+  zstdRleBomb,
+  type SpzSplats,
+  type SpzWriteOptions,
 } from '../../helpers/spz-writer.ts';
 
 /**
@@ -222,7 +228,7 @@ describe('SPZ written by the test writer round-trips within the quantisation ste
     expectWithin(compare(cloud, expectedCloud(splats)), TOLERANCE.rotationV2);
   });
 
-  it('positions use the header\'s fractional bits and a signed 24-bit range', async () => {
+  it("positions use the header's fractional bits and a signed 24-bit range", async () => {
     // With 8 fractional bits the range is [−2¹⁵, 2¹⁵) in steps of 1/256.
     const positions = [-32768, 32767.99, 0, 1 / 256, -1 / 256, 100.3, -0.5, 0.5, 7, -1000.001, 1000, -1999];
     const splats: SpzSplats = { ...randomSplats(4, 0, 3), positions };
@@ -234,8 +240,10 @@ describe('SPZ written by the test writer round-trips within the quantisation ste
 
   it('reads plaintext version 3 (as splat-transform does) and version 4 in gzip (as the reference does)', async () => {
     const splats = randomSplats(50, 1, 8);
-    for (const bytes of [writeSpz(splats, { version: 3, gzip: false }),
-      gzipSync(writeSpz(splats, { version: 3, gzip: false, header: { version: 4 } }))]) {
+    for (const bytes of [
+      writeSpz(splats, { version: 3, gzip: false }),
+      gzipSync(writeSpz(splats, { version: 3, gzip: false, header: { version: 4 } })),
+    ]) {
       expectWithin(compare((await decode(bytes)).cloud, expectedCloud(splats)));
     }
   });
@@ -253,7 +261,14 @@ describe('SPZ written by the test writer round-trips within the quantisation ste
     const other = { type: 0x12340001, payload: new Uint8Array(24).fill(7) };
     const splats = randomSplats(10, 0, 6);
     // RUB, RDF, RDB, RFU, RFD (−Z up: no UpAxis), 0 (unspecified: left to the guess).
-    const cases: [number, UpAxis | null][] = [[4, 'y'], [6, '-y'], [2, '-y'], [12, 'z'], [10, null], [0, null]];
+    const cases: [number, UpAxis | null][] = [
+      [4, 'y'],
+      [6, '-y'],
+      [2, '-y'],
+      [12, 'z'],
+      [10, null],
+      [0, null],
+    ];
     for (const version of [3, 4]) {
       for (const [value, axis] of cases) {
         const result = await decode(writeSpz(splats, { version, extensions: [other, frame(value)] }));
@@ -384,7 +399,7 @@ describe('hostile SPZ input gives a typed error, quickly, before any sink is mad
     expect(await rejects(v4({ header: lie, toc }), 'format-truncated')).toMatch(/5,000,000 splats.*room for 200/);
   });
 
-  it('version 4 with a broken zstd stream inside the file\'s bounds', async () => {
+  it("version 4 with a broken zstd stream inside the file's bounds", async () => {
     const positions = zstdRawFrame(new Uint8Array(9 * 200));
     // The frame cut short, the TOC agreeing with the cut: the block runs past the stream.
     await rejects(v4({ streams: [positions.subarray(0, positions.length - 10)] }), 'archive-corrupt');

@@ -50,9 +50,15 @@ interface Prepared {
 /** Row-major 3×3 rotation of a unit quaternion (w, x, y, z). */
 function rotation(w: number, x: number, y: number, z: number): number[] {
   return [
-    1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-    2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-    2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
+    1 - 2 * (y * y + z * z),
+    2 * (x * y - w * z),
+    2 * (x * z + w * y),
+    2 * (x * y + w * z),
+    1 - 2 * (x * x + z * z),
+    2 * (y * z - w * x),
+    2 * (x * z - w * y),
+    2 * (y * z + w * x),
+    1 - 2 * (x * x + y * y),
   ];
 }
 
@@ -60,12 +66,17 @@ export function renderGaussiansCpu(scene: SplatCloud, camera: PinholeCamera, nea
   if (scene.kind !== '3dgs' || scene.scaleComponents !== 3) throw new Error('renderGaussiansCpu takes 3DGS scenes');
   const cam = colmapCamera(camera);
   const { width, height, focal: f } = cam;
-  const limX = (GUARD * width) / 2 / f, limY = (GUARD * height) / 2 / f;
+  const limX = (GUARD * width) / 2 / f,
+    limY = (GUARD * height) / 2 / f;
   const restStride = 3 * shRestPerChannel(scene.shDegree);
   const basis = new Float64Array(16);
   const prepared: Prepared[] = [];
   for (let i = 0; i < scene.count; i++) {
-    const p: [number, number, number] = [scene.positions[3 * i], scene.positions[3 * i + 1], scene.positions[3 * i + 2]];
+    const p: [number, number, number] = [
+      scene.positions[3 * i],
+      scene.positions[3 * i + 1],
+      scene.positions[3 * i + 2],
+    ];
     const [x, y, z] = worldToCamera(cam, p);
     if (!(z > near)) continue;
     const q = scene.rotations.subarray(4 * i, 4 * i + 4);
@@ -86,12 +97,26 @@ export function renderGaussiansCpu(scene: SplatCloud, camera: PinholeCamera, nea
     if (!(det > 0)) continue;
     const dir = [p[0] - cam.center[0], p[1] - cam.center[1], p[2] - cam.center[2]];
     const len = Math.hypot(dir[0], dir[1], dir[2]);
-    const color = baseColor(scene.colors, scene.shRest, restStride, i, [dir[0] / len, dir[1] / len, dir[2] / len], scene.shDegree, basis);
+    const color = baseColor(
+      scene.colors,
+      scene.shRest,
+      restStride,
+      i,
+      [dir[0] / len, dir[1] / len, dir[2] / len],
+      scene.shDegree,
+      basis,
+    );
     prepared.push({
-      z, cx: (f * x) / z + cam.cx, cy: (f * y) / z + cam.cy,
-      a: syy / det, b: -sxy / det, c: sxx / det,
-      hx: 3 * Math.sqrt(sxx), hy: 3 * Math.sqrt(syy),
-      opacity: scene.opacities[i], color,
+      z,
+      cx: (f * x) / z + cam.cx,
+      cy: (f * y) / z + cam.cy,
+      a: syy / det,
+      b: -sxy / det,
+      c: sxx / det,
+      hx: 3 * Math.sqrt(sxx),
+      hy: 3 * Math.sqrt(syy),
+      opacity: scene.opacities[i],
+      color,
     });
   }
   prepared.sort((u, v) => u.z - v.z);
@@ -101,11 +126,14 @@ export function renderGaussiansCpu(scene: SplatCloud, camera: PinholeCamera, nea
   const T = new Float64Array(n).fill(1);
   for (const g of prepared) {
     // Every pixel whose centre lies in the 3σ ellipse's box (the ellipse test below is what decides).
-    const c0 = Math.max(0, Math.ceil(g.cx - g.hx - 0.5)), c1 = Math.min(width - 1, Math.floor(g.cx + g.hx - 0.5));
-    const r0 = Math.max(0, Math.ceil(g.cy - g.hy - 0.5)), r1 = Math.min(height - 1, Math.floor(g.cy + g.hy - 0.5));
+    const c0 = Math.max(0, Math.ceil(g.cx - g.hx - 0.5)),
+      c1 = Math.min(width - 1, Math.floor(g.cx + g.hx - 0.5));
+    const r0 = Math.max(0, Math.ceil(g.cy - g.hy - 0.5)),
+      r1 = Math.min(height - 1, Math.floor(g.cy + g.hy - 0.5));
     for (let row = r0; row <= r1; row++) {
       for (let col = c0; col <= c1; col++) {
-        const dx = g.cx - (col + 0.5), dy = g.cy - (row + 0.5);
+        const dx = g.cx - (col + 0.5),
+          dy = g.cy - (row + 0.5);
         const power = -0.5 * (g.a * dx * dx + 2 * g.b * dx * dy + g.c * dy * dy);
         if (power < CUTOFF_POWER) continue;
         const a = Math.min(ALPHA_MAX, g.opacity * Math.exp(power));

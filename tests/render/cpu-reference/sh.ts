@@ -9,7 +9,9 @@
 import type { Vec3 } from './types.ts';
 
 export const SH_C1 = 0.4886025119029199;
-export const SH_C2 = [1.0925484305920792, -1.0925484305920792, 0.31539156525252005, -1.0925484305920792, 0.5462742152960396] as const;
+export const SH_C2 = [
+  1.0925484305920792, -1.0925484305920792, 0.31539156525252005, -1.0925484305920792, 0.5462742152960396,
+] as const;
 export const SH_C3 = [
   -0.5900435899266435, 2.890611442640554, -0.4570457994644658, 0.3731763325901154, -0.4570457994644658,
   1.445305721320277, -0.5900435899266435,
@@ -29,8 +31,12 @@ export function shBasis(dir: Vec3, degree: number, out: Float64Array): void {
   out[1] = SH_C1 * z;
   out[2] = -SH_C1 * x;
   if (degree < 2) return;
-  const xx = x * x, yy = y * y, zz = z * z;
-  const xy = x * y, yz = y * z, xz = x * z;
+  const xx = x * x,
+    yy = y * y,
+    zz = z * z;
+  const xy = x * y,
+    yz = y * z,
+    xz = x * z;
   out[3] = SH_C2[0] * xy;
   out[4] = SH_C2[1] * yz;
   out[5] = SH_C2[2] * (2 * zz - xx - yy);

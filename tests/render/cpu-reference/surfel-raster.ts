@@ -45,7 +45,12 @@ export interface RasterOptions {
 }
 
 /** `splats` must be sorted front to back. */
-export function rasterizeSurfels(splats: readonly PreparedSplat[], width: number, height: number, options: RasterOptions): GBuffer {
+export function rasterizeSurfels(
+  splats: readonly PreparedSplat[],
+  width: number,
+  height: number,
+  options: RasterOptions,
+): GBuffer {
   const n = width * height;
   const g: GBuffer = {
     width,
@@ -74,8 +79,12 @@ export function rasterizeSurfels(splats: readonly PreparedSplat[], width: number
       for (const j of lists[pix]) {
         const s = splats[j];
         const { tu, tv, tw } = s;
-        const k0 = x * tw[0] - tu[0], k1 = x * tw[1] - tu[1], k2 = x * tw[2] - tu[2];
-        const l0 = y * tw[0] - tv[0], l1 = y * tw[1] - tv[1], l2 = y * tw[2] - tv[2];
+        const k0 = x * tw[0] - tu[0],
+          k1 = x * tw[1] - tu[1],
+          k2 = x * tw[2] - tu[2];
+        const l0 = y * tw[0] - tv[0],
+          l1 = y * tw[1] - tv[1],
+          l2 = y * tw[2] - tv[2];
         const p0 = k1 * l2 - k2 * l1;
         const p1 = k2 * l0 - k0 * l2;
         const p2 = k0 * l1 - k1 * l0;

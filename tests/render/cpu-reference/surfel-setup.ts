@@ -90,7 +90,8 @@ function computeAabb(tu: Float64Array, tv: Float64Array, tw: Float64Array, cutof
   const d = t[0] * tw[0] * tw[0] + t[1] * tw[1] * tw[1] + t[2] * tw[2] * tw[2];
   if (d === 0) return null;
   const f = [t[0] / d, t[1] / d, t[2] / d];
-  const dot3 = (a: Float64Array, b: Float64Array): number => f[0] * a[0] * b[0] + f[1] * a[1] * b[1] + f[2] * a[2] * b[2];
+  const dot3 = (a: Float64Array, b: Float64Array): number =>
+    f[0] * a[0] * b[0] + f[1] * a[1] * b[1] + f[2] * a[2] * b[2];
   const px = dot3(tu, tw);
   const py = dot3(tv, tw);
   const ex = Math.sqrt(Math.max(1e-4, px * px - dot3(tu, tu)));
@@ -138,7 +139,12 @@ function footprintRect(
 }
 
 /** Prepares every splat that survives the culls, sorted by view depth of the centre (ties: file order). */
-export function setupSurfels(scene: SplatCloud, cam: ColmapCamera, options: SetupOptions, counts: SetupCounts): PreparedSplat[] {
+export function setupSurfels(
+  scene: SplatCloud,
+  cam: ColmapCamera,
+  options: SetupOptions,
+  counts: SetupCounts,
+): PreparedSplat[] {
   const out: PreparedSplat[] = [];
   const restStride = 3 * shRestPerChannel(scene.shDegree);
   if (scene.shRest && scene.shRest.length !== restStride * scene.count) {
@@ -179,9 +185,23 @@ export function setupSurfels(scene: SplatCloud, cam: ColmapCamera, options: Setu
     const dy = p[1] - cam.center[1];
     const dz = p[2] - cam.center[2];
     const inv = 1 / Math.hypot(dx, dy, dz);
-    const base = baseColor(scene.colors, scene.shRest, restStride, i, [dx * inv, dy * inv, dz * inv], options.shDegree, basis);
+    const base = baseColor(
+      scene.colors,
+      scene.shRest,
+      restStride,
+      i,
+      [dx * inv, dy * inv, dz * inv],
+      options.shDegree,
+      basis,
+    );
     const feature: [number, number, number, number, number] = material
-      ? [material.reflectance[i], material.roughness[i], material.albedo[3 * i], material.albedo[3 * i + 1], material.albedo[3 * i + 2]]
+      ? [
+          material.reflectance[i],
+          material.roughness[i],
+          material.albedo[3 * i],
+          material.albedo[3 * i + 1],
+          material.albedo[3 * i + 2],
+        ]
       : [0, 0, 0, 0, 0];
     out.push({
       index: i,

@@ -60,7 +60,10 @@ export function makeSurfelScene(surfels: readonly TestSurfel[], options: TestSce
     scales.set(s.scale, 2 * i);
     const q = s.rotation ?? (s.normal ? quatFromNormal(s.normal) : [1, 0, 0, 0]);
     const ql = Math.hypot(q[0], q[1], q[2], q[3]);
-    rotations.set(q.map((v) => v / ql), 4 * i);
+    rotations.set(
+      q.map((v) => v / ql),
+      4 * i,
+    );
     opacities[i] = s.opacity;
     colors.set(s.color, 3 * i);
     if (shRest && s.shRest) {

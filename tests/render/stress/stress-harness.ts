@@ -15,7 +15,15 @@ import { packSplats } from '../../../src/loader/splat-packing.ts';
 import { DepthSorter } from '../../../src/loader/depth-sort.ts';
 import { guessUpAxis } from '../../../src/loader/up-axis.ts';
 import { SplatBuffers } from '../../../src/render/splat-buffers.ts';
-import { GBUFFER_HAS_DEPTH, GBUFFER_LAYOUT_FORMATS, GBufferPass, MATERIAL_TARGETS, SURFEL_NEAR, type GBufferLayout, type GBufferTarget } from '../../../src/render/gbuffer-pass.ts';
+import {
+  GBUFFER_HAS_DEPTH,
+  GBUFFER_LAYOUT_FORMATS,
+  GBufferPass,
+  MATERIAL_TARGETS,
+  SURFEL_NEAR,
+  type GBufferLayout,
+  type GBufferTarget,
+} from '../../../src/render/gbuffer-pass.ts';
 import { ReferenceShadePass, type Background, type DebugView } from '../../../src/render/shade-pass.ts';
 import { cameraMatrices, type PinholeCamera } from '../../../src/render/camera.ts';
 import { renderStill } from '../../../src/render/render-scene.ts';
@@ -29,7 +37,8 @@ import { withErrorScopes } from '../../gpu/webgpu-common.ts';
 export const STRESS_VIEWS: readonly DebugView[] = ['shaded', 'normal', 'env', 'alpha', 'depth'];
 
 /** renderStill's clip planes for the depth sort (src/render/render-scene.ts). */
-const SORT_NEAR = 0.01, SORT_FAR = 1e4;
+const SORT_NEAR = 0.01,
+  SORT_FAR = 1e4;
 
 /** Where non-finite values were found: a count and the first few (x, y, channel, value). */
 export interface BadValues {
@@ -62,9 +71,15 @@ export interface StressResult {
 }
 
 function scan(data: Float32Array, width: number, channels: number): TargetStats {
-  const stats: TargetStats = { count: 0, first: [], min: Array(channels).fill(Infinity), max: Array(channels).fill(-Infinity) };
+  const stats: TargetStats = {
+    count: 0,
+    first: [],
+    min: Array(channels).fill(Infinity),
+    max: Array(channels).fill(-Infinity),
+  };
   for (let i = 0; i < data.length; i++) {
-    const v = data[i], c = i % channels;
+    const v = data[i],
+      c = i % channels;
     if (!Number.isFinite(v)) {
       stats.count++;
       const t = (i - c) / channels;
@@ -81,7 +96,11 @@ function scan(data: Float32Array, width: number, channels: number): TargetStats 
 async function readFloat32Texture(device: GPUDevice, texture: GPUTexture): Promise<Float32Array> {
   const { width, height } = texture;
   const bytesPerRow = Math.ceil((width * 16) / 256) * 256;
-  const staging = device.createBuffer({ label: 'stress.readFloat32.staging', size: bytesPerRow * height, usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ });
+  const staging = device.createBuffer({
+    label: 'stress.readFloat32.staging',
+    size: bytesPerRow * height,
+    usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ,
+  });
   try {
     const encoder = device.createCommandEncoder({ label: 'stress.readFloat32' });
     encoder.copyTextureToBuffer({ texture }, { buffer: staging, bytesPerRow }, [width, height]);
@@ -89,7 +108,8 @@ async function readFloat32Texture(device: GPUDevice, texture: GPUTexture): Promi
     await staging.mapAsync(GPUMapMode.READ);
     const raw = new Float32Array(staging.getMappedRange().slice(0));
     const out = new Float32Array(width * height * 4);
-    for (let row = 0; row < height; row++) out.set(raw.subarray((row * bytesPerRow) / 4, (row * bytesPerRow) / 4 + width * 4), row * width * 4);
+    for (let row = 0; row < height; row++)
+      out.set(raw.subarray((row * bytesPerRow) / 4, (row * bytesPerRow) / 4 + width * 4), row * width * 4);
     return out;
   } finally {
     staging.destroy();
@@ -107,8 +127,15 @@ const CLAMP_EXPRESSION = 'clamp(color, vec3f(0.0), vec3f(1.0))';
 export function createUnclampedShadePass(device: GPUDevice, layout: GBufferLayout = 'precise'): ReferenceShadePass {
   const createShaderModule = (descriptor: GPUShaderModuleDescriptor): GPUShaderModule => {
     const parts = descriptor.code.split(CLAMP_EXPRESSION);
-    if (parts.length !== 2) throw new Error(`stress harness: shader module '${descriptor.label}' has ${parts.length - 1} × "${CLAMP_EXPRESSION}", expected 1`);
-    return device.createShaderModule({ ...descriptor, label: `${descriptor.label}.unclamped`, code: parts.join('color') });
+    if (parts.length !== 2)
+      throw new Error(
+        `stress harness: shader module '${descriptor.label}' has ${parts.length - 1} × "${CLAMP_EXPRESSION}", expected 1`,
+      );
+    return device.createShaderModule({
+      ...descriptor,
+      label: `${descriptor.label}.unclamped`,
+      code: parts.join('color'),
+    });
   };
   const patched = new Proxy(device, {
     get(target, prop) {
@@ -132,12 +159,14 @@ export function pipelineCachingDevice(device: GPUDevice): GPUDevice {
   const pipelines = new Map<string, GPURenderPipeline>();
   const ids = new WeakMap<object, number>();
   let next = 0;
-  const key = (descriptor: GPURenderPipelineDescriptor): string => JSON.stringify(descriptor, (_k, v: unknown) => {
-    if (v === null || typeof v !== 'object' || Array.isArray(v) || Object.getPrototypeOf(v) === Object.prototype) return v;
-    let id = ids.get(v);
-    if (id === undefined) ids.set(v, (id = ++next));
-    return `#object${id}`;
-  });
+  const key = (descriptor: GPURenderPipelineDescriptor): string =>
+    JSON.stringify(descriptor, (_k, v: unknown) => {
+      if (v === null || typeof v !== 'object' || Array.isArray(v) || Object.getPrototypeOf(v) === Object.prototype)
+        return v;
+      let id = ids.get(v);
+      if (id === undefined) ids.set(v, (id = ++next));
+      return `#object${id}`;
+    });
   return new Proxy(device, {
     get(target, prop) {
       if (prop === 'createShaderModule') {
@@ -187,20 +216,34 @@ export async function stressRender(inputs: StressInputs): Promise<StressResult> 
   const upAxis = guessUpAxis(cloud).axis;
   const packed = packSplats(cloud);
   const extent = Math.max(...[0, 1, 2].map((a) => packed.quantization.extent[a]));
-  const distance = Math.hypot(...[0, 1, 2].map((a) => camera.eye[a] - (packed.quantization.min[a] + packed.quantization.extent[a] / 2)));
+  const distance = Math.hypot(
+    ...[0, 1, 2].map((a) => camera.eye[a] - (packed.quantization.min[a] + packed.quantization.extent[a] / 2)),
+  );
   const far = distance + extent;
   const background: Background = inputs.background === undefined ? [1, 1, 1] : inputs.background;
-  if (background === 'environment' && !maps.sky) throw new Error('stress harness: the environment background needs maps built with { sky: true }');
+  if (background === 'environment' && !maps.sky)
+    throw new Error('stress harness: the environment background needs maps built with { sky: true }');
   const order = new Uint32Array(packed.count);
   const m = cameraMatrices(camera, SORT_NEAR, SORT_FAR);
   const { visible } = new DepthSorter(packed.streams.centers.data).sort(m.view, 'precise', order, SURFEL_NEAR);
 
   const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_SRC;
-  const targets = MATERIAL_TARGETS.map((t) => device.createTexture({ label: `stress.gbuffer.${t}`, size: [width, height], format: formats[t], usage }));
-  const output = device.createTexture({ label: 'stress.unclamped', size: [width, height], format: 'rgba32float', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+  const targets = MATERIAL_TARGETS.map((t) =>
+    device.createTexture({ label: `stress.gbuffer.${t}`, size: [width, height], format: formats[t], usage }),
+  );
+  const output = device.createTexture({
+    label: 'stress.unclamped',
+    size: [width, height],
+    format: 'rgba32float',
+    usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC,
+  });
   const splats = new SplatBuffers(device, {
-    kind: packed.kind, count: packed.count, shDegree: packed.shDegree, quantization: packed.quantization,
-    records: packed.streams.records.data, shRest: packed.streams.shRest?.data ?? null,
+    kind: packed.kind,
+    count: packed.count,
+    shDegree: packed.shDegree,
+    quantization: packed.quantization,
+    records: packed.streams.records.data,
+    shRest: packed.streams.shRest?.data ?? null,
   });
   const gbuffer = {} as Record<GBufferTarget, Float32Array>;
   const gbufferStats = {} as Record<GBufferTarget, TargetStats>;
@@ -213,20 +256,48 @@ export async function stressRender(inputs: StressInputs): Promise<StressResult> 
     await withErrorScopes(device, 'stress G-buffer pass', () => {
       pass = new GBufferPass(device, splats, layout);
       const encoder = device.createCommandEncoder({ label: 'stress.gbuffer' });
-      pass.encode(encoder, gbufferViews, { viewProjection: m.viewProjection, view: m.view, cameraPosition: camera.eye, width, height, depthFar: far, focal: m.focal });
+      pass.encode(encoder, gbufferViews, {
+        viewProjection: m.viewProjection,
+        view: m.view,
+        cameraPosition: camera.eye,
+        width,
+        height,
+        depthFar: far,
+        focal: m.focal,
+      });
       device.queue.submit([encoder.finish()]);
     });
     for (const [i, t] of MATERIAL_TARGETS.entries()) {
-      gbuffer[t] = formats[t] === 'rgb10a2unorm' ? await readRgb10a2Texture(device, targets[i]) : await readHalfTextureLevel(device, targets[i], 4);
+      gbuffer[t] =
+        formats[t] === 'rgb10a2unorm'
+          ? await readRgb10a2Texture(device, targets[i])
+          : await readHalfTextureLevel(device, targets[i], 4);
       gbufferStats[t] = scan(gbuffer[t], width, 4);
     }
     const rotation = environmentRotation({ up: upAxis, yaw: 0 });
     for (const view of views) {
       await withErrorScopes(device, `stress shade pass (${view})`, () => {
         const encoder = device.createCommandEncoder({ label: `stress.shade.${view}` });
-        shade.encode(encoder, output.createView(), { gbuffer: gbufferViews, environment: maps.environment.atlas.view, brdfLut: maps.brdfLut, ...(maps.sky ? { sky: maps.sky.createView() } : {}) }, {
-          view: m.view, cameraPosition: camera.eye, focal: m.focal, width, height, environmentRotation: rotation, background,
-        }, view);
+        shade.encode(
+          encoder,
+          output.createView(),
+          {
+            gbuffer: gbufferViews,
+            environment: maps.environment.atlas.view,
+            brdfLut: maps.brdfLut,
+            ...(maps.sky ? { sky: maps.sky.createView() } : {}),
+          },
+          {
+            view: m.view,
+            cameraPosition: camera.eye,
+            focal: m.focal,
+            width,
+            height,
+            environmentRotation: rotation,
+            background,
+          },
+          view,
+        );
         device.queue.submit([encoder.finish()]);
       });
       const data = await readFloat32Texture(device, output);
@@ -244,8 +315,11 @@ export async function stressRender(inputs: StressInputs): Promise<StressResult> 
   const still = new Map<DebugView, Uint8Array>();
   const stillMismatch = new Map<DebugView, BadValues>();
   for (const view of views) {
-    const r = await withErrorScopes(device, `renderStill (${view})`, () => renderStill(device, cloud, environment.image, { camera, mode: 'reference', view, background, gbuffer: layout }));
-    if (r.visibleSplats !== visible) throw new Error(`stress harness: renderStill saw ${r.visibleSplats} visible splats, the harness ${visible}`);
+    const r = await withErrorScopes(device, `renderStill (${view})`, () =>
+      renderStill(device, cloud, environment.image, { camera, mode: 'reference', view, background, gbuffer: layout }),
+    );
+    if (r.visibleSplats !== visible)
+      throw new Error(`stress harness: renderStill saw ${r.visibleSplats} visible splats, the harness ${visible}`);
     still.set(view, r.rgba);
     const f = unclamped.get(view)!;
     const bad: BadValues = { count: 0, first: [] };
@@ -255,12 +329,25 @@ export async function stressRender(inputs: StressInputs): Promise<StressResult> 
       if (!(Math.abs(r.rgba[i] - want) <= 1)) {
         bad.count++;
         const t = i >> 2;
-        if (bad.first.length < 4) bad.first.push(`(${t % width}, ${Math.floor(t / width)}).${'rgba'[i & 3]}: still ${r.rgba[i]}, float ${x}`);
+        if (bad.first.length < 4)
+          bad.first.push(`(${t % width}, ${Math.floor(t / width)}).${'rgba'[i & 3]}: still ${r.rgba[i]}, float ${x}`);
       }
     }
     stillMismatch.set(view, bad);
   }
-  return { layout, width, height, visible, depthFar: far, gbuffer, gbufferStats, unclamped, unclampedBad, still, stillMismatch };
+  return {
+    layout,
+    width,
+    height,
+    visible,
+    depthFar: far,
+    gbuffer,
+    gbufferStats,
+    unclamped,
+    unclampedBad,
+    still,
+    stillMismatch,
+  };
 }
 
 /** The G-buffer's α at texel offset i (a multiple of 4): the precise layout keeps it in base.a, the compact one in surface.b. */
@@ -278,11 +365,13 @@ export function coveredPixels(r: StressResult, threshold = 1 / 255): number {
 function preciseProblems(r: StressResult): string[] {
   const out: string[] = [];
   const base = r.gbufferStats.base;
-  if (base.min[3] < 0 || base.max[3] > 1) out.push(`G-buffer base: alpha in [${base.min[3]}, ${base.max[3]}], outside [0, 1]`);
+  if (base.min[3] < 0 || base.max[3] > 1)
+    out.push(`G-buffer base: alpha in [${base.min[3]}, ${base.max[3]}], outside [0, 1]`);
   // The f16 targets blend the same α with the same factors as base: their .a must agree (to f16 rounding). The
   // unorm ones (albedo, surface) store no usable α; each of their channels is a weighted sum of values in [0, 1]
   // with weights summing to α, so lies in [0, α] up to the 10-bit rounding of each blend step.
-  let alphaSpread = 0, overAlpha = 0;
+  let alphaSpread = 0,
+    overAlpha = 0;
   for (let i = 0; i < r.gbuffer.base.length; i += 4) {
     for (const t of MATERIAL_TARGETS) {
       if (GBUFFER_LAYOUT_FORMATS.precise[t] !== 'rgb10a2unorm') {
@@ -311,8 +400,13 @@ function compactProblems(r: StressResult): string[] {
   let overAlpha = 0;
   for (let i = 0; i < r.gbuffer.base.length; i += 4) {
     const alpha = gbufferAlpha(r, i);
-    for (const [t, channels] of [['normal', 3], ['albedo', 3], ['surface', 2]] as const) {
-      for (let c = 0; c < channels; c++) overAlpha = Math.max(overAlpha, r.gbuffer[t][i + c] - alpha, -r.gbuffer[t][i + c]);
+    for (const [t, channels] of [
+      ['normal', 3],
+      ['albedo', 3],
+      ['surface', 2],
+    ] as const) {
+      for (let c = 0; c < channels; c++)
+        overAlpha = Math.max(overAlpha, r.gbuffer[t][i + c] - alpha, -r.gbuffer[t][i + c]);
     }
   }
   return overAlpha <= 0.01 ? [] : [`G-buffer (compact): a sum lies outside [0, α] by up to ${overAlpha}`];
@@ -331,12 +425,18 @@ export function problems(r: StressResult): string[] {
   }
   if (r.layout === 'compact') out.push(...compactProblems(r));
   else out.push(...preciseProblems(r));
-  for (const [view, bad] of r.unclampedBad) if (bad.count > 0) out.push(`shade '${view}' (unclamped): ${bad.count} non-finite values, e.g. ${bad.first.join('; ')}`);
+  for (const [view, bad] of r.unclampedBad)
+    if (bad.count > 0)
+      out.push(`shade '${view}' (unclamped): ${bad.count} non-finite values, e.g. ${bad.first.join('; ')}`);
   const alpha = r.unclamped.get('alpha');
   if (alpha) {
     const s = scan(alpha, r.width, 4);
     if (s.min[0] < 0 || s.max[0] > 1) out.push(`shade 'alpha': values in [${s.min[0]}, ${s.max[0]}], outside [0, 1]`);
   }
-  for (const [view, bad] of r.stillMismatch) if (bad.count > 0) out.push(`renderStill '${view}' differs from the float output in ${bad.count} channels, e.g. ${bad.first.join('; ')}`);
+  for (const [view, bad] of r.stillMismatch)
+    if (bad.count > 0)
+      out.push(
+        `renderStill '${view}' differs from the float output in ${bad.count} channels, e.g. ${bad.first.join('; ')}`,
+      );
   return out;
 }

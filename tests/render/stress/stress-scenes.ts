@@ -60,7 +60,8 @@ export function fibonacciSphere(n: number): [number, number, number][] {
 /** An equirect of `width × height` filled by `radiance(col, row)`. */
 function equirect(width: number, height: number, radiance: (col: number, row: number) => Vec3): HdrImage {
   const data = new Float32Array(width * height * 3);
-  for (let row = 0; row < height; row++) for (let col = 0; col < width; col++) data.set(radiance(col, row), (row * width + col) * 3);
+  for (let row = 0; row < height; row++)
+    for (let col = 0; col < width; col++) data.set(radiance(col, row), (row * width + col) * 3);
   return { width, height, data };
 }
 
@@ -78,7 +79,9 @@ export const SUN_TEXEL = [20, 10] as const;
 
 /** A dim sky with a single-texel sun of radiance 1e6. */
 export function sunEnvironment(): HdrImage {
-  return equirect(64, 32, (col, row) => (col === SUN_TEXEL[0] && row === SUN_TEXEL[1] ? [1e6, 1e6, 1e6] : [0.05, 0.05, 0.06]));
+  return equirect(64, 32, (col, row) =>
+    col === SUN_TEXEL[0] && row === SUN_TEXEL[1] ? [1e6, 1e6, 1e6] : [0.05, 0.05, 0.06],
+  );
 }
 
 export function blackEnvironment(): HdrImage {
