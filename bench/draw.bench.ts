@@ -58,7 +58,7 @@ interface Row {
 export async function runDrawBench(o: DrawBenchOptions): Promise<{ markdown: string; json: Record<string, unknown> }> {
   const guitar = join(o.root, '..', 'shared', 'scenes', 'guitar.ply');
   if (!existsSync(guitar))
-    return { markdown: 'Skipped: ../shared/scenes/guitar.ply is missing.', json: { skipped: true } };
+    return { markdown: 'Skipped: tests/fixtures/scenes/guitar.ply is missing.', json: { skipped: true } };
   const session = await startBrowserSession();
   try {
     const opened = await session.open('/bench/pages/draw.html', { viewport: { width: o.width, height: o.height } });
@@ -71,7 +71,7 @@ export async function runDrawBench(o: DrawBenchOptions): Promise<{ markdown: str
     };
     const setup: DrawSetupResult = await page.evaluate(
       (s) => (window as unknown as { drawBench: DrawBenchApi }).drawBench.setup(s),
-      { scene: '/shared/scenes/guitar.ply', width: o.width, height: o.height, camera },
+      { scene: '/tests/fixtures/scenes/guitar.ply', width: o.width, height: o.height, camera },
     );
     const times = new Map<DrawRenderer, number[]>(RENDERERS.map((r) => [r, []]));
     const ratios = new Map<DrawRenderer, number[]>(RENDERERS.map((r) => [r, []]));

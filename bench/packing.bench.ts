@@ -37,7 +37,7 @@ export async function runPackingBench(
   o: PackingBenchOptions,
 ): Promise<{ markdown: string; json: Record<string, unknown> }> {
   if (!existsSync(o.guitarPath))
-    return { markdown: 'Skipped: ../shared/scenes/guitar.ply is missing.', json: { skipped: true } };
+    return { markdown: 'Skipped: tests/fixtures/scenes/guitar.ply is missing.', json: { skipped: true } };
   const cloud = parsePly(new Uint8Array(readFileSync(o.guitarPath))).cloud;
   const target: [number, number, number] = [0.08, -2.0, 0.2];
   const cameras: PinholeCamera[] = (

@@ -1,7 +1,7 @@
 // Frame cost per path: GPU time per pass (timestamp queries where the adapter has them, else wall time per pass)
 // and GPU bytes per splat and per pixel at 1920×1080: the relit path (surfel G-buffer, reference and studio shading)
 // on 100k and 1M Ref-Gaussian surfels, the colour path (EWA G-buffer + composite) on the same shell as 3D Gaussians,
-// and the real capture ../shared/scenes/guitar.ply.
+// and the real capture tests/fixtures/scenes/guitar.ply.
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { createSafariLikeDevice, describeGpu } from '../src/node/dawn-node.ts';
@@ -269,7 +269,7 @@ export async function runRenderBench(
       for (const layout of GBUFFER_LAYOUTS) await relit('shell (Ref-Gaussian)', surfels, shellCamera, layout);
       await colour('shell (3DGS)', syntheticGaussianCloud(n), shellCamera);
     }
-    const guitarPath = join(o.root, '..', 'shared', 'scenes', 'guitar.ply');
+    const guitarPath = join(o.root, 'tests', 'fixtures', 'scenes', 'guitar.ply');
     if (existsSync(guitarPath))
       await colour('guitar.ply', parsePly(new Uint8Array(readFileSync(guitarPath))).cloud, guitarCamera);
     for (const l of layouts.values()) {

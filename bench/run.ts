@@ -15,7 +15,7 @@ const PARTS = {
     (await import('./loader.bench.ts')).runLoaderBench({
       splats: quick ? 100_000 : 1_000_000,
       runs: quick ? 3 : 5,
-      guitarPath: resolve(root, '../shared/scenes/guitar.ply'),
+      guitarPath: resolve(root, 'tests/fixtures/scenes/guitar.ply'),
     }),
   formats: async () =>
     (await import('./formats.bench.ts')).runFormatsBench({
@@ -28,7 +28,7 @@ const PARTS = {
     (await import('./sort.bench.ts')).runSortBench({
       counts: quick ? [100_000] : [100_000, 1_000_000, 3_000_000],
       runs: quick ? 5 : 11,
-      guitarPath: resolve(root, '../shared/scenes/guitar.ply'),
+      guitarPath: resolve(root, 'tests/fixtures/scenes/guitar.ply'),
     }),
   ibl: async () =>
     (await import('./ibl.bench.ts')).runIblBench({
@@ -53,7 +53,7 @@ const PARTS = {
     }),
   packing: async () =>
     (await import('./packing.bench.ts')).runPackingBench({
-      guitarPath: resolve(root, '../shared/scenes/guitar.ply'),
+      guitarPath: resolve(root, 'tests/fixtures/scenes/guitar.ply'),
       size: quick ? 96 : 256,
       runs: quick ? 3 : 9,
     }),

@@ -90,7 +90,7 @@ function writeFormats(name: string): void {
   run(resolve(out, `${name}.glb`));
 }
 
-const guitar = process.argv[2] ?? resolve(root, '../shared/scenes/guitar.ply');
+const guitar = process.argv[2] ?? resolve(root, 'tests/fixtures/scenes/guitar.ply');
 mkdirSync(out, { recursive: true });
 writeFileSync(resolve(out, 'guitar-3k.ply'), subsamplePly(new Uint8Array(readFileSync(guitar)), 30));
 writeFileSync(resolve(out, 'sh3-2k.ply'), syntheticSh3Ply(2048));

@@ -3,8 +3,7 @@
 //
 //   - the generated Ref-Gaussian scenes (spheres, chrome-sphere, product): generated with
 //     `node --import tsx scripts/generate-scenes.ts` only if one of them is missing (~2 s);
-//   - guitar.ply, a real 3DGS capture: copied from ../shared/scenes/guitar.ply when that exists and the
-//     target does not; skipped (with a note) when ../shared is not there.
+//   - guitar.ply, a real 3DGS capture: copied from tests/fixtures/scenes/guitar.ply when the target is missing.
 //
 // public/scenes/*.ply is git-ignored. Never fails because the optional guitar is unavailable.
 import { spawnSync } from 'node:child_process';
@@ -15,7 +14,7 @@ import { fileURLToPath } from 'node:url';
 const root = dirname(dirname(fileURLToPath(import.meta.url)));
 const scenesDir = join(root, 'public', 'scenes');
 const GENERATED = ['spheres.ply', 'chrome-sphere.ply', 'product.ply'];
-const GUITAR_SOURCE = join(root, '..', 'shared', 'scenes', 'guitar.ply');
+const GUITAR_SOURCE = join(root, 'tests', 'fixtures', 'scenes', 'guitar.ply');
 const GUITAR_TARGET = join(scenesDir, 'guitar.ply');
 const log = (m) => process.stdout.write(`prepare-demo-assets: ${m}\n`);
 

@@ -90,11 +90,7 @@ function assetMimePlugin(root: string, publicDir: string, served: string[]): Plu
         if (throttle) pathname = throttle[2]!;
         const type = ASSET_MIME_TYPES[extname(pathname).toLowerCase()];
         if (!type) return next();
-        // /shared/… is the read-only ../shared beside the checkout (the real captures, e.g. scenes/guitar.ply).
-        const shared = pathname.startsWith('/shared/')
-          ? [[normalize(join(root, '..', 'shared')), pathname.slice('/shared'.length)] as const]
-          : [];
-        for (const [base, path] of [...shared, [publicDir, pathname] as const, [root, pathname] as const]) {
+        for (const [base, path] of [[publicDir, pathname] as const, [root, pathname] as const]) {
           const file = normalize(join(base, path));
           if (!file.startsWith(base + sep)) continue; // no ../ escapes
           if (!existsSync(file) || !statSync(file).isFile()) continue;

@@ -6,7 +6,7 @@ import { join, resolve } from 'node:path';
 import { generateScenes } from '../../scripts/generate-scenes.ts';
 
 const repo = resolve(import.meta.dirname, '../..');
-const guitar = resolve(repo, '../shared/scenes/guitar.ply');
+const guitar = resolve(repo, 'tests/fixtures/scenes/guitar.ply');
 let dir: string;
 
 beforeAll(async () => {

@@ -20,7 +20,7 @@ import type { UpAxis } from '../../../src/format/up-axis.ts';
 import { safariLikeDeviceDescriptor } from '../../../src/gpu/safari-like.ts';
 
 export interface RenderRequest {
-  /** A generated scene's name, or 'guitar' (../shared/scenes/guitar.ply, 3DGS). */
+  /** A generated scene's name, or 'guitar' (tests/fixtures/scenes/guitar.ply, 3DGS). */
   scene: string;
   hdr: string;
   /** Relit scenes only (default reference). */
@@ -66,7 +66,7 @@ window.renderReference = {
     context.configure({ device: gpu, format, alphaMode: 'opaque' });
     let cloud: SplatCloud;
     if (request.scene === 'guitar') {
-      cloud = parsePly(new Uint8Array(await (await fetch('/shared/scenes/guitar.ply')).arrayBuffer())).cloud;
+      cloud = parsePly(new Uint8Array(await (await fetch('/tests/fixtures/scenes/guitar.ply')).arrayBuffer())).cloud;
     } else {
       const entry = SCENES.find((s) => s.name === request.scene);
       if (!entry) throw new Error(`unknown scene ${request.scene}`);
