@@ -298,7 +298,7 @@ export class RelightViewerElement extends HTMLElement {
   private ensureViewer(): Viewer {
     if (this.viewer) return this.viewer;
     const viewer = new Viewer({
-      hdriBase: RelightViewerElement.hdriBase,
+      hdriBase: () => RelightViewerElement.hdriBase,
       streamingPreview: RelightViewerElement.streamingPreview,
     });
     viewer.applyOptions(this.options);

@@ -96,8 +96,11 @@ export interface ViewerConfig {
   readonly onGpuLost?: (listener: (reason: string) => void) => () => void;
   /** The loader (its worker); defaults to a module Worker (src/loader/loader-worker.ts). */
   readonly loader?: () => SplatLoader;
-  /** Where bundled environment names resolve: `${hdriBase}${name}.hdr`. */
-  readonly hdriBase?: string;
+  /**
+   * Where bundled environment names resolve: `${hdriBase}${name}.hdr`; a function is asked at each request (the
+   * element's `RelightViewerElement.hdriBase`, which a page may set after the element exists).
+   */
+  readonly hdriBase?: string | (() => string);
   /** Draw the splats read so far while a file streams in (false: only once it is whole). */
   readonly streamingPreview?: boolean;
 }
@@ -113,7 +116,7 @@ export type ViewerSource = string | Uint8Array | ArrayBuffer | LoadSource;
  */
 export class Viewer {
   private readonly config: Required<Omit<ViewerConfig, 'hdriBase' | 'streamingPreview'>> & {
-    hdriBase: string;
+    hdriBase: () => string;
     streamingPreview: boolean;
   };
   private readonly listeners = new Map<keyof ViewerEventMap, Set<(detail: never) => void>>();
@@ -150,7 +153,10 @@ export class Viewer {
       gpu: config.gpu ?? sharedGpu,
       onGpuLost: config.onGpuLost ?? onGpuLost,
       loader: config.loader ?? (() => new SplatLoader(startLoaderWorker())),
-      hdriBase: config.hdriBase ?? 'hdri/',
+      hdriBase:
+        typeof config.hdriBase === 'function'
+          ? config.hdriBase
+          : () => (config.hdriBase as string | undefined) ?? 'hdri/',
       streamingPreview: config.streamingPreview ?? true,
     };
   }
@@ -429,7 +435,7 @@ export class Viewer {
     }
     const source: EnvironmentSource = this.environmentBytes
       ? { bytes: this.environmentBytes }
-      : { url: resolveEnvironmentUrl(this.opts.environmentImage, this.config.hdriBase) };
+      : { url: resolveEnvironmentUrl(this.opts.environmentImage, this.config.hdriBase()) };
     const key = environmentKey(sourceId(source), need);
     if (this.environment?.key === key && !this.wantedEnvironment) return key;
     this.wantedEnvironment = { key, source, need };
