@@ -21,12 +21,12 @@ const USAGE = `usage: relight inspect <splat file> [--json]
                       [--debug-view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
                       [--exposure k (linear)] [--intensity k] [--tone-mapping neutral|aces] [--studio-size 16…512] (studio)
                       [--reflectance F --roughness R] (uniform material in place of the trained one)
-                      [--gbuffer auto|precise|compact] (the relit G-buffer: 24 or 16 B per pixel)
+                      [--gbuffer precise|compact] (the relit G-buffer: 24 or 16 B per pixel)
                       [--environment-rotation deg] [--up-axis auto|y|-y|z]
                       [--background white|black|environment|transparent|#rrggbb] --out frame.png
-         (the flags the element also has take its attribute's name, values and units: src/viewer/options.ts;
-          a scene without material, 3DGS or 2DGS, shows its captured colour: no --mode; --environment-image only
-          for --background environment)`;
+         (the flags the element also has take its attribute's name, values and units: src/viewer/options.ts,
+          except that --environment-image is a file path here and --gbuffer has no auto; a scene without material,
+          3DGS or 2DGS, shows its captured colour: no --mode; --environment-image only for --background environment)`;
 
 /** A file on disk as the same chunked ByteSource the worker gets from fetch. */
 function fileSource(path: string): ByteSource & { close(): void } {

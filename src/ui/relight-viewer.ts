@@ -99,6 +99,8 @@ export class RelightViewerElement extends HTMLElement {
   private visible = false;
   private started = false;
   private frameRequested = false;
+  /** The device was lost and the scene is reloading on a new one (the message says so until it is back). */
+  private recovering = false;
   /** Options set before the viewer exists (attributes parsed at upgrade, properties). */
   private options: Partial<ViewerOptions> = {};
   /** Aborted on disconnect: removes the listeners added on connect. */
@@ -180,7 +182,9 @@ export class RelightViewerElement extends HTMLElement {
     if (typeof source === 'string' && this.getAttribute('environment-image') !== source) {
       this.setAttribute('environment-image', source); // the attribute follows, as on model-viewer
     }
-    if (typeof source === 'string') this.options = { ...this.options, environmentImage: source };
+    if (typeof source === 'string') {
+      this.options = { ...this.options, environmentImage: parseOption('environmentImage', source, 'environment') };
+    }
     await this.ensureViewer().setEnvironment(source);
   }
 
@@ -283,7 +287,7 @@ export class RelightViewerElement extends HTMLElement {
 
   private setOptions(partial: Partial<ViewerOptions>): void {
     this.options = { ...this.options, ...partial };
-    this.viewer?.applyOptions(partial);
+    this.viewer?.setOptions(partial);
   }
 
   /** auto-rotate, off where the visitor asks for reduced motion. */
@@ -299,13 +303,13 @@ export class RelightViewerElement extends HTMLElement {
     if (this.viewer) return this.viewer;
     const viewer = new Viewer({
       hdriBase: () => RelightViewerElement.hdriBase,
-      streamingPreview: RelightViewerElement.streamingPreview,
+      streamingPreview: () => RelightViewerElement.streamingPreview,
     });
-    viewer.applyOptions(this.options);
+    viewer.setOptions(this.options);
     viewer.on('invalidate', () => this.schedule());
     viewer.on('state', ({ state }) => {
       if (state === 'loading') {
-        this.message.hidden = true;
+        if (!this.recovering) this.message.hidden = true;
         this.progressBar.hidden = false;
         this.progressBar.style.width = '0';
       } else if (state !== 'preview') {
@@ -318,7 +322,11 @@ export class RelightViewerElement extends HTMLElement {
       this.dispatch('progress', p);
     });
     viewer.on('preview', (p) => this.dispatch('preview', p satisfies RelightViewerPreviewDetail));
-    viewer.on('load', (detail) => this.dispatch('load', detail));
+    viewer.on('load', (detail) => {
+      if (this.recovering) this.message.hidden = true; // the scene is back on the new device
+      this.recovering = false;
+      this.dispatch('load', detail);
+    });
     viewer.on('camera-change', (detail) => this.dispatch('camera-change', detail));
     viewer.on('environment-change', (detail) => {
       if (viewer.state === 'ready') this.message.hidden = true; // an earlier environment's error is over
@@ -327,6 +335,7 @@ export class RelightViewerElement extends HTMLElement {
     viewer.on('error', (detail) => this.onViewerError(detail));
     viewer.on('recovering', () => {
       this.context = null;
+      this.recovering = true;
       this.message.textContent = 'The graphics device was reset; reloading the 3D view…';
       this.message.hidden = false;
     });
@@ -343,8 +352,9 @@ export class RelightViewerElement extends HTMLElement {
 
   private loadSrc(): void {
     const viewer = this.ensureViewer();
-    // Failures arrive as `error` events; the promise is for callers of Viewer.load.
-    viewer.load(this.getAttribute('src')).catch(() => undefined);
+    this.progressBar.style.width = '0'; // also when one load replaces another still in flight
+    // An absent or empty src shows nothing (as on model-viewer); failures arrive as `error` events.
+    viewer.load(this.getAttribute('src') || null).catch(() => undefined);
   }
 
   /** The canvas's WebGPU context on the viewer's device (configured again after a device loss). */
@@ -354,7 +364,7 @@ export class RelightViewerElement extends HTMLElement {
     if (this.context && this.contextDevice === gpu.device) return this.context;
     const context = this.canvas.getContext('webgpu');
     if (!context) {
-      this.showError(new RelightError('webgpu-unavailable', 'the canvas gave no WebGPU context'));
+      this.viewer!.abort(new RelightError('webgpu-unavailable', 'the canvas gave no WebGPU context'));
       return null;
     }
     context.configure({ device: gpu.device, format: gpu.format, alphaMode: 'premultiplied' });
@@ -400,14 +410,20 @@ export class RelightViewerElement extends HTMLElement {
     const width = Math.max(1, Math.round(this.clientWidth * dpr)),
       height = Math.max(1, Math.round(this.clientHeight * dpr));
     const resized = this.canvas.width !== width || this.canvas.height !== height;
-    if (viewer.tick(time, force || resized)) {
-      const context = this.canvasContext();
-      if (!context) return;
-      if (resized) {
-        this.canvas.width = width;
-        this.canvas.height = height;
+    try {
+      if (viewer.tick(time, force || resized)) {
+        const context = this.canvasContext();
+        if (!context) return;
+        if (resized) {
+          this.canvas.width = width;
+          this.canvas.height = height;
+        }
+        if (viewer.render(context.getCurrentTexture())) this.poster.hidden = true;
       }
-      if (viewer.render(context.getCurrentTexture())) this.poster.hidden = true;
+    } catch (e) {
+      // Nothing from an animation frame may reach the page uncaught: it stops the view, told as any failure.
+      viewer.abort(isRelightError(e) ? e : new RelightError('internal', e instanceof Error ? e.message : String(e)));
+      return;
     }
     if (viewer.animating && this.visible) this.schedule();
   }

@@ -157,7 +157,7 @@ export function parseOption<K extends TextOption>(
 /** Checks a partial set of options given as values (setOptions, the CLI); throws 'bad-option' naming the first bad one. */
 export function checkOptions(partial: Partial<ViewerOptions>): void {
   for (const [key, value] of Object.entries(partial) as [keyof ViewerOptions, unknown][]) {
-    if (!(key in DEFAULT_OPTIONS)) throw new RelightError('bad-option', `unknown viewer option "${key}"`);
+    if (!Object.hasOwn(DEFAULT_OPTIONS, key)) throw new RelightError('bad-option', `unknown viewer option "${key}"`);
     if (key === 'materialOverride') {
       if (value !== null) checkMaterialOverride(value as MaterialOverride);
       continue;

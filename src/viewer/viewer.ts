@@ -102,7 +102,7 @@ export interface ViewerConfig {
    */
   readonly hdriBase?: string | (() => string);
   /** Draw the splats read so far while a file streams in (false: only once it is whole). */
-  readonly streamingPreview?: boolean;
+  readonly streamingPreview?: boolean | (() => boolean);
 }
 
 /** A scene's bytes or where to fetch them. */
@@ -117,7 +117,7 @@ export type ViewerSource = string | Uint8Array | ArrayBuffer | LoadSource;
 export class Viewer {
   private readonly config: Required<Omit<ViewerConfig, 'hdriBase' | 'streamingPreview'>> & {
     hdriBase: () => string;
-    streamingPreview: boolean;
+    streamingPreview: () => boolean;
   };
   private readonly listeners = new Map<keyof ViewerEventMap, Set<(detail: never) => void>>();
   private opts: ViewerOptions = DEFAULT_OPTIONS;
@@ -147,6 +147,10 @@ export class Viewer {
   private recoveries = 0;
   private readyWaiters: { resolve: () => void; reject: (e: RelightError) => void }[] = [];
   private lastFrameMs = 0;
+  /** The current load's whole scene is installed (a failed environment alone can then be recovered from). */
+  private sceneComplete = false;
+  /** What stopped the view, while state is 'failed'. */
+  private failure: RelightError | null = null;
 
   constructor(config: ViewerConfig = {}) {
     this.config = {
@@ -157,7 +161,10 @@ export class Viewer {
         typeof config.hdriBase === 'function'
           ? config.hdriBase
           : () => (config.hdriBase as string | undefined) ?? 'hdri/',
-      streamingPreview: config.streamingPreview ?? true,
+      streamingPreview:
+        typeof config.streamingPreview === 'function'
+          ? config.streamingPreview
+          : () => (config.streamingPreview as boolean | undefined) ?? true,
     };
   }
 
@@ -171,7 +178,15 @@ export class Viewer {
   }
 
   private emit<K extends keyof ViewerEventMap>(type: K, detail: ViewerEventMap[K]): void {
-    for (const listener of [...(this.listeners.get(type) ?? [])]) (listener as ViewerListener<K>)(detail);
+    for (const listener of [...(this.listeners.get(type) ?? [])]) {
+      // A host's listener that throws is reported as a DOM event listener's would be, and stops nothing here.
+      try {
+        (listener as ViewerListener<K>)(detail);
+      } catch (e) {
+        if (typeof globalThis.reportError === 'function') globalThis.reportError(e);
+        else console.error(e);
+      }
+    }
   }
 
   // ---- state ----------------------------------------------------------------------------------------------
@@ -182,6 +197,7 @@ export class Viewer {
 
   private setState(state: ViewerState): void {
     if (state === this.stateNow) return;
+    if (state !== 'failed') this.failure = null;
     this.stateNow = state;
     this.emit('state', { state });
   }
@@ -215,6 +231,7 @@ export class Viewer {
    */
   get ready(): Promise<void> {
     if (this.isReady) return Promise.resolve();
+    if (this.stateNow === 'failed' && this.failure) return Promise.reject(this.failure);
     return new Promise((resolve, reject) => this.readyWaiters.push({ resolve, reject }));
   }
 
@@ -242,17 +259,14 @@ export class Viewer {
    */
   setOptions(partial: Partial<ViewerOptions>): void {
     checkOptions(partial);
-    this.applyOptions(partial);
-  }
-
-  /** setOptions for values parsed from text (the element's attributes), which are valid by construction. */
-  applyOptions(partial: Partial<ViewerOptions>): void {
     const before = this.opts;
     this.opts = { ...before, ...partial };
     const changed = (k: keyof ViewerOptions) => k in partial && partial[k] !== before[k];
-    if (changed('environmentImage')) this.environmentBytes = null;
+    // Naming an environment replaces setEnvironment's bytes, even the name that was set before them.
+    const named = 'environmentImage' in partial && (changed('environmentImage') || this.environmentBytes !== null);
+    if (named) this.environmentBytes = null;
     if (changed('gbuffer')) this.view?.setGBufferLayout(this.opts.gbuffer);
-    if (changed('environmentImage') || changed('mode') || changed('background')) this.requestEnvironment();
+    if (named || changed('mode') || changed('background')) this.requestEnvironment();
     const camera = [
       'cameraOrbit',
       'cameraTarget',
@@ -276,8 +290,10 @@ export class Viewer {
    * dispose() replaced it). `null` unloads.
    */
   async load(source: ViewerSource | null): Promise<void> {
-    this.source = source;
+    // Bytes are copied once here: the worker takes each load's copy, and a reload after a device loss needs them.
+    this.source = typeof source === 'string' || source === null ? source : ownedBytes(source);
     const request = ++this.request;
+    this.sceneComplete = false;
     this.teardownScene();
     if (source === null) {
       this.setState('idle');
@@ -288,15 +304,16 @@ export class Viewer {
     this.framedAt = null;
     try {
       await this.ensureGpu();
+      if (request !== this.request) throw new RelightError('aborted', 'a newer load or dispose() replaced this one');
       this.loader ??= this.config.loader();
       const loader = this.loader;
-      const result: LoadResult = await loader.load(loadSource(source), {
+      const result: LoadResult = await loader.load(loadSource(this.source!), {
         onProgress: (p) => {
           if (request === this.request)
             this.emit('progress', { loadedBytes: p.loadedBytes, totalBytes: p.totalBytes, splats: p.splats });
         },
         // Draw what has arrived while the file streams in; the environment starts building with the first preview.
-        ...(this.config.streamingPreview
+        ...(this.config.streamingPreview()
           ? {
               onPartial: (partial: LoadResult) => {
                 if (request !== this.request || !this.gpu) return;
@@ -317,6 +334,7 @@ export class Viewer {
       if (request !== this.request || !this.gpu) throw new RelightError('aborted', 'a newer load replaced this one');
       const { scene } = result;
       this.installScene(result, request, loader);
+      this.sceneComplete = true;
       this.setState('ready');
       this.requestEnvironment();
       this.emit('load', {
@@ -449,6 +467,21 @@ export class Viewer {
    */
   private async runEnvironmentLoop(): Promise<void> {
     await Promise.resolve(); // environmentLoop is set before the loop can end
+    try {
+      await this.buildWantedEnvironments();
+    } catch (e) {
+      // Nothing above throws by design; if something does (a GPU call), the view fails and the loop can restart.
+      this.wantedEnvironment = null;
+      this.fail(e);
+    } finally {
+      // Ended in the same task as the last check, so a request made from now on starts a new loop.
+      this.environmentLoop = null;
+      // Anything still waiting asked for an environment that a later request replaced: it is settled too.
+      for (const w of this.environmentWaiters.splice(0)) w.resolve();
+    }
+  }
+
+  private async buildWantedEnvironments(): Promise<void> {
     while (this.wantedEnvironment && this.gpu && this.view) {
       const wanted = this.wantedEnvironment;
       const gpu = this.gpu;
@@ -476,15 +509,13 @@ export class Viewer {
       this.environment = handle;
       this.view.setEnvironment(handle.value);
       previous?.release();
+      // A first environment that failed stopped the view; one that builds brings the loaded scene back.
+      if (this.stateNow === 'failed' && this.sceneComplete) this.setState('ready');
       this.checkReady();
       this.invalidate();
       this.emit('environment-change', { key: wanted.key });
       this.settleEnvironment(wanted.key, null);
     }
-    // Ended in the same task as the last check, so a request made from now on starts a new loop.
-    this.environmentLoop = null;
-    // Anything still waiting asked for an environment that a later request replaced: it is settled too.
-    for (const w of this.environmentWaiters.splice(0)) w.resolve();
   }
 
   private settleEnvironment(key: string, error: RelightError | null): void {
@@ -692,10 +723,18 @@ export class Viewer {
   private fail(e: unknown, options: { keepShowing?: boolean } = {}): void {
     const error = this.asError(e);
     const fatal = error.code !== 'bad-attribute' && error.code !== 'bad-option' && !options.keepShowing;
-    if (fatal) this.setState('failed');
+    if (fatal) {
+      this.setState('failed');
+      this.failure = error;
+    }
     if (options.keepShowing) this.checkReady();
     else if (fatal) for (const w of this.readyWaiters.splice(0)) w.reject(error);
     this.emit('error', { code: error.code, message: error.message, fatal });
+  }
+
+  /** Stops the view with a host's own failure (the element's canvas gave no WebGPU context): state 'failed'. */
+  abort(error: RelightError): void {
+    this.fail(error);
   }
 
   /** The shared device is gone: everything on it is invalid. Rebuild once (scene and environment) on a new one. */
@@ -723,6 +762,8 @@ export class Viewer {
     this.teardownScene();
     this.stopLost?.();
     this.stopLost = null;
+    this.gpu = null; // the next load asks for the device again, and listens for its loss again
+    this.source = null;
     this.loader?.dispose();
     this.loader = null;
     for (const w of this.readyWaiters.splice(0)) w.reject(new RelightError('aborted', 'the viewer was disposed'));
@@ -730,12 +771,17 @@ export class Viewer {
   }
 }
 
+/** The bytes of a source as the viewer's own Uint8Array (the caller's buffer is never transferred away). */
+function ownedBytes(source: Exclude<ViewerSource, string>): ViewerSource {
+  if (source instanceof Uint8Array) return source.slice();
+  if (source instanceof ArrayBuffer) return new Uint8Array(source.slice(0));
+  return 'bytes' in source ? new Uint8Array(source.bytes.slice(0)) : source;
+}
+
+/** What the loader is asked for; bytes are copied per load, since the worker takes them. */
 function loadSource(source: ViewerSource): LoadSource {
   if (typeof source === 'string') return { url: source };
-  if (source instanceof Uint8Array) {
-    const copy = source.slice();
-    return { bytes: copy.buffer };
-  }
-  if (source instanceof ArrayBuffer) return { bytes: source };
-  return source;
+  if (source instanceof Uint8Array) return { bytes: source.slice().buffer };
+  if (source instanceof ArrayBuffer) return { bytes: source.slice(0) };
+  return 'bytes' in source ? { bytes: source.bytes.slice(0) } : source;
 }

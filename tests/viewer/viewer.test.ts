@@ -80,6 +80,8 @@ describe('Viewer on Dawn, without a DOM', () => {
   let viewer: Viewer;
   const errors: ViewerErrorDetail[] = [];
   const states: ViewerState[] = [];
+  /** Listeners the viewer holds on the device's loss. */
+  let subscriptions = 0;
 
   beforeAll(async () => {
     if (!existsSync(SCENE)) await generateScenes();
@@ -88,7 +90,10 @@ describe('Viewer on Dawn, without a DOM', () => {
     const environments = new ResourceCache<BuiltEnvironment>(4, destroyEnvironment);
     viewer = new Viewer({
       gpu: async () => ({ device, format: 'rgba8unorm', environments }),
-      onGpuLost: () => () => undefined,
+      onGpuLost: () => {
+        subscriptions++;
+        return () => subscriptions--;
+      },
       loader: () => new SplatLoader(new InProcessWorker()),
       streamingPreview: false,
     });
@@ -156,6 +161,41 @@ describe('Viewer on Dawn, without a DOM', () => {
     expect(viewer.state).toBe('failed');
     expect(errors).toEqual([expect.objectContaining({ code: 'format-unknown', fatal: true })]);
   }, 120_000);
+
+  it('stays failed until the next load: ready rejects at once with what stopped it', async () => {
+    expect(viewer.state).toBe('failed');
+    await expectCodeAsync(() => viewer.ready, 'format-unknown');
+  });
+
+  it("keeps the caller's ArrayBuffer whole, and listens for device loss again after dispose()", async () => {
+    const file = readFileSync(SCENE);
+    const buffer = file.buffer.slice(file.byteOffset, file.byteOffset + file.byteLength);
+    await viewer.load(buffer);
+    expect(buffer.byteLength).toBe(file.byteLength); // not transferred to the worker
+    expect(subscriptions).toBe(1);
+    viewer.dispose();
+    expect([viewer.state, subscriptions]).toEqual(['idle', 0]);
+    await viewer.load(buffer);
+    expect([viewer.state, subscriptions]).toEqual(['ready', 1]);
+  }, 600_000);
+
+  it('goes on when a listener throws: the error is reported, the environment still switches', async () => {
+    const reported: unknown[] = [];
+    const original = console.error;
+    console.error = (e: unknown) => reported.push(e);
+    const off = viewer.on('environment-change', () => {
+      throw new Error('a page listener that throws');
+    });
+    try {
+      await viewer.setEnvironment(STUDIO);
+      await viewer.setEnvironment(SUNSET);
+    } finally {
+      off();
+      console.error = original;
+    }
+    expect(reported.length).toBeGreaterThanOrEqual(1);
+    expect(viewer.state).toBe('ready');
+  }, 600_000);
 
   it('rejects a load that a newer one replaced with aborted', async () => {
     const bytes = new Uint8Array(readFileSync(SCENE));
