@@ -9,6 +9,7 @@ import { startBrowserSession } from '../tests/browser/harness.ts';
 import { mulberry32 } from '../scripts/scenes/prng.ts';
 import type { StreamBenchApi, StreamRun } from './pages/stream.ts';
 import { fmt, spread, summarize, table, type Sample } from './lib/stats.ts';
+import { propertyNames } from './lib/synthetic-ply.ts';
 
 export interface StreamBenchOptions {
   readonly root: string;
@@ -19,25 +20,7 @@ export interface StreamBenchOptions {
 
 /** A binary 3DGS PLY (INRIA property order, SH0) of about `bytes`: a seeded blob of splats around a vase's shape. */
 function generatedPly(bytes: number): { data: Uint8Array; splats: number } {
-  const names = [
-    'x',
-    'y',
-    'z',
-    'nx',
-    'ny',
-    'nz',
-    'f_dc_0',
-    'f_dc_1',
-    'f_dc_2',
-    'opacity',
-    'scale_0',
-    'scale_1',
-    'scale_2',
-    'rot_0',
-    'rot_1',
-    'rot_2',
-    'rot_3',
-  ];
+  const names = propertyNames('3dgs').filter((n) => !n.startsWith('f_rest_')); // INRIA's order, SH0
   const header = `ply\nformat binary_little_endian 1.0\nelement vertex COUNT\n${names.map((n) => `property float ${n}`).join('\n')}\nend_header\n`;
   const splats = Math.floor(bytes / (names.length * 4));
   const head = new TextEncoder().encode(header.replace('COUNT', String(splats)));

@@ -11,6 +11,7 @@ import { parsePly } from '../../src/loader/ply-parser.ts';
 import type { SplatCloud } from '../../src/loader/splat-cloud.ts';
 import { mulberry32 } from '../../scripts/scenes/prng.ts';
 import { BENCH_FORMATS, type BenchFormat } from './format-peers.ts';
+import { propertyNames } from './synthetic-ply.ts';
 
 export interface FormatFile {
   readonly format: BenchFormat;
@@ -61,27 +62,7 @@ const SUFFIX: Readonly<Record<BenchFormat, string>> = {
  * (with its zero normals), 248 bytes per splat. Seeded: the same bytes every run.
  */
 export function syntheticSh3Ply(count: number, seed: number): Uint8Array {
-  const rest = Array.from({ length: 45 }, (_, i) => `f_rest_${i}`);
-  const names = [
-    'x',
-    'y',
-    'z',
-    'nx',
-    'ny',
-    'nz',
-    'f_dc_0',
-    'f_dc_1',
-    'f_dc_2',
-    ...rest,
-    'opacity',
-    'scale_0',
-    'scale_1',
-    'scale_2',
-    'rot_0',
-    'rot_1',
-    'rot_2',
-    'rot_3',
-  ];
+  const names = propertyNames('3dgs'); // INRIA's order, SH3
   const header = new TextEncoder().encode(
     `ply\nformat binary_little_endian 1.0\ncomment synthetic SH3 3DGS scene (formats bench)\nelement vertex ${count}\n` +
       names.map((n) => `property float ${n}\n`).join('') +
