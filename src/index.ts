@@ -2,24 +2,8 @@
 // frames) first, then the pieces under it (loaders, HDR decoding, IBL precompute, GPU buffers). The embeddable
 // element is the `relight-viewer/element` entry (src/ui).
 export { RelightError, isRelightError, type RelightErrorCode } from './errors.ts';
-export {
-  Viewer,
-  DEFAULT_OPTIONS,
-  OPTION_ATTRIBUTES,
-  checkOptions,
-  parseOption,
-  type ViewerConfig,
-  type ViewerEventMap,
-  type ViewerListener,
-  type ViewerSource,
-  type ViewerState,
-  type ViewerErrorDetail,
-  type ViewerProgressDetail,
-  type ViewerLoadDetail,
-  type ViewerGpu,
-  type ViewerOptions,
-  type TextOption,
-} from './viewer/index.ts';
+// The Viewer's whole public API (src/viewer/index.ts), one list for the core entry and the element.
+export * from './viewer/index.ts';
 export { PlyStreamParser, parsePly, type PlyParseOptions, type PlyParseResult } from './loader/ply-parser.ts';
 export type { SplatKind } from './format/splat-kind.ts';
 export type { SplatCloud, SplatMaterial, DroppedCounts } from './loader/splat-cloud.ts';

@@ -1,7 +1,7 @@
 import { readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { expect } from 'vitest';
-import { SplatCloudBuilder, type SplatCloud } from '../../src/loader/splat-cloud.ts';
+import { SplatCloudBuilder, type SplatCloud, type SplatSink } from '../../src/loader/splat-cloud.ts';
 import type { SplatFieldMap } from '../../src/loader/splat-kind.ts';
 
 /** What the format readers' tests share: the fixtures splat-transform wrote, the default sink, and comparisons. */
@@ -11,6 +11,20 @@ export const fixture = (name: string): Uint8Array => new Uint8Array(readFileSync
 
 /** The float-array sink (activated values), what parsePly gives for the PLY sources. */
 export const cloudSink = (map: SplatFieldMap, n: number | null): SplatCloudBuilder => new SplatCloudBuilder(map, n);
+
+/** The same builder with `addActivated` hidden, so a reader takes the row path (logits, log scales, permuted SH). */
+export function rowsOnlySink(map: SplatFieldMap, n: number | null): SplatSink<SplatCloud> {
+  const b = new SplatCloudBuilder(map, n);
+  return {
+    propertyOrder: b.propertyOrder,
+    dropped: b.dropped,
+    get size() {
+      return b.size;
+    },
+    add: (v) => b.add(v),
+    build: () => b.build(),
+  };
+}
 
 /** Angle between rotations i of `a` and j of `b` (unit quaternions w, x, y, z, either sign), accurate when small. */
 export function rotationAngle(a: ArrayLike<number>, i: number, b: ArrayLike<number>, j: number): number {

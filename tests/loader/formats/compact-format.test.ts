@@ -1,3 +1,4 @@
+import { rowsOnlySink } from '../../helpers/format-fixtures.ts';
 import { readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { MeshoptDecoder } from 'meshoptimizer/decoder';
@@ -550,24 +551,7 @@ describe("compact glTF through the loader's activated path", () => {
   it.each(['high', 'low'] as const)("stores the row path's Ref-Gaussian SH3 scene at %s", async (quality) => {
     const bytes = encodeCompactGltf(sh3Ref, { quality }).bytes;
     const fast = (await readGltf(bytes, (map, n) => new SplatCloudBuilder(map, n), {})).cloud;
-    const rows = (
-      await readGltf(
-        bytes,
-        (map, n) => {
-          const b = new SplatCloudBuilder(map, n);
-          return {
-            propertyOrder: b.propertyOrder,
-            dropped: b.dropped,
-            get size() {
-              return b.size;
-            },
-            add: (v: Float64Array) => b.add(v),
-            build: () => b.build(),
-          };
-        },
-        {},
-      )
-    ).cloud;
+    const rows = (await readGltf(bytes, rowsOnlySink, {})).cloud;
     expect(fast.kind).toBe('ref-gaussian');
     expect(fast.material).toEqual(rows.material);
     expect(fast.opacities).toEqual(rows.opacities);

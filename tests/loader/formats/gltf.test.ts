@@ -1,10 +1,11 @@
+import { rowsOnlySink } from '../../helpers/format-fixtures.ts';
 import { readFileSync } from 'node:fs';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { readGltf } from '../../../src/loader/formats/gltf.ts';
 import { readSpz } from '../../../src/loader/formats/spz.ts';
 import type { FormatDecodeOptions } from '../../../src/loader/formats/splat-format.ts';
 import { parsePly } from '../../../src/loader/ply-parser.ts';
-import { SH_C0, SplatCloudBuilder, type SplatCloud, type SplatSink } from '../../../src/loader/splat-cloud.ts';
+import { SH_C0, SplatCloudBuilder, type SplatCloud } from '../../../src/loader/splat-cloud.ts';
 import type { SplatFieldMap } from '../../../src/loader/splat-kind.ts';
 import { expectCodeAsync } from '../../helpers/expect-code.ts';
 import { GL, GltfBuilder, meshoptEncoderReady, randomSplats, type GltfSplats } from '../../helpers/gltf-writer.ts';
@@ -381,20 +382,6 @@ describe('glTF reader: writer-built assets', () => {
 });
 
 describe('glTF reader: the activated fast path', () => {
-  /** The same builder with addActivated hidden, so the reader takes the row path (logits, log scales). */
-  const rowsOnly = (map: SplatFieldMap, n: number | null): SplatSink<SplatCloud> => {
-    const b = new SplatCloudBuilder(map, n);
-    return {
-      propertyOrder: b.propertyOrder,
-      dropped: b.dropped,
-      get size() {
-        return b.size;
-      },
-      add: (v) => b.add(v),
-      build: () => b.build(),
-    };
-  };
-
   // The sink's addActivated (untransformed primitives, tightly packed SH) must keep, drop and count splats as
   // the row path does, and store the same float32 values: a faulty splat every few rows exercises each rule.
   it.each([0, 3])("gives the row path's scene at SH degree %i, faults included", async (degree) => {
@@ -419,7 +406,7 @@ describe('glTF reader: the activated fast path', () => {
     });
     const bytes = b.glb();
     const fast = (await decode(bytes)).cloud;
-    const rows = (await readGltf(bytes, rowsOnly, {})).cloud;
+    const rows = (await readGltf(bytes, rowsOnlySink, {})).cloud;
     expect(fast.dropped).toEqual(rows.dropped);
     expect(fast.dropped.nan).toBeGreaterThan(0);
     expect(fast.dropped.zeroQuaternion).toBeGreaterThan(0);
