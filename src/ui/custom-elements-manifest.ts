@@ -5,6 +5,7 @@ import {
   ELEMENT_MEMBERS,
   OPTION_ATTRIBUTE_DESCRIPTIONS,
 } from './element-attributes.ts';
+import { ATTRIBUTE_PROPERTIES, propertyTypeText } from './element-properties.ts';
 
 /** The element's module in the package, as consumers import it. */
 const MODULE = 'dist/relight-viewer-element.js';
@@ -14,18 +15,30 @@ const MODULE = 'dist/relight-viewer-element.js';
  * vocabulary, so editors and framework tooling know `<relight-viewer>`'s attributes, events and members.
  */
 export function customElementsManifest(): unknown {
-  const attributes = [
-    ...(Object.entries(OPTION_ATTRIBUTES) as [TextOption, string][]).map(([option, name]) => ({
-      name,
-      description: OPTION_ATTRIBUTE_DESCRIPTIONS[option],
-      type: { text: option === 'autoRotate' ? 'boolean' : 'string' },
-    })),
-    ...Object.entries(ELEMENT_ATTRIBUTES).map(([name, description]) => ({
-      name,
-      description,
-      type: { text: name === 'camera-controls' ? 'boolean' : 'string' },
-    })),
-  ];
+  const descriptions: Readonly<Record<string, string>> = {
+    ...Object.fromEntries(
+      (Object.entries(OPTION_ATTRIBUTES) as [TextOption, string][]).map(([option, name]) => [
+        name,
+        OPTION_ATTRIBUTE_DESCRIPTIONS[option],
+      ]),
+    ),
+    ...Object.fromEntries(Object.entries(ELEMENT_ATTRIBUTES).map(([name, row]) => [name, row.description])),
+  };
+  const attributes = ATTRIBUTE_PROPERTIES.map((p) => ({
+    name: p.attribute,
+    description: descriptions[p.attribute],
+    type: { text: p.kind },
+    fieldName: p.property,
+  }));
+  // Each attribute's property, reflected both ways (src/ui/element-properties.ts).
+  const properties = ATTRIBUTE_PROPERTIES.map((p) => ({
+    kind: 'field',
+    name: p.property,
+    description: descriptions[p.attribute],
+    type: { text: propertyTypeText(p) },
+    attribute: p.attribute,
+    reflects: true,
+  }));
   const declaration = {
     kind: 'class',
     name: 'RelightViewerElement',
@@ -39,12 +52,15 @@ export function customElementsManifest(): unknown {
       description,
       type: { text: 'CustomEvent' },
     })),
-    members: Object.entries(ELEMENT_MEMBERS).map(([name, m]) => ({
-      kind: m.kind,
-      name,
-      description: m.description,
-      type: { text: m.type },
-    })),
+    members: [
+      ...properties,
+      ...Object.entries(ELEMENT_MEMBERS).map(([name, m]) => ({
+        kind: m.kind,
+        name,
+        description: m.description,
+        type: { text: m.type },
+      })),
+    ],
   };
   const reference = { name: 'RelightViewerElement', module: MODULE };
   return {

@@ -1,18 +1,40 @@
 import { OPTION_ATTRIBUTES, type TextOption } from '../viewer/index.ts';
 
 /**
+ * One of the element's own attributes: the kind of its property (src/ui/element-properties.ts derives the
+ * property, its accessors and its type from it) and what it does.
+ */
+export interface ElementAttribute {
+  readonly kind: 'string' | 'number' | 'boolean';
+  readonly description: string;
+}
+
+/**
  * The element's vocabulary as data (no DOM): its own attributes beside the Viewer's options, and its events. The
  * element observes these names, and `scripts/write-custom-elements.ts` writes custom-elements.json from them.
  */
 export const ELEMENT_ATTRIBUTES = {
-  src: 'The splat file: PLY (3DGS, 2DGS, Ref-Gaussian), compressed PLY, SPZ, .splat, SOG or glTF, detected from its bytes.',
-  'camera-controls':
-    'Boolean: orbit with a pointer or touch, zoom with the wheel or a pinch, pan with two fingers, orbit with the arrow keys.',
-  loading:
-    'eager (load at once), lazy or auto (load when the element comes within 200 px of the viewport). Default auto.',
-  poster: 'An image shown until the first frame is drawn, and again if the view fails.',
-  alt: 'The accessible name of the 3D view.',
-} as const;
+  src: {
+    kind: 'string',
+    description:
+      'The splat file: PLY (3DGS, 2DGS, Ref-Gaussian), compressed PLY, SPZ, .splat, SOG or glTF, detected from its bytes.',
+  },
+  'camera-controls': {
+    kind: 'boolean',
+    description:
+      'Boolean: orbit with a pointer or touch, zoom with the wheel or a pinch, pan with two fingers, orbit with the arrow keys.',
+  },
+  loading: {
+    kind: 'string',
+    description:
+      'eager (load at once), lazy or auto (load when the element comes within 200 px of the viewport). Default auto.',
+  },
+  poster: {
+    kind: 'string',
+    description: 'An image shown until the first frame is drawn, and again if the view fails.',
+  },
+  alt: { kind: 'string', description: 'The accessible name of the 3D view.' },
+} as const satisfies Readonly<Record<string, ElementAttribute>>;
 
 /** What each option's attribute sets (the option's own TSDoc, src/viewer/options.ts, says more). */
 export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>> = {
@@ -44,10 +66,12 @@ export const OBSERVED_ATTRIBUTES: readonly string[] = [
 ];
 
 export const ELEMENT_EVENTS = {
-  load: 'The scene is on the GPU: { splats, kind, format, upAxis, upAxisSource }.',
-  progress: 'Bytes and splats read so far: { loadedBytes, totalBytes, splats }.',
+  load: "The scene is on the GPU: { url, splats, kind, format, upAxis, upAxisSource } (url as model-viewer's).",
+  progress:
+    "Loading: { totalProgress } (model-viewer's: 0 to 1, never falling within a load, 1 when it ends), with the bytes and splats read so far { loadedBytes, totalBytes, splats }.",
   preview: 'The first frame drawn from the splats read so far while the file streams in: { splats }.',
-  error: 'A failure, never thrown at the page: { code, message }.',
+  error:
+    "A failure, never thrown at the page: { type, code, message }; type is model-viewer's (loadfailure, webglcontextlost) or ours (webgpuunavailable, invalidsetting, renderfailure), code the RelightErrorCode.",
   'environment-change': 'A new environment is on screen: { key }.',
   'camera-change': 'The camera moved: { source: "user-interaction" | "none" }.',
 } as const;
@@ -82,7 +106,13 @@ export const ELEMENT_MEMBERS = {
   },
   toBlob: {
     kind: 'method',
-    type: '(type?: string, quality?: number) => Promise<Blob>',
-    description: 'A PNG (or type) of a freshly drawn frame.',
+    type: '(options?: { mimeType?: string; qualityArgument?: number; idealAspect?: boolean }) => Promise<Blob>',
+    description:
+      "model-viewer's toBlob: an image of a freshly drawn frame, cropped to the scene's own aspect with idealAspect (the older toBlob(type, quality) still works).",
+  },
+  toDataURL: {
+    kind: 'method',
+    type: '(type?: string, quality?: number) => string',
+    description: 'A data: URL of the frame on the canvas (PNG unless type), as HTMLCanvasElement.toDataURL.',
   },
 } as const;

@@ -9,7 +9,10 @@ export {
   type RelightViewerLoadDetail,
   type RelightViewerEventMap,
   type RelightViewerPreviewDetail,
+  type RelightViewerErrorType,
+  type RelightViewerToBlobOptions,
 } from './relight-viewer.ts';
+export type { AttributeProperties as RelightViewerAttributeProperties } from './element-properties.ts';
 export { BUNDLED_HDRIS, type BundledHdri, type MaterialOverride, type Orbit } from '../viewer/index.ts';
 export { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
 defineRelightViewer();

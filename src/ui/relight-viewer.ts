@@ -1,4 +1,5 @@
 import {
+  DEFAULT_OPTIONS,
   OPTION_ATTRIBUTES,
   RelightError,
   Viewer,
@@ -10,11 +11,23 @@ import {
   type RelightErrorCode,
   type TextOption,
   type ViewerErrorDetail,
+  type ViewerLoadDetail,
   type ViewerOptions,
+  type ViewerProgressDetail,
 } from '../viewer/index.ts';
 import { OrbitControls } from './orbit-controls.ts';
 import { OBSERVED_ATTRIBUTES } from './element-attributes.ts';
 import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
+import {
+  OPTION_IN_USE,
+  defineAttributeProperties,
+  upgradeAttributeProperties,
+  type AttributeProperties,
+} from './element-properties.ts';
+import { errorType, type RelightViewerErrorType } from './error-types.ts';
+import { shopperMessage } from './shopper-messages.ts';
+import { LoadProgress } from './load-progress.ts';
+import { cropToAspect, idealAspect } from './snapshot-crop.ts';
 
 /**
  * `<relight-viewer>`: a Ref-Gaussian (relit) or 3DGS/2DGS (captured colour) splat scene on a product page, in the
@@ -22,19 +35,39 @@ import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
  * (src/viewer/viewer.ts), whose options (src/viewer/options.ts) are the attributes, parsed once when they change:
  * environment-image, environment-rotation (deg), exposure (linear), tone-mapping, background, mode, debug-view,
  * gbuffer, up-axis, camera-orbit, camera-target, field-of-view, min-camera-orbit, max-camera-orbit, auto-rotate;
- * plus src, camera-controls, loading (eager | lazy | auto), poster and alt. Events: load, progress, preview,
- * environment-change, camera-change, error ({ code, message }). The page never sees an uncaught error: every
- * failure lands in `error` and the element's message, over the poster.
+ * plus src, camera-controls, loading (eager | lazy | auto), poster and alt; each is also a property of the same
+ * name in camelCase (src/ui/element-properties.ts). Events: load, progress, preview, environment-change,
+ * camera-change, error ({ type, code, message }). The page never sees an uncaught error: every failure lands in
+ * `error` and, in words for shoppers (src/ui/shopper-messages.ts), in the element's message over the poster.
  */
 export interface RelightViewerErrorDetail {
+  /** model-viewer's error type where the meaning is the same (src/ui/error-types.ts). */
+  readonly type: RelightViewerErrorType;
   readonly code: RelightErrorCode;
   readonly message: string;
 }
 
-export type {
-  ViewerProgressDetail as RelightViewerProgressDetail,
-  ViewerLoadDetail as RelightViewerLoadDetail,
-} from '../viewer/index.ts';
+export type { RelightViewerErrorType } from './error-types.ts';
+
+/** model-viewer's `totalProgress` (0 to 1, never falling within a load, 1 when it ends) with the bytes read. */
+export interface RelightViewerProgressDetail extends ViewerProgressDetail {
+  readonly totalProgress: number;
+}
+
+/** model-viewer's `url` (the src, resolved against the page) with what the Viewer tells of the scene. */
+export interface RelightViewerLoadDetail extends ViewerLoadDetail {
+  readonly url: string;
+}
+
+/** toBlob's options, as model-viewer's. */
+export interface RelightViewerToBlobOptions {
+  /** image/png (the default), image/jpeg or image/webp. */
+  readonly mimeType?: string;
+  /** The quality of a lossy mimeType, 0 to 1. */
+  readonly qualityArgument?: number;
+  /** Crop the frame to the scene's own aspect, centred (src/ui/snapshot-crop.ts). */
+  readonly idealAspect?: boolean;
+}
 
 /** The first frame drawn from the splats read so far, while the file still streams in. */
 export interface RelightViewerPreviewDetail {
@@ -43,8 +76,8 @@ export interface RelightViewerPreviewDetail {
 
 /** The element's events (load, progress and error replace the HTMLElement ones of those names). */
 export interface RelightViewerEventMap extends Omit<HTMLElementEventMap, 'load' | 'progress' | 'error'> {
-  load: CustomEvent<import('../viewer/index.ts').ViewerLoadDetail>;
-  progress: CustomEvent<import('../viewer/index.ts').ViewerProgressDetail>;
+  load: CustomEvent<RelightViewerLoadDetail>;
+  progress: CustomEvent<RelightViewerProgressDetail>;
   preview: CustomEvent<RelightViewerPreviewDetail>;
   error: CustomEvent<RelightViewerErrorDetail>;
   'environment-change': CustomEvent<{ readonly key: string }>;
@@ -71,6 +104,9 @@ canvas:focus-visible { outline: 2px solid Highlight; outline-offset: -2px; }
 [hidden] { display: none !important; }
 `;
 
+/** The attribute properties (environmentImage, exposure, cameraOrbit, …), defined on the prototype below. */
+export interface RelightViewerElement extends AttributeProperties {}
+
 export class RelightViewerElement extends HTMLElement {
   static readonly observedAttributes = OBSERVED_ATTRIBUTES;
   /**
@@ -86,7 +122,7 @@ export class RelightViewerElement extends HTMLElement {
 
   private readonly root: ShadowRoot;
   private readonly canvas: HTMLCanvasElement;
-  private readonly poster: HTMLImageElement;
+  private readonly posterImage: HTMLImageElement;
   private readonly message: HTMLParagraphElement;
   private readonly progressBar: HTMLDivElement;
 
@@ -105,6 +141,9 @@ export class RelightViewerElement extends HTMLElement {
   private options: Partial<ViewerOptions> = {};
   /** Aborted on disconnect: removes the listeners added on connect. */
   private connection: AbortController | null = null;
+  private readonly loadProgress = new LoadProgress();
+  /** The last load's scene, for toBlob's idealAspect. */
+  private lastLoad: ViewerLoadDetail | null = null;
 
   constructor() {
     super();
@@ -115,11 +154,11 @@ export class RelightViewerElement extends HTMLElement {
     this.canvas.setAttribute('part', 'canvas');
     this.canvas.setAttribute('role', 'img');
     this.canvas.tabIndex = 0;
-    this.poster = document.createElement('img');
-    this.poster.className = 'poster';
-    this.poster.setAttribute('part', 'poster');
-    this.poster.alt = '';
-    this.poster.hidden = true;
+    this.posterImage = document.createElement('img');
+    this.posterImage.className = 'poster';
+    this.posterImage.setAttribute('part', 'poster');
+    this.posterImage.alt = '';
+    this.posterImage.hidden = true;
     this.message = document.createElement('p');
     this.message.className = 'message';
     this.message.setAttribute('part', 'message');
@@ -129,7 +168,7 @@ export class RelightViewerElement extends HTMLElement {
     this.progressBar.className = 'progress';
     this.progressBar.setAttribute('part', 'progress-bar');
     this.progressBar.hidden = true;
-    this.root.append(style, this.canvas, this.poster, this.progressBar, this.message);
+    this.root.append(style, this.canvas, this.posterImage, this.progressBar, this.message);
   }
 
   // ---- public API ---------------------------------------------------------------------------------------
@@ -206,23 +245,57 @@ export class RelightViewerElement extends HTMLElement {
     await viewer.device?.device.queue.onSubmittedWorkDone();
   }
 
-  /** A PNG (or `type`) of a freshly rendered frame. */
-  async toBlob(type = 'image/png', quality?: number): Promise<Blob> {
+  /**
+   * An image of a freshly rendered frame, as model-viewer's toBlob({ mimeType, qualityArgument, idealAspect });
+   * the older positional form toBlob(type, quality) still works.
+   */
+  async toBlob(options?: RelightViewerToBlobOptions | string, quality?: number): Promise<Blob> {
+    const {
+      mimeType = 'image/png',
+      qualityArgument = quality,
+      idealAspect: crop = false,
+    } = typeof options === 'string' ? { mimeType: options } : (options ?? {});
     await this.renderFrame();
-    // The canvas keeps its last frame only until the next task; render and read in one go.
+    // The canvas keeps its last frame only until the next task; render and read (or copy) in one go.
     this.draw(performance.now(), true);
+    const source = crop ? this.croppedFrame() : this.canvas;
     return new Promise((resolve, reject) =>
-      this.canvas.toBlob(
+      source.toBlob(
         (b) => (b ? resolve(b) : reject(new RelightError('internal', 'toBlob produced nothing'))),
-        type,
-        quality,
+        mimeType,
+        qualityArgument,
       ),
     );
+  }
+
+  /**
+   * A data: URL of the frame, as HTMLCanvasElement.toDataURL (and model-viewer's): drawn again now from what is
+   * loaded, since a WebGPU canvas keeps its last frame only until the next task. Blank before the scene is in;
+   * await `ready` (or use toBlob) first.
+   */
+  toDataURL(type?: string, quality?: number): string {
+    this.draw(performance.now(), true);
+    return this.canvas.toDataURL(type, quality);
+  }
+
+  /** The frame on the canvas cropped to the scene's aspect (src/ui/snapshot-crop.ts), in a 2D canvas. */
+  private croppedFrame(): HTMLCanvasElement {
+    const bounds = this.viewer?.scene?.bounds;
+    const aspect = bounds && this.lastLoad ? idealAspect(bounds, this.lastLoad.upAxis) : null;
+    const crop = cropToAspect(this.canvas.width, this.canvas.height, aspect);
+    const out = document.createElement('canvas');
+    out.width = crop.width;
+    out.height = crop.height;
+    const context = out.getContext('2d');
+    if (!context) throw new RelightError('internal', 'no 2D canvas for the cropped frame');
+    context.drawImage(this.canvas, crop.x, crop.y, crop.width, crop.height, 0, 0, crop.width, crop.height);
+    return out;
   }
 
   // ---- lifecycle ----------------------------------------------------------------------------------------
 
   connectedCallback(): void {
+    upgradeAttributeProperties(this);
     // A resize is seen in draw (the canvas size changes); coming into view draws only what changed meanwhile
     // (the canvas keeps its last frame).
     this.resize = new ResizeObserver(() => this.schedule());
@@ -285,6 +358,11 @@ export class RelightViewerElement extends HTMLElement {
     }
   }
 
+  /** A number option's value in the view now, for its property (src/ui/element-properties.ts). */
+  [OPTION_IN_USE](option: TextOption): unknown {
+    return this.options[option] ?? DEFAULT_OPTIONS[option];
+  }
+
   private setOptions(partial: Partial<ViewerOptions>): void {
     this.options = { ...this.options, ...partial };
     this.viewer?.setOptions(partial);
@@ -312,31 +390,50 @@ export class RelightViewerElement extends HTMLElement {
         if (!this.recovering) this.message.hidden = true;
         this.progressBar.hidden = false;
         this.progressBar.style.width = '0';
+        this.loadProgress.reset();
+        this.lastLoad = null;
       } else if (state !== 'preview') {
         this.progressBar.hidden = true;
       }
-      if (state === 'failed' && this.getAttribute('poster')) this.poster.hidden = false;
+      if (state === 'failed' && this.getAttribute('poster')) this.posterImage.hidden = false;
     });
+    let bytes: ViewerProgressDetail = { loadedBytes: 0, totalBytes: null, splats: 0 };
     viewer.on('progress', (p) => {
-      if (p.totalBytes) this.progressBar.style.width = `${(100 * p.loadedBytes) / p.totalBytes}%`;
-      this.dispatch('progress', p);
+      bytes = p;
+      const totalProgress = this.loadProgress.bytes(p.loadedBytes, p.totalBytes);
+      this.progressBar.style.width = `${100 * totalProgress}%`;
+      this.dispatch('progress', { ...p, totalProgress } satisfies RelightViewerProgressDetail);
     });
+    // The last progress of a load says 1, whether it ended loaded or failed (as model-viewer's).
+    const finishProgress = () => {
+      if (this.loadProgress.current === 1) return;
+      this.dispatch('progress', {
+        ...bytes,
+        totalProgress: this.loadProgress.done(),
+      } satisfies RelightViewerProgressDetail);
+    };
     viewer.on('preview', (p) => this.dispatch('preview', p satisfies RelightViewerPreviewDetail));
     viewer.on('load', (detail) => {
       if (this.recovering) this.message.hidden = true; // the scene is back on the new device
       this.recovering = false;
-      this.dispatch('load', detail);
+      this.lastLoad = detail;
+      finishProgress();
+      const url = new URL(this.getAttribute('src') ?? '', document.baseURI).href;
+      this.dispatch('load', { url, ...detail } satisfies RelightViewerLoadDetail);
     });
     viewer.on('camera-change', (detail) => this.dispatch('camera-change', detail));
     viewer.on('environment-change', (detail) => {
       if (viewer.state === 'ready') this.message.hidden = true; // an earlier environment's error is over
       this.dispatch('environment-change', detail);
     });
-    viewer.on('error', (detail) => this.onViewerError(detail));
+    viewer.on('error', (detail) => {
+      if (detail.fatal) finishProgress();
+      this.onViewerError(detail);
+    });
     viewer.on('recovering', () => {
       this.context = null;
       this.recovering = true;
-      this.message.textContent = 'The graphics device was reset; reloading the 3D view…';
+      this.message.textContent = shopperMessage('device-lost', false);
       this.message.hidden = false;
     });
     this.viewer = viewer;
@@ -418,7 +515,7 @@ export class RelightViewerElement extends HTMLElement {
           this.canvas.width = width;
           this.canvas.height = height;
         }
-        if (viewer.render(context.getCurrentTexture())) this.poster.hidden = true;
+        if (viewer.render(context.getCurrentTexture())) this.posterImage.hidden = true;
       }
     } catch (e) {
       // Nothing from an animation frame may reach the page uncaught: it stops the view, told as any failure.
@@ -433,11 +530,11 @@ export class RelightViewerElement extends HTMLElement {
   private updatePoster(): void {
     const url = this.getAttribute('poster');
     if (url) {
-      this.poster.src = url;
-      this.poster.hidden = this.viewer?.state === 'ready' && this.viewer.drawable;
+      this.posterImage.src = url;
+      this.posterImage.hidden = this.viewer?.state === 'ready' && this.viewer.drawable;
     } else {
-      this.poster.removeAttribute('src');
-      this.poster.hidden = true;
+      this.posterImage.removeAttribute('src');
+      this.posterImage.hidden = true;
     }
   }
 
@@ -448,9 +545,13 @@ export class RelightViewerElement extends HTMLElement {
   }
 
   private onViewerError(detail: ViewerErrorDetail): void {
-    this.message.textContent = userMessage(detail.code, detail.message);
-    this.message.hidden = false;
-    this.dispatch('error', { code: detail.code, message: detail.message } satisfies RelightViewerErrorDetail);
+    const words = shopperMessage(detail.code, detail.fatal);
+    if (words !== null) {
+      this.message.textContent = words;
+      this.message.hidden = false;
+    }
+    const type = errorType(detail.code, detail.fatal);
+    this.dispatch('error', { type, code: detail.code, message: detail.message } satisfies RelightViewerErrorDetail);
   }
 
   private dispatch(type: string, detail: unknown): void {
@@ -462,23 +563,7 @@ function loadingOf(value: string | null): 'eager' | 'lazy' | 'auto' {
   return value === 'eager' || value === 'lazy' ? value : 'auto';
 }
 
-/** A short sentence for the page's visitors; the code and the technical message go to the `error` event. */
-function userMessage(code: RelightErrorCode, message: string): string {
-  switch (code) {
-    case 'webgpu-unavailable':
-      return 'This 3D view needs WebGPU, which this browser does not offer.';
-    case 'device-lost':
-      return 'The graphics device stopped; reload the page to see the 3D view.';
-    case 'fetch-failed':
-      return 'The 3D file could not be loaded.';
-    case 'bad-attribute':
-      return `Setting ignored: ${message}`;
-    default:
-      return /^(ply|rgbe|format|archive)-/.test(code)
-        ? `The file could not be read (${code}).`
-        : `The 3D view failed (${code}).`;
-  }
-}
+defineAttributeProperties(RelightViewerElement.prototype);
 
 /** Registers the element as `<relight-viewer>` (once; a second call is a no-op). */
 export function defineRelightViewer(name = 'relight-viewer'): void {

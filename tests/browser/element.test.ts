@@ -503,7 +503,7 @@ describe('<relight-viewer> on the demo product page', () => {
       };
     });
     expect(r.code).toBe('webgpu-unavailable');
-    expect(r.message).toMatch(/WebGPU/);
+    expect(r.message).toMatch(/This browser can't show this 3D view/); // plain words for shoppers (issue 17, defect 5)
     expect(r.poster).toBe(true);
     expect(opened.errors).toEqual([]);
     await opened.page.close();

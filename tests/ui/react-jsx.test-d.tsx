@@ -3,6 +3,11 @@
 import type {} from '../../src/ui/react.ts';
 import type { RelightViewerElement } from '../../src/ui/relight-viewer.ts';
 
+/** The ref's element has the attribute properties, typed. */
+export function setExposure(ref: { current: RelightViewerElement | null }): void {
+  if (ref.current) ref.current.exposure = 1.5;
+}
+
 export function Product(props: {
   readonly onLoad: () => void;
   readonly ref: { current: RelightViewerElement | null };
@@ -25,6 +30,8 @@ export function Product(props: {
       <relight-viewer srcc="product.glb" />
       {/* @ts-expect-error: attributes are text */}
       <relight-viewer exposure={1.5} />
+      {/* @ts-expect-error: camera-controls is a boolean attribute */}
+      <relight-viewer camera-controls="yes" />
     </>
   );
 }
