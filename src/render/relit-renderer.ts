@@ -6,6 +6,7 @@ import type { EnvironmentMaps } from '../ibl/environment.ts';
 import type { SplatBuffers } from './splat-buffers.ts';
 import { RelightError } from '../errors.ts';
 import { SplatPipeline } from './splat-pipeline.ts';
+import type { DrawnGBuffer } from './gbuffer-probe.ts';
 import {
   shadeFrameHead,
   type FrameInputs,
@@ -75,6 +76,12 @@ export class RelitRenderer implements SplatRenderer {
 
   render(inputs: RenderInputs): boolean {
     return this.pipeline.record(inputs);
+  }
+
+  /** The G-buffer the last frame drew, for reading pixels back (null before the first frame). */
+  get drawnGBuffer(): DrawnGBuffer | null {
+    const drawn = this.pipeline.drawnGBuffer;
+    return drawn ? { ...drawn, layout: this.gbuffer.layout } : null;
   }
 
   destroy(): void {

@@ -5,6 +5,7 @@ import { cameraMatrices, type CameraMatrices } from './camera.ts';
 import type { GBufferPass } from './gbuffer-pass.ts';
 import { FrameChange, GBUFFER_CHANGES, LastFrame } from './frame-changes.ts';
 import type { FrameInputs, RenderInputs, RenderPlan, RenderPass } from './splat-renderer.ts';
+import type { PinholeCamera } from './camera.ts';
 
 /**
  * Records the fullscreen pass of a frame into `output`: `gbuffer` holds the G-buffer pass's targets, in its
@@ -54,6 +55,8 @@ export class SplatPipeline {
   private rotation: Mat3 | null = null;
   private output: { readonly texture: GPUTexture; readonly view: GPUTextureView } | null = null;
   private lastPlan: RenderPlan = { order: ORDER, passes: NONE, kept: NONE, transients: new Set() };
+  /** The camera and depth scale the targets were last drawn with (for reading them back: gbuffer-probe.ts). */
+  private drawnWith: { readonly camera: PinholeCamera; readonly depthFar: number } | null = null;
 
   /** `label` names the command encoder, the frame's debug group and the G-buffer textures (`<label>.gbuffer.<target>`). */
   constructor(device: GPUDevice, gbuffer: GBufferPass, label: string, shade: ShadeStage) {
@@ -114,6 +117,7 @@ export class SplatPipeline {
     this.matrices = matrices;
     this.rotation = rotation;
     this.gbufferDrawn = true;
+    if (drawGBuffer) this.drawnWith = { camera, depthFar: inputs.settings.depthFar };
     this.shadeStale = false;
     this.lastPlan = {
       order: ORDER,
@@ -124,10 +128,22 @@ export class SplatPipeline {
     return true;
   }
 
+  /** The G-buffer targets as the last recorded frame left them, with the camera and depth scale they were drawn with. */
+  get drawnGBuffer(): {
+    readonly views: readonly GPUTextureView[];
+    readonly camera: PinholeCamera;
+    readonly depthFar: number;
+  } | null {
+    return this.targets && this.gbufferDrawn && this.drawnWith
+      ? { views: this.targets.views, ...this.drawnWith }
+      : null;
+  }
+
   /** Frees the G-buffer targets once the submitted work is done. */
   destroy(): void {
     if (this.targets) releaseAfterSubmittedWork(this.device, this.targets.textures);
     this.targets = null;
+    this.drawnWith = null;
     this.output = null;
     this.last.reset();
   }

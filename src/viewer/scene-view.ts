@@ -9,6 +9,7 @@ import type { EnvironmentMaps } from '../ibl/environment.ts';
 import { ColorRenderer } from '../render/color-renderer.ts';
 import type { RenderInputs, SplatRenderer } from '../render/splat-renderer.ts';
 import type { BuiltEnvironment } from './environment-source.ts';
+import type { DrawnGBuffer } from '../render/gbuffer-probe.ts';
 
 /**
  * One loaded scene on one device, DOM-free: its GPU buffers, the renderer its kind needs (relit for Ref-Gaussian,
@@ -28,6 +29,8 @@ export class SceneView {
   private gbuffer: GBufferLayout;
   private view: DebugView = 'shaded';
   private maps: EnvironmentMaps | null = null;
+  /** A host reads depth back (hotspots, picking): `auto` resolves to a layout that stores it. */
+  private depthNeeded = false;
 
   /**
    * `gbuffer`: the relit G-buffer's layout (src/render/gbuffer-pass.ts), or `auto` (src/render/gbuffer-choice.ts:
@@ -43,7 +46,7 @@ export class SceneView {
     this.scene = scene;
     this.format = format;
     this.gbufferChoice = gbuffer;
-    this.gbuffer = resolveGBufferLayout(gbuffer, this.view, scene.baseBound);
+    this.gbuffer = this.resolveLayout();
     this.relit = scene.kind === 'ref-gaussian';
     this.splats = new SplatBuffers(device, scene);
     if (!this.relit) this.renderer = new ColorRenderer(device, this.splats, format);
@@ -76,7 +79,22 @@ export class SceneView {
   /** A relit scene's renderer is made again if the layout this resolves to differs (its next frame draws everything). */
   setGBufferLayout(choice: GBufferLayoutChoice): void {
     this.gbufferChoice = choice;
-    this.useLayout(resolveGBufferLayout(choice, this.view, this.scene.baseBound));
+    this.useLayout(this.resolveLayout());
+  }
+
+  /** Whether a host reads depth back from the G-buffer (hotspot occlusion, picking): `auto` then keeps it. */
+  setDepthNeeded(needed: boolean): void {
+    this.depthNeeded = needed;
+    this.useLayout(this.resolveLayout());
+  }
+
+  /** The relit G-buffer the last frame drew (null for a colour scene, which has no depth or normal, and before a frame). */
+  get drawnGBuffer(): DrawnGBuffer | null {
+    return this.renderer instanceof RelitRenderer ? this.renderer.drawnGBuffer : null;
+  }
+
+  private resolveLayout(): GBufferLayout {
+    return resolveGBufferLayout(this.gbufferChoice, this.view, this.scene.baseBound, this.depthNeeded);
   }
 
   private useLayout(layout: GBufferLayout): void {
@@ -102,7 +120,7 @@ export class SceneView {
     if (!this.ready) return false;
     if (this.relit && inputs.settings.view !== this.view) {
       this.view = inputs.settings.view;
-      this.useLayout(resolveGBufferLayout(this.gbufferChoice, this.view, this.scene.baseBound));
+      this.useLayout(this.resolveLayout());
     }
     return this.renderer!.render({ ...inputs, orderVersion: this.orderVersion });
   }
