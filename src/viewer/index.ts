@@ -26,3 +26,16 @@ export { decodeRgbe } from '../ibl/rgbe/rgbe-decoder.ts';
 export type { MaterialOverride } from '../render/shade-uniform.ts';
 export type { UpAxis } from '../format/up-axis.ts';
 export { RelightError, isRelightError, type RelightErrorCode } from '../errors.ts';
+export {
+  DEFAULT_HOTSPOT_NORMAL,
+  DEFAULT_HOTSPOT_POSITION,
+  OCCLUSION_TOLERANCE,
+  facesCamera,
+  hotspotVisible,
+  occludedAt,
+  parseHotspotVector,
+  projectPoint,
+  type ProjectedPoint,
+} from './hotspot-geometry.ts';
+export { framingOf, type Vec3 } from './camera-orbit.ts';
+export type { PinholeCamera } from '../render/camera.ts';

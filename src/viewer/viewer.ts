@@ -34,6 +34,8 @@ import {
 } from './camera-orbit.ts';
 import { checkOptions, DEFAULT_OPTIONS, parseOption, type ViewerOptions } from './options.ts';
 import { onGpuLost, sharedGpu, type SharedGpu } from './shared-gpu.ts';
+import { GBufferProbe, type GBufferPixel, type ProbePixel } from '../render/gbuffer-probe.ts';
+import { surfaceAt } from './hotspot-geometry.ts';
 
 /** Degrees per second of auto-rotate, and the pause after an interaction (model-viewer's defaults). */
 const AUTO_ROTATE_DEG_PER_S = 30;
@@ -151,6 +153,9 @@ export class Viewer {
   private sceneComplete = false;
   /** What stopped the view, while state is 'failed'. */
   private failure: RelightError | null = null;
+  /** A host reads depth back from the frame (hotspots, picking), so `gbuffer="auto"` keeps a layout with depth. */
+  private depthNeeded = false;
+  private probe: GBufferProbe | null = null;
 
   constructor(config: ViewerConfig = {}) {
     this.config = {
@@ -365,6 +370,7 @@ export class Viewer {
     const gpu = this.gpu!;
     const { scene } = result;
     const view = new SceneView(gpu.device, scene, gpu.format, this.opts.gbuffer);
+    if (this.depthNeeded) view.setDepthNeeded(true);
     if (this.environment) view.setEnvironment(this.environment.value);
     this.view?.destroy();
     this.view = view;
@@ -712,6 +718,51 @@ export class Viewer {
       texture.destroy();
       this.dirty = true;
     }
+  }
+
+  // ---- reading the frame back (hotspots, picking: src/viewer/hotspot-geometry.ts) ---------------------------
+
+  /** Whether a host reads depth back (hotspot occlusion, picking): `gbuffer="auto"` then draws the precise layout. */
+  setDepthNeeded(needed: boolean): void {
+    if (needed === this.depthNeeded) return;
+    this.depthNeeded = needed;
+    this.view?.setDepthNeeded(needed);
+    this.invalidate();
+  }
+
+  /**
+   * Reads the last frame's G-buffer at the pixels `pixels` names for the camera that frame was drawn with; resolves
+   * with that camera and one sample per pixel (a frame or more later: it never waits on the GPU inside a frame), or
+   * null where no relit G-buffer has been drawn (a colour scene keeps no depth or normal).
+   */
+  async readFrame(
+    pixels: (camera: PinholeCamera) => readonly ProbePixel[],
+  ): Promise<{ camera: PinholeCamera; depthFar: number; samples: GBufferPixel[] } | null> {
+    const drawn = this.view?.drawnGBuffer;
+    const gpu = this.gpu;
+    if (!drawn || !gpu) return null;
+    if (this.probe?.device !== gpu.device) this.probe = new GBufferProbe(gpu.device);
+    const samples = await this.probe.read(drawn, pixels(drawn.camera));
+    return { camera: drawn.camera, depthFar: drawn.depthFar, samples };
+  }
+
+  /**
+   * The surface under image point (x, y) of the last frame drawn (its pixels, x right, y down): the camera ray's
+   * point at the G-buffer's expected depth and the blended normal, in scene units; null where no splat covers the
+   * pixel (α < MIN_COVERAGE) or nothing is drawn yet. Rejects with 'render-unsupported' where the frame keeps no
+   * depth: a colour scene, or `gbuffer="compact"`.
+   */
+  async positionAndNormalFromPoint(x: number, y: number): Promise<{ position: Vec3; normal: Vec3 } | null> {
+    if (!Number.isFinite(x) || !Number.isFinite(y))
+      throw new RelightError('bad-option', `positionAndNormalFromPoint: x and y must be finite, got ${x}, ${y}`);
+    if (this.view && !this.view.relit)
+      throw new RelightError('render-unsupported', 'picking needs a relit scene: a colour scene keeps no depth');
+    const read = await this.readFrame(() => [{ x, y }]);
+    if (!read) return null;
+    const [pixel] = read.samples;
+    if (pixel.depthSum === null)
+      throw new RelightError('render-unsupported', 'picking needs a G-buffer with depth: gbuffer="compact" keeps none');
+    return surfaceAt(read.camera, x, y, pixel);
   }
 
   // ---- failure --------------------------------------------------------------------------------------------
