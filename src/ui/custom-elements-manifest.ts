@@ -3,6 +3,7 @@ import {
   ELEMENT_ATTRIBUTES,
   ELEMENT_EVENTS,
   ELEMENT_MEMBERS,
+  ELEMENT_SLOTS,
   OPTION_ATTRIBUTE_DESCRIPTIONS,
 } from './element-attributes.ts';
 
@@ -45,6 +46,7 @@ export function customElementsManifest(): unknown {
       description: m.description,
       type: { text: m.type },
     })),
+    slots: Object.entries(ELEMENT_SLOTS).map(([name, description]) => ({ name, description })),
   };
   const reference = { name: 'RelightViewerElement', module: MODULE };
   return {

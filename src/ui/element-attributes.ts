@@ -12,6 +12,8 @@ export const ELEMENT_ATTRIBUTES = {
     'eager (load at once), lazy or auto (load when the element comes within 200 px of the viewport). Default auto.',
   poster: 'An image shown until the first frame is drawn, and again if the view fails.',
   alt: 'The accessible name of the 3D view.',
+  reveal:
+    'auto (the poster goes once the first frame is drawn) or manual (it stays until dismissPoster()). Default auto.',
 } as const;
 
 /** What each option's attribute sets (the option's own TSDoc, src/viewer/options.ts, says more). */
@@ -50,6 +52,8 @@ export const ELEMENT_EVENTS = {
   error: 'A failure, never thrown at the page: { code, message }.',
   'environment-change': 'A new environment is on screen: { key }.',
   'camera-change': 'The camera moved: { source: "user-interaction" | "none" }.',
+  'hotspot-visibility':
+    'Dispatched on a slotted hotspot element (not the viewer) when it is hidden or shown again: { visible }.',
 } as const;
 
 /** The element's properties and methods, for the manifest (their TSDoc in relight-viewer.ts says more). */
@@ -85,4 +89,24 @@ export const ELEMENT_MEMBERS = {
     type: '(type?: string, quality?: number) => Promise<Blob>',
     description: 'A PNG (or type) of a freshly drawn frame.',
   },
+  positionAndNormalFromPoint: {
+    kind: 'method',
+    type: '(x: number, y: number) => Promise<{ position: Vector3D; normal: Vector3D; uv: null } | null>',
+    description:
+      "The surface under a point (CSS pixels from the element's top left), picked from the G-buffer's depth and normal; null on the background.",
+  },
+  dismissPoster: {
+    kind: 'method',
+    type: '() => void',
+    description: 'With reveal="manual", takes the poster down once a frame is drawn.',
+  },
+} as const;
+
+/** The element's slots (model-viewer's names), for the manifest. */
+export const ELEMENT_SLOTS = {
+  '': 'Default slot: content over the canvas (pointer events reach the page).',
+  poster: 'Replaces the built-in poster img; shown until the first frame is drawn and revealed (reveal).',
+  'progress-bar': 'Replaces the built-in progress bar (listen to progress for the numbers).',
+  'hotspot-*':
+    'A child with slot="hotspot-<name>", data-position and data-normal ("x y z" in m, cm or mm) is placed over the object each frame; dimmed, with data-<data-visibility-attribute> removed, where it faces away or the rendered splats hide it.',
 } as const;

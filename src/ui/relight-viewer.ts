@@ -15,6 +15,7 @@ import {
 import { OrbitControls } from './orbit-controls.ts';
 import { OBSERVED_ATTRIBUTES } from './element-attributes.ts';
 import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
+import { HOTSPOT_STYLE, HotspotLayer } from './hotspots.ts';
 
 /**
  * `<relight-viewer>`: a Ref-Gaussian (relit) or 3DGS/2DGS (captured colour) splat scene on a product page, in the
@@ -24,7 +25,8 @@ import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
  * gbuffer, up-axis, camera-orbit, camera-target, field-of-view, min-camera-orbit, max-camera-orbit, auto-rotate;
  * plus src, camera-controls, loading (eager | lazy | auto), poster and alt. Events: load, progress, preview,
  * environment-change, camera-change, error ({ code, message }). The page never sees an uncaught error: every
- * failure lands in `error` and the element's message, over the poster.
+ * failure lands in `error` and the element's message, over the poster. Slots: default, poster, progress-bar and
+ * hotspot-* (src/ui/hotspots.ts); reveal (auto | manual) with dismissPoster(); positionAndNormalFromPoint(x, y).
  */
 export interface RelightViewerErrorDetail {
   readonly code: RelightErrorCode;
@@ -69,7 +71,10 @@ canvas:focus-visible { outline: 2px solid Highlight; outline-offset: -2px; }
   background: rgba(0, 0, 0, 0.72); color: #fff; font: 13px/1.35 system-ui, sans-serif; }
 .progress { position: absolute; left: 0; top: 0; height: 3px; width: 0; background: currentColor; opacity: 0.6; transition: width 0.15s; }
 [hidden] { display: none !important; }
-`;
+.slot.default { position: absolute; inset: 0; pointer-events: none; }
+.slot.default ::slotted(*) { pointer-events: auto; }
+.slot.poster { position: absolute; inset: 0; pointer-events: none; }
+${HOTSPOT_STYLE}`;
 
 export class RelightViewerElement extends HTMLElement {
   static readonly observedAttributes = OBSERVED_ATTRIBUTES;
@@ -89,6 +94,14 @@ export class RelightViewerElement extends HTMLElement {
   private readonly poster: HTMLImageElement;
   private readonly message: HTMLParagraphElement;
   private readonly progressBar: HTMLDivElement;
+  /** Children with slot="hotspot-…", placed over the canvas each frame (src/ui/hotspots.ts). */
+  private readonly hotspots: HotspotLayer;
+  /** The poster slot (the poster img by default), up until a frame is drawn and revealed (reveal, dismissPoster). */
+  private readonly posterLayer: HTMLDivElement;
+  private frameDrawn = false;
+  private posterDismissed = false;
+  /** positionAndNormalFromPoint was called: the G-buffer keeps depth from then on. */
+  private picked = false;
 
   private viewer: Viewer | null = null;
   private context: GPUCanvasContext | null = null;
@@ -129,7 +142,27 @@ export class RelightViewerElement extends HTMLElement {
     this.progressBar.className = 'progress';
     this.progressBar.setAttribute('part', 'progress-bar');
     this.progressBar.hidden = true;
-    this.root.append(style, this.canvas, this.poster, this.progressBar, this.message);
+    // Slots (model-viewer's): default content over the canvas, hotspot-*, poster and progress-bar in place of ours.
+    const defaultSlot = document.createElement('div');
+    defaultSlot.className = 'slot default';
+    defaultSlot.append(document.createElement('slot'));
+    this.hotspots = new HotspotLayer(
+      this,
+      () => this.hotspotsChanged(),
+      (e) => this.showError(e),
+    );
+    this.posterLayer = slotWith('poster', this.poster);
+    this.posterLayer.className = 'slot poster';
+    const progressSlot = slotWith('progress-bar', this.progressBar);
+    this.root.append(
+      style,
+      this.canvas,
+      defaultSlot,
+      this.hotspots.container,
+      this.posterLayer,
+      progressSlot,
+      this.message,
+    );
   }
 
   // ---- public API ---------------------------------------------------------------------------------------
@@ -220,6 +253,37 @@ export class RelightViewerElement extends HTMLElement {
     );
   }
 
+  /**
+   * The surface under (x, y), CSS pixels from the element's top left: `{ position, normal, uv: null }` in scene
+   * units (model-viewer's shape, toString "xm ym zm"), picked from the last frame's G-buffer (the camera ray at its
+   * expected depth Σw·d/α, the blended normal), or null where no splat covers the pixel. A Promise (model-viewer's
+   * is synchronous: WebGPU reads back asynchronously). Rejects with 'render-unsupported' for a colour scene or
+   * gbuffer="compact", which keep no depth.
+   */
+  async positionAndNormalFromPoint(x: number, y: number): Promise<RelightViewerSurfacePoint | null> {
+    const viewer = this.ensureViewer();
+    if (viewer.state !== 'ready' || !viewer.drawable) return null;
+    if (!this.picked) {
+      this.picked = true;
+      viewer.setDepthNeeded(true); // `auto` keeps depth from now on; the frame below draws it
+    }
+    await this.renderFrame();
+    const width = this.clientWidth,
+      height = this.clientHeight;
+    if (!(width > 0 && height > 0)) return null;
+    const hit = await viewer.positionAndNormalFromPoint(
+      (x * this.canvas.width) / width,
+      (y * this.canvas.height) / height,
+    );
+    return hit ? { position: vector3(hit.position), normal: vector3(hit.normal), uv: null } : null;
+  }
+
+  /** With reveal="manual", takes the poster down (once a frame is drawn); model-viewer's dismissPoster(). */
+  dismissPoster(): void {
+    this.posterDismissed = true;
+    this.updatePosterLayer();
+  }
+
   // ---- lifecycle ----------------------------------------------------------------------------------------
 
   connectedCallback(): void {
@@ -240,6 +304,7 @@ export class RelightViewerElement extends HTMLElement {
     this.intersection.observe(this);
     this.updateControls();
     this.updatePoster();
+    this.hotspots.connect();
     this.connection = new AbortController();
     const motion = matchMedia('(prefers-reduced-motion: reduce)');
     motion.addEventListener('change', () => this.updateAutoRotate(), { signal: this.connection.signal });
@@ -251,6 +316,7 @@ export class RelightViewerElement extends HTMLElement {
     this.intersection?.disconnect();
     this.controls?.dispose();
     this.controls = null;
+    this.hotspots.disconnect();
     this.connection?.abort();
     this.viewer?.dispose();
     this.started = false;
@@ -277,6 +343,9 @@ export class RelightViewerElement extends HTMLElement {
         break;
       case 'poster':
         this.updatePoster();
+        break;
+      case 'reveal':
+        this.updatePosterLayer();
         break;
       case 'alt':
         if (value === null) this.canvas.removeAttribute('aria-label');
@@ -306,6 +375,7 @@ export class RelightViewerElement extends HTMLElement {
       streamingPreview: () => RelightViewerElement.streamingPreview,
     });
     viewer.setOptions(this.options);
+    viewer.setDepthNeeded(this.hotspots.active || this.picked);
     viewer.on('invalidate', () => this.schedule());
     viewer.on('state', ({ state }) => {
       if (state === 'loading') {
@@ -315,7 +385,7 @@ export class RelightViewerElement extends HTMLElement {
       } else if (state !== 'preview') {
         this.progressBar.hidden = true;
       }
-      if (state === 'failed' && this.getAttribute('poster')) this.poster.hidden = false;
+      if (state === 'failed') this.updatePosterLayer();
     });
     viewer.on('progress', (p) => {
       if (p.totalBytes) this.progressBar.style.width = `${(100 * p.loadedBytes) / p.totalBytes}%`;
@@ -418,7 +488,11 @@ export class RelightViewerElement extends HTMLElement {
           this.canvas.width = width;
           this.canvas.height = height;
         }
-        if (viewer.render(context.getCurrentTexture())) this.poster.hidden = true;
+        if (viewer.render(context.getCurrentTexture())) {
+          this.frameDrawn = true;
+          this.updatePosterLayer();
+          this.placeHotspots(true);
+        }
       }
     } catch (e) {
       // Nothing from an animation frame may reach the page uncaught: it stops the view, told as any failure.
@@ -432,13 +506,31 @@ export class RelightViewerElement extends HTMLElement {
 
   private updatePoster(): void {
     const url = this.getAttribute('poster');
-    if (url) {
-      this.poster.src = url;
-      this.poster.hidden = this.viewer?.state === 'ready' && this.viewer.drawable;
-    } else {
-      this.poster.removeAttribute('src');
-      this.poster.hidden = true;
-    }
+    if (url) this.poster.src = url;
+    else this.poster.removeAttribute('src');
+    this.poster.hidden = !url;
+    this.updatePosterLayer();
+  }
+
+  /** The poster (slotted or ours) is up until a frame is drawn and revealed (reveal="manual": dismissPoster), and when the view fails. */
+  private updatePosterLayer(): void {
+    const revealed = this.getAttribute('reveal') !== 'manual' || this.posterDismissed;
+    this.posterLayer.hidden = this.viewer?.state !== 'failed' && this.frameDrawn && revealed;
+  }
+
+  // ---- hotspots -----------------------------------------------------------------------------------------
+
+  /** Hotspots came or went, or their data changed: the G-buffer keeps depth while any exist; place them now. */
+  private hotspotsChanged(): void {
+    this.viewer?.setDepthNeeded(this.hotspots.active || this.picked);
+    this.placeHotspots(true);
+  }
+
+  /** Places the hotspots for the frame on the canvas; `drew`: a new frame is there to read occlusion from. */
+  private placeHotspots(drew: boolean): void {
+    const viewer = this.viewer;
+    if (!viewer || !this.frameDrawn) return;
+    this.hotspots.place(viewer, viewer.camera(this.canvas.width, this.canvas.height), this.clientWidth, drew);
   }
 
   /** An error the element itself met (a bad attribute, no canvas context): told as the viewer's are. */
@@ -456,6 +548,35 @@ export class RelightViewerElement extends HTMLElement {
   private dispatch(type: string, detail: unknown): void {
     this.dispatchEvent(new CustomEvent(type, { detail }));
   }
+}
+
+/** A point or direction as positionAndNormalFromPoint returns it: model-viewer's Vector3D. */
+export interface RelightViewerVector3 {
+  readonly x: number;
+  readonly y: number;
+  readonly z: number;
+  toString(): string;
+}
+
+/** positionAndNormalFromPoint's result: model-viewer's shape (a splat has no texture coordinates: uv is null). */
+export interface RelightViewerSurfacePoint {
+  readonly position: RelightViewerVector3;
+  readonly normal: RelightViewerVector3;
+  readonly uv: null;
+}
+
+function vector3([x, y, z]: readonly [number, number, number]): RelightViewerVector3 {
+  return { x, y, z, toString: () => `${x}m ${y}m ${z}m` };
+}
+
+/** A wrapper holding a named slot whose fallback content is `fallback`. */
+function slotWith(name: string, fallback: HTMLElement): HTMLDivElement {
+  const wrapper = document.createElement('div');
+  const slot = document.createElement('slot');
+  slot.name = name;
+  slot.append(fallback);
+  wrapper.append(slot);
+  return wrapper;
 }
 
 function loadingOf(value: string | null): 'eager' | 'lazy' | 'auto' {
