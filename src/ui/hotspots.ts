@@ -69,6 +69,7 @@ export class HotspotLayer {
     this.onError = onError;
     this.container = document.createElement('div');
     this.container.className = 'hotspots';
+    this.container.hidden = true; // until the first frame places them (not piled at the top left before it)
     this.observer = new MutationObserver(() => this.refresh());
   }
 

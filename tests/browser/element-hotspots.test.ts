@@ -202,6 +202,18 @@ describe('<relight-viewer> hotspots', () => {
     const n = [o.normal.x, o.normal.y, o.normal.z];
     expect(n.reduce((s, x, k) => s + (x * p[k]) / Math.hypot(...p), 0)).toBeGreaterThan(0.98);
     expect(r.corner).toBeNull();
+    // gbuffer="compact" keeps no depth: picking says so with its code instead of guessing.
+    const compact = await opened.page.evaluate(async () => {
+      const v = document.getElementById('viewer') as unknown as HTMLElement & {
+        positionAndNormalFromPoint(x: number, y: number): Promise<unknown>;
+      };
+      v.setAttribute('gbuffer', 'compact');
+      return v.positionAndNormalFromPoint(160, 120).then(
+        () => 'resolved',
+        (e: { code?: string }) => e.code,
+      );
+    });
+    expect(compact).toBe('render-unsupported');
     expect(opened.errors).toEqual([]);
     await opened.page.close();
   }, 300_000);
@@ -239,6 +251,19 @@ describe('<relight-viewer> slots', () => {
       (document.getElementById('viewer') as unknown as { dismissPoster(): void }).dismissPoster(),
     );
     expect((await seen()).poster).toBe(false);
+    // A hotspot whose data-position does not parse is reported as a bad attribute, not thrown at the page.
+    const code = await page.evaluate(
+      () =>
+        new Promise<string>((resolve) => {
+          const v = document.getElementById('viewer')!;
+          v.addEventListener('error', (e) => resolve((e as CustomEvent<{ code: string }>).detail.code), { once: true });
+          const h = document.createElement('div');
+          h.slot = 'hotspot-bad';
+          h.dataset.position = '1m two 3m';
+          v.append(h);
+        }),
+    );
+    expect(code).toBe('bad-attribute');
     expect(opened.errors).toEqual([]);
     await page.close();
   }, 300_000);
