@@ -256,7 +256,9 @@ describe('<relight-viewer> slots', () => {
       () =>
         new Promise<string>((resolve) => {
           const v = document.getElementById('viewer')!;
-          v.addEventListener('error', (e) => resolve((e as CustomEvent<{ code: string }>).detail.code), { once: true });
+          v.addEventListener('error', (e) => resolve((e as unknown as CustomEvent<{ code: string }>).detail.code), {
+            once: true,
+          });
           const h = document.createElement('div');
           h.slot = 'hotspot-bad';
           h.dataset.position = '1m two 3m';
