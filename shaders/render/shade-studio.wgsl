@@ -45,8 +45,12 @@ struct StudioShade {
 override TONE_MAP: u32 = 0u;
 
 
+// TONE_MAP_CURVES' order (src/render/tonemap.ts); any other value is PBR Neutral.
 const TONE_MAP_NEUTRAL: u32 = 0u;
 const TONE_MAP_ACES: u32 = 1u;
+const TONE_MAP_AGX: u32 = 2u;
+const TONE_MAP_REINHARD: u32 = 3u;
+const TONE_MAP_LINEAR: u32 = 4u;
 
 @group(0) @binding(7) var<uniform> u: StudioShade;
 
@@ -60,6 +64,12 @@ fn display(linear: vec3f) -> vec3f {
   var mapped: vec3f;
   if (TONE_MAP == TONE_MAP_ACES) {
     mapped = tonemap_aces_narkowicz(x);
+  } else if (TONE_MAP == TONE_MAP_AGX) {
+    mapped = tonemap_agx(x);
+  } else if (TONE_MAP == TONE_MAP_REINHARD) {
+    mapped = tonemap_reinhard(x);
+  } else if (TONE_MAP == TONE_MAP_LINEAR) {
+    mapped = tonemap_linear(x);
   } else {
     mapped = tonemap_pbr_neutral(x);
   }

@@ -19,7 +19,7 @@ const USAGE = `usage: relight inspect <splat file> [--json]
        relight render <splat file> --environment-image <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg"
                       --size WxH --mode reference|studio
                       [--debug-view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
-                      [--exposure k (linear)] [--intensity k] [--tone-mapping neutral|aces] [--studio-size 16…512] (studio)
+                      [--exposure k (linear)] [--intensity k] [--tone-mapping neutral|commerce|aces|agx|reinhard|linear] [--studio-size 16…512] (studio)
                       [--reflectance F --roughness R] (uniform material in place of the trained one)
                       [--gbuffer precise|compact] (the relit G-buffer: 24 or 16 B per pixel)
                       [--environment-rotation deg] [--up-axis auto|y|-y|z]

@@ -13,14 +13,21 @@ import { drawFullscreen } from './fullscreen-draw.ts';
 import type { StudioEnvironment } from '../ibl/studio-env.ts';
 import { studioEnvWgslConstants } from '../ibl/studio-env-levels.ts';
 import { DEBUG_VIEWS, type DebugView } from './shade-pass.ts';
-import { DEFAULT_TONE_MAP, TONE_MAPS, type ToneMap } from './tonemap.ts';
+import {
+  DEFAULT_TONE_MAP,
+  TONE_MAP_CURVES,
+  TONE_MAPS,
+  toneMapCurve,
+  type ToneMap,
+  type ToneMapCurve,
+} from './tonemap.ts';
 import { gbufferLayoutWgsl, type GBufferLayout } from './gbuffer-pass.ts';
 
 /**
  * The fullscreen shading pass of `studio` mode (shaders/render/shade-studio.wgsl), a sibling of ReferenceShadePass
  * with the same inputs and bindings except the environment: Ref-Gaussian's split-sum shading in linear HDR on the
  * G-buffer sums (base and albedo through the exact sRGB EOTF), the studio environment's prefiltered radiance ×
- * intensity, × 2^EV, a tone map (Khronos PBR Neutral by default, or Narkowicz's ACES fit: src/render/tonemap.ts)
+ * intensity, × 2^EV, a tone map (Khronos PBR Neutral by default; Narkowicz's ACES fit, AgX, Reinhard or a clamp: src/render/tonemap.ts)
  * and the sRGB OETF, into an 8-bit target; over the sky (linear, tone-mapped with the object), a solid colour
  * (display space, as given) or nothing (premultiplied). One pipeline per (debug view, tone map, environment level count), made on first use;
  * its bind group is made again only when an input view or texture is another object than last frame's.
@@ -123,14 +130,16 @@ export class StudioShadePass {
 
   private pipeline(
     view: DebugView,
-    toneMap: ToneMap,
+    toneMap: ToneMapCurve,
     levelCount: number,
     background: 'sky' | 'solid',
     materialOverride: boolean,
   ): GPURenderPipeline {
     const choice =
-      (DEBUG_VIEWS.indexOf(view) * TONE_MAPS.length + TONE_MAPS.indexOf(toneMap)) * 2 + (background === 'sky' ? 1 : 0);
-    const key = (levelCount * DEBUG_VIEWS.length * TONE_MAPS.length * 2 + choice) * 2 + (materialOverride ? 1 : 0);
+      (DEBUG_VIEWS.indexOf(view) * TONE_MAP_CURVES.length + TONE_MAP_CURVES.indexOf(toneMap)) * 2 +
+      (background === 'sky' ? 1 : 0);
+    const key =
+      (levelCount * DEBUG_VIEWS.length * TONE_MAP_CURVES.length * 2 + choice) * 2 + (materialOverride ? 1 : 0);
     let p = this.pipelines.get(key);
     if (!p) {
       const module = this.module(levelCount, background);
@@ -144,7 +153,7 @@ export class StudioShadePass {
           targets: [{ format: this.format }],
           constants: {
             VIEW: DEBUG_VIEWS.indexOf(view),
-            TONE_MAP: TONE_MAPS.indexOf(toneMap),
+            TONE_MAP: TONE_MAP_CURVES.indexOf(toneMap),
             MATERIAL_OVERRIDE: materialOverride ? 1 : 0,
           },
         },
@@ -172,7 +181,7 @@ export class StudioShadePass {
     if (!DEBUG_VIEWS.includes(view)) throw new Error(`StudioShadePass: unknown debug view "${String(view)}"`);
     const toneMap = frame.toneMap ?? DEFAULT_TONE_MAP;
     if (!TONE_MAPS.includes(toneMap))
-      throw new Error(`StudioShadePass: unknown tone map "${String(toneMap)}" (expected ${TONE_MAPS.join(' or ')})`);
+      throw new Error(`StudioShadePass: unknown tone map "${String(toneMap)}" (expected ${TONE_MAPS.join(', ')})`);
     if (!Number.isFinite(frame.exposureEv) || !Number.isFinite(frame.intensity)) {
       throw new Error(
         `StudioShadePass: exposure (${frame.exposureEv}) and intensity (${frame.intensity}) must be finite`,
@@ -185,7 +194,7 @@ export class StudioShadePass {
     if (sky && !inputs.sky) throw new Error('StudioShadePass: the environment background needs the sky texture');
     const pipeline = this.pipeline(
       view,
-      TONE_MAPPED_VIEWS.has(view) ? toneMap : DEFAULT_TONE_MAP,
+      TONE_MAPPED_VIEWS.has(view) ? toneMapCurve(toneMap) : DEFAULT_TONE_MAP,
       inputs.environment.levels.length,
       sky ? 'sky' : 'solid',
       !!frame.materialOverride,

@@ -20,7 +20,8 @@ export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>>
     'A bundled environment (apartment, city, forest, night, park, studio, sunset, warehouse) or the URL of an .hdr. Default studio.',
   environmentRotationDeg: 'Turn of the environment about the up axis, in degrees. Default 0.',
   exposure: 'Linear exposure factor (2 = one stop brighter). Default 1.',
-  toneMapping: 'neutral (Khronos PBR Neutral) or aces. Default neutral.',
+  toneMapping:
+    'neutral (Khronos PBR Neutral; commerce and auto are its aliases, as on model-viewer), aces, agx, reinhard or linear (a clamp). Default neutral.',
   background:
     'environment (the sky behind the object), transparent, or a colour (#rrggbb, #rgb, rgb(r, g, b), white, black). Default transparent.',
   mode: 'studio (prefiltered maps) or reference (per-pixel importance sampling). Default studio.',

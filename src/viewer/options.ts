@@ -19,6 +19,10 @@ export interface ViewerOptions {
   readonly environmentRotationDeg: number;
   /** Linear exposure factor: 1 shows the environment's radiance as it is, 2 one stop brighter. */
   readonly exposure: number;
+  /**
+   * The display curve (src/render/tonemap.ts): neutral (Khronos PBR Neutral; model-viewer's `commerce` and `auto`
+   * are accepted as its aliases), aces, agx, reinhard or linear (a clamp).
+   */
   readonly toneMapping: ToneMap;
   /** 'environment' (the sky drawn behind), null (transparent) or a display-sRGB colour. */
   readonly background: Background;

@@ -494,6 +494,30 @@ const LOOKS: Record<string, Look> = {
     toneMap: 'neutral',
     background: [0, 0, 0],
   },
+  'AgX, EV +1, intensity 1, grey background': {
+    exposureEv: 1,
+    intensity: 1,
+    toneMap: 'agx',
+    background: [0.5, 0.5, 0.5],
+  },
+  'Reinhard, EV +0.5, intensity 1, transparent': {
+    exposureEv: 0.5,
+    intensity: 1,
+    toneMap: 'reinhard',
+    background: null,
+  },
+  'linear (clamp), EV +1, intensity 1, white background': {
+    exposureEv: 1,
+    intensity: 1,
+    toneMap: 'linear',
+    background: [1, 1, 1],
+  },
+  'commerce (PBR Neutral by its model-viewer alias), EV +1, transparent': {
+    exposureEv: 1,
+    intensity: 1,
+    toneMap: 'commerce',
+    background: null,
+  },
 };
 
 describe('StudioShadePass, constant environment: the closed form per pixel', () => {
