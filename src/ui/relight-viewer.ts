@@ -11,6 +11,10 @@ import {
   type TextOption,
   type ViewerErrorDetail,
   type ViewerOptions,
+  DEFAULT_MINIMUM_SCALE,
+  RenderScaleController,
+  TARGET_FRAME_MS,
+  type RenderScaleReason,
 } from '../viewer/index.ts';
 import { OrbitControls } from './orbit-controls.ts';
 import { OBSERVED_ATTRIBUTES } from './element-attributes.ts';
@@ -23,7 +27,7 @@ import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
  * environment-image, environment-rotation (deg), exposure (linear), tone-mapping, background, mode, debug-view,
  * gbuffer, up-axis, camera-orbit, camera-target, field-of-view, min-camera-orbit, max-camera-orbit, auto-rotate;
  * plus src, camera-controls, loading (eager | lazy | auto), poster and alt. Events: load, progress, preview,
- * environment-change, camera-change, error ({ code, message }). The page never sees an uncaught error: every
+ * environment-change, camera-change, error ({ code, message }), render-scale. The page never sees an uncaught error: every
  * failure lands in `error` and the element's message, over the poster.
  */
 export interface RelightViewerErrorDetail {
@@ -41,6 +45,25 @@ export interface RelightViewerPreviewDetail {
   readonly splats: number;
 }
 
+/**
+ * A change of the dynamic render scale: model-viewer's render-scale fields (reportedDpr, renderedDpr, minimumDpr,
+ * pixelWidth, pixelHeight, reason) plus the scale itself. The reason is a code here ('slow-frames', 'headroom',
+ * 'minimum-changed'), where model-viewer writes a phrase ('GPU throttling').
+ */
+export interface RelightViewerRenderScaleDetail {
+  readonly reason: RenderScaleReason;
+  /** The share of the device pixel ratio rendered, in [minimumRenderScale, 1]. */
+  readonly scale: number;
+  /** Device pixels rendered per CSS pixel: the device pixel ratio (at most 2) × scale. */
+  readonly pixelRatio: number;
+  readonly reportedDpr: number;
+  /** model-viewer's name for pixelRatio. */
+  readonly renderedDpr: number;
+  readonly minimumDpr: number;
+  readonly pixelWidth: number;
+  readonly pixelHeight: number;
+}
+
 /** The element's events (load, progress and error replace the HTMLElement ones of those names). */
 export interface RelightViewerEventMap extends Omit<HTMLElementEventMap, 'load' | 'progress' | 'error'> {
   load: CustomEvent<import('../viewer/index.ts').ViewerLoadDetail>;
@@ -49,6 +72,7 @@ export interface RelightViewerEventMap extends Omit<HTMLElementEventMap, 'load' 
   error: CustomEvent<RelightViewerErrorDetail>;
   'environment-change': CustomEvent<{ readonly key: string }>;
   'camera-change': CustomEvent<{ readonly source: 'user-interaction' | 'none' }>;
+  'render-scale': CustomEvent<RelightViewerRenderScaleDetail>;
 }
 
 /** Attribute → the option it sets. */
@@ -83,6 +107,17 @@ export class RelightViewerElement extends HTMLElement {
    * has arrived); false shows the scene only once it is whole.
    */
   static streamingPreview = true;
+  /**
+   * The lowest share of the device pixel ratio the dynamic render scale may go to on slow frames (as model-viewer's
+   * static of this name), for every viewer on the page: clamped to [0.25, 1]; 1 turns the scaling off. Default 0.5.
+   */
+  static minimumRenderScale = DEFAULT_MINIMUM_SCALE;
+  /**
+   * The frame time the dynamic render scale aims at, ms, for every viewer on the page (not on model-viewer): it
+   * steps down above 1.25× this and up below 0.6× this. Default 33.3 (30 frames a second); a non-finite or
+   * non-positive value keeps the previous one.
+   */
+  static renderScaleTargetMs = TARGET_FRAME_MS;
 
   private readonly root: ShadowRoot;
   private readonly canvas: HTMLCanvasElement;
@@ -103,6 +138,10 @@ export class RelightViewerElement extends HTMLElement {
   private recovering = false;
   /** Options set before the viewer exists (attributes parsed at upgrade, properties). */
   private options: Partial<ViewerOptions> = {};
+  /** Steps the canvas's backing resolution down on slow animation frames and back up with headroom. */
+  private readonly renderScale = new RenderScaleController({ minimumScale: RelightViewerElement.minimumRenderScale });
+  /** When the last animation frame was drawn, while the view animated (null: the chain of frames was broken). */
+  private lastAnimationFrame: number | null = null;
   /** Aborted on disconnect: removes the listeners added on connect. */
   private connection: AbortController | null = null;
 
@@ -405,10 +444,20 @@ export class RelightViewerElement extends HTMLElement {
   /** Draws if something changed (or `force`) and the element is on screen; keeps animating while auto-rotating. */
   private draw(time: number, force: boolean): void {
     const viewer = this.viewer;
+    const previousFrame = this.lastAnimationFrame;
+    this.lastAnimationFrame = null;
     if (!viewer || (!this.visible && !force)) return;
     const dpr = Math.min(MAX_PIXEL_RATIO, globalThis.devicePixelRatio || 1);
-    const width = Math.max(1, Math.round(this.clientWidth * dpr)),
-      height = Math.max(1, Math.round(this.clientHeight * dpr));
+    // The interval since the last animation frame is the last frame's time (only between two drawn frames in a row).
+    const target = RelightViewerElement.renderScaleTargetMs;
+    if (Number.isFinite(target) && target > 0) this.renderScale.setTargetFrameMs(target);
+    const change =
+      this.renderScale.setMinimumScale(RelightViewerElement.minimumRenderScale) ??
+      (previousFrame !== null && !force ? this.renderScale.sample(time - previousFrame) : null);
+    const scale = dpr * this.renderScale.scale;
+    const width = Math.max(1, Math.round(this.clientWidth * scale)),
+      height = Math.max(1, Math.round(this.clientHeight * scale));
+    if (change) this.dispatchRenderScale(change.reason, dpr, width, height);
     const resized = this.canvas.width !== width || this.canvas.height !== height;
     try {
       if (viewer.tick(time, force || resized)) {
@@ -418,7 +467,10 @@ export class RelightViewerElement extends HTMLElement {
           this.canvas.width = width;
           this.canvas.height = height;
         }
-        if (viewer.render(context.getCurrentTexture())) this.poster.hidden = true;
+        if (viewer.render(context.getCurrentTexture())) {
+          this.poster.hidden = true;
+          if (viewer.animating && !force) this.lastAnimationFrame = time;
+        }
       }
     } catch (e) {
       // Nothing from an animation frame may reach the page uncaught: it stops the view, told as any failure.
@@ -426,6 +478,20 @@ export class RelightViewerElement extends HTMLElement {
       return;
     }
     if (viewer.animating && this.visible) this.schedule();
+  }
+
+  private dispatchRenderScale(reason: RenderScaleReason, dpr: number, pixelWidth: number, pixelHeight: number): void {
+    const scale = this.renderScale.scale;
+    this.dispatch('render-scale', {
+      reason,
+      scale,
+      pixelRatio: dpr * scale,
+      reportedDpr: globalThis.devicePixelRatio || 1,
+      renderedDpr: dpr * scale,
+      minimumDpr: dpr * this.renderScale.minimumScale,
+      pixelWidth,
+      pixelHeight,
+    } satisfies RelightViewerRenderScaleDetail);
   }
 
   // ---- failure ------------------------------------------------------------------------------------------

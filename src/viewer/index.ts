@@ -26,3 +26,12 @@ export { decodeRgbe } from '../ibl/rgbe/rgbe-decoder.ts';
 export type { MaterialOverride } from '../render/shade-uniform.ts';
 export type { UpAxis } from '../format/up-axis.ts';
 export { RelightError, isRelightError, type RelightErrorCode } from '../errors.ts';
+export {
+  RenderScaleController,
+  DEFAULT_MINIMUM_SCALE,
+  LOWEST_MINIMUM_SCALE,
+  TARGET_FRAME_MS,
+  clampMinimumScale,
+  type RenderScaleChange,
+  type RenderScaleReason,
+} from './render-scale.ts';
