@@ -52,7 +52,7 @@ export const ELEMENT_EVENTS = {
   'environment-change': 'A new environment is on screen: { key }.',
   'camera-change': 'The camera moved: { source: "user-interaction" | "none" }.',
   'render-scale':
-    'The dynamic render scale changed: { reason: "slow-frames" | "headroom" | "minimum-changed", scale, pixelRatio, reportedDpr, renderedDpr, minimumDpr, pixelWidth, pixelHeight }.',
+    'The dynamic render scale changed: { reason: "slow-frames" | "headroom" | "minimum-changed" | "settled" | "animating", scale, pixelRatio, reportedDpr, renderedDpr, minimumDpr, pixelWidth, pixelHeight }.',
 } as const;
 
 /** The element's properties and methods, for the manifest (their TSDoc in relight-viewer.ts says more). */

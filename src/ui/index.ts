@@ -9,6 +9,8 @@ export {
   type RelightViewerLoadDetail,
   type RelightViewerEventMap,
   type RelightViewerPreviewDetail,
+  type RelightViewerRenderScaleDetail,
+  type RelightViewerRenderScaleReason,
 } from './relight-viewer.ts';
 export { BUNDLED_HDRIS, type BundledHdri, type MaterialOverride, type Orbit } from '../viewer/index.ts';
 export { BUNDLED_HDRI_BASE } from './bundled-assets.ts';

@@ -46,12 +46,19 @@ export interface RelightViewerPreviewDetail {
 }
 
 /**
- * A change of the dynamic render scale: model-viewer's render-scale fields (reportedDpr, renderedDpr, minimumDpr,
- * pixelWidth, pixelHeight, reason) plus the scale itself. The reason is a code here ('slow-frames', 'headroom',
- * 'minimum-changed'), where model-viewer writes a phrase ('GPU throttling').
+ * Why the render scale changed: the controller's 'slow-frames', 'headroom' or 'minimum-changed' while the view
+ * animates; 'settled' when the motion stops (the still is drawn at full resolution); 'animating' when it starts again
+ * (back to the measured scale).
+ */
+export type RelightViewerRenderScaleReason = RenderScaleReason | 'settled' | 'animating';
+
+/**
+ * A change of the canvas's render scale: model-viewer's render-scale fields (reportedDpr, renderedDpr, minimumDpr,
+ * pixelWidth, pixelHeight, reason) plus the scale itself. The reason is a code here, where model-viewer writes a
+ * phrase ('GPU throttling').
  */
 export interface RelightViewerRenderScaleDetail {
-  readonly reason: RenderScaleReason;
+  readonly reason: RelightViewerRenderScaleReason;
   /** The share of the device pixel ratio rendered, in [minimumRenderScale, 1]. */
   readonly scale: number;
   /** Device pixels rendered per CSS pixel: the device pixel ratio (at most 2) × scale. */
@@ -140,6 +147,8 @@ export class RelightViewerElement extends HTMLElement {
   private options: Partial<ViewerOptions> = {};
   /** Steps the canvas's backing resolution down on slow animation frames and back up with headroom. */
   private readonly renderScale = new RenderScaleController({ minimumScale: RelightViewerElement.minimumRenderScale });
+  /** The share of the device pixel ratio the canvas has now (the controller's while animating, else 1). */
+  private renderedScale = 1;
   /** When the last animation frame was drawn, while the view animated (null: the chain of frames was broken). */
   private lastAnimationFrame: number | null = null;
   /** Aborted on disconnect: removes the listeners added on connect. */
@@ -454,10 +463,17 @@ export class RelightViewerElement extends HTMLElement {
     const change =
       this.renderScale.setMinimumScale(RelightViewerElement.minimumRenderScale) ??
       (previousFrame !== null && !force ? this.renderScale.sample(time - previousFrame) : null);
-    const scale = dpr * this.renderScale.scale;
-    const width = Math.max(1, Math.round(this.clientWidth * scale)),
-      height = Math.max(1, Math.round(this.clientHeight * scale));
-    if (change) this.dispatchRenderScale(change.reason, dpr, width, height);
+    // The measured scale while the view moves; a still (the motion over) at full resolution, as on model-viewer. A
+    // forced draw (renderFrame, toBlob) keeps the size on screen rather than resizing twice.
+    const animating = viewer.animating;
+    const renderScale = animating ? (force ? this.renderedScale : this.renderScale.scale) : 1;
+    const width = Math.max(1, Math.round(this.clientWidth * dpr * renderScale)),
+      height = Math.max(1, Math.round(this.clientHeight * dpr * renderScale));
+    if (renderScale !== this.renderedScale) {
+      this.renderedScale = renderScale;
+      const reason = !animating ? 'settled' : change ? change.reason : 'animating';
+      this.dispatchRenderScale(reason, dpr, width, height);
+    }
     const resized = this.canvas.width !== width || this.canvas.height !== height;
     try {
       if (viewer.tick(time, force || resized)) {
@@ -480,8 +496,13 @@ export class RelightViewerElement extends HTMLElement {
     if (viewer.animating && this.visible) this.schedule();
   }
 
-  private dispatchRenderScale(reason: RenderScaleReason, dpr: number, pixelWidth: number, pixelHeight: number): void {
-    const scale = this.renderScale.scale;
+  private dispatchRenderScale(
+    reason: RelightViewerRenderScaleReason,
+    dpr: number,
+    pixelWidth: number,
+    pixelHeight: number,
+  ): void {
+    const scale = this.renderedScale;
     this.dispatch('render-scale', {
       reason,
       scale,

@@ -1,8 +1,8 @@
 // The dynamic render scale of <relight-viewer> (src/viewer/render-scale.ts applied in src/ui/relight-viewer.ts) in
 // headless Chromium: with every frame made slow by a busy-wait in the page's own animation-frame callback, the
 // element steps its canvas's backing size down (render-scale events with scale < 1, reason slow-frames) to the
-// floor and no further; a higher minimumRenderScale lifts it at once; without the throttle it steps back up to 1
-// and stays.
+// floor and no further; a higher minimumRenderScale lifts it at once; a still (auto-rotate off) is drawn at full
+// size and the measured scale returns with the motion; without the throttle it steps back up to 1 and stays.
 // The CSS size never changes. SwiftShader on a shared CPU draws this page in 100–250 ms a frame, never near 60 fps,
 // so the page sets RelightViewerElement.renderScaleTargetMs to 600 ms: slow above 750 ms (the throttle makes every
 // frame take over 1 s), fast below 360 ms (the page's frames unthrottled).
@@ -114,6 +114,17 @@ describe('<relight-viewer> dynamic render scale', () => {
     const throttled = await events();
     expect(throttled.slice(down.length + 1).every((e) => e.reason === 'slow-frames')).toBe(true);
 
+    // The motion stopped, the still is drawn at full resolution; moving again, the measured scale is back.
+    await page.evaluate(() => document.getElementById('viewer')!.removeAttribute('auto-rotate'));
+    expect(await waitFor("e.reason === 'settled'", 30)).toBe(true);
+    expect((await events()).at(-1)).toMatchObject({ scale: 1, pixelRatio: 1, pixelWidth: 240, pixelHeight: 160 });
+    await page.waitForTimeout(1000);
+    expect(await canvasSize()).toEqual(full);
+    await page.evaluate(() => document.getElementById('viewer')!.setAttribute('auto-rotate', ''));
+    expect(await waitFor("e.reason === 'animating'", 30)).toBe(true);
+    expect((await events()).at(-1)).toMatchObject({ scale: 0.5, pixelWidth: 120, pixelHeight: 80 });
+    const resumed = await events();
+
     // The throttle removed: frames are fast again, and the scale steps back up to 1, then stays there.
     await page.evaluate(() => (window as unknown as { throttleFrames(ms: number): void }).throttleFrames(0));
     const back = await waitFor('e.scale === 1', 150);
@@ -123,7 +134,7 @@ describe('<relight-viewer> dynamic render scale', () => {
       `render-scale events: ${all.map((e) => `${e.reason} ${e.scale.toFixed(3)} (${e.pixelWidth}×${e.pixelHeight})`).join(', ')}`,
     );
     expect(back).toBe(true);
-    const up = all.slice(throttled.length);
+    const up = all.slice(resumed.length);
     expect(up.map((e) => e.reason)).toEqual(['headroom', 'headroom', 'headroom']);
     expect(up.map((e) => e.pixelWidth)).toEqual([150, 188, 240]); // 240 × 0.625, × 0.78125, × 1
     expect(await canvasSize()).toEqual(full);
