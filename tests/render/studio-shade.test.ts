@@ -2,7 +2,7 @@
 // hand-made 4×2 G-buffers, under a constant studio environment (every level and direction = the constant, so
 // light_lin is known) and a ramp BRDF LUT (A = NdotV, B = roughness/4 at texel centres, so the LUT coordinates are
 // checked too). Pixels are compared with the closed form evaluated in float64 with the CPU twins of
-// src/render/tonemap.ts: exposure, intensity, both tone maps, solid and transparent backgrounds, a black
+// src/render/tonemap.ts: exposure, intensity, every tone map, solid and transparent backgrounds, a black
 // environment, every debug view, and α = 0 pixels (finite everywhere, read back from an rgba16float target).
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
@@ -18,7 +18,7 @@ import { cameraMatrices, type PinholeCamera } from '../../src/render/camera.ts';
 import { DEBUG_VIEWS, type DebugView } from '../../src/render/shade-pass.ts';
 import { StudioShadePass, type StudioShadeFrame } from '../../src/render/studio-shade-pass.ts';
 import { GBUFFER_FORMATS } from '../../src/render/gbuffer-pass.ts';
-import { displayFromLinear, srgbToLinear, type Rgb, type ToneMap } from '../../src/render/tonemap.ts';
+import { TONE_MAP_CURVES, displayFromLinear, srgbToLinear, type Rgb, type ToneMap } from '../../src/render/tonemap.ts';
 
 type V3 = [number, number, number];
 const W = 4,
@@ -608,7 +608,7 @@ describe('StudioShadePass on α = 0', () => {
     const t0 = performance.now();
     for (const gb of [emptyGbuffer, gbuffer]) {
       for (const view of DEBUG_VIEWS) {
-        const toneMaps: ToneMap[] = view === 'shaded' || view === 'env' ? ['neutral', 'aces'] : ['neutral'];
+        const toneMaps: readonly ToneMap[] = view === 'shaded' || view === 'env' ? TONE_MAP_CURVES : ['neutral'];
         for (const toneMap of toneMaps) {
           for (const background of [[1, 1, 1], null] as (Rgb | null)[]) {
             const look: Look = { exposureEv: 0, intensity: 1, toneMap, background };
