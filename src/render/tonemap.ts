@@ -24,8 +24,10 @@
  *
  * Names follow model-viewer 4's `tone-mapping` (features/environment.ts: 'auto' | 'aces' | 'agx' | 'commerce' |
  * 'neutral', where auto, commerce and neutral all select three.js's NeutralToneMapping, i.e. Khronos PBR Neutral;
- * commerce is the name of the curve before Khronos published it). Ours: `neutral` is the curve's name, `commerce`
- * and `auto` are accepted as its aliases; `reinhard` and `linear` are extras model-viewer 4 does not offer.
+ * commerce is the name of the curve before Khronos published it; later releases add 'reinhard' and 'linear',
+ * three.js's curves of those names, and 'cineon' and 'none'). Ours: `neutral` is the curve's name, `commerce` and
+ * `auto` are accepted as its aliases; 'cineon' and 'none' (three.js's NoToneMapping, which also skips the exposure)
+ * are not offered.
  */
 export type Rgb = readonly [number, number, number];
 

@@ -23,7 +23,7 @@ const grey = (x: number): [number, number, number] => [x, x, x];
 /** The largest finite f32. */
 const F32_MAX = 3.4028234663852886e38;
 
-describe('tone-mapping names (model-viewer 4: neutral, commerce, auto, aces, agx; ours: reinhard, linear)', () => {
+describe('tone-mapping names (model-viewer: neutral, commerce, auto, aces, agx, reinhard, linear)', () => {
   it('accepts every name; commerce and auto are PBR Neutral', () => {
     expect([...TONE_MAPS].sort()).toEqual(['aces', 'agx', 'auto', 'commerce', 'linear', 'neutral', 'reinhard']);
     for (const name of TONE_MAPS) expect(parseOption('toneMapping', name)).toBe(name);
