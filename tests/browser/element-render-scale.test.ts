@@ -3,9 +3,9 @@
 // element steps its canvas's backing size down (render-scale events with scale < 1, reason slow-frames) to the
 // floor and no further; a higher minimumRenderScale lifts it at once; a still (auto-rotate off) is drawn at full
 // size and the measured scale returns with the motion; without the throttle it steps back up to 1 and stays.
-// The CSS size never changes. SwiftShader on a shared CPU draws this page in 100–250 ms a frame, never near 60 fps,
-// so the page sets RelightViewerElement.renderScaleTargetMs to 600 ms: slow above 750 ms (the throttle makes every
-// frame take over 1 s), fast below 360 ms (the page's frames unthrottled).
+// The CSS size never changes. SwiftShader on the shared test machine draws this page at a few frames a second, far
+// from the default 30 fps target, so the page sets RelightViewerElement.renderScaleTargetMs to 600 ms: slow above
+// 750 ms (the throttle makes every frame take over 1 s), fast below 360 ms (the page's frames unthrottled).
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { startBrowserSession, type BrowserSession } from './harness.ts';
 
