@@ -27,8 +27,8 @@ import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
  * environment-image, environment-rotation (deg), exposure (linear), tone-mapping, background, mode, debug-view,
  * gbuffer, up-axis, camera-orbit, camera-target, field-of-view, min-camera-orbit, max-camera-orbit, auto-rotate;
  * plus src, camera-controls, loading (eager | lazy | auto), poster and alt. Events: load, progress, preview,
- * environment-change, camera-change, error ({ code, message }), render-scale. The page never sees an uncaught error: every
- * failure lands in `error` and the element's message, over the poster.
+ * environment-change, camera-change, error ({ code, message }), render-scale. The page never sees an uncaught
+ * error: every failure lands in `error` and the element's message, over the poster.
  */
 export interface RelightViewerErrorDetail {
   readonly code: RelightErrorCode;
@@ -457,9 +457,9 @@ export class RelightViewerElement extends HTMLElement {
     this.lastAnimationFrame = null;
     if (!viewer || (!this.visible && !force)) return;
     const dpr = Math.min(MAX_PIXEL_RATIO, globalThis.devicePixelRatio || 1);
-    // The interval since the last animation frame is the last frame's time (only between two drawn frames in a row).
     const target = RelightViewerElement.renderScaleTargetMs;
     if (Number.isFinite(target) && target > 0) this.renderScale.setTargetFrameMs(target);
+    // The interval since the last animation frame is the last frame's time (only between two drawn frames in a row).
     const change =
       this.renderScale.setMinimumScale(RelightViewerElement.minimumRenderScale) ??
       (previousFrame !== null && !force ? this.renderScale.sample(time - previousFrame) : null);
