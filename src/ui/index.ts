@@ -11,6 +11,8 @@ export {
   type RelightViewerPreviewDetail,
   type RelightViewerErrorType,
   type RelightViewerToBlobOptions,
+  type RelightViewerRenderScaleDetail,
+  type RelightViewerRenderScaleReason,
 } from './relight-viewer.ts';
 export type { AttributeProperties as RelightViewerAttributeProperties } from './element-properties.ts';
 export { BUNDLED_HDRIS, type BundledHdri, type MaterialOverride, type Orbit } from '../viewer/index.ts';

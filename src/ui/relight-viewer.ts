@@ -14,6 +14,10 @@ import {
   type ViewerLoadDetail,
   type ViewerOptions,
   type ViewerProgressDetail,
+  DEFAULT_MINIMUM_SCALE,
+  RenderScaleController,
+  TARGET_FRAME_MS,
+  type RenderScaleReason,
 } from '../viewer/index.ts';
 import { OrbitControls } from './orbit-controls.ts';
 import { OBSERVED_ATTRIBUTES } from './element-attributes.ts';
@@ -38,7 +42,7 @@ import { HOTSPOT_STYLE, HotspotLayer } from './hotspots.ts';
  * gbuffer, up-axis, camera-orbit, camera-target, field-of-view, min-camera-orbit, max-camera-orbit, auto-rotate;
  * plus src, camera-controls, loading (eager | lazy | auto), poster and alt; each is also a property of the same
  * name in camelCase (src/ui/element-properties.ts). Events: load, progress, preview, environment-change,
- * camera-change, error ({ type, code, message }). The page never sees an uncaught error: every failure lands in
+ * camera-change, error ({ type, code, message }), render-scale. The page never sees an uncaught error: every failure lands in
  * `error` and, in words for shoppers (src/ui/shopper-messages.ts), in the element's message over the poster.
  * Slots: default, poster, progress-bar and hotspot-* (src/ui/hotspots.ts); reveal (auto | manual) with
  * dismissPoster(); positionAndNormalFromPoint(x, y).
@@ -77,6 +81,32 @@ export interface RelightViewerPreviewDetail {
   readonly splats: number;
 }
 
+/**
+ * Why the render scale changed: the controller's 'slow-frames', 'headroom' or 'minimum-changed' while the view
+ * animates; 'settled' when the motion stops (the still is drawn at full resolution); 'animating' when it starts again
+ * (back to the measured scale).
+ */
+export type RelightViewerRenderScaleReason = RenderScaleReason | 'settled' | 'animating';
+
+/**
+ * A change of the canvas's render scale: model-viewer's render-scale fields (reportedDpr, renderedDpr, minimumDpr,
+ * pixelWidth, pixelHeight, reason) plus the scale itself. The reason is a code here, where model-viewer writes a
+ * phrase ('GPU throttling').
+ */
+export interface RelightViewerRenderScaleDetail {
+  readonly reason: RelightViewerRenderScaleReason;
+  /** The share of the device pixel ratio rendered, in [minimumRenderScale, 1]. */
+  readonly scale: number;
+  /** Device pixels rendered per CSS pixel: the device pixel ratio (at most 2) × scale. */
+  readonly pixelRatio: number;
+  readonly reportedDpr: number;
+  /** model-viewer's name for pixelRatio. */
+  readonly renderedDpr: number;
+  readonly minimumDpr: number;
+  readonly pixelWidth: number;
+  readonly pixelHeight: number;
+}
+
 /** The element's events (load, progress and error replace the HTMLElement ones of those names). */
 export interface RelightViewerEventMap extends Omit<HTMLElementEventMap, 'load' | 'progress' | 'error'> {
   load: CustomEvent<RelightViewerLoadDetail>;
@@ -85,6 +115,7 @@ export interface RelightViewerEventMap extends Omit<HTMLElementEventMap, 'load' 
   error: CustomEvent<RelightViewerErrorDetail>;
   'environment-change': CustomEvent<{ readonly key: string }>;
   'camera-change': CustomEvent<{ readonly source: 'user-interaction' | 'none' }>;
+  'render-scale': CustomEvent<RelightViewerRenderScaleDetail>;
 }
 
 /** Attribute → the option it sets. */
@@ -125,6 +156,17 @@ export class RelightViewerElement extends HTMLElement {
    * has arrived); false shows the scene only once it is whole.
    */
   static streamingPreview = true;
+  /**
+   * The lowest share of the device pixel ratio the dynamic render scale may go to on slow frames (as model-viewer's
+   * static of this name), for every viewer on the page: clamped to [0.25, 1]; 1 turns the scaling off. Default 0.5.
+   */
+  static minimumRenderScale = DEFAULT_MINIMUM_SCALE;
+  /**
+   * The frame time the dynamic render scale aims at, ms, for every viewer on the page (not on model-viewer): it
+   * steps down above 1.25× this and up below 0.6× this. Default 33.3 (30 frames a second); a non-finite or
+   * non-positive value keeps the previous one.
+   */
+  static renderScaleTargetMs = TARGET_FRAME_MS;
 
   private readonly root: ShadowRoot;
   private readonly canvas: HTMLCanvasElement;
@@ -153,6 +195,12 @@ export class RelightViewerElement extends HTMLElement {
   private recovering = false;
   /** Options set before the viewer exists (attributes parsed at upgrade, properties). */
   private options: Partial<ViewerOptions> = {};
+  /** Steps the canvas's backing resolution down on slow animation frames and back up with headroom. */
+  private readonly renderScale = new RenderScaleController({ minimumScale: RelightViewerElement.minimumRenderScale });
+  /** The share of the device pixel ratio the canvas has now (the controller's while animating, else 1). */
+  private renderedScale = 1;
+  /** When the last animation frame was drawn, while the view animated (null: the chain of frames was broken). */
+  private lastAnimationFrame: number | null = null;
   /** Aborted on disconnect: removes the listeners added on connect. */
   private connection: AbortController | null = null;
   private readonly loadProgress = new LoadProgress();
@@ -573,10 +621,27 @@ export class RelightViewerElement extends HTMLElement {
   /** Draws if something changed (or `force`) and the element is on screen; keeps animating while auto-rotating. */
   private draw(time: number, force: boolean): void {
     const viewer = this.viewer;
+    const previousFrame = this.lastAnimationFrame;
+    this.lastAnimationFrame = null;
     if (!viewer || (!this.visible && !force)) return;
     const dpr = Math.min(MAX_PIXEL_RATIO, globalThis.devicePixelRatio || 1);
-    const width = Math.max(1, Math.round(this.clientWidth * dpr)),
-      height = Math.max(1, Math.round(this.clientHeight * dpr));
+    const target = RelightViewerElement.renderScaleTargetMs;
+    if (Number.isFinite(target) && target > 0) this.renderScale.setTargetFrameMs(target);
+    // The interval since the last animation frame is the last frame's time (only between two drawn frames in a row).
+    const change =
+      this.renderScale.setMinimumScale(RelightViewerElement.minimumRenderScale) ??
+      (previousFrame !== null && !force ? this.renderScale.sample(time - previousFrame) : null);
+    // The measured scale while the view moves; a still (the motion over) at full resolution, as on model-viewer. A
+    // forced draw (renderFrame, toBlob) keeps the size on screen rather than resizing twice.
+    const animating = viewer.animating;
+    const renderScale = animating ? (force ? this.renderedScale : this.renderScale.scale) : 1;
+    const width = Math.max(1, Math.round(this.clientWidth * dpr * renderScale)),
+      height = Math.max(1, Math.round(this.clientHeight * dpr * renderScale));
+    if (renderScale !== this.renderedScale) {
+      this.renderedScale = renderScale;
+      const reason = !animating ? 'settled' : change ? change.reason : 'animating';
+      this.dispatchRenderScale(reason, dpr, width, height);
+    }
     const resized = this.canvas.width !== width || this.canvas.height !== height;
     try {
       if (viewer.tick(time, force || resized)) {
@@ -590,6 +655,7 @@ export class RelightViewerElement extends HTMLElement {
           this.frameDrawn = true;
           this.updatePosterLayer();
           this.placeHotspots(true);
+          if (viewer.animating && !force) this.lastAnimationFrame = time;
         }
       }
     } catch (e) {
@@ -598,6 +664,25 @@ export class RelightViewerElement extends HTMLElement {
       return;
     }
     if (viewer.animating && this.visible) this.schedule();
+  }
+
+  private dispatchRenderScale(
+    reason: RelightViewerRenderScaleReason,
+    dpr: number,
+    pixelWidth: number,
+    pixelHeight: number,
+  ): void {
+    const scale = this.renderedScale;
+    this.dispatch('render-scale', {
+      reason,
+      scale,
+      pixelRatio: dpr * scale,
+      reportedDpr: globalThis.devicePixelRatio || 1,
+      renderedDpr: dpr * scale,
+      minimumDpr: dpr * this.renderScale.minimumScale,
+      pixelWidth,
+      pixelHeight,
+    } satisfies RelightViewerRenderScaleDetail);
   }
 
   // ---- failure ------------------------------------------------------------------------------------------

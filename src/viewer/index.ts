@@ -39,3 +39,12 @@ export {
 } from './hotspot-geometry.ts';
 export { framingOf, type Vec3 } from './camera-orbit.ts';
 export type { PinholeCamera } from '../render/camera.ts';
+export {
+  RenderScaleController,
+  DEFAULT_MINIMUM_SCALE,
+  LOWEST_MINIMUM_SCALE,
+  TARGET_FRAME_MS,
+  clampMinimumScale,
+  type RenderScaleChange,
+  type RenderScaleReason,
+} from './render-scale.ts';
