@@ -8,6 +8,7 @@ import type { ResourceResolver, SplatFormat } from './formats/splat-format.ts';
 import { concatChunks } from '../util/bytes.ts';
 import type { PackedSplats } from './packed-splats.ts';
 import type { UpAxis } from '../format/up-axis.ts';
+import { robustBounds } from './robust-bounds.ts';
 
 /**
  * Files a multi-file asset names (an unzipped SOG's images, a .gltf's buffers), fetched relative to the asset's URL
@@ -181,7 +182,7 @@ export class LoaderWorkerCore {
       upAxis: facts.upAxis,
       upAxisSource: facts.upAxisSource,
       quantization: packed.quantization,
-      bounds: packed.bounds,
+      bounds: robustBounds(packed.streams.centers.data, packed.count),
       dropped: packed.dropped,
       saturatedLogits: packed.saturatedLogits,
       baseBound: packed.kind === 'ref-gaussian' ? baseColorBound(packed) : null,

@@ -50,6 +50,7 @@ export interface LoadedScene {
   /** 'format' where the container defines its axes (glTF, SPZ), 'guess' where src/loader/up-axis.ts chose. */
   readonly upAxisSource: 'format' | 'guess';
   readonly quantization: { readonly min: Vec3Tuple; readonly extent: Vec3Tuple };
+  /** The centres' box without stray splats far out (src/loader/robust-bounds.ts); what the framing fits. */
   readonly bounds: { readonly min: Vec3Tuple; readonly max: Vec3Tuple };
   readonly dropped: DroppedCounts;
   readonly saturatedLogits: number;
