@@ -57,6 +57,8 @@ export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>>
   minCameraOrbit: "Lower orbit limits, in camera-orbit's form (auto terms keep the defaults).",
   maxCameraOrbit: "Upper orbit limits, in camera-orbit's form (auto terms keep the defaults).",
   autoRotate: 'Boolean: turn the camera while nobody interacts (not under prefers-reduced-motion).',
+  withCredentials:
+    "Boolean: fetch the scene and the environment with the page's cookies and credentials also from another origin (credentials: 'include'; the server must allow it with CORS).",
 };
 
 /** Every attribute the element observes: the options' and its own. */
@@ -74,6 +76,10 @@ export const ELEMENT_EVENTS = {
     "A failure, never thrown at the page: { type, code, message }; type is model-viewer's (loadfailure, webglcontextlost) or ours (webgpuunavailable, invalidsetting, renderfailure), code the RelightErrorCode.",
   'environment-change': 'A new environment is on screen: { key }.',
   'camera-change': 'The camera moved: { source: "user-interaction" | "none" }.',
+  'model-visibility':
+    "modelIsVisible changed: { visible } (model-viewer's): the element is in the viewport and its scene is drawn.",
+  preload:
+    'The whole scene is read and sorted but not yet shown (off-screen, or its lighting still building): { url }, once per load.',
 } as const;
 
 /** The element's properties and methods, for the manifest (their TSDoc in relight-viewer.ts says more). */
@@ -114,5 +120,26 @@ export const ELEMENT_MEMBERS = {
     kind: 'method',
     type: '(type?: string, quality?: number) => string',
     description: 'A data: URL of the frame on the canvas (PNG unless type), as HTMLCanvasElement.toDataURL.',
+  },
+  modelIsVisible: {
+    kind: 'field',
+    type: 'boolean',
+    description: "model-viewer's: the element is in the viewport and its scene is drawn (read-only).",
+  },
+  getDimensions: {
+    kind: 'method',
+    type: '() => { x: number; y: number; z: number; toString(): string }',
+    description:
+      "The scene's bounding box size in scene units, along the displayed axes (x right, y up, z front), strays left out.",
+  },
+  getBoundingBoxCenter: {
+    kind: 'method',
+    type: '() => { x: number; y: number; z: number; toString(): string }',
+    description: "The centre of the scene's bounding box, in the displayed axes.",
+  },
+  getIdealAspect: {
+    kind: 'method',
+    type: '() => number | null',
+    description: "The scene's width over its height, the aspect toBlob({ idealAspect: true }) crops to.",
   },
 } as const;

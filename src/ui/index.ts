@@ -16,3 +16,4 @@ export type { AttributeProperties as RelightViewerAttributeProperties } from './
 export { BUNDLED_HDRIS, type BundledHdri, type MaterialOverride, type Orbit } from '../viewer/index.ts';
 export { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
 defineRelightViewer();
+export type { Vector3D } from './scene-queries.ts';

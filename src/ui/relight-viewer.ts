@@ -28,6 +28,7 @@ import { errorType, type RelightViewerErrorType } from './error-types.ts';
 import { shopperMessage } from './shopper-messages.ts';
 import { LoadProgress } from './load-progress.ts';
 import { cropToAspect, idealAspect } from './snapshot-crop.ts';
+import { ModelVisibility, vector3D, type Vector3D } from './scene-queries.ts';
 
 /**
  * `<relight-viewer>`: a Ref-Gaussian (relit) or 3DGS/2DGS (captured colour) splat scene on a product page, in the
@@ -82,7 +83,11 @@ export interface RelightViewerEventMap extends Omit<HTMLElementEventMap, 'load' 
   error: CustomEvent<RelightViewerErrorDetail>;
   'environment-change': CustomEvent<{ readonly key: string }>;
   'camera-change': CustomEvent<{ readonly source: 'user-interaction' | 'none' }>;
+  'model-visibility': CustomEvent<{ readonly visible: boolean }>;
+  preload: CustomEvent<{ readonly url: string }>;
 }
+
+export type { Vector3D } from './scene-queries.ts';
 
 /** Attribute → the option it sets. */
 const OPTION_OF: ReadonlyMap<string, TextOption> = new Map(
@@ -142,8 +147,11 @@ export class RelightViewerElement extends HTMLElement {
   /** Aborted on disconnect: removes the listeners added on connect. */
   private connection: AbortController | null = null;
   private readonly loadProgress = new LoadProgress();
-  /** The last load's scene, for toBlob's idealAspect. */
-  private lastLoad: ViewerLoadDetail | null = null;
+  /** In the viewport (no margin) and drawn: modelIsVisible and `model-visibility`. */
+  private readonly modelVisibility = new ModelVisibility((visible) => this.dispatch('model-visibility', { visible }));
+  private inViewObserver: IntersectionObserver | null = null;
+  /** `preload` was told for the current load. */
+  private preloaded = false;
 
   constructor() {
     super();
@@ -278,10 +286,31 @@ export class RelightViewerElement extends HTMLElement {
     return this.canvas.toDataURL(type, quality);
   }
 
+  /** model-viewer's modelIsVisible: the element is in the viewport and its scene is drawn. */
+  get modelIsVisible(): boolean {
+    return this.modelVisibility.visible;
+  }
+
+  /** The scene's bounding box size in scene units along the displayed x, y (up), z; zeros before a scene is in. */
+  getDimensions(): Vector3D {
+    return vector3D(this.viewer?.sceneExtent?.size ?? [0, 0, 0]);
+  }
+
+  /** The centre of the scene's bounding box, in the displayed axes; zeros before a scene is in. */
+  getBoundingBoxCenter(): Vector3D {
+    return vector3D(this.viewer?.sceneExtent?.center ?? [0, 0, 0]);
+  }
+
+  /** The aspect toBlob({ idealAspect: true }) crops to (width / height); null before a scene or for a flat one. */
+  getIdealAspect(): number | null {
+    const bounds = this.viewer?.scene?.bounds;
+    const extent = this.viewer?.sceneExtent;
+    return bounds && extent ? idealAspect(bounds, extent.up) : null;
+  }
+
   /** The frame on the canvas cropped to the scene's aspect (src/ui/snapshot-crop.ts), in a 2D canvas. */
   private croppedFrame(): HTMLCanvasElement {
-    const bounds = this.viewer?.scene?.bounds;
-    const aspect = bounds && this.lastLoad ? idealAspect(bounds, this.lastLoad.upAxis) : null;
+    const aspect = this.getIdealAspect();
     const crop = cropToAspect(this.canvas.width, this.canvas.height, aspect);
     const out = document.createElement('canvas');
     out.width = crop.width;
@@ -311,6 +340,10 @@ export class RelightViewerElement extends HTMLElement {
       { rootMargin: '200px' },
     );
     this.intersection.observe(this);
+    this.inViewObserver = new IntersectionObserver((entries) =>
+      this.modelVisibility.setInView(entries.some((e) => e.isIntersecting)),
+    );
+    this.inViewObserver.observe(this);
     this.updateControls();
     this.updatePoster();
     this.connection = new AbortController();
@@ -322,6 +355,8 @@ export class RelightViewerElement extends HTMLElement {
   disconnectedCallback(): void {
     this.resize?.disconnect();
     this.intersection?.disconnect();
+    this.inViewObserver?.disconnect();
+    this.modelVisibility.setInView(false);
     this.controls?.dispose();
     this.controls = null;
     this.connection?.abort();
@@ -384,18 +419,26 @@ export class RelightViewerElement extends HTMLElement {
       streamingPreview: () => RelightViewerElement.streamingPreview,
     });
     viewer.setOptions(this.options);
-    viewer.on('invalidate', () => this.schedule());
+    viewer.on('invalidate', () => {
+      // The whole scene is sorted and its first frame is yet to come (the next animation frame, if in view).
+      if (!this.preloaded && viewer.sorted) {
+        this.preloaded = true;
+        this.dispatch('preload', { url: this.srcUrl() });
+      }
+      this.schedule();
+    });
     viewer.on('state', ({ state }) => {
       if (state === 'loading') {
         if (!this.recovering) this.message.hidden = true;
         this.progressBar.hidden = false;
         this.progressBar.style.width = '0';
         this.loadProgress.reset();
-        this.lastLoad = null;
+        this.preloaded = false;
       } else if (state !== 'preview') {
         this.progressBar.hidden = true;
       }
       if (state === 'failed' && this.getAttribute('poster')) this.posterImage.hidden = false;
+      if (state === 'loading' || state === 'failed' || state === 'idle') this.modelVisibility.setDrawn(false);
     });
     let bytes: ViewerProgressDetail = { loadedBytes: 0, totalBytes: null, splats: 0 };
     viewer.on('progress', (p) => {
@@ -416,10 +459,8 @@ export class RelightViewerElement extends HTMLElement {
     viewer.on('load', (detail) => {
       if (this.recovering) this.message.hidden = true; // the scene is back on the new device
       this.recovering = false;
-      this.lastLoad = detail;
       finishProgress();
-      const url = new URL(this.getAttribute('src') ?? '', document.baseURI).href;
-      this.dispatch('load', { url, ...detail } satisfies RelightViewerLoadDetail);
+      this.dispatch('load', { url: this.srcUrl(), ...detail } satisfies RelightViewerLoadDetail);
     });
     viewer.on('camera-change', (detail) => this.dispatch('camera-change', detail));
     viewer.on('environment-change', (detail) => {
@@ -433,6 +474,7 @@ export class RelightViewerElement extends HTMLElement {
     viewer.on('recovering', () => {
       this.context = null;
       this.recovering = true;
+      this.modelVisibility.setDrawn(false);
       this.message.textContent = shopperMessage('device-lost', false);
       this.message.hidden = false;
     });
@@ -445,6 +487,11 @@ export class RelightViewerElement extends HTMLElement {
     if (this.started || !this.isConnected) return;
     this.started = true;
     this.loadSrc();
+  }
+
+  /** The src resolved against the page, as model-viewer's events give it. */
+  private srcUrl(): string {
+    return new URL(this.getAttribute('src') ?? '', document.baseURI).href;
   }
 
   private loadSrc(): void {
@@ -515,7 +562,10 @@ export class RelightViewerElement extends HTMLElement {
           this.canvas.width = width;
           this.canvas.height = height;
         }
-        if (viewer.render(context.getCurrentTexture())) this.posterImage.hidden = true;
+        if (viewer.render(context.getCurrentTexture())) {
+          this.posterImage.hidden = true;
+          this.modelVisibility.setDrawn(true);
+        }
       }
     } catch (e) {
       // Nothing from an animation frame may reach the page uncaught: it stops the view, told as any failure.

@@ -180,3 +180,8 @@ export function formatOrbit(o: Orbit): string {
   const deg = (r: number) => `${((r * 180) / Math.PI).toFixed(2)}deg`;
   return `${deg(o.theta)} ${deg(o.phi)} ${o.radius.toPrecision(4)}m`;
 }
+
+/** The displayed axes (right, up, front: model-viewer's x, y, z) of a scene whose up axis is `up`, in its own axes. */
+export function displayedAxes(up: UpAxis): { readonly right: Vec3; readonly up: Vec3; readonly front: Vec3 } {
+  return BASES[up];
+}

@@ -15,7 +15,9 @@ export const BUNDLED_HDRIS = ['apartment', 'city', 'forest', 'night', 'park', 's
 export type BundledHdri = (typeof BUNDLED_HDRIS)[number];
 
 /** Where an environment comes from: a URL (or a bundled name, resolved against a base) or bytes the page gave. */
-export type EnvironmentSource = { readonly url: string } | { readonly bytes: Uint8Array };
+export type EnvironmentSource =
+  | { readonly url: string; readonly credentials?: RequestCredentials }
+  | { readonly bytes: Uint8Array };
 
 /** A bundled name → `${base}${name}.hdr`; anything else is taken as a URL relative to the document. */
 export function resolveEnvironmentUrl(nameOrUrl: string, hdriBase: string): string {
@@ -24,7 +26,8 @@ export function resolveEnvironmentUrl(nameOrUrl: string, hdriBase: string): stri
 
 /** A stable identity for the cache: the URL, or a 64-bit FNV-1a hash of the bytes with their length. */
 export function sourceId(source: EnvironmentSource): string {
-  if ('url' in source) return `url:${source.url}`;
+  // A credentialed response may differ per visitor: it never shares a cache entry with an anonymous one.
+  if ('url' in source) return `url:${source.url}${source.credentials === 'include' ? '|credentials' : ''}`;
   let h1 = 0x811c9dc5,
     h2 = 0xcbf29ce4;
   const b = source.bytes;
@@ -38,7 +41,10 @@ export function sourceId(source: EnvironmentSource): string {
 export async function decodeEnvironment(source: EnvironmentSource, signal?: AbortSignal): Promise<HdrImage> {
   if ('bytes' in source) return decodeRgbe(source.bytes);
   try {
-    return await fetchRgbe(source.url, signal ? { signal } : {});
+    return await fetchRgbe(source.url, {
+      ...(signal ? { signal } : {}),
+      ...(source.credentials ? { credentials: source.credentials } : {}),
+    });
   } catch (e) {
     if (e instanceof RelightError) throw e;
     throw new RelightError(

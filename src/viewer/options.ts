@@ -42,6 +42,8 @@ export interface ViewerOptions {
   readonly autoRotate: boolean;
   /** Uniform reflectance and roughness for every splat ("use trained material" off), or null. */
   readonly materialOverride: MaterialOverride | null;
+  /** model-viewer's with-credentials: the scene and environment fetches send cookies cross-origin ('include'). */
+  readonly withCredentials: boolean;
 }
 
 export const DEFAULT_OPTIONS: ViewerOptions = {
@@ -61,6 +63,7 @@ export const DEFAULT_OPTIONS: ViewerOptions = {
   maxCameraOrbit: 'auto auto auto',
   autoRotate: false,
   materialOverride: null,
+  withCredentials: false,
 };
 
 /** The options an attribute (or a CLI flag) sets from text. */
@@ -83,6 +86,7 @@ export const OPTION_ATTRIBUTES = {
   minCameraOrbit: 'min-camera-orbit',
   maxCameraOrbit: 'max-camera-orbit',
   autoRotate: 'auto-rotate',
+  withCredentials: 'with-credentials',
 } as const satisfies Readonly<Record<TextOption, string>>;
 
 function bad(name: string, value: string, expected: string): never {
@@ -150,6 +154,7 @@ export function parseOption<K extends TextOption>(
     maxCameraOrbit: () => (parseOrbit(text, name), text),
     // A boolean attribute: present (any value) is on.
     autoRotate: () => true,
+    withCredentials: () => true,
   };
   return parsed[key]() as ViewerOptions[K];
 }

@@ -34,6 +34,8 @@ import {
 } from './camera-orbit.ts';
 import { checkOptions, DEFAULT_OPTIONS, parseOption, type ViewerOptions } from './options.ts';
 import { onGpuLost, sharedGpu, type SharedGpu } from './shared-gpu.ts';
+import { environmentCredentials, fetchCredentials } from './fetch-credentials.ts';
+import { sceneExtent, type SceneExtent } from './scene-extent.ts';
 
 /** Degrees per second of auto-rotate, and the pause after an interaction (model-viewer's defaults). */
 const AUTO_ROTATE_DEG_PER_S = 30;
@@ -216,6 +218,17 @@ export class Viewer {
     return this.view?.scene ?? null;
   }
 
+  /** The scene's box in the displayed axes (src/viewer/scene-extent.ts); null before a scene is in. */
+  get sceneExtent(): SceneExtent | null {
+    const scene = this.scene;
+    return scene ? sceneExtent(scene.bounds, this.upAxis()) : null;
+  }
+
+  /** Whether the whole scene (not a preview) is in and sorted; its environment may still be building. */
+  get sorted(): boolean {
+    return this.sceneComplete && !!this.view?.hasOrder;
+  }
+
   /** The time the last frame took to record and submit on the CPU, ms. */
   get frameTimeMs(): number {
     return this.lastFrameMs;
@@ -307,7 +320,8 @@ export class Viewer {
       if (request !== this.request) throw new RelightError('aborted', 'a newer load or dispose() replaced this one');
       this.loader ??= this.config.loader();
       const loader = this.loader;
-      const result: LoadResult = await loader.load(loadSource(this.source!), {
+      const from = loadSource(this.source!, fetchCredentials(this.opts.withCredentials));
+      const result: LoadResult = await loader.load(from, {
         onProgress: (p) => {
           if (request === this.request)
             this.emit('progress', { loadedBytes: p.loadedBytes, totalBytes: p.totalBytes, splats: p.splats });
@@ -453,7 +467,10 @@ export class Viewer {
     }
     const source: EnvironmentSource = this.environmentBytes
       ? { bytes: this.environmentBytes }
-      : { url: resolveEnvironmentUrl(this.opts.environmentImage, this.config.hdriBase()) };
+      : {
+          url: resolveEnvironmentUrl(this.opts.environmentImage, this.config.hdriBase()),
+          credentials: environmentCredentials(this.opts.environmentImage, this.opts.withCredentials),
+        };
     const key = environmentKey(sourceId(source), need);
     if (this.environment?.key === key && !this.wantedEnvironment) return key;
     this.wantedEnvironment = { key, source, need };
@@ -779,9 +796,9 @@ function ownedBytes(source: Exclude<ViewerSource, string>): ViewerSource {
 }
 
 /** What the loader is asked for; bytes are copied per load, since the worker takes them. */
-function loadSource(source: ViewerSource): LoadSource {
-  if (typeof source === 'string') return { url: source };
+function loadSource(source: ViewerSource, credentials: RequestCredentials): LoadSource {
+  if (typeof source === 'string') return { url: source, credentials };
   if (source instanceof Uint8Array) return { bytes: source.slice().buffer };
   if (source instanceof ArrayBuffer) return { bytes: source.slice(0) };
-  return 'bytes' in source ? { bytes: source.bytes.slice(0) } : source;
+  return 'bytes' in source ? { bytes: source.bytes.slice(0) } : { credentials, ...source };
 }

@@ -14,6 +14,8 @@ export interface RgbeProgress {
 export interface RgbeSourceOptions extends Omit<RgbeDecodeOptions, 'totalBytes'> {
   readonly onProgress?: (p: RgbeProgress) => void;
   readonly signal?: AbortSignal;
+  /** The fetch's credentials mode (fetch's default, same-origin, when absent). */
+  readonly credentials?: RequestCredentials;
 }
 
 /**
@@ -24,7 +26,7 @@ export async function decodeRgbeSource(
   source: ByteSource,
   options: RgbeSourceOptions = {},
 ): Promise<RgbeImage & { sourceBytes: number }> {
-  const { onProgress, signal, ...decodeOptions } = options;
+  const { onProgress, signal, credentials: _credentials, ...decodeOptions } = options;
   const decoder = new RgbeStreamDecoder({
     ...decodeOptions,
     ...(source.totalBytes !== null ? { totalBytes: source.totalBytes } : {}),
@@ -52,6 +54,9 @@ export async function fetchRgbe(
   url: string,
   options: RgbeSourceOptions = {},
 ): Promise<RgbeImage & { sourceBytes: number }> {
-  const source = await fetchSource(url, options.signal ? { signal: options.signal } : {});
+  const source = await fetchSource(url, {
+    ...(options.signal ? { signal: options.signal } : {}),
+    ...(options.credentials ? { credentials: options.credentials } : {}),
+  });
   return decodeRgbeSource(source, options);
 }
