@@ -40,6 +40,7 @@ import { ModelVisibility, vector3D, type Vector3D } from './scene-queries.ts';
  * name in camelCase (src/ui/element-properties.ts). Events: load, progress, preview, environment-change,
  * camera-change, error ({ type, code, message }). The page never sees an uncaught error: every failure lands in
  * `error` and, in words for shoppers (src/ui/shopper-messages.ts), in the element's message over the poster.
+ * Also the with-credentials attribute, and model-viewer's preload and model-visibility events.
  */
 export interface RelightViewerErrorDetail {
   /** model-viewer's error type where the meaning is the same (src/ui/error-types.ts). */
