@@ -19,41 +19,56 @@ export function robustBounds(
   min: Vec3Tuple;
   max: Vec3Tuple;
 } {
-  const finite = (i: number) =>
-    Number.isFinite(centers[i * 3]) && Number.isFinite(centers[i * 3 + 1]) && Number.isFinite(centers[i * 3 + 2]);
   const stride = Math.max(1, Math.floor(count / QUANTILE_SAMPLES));
-  const samples: number[][] = [[], [], []];
+  const samples = [0, 1, 2].map(() => new Float64Array(Math.ceil(count / stride)));
+  let m = 0;
   for (let i = 0; i < count; i += stride) {
-    if (!finite(i)) continue;
-    for (let a = 0; a < 3; a++) samples[a].push(centers[i * 3 + a]);
+    const x = centers[i * 3],
+      y = centers[i * 3 + 1],
+      z = centers[i * 3 + 2];
+    // x − x is NaN for ±Infinity and NaN: one test for all three coordinates being finite.
+    if (Number.isNaN(x - x + (y - y) + (z - z))) continue;
+    samples[0][m] = x;
+    samples[1][m] = y;
+    samples[2][m] = z;
+    m++;
   }
-  const m = samples[0].length;
   if (m === 0) return { min: [0, 0, 0], max: [0, 0, 0] };
   const lo: number[] = [],
     hi: number[] = [];
   for (let a = 0; a < 3; a++) {
-    const s = Float64Array.from(samples[a]).sort();
+    const s = samples[a].subarray(0, m).sort();
     lo.push(s[Math.floor(CORE_QUANTILE * (m - 1))]);
     hi.push(s[Math.ceil((1 - CORE_QUANTILE) * (m - 1))]);
   }
   // One margin for all axes, so a thin part (a flat base, a handle) of a larger object is never cut off its box.
   const margin = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
-  const min: Vec3Tuple = [Infinity, Infinity, Infinity];
-  const max: Vec3Tuple = [-Infinity, -Infinity, -Infinity];
+  const x0 = lo[0] - margin,
+    x1 = hi[0] + margin,
+    y0 = lo[1] - margin,
+    y1 = hi[1] + margin,
+    z0 = lo[2] - margin,
+    z1 = hi[2] + margin;
+  let minX = Infinity,
+    minY = Infinity,
+    minZ = Infinity,
+    maxX = -Infinity,
+    maxY = -Infinity,
+    maxZ = -Infinity;
   for (let i = 0; i < count; i++) {
-    if (!finite(i)) continue;
     const x = centers[i * 3],
       y = centers[i * 3 + 1],
       z = centers[i * 3 + 2];
-    if (x < lo[0] - margin || x > hi[0] + margin) continue;
-    if (y < lo[1] - margin || y > hi[1] + margin) continue;
-    if (z < lo[2] - margin || z > hi[2] + margin) continue;
-    if (x < min[0]) min[0] = x;
-    if (x > max[0]) max[0] = x;
-    if (y < min[1]) min[1] = y;
-    if (y > max[1]) max[1] = y;
-    if (z < min[2]) min[2] = z;
-    if (z > max[2]) max[2] = z;
+    // NaN fails every comparison, so `!(inside)` also leaves non-finite centres out.
+    if (!(x >= x0 && x <= x1 && y >= y0 && y <= y1 && z >= z0 && z <= z1)) continue;
+    if (x < minX) minX = x;
+    if (x > maxX) maxX = x;
+    if (y < minY) minY = y;
+    if (y > maxY) maxY = y;
+    if (z < minZ) minZ = z;
+    if (z > maxZ) maxZ = z;
   }
+  const min: Vec3Tuple = [minX, minY, minZ];
+  const max: Vec3Tuple = [maxX, maxY, maxZ];
   return { min, max };
 }
