@@ -63,6 +63,8 @@ export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>>
   minCameraOrbit: "Lower orbit limits, in camera-orbit's form (auto terms keep the defaults).",
   maxCameraOrbit: "Upper orbit limits, in camera-orbit's form (auto terms keep the defaults).",
   autoRotate: 'Boolean: turn the camera while nobody interacts (not under prefers-reduced-motion).',
+  withCredentials:
+    "Boolean: fetch the scene and the environment with the page's cookies and credentials also from another origin (credentials: 'include'; the server must allow it with CORS).",
 };
 
 /** Every attribute the element observes: the options' and its own. */
@@ -84,6 +86,10 @@ export const ELEMENT_EVENTS = {
     'Dispatched on a slotted hotspot element (not the viewer) when it is hidden or shown again: { visible }.',
   'render-scale':
     'The dynamic render scale changed: { reason: "slow-frames" | "headroom" | "minimum-changed" | "settled" | "animating", scale, pixelRatio, reportedDpr, renderedDpr, minimumDpr, pixelWidth, pixelHeight }.',
+  'model-visibility':
+    "modelIsVisible changed: { visible } (model-viewer's): the element is in the viewport and its scene is drawn.",
+  preload:
+    'The whole scene is read and sorted but not yet shown (off-screen, or its lighting still building): { url }, once per load.',
 } as const;
 
 /** The element's properties and methods, for the manifest (their TSDoc in relight-viewer.ts says more). */
@@ -135,6 +141,27 @@ export const ELEMENT_MEMBERS = {
     kind: 'method',
     type: '() => void',
     description: 'With reveal="manual", takes the poster down once a frame is drawn.',
+  },
+  modelIsVisible: {
+    kind: 'field',
+    type: 'boolean',
+    description: "model-viewer's: the element is in the viewport and its scene is drawn (read-only).",
+  },
+  getDimensions: {
+    kind: 'method',
+    type: '() => { x: number; y: number; z: number; toString(): string }',
+    description:
+      "The scene's bounding box size in scene units, along the displayed axes (x right, y up, z front), strays left out.",
+  },
+  getBoundingBoxCenter: {
+    kind: 'method',
+    type: '() => { x: number; y: number; z: number; toString(): string }',
+    description: "The centre of the scene's bounding box, in the displayed axes.",
+  },
+  getIdealAspect: {
+    kind: 'method',
+    type: '() => number | null',
+    description: "The scene's width over its height, the aspect toBlob({ idealAspect: true }) crops to.",
   },
 } as const;
 

@@ -33,6 +33,7 @@ import { shopperMessage } from './shopper-messages.ts';
 import { LoadProgress } from './load-progress.ts';
 import { cropToAspect, idealAspect } from './snapshot-crop.ts';
 import { HOTSPOT_STYLE, HotspotLayer } from './hotspots.ts';
+import { ModelVisibility, vector3D, type Vector3D } from './scene-queries.ts';
 
 /**
  * `<relight-viewer>`: a Ref-Gaussian (relit) or 3DGS/2DGS (captured colour) splat scene on a product page, in the
@@ -46,6 +47,7 @@ import { HOTSPOT_STYLE, HotspotLayer } from './hotspots.ts';
  * `error` and, in words for shoppers (src/ui/shopper-messages.ts), in the element's message over the poster.
  * Slots: default, poster, progress-bar and hotspot-* (src/ui/hotspots.ts); reveal (auto | manual) with
  * dismissPoster(); positionAndNormalFromPoint(x, y).
+ * Also the with-credentials attribute, and model-viewer's preload and model-visibility events.
  */
 export interface RelightViewerErrorDetail {
   /** model-viewer's error type where the meaning is the same (src/ui/error-types.ts). */
@@ -116,7 +118,11 @@ export interface RelightViewerEventMap extends Omit<HTMLElementEventMap, 'load' 
   'environment-change': CustomEvent<{ readonly key: string }>;
   'camera-change': CustomEvent<{ readonly source: 'user-interaction' | 'none' }>;
   'render-scale': CustomEvent<RelightViewerRenderScaleDetail>;
+  'model-visibility': CustomEvent<{ readonly visible: boolean }>;
+  preload: CustomEvent<{ readonly url: string }>;
 }
+
+export type { Vector3D } from './scene-queries.ts';
 
 /** Attribute → the option it sets. */
 const OPTION_OF: ReadonlyMap<string, TextOption> = new Map(
@@ -204,8 +210,11 @@ export class RelightViewerElement extends HTMLElement {
   /** Aborted on disconnect: removes the listeners added on connect. */
   private connection: AbortController | null = null;
   private readonly loadProgress = new LoadProgress();
-  /** The last load's scene, for toBlob's idealAspect. */
-  private lastLoad: ViewerLoadDetail | null = null;
+  /** In the viewport (no margin) and drawn: modelIsVisible and `model-visibility`. */
+  private readonly modelVisibility = new ModelVisibility((visible) => this.dispatch('model-visibility', { visible }));
+  private inViewObserver: IntersectionObserver | null = null;
+  /** `preload` was told for the current load. */
+  private preloaded = false;
 
   constructor() {
     super();
@@ -360,10 +369,31 @@ export class RelightViewerElement extends HTMLElement {
     return this.canvas.toDataURL(type, quality);
   }
 
+  /** model-viewer's modelIsVisible: the element is in the viewport and its scene is drawn. */
+  get modelIsVisible(): boolean {
+    return this.modelVisibility.visible;
+  }
+
+  /** The scene's bounding box size in scene units along the displayed x, y (up), z; zeros before a scene is in. */
+  getDimensions(): Vector3D {
+    return vector3D(this.viewer?.sceneExtent?.size ?? [0, 0, 0]);
+  }
+
+  /** The centre of the scene's bounding box, in the displayed axes; zeros before a scene is in. */
+  getBoundingBoxCenter(): Vector3D {
+    return vector3D(this.viewer?.sceneExtent?.center ?? [0, 0, 0]);
+  }
+
+  /** The aspect toBlob({ idealAspect: true }) crops to (width / height); null before a scene or for a flat one. */
+  getIdealAspect(): number | null {
+    const bounds = this.viewer?.scene?.bounds;
+    const extent = this.viewer?.sceneExtent;
+    return bounds && extent ? idealAspect(bounds, extent.up) : null;
+  }
+
   /** The frame on the canvas cropped to the scene's aspect (src/ui/snapshot-crop.ts), in a 2D canvas. */
   private croppedFrame(): HTMLCanvasElement {
-    const bounds = this.viewer?.scene?.bounds;
-    const aspect = bounds && this.lastLoad ? idealAspect(bounds, this.lastLoad.upAxis) : null;
+    const aspect = this.getIdealAspect();
     const crop = cropToAspect(this.canvas.width, this.canvas.height, aspect);
     const out = document.createElement('canvas');
     out.width = crop.width;
@@ -424,6 +454,10 @@ export class RelightViewerElement extends HTMLElement {
       { rootMargin: '200px' },
     );
     this.intersection.observe(this);
+    this.inViewObserver = new IntersectionObserver((entries) =>
+      this.modelVisibility.setInView(entries.some((e) => e.isIntersecting)),
+    );
+    this.inViewObserver.observe(this);
     this.updateControls();
     this.updatePoster();
     this.hotspots.connect();
@@ -436,6 +470,8 @@ export class RelightViewerElement extends HTMLElement {
   disconnectedCallback(): void {
     this.resize?.disconnect();
     this.intersection?.disconnect();
+    this.inViewObserver?.disconnect();
+    this.modelVisibility.setInView(false);
     this.controls?.dispose();
     this.controls = null;
     this.hotspots.disconnect();
@@ -503,18 +539,26 @@ export class RelightViewerElement extends HTMLElement {
     });
     viewer.setOptions(this.options);
     viewer.setDepthNeeded(this.hotspots.active || this.picked);
-    viewer.on('invalidate', () => this.schedule());
+    viewer.on('invalidate', () => {
+      // The whole scene is sorted and its first frame is yet to come (the next animation frame, if in view).
+      if (!this.preloaded && viewer.sorted) {
+        this.preloaded = true;
+        this.dispatch('preload', { url: this.srcUrl() });
+      }
+      this.schedule();
+    });
     viewer.on('state', ({ state }) => {
       if (state === 'loading') {
         if (!this.recovering) this.message.hidden = true;
         this.progressBar.hidden = false;
         this.progressBar.style.width = '0';
         this.loadProgress.reset();
-        this.lastLoad = null;
+        this.preloaded = false;
       } else if (state !== 'preview') {
         this.progressBar.hidden = true;
       }
       if (state === 'failed') this.updatePosterLayer();
+      if (state === 'loading' || state === 'failed' || state === 'idle') this.modelVisibility.setDrawn(false);
     });
     let bytes: ViewerProgressDetail = { loadedBytes: 0, totalBytes: null, splats: 0 };
     viewer.on('progress', (p) => {
@@ -535,10 +579,8 @@ export class RelightViewerElement extends HTMLElement {
     viewer.on('load', (detail) => {
       if (this.recovering) this.message.hidden = true; // the scene is back on the new device
       this.recovering = false;
-      this.lastLoad = detail;
       finishProgress();
-      const url = new URL(this.getAttribute('src') ?? '', document.baseURI).href;
-      this.dispatch('load', { url, ...detail } satisfies RelightViewerLoadDetail);
+      this.dispatch('load', { url: this.srcUrl(), ...detail } satisfies RelightViewerLoadDetail);
     });
     viewer.on('camera-change', (detail) => this.dispatch('camera-change', detail));
     viewer.on('environment-change', (detail) => {
@@ -552,6 +594,7 @@ export class RelightViewerElement extends HTMLElement {
     viewer.on('recovering', () => {
       this.context = null;
       this.recovering = true;
+      this.modelVisibility.setDrawn(false);
       this.message.textContent = shopperMessage('device-lost', false);
       this.message.hidden = false;
     });
@@ -564,6 +607,11 @@ export class RelightViewerElement extends HTMLElement {
     if (this.started || !this.isConnected) return;
     this.started = true;
     this.loadSrc();
+  }
+
+  /** The src resolved against the page, as model-viewer's events give it. */
+  private srcUrl(): string {
+    return new URL(this.getAttribute('src') ?? '', document.baseURI).href;
   }
 
   private loadSrc(): void {
@@ -656,6 +704,7 @@ export class RelightViewerElement extends HTMLElement {
           this.updatePosterLayer();
           this.placeHotspots(true);
           if (viewer.animating && !force) this.lastAnimationFrame = time;
+          this.modelVisibility.setDrawn(true);
         }
       }
     } catch (e) {

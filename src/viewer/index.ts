@@ -48,3 +48,4 @@ export {
   type RenderScaleChange,
   type RenderScaleReason,
 } from './render-scale.ts';
+export type { SceneExtent } from './scene-extent.ts';
