@@ -12,6 +12,8 @@ export const ELEMENT_ATTRIBUTES = {
     'eager (load at once), lazy or auto (load when the element comes within 200 px of the viewport). Default auto.',
   poster: 'An image shown until the first frame is drawn, and again if the view fails.',
   alt: 'The accessible name of the 3D view.',
+  'touch-action':
+    "pan-y (default: a vertical one-finger drag scrolls the page), pan-x (a horizontal one scrolls it) or none (every drag orbits): the host's CSS touch-action.",
 } as const;
 
 /** What each option's attribute sets (the option's own TSDoc, src/viewer/options.ts, says more). */
@@ -35,6 +37,16 @@ export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>>
   minCameraOrbit: "Lower orbit limits, in camera-orbit's form (auto terms keep the defaults).",
   maxCameraOrbit: "Upper orbit limits, in camera-orbit's form (auto terms keep the defaults).",
   autoRotate: 'Boolean: turn the camera while nobody interacts (not under prefers-reduced-motion).',
+  interpolationDecay:
+    'ms: how quickly camera changes (attributes, keys, the wheel) settle, critically damped; 0 jumps. Drags follow the finger. Default 50.',
+  minFieldOfView: 'The narrowest field of view a zoom reaches past the nearest distance. Default 25deg.',
+  maxFieldOfView: 'The widest field of view; auto is the field of view itself. Default auto.',
+  disableZoom: 'Boolean: no zoom by wheel, pinch or keys; the wheel scrolls the page.',
+  disablePan: 'Boolean: no pan by a two-finger drag.',
+  orbitSensitivity: 'Factor on the turn per pixel of drag and per arrow key. Default 1.',
+  autoRotateDelay: 'ms after the last interaction before auto-rotate turns. Default 3000.',
+  rotationPerSecond:
+    'Auto-rotate speed: an angle per second (deg or rad), a percentage of the default, or auto (π/32 rad ≈ 5.6°/s). Default auto.',
 };
 
 /** Every attribute the element observes: the options' and its own. */
@@ -84,5 +96,25 @@ export const ELEMENT_MEMBERS = {
     kind: 'method',
     type: '(type?: string, quality?: number) => Promise<Blob>',
     description: 'A PNG (or type) of a freshly drawn frame.',
+  },
+  getCameraTarget: {
+    kind: 'method',
+    type: '() => { x: number; y: number; z: number; toString(): string }',
+    description: 'The current camera target (world units) and its camera-target spelling.',
+  },
+  getFieldOfView: {
+    kind: 'method',
+    type: '() => number',
+    description: 'The current vertical field of view, degrees.',
+  },
+  jumpCameraToGoal: {
+    kind: 'method',
+    type: '() => void',
+    description: 'Ends a camera transition at once: the camera takes its goal.',
+  },
+  updateFraming: {
+    kind: 'method',
+    type: '() => void',
+    description: "Re-frames the camera from the scene's bounds and the element's size.",
   },
 } as const;

@@ -1,18 +1,28 @@
 /**
  * Pointer, touch, wheel and keyboard input on a viewer, turned into orbit changes: one pointer (mouse or finger)
  * orbits, two fingers pinch to zoom and drag to pan, the wheel zooms, arrow keys orbit and +/− zoom. The element
- * applies the changes (and the orbit limits). `touch-action: pan-y` on the host keeps vertical page scrolling
- * with one finger, as on model-viewer.
+ * applies the changes (and the orbit limits, orbit-sensitivity, disable-zoom and disable-pan). Drags and pinches are
+ * `direct` (the camera follows the finger); keys and the wheel move the goal, which the camera approaches. The
+ * host's `touch-action` (pan-y by default, as on model-viewer) leaves the one-finger page scroll to the browser.
+ *
+ * The wheel zooms only where zoom is on and the viewer is engaged: its canvas has focus (a click or a tap focuses
+ * it) or a pointer is down on it. Otherwise it is left alone (no preventDefault), so the page scrolls past the
+ * viewer. This is model-viewer 1.x's `interaction-policy="allow-when-focused"` rule (its default then; model-viewer
+ * 4 zooms on every wheel event over the element unless disable-zoom), kept because a shop's page must scroll.
  */
 export interface OrbitInput {
   /** Radians to add to θ and φ. */
-  orbit(dTheta: number, dPhi: number): void;
+  orbit(dTheta: number, dPhi: number, direct: boolean): void;
   /** Multiply the distance by this factor. */
-  zoom(factor: number): void;
+  zoom(factor: number, direct: boolean): void;
   /** Move the target by this many pixels of the view (right, down). */
   pan(dx: number, dy: number): void;
   /** An interaction began (auto-rotate pauses). */
   interacted(): void;
+  /** Whether zoom is on (disable-zoom absent): the wheel and the zoom keys are then ours. */
+  canZoom(): boolean;
+  /** A key moved the camera (the live region announces the view). */
+  keyMoved(): void;
 }
 
 const KEY_STEP = (10 * Math.PI) / 180;
@@ -60,12 +70,12 @@ export class OrbitControls {
     if (!last) return;
     const now = { x: e.clientX, y: e.clientY };
     if (this.pointers.size === 1) {
-      this.input.orbit(-(now.x - last.x) * this.rate, -(now.y - last.y) * this.rate);
+      this.input.orbit(-(now.x - last.x) * this.rate, -(now.y - last.y) * this.rate, true);
     } else if (this.pointers.size === 2) {
       const other = [...this.pointers.entries()].find(([id]) => id !== e.pointerId)![1];
       const before = Math.hypot(last.x - other.x, last.y - other.y);
       const after = Math.hypot(now.x - other.x, now.y - other.y);
-      if (before > 0 && after > 0) this.input.zoom(before / after);
+      if (before > 0 && after > 0) this.input.zoom(before / after, true);
       // The midpoint moves by half of this pointer's move.
       this.input.pan((now.x - last.x) / 2, (now.y - last.y) / 2);
     }
@@ -77,29 +87,38 @@ export class OrbitControls {
     this.pointers.delete(e.pointerId);
   }
 
+  /** Focused, or a pointer is down on it (the wheel's zoom needs one of them). */
+  private get engaged(): boolean {
+    return this.pointers.size > 0 || this.target.matches(':focus');
+  }
+
   private wheel(e: WheelEvent): void {
+    if (!this.input.canZoom() || !this.engaged) return; // the page scrolls
     e.preventDefault();
     this.input.interacted();
     const pixels = e.deltaMode === 1 ? e.deltaY * 16 : e.deltaMode === 2 ? e.deltaY * 400 : e.deltaY;
-    this.input.zoom(Math.exp(pixels * 0.001));
+    this.input.zoom(Math.exp(pixels * 0.001), false);
   }
 
   private key(e: KeyboardEvent): void {
-    const steps: Record<string, () => void> = {
-      ArrowLeft: () => this.input.orbit(KEY_STEP, 0),
-      ArrowRight: () => this.input.orbit(-KEY_STEP, 0),
-      ArrowUp: () => this.input.orbit(0, KEY_STEP),
-      ArrowDown: () => this.input.orbit(0, -KEY_STEP),
-      '+': () => this.input.zoom(1 / 1.1),
-      '=': () => this.input.zoom(1 / 1.1),
-      '-': () => this.input.zoom(1.1),
-      PageUp: () => this.input.zoom(1 / 1.1),
-      PageDown: () => this.input.zoom(1.1),
+    const orbit: Record<string, [number, number]> = {
+      ArrowLeft: [KEY_STEP, 0],
+      ArrowRight: [-KEY_STEP, 0],
+      ArrowUp: [0, KEY_STEP],
+      ArrowDown: [0, -KEY_STEP],
     };
-    const step = steps[e.key];
-    if (!step) return;
-    e.preventDefault();
-    this.input.interacted();
-    step();
+    const zoom: Record<string, number> = { '+': 1 / 1.1, '=': 1 / 1.1, '-': 1.1, PageUp: 1 / 1.1, PageDown: 1.1 };
+    if (e.key in orbit) {
+      e.preventDefault();
+      this.input.interacted();
+      this.input.orbit(orbit[e.key][0], orbit[e.key][1], false);
+    } else if (e.key in zoom && this.input.canZoom()) {
+      e.preventDefault();
+      this.input.interacted();
+      this.input.zoom(zoom[e.key], false);
+    } else {
+      return;
+    }
+    this.input.keyMoved();
   }
 }

@@ -11,6 +11,7 @@ import {
   type TextOption,
   type ViewerErrorDetail,
   type ViewerOptions,
+  describeView,
 } from '../viewer/index.ts';
 import { OrbitControls } from './orbit-controls.ts';
 import { OBSERVED_ATTRIBUTES } from './element-attributes.ts';
@@ -69,6 +70,10 @@ canvas:focus-visible { outline: 2px solid Highlight; outline-offset: -2px; }
   background: rgba(0, 0, 0, 0.72); color: #fff; font: 13px/1.35 system-ui, sans-serif; }
 .progress { position: absolute; left: 0; top: 0; height: 3px; width: 0; background: currentColor; opacity: 0.6; transition: width 0.15s; }
 [hidden] { display: none !important; }
+:host([touch-action="pan-x"]) { touch-action: pan-x; }
+:host([touch-action="none"]) { touch-action: none; }
+.visually-hidden { position: absolute; width: 1px; height: 1px; margin: -1px; padding: 0; overflow: hidden;
+  clip-path: inset(50%); white-space: nowrap; border: 0; }
 `;
 
 export class RelightViewerElement extends HTMLElement {
@@ -89,6 +94,10 @@ export class RelightViewerElement extends HTMLElement {
   private readonly poster: HTMLImageElement;
   private readonly message: HTMLParagraphElement;
   private readonly progressBar: HTMLDivElement;
+  /** What the keyboard controls do (the canvas's aria-describedby while camera-controls is on). */
+  private readonly controlsHelp: HTMLSpanElement;
+  /** A polite live region that names the view after a keyboard move ("left side"). */
+  private readonly viewAnnouncer: HTMLDivElement;
 
   private viewer: Viewer | null = null;
   private context: GPUCanvasContext | null = null;
@@ -114,7 +123,16 @@ export class RelightViewerElement extends HTMLElement {
     this.canvas = document.createElement('canvas');
     this.canvas.setAttribute('part', 'canvas');
     this.canvas.setAttribute('role', 'img');
+    this.canvas.setAttribute('aria-roledescription', '3D view');
     this.canvas.tabIndex = 0;
+    this.controlsHelp = document.createElement('span');
+    this.controlsHelp.id = 'controls-help';
+    this.controlsHelp.hidden = true;
+    this.controlsHelp.textContent = 'Use the arrow keys to turn the product; + and - to zoom.';
+    this.viewAnnouncer = document.createElement('div');
+    this.viewAnnouncer.className = 'visually-hidden';
+    this.viewAnnouncer.setAttribute('aria-live', 'polite');
+    this.viewAnnouncer.setAttribute('part', 'view-announcer');
     this.poster = document.createElement('img');
     this.poster.className = 'poster';
     this.poster.setAttribute('part', 'poster');
@@ -130,6 +148,7 @@ export class RelightViewerElement extends HTMLElement {
     this.progressBar.setAttribute('part', 'progress-bar');
     this.progressBar.hidden = true;
     this.root.append(style, this.canvas, this.poster, this.progressBar, this.message);
+    this.root.append(this.controlsHelp, this.viewAnnouncer);
   }
 
   // ---- public API ---------------------------------------------------------------------------------------
@@ -191,6 +210,28 @@ export class RelightViewerElement extends HTMLElement {
   /** The current orbit (θ, φ in radians, distance in world units) and its model-viewer spelling. */
   getCameraOrbit(): Orbit & { toString(): string } {
     return this.ensureViewer().getCameraOrbit();
+  }
+
+  /** The current camera target (world units) and its camera-target spelling. */
+  getCameraTarget(): { x: number; y: number; z: number; toString(): string } {
+    return this.ensureViewer().getCameraTarget();
+  }
+
+  /** The current vertical field of view, degrees. */
+  getFieldOfView(): number {
+    return this.ensureViewer().getFieldOfView();
+  }
+
+  /** Ends a camera transition at once: the camera takes the goal the attributes (or keys) set. */
+  jumpCameraToGoal(): void {
+    this.ensureViewer().jumpCameraToGoal();
+  }
+
+  /** Re-frames the camera from the scene's bounds and the element's current size (after a layout change, say). */
+  updateFraming(): void {
+    const viewer = this.ensureViewer();
+    viewer.setViewSize(Math.max(1, this.clientWidth), Math.max(1, this.clientHeight));
+    viewer.updateFraming();
   }
 
   /**
@@ -377,17 +418,30 @@ export class RelightViewerElement extends HTMLElement {
 
   private updateControls(): void {
     const on = this.hasAttribute('camera-controls');
+    // With controls the canvas is operated, not looked at: role=application lets screen readers pass the arrow
+    // keys through (model-viewer #443, #5024), and the description says what they do.
+    this.canvas.setAttribute('role', on ? 'application' : 'img');
+    if (on) this.canvas.setAttribute('aria-describedby', this.controlsHelp.id);
+    else this.canvas.removeAttribute('aria-describedby');
     if (on && !this.controls) {
       this.controls = new OrbitControls(this.canvas, {
-        orbit: (dt, dp) => this.viewer?.moveOrbit({ theta: dt, phi: dp }),
-        zoom: (f) => this.viewer?.moveOrbit({ radiusFactor: f }),
+        orbit: (dt, dp, direct) => this.viewer?.moveOrbit({ theta: dt, phi: dp }, direct),
+        zoom: (f, direct) => this.viewer?.moveOrbit({ radiusFactor: f }, direct),
         pan: (dx, dy) => this.viewer?.pan(dx, dy, this.clientHeight),
         interacted: () => this.viewer?.interacted(),
+        canZoom: () => !(this.viewer?.options.disableZoom ?? this.options.disableZoom ?? false),
+        keyMoved: () => this.announceView(),
       });
     } else if (!on && this.controls) {
       this.controls.dispose();
       this.controls = null;
     }
+  }
+
+  /** Names the view the camera is headed for in the live region. */
+  private announceView(): void {
+    const goal = this.viewer?.cameraGoal;
+    if (goal) this.viewAnnouncer.textContent = describeView(goal.theta, goal.phi);
   }
 
   // ---- frames -------------------------------------------------------------------------------------------
@@ -411,6 +465,7 @@ export class RelightViewerElement extends HTMLElement {
       height = Math.max(1, Math.round(this.clientHeight * dpr));
     const resized = this.canvas.width !== width || this.canvas.height !== height;
     try {
+      viewer.setViewSize(width, height);
       if (viewer.tick(time, force || resized)) {
         const context = this.canvasContext();
         if (!context) return;

@@ -87,13 +87,39 @@ export function parseTarget(text: string): Vec3 | 'auto' {
 }
 
 /** Parses a vertical field of view ("45deg", "0.8rad", "auto" = 30°) into degrees in (1, 120); throws 'bad-attribute'. */
-export function parseFieldOfView(text: string): number {
+export function parseFieldOfView(text: string, name = 'field-of-view'): number {
+  return parseFieldOfViewOrAuto(text, name) ?? DEFAULT_FIELD_OF_VIEW_DEG;
+}
+
+/** Like parseFieldOfView, but "auto" is null (min-/max-field-of-view, whose auto depends on the other settings). */
+export function parseFieldOfViewOrAuto(text: string, name: string): number | null {
   const expected = 'an angle from 1deg to 120deg, or auto';
-  const term = parseTerm(text.trim(), ANGLE_UNITS, false, 'field-of-view', text, expected);
-  if (term === 'auto') return DEFAULT_FIELD_OF_VIEW_DEG;
+  const term = parseTerm(text.trim(), ANGLE_UNITS, false, name, text, expected);
+  if (term === 'auto') return null;
   const deg = (term.value * 180) / Math.PI;
-  if (!(deg >= 1 && deg <= 120)) badAttribute('field-of-view', text, expected);
+  if (!(deg >= 1 && deg <= 120)) badAttribute(name, text, expected);
   return deg;
+}
+
+/** model-viewer's min-field-of-view default; its max-field-of-view's auto is the field of view itself. */
+export const DEFAULT_MIN_FIELD_OF_VIEW_DEG = 25;
+
+/** The field of view held in [min, max] (min wins where they cross, as a zoom limit should). */
+export function clampFieldOfView(fovDeg: number, minDeg: number | null, maxDeg: number | null): number {
+  const lo = minDeg ?? DEFAULT_MIN_FIELD_OF_VIEW_DEG;
+  const hi = Math.max(lo, maxDeg ?? fovDeg);
+  return Math.min(hi, Math.max(lo, fovDeg));
+}
+
+/** model-viewer's auto-rotate speed, π/32 rad/s (5.625°/s). */
+export const DEFAULT_ROTATION_PER_SECOND = Math.PI / 32;
+
+/** Parses rotation-per-second ("30deg", "0.5rad", "-100%" of the default, auto) into radians per second. */
+export function parseRotationPerSecond(text: string, name = 'rotation-per-second'): number {
+  const expected = 'an angle per second in deg or rad, a percentage of the default (π/32 rad), or auto';
+  const term = parseTerm(text.trim(), ANGLE_UNITS, true, name, text, expected);
+  if (term === 'auto') return DEFAULT_ROTATION_PER_SECOND;
+  return term.percent ? term.value * DEFAULT_ROTATION_PER_SECOND : term.value;
 }
 
 /** The scene's framing: the centre of its bounds and the radius of their bounding sphere. */
@@ -108,19 +134,25 @@ export function framingOf(bounds: { readonly min: Vec3; readonly max: Vec3 }): F
   return { center, sphereRadius };
 }
 
-/** The distance at which a sphere of `sphereRadius` just fits the vertical field of view (100 %). */
-export function framingDistance(sphereRadius: number, fovDeg: number): number {
-  return sphereRadius / Math.sin((fovDeg * Math.PI) / 360);
+/**
+ * The distance at which a sphere of `sphereRadius` just fits the view (100 %) in both axes: the vertical field of
+ * view, and the horizontal one a view `aspect` (width / height) wide spans. Landscape and square views fit the
+ * vertical one; portrait views step back until the sphere fits their narrower width.
+ */
+export function framingDistance(sphereRadius: number, fovDeg: number, aspect = 1): number {
+  const half = (fovDeg * Math.PI) / 360;
+  const horizontalHalf = Math.atan(Math.tan(half) * aspect);
+  return sphereRadius / Math.sin(Math.min(half, horizontalHalf));
 }
 
 /** Resolves a spec against the defaults and the framing; `auto` terms take `fallback`'s values. */
-export function resolveOrbit(spec: OrbitSpec, fallback: Orbit, framing: Framing, fovDeg: number): Orbit {
+export function resolveOrbit(spec: OrbitSpec, fallback: Orbit, framing: Framing, fovDeg: number, aspect = 1): Orbit {
   const pick = (t: OrbitTerm, d: number, scale = 1): number =>
     t === 'auto' ? d : t.percent ? t.value * scale : t.value;
   return {
     theta: pick(spec.theta, fallback.theta),
     phi: pick(spec.phi, fallback.phi),
-    radius: pick(spec.radius, fallback.radius, framingDistance(framing.sphereRadius, fovDeg)),
+    radius: pick(spec.radius, fallback.radius, framingDistance(framing.sphereRadius, fovDeg, aspect)),
   };
 }
 
@@ -129,9 +161,13 @@ export interface OrbitLimits {
   readonly max: Orbit;
 }
 
-/** model-viewer's defaults: any azimuth, polar 0–180°, distance from a small fraction up to twice the framing distance. */
-export function defaultLimits(framing: Framing, fovDeg: number): OrbitLimits {
-  const d = framingDistance(framing.sphereRadius, fovDeg);
+/**
+ * Our defaults: any azimuth, polar 0–180°, distance from 5 % up to 4× the framing distance. (model-viewer's are
+ * min-camera-orbit "auto auto auto" = −∞, 22.5°, auto and max-camera-orbit "auto auto auto" = ∞, 157.5°, auto, its
+ * auto distances coming from the scene's bounds; we keep the full polar range for splat captures seen from below.)
+ */
+export function defaultLimits(framing: Framing, fovDeg: number, aspect = 1): OrbitLimits {
+  const d = framingDistance(framing.sphereRadius, fovDeg, aspect);
   return {
     min: { theta: -Infinity, phi: 0, radius: 0.05 * d },
     max: { theta: Infinity, phi: Math.PI, radius: 4 * d },
@@ -173,6 +209,11 @@ export function orbitCamera(
     (k) => target[k] + o.radius * (s * (st * b.right[k] + ct * b.front[k]) + c * b.up[k]),
   ) as unknown as Vec3;
   return { eye, target, up: b.up, fovyDeg: fovDeg, width, height };
+}
+
+/** Formats a target like model-viewer's getCameraTarget().toString(): "xm ym zm". */
+export function formatTarget(t: Vec3): string {
+  return t.map((v) => `${v.toPrecision(4)}m`).join(' ');
 }
 
 /** Formats an orbit like model-viewer's getCameraOrbit().toString(): "θdeg φdeg rm". */

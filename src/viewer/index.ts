@@ -26,3 +26,4 @@ export { decodeRgbe } from '../ibl/rgbe/rgbe-decoder.ts';
 export type { MaterialOverride } from '../render/shade-uniform.ts';
 export type { UpAxis } from '../format/up-axis.ts';
 export { RelightError, isRelightError, type RelightErrorCode } from '../errors.ts';
+export { describeView } from './view-name.ts';

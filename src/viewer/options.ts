@@ -5,7 +5,14 @@ import { GBUFFER_LAYOUT_CHOICES, type GBufferLayoutChoice } from '../render/gbuf
 import { checkMaterialOverride, type MaterialOverride } from '../render/shade-uniform.ts';
 import type { UpAxis } from '../format/up-axis.ts';
 import type { ShadingMode } from '../ibl/environment.ts';
-import { DEFAULT_ORBIT, parseFieldOfView, parseOrbit, parseTarget } from './camera-orbit.ts';
+import {
+  DEFAULT_ORBIT,
+  parseFieldOfView,
+  parseFieldOfViewOrAuto,
+  parseOrbit,
+  parseRotationPerSecond,
+  parseTarget,
+} from './camera-orbit.ts';
 
 /**
  * Every setting of a view, one name and one unit each, shared by the element (one attribute per option, in
@@ -42,6 +49,22 @@ export interface ViewerOptions {
   readonly autoRotate: boolean;
   /** Uniform reflectance and roughness for every splat ("use trained material" off), or null. */
   readonly materialOverride: MaterialOverride | null;
+  /** ms: how fast camera changes (attributes, keys, the wheel) settle (model-viewer's default 50; 0 jumps). */
+  readonly interpolationDecay: number;
+  /** The narrowest field of view a zoom reaches ("25deg", model-viewer's default), or "auto". */
+  readonly minFieldOfView: string;
+  /** The widest field of view ("auto": the field of view itself). */
+  readonly maxFieldOfView: string;
+  /** Visitors cannot zoom (wheel, pinch, keys); the wheel then scrolls the page. */
+  readonly disableZoom: boolean;
+  /** Visitors cannot pan (two-finger drag). */
+  readonly disablePan: boolean;
+  /** Factor on the orbit per pixel of drag and per key step (model-viewer's default 1). */
+  readonly orbitSensitivity: number;
+  /** ms after the last interaction before auto-rotate turns (model-viewer's default 3000). */
+  readonly autoRotateDelay: number;
+  /** Auto-rotate speed: an angle per second, a percentage of π/32 rad, or "auto" (π/32 rad/s, model-viewer's). */
+  readonly rotationPerSecond: string;
 }
 
 export const DEFAULT_OPTIONS: ViewerOptions = {
@@ -61,6 +84,14 @@ export const DEFAULT_OPTIONS: ViewerOptions = {
   maxCameraOrbit: 'auto auto auto',
   autoRotate: false,
   materialOverride: null,
+  interpolationDecay: 50,
+  minFieldOfView: '25deg',
+  maxFieldOfView: 'auto',
+  disableZoom: false,
+  disablePan: false,
+  orbitSensitivity: 1,
+  autoRotateDelay: 3000,
+  rotationPerSecond: 'auto',
 };
 
 /** The options an attribute (or a CLI flag) sets from text. */
@@ -83,6 +114,14 @@ export const OPTION_ATTRIBUTES = {
   minCameraOrbit: 'min-camera-orbit',
   maxCameraOrbit: 'max-camera-orbit',
   autoRotate: 'auto-rotate',
+  interpolationDecay: 'interpolation-decay',
+  minFieldOfView: 'min-field-of-view',
+  maxFieldOfView: 'max-field-of-view',
+  disableZoom: 'disable-zoom',
+  disablePan: 'disable-pan',
+  orbitSensitivity: 'orbit-sensitivity',
+  autoRotateDelay: 'auto-rotate-delay',
+  rotationPerSecond: 'rotation-per-second',
 } as const satisfies Readonly<Record<TextOption, string>>;
 
 function bad(name: string, value: string, expected: string): never {
@@ -150,6 +189,14 @@ export function parseOption<K extends TextOption>(
     maxCameraOrbit: () => (parseOrbit(text, name), text),
     // A boolean attribute: present (any value) is on.
     autoRotate: () => true,
+    interpolationDecay: () => parseNumber(name, text, 0, 1e6),
+    minFieldOfView: () => (parseFieldOfViewOrAuto(text, name), text),
+    maxFieldOfView: () => (parseFieldOfViewOrAuto(text, name), text),
+    disableZoom: () => true,
+    disablePan: () => true,
+    orbitSensitivity: () => parseNumber(name, text, 0, 100),
+    autoRotateDelay: () => parseNumber(name, text, 0, 1e9),
+    rotationPerSecond: () => (parseRotationPerSecond(text, name), text),
   };
   return parsed[key]() as ViewerOptions[K];
 }

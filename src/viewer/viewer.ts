@@ -18,13 +18,17 @@ import {
   type EnvironmentSource,
 } from './environment-source.ts';
 import {
+  clampFieldOfView,
   clampOrbit,
   defaultLimits,
   formatOrbit,
+  formatTarget,
   framingOf,
   orbitCamera,
   parseFieldOfView,
+  parseFieldOfViewOrAuto,
   parseOrbit,
+  parseRotationPerSecond,
   parseTarget,
   resolveOrbit,
   type Framing,
@@ -32,12 +36,9 @@ import {
   type OrbitLimits,
   type Vec3,
 } from './camera-orbit.ts';
+import { CameraMotion, type CameraPose } from './camera-motion.ts';
 import { checkOptions, DEFAULT_OPTIONS, parseOption, type ViewerOptions } from './options.ts';
 import { onGpuLost, sharedGpu, type SharedGpu } from './shared-gpu.ts';
-
-/** Degrees per second of auto-rotate, and the pause after an interaction (model-viewer's defaults). */
-const AUTO_ROTATE_DEG_PER_S = 30;
-const AUTO_ROTATE_DELAY_MS = 3000;
 
 /** 'preview': drawing the splats read so far while the file streams in. */
 export type ViewerState = 'idle' | 'loading' | 'preview' | 'ready' | 'failed';
@@ -133,8 +134,12 @@ export class Viewer {
   private wantedEnvironment: { key: string; source: EnvironmentSource; need: EnvironmentNeed } | null = null;
   private environmentLoop: Promise<void> | null = null;
   private environmentWaiters: { key: string; resolve: () => void; reject: (e: RelightError) => void }[] = [];
-  private orbit: Orbit | null = null;
-  private target: Vec3 | null = null;
+  /** The camera and its goal (null before a scene is framed). */
+  private motion: CameraMotion | null = null;
+  /** What moved the camera's goal last: camera-change events of its approach carry it. */
+  private motionSource: 'user-interaction' | 'none' = 'none';
+  /** The view's width / height, for framing in both axes (setViewSize; square until told). */
+  private aspect = 1;
   private stateNow: ViewerState = 'idle';
   private request = 0;
   private dirty = true;
@@ -274,9 +279,12 @@ export class Viewer {
       'minCameraOrbit',
       'maxCameraOrbit',
       'upAxis',
+      'minFieldOfView',
+      'maxFieldOfView',
     ] as const;
     if (camera.some(changed)) {
-      this.resetCamera();
+      // A new up axis changes what θ and φ mean: no path between the two framings is worth showing.
+      this.resetCamera(changed('upAxis') ? 'jump' : 'smooth');
       this.emit('camera-change', { source: 'none' });
     }
     this.invalidate();
@@ -388,7 +396,7 @@ export class Viewer {
     // changed under it: a preview's guess from the first rows can differ from the whole file's).
     const upChanged = this.framedAt !== null && scene.upAxis !== previousUp;
     if (this.framedAt === null || !(this.lastInteraction > this.framedAt) || upChanged) {
-      this.resetCamera();
+      this.resetCamera('jump');
       this.framedAt = performance.now();
     }
     // The first sort starts now, visible or not (the aspect ratio does not change the depth order).
@@ -524,11 +532,25 @@ export class Viewer {
     for (const w of waiting) if (w.key === key) error ? w.reject(error) : w.resolve();
   }
 
-  // ---- camera ---------------------------------------------------------------------------------------------
+  // ---- camera ----------------------------------------------------------------------------------------------
 
-  /** The vertical field of view, degrees. */
+  /** The current vertical field of view, degrees (on its way to the goal, as model-viewer's getFieldOfView). */
   getFieldOfView(): number {
-    return parseFieldOfView(this.opts.fieldOfView);
+    return this.motion?.current.fovDeg ?? this.optionFieldOfView();
+  }
+
+  /** min-/max-field-of-view (null: auto). */
+  private fieldOfViewLimits(): { min: number | null; max: number | null } {
+    return {
+      min: parseFieldOfViewOrAuto(this.opts.minFieldOfView, 'min-field-of-view'),
+      max: parseFieldOfViewOrAuto(this.opts.maxFieldOfView, 'max-field-of-view'),
+    };
+  }
+
+  /** The field of view the options ask for, inside min-/max-field-of-view: the un-zoomed one. */
+  private optionFieldOfView(): number {
+    const { min, max } = this.fieldOfViewLimits();
+    return clampFieldOfView(parseFieldOfView(this.opts.fieldOfView), min, max);
   }
 
   private upAxis(): UpAxis {
@@ -538,47 +560,100 @@ export class Viewer {
 
   private limits(): OrbitLimits {
     const framing = this.framing!;
-    const fov = this.getFieldOfView();
-    const base = defaultLimits(framing, fov);
+    const fov = this.optionFieldOfView();
+    const base = defaultLimits(framing, fov, this.aspect);
     const read = (text: string, name: string, fallback: Orbit): Orbit =>
-      resolveOrbit(parseOrbit(text, name), fallback, framing, fov);
+      resolveOrbit(parseOrbit(text, name), fallback, framing, fov, this.aspect);
     return {
       min: read(this.opts.minCameraOrbit, 'min-camera-orbit', base.min),
       max: read(this.opts.maxCameraOrbit, 'max-camera-orbit', base.max),
     };
   }
 
-  /** The orbit and target from the options (and the scene's framing). */
-  private resetCamera(): void {
+  /**
+   * The camera's goal from the options and the scene's framing (percentages of the distance that fits the bounds in
+   * both axes at the current aspect); 'smooth' approaches it, 'jump' goes there at once.
+   */
+  private resetCamera(how: 'smooth' | 'jump'): void {
     if (!this.framing) return;
     try {
-      const fov = this.getFieldOfView();
+      const fov = this.optionFieldOfView();
       const spec = parseOrbit(this.opts.cameraOrbit);
       const fallback = resolveOrbit(
         parseOrbit(DEFAULT_OPTIONS.cameraOrbit),
         { theta: 0, phi: 0, radius: 0 },
         this.framing,
         fov,
+        this.aspect,
       );
-      this.orbit = clampOrbit(resolveOrbit(spec, fallback, this.framing, fov), this.limits());
+      const orbit = clampOrbit(resolveOrbit(spec, fallback, this.framing, fov, this.aspect), this.limits());
       const t = parseTarget(this.opts.cameraTarget);
-      this.target = t === 'auto' ? this.framing.center : t;
+      const pose: CameraPose = { ...orbit, target: t === 'auto' ? this.framing.center : t, fovDeg: fov };
+      if (!this.motion) this.motion = new CameraMotion(pose);
+      else if (how === 'jump' || this.opts.interpolationDecay <= 0) this.motion.setDirect(pose);
+      else this.motion.setGoal(pose);
+      this.motionSource = 'none';
       this.invalidate();
     } catch (e) {
       this.fail(e);
     }
   }
 
+  /**
+   * Re-frames the camera from the scene's bounds and the options (after a resize or an up-axis change, say), jumping
+   * there: model-viewer's updateFraming().
+   */
+  updateFraming(): void {
+    this.resetCamera('jump');
+    if (this.motion) this.emit('camera-change', { source: 'none' });
+  }
+
+  /** The camera takes its goal at once (model-viewer's jumpCameraToGoal). */
+  jumpCameraToGoal(): void {
+    if (!this.motion?.moving) return;
+    this.motion.jump();
+    this.invalidate();
+    this.emit('camera-change', { source: this.motionSource });
+  }
+
+  /**
+   * The view's size in pixels: the framing fits the bounds in both axes of it. A change re-frames at once while the
+   * visitor has not moved the camera since this load framed it (a phone turned to portrait keeps the object whole).
+   */
+  setViewSize(width: number, height: number): void {
+    const aspect = width > 0 && height > 0 ? width / height : 1;
+    if (aspect === this.aspect) return;
+    this.aspect = aspect;
+    const moved = this.framedAt !== null && this.lastInteraction > this.framedAt;
+    if (this.motion && !moved) this.resetCamera('jump');
+  }
+
   /** The current orbit (θ, φ in radians, distance in world units) and its model-viewer spelling. */
   getCameraOrbit(): Orbit & { toString(): string } {
-    const o = this.orbit ?? { theta: 0, phi: (75 * Math.PI) / 180, radius: 1 };
+    const p = this.motion?.current;
+    const o: Orbit = p
+      ? { theta: p.theta, phi: p.phi, radius: p.radius }
+      : { theta: 0, phi: (75 * Math.PI) / 180, radius: 1 };
     return { ...o, toString: () => formatOrbit(o) };
+  }
+
+  /** Where the camera is headed (the orbit a keyboard step aims at), null before a scene is framed. */
+  get cameraGoal(): Orbit | null {
+    const g = this.motion?.goal;
+    return g ? { theta: g.theta, phi: g.phi, radius: g.radius } : null;
+  }
+
+  /** The current target (world units) and its camera-target spelling, as model-viewer's getCameraTarget(). */
+  getCameraTarget(): { x: number; y: number; z: number; toString(): string } {
+    const t: Vec3 = this.motion?.current.target ?? this.framing?.center ?? [0, 0, 0];
+    return { x: t[0], y: t[1], z: t[2], toString: () => formatTarget(t) };
   }
 
   /** The pinhole camera for a target of this size (null before a scene is framed). */
   camera(width: number, height: number): PinholeCamera | null {
-    if (!this.orbit || !this.target) return null;
-    return orbitCamera(this.orbit, this.target, this.upAxis(), this.getFieldOfView(), width, height);
+    if (!this.motion) return null;
+    const p = this.motion.current;
+    return orbitCamera(p, p.target, this.upAxis(), p.fovDeg, width, height);
   }
 
   /** An interaction began: auto-rotate pauses, and later scenes of this load keep the camera. */
@@ -586,39 +661,93 @@ export class Viewer {
     this.lastInteraction = time;
   }
 
-  /** Turns and zooms the orbit (radians; a distance factor), inside the limits. */
-  moveOrbit(change: { theta?: number; phi?: number; radiusFactor?: number }): void {
-    if (!this.orbit || !this.framing) return;
+  /**
+   * A visitor turns and zooms the orbit (radians, scaled by orbit-sensitivity; a distance factor, ignored under
+   * disable-zoom), inside the limits. `direct` (a drag, a pinch) moves the camera with the finger; otherwise (keys,
+   * the wheel) the goal moves and the camera follows with interpolation-decay. Zooming in past the nearest distance
+   * narrows the field of view down to min-field-of-view; zooming out widens it back first.
+   */
+  moveOrbit(change: { theta?: number; phi?: number; radiusFactor?: number }, direct = false): void {
+    if (!this.motion || !this.framing) return;
     try {
-      const o = this.orbit;
-      this.orbit = clampOrbit(
+      const goal = this.motion.goal;
+      const sensitivity = this.opts.orbitSensitivity;
+      const factor = this.opts.disableZoom ? 1 : (change.radiusFactor ?? 1);
+      const limits = this.limits();
+      let fovDeg = goal.fovDeg;
+      let radius = goal.radius * factor;
+      const tanHalf = (deg: number) => Math.tan((deg * Math.PI) / 360);
+      const fromTanHalf = (t: number) => (Math.atan(t) * 360) / Math.PI;
+      if (factor < 1 && radius < limits.min.radius) {
+        const rest = radius / limits.min.radius;
+        radius = limits.min.radius;
+        const { min } = this.fieldOfViewLimits();
+        fovDeg = Math.max(Math.min(fovDeg, min ?? 25), fromTanHalf(tanHalf(fovDeg) * rest));
+      } else if (factor > 1 && fovDeg < this.optionFieldOfView()) {
+        const base = this.optionFieldOfView();
+        const wanted = tanHalf(fovDeg) * factor;
+        fovDeg = fromTanHalf(Math.min(wanted, tanHalf(base)));
+        radius = goal.radius * Math.max(1, wanted / tanHalf(base));
+      }
+      const orbit = clampOrbit(
         {
-          theta: o.theta + (change.theta ?? 0),
-          phi: o.phi + (change.phi ?? 0),
-          radius: o.radius * (change.radiusFactor ?? 1),
+          theta: goal.theta + (change.theta ?? 0) * sensitivity,
+          phi: goal.phi + (change.phi ?? 0) * sensitivity,
+          radius,
         },
-        this.limits(),
+        limits,
       );
-      this.invalidate();
-      this.emit('camera-change', { source: 'user-interaction' });
+      this.moveCamera({ ...goal, ...orbit, fovDeg }, direct, 'user-interaction');
     } catch (e) {
       this.fail(e);
     }
   }
 
-  /** Moves the target by (dx, dy) pixels of a view `viewHeight` pixels tall (right, down). */
+  /** Moves the target by (dx, dy) pixels of a view `viewHeight` pixels tall (right, down), with the finger; not under disable-pan. */
   pan(dx: number, dy: number, viewHeight: number): void {
-    if (!this.orbit || !this.target) return;
+    if (!this.motion || this.opts.disablePan) return;
     const camera = this.camera(1, 1)!;
     const m = cameraMatrices(camera, 0.01, 1e4);
+    const current = this.motion.current;
     // World units per pixel at the target's distance.
-    const perPixel =
-      (2 * this.orbit.radius * Math.tan((this.getFieldOfView() * Math.PI) / 360)) / Math.max(1, viewHeight);
+    const perPixel = (2 * current.radius * Math.tan((current.fovDeg * Math.PI) / 360)) / Math.max(1, viewHeight);
     const right = [m.view[0], m.view[4], m.view[8]],
       up = [m.view[1], m.view[5], m.view[9]];
-    this.target = [0, 1, 2].map((k) => this.target![k] - perPixel * (dx * right[k] - dy * up[k])) as unknown as Vec3;
+    const goal = this.motion.goal;
+    const target = [0, 1, 2].map((k) => goal.target[k] - perPixel * (dx * right[k] - dy * up[k])) as unknown as Vec3;
+    this.moveCamera({ ...goal, target }, true, 'user-interaction');
+  }
+
+  private moveCamera(goal: CameraPose, direct: boolean, source: 'user-interaction' | 'none'): void {
+    const motion = this.motion!;
+    if (direct || this.opts.interpolationDecay <= 0) motion.shiftTo(goal);
+    else motion.setGoal(goal);
+    this.motionSource = source;
     this.invalidate();
-    this.emit('camera-change', { source: 'user-interaction' });
+    this.emit('camera-change', { source });
+  }
+
+  /** Auto-rotate's turn and the camera's approach to its goal over `dtMs`; whether the camera moved. */
+  private advanceCamera(time: number, dtMs: number): boolean {
+    const motion = this.motion;
+    if (!motion) return false;
+    let moved = false;
+    if (this.opts.autoRotate && time - this.lastInteraction > this.opts.autoRotateDelay && dtMs > 0) {
+      const turn = (dtMs / 1000) * parseRotationPerSecond(this.opts.rotationPerSecond);
+      const goal = motion.goal;
+      motion.shiftTo({ ...goal, theta: goal.theta + turn });
+      moved = true;
+    }
+    if (motion.step(dtMs, this.opts.interpolationDecay)) {
+      moved = true;
+      this.emit('camera-change', { source: this.motionSource });
+    }
+    return moved;
+  }
+
+  /** Whether the camera is still on its way to its goal. */
+  get cameraMoving(): boolean {
+    return !!this.motion?.moving;
   }
 
   // ---- frames ---------------------------------------------------------------------------------------------
@@ -636,10 +765,7 @@ export class Viewer {
     const dt = this.lastTime ? Math.min(0.1, (time - this.lastTime) / 1000) : 0;
     this.lastTime = time;
     if (!this.view || (this.stateNow !== 'ready' && this.stateNow !== 'preview')) return false;
-    if (this.opts.autoRotate && time - this.lastInteraction > AUTO_ROTATE_DELAY_MS && this.orbit) {
-      this.orbit = { ...this.orbit, theta: this.orbit.theta + (dt * AUTO_ROTATE_DEG_PER_S * Math.PI) / 180 };
-      this.dirty = true;
-    }
+    if (this.advanceCamera(time, dt * 1000)) this.dirty = true;
     const camera = this.camera(1, 1);
     if (!camera) return false;
     this.scheduler?.update(cameraMatrices(camera, 0.01, 1e4).view);
@@ -647,9 +773,12 @@ export class Viewer {
     return this.dirty && this.view.ready;
   }
 
-  /** Whether the view keeps moving on its own (the host should keep asking for frames while it is visible). */
+  /**
+   * Whether the view keeps moving on its own, auto-rotating or on its way to a camera goal (the host should keep
+   * asking for frames while it is visible).
+   */
   get animating(): boolean {
-    return this.opts.autoRotate && (this.stateNow === 'ready' || this.stateNow === 'preview');
+    return (this.opts.autoRotate || this.cameraMoving) && (this.stateNow === 'ready' || this.stateNow === 'preview');
   }
 
   /**
@@ -658,7 +787,7 @@ export class Viewer {
    */
   render(target: GPUTexture): boolean {
     const view = this.view;
-    if (!view || !view.ready || !this.orbit || !this.framing) return false;
+    if (!view || !view.ready || !this.motion || !this.framing) return false;
     try {
       const camera = this.camera(target.width, target.height)!;
       const o = this.opts;
@@ -669,7 +798,7 @@ export class Viewer {
         settings: {
           view: o.debugView,
           background: o.background,
-          depthFar: 2 * (this.orbit.radius + this.framing.sphereRadius),
+          depthFar: 2 * (this.motion.current.radius + this.framing.sphereRadius),
           exposureEv: o.exposure > 0 ? Math.log2(o.exposure) : -30,
           toneMap: o.toneMapping,
           materialOverride: o.materialOverride,
@@ -697,6 +826,7 @@ export class Viewer {
     await this.ready;
     await this.settled();
     const gpu = this.gpu!;
+    this.setViewSize(width, height);
     const texture = gpu.device.createTexture({
       label: 'viewer snapshot',
       size: [width, height],
