@@ -14,6 +14,10 @@ export const ELEMENT_ATTRIBUTES = {
   alt: 'The accessible name of the 3D view.',
   'touch-action':
     "pan-y (default: a vertical one-finger drag scrolls the page), pan-x (a horizontal one scrolls it) or none (every drag orbits): the host's CSS touch-action.",
+  'interaction-prompt':
+    'auto (default: with camera-controls, a swaying hand labelled "Drag to turn" after the threshold, until the first interaction; still under prefers-reduced-motion) or none. Replace it with slot="interaction-prompt".',
+  'interaction-prompt-threshold':
+    'ms after the scene loads, with no interaction, before the prompt shows. Default 3000.',
 } as const;
 
 /** What each option's attribute sets (the option's own TSDoc, src/viewer/options.ts, says more). */

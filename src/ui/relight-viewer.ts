@@ -14,6 +14,12 @@ import {
   describeView,
 } from '../viewer/index.ts';
 import { OrbitControls } from './orbit-controls.ts';
+import {
+  INTERACTION_PROMPT_STYLE,
+  InteractionPrompt,
+  parseInteractionPrompt,
+  parseInteractionPromptThreshold,
+} from './interaction-prompt.ts';
 import { OBSERVED_ATTRIBUTES } from './element-attributes.ts';
 import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
 
@@ -98,6 +104,8 @@ export class RelightViewerElement extends HTMLElement {
   private readonly controlsHelp: HTMLSpanElement;
   /** A polite live region that names the view after a keyboard move ("left side"). */
   private readonly viewAnnouncer: HTMLDivElement;
+  /** `<slot name="interaction-prompt">` and its default hand, shown while nobody has interacted. */
+  private readonly prompt = new InteractionPrompt();
 
   private viewer: Viewer | null = null;
   private context: GPUCanvasContext | null = null;
@@ -119,7 +127,7 @@ export class RelightViewerElement extends HTMLElement {
     super();
     this.root = this.attachShadow({ mode: 'open' });
     const style = document.createElement('style');
-    style.textContent = STYLE;
+    style.textContent = STYLE + INTERACTION_PROMPT_STYLE;
     this.canvas = document.createElement('canvas');
     this.canvas.setAttribute('part', 'canvas');
     this.canvas.setAttribute('role', 'img');
@@ -148,7 +156,7 @@ export class RelightViewerElement extends HTMLElement {
     this.progressBar.setAttribute('part', 'progress-bar');
     this.progressBar.hidden = true;
     this.root.append(style, this.canvas, this.poster, this.progressBar, this.message);
-    this.root.append(this.controlsHelp, this.viewAnnouncer);
+    this.root.append(this.controlsHelp, this.viewAnnouncer, this.prompt.slot);
   }
 
   // ---- public API ---------------------------------------------------------------------------------------
@@ -292,6 +300,7 @@ export class RelightViewerElement extends HTMLElement {
     this.intersection?.disconnect();
     this.controls?.dispose();
     this.controls = null;
+    this.prompt.cancel();
     this.connection?.abort();
     this.viewer?.dispose();
     this.started = false;
@@ -318,6 +327,10 @@ export class RelightViewerElement extends HTMLElement {
         break;
       case 'poster':
         this.updatePoster();
+        break;
+      case 'interaction-prompt':
+      case 'interaction-prompt-threshold':
+        this.armPrompt();
         break;
       case 'alt':
         if (value === null) this.canvas.removeAttribute('aria-label');
@@ -367,6 +380,7 @@ export class RelightViewerElement extends HTMLElement {
       if (this.recovering) this.message.hidden = true; // the scene is back on the new device
       this.recovering = false;
       this.dispatch('load', detail);
+      this.armPrompt();
     });
     viewer.on('camera-change', (detail) => this.dispatch('camera-change', detail));
     viewer.on('environment-change', (detail) => {
@@ -428,13 +442,32 @@ export class RelightViewerElement extends HTMLElement {
         orbit: (dt, dp, direct) => this.viewer?.moveOrbit({ theta: dt, phi: dp }, direct),
         zoom: (f, direct) => this.viewer?.moveOrbit({ radiusFactor: f }, direct),
         pan: (dx, dy) => this.viewer?.pan(dx, dy, this.clientHeight),
-        interacted: () => this.viewer?.interacted(),
+        interacted: () => {
+          this.prompt.dismiss();
+          this.viewer?.interacted();
+        },
         canZoom: () => !(this.viewer?.options.disableZoom ?? this.options.disableZoom ?? false),
         keyMoved: () => this.announceView(),
       });
     } else if (!on && this.controls) {
       this.controls.dispose();
       this.controls = null;
+    }
+    this.armPrompt();
+  }
+
+  /** Shows the interaction prompt after its threshold, once a scene is on screen with camera-controls (not 'none'). */
+  private armPrompt(): void {
+    if (!this.hasAttribute('camera-controls') || this.viewer?.state !== 'ready' || !this.isConnected) {
+      this.prompt.cancel();
+      return;
+    }
+    try {
+      const mode = parseInteractionPrompt(this.getAttribute('interaction-prompt'));
+      this.prompt.arm(mode, parseInteractionPromptThreshold(this.getAttribute('interaction-prompt-threshold')));
+    } catch (e) {
+      this.prompt.cancel();
+      this.showError(e);
     }
   }
 
