@@ -101,8 +101,12 @@ async function productPage(
 
 async function setAndDraw(opened: OpenedPage, attributes: Record<string, string>): Promise<Shot> {
   await opened.page.evaluate(async (attrs) => {
-    const v = document.getElementById('viewer') as unknown as HTMLElement & { renderFrame(): Promise<void> };
+    const v = document.getElementById('viewer') as unknown as HTMLElement & {
+      renderFrame(): Promise<void>;
+      jumpCameraToGoal(): void;
+    };
     for (const [k, val] of Object.entries(attrs)) v.setAttribute(k, val);
+    v.jumpCameraToGoal(); // camera attributes interpolate (interpolation-decay); the shot is of the goal
     await v.renderFrame();
   }, attributes);
   return shot(opened);
@@ -347,6 +351,7 @@ describe('<relight-viewer> on the demo product page', () => {
       const v = document.getElementById('viewer') as unknown as HTMLElement & {
         getCameraOrbit(): { theta: number; phi: number; radius: number };
         renderFrame(): Promise<void>;
+        jumpCameraToGoal(): void;
       };
       const canvas = v.shadowRoot!.querySelector('canvas')!;
       const rect = canvas.getBoundingClientRect();
@@ -384,6 +389,7 @@ describe('<relight-viewer> on the demo product page', () => {
       for (let i = 0; i < 10; i++)
         canvas.dispatchEvent(new KeyboardEvent('keydown', { key: 'ArrowUp', bubbles: true }));
       for (let i = 0; i < 30; i++) canvas.dispatchEvent(new KeyboardEvent('keydown', { key: '-', bubbles: true }));
+      v.jumpCameraToGoal(); // key steps interpolate; their goal is what the limits hold
       const keyed = v.getCameraOrbit();
       await v.renderFrame();
       return { o0, zoomed, panned, keyed, changes };
