@@ -28,8 +28,10 @@ import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
  * manner of `<model-viewer>`. The element is the DOM and the lifecycle; the view itself is a Viewer
  * (src/viewer/viewer.ts), whose options (src/viewer/options.ts) are the attributes, parsed once when they change:
  * environment-image, environment-rotation (deg), exposure (linear), tone-mapping, background, mode, debug-view,
- * gbuffer, up-axis, camera-orbit, camera-target, field-of-view, min-camera-orbit, max-camera-orbit, auto-rotate;
- * plus src, camera-controls, loading (eager | lazy | auto), poster and alt. Events: load, progress, preview,
+ * gbuffer, up-axis, camera-orbit, camera-target, field-of-view, min-camera-orbit, max-camera-orbit, auto-rotate,
+ * interpolation-decay, min-/max-field-of-view, disable-zoom, disable-pan, orbit-sensitivity, auto-rotate-delay,
+ * rotation-per-second; plus src, camera-controls, loading (eager | lazy | auto), poster, alt, touch-action,
+ * interaction-prompt and interaction-prompt-threshold. Events: load, progress, preview,
  * environment-change, camera-change, error ({ code, message }). The page never sees an uncaught error: every
  * failure lands in `error` and the element's message, over the poster.
  */

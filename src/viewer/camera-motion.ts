@@ -111,7 +111,7 @@ export class CameraMotion {
 
   /** Advances the approach by `dtMs`; returns whether the pose changed. */
   step(dtMs: number, decayMs: number): boolean {
-    if (!this.moving) return false;
+    if (!this.moving || (dtMs <= 0 && decayMs > 0)) return false;
     const lengthScale = Math.max(1e-6, Math.abs(this.goalTerms[2]));
     const scales = [1, 1, lengthScale, lengthScale, lengthScale, lengthScale, 1];
     for (let i = 0; i < TERMS; i++) this.dampers[i].step(this.goalTerms[i], dtMs, decayMs, scales[i]);

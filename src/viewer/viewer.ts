@@ -18,6 +18,7 @@ import {
   type EnvironmentSource,
 } from './environment-source.ts';
 import {
+  DEFAULT_MIN_FIELD_OF_VIEW_DEG,
   clampFieldOfView,
   clampOrbit,
   defaultLimits,
@@ -682,7 +683,7 @@ export class Viewer {
         const rest = radius / limits.min.radius;
         radius = limits.min.radius;
         const { min } = this.fieldOfViewLimits();
-        fovDeg = Math.max(Math.min(fovDeg, min ?? 25), fromTanHalf(tanHalf(fovDeg) * rest));
+        fovDeg = Math.max(Math.min(fovDeg, min ?? DEFAULT_MIN_FIELD_OF_VIEW_DEG), fromTanHalf(tanHalf(fovDeg) * rest));
       } else if (factor > 1 && fovDeg < this.optionFieldOfView()) {
         const base = this.optionFieldOfView();
         const wanted = tanHalf(fovDeg) * factor;
