@@ -93,7 +93,8 @@ async function productPage(
   const opened = await session.open('/index.html', { viewport, init: INSTRUMENT });
   await opened.page.evaluate(async (attrs) => {
     const v = document.getElementById('viewer')!;
-    for (const [k, val] of Object.entries(attrs)) v.setAttribute(k, val);
+    // The interaction prompt (a hand over an idle view, element-camera.test.ts) stays out of these pictures.
+    for (const [k, val] of Object.entries({ 'interaction-prompt': 'none', ...attrs })) v.setAttribute(k, val);
     await (v as unknown as { renderFrame(): Promise<void> }).renderFrame();
   }, attributes);
   return opened;
