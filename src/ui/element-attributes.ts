@@ -48,7 +48,7 @@ export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>>
   disableZoom: 'Boolean: no zoom by wheel, pinch or keys; the wheel scrolls the page.',
   disablePan: 'Boolean: no pan by a two-finger drag.',
   orbitSensitivity: 'Factor on the turn per pixel of drag and per arrow key. Default 1.',
-  autoRotateDelay: 'ms after the last interaction before auto-rotate turns. Default 3000.',
+  autoRotateDelay: 'ms after the load and after each interaction before auto-rotate turns. Default 3000.',
   rotationPerSecond:
     'Auto-rotate speed: an angle per second (deg or rad), a percentage of the default, or auto (π/32 rad ≈ 5.6°/s). Default auto.',
 };

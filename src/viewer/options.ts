@@ -61,7 +61,7 @@ export interface ViewerOptions {
   readonly disablePan: boolean;
   /** Factor on the orbit per pixel of drag and per key step (model-viewer's default 1). */
   readonly orbitSensitivity: number;
-  /** ms after the last interaction before auto-rotate turns (model-viewer's default 3000). */
+  /** ms after the load and after each interaction before auto-rotate turns (model-viewer's default 3000). */
   readonly autoRotateDelay: number;
   /** Auto-rotate speed: an angle per second, a percentage of π/32 rad, or "auto" (π/32 rad/s, model-viewer's). */
   readonly rotationPerSecond: string;

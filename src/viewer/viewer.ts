@@ -733,7 +733,9 @@ export class Viewer {
     const motion = this.motion;
     if (!motion) return false;
     let moved = false;
-    if (this.opts.autoRotate && time - this.lastInteraction > this.opts.autoRotateDelay && dtMs > 0) {
+    // As on model-viewer, auto-rotate waits its delay after the scene arrives and after every interaction.
+    const idleSince = Math.max(this.lastInteraction, this.framedAt ?? -Infinity);
+    if (this.opts.autoRotate && time - idleSince > this.opts.autoRotateDelay && dtMs > 0) {
       const turn = (dtMs / 1000) * parseRotationPerSecond(this.opts.rotationPerSecond);
       const goal = motion.goal;
       motion.shiftTo({ ...goal, theta: goal.theta + turn });
