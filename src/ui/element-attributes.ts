@@ -39,6 +39,20 @@ export const ELEMENT_ATTRIBUTES = {
     description:
       'auto (the poster goes once the first frame is drawn) or manual (it stays until dismissPoster()). Default auto.',
   },
+  'touch-action': {
+    kind: 'string',
+    description:
+      "pan-y (default: a vertical one-finger drag scrolls the page), pan-x (a horizontal one scrolls it) or none (every drag orbits): the host's CSS touch-action.",
+  },
+  'interaction-prompt': {
+    kind: 'string',
+    description:
+      'auto (default: with camera-controls, a swaying hand labelled "Drag to turn" after the threshold, until the first interaction; still under prefers-reduced-motion) or none. Replace it with slot="interaction-prompt".',
+  },
+  'interaction-prompt-threshold': {
+    kind: 'number',
+    description: 'ms after the scene loads, with no interaction, before the prompt shows. Default 3000.',
+  },
 } as const satisfies Readonly<Record<string, ElementAttribute>>;
 
 /** What each option's attribute sets (the option's own TSDoc, src/viewer/options.ts, says more). */
@@ -65,6 +79,16 @@ export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>>
   autoRotate: 'Boolean: turn the camera while nobody interacts (not under prefers-reduced-motion).',
   withCredentials:
     "Boolean: fetch the scene and the environment with the page's cookies and credentials also from another origin (credentials: 'include'; the server must allow it with CORS).",
+  interpolationDecay:
+    'ms: how quickly camera changes (attributes, keys, the wheel) settle, critically damped; 0 jumps. Drags follow the finger. Default 50.',
+  minFieldOfView: 'The narrowest field of view a zoom reaches past the nearest distance. Default 25deg.',
+  maxFieldOfView: 'The widest field of view; auto is the field of view itself. Default auto.',
+  disableZoom: 'Boolean: no zoom by wheel, pinch or keys; the wheel scrolls the page.',
+  disablePan: 'Boolean: no pan by a two-finger drag.',
+  orbitSensitivity: 'Factor on the turn per pixel of drag and per arrow key. Default 1.',
+  autoRotateDelay: 'ms after the load and after each interaction before auto-rotate turns. Default 3000.',
+  rotationPerSecond:
+    'Auto-rotate speed: an angle per second (deg or rad), a percentage of the default, or auto (π/32 rad ≈ 5.6°/s). Default auto.',
 };
 
 /** Every attribute the element observes: the options' and its own. */
@@ -162,6 +186,26 @@ export const ELEMENT_MEMBERS = {
     kind: 'method',
     type: '() => number | null',
     description: "The scene's width over its height, the aspect toBlob({ idealAspect: true }) crops to.",
+  },
+  getCameraTarget: {
+    kind: 'method',
+    type: '() => { x: number; y: number; z: number; toString(): string }',
+    description: 'The current camera target (world units) and its camera-target spelling.',
+  },
+  getFieldOfView: {
+    kind: 'method',
+    type: '() => number',
+    description: 'The current vertical field of view, degrees.',
+  },
+  jumpCameraToGoal: {
+    kind: 'method',
+    type: '() => void',
+    description: 'Ends a camera transition at once: the camera takes its goal.',
+  },
+  updateFraming: {
+    kind: 'method',
+    type: '() => void',
+    description: "Re-frames the camera from the scene's bounds and the element's size.",
   },
 } as const;
 

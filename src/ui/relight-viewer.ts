@@ -18,8 +18,15 @@ import {
   RenderScaleController,
   TARGET_FRAME_MS,
   type RenderScaleReason,
+  describeView,
 } from '../viewer/index.ts';
 import { OrbitControls } from './orbit-controls.ts';
+import {
+  INTERACTION_PROMPT_STYLE,
+  InteractionPrompt,
+  parseInteractionPrompt,
+  parseInteractionPromptThreshold,
+} from './interaction-prompt.ts';
 import { OBSERVED_ATTRIBUTES } from './element-attributes.ts';
 import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
 import {
@@ -40,14 +47,15 @@ import { ModelVisibility, vector3D, type Vector3D } from './scene-queries.ts';
  * manner of `<model-viewer>`. The element is the DOM and the lifecycle; the view itself is a Viewer
  * (src/viewer/viewer.ts), whose options (src/viewer/options.ts) are the attributes, parsed once when they change:
  * environment-image, environment-rotation (deg), exposure (linear), tone-mapping, background, mode, debug-view,
- * gbuffer, up-axis, camera-orbit, camera-target, field-of-view, min-camera-orbit, max-camera-orbit, auto-rotate;
- * plus src, camera-controls, loading (eager | lazy | auto), poster and alt; each is also a property of the same
- * name in camelCase (src/ui/element-properties.ts). Events: load, progress, preview, environment-change,
- * camera-change, error ({ type, code, message }), render-scale. The page never sees an uncaught error: every failure lands in
- * `error` and, in words for shoppers (src/ui/shopper-messages.ts), in the element's message over the poster.
- * Slots: default, poster, progress-bar and hotspot-* (src/ui/hotspots.ts); reveal (auto | manual) with
- * dismissPoster(); positionAndNormalFromPoint(x, y).
- * Also the with-credentials attribute, and model-viewer's preload and model-visibility events.
+ * gbuffer, up-axis, camera-orbit, camera-target, field-of-view, min-camera-orbit, max-camera-orbit, auto-rotate,
+ * interpolation-decay, min-/max-field-of-view, disable-zoom, disable-pan, orbit-sensitivity, auto-rotate-delay,
+ * rotation-per-second, with-credentials; plus src, camera-controls, loading (eager | lazy | auto), poster, alt,
+ * reveal, touch-action, interaction-prompt and interaction-prompt-threshold; each is also a property of the same
+ * name in camelCase (src/ui/element-properties.ts). Events: load, progress, preview, preload, model-visibility,
+ * environment-change, camera-change, render-scale, error ({ type, code, message }). The page never sees an uncaught
+ * error: every failure lands in `error` and, in words for shoppers (src/ui/shopper-messages.ts), in the element's
+ * message over the poster. Slots: default, poster, progress-bar, interaction-prompt and hotspot-*
+ * (src/ui/hotspots.ts); dismissPoster(); positionAndNormalFromPoint(x, y).
  */
 export interface RelightViewerErrorDetail {
   /** model-viewer's error type where the meaning is the same (src/ui/error-types.ts). */
@@ -145,6 +153,10 @@ canvas:focus-visible { outline: 2px solid Highlight; outline-offset: -2px; }
 .slot.default { position: absolute; inset: 0; pointer-events: none; }
 .slot.default ::slotted(*) { pointer-events: auto; }
 .slot.poster { position: absolute; inset: 0; pointer-events: none; }
+:host([touch-action="pan-x"]) { touch-action: pan-x; }
+:host([touch-action="none"]) { touch-action: none; }
+.visually-hidden { position: absolute; width: 1px; height: 1px; margin: -1px; padding: 0; overflow: hidden;
+  clip-path: inset(50%); white-space: nowrap; border: 0; }
 ${HOTSPOT_STYLE}`;
 
 /** The attribute properties (environmentImage, exposure, cameraOrbit, …), defined on the prototype below. */
@@ -187,6 +199,12 @@ export class RelightViewerElement extends HTMLElement {
   private posterDismissed = false;
   /** positionAndNormalFromPoint was called: the G-buffer keeps depth from then on. */
   private picked = false;
+  /** What the keyboard controls do (the canvas's aria-describedby while camera-controls is on). */
+  private readonly controlsHelp: HTMLSpanElement;
+  /** A polite live region that names the view after a keyboard move ("left side"). */
+  private readonly viewAnnouncer: HTMLDivElement;
+  /** `<slot name="interaction-prompt">` and its default hand, shown while nobody has interacted. */
+  private readonly prompt = new InteractionPrompt();
 
   private viewer: Viewer | null = null;
   private context: GPUCanvasContext | null = null;
@@ -220,11 +238,20 @@ export class RelightViewerElement extends HTMLElement {
     super();
     this.root = this.attachShadow({ mode: 'open' });
     const style = document.createElement('style');
-    style.textContent = STYLE;
+    style.textContent = STYLE + INTERACTION_PROMPT_STYLE;
     this.canvas = document.createElement('canvas');
     this.canvas.setAttribute('part', 'canvas');
     this.canvas.setAttribute('role', 'img');
+    this.canvas.setAttribute('aria-roledescription', '3D view');
     this.canvas.tabIndex = 0;
+    this.controlsHelp = document.createElement('span');
+    this.controlsHelp.id = 'controls-help';
+    this.controlsHelp.hidden = true;
+    this.controlsHelp.textContent = 'Use the arrow keys to turn the product; + and - to zoom.';
+    this.viewAnnouncer = document.createElement('div');
+    this.viewAnnouncer.className = 'visually-hidden';
+    this.viewAnnouncer.setAttribute('aria-live', 'polite');
+    this.viewAnnouncer.setAttribute('part', 'view-announcer');
     this.posterImage = document.createElement('img');
     this.posterImage.className = 'poster';
     this.posterImage.setAttribute('part', 'poster');
@@ -260,6 +287,7 @@ export class RelightViewerElement extends HTMLElement {
       progressSlot,
       this.message,
     );
+    this.root.append(this.controlsHelp, this.viewAnnouncer, this.prompt.slot);
   }
 
   // ---- public API ---------------------------------------------------------------------------------------
@@ -321,6 +349,28 @@ export class RelightViewerElement extends HTMLElement {
   /** The current orbit (θ, φ in radians, distance in world units) and its model-viewer spelling. */
   getCameraOrbit(): Orbit & { toString(): string } {
     return this.ensureViewer().getCameraOrbit();
+  }
+
+  /** The current camera target (world units) and its camera-target spelling. */
+  getCameraTarget(): { x: number; y: number; z: number; toString(): string } {
+    return this.ensureViewer().getCameraTarget();
+  }
+
+  /** The current vertical field of view, degrees. */
+  getFieldOfView(): number {
+    return this.ensureViewer().getFieldOfView();
+  }
+
+  /** Ends a camera transition at once: the camera takes the goal the attributes (or keys) set. */
+  jumpCameraToGoal(): void {
+    this.ensureViewer().jumpCameraToGoal();
+  }
+
+  /** Re-frames the camera from the scene's bounds and the element's current size (after a layout change, say). */
+  updateFraming(): void {
+    const viewer = this.ensureViewer();
+    viewer.setViewSize(Math.max(1, this.clientWidth), Math.max(1, this.clientHeight));
+    viewer.updateFraming();
   }
 
   /**
@@ -475,6 +525,7 @@ export class RelightViewerElement extends HTMLElement {
     this.controls?.dispose();
     this.controls = null;
     this.hotspots.disconnect();
+    this.prompt.cancel();
     this.connection?.abort();
     this.viewer?.dispose();
     this.started = false;
@@ -504,6 +555,10 @@ export class RelightViewerElement extends HTMLElement {
         break;
       case 'reveal':
         this.updatePosterLayer();
+        break;
+      case 'interaction-prompt':
+      case 'interaction-prompt-threshold':
+        this.armPrompt();
         break;
       case 'alt':
         if (value === null) this.canvas.removeAttribute('aria-label');
@@ -581,6 +636,7 @@ export class RelightViewerElement extends HTMLElement {
       this.recovering = false;
       finishProgress();
       this.dispatch('load', { url: this.srcUrl(), ...detail } satisfies RelightViewerLoadDetail);
+      this.armPrompt();
     });
     viewer.on('camera-change', (detail) => this.dispatch('camera-change', detail));
     viewer.on('environment-change', (detail) => {
@@ -641,17 +697,49 @@ export class RelightViewerElement extends HTMLElement {
 
   private updateControls(): void {
     const on = this.hasAttribute('camera-controls');
+    // With controls the canvas is operated, not looked at: role=application lets screen readers pass the arrow
+    // keys through (model-viewer #443, #5024), and the description says what they do.
+    this.canvas.setAttribute('role', on ? 'application' : 'img');
+    if (on) this.canvas.setAttribute('aria-describedby', this.controlsHelp.id);
+    else this.canvas.removeAttribute('aria-describedby');
     if (on && !this.controls) {
       this.controls = new OrbitControls(this.canvas, {
-        orbit: (dt, dp) => this.viewer?.moveOrbit({ theta: dt, phi: dp }),
-        zoom: (f) => this.viewer?.moveOrbit({ radiusFactor: f }),
+        orbit: (dt, dp, direct) => this.viewer?.moveOrbit({ theta: dt, phi: dp }, direct),
+        zoom: (f, direct) => this.viewer?.moveOrbit({ radiusFactor: f }, direct),
         pan: (dx, dy) => this.viewer?.pan(dx, dy, this.clientHeight),
-        interacted: () => this.viewer?.interacted(),
+        interacted: () => {
+          this.prompt.dismiss();
+          this.viewer?.interacted();
+        },
+        canZoom: () => !(this.viewer?.options.disableZoom ?? this.options.disableZoom ?? false),
+        keyMoved: () => this.announceView(),
       });
     } else if (!on && this.controls) {
       this.controls.dispose();
       this.controls = null;
     }
+    this.armPrompt();
+  }
+
+  /** Shows the interaction prompt after its threshold, once a scene is on screen with camera-controls (not 'none'). */
+  private armPrompt(): void {
+    if (!this.hasAttribute('camera-controls') || this.viewer?.state !== 'ready' || !this.isConnected) {
+      this.prompt.cancel();
+      return;
+    }
+    try {
+      const mode = parseInteractionPrompt(this.getAttribute('interaction-prompt'));
+      this.prompt.arm(mode, parseInteractionPromptThreshold(this.getAttribute('interaction-prompt-threshold')));
+    } catch (e) {
+      this.prompt.cancel();
+      this.showError(e);
+    }
+  }
+
+  /** Names the view the camera is headed for in the live region. */
+  private announceView(): void {
+    const goal = this.viewer?.cameraGoal;
+    if (goal) this.viewAnnouncer.textContent = describeView(goal.theta, goal.phi);
   }
 
   // ---- frames -------------------------------------------------------------------------------------------
@@ -692,6 +780,7 @@ export class RelightViewerElement extends HTMLElement {
     }
     const resized = this.canvas.width !== width || this.canvas.height !== height;
     try {
+      viewer.setViewSize(width, height);
       if (viewer.tick(time, force || resized)) {
         const context = this.canvasContext();
         if (!context) return;

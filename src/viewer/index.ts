@@ -49,3 +49,4 @@ export {
   type RenderScaleReason,
 } from './render-scale.ts';
 export type { SceneExtent } from './scene-extent.ts';
+export { describeView } from './view-name.ts';

@@ -93,7 +93,8 @@ async function productPage(
   const opened = await session.open('/index.html', { viewport, init: INSTRUMENT });
   await opened.page.evaluate(async (attrs) => {
     const v = document.getElementById('viewer')!;
-    for (const [k, val] of Object.entries(attrs)) v.setAttribute(k, val);
+    // The interaction prompt (a hand over an idle view, element-camera.test.ts) stays out of these pictures.
+    for (const [k, val] of Object.entries({ 'interaction-prompt': 'none', ...attrs })) v.setAttribute(k, val);
     await (v as unknown as { renderFrame(): Promise<void> }).renderFrame();
   }, attributes);
   return opened;
@@ -101,8 +102,12 @@ async function productPage(
 
 async function setAndDraw(opened: OpenedPage, attributes: Record<string, string>): Promise<Shot> {
   await opened.page.evaluate(async (attrs) => {
-    const v = document.getElementById('viewer') as unknown as HTMLElement & { renderFrame(): Promise<void> };
+    const v = document.getElementById('viewer') as unknown as HTMLElement & {
+      renderFrame(): Promise<void>;
+      jumpCameraToGoal(): void;
+    };
     for (const [k, val] of Object.entries(attrs)) v.setAttribute(k, val);
+    v.jumpCameraToGoal(); // camera attributes interpolate (interpolation-decay); the shot is of the goal
     await v.renderFrame();
   }, attributes);
   return shot(opened);
@@ -347,6 +352,7 @@ describe('<relight-viewer> on the demo product page', () => {
       const v = document.getElementById('viewer') as unknown as HTMLElement & {
         getCameraOrbit(): { theta: number; phi: number; radius: number };
         renderFrame(): Promise<void>;
+        jumpCameraToGoal(): void;
       };
       const canvas = v.shadowRoot!.querySelector('canvas')!;
       const rect = canvas.getBoundingClientRect();
@@ -384,6 +390,7 @@ describe('<relight-viewer> on the demo product page', () => {
       for (let i = 0; i < 10; i++)
         canvas.dispatchEvent(new KeyboardEvent('keydown', { key: 'ArrowUp', bubbles: true }));
       for (let i = 0; i < 30; i++) canvas.dispatchEvent(new KeyboardEvent('keydown', { key: '-', bubbles: true }));
+      v.jumpCameraToGoal(); // key steps interpolate; their goal is what the limits hold
       const keyed = v.getCameraOrbit();
       await v.renderFrame();
       return { o0, zoomed, panned, keyed, changes };
