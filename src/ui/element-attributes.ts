@@ -39,6 +39,11 @@ export const ELEMENT_ATTRIBUTES = {
     description:
       'auto (the poster goes once the first frame is drawn) or manual (it stays until dismissPoster()). Default auto.',
   },
+  'disable-tap': {
+    kind: 'boolean',
+    description:
+      'Boolean: with camera-controls, a tap or click no longer recentres the camera (by default one on the object makes the point under it the target, one off it returns to camera-target; disable-pan turns this off too).',
+  },
 } as const satisfies Readonly<Record<string, ElementAttribute>>;
 
 /** What each option's attribute sets (the option's own TSDoc, src/viewer/options.ts, says more). */
@@ -132,6 +137,23 @@ export const ELEMENT_MEMBERS = {
     kind: 'method',
     type: '() => void',
     description: 'With reveal="manual", takes the poster down once a frame is drawn.',
+  },
+  showPoster: {
+    kind: 'method',
+    type: '() => void',
+    description: 'Puts the poster (slotted or built in) back up over the view, until dismissPoster().',
+  },
+  queryHotspot: {
+    kind: 'method',
+    type: '(name: string) => { position: Vector3D; normal: Vector3D; canvasPosition: Vector3D; facingCamera: boolean } | null',
+    description:
+      "model-viewer's HotspotData for the slot name: canvasPosition in CSS pixels from the element's top left (z: view depth, m); null for an unknown name or before a scene is framed.",
+  },
+  updateHotspot: {
+    kind: 'method',
+    type: '(config: { name: string; position?: string; normal?: string }) => void',
+    description:
+      'Moves a hotspot: rewrites its children\'s data-position / data-normal ("x y z" in m, cm or mm); throws bad-attribute for a vector that does not parse.',
   },
 } as const;
 

@@ -31,6 +31,25 @@ export interface HotspotVisibilityDetail {
   readonly visible: boolean;
 }
 
+/**
+ * model-viewer's HotspotData, in scene units and numbers (the element wraps them as Vector3D): where the hotspot
+ * lands on the canvas (CSS pixels from its top left, and its view depth in world units) and whether its normal faces
+ * the camera.
+ */
+export interface HotspotQuery {
+  readonly position: Vec3;
+  readonly normal: Vec3;
+  readonly canvasPosition: Vec3;
+  readonly facingCamera: boolean;
+}
+
+/** updateHotspot's argument (model-viewer's HotspotConfiguration): "x y z" strings as data-position takes. */
+export interface HotspotUpdate {
+  readonly name: string;
+  readonly position?: string;
+  readonly normal?: string;
+}
+
 /** One `hotspot-…` slot: its wrapper in the shadow root, where its first element puts it, and what the frame says. */
 interface Hotspot {
   readonly wrapper: HTMLDivElement;
@@ -161,6 +180,53 @@ export class HotspotLayer {
       this.update(h, hotspotVisible(h.facing, p, h.occluded));
     }
     if (drew) this.readOcclusion(viewer);
+  }
+
+  /**
+   * The hotspot named `name` as the frame of `camera` (its pixels; the element is `cssWidth` CSS pixels wide) shows
+   * it; null for a name no child carries, or before a scene is framed.
+   */
+  queryHotspot(name: string, camera: PinholeCamera | null, cssWidth: number): HotspotQuery | null {
+    this.flush();
+    const h = this.hotspots.get(name);
+    if (!h || !camera) return null;
+    const scale = cssWidth / camera.width;
+    const p = projectPoint(camera, h.position);
+    return {
+      position: h.position,
+      normal: h.normal,
+      canvasPosition: [p.x * scale, p.y * scale, p.depth],
+      facingCamera: p.inFront && facesCamera(camera, h.position, h.normal),
+    };
+  }
+
+  /**
+   * Moves the hotspot `name` by rewriting data-position / data-normal on every child in its slot (the attributes stay
+   * the one state, as on model-viewer); a name no child carries changes nothing. A vector that does not parse throws
+   * 'bad-attribute' before anything changes.
+   */
+  updateHotspot(update: HotspotUpdate): void {
+    this.flush();
+    if (!this.hotspots.has(update.name)) return;
+    const changes: [string, string][] = [];
+    if (update.position !== undefined) {
+      parseHotspotVector(update.position, 'updateHotspot position');
+      changes.push(['data-position', update.position]);
+    }
+    if (update.normal !== undefined) {
+      parseHotspotVector(update.normal, 'updateHotspot normal');
+      changes.push(['data-normal', update.normal]);
+    }
+    for (const child of Array.from(this.host.children)) {
+      if (child.getAttribute('slot') !== update.name) continue;
+      for (const [attribute, value] of changes) child.setAttribute(attribute, value);
+    }
+    this.flush();
+  }
+
+  /** Applies the children's changes not yet seen (the observer reports them a microtask later). */
+  private flush(): void {
+    if (this.observer.takeRecords().length > 0) this.refresh();
   }
 
   /** One G-buffer read at a time; a frame drawn meanwhile asks for one more when it ends. */

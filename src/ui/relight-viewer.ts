@@ -28,7 +28,8 @@ import { errorType, type RelightViewerErrorType } from './error-types.ts';
 import { shopperMessage } from './shopper-messages.ts';
 import { LoadProgress } from './load-progress.ts';
 import { cropToAspect, idealAspect } from './snapshot-crop.ts';
-import { HOTSPOT_STYLE, HotspotLayer } from './hotspots.ts';
+import { HOTSPOT_STYLE, HotspotLayer, type HotspotUpdate } from './hotspots.ts';
+import { TapRecentre } from './tap-recentre.ts';
 
 /**
  * `<relight-viewer>`: a Ref-Gaussian (relit) or 3DGS/2DGS (captured colour) splat scene on a product page, in the
@@ -41,7 +42,8 @@ import { HOTSPOT_STYLE, HotspotLayer } from './hotspots.ts';
  * camera-change, error ({ type, code, message }). The page never sees an uncaught error: every failure lands in
  * `error` and, in words for shoppers (src/ui/shopper-messages.ts), in the element's message over the poster.
  * Slots: default, poster, progress-bar and hotspot-* (src/ui/hotspots.ts); reveal (auto | manual) with
- * dismissPoster(); positionAndNormalFromPoint(x, y).
+ * dismissPoster() and showPoster(); positionAndNormalFromPoint(x, y), queryHotspot(name), updateHotspot(config); a tap
+ * on the object recentres the camera there (src/ui/tap-recentre.ts; off with disable-tap).
  */
 export interface RelightViewerErrorDetail {
   /** model-viewer's error type where the meaning is the same (src/ui/error-types.ts). */
@@ -139,6 +141,10 @@ export class RelightViewerElement extends HTMLElement {
   private posterDismissed = false;
   /** positionAndNormalFromPoint was called: the G-buffer keeps depth from then on. */
   private picked = false;
+  /** showPoster() put the poster back up; dismissPoster() takes it down. */
+  private posterShown = false;
+  /** Tap-to-recentre on the canvas (src/ui/tap-recentre.ts), while connected. */
+  private tapRecentre: TapRecentre | null = null;
 
   private viewer: Viewer | null = null;
   private context: GPUCanvasContext | null = null;
@@ -354,7 +360,44 @@ export class RelightViewerElement extends HTMLElement {
   /** With reveal="manual", takes the poster down (once a frame is drawn); model-viewer's dismissPoster(). */
   dismissPoster(): void {
     this.posterDismissed = true;
+    this.posterShown = false;
     this.updatePosterLayer();
+  }
+
+  /** Puts the poster (slotted or ours) back up over the view until dismissPoster(); model-viewer's showPoster(). */
+  showPoster(): void {
+    this.posterShown = true;
+    this.updatePosterLayer();
+  }
+
+  /**
+   * model-viewer's queryHotspot(name): the hotspot's `position` and `normal` (scene units), its `canvasPosition` in
+   * the current view (x, y in CSS pixels from the element's top left; z its view depth in world units, where
+   * model-viewer's is a clip-space depth) and `facingCamera`; null for a name no child carries, or before a scene is
+   * framed.
+   */
+  queryHotspot(name: string): RelightViewerHotspotData | null {
+    const viewer = this.viewer;
+    const width = this.canvas.width,
+      height = this.canvas.height;
+    const camera = viewer && width > 0 && height > 0 ? viewer.camera(width, height) : null;
+    const data = this.hotspots.queryHotspot(name, camera, this.clientWidth);
+    if (!data) return null;
+    return {
+      position: vector3(data.position),
+      normal: vector3(data.normal),
+      canvasPosition: vector3(data.canvasPosition),
+      facingCamera: data.facingCamera,
+    };
+  }
+
+  /**
+   * model-viewer's updateHotspot({ name, position, normal }): rewrites the data-position / data-normal of the
+   * hotspot's children ("x y z" in m, cm or mm) and places it again; a name no child carries changes nothing. Throws
+   * a RelightError ('bad-attribute') for a vector that does not parse.
+   */
+  updateHotspot(config: HotspotUpdate): void {
+    this.hotspots.updateHotspot(config);
   }
 
   // ---- lifecycle ----------------------------------------------------------------------------------------
@@ -379,6 +422,18 @@ export class RelightViewerElement extends HTMLElement {
     this.updateControls();
     this.updatePoster();
     this.hotspots.connect();
+    this.tapRecentre = new TapRecentre(this.canvas, {
+      enabled: () =>
+        this.hasAttribute('camera-controls') && !this.hasAttribute('disable-tap') && !this.hasAttribute('disable-pan'),
+      pick: async (x, y) => {
+        const hit = await this.positionAndNormalFromPoint(x, y);
+        return hit ? [hit.position.x, hit.position.y, hit.position.z] : null;
+      },
+      recentre: (point) => {
+        this.viewer?.interacted();
+        this.viewer?.recentre(point);
+      },
+    });
     this.connection = new AbortController();
     const motion = matchMedia('(prefers-reduced-motion: reduce)');
     motion.addEventListener('change', () => this.updateAutoRotate(), { signal: this.connection.signal });
@@ -391,6 +446,8 @@ export class RelightViewerElement extends HTMLElement {
     this.controls?.dispose();
     this.controls = null;
     this.hotspots.disconnect();
+    this.tapRecentre?.dispose();
+    this.tapRecentre = null;
     this.connection?.abort();
     this.viewer?.dispose();
     this.started = false;
@@ -612,7 +669,7 @@ export class RelightViewerElement extends HTMLElement {
 
   /** The poster (slotted or ours) is up until a frame is drawn and revealed (reveal="manual": dismissPoster), and when the view fails. */
   private updatePosterLayer(): void {
-    const revealed = this.getAttribute('reveal') !== 'manual' || this.posterDismissed;
+    const revealed = (this.getAttribute('reveal') !== 'manual' || this.posterDismissed) && !this.posterShown;
     this.posterLayer.hidden = this.viewer?.state !== 'failed' && this.frameDrawn && revealed;
   }
 
@@ -658,6 +715,14 @@ export interface RelightViewerVector3 {
   readonly y: number;
   readonly z: number;
   toString(): string;
+}
+
+/** queryHotspot's result: model-viewer's HotspotData. */
+export interface RelightViewerHotspotData {
+  readonly position: RelightViewerVector3;
+  readonly normal: RelightViewerVector3;
+  readonly canvasPosition: RelightViewerVector3;
+  readonly facingCamera: boolean;
 }
 
 /** positionAndNormalFromPoint's result: model-viewer's shape (a splat has no texture coordinates: uv is null). */

@@ -627,6 +627,22 @@ export class Viewer {
     this.emit('camera-change', { source: 'user-interaction' });
   }
 
+  /**
+   * Tap-to-recentre (src/ui/tap-recentre.ts): the orbit turns about `point` from now on, or (null) about the
+   * cameraTarget option's point again; the orbit's angles and distance stay.
+   */
+  recentre(point: Vec3 | null): void {
+    if (!this.orbit || !this.framing) return;
+    try {
+      const option = parseTarget(this.opts.cameraTarget);
+      this.target = point ?? (option === 'auto' ? this.framing.center : option);
+      this.invalidate();
+      this.emit('camera-change', { source: 'user-interaction' });
+    } catch (e) {
+      this.fail(e);
+    }
+  }
+
   // ---- frames ---------------------------------------------------------------------------------------------
 
   /** Whether a frame can be drawn now: a scene (or its preview) with an order and what it needs. */
