@@ -53,6 +53,11 @@ export const ELEMENT_ATTRIBUTES = {
     kind: 'number',
     description: 'ms after the scene loads, with no interaction, before the prompt shows. Default 3000.',
   },
+  'disable-tap': {
+    kind: 'boolean',
+    description:
+      'Boolean: with camera-controls, a tap or click no longer recentres the camera (by default one on the object makes the point under it the target, one off it returns to camera-target; disable-pan turns this off too).',
+  },
 } as const satisfies Readonly<Record<string, ElementAttribute>>;
 
 /** What each option's attribute sets (the option's own TSDoc, src/viewer/options.ts, says more). */
@@ -206,6 +211,23 @@ export const ELEMENT_MEMBERS = {
     kind: 'method',
     type: '() => void',
     description: "Re-frames the camera from the scene's bounds and the element's size.",
+  },
+  showPoster: {
+    kind: 'method',
+    type: '() => void',
+    description: 'Puts the poster (slotted or built in) back up over the view, until dismissPoster().',
+  },
+  queryHotspot: {
+    kind: 'method',
+    type: '(name: string) => { position: Vector3D; normal: Vector3D; canvasPosition: Vector3D; facingCamera: boolean } | null',
+    description:
+      "model-viewer's HotspotData for the slot name: canvasPosition in CSS pixels from the element's top left (z: view depth, m); null for an unknown name or before a scene is framed.",
+  },
+  updateHotspot: {
+    kind: 'method',
+    type: '(config: { name: string; position?: string; normal?: string }) => void',
+    description:
+      'Moves a hotspot: rewrites its children\'s data-position / data-normal ("x y z" in m, cm or mm); throws bad-attribute for a vector that does not parse.',
   },
 } as const;
 

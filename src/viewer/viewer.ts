@@ -776,6 +776,22 @@ export class Viewer {
     return !!this.motion?.moving;
   }
 
+  /**
+   * Tap-to-recentre (src/ui/tap-recentre.ts): the orbit turns about `point` from now on, or (null) about the
+   * cameraTarget option's point again; the orbit's angles and distance stay.
+   */
+  recentre(point: Vec3 | null): void {
+    if (!this.motion || !this.framing) return;
+    try {
+      const option = parseTarget(this.opts.cameraTarget);
+      const target = point ?? (option === 'auto' ? this.framing.center : option);
+      // The target glides there (interpolation-decay), as a camera-target change does.
+      this.moveCamera({ ...this.motion.goal, target }, false, 'user-interaction');
+    } catch (e) {
+      this.fail(e);
+    }
+  }
+
   // ---- frames ---------------------------------------------------------------------------------------------
 
   /** Whether a frame can be drawn now: a scene (or its preview) with an order and what it needs. */
