@@ -194,8 +194,9 @@ describe('<relight-viewer> queryHotspot, updateHotspot, showPoster', () => {
 
 describe('<relight-viewer> tap-to-recentre', () => {
   it('a tap on the object makes the picked point the target; off the object restores camera-target; a drag and disable-tap do not recentre', async () => {
+    // The camera jumps (interpolation-decay 0), so each check reads where a tap put the target, not a glide there.
     const opened = await viewerPage(
-      { 'camera-controls': '' },
+      { 'camera-controls': '', 'interpolation-decay': '0' },
       `<div id="origin" slot="hotspot-origin" data-position="0m 0m 0m" data-normal="0m 0m 1m"></div>
        <div id="mark" slot="hotspot-mark" data-position="0m 0m 0m"></div>`,
     );
