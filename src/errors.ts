@@ -38,6 +38,16 @@ export type RelightErrorCode =
   | 'rgbe-truncated'
   | 'rgbe-run-overflow'
   | 'rgbe-bad-scanline'
+  // other environment images (src/ibl/environment-decode.ts): LDR photos, gain-map JPEGs, OpenEXR
+  | 'image-unknown'
+  | 'image-unsupported'
+  | 'image-malformed'
+  | 'image-too-large'
+  | 'gainmap-malformed'
+  | 'exr-malformed'
+  | 'exr-unsupported'
+  | 'exr-truncated'
+  | 'exr-too-large'
   // loading in general
   | 'fetch-failed'
   | 'aborted'

@@ -1,4 +1,4 @@
-import { createReadStream, statSync, writeFileSync } from 'node:fs';
+import { closeSync, createReadStream, openSync, readFileSync, readSync, statSync, writeFileSync } from 'node:fs';
 import { loadDawn, MissingDawnError } from './dawn.ts';
 import { siblingFileResolver } from './sibling-files.ts';
 import { RelightError } from '../errors.ts';
@@ -10,13 +10,16 @@ import { decodeRgbeSource } from '../ibl/rgbe/rgbe-source.ts';
 import { encodePfm } from '../ibl/rgbe/rgbe-pfm.ts';
 import { sanitizeRadiance } from '../ibl/rgbe/rgbe-sanitize.ts';
 import { formatHdrSummary, summarizeHdr } from '../ibl/rgbe/rgbe-summary.ts';
+import { decodeEnvironmentBytes, type DecodedEnvironment } from '../ibl/environment-decode.ts';
+import { formatEnvironmentSummary, summarizeEnvironment } from '../ibl/environment-summary.ts';
+import type { RgbeImage } from '../ibl/rgbe/rgbe-image.ts';
 import type { GBufferLayout } from '../render/gbuffer-pass.ts';
 
 const USAGE = `usage: relight inspect <splat file> [--json]
-       relight hdr <file.hdr> [--json] [--pfm out.pfm]
-       relight ibl-report <file.hdr> [--json] [--quick] [--probes N] [--base-size N]
+       relight hdr <environment: .hdr .exr .jpg .png .webp> [--json] [--pfm out.pfm]
+       relight ibl-report <environment> [--json] [--quick] [--probes N] [--base-size N]
        relight convert <splat file> <out.glb> [--quality high|medium|low] [--sh-degree 0-3] [--check-size N]
-       relight render <splat file> --environment-image <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg"
+       relight render <splat file> --environment-image <environment> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg"
                       --size WxH --mode reference|studio
                       [--debug-view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
                       [--exposure k (linear)] [--intensity k] [--tone-mapping neutral|aces] [--studio-size 16…512] (studio)
@@ -72,6 +75,34 @@ async function decodeHdrFile(path: string) {
   }
 }
 
+/** True when the file starts like a Radiance file ("#?"): it streams through the RGBE decoder. */
+function isRgbeFile(path: string): boolean {
+  let fd: number;
+  try {
+    fd = openSync(path, 'r');
+  } catch {
+    throw new RelightError('fetch-failed', `cannot read "${path}": no such file`);
+  }
+  try {
+    const head = new Uint8Array(2);
+    return readSync(fd, head, 0, 2, 0) === 2 && head[0] === 0x23 && head[1] === 0x3f;
+  } finally {
+    closeSync(fd);
+  }
+}
+
+/** Any environment file (format by its bytes): a Radiance file streams, others are read whole and decoded. */
+async function decodeEnvironmentFile(path: string): Promise<RgbeImage | DecodedEnvironment> {
+  if (isRgbeFile(path)) return decodeHdrFile(path);
+  let bytes: Uint8Array;
+  try {
+    bytes = readFileSync(path);
+  } catch {
+    throw new RelightError('fetch-failed', `cannot read "${path}": no such file`);
+  }
+  return decodeEnvironmentBytes(bytes);
+}
+
 /** `relight hdr`: decode, optionally write the raw decoded image as PFM, sanitise, summarise. */
 async function hdr(args: string[]): Promise<void> {
   let json = false;
@@ -85,7 +116,7 @@ async function hdr(args: string[]): Promise<void> {
     else files.push(a);
   }
   if (files.length !== 1) throw new UsageError(USAGE);
-  const image = await decodeHdrFile(files[0]);
+  const image = await decodeEnvironmentFile(files[0]);
   if (pfm !== null) {
     // After orientation and exposure, before sanitising: what the decoder produced.
     try {
@@ -95,6 +126,12 @@ async function hdr(args: string[]): Promise<void> {
         `relight: cannot write "${pfm}": ${e instanceof Error ? e.message.split('\n')[0] : String(e)}`,
       );
     }
+  }
+  if (!('header' in image)) {
+    const format = image.format as Exclude<DecodedEnvironment['format'], 'rgbe'>;
+    const summary = summarizeEnvironment(image, format, sanitizeRadiance(image.data));
+    process.stdout.write(json ? JSON.stringify(summary) + '\n' : formatEnvironmentSummary(files[0], summary) + '\n');
+    return;
   }
   const summary = summarizeHdr(image, sanitizeRadiance(image.data));
   process.stdout.write(
@@ -130,7 +167,7 @@ async function iblReportCommand(args: string[]): Promise<void> {
   }
   if (files.length !== 1) throw new UsageError(USAGE);
   const { createSafariLikeDevice, describeGpu } = await loadDawn('ibl-report');
-  const image = await decodeHdrFile(files[0]);
+  const image = await decodeEnvironmentFile(files[0]);
   const { iblReport, formatIblReport } = await import('../ibl/verification/ibl-report.ts');
   const { device } = await createSafariLikeDevice('relight ibl-report', { timestamps: true });
   try {
@@ -259,7 +296,7 @@ async function renderCommand(args: string[]): Promise<void> {
       ? need('--environment-image')
       : flags.get('--environment-image');
 
-  const environment = envPath === undefined ? null : await decodeHdrFile(envPath);
+  const environment = envPath === undefined ? null : await decodeEnvironmentFile(envPath);
   const { renderStill } = await import('../render/render-scene.ts');
   const { encode } = await import('fast-png');
   const { device } = await createSafariLikeDevice('relight render');

@@ -1,6 +1,5 @@
 import { RelightError } from '../errors.ts';
-import { decodeRgbe } from '../ibl/rgbe/rgbe-decoder.ts';
-import { fetchRgbe } from '../ibl/rgbe/rgbe-source.ts';
+import { decodeEnvironmentOffThread } from '../ibl/environment-decode-client.ts';
 import type { HdrImage } from '../ibl/rgbe/rgbe-image.ts';
 import {
   buildEnvironmentMaps,
@@ -35,11 +34,12 @@ export function sourceId(source: EnvironmentSource): string {
   return `bytes:${b.length}:${(h1 >>> 0).toString(16)}${(h2 >>> 0).toString(16)}`;
 }
 
+/** Any environment format (.hdr, .exr, JPEG, gain-map JPEG, PNG, WebP, AVIF; by its bytes), decoded off the page's thread. */
 export async function decodeEnvironment(source: EnvironmentSource, signal?: AbortSignal): Promise<HdrImage> {
-  if ('bytes' in source) return decodeRgbe(source.bytes);
   try {
-    return await fetchRgbe(source.url, signal ? { signal } : {});
+    return await decodeEnvironmentOffThread(source, signal ? { signal } : {});
   } catch (e) {
+    if ('bytes' in source) throw e;
     if (e instanceof RelightError) throw e;
     throw new RelightError(
       'fetch-failed',

@@ -4,7 +4,7 @@ import { canonicalRowLayout, logit, type CanonicalRowLayout } from './canonical-
 import { listZipEntries, unzipBounded } from './bounded-unzip.ts';
 import type { SplatSink } from '../splat-cloud.ts';
 import type { FormatDecodeOptions, SplatFormatReader } from './splat-format.ts';
-import { decodeWebp, readWebpInfo, type RgbaImage, type WebpInfo } from './webp-decode.ts';
+import { decodeWebp, readWebpInfo, type RgbaImage, type WebpInfo } from '../../format/webp-decode.ts';
 
 /**
  * PlayCanvas SOG ("Spatially Ordered Gaussians"): a meta.json plus lossless WebP textures holding one splat per

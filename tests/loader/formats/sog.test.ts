@@ -10,7 +10,7 @@ import { listZipEntries } from '../../../src/loader/formats/bounded-unzip.ts';
 import { SH_C0 } from '../../../src/loader/formats/canonical-row.ts';
 import { readSog } from '../../../src/loader/formats/sog.ts';
 import type { FormatDecodeOptions } from '../../../src/loader/formats/splat-format.ts';
-import { decodeWebp } from '../../../src/loader/formats/webp-decode.ts';
+import { decodeWebp } from '../../../src/format/webp-decode.ts';
 import { parsePly } from '../../../src/loader/ply-parser.ts';
 import type { SplatCloud } from '../../../src/loader/splat-cloud.ts';
 import { expectCodeAsync } from '../../helpers/expect-code.ts';

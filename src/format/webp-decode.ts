@@ -1,5 +1,5 @@
 import decodeWithCodec, { init as initCodec } from '@jsquash/webp/decode.js';
-import { RelightError } from '../../errors.ts';
+import { RelightError } from '../errors.ts';
 
 /**
  * Exact WebP decoding for data textures (SOG). A browser's <img>/canvas path premultiplies alpha, and SOG keeps
