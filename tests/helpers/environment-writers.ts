@@ -273,3 +273,19 @@ export function writeGainMapJpeg(hdr: Float32Array, width: number, height: numbe
   out.set(gainJpeg, primary.length);
   return out;
 }
+
+/** A WebP of RGBA8 pixels through libwebp (@jsquash/webp's encoder, its wasm compiled from node_modules). */
+export async function writeWebp(
+  width: number,
+  height: number,
+  rgba: Uint8Array,
+  lossless: boolean,
+): Promise<Uint8Array> {
+  const { createRequire } = await import('node:module');
+  const { readFile } = await import('node:fs/promises');
+  const { default: encode, init } = await import('@jsquash/webp/encode.js');
+  const path = createRequire(import.meta.url).resolve('@jsquash/webp/codec/enc/webp_enc.wasm');
+  await (init as unknown as (m: WebAssembly.Module) => Promise<void>)(await WebAssembly.compile(await readFile(path)));
+  const image = { width, height, data: new Uint8ClampedArray(rgba), colorSpace: 'srgb' } as ImageData;
+  return new Uint8Array(await encode(image, lossless ? { lossless: 1, exact: 1 } : { quality: 100 }));
+}
