@@ -25,10 +25,10 @@ function codes(): Uint8Array {
   return rgba;
 }
 
-/** The documented inverse display transform, derived here again: EOTF, then f(m) = m + (peak − 1)·t³ above the knee. */
+/** The documented inverse display transform, derived here again: EOTF, then f(Y) = Y + (peak − 1)·t³ above the knee. */
 function expected(r: number, g: number, b: number, peak = DEFAULT_HIGHLIGHT_PEAK): [number, number, number] {
   const lin = [r, g, b].map((c) => srgbDecode(c / 255));
-  const m = Math.max(...lin);
+  const m = 0.2126 * lin[0]! + 0.7152 * lin[1]! + 0.0722 * lin[2]!;
   if (m <= HIGHLIGHT_KNEE || peak === 1) return lin as [number, number, number];
   const t = (m - HIGHLIGHT_KNEE) / (1 - HIGHLIGHT_KNEE);
   const k = (m + (peak - 1) * t ** 3) / m;

@@ -8,10 +8,11 @@ import { RelightError } from '../../errors.ts';
  *    2.2 gamma, so that dark values come back as the camera's encoder meant them. Pixels are read as sRGB whatever
  *    ICC profile the file carries (decoding runs with colour-space conversion off, so the bytes are the file's).
  * 2. An optional highlight expansion: a photo clips its sun and lamps to 1.0, so as decoded they are no brighter
- *    than a white wall and light nothing. Above a knee the brightest channel m is lifted along
- *    f(m) = m + (peak − 1)·t³, t = (m − knee)/(1 − knee): f(knee) = knee with slope 1 (no visible seam), f(1) =
- *    peak, monotonic in between; all three channels are scaled by f(m)/m, which keeps the pixel's hue. peak = 1
- *    turns it off.
+ *    than a white wall and light nothing. Above a knee the pixel's luminance Y (Rec. 709 weights, on the linear
+ *    values) is lifted along f(Y) = Y + (peak − 1)·t³, t = (Y − knee)/(1 − knee): f(knee) = knee with slope 1 (no
+ *    visible seam), f(1) = peak, monotonic in between; all three channels are scaled by f(Y)/Y, which keeps the
+ *    pixel's hue. Luminance, not the brightest channel, so that a saturated blue sky (one channel near 1) is left
+ *    alone while near-white clipped light sources are lifted. peak = 1 turns it off.
  */
 
 /** Where the sRGB EOTF's linear toe ends (code value) and its slope there. */
@@ -20,9 +21,12 @@ const SRGB_TOE_SLOPE = 12.92;
 const SRGB_OFFSET = 0.055;
 const SRGB_EXPONENT = 2.4;
 
-/** Linear value above which highlights are expanded (≈ sRGB code 231 of 255): only near-clipped pixels move. */
+/** Linear luminance above which highlights are expanded (≈ sRGB code 231 of 255): only near-clipped pixels move. */
 export const HIGHLIGHT_KNEE = 0.8;
-/** Default radiance of a fully clipped pixel after expansion: 16× a white wall (4 stops), about a hazy sun's ratio. */
+/**
+ * Default radiance of a fully clipped pixel after expansion: 16× a white wall (4 stops), enough for a photo's sun or
+ * lamps to cast light and highlights, not so much that a clipped window swamps the rest of the panorama.
+ */
 export const DEFAULT_HIGHLIGHT_PEAK = 16;
 /** The largest peak accepted (2^16); beyond it one clipped pixel would outweigh any real panorama. */
 export const MAX_HIGHLIGHT_PEAK = 65536;
@@ -37,11 +41,14 @@ export function srgbToLinear(c: number): number {
   return c <= SRGB_TOE ? c / SRGB_TOE_SLOPE : ((c + SRGB_OFFSET) / (1 + SRGB_OFFSET)) ** SRGB_EXPONENT;
 }
 
-/** The highlight expansion of one pixel's brightest linear channel: the factor every channel is multiplied by. */
-export function highlightGain(maxChannel: number, peak: number): number {
-  if (peak === 1 || maxChannel <= HIGHLIGHT_KNEE) return 1;
-  const t = Math.min(1, (maxChannel - HIGHLIGHT_KNEE) / (1 - HIGHLIGHT_KNEE));
-  return (maxChannel + (peak - 1) * t * t * t) / maxChannel;
+/** Rec. 709 / sRGB luminance weights (the primaries sRGB shares with Rec. 709). */
+export const LUMINANCE_WEIGHTS = [0.2126, 0.7152, 0.0722] as const;
+
+/** The highlight expansion of one pixel of linear luminance y: the factor every channel is multiplied by. */
+export function highlightGain(y: number, peak: number): number {
+  if (peak === 1 || y <= HIGHLIGHT_KNEE) return 1;
+  const t = Math.min(1, (y - HIGHLIGHT_KNEE) / (1 - HIGHLIGHT_KNEE));
+  return (y + (peak - 1) * t * t * t) / y;
 }
 
 /** The EOTF as a table for integer code values 0 … maxCode (255 for 8-bit, 65535 for 16-bit PNG). */
@@ -86,7 +93,7 @@ export function linearizeLdr(
     const r = table[pixels[s]!]!,
       g = table[pixels[s + 1]!]!,
       b = table[pixels[s + 2]!]!;
-    const k = highlightGain(Math.max(r, g, b), peak);
+    const k = highlightGain(LUMINANCE_WEIGHTS[0] * r + LUMINANCE_WEIGHTS[1] * g + LUMINANCE_WEIGHTS[2] * b, peak);
     out[o] = r * k;
     out[o + 1] = g * k;
     out[o + 2] = b * k;
