@@ -92,7 +92,7 @@ describe('relight hdr', () => {
     const huge = join(dir, 'huge.hdr');
     writeFileSync(huge, '#?RADIANCE\n\n-Y 100000 +X 100000\n');
     for (const [file, code] of [
-      [garbage, 'rgbe-not-rgbe'],
+      [garbage, 'image-unknown'],
       [truncated, 'rgbe-truncated'],
       [xyze, 'rgbe-unsupported-format'],
       [huge, 'rgbe-too-large'],
