@@ -16,10 +16,10 @@ import type { RgbeImage } from '../ibl/rgbe/rgbe-image.ts';
 import type { GBufferLayout } from '../render/gbuffer-pass.ts';
 
 const USAGE = `usage: relight inspect <splat file> [--json]
-       relight hdr <environment: .hdr .exr .jpg .png .webp> [--json] [--pfm out.pfm]
-       relight ibl-report <environment> [--json] [--quick] [--probes N] [--base-size N]
+       relight hdr <file.hdr> [--json] [--pfm out.pfm]
+       relight ibl-report <file.hdr> [--json] [--quick] [--probes N] [--base-size N]
        relight convert <splat file> <out.glb> [--quality high|medium|low] [--sh-degree 0-3] [--check-size N]
-       relight render <splat file> --environment-image <environment> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg"
+       relight render <splat file> --environment-image <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg"
                       --size WxH --mode reference|studio
                       [--debug-view shaded|base|normal|roughness|reflectance|albedo|env|alpha|depth]
                       [--exposure k (linear)] [--intensity k] [--tone-mapping neutral|aces] [--studio-size 16…512] (studio)
@@ -29,7 +29,8 @@ const USAGE = `usage: relight inspect <splat file> [--json]
                       [--background white|black|environment|transparent|#rrggbb] --out frame.png
          (the flags the element also has take its attribute's name, values and units: src/viewer/options.ts,
           except that --environment-image is a file path here and --gbuffer has no auto; a scene without material,
-          3DGS or 2DGS, shows its captured colour: no --mode; --environment-image only for --background environment)`;
+          3DGS or 2DGS, shows its captured colour: no --mode; --environment-image only for --background environment;
+          <file.hdr> may be any environment format: .hdr, .exr, gain-map JPEG, JPEG, PNG, WebP, told by its bytes)`;
 
 /** A file on disk as the same chunked ByteSource the worker gets from fetch. */
 function fileSource(path: string): ByteSource & { close(): void } {

@@ -17,7 +17,7 @@ export const ELEMENT_ATTRIBUTES = {
 /** What each option's attribute sets (the option's own TSDoc, src/viewer/options.ts, says more). */
 export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>> = {
   environmentImage:
-    'A bundled environment (apartment, city, forest, night, park, studio, sunset, warehouse) or the URL of an .hdr. Default studio.',
+    'A bundled environment (apartment, city, forest, night, park, studio, sunset, warehouse) or the URL of an .hdr, .exr, gain-map (UltraHDR) JPEG, or JPEG/PNG/WebP/AVIF photo (format read from the bytes). Default studio.',
   environmentRotationDeg: 'Turn of the environment about the up axis, in degrees. Default 0.',
   exposure: 'Linear exposure factor (2 = one stop brighter). Default 1.',
   toneMapping: 'neutral (Khronos PBR Neutral) or aces. Default neutral.',

@@ -13,7 +13,7 @@ import { DEFAULT_ORBIT, parseFieldOfView, parseOrbit, parseTarget } from './came
  * model-viewer text form ("0deg 75deg 105%"), since percentages and `auto` resolve against the loaded scene.
  */
 export interface ViewerOptions {
-  /** A bundled environment's name (BUNDLED_HDRIS) or the URL of an .hdr. */
+  /** A bundled environment's name (BUNDLED_HDRIS) or the URL of an environment: .hdr, .exr, gain-map JPEG, JPEG, PNG, WebP, AVIF (by its bytes). */
   readonly environmentImage: string;
   /** Turn of the environment about the scene's up axis, degrees. */
   readonly environmentRotationDeg: number;
