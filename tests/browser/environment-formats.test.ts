@@ -83,12 +83,19 @@ describe('<relight-viewer> environments in every format', () => {
     const studio = await shot(opened);
     const frames: Record<string, Shot> = {};
     for (const file of ['sky.jpg', 'sky.png', 'sky.webp', 'sky-gainmap.jpg', 'sky.exr']) {
+      // From the studio each time (cached, so cheap): a frame that differs from it shows this file on screen.
+      expect(await draw(opened, { 'environment-image': 'studio' })).toEqual([]);
+      expect(meanDiff(studio, await shot(opened))).toBe(0);
       expect(await draw(opened, { 'environment-image': `${FIXTURES}/${file}` }), file).toEqual([]);
       frames[file] = await shot(opened);
       const d = meanDiff(studio, frames[file]!);
-      console.log(`studio → ${file}: frame Δ ${d.toFixed(2)} (8-bit mean)`);
+      console.log(`studio → ${file}: frame Δ ${d.toFixed(3)} (8-bit mean)`);
       expect(d, file).toBeGreaterThan(2);
     }
+    const pairs = (['sky.jpg', 'sky.webp', 'sky-gainmap.jpg', 'sky.exr'] as const).map(
+      (f) => `png → ${f} Δ ${meanDiff(frames['sky.png']!, frames[f]!).toFixed(3)}`,
+    );
+    console.log(`between formats: ${pairs.join(', ')}`);
     // The same sky in its LDR encodings lights the sphere alike (lossy JPEG/WebP within a few levels of the PNG);
     // the HDR ones (gain map, EXR) carry the same radiance as each other.
     expect(meanDiff(frames['sky.png']!, frames['sky.jpg']!)).toBeLessThan(3);
@@ -105,7 +112,7 @@ describe('<relight-viewer> environments in every format', () => {
         renderFrame(): Promise<void>;
       };
       const codes: string[] = [];
-      v.addEventListener('error', (e) => codes.push((e as CustomEvent<{ code: string }>).detail.code));
+      v.addEventListener('error', (e) => codes.push((e as unknown as CustomEvent<{ code: string }>).detail.code));
       v.setAttribute('environment-image', 'studio');
       await v.renderFrame();
       await v.setEnvironment(new Uint8Array(await (await fetch(url)).arrayBuffer()));
