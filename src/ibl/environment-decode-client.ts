@@ -1,10 +1,5 @@
 import { RelightError } from '../errors.ts';
-import {
-  decodeEnvironmentBytes,
-  fetchEnvironment,
-  type DecodedEnvironment,
-  type EnvironmentDecodeOptions,
-} from './environment-decode.ts';
+import type { DecodedEnvironment, EnvironmentDecodeOptions } from './environment-decode.ts';
 import type { FromEnvironmentWorker, ToEnvironmentWorker } from './environment-worker-messages.ts';
 
 /**
@@ -25,7 +20,12 @@ let workerFailed = false;
 let nextId = 1;
 const pending = new Map<number, Pending>();
 
-function inThread(source: { url: string } | { bytes: Uint8Array }, options: EnvironmentDecodeOptions) {
+/** The decoders in this thread, loaded on first use: a page that has the worker never loads them twice. */
+async function inThread(
+  source: { url: string } | { bytes: Uint8Array },
+  options: EnvironmentDecodeOptions,
+): Promise<DecodedEnvironment> {
+  const { decodeEnvironmentBytes, fetchEnvironment } = await import('./environment-decode.ts');
   return 'url' in source ? fetchEnvironment(source.url, options) : decodeEnvironmentBytes(source.bytes, options);
 }
 

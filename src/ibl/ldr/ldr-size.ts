@@ -1,5 +1,5 @@
 import { RelightError } from '../../errors.ts';
-import { readWebpInfo } from '../../format/webp-decode.ts';
+import { readWebpInfo } from '../../format/webp-info.ts';
 
 /** The compressed LDR image formats an environment may come in (detected by magic bytes). */
 export type LdrFormat = 'jpeg' | 'png' | 'webp' | 'avif';
