@@ -1,13 +1,52 @@
 // Runtime lookup of the `studio` environment (src/ibl/studio-env.ts): linear radiance, stored pre-multiplied by a
 // power of two `scale` (so the brightest texel fits f16); the caller passes inv_scale = 1/scale from a uniform.
-// Prelude constant (src/ibl/studio-env-levels.ts, studioEnvWgslConstants): STUDIO_ENV_MAX_LOD = level count − 1.
+// Prelude constants (src/ibl/studio-env-levels.ts, studioEnvWgslConstants): STUDIO_ENV_MAX_LOD = level count − 1,
+// STUDIO_ENV_SPACING (0 perceptual, 1 alpha, 2 solid-angle) and STUDIO_ENV_LOD_MAPPING (0 curve, 1 alpha): what
+// each means is StudioEnvSpacing / StudioEnvLodMapping there, and studioEnvLod is this file's float64 twin.
 #include "common/cube-atlas.wgsl"
 
-// Filament's runtime mapping, the exact inverse of the build's pr = 1 − sqrt(1 − lod/MAX_LOD):
-// lod = MAX_LOD · r · (2 − r), roughness r (perceptual, α = r²) clamped to [0, 1].
+// α of level k under the schedule's spacing (level 0 is the mirror, α = 0).
+fn studio_env_level_alpha(k: f32) -> f32 {
+  if (k <= 0.0) {
+    return 0.0;
+  }
+  let t = min(k / STUDIO_ENV_MAX_LOD, 1.0);
+  if (STUDIO_ENV_SPACING == 1u) {
+    return t;
+  }
+  if (STUDIO_ENV_SPACING == 2u) {
+    return exp2(min(k, STUDIO_ENV_MAX_LOD) - STUDIO_ENV_MAX_LOD);
+  }
+  let pr = 1.0 - sqrt(max(1.0 - t, 0.0));
+  return pr * pr;
+}
+
+// The spacing's own inverse: Filament's lod = MAX_LOD · r · (2 − r) for the perceptual spacing (the exact inverse of
+// its pr = 1 − sqrt(1 − lod/MAX_LOD)), MAX_LOD · α for the α spacing, MAX_LOD + log2 α above level 1 for the
+// solid-angle one (linear in α below it). Roughness r (perceptual, α = r²) clamped to [0, 1].
+fn studio_env_curve_lod(r: f32) -> f32 {
+  if (STUDIO_ENV_SPACING == 1u) {
+    return STUDIO_ENV_MAX_LOD * r * r;
+  }
+  if (STUDIO_ENV_SPACING == 2u) {
+    let a1 = exp2(1.0 - STUDIO_ENV_MAX_LOD);
+    let a = r * r;
+    return select(STUDIO_ENV_MAX_LOD + log2(max(a, 1e-30)), a / a1, a < a1);
+  }
+  return STUDIO_ENV_MAX_LOD * r * (2.0 - r);
+}
+
 fn studio_env_lod(roughness: f32) -> f32 {
   let r = clamp(roughness, 0.0, 1.0);
-  return STUDIO_ENV_MAX_LOD * r * (2.0 - r);
+  let lod = studio_env_curve_lod(r);
+  if (STUDIO_ENV_LOD_MAPPING == 0u) {
+    return lod;
+  }
+  // The same level pair, mixed linearly in α.
+  let k = min(floor(lod), STUDIO_ENV_MAX_LOD - 1.0);
+  let a0 = studio_env_level_alpha(k);
+  let a1 = studio_env_level_alpha(k + 1.0);
+  return k + clamp((r * r - a0) / max(a1 - a0, 1e-12), 0.0, 1.0);
 }
 
 // Prefiltered radiance along r for roughness, trilinear between the levels. `atlas` is the environment's bordered

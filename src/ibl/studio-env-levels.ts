@@ -61,16 +61,72 @@ export interface StudioEnvLevel {
   readonly samples: number;
 }
 
+/**
+ * Where the levels sit in roughness (level k of L, M = L − 1; level 0 is always the mirror):
+ * - `perceptual` (Filament's, the default): pr_k = 1 − sqrt(1 − k/M), evenly spaced in lod = M·pr·(2 − pr);
+ * - `alpha`: α_k = k/M, evenly spaced in α;
+ * - `solid-angle` (Karis's rule): α_k = 2^(k − M) for k ≥ 1, so each level's lobe solid angle (∝ α²) is 4× the one
+ *   before, as its texels' are: most levels at low roughness, the lod linear in log2 α.
+ */
+export type StudioEnvSpacing = 'perceptual' | 'alpha' | 'solid-angle';
+
+/**
+ * How the lookup turns roughness into a fractional level: `curve` = the spacing's own inverse (the default:
+ * lod = M·r·(2 − r) for `perceptual`, M·α for `alpha`, M + log2 α above level 1 for `solid-angle`, linear in α below
+ * it); `alpha` = the level pair the curve picks, mixed linearly in α (so a lobe between two levels takes each in
+ * proportion to how close its α is to theirs).
+ */
+export type StudioEnvLodMapping = 'curve' | 'alpha';
+
+export const STUDIO_ENV_SPACING: StudioEnvSpacing = 'perceptual';
+export const STUDIO_ENV_LOD_MAPPING: StudioEnvLodMapping = 'curve';
+
+const SPACING_CODES: Record<StudioEnvSpacing, number> = { perceptual: 0, alpha: 1, 'solid-angle': 2 };
+const MAPPING_CODES: Record<StudioEnvLodMapping, number> = { curve: 0, alpha: 1 };
+
+/** Perceptual roughness of level `level` of `levelCount` under `spacing`. */
+export function studioEnvLevelRoughness(
+  level: number,
+  levelCount = STUDIO_ENV_LEVEL_COUNT,
+  spacing: StudioEnvSpacing = STUDIO_ENV_SPACING,
+): number {
+  const m = levelCount - 1;
+  if (level <= 0) return 0;
+  if (spacing === 'alpha') return Math.sqrt(Math.min(1, level / m));
+  if (spacing === 'solid-angle') return Math.sqrt(2 ** (Math.min(level, m) - m));
+  return lodToPerceptualRoughness(level / m);
+}
+
 /** Filament's lodToPerceptualRoughness: the inverse of lod/(L−1) = pr·(2 − pr) on [0, 1]. */
 export function lodToPerceptualRoughness(lodFraction: number): number {
   const t = Math.min(1, Math.max(0, lodFraction));
   return 1 - Math.sqrt(1 - t);
 }
 
-/** The runtime lookup level for a roughness: (L−1)·r·(2 − r), r clamped to [0, 1] (NaN → 0). */
-export function studioEnvLod(roughness: number, levelCount = STUDIO_ENV_LEVEL_COUNT): number {
+/**
+ * The runtime lookup level for a roughness (r clamped to [0, 1], NaN → 0): with the defaults (L−1)·r·(2 − r). The
+ * WGSL twin is studio_env_lod.
+ */
+export function studioEnvLod(
+  roughness: number,
+  levelCount = STUDIO_ENV_LEVEL_COUNT,
+  spacing: StudioEnvSpacing = STUDIO_ENV_SPACING,
+  mapping: StudioEnvLodMapping = STUDIO_ENV_LOD_MAPPING,
+): number {
   const r = Number.isNaN(roughness) ? 0 : Math.min(1, Math.max(0, roughness));
-  return (levelCount - 1) * r * (2 - r);
+  const m = levelCount - 1;
+  const a = r * r;
+  let lod: number;
+  if (spacing === 'alpha') lod = m * a;
+  else if (spacing === 'solid-angle') {
+    const a1 = 2 ** (1 - m);
+    lod = a < a1 ? a / a1 : m + Math.log2(a);
+  } else lod = m * r * (2 - r);
+  if (mapping === 'curve') return lod;
+  const k = Math.min(Math.floor(lod), m - 1);
+  const a0 = studioEnvLevelRoughness(k, levelCount, spacing) ** 2;
+  const a1 = studioEnvLevelRoughness(k + 1, levelCount, spacing) ** 2;
+  return k + Math.min(1, Math.max(0, (a - a0) / Math.max(a1 - a0, 1e-12)));
 }
 
 /**
@@ -84,13 +140,15 @@ export function studioEnvLevels(
   samples: number | readonly number[] = STUDIO_ENV_DEFAULT_SAMPLES,
   integrateFrom = STUDIO_ENV_INTEGRATE_FROM,
   integrateSourceSize = STUDIO_ENV_INTEGRATE_SOURCE_SIZE,
+  spacing: StudioEnvSpacing = STUDIO_ENV_SPACING,
 ): StudioEnvLevel[] {
+  if (!(spacing in SPACING_CODES)) throw new RangeError(`studio environment: unknown level spacing "${spacing}"`);
   if (!Number.isInteger(Math.log2(baseSize)) || levelCount < 2 || baseSize >> (levelCount - 1) < 1) {
     throw new RangeError(`studio environment: base size ${baseSize} cannot hold ${levelCount} halving levels`);
   }
   return Array.from({ length: levelCount }, (_, level): StudioEnvLevel => {
     const size = baseSize >> level;
-    const roughness = lodToPerceptualRoughness(level / (levelCount - 1));
+    const roughness = studioEnvLevelRoughness(level, levelCount, spacing);
     if (level === 0) return { level, method: 'mirror', size, roughness, samples: 0 };
     if (level >= Math.max(1, integrateFrom)) {
       const source = Math.min(baseSize, integrateSourceSize);
@@ -107,7 +165,17 @@ export function studioEnvLevels(
   });
 }
 
-/** Prelude for shaders that include common/studio-env.wgsl: the one constant the lookup needs. */
-export function studioEnvWgslConstants(levelCount = STUDIO_ENV_LEVEL_COUNT): string {
-  return `const STUDIO_ENV_MAX_LOD: f32 = ${(levelCount - 1).toFixed(1)};`;
+/** Prelude for shaders that include common/studio-env.wgsl: the level count and the schedule's lookup. */
+export function studioEnvWgslConstants(
+  levelCount = STUDIO_ENV_LEVEL_COUNT,
+  spacing: StudioEnvSpacing = STUDIO_ENV_SPACING,
+  mapping: StudioEnvLodMapping = STUDIO_ENV_LOD_MAPPING,
+): string {
+  if (!(spacing in SPACING_CODES)) throw new RangeError(`studio environment: unknown level spacing "${spacing}"`);
+  if (!(mapping in MAPPING_CODES)) throw new RangeError(`studio environment: unknown lod mapping "${mapping}"`);
+  return [
+    `const STUDIO_ENV_MAX_LOD: f32 = ${(levelCount - 1).toFixed(1)};`,
+    `const STUDIO_ENV_SPACING: u32 = ${SPACING_CODES[spacing]}u;`,
+    `const STUDIO_ENV_LOD_MAPPING: u32 = ${MAPPING_CODES[mapping]}u;`,
+  ].join('\n');
 }

@@ -28,8 +28,12 @@ import {
   STUDIO_ENV_DEFAULT_SAMPLES,
   STUDIO_ENV_LEVEL_COUNT,
   STUDIO_ENV_LOD_BIAS,
+  STUDIO_ENV_LOD_MAPPING,
+  STUDIO_ENV_SPACING,
   studioEnvLevels,
   type StudioEnvLevel,
+  type StudioEnvLodMapping,
+  type StudioEnvSpacing,
 } from './studio-env-levels.ts';
 
 /**
@@ -54,6 +58,9 @@ export interface StudioEnvironment {
   /** The same mips as a bordered 2D atlas, what `sample_studio_env` reads (src/ibl/cube-atlas.ts). */
   readonly atlas: CubeAtlas;
   readonly levels: readonly StudioEnvLevel[];
+  /** Where the levels sit in roughness, and how the lookup picks and mixes them (studio-env-levels.ts). */
+  readonly spacing: StudioEnvSpacing;
+  readonly lodMapping: StudioEnvLodMapping;
   /** Stored = radiance · scale (a power of two ≤ 1); pass 1/scale to `sample_studio_env`. */
   readonly scale: number;
   /** Brightest channel of the sanitised source, unscaled. */
@@ -79,6 +86,10 @@ export interface StudioEnvironmentOptions {
   readonly lodBias?: number;
   /** At most this many bright pixels become exact point lights (default 256 = STUDIO_ENV_MAX_LIGHTS; 0 = none). */
   readonly lights?: number;
+  /** Where the levels sit in roughness (default STUDIO_ENV_SPACING). */
+  readonly spacing?: StudioEnvSpacing;
+  /** How the shading pass's lookup turns roughness into a level (default STUDIO_ENV_LOD_MAPPING). */
+  readonly lodMapping?: StudioEnvLodMapping;
 }
 
 export const STUDIO_ENV_FORMAT: GPUTextureFormat = 'rgba16float';
@@ -221,7 +232,11 @@ export function planStudioEnvironment(
     options.samples ?? STUDIO_ENV_DEFAULT_SAMPLES,
     options.integrateFrom,
     options.integrateSourceSize,
+    options.spacing ?? STUDIO_ENV_SPACING,
   );
+  const lodMapping = options.lodMapping ?? STUDIO_ENV_LOD_MAPPING;
+  if (lodMapping !== 'curve' && lodMapping !== 'alpha')
+    throw new RangeError(`studio environment: unknown lod mapping "${String(lodMapping)}"`);
   const lodBias = options.lodBias ?? STUDIO_ENV_LOD_BIAS;
   const source = prepareStudioSource(image);
   // Exact in rgba16float: every scaled value is finite and ≤ 32768. The upload copies the data, so the build's own
@@ -474,6 +489,8 @@ export function planStudioEnvironment(
     texture,
     atlas: atlas.atlas,
     levels,
+    spacing: options.spacing ?? STUDIO_ENV_SPACING,
+    lodMapping,
     scale: source.scale,
     maxRadiance: source.maxRadiance,
     sanitized: source.sanitized,

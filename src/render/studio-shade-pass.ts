@@ -11,7 +11,7 @@ import { writeUniform } from '../gpu/uniform-layout.ts';
 import { BindGroupCache } from './bind-group-cache.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 import type { StudioEnvironment } from '../ibl/studio-env.ts';
-import { studioEnvWgslConstants } from '../ibl/studio-env-levels.ts';
+import { STUDIO_ENV_LOD_MAPPING, STUDIO_ENV_SPACING, studioEnvWgslConstants } from '../ibl/studio-env-levels.ts';
 import { DEBUG_VIEWS, type DebugView } from './shade-pass.ts';
 import { DEFAULT_TONE_MAP, TONE_MAPS, type ToneMap } from './tonemap.ts';
 import { gbufferLayoutWgsl, type GBufferLayout } from './gbuffer-pass.ts';
@@ -35,11 +35,19 @@ export const STUDIO_SHADE_UNIFORM_BYTES = STUDIO_SHADE_LAYOUT.size;
 export interface StudioShadeInputs {
   /** base, normal, albedo, surface (GBufferPass order). */
   readonly gbuffer: readonly GPUTextureView[];
-  /** What the pass reads of the environment: its atlas, level count and scale. */
-  readonly environment: Pick<StudioEnvironment, 'atlas' | 'levels' | 'scale'>;
+  /** What the pass reads of the environment: its atlas, levels, scale and (when not the defaults) lookup schedule. */
+  readonly environment: Pick<StudioEnvironment, 'atlas' | 'levels' | 'scale'> &
+    Partial<Pick<StudioEnvironment, 'spacing' | 'lodMapping'>>;
   readonly brdfLut: GPUTexture;
   /** The linear equirect × the environment's scale (studioSkyTexture), needed when the background is the environment. */
   readonly sky?: GPUTextureView;
+}
+
+/** What the shading module's lookup depends on: the level count and the schedule (studio-env-levels.ts). */
+type StudioShadeLookup = StudioShadeInputs['environment'];
+
+function lookupKey(l: StudioShadeLookup): string {
+  return `${l.levels.length}/${l.spacing ?? STUDIO_ENV_SPACING}/${l.lodMapping ?? STUDIO_ENV_LOD_MAPPING}`;
 }
 
 export interface StudioShadeFrame extends ShadeFrameHead {
@@ -75,7 +83,7 @@ export class StudioShadePass {
   /** One module per (environment level count: STUDIO_ENV_MAX_LOD is a prelude constant, background kind). */
   private readonly modules = new Map<string, GPUShaderModule>();
   /** Keyed by a number made of the pipeline's choices (no string is built per frame). */
-  private readonly pipelines = new Map<number, GPURenderPipeline>();
+  private readonly pipelines = new Map<string, GPURenderPipeline>();
   private readonly bindGroups = new BindGroupCache();
   private readonly uniform: GPUBuffer;
   /** The uniform's contents, written in place each frame (writeBuffer copies them at once). */
@@ -102,8 +110,9 @@ export class StudioShadePass {
   }
 
   /** The sky variant binds the equirect; the solid one has no such binding at all. */
-  private module(levelCount: number, background: 'sky' | 'solid'): GPUShaderModule {
-    const key = `${levelCount}/${background}`;
+  private module(lookup: StudioShadeLookup, background: 'sky' | 'solid'): GPUShaderModule {
+    const levelCount = lookup.levels.length;
+    const key = `${lookupKey(lookup)}/${background}`;
     let m = this.modules.get(key);
     if (!m) {
       const layout = gbufferLayoutWgsl(this.layout);
@@ -114,7 +123,11 @@ export class StudioShadePass {
       };
       m = this.device.createShaderModule({
         label: `StudioShadePass.levels${levelCount}.${background}.${this.layout}`,
-        code: composeWgsl('render/shade-studio.wgsl', sources, studioEnvWgslConstants(levelCount) + layout.prelude),
+        code: composeWgsl(
+          'render/shade-studio.wgsl',
+          sources,
+          studioEnvWgslConstants(levelCount, lookup.spacing, lookup.lodMapping) + layout.prelude,
+        ),
       });
       this.modules.set(key, m);
     }
@@ -124,16 +137,17 @@ export class StudioShadePass {
   private pipeline(
     view: DebugView,
     toneMap: ToneMap,
-    levelCount: number,
+    lookup: StudioShadeLookup,
     background: 'sky' | 'solid',
     materialOverride: boolean,
   ): GPURenderPipeline {
+    const levelCount = lookup.levels.length;
     const choice =
       (DEBUG_VIEWS.indexOf(view) * TONE_MAPS.length + TONE_MAPS.indexOf(toneMap)) * 2 + (background === 'sky' ? 1 : 0);
-    const key = (levelCount * DEBUG_VIEWS.length * TONE_MAPS.length * 2 + choice) * 2 + (materialOverride ? 1 : 0);
+    const key = `${lookupKey(lookup)}/${choice * 2 + (materialOverride ? 1 : 0)}`;
     let p = this.pipelines.get(key);
     if (!p) {
-      const module = this.module(levelCount, background);
+      const module = this.module(lookup, background);
       p = this.device.createRenderPipeline({
         label: `StudioShadePass.${view}/${toneMap}/${levelCount}/${background}${materialOverride ? '/override' : ''}`,
         layout: 'auto',
@@ -186,7 +200,7 @@ export class StudioShadePass {
     const pipeline = this.pipeline(
       view,
       TONE_MAPPED_VIEWS.has(view) ? toneMap : DEFAULT_TONE_MAP,
-      inputs.environment.levels.length,
+      inputs.environment,
       sky ? 'sky' : 'solid',
       !!frame.materialOverride,
     );

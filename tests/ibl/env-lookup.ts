@@ -2,7 +2,11 @@
 import { readBuffer, runCompute, withErrorScopes } from '../gpu/webgpu-common.ts';
 import { composeWgsl } from '../../src/gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../../src/gpu/shader-sources.ts';
-import { studioEnvWgslConstants } from '../../src/ibl/studio-env-levels.ts';
+import {
+  studioEnvWgslConstants,
+  type StudioEnvLodMapping,
+  type StudioEnvSpacing,
+} from '../../src/ibl/studio-env-levels.ts';
 
 export interface EnvLookup {
   /** The shader file that defines the lookup, e.g. 'common/reference-env.wgsl'. */
@@ -123,6 +127,8 @@ export async function studioEnvLodOnGpu(
   device: GPUDevice,
   roughness: readonly number[],
   levelCount?: number,
+  spacing?: StudioEnvSpacing,
+  mapping?: StudioEnvLodMapping,
 ): Promise<number[]> {
   const code = composeWgsl(
     'test.wgsl',
@@ -137,7 +143,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
   if (id.x < arrayLength(&rough)) { lod[id.x] = studio_env_lod(rough[id.x]); }
 }`,
     },
-    studioEnvWgslConstants(levelCount),
+    studioEnvWgslConstants(levelCount, spacing, mapping),
   );
   const [, lod] = await runCompute(
     device,
