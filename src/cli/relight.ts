@@ -14,7 +14,7 @@ import type { GBufferLayout } from '../render/gbuffer-pass.ts';
 
 const USAGE = `usage: relight inspect <splat file> [--json]
        relight hdr <file.hdr> [--json] [--pfm out.pfm]
-       relight ibl-report <file.hdr> [--json] [--quick] [--probes N] [--base-size N]
+       relight ibl-report <file.hdr> [--json] [--quick] [--probes N] [--base-size N] [--roughness-steps N]
        relight convert <splat file> <out.glb> [--quality high|medium|low] [--sh-degree 0-3] [--check-size N]
        relight render <splat file> --environment-image <file.hdr> --camera "eye=x,y,z;target=x,y,z;up=x,y,z;fovy=deg"
                       --size WxH --mode reference|studio
@@ -105,13 +105,15 @@ async function hdr(args: string[]): Promise<void> {
 /**
  * `relight ibl-report`: error against run time of the environment precompute on this machine's WebGPU adapter
  * (Dawn; a Safari-like device plus timestamp queries where the adapter has them). --quick: sample counts up to
- * 1024 and 32 probes, for CPU adapters; --base-size: the studio cube's face (default 256), small for tests.
+ * 1024 and 32 probes, for CPU adapters; --base-size: the studio cube's face (default 256), small for tests;
+ * --roughness-steps: roughness values of the lookup sweep (default 64 over [0, 1]).
  */
 async function iblReportCommand(args: string[]): Promise<void> {
   let json = false,
     quick = false,
     probes: number | undefined,
-    baseSize: number | undefined;
+    baseSize: number | undefined,
+    roughnessSteps: number | undefined;
   const files: string[] = [];
   for (let i = 0; i < args.length; i++) {
     const a = args[i];
@@ -125,6 +127,10 @@ async function iblReportCommand(args: string[]): Promise<void> {
       baseSize = Number(args[++i]);
       if (![16, 32, 64, 128, 256, 512, 1024].includes(baseSize))
         throw new UsageError('relight: --base-size takes a power of two from 16 to 1024');
+    } else if (a === '--roughness-steps' && i + 1 < args.length && roughnessSteps === undefined) {
+      roughnessSteps = Number(args[++i]);
+      if (!(Number.isInteger(roughnessSteps) && roughnessSteps >= 2 && roughnessSteps <= 1024))
+        throw new UsageError('relight: --roughness-steps takes an integer from 2 to 1024');
     } else if (a.startsWith('--')) throw new UsageError(USAGE);
     else files.push(a);
   }
@@ -138,6 +144,7 @@ async function iblReportCommand(args: string[]): Promise<void> {
       probes: probes ?? (quick ? 32 : 64),
       ...(quick ? { sampleCounts: [64, 256, 1024], repeats: 1 } : {}),
       ...(baseSize ? { baseSize } : {}),
+      ...(roughnessSteps ? { lookupSteps: roughnessSteps } : {}),
       log: (line) => process.stderr.write(`${line}\n`),
     });
     const adapter = await describeGpu();

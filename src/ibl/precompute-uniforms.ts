@@ -78,3 +78,10 @@ export const BRIGHT_LIGHT_LOBE_LAYOUT: UniformLayout<'alphaSq' | 'norm'> = {
   size: 8,
   fields: { alphaSq: { offset: 0, type: 'f32' }, norm: { offset: 4, type: 'f32' } },
 };
+
+export const STUDIO_LOOKUP_PROBE_PARAMS_LAYOUT: UniformLayout<'count' | 'invScale'> = {
+  struct: 'ProbeParams',
+  shader: 'ibl/studio-lookup-probe.wgsl',
+  size: 8,
+  fields: { count: { offset: 0, type: 'u32' }, invScale: { offset: 4, type: 'f32' } },
+};

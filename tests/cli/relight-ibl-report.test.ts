@@ -17,6 +17,8 @@ describe('relight ibl-report', () => {
       '16',
       '--probes',
       '8',
+      '--roughness-steps',
+      '5',
     );
     expect(code, stderr).toBe(0);
     const r = JSON.parse(stdout);
@@ -65,13 +67,48 @@ describe('relight ibl-report', () => {
     for (const b of r.lut) expect(b.maxAbsError).toBeLessThan(0.01);
     expect(r.builds.map((b: { profile: string }) => b.profile)).toEqual(['studio', 'reference', 'brdf-lut']);
     for (const b of r.builds) expect(b.wallMs).toBeGreaterThan(0);
+    // The lookup sweep: what sample_studio_env reads at 5 roughness values × 8 directions, defaults and fast preset.
+    expect(r.lookup.directions).toBe(8);
+    expect(r.lookup.candidates.map((c: { name: string }) => c.name)).toEqual(['defaults', 'fast']);
+    expect(r.lookup.rows.map((row: { roughness: number }) => row.roughness)).toEqual([0, 0.25, 0.5, 0.75, 1]);
+    expect(r.lookup.rows.map((row: { reference: string }) => row.reference)).toEqual([
+      'mirror',
+      'sum',
+      'sum',
+      'sum',
+      'sum',
+    ]);
+    expect(r.lookup.rows[0].convergence).toBe(0);
+    for (const row of r.lookup.rows) {
+      expect(row.convergence).toBeLessThan(0.01); // the reference's N and 4N estimates agree
+      expect(row.relRmse).toHaveLength(2);
+      for (const e of row.relRmse) expect(Number.isFinite(e)).toBe(true);
+    }
+    for (const c of r.lookup.candidates) {
+      expect(c.gpuMs).toBeGreaterThan(0);
+      expect(c.wallMs).toBeGreaterThan(0);
+      expect(c.worst).toBe(
+        Math.max(...r.lookup.rows.map((row: { relRmse: number[] }) => row.relRmse[r.lookup.candidates.indexOf(c)])),
+      );
+    }
   }, 300_000);
 
   it('prints Markdown tables without --json', async () => {
-    const { code, stdout } = await relight('ibl-report', park, '--quick', '--base-size', '16', '--probes', '4');
+    const { code, stdout } = await relight(
+      'ibl-report',
+      park,
+      '--quick',
+      '--base-size',
+      '16',
+      '--probes',
+      '4',
+      '--roughness-steps',
+      '3',
+    );
     expect(code).toBe(0);
     expect(stdout).toContain('| level | face | roughness | method | samples | rel. RMSE | GPU ms |');
     expect(stdout).toContain('### build time with the defaults');
+    expect(stdout).toContain('| roughness | reference | reference N vs 4N | defaults | fast |');
   }, 300_000);
 
   it('prints the usage and exits 2 without a file', async () => {
@@ -83,6 +120,7 @@ describe('relight ibl-report', () => {
   it.each([
     [['ibl-report', park, '--probes', '0'], /--probes takes an integer/],
     [['ibl-report', park, '--base-size', '100'], /--base-size takes a power of two/],
+    [['ibl-report', park, '--roughness-steps', '1'], /--roughness-steps takes an integer/],
     [['ibl-report', join(repo, 'nope.hdr')], /fetch-failed/],
   ])('exits 2 with one line on stderr for bad input: %j', async (args, message) => {
     const { code, stdout, stderr } = await relight(...args);

@@ -17,6 +17,7 @@ import { buildReferenceEnvironmentFromImage } from '../reference-env.ts';
 import { BRDF_LUT_SIZE, createBrdfLut } from '../brdf-lut.ts';
 import { readHalfTextureLevel } from '../../gpu/read-half-texture.ts';
 import { timeStages, type TimingMethod } from '../../gpu/stage-timer.ts';
+import { formatLookupSweep, lookupSweep, type LookupCandidate, type LookupSweep } from './lookup-sweep.ts';
 
 /** How much of the report to run (iblReport). */
 export interface IblReportOptions {
@@ -31,6 +32,12 @@ export interface IblReportOptions {
   readonly baseSize?: number;
   /** Progress lines (stderr in the CLI). */
   readonly log?: (line: string) => void;
+  /** Roughness values of the lookup sweep, evenly over [0, 1] (default 64). */
+  readonly lookupSteps?: number;
+  /** Directions per roughness in the lookup sweep (default: `probes`). */
+  readonly lookupDirections?: number;
+  /** Schedules the lookup sweep scores (default: the defaults and the fast preset). */
+  readonly lookupCandidates?: readonly LookupCandidate[];
 }
 
 export interface StudioRow {
@@ -85,6 +92,8 @@ export interface IblReport {
   readonly reference: readonly ReferenceRow[];
   readonly lut: readonly LutBand[];
   readonly builds: readonly ProfileBuild[];
+  /** The studio lookup's error at every roughness, per schedule (lookup-sweep.ts). */
+  readonly lookup: LookupSweep;
 }
 
 const median = (xs: number[]) => [...xs].sort((a, b) => a - b)[Math.floor((xs.length - 1) / 2)];
@@ -261,6 +270,15 @@ export async function iblReport(
     }
   }
 
+  const lookup = await lookupSweep(device, image, {
+    steps: options.lookupSteps,
+    directions: options.lookupDirections ?? probeCount,
+    candidates: options.lookupCandidates,
+    baseSize,
+    repeats,
+    log,
+  });
+
   const worst = (rows: readonly { relRmse: number }[]) => Math.max(...rows.map((r) => r.relRmse));
   return {
     width: image.width,
@@ -286,6 +304,7 @@ export async function iblReport(
       { profile: 'reference', wallMs: refWall, gpuMs: refWall, worstError: worst(reference) },
       { profile: 'brdf-lut', wallMs: lutWall, gpuMs: lutWall, worstError: Math.max(...lutErr) },
     ],
+    lookup,
   };
 }
 
@@ -347,5 +366,6 @@ export function formatIblReport(r: IblReport, adapter: string): string {
     lines.push(
       `| ${b.profile} | ${ms(b.wallMs)} | ${ms(b.gpuMs)} | ${b.profile === 'brdf-lut' ? b.worstError.toExponential(2) : pct(b.worstError)} |`,
     );
+  lines.push('', formatLookupSweep(r.lookup));
   return lines.join('\n');
 }

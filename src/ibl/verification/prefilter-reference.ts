@@ -193,6 +193,14 @@ export function prefilterCoreAngle(roughness: number, imageHeight: number): numb
 /** Lobes at least this many pixel rows wide (α ≥ 4·π/H) are summed over pixels alone: the integrand is smooth per pixel. */
 export const PIXEL_SUM_MIN_LOBE_ROWS = 4;
 
+/** Whether the default 'hybrid' method sums over pixels alone at this roughness (no core quadrature). */
+export function prefilterUsesPixelSum(roughness: number, imageHeight: number): boolean {
+  return (
+    prefilterCoreAngle(roughness, imageHeight) >= Math.PI / 2 ||
+    roughness ** 2 >= (PIXEL_SUM_MIN_LOBE_ROWS * Math.PI) / imageHeight
+  );
+}
+
 /**
  * Float64 reference of the split-sum prefiltered radiance: what every specular mip approximates.
  *
@@ -235,7 +243,7 @@ export function prefilteredRadiance(
     parts.push(coreQuadrature(image, n, alphaSq, 1, options.thetaSteps ?? 256, options.phiSteps ?? 512, vb));
   } else {
     const core = prefilterCoreAngle(roughness, image.height);
-    if (core >= Math.PI / 2 || roughness ** 2 >= (PIXEL_SUM_MIN_LOBE_ROWS * Math.PI) / image.height) {
+    if (prefilterUsesPixelSum(roughness, image.height)) {
       parts.push(pixelSum(image, n, alphaSq, 1));
     } else {
       // GGX CDF of the half-vector angle θh = core/2: tan²θh / (α² + tan²θh).
