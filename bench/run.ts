@@ -1,4 +1,4 @@
-// `npm run bench [-- loader|sort|packing|ibl|pmrem|render|draw|stream|compact|formats|size ...] [--quick]`: prints Markdown tables and writes bench/results/<part>.json.
+// `npm run bench [-- loader|sort|packing|ibl|pmrem|render|draw|stream|compact|formats|size|lookup ...] [--quick]`: prints Markdown tables and writes bench/results/<part>.json.
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { machine } from './lib/stats.ts';
@@ -74,6 +74,14 @@ const PARTS = {
       height: quick ? 240 : 480,
       frames: quick ? 3 : 9,
       screenshotDir: process.env.BENCH_SCREENSHOTS ?? null,
+    }),
+  lookup: async () =>
+    (await import('./lookup.bench.ts')).runLookupBench({
+      root,
+      ...(quick ? { maps: ['park'] } : {}),
+      steps: quick ? 9 : 64,
+      directions: quick ? 16 : 64,
+      repeats: quick ? 1 : 5,
     }),
 } as const;
 type Part = keyof typeof PARTS;
