@@ -53,7 +53,14 @@ export {
   type StudioEnvironment,
   type StudioEnvironmentOptions,
 } from './ibl/studio-env.ts';
-export { studioEnvLevels, studioEnvLod, studioEnvWgslConstants, type StudioEnvLevel } from './ibl/studio-env-levels.ts';
+export {
+  studioEnvLevels,
+  studioEnvLod,
+  studioEnvWgslConstants,
+  type StudioEnvLevel,
+  type StudioEnvLodMapping,
+  type StudioEnvSpacing,
+} from './ibl/studio-env-levels.ts';
 export {
   buildEnvironmentMaps,
   destroyEnvironmentMaps,
