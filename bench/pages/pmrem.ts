@@ -52,7 +52,9 @@ const lodToRoughness = (lod: number, maxLod: number): number =>
 
 interface Cube {
   device: GPUDevice;
+  /** Level k = mip k of `texture` (three.js's chain), or its own texture `levels[k]` (ours). */
   texture: GPUTexture;
+  levels?: readonly GPUTexture[];
   /** Stored value = radiance · scale. */
   scale: number;
 }
@@ -116,8 +118,10 @@ window.pmremBench = {
         await ourDevice.queue.onSubmittedWorkDone();
         ms.push(performance.now() - t0);
       }
-      if (maps?.mode !== 'studio' || !maps.environment.texture) throw new Error('studio maps with their cube expected');
-      last.set(variant.name, { device: ourDevice, texture: maps.environment.texture, scale: maps.environment.scale });
+      if (maps?.mode !== 'studio' || !maps.environment.levelTextures)
+        throw new Error('studio maps with their level textures expected');
+      const levels = maps.environment.levelTextures;
+      last.set(variant.name, { device: ourDevice, texture: levels[0], levels, scale: maps.environment.scale });
       ours.push({
         name: variant.name,
         ms,
@@ -136,10 +140,12 @@ window.pmremBench = {
     for (const p of probes) {
       let data = byLevel.get(p.level);
       if (!data) {
-        data = await readHalfTextureLevel(cube.device, cube.texture, 4, p.level);
+        data = cube.levels
+          ? await readHalfTextureLevel(cube.device, cube.levels[p.level], 4, 0)
+          : await readHalfTextureLevel(cube.device, cube.texture, 4, p.level);
         byLevel.set(p.level, data);
       }
-      const size = cube.texture.width >> p.level;
+      const size = cube.levels ? cube.levels[p.level].width : cube.texture.width >> p.level;
       const i = ((p.face * size + p.y) * size + p.x) * 4;
       out.push(data[i] / cube.scale, data[i + 1] / cube.scale, data[i + 2] / cube.scale);
     }

@@ -3,7 +3,9 @@
 // Prelude constants (src/ibl/studio-env-levels.ts, studioEnvWgslConstants): STUDIO_ENV_MAX_LOD = level count − 1,
 // STUDIO_ENV_SPACING (0 perceptual, 1 alpha, 2 solid-angle) and STUDIO_ENV_LOD_MAPPING (0 curve, 1 alpha): what
 // each means is StudioEnvSpacing / StudioEnvLodMapping there, and studioEnvLod is this file's float64 twin.
-#include "common/cube-atlas.wgsl"
+// STUDIO_ENV_LEVEL_SIZES / STUDIO_ENV_LEVEL_ROWS: every level's face size and the atlas row of its tiles (levels have
+// their own sizes, not a mip chain's: planLevelAtlas in src/ibl/cube-atlas.ts lays them out).
+#include "common/cube-load.wgsl"
 
 // α of level k under the schedule's spacing (level 0 is the mirror, α = 0).
 fn studio_env_level_alpha(k: f32) -> f32 {
@@ -49,10 +51,30 @@ fn studio_env_lod(roughness: f32) -> f32 {
   return k + clamp((r * r - a0) / max(a1 - a0, 1e-12), 0.0, 1.0);
 }
 
-// Prefiltered radiance along r for roughness, trilinear between the levels. `atlas` is the environment's bordered
-// 2D atlas of its mips (src/ibl/cube-atlas.ts; `env_sampler` linear, clamped): two hardware bilinear samples, the seamless
+// One bilinear read of level `level`'s tile: as cube_atlas_bilinear (common/cube-atlas.wgsl), at the tile the prelude's
+// tables place (a border texel holds the neighbouring face's texel, so the read is seamless).
+fn studio_env_level_bilinear(atlas: texture_2d<f32>, env_sampler: sampler, face: u32, coords: vec2f, level: u32) -> vec3f {
+  let dims = vec2f(textureDimensions(atlas));
+  let size = STUDIO_ENV_LEVEL_SIZES[level];
+  let origin = vec2f(f32(face * (size + 2u)), f32(STUDIO_ENV_LEVEL_ROWS[level]));
+  let p = (coords * 0.5 + 0.5) * f32(size);
+  return textureSampleLevel(atlas, env_sampler, (origin + 1.0 + p) / dims, 0.0).rgb;
+}
+
+// Prefiltered radiance along r for roughness: the two levels that bracket studio_env_lod, each read bilinearly, mixed
+// by hand (no filtering across levels is asked of the GPU, so levels of any face size mix). `atlas` is the
+// environment's bordered 2D atlas of its levels (src/ibl/cube-atlas.ts; `env_sampler` linear, clamped): the seamless
 // cube_load_trilinear of the precompute up to the GPU's filtering-weight precision (hardware cube filtering is not
 // trusted: see cube-load.wgsl).
 fn sample_studio_env(atlas: texture_2d<f32>, env_sampler: sampler, r: vec3f, roughness: f32, inv_scale: f32) -> vec3f {
-  return cube_atlas_trilinear(atlas, env_sampler, r, studio_env_lod(roughness), STUDIO_ENV_MAX_LOD) * inv_scale;
+  let face = cube_face_of(r);
+  let coords = cube_face_coords(face, r);
+  let l = clamp(studio_env_lod(roughness), 0.0, STUDIO_ENV_MAX_LOD);
+  let l0 = floor(l);
+  let lo = studio_env_level_bilinear(atlas, env_sampler, face, coords, u32(l0));
+  if (l - l0 <= 0.0) {
+    return lo * inv_scale;
+  }
+  let hi = studio_env_level_bilinear(atlas, env_sampler, face, coords, u32(l0) + 1u);
+  return mix(lo, hi, l - l0) * inv_scale;
 }

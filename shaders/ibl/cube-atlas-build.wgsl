@@ -1,10 +1,11 @@
-// Copies one level of a cube mip chain (2d-array, six layers) into its row of the atlas read by
+// Copies one level of a cube (2d-array, six layers; mip `level` of a chain, or a level texture's only mip) into its row of the atlas read by
 // common/cube-atlas.wgsl, border texels included: tile texel (i, j) of face f holds cube_load_texel(f, (i − 1, j − 1)),
 // which re-projects an off-face texel onto the face its direction enters. One invocation per tile texel.
 #include "common/cube-atlas.wgsl"
 
 struct AtlasLevel {
-  // x: level, y: its face size, z: the base face size.
+  // x: the source mip, y: its face size, z: the atlas row of its tiles (cube_atlas_tile_origin's y for a halving
+  // chain, levelAtlasRows' for levels of their own sizes: src/ibl/cube-atlas.ts).
   level: vec4u,
 }
 
@@ -16,11 +17,11 @@ struct AtlasLevel {
 fn main(@builtin(global_invocation_id) id: vec3u) {
   let level = params.level.x;
   let size = params.level.y;
-  let base = params.level.z;
+  let row = params.level.z;
   if (id.x >= size + 2u || id.y >= size + 2u) {
     return;
   }
   let face = id.z;
   let value = cube_load_texel(source, face, vec2i(id.xy) - 1, i32(size), i32(level));
-  textureStore(atlas, cube_atlas_tile_origin(base, level, face) + id.xy, vec4f(value, 1.0));
+  textureStore(atlas, vec2u(face * (size + 2u), row) + id.xy, vec4f(value, 1.0));
 }

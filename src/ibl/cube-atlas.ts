@@ -3,6 +3,7 @@ import { composeWgsl } from '../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../gpu/shader-sources.ts';
 import { packUniform } from '../gpu/uniform-layout.ts';
 import { ATLAS_LEVEL_LAYOUT } from './precompute-uniforms.ts';
+import { levelAtlasRows } from './studio-env-levels.ts';
 
 /**
  * A cube mip chain as one 2D texture for the shading passes: every face of every level in its own tile with a
@@ -42,26 +43,7 @@ export function cubeAtlasTileOrigin(base: number, level: number, face: number): 
 
 const pipelines = new WeakMap<GPUDevice, GPUComputePipeline>();
 
-/** The atlas texture and the pass that fills it, recorded where the cube's own build is (after it, in queue order). */
-export interface CubeAtlasPlan {
-  readonly atlas: CubeAtlas;
-  /** Records one compute pass copying every mip of the cube, borders included. */
-  encode(encoder: GPUCommandEncoder, timestampWrites?: GPUComputePassTimestampWrites): void;
-  /** Per-level uniforms, to be released once the submitted work is done. */
-  readonly scratch: readonly GPUBuffer[];
-}
-
-/** Prepares the atlas of every mip of `cube` (six layers, rgba16float, TEXTURE_BINDING). */
-export function planCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string): CubeAtlasPlan {
-  const base = cube.width,
-    levels = cube.mipLevelCount;
-  const { width, height } = cubeAtlasSize(base, levels);
-  const max = device.limits.maxTextureDimension2D;
-  if (width > max || height > max)
-    throw new RelightError(
-      'render-unsupported',
-      `${label}: a ${base}² environment needs a ${width}×${height} atlas, above this device's ${max}`,
-    );
+function buildPipeline(device: GPUDevice): GPUComputePipeline {
   let pipeline = pipelines.get(device);
   if (!pipeline) {
     pipeline = device.createComputePipeline({
@@ -77,37 +59,57 @@ export function planCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string
     });
     pipelines.set(device, pipeline);
   }
-  const built = pipeline;
+  return pipeline;
+}
+
+/** One copied level: where it is read (a six-layer 2d-array view of one mip) and where its tiles go. */
+interface AtlasPart {
+  readonly source: GPUTextureView;
+  readonly mip: number;
+  readonly size: number;
+  readonly row: number;
+}
+
+function planParts(
+  device: GPUDevice,
+  width: number,
+  height: number,
+  parts: readonly AtlasPart[],
+  label: string,
+): CubeAtlasPlan {
+  const max = device.limits.maxTextureDimension2D;
+  if (width > max || height > max)
+    throw new RelightError(
+      'render-unsupported',
+      `${label}: the environment needs a ${width}×${height} atlas, above this device's ${max}`,
+    );
+  const built = buildPipeline(device);
   const texture = device.createTexture({
     label: `${label}.atlas`,
     size: [width, height],
     format: CUBE_ATLAS_FORMAT,
     usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.STORAGE_BINDING,
   });
-  const source = cube.createView({ label: `${label}.atlasSource`, dimension: '2d-array' });
   const target = texture.createView({ label: `${label}.atlasTarget` });
-  const bindGroups: GPUBindGroup[] = [];
   const scratch: GPUBuffer[] = [];
-  for (let level = 0; level < levels; level++) {
+  const bindGroups = parts.map((part) => {
     const params = device.createBuffer({
       label: 'CubeAtlas.level',
       size: ATLAS_LEVEL_LAYOUT.size,
       usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST,
     });
-    device.queue.writeBuffer(params, 0, packUniform(ATLAS_LEVEL_LAYOUT, { level: [level, base >> level, base, 0] }));
+    device.queue.writeBuffer(params, 0, packUniform(ATLAS_LEVEL_LAYOUT, { level: [part.mip, part.size, part.row, 0] }));
     scratch.push(params);
-    bindGroups.push(
-      device.createBindGroup({
-        label: 'CubeAtlas.bindGroup',
-        layout: built.getBindGroupLayout(0),
-        entries: [
-          { binding: 0, resource: source },
-          { binding: 1, resource: target },
-          { binding: 2, resource: { buffer: params } },
-        ],
-      }),
-    );
-  }
+    return device.createBindGroup({
+      label: 'CubeAtlas.bindGroup',
+      layout: built.getBindGroupLayout(0),
+      entries: [
+        { binding: 0, resource: part.source },
+        { binding: 1, resource: target },
+        { binding: 2, resource: { buffer: params } },
+      ],
+    });
+  });
   return {
     atlas: { texture, view: texture.createView({ label: `${label}.atlasView` }) },
     scratch,
@@ -116,12 +118,61 @@ export function planCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string
         timestampWrites ? { label: 'CubeAtlas.build', timestampWrites } : { label: 'CubeAtlas.build' },
       );
       pass.setPipeline(built);
-      bindGroups.forEach((group, level) => {
-        const tile = (base >> level) + 2;
+      bindGroups.forEach((group, k) => {
+        const tile = parts[k].size + 2;
         pass.setBindGroup(0, group);
         pass.dispatchWorkgroups(Math.ceil(tile / 8), Math.ceil(tile / 8), 6);
       });
       pass.end();
     },
   };
+}
+
+/** The atlas texture and the pass that fills it, recorded where the cube's own build is (after it, in queue order). */
+export interface CubeAtlasPlan {
+  readonly atlas: CubeAtlas;
+  /** Records one compute pass copying every mip of the cube, borders included. */
+  encode(encoder: GPUCommandEncoder, timestampWrites?: GPUComputePassTimestampWrites): void;
+  /** Per-level uniforms, to be released once the submitted work is done. */
+  readonly scratch: readonly GPUBuffer[];
+}
+
+/** Prepares the atlas of every mip of `cube` (six layers, rgba16float, TEXTURE_BINDING). */
+export function planCubeAtlas(device: GPUDevice, cube: GPUTexture, label: string): CubeAtlasPlan {
+  const base = cube.width,
+    levels = cube.mipLevelCount;
+  const { width, height } = cubeAtlasSize(base, levels);
+  const source = cube.createView({ label: `${label}.atlasSource`, dimension: '2d-array' });
+  const parts = Array.from({ length: levels }, (_, level) => ({
+    source,
+    mip: level,
+    size: base >> level,
+    row: cubeAtlasTileOrigin(base, level, 0)[1],
+  }));
+  return planParts(device, width, height, parts, label);
+}
+
+/** Atlas size for levels of their own face sizes, stacked in rows (levelAtlasRows): 6·(largest + 2) wide. */
+export function levelAtlasSize(sizes: readonly number[]): { width: number; height: number } {
+  if (sizes.length === 0 || !sizes.every((s) => Number.isInteger(s) && s >= 1))
+    throw new RangeError(`level atlas: face sizes [${sizes.join(', ')}] must be positive integers`);
+  const last = sizes.length - 1;
+  return { width: 6 * (Math.max(...sizes) + 2), height: levelAtlasRows(sizes)[last] + sizes[last] + 2 };
+}
+
+/**
+ * Prepares the atlas of levels that each have their own face size (`levels[k]`: a six-layer texture, one mip), row
+ * k at levelAtlasRows(sizes)[k]: what common/studio-env.wgsl reads through its STUDIO_ENV_LEVEL_* prelude constants.
+ */
+export function planLevelAtlas(device: GPUDevice, levels: readonly GPUTexture[], label: string): CubeAtlasPlan {
+  const sizes = levels.map((t) => t.width);
+  const { width, height } = levelAtlasSize(sizes);
+  const rows = levelAtlasRows(sizes);
+  const parts = levels.map((t, k) => ({
+    source: t.createView({ label: `${label}.atlasSource${k}`, dimension: '2d-array' }),
+    mip: 0,
+    size: sizes[k],
+    row: rows[k],
+  }));
+  return planParts(device, width, height, parts, label);
 }

@@ -34,14 +34,19 @@ export type CubeOptional<E extends { readonly texture: GPUTexture }> = Omit<E, '
  */
 export type EnvironmentMaps =
   | ({ readonly mode: 'reference'; readonly environment: CubeOptional<ReferenceEnvironment> } & SharedMaps)
-  | ({ readonly mode: 'studio'; readonly environment: CubeOptional<StudioEnvironment> } & SharedMaps);
+  | ({ readonly mode: 'studio'; readonly environment: LevelsOptional<StudioEnvironment> } & SharedMaps);
+
+/** The studio environment's counterpart of CubeOptional: its level textures (each level has its own face size). */
+export type LevelsOptional<E extends { readonly levelTextures: readonly GPUTexture[] }> = Omit<E, 'levelTextures'> & {
+  readonly levelTextures: readonly GPUTexture[] | null;
+};
 
 export interface EnvironmentMapOptions {
   readonly reference?: ReferenceEnvironmentOptions;
   readonly studio?: StudioEnvironmentOptions;
   /** Keep the equirect for a sky background (default false: the texture is let go once the maps are built). */
   readonly sky?: boolean;
-  /** Keep the environment's cube texture (default false): for reading its levels back (reports, tests). */
+  /** Keep the environment's cube texture (studio: its level textures; default false): for reading its levels back (reports, tests). */
   readonly keepCube?: boolean;
 }
 
@@ -54,6 +59,17 @@ function dropCubeUnlessKept<E extends { readonly texture: GPUTexture }>(
   if (keepCube) return environment;
   releaseAfterSubmittedWork(device, [environment.texture]);
   return { ...environment, texture: null };
+}
+
+/** The studio environment with its level textures let go once the submitted build is done, unless kept. */
+function dropLevelsUnlessKept(
+  device: GPUDevice,
+  environment: StudioEnvironment,
+  keepCube: boolean | undefined,
+): LevelsOptional<StudioEnvironment> {
+  if (keepCube) return environment;
+  releaseAfterSubmittedWork(device, [...environment.levelTextures]);
+  return { ...environment, levelTextures: null };
 }
 
 /** Records the build of `mode`'s profile from a decoded equirect (usable at once; the queue orders it). */
@@ -74,7 +90,7 @@ export function buildEnvironmentMaps(
     if (!options.sky) releaseAfterSubmittedWork(device, [equirect]);
     return { mode, environment, brdfLut, sky: options.sky ? equirect : null };
   }
-  const environment = dropCubeUnlessKept(
+  const environment = dropLevelsUnlessKept(
     device,
     buildStudioEnvironment(device, image, options.studio),
     options.keepCube,

@@ -129,8 +129,35 @@ export function studioEnvLod(
   return k + Math.min(1, Math.max(0, (a - a0) / Math.max(a1 - a0, 1e-12)));
 }
 
+/** Face sizes of a halving chain: baseSize >> level (the layout when no level sets its own size). */
+export function studioEnvHalvingSizes(baseSize = STUDIO_ENV_BASE_SIZE, levelCount = STUDIO_ENV_LEVEL_COUNT): number[] {
+  return Array.from({ length: levelCount }, (_, level) => baseSize >> level);
+}
+
 /**
- * The level table for a chain starting at `baseSize` (a power of two) with `levelCount` halving levels;
+ * Face sizes for levels that each hold their own lobe (not tied to mip halving): level 0 = the base (the mirror),
+ * level k = `texelsPerAlpha`/α_k rounded up to a power of two, within [`minSize`, base]. A lobe about 2α wide then
+ * spans ≥ texelsPerAlpha/… texels at every level, and no rough level shrinks below `minSize`² (a 4² face cannot hold
+ * an α = 1 lobe: bench/README.md, lookup).
+ */
+export function studioEnvLobeSizes(
+  baseSize: number,
+  levelCount: number,
+  spacing: StudioEnvSpacing,
+  texelsPerAlpha = 8,
+  minSize = 16,
+): number[] {
+  return Array.from({ length: levelCount }, (_, level) => {
+    if (level === 0) return baseSize;
+    const alpha = studioEnvLevelRoughness(level, levelCount, spacing) ** 2;
+    const size = 2 ** Math.ceil(Math.log2(texelsPerAlpha / alpha));
+    return Math.min(baseSize, Math.max(minSize, size));
+  });
+}
+
+/**
+ * The level table for a chain starting at `baseSize` (a power of two) with `levelCount` levels, halving unless
+ * `sizes` gives every level's own face size (sizes[0] must be the base: level 0 is the mirror copy of it);
  * `samples` gives the FIS count per level (index = level; entry 0 is ignored) or one count for every FIS level;
  * levels from `integrateFrom` on are integrated (pass levelCount for FIS everywhere).
  */
@@ -141,13 +168,27 @@ export function studioEnvLevels(
   integrateFrom = STUDIO_ENV_INTEGRATE_FROM,
   integrateSourceSize = STUDIO_ENV_INTEGRATE_SOURCE_SIZE,
   spacing: StudioEnvSpacing = STUDIO_ENV_SPACING,
+  sizes?: readonly number[],
 ): StudioEnvLevel[] {
   if (!(spacing in SPACING_CODES)) throw new RangeError(`studio environment: unknown level spacing "${spacing}"`);
-  if (!Number.isInteger(Math.log2(baseSize)) || levelCount < 2 || baseSize >> (levelCount - 1) < 1) {
+  if (!Number.isInteger(Math.log2(baseSize)) || levelCount < 2) {
+    throw new RangeError(`studio environment: base size ${baseSize} cannot hold ${levelCount} levels`);
+  }
+  if (!sizes && baseSize >> (levelCount - 1) < 1) {
     throw new RangeError(`studio environment: base size ${baseSize} cannot hold ${levelCount} halving levels`);
   }
+  if (
+    sizes &&
+    (sizes.length !== levelCount ||
+      sizes[0] !== baseSize ||
+      !sizes.every((s) => Number.isInteger(s) && s >= 1 && s <= baseSize))
+  ) {
+    throw new RangeError(
+      `studio environment: level sizes [${sizes.join(', ')}] must be ${levelCount} integers in [1, ${baseSize}], the first the base`,
+    );
+  }
   return Array.from({ length: levelCount }, (_, level): StudioEnvLevel => {
-    const size = baseSize >> level;
+    const size = sizes ? sizes[level] : baseSize >> level;
     const roughness = studioEnvLevelRoughness(level, levelCount, spacing);
     if (level === 0) return { level, method: 'mirror', size, roughness, samples: 0 };
     if (level >= Math.max(1, integrateFrom)) {
@@ -165,17 +206,38 @@ export function studioEnvLevels(
   });
 }
 
-/** Prelude for shaders that include common/studio-env.wgsl: the level count and the schedule's lookup. */
+/**
+ * Prelude for shaders that include common/studio-env.wgsl: the level count, the schedule's lookup and the atlas
+ * layout of its levels (`sizes`: every level's face size, default the halving chain from STUDIO_ENV_BASE_SIZE; the
+ * rows are levelAtlasRows', the layout planLevelAtlas in src/ibl/cube-atlas.ts fills).
+ */
 export function studioEnvWgslConstants(
   levelCount = STUDIO_ENV_LEVEL_COUNT,
   spacing: StudioEnvSpacing = STUDIO_ENV_SPACING,
   mapping: StudioEnvLodMapping = STUDIO_ENV_LOD_MAPPING,
+  sizes: readonly number[] = studioEnvHalvingSizes(STUDIO_ENV_BASE_SIZE, levelCount),
 ): string {
   if (!(spacing in SPACING_CODES)) throw new RangeError(`studio environment: unknown level spacing "${spacing}"`);
   if (!(mapping in MAPPING_CODES)) throw new RangeError(`studio environment: unknown lod mapping "${mapping}"`);
+  if (sizes.length !== levelCount || !sizes.every((s) => Number.isInteger(s) && s >= 1))
+    throw new RangeError(`studio environment: ${levelCount} level sizes expected, got [${sizes.join(', ')}]`);
+  const rows = levelAtlasRows(sizes);
   return [
     `const STUDIO_ENV_MAX_LOD: f32 = ${(levelCount - 1).toFixed(1)};`,
     `const STUDIO_ENV_SPACING: u32 = ${SPACING_CODES[spacing]}u;`,
     `const STUDIO_ENV_LOD_MAPPING: u32 = ${MAPPING_CODES[mapping]}u;`,
+    `const STUDIO_ENV_LEVEL_SIZES = array<u32, ${levelCount}>(${sizes.map((s) => `${s}u`).join(', ')});`,
+    `const STUDIO_ENV_LEVEL_ROWS = array<u32, ${levelCount}>(${rows.map((s) => `${s}u`).join(', ')});`,
   ].join('\n');
+}
+
+/** First atlas row of each level's tiles (border included): the levels stacked, each (size + 2) texels tall. */
+export function levelAtlasRows(sizes: readonly number[]): number[] {
+  const rows: number[] = [];
+  let y = 0;
+  for (const s of sizes) {
+    rows.push(y);
+    y += s + 2;
+  }
+  return rows;
 }

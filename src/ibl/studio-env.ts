@@ -14,7 +14,7 @@ import {
 } from './precompute-uniforms.ts';
 import { prepareStudioSource } from './studio-env-source.ts';
 import { createEquirectTexture, encodeEquirectTexels, EQUIRECT_TEXEL_BYTES } from './equirect-texture.ts';
-import { planCubeAtlas, type CubeAtlas } from './cube-atlas.ts';
+import { planLevelAtlas, type CubeAtlas } from './cube-atlas.ts';
 import { studioEnvKernel } from './studio-env-kernel.ts';
 import {
   extractBrightPixels,
@@ -53,9 +53,9 @@ import {
  * limits and filterable on Safari (rgba16float sampled and written as storage, no float32 filtering, no subgroups).
  */
 export interface StudioEnvironment {
-  /** Cube texture (6 layers), rgba16float, one mip per level, radiance·scale in rgb. */
-  readonly texture: GPUTexture;
-  /** The same mips as a bordered 2D atlas, what `sample_studio_env` reads (src/ibl/cube-atlas.ts). */
+  /** One cube texture (6 layers, one mip, the level's own face size) per level, rgba16float, radiance·scale in rgb. */
+  readonly levelTextures: readonly GPUTexture[];
+  /** The same levels as a bordered 2D atlas, what `sample_studio_env` reads (src/ibl/cube-atlas.ts, planLevelAtlas). */
   readonly atlas: CubeAtlas;
   readonly levels: readonly StudioEnvLevel[];
   /** Where the levels sit in roughness, and how the lookup picks and mixes them (studio-env-levels.ts). */
@@ -90,6 +90,11 @@ export interface StudioEnvironmentOptions {
   readonly spacing?: StudioEnvSpacing;
   /** How the shading pass's lookup turns roughness into a level (default STUDIO_ENV_LOD_MAPPING). */
   readonly lodMapping?: StudioEnvLodMapping;
+  /**
+   * Every level's own face size (default the halving chain baseSize >> level; entry 0 must be the base), e.g.
+   * studioEnvLobeSizes: levels spaced finely in α without the rough ones shrinking to a few texels.
+   */
+  readonly levelSizes?: readonly number[];
 }
 
 export const STUDIO_ENV_FORMAT: GPUTextureFormat = 'rgba16float';
@@ -233,6 +238,7 @@ export function planStudioEnvironment(
     options.integrateFrom,
     options.integrateSourceSize,
     options.spacing ?? STUDIO_ENV_SPACING,
+    options.levelSizes,
   );
   const lodMapping = options.lodMapping ?? STUDIO_ENV_LOD_MAPPING;
   if (lodMapping !== 'curve' && lodMapping !== 'alpha')
@@ -264,13 +270,16 @@ export function planStudioEnvironment(
     mipLevelCount: sourceMips,
     usage,
   });
-  const texture = device.createTexture({
-    label: 'StudioEnvironment.texture',
-    size: [baseSize, baseSize, 6],
-    format: STUDIO_ENV_FORMAT,
-    mipLevelCount: levels.length,
-    usage,
-  });
+  const levelTextures = levels.map((l) =>
+    device.createTexture({
+      label: `StudioEnvironment.level${l.level}`,
+      size: [l.size, l.size, 6],
+      format: STUDIO_ENV_FORMAT,
+      usage,
+    }),
+  );
+  const levelView = (level: number) =>
+    levelTextures[level].createView({ label: `StudioEnvironment.level${level}`, dimension: '2d-array' });
   const scratch: { destroy(): void }[] = lightTexels ? [equirect, lightTexels, chain] : [equirect, chain];
   const mipView = (t: GPUTexture, level: number, name: string) =>
     t.createView({
@@ -377,7 +386,7 @@ export function planStudioEnvironment(
       // chain the residual: the lights' texels are patched between the two passes (the encoder keeps them in order).
       if (!lightTexels) {
         pass(encoder, 'resample', tw, (p) => resample(p, equirect, mipView(chain, 0, 'sourceLevel')));
-        encoder.copyTextureToTexture({ texture: chain, mipLevel: 0 }, { texture, mipLevel: 0 }, [
+        encoder.copyTextureToTexture({ texture: chain, mipLevel: 0 }, { texture: levelTextures[0], mipLevel: 0 }, [
           baseSize,
           baseSize,
           6,
@@ -393,9 +402,7 @@ export function planStudioEnvironment(
           ),
         );
       patch(0);
-      pass(encoder, 'resampleMirror', spanPart(tw, true, false), (p) =>
-        resample(p, equirect, mipView(texture, 0, 'level')),
-      );
+      pass(encoder, 'resampleMirror', spanPart(tw, true, false), (p) => resample(p, equirect, levelView(0)));
       patch(1);
       pass(encoder, 'resampleResidual', spanPart(tw, false, true), (p) =>
         resample(p, equirect, mipView(chain, 0, 'sourceLevel')),
@@ -438,7 +445,7 @@ export function planStudioEnvironment(
               [
                 // The level table's count for an integrate level is every texel of the mip it sums: 6·(face size)².
                 { binding: 0, resource: mipView(chain, Math.log2(baseSize / Math.sqrt(l.samples / 6)), 'sourceLevel') },
-                { binding: 1, resource: mipView(texture, l.level, 'level') },
+                { binding: 1, resource: levelView(l.level) },
                 { binding: 2, resource: { buffer } },
               ],
               l.size,
@@ -471,7 +478,7 @@ export function planStudioEnvironment(
             [
               { binding: 0, resource: chainView },
               { binding: 1, resource: { buffer: kernelBuffer } },
-              { binding: 2, resource: mipView(texture, l.level, 'level') },
+              { binding: 2, resource: levelView(l.level) },
               { binding: 3, resource: { buffer: params } },
             ],
             l.size,
@@ -481,12 +488,12 @@ export function planStudioEnvironment(
     });
   }
 
-  const atlas = planCubeAtlas(device, texture, 'StudioEnvironment');
+  const atlas = planLevelAtlas(device, levelTextures, 'StudioEnvironment');
   scratch.push(...atlas.scratch);
   stages.push({ name: 'atlas', encode: (encoder, tw) => atlas.encode(encoder, tw) });
 
   const environment: StudioEnvironment = {
-    texture,
+    levelTextures,
     atlas: atlas.atlas,
     levels,
     spacing: options.spacing ?? STUDIO_ENV_SPACING,
@@ -497,7 +504,7 @@ export function planStudioEnvironment(
     lights: bright.count,
     lightEnergyShare: bright.energyShare,
     destroy: () => {
-      texture.destroy();
+      for (const t of levelTextures) t.destroy();
       atlas.atlas.texture.destroy();
     },
   };

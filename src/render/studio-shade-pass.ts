@@ -50,11 +50,11 @@ export interface StudioShadeInputs {
   readonly sky?: GPUTextureView;
 }
 
-/** What the shading module's lookup depends on: the level count and the schedule (studio-env-levels.ts). */
+/** What the shading module's lookup depends on: the levels' face sizes and the schedule (studio-env-levels.ts). */
 type StudioShadeLookup = StudioShadeInputs['environment'];
 
 function lookupKey(l: StudioShadeLookup): string {
-  return `${l.levels.length}/${l.spacing ?? STUDIO_ENV_SPACING}/${l.lodMapping ?? STUDIO_ENV_LOD_MAPPING}`;
+  return `${l.levels.map((v) => v.size).join(',')}/${l.spacing ?? STUDIO_ENV_SPACING}/${l.lodMapping ?? STUDIO_ENV_LOD_MAPPING}`;
 }
 
 export interface StudioShadeFrame extends ShadeFrameHead {
@@ -87,7 +87,7 @@ function writeStudioShadeUniform(
 export class StudioShadePass {
   private readonly device: GPUDevice;
   private readonly format: GPUTextureFormat;
-  /** One module per (environment level count: STUDIO_ENV_MAX_LOD is a prelude constant, background kind). */
+  /** One module per (environment levels: their count and sizes are prelude constants, background kind). */
   private readonly modules = new Map<string, GPUShaderModule>();
   /** Keyed by a number made of the pipeline's choices (no string is built per frame). */
   private readonly pipelines = new Map<string, GPURenderPipeline>();
@@ -133,7 +133,12 @@ export class StudioShadePass {
         code: composeWgsl(
           'render/shade-studio.wgsl',
           sources,
-          studioEnvWgslConstants(levelCount, lookup.spacing, lookup.lodMapping) + layout.prelude,
+          studioEnvWgslConstants(
+            levelCount,
+            lookup.spacing,
+            lookup.lodMapping,
+            lookup.levels.map((l) => l.size),
+          ) + layout.prelude,
         ),
       });
       this.modules.set(key, m);

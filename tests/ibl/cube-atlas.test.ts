@@ -90,6 +90,7 @@ const ROUGHNESS = [0, 0.1, 0.25, 0.4, 0.55, 0.7, 0.85, 1];
 describe('cube atlas lookups against the seamless textureLoad path (GPU, Safari-like device)', () => {
   let device: GPUDevice;
   let studio: StudioEnvironment;
+  let studioChain: GPUTexture;
   let reference: ReferenceEnvironment;
   beforeAll(async () => {
     ({ device } = await createSafariLikeDevice('cube-atlas'));
@@ -103,12 +104,25 @@ describe('cube atlas lookups against the seamless textureLoad path (GPU, Safari-
         integrateSourceSize: 16,
       }),
     );
+    // The levels (one texture each) copied into a halving mip chain, what cube_load_trilinear reads.
+    studioChain = device.createTexture({
+      size: [32, 32, 6],
+      format: 'rgba16float',
+      mipLevelCount: studio.levels.length,
+      usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
+    });
+    const encoder = device.createCommandEncoder();
+    studio.levelTextures.forEach((t, k) =>
+      encoder.copyTextureToTexture({ texture: t }, { texture: studioChain, mipLevel: k }, [t.width, t.width, 6]),
+    );
+    device.queue.submit([encoder.finish()]);
     reference = await withErrorScopes(device, 'reference build', () =>
       buildReferenceEnvironmentFromImage(device, map, { baseSize: 32 }),
     );
   }, 120_000);
   afterAll(() => {
     studio?.destroy();
+    studioChain?.destroy();
     reference?.destroy();
     device?.destroy();
   });
@@ -146,9 +160,14 @@ describe('cube atlas lookups against the seamless textureLoad path (GPU, Safari-
       'common/studio-env.wgsl',
       'sample_studio_env(atlas, env_sampler, normalize(p.xyz), p.w, u.x)',
       'cube_load_trilinear(levels, normalize(p.xyz), studio_env_lod(p.w)) * u.x',
-      studioEnvWgslConstants(studio.levels.length),
+      studioEnvWgslConstants(
+        studio.levels.length,
+        undefined,
+        undefined,
+        studio.levels.map((l) => l.size),
+      ),
       studio.atlas.view,
-      studio.texture.createView({ dimension: '2d-array' }),
+      studioChain.createView({ dimension: '2d-array' }),
       Float32Array.of(1 / studio.scale, 0, 0, 0),
     );
     const { maxDiff, maxValue } = worst(raw);

@@ -22,7 +22,7 @@ async function levelsOf(image: HdrImage): Promise<{ env: StudioEnvironment; leve
     buildStudioEnvironment(device, image, { baseSize: 32, samples: 128 }),
   );
   const levels: Float32Array[] = [];
-  for (const l of env.levels) levels.push(await readHalfTextureLevel(device, env.texture, 4, l.level));
+  for (const l of env.levels) levels.push(await readHalfTextureLevel(device, env.levelTextures[l.level], 4, 0));
   return { env, levels };
 }
 

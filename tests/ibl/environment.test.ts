@@ -1,7 +1,12 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createSafariLikeDevice } from '../gpu/dawn-device.ts';
 import { withErrorScopes } from '../gpu/webgpu-common.ts';
-import { buildEnvironmentMaps, destroyEnvironmentMaps, type ShadingMode } from '../../src/ibl/environment.ts';
+import {
+  buildEnvironmentMaps,
+  destroyEnvironmentMaps,
+  type EnvironmentMaps,
+  type ShadingMode,
+} from '../../src/ibl/environment.ts';
 import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 
 let device: GPUDevice;
@@ -40,7 +45,7 @@ describe('environment maps per shading mode', () => {
 
   it('builds only the studio profile in studio mode, reusing the device LUT', async () => {
     const made = await texturesFor('studio');
-    expect(made).toContain('StudioEnvironment.texture');
+    expect(made).toContain('StudioEnvironment.level0');
     expect(made.filter((l) => l.startsWith('ReferenceEnvironment'))).toEqual([]);
     expect(made).not.toContain('BrdfLut.texture'); // built once per device, by the first mode
     expect(made.some((l) => /irradiance/i.test(l))).toBe(false);
@@ -61,7 +66,11 @@ describe('environment maps per shading mode', () => {
         return t;
       };
       try {
-        const cube = mode === 'reference' ? 'ReferenceEnvironment.texture' : 'StudioEnvironment.texture';
+        const cube = mode === 'reference' ? 'ReferenceEnvironment.texture' : 'StudioEnvironment.level0';
+        const atlas = mode === 'reference' ? 'ReferenceEnvironment.atlas' : 'StudioEnvironment.atlas';
+        // The studio profile's levels are one texture each (their own face sizes): level 0 stands for them.
+        const cubeOf = (maps: EnvironmentMaps) =>
+          maps.mode === 'reference' ? maps.environment.texture : (maps.environment.levelTextures?.[0] ?? null);
         const dropped = await withErrorScopes(device, `${mode} maps`, () =>
           buildEnvironmentMaps(device, image, mode, options),
         );
@@ -70,11 +79,11 @@ describe('environment maps per shading mode', () => {
         );
         await device.queue.onSubmittedWorkDone();
         await new Promise((r) => setTimeout(r, 0));
-        expect(dropped.environment.texture).toBeNull();
+        expect(cubeOf(dropped)).toBeNull();
         expect(destroyed.has(cube)).toBe(true);
-        expect(destroyed.has(`${cube.replace('.texture', '')}.atlas`)).toBe(false);
-        expect(kept.environment.texture).not.toBeNull();
-        expect(kept.environment.texture!.label).toBe(cube);
+        expect(destroyed.has(atlas)).toBe(false);
+        expect(cubeOf(kept)).not.toBeNull();
+        expect(cubeOf(kept)!.label).toBe(cube);
         destroyed.clear();
         destroyEnvironmentMaps(dropped);
         destroyEnvironmentMaps(kept);

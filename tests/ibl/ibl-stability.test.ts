@@ -82,7 +82,7 @@ async function build(image: HdrImage, options: StudioEnvironmentOptions = SMALL)
   const env = await withErrorScopes(device, 'studio env build', () => buildStudioEnvironment(device, image, options));
   const levels: Float32Array[] = [];
   for (const l of env.levels) {
-    const rgba = await readHalfTextureLevel(device, env.texture, 4, l.level);
+    const rgba = await readHalfTextureLevel(device, env.levelTextures[l.level], 4, 0);
     levels.push(Float32Array.from({ length: (rgba.length / 4) * 3 }, (_, i) => rgba[Math.floor(i / 3) * 4 + (i % 3)]));
   }
   return { env, levels };

@@ -190,7 +190,7 @@ describe('studio build with bright pixels (GPU, Safari-like device)', () => {
   const levelErrors = async (env: StudioEnvironment, image: HdrImage) => {
     const out: number[] = [];
     for (const l of env.levels.slice(1)) {
-      const data = await readHalfTextureLevel(device, env.texture, 4, l.level);
+      const data = await readHalfTextureLevel(device, env.levelTextures[l.level], 4, 0);
       let num = 0,
         den = 0;
       for (const p of cubeProbes(l.size, 32)) {
@@ -226,7 +226,7 @@ describe('studio build with bright pixels (GPU, Safari-like device)', () => {
   it('keeps level 0 (the mirror) the whole map: the sun is in it at full strength', async () => {
     const env = await build(MAP, BASE);
     const size = env.levels[0].size;
-    const data = await readHalfTextureLevel(device, env.texture, 4, 0);
+    const data = await readHalfTextureLevel(device, env.levelTextures[0], 4, 0);
     let max = 0;
     for (let i = 2; i < data.length; i += 4) max = Math.max(max, data[i] / env.scale);
     // The 2-pixel sun resampled bilinearly into 64² texels (each about 2.8 equirect pixels wide) keeps a good part of its 1e4.
@@ -245,8 +245,8 @@ describe('studio build with bright pixels (GPU, Safari-like device)', () => {
         device.queue.submit([encoder.finish()]);
       }
       for (const l of once.levels) {
-        const want = await readHalfTextureLevel(device, once.texture, 4, l.level);
-        const got = await readHalfTextureLevel(device, plan.environment.texture, 4, l.level);
+        const want = await readHalfTextureLevel(device, once.levelTextures[l.level], 4, 0);
+        const got = await readHalfTextureLevel(device, plan.environment.levelTextures[l.level], 4, 0);
         let worst = 0;
         for (let i = 0; i < want.length; i++) worst = Math.max(worst, Math.abs(got[i] - want[i]));
         expect(worst, `level ${l.level}`).toBe(0);

@@ -75,7 +75,7 @@ async function build(
 async function readLevels(env: StudioEnvironment): Promise<Float32Array[]> {
   const out: Float32Array[] = [];
   for (const l of env.levels) {
-    const rgba = await readHalfTextureLevel(device, env.texture, 4, l.level);
+    const rgba = await readHalfTextureLevel(device, env.levelTextures[l.level], 4, 0);
     out.push(
       Float32Array.from({ length: (rgba.length / 4) * 3 }, (_, i) => rgba[Math.floor(i / 3) * 4 + (i % 3)] / env.scale),
     );
@@ -225,14 +225,10 @@ describe('studio environment build (GPU, Safari-like device, 128×64 smooth map 
         [8, 'integrate'],
         [4, 'integrate'],
       ]);
-      const t = plan.environment.texture;
-      expect([t.width, t.height, t.depthOrArrayLayers, t.mipLevelCount, t.format]).toEqual([
-        32,
-        32,
-        6,
-        4,
-        STUDIO_ENV_FORMAT,
-      ]);
+      // One texture per level, each its level's own face size (no mip chain: levels need not halve).
+      expect(
+        plan.environment.levelTextures.map((t) => [t.width, t.height, t.depthOrArrayLayers, t.mipLevelCount, t.format]),
+      ).toEqual([32, 16, 8, 4].map((s) => [s, s, 6, 1, STUDIO_ENV_FORMAT]));
     } finally {
       plan.release();
       plan.environment.destroy();

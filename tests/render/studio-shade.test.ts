@@ -461,10 +461,10 @@ describe('the test fixtures', () => {
   it('the constant environment holds the constant at every level (so light_lin = LIGHT), the black one zero', async () => {
     expect(constantEnv.scale).toBe(1);
     for (const l of constantEnv.levels) {
-      const v = await readHalfTextureLevel(device, constantEnv.texture, 4, l.level);
+      const v = await readHalfTextureLevel(device, constantEnv.levelTextures[l.level], 4, 0);
       for (let i = 0; i < v.length; i += 4) for (let k = 0; k < 3; k++) expect(v[i + k]).toBe(LIGHT[k]);
     }
-    const black = await readHalfTextureLevel(device, blackEnv.texture, 4, blackEnv.levels.length - 1);
+    const black = await readHalfTextureLevel(device, blackEnv.levelTextures[blackEnv.levels.length - 1], 4, 0);
     for (let i = 0; i < black.length; i += 4) expect([black[i], black[i + 1], black[i + 2]]).toEqual([0, 0, 0]);
     // The pixels cover the cases they are meant to: NdotV above 1 (clamped), in (0, 1), below 0; α 0, ½, 1.
     const novs = PIXELS.map((_, i) => geometry(i).nov);

@@ -173,7 +173,7 @@ export async function iblReport(
       const env = plan.environment;
       const rows: StudioRow[] = [];
       for (const l of env.levels) {
-        const data = await readHalfTextureLevel(device, env.texture, 4, l.level);
+        const data = await readHalfTextureLevel(device, env.levelTextures[l.level], 4, 0);
         const err = relRmse(
           probes[l.level].map((p, i) => [texelOf(data, p, l.size, env.scale), want[l.level][i]] as const),
         );

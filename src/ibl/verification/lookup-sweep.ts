@@ -2,6 +2,7 @@ import type { HdrImage } from '../rgbe/rgbe-image.ts';
 import type { Vec3 } from '../cube-faces.ts';
 import { planStudioEnvironment, STUDIO_ENV_FAST_OPTIONS, type StudioEnvironmentOptions } from '../studio-env.ts';
 import { prepareStudioSource } from '../studio-env-source.ts';
+import { studioEnvLobeSizes } from '../studio-env-levels.ts';
 import { timeStages } from '../../gpu/stage-timer.ts';
 import { probeStudioLookup, type StudioLookupQuery } from './studio-lookup-probe.ts';
 import { lookupReference, sphereDirections, upsampleEquirect2x, type LookupReference } from './lookup-reference.ts';
@@ -42,7 +43,41 @@ export const LOOKUP_SCHEDULE_CANDIDATES: readonly LookupCandidate[] = [
     name: 'base 512, 6 levels, fast',
     options: { ...STUDIO_ENV_FAST_OPTIONS, baseSize: 512, levelCount: 6, integrateFrom: 3 },
   },
+  ...ownSizeCandidates(),
 ];
+
+/**
+ * Levels of their own face sizes (studioEnvLobeSizes: 4/α texels, within [16, base]), α doubling per level
+ * (solid-angle spacing), so the rough levels keep ≥ 16² faces however many levels there are; levels with α ≥ 1/16
+ * are sums over the 32² mip, the narrower ones FIS.
+ */
+function ownSizeCandidates(): LookupCandidate[] {
+  const own = (
+    name: string,
+    base: number,
+    levelCount: number,
+    samples: number,
+    extra: StudioEnvironmentOptions = {},
+  ): LookupCandidate => ({
+    name,
+    options: {
+      baseSize: base,
+      levelCount,
+      spacing: 'solid-angle',
+      integrateFrom: levelCount - 5,
+      samples,
+      levelSizes: studioEnvLobeSizes(base, levelCount, 'solid-angle', 4),
+      ...extra,
+    },
+  });
+  return [
+    own('own sizes, 8 levels, solid-angle', 256, 8, 64),
+    own('own sizes, 11 levels, solid-angle', 256, 11, 64),
+    own('own sizes, 11 levels, solid-angle, 256 samples', 256, 11, 256),
+    own('own sizes, 11 levels, solid-angle, α mix', 256, 11, 64, { lodMapping: 'alpha' }),
+    own('own sizes, base 512, 11 levels, solid-angle', 512, 11, 64),
+  ];
+}
 
 export interface LookupSweepOptions {
   /** Roughness values, evenly over [0, 1] (default 64). */

@@ -17,7 +17,12 @@ const pipelines = new WeakMap<GPUDevice, Map<string, GPUComputePipeline>>();
 function probePipeline(device: GPUDevice, env: StudioEnvironment): GPUComputePipeline {
   let cache = pipelines.get(device);
   if (!cache) pipelines.set(device, (cache = new Map()));
-  const prelude = studioEnvWgslConstants(env.levels.length, env.spacing, env.lodMapping);
+  const prelude = studioEnvWgslConstants(
+    env.levels.length,
+    env.spacing,
+    env.lodMapping,
+    env.levels.map((l) => l.size),
+  );
   let p = cache.get(prelude);
   if (!p) {
     const code = composeWgsl('ibl/studio-lookup-probe.wgsl', SHADER_SOURCES, prelude);
