@@ -24,12 +24,27 @@ export interface LookupBenchOptions {
 export async function runLookupBench(
   options: LookupBenchOptions,
 ): Promise<{ markdown: string; json: { adapter: string; sweeps: Record<string, LookupSweep> } }> {
+  // BENCH_LOOKUP_MAPS (comma-separated), _STEPS, _DIRECTIONS, _REPEATS override the options: the GPU machine's time is
+  // short, so its run splits into a timing pass (few roughness values, every repeat) and error passes (one per map).
+  const env = process.env;
+  options = {
+    ...options,
+    ...(env.BENCH_LOOKUP_MAPS ? { maps: env.BENCH_LOOKUP_MAPS.split(',') } : {}),
+    ...(env.BENCH_LOOKUP_STEPS ? { steps: Number(env.BENCH_LOOKUP_STEPS) } : {}),
+    ...(env.BENCH_LOOKUP_DIRECTIONS ? { directions: Number(env.BENCH_LOOKUP_DIRECTIONS) } : {}),
+    ...(env.BENCH_LOOKUP_REPEATS ? { repeats: Number(env.BENCH_LOOKUP_REPEATS) } : {}),
+  };
   const maps =
     options.maps ??
     readdirSync(join(options.root, 'public/hdri'))
       .filter((f) => f.endsWith('.hdr'))
       .map((f) => f.slice(0, -4))
       .sort();
+  // BENCH_LOOKUP_ONLY: schedule names separated by '|' (the GPU machine's time is short: measure only those).
+  const only = process.env.BENCH_LOOKUP_ONLY?.split('|');
+  const candidates = only
+    ? LOOKUP_SCHEDULE_CANDIDATES.filter((c) => only.includes(c.name))
+    : LOOKUP_SCHEDULE_CANDIDATES;
   const { device } = await createSafariLikeDevice('bench lookup', { timestamps: true });
   const adapter = await describeGpu();
   const sweeps: Record<string, LookupSweep> = {};
@@ -41,7 +56,7 @@ export async function runLookupBench(
         steps: options.steps,
         directions: options.directions,
         repeats: options.repeats,
-        candidates: LOOKUP_SCHEDULE_CANDIDATES,
+        candidates,
         log: (line) => process.stderr.write(`${name}: ${line}\n`),
       });
       sweeps[name] = sweep;
@@ -57,7 +72,7 @@ export async function runLookupBench(
     '',
     '| schedule | build wall ms (median of maps) | build GPU ms | worst rel. RMSE over every map and roughness | map, roughness |',
     '|---|---:|---:|---:|---|',
-    ...LOOKUP_SCHEDULE_CANDIDATES.map((c, i) => {
+    ...candidates.map((c, i) => {
       const per = maps.map((m) => sweeps[m].candidates[i]);
       const worst = per.reduce((a, b) => (b.worst > a.worst ? b : a));
       const where = maps[per.indexOf(worst)];

@@ -60,6 +60,8 @@ export {
   type StudioEnvLevel,
   type StudioEnvLodMapping,
   type StudioEnvSpacing,
+  studioEnvLobeSizes,
+  type StudioEnvLevelBlend,
 } from './ibl/studio-env-levels.ts';
 export {
   buildEnvironmentMaps,

@@ -3,6 +3,8 @@
 // Prelude constants (src/ibl/studio-env-levels.ts, studioEnvWgslConstants): STUDIO_ENV_MAX_LOD = level count − 1,
 // STUDIO_ENV_SPACING (0 perceptual, 1 alpha, 2 solid-angle) and STUDIO_ENV_LOD_MAPPING (0 curve, 1 alpha): what
 // each means is StudioEnvSpacing / StudioEnvLodMapping there, and studioEnvLod is this file's float64 twin.
+// STUDIO_ENV_LEVELS_PER_OCTAVE: the solid-angle spacing's levels per doubling of α (α_k = 2^((k − MAX_LOD)/P)).
+// STUDIO_ENV_LEVEL_BLEND (0 linear, 1 geometric: StudioEnvLevelBlend) is how the two bracketing levels mix.
 // STUDIO_ENV_LEVEL_SIZES / STUDIO_ENV_LEVEL_ROWS: every level's face size and the atlas row of its tiles (levels have
 // their own sizes, not a mip chain's: planLevelAtlas in src/ibl/cube-atlas.ts lays them out).
 #include "common/cube-load.wgsl"
@@ -17,7 +19,7 @@ fn studio_env_level_alpha(k: f32) -> f32 {
     return t;
   }
   if (STUDIO_ENV_SPACING == 2u) {
-    return exp2(min(k, STUDIO_ENV_MAX_LOD) - STUDIO_ENV_MAX_LOD);
+    return exp2((min(k, STUDIO_ENV_MAX_LOD) - STUDIO_ENV_MAX_LOD) / STUDIO_ENV_LEVELS_PER_OCTAVE);
   }
   let pr = 1.0 - sqrt(max(1.0 - t, 0.0));
   return pr * pr;
@@ -31,9 +33,9 @@ fn studio_env_curve_lod(r: f32) -> f32 {
     return STUDIO_ENV_MAX_LOD * r * r;
   }
   if (STUDIO_ENV_SPACING == 2u) {
-    let a1 = exp2(1.0 - STUDIO_ENV_MAX_LOD);
+    let a1 = exp2((1.0 - STUDIO_ENV_MAX_LOD) / STUDIO_ENV_LEVELS_PER_OCTAVE);
     let a = r * r;
-    return select(STUDIO_ENV_MAX_LOD + log2(max(a, 1e-30)), a / a1, a < a1);
+    return select(STUDIO_ENV_MAX_LOD + STUDIO_ENV_LEVELS_PER_OCTAVE * log2(max(a, 1e-30)), a / a1, a < a1);
   }
   return STUDIO_ENV_MAX_LOD * r * (2.0 - r);
 }
@@ -76,5 +78,10 @@ fn sample_studio_env(atlas: texture_2d<f32>, env_sampler: sampler, r: vec3f, rou
     return lo * inv_scale;
   }
   let hi = studio_env_level_bilinear(atlas, env_sampler, face, coords, u32(l0) + 1u);
+  if (STUDIO_ENV_LEVEL_BLEND == 1u) {
+    // Linear in log radiance (StudioEnvLevelBlend); the floor keeps a black texel from taking the other level to 0·∞.
+    let floor_value = vec3f(1e-6);
+    return exp2(mix(log2(max(lo, floor_value)), log2(max(hi, floor_value)), l - l0)) * inv_scale;
+  }
   return mix(lo, hi, l - l0) * inv_scale;
 }

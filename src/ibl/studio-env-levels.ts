@@ -78,22 +78,45 @@ export type StudioEnvSpacing = 'perceptual' | 'alpha' | 'solid-angle';
  */
 export type StudioEnvLodMapping = 'curve' | 'alpha';
 
+/**
+ * How the lookup mixes the two levels that bracket a lobe: `linear` in value (what a trilinear filter does), or
+ * `geometric` (per channel v0^(1−t)·v1^t, i.e. linear in log radiance). Near a small bright source the prefiltered
+ * radiance goes roughly as α^−2 at the lobe's centre and α^2 in its tail, power laws that a linear mix of levels a
+ * factor 2 apart in α misses by tens of percent and the geometric one follows (exactly, with t linear in log α: the
+ * solid-angle spacing's curve).
+ */
+export type StudioEnvLevelBlend = 'linear' | 'geometric';
+
 export const STUDIO_ENV_SPACING: StudioEnvSpacing = 'perceptual';
+export const STUDIO_ENV_LEVEL_BLEND: StudioEnvLevelBlend = 'linear';
 export const STUDIO_ENV_LOD_MAPPING: StudioEnvLodMapping = 'curve';
 
 const SPACING_CODES: Record<StudioEnvSpacing, number> = { perceptual: 0, alpha: 1, 'solid-angle': 2 };
 const MAPPING_CODES: Record<StudioEnvLodMapping, number> = { curve: 0, alpha: 1 };
+const BLEND_CODES: Record<StudioEnvLevelBlend, number> = { linear: 0, geometric: 1 };
 
-/** Perceptual roughness of level `level` of `levelCount` under `spacing`. */
+/**
+ * Levels per doubling of α under the solid-angle spacing (α_k = 2^((k − M)/P)): 1 is Karis's rule; more put the
+ * levels closer than the lobe's solid angle doubles, where a mix of two levels is too far from either.
+ */
+export const STUDIO_ENV_LEVELS_PER_OCTAVE = 1;
+
+function checkPerOctave(perOctave: number): void {
+  if (!(Number.isInteger(perOctave) && perOctave >= 1 && perOctave <= 8))
+    throw new RangeError(`studio environment: levels per octave must be an integer from 1 to 8, got ${perOctave}`);
+}
+
+/** Perceptual roughness of level `level` of `levelCount` under `spacing` (`perOctave`: solid-angle's density). */
 export function studioEnvLevelRoughness(
   level: number,
   levelCount = STUDIO_ENV_LEVEL_COUNT,
   spacing: StudioEnvSpacing = STUDIO_ENV_SPACING,
+  perOctave = STUDIO_ENV_LEVELS_PER_OCTAVE,
 ): number {
   const m = levelCount - 1;
   if (level <= 0) return 0;
   if (spacing === 'alpha') return Math.sqrt(Math.min(1, level / m));
-  if (spacing === 'solid-angle') return Math.sqrt(2 ** (Math.min(level, m) - m));
+  if (spacing === 'solid-angle') return Math.sqrt(2 ** ((Math.min(level, m) - m) / perOctave));
   return lodToPerceptualRoughness(level / m);
 }
 
@@ -112,6 +135,7 @@ export function studioEnvLod(
   levelCount = STUDIO_ENV_LEVEL_COUNT,
   spacing: StudioEnvSpacing = STUDIO_ENV_SPACING,
   mapping: StudioEnvLodMapping = STUDIO_ENV_LOD_MAPPING,
+  perOctave = STUDIO_ENV_LEVELS_PER_OCTAVE,
 ): number {
   const r = Number.isNaN(roughness) ? 0 : Math.min(1, Math.max(0, roughness));
   const m = levelCount - 1;
@@ -119,13 +143,13 @@ export function studioEnvLod(
   let lod: number;
   if (spacing === 'alpha') lod = m * a;
   else if (spacing === 'solid-angle') {
-    const a1 = 2 ** (1 - m);
-    lod = a < a1 ? a / a1 : m + Math.log2(a);
+    const a1 = 2 ** ((1 - m) / perOctave);
+    lod = a < a1 ? a / a1 : m + perOctave * Math.log2(a);
   } else lod = m * r * (2 - r);
   if (mapping === 'curve') return lod;
   const k = Math.min(Math.floor(lod), m - 1);
-  const a0 = studioEnvLevelRoughness(k, levelCount, spacing) ** 2;
-  const a1 = studioEnvLevelRoughness(k + 1, levelCount, spacing) ** 2;
+  const a0 = studioEnvLevelRoughness(k, levelCount, spacing, perOctave) ** 2;
+  const a1 = studioEnvLevelRoughness(k + 1, levelCount, spacing, perOctave) ** 2;
   return k + Math.min(1, Math.max(0, (a - a0) / Math.max(a1 - a0, 1e-12)));
 }
 
@@ -146,10 +170,11 @@ export function studioEnvLobeSizes(
   spacing: StudioEnvSpacing,
   texelsPerAlpha = 8,
   minSize = 16,
+  perOctave = STUDIO_ENV_LEVELS_PER_OCTAVE,
 ): number[] {
   return Array.from({ length: levelCount }, (_, level) => {
     if (level === 0) return baseSize;
-    const alpha = studioEnvLevelRoughness(level, levelCount, spacing) ** 2;
+    const alpha = studioEnvLevelRoughness(level, levelCount, spacing, perOctave) ** 2;
     const size = 2 ** Math.ceil(Math.log2(texelsPerAlpha / alpha));
     return Math.min(baseSize, Math.max(minSize, size));
   });
@@ -169,7 +194,9 @@ export function studioEnvLevels(
   integrateSourceSize = STUDIO_ENV_INTEGRATE_SOURCE_SIZE,
   spacing: StudioEnvSpacing = STUDIO_ENV_SPACING,
   sizes?: readonly number[],
+  perOctave = STUDIO_ENV_LEVELS_PER_OCTAVE,
 ): StudioEnvLevel[] {
+  checkPerOctave(perOctave);
   if (!(spacing in SPACING_CODES)) throw new RangeError(`studio environment: unknown level spacing "${spacing}"`);
   if (!Number.isInteger(Math.log2(baseSize)) || levelCount < 2) {
     throw new RangeError(`studio environment: base size ${baseSize} cannot hold ${levelCount} levels`);
@@ -189,7 +216,7 @@ export function studioEnvLevels(
   }
   return Array.from({ length: levelCount }, (_, level): StudioEnvLevel => {
     const size = sizes ? sizes[level] : baseSize >> level;
-    const roughness = studioEnvLevelRoughness(level, levelCount, spacing);
+    const roughness = studioEnvLevelRoughness(level, levelCount, spacing, perOctave);
     if (level === 0) return { level, method: 'mirror', size, roughness, samples: 0 };
     if (level >= Math.max(1, integrateFrom)) {
       const source = Math.min(baseSize, integrateSourceSize);
@@ -216,7 +243,11 @@ export function studioEnvWgslConstants(
   spacing: StudioEnvSpacing = STUDIO_ENV_SPACING,
   mapping: StudioEnvLodMapping = STUDIO_ENV_LOD_MAPPING,
   sizes: readonly number[] = studioEnvHalvingSizes(STUDIO_ENV_BASE_SIZE, levelCount),
+  blend: StudioEnvLevelBlend = STUDIO_ENV_LEVEL_BLEND,
+  perOctave = STUDIO_ENV_LEVELS_PER_OCTAVE,
 ): string {
+  checkPerOctave(perOctave);
+  if (!(blend in BLEND_CODES)) throw new RangeError(`studio environment: unknown level blend "${blend}"`);
   if (!(spacing in SPACING_CODES)) throw new RangeError(`studio environment: unknown level spacing "${spacing}"`);
   if (!(mapping in MAPPING_CODES)) throw new RangeError(`studio environment: unknown lod mapping "${mapping}"`);
   if (sizes.length !== levelCount || !sizes.every((s) => Number.isInteger(s) && s >= 1))
@@ -226,6 +257,8 @@ export function studioEnvWgslConstants(
     `const STUDIO_ENV_MAX_LOD: f32 = ${(levelCount - 1).toFixed(1)};`,
     `const STUDIO_ENV_SPACING: u32 = ${SPACING_CODES[spacing]}u;`,
     `const STUDIO_ENV_LOD_MAPPING: u32 = ${MAPPING_CODES[mapping]}u;`,
+    `const STUDIO_ENV_LEVEL_BLEND: u32 = ${BLEND_CODES[blend]}u;`,
+    `const STUDIO_ENV_LEVELS_PER_OCTAVE: f32 = ${perOctave.toFixed(1)};`,
     `const STUDIO_ENV_LEVEL_SIZES = array<u32, ${levelCount}>(${sizes.map((s) => `${s}u`).join(', ')});`,
     `const STUDIO_ENV_LEVEL_ROWS = array<u32, ${levelCount}>(${rows.map((s) => `${s}u`).join(', ')});`,
   ].join('\n');

@@ -33,6 +33,9 @@ import {
   studioEnvLevels,
   type StudioEnvLevel,
   type StudioEnvLodMapping,
+  type StudioEnvLevelBlend,
+  STUDIO_ENV_LEVEL_BLEND,
+  STUDIO_ENV_LEVELS_PER_OCTAVE,
   type StudioEnvSpacing,
 } from './studio-env-levels.ts';
 
@@ -61,6 +64,9 @@ export interface StudioEnvironment {
   /** Where the levels sit in roughness, and how the lookup picks and mixes them (studio-env-levels.ts). */
   readonly spacing: StudioEnvSpacing;
   readonly lodMapping: StudioEnvLodMapping;
+  readonly levelBlend: StudioEnvLevelBlend;
+  /** The solid-angle spacing's levels per doubling of α (1 elsewhere: unused by the other spacings). */
+  readonly levelsPerOctave: number;
   /** Stored = radiance · scale (a power of two ≤ 1); pass 1/scale to `sample_studio_env`. */
   readonly scale: number;
   /** Brightest channel of the sanitised source, unscaled. */
@@ -95,6 +101,10 @@ export interface StudioEnvironmentOptions {
    * studioEnvLobeSizes: levels spaced finely in α without the rough ones shrinking to a few texels.
    */
   readonly levelSizes?: readonly number[];
+  /** How the lookup mixes the two levels that bracket a lobe (default STUDIO_ENV_LEVEL_BLEND). */
+  readonly levelBlend?: StudioEnvLevelBlend;
+  /** The solid-angle spacing's levels per doubling of α (default STUDIO_ENV_LEVELS_PER_OCTAVE = 1, Karis's rule). */
+  readonly levelsPerOctave?: number;
 }
 
 export const STUDIO_ENV_FORMAT: GPUTextureFormat = 'rgba16float';
@@ -239,10 +249,14 @@ export function planStudioEnvironment(
     options.integrateSourceSize,
     options.spacing ?? STUDIO_ENV_SPACING,
     options.levelSizes,
+    options.levelsPerOctave ?? STUDIO_ENV_LEVELS_PER_OCTAVE,
   );
   const lodMapping = options.lodMapping ?? STUDIO_ENV_LOD_MAPPING;
   if (lodMapping !== 'curve' && lodMapping !== 'alpha')
     throw new RangeError(`studio environment: unknown lod mapping "${String(lodMapping)}"`);
+  const levelBlend = options.levelBlend ?? STUDIO_ENV_LEVEL_BLEND;
+  if (levelBlend !== 'linear' && levelBlend !== 'geometric')
+    throw new RangeError(`studio environment: unknown level blend "${String(levelBlend)}"`);
   const lodBias = options.lodBias ?? STUDIO_ENV_LOD_BIAS;
   const source = prepareStudioSource(image);
   // Exact in rgba16float: every scaled value is finite and ≤ 32768. The upload copies the data, so the build's own
@@ -498,6 +512,8 @@ export function planStudioEnvironment(
     levels,
     spacing: options.spacing ?? STUDIO_ENV_SPACING,
     lodMapping,
+    levelBlend,
+    levelsPerOctave: options.levelsPerOctave ?? STUDIO_ENV_LEVELS_PER_OCTAVE,
     scale: source.scale,
     maxRadiance: source.maxRadiance,
     sanitized: source.sanitized,

@@ -11,7 +11,13 @@ import { writeUniform } from '../gpu/uniform-layout.ts';
 import { BindGroupCache } from './bind-group-cache.ts';
 import { drawFullscreen } from './fullscreen-draw.ts';
 import type { StudioEnvironment } from '../ibl/studio-env.ts';
-import { STUDIO_ENV_LOD_MAPPING, STUDIO_ENV_SPACING, studioEnvWgslConstants } from '../ibl/studio-env-levels.ts';
+import {
+  STUDIO_ENV_LEVEL_BLEND,
+  STUDIO_ENV_LEVELS_PER_OCTAVE,
+  STUDIO_ENV_LOD_MAPPING,
+  STUDIO_ENV_SPACING,
+  studioEnvWgslConstants,
+} from '../ibl/studio-env-levels.ts';
 import { DEBUG_VIEWS, type DebugView } from './shade-pass.ts';
 import {
   DEFAULT_TONE_MAP,
@@ -44,7 +50,7 @@ export interface StudioShadeInputs {
   readonly gbuffer: readonly GPUTextureView[];
   /** What the pass reads of the environment: its atlas, levels, scale and (when not the defaults) lookup schedule. */
   readonly environment: Pick<StudioEnvironment, 'atlas' | 'levels' | 'scale'> &
-    Partial<Pick<StudioEnvironment, 'spacing' | 'lodMapping'>>;
+    Partial<Pick<StudioEnvironment, 'spacing' | 'lodMapping' | 'levelBlend' | 'levelsPerOctave'>>;
   readonly brdfLut: GPUTexture;
   /** The linear equirect × the environment's scale (studioSkyTexture), needed when the background is the environment. */
   readonly sky?: GPUTextureView;
@@ -54,7 +60,7 @@ export interface StudioShadeInputs {
 type StudioShadeLookup = StudioShadeInputs['environment'];
 
 function lookupKey(l: StudioShadeLookup): string {
-  return `${l.levels.map((v) => v.size).join(',')}/${l.spacing ?? STUDIO_ENV_SPACING}/${l.lodMapping ?? STUDIO_ENV_LOD_MAPPING}`;
+  return `${l.levels.map((v) => v.size).join(',')}/${l.spacing ?? STUDIO_ENV_SPACING}/${l.lodMapping ?? STUDIO_ENV_LOD_MAPPING}/${l.levelBlend ?? STUDIO_ENV_LEVEL_BLEND}/${l.levelsPerOctave ?? STUDIO_ENV_LEVELS_PER_OCTAVE}`;
 }
 
 export interface StudioShadeFrame extends ShadeFrameHead {
@@ -138,6 +144,8 @@ export class StudioShadePass {
             lookup.spacing,
             lookup.lodMapping,
             lookup.levels.map((l) => l.size),
+            lookup.levelBlend,
+            lookup.levelsPerOctave,
           ) + layout.prelude,
         ),
       });

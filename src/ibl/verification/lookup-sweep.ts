@@ -47,15 +47,16 @@ export const LOOKUP_SCHEDULE_CANDIDATES: readonly LookupCandidate[] = [
 ];
 
 /**
- * Levels of their own face sizes (studioEnvLobeSizes: 4/α texels, within [16, base]), α doubling per level
- * (solid-angle spacing), so the rough levels keep ≥ 16² faces however many levels there are; levels with α ≥ 1/16
- * are sums over the 32² mip, the narrower ones FIS.
+ * Levels of their own face sizes (studioEnvLobeSizes: 4/α texels, within [16, base]) under the solid-angle spacing
+ * with P levels per doubling of α, so the rough levels keep ≥ 16² faces however many levels there are; levels with
+ * α ≥ 1/16 are sums over the 32² mip, the narrower ones FIS.
  */
 function ownSizeCandidates(): LookupCandidate[] {
   const own = (
     name: string,
     base: number,
     levelCount: number,
+    perOctave: number,
     samples: number,
     extra: StudioEnvironmentOptions = {},
   ): LookupCandidate => ({
@@ -64,18 +65,23 @@ function ownSizeCandidates(): LookupCandidate[] {
       baseSize: base,
       levelCount,
       spacing: 'solid-angle',
-      integrateFrom: levelCount - 5,
+      levelsPerOctave: perOctave,
+      integrateFrom: levelCount - 1 - 4 * perOctave,
       samples,
-      levelSizes: studioEnvLobeSizes(base, levelCount, 'solid-angle', 4),
+      levelSizes: studioEnvLobeSizes(base, levelCount, 'solid-angle', 4, 16, perOctave),
       ...extra,
     },
   });
+  const geometric = { levelBlend: 'geometric' } as const;
   return [
-    own('own sizes, 8 levels, solid-angle', 256, 8, 64),
-    own('own sizes, 11 levels, solid-angle', 256, 11, 64),
-    own('own sizes, 11 levels, solid-angle, 256 samples', 256, 11, 256),
-    own('own sizes, 11 levels, solid-angle, α mix', 256, 11, 64, { lodMapping: 'alpha' }),
-    own('own sizes, base 512, 11 levels, solid-angle', 512, 11, 64),
+    own('own sizes, 8 levels, solid-angle', 256, 8, 1, 64),
+    own('own sizes, 11 levels, solid-angle', 256, 11, 1, 64),
+    own('own sizes, 11 levels, solid-angle, geometric', 256, 11, 1, 64, geometric),
+    own('own sizes, 19 levels (2 per octave)', 256, 19, 2, 64),
+    own('own sizes, 19 levels (2 per octave), geometric', 256, 19, 2, 64, geometric),
+    own('own sizes, 19 levels (2 per octave), geometric, 256 samples', 256, 19, 2, 256, geometric),
+    own('own sizes, 27 levels (3 per octave), geometric', 256, 27, 3, 64, geometric),
+    own('own sizes, base 512, 19 levels (2 per octave), geometric', 512, 19, 2, 64, geometric),
   ];
 }
 

@@ -22,6 +22,8 @@ function probePipeline(device: GPUDevice, env: StudioEnvironment): GPUComputePip
     env.spacing,
     env.lodMapping,
     env.levels.map((l) => l.size),
+    env.levelBlend,
+    env.levelsPerOctave,
   );
   let p = cache.get(prelude);
   if (!p) {
