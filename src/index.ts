@@ -52,6 +52,7 @@ export {
   STUDIO_ENV_FAST_OPTIONS,
   type StudioEnvironment,
   type StudioEnvironmentOptions,
+  STUDIO_ENV_ACCURATE_OPTIONS,
 } from './ibl/studio-env.ts';
 export {
   studioEnvLevels,

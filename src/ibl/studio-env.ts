@@ -31,6 +31,7 @@ import {
   STUDIO_ENV_LOD_MAPPING,
   STUDIO_ENV_SPACING,
   studioEnvLevels,
+  studioEnvLobeSizes,
   type StudioEnvLevel,
   type StudioEnvLodMapping,
   type StudioEnvLevelBlend,
@@ -119,6 +120,22 @@ export const STUDIO_ENV_FAST_OPTIONS: StudioEnvironmentOptions = Object.freeze({
   integrateFrom: 2,
   integrateSourceSize: 16,
   lights: 64,
+});
+
+/**
+ * The most accurate measured schedule, for when the build's cost matters less than the glossy lookups: 19 levels,
+ * two per doubling of α (solid-angle spacing, α from 2^−8.5 to 1), each at its own face size (4/α texels, 256² down
+ * to 16²), mixed geometrically, 256 GGX samples on the FIS levels. 2.5× the defaults' build wall time (8.6× their GPU
+ * time) on an H200 for a worst error of 3.7 % instead of 113 % at r ≥ 0.05 (bench/README.md, lookup).
+ */
+export const STUDIO_ENV_ACCURATE_OPTIONS: StudioEnvironmentOptions = Object.freeze({
+  levelCount: 19,
+  spacing: 'solid-angle',
+  levelsPerOctave: 2,
+  levelBlend: 'geometric',
+  integrateFrom: 10,
+  samples: 256,
+  levelSizes: Object.freeze(studioEnvLobeSizes(STUDIO_ENV_BASE_SIZE, 19, 'solid-angle', 4, 16, 2)),
 });
 
 /** One separately timeable part of the build (src/gpu/stage-timer.ts). */

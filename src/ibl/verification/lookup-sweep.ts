@@ -1,6 +1,11 @@
 import type { HdrImage } from '../rgbe/rgbe-image.ts';
 import type { Vec3 } from '../cube-faces.ts';
-import { planStudioEnvironment, STUDIO_ENV_FAST_OPTIONS, type StudioEnvironmentOptions } from '../studio-env.ts';
+import {
+  planStudioEnvironment,
+  STUDIO_ENV_ACCURATE_OPTIONS,
+  STUDIO_ENV_FAST_OPTIONS,
+  type StudioEnvironmentOptions,
+} from '../studio-env.ts';
 import { prepareStudioSource } from '../studio-env-source.ts';
 import { studioEnvLobeSizes } from '../studio-env-levels.ts';
 import { timeStages } from '../../gpu/stage-timer.ts';
@@ -79,7 +84,8 @@ function ownSizeCandidates(): LookupCandidate[] {
     own('own sizes, 11 levels, solid-angle, geometric', 256, 11, 1, 64, geometric),
     own('own sizes, 19 levels (2 per octave)', 256, 19, 2, 64),
     own('own sizes, 19 levels (2 per octave), geometric', 256, 19, 2, 64, geometric),
-    own('own sizes, 19 levels (2 per octave), geometric, 256 samples', 256, 19, 2, 256, geometric),
+    // The same as STUDIO_ENV_ACCURATE_OPTIONS.
+    { name: 'own sizes, 19 levels (2 per octave), geometric, 256 samples', options: STUDIO_ENV_ACCURATE_OPTIONS },
     own('own sizes, 27 levels (3 per octave), geometric', 256, 27, 3, 64, geometric),
     own('own sizes, base 512, 19 levels (2 per octave), geometric', 512, 19, 2, 64, geometric),
   ];
