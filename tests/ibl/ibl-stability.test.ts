@@ -341,7 +341,12 @@ function lookUp(env: StudioEnvironment, dirs: readonly Vec3[], roughness: readon
   return lookUpEnvironment(device, {
     include: 'common/studio-env.wgsl',
     call: 'sample_studio_env(atlas, env_sampler, p.xyz, p.w, u.x)',
-    prelude: studioEnvWgslConstants(env.levels.length),
+    prelude: studioEnvWgslConstants(
+      env.levels.length,
+      env.spacing,
+      env.lodMapping,
+      env.levels.map((l) => l.size),
+    ),
     atlas: env.atlas.view,
     probes: new Float32Array(dirs.flatMap((d) => roughness.flatMap((r) => [...d, r]))),
     uniform: Float32Array.of(1 / env.scale, 0, 0, 0),

@@ -14,7 +14,11 @@ import {
   studioEnvWgslConstants,
 } from '../../src/ibl/studio-env-levels.ts';
 import { cubeAtlasTileOrigin, levelAtlasSize } from '../../src/ibl/cube-atlas.ts';
-import { buildStudioEnvironment, type StudioEnvironment } from '../../src/ibl/studio-env.ts';
+import {
+  buildStudioEnvironment,
+  STUDIO_ENV_ACCURATE_OPTIONS,
+  type StudioEnvironment,
+} from '../../src/ibl/studio-env.ts';
 import { probeStudioLookup } from '../../src/ibl/verification/studio-lookup-probe.ts';
 import { sphereDirections } from '../../src/ibl/verification/lookup-reference.ts';
 import { readHalfTextureLevel } from '../../src/gpu/read-half-texture.ts';
@@ -104,6 +108,36 @@ describe('level sizes', () => {
     expect(prelude).toContain('const STUDIO_ENV_LEVEL_ROWS = array<u32, 3>(0u, 66u, 100u);');
     expect(prelude).toContain('const STUDIO_ENV_LEVEL_BLEND: u32 = 1u;');
     expect(() => studioEnvWgslConstants(3, 'solid-angle', 'curve', [64, 32])).toThrow(RangeError);
+  });
+});
+
+describe('the accurate preset', () => {
+  it('is 19 levels two per doubling of α, 256² down to 16², FIS below α = 1/16 and sums from it, mixed geometrically', () => {
+    const o = STUDIO_ENV_ACCURATE_OPTIONS;
+    const levels = studioEnvLevels(
+      256,
+      o.levelCount,
+      o.samples,
+      o.integrateFrom,
+      undefined,
+      o.spacing,
+      o.levelSizes,
+      o.levelsPerOctave,
+    );
+    expect(levels).toHaveLength(19);
+    expect(levels.map((l) => l.size)).toEqual([
+      256, 256, 256, 256, 256, 256, 256, 256, 128, 128, 64, 64, 32, 32, 16, 16, 16, 16, 16,
+    ]);
+    for (let k = 2; k < 19; k++)
+      expect(levels[k].roughness ** 2 / levels[k - 1].roughness ** 2).toBeCloseTo(Math.SQRT2, 12);
+    expect(levels[10].roughness ** 2).toBeCloseTo(1 / 16, 12);
+    expect(levels.map((l) => l.method)).toEqual([
+      'mirror',
+      ...Array<string>(9).fill('fis'),
+      ...Array<string>(9).fill('integrate'),
+    ]);
+    expect(levels.filter((l) => l.method === 'fis').every((l) => l.samples === 256)).toBe(true);
+    expect(o.levelBlend).toBe('geometric');
   });
 });
 
