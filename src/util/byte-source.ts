@@ -12,6 +12,13 @@ export async function* chunksOf(bytes: Uint8Array, chunkSize = 1 << 20): AsyncIt
   for (let i = 0; i < bytes.length; i += chunkSize) yield bytes.subarray(i, Math.min(bytes.length, i + chunkSize));
 }
 
+/**
+ * A reader that stops with at most this many bytes of the body left reads them to the end instead of cancelling: a cancelled body is logged as a failed request (`net::ERR_ABORTED`) by browsers' network
+ * panels and by shops' monitoring, though the load succeeded. Parsers stop as soon as they have what they need,
+ * usually with nothing or a short tail left; a long tail (data after a PLY's vertices) is still cancelled.
+ */
+export const DRAIN_LIMIT_BYTES = 1 << 20;
+
 /** Streams a fetch response body; Content-Length counts only when the body is not content-encoded. */
 export async function fetchSource(url: string, init: RequestInit): Promise<ByteSource> {
   let response: Response;
@@ -26,12 +33,14 @@ export async function fetchSource(url: string, init: RequestInit): Promise<ByteS
   }
   const length = Number(response.headers.get('content-length'));
   const encoded = (response.headers.get('content-encoding') ?? 'identity') !== 'identity';
+  const totalBytes = Number.isFinite(length) && length > 0 && !encoded ? length : null;
   const body = response.body;
   return {
-    totalBytes: Number.isFinite(length) && length > 0 && !encoded ? length : null,
+    totalBytes,
     chunks: (async function* () {
       const reader = body.getReader();
-      let finished = false;
+      let finished = false,
+        loaded = 0;
       try {
         for (;;) {
           const { done, value } = await reader.read();
@@ -39,12 +48,36 @@ export async function fetchSource(url: string, init: RequestInit): Promise<ByteS
             finished = true;
             return;
           }
+          loaded += value.length;
           yield value;
         }
       } finally {
-        // The parser may stop early (data after the vertex element): stop the download too.
-        if (!finished) await reader.cancel().catch(() => undefined);
+        // The consumer stopped early (it has what it needs, or it failed or was cancelled).
+        if (!finished) {
+          const tail = totalBytes === null ? null : totalBytes - loaded;
+          if (init.signal?.aborted || (tail !== null && tail > DRAIN_LIMIT_BYTES))
+            await reader.cancel().catch(() => undefined);
+          else await drain(reader, DRAIN_LIMIT_BYTES);
+        }
       }
     })(),
   };
+}
+
+/** Reads a body to its end without keeping it, cancelling once more than `limit` bytes came (an unknown length). */
+async function drain(reader: ReadableStreamDefaultReader<Uint8Array>, limit: number): Promise<void> {
+  let read = 0;
+  try {
+    for (;;) {
+      const { done, value } = await reader.read();
+      if (done) return;
+      read += value.length;
+      if (read > limit) {
+        await reader.cancel();
+        return;
+      }
+    }
+  } catch {
+    // The request was aborted or the connection dropped after the consumer had its bytes: nothing to report.
+  }
 }
