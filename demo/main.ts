@@ -1,7 +1,8 @@
-// The product-page demo (index.html): one <relight-viewer> with an environment picker (thumbnails drawn from the
-// bundled HDRIs), rotation and exposure sliders, mode, debug view and material override, drag-and-drop of a splat file (any supported format)
-// scene or an .hdr environment, a progress bar and a frame-time readout. All DOM code of the demo lives here; the
-// element does the rest.
+// The product-page demo (index.html): a shop's product page around one <relight-viewer>. The product list sets the
+// scene, title, price, description and hotspots (demo/catalogue.ts); the environment thumbnails (committed WebPs
+// from scripts/make-hdri-thumbnails.ts) switch the lighting and follow switches made through the API; a photo
+// picked or dropped lights the product; the Developer panel holds the viewer's settings, scene files, progress and
+// frame time. All DOM code of the demo lives here; the element does the rest.
 import '../src/ui/index.ts';
 import {
   BUNDLED_HDRIS,
@@ -9,7 +10,8 @@ import {
   type RelightViewerErrorDetail,
   type RelightViewerProgressDetail,
 } from '../src/ui/index.ts';
-import { DEBUG_VIEWS, decodeRgbe } from '../src/viewer/index.ts';
+import { DEBUG_VIEWS } from '../src/viewer/index.ts';
+import { PRODUCTS, type Product } from './catalogue.ts';
 
 const $ = <T extends HTMLElement>(id: string): T => {
   const el = document.getElementById(id);
@@ -19,9 +21,14 @@ const $ = <T extends HTMLElement>(id: string): T => {
 
 const viewer = $<RelightViewerElement>('viewer');
 const ui = {
-  stage: $<HTMLElement>('stage'),
   drop: $<HTMLElement>('drop-overlay'),
+  title: $<HTMLElement>('title'),
+  price: $<HTMLElement>('price'),
+  description: $<HTMLElement>('description'),
   picker: $<HTMLElement>('env-picker'),
+  photoInput: $<HTMLInputElement>('photo-input'),
+  photoStatus: $<HTMLElement>('photo-status'),
+  products: $<HTMLElement>('products'),
   rotation: $<HTMLInputElement>('rotation'),
   rotationValue: $<HTMLOutputElement>('rotation-value'),
   exposure: $<HTMLInputElement>('exposure'),
@@ -32,7 +39,6 @@ const ui = {
   trained: $<HTMLInputElement>('trained'),
   roughness: $<HTMLInputElement>('roughness'),
   reflectance: $<HTMLInputElement>('reflectance'),
-  scene: $<HTMLSelectElement>('scene-select'),
   file: $<HTMLInputElement>('file-input'),
   progress: $<HTMLProgressElement>('progress'),
   progressText: $<HTMLElement>('progress-text'),
@@ -42,56 +48,136 @@ const ui = {
   stats: $<HTMLElement>('stats'),
 };
 
-// ---- environment picker with thumbnails --------------------------------------------------------------------
+const SHOP = 'Atelier Rouge';
 
-/** A small tone-mapped (Reinhard, sRGB) preview of an equirect, drawn once per HDRI. */
-async function thumbnail(name: string, canvas: HTMLCanvasElement): Promise<void> {
-  const bytes = new Uint8Array(await (await fetch(`hdri/${name}.hdr`)).arrayBuffer());
-  const image = decodeRgbe(bytes);
-  const w = canvas.width,
-    h = canvas.height;
-  const out = new ImageData(w, h);
-  for (let y = 0; y < h; y++) {
-    for (let x = 0; x < w; x++) {
-      const sx = Math.floor(((x + 0.5) / w) * image.width),
-        sy = Math.floor(((y + 0.5) / h) * image.height);
-      for (let c = 0; c < 3; c++) {
-        const v = image.data[(sy * image.width + sx) * 3 + c];
-        const t = v / (1 + v);
-        out.data[(y * w + x) * 4 + c] = Math.round(255 * (t <= 0.0031308 ? 12.92 * t : 1.055 * t ** (1 / 2.4) - 0.055));
-      }
-      out.data[(y * w + x) * 4 + 3] = 255;
-    }
+// ---- products: title, price, description and hotspots follow the scene ---------------------------------------
+
+function setRadio(group: HTMLElement, matches: (b: HTMLButtonElement) => boolean): void {
+  for (const b of group.querySelectorAll('button')) b.setAttribute('aria-checked', String(matches(b)));
+}
+
+/** The hotspots of the product, as the element's `hotspot-*` slots (data-position / data-normal in scene units). */
+function showHotspots(product: Product): void {
+  for (const old of viewer.querySelectorAll('[slot^="hotspot-"]')) old.remove();
+  for (const h of product.hotspots) {
+    const button = document.createElement('button');
+    button.type = 'button';
+    button.className = 'hotspot';
+    button.slot = `hotspot-${h.id}`;
+    button.dataset.position = h.position.join(' ');
+    button.dataset.normal = h.normal.join(' ');
+    button.textContent = h.label;
+    viewer.append(button);
   }
-  canvas.getContext('2d')!.putImageData(out, 0, 0);
 }
 
-function selectEnvironment(name: string | null): void {
-  for (const b of ui.picker.querySelectorAll('button')) b.setAttribute('aria-checked', String(b.dataset.env === name));
+function showProduct(product: Product): void {
+  ui.title.textContent = product.title;
+  ui.price.textContent = product.price;
+  ui.description.textContent = product.description;
+  document.title = `${product.title} · ${SHOP} (relight-viewer demo)`;
+  viewer.setAttribute('alt', product.alt);
+  showHotspots(product);
+  setRadio(ui.products, (b) => b.dataset.src === product.src);
+  if (viewer.getAttribute('src') !== product.src) viewer.setAttribute('src', product.src);
 }
+
+for (const product of PRODUCTS) {
+  const button = document.createElement('button');
+  button.type = 'button';
+  button.setAttribute('role', 'radio');
+  button.dataset.src = product.src;
+  const name = document.createElement('span');
+  name.textContent = product.title;
+  const price = document.createElement('span');
+  price.className = 'muted';
+  price.textContent = product.price;
+  button.append(name, price);
+  button.addEventListener('click', () => showProduct(product));
+  ui.products.append(button);
+}
+showProduct(PRODUCTS.find((p) => p.src === viewer.getAttribute('src')) ?? PRODUCTS[0]);
+
+// ---- environments: thumbnails, and the picker follows the viewer -------------------------------------------
 
 for (const name of BUNDLED_HDRIS) {
   const button = document.createElement('button');
   button.type = 'button';
   button.setAttribute('role', 'radio');
   button.dataset.env = name;
-  button.title = name;
-  const canvas = document.createElement('canvas');
-  canvas.width = 96;
-  canvas.height = 48;
+  const image = document.createElement('img');
+  image.src = `hdri/thumbnails/${name}.webp`;
+  image.width = 96;
+  image.height = 48;
+  image.alt = '';
   const label = document.createElement('span');
   label.textContent = name;
-  button.append(canvas, label);
+  button.append(image, label);
   button.addEventListener('click', () => {
-    selectEnvironment(name);
+    ui.photoStatus.textContent = '';
     void viewer.setEnvironment(name);
   });
   ui.picker.append(button);
-  void thumbnail(name, canvas).catch(() => undefined);
 }
-selectEnvironment(viewer.getAttribute('environment-image'));
 
-// ---- settings -----------------------------------------------------------------------------------------------
+/** Checks the thumbnail of the environment on screen; none while the product is lit by the visitor's photo. */
+function followEnvironment(key: string | null): void {
+  const fromBytes = key?.startsWith('bytes:') ?? false;
+  const name = viewer.getAttribute('environment-image');
+  setRadio(ui.picker, (b) => !fromBytes && b.dataset.env === name);
+}
+followEnvironment(null);
+viewer.addEventListener('environment-change', (e) => followEnvironment(e.detail.key));
+
+// ---- "light it with your own photo": file picker and drop -----------------------------------------------------
+
+const ENVIRONMENT_FILE = /\.(hdr|exr|jpe?g|png|webp|avif)$/i;
+
+/** What the visitor reads when the photo cannot light the product (the code goes to the Developer panel). */
+const PHOTO_REFUSED = 'This photo could not be used as lighting. Try another one, ideally a 360° panorama.';
+
+async function lightWithPhoto(file: File): Promise<void> {
+  ui.photoStatus.classList.remove('refused');
+  ui.photoStatus.textContent = `Lighting the product with ${file.name}…`;
+  try {
+    await viewer.setEnvironment(new Uint8Array(await file.arrayBuffer()));
+    ui.photoStatus.textContent = `Lit by your photo, ${file.name}.`;
+  } catch (e) {
+    ui.photoStatus.classList.add('refused');
+    ui.photoStatus.textContent = PHOTO_REFUSED;
+    showError(e);
+  }
+}
+
+ui.photoInput.addEventListener('change', () => {
+  const file = ui.photoInput.files?.[0];
+  if (file) void lightWithPhoto(file);
+  ui.photoInput.value = '';
+});
+
+function openFiles(files: Iterable<File>): void {
+  for (const file of files) {
+    if (ENVIRONMENT_FILE.test(file.name)) void lightWithPhoto(file);
+    // Any other file is taken for a scene: the loader recognises every splat format by its bytes, and a blob URL of
+    // the file streams through the same worker path as a URL.
+    else viewer.setAttribute('src', URL.createObjectURL(file));
+  }
+}
+ui.file.addEventListener('change', () => ui.file.files && openFiles(ui.file.files));
+window.addEventListener('dragover', (e: DragEvent) => {
+  e.preventDefault();
+  ui.drop.hidden = false;
+});
+window.addEventListener('dragleave', (e: DragEvent) => {
+  if (e.relatedTarget === null) ui.drop.hidden = true;
+});
+window.addEventListener('drop', (e: DragEvent) => {
+  e.preventDefault();
+  ui.drop.hidden = true;
+  if (e.dataTransfer?.files) openFiles(e.dataTransfer.files);
+});
+
+// ---- Developer panel ----------------------------------------------------------------------------------------
 
 for (const view of DEBUG_VIEWS) ui.debugView.add(new Option(view, view));
 
@@ -116,38 +202,12 @@ function applyMaterial(): void {
 }
 for (const input of [ui.trained, ui.roughness, ui.reflectance]) input.addEventListener('input', applyMaterial);
 
-ui.scene.addEventListener('change', () => viewer.setAttribute('src', ui.scene.value));
-
-// ---- files: picker and drag-and-drop -----------------------------------------------------------------------
-
-function openFiles(files: Iterable<File>): void {
-  for (const file of files) {
-    const name = file.name.toLowerCase();
-    if (name.endsWith('.hdr')) {
-      selectEnvironment(null);
-      void file.arrayBuffer().then((b) => viewer.setEnvironment(b));
-    } else {
-      // Any other file is taken for a scene: the loader recognises PLY, compressed PLY, SPZ, .splat, SOG and glTF by
-      // their bytes. The element loads URLs: a blob URL of the dropped file streams through the same worker path.
-      viewer.setAttribute('src', URL.createObjectURL(file));
-    }
-  }
+function showError(e: unknown): void {
+  const code = typeof e === 'object' && e !== null && 'code' in e ? String(e.code) : 'error';
+  ui.errorCode.textContent = code;
+  ui.errorMessage.textContent = e instanceof Error ? e.message : String(e);
+  ui.error.hidden = false;
 }
-ui.file.addEventListener('change', () => ui.file.files && openFiles(ui.file.files));
-window.addEventListener('dragover', (e: DragEvent) => {
-  e.preventDefault();
-  ui.drop.hidden = false;
-});
-window.addEventListener('dragleave', (e: DragEvent) => {
-  if (e.relatedTarget === null) ui.drop.hidden = true;
-});
-window.addEventListener('drop', (e: DragEvent) => {
-  e.preventDefault();
-  ui.drop.hidden = true;
-  if (e.dataTransfer?.files) openFiles(e.dataTransfer.files);
-});
-
-// ---- progress, errors, frame time --------------------------------------------------------------------------
 
 viewer.addEventListener('progress', (e) => {
   const p: RelightViewerProgressDetail = e.detail;
@@ -168,5 +228,6 @@ viewer.addEventListener('error', (e) => {
   ui.error.hidden = false;
 });
 setInterval(() => {
+  if (!(ui.stats.closest('details') as HTMLDetailsElement).open) return;
   ui.stats.textContent = `last frame: ${viewer.frameTimeMs.toFixed(2)} ms to record (CPU) · camera ${viewer.getCameraOrbit().toString()}`;
 }, 500);
