@@ -186,7 +186,7 @@ describe('the demo product page', () => {
       const shown = await opened.page.evaluate(async (src) => {
         const v = document.getElementById('viewer') as unknown as HTMLElement & { renderFrame(): Promise<void> };
         const errors: string[] = [];
-        v.addEventListener('error', (e) => errors.push((e as CustomEvent).detail.code));
+        v.addEventListener('error', (e: Event) => errors.push((e as CustomEvent).detail.code));
         const loaded = new Promise((r) => v.addEventListener('load', r, { once: true }));
         (document.querySelector(`#products button[data-src="${src}"]`) as HTMLButtonElement).click();
         // renderFrame waits for the newest load (a late event of the previous scene cannot stand in for it).

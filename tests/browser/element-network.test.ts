@@ -94,9 +94,9 @@ describe('<relight-viewer> network requests', () => {
     const result = await opened.page.evaluate(async (slowUrl) => {
       const v = document.getElementById('viewer') as unknown as HTMLElement & { ready: Promise<void> };
       const codes: string[] = [];
-      v.addEventListener('error', (e) => codes.push((e as CustomEvent).detail.code));
+      v.addEventListener('error', (e: Event) => codes.push((e as CustomEvent).detail.code));
       const firstBytes = new Promise<void>((resolve) =>
-        v.addEventListener('progress', (e) => (e as CustomEvent).detail.loadedBytes > 0 && resolve()),
+        v.addEventListener('progress', (e: Event) => (e as CustomEvent).detail.loadedBytes > 0 && resolve()),
       );
       v.setAttribute('environment-image', 'park');
       v.setAttribute('src', slowUrl);
@@ -111,6 +111,8 @@ describe('<relight-viewer> network requests', () => {
     }, slow);
     await settled(log);
     expect(result.url).toMatch(/scenes\/spheres\.ply$/);
+    // The cancelled load is no failure: nothing but (at most) its cancellation is reported.
+    expect(result.codes.filter((c) => c !== 'aborted')).toEqual([]);
     expect(count(log.started, slow)).toBe(1);
     expect(count(log.started, '/scenes/spheres.ply')).toBe(1);
     expect(count(log.finished, '/scenes/spheres.ply')).toBe(1);
