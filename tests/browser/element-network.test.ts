@@ -113,12 +113,12 @@ describe('<relight-viewer> network requests', () => {
     expect(result.url).toMatch(/scenes\/spheres\.ply$/);
     // The cancelled load is no failure: nothing but (at most) its cancellation is reported.
     expect(result.codes.filter((c) => c !== 'aborted')).toEqual([]);
+    // The superseded download is the one request allowed to fail, and it fails as a cancellation.
+    expect(log.failed).toEqual([{ path: slow, error: 'net::ERR_ABORTED' }]);
     expect(count(log.started, slow)).toBe(1);
     expect(count(log.started, '/scenes/spheres.ply')).toBe(1);
     expect(count(log.finished, '/scenes/spheres.ply')).toBe(1);
     expect(count(log.finished, '/hdri/park.hdr')).toBe(1);
-    // The superseded download is the one request allowed to fail, and it fails as a cancellation.
-    expect(log.failed).toEqual([{ path: slow, error: 'net::ERR_ABORTED' }]);
     expect(opened.errors).toEqual([]);
     await opened.page.close();
   }, 300_000);
