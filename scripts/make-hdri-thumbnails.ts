@@ -9,7 +9,6 @@ import { createRequire } from 'node:module';
 import { join, relative, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import encodeWebp, { init as initWebpEncoder } from '@jsquash/webp/encode.js';
-import { simd } from 'wasm-feature-detect';
 import { decodeRgbe } from '../src/ibl/rgbe/rgbe-decoder.ts';
 import type { HdrImage } from '../src/ibl/rgbe/rgbe-image.ts';
 import { DEFAULT_TONE_MAP, displayFromLinear } from '../src/render/tonemap.ts';
@@ -50,10 +49,13 @@ export function thumbnailPixels(image: HdrImage, width: number, height: number):
 }
 
 async function startEncoder(): Promise<void> {
-  // Node cannot fetch the codec's file: URL itself; compile the build that the glue will pick (SIMD or not).
-  const wasm = (await simd()) ? 'webp_enc_simd.wasm' : 'webp_enc.wasm';
-  const path = createRequire(import.meta.url).resolve(`@jsquash/webp/codec/enc/${wasm}`);
-  await initWebpEncoder(await WebAssembly.compile(readFileSync(path)));
+  // Node cannot fetch the codec's file: URL itself, so compile the build the glue will pick: the SIMD one wherever
+  // the engine validates SIMD code (the glue's own feature test), else the plain one.
+  const read = (file: string) =>
+    readFileSync(createRequire(import.meta.url).resolve(`@jsquash/webp/codec/enc/${file}`));
+  const simdBuild = read('webp_enc_simd.wasm');
+  const wasm = WebAssembly.validate(simdBuild) ? simdBuild : read('webp_enc.wasm');
+  await initWebpEncoder(await WebAssembly.compile(wasm));
 }
 
 async function main(): Promise<void> {
