@@ -48,7 +48,8 @@ export const ELEMENT_EVENTS = {
   progress: 'Bytes and splats read so far: { loadedBytes, totalBytes, splats }.',
   preview: 'The first frame drawn from the splats read so far while the file streams in: { splats }.',
   error: 'A failure, never thrown at the page: { code, message }.',
-  'environment-change': 'A new environment is on screen: { key }.',
+  'environment-change':
+    "A new environment is on screen: { key, quality } ('preview': the studio profile's quick build first, 'final': the full maps).",
   'camera-change': 'The camera moved: { source: "user-interaction" | "none" }.',
 } as const;
 

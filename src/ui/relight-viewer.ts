@@ -47,7 +47,7 @@ export interface RelightViewerEventMap extends Omit<HTMLElementEventMap, 'load' 
   progress: CustomEvent<import('../viewer/index.ts').ViewerProgressDetail>;
   preview: CustomEvent<RelightViewerPreviewDetail>;
   error: CustomEvent<RelightViewerErrorDetail>;
-  'environment-change': CustomEvent<{ readonly key: string }>;
+  'environment-change': CustomEvent<{ readonly key: string; readonly quality: 'preview' | 'final' }>;
   'camera-change': CustomEvent<{ readonly source: 'user-interaction' | 'none' }>;
 }
 

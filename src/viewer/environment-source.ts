@@ -9,13 +9,25 @@ import {
   type ShadingMode,
 } from '../ibl/environment.ts';
 import { createEquirectTexture } from '../ibl/equirect-texture.ts';
+import { STUDIO_ENV_FAST_OPTIONS } from '../ibl/studio-env.ts';
+import { isRelightError } from '../errors.ts';
+import { neutralEnvironmentImage } from './neutral-environment.ts';
 
 /** The CC0 panoramas shipped in public/hdri/ (names usable as `environment-image`). */
 export const BUNDLED_HDRIS = ['apartment', 'city', 'forest', 'night', 'park', 'studio', 'sunset', 'warehouse'] as const;
 export type BundledHdri = (typeof BUNDLED_HDRIS)[number];
 
-/** Where an environment comes from: a URL (or a bundled name, resolved against a base) or bytes the page gave. */
-export type EnvironmentSource = { readonly url: string } | { readonly bytes: Uint8Array };
+/**
+ * Where an environment comes from: a URL (or a bundled name, resolved against a base), bytes the page gave, or the
+ * built-in neutral studio (what lights the scene when the one asked for cannot be loaded).
+ */
+export type EnvironmentSource =
+  | { readonly url: string }
+  | { readonly bytes: Uint8Array }
+  | { readonly builtin: 'neutral' };
+
+/** The built-in neutral studio (src/viewer/neutral-environment.ts). */
+export const NEUTRAL_ENVIRONMENT: EnvironmentSource = Object.freeze({ builtin: 'neutral' });
 
 /** A bundled name → `${base}${name}.hdr`; anything else is taken as a URL relative to the document. */
 export function resolveEnvironmentUrl(nameOrUrl: string, hdriBase: string): string {
@@ -25,6 +37,7 @@ export function resolveEnvironmentUrl(nameOrUrl: string, hdriBase: string): stri
 /** A stable identity for the cache: the URL, or a 64-bit FNV-1a hash of the bytes with their length. */
 export function sourceId(source: EnvironmentSource): string {
   if ('url' in source) return `url:${source.url}`;
+  if ('builtin' in source) return `builtin:${source.builtin}`;
   let h1 = 0x811c9dc5,
     h2 = 0xcbf29ce4;
   const b = source.bytes;
@@ -35,7 +48,9 @@ export function sourceId(source: EnvironmentSource): string {
   return `bytes:${b.length}:${(h1 >>> 0).toString(16)}${(h2 >>> 0).toString(16)}`;
 }
 
+/** The one step from an environment's bytes (or URL) to its linear equirect: every decoder plugs in here. */
 export async function decodeEnvironment(source: EnvironmentSource, signal?: AbortSignal): Promise<HdrImage> {
+  if ('builtin' in source) return neutralEnvironmentImage();
   if ('bytes' in source) return decodeRgbe(source.bytes);
   try {
     return await fetchRgbe(source.url, signal ? { signal } : {});
@@ -48,6 +63,21 @@ export async function decodeEnvironment(source: EnvironmentSource, signal?: Abor
   }
 }
 
+/**
+ * The error an environment that cannot be used is reported with: 'environment-failed' (about the lighting only; the
+ * scene stays), its message naming the source and the cause's code and message.
+ */
+export function environmentError(source: EnvironmentSource, cause: unknown): RelightError {
+  if (isRelightError(cause) && cause.code === 'environment-failed') return cause;
+  const what = 'url' in source ? `"${source.url}"` : 'builtin' in source ? `"${source.builtin}"` : 'from bytes';
+  const reason = isRelightError(cause)
+    ? `${cause.code}: ${cause.message}`
+    : cause instanceof Error
+      ? cause.message
+      : String(cause);
+  return new RelightError('environment-failed', `the environment ${what} could not be used (${reason})`);
+}
+
 /** What one scene needs of an environment: relit scenes the maps of a mode, the sky only when it is the background. */
 export interface EnvironmentNeed {
   readonly relit: boolean;
@@ -55,14 +85,26 @@ export interface EnvironmentNeed {
   readonly sky: boolean;
 }
 
+/**
+ * 'preview': the studio profile's quick build (STUDIO_ENV_FAST_OPTIONS), drawn while the full one builds on a slow
+ * device; 'final': the full build. The reference profile and a sky alone have one build, always 'final'.
+ */
+export type EnvironmentQuality = 'preview' | 'final';
+
 /** The GPU side of one environment for one need: maps (relit) and/or the sky (a colour scene on the sky). */
 export interface BuiltEnvironment {
   readonly maps: EnvironmentMaps | null;
   readonly sky: GPUTexture | null;
 }
 
-export function environmentKey(id: string, need: EnvironmentNeed): string {
-  return need.relit ? `${id}|${need.mode}${need.sky ? '+sky' : ''}` : `${id}|sky`;
+export function environmentKey(id: string, need: EnvironmentNeed, quality: EnvironmentQuality = 'final'): string {
+  const key = need.relit ? `${id}|${need.mode}${need.sky ? '+sky' : ''}` : `${id}|sky`;
+  return quality === 'preview' ? `${key}|preview` : key;
+}
+
+/** Whether `need` has a quicker preview build worth drawing first (the studio profile's maps). */
+export function hasPreviewBuild(need: EnvironmentNeed): boolean {
+  return need.relit && need.mode === 'studio';
 }
 
 /** Records the build and resolves once the GPU has finished it (the old environment stays on screen meanwhile). */
@@ -70,9 +112,11 @@ export async function buildEnvironment(
   device: GPUDevice,
   image: HdrImage,
   need: EnvironmentNeed,
+  quality: EnvironmentQuality = 'final',
 ): Promise<BuiltEnvironment> {
   if (need.relit) {
-    const maps = buildEnvironmentMaps(device, image, need.mode, { sky: need.sky });
+    const studio = quality === 'preview' && need.mode === 'studio' ? { studio: STUDIO_ENV_FAST_OPTIONS } : {};
+    const maps = buildEnvironmentMaps(device, image, need.mode, { sky: need.sky, ...studio });
     await device.queue.onSubmittedWorkDone();
     return { maps, sky: maps.sky };
   }

@@ -5,16 +5,22 @@ import type { LoadSource } from '../loader/messages.ts';
 import type { UpAxis } from '../format/up-axis.ts';
 import { cameraMatrices, type PinholeCamera } from '../render/camera.ts';
 import { SURFEL_NEAR } from '../render/gbuffer-pass.ts';
+import type { Background } from '../render/shade-pass.ts';
+import type { HdrImage } from '../ibl/rgbe/rgbe-image.ts';
 import { SceneView } from './scene-view.ts';
 import type { CacheHandle } from './resource-cache.ts';
 import {
   buildEnvironment,
   decodeEnvironment,
+  environmentError,
   environmentKey,
+  hasPreviewBuild,
+  NEUTRAL_ENVIRONMENT,
   resolveEnvironmentUrl,
   sourceId,
   type BuiltEnvironment,
   type EnvironmentNeed,
+  type EnvironmentQuality,
   type EnvironmentSource,
 } from './environment-source.ts';
 import {
@@ -76,7 +82,11 @@ export interface ViewerEventMap {
   /** The first frame drawn from the splats read so far, while the file still streams in. */
   preview: { readonly splats: number };
   error: ViewerErrorDetail;
-  'environment-change': { readonly key: string };
+  /**
+   * An environment is on screen: `quality` 'preview' for the studio profile's quick build drawn first where nothing
+   * lit was on screen, 'final' for the full maps (what `ready` waits for).
+   */
+  'environment-change': { readonly key: string; readonly quality: EnvironmentQuality };
   'camera-change': { readonly source: 'user-interaction' | 'none' };
   state: { readonly state: ViewerState };
   /** The GPU device was lost and the view is being rebuilt on a new one. */
@@ -103,6 +113,11 @@ export interface ViewerConfig {
   readonly hdriBase?: string | (() => string);
   /** Draw the splats read so far while a file streams in (false: only once it is whole). */
   readonly streamingPreview?: boolean | (() => boolean);
+  /**
+   * Where nothing lit is on screen yet, light a studio-mode scene with the quick build of its maps first, then the
+   * full one (default true; false: the first lit frame waits for the full build).
+   */
+  readonly environmentPreview?: boolean;
 }
 
 /** A scene's bytes or where to fetch them. */
@@ -130,7 +145,8 @@ export class Viewer {
   private source: ViewerSource | null = null;
   private environment: CacheHandle<BuiltEnvironment> | null = null;
   private environmentBytes: Uint8Array | null = null;
-  private wantedEnvironment: { key: string; source: EnvironmentSource; need: EnvironmentNeed } | null = null;
+  private wantedEnvironment: { key: string; id: string; source: EnvironmentSource; need: EnvironmentNeed } | null =
+    null;
   private environmentLoop: Promise<void> | null = null;
   private environmentWaiters: { key: string; resolve: () => void; reject: (e: RelightError) => void }[] = [];
   private orbit: Orbit | null = null;
@@ -151,6 +167,10 @@ export class Viewer {
   private sceneComplete = false;
   /** What stopped the view, while state is 'failed'. */
   private failure: RelightError | null = null;
+  /** The key of the environment that failed last (cleared by a new scene or one that builds). */
+  private failedEnvironment: string | null = null;
+  /** The background of the last frame: drawn on while a sky asked for is still building. */
+  private drawnBackground: Background = null;
 
   constructor(config: ViewerConfig = {}) {
     this.config = {
@@ -165,6 +185,7 @@ export class Viewer {
         typeof config.streamingPreview === 'function'
           ? config.streamingPreview
           : () => (config.streamingPreview as boolean | undefined) ?? true,
+      environmentPreview: config.environmentPreview ?? true,
     };
   }
 
@@ -411,6 +432,7 @@ export class Viewer {
     this.environment?.release();
     this.environment = null;
     this.wantedEnvironment = null;
+    this.failedEnvironment = null;
   }
 
   // ---- environment ----------------------------------------------------------------------------------------
@@ -427,13 +449,16 @@ export class Viewer {
     } else {
       this.environmentBytes = source instanceof Uint8Array ? source : new Uint8Array(source);
     }
-    const key = this.requestEnvironment();
+    const key = this.requestEnvironment({ retry: true });
     if (key === null || (this.environment?.key === key && !this.wantedEnvironment)) return;
     await new Promise<void>((resolve, reject) => this.environmentWaiters.push({ key, resolve, reject }));
   }
 
-  /** Asks for the environment the options (or setEnvironment's bytes) name, for what the scene needs; its key. */
-  private requestEnvironment(): string | null {
+  /**
+   * Asks for the environment the options (or setEnvironment's bytes) name, for what the scene needs; its key. One
+   * that just failed is asked for again only with `retry` (setEnvironment), not for every option or load step.
+   */
+  private requestEnvironment({ retry = false } = {}): string | null {
     const view = this.view;
     if (!view || !this.gpu) return null;
     const need: EnvironmentNeed = {
@@ -454,9 +479,12 @@ export class Viewer {
     const source: EnvironmentSource = this.environmentBytes
       ? { bytes: this.environmentBytes }
       : { url: resolveEnvironmentUrl(this.opts.environmentImage, this.config.hdriBase()) };
-    const key = environmentKey(sourceId(source), need);
+    const id = sourceId(source);
+    const key = environmentKey(id, need);
     if (this.environment?.key === key && !this.wantedEnvironment) return key;
-    this.wantedEnvironment = { key, source, need };
+    if (this.wantedEnvironment?.key === key) return key;
+    if (key === this.failedEnvironment && !retry && !this.wantedEnvironment) return key;
+    this.wantedEnvironment = { key, id, source, need };
     this.environmentLoop ??= this.runEnvironmentLoop();
     return key;
   }
@@ -485,37 +513,87 @@ export class Viewer {
     while (this.wantedEnvironment && this.gpu && this.view) {
       const wanted = this.wantedEnvironment;
       const gpu = this.gpu;
+      // One decode serves the preview and the full build.
+      let image: Promise<HdrImage> | null = null;
+      const build = (quality: EnvironmentQuality) =>
+        gpu.environments.acquire(environmentKey(wanted.id, wanted.need, quality), async () =>
+          buildEnvironment(gpu.device, await (image ??= decodeEnvironment(wanted.source)), wanted.need, quality),
+        );
+      const current = () => this.wantedEnvironment === wanted && !!this.view && this.gpu === gpu;
       let handle: CacheHandle<BuiltEnvironment>;
       try {
-        handle = await gpu.environments.acquire(wanted.key, async () =>
-          buildEnvironment(gpu.device, await decodeEnvironment(wanted.source), wanted.need),
-        );
+        if (this.previewFirst(wanted.key, wanted.need)) {
+          const preview = await build('preview');
+          if (!current()) {
+            preview.release();
+            continue;
+          }
+          this.showEnvironment(preview, 'preview');
+        }
+        handle = await build('final');
       } catch (e) {
         if (this.wantedEnvironment === wanted) {
           this.wantedEnvironment = null;
-          const error = this.asError(e);
+          this.failedEnvironment = wanted.key;
+          const error = environmentError(wanted.source, e);
+          // Nothing lit on screen: the neutral studio lights the scene, so the product stays visible. Reported after
+          // it is on screen, so the host's message about the lighting stays up.
+          if (!this.environment && !('builtin' in wanted.source)) await this.showNeutralEnvironment(gpu, wanted.need);
           this.settleEnvironment(wanted.key, error);
-          // With an environment on screen, a bad new one is reported and the old one stays.
-          this.fail(error, { keepShowing: this.environment !== null });
+          // Never fatal: the scene stays, under the environment before, the neutral one, or the next one asked for.
+          this.fail(error, { keepShowing: true });
         }
         continue;
       }
-      if (this.wantedEnvironment !== wanted || !this.view || this.gpu !== gpu) {
+      if (!current()) {
         handle.release();
         continue;
       }
       this.wantedEnvironment = null;
-      const previous = this.environment;
-      this.environment = handle;
-      this.view.setEnvironment(handle.value);
-      previous?.release();
-      // A first environment that failed stopped the view; one that builds brings the loaded scene back.
-      if (this.stateNow === 'failed' && this.sceneComplete) this.setState('ready');
-      this.checkReady();
-      this.invalidate();
-      this.emit('environment-change', { key: wanted.key });
+      this.failedEnvironment = null;
+      this.showEnvironment(handle, 'final');
       this.settleEnvironment(wanted.key, null);
     }
+  }
+
+  /**
+   * Whether to draw the quick build first: only where nothing lit is on screen (a slow device would show a blank
+   * stage for the whole build; a switch keeps the old maps meanwhile) and the full build is not cached.
+   */
+  private previewFirst(key: string, need: EnvironmentNeed): boolean {
+    return (
+      this.config.environmentPreview &&
+      hasPreviewBuild(need) &&
+      !this.environment?.value.maps &&
+      !this.gpu!.environments.has(key)
+    );
+  }
+
+  /** Puts a built environment on screen in place of the one before (whose reference is given back). */
+  private showEnvironment(handle: CacheHandle<BuiltEnvironment>, quality: EnvironmentQuality): void {
+    const previous = this.environment;
+    this.environment = handle;
+    this.view!.setEnvironment(handle.value);
+    previous?.release();
+    // A first environment that failed stopped the view; one that builds brings the loaded scene back.
+    if (this.stateNow === 'failed' && this.sceneComplete) this.setState('ready');
+    this.checkReady();
+    this.invalidate();
+    this.emit('environment-change', { key: handle.key, quality });
+  }
+
+  /**
+   * Lights the scene with the built-in neutral studio, unless something else came on screen or was asked for
+   * meanwhile. Its quick build is all it needs: the map is smooth, with nothing for the full build to sharpen.
+   */
+  private async showNeutralEnvironment(gpu: ViewerGpu, need: EnvironmentNeed): Promise<void> {
+    const quality: EnvironmentQuality = hasPreviewBuild(need) ? 'preview' : 'final';
+    const key = environmentKey(sourceId(NEUTRAL_ENVIRONMENT), need, quality);
+    const handle = await gpu.environments.acquire(key, async () =>
+      buildEnvironment(gpu.device, await decodeEnvironment(NEUTRAL_ENVIRONMENT), need, quality),
+    );
+    if (this.environment || this.wantedEnvironment || !this.view || this.gpu !== gpu) handle.release();
+    else this.showEnvironment(handle, 'final');
   }
 
   private settleEnvironment(key: string, error: RelightError | null): void {
@@ -668,7 +746,7 @@ export class Viewer {
         orientation: { up: this.upAxis(), yaw: (o.environmentRotationDeg * Math.PI) / 180 },
         settings: {
           view: o.debugView,
-          background: o.background,
+          background: this.frameBackground(),
           depthFar: 2 * (this.orbit.radius + this.framing.sphereRadius),
           exposureEv: o.exposure > 0 ? Math.log2(o.exposure) : -30,
           toneMap: o.toneMapping,
@@ -687,6 +765,18 @@ export class Viewer {
       this.fail(e);
       return false;
     }
+  }
+
+  /**
+   * The background to draw: the sky once the environment on screen has one; until then (a sky chosen after the scene
+   * was lit builds first) the background drawn before, so the product stays on screen meanwhile.
+   */
+  private frameBackground(): Background {
+    const asked = this.opts.background;
+    if (asked === 'environment' && !this.environment?.value.sky)
+      return this.drawnBackground === 'environment' ? null : this.drawnBackground;
+    this.drawnBackground = asked;
+    return asked;
   }
 
   /**

@@ -299,7 +299,7 @@ describe('<relight-viewer> on the demo product page', () => {
     expect([r.type, r.png]).toEqual(['image/png', 'PNG']);
     expect(r.size).toBeGreaterThan(1000);
     expect(r.rangeError).toBe('RangeError');
-    expect(r.codes).toEqual(['fetch-failed', 'rgbe-not-rgbe']);
+    expect(r.codes).toEqual(['environment-failed', 'environment-failed']);
     expect(r.stillDraws).toBe(true);
     await opened.page.close();
   }, 300_000);

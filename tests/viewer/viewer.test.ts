@@ -139,8 +139,12 @@ describe('Viewer on Dawn, without a DOM', () => {
   it('keeps the environment on screen when a new one fails, rejecting with its code and a non-fatal error', async () => {
     const before = await viewer.snapshot(SIZE, SIZE);
     errors.length = 0;
-    await expectCodeAsync(() => viewer.setEnvironment(new Uint8Array([1, 2, 3, 4])), 'rgbe-not-rgbe');
-    expect(errors).toEqual([expect.objectContaining({ code: 'rgbe-not-rgbe', fatal: false })]);
+    const rejected = await expectCodeAsync(
+      () => viewer.setEnvironment(new Uint8Array([1, 2, 3, 4])),
+      'environment-failed',
+    );
+    expect(rejected.message).toContain('rgbe-not-rgbe');
+    expect(errors).toEqual([expect.objectContaining({ code: 'environment-failed', fatal: false })]);
     expect(viewer.state).toBe('ready');
     expect(meanDiff(before.data, (await viewer.snapshot(SIZE, SIZE)).data)).toBe(0);
     // A good one then replaces it, and resolves once it is on screen.
