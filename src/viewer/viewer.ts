@@ -587,10 +587,11 @@ export class Viewer {
    * meanwhile. Its quick build is all it needs: the map is smooth, with nothing for the full build to sharpen.
    */
   private async showNeutralEnvironment(gpu: ViewerGpu, need: EnvironmentNeed): Promise<void> {
-    const quality: EnvironmentQuality = hasPreviewBuild(need) ? 'preview' : 'final';
-    const key = environmentKey(sourceId(NEUTRAL_ENVIRONMENT), need, quality);
+    // Its only build, under its final key: the quick options where the need has them.
+    const build: EnvironmentQuality = hasPreviewBuild(need) ? 'preview' : 'final';
+    const key = environmentKey(sourceId(NEUTRAL_ENVIRONMENT), need);
     const handle = await gpu.environments.acquire(key, async () =>
-      buildEnvironment(gpu.device, await decodeEnvironment(NEUTRAL_ENVIRONMENT), need, quality),
+      buildEnvironment(gpu.device, await decodeEnvironment(NEUTRAL_ENVIRONMENT), need, build),
     );
     if (this.environment || this.wantedEnvironment || !this.view || this.gpu !== gpu) handle.release();
     else this.showEnvironment(handle, 'final');

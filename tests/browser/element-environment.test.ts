@@ -76,7 +76,7 @@ async function errorsOf(opened: OpenedPage): Promise<{ code: string; message: st
 async function messageOf(opened: OpenedPage): Promise<{ hidden: boolean; text: string }> {
   return opened.page.evaluate(() => {
     const m = document.getElementById('viewer')!.shadowRoot!.querySelector('[part=message]') as HTMLElement;
-    return { hidden: m.hidden, text: m.textContent ?? '' };
+    return { hidden: m.hidden === true, text: m.textContent ?? '' };
   });
 }
 

@@ -6,6 +6,8 @@ RelightViewerElement.hdriBase = '/hdri/';
 const errors: { code: string; message: string }[] = [];
 (window as unknown as { __errors: typeof errors }).__errors = errors;
 const viewer = document.getElementById('viewer')!;
-viewer.addEventListener('error', (e) => errors.push((e as CustomEvent<{ code: string; message: string }>).detail));
+viewer.addEventListener('error', (e) =>
+  errors.push((e as unknown as CustomEvent<{ code: string; message: string }>).detail),
+);
 defineRelightViewer();
 (window as unknown as { __defined: boolean }).__defined = true;
