@@ -1,4 +1,4 @@
-// `npm run bench [-- loader|sort|packing|ibl|pmrem|render|draw|stream|compact|formats|size ...] [--quick]`: prints Markdown tables and writes bench/results/<part>.json.
+// `npm run bench [-- loader|sort|packing|ibl|pmrem|render|draw|stream|compact|formats|size|first-lit ...] [--quick]`: prints Markdown tables and writes bench/results/<part>.json.
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { machine } from './lib/stats.ts';
@@ -75,6 +75,8 @@ const PARTS = {
       frames: quick ? 3 : 9,
       screenshotDir: process.env.BENCH_SCREENSHOTS ?? null,
     }),
+  'first-lit': async () =>
+    (await import('./first-lit.bench.ts')).runFirstLitBench({ root, runs: quick ? 1 : 2, size: quick ? 64 : 256 }),
 } as const;
 type Part = keyof typeof PARTS;
 const selected = (parts.length ? parts : Object.keys(PARTS)) as Part[];
