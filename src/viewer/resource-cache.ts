@@ -87,6 +87,18 @@ export class ResourceCache<T> {
     };
   }
 
+  /**
+   * Destroys `key`'s entry now if it is built and nobody holds it (a preview once its final build is on screen);
+   * returns whether it did. An entry in use or still building stays.
+   */
+  discard(key: string): boolean {
+    const e = this.entries.get(key);
+    if (!e || e.refs > 0 || e.value === null) return false;
+    this.entries.delete(key);
+    this.destroyValue(e.value);
+    return true;
+  }
+
   /** Destroys every unreferenced entry (e.g. before the device goes). */
   clear(): void {
     for (const [key, e] of this.entries) {
