@@ -23,7 +23,8 @@ const USAGE = `usage: relight inspect <splat file> [--json]
                       [--reflectance F --roughness R] (uniform material in place of the trained one)
                       [--gbuffer precise|compact] (the relit G-buffer: 24 or 16 B per pixel)
                       [--environment-rotation deg] [--up-axis auto|y|-y|z]
-                      [--background white|black|environment|transparent|#rrggbb] --out frame.png
+                      [--background white|black|environment|transparent|#rrggbb] [--skybox-image <file.hdr>]
+                      --out frame.png (--skybox-image: drawn behind; it lights too without --environment-image)
          (the flags the element also has take its attribute's name, values and units: src/viewer/options.ts,
           except that --environment-image is a file path here and --gbuffer has no auto; a scene without material,
           3DGS or 2DGS, shows its captured colour: no --mode; --environment-image only for --background environment)`;
@@ -173,6 +174,7 @@ async function renderCommand(args: string[]): Promise<void> {
     '--reflectance',
     '--roughness',
     '--gbuffer',
+    '--skybox-image',
   ];
   for (let i = 0; i < args.length; i++) {
     const a = args[i];
@@ -254,12 +256,15 @@ async function renderCommand(args: string[]): Promise<void> {
     throw new UsageError(
       `relight: this scene (${cloud.kind}) has no material: --mode, --gbuffer, --reflectance and --roughness do not apply`,
     );
+  // A skybox lights the scene too unless --environment-image names another (model-viewer's rule, as on the element).
+  const skyboxPath = flags.get('--skybox-image');
   const envPath =
-    cloud.kind === 'ref-gaussian' || background === 'environment'
+    (cloud.kind === 'ref-gaussian' || background === 'environment') && skyboxPath === undefined
       ? need('--environment-image')
-      : flags.get('--environment-image');
+      : (flags.get('--environment-image') ?? (cloud.kind === 'ref-gaussian' ? skyboxPath : undefined));
 
   const environment = envPath === undefined ? null : await decodeHdrFile(envPath);
+  const skybox = skyboxPath === undefined ? null : await decodeHdrFile(skyboxPath);
   const { renderStill } = await import('../render/render-scene.ts');
   const { encode } = await import('fast-png');
   const { device } = await createSafariLikeDevice('relight render');
@@ -277,6 +282,7 @@ async function renderCommand(args: string[]): Promise<void> {
       envRotationDeg: rotation,
       background,
       gbuffer,
+      skybox,
     });
     try {
       writeFileSync(out, encode({ width: frame.width, height: frame.height, data: frame.rgba, channels: 4 }));

@@ -17,6 +17,11 @@ import {
 export interface RelitRendererOptions {
   /** Default 'precise'. 'compact' has no depth, so the depth debug view fails with 'render-unsupported'. */
   readonly gbuffer?: GBufferLayout;
+  /**
+   * The sky for the 'environment' background when it is not the maps' own (a skybox separate from the lighting):
+   * an equirect like `maps.sky`, in the maps' scale (studio: × their environment's scale). Default: `maps.sky`.
+   */
+  readonly sky?: GPUTexture | null;
 }
 
 /**
@@ -35,6 +40,7 @@ export class RelitRenderer implements SplatRenderer {
   private readonly pipeline: SplatPipeline;
   private maps: EnvironmentMaps;
   private sky: GPUTextureView | undefined;
+  private skyTexture: GPUTexture | null = null;
   private referencePass: ReferenceShadePass | null = null;
   private studioPass: StudioShadePass | null = null;
 
@@ -55,7 +61,7 @@ export class RelitRenderer implements SplatRenderer {
     this.format = outputFormat;
     this.gbuffer = new GBufferPass(device, splats, options.gbuffer ?? 'precise');
     this.maps = maps;
-    this.sky = maps.sky ? maps.sky.createView({ label: 'RelitRenderer.sky' }) : undefined;
+    this.useSky(options.sky ?? maps.sky);
     this.pipeline = new SplatPipeline(device, this.gbuffer, 'RelitRenderer', (encoder, output, gbuffer, frame) =>
       this.shade(encoder, output, gbuffer, frame),
     );
@@ -65,12 +71,20 @@ export class RelitRenderer implements SplatRenderer {
     return this.pipeline.plan;
   }
 
-  /** Shades with `maps` from the next frame on (which re-runs the shading pass only). The caller owns the maps. */
-  setEnvironment(maps: EnvironmentMaps): void {
-    if (maps === this.maps) return;
+  /**
+   * Shades with `maps` from the next frame on (which re-runs the shading pass only), the background sky being `sky`
+   * (see RelitRendererOptions.sky; default the maps' own). The caller owns both.
+   */
+  setEnvironment(maps: EnvironmentMaps, sky: GPUTexture | null = maps.sky): void {
+    if (maps === this.maps && sky === this.skyTexture) return;
     this.maps = maps;
-    this.sky = maps.sky ? maps.sky.createView({ label: 'RelitRenderer.sky' }) : undefined;
+    this.useSky(sky);
     this.pipeline.shadingChanged();
+  }
+
+  private useSky(sky: GPUTexture | null): void {
+    this.skyTexture = sky;
+    this.sky = sky ? sky.createView({ label: 'RelitRenderer.sky' }) : undefined;
   }
 
   render(inputs: RenderInputs): boolean {

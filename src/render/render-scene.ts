@@ -43,6 +43,8 @@ export interface StillRenderOptions {
   readonly background?: Background;
   /** The relit G-buffer's layout (default 'precise'; 'compact' has no depth view). */
   readonly gbuffer?: GBufferLayout;
+  /** An equirect drawn behind the object in place of `background`, the lighting staying `environment`; or null. */
+  readonly skybox?: HdrImage | null;
 }
 
 export interface StillRender {
@@ -72,9 +74,14 @@ export async function renderStill(
   const { camera } = options;
   const relit = cloud.kind === 'ref-gaussian';
   const upAxis = !options.up || options.up === 'auto' ? guessUpAxis(cloud).axis : options.up;
-  const background: Background = options.background === undefined ? [1, 1, 1] : options.background;
+  const skybox = options.skybox ?? null;
+  const background: Background = skybox
+    ? 'environment'
+    : options.background === undefined
+      ? [1, 1, 1]
+      : options.background;
   const sky = background === 'environment';
-  if (!environment && (relit || sky)) {
+  if (!environment && (relit || (sky && !skybox))) {
     throw new RelightError(
       'render-unsupported',
       relit
@@ -87,11 +94,13 @@ export async function renderStill(
   let skyTexture: GPUTexture | null = null;
   if (relit) {
     maps = buildEnvironmentMaps(device, environment!, options.mode, {
-      sky,
+      sky: sky && !skybox,
       ...(options.studioBaseSize ? { studio: { baseSize: options.studioBaseSize } } : {}),
     });
+    // The skybox in the maps' scale, so the studio shading's one 1/scale undoes both.
+    if (skybox) skyTexture = createEquirectTexture(device, skybox, maps.mode === 'studio' ? maps.environment.scale : 1);
   } else if (sky) {
-    skyTexture = createEquirectTexture(device, environment!);
+    skyTexture = createEquirectTexture(device, skybox ?? environment!);
   }
   const { splats, visible } = uploadSortedScene(device, cloud, camera);
   const output = device.createTexture({
@@ -103,7 +112,7 @@ export async function renderStill(
   let renderer: SplatRenderer | null = null;
   try {
     renderer = maps
-      ? new RelitRenderer(device, splats, maps, 'rgba8unorm', { gbuffer: options.gbuffer })
+      ? new RelitRenderer(device, splats, maps, 'rgba8unorm', { gbuffer: options.gbuffer, sky: skyTexture })
       : new ColorRenderer(device, splats, 'rgba8unorm', { sky: skyTexture });
     renderer.render({
       camera,

@@ -35,6 +35,8 @@ export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>>
   minCameraOrbit: "Lower orbit limits, in camera-orbit's form (auto terms keep the defaults).",
   maxCameraOrbit: "Upper orbit limits, in camera-orbit's form (auto terms keep the defaults).",
   autoRotate: 'Boolean: turn the camera while nobody interacts (not under prefers-reduced-motion).',
+  skyboxImage:
+    'An environment (bundled name or URL) drawn behind the object in place of background; it also lights the scene unless environment-image is set. Default none.',
 };
 
 /** Every attribute the element observes: the options' and its own. */

@@ -11,6 +11,8 @@ import {
   type TextOption,
   type ViewerErrorDetail,
   type ViewerOptions,
+  DEFAULT_OPTIONS,
+  lightingImage,
 } from '../viewer/index.ts';
 import { OrbitControls } from './orbit-controls.ts';
 import { OBSERVED_ATTRIBUTES } from './element-attributes.ts';
@@ -262,6 +264,7 @@ export class RelightViewerElement extends HTMLElement {
     if (option) {
       try {
         if (option === 'autoRotate') this.updateAutoRotate();
+        else if (option === 'skyboxImage' || option === 'environmentImage') this.updateImages();
         else this.setOptions({ [option]: parseOption(option, value) });
       } catch (e) {
         this.showError(e);
@@ -288,6 +291,16 @@ export class RelightViewerElement extends HTMLElement {
   private setOptions(partial: Partial<ViewerOptions>): void {
     this.options = { ...this.options, ...partial };
     this.viewer?.setOptions(partial);
+  }
+
+  /** skybox-image and the lighting: the skybox lights the scene too unless environment-image is set (model-viewer). */
+  private updateImages(): void {
+    const skybox = this.getAttribute('skybox-image');
+    const skyboxImage = parseOption('skyboxImage', skybox);
+    const lighting = parseOption('environmentImage', lightingImage(this.getAttribute('environment-image'), skybox));
+    // Only a change names the lighting anew (which replaces bytes given to setEnvironment).
+    const named = lighting !== (this.options.environmentImage ?? DEFAULT_OPTIONS.environmentImage);
+    this.setOptions(named ? { skyboxImage, environmentImage: lighting } : { skyboxImage });
   }
 
   /** auto-rotate, off where the visitor asks for reduced motion. */

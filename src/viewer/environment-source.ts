@@ -97,8 +97,15 @@ export interface BuiltEnvironment {
   readonly sky: GPUTexture | null;
 }
 
-export function environmentKey(id: string, need: EnvironmentNeed, quality: EnvironmentQuality = 'final'): string {
-  const key = need.relit ? `${id}|${need.mode}${need.sky ? '+sky' : ''}` : `${id}|sky`;
+/** `skyboxId`: the source of a sky separate from the lighting (a relit scene's skybox), or null. */
+export function environmentKey(
+  id: string,
+  need: EnvironmentNeed,
+  quality: EnvironmentQuality = 'final',
+  skyboxId: string | null = null,
+): string {
+  const sky = skyboxId !== null && need.relit ? `+skybox(${skyboxId})` : need.sky ? '+sky' : '';
+  const key = need.relit ? `${id}|${need.mode}${sky}` : `${id}|sky`;
   return quality === 'preview' ? `${key}|preview` : key;
 }
 
@@ -107,18 +114,25 @@ export function hasPreviewBuild(need: EnvironmentNeed): boolean {
   return need.relit && need.mode === 'studio';
 }
 
-/** Records the build and resolves once the GPU has finished it (the old environment stays on screen meanwhile). */
+/**
+ * Records the build and resolves once the GPU has finished it (the old environment stays on screen meanwhile).
+ * `skybox`: a relit scene's background from another equirect than its lighting: uploaded whole beside the maps (a
+ * sky needs no prefiltered levels), in the maps' scale so the shading's one 1/scale undoes both.
+ */
 export async function buildEnvironment(
   device: GPUDevice,
   image: HdrImage,
   need: EnvironmentNeed,
   quality: EnvironmentQuality = 'final',
+  skybox: HdrImage | null = null,
 ): Promise<BuiltEnvironment> {
   if (need.relit) {
     const studio = quality === 'preview' && need.mode === 'studio' ? { studio: STUDIO_ENV_FAST_OPTIONS } : {};
-    const maps = buildEnvironmentMaps(device, image, need.mode, { sky: need.sky, ...studio });
+    const maps = buildEnvironmentMaps(device, image, need.mode, { sky: need.sky && !skybox, ...studio });
+    const scale = maps.mode === 'studio' ? maps.environment.scale : 1;
+    const sky = skybox ? createEquirectTexture(device, skybox, scale) : maps.sky;
     await device.queue.onSubmittedWorkDone();
-    return { maps, sky: maps.sky };
+    return { maps, sky };
   }
   const sky = createEquirectTexture(device, image);
   await device.queue.onSubmittedWorkDone();
@@ -127,5 +141,5 @@ export async function buildEnvironment(
 
 export function destroyEnvironment(env: BuiltEnvironment): void {
   if (env.maps) destroyEnvironmentMaps(env.maps);
-  else env.sky?.destroy();
+  if (env.sky && env.sky !== env.maps?.sky) env.sky.destroy();
 }

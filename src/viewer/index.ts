@@ -18,6 +18,7 @@ export {
   parseOption,
   type TextOption,
   type ViewerOptions,
+  lightingImage,
 } from './options.ts';
 export { BUNDLED_HDRIS, type BundledHdri } from './environment-source.ts';
 export type { Orbit } from './camera-orbit.ts';

@@ -42,6 +42,12 @@ export interface ViewerOptions {
   readonly autoRotate: boolean;
   /** Uniform reflectance and roughness for every splat ("use trained material" off), or null. */
   readonly materialOverride: MaterialOverride | null;
+  /**
+   * An environment drawn behind the object in place of `background` (a bundled name or a URL), or null. It is only
+   * the background here: the lighting stays `environmentImage`. The element and the CLI light with it too when
+   * environment-image is not given, as model-viewer does (`lightingImage`).
+   */
+  readonly skyboxImage: string | null;
 }
 
 export const DEFAULT_OPTIONS: ViewerOptions = {
@@ -61,6 +67,7 @@ export const DEFAULT_OPTIONS: ViewerOptions = {
   maxCameraOrbit: 'auto auto auto',
   autoRotate: false,
   materialOverride: null,
+  skyboxImage: null,
 };
 
 /** The options an attribute (or a CLI flag) sets from text. */
@@ -83,6 +90,7 @@ export const OPTION_ATTRIBUTES = {
   minCameraOrbit: 'min-camera-orbit',
   maxCameraOrbit: 'max-camera-orbit',
   autoRotate: 'auto-rotate',
+  skyboxImage: 'skybox-image',
 } as const satisfies Readonly<Record<TextOption, string>>;
 
 function bad(name: string, value: string, expected: string): never {
@@ -150,6 +158,7 @@ export function parseOption<K extends TextOption>(
     maxCameraOrbit: () => (parseOrbit(text, name), text),
     // A boolean attribute: present (any value) is on.
     autoRotate: () => true,
+    skyboxImage: () => (text.trim() === '' ? null : text),
   };
   return parsed[key]() as ViewerOptions[K];
 }
@@ -164,6 +173,11 @@ export function checkOptions(partial: Partial<ViewerOptions>): void {
     }
     if (key === 'autoRotate') {
       if (typeof value !== 'boolean') throw new RelightError('bad-option', `autoRotate must be a boolean`);
+      continue;
+    }
+    if (key === 'skyboxImage') {
+      if (value !== null && (typeof value !== 'string' || value.trim() === ''))
+        throw new RelightError('bad-option', `skyboxImage must be a bundled environment name, a URL or null`);
       continue;
     }
     if (key === 'background') {
@@ -182,4 +196,12 @@ export function checkOptions(partial: Partial<ViewerOptions>): void {
       throw new RelightError('bad-option', e instanceof Error ? e.message : String(e));
     }
   }
+}
+
+/**
+ * The environment that lights the scene, from the texts given for environment-image and skybox-image (null: not
+ * given): model-viewer's rule, a skybox lights the scene too unless environment-image names another.
+ */
+export function lightingImage(environmentImage: string | null, skyboxImage: string | null): string | null {
+  return environmentImage ?? (skyboxImage !== null && skyboxImage.trim() !== '' ? skyboxImage : null);
 }

@@ -28,6 +28,8 @@ export class SceneView {
   private gbuffer: GBufferLayout;
   private view: DebugView = 'shaded';
   private maps: EnvironmentMaps | null = null;
+  /** The background sky: the maps' own, or a skybox built beside them. */
+  private sky: GPUTexture | null = null;
 
   /**
    * `gbuffer`: the relit G-buffer's layout (src/render/gbuffer-pass.ts), or `auto` (src/render/gbuffer-choice.ts:
@@ -63,7 +65,8 @@ export class SceneView {
     if (this.renderer instanceof ColorRenderer) this.renderer.setSky(environment?.sky ?? null);
     else if (environment?.maps) {
       this.maps = environment.maps;
-      if (this.renderer instanceof RelitRenderer) this.renderer.setEnvironment(environment.maps);
+      this.sky = environment.sky;
+      if (this.renderer instanceof RelitRenderer) this.renderer.setEnvironment(environment.maps, environment.sky);
       else this.renderer = this.relitRenderer(environment.maps);
     }
   }
@@ -89,7 +92,7 @@ export class SceneView {
   }
 
   private relitRenderer(maps: EnvironmentMaps): RelitRenderer {
-    return new RelitRenderer(this.device, this.splats, maps, this.format, { gbuffer: this.gbuffer });
+    return new RelitRenderer(this.device, this.splats, maps, this.format, { gbuffer: this.gbuffer, sky: this.sky });
   }
 
   /** Whether a frame can be drawn: an order exists and, for a relit scene, maps. */

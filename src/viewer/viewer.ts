@@ -145,8 +145,14 @@ export class Viewer {
   private source: ViewerSource | null = null;
   private environment: CacheHandle<BuiltEnvironment> | null = null;
   private environmentBytes: Uint8Array | null = null;
-  private wantedEnvironment: { key: string; id: string; source: EnvironmentSource; need: EnvironmentNeed } | null =
-    null;
+  private wantedEnvironment: {
+    key: string;
+    id: string;
+    source: EnvironmentSource;
+    need: EnvironmentNeed;
+    /** A relit scene's sky from another source than its lighting (skyboxImage), or null. */
+    skybox: EnvironmentSource | null;
+  } | null = null;
   private environmentLoop: Promise<void> | null = null;
   private environmentWaiters: { key: string; resolve: () => void; reject: (e: RelightError) => void }[] = [];
   private orbit: Orbit | null = null;
@@ -287,7 +293,7 @@ export class Viewer {
     const named = 'environmentImage' in partial && (changed('environmentImage') || this.environmentBytes !== null);
     if (named) this.environmentBytes = null;
     if (changed('gbuffer')) this.view?.setGBufferLayout(this.opts.gbuffer);
-    if (named || changed('mode') || changed('background')) this.requestEnvironment();
+    if (named || changed('mode') || changed('background') || changed('skyboxImage')) this.requestEnvironment();
     const camera = [
       'cameraOrbit',
       'cameraTarget',
@@ -464,7 +470,7 @@ export class Viewer {
     const need: EnvironmentNeed = {
       relit: view.relit,
       mode: this.opts.mode,
-      sky: this.opts.background === 'environment',
+      sky: this.opts.background === 'environment' || this.opts.skyboxImage !== null,
     };
     if (!need.relit && !need.sky) {
       // A colour scene on a solid or transparent background needs no environment at all.
@@ -476,15 +482,23 @@ export class Viewer {
       this.invalidate();
       return null;
     }
-    const source: EnvironmentSource = this.environmentBytes
+    const lighting: EnvironmentSource = this.environmentBytes
       ? { bytes: this.environmentBytes }
       : { url: resolveEnvironmentUrl(this.opts.environmentImage, this.config.hdriBase()) };
+    const skyboxSource: EnvironmentSource | null =
+      this.opts.skyboxImage === null
+        ? null
+        : { url: resolveEnvironmentUrl(this.opts.skyboxImage, this.config.hdriBase()) };
+    // A colour scene needs only its sky; a relit one whose skybox is its lighting builds them as one.
+    const source = !need.relit && skyboxSource ? skyboxSource : lighting;
     const id = sourceId(source);
-    const key = environmentKey(id, need);
+    const skyboxId = need.relit && skyboxSource ? sourceId(skyboxSource) : null;
+    const skybox = skyboxId !== null && skyboxId !== id ? skyboxSource : null;
+    const key = environmentKey(id, need, 'final', skybox ? skyboxId : null);
     if (this.environment?.key === key && !this.wantedEnvironment) return key;
     if (this.wantedEnvironment?.key === key) return key;
     if (key === this.failedEnvironment && !retry && !this.wantedEnvironment) return key;
-    this.wantedEnvironment = { key, id, source, need };
+    this.wantedEnvironment = { key, id, source, need, skybox };
     this.environmentLoop ??= this.runEnvironmentLoop();
     return key;
   }
@@ -515,9 +529,17 @@ export class Viewer {
       const gpu = this.gpu;
       // One decode serves the preview and the full build.
       let image: Promise<HdrImage> | null = null;
+      let skybox: Promise<HdrImage | null> | null = null;
+      const skyboxId = wanted.skybox ? sourceId(wanted.skybox) : null;
       const build = (quality: EnvironmentQuality) =>
-        gpu.environments.acquire(environmentKey(wanted.id, wanted.need, quality), async () =>
-          buildEnvironment(gpu.device, await (image ??= decodeEnvironment(wanted.source)), wanted.need, quality),
+        gpu.environments.acquire(environmentKey(wanted.id, wanted.need, quality, skyboxId), async () =>
+          buildEnvironment(
+            gpu.device,
+            await (image ??= decodeEnvironment(wanted.source)),
+            wanted.need,
+            quality,
+            await (skybox ??= wanted.skybox ? decodeEnvironment(wanted.skybox) : Promise.resolve(null)),
+          ),
         );
       const current = () => this.wantedEnvironment === wanted && !!this.view && this.gpu === gpu;
       let handle: CacheHandle<BuiltEnvironment>;
@@ -552,6 +574,9 @@ export class Viewer {
       this.wantedEnvironment = null;
       this.failedEnvironment = null;
       this.showEnvironment(handle, 'final');
+      // The preview has served its purpose: its slot in the cache is better spent on a full environment.
+      if (hasPreviewBuild(wanted.need))
+        gpu.environments.discard(environmentKey(wanted.id, wanted.need, 'preview', skyboxId));
       this.settleEnvironment(wanted.key, null);
     }
   }
@@ -773,7 +798,7 @@ export class Viewer {
    * was lit builds first) the background drawn before, so the product stays on screen meanwhile.
    */
   private frameBackground(): Background {
-    const asked = this.opts.background;
+    const asked = this.opts.skyboxImage !== null ? 'environment' : this.opts.background;
     if (asked === 'environment' && !this.environment?.value.sky)
       return this.drawnBackground === 'environment' ? null : this.drawnBackground;
     this.drawnBackground = asked;

@@ -147,6 +147,7 @@ const ORDERS: Step[][] = [
 describe('background, environment and load in any order', () => {
   /** The page set up at once: the second environment's sky behind the sphere, and the first's, for contrast. */
   let expected: Shot;
+  let firstShot: Shot;
   let firstSky: number[];
 
   beforeAll(async () => {
@@ -155,11 +156,34 @@ describe('background, environment and load in any order', () => {
     expect(await errorsOf(direct)).toEqual([]);
     await direct.page.close();
     const first = await openPage({ ...BASE, src: SCENE, background: 'environment', 'environment-image': FIRST });
-    firstSky = cornerColour(await settledShot(first));
+    firstShot = await settledShot(first);
+    firstSky = cornerColour(firstShot);
     await first.page.close();
     // The two skies, and the sky and the solid colour, are far apart: the checks below tell them apart.
     expect(distance(cornerColour(expected), firstSky)).toBeGreaterThan(20);
     expect(distance(cornerColour(expected), SOLID_RGB)).toBeGreaterThan(20);
+    expect(distance(centreColour(expected), centreColour(firstShot))).toBeGreaterThan(10);
+  }, 300_000);
+
+  it('skybox-image: the background from the skybox, the lighting from environment-image; alone, it lights too', async () => {
+    const opened = await openPage({ ...BASE, src: SCENE, background: SOLID, 'environment-image': FIRST });
+    await settledShot(opened);
+    await setAttributes(opened, { 'skybox-image': SECOND });
+    await drawFrames(opened);
+    const both = await settledShot(opened);
+    // The corners show the second environment's sky (not the solid colour); the chrome sphere reflects the first.
+    expect(distance(cornerColour(both), cornerColour(expected))).toBeLessThan(2);
+    expect(distance(centreColour(both), centreColour(firstShot))).toBeLessThan(2);
+    expect(distance(centreColour(both), centreColour(expected))).toBeGreaterThan(10);
+    // Without environment-image, the skybox lights the scene as well: the page set up with it as the environment.
+    await opened.page.evaluate(() => document.getElementById('viewer')!.removeAttribute('environment-image'));
+    const alone = await settledShot(opened);
+    expect(meanDiff(alone, expected)).toBeLessThan(0.5);
+    // Removing the skybox gives the solid background back, lit by the default environment.
+    await opened.page.evaluate(() => document.getElementById('viewer')!.removeAttribute('skybox-image'));
+    expect(distance(cornerColour(await settledShot(opened)), SOLID_RGB)).toBeLessThan(2);
+    expect(await errorsOf(opened)).toEqual([]);
+    await opened.page.close();
   }, 300_000);
 
   for (const order of ORDERS) {
