@@ -1,4 +1,4 @@
-// `npm run bench [-- loader|sort|packing|ibl|pmrem|render|draw|stream|compact|formats|size|lookup ...] [--quick]`: prints Markdown tables and writes bench/results/<part>.json.
+// `npm run bench [-- loader|sort|packing|ibl|pmrem|render|draw|stream|compact|formats|size|lookup|first-lit ...] [--quick]`: prints Markdown tables and writes bench/results/<part>.json.
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { machine } from './lib/stats.ts';
@@ -83,6 +83,8 @@ const PARTS = {
       directions: quick ? 16 : 64,
       repeats: quick ? 1 : 5,
     }),
+  'first-lit': async () =>
+    (await import('./first-lit.bench.ts')).runFirstLitBench({ root, runs: quick ? 1 : 2, size: quick ? 64 : 256 }),
 } as const;
 type Part = keyof typeof PARTS;
 const selected = (parts.length ? parts : Object.keys(PARTS)) as Part[];

@@ -94,6 +94,8 @@ export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>>
   autoRotateDelay: 'ms after the load and after each interaction before auto-rotate turns. Default 3000.',
   rotationPerSecond:
     'Auto-rotate speed: an angle per second (deg or rad), a percentage of the default, or auto (π/32 rad ≈ 5.6°/s). Default auto.',
+  skyboxImage:
+    'An environment (bundled name or URL) drawn behind the object in place of background; it also lights the scene unless environment-image is set. Default none.',
 };
 
 /** Every attribute the element observes: the options' and its own. */
@@ -109,7 +111,8 @@ export const ELEMENT_EVENTS = {
   preview: 'The first frame drawn from the splats read so far while the file streams in: { splats }.',
   error:
     "A failure, never thrown at the page: { type, code, message }; type is model-viewer's (loadfailure, webglcontextlost) or ours (webgpuunavailable, invalidsetting, renderfailure), code the RelightErrorCode.",
-  'environment-change': 'A new environment is on screen: { key }.',
+  'environment-change':
+    "A new environment is on screen: { key, quality } ('preview': the studio profile's quick build first, 'final': the full maps).",
   'camera-change': 'The camera moved: { source: "user-interaction" | "none" }.',
   'hotspot-visibility':
     'Dispatched on a slotted hotspot element (not the viewer) when it is hidden or shown again: { visible }.',

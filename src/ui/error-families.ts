@@ -66,6 +66,8 @@ export const ERROR_FAMILY: Readonly<Record<RelightErrorCode, ErrorFamily>> = {
   'exr-unsupported': 'environment',
   'exr-truncated': 'environment',
   'exr-too-large': 'environment',
+  // The lighting or sky could not be used (src/viewer/environment-source.ts environmentError); the scene stays.
+  'environment-failed': 'environment',
   'fetch-failed': 'network',
   aborted: 'aborted',
   'worker-unavailable': 'internal',

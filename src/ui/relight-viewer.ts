@@ -19,6 +19,7 @@ import {
   TARGET_FRAME_MS,
   type RenderScaleReason,
   describeView,
+  lightingImage,
 } from '../viewer/index.ts';
 import { OrbitControls } from './orbit-controls.ts';
 import {
@@ -125,7 +126,7 @@ export interface RelightViewerEventMap extends Omit<HTMLElementEventMap, 'load' 
   progress: CustomEvent<RelightViewerProgressDetail>;
   preview: CustomEvent<RelightViewerPreviewDetail>;
   error: CustomEvent<RelightViewerErrorDetail>;
-  'environment-change': CustomEvent<{ readonly key: string }>;
+  'environment-change': CustomEvent<{ readonly key: string; readonly quality: 'preview' | 'final' }>;
   'camera-change': CustomEvent<{ readonly source: 'user-interaction' | 'none' }>;
   'render-scale': CustomEvent<RelightViewerRenderScaleDetail>;
   'model-visibility': CustomEvent<{ readonly visible: boolean }>;
@@ -594,6 +595,7 @@ export class RelightViewerElement extends HTMLElement {
     if (option) {
       try {
         if (option === 'autoRotate') this.updateAutoRotate();
+        else if (option === 'skyboxImage' || option === 'environmentImage') this.updateImages();
         else this.setOptions({ [option]: parseOption(option, value) });
       } catch (e) {
         this.showError(e);
@@ -632,6 +634,16 @@ export class RelightViewerElement extends HTMLElement {
   private setOptions(partial: Partial<ViewerOptions>): void {
     this.options = { ...this.options, ...partial };
     this.viewer?.setOptions(partial);
+  }
+
+  /** skybox-image and the lighting: the skybox lights the scene too unless environment-image is set (model-viewer). */
+  private updateImages(): void {
+    const skybox = this.getAttribute('skybox-image');
+    const skyboxImage = parseOption('skyboxImage', skybox);
+    const lighting = parseOption('environmentImage', lightingImage(this.getAttribute('environment-image'), skybox));
+    // Only a change names the lighting anew (which replaces bytes given to setEnvironment).
+    const named = lighting !== (this.options.environmentImage ?? DEFAULT_OPTIONS.environmentImage);
+    this.setOptions(named ? { skyboxImage, environmentImage: lighting } : { skyboxImage });
   }
 
   /** auto-rotate, off where the visitor asks for reduced motion. */

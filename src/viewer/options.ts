@@ -71,6 +71,12 @@ export interface ViewerOptions {
   readonly autoRotateDelay: number;
   /** Auto-rotate speed: an angle per second, a percentage of π/32 rad, or "auto" (π/32 rad/s, model-viewer's). */
   readonly rotationPerSecond: string;
+  /**
+   * An environment drawn behind the object in place of `background` (a bundled name or a URL), or null. It is only
+   * the background here: the lighting stays `environmentImage`. The element and the CLI light with it too when
+   * environment-image is not given, as model-viewer does (`lightingImage`).
+   */
+  readonly skyboxImage: string | null;
 }
 
 export const DEFAULT_OPTIONS: ViewerOptions = {
@@ -99,6 +105,7 @@ export const DEFAULT_OPTIONS: ViewerOptions = {
   orbitSensitivity: 1,
   autoRotateDelay: 3000,
   rotationPerSecond: 'auto',
+  skyboxImage: null,
 };
 
 /** The options an attribute (or a CLI flag) sets from text. */
@@ -130,6 +137,7 @@ export const OPTION_ATTRIBUTES = {
   orbitSensitivity: 'orbit-sensitivity',
   autoRotateDelay: 'auto-rotate-delay',
   rotationPerSecond: 'rotation-per-second',
+  skyboxImage: 'skybox-image',
 } as const satisfies Readonly<Record<TextOption, string>>;
 
 function bad(name: string, value: string, expected: string): never {
@@ -206,6 +214,7 @@ export function parseOption<K extends TextOption>(
     orbitSensitivity: () => parseNumber(name, text, 0, 100),
     autoRotateDelay: () => parseNumber(name, text, 0, 1e9),
     rotationPerSecond: () => (parseRotationPerSecond(text, name), text),
+    skyboxImage: () => (text.trim() === '' ? null : text),
   };
   return parsed[key]() as ViewerOptions[K];
 }
@@ -220,6 +229,11 @@ export function checkOptions(partial: Partial<ViewerOptions>): void {
     }
     if (key === 'autoRotate') {
       if (typeof value !== 'boolean') throw new RelightError('bad-option', `autoRotate must be a boolean`);
+      continue;
+    }
+    if (key === 'skyboxImage') {
+      if (value !== null && (typeof value !== 'string' || value.trim() === ''))
+        throw new RelightError('bad-option', `skyboxImage must be a bundled environment name, a URL or null`);
       continue;
     }
     if (key === 'background') {
@@ -238,4 +252,12 @@ export function checkOptions(partial: Partial<ViewerOptions>): void {
       throw new RelightError('bad-option', e instanceof Error ? e.message : String(e));
     }
   }
+}
+
+/**
+ * The environment that lights the scene, from the texts given for environment-image and skybox-image (null: not
+ * given): model-viewer's rule, a skybox lights the scene too unless environment-image names another.
+ */
+export function lightingImage(environmentImage: string | null, skyboxImage: string | null): string | null {
+  return environmentImage ?? (skyboxImage !== null && skyboxImage.trim() !== '' ? skyboxImage : null);
 }

@@ -31,6 +31,8 @@ export class SceneView {
   private maps: EnvironmentMaps | null = null;
   /** A host reads depth back (hotspots, picking): `auto` resolves to a layout that stores it. */
   private depthNeeded = false;
+  /** The background sky: the maps' own, or a skybox built beside them. */
+  private sky: GPUTexture | null = null;
 
   /**
    * `gbuffer`: the relit G-buffer's layout (src/render/gbuffer-pass.ts), or `auto` (src/render/gbuffer-choice.ts:
@@ -66,7 +68,8 @@ export class SceneView {
     if (this.renderer instanceof ColorRenderer) this.renderer.setSky(environment?.sky ?? null);
     else if (environment?.maps) {
       this.maps = environment.maps;
-      if (this.renderer instanceof RelitRenderer) this.renderer.setEnvironment(environment.maps);
+      this.sky = environment.sky;
+      if (this.renderer instanceof RelitRenderer) this.renderer.setEnvironment(environment.maps, environment.sky);
       else this.renderer = this.relitRenderer(environment.maps);
     }
   }
@@ -107,7 +110,7 @@ export class SceneView {
   }
 
   private relitRenderer(maps: EnvironmentMaps): RelitRenderer {
-    return new RelitRenderer(this.device, this.splats, maps, this.format, { gbuffer: this.gbuffer });
+    return new RelitRenderer(this.device, this.splats, maps, this.format, { gbuffer: this.gbuffer, sky: this.sky });
   }
 
   /** Whether a frame can be drawn: an order exists and, for a relit scene, maps. */
