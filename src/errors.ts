@@ -52,7 +52,7 @@ export type RelightErrorCode =
   | 'fetch-failed'
   | 'aborted'
   | 'worker-unavailable'
-  // an environment (lighting or sky) that could not be used; the scene stays on screen
+  // an environment (lighting or sky) that could not be used (the scene stays on screen)
   | 'environment-failed'
   // GPU
   | 'webgpu-unavailable'
