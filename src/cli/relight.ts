@@ -145,7 +145,7 @@ async function hdr(args: string[]): Promise<void> {
  * `relight ibl-report`: error against run time of the environment precompute on this machine's WebGPU adapter
  * (Dawn; a Safari-like device plus timestamp queries where the adapter has them). --quick: sample counts up to
  * 1024 and 32 probes, for CPU adapters; --base-size: the studio cube's face (default 256), small for tests;
- * --roughness-steps: roughness values of the lookup sweep (default 64 over [0, 1]).
+ * --roughness-steps: roughness values of the lookup sweep (default 64 over [0, 1]; 9 with --quick).
  */
 async function iblReportCommand(args: string[]): Promise<void> {
   let json = false,
@@ -183,7 +183,8 @@ async function iblReportCommand(args: string[]): Promise<void> {
       probes: probes ?? (quick ? 32 : 64),
       ...(quick ? { sampleCounts: [64, 256, 1024], repeats: 1 } : {}),
       ...(baseSize ? { baseSize } : {}),
-      ...(roughnessSteps ? { lookupSteps: roughnessSteps } : {}),
+      // --quick also shortens the lookup sweep (9 roughness values), unless --roughness-steps says otherwise.
+      ...(roughnessSteps ? { lookupSteps: roughnessSteps } : quick ? { lookupSteps: 9 } : {}),
       log: (line) => process.stderr.write(`${line}\n`),
     });
     const adapter = await describeGpu();
