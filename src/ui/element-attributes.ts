@@ -94,6 +94,9 @@ export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>>
   autoRotateDelay: 'ms after the load and after each interaction before auto-rotate turns. Default 3000.',
   rotationPerSecond:
     'Auto-rotate speed: an angle per second (deg or rad), a percentage of the default, or auto (π/32 rad ≈ 5.6°/s). Default auto.',
+  zoomSensitivity:
+    'Factor on the zoom of each wheel notch, pinch and +/− key (2 zooms twice as far in log terms; 0 stops zooming). Default 1.',
+  panSensitivity: 'Factor on the pan per pixel of a two-finger drag (0 stops panning). Default 1.',
 };
 
 /** Every attribute the element observes: the options' and its own. */

@@ -162,15 +162,22 @@ export interface OrbitLimits {
 }
 
 /**
- * Our defaults: any azimuth, polar 0–180°, distance from 5 % up to 4× the framing distance. (model-viewer's are
- * min-camera-orbit "auto auto auto" = −∞, 22.5°, auto and max-camera-orbit "auto auto auto" = ∞, 157.5°, auto, its
- * auto distances coming from the scene's bounds; we keep the full polar range for splat captures seen from below.)
+ * model-viewer's default polar limits, 22.5° and 157.5° (π/8 off each pole): a product is never seen straight from
+ * above or below, where the turn about the up axis spins the picture instead of the object.
+ */
+export const DEFAULT_MIN_POLAR = Math.PI / 8;
+export const DEFAULT_MAX_POLAR = Math.PI - Math.PI / 8;
+
+/**
+ * Our defaults: any azimuth, polar 22.5–157.5° (model-viewer's), distance from 5 % up to 4× the framing distance
+ * (model-viewer's auto distances stop at 2.2 bounding radii and at the default orbit's; a splat capture is looked
+ * at closer, and from further out, than a mesh product).
  */
 export function defaultLimits(framing: Framing, fovDeg: number, aspect = 1): OrbitLimits {
   const d = framingDistance(framing.sphereRadius, fovDeg, aspect);
   return {
-    min: { theta: -Infinity, phi: 0, radius: 0.05 * d },
-    max: { theta: Infinity, phi: Math.PI, radius: 4 * d },
+    min: { theta: -Infinity, phi: DEFAULT_MIN_POLAR, radius: 0.05 * d },
+    max: { theta: Infinity, phi: DEFAULT_MAX_POLAR, radius: 4 * d },
   };
 }
 

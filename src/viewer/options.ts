@@ -71,6 +71,10 @@ export interface ViewerOptions {
   readonly autoRotateDelay: number;
   /** Auto-rotate speed: an angle per second, a percentage of π/32 rad, or "auto" (π/32 rad/s, model-viewer's). */
   readonly rotationPerSecond: string;
+  /** Factor on the zoom of each wheel notch, pinch and key step, as an exponent of its distance factor (model-viewer's default 1). */
+  readonly zoomSensitivity: number;
+  /** Factor on the pan per pixel of a two-finger drag (model-viewer's default 1). */
+  readonly panSensitivity: number;
 }
 
 export const DEFAULT_OPTIONS: ViewerOptions = {
@@ -99,6 +103,8 @@ export const DEFAULT_OPTIONS: ViewerOptions = {
   orbitSensitivity: 1,
   autoRotateDelay: 3000,
   rotationPerSecond: 'auto',
+  zoomSensitivity: 1,
+  panSensitivity: 1,
 };
 
 /** The options an attribute (or a CLI flag) sets from text. */
@@ -130,6 +136,8 @@ export const OPTION_ATTRIBUTES = {
   orbitSensitivity: 'orbit-sensitivity',
   autoRotateDelay: 'auto-rotate-delay',
   rotationPerSecond: 'rotation-per-second',
+  zoomSensitivity: 'zoom-sensitivity',
+  panSensitivity: 'pan-sensitivity',
 } as const satisfies Readonly<Record<TextOption, string>>;
 
 function bad(name: string, value: string, expected: string): never {
@@ -206,6 +214,8 @@ export function parseOption<K extends TextOption>(
     orbitSensitivity: () => parseNumber(name, text, 0, 100),
     autoRotateDelay: () => parseNumber(name, text, 0, 1e9),
     rotationPerSecond: () => (parseRotationPerSecond(text, name), text),
+    zoomSensitivity: () => parseNumber(name, text, 0, 100),
+    panSensitivity: () => parseNumber(name, text, 0, 100),
   };
   return parsed[key]() as ViewerOptions[K];
 }

@@ -563,6 +563,17 @@ export class Viewer {
     return this.motion?.current.fovDeg ?? this.optionFieldOfView();
   }
 
+  /** The narrowest field of view a zoom reaches, degrees: min-field-of-view, or the field of view if narrower. */
+  getMinimumFieldOfView(): number {
+    const { min } = this.fieldOfViewLimits();
+    return Math.min(min ?? DEFAULT_MIN_FIELD_OF_VIEW_DEG, this.optionFieldOfView());
+  }
+
+  /** The widest field of view, degrees: the un-zoomed one (field-of-view inside max-field-of-view), zooming out widens back to. */
+  getMaximumFieldOfView(): number {
+    return this.optionFieldOfView();
+  }
+
   /** min-/max-field-of-view (null: auto). */
   private fieldOfViewLimits(): { min: number | null; max: number | null } {
     return {
@@ -696,7 +707,8 @@ export class Viewer {
     try {
       const goal = this.motion.goal;
       const sensitivity = this.opts.orbitSensitivity;
-      const factor = this.opts.disableZoom ? 1 : (change.radiusFactor ?? 1);
+      // zoom-sensitivity scales the zoom in log terms: a factor f becomes f^s.
+      const factor = this.opts.disableZoom ? 1 : (change.radiusFactor ?? 1) ** this.opts.zoomSensitivity;
       const limits = this.limits();
       let fovDeg = goal.fovDeg;
       let radius = goal.radius * factor;
@@ -734,12 +746,25 @@ export class Viewer {
     const m = cameraMatrices(camera, 0.01, 1e4);
     const current = this.motion.current;
     // World units per pixel at the target's distance.
-    const perPixel = (2 * current.radius * Math.tan((current.fovDeg * Math.PI) / 360)) / Math.max(1, viewHeight);
+    const perPixel =
+      (this.opts.panSensitivity * 2 * current.radius * Math.tan((current.fovDeg * Math.PI) / 360)) /
+      Math.max(1, viewHeight);
     const right = [m.view[0], m.view[4], m.view[8]],
       up = [m.view[1], m.view[5], m.view[9]];
     const goal = this.motion.goal;
     const target = [0, 1, 2].map((k) => goal.target[k] - perPixel * (dx * right[k] - dy * up[k])) as unknown as Vec3;
     this.moveCamera({ ...goal, target }, true, 'user-interaction');
+  }
+
+  /**
+   * Turns the camera by `dTheta` radians with no visitor behind it (the interaction prompt's wiggle): outside
+   * orbit-sensitivity, inside the limits, and told as a camera-change from 'none'.
+   */
+  nudgeOrbit(dTheta: number): void {
+    if (!this.motion || !this.framing) return;
+    const goal = this.motion.goal;
+    const orbit = clampOrbit({ theta: goal.theta + dTheta, phi: goal.phi, radius: goal.radius }, this.limits());
+    this.moveCamera({ ...goal, ...orbit }, true, 'none');
   }
 
   private moveCamera(goal: CameraPose, direct: boolean, source: 'user-interaction' | 'none'): void {
