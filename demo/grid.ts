@@ -16,6 +16,8 @@ for (let i = 0; i < count; i++) {
   viewer.setAttribute('background', 'white');
   if (mode) viewer.setAttribute('mode', mode);
   viewer.setAttribute('camera-controls', '');
+  // Twelve wiggling prompts at once would be noise: the product page (index.html) shows one.
+  viewer.setAttribute('interaction-prompt', 'none');
   viewer.setAttribute('camera-orbit', `${30 * i}deg 70deg 105%`);
   viewer.setAttribute('loading', i < 8 ? 'eager' : 'lazy');
   viewer.setAttribute('alt', `Item ${i + 1}`);

@@ -47,7 +47,7 @@ export const ELEMENT_ATTRIBUTES = {
   'interaction-prompt': {
     kind: 'string',
     description:
-      'auto (default: with camera-controls, a swaying hand labelled "Drag to turn" after the threshold, until the first interaction; still under prefers-reduced-motion) or none. Replace it with slot="interaction-prompt".',
+      'auto (default: with camera-controls, a hand labelled "Drag to turn" after the threshold, until the first interaction or resetInteractionPrompt()) or none. Replace it with slot="interaction-prompt".',
   },
   'interaction-prompt-threshold': {
     kind: 'number',
@@ -57,6 +57,11 @@ export const ELEMENT_ATTRIBUTES = {
     kind: 'boolean',
     description:
       'Boolean: with camera-controls, a tap or click no longer recentres the camera (by default one on the object makes the point under it the target, one off it returns to camera-target; disable-pan turns this off too).',
+  },
+  'interaction-prompt-style': {
+    kind: 'string',
+    description:
+      "wiggle (default: every 5 s the hand sways left, right and back and the object turns with it, ±11.25°, as model-viewer's) or basic (the hand shows still). Neither moves under prefers-reduced-motion.",
   },
 } as const satisfies Readonly<Record<string, ElementAttribute>>;
 
@@ -122,6 +127,8 @@ export const ELEMENT_EVENTS = {
     "modelIsVisible changed: { visible } (model-viewer's): the element is in the viewport and its scene is drawn.",
   preload:
     'The whole scene is read and sorted but not yet shown (off-screen, or its lighting still building): { url }, once per load.',
+  'interact-stopped':
+    'An interact() ended: { source: "automatic" } when its fingers ran their course, "user-interaction" when a visitor took over (or the element was removed).',
 } as const;
 
 /** The element's properties and methods, for the manifest (their TSDoc in relight-viewer.ts says more). */
@@ -231,6 +238,34 @@ export const ELEMENT_MEMBERS = {
     type: '(config: { name: string; position?: string; normal?: string }) => void',
     description:
       'Moves a hotspot: rewrites its children\'s data-position / data-normal ("x y z" in m, cm or mm); throws bad-attribute for a vector that does not parse.',
+  },
+  getMinimumFieldOfView: {
+    kind: 'method',
+    type: '() => number',
+    description:
+      'The narrowest field of view a zoom reaches, degrees (min-field-of-view, or the field of view if narrower).',
+  },
+  getMaximumFieldOfView: {
+    kind: 'method',
+    type: '() => number',
+    description: 'The widest field of view, degrees: the un-zoomed one (field-of-view inside max-field-of-view).',
+  },
+  zoom: {
+    kind: 'method',
+    type: '(keyPresses: number) => void',
+    description:
+      'Zooms as that many + key presses would (negative: - presses), with camera-controls and without disable-zoom.',
+  },
+  interact: {
+    kind: 'method',
+    type: '(duration: number, finger0: Finger, finger1?: Finger) => void',
+    description:
+      "model-viewer's scripted interaction: fingers ({ x: Path, y: Path }, fractions of the view's width and height) move along keyframe paths for duration ms and drive the controls as a visitor's would; ends with interact-stopped.",
+  },
+  resetInteractionPrompt: {
+    kind: 'method',
+    type: '() => void',
+    description: 'The interaction prompt shows again after its threshold, as if nobody had interacted.',
   },
 } as const;
 

@@ -19,3 +19,6 @@ export { BUNDLED_HDRIS, type BundledHdri, type MaterialOverride, type Orbit } fr
 export { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
 defineRelightViewer();
 export type { Vector3D } from './scene-queries.ts';
+export type { Finger, InteractStoppedSource } from './scripted-interaction.ts';
+export type { Path, PathKeyframe } from './keyframe-path.ts';
+export type { InteractionPromptStyle } from './interaction-prompt.ts';

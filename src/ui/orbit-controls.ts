@@ -1,3 +1,5 @@
+import { isScriptedPointer } from './scripted-interaction.ts';
+
 /**
  * Pointer, touch, wheel and keyboard input on a viewer, turned into orbit changes: one pointer (mouse or finger)
  * orbits, two fingers pinch to zoom and drag to pan, the wheel zooms, arrow keys orbit and +/− zoom. The element
@@ -26,6 +28,8 @@ export interface OrbitInput {
 }
 
 const KEY_STEP = (10 * Math.PI) / 180;
+/** The distance factor of one zoom-out key press (a zoom-in press divides by it); zoom(n) takes n presses. */
+export const KEY_ZOOM_STEP = 1.1;
 
 export class OrbitControls {
   private readonly pointers = new Map<number, { x: number; y: number }>();
@@ -42,6 +46,13 @@ export class OrbitControls {
       target.addEventListener(type, (e) => this.up(e), opts);
     target.addEventListener('wheel', (e) => this.wheel(e), { ...opts, passive: false });
     target.addEventListener('keydown', (e) => this.key(e), opts);
+  }
+
+  /** model-viewer's zoom(keyPresses): as many +/− key presses at once (positive zooms in), unless zoom is off. */
+  zoomSteps(keyPresses: number): void {
+    if (!this.input.canZoom() || keyPresses === 0) return;
+    this.input.interacted();
+    this.input.zoom(KEY_ZOOM_STEP ** -keyPresses, false);
   }
 
   dispose(): void {
@@ -62,7 +73,8 @@ export class OrbitControls {
     } catch {
       // a synthetic pointer without capture support
     }
-    this.input.interacted();
+    // A scripted finger (interact()) is no visitor: the prompt and auto-rotate take no notice of it.
+    if (!isScriptedPointer(e.pointerId)) this.input.interacted();
   }
 
   private move(e: PointerEvent): void {
@@ -107,7 +119,13 @@ export class OrbitControls {
       ArrowUp: [0, KEY_STEP],
       ArrowDown: [0, -KEY_STEP],
     };
-    const zoom: Record<string, number> = { '+': 1 / 1.1, '=': 1 / 1.1, '-': 1.1, PageUp: 1 / 1.1, PageDown: 1.1 };
+    const zoom: Record<string, number> = {
+      '+': 1 / KEY_ZOOM_STEP,
+      '=': 1 / KEY_ZOOM_STEP,
+      '-': KEY_ZOOM_STEP,
+      PageUp: 1 / KEY_ZOOM_STEP,
+      PageDown: KEY_ZOOM_STEP,
+    };
     if (e.key in orbit) {
       e.preventDefault();
       this.input.interacted();

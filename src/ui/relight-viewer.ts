@@ -26,7 +26,15 @@ import {
   InteractionPrompt,
   parseInteractionPrompt,
   parseInteractionPromptThreshold,
+  parseInteractionPromptStyle,
 } from './interaction-prompt.ts';
+import {
+  FINGER_STYLE,
+  ScriptedInteraction,
+  checkInteraction,
+  type Finger,
+  type InteractStoppedSource,
+} from './scripted-interaction.ts';
 import { OBSERVED_ATTRIBUTES } from './element-attributes.ts';
 import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
 import {
@@ -50,8 +58,8 @@ import { ModelVisibility, vector3D, type Vector3D } from './scene-queries.ts';
  * environment-image, environment-rotation (deg), exposure (linear), tone-mapping, background, mode, debug-view,
  * gbuffer, up-axis, camera-orbit, camera-target, field-of-view, min-camera-orbit, max-camera-orbit, auto-rotate,
  * interpolation-decay, min-/max-field-of-view, disable-zoom, disable-pan, orbit-sensitivity, auto-rotate-delay,
- * rotation-per-second, with-credentials; plus src, camera-controls, loading (eager | lazy | auto), poster, alt,
- * reveal, touch-action, interaction-prompt and interaction-prompt-threshold; each is also a property of the same
+ * rotation-per-second, with-credentials, zoom-sensitivity, pan-sensitivity; plus src, camera-controls, loading (eager | lazy | auto), poster, alt,
+ * reveal, touch-action, interaction-prompt, interaction-prompt-threshold and interaction-prompt-style; each is also a property of the same
  * name in camelCase (src/ui/element-properties.ts). Events: load, progress, preview, preload, model-visibility,
  * environment-change, camera-change, render-scale, error ({ type, code, message }). The page never sees an uncaught
  * error: every failure lands in `error` and, in words for shoppers (src/ui/shopper-messages.ts), in the element's
@@ -206,7 +214,16 @@ export class RelightViewerElement extends HTMLElement {
   /** A polite live region that names the view after a keyboard move ("left side"). */
   private readonly viewAnnouncer: HTMLDivElement;
   /** `<slot name="interaction-prompt">` and its default hand, shown while nobody has interacted. */
-  private readonly prompt = new InteractionPrompt();
+  private readonly prompt = new InteractionPrompt({
+    width: () => this.clientWidth,
+    turn: (dTheta) => this.viewer?.nudgeOrbit(dTheta),
+    reducedMotion: () => matchMedia('(prefers-reduced-motion: reduce)').matches,
+    onScreen: () => this.visible,
+  });
+  /** When the current scene loaded (performance.now()): the prompt's threshold counts from it, as on model-viewer. */
+  private loadedAt = 0;
+  /** The interact() in progress, if any. */
+  private scripted: ScriptedInteraction | null = null;
   /** showPoster() put the poster back up; dismissPoster() takes it down. */
   private posterShown = false;
   /** Tap-to-recentre on the canvas (src/ui/tap-recentre.ts), while connected. */
@@ -244,7 +261,7 @@ export class RelightViewerElement extends HTMLElement {
     super();
     this.root = this.attachShadow({ mode: 'open' });
     const style = document.createElement('style');
-    style.textContent = STYLE + INTERACTION_PROMPT_STYLE;
+    style.textContent = STYLE + INTERACTION_PROMPT_STYLE + FINGER_STYLE;
     this.canvas = document.createElement('canvas');
     this.canvas.setAttribute('part', 'canvas');
     this.canvas.setAttribute('role', 'img');
@@ -365,6 +382,50 @@ export class RelightViewerElement extends HTMLElement {
   /** The current vertical field of view, degrees. */
   getFieldOfView(): number {
     return this.ensureViewer().getFieldOfView();
+  }
+
+  /** The narrowest field of view a zoom reaches, degrees (min-field-of-view, or the field of view if narrower). */
+  getMinimumFieldOfView(): number {
+    return this.ensureViewer().getMinimumFieldOfView();
+  }
+
+  /** The widest field of view, degrees: the un-zoomed one (field-of-view inside max-field-of-view). */
+  getMaximumFieldOfView(): number {
+    return this.ensureViewer().getMaximumFieldOfView();
+  }
+
+  /**
+   * model-viewer's zoom(keyPresses): zooms as that many + key presses would (negative zooms out), through the
+   * controls: only with camera-controls and without disable-zoom, scaled by zoom-sensitivity.
+   */
+  zoom(keyPresses: number): void {
+    if (typeof keyPresses !== 'number' || !Number.isFinite(keyPresses))
+      throw new RelightError('bad-option', `zoom(): keyPresses must be a finite number, not ${String(keyPresses)}`);
+    this.controls?.zoomSteps(keyPresses);
+  }
+
+  /**
+   * model-viewer's interact(duration, finger0, finger1?): one or two fingers move over the view along keyframe
+   * paths (x, y as fractions of its width and height) for `duration` ms, turning, pinching or panning the camera as
+   * a visitor's would (with camera-controls); ends with `interact-stopped`. One already running is left to finish.
+   */
+  interact(duration: number, finger0: Finger, finger1?: Finger): void {
+    const fingers = finger1 === undefined ? [finger0] : [finger0, finger1];
+    checkInteraction(duration, fingers);
+    if (this.scripted?.running) {
+      console.warn('<relight-viewer>: interact() ignored while an earlier interaction is running');
+      return;
+    }
+    this.scripted = new ScriptedInteraction(this.canvas, this.root, duration, fingers, (source) => {
+      this.scripted = null;
+      this.dispatch('interact-stopped', { source } satisfies { source: InteractStoppedSource });
+    });
+  }
+
+  /** model-viewer's resetInteractionPrompt(): the prompt shows again after its threshold, as if nobody had interacted. */
+  resetInteractionPrompt(): void {
+    this.prompt.reset();
+    this.armPrompt();
   }
 
   /** Ends a camera transition at once: the camera takes the goal the attributes (or keys) set. */
@@ -581,6 +642,7 @@ export class RelightViewerElement extends HTMLElement {
     this.controls = null;
     this.hotspots.disconnect();
     this.prompt.cancel();
+    this.scripted?.cancel('user-interaction');
     this.tapRecentre?.dispose();
     this.tapRecentre = null;
     this.connection?.abort();
@@ -615,6 +677,7 @@ export class RelightViewerElement extends HTMLElement {
         break;
       case 'interaction-prompt':
       case 'interaction-prompt-threshold':
+      case 'interaction-prompt-style':
         this.armPrompt();
         break;
       case 'alt':
@@ -693,6 +756,7 @@ export class RelightViewerElement extends HTMLElement {
       this.recovering = false;
       finishProgress();
       this.dispatch('load', { url: this.srcUrl(), ...detail } satisfies RelightViewerLoadDetail);
+      this.loadedAt = performance.now();
       this.armPrompt();
     });
     viewer.on('camera-change', (detail) => this.dispatch('camera-change', detail));
@@ -765,6 +829,7 @@ export class RelightViewerElement extends HTMLElement {
         zoom: (f, direct) => this.viewer?.moveOrbit({ radiusFactor: f }, direct),
         pan: (dx, dy) => this.viewer?.pan(dx, dy, this.clientHeight),
         interacted: () => {
+          this.scripted?.cancel('user-interaction');
           this.prompt.dismiss();
           this.viewer?.interacted();
         },
@@ -786,7 +851,9 @@ export class RelightViewerElement extends HTMLElement {
     }
     try {
       const mode = parseInteractionPrompt(this.getAttribute('interaction-prompt'));
-      this.prompt.arm(mode, parseInteractionPromptThreshold(this.getAttribute('interaction-prompt-threshold')));
+      const threshold = parseInteractionPromptThreshold(this.getAttribute('interaction-prompt-threshold'));
+      const style = parseInteractionPromptStyle(this.getAttribute('interaction-prompt-style'));
+      this.prompt.arm(mode, Math.max(0, this.loadedAt + threshold - performance.now()), style);
     } catch (e) {
       this.prompt.cancel();
       this.showError(e);

@@ -54,6 +54,8 @@ async function viewerPage(attributes: Record<string, string>, children: string):
         loading: 'eager',
         'camera-target': '0m 0m 0m',
         'camera-orbit': '0deg 90deg 105%',
+        // The prompt's wiggle would turn the camera these tests place hotspots by.
+        'interaction-prompt': 'none',
         ...attributes,
       },
       html: children,

@@ -61,7 +61,8 @@ async function draw(opened: OpenedPage, attributes: Record<string, string>): Pro
     const codes: string[] = [];
     const onError = (e: Event) => codes.push((e as CustomEvent<{ code: string }>).detail.code);
     v.addEventListener('error', onError);
-    for (const [k, val] of Object.entries(attrs)) v.setAttribute(k, val);
+    // The interaction prompt's wiggle would turn the camera of these pictures.
+    for (const [k, val] of Object.entries({ 'interaction-prompt': 'none', ...attrs })) v.setAttribute(k, val);
     await v.ready;
     await v.renderFrame();
     v.removeEventListener('error', onError);

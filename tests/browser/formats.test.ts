@@ -69,6 +69,7 @@ async function loadInto(
         });
       });
       v.setAttribute('background', 'white');
+      v.setAttribute('interaction-prompt', 'none'); // its wiggle would turn the camera of these pictures
       v.setAttribute('camera-orbit', `${thetaDeg}deg 75deg 110%`);
       for (const [k, value] of Object.entries(extra)) v.setAttribute(k, value);
       v.setAttribute('src', url);
