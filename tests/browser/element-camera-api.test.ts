@@ -1,7 +1,7 @@
 // The element's camera API beyond the attributes, in headless Chromium (SwiftShader), measured in numbers:
-// zoom-sensitivity and pan-sensitivity scale the zoom (in log terms) and the pan, zoom(n) is n key presses,
-// getMinimum/MaximumFieldOfView are the bounds a zoom really reaches, interact() turns and pinches the camera as a
-// visitor's fingers would (and a visitor's own input stops it), and interaction-prompt-style wiggle turns the object
+// zoom-, pan- and orbit-sensitivity scale the zoom (in log terms), the pan and the turn, zoom(n) is n key presses,
+// updateFraming() re-frames for a new size, getMinimum/MaximumFieldOfView are the bounds a zoom really reaches,
+// interact() turns and pinches the camera as a visitor's fingers would (and a visitor's own input stops it), and interaction-prompt-style wiggle turns the object
 // with the hand while basic holds it still; resetInteractionPrompt() brings the prompt back.
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { existsSync } from 'node:fs';
@@ -135,6 +135,75 @@ describe('<relight-viewer> camera API', () => {
     expect(one).toBeGreaterThan(1e-3);
     expect(three / one).toBeCloseTo(3, 9);
     expect(none).toBe(0);
+    await opened.page.close();
+  }, 300_000);
+
+  it('orbit-sensitivity scales the turn of a drag and of an arrow key', async () => {
+    const opened = await productPage({ mode: 'reference', 'interpolation-decay': '0' });
+    const r = await opened.page.evaluate(() => {
+      const v = document.getElementById('viewer') as unknown as CameraElement;
+      const canvas = v.shadowRoot!.querySelector('canvas')!;
+      const rect = canvas.getBoundingClientRect();
+      const ev = (type: string, x: number) =>
+        canvas.dispatchEvent(
+          new PointerEvent(type, {
+            pointerId: 1,
+            pointerType: 'touch',
+            clientX: rect.left + x,
+            clientY: rect.top + 100,
+            bubbles: true,
+          }),
+        );
+      /** Δθ of a 60 px drag to the left and of one ArrowLeft, at `sensitivity`. */
+      const turns = (sensitivity: string) => {
+        v.setAttribute('orbit-sensitivity', sensitivity);
+        const t0 = v.getCameraOrbit().theta;
+        ev('pointerdown', 200);
+        for (let x = 190; x >= 140; x -= 10) ev('pointermove', x);
+        ev('pointerup', 140);
+        const t1 = v.getCameraOrbit().theta;
+        canvas.dispatchEvent(new KeyboardEvent('keydown', { key: 'ArrowLeft', bubbles: true }));
+        v.jumpCameraToGoal();
+        return { drag: t1 - t0, key: v.getCameraOrbit().theta - t1 };
+      };
+      return { one: turns('1'), half: turns('0.5'), height: canvas.clientHeight };
+    });
+    console.log(`orbit-sensitivity: ${JSON.stringify(r)}`);
+    // A drag turns π per view height (src/ui/orbit-controls.ts); a key 10°.
+    expect(r.one.drag).toBeCloseTo((60 * Math.PI) / r.height, 9);
+    expect(r.one.key).toBeCloseTo((10 * Math.PI) / 180, 9);
+    expect(r.half.drag).toBeCloseTo(r.one.drag / 2, 9);
+    expect(r.half.key).toBeCloseTo(r.one.key / 2, 9);
+    expect(opened.errors).toEqual([]);
+    await opened.page.close();
+  }, 300_000);
+
+  it('updateFraming() re-frames for a new size after the visitor moved the camera (a resize alone keeps their view)', async () => {
+    const opened = await productPage({ mode: 'reference', 'interpolation-decay': '0' });
+    const r = await opened.page.evaluate(async () => {
+      const v = document.getElementById('viewer') as unknown as CameraElement & { updateFraming(): void };
+      const size = async (w: number, h: number) => {
+        v.style.width = `${w}px`;
+        v.style.height = `${h}px`;
+        await v.renderFrame();
+        return v.getCameraOrbit().radius;
+      };
+      const landscape = await size(300, 200);
+      v.zoom(3);
+      v.jumpCameraToGoal();
+      const zoomed = v.getCameraOrbit().radius;
+      const resized = await size(100, 200);
+      v.updateFraming();
+      return { landscape, zoomed, resized, framed: v.getCameraOrbit().radius };
+    });
+    console.log(`updateFraming: ${JSON.stringify(r)}`);
+    // 105 % of the distance that fits the bounding sphere: the vertical 30° at 3:2, the horizontal angle at 1:2.
+    const half = (15 * Math.PI) / 180;
+    const portraitOverLandscape = Math.sin(half) / Math.sin(Math.atan(Math.tan(half) * 0.5));
+    expect(r.zoomed / r.landscape).toBeCloseTo(1.1 ** -3, 9);
+    expect(r.resized).toBe(r.zoomed);
+    expect(r.framed / r.landscape).toBeCloseTo(portraitOverLandscape, 6);
+    expect(opened.errors).toEqual([]);
     await opened.page.close();
   }, 300_000);
 
