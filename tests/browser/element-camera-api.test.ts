@@ -319,7 +319,7 @@ describe('<relight-viewer> camera API', () => {
     await opened.page.close();
   }, 300_000);
 
-  it('interaction-prompt-style: wiggle sways the hand and turns the object within ±π/16; basic holds both still; reset brings it back', async () => {
+  it('interaction-prompt-style: wiggle sways the hand and turns the object within ±π/16 (not off screen, not under reduced motion); basic holds both still; reset brings it back', async () => {
     const opened = await productPage({
       mode: 'reference',
       'interaction-prompt': 'auto',
@@ -353,6 +353,26 @@ describe('<relight-viewer> camera API', () => {
     // One sway takes 20/38 of the 5 s cycle: 4 s sees it whole, even at a SwiftShader frame a second.
     const wiggle = await watch('wiggle', 4000);
     const basic = await watch('basic', 1500);
+    // Off screen, the wiggle waits: nothing turns.
+    const offScreen = await opened.page.evaluate(async () => {
+      document.body.style.minHeight = '20000px';
+      window.scrollTo(0, 19000);
+      await new Promise((res) => setTimeout(res, 500)); // the IntersectionObserver reports
+      const v = document.getElementById('viewer') as unknown as CameraElement;
+      v.setAttribute('interaction-prompt-style', 'wiggle');
+      v.resetInteractionPrompt();
+      const theta = v.getCameraOrbit().theta;
+      await new Promise((res) => setTimeout(res, 1500));
+      const drift = v.getCameraOrbit().theta - theta;
+      window.scrollTo(0, 0);
+      document.body.style.minHeight = '';
+      await new Promise((res) => setTimeout(res, 500));
+      return drift;
+    });
+    // Under prefers-reduced-motion neither the hand nor the object moves.
+    await opened.page.emulateMedia({ reducedMotion: 'reduce' });
+    const reduced = await watch('wiggle', 1500);
+    await opened.page.emulateMedia({ reducedMotion: 'no-preference' });
     // A visitor's pointer ends the wiggle where it stands.
     const after = await opened.page.evaluate(async () => {
       const v = document.getElementById('viewer') as unknown as CameraElement;
@@ -386,6 +406,10 @@ describe('<relight-viewer> camera API', () => {
     expect(basic.shown).toBe(true);
     expect(swing(basic.thetas)).toEqual([0, 0]);
     expect(basic.transforms).toEqual(['']);
+    expect(offScreen).toBe(0);
+    expect(reduced.shown).toBe(true);
+    expect(swing(reduced.thetas)).toEqual([0, 0]);
+    expect(reduced.transforms).toEqual(['']);
     expect(after.hidden).toBe(true);
     expect(after.drift).toBe(0);
     expect(opened.errors).toEqual([]);
