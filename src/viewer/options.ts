@@ -77,6 +77,10 @@ export interface ViewerOptions {
    * environment-image is not given, as model-viewer does (`lightingImage`).
    */
   readonly skyboxImage: string | null;
+  /** Factor on the zoom of each wheel notch, pinch and key step, as an exponent of its distance factor (model-viewer's default 1). */
+  readonly zoomSensitivity: number;
+  /** Factor on the pan per pixel of a two-finger drag (model-viewer's default 1). */
+  readonly panSensitivity: number;
 }
 
 export const DEFAULT_OPTIONS: ViewerOptions = {
@@ -106,6 +110,8 @@ export const DEFAULT_OPTIONS: ViewerOptions = {
   autoRotateDelay: 3000,
   rotationPerSecond: 'auto',
   skyboxImage: null,
+  zoomSensitivity: 1,
+  panSensitivity: 1,
 };
 
 /** The options an attribute (or a CLI flag) sets from text. */
@@ -138,6 +144,8 @@ export const OPTION_ATTRIBUTES = {
   autoRotateDelay: 'auto-rotate-delay',
   rotationPerSecond: 'rotation-per-second',
   skyboxImage: 'skybox-image',
+  zoomSensitivity: 'zoom-sensitivity',
+  panSensitivity: 'pan-sensitivity',
 } as const satisfies Readonly<Record<TextOption, string>>;
 
 function bad(name: string, value: string, expected: string): never {
@@ -215,6 +223,8 @@ export function parseOption<K extends TextOption>(
     autoRotateDelay: () => parseNumber(name, text, 0, 1e9),
     rotationPerSecond: () => (parseRotationPerSecond(text, name), text),
     skyboxImage: () => (text.trim() === '' ? null : text),
+    zoomSensitivity: () => parseNumber(name, text, 0, 100),
+    panSensitivity: () => parseNumber(name, text, 0, 100),
   };
   return parsed[key]() as ViewerOptions[K];
 }
