@@ -1,9 +1,7 @@
 import { RelightError } from '../errors.ts';
 import { chunksOf, fetchSource, type ByteSource } from '../util/byte-source.ts';
 import { concatChunks } from '../util/bytes.ts';
-import { decodeExr, isExr } from './exr/exr-decoder.ts';
-import { findGainMap } from './gainmap/gainmap-container.ts';
-import { applyGainMap } from './gainmap/gainmap-apply.ts';
+import { isExr } from './exr/exr-magic.ts';
 import { linearizeLdr, type LdrLinearizeOptions } from './ldr/ldr-linearize.ts';
 import { decodeLdrPixels, type LdrPixels } from './ldr/ldr-pixels.ts';
 import type { LdrFormat } from './ldr/ldr-size.ts';
@@ -73,11 +71,16 @@ export async function decodeEnvironmentBytes(
       throw unknown(bytes);
     case 'rgbe':
       return { ...(await decodeRgbeSource(sourceOf(bytes), { maxPixels })), format };
-    case 'exr':
+    case 'exr': {
+      // The EXR and gain-map readers load only for their files: a page lit by an .hdr never downloads them.
+      const { decodeExr } = await import('./exr/exr-decoder.ts');
       return { ...decodeExr(bytes, { maxPixels }), format };
+    }
     case 'jpeg': {
+      const { findGainMap } = await import('./gainmap/gainmap-container.ts');
       const gainMap = findGainMap(bytes);
       if (gainMap) {
+        const { applyGainMap } = await import('./gainmap/gainmap-apply.ts');
         const base = rgb8(await decodeLdrPixels(gainMap.base, 'jpeg', maxPixels));
         const map = rgb8(await decodeLdrPixels(gainMap.gainMap, 'jpeg', maxPixels));
         return { ...applyGainMap(base, map, gainMap.metadata), format: 'gainmap-jpeg' };

@@ -1,3 +1,4 @@
+import { isExr } from './exr-magic.ts';
 import { unzlibSync } from 'fflate';
 import { RelightError } from '../../errors.ts';
 import { fromHalf } from '../../util/half.ts';
@@ -44,11 +45,6 @@ interface ExrHeader {
 
 const malformed = (what: string) => new RelightError('exr-malformed', `OpenEXR file ${what}`);
 const truncated = (what: string) => new RelightError('exr-truncated', `OpenEXR file is truncated: ${what}`);
-
-/** True when the bytes start with the OpenEXR magic number. */
-export function isExr(bytes: Uint8Array): boolean {
-  return bytes.length >= 4 && bytes[0] === 0x76 && bytes[1] === 0x2f && bytes[2] === 0x31 && bytes[3] === 0x01;
-}
 
 function cString(bytes: Uint8Array, at: number, limit: number, what: string): [string, number] {
   const end = Math.min(bytes.length, at + limit + 1);
@@ -280,3 +276,5 @@ export function decodeExr(bytes: Uint8Array, options: ExrDecodeOptions = {}): Hd
   }
   return { width, height, data: out };
 }
+
+export { isExr };
