@@ -45,8 +45,12 @@ interface Loaded {
   upAxisSource: string;
 }
 
+/**
+ * A page of the element alone: the demo page (index.html) adds its product's hotspots to the viewer, which sit at
+ * scene positions and so move with each format's orbit and axes, and a camera-controls prompt.
+ */
 async function viewerPage(): Promise<OpenedPage> {
-  return session.open('/index.html', { viewport: { width: 320, height: 240 } });
+  return session.open('/tests/browser/pages/formats.html', { viewport: { width: 320, height: 240 } });
 }
 
 /** Sets `src` and fixed camera attributes, waits for `load` and `ready`, draws once; returns the load event. */
