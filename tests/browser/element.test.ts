@@ -93,6 +93,9 @@ async function productPage(
   const opened = await session.open('/index.html', { viewport, init: INSTRUMENT });
   await opened.page.evaluate(async (attrs) => {
     const v = document.getElementById('viewer')!;
+    // The demo's hotspots (its product's labelled buttons, element-hotspot*.test.ts) stay out of these pictures, and
+    // out of gbuffer="auto"'s choice: a viewer with hotspots reads depth back, so auto draws the precise layout.
+    for (const h of v.querySelectorAll('[slot^="hotspot-"]')) h.remove();
     // The interaction prompt (a hand over an idle view, element-camera.test.ts) stays out of these pictures.
     for (const [k, val] of Object.entries({ 'interaction-prompt': 'none', ...attrs })) v.setAttribute(k, val);
     await (v as unknown as { renderFrame(): Promise<void> }).renderFrame();
