@@ -72,7 +72,12 @@ async function draw(opened: OpenedPage, attributes: Record<string, string>): Pro
 describe('<relight-viewer> environments in every format', () => {
   it('a JPEG, PNG, WebP, gain-map JPEG and EXR each light the scene, decoded in the environment worker', async () => {
     const opened = await session.open('/index.html', { viewport: { width: 320, height: 240 }, init: COUNT_WORKERS });
+    // The demo's hotspots and its interaction prompt (a hand that appears 3 s after load) stay out of the frames.
+    await opened.page.evaluate(() => {
+      for (const h of document.querySelectorAll('#viewer [slot^="hotspot-"]')) h.remove();
+    });
     const scene = {
+      'interaction-prompt': 'none',
       mode: 'reference',
       background: 'white',
       src: 'scenes/chrome-sphere.ply',
