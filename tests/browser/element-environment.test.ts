@@ -69,8 +69,11 @@ async function settledShot(opened: OpenedPage): Promise<Shot> {
   return { width: png.width, height: png.height, data: png.data as Uint8Array, channels: png.channels };
 }
 
-async function errorsOf(opened: OpenedPage): Promise<{ code: string; message: string }[]> {
-  return opened.page.evaluate(() => (window as unknown as { __errors: { code: string; message: string }[] }).__errors);
+/** The error events' details: model-viewer's `type` with our code and message. */
+type ErrorDetail = { type: string; code: string; message: string };
+
+async function errorsOf(opened: OpenedPage): Promise<ErrorDetail[]> {
+  return opened.page.evaluate(() => (window as unknown as { __errors: ErrorDetail[] }).__errors);
 }
 
 async function messageOf(opened: OpenedPage): Promise<{ hidden: boolean; text: string }> {
@@ -239,10 +242,11 @@ describe('an environment that cannot be loaded', () => {
       ['RelightError', 'environment-failed'],
       ['RelightError', 'environment-failed'],
     ]);
-    // The same error as the event: code and message.
-    expect(errors).toEqual(rejections.map(({ code, message }) => ({ code, message })));
+    // The same error as the event: code and message; the event adds model-viewer's type (a load failure).
+    expect(errors).toEqual(rejections.map(({ code, message }) => ({ type: 'loadfailure', code, message })));
     expect(errors[0].message).toContain('does-not-exist.hdr');
-    expect(errors[1].message).toContain('rgbe-not-rgbe');
+    // Bytes are read by their content (src/ibl/environment-decode.ts): text is no environment format at all.
+    expect(errors[1].message).toContain('image-unknown');
     const message = await messageOf(opened);
     expect(message.hidden).toBe(false);
     expect(message.text).not.toContain('3D file could not be loaded');
