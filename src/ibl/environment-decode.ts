@@ -113,10 +113,17 @@ export async function fetchEnvironment(
   const iterator = source.chunks[Symbol.asyncIterator]();
   const first = await iterator.next();
   const head: Uint8Array = first.done ? new Uint8Array(0) : first.value;
+  // The first chunk again, then the rest of the body. A decoder that stops early (an .hdr's last scanline came)
+  // stops the body's own iterator too, so fetchSource reads a short tail to the end instead of leaving it unread
+  // (a body left unread is dropped with the request, logged as net::ERR_ABORTED).
   const rest: AsyncIterable<Uint8Array> = {
     async *[Symbol.asyncIterator]() {
-      if (head.length) yield head;
-      for (let r = await iterator.next(); !r.done; r = await iterator.next()) yield r.value;
+      try {
+        if (head.length) yield head;
+        for (let r = await iterator.next(); !r.done; r = await iterator.next()) yield r.value;
+      } finally {
+        await iterator.return?.();
+      }
     },
   };
   if (head.length >= 2 && head[0] === 0x23 && head[1] === 0x3f) {
