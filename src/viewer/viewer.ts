@@ -551,10 +551,15 @@ export class Viewer {
       this.wantedEnvironment = null;
       this.fail(e);
     } finally {
-      // Ended in the same task as the last check, so a request made from now on starts a new loop.
       this.environmentLoop = null;
-      // Anything still waiting asked for an environment that a later request replaced: it is settled too.
-      for (const w of this.environmentWaiters.splice(0)) w.resolve();
+      if (this.wantedEnvironment && this.gpu && this.view) {
+        // A request came in the microtasks between the loop's last check and here, while environmentLoop was still
+        // set: nothing started it, so a new loop builds it (and settles its waiters, kept for it).
+        this.environmentLoop = this.runEnvironmentLoop();
+      } else {
+        // Anything still waiting asked for an environment that a later request replaced: it is settled too.
+        for (const w of this.environmentWaiters.splice(0)) w.resolve();
+      }
     }
   }
 
