@@ -53,6 +53,14 @@ new MutationObserver((records, observer) => {
 }).observe(document, { childList: true, subtree: true });
 `;
 
+/** Sets `interaction-prompt="none"` on the viewer as the parser creates it, before the element upgrades. */
+const NO_INTERACTION_PROMPT = `
+new MutationObserver((records, observer) => {
+  const v = document.getElementById('viewer');
+  if (v) { v.setAttribute('interaction-prompt', 'none'); observer.disconnect(); }
+}).observe(document, { childList: true, subtree: true });
+`;
+
 interface Layout {
   innerWidth: number;
   innerHeight: number;
@@ -114,7 +122,12 @@ const SIZES = [
 describe('the demo product page', () => {
   it('at phone and desktop sizes, both orientations: the viewer fits, nothing scrolls sideways, the title and thumbnails are reachable, the product is drawn, nothing 404s', async () => {
     const first = SIZES[0];
-    const opened = await session.open('/index.html', { viewport: { width: first.width, height: first.height } });
+    // The screenshots show the page as it loads, without the prompt that camera-controls adds 3 s after the load
+    // (when it appears in a screenshot depends only on how long the sizes before took to draw).
+    const opened = await session.open('/index.html', {
+      viewport: { width: first.width, height: first.height },
+      init: NO_INTERACTION_PROMPT,
+    });
     const bad = recordBadRequests(opened.page);
     for (const size of SIZES) {
       await opened.page.setViewportSize({ width: size.width, height: size.height });
