@@ -35,10 +35,17 @@ afterAll(async () => {
   await session?.close();
 });
 
-/** Requests that failed or were answered with an error status, from now on. */
+/**
+ * Requests that failed or were answered with an error status, from now on. A request the browser logs as
+ * net::ERR_ABORTED is left to element-network.test.ts, which checks every fetch completes: here the page's own
+ * product switches may cancel a load in flight, which is expected.
+ */
 function recordBadRequests(page: Page): string[] {
   const bad: string[] = [];
-  page.on('requestfailed', (r) => bad.push(`${r.url()}: ${r.failure()?.errorText ?? 'failed'}`));
+  page.on('requestfailed', (r) => {
+    const reason = r.failure()?.errorText ?? 'failed';
+    if (reason !== 'net::ERR_ABORTED') bad.push(`${r.url()}: ${reason}`);
+  });
   page.on('response', (r) => {
     if (r.status() >= 400) bad.push(`${r.url()}: HTTP ${r.status()}`);
   });
