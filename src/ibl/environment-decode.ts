@@ -1,9 +1,7 @@
 import { RelightError } from '../errors.ts';
 import { chunksOf, fetchSource, type ByteSource } from '../util/byte-source.ts';
 import { concatChunks } from '../util/bytes.ts';
-import { decodeExr, isExr } from './exr/exr-decoder.ts';
-import { findGainMap } from './gainmap/gainmap-container.ts';
-import { applyGainMap } from './gainmap/gainmap-apply.ts';
+import { isExr } from './exr/exr-magic.ts';
 import { linearizeLdr, type LdrLinearizeOptions } from './ldr/ldr-linearize.ts';
 import { decodeLdrPixels, type LdrPixels } from './ldr/ldr-pixels.ts';
 import type { LdrFormat } from './ldr/ldr-size.ts';
@@ -73,11 +71,16 @@ export async function decodeEnvironmentBytes(
       throw unknown(bytes);
     case 'rgbe':
       return { ...(await decodeRgbeSource(sourceOf(bytes), { maxPixels })), format };
-    case 'exr':
+    case 'exr': {
+      // The EXR and gain-map readers load only for their files: a page lit by an .hdr never downloads them.
+      const { decodeExr } = await import('./exr/exr-decoder.ts');
       return { ...decodeExr(bytes, { maxPixels }), format };
+    }
     case 'jpeg': {
+      const { findGainMap } = await import('./gainmap/gainmap-container.ts');
       const gainMap = findGainMap(bytes);
       if (gainMap) {
+        const { applyGainMap } = await import('./gainmap/gainmap-apply.ts');
         const base = rgb8(await decodeLdrPixels(gainMap.base, 'jpeg', maxPixels));
         const map = rgb8(await decodeLdrPixels(gainMap.gainMap, 'jpeg', maxPixels));
         return { ...applyGainMap(base, map, gainMap.metadata), format: 'gainmap-jpeg' };
@@ -113,10 +116,17 @@ export async function fetchEnvironment(
   const iterator = source.chunks[Symbol.asyncIterator]();
   const first = await iterator.next();
   const head: Uint8Array = first.done ? new Uint8Array(0) : first.value;
+  // The first chunk again, then the rest of the body. A decoder that stops early (an .hdr's last scanline came)
+  // stops the body's own iterator too, so fetchSource reads a short tail to the end instead of leaving it unread
+  // (a body left unread is dropped with the request, logged as net::ERR_ABORTED).
   const rest: AsyncIterable<Uint8Array> = {
     async *[Symbol.asyncIterator]() {
-      if (head.length) yield head;
-      for (let r = await iterator.next(); !r.done; r = await iterator.next()) yield r.value;
+      try {
+        if (head.length) yield head;
+        for (let r = await iterator.next(); !r.done; r = await iterator.next()) yield r.value;
+      } finally {
+        await iterator.return?.();
+      }
     },
   };
   if (head.length >= 2 && head[0] === 0x23 && head[1] === 0x3f) {

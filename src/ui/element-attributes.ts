@@ -47,7 +47,7 @@ export const ELEMENT_ATTRIBUTES = {
   'interaction-prompt': {
     kind: 'string',
     description:
-      'auto (default: with camera-controls, a swaying hand labelled "Drag to turn" after the threshold, until the first interaction; still under prefers-reduced-motion) or none. Replace it with slot="interaction-prompt".',
+      'auto (default: with camera-controls, a hand labelled "Drag to turn" after the threshold, until the first interaction or resetInteractionPrompt()) or none. Replace it with slot="interaction-prompt".',
   },
   'interaction-prompt-threshold': {
     kind: 'number',
@@ -57,6 +57,11 @@ export const ELEMENT_ATTRIBUTES = {
     kind: 'boolean',
     description:
       'Boolean: with camera-controls, a tap or click no longer recentres the camera (by default one on the object makes the point under it the target, one off it returns to camera-target; disable-pan turns this off too).',
+  },
+  'interaction-prompt-style': {
+    kind: 'string',
+    description:
+      "wiggle (default: every 5 s the hand sways left, right and back and the object turns with it, ±11.25°, as model-viewer's) or basic (the hand shows still). Neither moves under prefers-reduced-motion.",
   },
 } as const satisfies Readonly<Record<string, ElementAttribute>>;
 
@@ -94,6 +99,11 @@ export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>>
   autoRotateDelay: 'ms after the load and after each interaction before auto-rotate turns. Default 3000.',
   rotationPerSecond:
     'Auto-rotate speed: an angle per second (deg or rad), a percentage of the default, or auto (π/32 rad ≈ 5.6°/s). Default auto.',
+  skyboxImage:
+    'An environment (bundled name or URL) drawn behind the object in place of background; it also lights the scene unless environment-image is set. Default none.',
+  zoomSensitivity:
+    'Factor on the zoom of each wheel notch, pinch and +/− key (2 zooms twice as far in log terms; 0 stops zooming). Default 1.',
+  panSensitivity: 'Factor on the pan per pixel of a two-finger drag (0 stops panning). Default 1.',
 };
 
 /** Every attribute the element observes: the options' and its own. */
@@ -109,7 +119,8 @@ export const ELEMENT_EVENTS = {
   preview: 'The first frame drawn from the splats read so far while the file streams in: { splats }.',
   error:
     "A failure, never thrown at the page: { type, code, message }; type is model-viewer's (loadfailure, webglcontextlost) or ours (webgpuunavailable, invalidsetting, renderfailure), code the RelightErrorCode.",
-  'environment-change': 'A new environment is on screen: { key }.',
+  'environment-change':
+    "A new environment is on screen: { key, quality } ('preview': the studio profile's quick build first, 'final': the full maps).",
   'camera-change': 'The camera moved: { source: "user-interaction" | "none" }.',
   'hotspot-visibility':
     'Dispatched on a slotted hotspot element (not the viewer) when it is hidden or shown again: { visible }.',
@@ -119,6 +130,8 @@ export const ELEMENT_EVENTS = {
     "modelIsVisible changed: { visible } (model-viewer's): the element is in the viewport and its scene is drawn.",
   preload:
     'The whole scene is read and sorted but not yet shown (off-screen, or its lighting still building): { url }, once per load.',
+  'interact-stopped':
+    'An interact() ended: { source: "automatic" } when its fingers ran their course, "user-interaction" when a visitor took over (or the element was removed).',
 } as const;
 
 /** The element's properties and methods, for the manifest (their TSDoc in relight-viewer.ts says more). */
@@ -228,6 +241,34 @@ export const ELEMENT_MEMBERS = {
     type: '(config: { name: string; position?: string; normal?: string }) => void',
     description:
       'Moves a hotspot: rewrites its children\'s data-position / data-normal ("x y z" in m, cm or mm); throws bad-attribute for a vector that does not parse.',
+  },
+  getMinimumFieldOfView: {
+    kind: 'method',
+    type: '() => number',
+    description:
+      'The narrowest field of view a zoom reaches, degrees (min-field-of-view, or the field of view if narrower).',
+  },
+  getMaximumFieldOfView: {
+    kind: 'method',
+    type: '() => number',
+    description: 'The widest field of view, degrees: the un-zoomed one (field-of-view inside max-field-of-view).',
+  },
+  zoom: {
+    kind: 'method',
+    type: '(keyPresses: number) => void',
+    description:
+      'Zooms as that many + key presses would (negative: - presses), with camera-controls and without disable-zoom.',
+  },
+  interact: {
+    kind: 'method',
+    type: '(duration: number, finger0: Finger, finger1?: Finger) => void',
+    description:
+      "model-viewer's scripted interaction: fingers ({ x: Path, y: Path }, fractions of the view's width and height) move along keyframe paths for duration ms and drive the controls as a visitor's would; ends with interact-stopped.",
+  },
+  resetInteractionPrompt: {
+    kind: 'method',
+    type: '() => void',
+    description: 'The interaction prompt shows again after its threshold, as if nobody had interacted.',
   },
 } as const;
 

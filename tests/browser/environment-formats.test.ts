@@ -61,7 +61,8 @@ async function draw(opened: OpenedPage, attributes: Record<string, string>): Pro
     const codes: string[] = [];
     const onError = (e: Event) => codes.push((e as CustomEvent<{ code: string }>).detail.code);
     v.addEventListener('error', onError);
-    for (const [k, val] of Object.entries(attrs)) v.setAttribute(k, val);
+    // The interaction prompt's wiggle would turn the camera of these pictures.
+    for (const [k, val] of Object.entries({ 'interaction-prompt': 'none', ...attrs })) v.setAttribute(k, val);
     await v.ready;
     await v.renderFrame();
     v.removeEventListener('error', onError);
@@ -72,7 +73,12 @@ async function draw(opened: OpenedPage, attributes: Record<string, string>): Pro
 describe('<relight-viewer> environments in every format', () => {
   it('a JPEG, PNG, WebP, gain-map JPEG and EXR each light the scene, decoded in the environment worker', async () => {
     const opened = await session.open('/index.html', { viewport: { width: 320, height: 240 }, init: COUNT_WORKERS });
+    // The demo's hotspots and its interaction prompt (a hand that appears 3 s after load) stay out of the frames.
+    await opened.page.evaluate(() => {
+      for (const h of document.querySelectorAll('#viewer [slot^="hotspot-"]')) h.remove();
+    });
     const scene = {
+      'interaction-prompt': 'none',
       mode: 'reference',
       background: 'white',
       src: 'scenes/chrome-sphere.ply',
