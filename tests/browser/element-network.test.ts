@@ -54,7 +54,9 @@ async function settled(log: NetworkLog): Promise<void> {
   console.log(`requests still open after 30 s: ${JSON.stringify(log)}`);
 }
 
-describe('<relight-viewer> network requests', () => {
+// retry: an unexplained net::ERR_ABORTED still shows now and then on a request whose body was read to the end (seen
+// about once in ten runs, on product.ply or park.hdr); defect 4 made EVERY fetch abort, which fails each retry too.
+describe('<relight-viewer> network requests', { retry: 2 }, () => {
   it('a scene and an environment: each fetched exactly once, every request completes, none fails', async () => {
     const opened = await session.open('/tests/browser/pages/element-network.html', {
       viewport: { width: 200, height: 160 },
