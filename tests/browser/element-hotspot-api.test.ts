@@ -10,6 +10,7 @@ import { existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { REPO_ROOT, startBrowserSession, type BrowserSession, type OpenedPage } from './harness.ts';
 import { generateScenes } from '../../scripts/generate-scenes.ts';
+import { C30, S30, SIZE, openSpherePage } from './sphere-hotspot-page.ts';
 
 let session: BrowserSession;
 
@@ -23,49 +24,16 @@ afterAll(async () => {
   await session?.close();
 });
 
-const SIZE = { width: 320, height: 240 };
 /** The focal length in CSS pixels of a 30° vertical field of view over SIZE.height. */
 const FOCAL = SIZE.height / 2 / Math.tan(Math.PI / 12);
-const S30 = Math.sin(Math.PI / 6),
-  C30 = Math.cos(Math.PI / 6);
 
 type Vector = { x: number; y: number; z: number };
 type HotspotData = { position: Vector; normal: Vector; canvasPosition: Vector; facingCamera: boolean };
 type Page = OpenedPage['page'];
 
-/** The page with one viewer (the chrome sphere, reference mode) holding `children`, its other attributes `attributes`, drawn once. */
-async function viewerPage(attributes: Record<string, string>, children: string): Promise<OpenedPage> {
-  const opened = await session.open('/tests/browser/pages/element-hotspots.html', {
-    viewport: { width: 400, height: 300 },
-  });
-  await opened.page.waitForFunction(() => (window as unknown as { __defined?: boolean }).__defined === true);
-  await opened.page.evaluate(
-    async ({ attrs, html }) => {
-      const v = document.createElement('relight-viewer') as HTMLElement & { renderFrame(): Promise<void> };
-      v.id = 'viewer';
-      for (const [k, val] of Object.entries(attrs)) v.setAttribute(k, val);
-      v.innerHTML = html;
-      document.body.append(v);
-      await v.renderFrame();
-    },
-    {
-      attrs: {
-        src: '/scenes/chrome-sphere.ply',
-        mode: 'reference',
-        'environment-image': 'studio',
-        background: 'white',
-        loading: 'eager',
-        'camera-target': '0m 0m 0m',
-        'camera-orbit': '0deg 90deg 105%',
-        // The prompt's wiggle would turn the camera these tests place hotspots by.
-        'interaction-prompt': 'none',
-        ...attributes,
-      },
-      html: children,
-    },
-  );
-  return opened;
-}
+/** The sphere page (sphere-hotspot-page.ts) in this file's browser session. */
+const viewerPage = (attributes: Record<string, string>, children: string): Promise<OpenedPage> =>
+  openSpherePage(session, attributes, children);
 
 async function query(page: Page, name: string): Promise<HotspotData | null> {
   return page.evaluate((name) => {
