@@ -1,5 +1,6 @@
 import { RelightError } from '../errors.ts';
 import type { DecodedEnvironment, EnvironmentDecodeOptions } from './environment-decode.ts';
+import { originAwareWorkerClass } from '../util/origin-aware-worker.ts';
 import type { FromEnvironmentWorker, ToEnvironmentWorker } from './environment-worker-messages.ts';
 
 /**
@@ -33,12 +34,14 @@ function startWorker(): Worker | null {
   if (worker || workerFailed) return worker;
   if (typeof Worker !== 'function' || typeof location === 'undefined') return null;
   try {
+    // Shadowed so that Vite's `new Worker(new URL(…, import.meta.url))` pattern also starts from a CDN.
+    const Worker = originAwareWorkerClass();
     worker = new Worker(new URL('./environment-worker.ts', import.meta.url), {
       type: 'module',
       name: 'relight-environment',
     });
   } catch {
-    // A cross-origin script URL or a Content-Security-Policy without worker-src: decode here instead.
+    // A Content-Security-Policy without worker-src for the script or blob: URLs: decode here instead.
     workerFailed = true;
     return null;
   }

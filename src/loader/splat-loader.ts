@@ -1,5 +1,6 @@
 import { RelightError } from '../errors.ts';
 import type { SortImplementation, SortPrecision } from './depth-sort.ts';
+import { originAwareWorkerClass } from '../util/origin-aware-worker.ts';
 import type { FromWorker, LoadOptions, LoadSource, LoadTimings, LoadedScene, ToWorker } from './messages.ts';
 
 /** The part of a Worker the loader uses; a worker_threads adapter or an in-process fake fits too. */
@@ -28,37 +29,6 @@ export function startLoaderWorker(options: WorkerStartOptions = {}): Worker {
     return new Worker(new URL('./loader-worker.ts', import.meta.url), { type: 'module', name: 'relight-loader' });
   }
   return new Worker(new URL(options.workerUrl, globalThis.location?.href), { type: 'module', name: 'relight-loader' });
-}
-
-/**
- * A module Worker class that starts a cross-origin script (the library on a CDN) through a same-origin
- * blob module importing it, since browsers only start workers from same-origin or blob URLs. The CDN must
- * serve the script with CORS, as CDNs do. Built on first use: Node has no global Worker.
- */
-let originAwareWorker: (new (url: URL, options: WorkerOptions) => Worker) | null = null;
-function originAwareWorkerClass(): new (url: URL, options: WorkerOptions) => Worker {
-  if (originAwareWorker) return originAwareWorker;
-  if (typeof globalThis.Worker !== 'function') {
-    throw new RelightError(
-      'worker-unavailable',
-      'this environment has no Web Worker; use SplatLoader with a WorkerLike',
-    );
-  }
-  originAwareWorker = class OriginAwareWorker extends globalThis.Worker {
-    constructor(url: URL, options: WorkerOptions) {
-      const location = globalThis.location;
-      if (!location || url.origin === location.origin || url.protocol === 'blob:' || url.protocol === 'data:') {
-        super(url, options);
-        return;
-      }
-      const bootstrap = new Blob([`import ${JSON.stringify(url.href)};\n`], { type: 'text/javascript' });
-      const blobUrl = URL.createObjectURL(bootstrap);
-      super(blobUrl, { ...options, type: 'module' });
-      // The worker has fetched the bootstrap once it runs; the URL is not needed after that.
-      setTimeout(() => URL.revokeObjectURL(blobUrl), 10_000);
-    }
-  };
-  return originAwareWorker;
 }
 
 export interface LoadProgress {

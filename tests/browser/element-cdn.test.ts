@@ -121,7 +121,7 @@ afterAll(async () => {
 });
 
 describe('the built element from another origin, under a strict CSP, without cross-origin isolation', () => {
-  it('starts its worker through the blob bootstrap and draws the scene', async () => {
+  it('starts its loader and environment workers through the blob bootstrap and draws the scene', async () => {
     const context = await browser.newContext({ viewport: { width: 320, height: 200 } });
     const page = await context.newPage();
     const problems: string[] = [];
@@ -134,6 +134,10 @@ describe('the built element from another origin, under a strict CSP, without cro
       if (r.status() >= 400) problems.push(`${r.status()} ${r.url()}`);
     });
     page.on('requestfailed', (r) => problems.push(`failed ${r.url()}: ${r.failure()?.errorText}`));
+    // Both workers live beside the library on the CDN; each must start (through a blob module), or the HDR would
+    // be decoded on the page's thread.
+    const workers: string[] = [];
+    page.on('worker', (w) => workers.push(w.url()));
     await page.goto(site.origin + '/', { waitUntil: 'load' });
     const drawn = await page
       .waitForFunction(() => (window as unknown as { __drawn?: Promise<unknown> }).__drawn, undefined, {
@@ -157,6 +161,8 @@ describe('the built element from another origin, under a strict CSP, without cro
       if (png.data[i * png.channels] + png.data[i * png.channels + 1] + png.data[i * png.channels + 2] < 3 * 230)
         covered++;
     expect(covered).toBeGreaterThan(300);
+    expect(workers.length).toBe(2);
+    expect(workers.every((url) => url.startsWith('blob:'))).toBe(true);
     // The PLY and RGBE readers stop the download once the last vertex / scanline is read (shown as ERR_ABORTED).
     expect(problems.filter((p) => !/(scenes\/spheres\.ply|hdri\/park\.hdr): net::ERR_ABORTED/.test(p))).toEqual([]);
     await context.close();
