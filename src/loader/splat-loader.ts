@@ -82,12 +82,22 @@ export class SplatLoader {
   private readonly sortWaiters = new Map<number, (result: SortResult) => void>();
   private nextSortVersion = 1;
   private disposed = false;
+  /** Set when the worker's script failed to start: no load can ever succeed on this loader. */
+  private unstartable: RelightError | null = null;
 
   constructor(worker: WorkerLike) {
     this.worker = worker;
     worker.addEventListener('message', (event) => this.receive(event.data));
     worker.addEventListener('error', (event) => {
-      const error = new RelightError('internal', `loader worker failed: ${event.message}`);
+      // An ErrorEvent with a message is an exception inside the worker; a bare error event means its script never
+      // ran (a 404, or a Content-Security-Policy refusing it), so every later load would wait on it for ever.
+      const error = event.message
+        ? new RelightError('internal', `loader worker failed: ${event.message}`)
+        : new RelightError(
+            'worker-unavailable',
+            "the loader worker's script could not start (is it served, and does the page's Content-Security-Policy allow it in worker-src, with blob: when the library is on another origin?)",
+          );
+      if (!event.message) this.unstartable = error;
       this.loading?.pending.reject(error);
       this.loading = null;
     });
@@ -95,6 +105,7 @@ export class SplatLoader {
 
   load(source: LoadSource, options: LoadRequestOptions = {}): Promise<LoadResult> {
     if (this.disposed) return Promise.reject(new RelightError('aborted', 'loader was disposed'));
+    if (this.unstartable) return Promise.reject(this.unstartable);
     this.cancel();
     const id = this.nextId++;
     const { onProgress, onPartial, ...rest } = options;

@@ -261,8 +261,6 @@ export class RelightViewerElement extends HTMLElement {
   constructor() {
     super();
     this.root = this.attachShadow({ mode: 'open' });
-    const style = document.createElement('style');
-    style.textContent = STYLE + INTERACTION_PROMPT_STYLE + FINGER_STYLE;
     this.canvas = document.createElement('canvas');
     this.canvas.setAttribute('part', 'canvas');
     this.canvas.setAttribute('role', 'img');
@@ -302,15 +300,8 @@ export class RelightViewerElement extends HTMLElement {
     this.posterLayer = slotWith('poster', this.posterImage);
     this.posterLayer.className = 'slot poster';
     const progressSlot = slotWith('progress-bar', this.progressBar);
-    this.root.append(
-      style,
-      this.canvas,
-      defaultSlot,
-      this.hotspots.container,
-      this.posterLayer,
-      progressSlot,
-      this.message,
-    );
+    adoptElementStyle(this.root);
+    this.root.append(this.canvas, defaultSlot, this.hotspots.container, this.posterLayer, progressSlot, this.message);
     this.root.append(this.controlsHelp, this.viewAnnouncer, this.prompt.slot);
   }
 
@@ -1063,4 +1054,25 @@ declare global {
   interface HTMLElementTagNameMap {
     'relight-viewer': RelightViewerElement;
   }
+}
+
+/**
+ * One constructed style sheet for every element on the page: a page's Content-Security-Policy need not allow
+ * 'unsafe-inline' styles (constructed sheets are not inline), and twelve viewers share one parsed sheet. Browsers
+ * without constructed sheets get a <style> element.
+ */
+let elementSheet: CSSStyleSheet | null = null;
+function adoptElementStyle(root: ShadowRoot): void {
+  const css = STYLE + INTERACTION_PROMPT_STYLE + FINGER_STYLE;
+  if ('adoptedStyleSheets' in root && typeof CSSStyleSheet === 'function' && 'replaceSync' in CSSStyleSheet.prototype) {
+    if (!elementSheet) {
+      elementSheet = new CSSStyleSheet();
+      elementSheet.replaceSync(css);
+    }
+    root.adoptedStyleSheets = [elementSheet];
+    return;
+  }
+  const style = document.createElement('style');
+  style.textContent = css;
+  root.append(style);
 }

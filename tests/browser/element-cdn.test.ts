@@ -65,8 +65,8 @@ beforeAll(async () => {
   });
   cdn = await serve((p) => inside(dist, p), { 'Access-Control-Allow-Origin': '*' });
   const page = `<!doctype html><html><head><meta charset="utf-8">
-<title>relight-viewer from a CDN under a strict CSP</title></head><body style="margin:0">
-<relight-viewer id="viewer" src="/scenes/spheres.ply" mode="reference" environment-image="park" background="white" loading="eager" style="width:320px;height:200px"></relight-viewer>
+<title>relight-viewer from a CDN under a strict CSP</title><link rel="stylesheet" href="/page.css"></head><body>
+<relight-viewer id="viewer" src="/scenes/spheres.ply" mode="reference" environment-image="park" background="white" loading="eager"></relight-viewer>
 <script type="module" src="@CDN@/relight-viewer-element.js"></script>
 <script type="module" src="/boot.js"></script>
 </body></html>`;
@@ -78,18 +78,27 @@ beforeAll(async () => {
   window.__drawn = v.renderFrame().then(() => true, (e) => String(e));
 });`;
   site = await new Promise((resolve) => {
-    const csp =
-      "default-src 'self'; script-src 'self' CDN; worker-src blob: CDN; connect-src 'self' CDN; img-src 'self' data:; style-src 'self' 'unsafe-inline'";
+    const csp = (workerSrc: string) =>
+      `default-src 'self'; script-src 'self' CDN; worker-src ${workerSrc}; connect-src 'self' CDN; style-src 'self'`;
     const server = createServer((req, res) => {
       const path = (req.url ?? '/').split('?')[0];
       const origin = cdnOrigin();
       if (path === '/' || path === '/index.html') {
-        res.writeHead(200, { 'Content-Type': 'text/html', 'Content-Security-Policy': csp.replaceAll('CDN', origin) });
+        // ?no-workers: a policy that refuses every worker, so the page must get a typed error, not a hang.
+        const policy = csp((req.url ?? '').includes('no-workers') ? "'none'" : 'blob: CDN');
+        res.writeHead(200, {
+          'Content-Type': 'text/html',
+          'Content-Security-Policy': policy.replaceAll('CDN', origin),
+        });
         return res.end(page.replace('@CDN@', origin));
       }
       if (path === '/favicon.ico') {
         res.statusCode = 204;
         return res.end();
+      }
+      if (path === '/page.css') {
+        res.writeHead(200, { 'Content-Type': 'text/css' });
+        return res.end('body { margin: 0 } #viewer { width: 320px; height: 200px }');
       }
       if (path === '/boot.js') {
         res.writeHead(200, { 'Content-Type': 'text/javascript' });
@@ -167,4 +176,22 @@ describe('the built element from another origin, under a strict CSP, without cro
     expect(problems.filter((p) => !/(scenes\/spheres\.ply|hdri\/park\.hdr): net::ERR_ABORTED/.test(p))).toEqual([]);
     await context.close();
   }, 300_000);
+
+  it('under a policy that refuses its workers, ends in worker-unavailable with a message, never a hang', async () => {
+    const context = await browser.newContext({ viewport: { width: 320, height: 200 } });
+    const page = await context.newPage();
+    await page.goto(site.origin + '/?no-workers', { waitUntil: 'load' });
+    await page.waitForFunction(() => (window as unknown as { __error?: string }).__error, undefined, {
+      timeout: 60_000,
+    });
+    const error = await page.evaluate(() => (window as unknown as { __error: string }).__error);
+    expect(error).toMatch(/^worker-unavailable: .*worker-src/);
+    // The shopper is told in words (the element's message part), not left with a blank box.
+    const message = await page.evaluate(() => {
+      const m = document.getElementById('viewer')?.shadowRoot?.querySelector<HTMLElement>('[part="message"]');
+      return m && !m.hidden ? m.textContent : null;
+    });
+    expect(message?.length ?? 0).toBeGreaterThan(10);
+    await context.close();
+  }, 120_000);
 });
