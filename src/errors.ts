@@ -57,6 +57,11 @@ export type RelightErrorCode =
   // GPU
   | 'webgpu-unavailable'
   | 'device-lost'
+  // the GPU refused a stage's work (scene upload, environment build) or ran out of memory for it
+  | 'gpu-out-of-memory'
+  | 'gpu-validation'
+  // a scene whose buffers exceed the device's limits or the page's splat budget (max-splats)
+  | 'scene-too-large'
   // load, parse and pack options (LoadOptions, PlyParseOptions, PackOptions)
   | 'bad-option'
   // rendering settings

@@ -113,7 +113,10 @@ async function parsePackAndGuess(
   signal?: AbortSignal,
   onPreview?: (preview: PipelinePreview) => void,
 ) {
-  const pack = options.maxShDegree !== undefined ? { maxShDegree: options.maxShDegree } : {};
+  const pack = {
+    ...(options.maxShDegree !== undefined ? { maxShDegree: options.maxShDegree } : {}),
+    ...(options.maxStreamBytes !== undefined ? { maxStreamBytes: options.maxStreamBytes } : {}),
+  };
   const makeSink = streamingPackSink(pack);
   let sink: StreamingPackSink | null = null;
   const capture: SplatSinkFactory<StreamPacked> = (map, capacity) => (sink = makeSink(map, capacity));

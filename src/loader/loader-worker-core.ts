@@ -189,6 +189,7 @@ export class LoaderWorkerCore {
       records,
       shRest,
       sourceBytes,
+      ...(packed.fileShDegree !== undefined ? { fileShDegree: packed.fileShDegree } : {}),
     };
     return { sceneId, scene, transfer: shRest ? [records, shRest] : [records] };
   }

@@ -18,6 +18,11 @@ export type LoadSource =
 export interface LoadOptions {
   readonly maxSplats?: number;
   readonly maxShDegree?: number;
+  /**
+   * The largest GPU buffer one stream may fill (the device's limits, src/format/gpu-fit.ts maxStreamBytes): SH bands
+   * are dropped until the SH stream fits, and a scene whose records do not fit is refused with 'scene-too-large'.
+   */
+  readonly maxStreamBytes?: number;
   /** Send `partial` scenes of the splats read so far while a PLY streams in (src/loader/preview-schedule.ts). */
   readonly preview?: boolean;
 }
@@ -64,6 +69,8 @@ export interface LoadedScene {
   /** f16 higher-order SH, or null at degree 0. */
   readonly shRest: ArrayBuffer | null;
   readonly sourceBytes: number;
+  /** The file's SH degree, where the budget (maxShDegree, maxStreamBytes) kept fewer bands; absent where it kept all. */
+  readonly fileShDegree?: number;
 }
 
 export type FromWorker =

@@ -35,5 +35,7 @@ export interface PackedSplats {
   readonly dropped: DroppedCounts;
   /** Kept splats with an infinite logit (opacity or material exactly 0 or 1). */
   readonly saturatedLogits: number;
+  /** The file's SH degree, where the pack options' budget kept fewer bands (StreamingPackSink); absent otherwise. */
+  readonly fileShDegree?: number;
   streams: SplatStreams;
 }

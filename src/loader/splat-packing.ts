@@ -3,17 +3,23 @@ import type { SplatCloud } from './splat-cloud.ts';
 import type { PackedSplats, Vec3Tuple } from './packed-splats.ts';
 import { POSITION_BITS, RECORD_WORDS, WORD, shRestPerChannel, shWords } from '../format/splat-layout.ts';
 import { fromHalf, halfFromFloatBits, halvesFromFloats } from '../util/half.ts';
+import { sceneFitProblem, shDegreeThatFits } from '../format/gpu-fit.ts';
 
 export interface PackOptions {
   /** Drop SH bands above this degree, an integer from 0 to 3 (default: keep what the file has). */
   readonly maxShDegree?: number;
+  /** The largest buffer one GPU stream may fill: fewer SH bands until they fit; records that cannot fit are refused. */
+  readonly maxStreamBytes?: number;
 }
 
 /** A degree outside 0–3 fails here with a typed error, not as an SH degree of −1 or NaN in the packed scene. */
 export function checkPackOptions(options: PackOptions): void {
-  const { maxShDegree } = options;
+  const { maxShDegree, maxStreamBytes } = options;
   if (maxShDegree !== undefined && !(Number.isInteger(maxShDegree) && maxShDegree >= 0 && maxShDegree <= 3)) {
     throw new RelightError('bad-option', `maxShDegree must be an integer from 0 to 3, got ${maxShDegree}`);
+  }
+  if (maxStreamBytes !== undefined && !(Number.isInteger(maxStreamBytes) && maxStreamBytes >= 4)) {
+    throw new RelightError('bad-option', `maxStreamBytes must be an integer of at least 4, got ${maxStreamBytes}`);
   }
 }
 
@@ -194,7 +200,14 @@ export function packSplats(cloud: SplatCloud, options: PackOptions = {}): Packed
   const n = cloud.count;
   const { positions } = cloud;
   const box = quantizationBox(positions, n);
-  const degree = Math.min(options.maxShDegree ?? cloud.shDegree, usedShDegree(cloud));
+  const used = usedShDegree(cloud);
+  const limit = options.maxStreamBytes;
+  if (limit !== undefined) {
+    const problem = sceneFitProblem(cloud.kind, n, 0, { maxBufferSize: limit, maxStorageBufferBindingSize: limit });
+    if (problem) throw new RelightError('scene-too-large', problem);
+  }
+  const wanted = Math.min(options.maxShDegree ?? cloud.shDegree, used);
+  const degree = limit === undefined ? wanted : shDegreeThatFits(n, wanted, limit);
   const stride = RECORD_WORDS[cloud.kind];
   const records = new Uint32Array(n * stride);
   packPositions(positions, n, records, stride, box);
@@ -209,7 +222,8 @@ export function packSplats(cloud: SplatCloud, options: PackOptions = {}): Packed
     packShRows(cloud, degree, sh, 0);
     streams.shRest = { data: sh, stride: shWords(degree) };
   }
-  return packedScene(cloud, n, degree, box, streams);
+  const packed = packedScene(cloud, n, degree, box, streams);
+  return degree < used ? { ...packed, fileShDegree: used } : packed;
 }
 
 /** The scene around its streams (counts from `source`), as packSplats and the streaming sink both return it. */

@@ -14,6 +14,8 @@ import {
   type PackOptions,
 } from './splat-packing.ts';
 import type { UpAxisInput } from './up-axis.ts';
+import { sceneFitProblem, shDegreeThatFits } from '../format/gpu-fit.ts';
+import { RelightError } from '../errors.ts';
 
 /** Rows activated into float arrays before they are packed: a few MB whatever the scene's size. */
 export const STREAMING_PACK_ROWS = 16384;
@@ -39,6 +41,8 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
   private readonly kind: SplatCloud['kind'];
   private readonly fileDegree: number;
   private readonly maxShDegree: number | undefined;
+  /** The largest buffer one GPU stream may fill (PackOptions.maxStreamBytes), or undefined for no bound. */
+  private readonly maxStreamBytes: number | undefined;
   /** SH degree stored while streaming: the file's, or less when the options ask for less. */
   private readonly storedDegree: number;
   private readonly stride: number;
@@ -58,7 +62,11 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     this.kind = map.kind;
     this.fileDegree = map.shDegree;
     this.maxShDegree = options.maxShDegree;
-    this.storedDegree = Math.max(0, Math.min(options.maxShDegree ?? map.shDegree, map.shDegree));
+    this.maxStreamBytes = options.maxStreamBytes;
+    const wanted = Math.max(0, Math.min(options.maxShDegree ?? map.shDegree, map.shDegree));
+    // A declared count is checked before any row is read: a scene the device cannot hold is refused at its header.
+    if (exactCapacity !== null) this.checkRecordsFit(exactCapacity);
+    this.storedDegree = exactCapacity !== null ? this.fittingDegree(exactCapacity, wanted) : wanted;
     this.stride = RECORD_WORDS[map.kind];
     this.capacity = exactCapacity ?? STREAMING_PACK_ROWS;
     this.positions = new Float32Array(this.capacity * 3);
@@ -89,18 +97,34 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
   build(): StreamPacked {
     const last = this.packBlock();
     const n = this.packedRows;
-    const degree = Math.min(this.maxShDegree ?? this.fileDegree, this.highestUsedDegree);
+    this.checkRecordsFit(n);
+    const used = Math.min(this.fileDegree, this.highestUsedDegree);
+    const degree = this.fittingDegree(n, Math.min(this.maxShDegree ?? this.fileDegree, used, this.storedDegree));
     const sh = degree > 0 && this.sh ? this.compactSh(degree, n) : null;
+    const packed = this.scene(
+      last,
+      this.positions.subarray(0, n * 3),
+      this.records.subarray(0, n * this.stride),
+      degree,
+      sh,
+    );
     return {
-      packed: this.scene(
-        last,
-        this.positions.subarray(0, n * 3),
-        this.records.subarray(0, n * this.stride),
-        degree,
-        sh,
-      ),
+      packed: degree < used ? { ...packed, fileShDegree: used } : packed,
       upAxisInput: this.upAxisInputSoFar(),
     };
+  }
+
+  /** The highest SH degree ≤ `wanted` whose stream of `count` splats fits maxStreamBytes. */
+  private fittingDegree(count: number, wanted: number): number {
+    return this.maxStreamBytes === undefined ? wanted : shDegreeThatFits(count, wanted, this.maxStreamBytes);
+  }
+
+  /** Refuses ('scene-too-large') `count` splats whose records or draw order cannot fit one GPU buffer. */
+  private checkRecordsFit(count: number): void {
+    if (this.maxStreamBytes === undefined) return;
+    const bytes = this.maxStreamBytes;
+    const problem = sceneFitProblem(this.kind, count, 0, { maxBufferSize: bytes, maxStorageBufferBindingSize: bytes });
+    if (problem) throw new RelightError('scene-too-large', problem);
   }
 
   /**
@@ -112,7 +136,10 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     const last = this.packBlock();
     const n = this.packedRows;
     if (n === 0) return null;
-    const degree = this.sh ? this.storedDegree : 0;
+    // Only while the count was unknown can the rows so far outgrow a buffer: that preview keeps its SH bands only
+    // where they fit, or is skipped where its records do not.
+    if (this.maxStreamBytes !== undefined && n * this.stride * 4 > this.maxStreamBytes) return null;
+    const degree = this.sh && this.fittingDegree(n, this.storedDegree) === this.storedDegree ? this.storedDegree : 0;
     const sh = degree > 0 && this.sh ? this.sh.slice(0, n * shWords(degree)) : null;
     return this.scene(last, this.positions.slice(0, n * 3), this.records.slice(0, n * this.stride), degree, sh);
   }

@@ -73,6 +73,10 @@ export const ERROR_FAMILY: Readonly<Record<RelightErrorCode, ErrorFamily>> = {
   'worker-unavailable': 'internal',
   'webgpu-unavailable': 'no-webgpu',
   'device-lost': 'device-reset',
+  // The device had no memory for the scene (or, not fatal, for a new lighting, which errorFamily makes the lighting's).
+  'gpu-out-of-memory': 'too-large',
+  'gpu-validation': 'internal',
+  'scene-too-large': 'too-large',
   'bad-option': 'setting',
   'bad-camera': 'setting',
   'render-unsupported': 'internal',
