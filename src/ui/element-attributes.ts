@@ -104,6 +104,10 @@ export const OPTION_ATTRIBUTE_DESCRIPTIONS: Readonly<Record<TextOption, string>>
   zoomSensitivity:
     'Factor on the zoom of each wheel notch, pinch and +/− key (2 zooms twice as far in log terms; 0 stops zooming). Default 1.',
   panSensitivity: 'Factor on the pan per pixel of a two-finger drag (0 stops panning). Default 1.',
+  maxSplats:
+    "auto (default: from the device's buffer limits and navigator.deviceMemory) or the most splats a scene may have; a larger one is refused with the error code scene-too-large.",
+  maxShDegree:
+    "auto (default: 3, fewer where the device's buffers need it) or the highest spherical-harmonics degree kept, 0 to 3; higher bands are dropped on load.",
 };
 
 /** Every attribute the element observes: the options' and its own. */

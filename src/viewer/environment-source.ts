@@ -10,6 +10,7 @@ import {
 import { createEquirectTexture } from '../ibl/equirect-texture.ts';
 import { STUDIO_ENV_FAST_OPTIONS } from '../ibl/studio-env.ts';
 import { isRelightError } from '../errors.ts';
+import { withGpuErrorScopes } from '../gpu/error-scopes.ts';
 import { neutralEnvironmentImage } from './neutral-environment.ts';
 
 /** The CC0 panoramas shipped in public/hdri/ (names usable as `environment-image`). */
@@ -68,10 +69,12 @@ export async function decodeEnvironment(source: EnvironmentSource, signal?: Abor
 
 /**
  * The error an environment that cannot be used is reported with: 'environment-failed' (about the lighting only; the
- * scene stays), its message naming the source and the cause's code and message.
+ * scene stays), its message naming the source and the cause's code and message; a GPU fault keeps its own code.
  */
 export function environmentError(source: EnvironmentSource, cause: unknown): RelightError {
   if (isRelightError(cause) && cause.code === 'environment-failed') return cause;
+  // The GPU's own verdict keeps its code, so that a page can tell a device short of memory from a bad file.
+  if (isRelightError(cause) && (cause.code === 'gpu-out-of-memory' || cause.code === 'gpu-validation')) return cause;
   const what = 'url' in source ? `"${source.url}"` : 'builtin' in source ? `"${source.builtin}"` : 'from bytes';
   const reason = isRelightError(cause)
     ? `${cause.code}: ${cause.message}`
@@ -129,17 +132,29 @@ export async function buildEnvironment(
   quality: EnvironmentQuality = 'final',
   skybox: HdrImage | null = null,
 ): Promise<BuiltEnvironment> {
-  if (need.relit) {
-    const studio = quality === 'preview' && need.mode === 'studio' ? { studio: STUDIO_ENV_FAST_OPTIONS } : {};
-    const maps = buildEnvironmentMaps(device, image, need.mode, { sky: need.sky && !skybox, ...studio });
-    const scale = maps.mode === 'studio' ? maps.environment.scale : 1;
-    const sky = skybox ? createEquirectTexture(device, skybox, scale) : maps.sky;
-    await device.queue.onSubmittedWorkDone();
-    return { maps, sky };
-  }
-  const sky = createEquirectTexture(device, image);
+  // The build is recorded synchronously inside error scopes: a texture the GPU has no memory for, or work it rejects,
+  // ends as gpu-out-of-memory or gpu-validation here (the old environment stays on screen), never as a black scene.
+  const built = await withGpuErrorScopes(
+    device,
+    'environment build',
+    (): BuiltEnvironment => {
+      if (need.relit) {
+        const studio = quality === 'preview' && need.mode === 'studio' ? { studio: STUDIO_ENV_FAST_OPTIONS } : {};
+        const maps = buildEnvironmentMaps(device, image, need.mode, { sky: need.sky && !skybox, ...studio });
+        const scale = maps.mode === 'studio' ? maps.environment.scale : 1;
+        try {
+          return { maps, sky: skybox ? createEquirectTexture(device, skybox, scale) : maps.sky };
+        } catch (e) {
+          destroyEnvironmentMaps(maps);
+          throw e;
+        }
+      }
+      return { maps: null, sky: createEquirectTexture(device, image) };
+    },
+    destroyEnvironment,
+  );
   await device.queue.onSubmittedWorkDone();
-  return { maps: null, sky };
+  return built;
 }
 
 export function destroyEnvironment(env: BuiltEnvironment): void {

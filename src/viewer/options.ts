@@ -81,6 +81,13 @@ export interface ViewerOptions {
   readonly zoomSensitivity: number;
   /** Factor on the pan per pixel of a two-finger drag (model-viewer's default 1). */
   readonly panSensitivity: number;
+  /**
+   * The most splats a scene may have: a larger one is refused ('scene-too-large'). null: the device's default
+   * (src/viewer/splat-budget.ts defaultMaxSplats, from its buffer limits and navigator.deviceMemory).
+   */
+  readonly maxSplats: number | null;
+  /** The highest SH degree kept (0 to 3); higher bands are dropped on load. null: 3, less where the device's buffers need it. */
+  readonly maxShDegree: number | null;
 }
 
 export const DEFAULT_OPTIONS: ViewerOptions = {
@@ -112,6 +119,8 @@ export const DEFAULT_OPTIONS: ViewerOptions = {
   skyboxImage: null,
   zoomSensitivity: 1,
   panSensitivity: 1,
+  maxSplats: null,
+  maxShDegree: null,
 };
 
 /** The options an attribute (or a CLI flag) sets from text. */
@@ -146,6 +155,8 @@ export const OPTION_ATTRIBUTES = {
   skyboxImage: 'skybox-image',
   zoomSensitivity: 'zoom-sensitivity',
   panSensitivity: 'pan-sensitivity',
+  maxSplats: 'max-splats',
+  maxShDegree: 'max-sh-degree',
 } as const satisfies Readonly<Record<TextOption, string>>;
 
 function bad(name: string, value: string, expected: string): never {
@@ -182,6 +193,13 @@ export function parseNumber(name: string, value: string, min: number, max: numbe
   if (value.trim() === '' || !Number.isFinite(n) || n < min || n > max)
     bad(name, value, `a number from ${min} to ${max}`);
   return n;
+}
+
+/** An integer in [min, max], or null for "auto" (the default's spelling). */
+function parseIntegerOrAuto(name: string, value: string, min: number, max: number): number | null {
+  if (value.trim() === 'auto') return null;
+  const n = parseNumber(name, value, min, max);
+  return Number.isInteger(n) ? n : bad(name, value, `auto or an integer from ${min} to ${max}`);
 }
 
 const UP_AXES = ['auto', 'y', '-y', 'z'] as const;
@@ -225,6 +243,8 @@ export function parseOption<K extends TextOption>(
     skyboxImage: () => (text.trim() === '' ? null : text),
     zoomSensitivity: () => parseNumber(name, text, 0, 100),
     panSensitivity: () => parseNumber(name, text, 0, 100),
+    maxSplats: () => parseIntegerOrAuto(name, text, 1, Number.MAX_SAFE_INTEGER),
+    maxShDegree: () => parseIntegerOrAuto(name, text, 0, 3),
   };
   return parsed[key]() as ViewerOptions[K];
 }
@@ -244,6 +264,13 @@ export function checkOptions(partial: Partial<ViewerOptions>): void {
     if (key === 'skyboxImage') {
       if (value !== null && (typeof value !== 'string' || value.trim() === ''))
         throw new RelightError('bad-option', `skyboxImage must be a bundled environment name, a URL or null`);
+      continue;
+    }
+    if (key === 'maxSplats' || key === 'maxShDegree') {
+      const max = key === 'maxSplats' ? Number.MAX_SAFE_INTEGER : 3;
+      const min = key === 'maxSplats' ? 1 : 0;
+      if (value !== null && !(Number.isInteger(value) && (value as number) >= min && (value as number) <= max))
+        throw new RelightError('bad-option', `${key} must be null or an integer from ${min} to ${max}`);
       continue;
     }
     if (key === 'background') {

@@ -50,6 +50,10 @@ import { GBufferProbe, type GBufferPixel, type ProbePixel } from '../render/gbuf
 import { surfaceAt } from './hotspot-geometry.ts';
 import { environmentCredentials, fetchCredentials } from './fetch-credentials.ts';
 import { sceneExtent, type SceneExtent } from './scene-extent.ts';
+import { deviceMemoryGiB, splatBudget, type SplatBudget } from './splat-budget.ts';
+import { sceneFitProblem } from '../format/gpu-fit.ts';
+import { captureGpuErrors, uncapturedGpuFault } from '../gpu/error-scopes.ts';
+import { DEFAULT_MAX_SPLATS } from '../loader/ply-parser.ts';
 
 /** 'preview': drawing the splats read so far while the file streams in. */
 export type ViewerState = 'idle' | 'loading' | 'preview' | 'ready' | 'failed';
@@ -79,6 +83,11 @@ export interface ViewerLoadDetail {
   /** The up axis drawn with ('auto' resolved), and whether the format defined it or it was guessed. */
   readonly upAxis: UpAxis;
   readonly upAxisSource: 'format' | 'guess';
+  /** The SH degree drawn, and the file's: they differ where the budget dropped bands (src/viewer/splat-budget.ts). */
+  readonly shDegree: number;
+  readonly fileShDegree: number;
+  /** The budget this load ran under: the page's max-splats and max-sh-degree, or the device's defaults. */
+  readonly budget: SplatBudget;
 }
 
 /** What a Viewer reports; `invalidate` asks its host for a frame (the element's next animation frame). */
@@ -190,6 +199,10 @@ export class Viewer {
   private failedEnvironment: string | null = null;
   /** The background of the last frame: drawn on while a sky asked for is still building. */
   private drawnBackground: Background = null;
+  /** The device whose `uncapturederror` this viewer listens to, and how to stop; whether this scene reported one. */
+  private uncapturedDevice: GPUDevice | null = null;
+  private stopUncaptured: (() => void) | null = null;
+  private uncapturedReported = false;
 
   constructor(config: ViewerConfig = {}) {
     this.config = {
@@ -356,13 +369,18 @@ export class Viewer {
     this.setState('loading');
     this.previewShown = false;
     this.framedAt = null;
+    let budget: SplatBudget | null = null;
     try {
-      await this.ensureGpu();
+      const gpu = await this.ensureGpu();
       if (request !== this.request) throw new RelightError('aborted', 'a newer load or dispose() replaced this one');
       this.loader ??= this.config.loader();
       const loader = this.loader;
       const from = loadSource(this.source!, fetchCredentials(this.opts.withCredentials));
+      budget = splatBudget(this.opts, gpu.device.limits, deviceMemoryGiB());
       const result: LoadResult = await loader.load(from, {
+        maxSplats: budget.maxSplats,
+        maxShDegree: budget.maxShDegree,
+        maxStreamBytes: budget.maxStreamBytes,
         onProgress: (p) => {
           if (request === this.request)
             this.emit('progress', { loadedBytes: p.loadedBytes, totalBytes: p.totalBytes, splats: p.splats });
@@ -373,7 +391,7 @@ export class Viewer {
               onPartial: (partial: LoadResult) => {
                 if (request !== this.request || !this.gpu) return;
                 try {
-                  this.installScene(partial, request, loader);
+                  if (!this.installPreview(partial, request, loader)) return;
                   if (this.stateNow === 'loading') {
                     this.setState('preview');
                     this.requestEnvironment();
@@ -388,7 +406,13 @@ export class Viewer {
       });
       if (request !== this.request || !this.gpu) throw new RelightError('aborted', 'a newer load replaced this one');
       const { scene } = result;
-      this.installScene(result, request, loader);
+      const fault = await this.installScene(result, request, loader).fault;
+      if (request !== this.request) throw new RelightError('aborted', 'a newer load replaced this one');
+      if (fault) {
+        // The GPU refused the upload: nothing of this scene stays (the poster and the message show instead).
+        this.teardownScene();
+        throw fault;
+      }
       this.sceneComplete = true;
       this.setState('ready');
       this.requestEnvironment();
@@ -398,6 +422,9 @@ export class Viewer {
         format: scene.format,
         upAxis: this.upAxis(),
         upAxisSource: scene.upAxisSource,
+        shDegree: scene.shDegree,
+        fileShDegree: scene.fileShDegree ?? scene.shDegree,
+        budget,
       });
       this.invalidate();
     } catch (e) {
@@ -406,9 +433,30 @@ export class Viewer {
           ? e
           : new RelightError('aborted', 'a newer load replaced this one');
       }
-      this.fail(e);
-      throw this.asError(e);
+      const error = this.asError(overBudget(e, budget));
+      this.fail(error);
+      throw error;
     }
+  }
+
+  /**
+   * Puts a preview on screen where it fits the device (one that does not is skipped: the whole scene is checked, and
+   * refused, when it arrives); a preview the GPU then rejects is taken down again, the load going on. Whether it
+   * went on screen.
+   */
+  private installPreview(partial: LoadResult, request: number, loader: SplatLoader): boolean {
+    const { scene } = partial;
+    if (sceneFitProblem(scene.kind, scene.count, scene.shDegree, this.gpu!.device.limits)) return false;
+    const { view, fault } = this.installScene(partial, request, loader);
+    void fault.then((error) => {
+      if (error && this.view === view) {
+        this.scheduler = null;
+        this.view.destroy();
+        this.view = null;
+        this.invalidate();
+      }
+    });
+    return true;
   }
 
   /**
@@ -416,10 +464,23 @@ export class Viewer {
    * keeping the environment; the camera is framed on it unless the visitor has moved it since this load first framed
    * a scene.
    */
-  private installScene(result: LoadResult, request: number, loader: SplatLoader): void {
+  private installScene(
+    result: LoadResult,
+    request: number,
+    loader: SplatLoader,
+  ): { view: SceneView; fault: Promise<RelightError | null> } {
     const gpu = this.gpu!;
     const { scene } = result;
-    const view = new SceneView(gpu.device, scene, gpu.format, this.opts.gbuffer);
+    // Checked before anything is allocated: a buffer over the device's limits is refused here, with its numbers.
+    const problem = sceneFitProblem(scene.kind, scene.count, scene.shDegree, gpu.device.limits);
+    if (problem) throw new RelightError('scene-too-large', problem);
+    // The upload (buffers, bind groups, pipelines) in error scopes: what the GPU makes of it arrives as `fault`.
+    const { value: view, fault } = captureGpuErrors(
+      gpu.device,
+      'scene upload',
+      () => new SceneView(gpu.device, scene, gpu.format, this.opts.gbuffer),
+    );
+    this.uncapturedReported = false;
     if (this.depthNeeded) view.setDepthNeeded(true);
     if (this.environment) view.setEnvironment(this.environment.value);
     this.view?.destroy();
@@ -450,6 +511,7 @@ export class Viewer {
     // The first sort starts now, visible or not (the aspect ratio does not change the depth order).
     const camera = this.camera(1, 1);
     if (camera) this.scheduler.update(cameraMatrices(camera, 0.01, 1e4).view);
+    return { view, fault };
   }
 
   private async ensureGpu(): Promise<ViewerGpu> {
@@ -457,7 +519,30 @@ export class Viewer {
     const gpu = await this.config.gpu();
     this.gpu = gpu;
     this.stopLost ??= this.config.onGpuLost((reason) => void this.deviceLost(reason));
+    this.listenForUncapturedErrors(gpu.device);
     return gpu;
+  }
+
+  /**
+   * Errors no scope caught (a frame's: the stages that allocate have their own scopes) are reported once per scene,
+   * not fatal, by each viewer drawing on the device: a shared device cannot tell whose frame it was.
+   */
+  private listenForUncapturedErrors(device: GPUDevice): void {
+    if (this.uncapturedDevice === device) return;
+    this.stopUncaptured?.();
+    const listener = (event: Event) => {
+      const error = (event as GPUUncapturedErrorEvent).error;
+      if (this.gpu?.device !== device || !this.drawable || this.uncapturedReported || !error) return;
+      this.uncapturedReported = true;
+      this.fail(uncapturedGpuFault(error), { keepShowing: true });
+    };
+    device.addEventListener('uncapturederror', listener);
+    this.uncapturedDevice = device;
+    this.stopUncaptured = () => {
+      device.removeEventListener('uncapturederror', listener);
+      this.uncapturedDevice = null;
+      this.stopUncaptured = null;
+    };
   }
 
   private teardownScene(): void {
@@ -600,7 +685,9 @@ export class Viewer {
           const error = environmentError(wanted.source, e);
           // Nothing lit on screen: the neutral studio lights the scene, so the product stays visible. Reported after
           // it is on screen, so the host's message about the lighting stays up.
-          if (!this.environment && !('builtin' in wanted.source)) await this.showNeutralEnvironment(gpu, wanted.need);
+          if (!this.environment && !('builtin' in wanted.source))
+            // A device that refused the environment may refuse the neutral one too: the first error is the one told.
+            await this.showNeutralEnvironment(gpu, wanted.need).catch(() => undefined);
           this.settleEnvironment(wanted.key, error);
           // Never fatal: the scene stays, under the environment before, the neutral one, or the next one asked for.
           this.fail(error, { keepShowing: true });
@@ -1128,6 +1215,7 @@ export class Viewer {
     this.teardownScene();
     this.stopLost?.();
     this.stopLost = null;
+    this.stopUncaptured?.();
     this.gpu = null; // the next load asks for the device again, and listens for its loss again
     this.source = null;
     this.loader?.dispose();
@@ -1135,6 +1223,17 @@ export class Viewer {
     for (const w of this.readyWaiters.splice(0)) w.reject(new RelightError('aborted', 'the viewer was disposed'));
     this.setState('idle');
   }
+}
+
+/**
+ * A reader's refusal of more splats than the budget: 'scene-too-large' where the budget was below the readers' own
+ * hostile-file guard (DEFAULT_MAX_SPLATS), naming where the budget came from.
+ */
+function overBudget(e: unknown, budget: SplatBudget | null): unknown {
+  if (!budget || budget.maxSplats >= DEFAULT_MAX_SPLATS || !isRelightError(e)) return e;
+  if (e.code !== 'ply-too-many-splats' && e.code !== 'format-too-many-splats') return e;
+  const from = budget.maxSplatsSource === 'page' ? "the page's max-splats" : "this device's default budget";
+  return new RelightError('scene-too-large', `${e.message} (${from} is ${budget.maxSplats} splats)`);
 }
 
 /** The bytes of a source as the viewer's own Uint8Array (the caller's buffer is never transferred away). */
