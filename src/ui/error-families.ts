@@ -22,7 +22,9 @@ export type ErrorFamily =
   /** A newer load replaced this one: nothing failed. */
   | 'aborted'
   /** A bug, or something this view cannot draw. */
-  | 'internal';
+  | 'internal'
+  /** The graphics device had no memory left for the view (a scene upload, or a frame). */
+  | 'out-of-memory';
 
 export const ERROR_FAMILY: Readonly<Record<RelightErrorCode, ErrorFamily>> = {
   'ply-not-ply': 'file-unreadable',
@@ -73,8 +75,8 @@ export const ERROR_FAMILY: Readonly<Record<RelightErrorCode, ErrorFamily>> = {
   'worker-unavailable': 'internal',
   'webgpu-unavailable': 'no-webgpu',
   'device-lost': 'device-reset',
-  // The device had no memory for the scene (or, not fatal, for a new lighting, which errorFamily makes the lighting's).
-  'gpu-out-of-memory': 'too-large',
+  // A scene upload or a frame the GPU refused (an environment build's is told as environment-failed).
+  'gpu-out-of-memory': 'out-of-memory',
   'gpu-validation': 'internal',
   'scene-too-large': 'too-large',
   'bad-option': 'setting',

@@ -24,6 +24,7 @@ const TYPE_OF: Readonly<Record<ErrorFamily, RelightViewerErrorType>> = {
   setting: 'invalidsetting',
   aborted: 'loadfailure',
   internal: 'renderfailure',
+  'out-of-memory': 'loadfailure',
 };
 
 export function errorType(code: RelightErrorCode, fatal: boolean): RelightViewerErrorType {

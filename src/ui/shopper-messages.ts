@@ -37,6 +37,10 @@ const WORDING: Readonly<Record<ErrorFamily, { readonly stopped: string | null; r
     stopped: 'Something went wrong while showing this 3D view. Reloading the page may help.',
     goingOn: 'Something went wrong while showing this 3D view. Reloading the page may help.',
   },
+  'out-of-memory': {
+    stopped: 'This device ran out of memory for this 3D view. Closing other tabs or apps may help.',
+    goingOn: 'This device is running out of memory for this 3D view. Closing other tabs or apps may help.',
+  },
 };
 
 /** The shopper's sentence for a failure (`fatal`: the view stopped), or null to show none. */

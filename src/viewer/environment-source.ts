@@ -69,12 +69,11 @@ export async function decodeEnvironment(source: EnvironmentSource, signal?: Abor
 
 /**
  * The error an environment that cannot be used is reported with: 'environment-failed' (about the lighting only; the
- * scene stays), its message naming the source and the cause's code and message; a GPU fault keeps its own code.
+ * scene stays), its message naming the source and the cause's code and message (a GPU fault's too: gpu-validation,
+ * gpu-out-of-memory).
  */
 export function environmentError(source: EnvironmentSource, cause: unknown): RelightError {
   if (isRelightError(cause) && cause.code === 'environment-failed') return cause;
-  // The GPU's own verdict keeps its code, so that a page can tell a device short of memory from a bad file.
-  if (isRelightError(cause) && (cause.code === 'gpu-out-of-memory' || cause.code === 'gpu-validation')) return cause;
   const what = 'url' in source ? `"${source.url}"` : 'builtin' in source ? `"${source.builtin}"` : 'from bytes';
   const reason = isRelightError(cause)
     ? `${cause.code}: ${cause.message}`
