@@ -117,7 +117,7 @@ export const OBSERVED_ATTRIBUTES: readonly string[] = [
 ];
 
 export const ELEMENT_EVENTS = {
-  load: "The scene is on the GPU: { url, splats, kind, format, upAxis, upAxisSource } (url as model-viewer's).",
+  load: "The scene is on the GPU: { url, splats, kind, format, upAxis, upAxisSource, shDegree, fileShDegree, budget } (url as model-viewer's; budget: { maxSplats, maxShDegree, maxStreamBytes, maxSplatsSource }, the SH bands dropped for it are fileShDegree − shDegree).",
   progress:
     "Loading: { totalProgress } (model-viewer's: 0 to 1, never falling within a load, 1 when it ends), with the bytes and splats read so far { loadedBytes, totalBytes, splats }.",
   preview: 'The first frame drawn from the splats read so far while the file streams in: { splats }.',
@@ -136,6 +136,8 @@ export const ELEMENT_EVENTS = {
     'The whole scene is read and sorted but not yet shown (off-screen, or its lighting still building): { url }, once per load.',
   'interact-stopped':
     'An interact() ended: { source: "automatic" } when its fingers ran their course, "user-interaction" when a visitor took over (or the element was removed).',
+  'render-suspect':
+    'A warning, once per scene: a lit frame came out entirely black or transparent where the relit scene covers the view (a GPU or browser fault): { reason: "black" | "transparent", covered, sampled }.',
 } as const;
 
 /** The element's properties and methods, for the manifest (their TSDoc in relight-viewer.ts says more). */

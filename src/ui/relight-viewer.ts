@@ -14,6 +14,7 @@ import {
   type ViewerLoadDetail,
   type ViewerOptions,
   type ViewerProgressDetail,
+  type RenderSuspectDetail,
   DEFAULT_MINIMUM_SCALE,
   RenderScaleController,
   TARGET_FRAME_MS,
@@ -139,6 +140,7 @@ export interface RelightViewerEventMap extends Omit<HTMLElementEventMap, 'load' 
   'render-scale': CustomEvent<RelightViewerRenderScaleDetail>;
   'model-visibility': CustomEvent<{ readonly visible: boolean }>;
   preload: CustomEvent<{ readonly url: string }>;
+  'render-suspect': CustomEvent<RenderSuspectDetail>;
 }
 
 export type { Vector3D } from './scene-queries.ts';
@@ -780,6 +782,7 @@ export class RelightViewerElement extends HTMLElement {
       if (detail.fatal) finishProgress();
       this.onViewerError(detail);
     });
+    viewer.on('render-suspect', (detail) => this.dispatch('render-suspect', detail));
     viewer.on('recovering', () => {
       this.context = null;
       this.recovering = true;
@@ -820,7 +823,13 @@ export class RelightViewerElement extends HTMLElement {
       this.viewer!.abort(new RelightError('webgpu-unavailable', 'the canvas gave no WebGPU context'));
       return null;
     }
-    context.configure({ device: gpu.device, format: gpu.format, alphaMode: 'premultiplied' });
+    // COPY_SRC: the viewer reads a few pixels of one frame per scene back (render-suspect, src/viewer/render-suspect.ts).
+    context.configure({
+      device: gpu.device,
+      format: gpu.format,
+      alphaMode: 'premultiplied',
+      usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC,
+    });
     this.context = context;
     this.contextDevice = gpu.device;
     return context;

@@ -51,3 +51,5 @@ export {
 } from './render-scale.ts';
 export type { SceneExtent } from './scene-extent.ts';
 export { describeView } from './view-name.ts';
+export type { RenderSuspectDetail } from './render-suspect.ts';
+export type { SplatBudget } from './splat-budget.ts';

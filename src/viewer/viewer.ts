@@ -54,6 +54,7 @@ import { deviceMemoryGiB, splatBudget, type SplatBudget } from './splat-budget.t
 import { sceneFitProblem } from '../format/gpu-fit.ts';
 import { captureGpuErrors, uncapturedGpuFault } from '../gpu/error-scopes.ts';
 import { DEFAULT_MAX_SPLATS } from '../loader/ply-parser.ts';
+import { RenderSuspectCheck, type RenderSuspectDetail } from './render-suspect.ts';
 
 /** 'preview': drawing the splats read so far while the file streams in. */
 export type ViewerState = 'idle' | 'loading' | 'preview' | 'ready' | 'failed';
@@ -106,6 +107,8 @@ export interface ViewerEventMap {
   state: { readonly state: ViewerState };
   /** The GPU device was lost and the view is being rebuilt on a new one. */
   recovering: { readonly reason: string };
+  /** A warning, once per scene: a lit frame came out entirely black or transparent where the scene covers the view. */
+  'render-suspect': RenderSuspectDetail;
   invalidate: Record<string, never>;
 }
 
@@ -203,6 +206,8 @@ export class Viewer {
   private uncapturedDevice: GPUDevice | null = null;
   private stopUncaptured: (() => void) | null = null;
   private uncapturedReported = false;
+  /** The current scene's check for a black or transparent frame (src/viewer/render-suspect.ts). */
+  private suspect: RenderSuspectCheck | null = null;
 
   constructor(config: ViewerConfig = {}) {
     this.config = {
@@ -414,6 +419,10 @@ export class Viewer {
         throw fault;
       }
       this.sceneComplete = true;
+      const check = new RenderSuspectCheck(gpu.device, (detail) => {
+        if (this.suspect === check) this.emit('render-suspect', detail);
+      });
+      this.suspect = check;
       this.setState('ready');
       this.requestEnvironment();
       this.emit('load', {
@@ -547,6 +556,7 @@ export class Viewer {
 
   private teardownScene(): void {
     this.scheduler = null;
+    this.suspect = null;
     this.view?.destroy();
     this.view = null;
     this.environment?.release();
@@ -1058,7 +1068,7 @@ export class Viewer {
       const camera = this.camera(target.width, target.height)!;
       const o = this.opts;
       const t0 = performance.now();
-      view.render({
+      const drew = view.render({
         camera,
         orientation: { up: this.upAxis(), yaw: (o.environmentRotationDeg * Math.PI) / 180 },
         settings: {
@@ -1073,6 +1083,8 @@ export class Viewer {
       });
       this.lastFrameMs = performance.now() - t0;
       this.dirty = false;
+      // Lit frames of the whole scene count towards its one check; the check itself never waits on the GPU.
+      if (drew && this.isReady && this.environment) this.suspect?.afterFrame(target, view.drawnGBuffer);
       if (this.stateNow === 'preview' && !this.previewShown) {
         this.previewShown = true;
         this.emit('preview', { splats: view.scene.count });

@@ -230,3 +230,52 @@ describe('<relight-viewer> GPU faults', () => {
     }
   });
 });
+
+describe('<relight-viewer> render-suspect', () => {
+  /** Draws `frames` lit frames of a relit scene, lets the check's read-back land, and returns the events seen. */
+  async function drawnFrames(opened: OpenedPage, attributes: Record<string, string>, frames: number) {
+    return opened.page.evaluate(
+      async ({ src, attrs, frames }) => {
+        const el = window.gpuFaults.make({ loading: 'eager', mode: 'reference', src, ...attrs });
+        for (let i = 0; i < frames; i++) await el.renderFrame();
+        await window.gpuFaults.device!.queue.onSubmittedWorkDone();
+        await new Promise((resolve) => setTimeout(resolve, 300));
+        return window.gpuFaults.events.map((e) => ({
+          type: e.type,
+          detail: e.type === 'render-suspect' ? e.detail : null,
+        }));
+      },
+      { src: RELIT, attrs: attributes, frames },
+    );
+  }
+
+  it('a normal frame is never reported', async () => {
+    const opened = await open({});
+    try {
+      const events = await drawnFrames(opened, {}, 6);
+      expect(events.map((e) => e.type)).toContain('load');
+      expect(events.filter((e) => e.type === 'render-suspect' || e.type === 'error')).toEqual([]);
+    } finally {
+      await opened.page.close();
+    }
+  });
+
+  // The studio profile applies exposure (the reference one shows radiance as it is); its full build takes tens of
+  // seconds on SwiftShader, hence the longer limit.
+  it('a frame that really comes out black (exposure 1e-5: every covered pixel rounds to 0) is reported once', async () => {
+    const opened = await open({});
+    try {
+      const events = await drawnFrames(opened, { mode: 'studio', exposure: '0.00001' }, 6);
+      const suspects = events.filter((e) => e.type === 'render-suspect');
+      expect(suspects).toHaveLength(1);
+      const detail = suspects[0].detail as { reason: string; covered: number; sampled: number };
+      expect(detail.reason).toBe('black');
+      expect(detail.sampled).toBe(64);
+      // The six spheres cross the middle of the view: a good part of the 8 × 8 grid is on them.
+      expect(detail.covered).toBeGreaterThanOrEqual(4);
+      expect(events.filter((e) => e.type === 'error')).toEqual([]);
+    } finally {
+      await opened.page.close();
+    }
+  }, 240_000);
+});

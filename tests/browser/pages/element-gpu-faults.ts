@@ -24,7 +24,7 @@ declare global {
     gpuFaults: {
       /** Sets how the next device differs; then loads the element module. */
       setup(changes: DeviceChanges): Promise<void>;
-      /** A viewer with these attributes; its load, error and environment-change events are recorded in order. */
+      /** A viewer with these attributes; its load, error, environment-change and render-suspect events are recorded in order. */
       make(attributes: Record<string, string>): RelightViewerElement;
       events: RecordedEvent[];
       /** Resolves with the first event of `type` recorded from now (or already recorded, with `past`). */
@@ -60,7 +60,7 @@ GPUAdapter.prototype.requestDevice = async function (this: GPUAdapter, descripto
   return device;
 };
 
-const RECORDED = ['load', 'error', 'environment-change'] as const;
+const RECORDED = ['load', 'error', 'environment-change', 'render-suspect'] as const;
 
 window.gpuFaults = {
   async setup(next) {
