@@ -483,15 +483,15 @@ export class Viewer {
     // Checked before anything is allocated: a buffer over the device's limits is refused here, with its numbers.
     const problem = sceneFitProblem(scene.kind, scene.count, scene.shDegree, gpu.device.limits);
     if (problem) throw new RelightError('scene-too-large', problem);
-    // The upload (buffers, bind groups, pipelines) in error scopes: what the GPU makes of it arrives as `fault`.
-    const { value: view, fault } = captureGpuErrors(
-      gpu.device,
-      'scene upload',
-      () => new SceneView(gpu.device, scene, gpu.format, this.opts.gbuffer),
-    );
+    // The upload (buffers, the renderer's bind groups and pipelines) in error scopes: what the GPU makes of it
+    // arrives as `fault`.
+    const { value: view, fault } = captureGpuErrors(gpu.device, 'scene upload', () => {
+      const made = new SceneView(gpu.device, scene, gpu.format, this.opts.gbuffer);
+      if (this.depthNeeded) made.setDepthNeeded(true);
+      if (this.environment) made.setEnvironment(this.environment.value);
+      return made;
+    });
     this.uncapturedReported = false;
-    if (this.depthNeeded) view.setDepthNeeded(true);
-    if (this.environment) view.setEnvironment(this.environment.value);
     this.view?.destroy();
     this.view = view;
     this.framing = framingOf(scene.bounds);
