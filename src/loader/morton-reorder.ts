@@ -99,9 +99,10 @@ export function reorderSplats(packed: PackedSplats, order: Uint32Array): PackedS
   return { ...packed, streams: streams as unknown as SplatStreams };
 }
 
+/** The Morton order of the scene's centres: a view into the sort's own buffer, the sort's other scratch left to collect. */
 function mortonOrder(packed: PackedSplats): Uint32Array {
   const n = packed.count;
-  return new RadixSorter(n).sort(mortonCodes(packed.streams.centers.data, n), n, 30).slice();
+  return new RadixSorter(n).sort(mortonCodes(packed.streams.centers.data, n), n, 30);
 }
 
 /** Reorders the scene along a Morton curve so splats close in space are close in memory. */
@@ -109,15 +110,59 @@ export function mortonReorder(packed: PackedSplats): PackedSplats {
   return reorderSplats(packed, mortonOrder(packed));
 }
 
+/** Set in an entry of the order while permuting in place: that row is placed. Counts stay below 2³¹ splats. */
+const PLACED = 0x80000000;
+
 /**
- * mortonReorder for a scene the caller hands over (the load pipeline): each stream is replaced by its reordered copy
- * in turn, so the old one can be collected before the next is made; the peak is the scene plus its largest stream
- * (the SH, 92 B/splat at degree 3), not twice the scene. Returns `packed` itself.
+ * Rows of `stride` words put in `order` where they lie (`out[i] = data[order[i]]`), by following the permutation's
+ * cycles: each row is read once from where it lies and written where the cycle's previous row was, so no second
+ * copy of the stream exists. The order's entries are marked PLACED as the walk goes and unmarked after.
+ */
+function permuteRowsInPlace(data: Uint32Array, stride: number, order: Uint32Array): void {
+  const n = order.length;
+  const first = new Uint32Array(stride);
+  for (let start = 0; start < n; start++) {
+    if (order[start] & PLACED) continue;
+    const at = start * stride;
+    for (let w = 0; w < stride; w++) first[w] = data[at + w];
+    let j = start;
+    for (;;) {
+      const from = order[j];
+      order[j] = (from | PLACED) >>> 0;
+      const dst = j * stride;
+      if (from === start) {
+        for (let w = 0; w < stride; w++) data[dst + w] = first[w];
+        break;
+      }
+      const src = from * stride;
+      for (let w = 0; w < stride; w++) data[dst + w] = data[src + w];
+      j = from;
+    }
+  }
+  for (let i = 0; i < n; i++) order[i] &= ~PLACED;
+}
+
+/**
+ * Streams wider than this many words per splat (the records, the SH) are permuted in place; the narrow ones (the
+ * centres, the source index: 16 B/splat together) are gathered into copies, which for them is faster than walking
+ * the cycles (a random read of the order per row, against a sequential one).
+ */
+const IN_PLACE_MIN_STRIDE = 4;
+
+/**
+ * mortonReorder for a scene the caller hands over (the load pipeline): the wide streams are permuted where they lie
+ * (permuteRowsInPlace) and the narrow ones replaced by copies, so the reorder's peak is the scene plus the sort's
+ * scratch (16 B/splat) or the order and the centres' copy (16 B/splat), not the scene plus its largest stream (the
+ * SH, 92 B/splat at degree 3). Bit for bit what mortonReorder gives. Returns `packed` itself.
  */
 export function mortonReorderInPlace(packed: PackedSplats): PackedSplats {
   const order = mortonOrder(packed);
   const streams = packed.streams as unknown as Record<string, SplatStream>;
-  for (const [name, stream] of checkStreams(packed, order, 'mortonReorderInPlace'))
-    streams[name] = permuteStream(stream, order);
+  for (const [name, stream] of checkStreams(packed, order, 'mortonReorderInPlace')) {
+    const { data, stride } = stream;
+    if (stride >= IN_PLACE_MIN_STRIDE)
+      permuteRowsInPlace(new Uint32Array(data.buffer, data.byteOffset, data.length), stride, order);
+    else streams[name] = permuteStream(stream, order);
+  }
   return packed;
 }
