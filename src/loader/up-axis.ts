@@ -45,25 +45,31 @@ const SIGN_PRIOR = 0.75;
 /** How much a capture's score leans to Y over Z (see guessUpAxis). */
 const CAPTURE_Y_PRIOR = 2.5;
 
-/** Value below which `fraction` of the (unweighted) samples lie. */
-function quantile(sorted: Float32Array, fraction: number): number {
-  return sorted[Math.min(sorted.length - 1, Math.max(0, Math.floor(fraction * (sorted.length - 1))))];
-}
-
 /**
- * Indices of `values` in ascending order, ties in index order: a stable radix sort of the float32 bits made
- * order-preserving (negatives: all bits flipped; the rest: the sign bit set). A comparator sort of an index array
- * cost more than parsing and packing together (bench/README.md, loader: the up-axis guess).
+ * Splat indices in ascending order of one coordinate, ties in index order: a stable radix sort of the float32 bits
+ * made order-preserving (negatives: all bits flipped; the rest: the sign bit set). A comparator sort of an index array
+ * cost more than parsing and packing together (bench/README.md, loader: the up-axis guess). The keys and the sorter
+ * are reused for both axes: the guess's scratch is 16 B/splat, taken while the whole scene is in memory.
  */
-function ascendingOrder(values: Float32Array): Uint32Array {
-  const n = values.length;
-  const bits = new Uint32Array(values.buffer, values.byteOffset, n);
-  const keys = new Uint32Array(n);
-  for (let i = 0; i < n; i++) {
-    const b = bits[i];
-    keys[i] = (b & 0x80000000 ? ~b : b | 0x80000000) >>> 0;
+class CoordinateOrder {
+  private readonly keys: Uint32Array;
+  private readonly sorter: RadixSorter;
+
+  constructor(n: number) {
+    this.keys = new Uint32Array(n);
+    this.sorter = new RadixSorter(n);
   }
-  return new RadixSorter(n).sort(keys, n, 32);
+
+  /** The order of `positions[3i + axis]`; a view into the sorter's buffer, valid until the next call. */
+  ascending(positions: Float32Array, axis: number, n: number): Uint32Array {
+    const bits = new Uint32Array(positions.buffer, positions.byteOffset, 3 * n);
+    const keys = this.keys;
+    for (let i = 0; i < n; i++) {
+      const b = bits[i * 3 + axis];
+      keys[i] = (b & 0x80000000 ? ~b : b | 0x80000000) >>> 0;
+    }
+    return this.sorter.sort(keys, n, 32);
+  }
 }
 
 /** What a format says about its up axis, short of naming it (guessUpAxis). */
@@ -90,14 +96,15 @@ export interface UpAxisGuessOptions {
  */
 export function guessUpAxis(cloud: UpAxisInput, options: UpAxisGuessOptions = {}): UpAxisGuess {
   const n = cloud.count;
+  const orders = new CoordinateOrder(n);
+  const positions = cloud.positions;
   const stats = (axis: 1 | 2) => {
-    const values = new Float32Array(n);
-    for (let i = 0; i < n; i++) values[i] = cloud.positions[i * 3 + axis];
-    const order = ascendingOrder(values);
-    const sorted = new Float32Array(n);
-    for (let k = 0; k < n; k++) sorted[k] = values[order[k]];
-    const lo = quantile(sorted, 0.02),
-      hi = quantile(sorted, 0.98);
+    const order = orders.ascending(positions, axis, n);
+    const value = (i: number) => positions[i * 3 + axis];
+    // Value below which `fraction` of the (unweighted) splats lie.
+    const quantile = (fraction: number) => value(order[Math.min(n - 1, Math.max(0, Math.floor(fraction * (n - 1))))]);
+    const lo = quantile(0.02),
+      hi = quantile(0.98);
     const range = Math.max(hi - lo, 1e-12);
     // Opacity-weighted median along the axis.
     let total = 0;
@@ -108,14 +115,14 @@ export function guessUpAxis(cloud: UpAxisInput, options: UpAxisGuessOptions = {}
       const i = order[k];
       acc += cloud.opacities[i];
       if (acc >= total / 2) {
-        median = values[i];
+        median = value(i);
         break;
       }
     }
     const asymmetry = Math.abs((median - lo) / range - 0.5) * 2;
     // Mean luminance of the lowest and highest 15 % along the axis.
-    const bandLo = quantile(sorted, 0.15),
-      bandHi = quantile(sorted, 0.85);
+    const bandLo = quantile(0.15),
+      bandHi = quantile(0.85);
     let lumLo = 0,
       wLo = 0,
       lumHi = 0,
@@ -126,11 +133,12 @@ export function guessUpAxis(cloud: UpAxisInput, options: UpAxisGuessOptions = {}
       const lum = Math.max(0, 0.2126 * c[i * 3] + 0.7152 * c[i * 3 + 1] + 0.0722 * c[i * 3 + 2]);
       const w = cloud.opacities[i];
       lumAll += lum * w;
-      if (values[i] <= bandLo) {
+      const v = value(i);
+      if (v <= bandLo) {
         lumLo += lum * w;
         wLo += w;
       }
-      if (values[i] >= bandHi) {
+      if (v >= bandHi) {
         lumHi += lum * w;
         wHi += w;
       }
