@@ -20,24 +20,22 @@ export function robustBounds(
   max: Vec3Tuple;
 } {
   const stride = Math.max(1, Math.floor(count / QUANTILE_SAMPLES));
-  const samples = [0, 1, 2].map(() => new Float64Array(Math.ceil(count / stride)));
-  let m = 0;
-  for (let i = 0; i < count; i += stride) {
-    const x = centers[i * 3],
-      y = centers[i * 3 + 1],
-      z = centers[i * 3 + 2];
-    // x − x is NaN for ±Infinity and NaN: one test for all three coordinates being finite.
-    if (Number.isNaN(x - x + (y - y) + (z - z))) continue;
-    samples[0][m] = x;
-    samples[1][m] = y;
-    samples[2][m] = z;
-    m++;
-  }
-  if (m === 0) return { min: [0, 0, 0], max: [0, 0, 0] };
+  // One axis at a time through one array: the samples are up to 131,071 splats, 1 MB per axis in float64.
+  const samples = new Float64Array(Math.ceil(count / stride));
   const lo: number[] = [],
     hi: number[] = [];
   for (let a = 0; a < 3; a++) {
-    const s = samples[a].subarray(0, m).sort();
+    let m = 0;
+    for (let i = 0; i < count; i += stride) {
+      const x = centers[i * 3],
+        y = centers[i * 3 + 1],
+        z = centers[i * 3 + 2];
+      // x − x is NaN for ±Infinity and NaN: one test for all three coordinates being finite.
+      if (Number.isNaN(x - x + (y - y) + (z - z))) continue;
+      samples[m++] = a === 0 ? x : a === 1 ? y : z;
+    }
+    if (m === 0) return { min: [0, 0, 0], max: [0, 0, 0] };
+    const s = samples.subarray(0, m).sort();
     lo.push(s[Math.floor(CORE_QUANTILE * (m - 1))]);
     hi.push(s[Math.ceil((1 - CORE_QUANTILE) * (m - 1))]);
   }
