@@ -15,8 +15,11 @@ import {
 } from './splat-packing.ts';
 import type { UpAxisInput } from './up-axis.ts';
 
-/** Rows activated into float arrays before they are packed: a few MB whatever the scene's size. */
-export const STREAMING_PACK_ROWS = 16384;
+/**
+ * Rows activated into float arrays before they are packed: about 1 MB with SH3 whatever the scene's size (16384 rows
+ * held 3.9 MB: 10 B/splat of a 90k-splat capture's load peak, for no measurable speed; bench/README.md, loader).
+ */
+export const STREAMING_PACK_ROWS = 4096;
 
 export interface StreamPacked {
   /** The scene as packSplats(parsePly(file)) would give it, in file order. */
