@@ -229,6 +229,8 @@ async function gather(
     if (size > MAX_WHOLE_FILE_BYTES) throw tooLarge();
   };
   for (const chunk of pending) take(chunk);
+  // Copied: the chunks read to recognise the file are not held for the rest of the load.
+  pending.length = 0;
   for (;;) {
     const chunk = await pull();
     if (!chunk) break;
@@ -266,6 +268,8 @@ async function feedRows(
     stream.push(chunk);
     if (stream.done) break;
   }
+  // Parsed: the chunks read to recognise the file are not held for the rest of the load.
+  pending.length = 0;
   report();
   while (!stream.done) {
     const chunk = await pull();
