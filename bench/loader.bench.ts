@@ -20,6 +20,7 @@ import { tmpdir } from 'node:os';
 import { fileURLToPath } from 'node:url';
 import { build } from 'esbuild';
 import type { LoadMemory } from './lib/load-memory.ts';
+import { formatMemoryTable, measureFormatMemory } from './lib/loader-format-memory.ts';
 
 export interface LoaderBenchOptions {
   readonly splats: number;
@@ -444,4 +445,44 @@ export async function runLoaderBench(options: LoaderBenchOptions) {
       packingError: { syntheticRefGaussian: refErrors, guitar: guitarErrors },
     },
   };
+}
+
+export interface LoaderMemoryBenchOptions {
+  readonly root: string;
+  readonly guitarPath: string;
+  /** Splats of the generated SH3 3DGS PLY measured beside the guitar's formats. */
+  readonly sh3Splats: number;
+  /** Fresh processes per file and measure. */
+  readonly runs: number;
+}
+
+/**
+ * Peak memory per splat of the loader worker's load for every format (bench/lib/loader-format-memory.ts), against
+ * issue 18's goal: 1.5 × the packed scene plus the file's own bytes.
+ */
+export async function runLoaderMemoryBench(options: LoaderMemoryBenchOptions) {
+  const dir = mkdtempSync(join(tmpdir(), 'relight-loader-memory-sh3-'));
+  try {
+    const path = join(dir, 'sh3.ply'),
+      warmPath = join(dir, 'sh3-warm.ply');
+    writeFileSync(path, syntheticPly('3dgs', options.sh3Splats, 7));
+    writeFileSync(warmPath, syntheticPly('3dgs', 4096, 8));
+    const rows = await measureFormatMemory(options.root, options.guitarPath, options.runs, [
+      { scene: `synthetic 3DGS (SH3)`, label: 'PLY (binary)', path, warmPath },
+    ]);
+    const markdown = [
+      `### Peak memory per splat of a load, every format (fresh process per load, median of ${options.runs})`,
+      '',
+      "The loader worker's own code in one Node process (LoaderWorkerCore, fetch answered from memory in 64 KiB " +
+        'chunks). *Live*: heap + external (ArrayBuffers, WebAssembly memory) above the baseline, collected before ' +
+        'each sample at every allocation ≥ 64 KiB and every millisecond. *As collected*: the same samples without ' +
+        'forcing collections. *Resident*: VmHWM above the resident memory at the baseline. *Packed*: the records and ' +
+        'SH sent for the GPU plus the float centres kept for sorting; *goal*: 1.5 × packed + the file.',
+      '',
+      formatMemoryTable(rows),
+    ].join('\n');
+    return { markdown, json: { rows } };
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
 }

@@ -1,4 +1,4 @@
-// `npm run bench [-- loader|sort|packing|ibl|pmrem|render|draw|stream|compact|formats|size|lookup|first-lit ...] [--quick]`: prints Markdown tables and writes bench/results/<part>.json.
+// `npm run bench [-- loader|sort|packing|ibl|pmrem|render|draw|stream|compact|formats|size|lookup|first-lit|loader-memory ...] [--quick]`: prints Markdown tables and writes bench/results/<part>.json.
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { machine } from './lib/stats.ts';
@@ -85,6 +85,13 @@ const PARTS = {
     }),
   'first-lit': async () =>
     (await import('./first-lit.bench.ts')).runFirstLitBench({ root, runs: quick ? 1 : 2, size: quick ? 64 : 256 }),
+  'loader-memory': async () =>
+    (await import('./loader.bench.ts')).runLoaderMemoryBench({
+      root,
+      guitarPath: resolve(root, 'tests/fixtures/scenes/guitar.ply'),
+      sh3Splats: quick ? 50_000 : 300_000,
+      runs: quick ? 1 : 3,
+    }),
 } as const;
 type Part = keyof typeof PARTS;
 const selected = (parts.length ? parts : Object.keys(PARTS)) as Part[];
