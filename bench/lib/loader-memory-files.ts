@@ -66,7 +66,10 @@ function floatColumns(ply: Uint8Array): { names: string[]; rows: number; column:
   const header = parsePlyHeader(ply.subarray(0, end));
   const vertex = header.elements.find((e) => e.name === 'vertex')!;
   const names = vertex.properties.map((p) => p.name);
-  if (header.format !== 'binary_little_endian' || vertex.properties.some((p) => p.type !== 'float'))
+  if (
+    header.format !== 'binary_little_endian' ||
+    vertex.properties.some((p) => p.kind === 'list' || p.type !== 'float')
+  )
     throw new Error('loader-memory-files: the source must be an all-float binary little-endian PLY');
   const stride = names.length;
   const body = new Float32Array(ply.slice(end, end + vertex.count * stride * 4).buffer);

@@ -8,13 +8,14 @@ import {
   type SourceDecodeResult,
   type SourceProgress,
 } from './formats/read-source.ts';
-import type { ResourceResolver, SplatFormat } from './formats/splat-format.ts';
+import { FORMAT_NAMES_UP_AXIS, type ResourceResolver, type SplatFormat } from './formats/splat-format.ts';
 import { streamingPackSink, type StreamingPackSink, type StreamPacked } from './streaming-pack.ts';
 import { PreviewSchedule } from './preview-schedule.ts';
 import { throwIfAborted } from './formats/decode-guards.ts';
 import { mortonReorderInPlace } from './morton-reorder.ts';
 import type { SplatCloud } from './splat-cloud.ts';
-import { guessUpAxis } from './up-axis.ts';
+import { guessUpAxis, type UpAxisInput } from './up-axis.ts';
+import { RelightError } from '../errors.ts';
 import type { UpAxis } from '../format/up-axis.ts';
 import type { PackedSplats } from './packed-splats.ts';
 import type { LoadOptions, LoadTimings } from './messages.ts';
@@ -105,6 +106,13 @@ export async function runLoadPipeline(
   };
 }
 
+/** The guessed up axis; a format listed as naming its axis that did not name it is the loader's own fault. */
+function guessAxis(input: UpAxisInput | null, format: SplatFormat, lean: 'y' | '-y' | null): UpAxis {
+  if (!input)
+    throw new RelightError('internal', `the ${format} reader named no up axis, and none was kept to guess it`);
+  return guessUpAxis(input, { lean }).axis;
+}
+
 /** In its own scope, so that the guess's float opacities and colours (16 B/splat) can be collected during the reorder. */
 async function parsePackAndGuess(
   source: ByteSource,
@@ -114,9 +122,11 @@ async function parsePackAndGuess(
   onPreview?: (preview: PipelinePreview) => void,
 ) {
   const pack = options.maxShDegree !== undefined ? { maxShDegree: options.maxShDegree } : {};
-  const makeSink = streamingPackSink(pack);
+  // Cleared for a format that names its up axis, before its reader makes the sink.
+  let upAxisInput = true;
   let sink: StreamingPackSink | null = null;
-  const capture: SplatSinkFactory<StreamPacked> = (map, capacity) => (sink = makeSink(map, capacity));
+  const capture: SplatSinkFactory<StreamPacked> = (map, capacity) =>
+    (sink = streamingPackSink({ ...pack, upAxisInput })(map, capacity));
   const schedule = new PreviewSchedule(performance.now());
   // Between two chunks the sink holds whole rows only, so a snapshot never sees a half-written record.
   const onRowsChunk = !onPreview
@@ -124,10 +134,12 @@ async function parsePackAndGuess(
     : (p: PipelineProgress) => {
         if (sink && schedule.take(performance.now(), sink.size, p.loadedBytes, p.totalBytes)) {
           const packed = sink.snapshot();
-          if (packed)
+          // Rows stream in only from the formats whose axis is guessed, so their sink keeps the guess's input.
+          const input = sink.upAxisInputSoFar();
+          if (packed && input)
             onPreview({
               packed,
-              upAxis: guessUpAxis(sink.upAxisInputSoFar()).axis,
+              upAxis: guessUpAxis(input).axis,
               upAxisSource: 'guess',
               loadedBytes: p.loadedBytes,
             });
@@ -136,10 +148,13 @@ async function parsePackAndGuess(
   const read = await readSplatSource(source, capture, {
     ...readOptions(options, onProgress, signal),
     ...(onRowsChunk ? { onRowsChunk } : {}),
+    onFormat: (format) => {
+      upAxisInput = !FORMAT_NAMES_UP_AXIS[format];
+    },
   });
   const t1 = performance.now();
   const streamed = read.cloud;
-  const upAxis = read.upAxis ?? guessUpAxis(streamed.upAxisInput, { lean: read.upAxisLean }).axis;
+  const upAxis = read.upAxis ?? guessAxis(streamed.upAxisInput, read.format, read.upAxisLean);
   return {
     scene: streamed.packed,
     format: read.format,

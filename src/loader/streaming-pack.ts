@@ -24,8 +24,19 @@ export const STREAMING_PACK_ROWS = 4096;
 export interface StreamPacked {
   /** The scene as packSplats(parsePly(file)) would give it, in file order. */
   readonly packed: PackedSplats;
-  /** The float values the up-axis guess reads (the centres are the packed scene's own `centers` stream). */
-  readonly upAxisInput: UpAxisInput;
+  /**
+   * The float values the up-axis guess reads (the centres are the packed scene's own `centers` stream); null when
+   * the sink was told the format names its up axis (StreamingPackOptions.upAxisInput).
+   */
+  readonly upAxisInput: UpAxisInput | null;
+}
+
+export interface StreamingPackOptions extends PackOptions {
+  /**
+   * Keep the float opacities and colours the up-axis guess reads (default true). False for a format that names its
+   * up axis (glTF): 16 B/splat less at the load's peak.
+   */
+  readonly upAxisInput?: boolean;
 }
 
 /**
@@ -45,6 +56,7 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
   /** SH degree stored while streaming: the file's, or less when the options ask for less. */
   private readonly storedDegree: number;
   private readonly stride: number;
+  private readonly keepsUpAxisInput: boolean;
   private capacity: number;
   private packedRows = 0;
   private highestUsedDegree = 0;
@@ -54,7 +66,7 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
   private records: Uint32Array;
   private sh: Uint32Array | null;
 
-  constructor(map: SplatFieldMap, exactCapacity: number | null, options: PackOptions = {}) {
+  constructor(map: SplatFieldMap, exactCapacity: number | null, options: StreamingPackOptions = {}) {
     checkPackOptions(options);
     this.block = new SplatCloudBuilder(map, STREAMING_PACK_ROWS);
     this.propertyOrder = this.block.propertyOrder;
@@ -64,9 +76,11 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     this.storedDegree = Math.max(0, Math.min(options.maxShDegree ?? map.shDegree, map.shDegree));
     this.stride = RECORD_WORDS[map.kind];
     this.capacity = exactCapacity ?? STREAMING_PACK_ROWS;
+    this.keepsUpAxisInput = options.upAxisInput ?? true;
+    const kept = this.keepsUpAxisInput ? this.capacity : 0;
     this.positions = new Float32Array(this.capacity * 3);
-    this.opacities = new Float32Array(this.capacity);
-    this.colors = new Float32Array(this.capacity * 3);
+    this.opacities = new Float32Array(kept);
+    this.colors = new Float32Array(kept * 3);
     this.records = new Uint32Array(this.capacity * this.stride);
     this.sh = this.storedDegree > 0 ? new Uint32Array(this.capacity * shWords(this.storedDegree)) : null;
   }
@@ -140,9 +154,10 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     return packedScene(last, n, degree, box, streams);
   }
 
-  /** The float values the up-axis guess reads, for the rows so far (views, not copies). */
+  /** The float values the up-axis guess reads, for the rows so far (views, not copies); null if not kept. */
   upAxisInputSoFar(): StreamPacked['upAxisInput'] {
     const n = this.packedRows;
+    if (!this.keepsUpAxisInput) return null;
     return {
       kind: this.kind,
       count: n,
@@ -160,8 +175,10 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
       if (this.packedRows + m > this.capacity) this.grow(this.packedRows + m);
       const first = this.packedRows;
       this.positions.set(rows.positions, first * 3);
-      this.opacities.set(rows.opacities, first);
-      this.colors.set(rows.colors, first * 3);
+      if (this.keepsUpAxisInput) {
+        this.opacities.set(rows.opacities, first);
+        this.colors.set(rows.colors, first * 3);
+      }
       packRecordBodies(rows, this.records, first);
       if (this.sh && rows.shRest) packShRows(rows, this.storedDegree, this.sh, first);
       this.highestUsedDegree = Math.max(this.highestUsedDegree, usedShDegree(rows));
@@ -181,8 +198,10 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
       return b;
     };
     this.positions = grow(this.positions, 3);
-    this.opacities = grow(this.opacities, 1);
-    this.colors = grow(this.colors, 3);
+    if (this.keepsUpAxisInput) {
+      this.opacities = grow(this.opacities, 1);
+      this.colors = grow(this.colors, 3);
+    }
     this.records = grow(this.records, this.stride);
     if (this.sh) this.sh = grow(this.sh, shWords(this.storedDegree));
     this.capacity = cap;
@@ -211,7 +230,7 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
 }
 
 /** The factory PlyStreamParser takes (`new PlyStreamParser(options, streamingPackSink(packOptions))`). */
-export function streamingPackSink(options: PackOptions = {}) {
+export function streamingPackSink(options: StreamingPackOptions = {}) {
   return (map: SplatFieldMap, exactCapacity: number | null): StreamingPackSink =>
     new StreamingPackSink(map, exactCapacity, options);
 }

@@ -108,7 +108,7 @@ describe('StreamingPackSink', () => {
         const cloud = parsePly(bytes).cloud;
         const streamed = streamPack(bytes, options, knownSize);
         expectSameScene(streamed.packed, packSplats(cloud, options));
-        const input = streamed.upAxisInput;
+        const input = streamed.upAxisInput!;
         expect(input.count).toBe(cloud.count);
         expect(firstDifference(input.positions, cloud.positions)).toBe(-1);
         expect(firstDifference(input.opacities, cloud.opacities)).toBe(-1);

@@ -34,6 +34,8 @@ export interface ReadSourceOptions {
    * moment a preview of the rows so far may be taken. Never called for the formats read whole.
    */
   readonly onRowsChunk?: (p: SourceProgress) => void;
+  /** Called with a whole-file format once it is recognised, before its reader makes the sink. */
+  readonly onFormat?: (format: Exclude<SplatFormat, 'ply'>) => void;
 }
 
 export interface SourceDecodeResult<R> {
@@ -131,6 +133,7 @@ export async function readSplatSource<R>(
     // Whole-file formats: gather the bytes, then decode.
     const bytes = await gather(source.totalBytes, pending, pull, () => loaded, onProgress);
     const format = await wholeFileFormat(container, bytes);
+    options.onFormat?.(format);
     const reader = await READERS[format]();
     // Decoding never yields: let a cancel or a newer load that arrived meanwhile be seen first.
     await yieldToTasks();

@@ -16,6 +16,19 @@ export const SPLAT_FORMAT_NAMES: Readonly<Record<SplatFormat, string>> = {
 };
 
 /**
+ * Formats whose reader always returns the up axis (FormatDecodeResult.upAxis): the loader never guesses it for them,
+ * so it keeps none of the values the guess reads.
+ */
+export const FORMAT_NAMES_UP_AXIS: Readonly<Record<SplatFormat, boolean>> = {
+  ply: false,
+  'compressed-ply': false,
+  spz: false,
+  splat: false,
+  sog: false,
+  gltf: true,
+};
+
+/**
  * Fetches a file that a multi-file asset names (an unzipped SOG's WebP images, a .gltf's buffers), relative to
  * the asset. Absent where the asset came as bytes alone: then such a reference is a typed error.
  */
