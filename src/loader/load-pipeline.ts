@@ -113,7 +113,7 @@ function guessAxis(input: UpAxisInput | null, format: SplatFormat, lean: 'y' | '
   return guessUpAxis(input, { lean }).axis;
 }
 
-/** In its own scope, so that the guess's float opacities and colours (16 B/splat) can be collected during the reorder. */
+/** In its own scope, so that the guess's opacities and luminances (12 B/splat) can be collected during the reorder. */
 async function parsePackAndGuess(
   source: ByteSource,
   options: LoadOptions & SourceOptions,

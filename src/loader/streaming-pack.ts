@@ -13,13 +13,13 @@ import {
   usedShDegree,
   type PackOptions,
 } from './splat-packing.ts';
-import type { UpAxisInput } from './up-axis.ts';
+import { guessLuminance, type UpAxisInput } from './up-axis.ts';
 
 /**
- * Rows activated into float arrays before they are packed: about 1 MB with SH3 whatever the scene's size (16384 rows
- * held 3.9 MB: 10 B/splat of a 90k-splat capture's load peak, for no measurable speed; bench/README.md, loader).
+ * Rows activated into float arrays before they are packed: about 0.3 MB with SH3 whatever the scene's size (16384
+ * rows held 3.9 MB, 10 B/splat of a 90k-splat capture's load peak; bench/README.md, loader-memory).
  */
-export const STREAMING_PACK_ROWS = 4096;
+export const STREAMING_PACK_ROWS = 1024;
 
 export interface StreamPacked {
   /** The scene as packSplats(parsePly(file)) would give it, in file order. */
@@ -33,8 +33,8 @@ export interface StreamPacked {
 
 export interface StreamingPackOptions extends PackOptions {
   /**
-   * Keep the float opacities and colours the up-axis guess reads (default true). False for a format that names its
-   * up axis (glTF): 16 B/splat less at the load's peak.
+   * Keep the float opacities and colour luminances the up-axis guess reads (default true). False for a format that
+   * names its up axis (glTF): 12 B/splat less at the load's peak.
    */
   readonly upAxisInput?: boolean;
 }
@@ -43,7 +43,7 @@ export interface StreamingPackOptions extends PackOptions {
  * A parser sink that packs as the file streams in: each block of STREAMING_PACK_ROWS rows is activated into float
  * arrays (SplatCloudBuilder, reused) and packed at once into the growing GPU records and SH stream, so the float
  * arrays of the whole scene (236 B/splat with SH3) never exist. Kept whole: the float centres (the sort's input and
- * the quantisation box, known only at the end), opacities and colours (the up-axis guess). The positions' words are
+ * the quantisation box, known only at the end), opacities and colour luminances (the up-axis guess). The positions' words are
  * written once the box is known; SH bands that turn out all zero are dropped by compacting the stream in place.
  * Bit for bit what packSplats gives for the same file (tests/loader/streaming-pack.test.ts).
  */
@@ -62,7 +62,8 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
   private highestUsedDegree = 0;
   private positions: Float32Array;
   private opacities: Float32Array;
-  private colors: Float32Array;
+  /** guessLuminance of each splat's colour: what the guess reads of it, exactly, in 8 B rather than the colour's 12. */
+  private luminance: Float64Array;
   private records: Uint32Array;
   private sh: Uint32Array | null;
 
@@ -80,7 +81,7 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     const kept = this.keepsUpAxisInput ? this.capacity : 0;
     this.positions = new Float32Array(this.capacity * 3);
     this.opacities = new Float32Array(kept);
-    this.colors = new Float32Array(kept * 3);
+    this.luminance = new Float64Array(kept);
     this.records = new Uint32Array(this.capacity * this.stride);
     this.sh = this.storedDegree > 0 ? new Uint32Array(this.capacity * shWords(this.storedDegree)) : null;
   }
@@ -163,7 +164,7 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
       count: n,
       positions: this.positions.subarray(0, n * 3),
       opacities: this.opacities.subarray(0, n),
-      colors: this.colors.subarray(0, n * 3),
+      luminance: this.luminance.subarray(0, n),
     };
   }
 
@@ -177,7 +178,9 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
       this.positions.set(rows.positions, first * 3);
       if (this.keepsUpAxisInput) {
         this.opacities.set(rows.opacities, first);
-        this.colors.set(rows.colors, first * 3);
+        const c = rows.colors,
+          lum = this.luminance;
+        for (let i = 0; i < m; i++) lum[first + i] = guessLuminance(c[i * 3], c[i * 3 + 1], c[i * 3 + 2]);
       }
       packRecordBodies(rows, this.records, first);
       if (this.sh && rows.shRest) packShRows(rows, this.storedDegree, this.sh, first);
@@ -192,7 +195,7 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
   private grow(needed: number): void {
     let cap = this.capacity;
     while (cap < needed) cap *= 2;
-    const grow = <T extends Float32Array | Uint32Array>(a: T, per: number): T => {
+    const grow = <T extends Float32Array | Float64Array | Uint32Array>(a: T, per: number): T => {
       const b = new (a.constructor as new (n: number) => T)(cap * per);
       b.set(a);
       return b;
@@ -200,7 +203,7 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     this.positions = grow(this.positions, 3);
     if (this.keepsUpAxisInput) {
       this.opacities = grow(this.opacities, 1);
-      this.colors = grow(this.colors, 3);
+      this.luminance = grow(this.luminance, 1);
     }
     this.records = grow(this.records, this.stride);
     if (this.sh) this.sh = grow(this.sh, shWords(this.storedDegree));

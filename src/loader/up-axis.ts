@@ -23,8 +23,17 @@ export interface SignCues {
   score: number;
 }
 
-/** What the guess reads of a scene: centres, opacities and degree-0 colours (float arrays), and its kind. */
-export type UpAxisInput = Pick<SplatCloud, 'kind' | 'count' | 'positions' | 'opacities' | 'colors'>;
+/**
+ * What the guess reads of a scene: centres, opacities and either the degree-0 colours (float arrays) or their
+ * guessLuminance per splat, and its kind. The load's sink keeps the luminance (8 B/splat, not 12 for the colours).
+ */
+export type UpAxisInput = Pick<SplatCloud, 'kind' | 'count' | 'positions' | 'opacities'> &
+  ({ readonly colors: Float32Array } | { readonly luminance: Float64Array });
+
+/** The luminance the guess weighs a splat's brightness by, from its degree-0 colour. */
+export function guessLuminance(r: number, g: number, b: number): number {
+  return Math.max(0, 0.2126 * r + 0.7152 * g + 0.0722 * b);
+}
 
 export interface UpAxisGuess {
   readonly axis: UpAxis;
@@ -98,6 +107,8 @@ export function guessUpAxis(cloud: UpAxisInput, options: UpAxisGuessOptions = {}
   const n = cloud.count;
   const orders = new CoordinateOrder(n);
   const positions = cloud.positions;
+  const luminance = 'luminance' in cloud ? cloud.luminance : null;
+  const colors = 'colors' in cloud ? cloud.colors : null;
   const stats = (axis: 1 | 2) => {
     const order = orders.ascending(positions, axis, n);
     const value = (i: number) => positions[i * 3 + axis];
@@ -129,8 +140,7 @@ export function guessUpAxis(cloud: UpAxisInput, options: UpAxisGuessOptions = {}
       wHi = 0,
       lumAll = 0;
     for (let i = 0; i < n; i++) {
-      const c = cloud.colors;
-      const lum = Math.max(0, 0.2126 * c[i * 3] + 0.7152 * c[i * 3 + 1] + 0.0722 * c[i * 3 + 2]);
+      const lum = luminance ? luminance[i] : guessLuminance(colors![i * 3], colors![i * 3 + 1], colors![i * 3 + 2]);
       const w = cloud.opacities[i];
       lumAll += lum * w;
       const v = value(i);

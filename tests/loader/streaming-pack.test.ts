@@ -6,7 +6,7 @@ import { STREAMING_PACK_ROWS, streamingPackSink, type StreamPacked } from '../..
 import { runLoadPipeline } from '../../src/loader/load-pipeline.ts';
 import { chunksOf } from '../../src/util/byte-source.ts';
 import { mortonReorder } from '../../src/loader/morton-reorder.ts';
-import { guessUpAxis } from '../../src/loader/up-axis.ts';
+import { guessLuminance, guessUpAxis } from '../../src/loader/up-axis.ts';
 import type { PackedSplats } from '../../src/loader/packed-splats.ts';
 
 /**
@@ -112,7 +112,16 @@ describe('StreamingPackSink', () => {
         expect(input.count).toBe(cloud.count);
         expect(firstDifference(input.positions, cloud.positions)).toBe(-1);
         expect(firstDifference(input.opacities, cloud.opacities)).toBe(-1);
-        expect(firstDifference(input.colors, cloud.colors)).toBe(-1);
+        // The colours as the guess reads them: their luminance, computed the guess's way.
+        expect('luminance' in input).toBe(true);
+        const luminance = 'luminance' in input ? input.luminance : new Float64Array(0);
+        const c = cloud.colors;
+        const want = Float64Array.from({ length: cloud.count }, (_, i) =>
+          guessLuminance(c[i * 3], c[i * 3 + 1], c[i * 3 + 2]),
+        );
+        const bits = (a: Float64Array) => new Uint32Array(a.buffer, a.byteOffset, a.length * 2);
+        expect(luminance.length).toBe(cloud.count);
+        expect(firstDifference(bits(luminance), bits(want))).toBe(-1);
         expect(guessUpAxis(input)).toEqual(guessUpAxis(cloud));
       });
     }

@@ -56,8 +56,8 @@ describe('StreamingPackSink.snapshot', () => {
     const make = streamingPackSink();
     const parser = new PlyStreamParser({ totalBytes: bytes.length }, (map, n) => (sink = make(map, n)));
     const snapshots: PackedSplats[] = [];
-    for (let i = 0; i < bytes.length; i += 300_000) {
-      parser.push(bytes.subarray(i, Math.min(bytes.length, i + 300_000)));
+    for (let i = 0; i < bytes.length; i += 100_000) {
+      parser.push(bytes.subarray(i, Math.min(bytes.length, i + 100_000)));
       const s = (sink as StreamingPackSink | null)?.snapshot();
       if (s && !parser.done) snapshots.push(s);
     }
