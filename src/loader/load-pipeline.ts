@@ -72,9 +72,9 @@ function readOptions(
 /**
  * File (any supported format) → parse and pack (one pass, StreamingPackSink) → up axis (the format's, else the
  * guess) → Morton reorder, independent of where the bytes come from (fetch in the worker, a buffer in tests and
- * benchmarks). The scene's float arrays never exist whole, and the reorder replaces one stream at a time, so the
- * peak is the packed scene plus its largest stream (plus, for the whole-file formats, the file's own bytes, held once when
- * its size is known and twice for a moment when it is not).
+ * benchmarks). The scene's float arrays never exist whole, and the reorder permutes the wide streams where they lie,
+ * so the peak is the packed scene plus the guess's input and scratch (about 30 B/splat), plus, for the whole-file
+ * formats, the file's own bytes and what its decoder holds (bench/README.md, loader-memory).
  */
 export async function runLoadPipeline(
   source: ByteSource,
