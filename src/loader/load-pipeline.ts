@@ -8,13 +8,14 @@ import {
   type SourceDecodeResult,
   type SourceProgress,
 } from './formats/read-source.ts';
-import type { ResourceResolver, SplatFormat } from './formats/splat-format.ts';
+import { FORMAT_NAMES_UP_AXIS, type ResourceResolver, type SplatFormat } from './formats/splat-format.ts';
 import { streamingPackSink, type StreamingPackSink, type StreamPacked } from './streaming-pack.ts';
 import { PreviewSchedule } from './preview-schedule.ts';
 import { throwIfAborted } from './formats/decode-guards.ts';
 import { mortonReorderInPlace } from './morton-reorder.ts';
 import type { SplatCloud } from './splat-cloud.ts';
-import { guessUpAxis } from './up-axis.ts';
+import { guessUpAxis, type UpAxisInput } from './up-axis.ts';
+import { RelightError } from '../errors.ts';
 import type { UpAxis } from '../format/up-axis.ts';
 import type { PackedSplats } from './packed-splats.ts';
 import type { LoadOptions, LoadTimings } from './messages.ts';
@@ -71,9 +72,9 @@ function readOptions(
 /**
  * File (any supported format) → parse and pack (one pass, StreamingPackSink) → up axis (the format's, else the
  * guess) → Morton reorder, independent of where the bytes come from (fetch in the worker, a buffer in tests and
- * benchmarks). The scene's float arrays never exist whole, and the reorder replaces one stream at a time, so the
- * peak is the packed scene plus its largest stream (plus, for the whole-file formats, the file's own bytes, held once when
- * its size is known and twice for a moment when it is not).
+ * benchmarks). The scene's float arrays never exist whole, and the reorder permutes the wide streams where they lie,
+ * so the peak is the packed scene plus the guess's input and scratch (about 30 B/splat), plus, for the whole-file
+ * formats, the file's own bytes and what its decoder holds (bench/README.md, loader-memory).
  */
 export async function runLoadPipeline(
   source: ByteSource,
@@ -105,7 +106,14 @@ export async function runLoadPipeline(
   };
 }
 
-/** In its own scope, so that the guess's float opacities and colours (16 B/splat) can be collected during the reorder. */
+/** The guessed up axis; a format listed as naming its axis that did not name it is the loader's own fault. */
+function guessAxis(input: UpAxisInput | null, format: SplatFormat, lean: 'y' | '-y' | null): UpAxis {
+  if (!input)
+    throw new RelightError('internal', `the ${format} reader named no up axis, and none was kept to guess it`);
+  return guessUpAxis(input, { lean }).axis;
+}
+
+/** In its own scope, so that the guess's opacities and luminances (12 B/splat) can be collected during the reorder. */
 async function parsePackAndGuess(
   source: ByteSource,
   options: LoadOptions & SourceOptions,
@@ -117,9 +125,11 @@ async function parsePackAndGuess(
     ...(options.maxShDegree !== undefined ? { maxShDegree: options.maxShDegree } : {}),
     ...(options.maxStreamBytes !== undefined ? { maxStreamBytes: options.maxStreamBytes } : {}),
   };
-  const makeSink = streamingPackSink(pack);
+  // Cleared for a format that names its up axis, before its reader makes the sink.
+  let upAxisInput = true;
   let sink: StreamingPackSink | null = null;
-  const capture: SplatSinkFactory<StreamPacked> = (map, capacity) => (sink = makeSink(map, capacity));
+  const capture: SplatSinkFactory<StreamPacked> = (map, capacity) =>
+    (sink = streamingPackSink({ ...pack, upAxisInput })(map, capacity));
   const schedule = new PreviewSchedule(performance.now());
   // Between two chunks the sink holds whole rows only, so a snapshot never sees a half-written record.
   const onRowsChunk = !onPreview
@@ -127,10 +137,12 @@ async function parsePackAndGuess(
     : (p: PipelineProgress) => {
         if (sink && schedule.take(performance.now(), sink.size, p.loadedBytes, p.totalBytes)) {
           const packed = sink.snapshot();
-          if (packed)
+          // Rows stream in only from the formats whose axis is guessed, so their sink keeps the guess's input.
+          const input = sink.upAxisInputSoFar();
+          if (packed && input)
             onPreview({
               packed,
-              upAxis: guessUpAxis(sink.upAxisInputSoFar()).axis,
+              upAxis: guessUpAxis(input).axis,
               upAxisSource: 'guess',
               loadedBytes: p.loadedBytes,
             });
@@ -139,10 +151,13 @@ async function parsePackAndGuess(
   const read = await readSplatSource(source, capture, {
     ...readOptions(options, onProgress, signal),
     ...(onRowsChunk ? { onRowsChunk } : {}),
+    onFormat: (format) => {
+      upAxisInput = !FORMAT_NAMES_UP_AXIS[format];
+    },
   });
   const t1 = performance.now();
   const streamed = read.cloud;
-  const upAxis = read.upAxis ?? guessUpAxis(streamed.upAxisInput, { lean: read.upAxisLean }).axis;
+  const upAxis = read.upAxis ?? guessAxis(streamed.upAxisInput, read.format, read.upAxisLean);
   return {
     scene: streamed.packed,
     format: read.format,

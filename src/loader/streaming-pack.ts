@@ -13,25 +13,39 @@ import {
   usedShDegree,
   type PackOptions,
 } from './splat-packing.ts';
-import type { UpAxisInput } from './up-axis.ts';
+import { guessLuminance, type UpAxisInput } from './up-axis.ts';
 import { sceneFitProblem, shDegreeThatFits } from '../format/gpu-fit.ts';
 import { RelightError } from '../errors.ts';
 
-/** Rows activated into float arrays before they are packed: a few MB whatever the scene's size. */
-export const STREAMING_PACK_ROWS = 16384;
+/**
+ * Rows activated into float arrays before they are packed: about 0.3 MB with SH3 whatever the scene's size (16384
+ * rows held 3.9 MB, 10 B/splat of a 90k-splat capture's load peak; bench/README.md, loader-memory).
+ */
+export const STREAMING_PACK_ROWS = 1024;
 
 export interface StreamPacked {
   /** The scene as packSplats(parsePly(file)) would give it, in file order. */
   readonly packed: PackedSplats;
-  /** The float values the up-axis guess reads (the centres are the packed scene's own `centers` stream). */
-  readonly upAxisInput: UpAxisInput;
+  /**
+   * The float values the up-axis guess reads (the centres are the packed scene's own `centers` stream); null when
+   * the sink was told the format names its up axis (StreamingPackOptions.upAxisInput).
+   */
+  readonly upAxisInput: UpAxisInput | null;
+}
+
+export interface StreamingPackOptions extends PackOptions {
+  /**
+   * Keep the float opacities and colour luminances the up-axis guess reads (default true). False for a format that
+   * names its up axis (glTF): 12 B/splat less at the load's peak.
+   */
+  readonly upAxisInput?: boolean;
 }
 
 /**
  * A parser sink that packs as the file streams in: each block of STREAMING_PACK_ROWS rows is activated into float
  * arrays (SplatCloudBuilder, reused) and packed at once into the growing GPU records and SH stream, so the float
  * arrays of the whole scene (236 B/splat with SH3) never exist. Kept whole: the float centres (the sort's input and
- * the quantisation box, known only at the end), opacities and colours (the up-axis guess). The positions' words are
+ * the quantisation box, known only at the end), opacities and colour luminances (the up-axis guess). The positions' words are
  * written once the box is known; SH bands that turn out all zero are dropped by compacting the stream in place.
  * Bit for bit what packSplats gives for the same file (tests/loader/streaming-pack.test.ts).
  */
@@ -46,16 +60,18 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
   /** SH degree stored while streaming: the file's, or less when the options ask for less. */
   private readonly storedDegree: number;
   private readonly stride: number;
+  private readonly keepsUpAxisInput: boolean;
   private capacity: number;
   private packedRows = 0;
   private highestUsedDegree = 0;
   private positions: Float32Array;
   private opacities: Float32Array;
-  private colors: Float32Array;
+  /** guessLuminance of each splat's colour: what the guess reads of it, exactly, in 8 B rather than the colour's 12. */
+  private luminance: Float64Array;
   private records: Uint32Array;
   private sh: Uint32Array | null;
 
-  constructor(map: SplatFieldMap, exactCapacity: number | null, options: PackOptions = {}) {
+  constructor(map: SplatFieldMap, exactCapacity: number | null, options: StreamingPackOptions = {}) {
     checkPackOptions(options);
     this.block = new SplatCloudBuilder(map, STREAMING_PACK_ROWS);
     this.propertyOrder = this.block.propertyOrder;
@@ -69,9 +85,11 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     this.storedDegree = exactCapacity !== null ? this.fittingDegree(exactCapacity, wanted) : wanted;
     this.stride = RECORD_WORDS[map.kind];
     this.capacity = exactCapacity ?? STREAMING_PACK_ROWS;
+    this.keepsUpAxisInput = options.upAxisInput ?? true;
+    const kept = this.keepsUpAxisInput ? this.capacity : 0;
     this.positions = new Float32Array(this.capacity * 3);
-    this.opacities = new Float32Array(this.capacity);
-    this.colors = new Float32Array(this.capacity * 3);
+    this.opacities = new Float32Array(kept);
+    this.luminance = new Float64Array(kept);
     this.records = new Uint32Array(this.capacity * this.stride);
     this.sh = this.storedDegree > 0 ? new Uint32Array(this.capacity * shWords(this.storedDegree)) : null;
   }
@@ -164,15 +182,16 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
     return packedScene(last, n, degree, box, streams);
   }
 
-  /** The float values the up-axis guess reads, for the rows so far (views, not copies). */
+  /** The float values the up-axis guess reads, for the rows so far (views, not copies); null if not kept. */
   upAxisInputSoFar(): StreamPacked['upAxisInput'] {
     const n = this.packedRows;
+    if (!this.keepsUpAxisInput) return null;
     return {
       kind: this.kind,
       count: n,
       positions: this.positions.subarray(0, n * 3),
       opacities: this.opacities.subarray(0, n),
-      colors: this.colors.subarray(0, n * 3),
+      luminance: this.luminance.subarray(0, n),
     };
   }
 
@@ -184,8 +203,12 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
       if (this.packedRows + m > this.capacity) this.grow(this.packedRows + m);
       const first = this.packedRows;
       this.positions.set(rows.positions, first * 3);
-      this.opacities.set(rows.opacities, first);
-      this.colors.set(rows.colors, first * 3);
+      if (this.keepsUpAxisInput) {
+        this.opacities.set(rows.opacities, first);
+        const c = rows.colors,
+          lum = this.luminance;
+        for (let i = 0; i < m; i++) lum[first + i] = guessLuminance(c[i * 3], c[i * 3 + 1], c[i * 3 + 2]);
+      }
       packRecordBodies(rows, this.records, first);
       if (this.sh && rows.shRest) packShRows(rows, this.storedDegree, this.sh, first);
       this.highestUsedDegree = Math.max(this.highestUsedDegree, usedShDegree(rows));
@@ -199,14 +222,16 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
   private grow(needed: number): void {
     let cap = this.capacity;
     while (cap < needed) cap *= 2;
-    const grow = <T extends Float32Array | Uint32Array>(a: T, per: number): T => {
+    const grow = <T extends Float32Array | Float64Array | Uint32Array>(a: T, per: number): T => {
       const b = new (a.constructor as new (n: number) => T)(cap * per);
       b.set(a);
       return b;
     };
     this.positions = grow(this.positions, 3);
-    this.opacities = grow(this.opacities, 1);
-    this.colors = grow(this.colors, 3);
+    if (this.keepsUpAxisInput) {
+      this.opacities = grow(this.opacities, 1);
+      this.luminance = grow(this.luminance, 1);
+    }
     this.records = grow(this.records, this.stride);
     if (this.sh) this.sh = grow(this.sh, shWords(this.storedDegree));
     this.capacity = cap;
@@ -235,7 +260,7 @@ export class StreamingPackSink implements SplatSink<StreamPacked> {
 }
 
 /** The factory PlyStreamParser takes (`new PlyStreamParser(options, streamingPackSink(packOptions))`). */
-export function streamingPackSink(options: PackOptions = {}) {
+export function streamingPackSink(options: StreamingPackOptions = {}) {
   return (map: SplatFieldMap, exactCapacity: number | null): StreamingPackSink =>
     new StreamingPackSink(map, exactCapacity, options);
 }
