@@ -82,6 +82,7 @@ const PARTS = {
       steps: quick ? 9 : 64,
       directions: quick ? 16 : 64,
       repeats: quick ? 1 : 5,
+      shadeSize: quick ? [320, 180] : [1920, 1080],
     }),
   'first-lit': async () =>
     (await import('./first-lit.bench.ts')).runFirstLitBench({ root, runs: quick ? 1 : 2, size: quick ? 64 : 256 }),

@@ -63,6 +63,10 @@ export {
   type StudioEnvSpacing,
   studioEnvLobeSizes,
   type StudioEnvLevelBlend,
+  type StudioEnvMirrorSource,
+  STUDIO_ENV_MIRROR_MAX_TEXELS,
+  STUDIO_ENV_MIRROR_BINDING,
+  studioEnvMirrorSources,
 } from './ibl/studio-env-levels.ts';
 export {
   buildEnvironmentMaps,

@@ -7,6 +7,8 @@
 // STUDIO_ENV_LEVEL_BLEND (0 linear, 1 geometric: StudioEnvLevelBlend) is how the two bracketing levels mix.
 // STUDIO_ENV_LEVEL_SIZES / STUDIO_ENV_LEVEL_ROWS: every level's face size and the atlas row of its tiles (levels have
 // their own sizes, not a mip chain's: planLevelAtlas in src/ibl/cube-atlas.ts lays them out).
+// STUDIO_ENV_MIRROR_SOURCE (0 cube, 1 equirect: StudioEnvMirrorSource) is where level 0 is read; the read itself is
+// studio_env_mirror, from common/studio-env-mirror.wgsl or the file studioEnvMirrorSources puts in its place.
 #include "common/cube-load.wgsl"
 
 // α of level k under the schedule's spacing (level 0 is the mirror, α = 0).
@@ -46,6 +48,11 @@ fn studio_env_lod(roughness: f32) -> f32 {
   if (STUDIO_ENV_LOD_MAPPING == 0u) {
     return lod;
   }
+  if (STUDIO_ENV_LOD_MAPPING == 2u) {
+    // mirror-tail: below level 1, the share of level 1 is (α/α_1)², the lobe's tail (StudioEnvLodMapping).
+    let t = r * r / studio_env_level_alpha(1.0);
+    return select(lod, min(t * t, 1.0), lod < 1.0);
+  }
   // The same level pair, mixed linearly in α.
   let k = min(floor(lod), STUDIO_ENV_MAX_LOD - 1.0);
   let a0 = studio_env_level_alpha(k);
@@ -63,6 +70,16 @@ fn studio_env_level_bilinear(atlas: texture_2d<f32>, env_sampler: sampler, face:
   return textureSampleLevel(atlas, env_sampler, (origin + 1.0 + p) / dims, 0.0).rgb;
 }
 
+#include "common/studio-env-mirror.wgsl"
+
+// Level `level` along r: the mirror read for level 0, its atlas tile otherwise.
+fn studio_env_level(atlas: texture_2d<f32>, env_sampler: sampler, face: u32, coords: vec2f, r: vec3f, level: u32) -> vec3f {
+  if (level == 0u) {
+    return studio_env_mirror(atlas, env_sampler, face, coords, r);
+  }
+  return studio_env_level_bilinear(atlas, env_sampler, face, coords, level);
+}
+
 // Prefiltered radiance along r for roughness: the two levels that bracket studio_env_lod, each read bilinearly, mixed
 // by hand (no filtering across levels is asked of the GPU, so levels of any face size mix). `atlas` is the
 // environment's bordered 2D atlas of its levels (src/ibl/cube-atlas.ts; `env_sampler` linear, clamped): the seamless
@@ -73,12 +90,13 @@ fn sample_studio_env(atlas: texture_2d<f32>, env_sampler: sampler, r: vec3f, rou
   let coords = cube_face_coords(face, r);
   let l = clamp(studio_env_lod(roughness), 0.0, STUDIO_ENV_MAX_LOD);
   let l0 = floor(l);
-  let lo = studio_env_level_bilinear(atlas, env_sampler, face, coords, u32(l0));
+  let lo = studio_env_level(atlas, env_sampler, face, coords, r, u32(l0));
   if (l - l0 <= 0.0) {
     return lo * inv_scale;
   }
   let hi = studio_env_level_bilinear(atlas, env_sampler, face, coords, u32(l0) + 1u);
-  if (STUDIO_ENV_LEVEL_BLEND == 1u) {
+  // The mirror-tail mix is linear by its derivation (core + tail), whatever the blend between filtered levels.
+  if (STUDIO_ENV_LEVEL_BLEND == 1u && !(STUDIO_ENV_LOD_MAPPING == 2u && l0 == 0.0)) {
     // Linear in log radiance (StudioEnvLevelBlend); the floor keeps a black texel from taking the other level to 0·∞.
     let floor_value = vec3f(1e-6);
     return exp2(mix(log2(max(lo, floor_value)), log2(max(hi, floor_value)), l - l0)) * inv_scale;

@@ -74,9 +74,12 @@ export type StudioEnvSpacing = 'perceptual' | 'alpha' | 'solid-angle';
  * How the lookup turns roughness into a fractional level: `curve` = the spacing's own inverse (the default:
  * lod = M·r·(2 − r) for `perceptual`, M·α for `alpha`, M + log2 α above level 1 for `solid-angle`, linear in α below
  * it); `alpha` = the level pair the curve picks, mixed linearly in α (so a lobe between two levels takes each in
- * proportion to how close its α is to theirs).
+ * proportion to how close its α is to theirs); `mirror-tail` = the curve from level 1 on, and from the mirror to
+ * level 1 the mix t = (α/α_1)², always linear: for angles θ ≫ α a GGX lobe of the reflected direction falls as
+ * α²/θ⁴, so t·D_α1 is the lobe's own tail and the rest, D_α − t·D_α1 ≥ 0 (mass 1 − t), a core about 2α wide that the
+ * mirror read stands for. Between two filtered levels the same α² weights are far off (bench/README.md, lookup).
  */
-export type StudioEnvLodMapping = 'curve' | 'alpha';
+export type StudioEnvLodMapping = 'curve' | 'alpha' | 'mirror-tail';
 
 /**
  * How the lookup mixes the two levels that bracket a lobe: `linear` in value (what a trilinear filter does), or
@@ -87,13 +90,31 @@ export type StudioEnvLodMapping = 'curve' | 'alpha';
  */
 export type StudioEnvLevelBlend = 'linear' | 'geometric';
 
+/**
+ * What the lookup reads for the mirror (level 0): `cube` = level 0 of the atlas, the map resampled to the base face
+ * size; `equirect` = the sanitised source equirect itself, kept on the GPU (width·height·8 bytes), read bilinearly as
+ * the float64 reference does, so a mirror is not resampled twice (equirect → cube → bilinear) and keeps the source's
+ * detail.
+ */
+export type StudioEnvMirrorSource = 'cube' | 'equirect';
+
+export const STUDIO_ENV_MIRROR_SOURCE: StudioEnvMirrorSource = 'cube';
+
+/**
+ * The `equirect` mirror keeps maps of at most this many pixels (2048×1024: 16 MiB of rgba16float); a larger map's
+ * environment reads the cube's level 0 instead (its `mirrorSource` says which), so an 8192×4096 upload (268 MB) is
+ * never held for the lookup.
+ */
+export const STUDIO_ENV_MIRROR_MAX_TEXELS = 2048 * 1024;
+
 export const STUDIO_ENV_SPACING: StudioEnvSpacing = 'perceptual';
 export const STUDIO_ENV_LEVEL_BLEND: StudioEnvLevelBlend = 'linear';
 export const STUDIO_ENV_LOD_MAPPING: StudioEnvLodMapping = 'curve';
 
 const SPACING_CODES: Record<StudioEnvSpacing, number> = { perceptual: 0, alpha: 1, 'solid-angle': 2 };
-const MAPPING_CODES: Record<StudioEnvLodMapping, number> = { curve: 0, alpha: 1 };
+const MAPPING_CODES: Record<StudioEnvLodMapping, number> = { curve: 0, alpha: 1, 'mirror-tail': 2 };
 const BLEND_CODES: Record<StudioEnvLevelBlend, number> = { linear: 0, geometric: 1 };
+const MIRROR_CODES: Record<StudioEnvMirrorSource, number> = { cube: 0, equirect: 1 };
 
 /**
  * Levels per doubling of α under the solid-angle spacing (α_k = 2^((k − M)/P)): 1 is Karis's rule; more put the
@@ -147,6 +168,10 @@ export function studioEnvLod(
     lod = a < a1 ? a / a1 : m + perOctave * Math.log2(a);
   } else lod = m * r * (2 - r);
   if (mapping === 'curve') return lod;
+  if (mapping === 'mirror-tail') {
+    if (lod >= 1) return lod;
+    return Math.min(1, (a / studioEnvLevelRoughness(1, levelCount, spacing, perOctave) ** 2) ** 2);
+  }
   const k = Math.min(Math.floor(lod), m - 1);
   const a0 = studioEnvLevelRoughness(k, levelCount, spacing, perOctave) ** 2;
   const a1 = studioEnvLevelRoughness(k + 1, levelCount, spacing, perOctave) ** 2;
@@ -245,8 +270,10 @@ export function studioEnvWgslConstants(
   sizes: readonly number[] = studioEnvHalvingSizes(STUDIO_ENV_BASE_SIZE, levelCount),
   blend: StudioEnvLevelBlend = STUDIO_ENV_LEVEL_BLEND,
   perOctave = STUDIO_ENV_LEVELS_PER_OCTAVE,
+  mirror: StudioEnvMirrorSource = STUDIO_ENV_MIRROR_SOURCE,
 ): string {
   checkPerOctave(perOctave);
+  if (!(mirror in MIRROR_CODES)) throw new RangeError(`studio environment: unknown mirror source "${mirror}"`);
   if (!(blend in BLEND_CODES)) throw new RangeError(`studio environment: unknown level blend "${blend}"`);
   if (!(spacing in SPACING_CODES)) throw new RangeError(`studio environment: unknown level spacing "${spacing}"`);
   if (!(mapping in MAPPING_CODES)) throw new RangeError(`studio environment: unknown lod mapping "${mapping}"`);
@@ -259,10 +286,25 @@ export function studioEnvWgslConstants(
     `const STUDIO_ENV_LOD_MAPPING: u32 = ${MAPPING_CODES[mapping]}u;`,
     `const STUDIO_ENV_LEVEL_BLEND: u32 = ${BLEND_CODES[blend]}u;`,
     `const STUDIO_ENV_LEVELS_PER_OCTAVE: f32 = ${perOctave.toFixed(1)};`,
+    `const STUDIO_ENV_MIRROR_SOURCE: u32 = ${MIRROR_CODES[mirror]}u;`,
     `const STUDIO_ENV_LEVEL_SIZES = array<u32, ${levelCount}>(${sizes.map((s) => `${s}u`).join(', ')});`,
     `const STUDIO_ENV_LEVEL_ROWS = array<u32, ${levelCount}>(${rows.map((s) => `${s}u`).join(', ')});`,
   ].join('\n');
 }
+
+/**
+ * Source overrides for shaders that include common/studio-env.wgsl: with the `equirect` mirror its
+ * common/studio-env-mirror.wgsl (level 0 from the atlas) gives way to render/studio-env-mirror-equirect.wgsl, which
+ * binds the source equirect at @group(0) @binding(STUDIO_ENV_MIRROR_BINDING).
+ */
+export function studioEnvMirrorSources(mirror: StudioEnvMirrorSource): Record<string, string> {
+  return mirror === 'equirect'
+    ? { 'common/studio-env-mirror.wgsl': '#include "render/studio-env-mirror-equirect.wgsl"\n' }
+    : {};
+}
+
+/** Binding (group 0) of the source equirect in shaders that read the mirror from it (the shading pass, the probe). */
+export const STUDIO_ENV_MIRROR_BINDING = 9;
 
 /** First atlas row of each level's tiles (border included): the levels stacked, each (size + 2) texels tall. */
 export function levelAtlasRows(sizes: readonly number[]): number[] {

@@ -37,6 +37,9 @@ import {
   type StudioEnvLevelBlend,
   STUDIO_ENV_LEVEL_BLEND,
   STUDIO_ENV_LEVELS_PER_OCTAVE,
+  STUDIO_ENV_MIRROR_MAX_TEXELS,
+  STUDIO_ENV_MIRROR_SOURCE,
+  type StudioEnvMirrorSource,
   type StudioEnvSpacing,
 } from './studio-env-levels.ts';
 
@@ -68,6 +71,13 @@ export interface StudioEnvironment {
   readonly levelBlend: StudioEnvLevelBlend;
   /** The solid-angle spacing's levels per doubling of α (1 elsewhere: unused by the other spacings). */
   readonly levelsPerOctave: number;
+  /** Where the lookup reads the mirror (level 0): the atlas, or `mirrorTexture` (studio-env-levels.ts). */
+  readonly mirrorSource: StudioEnvMirrorSource;
+  /**
+   * With the `equirect` mirror source: the sanitised source equirect × scale (rgba16float, the whole map, lights
+   * included), bound at STUDIO_ENV_MIRROR_BINDING by the passes that read the lookup; null with the `cube` one.
+   */
+  readonly mirrorTexture: GPUTexture | null;
   /** Stored = radiance · scale (a power of two ≤ 1); pass 1/scale to `sample_studio_env`. */
   readonly scale: number;
   /** Brightest channel of the sanitised source, unscaled. */
@@ -106,6 +116,11 @@ export interface StudioEnvironmentOptions {
   readonly levelBlend?: StudioEnvLevelBlend;
   /** The solid-angle spacing's levels per doubling of α (default STUDIO_ENV_LEVELS_PER_OCTAVE = 1, Karis's rule). */
   readonly levelsPerOctave?: number;
+  /**
+   * Where the lookup reads the mirror (default STUDIO_ENV_MIRROR_SOURCE): `equirect` keeps the source on the GPU when
+   * it has at most STUDIO_ENV_MIRROR_MAX_TEXELS pixels (else the cube's level 0: the result's mirrorSource says which).
+   */
+  readonly mirrorSource?: StudioEnvMirrorSource;
 }
 
 export const STUDIO_ENV_FORMAT: GPUTextureFormat = 'rgba16float';
@@ -269,11 +284,14 @@ export function planStudioEnvironment(
     options.levelsPerOctave ?? STUDIO_ENV_LEVELS_PER_OCTAVE,
   );
   const lodMapping = options.lodMapping ?? STUDIO_ENV_LOD_MAPPING;
-  if (lodMapping !== 'curve' && lodMapping !== 'alpha')
-    throw new RangeError(`studio environment: unknown lod mapping "${String(lodMapping)}"`);
   const levelBlend = options.levelBlend ?? STUDIO_ENV_LEVEL_BLEND;
   if (levelBlend !== 'linear' && levelBlend !== 'geometric')
     throw new RangeError(`studio environment: unknown level blend "${String(levelBlend)}"`);
+  const mirrorSource = options.mirrorSource ?? STUDIO_ENV_MIRROR_SOURCE;
+  if (mirrorSource !== 'cube' && mirrorSource !== 'equirect')
+    throw new RangeError(`studio environment: unknown mirror source "${String(mirrorSource)}"`);
+  if (!(['curve', 'alpha', 'mirror-tail'] as const).includes(lodMapping))
+    throw new RangeError(`studio environment: unknown lod mapping "${String(lodMapping)}"`);
   const lodBias = options.lodBias ?? STUDIO_ENV_LOD_BIAS;
   const source = prepareStudioSource(image);
   // Exact in rgba16float: every scaled value is finite and ≤ 32768. The upload copies the data, so the build's own
@@ -311,7 +329,14 @@ export function planStudioEnvironment(
   );
   const levelView = (level: number) =>
     levelTextures[level].createView({ label: `StudioEnvironment.level${level}`, dimension: '2d-array' });
-  const scratch: { destroy(): void }[] = lightTexels ? [equirect, lightTexels, chain] : [equirect, chain];
+  // The equirect mirror keeps the upload (lights patched back in after the residual's pass, below).
+  const keepEquirect =
+    mirrorSource === 'equirect' && source.image.width * source.image.height <= STUDIO_ENV_MIRROR_MAX_TEXELS;
+  const scratch: { destroy(): void }[] = [
+    ...(keepEquirect ? [] : [equirect]),
+    ...(lightTexels ? [lightTexels] : []),
+    chain,
+  ];
   const mipView = (t: GPUTexture, level: number, name: string) =>
     t.createView({
       label: `StudioEnvironment.${name}${level}`,
@@ -438,6 +463,7 @@ export function planStudioEnvironment(
       pass(encoder, 'resampleResidual', spanPart(tw, false, true), (p) =>
         resample(p, equirect, mipView(chain, 0, 'sourceLevel')),
       );
+      if (keepEquirect) patch(0);
     },
   });
   stages.push({
@@ -531,6 +557,8 @@ export function planStudioEnvironment(
     lodMapping,
     levelBlend,
     levelsPerOctave: options.levelsPerOctave ?? STUDIO_ENV_LEVELS_PER_OCTAVE,
+    mirrorSource: keepEquirect ? 'equirect' : 'cube',
+    mirrorTexture: keepEquirect ? equirect : null,
     scale: source.scale,
     maxRadiance: source.maxRadiance,
     sanitized: source.sanitized,
@@ -539,6 +567,7 @@ export function planStudioEnvironment(
     destroy: () => {
       for (const t of levelTextures) t.destroy();
       atlas.atlas.texture.destroy();
+      if (keepEquirect) equirect.destroy();
     },
   };
   return { environment, stages, release: () => releaseAfterSubmittedWork(device, scratch) };

@@ -16,6 +16,9 @@ import {
   STUDIO_ENV_LEVELS_PER_OCTAVE,
   STUDIO_ENV_LOD_MAPPING,
   STUDIO_ENV_SPACING,
+  STUDIO_ENV_MIRROR_BINDING,
+  STUDIO_ENV_MIRROR_SOURCE,
+  studioEnvMirrorSources,
   studioEnvWgslConstants,
 } from '../ibl/studio-env-levels.ts';
 import { DEBUG_VIEWS, type DebugView } from './shade-pass.ts';
@@ -50,7 +53,12 @@ export interface StudioShadeInputs {
   readonly gbuffer: readonly GPUTextureView[];
   /** What the pass reads of the environment: its atlas, levels, scale and (when not the defaults) lookup schedule. */
   readonly environment: Pick<StudioEnvironment, 'atlas' | 'levels' | 'scale'> &
-    Partial<Pick<StudioEnvironment, 'spacing' | 'lodMapping' | 'levelBlend' | 'levelsPerOctave'>>;
+    Partial<
+      Pick<
+        StudioEnvironment,
+        'spacing' | 'lodMapping' | 'levelBlend' | 'levelsPerOctave' | 'mirrorSource' | 'mirrorTexture'
+      >
+    >;
   readonly brdfLut: GPUTexture;
   /** The linear equirect × the environment's scale (studioSkyTexture), needed when the background is the environment. */
   readonly sky?: GPUTextureView;
@@ -60,7 +68,12 @@ export interface StudioShadeInputs {
 type StudioShadeLookup = StudioShadeInputs['environment'];
 
 function lookupKey(l: StudioShadeLookup): string {
-  return `${l.levels.map((v) => v.size).join(',')}/${l.spacing ?? STUDIO_ENV_SPACING}/${l.lodMapping ?? STUDIO_ENV_LOD_MAPPING}/${l.levelBlend ?? STUDIO_ENV_LEVEL_BLEND}/${l.levelsPerOctave ?? STUDIO_ENV_LEVELS_PER_OCTAVE}`;
+  return `${l.levels.map((v) => v.size).join(',')}/${l.spacing ?? STUDIO_ENV_SPACING}/${l.lodMapping ?? STUDIO_ENV_LOD_MAPPING}/${l.levelBlend ?? STUDIO_ENV_LEVEL_BLEND}/${l.levelsPerOctave ?? STUDIO_ENV_LEVELS_PER_OCTAVE}/${mirrorOf(l)}`;
+}
+
+/** The equirect mirror needs its texture: without one the lookup reads level 0 of the atlas. */
+function mirrorOf(l: StudioShadeLookup): 'cube' | 'equirect' {
+  return (l.mirrorSource ?? STUDIO_ENV_MIRROR_SOURCE) === 'equirect' && l.mirrorTexture ? 'equirect' : 'cube';
 }
 
 export interface StudioShadeFrame extends ShadeFrameHead {
@@ -132,6 +145,7 @@ export class StudioShadePass {
       const sources = {
         ...SHADER_SOURCES,
         ...layout.sources,
+        ...studioEnvMirrorSources(mirrorOf(lookup)),
         'render/shade-studio-background-select.wgsl': `#include "render/background-studio-${background}.wgsl"\n`,
       };
       m = this.device.createShaderModule({
@@ -146,6 +160,7 @@ export class StudioShadePass {
             lookup.levels.map((l) => l.size),
             lookup.levelBlend,
             lookup.levelsPerOctave,
+            mirrorOf(lookup),
           ) + layout.prelude,
         ),
       });
@@ -228,14 +243,25 @@ export class StudioShadePass {
     const skyView = sky ? inputs.sky! : null;
     const atlas = inputs.environment.atlas.view;
     const [base, normal, albedo, surface] = inputs.gbuffer;
+    const mirror = mirrorOf(inputs.environment) === 'equirect' ? inputs.environment.mirrorTexture! : null;
     const bindGroup = this.bindGroups.get(
       pipeline,
-      [base, normal, albedo, surface, atlas, inputs.brdfLut, skyView],
+      [base, normal, albedo, surface, atlas, inputs.brdfLut, skyView, mirror],
       () =>
         this.device.createBindGroup({
           label: 'StudioShadePass.bindGroup',
           layout: pipeline.getBindGroupLayout(0),
-          entries: shadeInputEntries(inputs.gbuffer, atlas, inputs.brdfLut, this.sampler, this.uniform, skyView),
+          entries: [
+            ...shadeInputEntries(inputs.gbuffer, atlas, inputs.brdfLut, this.sampler, this.uniform, skyView),
+            ...(mirror
+              ? [
+                  {
+                    binding: STUDIO_ENV_MIRROR_BINDING,
+                    resource: mirror.createView({ label: 'StudioShadePass.mirror' }),
+                  },
+                ]
+              : []),
+          ],
         }),
     );
     drawFullscreen(encoder, `StudioShadePass.${view}`, target, pipeline, bindGroup, timestampWrites);

@@ -20,7 +20,7 @@ import { equirectPixelOf } from '../../src/ibl/equirect.ts';
 import type { HdrImage } from '../../src/ibl/rgbe/rgbe-image.ts';
 
 const SPACINGS: readonly StudioEnvSpacing[] = ['perceptual', 'alpha', 'solid-angle'];
-const MAPPINGS: readonly StudioEnvLodMapping[] = ['curve', 'alpha'];
+const MAPPINGS: readonly StudioEnvLodMapping[] = ['curve', 'alpha', 'mirror-tail'];
 
 function constantMap(width: number, height: number, value: number): HdrImage {
   return { width, height, data: new Float32Array(width * height * 3).fill(value) };

@@ -49,6 +49,7 @@ export const LOOKUP_SCHEDULE_CANDIDATES: readonly LookupCandidate[] = [
     options: { ...STUDIO_ENV_FAST_OPTIONS, baseSize: 512, levelCount: 6, integrateFrom: 3 },
   },
   ...ownSizeCandidates(),
+  ...nearMirrorCandidates(),
 ];
 
 /**
@@ -89,6 +90,59 @@ function ownSizeCandidates(): LookupCandidate[] {
     own('own sizes, 27 levels (3 per octave), geometric', 256, 27, 3, 64, geometric),
     own('own sizes, base 512, 19 levels (2 per octave), geometric', 512, 19, 2, 64, geometric),
   ];
+}
+
+/**
+ * The near-mirror levers (bench/README.md, lookup: "Near the mirror"): the mirror read from the source equirect, and
+ * the level pair mixed linearly in α² (the lobe's tail), on the defaults and on the own-size schedules.
+ */
+function nearMirrorCandidates(): LookupCandidate[] {
+  const equirect = { mirrorSource: 'equirect' } as const;
+  const tail = { lodMapping: 'mirror-tail' } as const;
+  const own19 = ownSizeCandidates().find((c) => c.name === 'own sizes, 19 levels (2 per octave), geometric')!.options;
+  return [
+    { name: 'mirror tail', options: tail },
+    { name: 'equirect mirror', options: equirect },
+    { name: 'equirect mirror, mirror tail', options: { ...equirect, ...tail } },
+    { name: 'own sizes, 19 levels, geometric, equirect mirror', options: { ...own19, ...equirect } },
+    {
+      name: 'own sizes, 19 levels, geometric, equirect mirror, mirror tail',
+      options: { ...own19, ...equirect, ...tail },
+    },
+    fromGlossy('from r = 0.125, 14 levels, geometric, equirect mirror, mirror tail', 4, 64),
+    fromGlossy('from r = 0.125, 14 levels, geometric, equirect mirror, mirror tail, 256 samples', 4, 256),
+    fromGlossy(
+      'from r = 0.125, 14 levels, 2 texels per α, geometric, equirect mirror, mirror tail, 256 samples',
+      2,
+      256,
+    ),
+    {
+      name: 'accurate, equirect mirror, mirror tail',
+      options: { ...STUDIO_ENV_ACCURATE_OPTIONS, ...equirect, ...tail },
+    },
+  ];
+}
+
+/**
+ * Own-size levels two per doubling of α from α_1 = 2^−6 (r = 0.125) to 1 (14 levels with the mirror): below level 1
+ * the mirror-tail mix from the source equirect stands in for the near-mirror levels, and its FIS levels (α < 1/16)
+ * are the costly part of the schedules above. `texelsPerAlpha`: the levels' face sizes (studioEnvLobeSizes).
+ */
+function fromGlossy(name: string, texelsPerAlpha: number, samples: number): LookupCandidate {
+  return {
+    name,
+    options: {
+      levelCount: 14,
+      spacing: 'solid-angle',
+      levelsPerOctave: 2,
+      levelBlend: 'geometric',
+      integrateFrom: 5,
+      samples,
+      levelSizes: studioEnvLobeSizes(256, 14, 'solid-angle', texelsPerAlpha, 16, 2),
+      mirrorSource: 'equirect',
+      lodMapping: 'mirror-tail',
+    },
+  };
 }
 
 export interface LookupSweepOptions {

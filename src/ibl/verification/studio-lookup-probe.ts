@@ -2,7 +2,7 @@ import { composeWgsl } from '../../gpu/wgsl-compose.ts';
 import { SHADER_SOURCES } from '../../gpu/shader-sources.ts';
 import { packUniform } from '../../gpu/uniform-layout.ts';
 import { STUDIO_LOOKUP_PROBE_PARAMS_LAYOUT } from '../precompute-uniforms.ts';
-import { studioEnvWgslConstants } from '../studio-env-levels.ts';
+import { STUDIO_ENV_MIRROR_BINDING, studioEnvMirrorSources, studioEnvWgslConstants } from '../studio-env-levels.ts';
 import type { StudioEnvironment } from '../studio-env.ts';
 import type { Vec3 } from '../cube-faces.ts';
 
@@ -24,10 +24,15 @@ function probePipeline(device: GPUDevice, env: StudioEnvironment): GPUComputePip
     env.levels.map((l) => l.size),
     env.levelBlend,
     env.levelsPerOctave,
+    env.mirrorSource,
   );
   let p = cache.get(prelude);
   if (!p) {
-    const code = composeWgsl('ibl/studio-lookup-probe.wgsl', SHADER_SOURCES, prelude);
+    const code = composeWgsl(
+      'ibl/studio-lookup-probe.wgsl',
+      { ...SHADER_SOURCES, ...studioEnvMirrorSources(env.mirrorSource) },
+      prelude,
+    );
     p = device.createComputePipeline({
       label: 'StudioLookupProbe',
       layout: 'auto',
@@ -101,6 +106,9 @@ export async function probeStudioLookup(
           { binding: 2, resource: { buffer: queryBuffer } },
           { binding: 3, resource: { buffer: resultBuffer } },
           { binding: 4, resource: { buffer: params } },
+          ...(env.mirrorTexture
+            ? [{ binding: STUDIO_ENV_MIRROR_BINDING, resource: env.mirrorTexture.createView({ label: 'mirror' }) }]
+            : []),
         ],
       }),
     );
