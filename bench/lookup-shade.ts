@@ -2,7 +2,7 @@
 // full-frame G-buffer (every pixel covered, normals of a sphere seen from the front, so the reflections sweep the
 // whole environment as on a product) with the material override at a few roughness values: near the mirror the
 // equirect mirror and the mirror-tail mix read other texels than the cube's level 0 (bench/README.md, lookup).
-import { timeStages } from '../src/gpu/stage-timer.ts';
+import { timeStages, type TimedStage } from '../src/gpu/stage-timer.ts';
 import { StudioShadePass } from '../src/render/studio-shade-pass.ts';
 import { GBUFFER_FORMATS } from '../src/render/gbuffer-pass.ts';
 import { cameraMatrices } from '../src/render/camera.ts';
@@ -76,34 +76,34 @@ export async function timeStudioShade(
   const passes = roughness.map(() => new StudioShadePass(device, 'rgba8unorm'));
   const m = cameraMatrices({ eye: [0, 0, 3], target: [0, 0, 0], up: [0, 1, 0], fovyDeg: 30, width, height }, 0.01, 100);
   try {
-    const times = await timeStages(
-      device,
-      roughness.map((r, i) => ({
-        name: `shade r=${r}`,
-        encode: (e, tw) =>
-          passes[i].encode(
-            e,
-            target.createView(),
-            { gbuffer: views, environment: env, brdfLut: brdfLutFor(device) },
-            {
-              view: m.view,
-              cameraPosition: [0, 0, 3],
-              focal: m.focal,
-              width,
-              height,
-              environmentRotation: environmentRotation({ up: 'y', yaw: 0 }),
-              materialOverride: { reflectance: 1, roughness: r },
-              background: [1, 1, 1],
-              exposureEv: 0,
-              intensity: 1,
-              toneMap: 'neutral',
-            },
-            'shaded',
-            tw,
-          ),
-      })),
-      repeats,
-    );
+    // The build (and any earlier work) done first, then one unmeasured run: pipelines compiled, clocks up.
+    await device.queue.onSubmittedWorkDone();
+    const stages: TimedStage[] = roughness.map((r, i) => ({
+      name: `shade r=${r}`,
+      encode: (e, tw) =>
+        passes[i].encode(
+          e,
+          target.createView(),
+          { gbuffer: views, environment: env, brdfLut: brdfLutFor(device) },
+          {
+            view: m.view,
+            cameraPosition: [0, 0, 3],
+            focal: m.focal,
+            width,
+            height,
+            environmentRotation: environmentRotation({ up: 'y', yaw: 0 }),
+            materialOverride: { reflectance: 1, roughness: r },
+            background: [1, 1, 1],
+            exposureEv: 0,
+            intensity: 1,
+            toneMap: 'neutral',
+          },
+          'shaded',
+          tw,
+        ),
+    }));
+    await timeStages(device, stages, 1);
+    const times = await timeStages(device, stages, repeats);
     return roughness.map((r, i) => ({ roughness: r, ms: times.ms[i] }));
   } finally {
     for (const p of passes) p.destroy();

@@ -140,8 +140,10 @@ export const STUDIO_ENV_FAST_OPTIONS: StudioEnvironmentOptions = Object.freeze({
 /**
  * The most accurate measured schedule, for when the build's cost matters less than the glossy lookups: 19 levels,
  * two per doubling of α (solid-angle spacing, α from 2^−8.5 to 1), each at its own face size (4/α texels, 256² down
- * to 16²), mixed geometrically, 256 GGX samples on the FIS levels. 2.5× the defaults' build wall time (8.6× their GPU
- * time) on an H200 for a worst error of 3.7 % instead of 113 % at r ≥ 0.05 (bench/README.md, lookup).
+ * to 16²), mixed geometrically, 256 GGX samples on the FIS levels; the mirror read from the source equirect and
+ * (α/α_1)² of level 1 mixed into it below level 1 (the mirror-tail mix). About 2.2× the defaults' build wall time
+ * (7.9× their GPU time) on an H200 for a worst error over the bundled maps of 9.9 % instead of 130 %, and 0 % at
+ * the mirror instead of 14.9 % (bench/README.md, lookup: "Near the mirror").
  */
 export const STUDIO_ENV_ACCURATE_OPTIONS: StudioEnvironmentOptions = Object.freeze({
   levelCount: 19,
@@ -151,6 +153,8 @@ export const STUDIO_ENV_ACCURATE_OPTIONS: StudioEnvironmentOptions = Object.free
   integrateFrom: 10,
   samples: 256,
   levelSizes: Object.freeze(studioEnvLobeSizes(STUDIO_ENV_BASE_SIZE, 19, 'solid-angle', 4, 16, 2)),
+  mirrorSource: 'equirect',
+  lodMapping: 'mirror-tail',
 });
 
 /** One separately timeable part of the build (src/gpu/stage-timer.ts). */

@@ -112,7 +112,7 @@ describe('level sizes', () => {
 });
 
 describe('the accurate preset', () => {
-  it('is 19 levels two per doubling of α, 256² down to 16², FIS below α = 1/16 and sums from it, mixed geometrically', () => {
+  it('is 19 levels two per doubling of α, 256² down to 16², FIS below α = 1/16 and sums from it, mixed geometrically, the mirror from the equirect with its tail', () => {
     const o = STUDIO_ENV_ACCURATE_OPTIONS;
     const levels = studioEnvLevels(
       256,
@@ -138,6 +138,7 @@ describe('the accurate preset', () => {
     ]);
     expect(levels.filter((l) => l.method === 'fis').every((l) => l.samples === 256)).toBe(true);
     expect(o.levelBlend).toBe('geometric');
+    expect([o.mirrorSource, o.lodMapping]).toEqual(['equirect', 'mirror-tail']);
   });
 });
 

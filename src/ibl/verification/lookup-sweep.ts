@@ -85,8 +85,8 @@ function ownSizeCandidates(): LookupCandidate[] {
     own('own sizes, 11 levels, solid-angle, geometric', 256, 11, 1, 64, geometric),
     own('own sizes, 19 levels (2 per octave)', 256, 19, 2, 64),
     own('own sizes, 19 levels (2 per octave), geometric', 256, 19, 2, 64, geometric),
-    // The same as STUDIO_ENV_ACCURATE_OPTIONS.
-    { name: 'own sizes, 19 levels (2 per octave), geometric, 256 samples', options: STUDIO_ENV_ACCURATE_OPTIONS },
+    // STUDIO_ENV_ACCURATE_OPTIONS before its near-mirror levers (nearMirrorCandidates).
+    own('own sizes, 19 levels (2 per octave), geometric, 256 samples', 256, 19, 2, 256, geometric),
     own('own sizes, 27 levels (3 per octave), geometric', 256, 27, 3, 64, geometric),
     own('own sizes, base 512, 19 levels (2 per octave), geometric', 512, 19, 2, 64, geometric),
   ];
@@ -104,22 +104,20 @@ function nearMirrorCandidates(): LookupCandidate[] {
     { name: 'mirror tail', options: tail },
     { name: 'equirect mirror', options: equirect },
     { name: 'equirect mirror, mirror tail', options: { ...equirect, ...tail } },
-    { name: 'own sizes, 19 levels, geometric, equirect mirror', options: { ...own19, ...equirect } },
     {
       name: 'own sizes, 19 levels, geometric, equirect mirror, mirror tail',
       options: { ...own19, ...equirect, ...tail },
     },
     fromGlossy('from r = 0.125, 14 levels, geometric, equirect mirror, mirror tail', 4, 64),
     fromGlossy('from r = 0.125, 14 levels, geometric, equirect mirror, mirror tail, 256 samples', 4, 256),
+    fromGlossy('from r = 0.125, 14 levels, 2 texels per α, geometric, equirect mirror, mirror tail', 2, 64),
     fromGlossy(
       'from r = 0.125, 14 levels, 2 texels per α, geometric, equirect mirror, mirror tail, 256 samples',
       2,
       256,
     ),
-    {
-      name: 'accurate, equirect mirror, mirror tail',
-      options: { ...STUDIO_ENV_ACCURATE_OPTIONS, ...equirect, ...tail },
-    },
+    // STUDIO_ENV_ACCURATE_OPTIONS: the 19 levels at 256 samples with both levers.
+    { name: 'accurate, equirect mirror, mirror tail', options: STUDIO_ENV_ACCURATE_OPTIONS },
   ];
 }
 
