@@ -1,8 +1,9 @@
 /**
  * A bounded least-recently-used cache of GPU resources with reference counts, shared by every viewer of a device
  * (a product grid showing one HDRI builds it once). Entries in use are never evicted; once more than `capacity`
- * entries exist, the least recently used unreferenced ones are destroyed. Builds may be asynchronous: concurrent
- * requests for one key share the build; a failed build is not cached.
+ * entries exist, or (with a byte budget) the built ones hold more than `maxBytes`, the least recently used
+ * unreferenced ones are destroyed. Builds may be asynchronous: concurrent requests for one key share the build; a
+ * failed build is not cached.
  */
 export interface CacheHandle<T> {
   readonly key: string;
@@ -11,9 +12,17 @@ export interface CacheHandle<T> {
   release(): void;
 }
 
+/** A bound on the bytes the cache's built entries hold, and how to tell an entry's bytes. */
+export interface CacheByteBudget<T> {
+  readonly maxBytes: number;
+  readonly sizeOf: (value: T) => number;
+}
+
 interface Entry<T> {
   readonly key: string;
   value: T | null;
+  /** The value's bytes once built (0 while building). */
+  bytes: number;
   pending: Promise<T> | null;
   refs: number;
   lastUse: number;
@@ -22,13 +31,25 @@ interface Entry<T> {
 export class ResourceCache<T> {
   private readonly entries = new Map<string, Entry<T>>();
   private clock = 0;
+  private builtBytes = 0;
 
   constructor(
     readonly capacity: number,
     private readonly destroyValue: (value: T) => void,
+    private readonly budget: CacheByteBudget<T> | null = null,
   ) {
     if (!(Number.isInteger(capacity) && capacity >= 1))
       throw new RangeError(`ResourceCache: capacity must be a positive integer, got ${capacity}`);
+    if (budget && !(budget.maxBytes > 0))
+      throw new RangeError(`ResourceCache: maxBytes must be positive, got ${budget.maxBytes}`);
+  }
+
+  /**
+   * Bytes the built entries hold (0 without a byte budget). At most `maxBytes` once nothing is being acquired,
+   * unless the entries in use alone hold more: those are never evicted.
+   */
+  get bytes(): number {
+    return this.builtBytes;
   }
 
   /** Entries that exist now (built or building), most recently used first; for tests and stats. */
@@ -45,7 +66,7 @@ export class ResourceCache<T> {
   async acquire(key: string, build: () => T | Promise<T>): Promise<CacheHandle<T>> {
     let entry = this.entries.get(key);
     if (!entry) {
-      entry = { key, value: null, pending: null, refs: 0, lastUse: 0 };
+      entry = { key, value: null, bytes: 0, pending: null, refs: 0, lastUse: 0 };
       this.entries.set(key, entry);
       const e = entry;
       e.pending = Promise.resolve()
@@ -54,6 +75,8 @@ export class ResourceCache<T> {
           (value) => {
             e.value = value;
             e.pending = null;
+            e.bytes = this.budget ? this.budget.sizeOf(value) : 0;
+            this.builtBytes += e.bytes;
             return value;
           },
           (error: unknown) => {
@@ -94,30 +117,35 @@ export class ResourceCache<T> {
   discard(key: string): boolean {
     const e = this.entries.get(key);
     if (!e || e.refs > 0 || e.value === null) return false;
-    this.entries.delete(key);
-    this.destroyValue(e.value);
+    this.remove(e);
     return true;
   }
 
   /** Destroys every unreferenced entry (e.g. before the device goes). */
   clear(): void {
-    for (const [key, e] of this.entries) {
-      if (e.refs === 0 && e.value !== null) {
-        this.entries.delete(key);
-        this.destroyValue(e.value);
-      }
+    for (const e of [...this.entries.values()]) {
+      if (e.refs === 0 && e.value !== null) this.remove(e);
     }
   }
 
+  private overBudget(): boolean {
+    return this.entries.size > this.capacity || (!!this.budget && this.builtBytes > this.budget.maxBytes);
+  }
+
   private evict(): void {
-    if (this.entries.size <= this.capacity) return;
+    if (!this.overBudget()) return;
     const idle = [...this.entries.values()]
       .filter((e) => e.refs === 0 && e.value !== null)
       .sort((a, b) => a.lastUse - b.lastUse);
     for (const e of idle) {
-      if (this.entries.size <= this.capacity) break;
-      this.entries.delete(e.key);
-      this.destroyValue(e.value!);
+      if (!this.overBudget()) break;
+      this.remove(e);
     }
+  }
+
+  private remove(e: Entry<T>): void {
+    this.entries.delete(e.key);
+    this.builtBytes -= e.bytes;
+    this.destroyValue(e.value!);
   }
 }

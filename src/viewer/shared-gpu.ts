@@ -2,6 +2,7 @@ import { RelightError } from '../errors.ts';
 import { safariLikeDeviceDescriptor } from '../gpu/safari-like.ts';
 import { ResourceCache } from './resource-cache.ts';
 import { destroyEnvironment, type BuiltEnvironment } from './environment-source.ts';
+import { environmentBytes } from './environment-bytes.ts';
 
 /**
  * One GPUDevice for every viewer of the page (a product grid must not open a device per tile), requested with
@@ -16,6 +17,13 @@ export interface SharedGpu {
 
 /** Built environments kept per device (the one on screen in each viewer, plus this many idle ones at most). */
 export const ENVIRONMENT_CACHE_SIZE = 4;
+
+/**
+ * The GPU bytes the cached environments may hold together (src/viewer/environment-bytes.ts): idle ones are let go,
+ * least recently used first, past it. A count alone let four 8K skies (256 MiB each) stay; this keeps four studio
+ * environments with 2K skies' worth (docs/RELIABILITY.md, "Memory and long sessions").
+ */
+export const ENVIRONMENT_CACHE_BYTES = 64 * 1024 * 1024;
 
 let current: Promise<SharedGpu> | null = null;
 const lostListeners = new Set<(reason: string) => void>();
@@ -37,7 +45,10 @@ async function create(): Promise<SharedGpu> {
   const shared: SharedGpu = {
     device,
     format: gpu.getPreferredCanvasFormat(),
-    environments: new ResourceCache<BuiltEnvironment>(ENVIRONMENT_CACHE_SIZE, destroyEnvironment),
+    environments: new ResourceCache<BuiltEnvironment>(ENVIRONMENT_CACHE_SIZE, destroyEnvironment, {
+      maxBytes: ENVIRONMENT_CACHE_BYTES,
+      sizeOf: environmentBytes,
+    }),
   };
   // The shared device is never destroyed on purpose, so any loss (reason 'destroyed' included: a page script or
   // the browser tearing it down) is one the viewers must recover from.
