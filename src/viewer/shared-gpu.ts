@@ -20,8 +20,8 @@ export const ENVIRONMENT_CACHE_SIZE = 4;
 
 /**
  * The GPU bytes the cached environments may hold together (src/viewer/environment-bytes.ts): idle ones are let go,
- * least recently used first, past it. A count alone let four 8K skies (256 MiB each) stay; this keeps four studio
- * environments with 2K skies' worth (docs/RELIABILITY.md, "Memory and long sessions").
+ * least recently used first, past it. Four studio environments without a sky (6 MiB each) stay under it and the
+ * count binds; the sky of a large HDR is what a count alone let grow (an 8K one is 256 MiB): docs/RELIABILITY.md.
  */
 export const ENVIRONMENT_CACHE_BYTES = 64 * 1024 * 1024;
 
