@@ -10,7 +10,7 @@
 //   environments the cache may keep (ENVIRONMENT_CACHE_SIZE − 1 more, each measured), and never grow past that
 //   on the way; the page's JS heap after a forced GC stays within a fixed margin of its level after warm-up.
 // `npm test` runs a deterministic slice; `npm run soak` the full 200 + 200 (RELIGHT_SOAK=full), which also writes
-// test-results/soak/memory.md, the table in docs/RELIABILITY.md.
+// test-results/soak/memory.md, the table in docs/RELIABILITY.md (RELIGHT_SOAK_TRACE=1 prints each step's time).
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
