@@ -39,6 +39,7 @@ import {
 } from './scripted-interaction.ts';
 import { OBSERVED_ATTRIBUTES } from './element-attributes.ts';
 import { BUNDLED_HDRI_BASE } from './bundled-assets.ts';
+import { pageUrl, pageUrlOrNull } from './page-url.ts';
 import {
   OPTION_IN_USE,
   defineAttributeProperties,
@@ -358,9 +359,12 @@ export class RelightViewerElement extends HTMLElement {
       this.setAttribute('environment-image', source); // the attribute follows, as on model-viewer
     }
     if (typeof source === 'string') {
-      this.options = { ...this.options, environmentImage: parseOption('environmentImage', source, 'environment') };
+      this.options = {
+        ...this.options,
+        environmentImage: parseOption('environmentImage', pageUrl(source), 'environment'),
+      };
     }
-    await this.ensureViewer().setEnvironment(source);
+    await this.ensureViewer().setEnvironment(typeof source === 'string' ? pageUrl(source) : source);
   }
 
   /** The current orbit (θ, φ in radians, distance in world units) and its model-viewer spelling. */
@@ -694,9 +698,12 @@ export class RelightViewerElement extends HTMLElement {
 
   /** skybox-image and the lighting: the skybox lights the scene too unless environment-image is set (model-viewer). */
   private updateImages(): void {
-    const skybox = this.getAttribute('skybox-image');
+    const skybox = pageUrlOrNull(this.getAttribute('skybox-image'));
     const skyboxImage = parseOption('skyboxImage', skybox);
-    const lighting = parseOption('environmentImage', lightingImage(this.getAttribute('environment-image'), skybox));
+    const lighting = parseOption(
+      'environmentImage',
+      lightingImage(pageUrlOrNull(this.getAttribute('environment-image')), skybox),
+    );
     // Only a change names the lighting anew (which replaces bytes given to setEnvironment).
     const named = lighting !== (this.options.environmentImage ?? DEFAULT_OPTIONS.environmentImage);
     this.setOptions(named ? { skyboxImage, environmentImage: lighting } : { skyboxImage });
@@ -801,7 +808,8 @@ export class RelightViewerElement extends HTMLElement {
     const viewer = this.ensureViewer();
     this.progressBar.style.width = '0'; // also when one load replaces another still in flight
     // An absent or empty src shows nothing (as on model-viewer); failures arrive as `error` events.
-    viewer.load(this.getAttribute('src') || null).catch(() => undefined);
+    const src = this.getAttribute('src');
+    viewer.load(src ? pageUrl(src) : null).catch(() => undefined);
   }
 
   /** The canvas's WebGPU context on the viewer's device (configured again after a device loss). */

@@ -124,4 +124,31 @@ describe('<relight-viewer> network requests', { retry: 2 }, () => {
     expect(opened.errors).toEqual([]);
     await opened.page.close();
   }, 300_000);
+
+  it("a page's <base href> resolves a relative src and environment-image, as it does an <img src>", async () => {
+    const opened = await session.open('/tests/browser/pages/element-network.html', {
+      viewport: { width: 200, height: 160 },
+    });
+    const log = recordNetwork(opened.page);
+    const url = await opened.page.evaluate(async () => {
+      const base = document.createElement('base');
+      base.href = '/scenes/';
+      document.head.append(base);
+      const v = document.getElementById('viewer') as unknown as HTMLElement & { ready: Promise<void> };
+      const load = new Promise<string>((resolve) =>
+        v.addEventListener('load', (e) => resolve((e as CustomEvent<{ url: string }>).detail.url), { once: true }),
+      );
+      v.setAttribute('environment-image', '../hdri/park.hdr');
+      v.setAttribute('src', 'product.ply');
+      const loaded = await load;
+      await v.ready;
+      return loaded;
+    });
+    await settled(log);
+    expect(new URL(url).pathname).toBe('/scenes/product.ply');
+    expect(count(log.finished, '/scenes/product.ply')).toBe(1);
+    expect(count(log.finished, '/hdri/park.hdr')).toBe(1);
+    expect(log.started.filter((p) => p.startsWith('/tests/browser/pages/') && isAsset(p))).toEqual([]);
+    await opened.page.close();
+  }, 240_000);
 });

@@ -317,7 +317,7 @@ describe('soak: scene and environment switches', () => {
       const changes = soak.events
         .filter((e) => e.type === 'environment-change')
         .map((e) => e.detail as { key: string; quality: string });
-      expect(changes.at(-1)!.key.startsWith(`url:${last.environment.path}|reference`)).toBe(true);
+      expect(changes.at(-1)!.key.startsWith(`url:${session.server.url(last.environment.path)}|reference`)).toBe(true);
       expect(changes.at(-1)!.quality).toBe('final');
       expect(soak.events.filter((e) => e.type === 'error')).toEqual([]);
       const finalShot = await shot(opened);
