@@ -17,41 +17,77 @@ export interface SharedGpu {
 /** Built environments kept per device (the one on screen in each viewer, plus this many idle ones at most). */
 export const ENVIRONMENT_CACHE_SIZE = 4;
 
-let current: Promise<SharedGpu> | null = null;
-const lostListeners = new Set<(reason: string) => void>();
+/** Told when a provider's device is lost: the words the browser gave, and the device that went. */
+export type GpuLostListener = (reason: string, device: GPUDevice) => void;
 
-export function sharedGpu(): Promise<SharedGpu> {
-  current ??= create().catch((e: unknown) => {
-    current = null;
-    throw e;
-  });
-  return current;
+/** A device shared by every viewer that asks for it, made again after a loss (sharedGpu is the page's). */
+export interface GpuProvider {
+  /** The live device (requested on first use, and again after a loss). */
+  shared(): Promise<SharedGpu>;
+  /** Calls `listener` when the device is lost; returns the unsubscribe. */
+  onLost(listener: GpuLostListener): () => void;
 }
 
-async function create(): Promise<SharedGpu> {
+/**
+ * A provider over `request` (which opens a device and names its canvas format). On a loss it forgets the device
+ * (the next shared() requests a new one), tells the listeners, then empties its environment cache, so that nothing
+ * built on the old device outlives it in JS.
+ */
+export function createGpuProvider(
+  request: () => Promise<{ device: GPUDevice; format: GPUTextureFormat }>,
+): GpuProvider {
+  let current: Promise<SharedGpu> | null = null;
+  const lostListeners = new Set<GpuLostListener>();
+  const create = async (): Promise<SharedGpu> => {
+    const { device, format } = await request();
+    const shared: SharedGpu = {
+      device,
+      format,
+      environments: new ResourceCache<BuiltEnvironment>(ENVIRONMENT_CACHE_SIZE, destroyEnvironment),
+    };
+    // The shared device is never destroyed on purpose, so any loss (reason 'destroyed' included: a page script or
+    // the browser tearing it down) is one the viewers must recover from.
+    void device.lost.then((info) => {
+      if (resolved === shared) current = null;
+      const reason = info.message || `the GPU device was lost (${info.reason})`;
+      for (const listener of [...lostListeners]) listener(reason, device);
+      // After the viewers gave back what they held: builds still in flight are released to it when they end.
+      shared.environments.clear();
+    });
+    resolved = shared;
+    return shared;
+  };
+  let resolved: SharedGpu | null = null;
+  return {
+    shared() {
+      current ??= create().catch((e: unknown) => {
+        current = null;
+        throw e;
+      });
+      return current;
+    },
+    onLost(listener) {
+      lostListeners.add(listener);
+      return () => lostListeners.delete(listener);
+    },
+  };
+}
+
+const page = createGpuProvider(async () => {
   const gpu = (globalThis.navigator as Navigator | undefined)?.gpu;
   if (!gpu) throw new RelightError('webgpu-unavailable', 'this browser has no WebGPU (navigator.gpu is missing)');
   const adapter = await gpu.requestAdapter();
   if (!adapter) throw new RelightError('webgpu-unavailable', 'WebGPU is present but gave no adapter');
   const device = await adapter.requestDevice(safariLikeDeviceDescriptor('relight-viewer'));
-  const shared: SharedGpu = {
-    device,
-    format: gpu.getPreferredCanvasFormat(),
-    environments: new ResourceCache<BuiltEnvironment>(ENVIRONMENT_CACHE_SIZE, destroyEnvironment),
-  };
-  // The shared device is never destroyed on purpose, so any loss (reason 'destroyed' included: a page script or
-  // the browser tearing it down) is one the viewers must recover from.
-  void device.lost.then((info) => {
-    if (shared === lastResolved) current = null;
-    for (const listener of [...lostListeners]) listener(info.message || `the GPU device was lost (${info.reason})`);
-  });
-  lastResolved = shared;
-  return shared;
-}
-let lastResolved: SharedGpu | null = null;
+  return { device, format: gpu.getPreferredCanvasFormat() };
+});
 
-/** Calls `listener` when the shared device is lost (not when destroyed on purpose); returns the unsubscribe. */
-export function onGpuLost(listener: (reason: string) => void): () => void {
-  lostListeners.add(listener);
-  return () => lostListeners.delete(listener);
+/** The page's device, shared by every viewer on it. */
+export function sharedGpu(): Promise<SharedGpu> {
+  return page.shared();
+}
+
+/** Calls `listener` when the page's shared device is lost; returns the unsubscribe. */
+export function onGpuLost(listener: GpuLostListener): () => void {
+  return page.onLost(listener);
 }

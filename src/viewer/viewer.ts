@@ -46,6 +46,7 @@ import {
 import { CameraMotion, type CameraPose } from './camera-motion.ts';
 import { checkOptions, DEFAULT_OPTIONS, parseOption, type ViewerOptions } from './options.ts';
 import { onGpuLost, sharedGpu, type SharedGpu } from './shared-gpu.ts';
+import { DeviceLossStreak, lostDuring, readCutOff } from './device-loss.ts';
 import { GBufferProbe, type GBufferPixel, type ProbePixel } from '../render/gbuffer-probe.ts';
 import { surfaceAt } from './hotspot-geometry.ts';
 import { environmentCredentials, fetchCredentials } from './fetch-credentials.ts';
@@ -108,8 +109,11 @@ export type ViewerGpu = SharedGpu;
 export interface ViewerConfig {
   /** The device to draw with; defaults to the page's shared one (navigator.gpu, Safari's limits). */
   readonly gpu?: () => Promise<ViewerGpu>;
-  /** Subscribes to the device's loss; defaults to the shared device's. Returns the unsubscribe. */
-  readonly onGpuLost?: (listener: (reason: string) => void) => () => void;
+  /**
+   * Subscribes to the device's loss; defaults to the shared device's. Returns the unsubscribe. A listener told the
+   * device that went ignores the loss of one the viewer has already left.
+   */
+  readonly onGpuLost?: (listener: (reason: string, device?: GPUDevice) => void) => () => void;
   /** The loader (its worker); defaults to a module Worker (src/loader/loader-worker.ts). */
   readonly loader?: () => SplatLoader;
   /**
@@ -124,6 +128,11 @@ export interface ViewerConfig {
    * full one (default true; false: the first lit frame waits for the full build).
    */
   readonly environmentPreview?: boolean;
+  /**
+   * How long after a recovery from a lost device another loss is the second in a row, which stops the view (fatal
+   * 'device-lost') instead of reloading again, ms (src/viewer/device-loss.ts; default DEVICE_LOSS_WINDOW_MS, 30 s).
+   */
+  readonly deviceLossWindowMs?: number;
 }
 
 /** A scene's bytes or where to fetch them. */
@@ -136,7 +145,7 @@ export type ViewerSource = string | Uint8Array | ArrayBuffer | LoadSource;
  * event paths: they end in `error` (and, where the view cannot go on, state 'failed').
  */
 export class Viewer {
-  private readonly config: Required<Omit<ViewerConfig, 'hdriBase' | 'streamingPreview'>> & {
+  private readonly config: Required<Omit<ViewerConfig, 'hdriBase' | 'streamingPreview' | 'deviceLossWindowMs'>> & {
     hdriBase: () => string;
     streamingPreview: () => boolean;
   };
@@ -176,7 +185,19 @@ export class Viewer {
   /** When this load first framed a scene (null before): later scenes keep a camera the visitor moved since. */
   private framedAt: number | null = null;
   private stopLost: (() => void) | null = null;
-  private recoveries = 0;
+  /** Whether a device loss is recovered from or is the second in a row (src/viewer/device-loss.ts). */
+  private readonly lossStreak: DeviceLossStreak;
+  /**
+   * The load a device loss cut off and the reload that replaced it on a new device: the first load's promise
+   * follows the reload's (null before any loss).
+   */
+  private recovery: { request: number; reload: Promise<void> } | null = null;
+  /** The load a second loss in a row stopped, and that failure: its promise rejects with it. */
+  private lossFailure: { request: number; error: RelightError } | null = null;
+  /** Set by deviceLost just before its reload: that load keeps the camera where the visitor had it. */
+  private reloadAfterLoss = false;
+  /** The request number of the reload after a loss while it runs (its scene keeps the camera). */
+  private recoveringRequest: number | null = null;
   private readyWaiters: { resolve: () => void; reject: (e: RelightError) => void }[] = [];
   private lastFrameMs = 0;
   /** The current load's whole scene is installed (a failed environment alone can then be recovered from). */
@@ -206,6 +227,7 @@ export class Viewer {
           : () => (config.streamingPreview as boolean | undefined) ?? true,
       environmentPreview: config.environmentPreview ?? true,
     };
+    this.lossStreak = new DeviceLossStreak(config.deviceLossWindowMs);
   }
 
   // ---- events ---------------------------------------------------------------------------------------------
@@ -347,6 +369,11 @@ export class Viewer {
     // Bytes are copied once here: the worker takes each load's copy, and a reload after a device loss needs them.
     this.source = typeof source === 'string' || source === null ? source : ownedBytes(source);
     const request = ++this.request;
+    const recovering = this.reloadAfterLoss;
+    this.reloadAfterLoss = false;
+    this.recoveringRequest = recovering ? request : null;
+    // A load the page asks for (its "try again" after a failure, too) starts the count of losses in a row over.
+    if (!recovering) this.lossStreak.reset();
     this.sceneComplete = false;
     this.teardownScene();
     if (source === null) {
@@ -355,7 +382,7 @@ export class Viewer {
     }
     this.setState('loading');
     this.previewShown = false;
-    this.framedAt = null;
+    if (!recovering) this.framedAt = null;
     try {
       await this.ensureGpu();
       if (request !== this.request) throw new RelightError('aborted', 'a newer load or dispose() replaced this one');
@@ -402,6 +429,10 @@ export class Viewer {
       this.invalidate();
     } catch (e) {
       if (request !== this.request || (isRelightError(e) && e.code === 'aborted')) {
+        // A device loss replaced this load with a reload on a new device (which this promise follows), or stopped
+        // it for good (the second loss in a row).
+        if (this.recovery?.request === request) return this.recovery.reload;
+        if (this.lossFailure?.request === request) throw this.lossFailure.error;
         throw isRelightError(e) && e.code === 'aborted'
           ? e
           : new RelightError('aborted', 'a newer load replaced this one');
@@ -443,7 +474,9 @@ export class Viewer {
     // Frame the scene unless the visitor has moved the camera since this load first framed one (or the up axis
     // changed under it: a preview's guess from the first rows can differ from the whole file's).
     const upChanged = this.framedAt !== null && scene.upAxis !== previousUp;
-    if (this.framedAt === null || !(this.lastInteraction > this.framedAt) || upChanged) {
+    // The reload after a device loss is the same scene: the camera (moving or not) goes on from where it was.
+    const kept = request === this.recoveringRequest && this.motion !== null && !upChanged;
+    if (!kept && (this.framedAt === null || !(this.lastInteraction > this.framedAt) || upChanged)) {
       this.resetCamera('jump');
       this.framedAt = performance.now();
     }
@@ -456,7 +489,9 @@ export class Viewer {
     if (this.gpu) return this.gpu;
     const gpu = await this.config.gpu();
     this.gpu = gpu;
-    this.stopLost ??= this.config.onGpuLost((reason) => void this.deviceLost(reason));
+    this.stopLost ??= this.config.onGpuLost((reason, device) => {
+      if (device === undefined || this.gpu?.device === device) this.deviceLost(reason);
+    });
     return gpu;
   }
 
@@ -556,6 +591,8 @@ export class Viewer {
         // A request came in the microtasks between the loop's last check and here, while environmentLoop was still
         // set: nothing started it, so a new loop builds it (and settles its waiters, kept for it).
         this.environmentLoop = this.runEnvironmentLoop();
+      } else if (this.recoveringRequest !== null && this.recoveringRequest === this.request) {
+        // The device was lost: what is waiting is asked for again by the reload, and settles with its build.
       } else {
         // Anything still waiting asked for an environment that a later request replaced: it is settled too.
         for (const w of this.environmentWaiters.splice(0)) w.resolve();
@@ -1014,9 +1051,29 @@ export class Viewer {
    * environment are in; for tests, thumbnails and Node.
    */
   async snapshot(width: number, height: number): Promise<{ width: number; height: number; data: Uint8Array }> {
-    await this.ready;
-    await this.settled();
-    const gpu = this.gpu!;
+    // A device lost during the read: once more on the new device, after the recovery (a second loss rejects ready).
+    for (let attempt = 0; ; attempt++) {
+      await this.ready;
+      await this.settled();
+      // No device here: lost between the two (the next ready waits for the recovery).
+      const gpu = this.gpu;
+      if (gpu) {
+        try {
+          const frame = await this.snapshotOn(gpu, width, height);
+          if (this.gpu === gpu) return frame;
+        } catch (e) {
+          if (!(await lostDuring(gpu.device, e))) throw e;
+        }
+      }
+      if (attempt >= 2) throw readCutOff('snapshot');
+    }
+  }
+
+  private async snapshotOn(
+    gpu: ViewerGpu,
+    width: number,
+    height: number,
+  ): Promise<{ width: number; height: number; data: Uint8Array }> {
     this.setViewSize(width, height);
     const texture = gpu.device.createTexture({
       label: 'viewer snapshot',
@@ -1057,7 +1114,14 @@ export class Viewer {
     const gpu = this.gpu;
     if (!drawn || !gpu) return null;
     if (this.probe?.device !== gpu.device) this.probe = new GBufferProbe(gpu.device);
-    const samples = await this.probe.read(drawn, pixels(drawn.camera));
+    let samples: GBufferPixel[];
+    try {
+      samples = await this.probe.read(drawn, pixels(drawn.camera));
+    } catch (e) {
+      throw (await lostDuring(gpu.device, e)) ? readCutOff('reading the frame') : e;
+    }
+    // Read on a device lost meanwhile: its values are not the frame's.
+    if (this.gpu !== gpu) throw readCutOff('reading the frame');
     return { camera: drawn.camera, depthFar: drawn.depthFar, samples };
   }
 
@@ -1103,20 +1167,60 @@ export class Viewer {
     this.fail(error);
   }
 
-  /** The shared device is gone: everything on it is invalid. Rebuild once (scene and environment) on a new one. */
-  private async deviceLost(reason: string): Promise<void> {
+  /**
+   * The device is gone, and everything on it with it. The first loss reloads the scene on a new device (the
+   * environment and camera follow); a second in a row (src/viewer/device-loss.ts) stops the view with a fatal
+   * 'device-lost'. Nothing of the old device is kept: its scene, environment reference and read-back probe go.
+   */
+  private deviceLost(reason: string): void {
     if (!this.gpu) return;
     this.gpu = null;
-    this.view = null; // its buffers died with the device
+    this.scheduler = null;
+    this.view?.destroy(); // freed with the device already; destroy() lets go of the JS side at once
+    this.view = null;
+    this.probe = null;
+    this.environment?.release(); // back to the old device's cache, which empties itself after the loss
     this.environment = null;
     this.wantedEnvironment = null;
-    this.emit('error', { code: 'device-lost', message: reason, fatal: false });
-    if (this.recoveries++ >= 1) {
-      this.fail(new RelightError('device-lost', `the GPU device was lost again (${reason})`));
+    const cutOff = this.request;
+    if (this.lossStreak.lost(performance.now()) === 'fatal') {
+      const error = new RelightError('device-lost', `the GPU device was lost again, soon after a recovery (${reason})`);
+      this.lossFailure = { request: cutOff, error };
+      this.recoveringRequest = null;
+      this.request++; // stops the load in flight: its promise rejects with `error`
+      this.loader?.cancel();
+      this.sceneComplete = false;
+      this.settleAllEnvironments(error);
+      this.fail(error);
       return;
     }
+    this.emit('error', { code: 'device-lost', message: reason, fatal: false });
     this.emit('recovering', { reason });
-    if (this.source !== null) await this.load(this.source).catch(() => undefined);
+    if (this.source === null) {
+      this.lossStreak.recovered(performance.now());
+      return;
+    }
+    this.reloadAfterLoss = true;
+    const reload = this.load(this.source);
+    this.recovery = { request: cutOff, reload };
+    const request = this.request;
+    reload.then(
+      () => {
+        this.lossStreak.recovered(performance.now());
+        if (this.recoveringRequest === request) this.recoveringRequest = null;
+      },
+      (e: unknown) => {
+        // A newer load took over (its environment requests settle the waiters); any other failure settles them now.
+        if (this.recoveringRequest !== request) return;
+        this.recoveringRequest = null;
+        this.settleAllEnvironments(this.asError(e));
+      },
+    );
+  }
+
+  /** Settles every setEnvironment() still waiting: rejected with `error`. */
+  private settleAllEnvironments(error: RelightError): void {
+    for (const w of this.environmentWaiters.splice(0)) w.reject(error);
   }
 
   /**
