@@ -270,6 +270,12 @@ export const ELEMENT_MEMBERS = {
     type: '() => void',
     description: 'The interaction prompt shows again after its threshold, as if nobody had interacted.',
   },
+  reload: {
+    kind: 'method',
+    type: '() => Promise<void>',
+    description:
+      'Loads src again, a page\'s "try again" after the view stopped (a second GPU device loss in a row, a failed fetch); resolves once ready.',
+  },
 } as const;
 
 /** The element's slots (model-viewer's names), for the manifest. */

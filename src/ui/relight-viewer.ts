@@ -464,17 +464,31 @@ export class RelightViewerElement extends HTMLElement {
       qualityArgument = quality,
       idealAspect: crop = false,
     } = typeof options === 'string' ? { mimeType: options } : (options ?? {});
-    await this.renderFrame();
-    // The canvas keeps its last frame only until the next task; render and read (or copy) in one go.
-    this.draw(performance.now(), true);
-    const source = crop ? this.croppedFrame() : this.canvas;
-    return new Promise((resolve, reject) =>
-      source.toBlob(
-        (b) => (b ? resolve(b) : reject(new RelightError('internal', 'toBlob produced nothing'))),
-        mimeType,
-        qualityArgument,
-      ),
-    );
+    // A device lost in between leaves nothing drawn, or a frame of the dead device: again, once the view is back
+    // on the new one (renderFrame waits for it, and rejects where a second loss stopped the view).
+    for (let attempt = 0; ; attempt++) {
+      await this.renderFrame();
+      const device = this.viewer?.device?.device;
+      // The canvas keeps its last frame only until the next task; render and read (or copy) in one go.
+      const drawn = this.draw(performance.now(), true);
+      const source = drawn ? (crop ? this.croppedFrame() : this.canvas) : null;
+      const blob = source ? await canvasBlob(source, mimeType, qualityArgument) : null;
+      const sameDevice = this.viewer?.device?.device === device;
+      if (blob && sameDevice) return blob;
+      if (drawn && sameDevice) throw new RelightError('internal', 'toBlob produced nothing');
+      if (attempt >= 2)
+        throw new RelightError('device-lost', 'toBlob: the GPU device was lost while drawing the frame');
+    }
+  }
+
+  /**
+   * Loads src again: a page's "try again" after the view stopped (a second device loss in a row, a failed fetch);
+   * resolves once it is ready, rejects with the error that stopped it.
+   */
+  async reload(): Promise<void> {
+    if (this.started) this.loadSrc();
+    else this.start();
+    await this.ensureViewer().ready;
   }
 
   /**
@@ -536,15 +550,22 @@ export class RelightViewerElement extends HTMLElement {
       this.picked = true;
       viewer.setDepthNeeded(true); // `auto` keeps depth from now on; the frame below draws it
     }
-    await this.renderFrame();
-    const width = this.clientWidth,
-      height = this.clientHeight;
-    if (!(width > 0 && height > 0)) return null;
-    const hit = await viewer.positionAndNormalFromPoint(
-      (x * this.canvas.width) / width,
-      (y * this.canvas.height) / height,
-    );
-    return hit ? { position: vector3(hit.position), normal: vector3(hit.normal), uv: null } : null;
+    // A read that the loss of the device cut off ('device-lost') is made again once the view is back on a new one.
+    for (let attempt = 0; ; attempt++) {
+      await this.renderFrame();
+      const width = this.clientWidth,
+        height = this.clientHeight;
+      if (!(width > 0 && height > 0)) return null;
+      try {
+        const hit = await viewer.positionAndNormalFromPoint(
+          (x * this.canvas.width) / width,
+          (y * this.canvas.height) / height,
+        );
+        return hit ? { position: vector3(hit.position), normal: vector3(hit.normal), uv: null } : null;
+      } catch (e) {
+        if (!(isRelightError(e) && e.code === 'device-lost') || attempt >= 2) throw e;
+      }
+    }
   }
 
   /** With reveal="manual", takes the poster down (once a frame is drawn); model-viewer's dismissPoster(). */
@@ -777,10 +798,12 @@ export class RelightViewerElement extends HTMLElement {
       this.dispatch('environment-change', detail);
     });
     viewer.on('error', (detail) => {
+      if (detail.fatal) this.recovering = false; // the view stopped: its message replaces "coming back"
       if (detail.fatal) finishProgress();
       this.onViewerError(detail);
     });
     viewer.on('recovering', () => {
+      this.context?.unconfigure(); // lets go of the old device's canvas textures
       this.context = null;
       this.recovering = true;
       this.modelVisibility.setDrawn(false);
@@ -890,12 +913,15 @@ export class RelightViewerElement extends HTMLElement {
     });
   }
 
-  /** Draws if something changed (or `force`) and the element is on screen; keeps animating while auto-rotating. */
-  private draw(time: number, force: boolean): void {
+  /**
+   * Draws if something changed (or `force`) and the element is on screen; keeps animating while auto-rotating.
+   * Returns whether a frame was drawn.
+   */
+  private draw(time: number, force: boolean): boolean {
     const viewer = this.viewer;
     const previousFrame = this.lastAnimationFrame;
     this.lastAnimationFrame = null;
-    if (!viewer || (!this.visible && !force)) return;
+    if (!viewer || (!this.visible && !force)) return false;
     const dpr = Math.min(MAX_PIXEL_RATIO, globalThis.devicePixelRatio || 1);
     const target = RelightViewerElement.renderScaleTargetMs;
     if (Number.isFinite(target) && target > 0) this.renderScale.setTargetFrameMs(target);
@@ -915,16 +941,18 @@ export class RelightViewerElement extends HTMLElement {
       this.dispatchRenderScale(reason, dpr, width, height);
     }
     const resized = this.canvas.width !== width || this.canvas.height !== height;
+    let drew = false;
     try {
       viewer.setViewSize(width, height);
       if (viewer.tick(time, force || resized)) {
         const context = this.canvasContext();
-        if (!context) return;
+        if (!context) return false;
         if (resized) {
           this.canvas.width = width;
           this.canvas.height = height;
         }
         if (viewer.render(context.getCurrentTexture())) {
+          drew = true;
           this.frameDrawn = true;
           this.updatePosterLayer();
           this.placeHotspots(true);
@@ -935,9 +963,10 @@ export class RelightViewerElement extends HTMLElement {
     } catch (e) {
       // Nothing from an animation frame may reach the page uncaught: it stops the view, told as any failure.
       viewer.abort(isRelightError(e) ? e : new RelightError('internal', e instanceof Error ? e.message : String(e)));
-      return;
+      return false;
     }
     if (viewer.animating && this.visible) this.schedule();
+    return drew;
   }
 
   private dispatchRenderScale(
@@ -1046,6 +1075,11 @@ function slotWith(name: string, fallback: HTMLElement): HTMLDivElement {
   slot.append(fallback);
   wrapper.append(slot);
   return wrapper;
+}
+
+/** The canvas's image as a Blob, or null where the browser made none. */
+function canvasBlob(canvas: HTMLCanvasElement, mimeType: string, quality: number | undefined): Promise<Blob | null> {
+  return new Promise((resolve) => canvas.toBlob(resolve, mimeType, quality));
 }
 
 function loadingOf(value: string | null): 'eager' | 'lazy' | 'auto' {

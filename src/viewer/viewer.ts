@@ -1112,6 +1112,8 @@ export class Viewer {
   ): Promise<{ camera: PinholeCamera; depthFar: number; samples: GBufferPixel[] } | null> {
     const drawn = this.view?.drawnGBuffer;
     const gpu = this.gpu;
+    // Lost, the view coming back on a new device: the host reads again once it drew a frame there.
+    if (!gpu && this.recoveringRequest === this.request) throw readCutOff('reading the frame');
     if (!drawn || !gpu) return null;
     if (this.probe?.device !== gpu.device) this.probe = new GBufferProbe(gpu.device);
     let samples: GBufferPixel[];
