@@ -806,6 +806,9 @@ export class RelightViewerElement extends HTMLElement {
       this.context?.unconfigure(); // lets go of the old device's canvas textures
       this.context = null;
       this.recovering = true;
+      // The canvas is empty until the first frame on the new device: the poster covers it meanwhile.
+      this.frameDrawn = false;
+      this.updatePosterLayer();
       this.modelVisibility.setDrawn(false);
       this.message.textContent = shopperMessage('device-lost', false);
       this.message.hidden = false;

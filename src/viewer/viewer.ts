@@ -185,6 +185,8 @@ export class Viewer {
   /** When this load first framed a scene (null before): later scenes keep a camera the visitor moved since. */
   private framedAt: number | null = null;
   private stopLost: (() => void) | null = null;
+  /** Devices told lost (told to this viewer or not): one handed over already lost is not drawn on. */
+  private readonly lostDevices = new WeakSet<GPUDevice>();
   /** Whether a device loss is recovered from or is the second in a row (src/viewer/device-loss.ts). */
   private readonly lossStreak: DeviceLossStreak;
   /**
@@ -487,12 +489,19 @@ export class Viewer {
 
   private async ensureGpu(): Promise<ViewerGpu> {
     if (this.gpu) return this.gpu;
-    const gpu = await this.config.gpu();
-    this.gpu = gpu;
     this.stopLost ??= this.config.onGpuLost((reason, device) => {
+      if (device) this.lostDevices.add(device);
       if (device === undefined || this.gpu?.device === device) this.deviceLost(reason);
     });
-    return gpu;
+    // A device lost while it was being handed over is asked for again, once: the provider makes a new one.
+    for (let attempt = 0; ; attempt++) {
+      const gpu = await this.config.gpu();
+      if (!this.lostDevices.has(gpu.device)) {
+        this.gpu = gpu;
+        return gpu;
+      }
+      if (attempt >= 1) throw new RelightError('device-lost', 'the GPU device was lost as soon as it was opened');
+    }
   }
 
   private teardownScene(): void {

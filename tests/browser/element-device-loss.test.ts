@@ -40,8 +40,10 @@ interface PageState {
   errors: { type: string; code: string; message: string }[];
   loads: number;
   message: string | null;
+  poster: boolean;
   memory: { bytes: number; buffers: number; textures: number };
   oldReached: string[];
+  whileLost: { message: string | null; poster: boolean }[];
 }
 
 let session: BrowserSession;
@@ -89,7 +91,10 @@ async function expectRecovered(opened: OpenedPage, stage: string, devices = 2): 
   console.log(`${stage}: recovered in ${ms?.toFixed(0)} ms; live GPU ${s.memory.bytes} B (fresh: ${baseline.bytes} B)`);
   expect(s.devices).toBe(devices);
   expect(s.errors.map((e) => [e.type, e.code])).toEqual([['webglcontextlost', 'device-lost']]);
-  expect(s.message).toBeNull(); // "coming back" is gone once the scene is
+  // While it came back: the shopper's words over the poster (the canvas is empty); both gone once the scene is.
+  expect(s.whileLost).toEqual([{ message: 'The display was reset. The 3D view is coming back…', poster: true }]);
+  expect(s.message).toBeNull();
+  expect(s.poster).toBe(false);
   expect(s.memory.bytes).toBe(baseline.bytes);
   expect(s.oldReached).toEqual([]);
   expect(meanDiff(after, baseline.pixels)).toBeLessThan(1);
@@ -228,6 +233,7 @@ describe('<relight-viewer> over a lost device', () => {
       ['webglcontextlost', 'device-lost'],
     ]);
     expect(r.state.message).toMatch(/stopped/);
+    expect(r.state.poster).toBe(true);
     expect(r.state.devices).toBe(2);
     // The page's "try again".
     const retried = await opened.page.evaluate(async () => {

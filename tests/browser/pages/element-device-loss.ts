@@ -62,6 +62,8 @@ interface ErrorEventDetail {
 }
 
 const errors: ErrorEventDetail[] = [];
+/** The message and poster a task after each error event. */
+const whileLost: { message: string | null; poster: boolean }[] = [];
 const loads: number[] = [];
 let viewer: Viewer | null = null;
 
@@ -74,7 +76,18 @@ const loss = {
     RelightViewerElement.streamingPreview = false;
     const v = document.createElement('relight-viewer') as unknown as Viewer;
     v.id = 'viewer';
-    v.addEventListener('error', (e) => errors.push({ ...(e as unknown as CustomEvent<ErrorEventDetail>).detail }));
+    v.addEventListener('error', (e) => {
+      errors.push({ ...(e as unknown as CustomEvent<ErrorEventDetail>).detail });
+      // What the shopper sees while the view comes back (read a task later, once the element has shown it).
+      setTimeout(() => {
+        const root = v.shadowRoot!;
+        const message = root.querySelector('.message') as HTMLElement;
+        whileLost.push({
+          message: message.hidden ? null : message.textContent,
+          poster: !(root.querySelector('.slot.poster') as HTMLElement).hidden,
+        });
+      });
+    });
     v.addEventListener('load', () => loads.push(performance.now()));
     for (const [k, value] of Object.entries({ 'interaction-prompt': 'none', loading: 'eager', ...attributes }))
       v.setAttribute(k, value);
@@ -129,9 +142,12 @@ const loss = {
     errors: ErrorEventDetail[];
     loads: number;
     message: string | null;
+    /** The poster layer is up (over an empty canvas). */
+    poster: boolean;
     memory: GpuMemorySnapshot;
     /** Paths from the element to objects made by a device other than the current one. */
     oldReached: string[];
+    whileLost: { message: string | null; poster: boolean }[];
   } {
     const root = viewer!.shadowRoot!;
     const message = root.querySelector('.message') as HTMLElement;
@@ -141,8 +157,10 @@ const loss = {
       errors: [...errors],
       loads: loads.length,
       message: message.hidden ? null : message.textContent,
+      poster: !(root.querySelector('.slot.poster') as HTMLElement).hidden,
       memory: tracker.snapshot(now),
       oldReached: devices.filter((d) => d !== now).flatMap((d) => ownership.reachable(viewer!, d)),
+      whileLost: [...whileLost],
     };
   },
   now: () => performance.now(),
