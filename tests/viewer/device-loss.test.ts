@@ -3,7 +3,7 @@ import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { Viewer, type ViewerErrorDetail } from '../../src/viewer/viewer.ts';
 import { DEFAULT_OPTIONS, type ViewerOptions } from '../../src/viewer/options.ts';
-import { createGpuProvider } from '../../src/viewer/shared-gpu.ts';
+import { createGpuProvider, type SharedGpu } from '../../src/viewer/shared-gpu.ts';
 import { DeviceLossStreak } from '../../src/viewer/device-loss.ts';
 import { SplatLoader } from '../../src/loader/splat-loader.ts';
 import type { ToWorker } from '../../src/loader/messages.ts';
@@ -81,7 +81,11 @@ interface Harness {
   dispose(): void;
 }
 
-function harness(options: Partial<ViewerOptions>, windowMs?: number): Harness {
+function harness(
+  options: Partial<ViewerOptions>,
+  windowMs?: number,
+  handOver: (gpu: SharedGpu) => Promise<SharedGpu> = async (gpu) => gpu,
+): Harness {
   const devices: GPUDevice[] = [];
   const provider = createGpuProvider(async () => {
     const { device } = await createSafariLikeDevice('device loss test');
@@ -100,7 +104,7 @@ function harness(options: Partial<ViewerOptions>, windowMs?: number): Harness {
     },
   };
   h.viewer = new Viewer({
-    gpu: () => provider.shared(),
+    gpu: async () => handOver(await provider.shared()),
     onGpuLost: (listener) => provider.onLost(listener),
     loader: () => new SplatLoader(new WatchedWorker((n) => h.onWorkerLoad(n))),
     streamingPreview: false,
@@ -405,6 +409,30 @@ describe('the Viewer over a lost device, at every stage', () => {
       h.dispose();
     }
   }, 600_000);
+
+  it('a device lost while it is handed over is not drawn on: the viewer asks again and loads on a new one', async () => {
+    let first = true;
+    const h = harness(REFERENCE, undefined, async (gpu) => {
+      if (first) {
+        first = false;
+        gpu.device.destroy();
+        await gpu.device.lost;
+      }
+      return gpu;
+    });
+    try {
+      await h.viewer.load(scene);
+      await h.viewer.setEnvironment(STUDIO);
+      expect(h.devices.length).toBe(2);
+      expect(h.viewer.device?.device).toBe(h.devices[1]);
+      expect(h.errors).toEqual([]); // nothing was drawn on it: nothing to report
+      await h.viewer.ready;
+      const { data } = await h.viewer.snapshot(SIZE, SIZE);
+      expect(meanDiff(data, reference.pixels)).toBeLessThan(0.5);
+    } finally {
+      h.dispose();
+    }
+  }, 300_000);
 
   it('a second loss after the window is a new incident: recovered from again', async () => {
     const h = harness(REFERENCE, 0);
