@@ -1205,12 +1205,13 @@ export class Viewer {
       this.fail(error);
       return;
     }
-    this.emit('error', { code: 'device-lost', message: reason, fatal: false });
-    this.emit('recovering', { reason });
+    // Nothing on screen (unloaded): nothing to bring back or tell; the next load asks for a new device.
     if (this.source === null) {
-      this.lossStreak.recovered(performance.now());
+      this.lossStreak.reset();
       return;
     }
+    this.emit('error', { code: 'device-lost', message: reason, fatal: false });
+    this.emit('recovering', { reason });
     this.reloadAfterLoss = true;
     const reload = this.load(this.source);
     this.recovery = { request: cutOff, reload };

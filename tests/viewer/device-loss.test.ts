@@ -434,6 +434,25 @@ describe('the Viewer over a lost device, at every stage', () => {
     }
   }, 300_000);
 
+  it('a loss with nothing loaded tells nothing; the next load opens a new device', async () => {
+    const h = harness(REFERENCE);
+    try {
+      await h.viewer.load(scene);
+      await h.viewer.load(null);
+      h.devices[0].destroy();
+      await h.devices[0].lost;
+      expect(h.errors).toEqual([]);
+      expect(h.recoveries).toBe(0);
+      expect(h.viewer.state).toBe('idle');
+      await h.viewer.load(scene);
+      await h.viewer.setEnvironment(STUDIO);
+      expect(h.devices.length).toBe(2);
+      await expectRecovered(h, reference);
+    } finally {
+      h.dispose();
+    }
+  }, 300_000);
+
   it('a second loss after the window is a new incident: recovered from again', async () => {
     const h = harness(REFERENCE, 0);
     try {
