@@ -51,6 +51,12 @@ export interface SplatCloud {
 }
 
 const sigmoid = (x: number): number => 1 / (1 + Math.exp(-x));
+const FLOAT32_MAX = 3.4028234663852886e38;
+/** Whether v[from..to) all fit a float32 (a value already checked finite could still overflow one). */
+function storesAsFloat32(v: Float64Array, from: number, to: number): boolean {
+  for (let i = from; i < to; i++) if (!(Math.abs(v[i]) <= FLOAT32_MAX)) return false;
+  return true;
+}
 /** An activated [0, 1] value as sigmoid(logit(x)) gives it: clamped (logit is ±∞ outside). */
 const unit = (x: number): number => (x <= 0 ? 0 : x >= 1 ? 1 : x);
 /** logScale's floor on a linear scale (the smallest float32 subnormal). */
@@ -192,13 +198,28 @@ export class SplatCloudBuilder implements SplatSink<SplatCloud> {
       this.dropped.nan++;
       return -1;
     }
+    // Values stored as they are (centre, colour, SH) must be finite in float32 too: a double such as 1e300 is
+    // finite here and Infinity once stored.
+    if (!storesAsFloat32(v, 0, 6) || (!activated && !storesAsFloat32(v, checked - this.restN, checked))) {
+      this.dropped.nan++;
+      return -1;
+    }
     const s = this.scaleN;
     const r = 7 + s;
-    const qw = v[r],
+    let qw = v[r],
       qx = v[r + 1],
       qy = v[r + 2],
       qz = v[r + 3];
-    const qn2 = qw * qw + qx * qx + qy * qy + qz * qz;
+    let qn2 = qw * qw + qx * qx + qy * qy + qz * qz;
+    if (qn2 === Infinity) {
+      // Finite components whose squares overflow (doubles past 1e154): normalise by the largest first.
+      const m = Math.max(Math.abs(qw), Math.abs(qx), Math.abs(qy), Math.abs(qz));
+      qw /= m;
+      qx /= m;
+      qy /= m;
+      qz /= m;
+      qn2 = qw * qw + qx * qx + qy * qy + qz * qz;
+    }
     if (!(qn2 > 1e-30)) {
       this.dropped.zeroQuaternion++;
       return -1;
