@@ -42,10 +42,11 @@ const END_HEADER = 'end_header';
  * Returns the byte offset just past the `end_header` line, or -1 if it has not arrived yet.
  * Throws once MAX_HEADER_BYTES have been seen without it.
  */
-export function findHeaderEnd(bytes: Uint8Array): number {
+export function findHeaderEnd(bytes: Uint8Array, from = 0): number {
   const limit = Math.min(bytes.length, MAX_HEADER_BYTES);
-  // Header text is ASCII; scan for "end_header" at a line start followed by \n or \r\n.
-  outer: for (let i = 0; i + END_HEADER.length < limit; i++) {
+  // Header text is ASCII; scan for "end_header" at a line start followed by \n or \r\n. `from`: a line start
+  // before which an earlier scan of the same bytes found nothing (a streaming caller's, so it stays linear).
+  outer: for (let i = from; i + END_HEADER.length < limit; i++) {
     if (i > 0 && bytes[i - 1] !== 0x0a) continue;
     for (let k = 0; k < END_HEADER.length; k++) {
       if (bytes[i + k] !== END_HEADER.charCodeAt(k)) continue outer;

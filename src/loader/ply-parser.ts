@@ -5,6 +5,7 @@ import { mapSplatFields } from './splat-kind.ts';
 import { SplatCloudBuilder, type SplatCloud, type SplatSink } from './splat-cloud.ts';
 import type { SplatFieldMap } from './splat-kind.ts';
 import { concatBytes } from '../util/bytes.ts';
+import { GrowableBytes, lastLineStart } from '../util/growable-bytes.ts';
 
 export interface PlyParseOptions {
   /**
@@ -29,6 +30,12 @@ const cloudSink: SplatSinkFactory<SplatCloud> = (map, exactCapacity) => new Spla
 
 export const DEFAULT_MAX_SPLATS = 16 * 1024 * 1024;
 
+/**
+ * The longest ASCII line carried between chunks: a Ref-Gaussian row with SH 3 is under 2 kB, and an unbounded line
+ * arriving in small chunks would be re-copied and re-scanned with each one.
+ */
+const MAX_ASCII_LINE_BYTES = 16 * 1024;
+
 type Phase = 'header' | 'body' | 'done';
 
 /**
@@ -40,7 +47,9 @@ export class PlyStreamParser<R = SplatCloud> {
   private readonly options: PlyParseOptions;
   private readonly makeSink: SplatSinkFactory<R>;
   private phase: Phase = 'header';
-  private headerBytes: Uint8Array = new Uint8Array(0);
+  private readonly headerBytes = new GrowableBytes();
+  /** The header's bytes before this line start hold no end_header (scanned already). */
+  private headerScannedTo = 0;
   private header: PlyHeader | null = null;
   private builder: SplatSink<R> | null = null;
   private elementIndex = 0;
@@ -81,20 +90,21 @@ export class PlyStreamParser<R = SplatCloud> {
     this.bytesSeen += chunk.length;
     if (this.phase === 'done' || chunk.length === 0) return;
     if (this.phase === 'header') {
-      const joined = concatBytes(
-        this.headerBytes,
-        chunk.subarray(0, Math.max(0, MAX_HEADER_BYTES - this.headerBytes.length)),
-      );
+      const before = this.headerBytes.length;
+      this.headerBytes.append(chunk.subarray(0, Math.max(0, MAX_HEADER_BYTES - before)));
+      const joined = this.headerBytes.view();
       checkMagic(joined);
-      const end = findHeaderEnd(joined);
+      // The header ends with a line end: bytes without one cannot finish it (unless they reach the limit).
+      const fresh = joined.subarray(before);
+      const end =
+        fresh.includes(0x0a) || joined.length >= MAX_HEADER_BYTES ? findHeaderEnd(joined, this.headerScannedTo) : -1;
       if (end < 0) {
-        this.headerBytes = joined;
+        this.headerScannedTo = lastLineStart(joined, before, this.headerScannedTo);
         return;
       }
       this.startBody(parsePlyHeader(joined.subarray(0, end)));
-      const consumedFromChunk = end - this.headerBytes.length;
-      this.headerBytes = new Uint8Array(0);
-      chunk = chunk.subarray(consumedFromChunk);
+      this.headerBytes.clear();
+      chunk = chunk.subarray(end - before);
     }
     this.consume(chunk);
   }
@@ -102,8 +112,8 @@ export class PlyStreamParser<R = SplatCloud> {
   finish(): PlyParseResult<R> {
     if (!this.header) {
       if (this.bytesSeen === 0) throw new RelightError('ply-not-ply', 'empty file: not a PLY file');
-      findHeaderEnd(this.headerBytes); // throws if the header is too long
-      checkMagic(this.headerBytes, true);
+      findHeaderEnd(this.headerBytes.view()); // throws if the header is too long
+      checkMagic(this.headerBytes.view(), true);
       throw new RelightError('ply-missing-end-header', 'PLY header ends before its end_header line');
     }
     const vertex = this.vertexElement!;
@@ -245,6 +255,12 @@ export class PlyStreamParser<R = SplatCloud> {
       if (used < 0) {
         // Incomplete record or line: keep the tail for the next chunk.
         this.carry = data.slice(pos);
+        if (this.header!.format === 'ascii' && this.carry.length > MAX_ASCII_LINE_BYTES) {
+          throw new RelightError(
+            'ply-malformed-body',
+            `PLY has a line of over ${MAX_ASCII_LINE_BYTES} bytes in element "${element.name}" (row ${element.count - this.recordsLeft}); a splat's row is a few hundred`,
+          );
+        }
         return;
       }
       pos += used;

@@ -2,7 +2,8 @@ import { RelightError } from '../../errors.ts';
 import { findHeaderEnd, parsePlyHeader, MAX_HEADER_BYTES, type PlyHeader } from '../ply-header.ts';
 import { DEFAULT_MAX_SPLATS, PlyStreamParser, type SplatSinkFactory } from '../ply-parser.ts';
 import type { UpAxis } from '../../format/up-axis.ts';
-import { concatBytes, concatChunks } from '../../util/bytes.ts';
+import { concatChunks } from '../../util/bytes.ts';
+import { GrowableBytes, lastLineStart } from '../../util/growable-bytes.ts';
 import type { ByteSource } from '../../util/byte-source.ts';
 import { throwIfAborted } from './decode-guards.ts';
 import { jsonFormat, sniffContainer, SNIFF_BYTES, unknownFormatError } from './detect.ts';
@@ -79,7 +80,10 @@ export async function readSplatSource<R>(
   const iterator = source.chunks[Symbol.asyncIterator]();
   let loaded = 0;
   const pending: Uint8Array[] = [];
+  const sniffed = new GrowableBytes();
   let prefix: Uint8Array = new Uint8Array(0);
+  let headerScannedTo = 0;
+  let headerLooked = 0;
   let ended = false;
   const pull = async (): Promise<Uint8Array | null> => {
     throwIfAborted(signal);
@@ -95,19 +99,25 @@ export async function readSplatSource<R>(
   try {
     // Enough bytes to recognise the container (a PLY's whole header, to tell compressed PLY from plain).
     for (;;) {
-      const sniffed = sniffContainer(prefix).container;
       // A PLY's whole header; for bytes without a magic number, the rows the .splat check reads.
-      const enough =
-        sniffed === 'ply'
-          ? findHeaderEnd(prefix) >= 0 || prefix.length >= MAX_HEADER_BYTES
-          : prefix.length >= (sniffed === 'other' && prefix.length > 0 ? SPLAT_SNIFF_BYTES : SNIFF_BYTES);
+      const container = sniffContainer(prefix).container;
+      let enough: boolean;
+      if (container === 'ply') {
+        // Only bytes with a line end can finish the header: a long line in small chunks is scanned once.
+        const fresh = prefix.subarray(headerLooked);
+        enough =
+          prefix.length >= MAX_HEADER_BYTES || (fresh.includes(0x0a) && findHeaderEnd(prefix, headerScannedTo) >= 0);
+        headerScannedTo = lastLineStart(prefix, headerLooked, headerScannedTo);
+        headerLooked = prefix.length;
+      } else enough = prefix.length >= (container === 'other' && prefix.length > 0 ? SPLAT_SNIFF_BYTES : SNIFF_BYTES);
       if (enough) break;
       const chunk = await pull();
       if (!chunk) break;
       if (chunk.length === 0) continue;
       pending.push(chunk);
       // No progress yet: the reader that takes these chunks reports them (bytes only ever grow between reports).
-      prefix = concatBytes(prefix, chunk.subarray(0, Math.max(0, MAX_HEADER_BYTES - prefix.length)));
+      sniffed.append(chunk.subarray(0, Math.max(0, MAX_HEADER_BYTES - sniffed.length)));
+      prefix = sniffed.view();
     }
     const container = sniffContainer(prefix).container;
     if (container === 'ply') {
