@@ -171,8 +171,9 @@ export function gunzipBounded(bytes: Uint8Array, maxBytes: number, what = 'gzip 
   const plausible = Math.min(cap, declared, (bytes.length - 18) * DEFLATE_MAX_RATIO);
   const out = new Output(plausible, cap, what);
   // A declared size over the cap is not refused up front: a truncated stream's "trailer" is arbitrary bytes,
-  // and inflating (bounded by the cap) tells that apart from a real bomb.
-  inflateGzip(bytes, out, Infinity, what, true);
+  // and inflating (bounded by the cap) tells that apart from a real bomb. Under the cap, one byte past the
+  // declared size already proves the stream wrong, so a bomb with a small trailer stops there.
+  inflateGzip(bytes, out, declared < cap ? declared + 1 : Infinity, what, true);
   const result = out.result();
   if (result.length !== declared) {
     throw corrupt(

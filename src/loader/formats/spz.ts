@@ -3,6 +3,7 @@ import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
 import type { UpAxis } from '../../format/up-axis.ts';
 import {
   gunzipBounded,
+  gzipDeclaredSize,
   gunzipPrefix,
   isGzip,
   zstdDecompressBounded,
@@ -204,6 +205,23 @@ function gzipBlocks(bytes: Uint8Array, maxSplats: number): SpzBlocks {
       `${NAME} header declares ${count(h.count)} splats, but the ` +
         `${sizeText(bytes.length)} gzip stream inflates to at most ${count(most)} bytes, room for at most ` +
         `${count(Math.floor(Math.max(0, most - LEGACY_HEADER_BYTES) / bytesPerSplat(h)))}`,
+    );
+  }
+  // A valid stream's trailer (ISIZE, the size mod 2³²) lies between what the count needs and that plus the slack.
+  // Outside it the stream is short, padded, altered or a bomb, an error whichever: said before inflating any of it.
+  const declared = gzipDeclaredSize(bytes);
+  if (need + LEGACY_TRAILER_SLACK < 2 ** 32 && declared < need) {
+    throw new RelightError(
+      'format-truncated',
+      `${NAME} header declares ${count(h.count)} splats, but its gzip trailer declares ${count(declared)} ` +
+        `inflated bytes, room for ${count(Math.floor(Math.max(0, declared - LEGACY_HEADER_BYTES) / bytesPerSplat(h)))}`,
+    );
+  }
+  if (need + LEGACY_TRAILER_SLACK < 2 ** 32 && declared > need + LEGACY_TRAILER_SLACK) {
+    throw new RelightError(
+      'archive-corrupt',
+      `${NAME} header declares ${count(h.count)} splats (${count(need)} bytes), but its gzip trailer declares ` +
+        `${count(declared)} inflated bytes: the file is truncated, altered or a decompression bomb`,
     );
   }
   const data = gunzipBounded(bytes, need + LEGACY_TRAILER_SLACK, what);

@@ -136,9 +136,10 @@ describe('gunzipBounded', () => {
     const truthful = gzipBomb(new Uint8Array(0), 1024 * MIB);
     expect(gzipDeclaredSize(truthful)).toBe(1024 * MIB);
     expectCodeWithin(() => gunzipBounded(truthful, 4 * MIB), 'archive-too-large', 2000);
+    // A trailer under the cap that the stream outgrows is a lie found one byte past it: corrupt, not too large.
     expectCodeWithin(
       () => gunzipBounded(gzipBomb(new Uint8Array(0), 1024 * MIB, 1000), 4 * MIB),
-      'archive-too-large',
+      'archive-corrupt',
       2000,
     );
   });

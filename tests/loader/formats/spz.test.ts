@@ -354,9 +354,10 @@ describe('hostile SPZ input gives a typed error, quickly, before any sink is mad
     expect(await rejects(v3({ version: 2, header: { count: 201 } }), 'format-truncated')).toMatch(/room for 200/);
   });
 
-  it('a gzip bomb (a small header, then 256 MB of zeros) stops at the limit the count sets', async () => {
+  it('a gzip bomb (a small header, then 256 MB of zeros) is refused from its trailer, before inflating', async () => {
     const header = writeSpz(randomSplats(1, 0, 1), { version: 3, gzip: false }).subarray(0, 16);
-    await rejects(gzipBomb(header, 256 * 1024 * 1024), 'archive-too-large');
+    // The trailer's 256 MB is far over what one splat needs (plus the extension slack): refused up front.
+    await rejects(gzipBomb(header, 256 * 1024 * 1024), 'archive-corrupt');
   });
 
   it('plaintext legacy stream shorter than its count needs', async () => {
