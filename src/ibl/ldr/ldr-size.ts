@@ -32,6 +32,23 @@ function jpegSize(b: Uint8Array): { width: number; height: number } {
   throw malformed('jpeg', 'has no frame header (SOF) before its image data');
 }
 
+/**
+ * Huffman-coded JPEG (baseline, extended and progressive: what every decoder here reads) spends at least one bit
+ * on each 8 × 8 block's DC coefficient, so a file holds at most 512 pixels per byte. A size past that is a header
+ * edited to make the decoder allocate a picture the data cannot fill: refused before the allocation.
+ */
+const JPEG_MAX_PIXELS_PER_BYTE = 512;
+
+function checkJpegDensity(size: { width: number; height: number }, bytes: number): { width: number; height: number } {
+  if (size.width * size.height > bytes * JPEG_MAX_PIXELS_PER_BYTE) {
+    throw malformed(
+      'jpeg',
+      `declares ${size.width} × ${size.height} pixels, more than its ${bytes} bytes can encode (one bit per 8 × 8 block at the least)`,
+    );
+  }
+  return size;
+}
+
 function avifSize(b: Uint8Array): { width: number; height: number } {
   // The image spatial extents property ('ispe', ISO/IEC 23008-12): size, 'ispe', version/flags, width, height.
   const end = Math.min(b.length, 1 << 16) - 16;
@@ -54,7 +71,7 @@ export function readLdrSize(bytes: Uint8Array, format: LdrFormat): { width: numb
         height: new DataView(bytes.buffer, bytes.byteOffset + 20, 4).getUint32(0),
       };
     case 'jpeg':
-      return jpegSize(bytes);
+      return checkJpegDensity(jpegSize(bytes), bytes.length);
     case 'webp':
       try {
         return readWebpInfo(bytes, 'WebP environment');
