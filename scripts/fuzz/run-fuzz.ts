@@ -1,5 +1,5 @@
 /**
- * `npm run fuzz -- [parser ...] [--iterations N] [--seed S] [--from I] [--hang-ms T] [--no-save] [--json PATH]`
+ * `npm run fuzz -- [parser ...] [--iterations N] [--seed S] [--from I] [--jobs J] [--batch B] [--hang-ms T] [--no-save] [--json PATH]`
  *
  * Seeded mutation fuzzing of every reader a page's bytes reach (scripts/fuzz/targets.ts lists them). Each input is
  * decoded in a worker thread under a watchdog; it must end as a scene or picture that passes the invariants
@@ -25,6 +25,10 @@ interface Args {
   seed: number;
   from: number;
   hangMs: number;
+  /** Worker threads at once. */
+  jobs: number;
+  /** Iterations per work item: a run goes round the parsers in batches of this many (0: one item per parser). */
+  batch: number;
   save: boolean;
   json: string;
 }
@@ -36,6 +40,8 @@ function parseArgs(argv: string[]): Args {
     seed: 1,
     from: 0,
     hangMs: 10_000,
+    jobs: 1,
+    batch: 0,
     save: true,
     json: join(root, 'bench/results/fuzz.json'),
   };
@@ -55,6 +61,8 @@ function parseArgs(argv: string[]): Args {
     else if (a === '--seed') args.seed = integer(value());
     else if (a === '--from') args.from = integer(value());
     else if (a === '--hang-ms') args.hangMs = integer(value());
+    else if (a === '--jobs') args.jobs = Math.max(1, integer(value()));
+    else if (a === '--batch') args.batch = integer(value());
     else if (a === '--no-save') args.save = false;
     else if (a === '--json') args.json = resolve(value());
     else if (a.startsWith('--')) throw new Error(`unknown option ${a}`);
@@ -78,6 +86,8 @@ interface ParserReport {
   from: number;
   iterations: number;
   tried: number;
+  /** The iteration ranges [from, to) run, in the order they ran (a long run goes round the parsers in batches). */
+  ranges: [number, number][];
   decoded: number;
   typed: Record<string, number>;
   failures: Failure[];
@@ -89,6 +99,9 @@ interface ParserReport {
   /** The largest peak over (decoded + input) bytes among inputs over 64 kB of peak, a proportion check. */
   worstPeakPerInputByte: number;
 }
+
+/** Every parser's report since it started, with its start time (for a checkpoint of a run still going). */
+const live: { report: ParserReport; t0: number }[] = [];
 
 function saveCase(
   args: Args,
@@ -104,14 +117,14 @@ function saveCase(
   return file.slice(root.length + 1);
 }
 
-/** Runs one parser's iterations, restarting the worker after a hang or a crash. */
-async function fuzzParser(args: Args, parser: string, log: (s: string) => void): Promise<ParserReport> {
-  const report: ParserReport = {
+function newReport(args: Args, parser: string): ParserReport {
+  return {
     parser,
     seed: args.seed,
     from: args.from,
     iterations: args.iterations,
     tried: 0,
+    ranges: [],
     decoded: 0,
     typed: {},
     failures: [],
@@ -122,12 +135,25 @@ async function fuzzParser(args: Args, parser: string, log: (s: string) => void):
     peakMemory: null,
     worstPeakPerInputByte: 0,
   };
+}
+
+/** Runs one parser's iterations [from, to), restarting the worker after a hang or a crash. */
+async function fuzzRange(
+  args: Args,
+  report: ParserReport,
+  from: number,
+  to: number,
+  log: (s: string) => void,
+): Promise<void> {
+  const parser = report.parser;
   const target = targetNamed(parser);
   const seeds = loadSeeds(parser);
   const regenerate = (iteration: number) => fileSetToBytes(makeInput(target, seeds, args.seed, iteration).set);
   const t0 = performance.now();
-  const end = args.from + args.iterations;
-  let next = args.from;
+  const end = to;
+  let next = from;
+  const range: [number, number] = [from, from];
+  report.ranges.push(range);
   let lastReport = t0;
   while (next < end) {
     next = await new Promise<number>((resolveRange) => {
@@ -147,6 +173,7 @@ async function fuzzParser(args: Args, parser: string, log: (s: string) => void):
         clearInterval(watchdog);
         void worker.terminate();
         report.tried++;
+        range[1] = current + 1;
         const saved = saveCase(args, parser, current, regenerate(current));
         report.failures.push({
           iteration: current,
@@ -175,6 +202,7 @@ async function fuzzParser(args: Args, parser: string, log: (s: string) => void):
             current = m.iteration;
             started = performance.now();
           } else if (m.type === 'result') {
+            range[1] = m.iteration + 1;
             record(report, args, parser, m.iteration, m.result, m.recipe, m.saved, log);
             const now = performance.now();
             if (now - lastReport > 30_000) {
@@ -197,9 +225,8 @@ async function fuzzParser(args: Args, parser: string, log: (s: string) => void):
       });
     });
   }
-  report.seconds = (performance.now() - t0) / 1000;
+  report.seconds += (performance.now() - t0) / 1000;
   report.inputsPerSecond = report.tried / report.seconds;
-  return report;
 }
 
 function record(
@@ -235,10 +262,10 @@ function record(
 
 const mib = (n: number) => `${(n / 2 ** 20).toFixed(1)} MiB`;
 
-function table(reports: ParserReport[]): string {
+function table(reports: readonly ParserReport[]): string {
   const rows = [
-    '| parser | inputs | decoded | typed errors (top codes) | untyped / other failures | slowest | peak memory (its input) |',
-    '|---|---:|---:|---|---:|---:|---:|',
+    '| parser | inputs | decoded | typed errors (top codes) | untyped | other failures | slowest (its input) | peak memory (its input) |',
+    '|---|---:|---:|---|---:|---:|---:|---:|',
   ];
   for (const r of reports) {
     const codes = Object.entries(r.typed).sort((a, b) => b[1] - a[1]);
@@ -247,12 +274,16 @@ function table(reports: ParserReport[]): string {
       .slice(0, 4)
       .map(([c, n]) => `${c} ${n}`)
       .join(', ');
+    const untyped = r.failures.filter((f) => f.failure === 'untyped').length;
+    const kinds = new Map<string, number>();
+    for (const f of r.failures) if (f.failure !== 'untyped') kinds.set(f.failure, (kinds.get(f.failure) ?? 0) + 1);
+    const other = kinds.size ? [...kinds].map(([k, n]) => `${n} ${k}`).join(', ') : '0';
     const slow = r.slowest ? `${r.slowest.milliseconds} ms (${(r.slowest.inputBytes / 1024).toFixed(0)} kB)` : '–';
     const peak = r.peakMemory
       ? `${mib(r.peakMemory.peakBytes)} (${(r.peakMemory.inputBytes / 1024).toFixed(0)} kB)`
       : '–';
     rows.push(
-      `| ${r.parser} | ${r.tried} | ${r.decoded} | ${typed}: ${top}${codes.length > 4 ? ', …' : ''} | ${r.failures.length} | ${slow} | ${peak} |`,
+      `| ${r.parser} | ${r.tried} | ${r.decoded} | ${typed}: ${top}${codes.length > 4 ? ', …' : ''} | ${untyped} | ${other} | ${slow} | ${peak} |`,
     );
   }
   return rows.join('\n');
@@ -261,27 +292,64 @@ function table(reports: ParserReport[]): string {
 const args = parseArgs(process.argv.slice(2));
 const log = (s: string) => process.stdout.write(`${s}\n`);
 log(`fuzz: ${args.parsers.join(', ')}; ${args.iterations} inputs each from ${args.from}, seed ${args.seed}`);
-const reports: ParserReport[] = [];
-for (const parser of args.parsers) {
-  const r = await fuzzParser(args, parser, log);
-  reports.push(r);
-  log(
-    `  ${parser}: ${r.tried} inputs in ${r.seconds.toFixed(1)} s (${r.inputsPerSecond.toFixed(0)}/s), ${r.decoded} decoded, ${r.failures.length} failures`,
-  );
+const reports: ParserReport[] = new Array(args.parsers.length);
+// A long run may be stopped: its JSON is rewritten every 30 s, and on SIGINT or SIGTERM with what ran (each
+// parser's inputs are the contiguous range from --from).
+const checkpoint = setInterval(() => writeJson(liveReports()), 30_000);
+for (const signal of ['SIGINT', 'SIGTERM'] as const) {
+  process.on(signal, () => {
+    finish(liveReports());
+    process.exit(process.exitCode ?? 0);
+  });
 }
-log('');
-log(table(reports));
-mkdirSync(dirname(args.json), { recursive: true });
-const machine = {
-  cpu: cpus()[0]?.model ?? 'unknown',
-  cores: cpus().length,
-  node: process.version,
-  platform: `${process.platform}-${process.arch}`,
-  date: new Date().toISOString(),
+// Work items: every parser's iterations in batches, round the parsers in turn, so that a run stopped early has
+// covered every parser about equally; without --batch, one item per parser.
+const batch = args.batch > 0 ? args.batch : args.iterations;
+const items: { k: number; from: number; to: number }[] = [];
+for (let at = args.from; at < args.from + args.iterations; at += batch)
+  args.parsers.forEach((_, k) => items.push({ k, from: at, to: Math.min(args.from + args.iterations, at + batch) }));
+args.parsers.forEach((parser, k) => {
+  reports[k] = newReport(args, parser);
+  live.push({ report: reports[k], t0: performance.now() });
+});
+let nextItem = 0;
+const lane = async () => {
+  while (nextItem < items.length) {
+    const { k, from, to } = items[nextItem++];
+    await fuzzRange(args, reports[k], from, to, log);
+    const r = reports[k];
+    if (to === args.from + args.iterations)
+      log(
+        `  ${r.parser}: ${r.tried} inputs in ${r.seconds.toFixed(1)} s (${r.inputsPerSecond.toFixed(0)}/s), ${r.decoded} decoded, ${r.failures.length} failures`,
+      );
+  }
 };
-writeFileSync(
-  args.json,
-  `${JSON.stringify({ machine, command: `npm run fuzz -- ${process.argv.slice(2).join(' ')}`, reports }, null, 2)}\n`,
-);
-log(`\nfuzz: wrote ${args.json.startsWith(root) ? args.json.slice(root.length + 1) : args.json}`);
-process.exitCode = reports.some((r) => r.failures.length > 0) ? 1 : 0;
+await Promise.all(Array.from({ length: Math.max(1, args.jobs) }, lane));
+clearInterval(checkpoint);
+finish(reports);
+
+function writeJson(list: readonly ParserReport[]): void {
+  mkdirSync(dirname(args.json), { recursive: true });
+  const machine = {
+    cpu: cpus()[0]?.model ?? 'unknown',
+    cores: cpus().length,
+    node: process.version,
+    platform: `${process.platform}-${process.arch}`,
+    date: new Date().toISOString(),
+  };
+  const command = `npm run fuzz -- ${process.argv.slice(2).join(' ')}`;
+  writeFileSync(args.json, `${JSON.stringify({ machine, command, reports: list }, null, 2)}\n`);
+}
+
+/** The reports so far (a running batch's inputs counted, its time not yet). */
+function liveReports(): ParserReport[] {
+  return live.map((l) => l.report);
+}
+
+function finish(list: readonly ParserReport[]): void {
+  log('');
+  log(table(list));
+  writeJson(list);
+  log(`\nfuzz: wrote ${args.json.startsWith(root) ? args.json.slice(root.length + 1) : args.json}`);
+  process.exitCode = list.some((r) => r.failures.length > 0) ? 1 : 0;
+}
