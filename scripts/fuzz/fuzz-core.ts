@@ -37,7 +37,14 @@ export function makeInput(target: FuzzTarget, seeds: readonly Seed[], seed: numb
   let set = base.set;
   if (target.structural.length > 0 && rng.chance(0.55)) {
     const m = rng.pick(target.structural);
-    const edited = m.apply(rng, set, seeds);
+    let edited: FileSet | null = null;
+    try {
+      edited = m.apply(rng, set, seeds);
+    } catch (e) {
+      // A mutation that cannot handle what earlier edits left is the fuzzer's bug, not the reader's: named in the
+      // recipe, and the input goes on with byte mutations.
+      recipe.push(`${m.name} (threw ${e instanceof Error ? e.message : String(e)})`);
+    }
     if (edited) {
       set = edited;
       recipe.push(m.name);

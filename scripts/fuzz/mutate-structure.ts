@@ -456,6 +456,9 @@ export const SPLAT_MUTATIONS: readonly StructuralMutation[] = [
 
 // --------------------------------------------------------------------------------------------------- glTF
 
+const isRecord = (value: unknown): value is Record<string, unknown> =>
+  typeof value === 'object' && value !== null && !Array.isArray(value);
+
 type GltfDoc = {
   accessors?: Record<string, unknown>[];
   bufferViews?: Record<string, unknown>[];
@@ -465,8 +468,14 @@ type GltfDoc = {
 
 /** Edits of the glTF fields readers size things by: accessors, buffer views (meshopt's included), buffers. */
 function mutateGltfFields(rng: Prng, json: unknown): unknown {
+  // Earlier edits may have left anything anywhere: only objects are edited as glTF objects.
+  if (!isRecord(json)) return mutateJson(rng, json);
   const doc = structuredClone(json) as GltfDoc;
-  const pick = <T>(list: T[] | undefined): T | undefined => (list && list.length ? rng.pick(list) : undefined);
+  const pick = <T>(list: T[] | undefined): T | undefined => {
+    if (!Array.isArray(list) || list.length === 0) return undefined;
+    const item = rng.pick(list);
+    return isRecord(item) ? item : undefined;
+  };
   switch (rng.int(5)) {
     case 0: {
       const a = pick(doc.accessors);
@@ -486,7 +495,9 @@ function mutateGltfFields(rng: Prng, json: unknown): unknown {
     case 1: {
       const v = pick(doc.bufferViews);
       if (!v) break;
-      const ext = (v.extensions as Record<string, Record<string, unknown>> | undefined)?.EXT_meshopt_compression;
+      const exts = v.extensions;
+      const meshopt = isRecord(exts) ? exts.EXT_meshopt_compression : undefined;
+      const ext = isRecord(meshopt) ? meshopt : undefined;
       const target = ext && rng.chance(0.6) ? ext : v;
       const key = rng.pick(
         ext === target
@@ -511,7 +522,7 @@ function mutateGltfFields(rng: Prng, json: unknown): unknown {
     case 3: {
       const p = pick(pick(doc.meshes)?.primitives);
       if (!p) break;
-      const attributes = p.attributes as Record<string, unknown> | undefined;
+      const attributes = isRecord(p.attributes) ? p.attributes : undefined;
       if (attributes && rng.chance(0.6)) {
         const keys = Object.keys(attributes);
         const k = rng.pick(keys);
@@ -628,8 +639,8 @@ export const GLTF_MUTATIONS: readonly StructuralMutation[] = [
     name: 'gltf-uri',
     apply: (rng, set) => {
       const json = parseJson(mainBytes(set)) as GltfDoc | undefined;
-      const buffer = json?.buffers?.[0];
-      if (!buffer) return null;
+      const buffer = isRecord(json) && Array.isArray(json.buffers) ? json.buffers[0] : undefined;
+      if (!isRecord(buffer)) return null;
       if (typeof buffer.uri === 'string' && buffer.uri.startsWith('data:') && rng.chance(0.5)) {
         // the data URI cut short or padded, so its length disagrees with byteLength
         const uri = buffer.uri;
