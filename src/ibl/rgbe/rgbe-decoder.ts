@@ -1,9 +1,9 @@
 import { RelightError } from '../../errors.ts';
-import { scanRgbeHeader, type RgbeHeader } from './rgbe-header.ts';
+import { MAX_RGBE_HEADER_BYTES, scanRgbeHeader, type RgbeHeader } from './rgbe-header.ts';
 import { RgbeScanlineReader } from './rgbe-scanline.ts';
 import { rgbeToRadiance } from './rgbe-radiance.ts';
 import type { RgbeImage } from './rgbe-image.ts';
-import { concatBytes } from '../../util/bytes.ts';
+import { GrowableBytes } from '../../util/growable-bytes.ts';
 
 export interface RgbeDecodeOptions {
   /**
@@ -40,9 +40,19 @@ function minimumBodyBytes(scanlines: number, length: number): number {
  * the data actually sent; the float image is made at `finish()`.
  * Bytes after the last scanline are ignored (`done` turns true once it is read).
  */
+/** Whether `bytes` hold a blank line (\n\n, or \n\r\n) starting at or after `from`. */
+function hasBlankLine(bytes: Uint8Array, from: number): boolean {
+  for (let i = bytes.indexOf(0x0a, from); i >= 0 && i + 1 < bytes.length; i = bytes.indexOf(0x0a, i + 1)) {
+    if (bytes[i + 1] === 0x0a || (bytes[i + 1] === 0x0d && bytes[i + 2] === 0x0a)) return true;
+  }
+  return false;
+}
+
 export class RgbeStreamDecoder {
   private readonly options: RgbeDecodeOptions;
-  private headerBytes: Uint8Array = new Uint8Array(0);
+  private readonly headerBytes = new GrowableBytes();
+  /** Whether the header's blank line (\n\n or \n\r\n) has arrived. */
+  private blankLineSeen = false;
   private headerInfo: RgbeHeader | null = null;
   private pixels: Uint8Array = new Uint8Array(0);
   private scanline = 0;
@@ -72,13 +82,26 @@ export class RgbeStreamDecoder {
     this.bytesSeen += chunk.length;
     if (chunk.length === 0 || this.done) return;
     if (!this.headerInfo) {
-      const joined = concatBytes(this.headerBytes, chunk);
-      const scan = scanRgbeHeader(joined, false);
+      const before = this.headerBytes.length;
+      let joined = chunk;
+      if (before > 0) {
+        this.headerBytes.append(chunk);
+        joined = this.headerBytes.view();
+      }
+      // The header ends with a blank line and the resolution line after it: until both have come no scan can
+      // finish it, and scanning a header that trickles in small chunks from its start each time is quadratic.
+      // The first chunk is scanned at once (a file that is not RGBE fails on its first bytes).
+      if (!this.blankLineSeen) this.blankLineSeen = hasBlankLine(joined, Math.max(0, before - 2));
+      const worthScanning =
+        before === 0 ||
+        joined.length >= MAX_RGBE_HEADER_BYTES ||
+        (this.blankLineSeen && joined.subarray(before).includes(0x0a));
+      const scan = worthScanning ? scanRgbeHeader(joined, false) : null;
       if (!scan) {
-        this.headerBytes = joined;
+        if (before === 0) this.headerBytes.append(chunk);
         return;
       }
-      this.headerBytes = new Uint8Array(0);
+      this.headerBytes.clear();
       this.startBody(scan.header, scan.dataOffset);
       chunk = joined.subarray(scan.dataOffset);
     }
@@ -87,8 +110,8 @@ export class RgbeStreamDecoder {
 
   finish(): RgbeImage {
     if (!this.headerInfo) {
-      const scan = scanRgbeHeader(this.headerBytes, true)!;
-      this.headerBytes = new Uint8Array(0);
+      const scan = scanRgbeHeader(this.headerBytes.view(), true)!;
+      this.headerBytes.clear();
       this.startBody(scan.header, scan.dataOffset);
       // scanRgbeHeader at the end only returns when the resolution line was the file's last bytes.
     }
