@@ -1,5 +1,5 @@
 import { RelightError } from '../../errors.ts';
-import { checkLdrSize, readLdrSize, type LdrFormat } from './ldr-size.ts';
+import { checkLdrDensity, checkLdrSize, readLdrSize, type LdrFormat } from './ldr-size.ts';
 
 /** Decoded code values: RGB or RGBA interleaved, 8 bits (16 for a 16-bit PNG in Node). */
 export interface LdrPixels {
@@ -21,7 +21,9 @@ export function hasBrowserImageDecoder(): boolean {
  * fast-png, jpeg-js, @jsquash/webp; Node has no AVIF decoder here, so AVIF fails as `image-unsupported`.
  */
 export async function decodeLdrPixels(bytes: Uint8Array, format: LdrFormat, maxPixels: number): Promise<LdrPixels> {
-  checkLdrSize(readLdrSize(bytes, format), format, maxPixels);
+  const size = readLdrSize(bytes, format);
+  checkLdrSize(size, format, maxPixels);
+  checkLdrDensity(size, bytes, format);
   return hasBrowserImageDecoder() ? decodeInBrowser(bytes, format, maxPixels) : decodeInNode(bytes, format, maxPixels);
 }
 

@@ -39,14 +39,38 @@ function jpegSize(b: Uint8Array): { width: number; height: number } {
  */
 const JPEG_MAX_PIXELS_PER_BYTE = 512;
 
-function checkJpegDensity(size: { width: number; height: number }, bytes: number): { width: number; height: number } {
+function checkJpegDensity(size: { width: number; height: number }, bytes: number): void {
   if (size.width * size.height > bytes * JPEG_MAX_PIXELS_PER_BYTE) {
     throw malformed(
       'jpeg',
       `declares ${size.width} × ${size.height} pixels, more than its ${bytes} bytes can encode (one bit per 8 × 8 block at the least)`,
     );
   }
-  return size;
+}
+
+/** Deflate's densest code: a 258-byte match in two bits, so one compressed byte inflates to at most 1032. */
+const DEFLATE_MAX_RATIO = 1032;
+/** Samples per pixel of each PNG colour type (grey, RGB, palette, grey + alpha, RGBA). */
+const PNG_CHANNELS: Readonly<Record<number, number>> = { 0: 1, 2: 3, 3: 1, 4: 2, 6: 4 };
+
+/**
+ * A PNG's scanlines (a filter byte and the packed samples of each row) come out of one zlib stream in its IDAT
+ * chunks, which no file can inflate past 1032 times its size: a larger declared picture is a header edited to
+ * make the decoder allocate what the data cannot fill, refused before the allocation.
+ */
+function checkPngDensity(
+  size: { width: number; height: number },
+  bytes: Uint8Array,
+): { width: number; height: number } {
+  const depth = bytes[24]!;
+  const channels = PNG_CHANNELS[bytes[25]!] ?? 1;
+  const rowBytes = 1 + Math.ceil((size.width * channels * depth) / 8);
+  if (size.height * rowBytes > bytes.length * DEFLATE_MAX_RATIO) {
+    throw malformed(
+      'png',
+      `declares ${size.width} × ${size.height} pixels, more than its ${bytes.length} bytes can inflate to`,
+    );
+  }
 }
 
 function avifSize(b: Uint8Array): { width: number; height: number } {
@@ -65,13 +89,13 @@ function avifSize(b: Uint8Array): { width: number; height: number } {
 export function readLdrSize(bytes: Uint8Array, format: LdrFormat): { width: number; height: number } {
   switch (format) {
     case 'png':
-      if (bytes.length < 24) throw malformed('png', 'is too short to hold its IHDR chunk');
+      if (bytes.length < 26) throw malformed('png', 'is too short to hold its IHDR chunk');
       return {
         width: new DataView(bytes.buffer, bytes.byteOffset + 16, 4).getUint32(0),
         height: new DataView(bytes.buffer, bytes.byteOffset + 20, 4).getUint32(0),
       };
     case 'jpeg':
-      return checkJpegDensity(jpegSize(bytes), bytes.length);
+      return jpegSize(bytes);
     case 'webp':
       try {
         return readWebpInfo(bytes, 'WebP environment');
@@ -93,4 +117,13 @@ export function checkLdrSize(size: { width: number; height: number }, format: Ld
       `${format.toUpperCase()} environment is ${width} × ${height} pixels; the limit is ${maxPixels} pixels`,
     );
   }
+}
+
+/**
+ * Refuses a declared size the file's bytes cannot fill (after checkLdrSize, so a size over the limit says so):
+ * PNG and JPEG have densest codes that bound the pixels per byte; WebP and AVIF are left to their decoders.
+ */
+export function checkLdrDensity(size: { width: number; height: number }, bytes: Uint8Array, format: LdrFormat): void {
+  if (format === 'png') checkPngDensity(size, bytes);
+  else if (format === 'jpeg') checkJpegDensity(size, bytes.length);
 }
