@@ -1,10 +1,11 @@
 /**
- * Counts the bytes of every ArrayBuffer and typed array allocated while a decode runs, by replacing the global
- * constructors with subclasses that count (the readers and their libraries look the globals up when they allocate;
- * libraries that keep a reference, such as fflate's `u8`, are imported after this runs). Views of an existing
- * buffer (subarray, new Uint8Array(buffer, offset)) allocate nothing and count nothing. The sum is an upper bound
- * on the decode's peak typed-array memory; one allocation past HARD_ALLOCATION_BYTES is refused, so that a hostile
- * size cannot take the machine's memory before the fuzzer reports it.
+ * Counts the bytes of every ArrayBuffer and typed array allocated while a decode runs, and of WebAssembly memory
+ * grown, by replacing the global constructors with subclasses that count (the readers and their libraries look
+ * the globals up when they allocate; libraries that keep a reference, such as fflate's `u8`, are imported after
+ * this runs). Views of an existing buffer (subarray, new Uint8Array(buffer, offset)) allocate nothing and count
+ * nothing. The sum is an upper bound on the decode's peak typed-array memory; one allocation past
+ * HARD_ALLOCATION_BYTES is refused, so that a hostile size cannot take the machine's memory before the fuzzer
+ * reports it.
  */
 
 export const HARD_ALLOCATION_BYTES = 1.5 * 2 ** 30;
@@ -89,6 +90,13 @@ export function installAllocationTracking(): void {
   };
   Object.defineProperty(TrackedBuffer, 'name', { value: 'ArrayBuffer' });
   g.ArrayBuffer = TrackedBuffer;
+  // WebAssembly decoders (libwebp, meshoptimizer) grow their memory through this method (Emscripten's resize
+  // calls it from JS), so their pages count as the readers' own arrays do.
+  const grow = WebAssembly.Memory.prototype.grow;
+  WebAssembly.Memory.prototype.grow = function (this: WebAssembly.Memory, delta: number): number {
+    count(delta * 65536);
+    return grow.call(this, delta);
+  };
 }
 
 /** Starts counting from zero. */
