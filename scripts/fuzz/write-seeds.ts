@@ -3,7 +3,8 @@
  * more per second on a few hundred splats or a 48 × 24 picture than on a full capture. The seeds are cut from the
  * repo's corpora (tests/fixtures/formats, tests/fixtures/scenes, tests/fixtures/environments, public/hdri), written
  * by @playcanvas/splat-transform where it writes the format, and by the test writers (tests/helpers) for the rest.
- * The outputs are committed, so a (parser, seed, iteration) triple replays the same input on any machine:
+ * The outputs are committed, so a (parser, seed, iteration) triple replays the same input on any machine (a rerun
+ * rewrites the zips, gzips and SOGs with new timestamps: commit only the seeds you meant to change):
  *   node --import tsx scripts/fuzz/write-seeds.ts
  */
 import { execFileSync } from 'node:child_process';
@@ -127,6 +128,7 @@ async function gltfSeeds(): Promise<void> {
   await meshoptEncoderReady;
   // Quantised accessors, every attribute meshopt-compressed (strides a multiple of 4).
   const meshopt = new GltfBuilder();
+  meshopt.useExtension('KHR_mesh_quantization', true); // quantised POSITION
   meshopt.addSplatPrimitive(randomSplats(128, 1, 21), {
     position: { componentType: GL.SHORT, normalized: true, padding: 2, meshopt: true },
     rotation: { componentType: GL.BYTE, normalized: true, meshopt: true },
