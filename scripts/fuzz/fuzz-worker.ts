@@ -22,6 +22,10 @@ const job = workerData as FuzzWorkerJob;
 const target = targetNamed(job.parser);
 const seeds = loadSeeds(job.parser);
 const port = parentPort!;
+// Warm up, unmeasured: the first decode of each reader loads its modules and compiles its WebAssembly, which a
+// page pays once, not per file; without this the slowest input of every batch would be its first.
+const { Prng } = await import('./prng.ts');
+for (const s of seeds) await target.decode(s.set, new Prng(0)).catch(() => undefined);
 for (let iteration = job.from; iteration < job.to; iteration++) {
   port.postMessage({ type: 'start', iteration });
   const input = makeInput(target, seeds, job.seed, iteration);
