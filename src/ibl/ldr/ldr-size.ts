@@ -58,10 +58,7 @@ const PNG_CHANNELS: Readonly<Record<number, number>> = { 0: 1, 2: 3, 3: 1, 4: 2,
  * chunks, which no file can inflate past 1032 times its size: a larger declared picture is a header edited to
  * make the decoder allocate what the data cannot fill, refused before the allocation.
  */
-function checkPngDensity(
-  size: { width: number; height: number },
-  bytes: Uint8Array,
-): { width: number; height: number } {
+function checkPngDensity(size: { width: number; height: number }, bytes: Uint8Array): void {
   const depth = bytes[24]!;
   const channels = PNG_CHANNELS[bytes[25]!] ?? 1;
   const rowBytes = 1 + Math.ceil((size.width * channels * depth) / 8);
