@@ -39,8 +39,10 @@ export function checkScene(result: SourceDecodeResult<SplatCloud>, maxSplats: nu
   const n = c.count;
   if (!(Number.isInteger(n) && n >= 1)) return `scene has ${n} splats (a reader must refuse an empty scene)`;
   if (n > maxSplats) return `scene has ${n} splats, over maxSplats ${maxSplats}`;
-  if (!(Number.isInteger(result.declaredCount) && result.declaredCount >= n))
-    return `scene keeps ${n} splats of ${result.declaredCount} declared`;
+  // Every declared splat is either kept or counted as dropped (non-finite, zero quaternion): none go missing.
+  const accounted = n + c.dropped.nan + c.dropped.zeroQuaternion;
+  if (!(Number.isInteger(result.declaredCount) && result.declaredCount === accounted))
+    return `scene keeps ${n} and drops ${accounted - n} of ${result.declaredCount} splats declared`;
   if (!(Number.isInteger(c.shDegree) && c.shDegree >= 0 && c.shDegree <= 3)) return `SH degree ${c.shDegree}`;
   const rest = ((c.shDegree + 1) ** 2 - 1) * 3;
   const lengths: [string, Float32Array | null, number][] = [
