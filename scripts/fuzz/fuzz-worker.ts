@@ -26,6 +26,7 @@ const port = parentPort!;
 // page pays once, not per file; without this the slowest input of every batch would be its first.
 const { Prng } = await import('./prng.ts');
 for (const s of seeds) await target.decode(s.set, new Prng(0)).catch(() => undefined);
+port.postMessage({ type: 'ready' });
 for (let iteration = job.from; iteration < job.to; iteration++) {
   port.postMessage({ type: 'start', iteration });
   const input = makeInput(target, seeds, job.seed, iteration);

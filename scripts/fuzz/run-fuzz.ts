@@ -186,7 +186,9 @@ async function fuzzRange(
         resolveRange(current + 1);
       };
       const watchdog = setInterval(() => {
-        if (performance.now() - started > args.hangMs) stop('hang', `no result after ${args.hangMs} ms`);
+        // Before its first message the worker is loading and warming up (seconds on a loaded machine).
+        const limit = heard ? args.hangMs : Math.max(10 * args.hangMs, 300_000);
+        if (performance.now() - started > limit) stop('hang', `no result after ${limit} ms`);
       }, 250);
       worker.on(
         'message',
@@ -198,7 +200,8 @@ async function fuzzRange(
           saved?: { bytes: Uint8Array; extension: string };
         }) => {
           heard = true;
-          if (m.type === 'start') {
+          if (m.type === 'ready') started = performance.now();
+          else if (m.type === 'start') {
             current = m.iteration;
             started = performance.now();
           } else if (m.type === 'result') {
