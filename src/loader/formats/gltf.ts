@@ -1,6 +1,6 @@
 import { RelightError } from '../../errors.ts';
 import { shBandRotation } from './sh-rotation.ts';
-import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
+import { maxSplatsOf, noUsableSplats, throwIfAborted } from './decode-guards.ts';
 import type { DroppedCounts, SplatSink } from '../splat-cloud.ts';
 import type { SplatFieldMap } from '../splat-kind.ts';
 import { canonicalRowLayout, logit, logScale, type CanonicalRowLayout } from './canonical-row.ts';
@@ -1153,6 +1153,9 @@ export const readGltf: SplatFormatReader = async (bytes, makeSink, options) => {
       sink.add(row);
     }
   }
+  // Every splat dropped (an accessor without a buffer view reads as zeros: zero quaternions): an error, as for the
+  // other readers, never an empty scene.
+  if (sink.size === 0) throw noUsableSplats(NAME, sink.dropped);
   return {
     format: 'gltf',
     cloud: sink.build(),

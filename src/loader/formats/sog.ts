@@ -1,5 +1,5 @@
 import { RelightError } from '../../errors.ts';
-import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
+import { maxSplatsOf, noUsableSplats, throwIfAborted } from './decode-guards.ts';
 import { canonicalRowLayout, logit, type CanonicalRowLayout } from './canonical-row.ts';
 import { listZipEntries, unzipBounded } from './bounded-unzip.ts';
 import type { SplatSink } from '../splat-cloud.ts';
@@ -519,5 +519,7 @@ export const readSog: SplatFormatReader = async (bytes, makeSink, options) => {
   // Sized only now: the count fits maxSplats and the textures hold that many pixels.
   const sink = makeSink(row.map, layout.count);
   fillRows(layout, row, textures, sink);
+  // Every splat dropped (non-finite, zero quaternions): an error, as for the other readers, never an empty scene.
+  if (sink.size === 0) throw noUsableSplats(FORMAT, sink.dropped);
   return { format: 'sog', cloud: sink.build(), kind: '3dgs', declaredCount: layout.count, shDegree, upAxis: null };
 };

@@ -1,5 +1,5 @@
 import { RelightError } from '../../errors.ts';
-import { maxSplatsOf, throwIfAborted } from './decode-guards.ts';
+import { maxSplatsOf, noUsableSplats, throwIfAborted } from './decode-guards.ts';
 import type { UpAxis } from '../../format/up-axis.ts';
 import {
   gunzipBounded,
@@ -405,6 +405,8 @@ export const readSpz: SplatFormatReader = async (bytes, makeSink, options) => {
     }
     sink.add(row);
   }
+  // Every splat dropped (non-finite, zero quaternions): an error, as for the other readers, never an empty scene.
+  if (sink.size === 0) throw noUsableSplats(NAME, sink.dropped);
   return {
     format: 'spz',
     cloud: sink.build(),
