@@ -136,6 +136,16 @@ function readHeader(bytes: Uint8Array, maxPixels: number): ExrHeader {
       `OpenEXR picture is ${width} × ${height} pixels; the limit is ${maxPixels} pixels`,
     );
   }
+  // The samples the window needs, against the most its bytes can hold: stored as they are, by RLE (128 copies of
+  // a byte in 2) or by zlib (1032 bytes a byte). More is a header edited to make the reader allocate a picture the
+  // file cannot fill: refused before the allocation.
+  const sampleBytes = width * height * channels.reduce((n, c) => n + (c.type === 1 ? 2 : 4), 0);
+  const most = bytes.length * (compression === 0 ? 1 : compression === 1 ? 64 : 1032);
+  if (sampleBytes > most) {
+    throw truncated(
+      `its ${width} × ${height} window of ${channels.length} channels needs ${sampleBytes} bytes of samples, more than its ${bytes.length} bytes can hold as ${COMPRESSIONS[compression]}`,
+    );
+  }
   return { channels, compression, xMin: box[0], yMin: box[1], width, height, tableOffset: at };
 }
 
