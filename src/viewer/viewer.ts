@@ -425,6 +425,8 @@ export class Viewer {
       this.suspect = check;
       this.setState('ready');
       this.requestEnvironment();
+      // The first order may have arrived while the upload's scopes were read: it found the scene not yet ready.
+      this.checkReady();
       this.emit('load', {
         splats: scene.count,
         kind: scene.kind,
