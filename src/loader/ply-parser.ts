@@ -1,3 +1,4 @@
+import { DEFAULT_MAX_SPLATS } from '../format/splat-limits.ts';
 import { RelightError } from '../errors.ts';
 import { type PlyElement, type PlyHeader, findHeaderEnd, parsePlyHeader, MAX_HEADER_BYTES } from './ply-header.ts';
 import { SCALAR_SIZE, type PlyScalarType, readScalar } from './ply-types.ts';
@@ -28,7 +29,7 @@ export type SplatSinkFactory<R> = (map: SplatFieldMap, exactCapacity: number | n
 
 const cloudSink: SplatSinkFactory<SplatCloud> = (map, exactCapacity) => new SplatCloudBuilder(map, exactCapacity);
 
-export const DEFAULT_MAX_SPLATS = 16 * 1024 * 1024;
+export { DEFAULT_MAX_SPLATS };
 
 /**
  * The longest ASCII line carried between chunks: a Ref-Gaussian row with SH 3 is under 2 kB, and an unbounded line

@@ -1,5 +1,5 @@
 import { maxSplatsThatFit, maxStreamBytes, type BufferLimits } from '../format/gpu-fit.ts';
-import { DEFAULT_MAX_SPLATS } from '../loader/ply-parser.ts';
+import { DEFAULT_MAX_SPLATS } from '../format/splat-limits.ts';
 
 /**
  * What one load may put on the device: the splat count above which a scene is refused ('scene-too-large'), the SH

@@ -54,7 +54,7 @@ import { sceneExtent, type SceneExtent } from './scene-extent.ts';
 import { deviceMemoryGiB, splatBudget, type SplatBudget } from './splat-budget.ts';
 import { sceneFitProblem } from '../format/gpu-fit.ts';
 import { captureGpuErrors, uncapturedGpuFault } from '../gpu/error-scopes.ts';
-import { DEFAULT_MAX_SPLATS } from '../loader/ply-parser.ts';
+import { DEFAULT_MAX_SPLATS } from '../format/splat-limits.ts';
 import { RenderSuspectCheck, type RenderSuspectDetail } from './render-suspect.ts';
 
 /** 'preview': drawing the splats read so far while the file streams in. */
