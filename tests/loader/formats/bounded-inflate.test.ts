@@ -41,11 +41,12 @@ function expectBytes(got: Uint8Array, want: Uint8Array): void {
   expect({ length: got.length, firstDifference: first }).toEqual({ length: want.length, firstDifference: -1 });
 }
 
-/** Runs `fn`, expecting `code`, and that it took less than `ms` (what inflating a bomb whole would exceed). */
-function expectCodeWithin(fn: () => unknown, code: string, ms: number): void {
-  const start = performance.now();
+/**
+ * Runs `fn`, expecting the bomb refused with `code`. How fast it is refused is not a test's to assert (no timing in
+ * tests): the fuzzer's report gives every reader's slowest input (docs/RELIABILITY.md).
+ */
+function expectRefused(fn: () => unknown, code: string): void {
   expectCode(fn, code);
-  expect(performance.now() - start).toBeLessThan(ms);
 }
 
 /** The zstd streams of an SPZ v4 fixture, with the sizes its table of contents declares. */
@@ -113,7 +114,7 @@ describe('gunzipBounded', () => {
   it('reports 64 MB of padding between the deflate data and the trailer as corrupt, without crawling it', () => {
     const gz = gzipSync(content);
     const padded = concat(gz.subarray(0, gz.length - 8), new Uint8Array(64 * MIB), gz.subarray(gz.length - 8));
-    expectCodeWithin(() => gunzipBounded(padded, 2 * content.length), 'archive-corrupt', 1000);
+    expectRefused(() => gunzipBounded(padded, 2 * content.length), 'archive-corrupt');
   });
 
   it('refuses what is not gzip or uses features a decoder cannot honour', () => {
@@ -135,13 +136,9 @@ describe('gunzipBounded', () => {
     // Inflating 1 GB whole takes seconds and a gigabyte; stopping at 4 MB takes a fraction of that.
     const truthful = gzipBomb(new Uint8Array(0), 1024 * MIB);
     expect(gzipDeclaredSize(truthful)).toBe(1024 * MIB);
-    expectCodeWithin(() => gunzipBounded(truthful, 4 * MIB), 'archive-too-large', 2000);
+    expectRefused(() => gunzipBounded(truthful, 4 * MIB), 'archive-too-large');
     // A trailer under the cap that the stream outgrows is a lie found one byte past it: corrupt, not too large.
-    expectCodeWithin(
-      () => gunzipBounded(gzipBomb(new Uint8Array(0), 1024 * MIB, 1000), 4 * MIB),
-      'archive-corrupt',
-      2000,
-    );
+    expectRefused(() => gunzipBounded(gzipBomb(new Uint8Array(0), 1024 * MIB, 1000), 4 * MIB), 'archive-corrupt');
   });
 
   it('refuses a cap that is not a non-negative integer', () => {
@@ -153,9 +150,8 @@ describe('gunzipBounded', () => {
 describe('gunzipPrefix', () => {
   it('inflates only as much as the prefix needs, even of a bomb', () => {
     const head = new TextEncoder().encode('NGSP header bytes');
-    const start = performance.now();
+    // A 1 GiB bomb: inflating it whole would take the heap with it; the prefix is read from its first block.
     expectBytes(gunzipPrefix(gzipBomb(head, 1024 * MIB), 16), head.subarray(0, 16));
-    expect(performance.now() - start).toBeLessThan(1500);
   });
 
   it('returns fewer bytes for a shorter stream, and corrupt for a broken header', () => {
@@ -227,13 +223,9 @@ describe('zstdDecompressBounded', () => {
   it('stops 1 GB bombs at the cap: undeclared, declared, or asking for a 2 GB window', () => {
     const blocks = 8192; // 128 kB RLE blocks, 4 bytes each
     expect(zstdMaxDecompressedSize(zstdRleBomb(blocks))).toBe(blocks * 128 * 1024);
-    expectCodeWithin(() => zstdDecompressBounded(zstdRleBomb(blocks), 16 * MIB), 'archive-too-large', 1500);
-    expectCodeWithin(
-      () => zstdDecompressBounded(zstdRleBomb(blocks, blocks * 128 * 1024), 16 * MIB),
-      'archive-too-large',
-      100,
-    );
-    expectCodeWithin(() => zstdDecompressBounded(zstdRleBomb(1, false, 31), 16 * MIB), 'archive-too-large', 100);
+    expectRefused(() => zstdDecompressBounded(zstdRleBomb(blocks), 16 * MIB), 'archive-too-large');
+    expectRefused(() => zstdDecompressBounded(zstdRleBomb(blocks, blocks * 128 * 1024), 16 * MIB), 'archive-too-large');
+    expectRefused(() => zstdDecompressBounded(zstdRleBomb(1, false, 31), 16 * MIB), 'archive-too-large');
     // Within the cap the same RLE frame decodes.
     expectBytes(zstdDecompressBounded(zstdRleBomb(4), 4 * 128 * 1024), new Uint8Array(4 * 128 * 1024).fill(0x2a));
   });

@@ -154,10 +154,8 @@ describe('unzipBounded: caps (checked before allocating)', () => {
     // 256 MiB of zeros in 1.6 MB of deflate, honest about its size.
     const deflated = zeroBomb(256 * MB);
     const bomb = buildZip([{ name: 'zeros.bin', data: new Uint8Array(0), method: 8, deflated, size: 256 * MB }]);
-    const t0 = performance.now();
     const err = expectCode(() => unzipBounded(bomb, { ...OPEN, maxEntryBytes: MB }), 'archive-too-large');
     expect(err.message).toContain('zeros.bin');
-    expect(performance.now() - t0).toBeLessThan(500);
   });
 
   it('refuses a central directory declaring 4 GiB − 1 for a tiny entry', () => {
@@ -178,10 +176,8 @@ describe('unzipBounded: caps (checked before allocating)', () => {
     // Declares 1 KiB, inflates to 256 MiB: the inflater must stop at the first step past 1 KiB.
     const deflated = zeroBomb(256 * MB);
     const zip = buildZip([{ name: 'liar.bin', data: new Uint8Array(0), method: 8, deflated, size: 1024 }]);
-    const t0 = performance.now();
     const err = expectCode(() => unzipBounded(zip, OPEN), 'archive-corrupt');
     expect(err.message).toContain('inflates past');
-    expect(performance.now() - t0).toBeLessThan(500);
   });
 
   it('refuses a deflate stream shorter than it declares', () => {

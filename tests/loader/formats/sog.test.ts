@@ -427,9 +427,7 @@ describe('readSog: hostile and broken inputs', () => {
     for (const target of ['means_l.webp', 'shN_centroids.webp']) {
       const bomb = new Map(files);
       bomb.set(target, huge);
-      const t0 = performance.now();
       await expectCodeAsync(() => decodeLoose(meta, bomb), 'format-malformed');
-      expect(performance.now() - t0).toBeLessThan(1000);
     }
     const narrow = new Map(files);
     narrow.set('shN_centroids.webp', files.get('shN_labels.webp')!);
@@ -478,10 +476,10 @@ describe('readSog: hostile and broken inputs', () => {
     expect(deflated.length - sog.length).toBeLessThan(64 * 1024);
     await expectCodeAsync(() => decode(stored), 'archive-too-large');
     await expectCodeAsync(() => decode(deflated), 'archive-too-large');
-    const t0 = performance.now();
+    // Stopped at the first inflate step past the declared size (the fuzzer's report times such inputs: speed goals
+    // live there and in bench/, not here).
     const err = await expectCodeAsync(() => decode(withDeclaredSize(deflated, 'meta.json', 20_000)), 'archive-corrupt');
     expect(err.message).toContain('inflates past');
-    expect(performance.now() - t0).toBeLessThan(1000);
   });
 
   it('the .sog truncated at each entry boundary, and mid-entry', async () => {
