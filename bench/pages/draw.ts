@@ -17,7 +17,7 @@ import { safariLikeDeviceDescriptor } from '../../src/gpu/safari-like.ts';
 import { readRgba8Texture } from '../../src/gpu/read-rgba8-texture.ts';
 import { surfelsFrom3dgs } from '../lib/surfels-from-3dgs.ts';
 import { rgba8Psnr } from '../lib/rgba8-psnr.ts';
-import { installGpuByteCounter, liveGpuBytes, unknownFormats } from './gpu-bytes.ts';
+import { installGpuByteCounter, liveGpuBytes, unknownGpuFormats } from './gpu-bytes.ts';
 
 installGpuByteCounter();
 
@@ -213,7 +213,7 @@ window.drawBench = {
       adapter,
       playcanvas: { version: pc.version, ...pcInfo },
       sceneGpuBytes: { oursColour: bytes1 - bytes0, oursRelit: bytes2 - bytes1, playcanvas: sceneBytes },
-      unknownFormats: [...unknownFormats],
+      unknownFormats: unknownGpuFormats(),
     };
   },
 

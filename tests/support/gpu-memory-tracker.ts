@@ -20,6 +20,7 @@ const FORMAT_BYTES: Readonly<Record<string, number>> = {
   'bgra8unorm-srgb': 4,
   rgba8uint: 4,
   rg16float: 4,
+  rg16uint: 4,
   r32float: 4,
   r32uint: 4,
   rgb10a2unorm: 4,
