@@ -172,8 +172,8 @@ export class LoaderWorkerCore {
   ): { sceneId: number; scene: LoadedScene; transfer: Transferable[] } {
     const sceneId = ++this.lastSceneId;
     this.scene = { requestId, sceneId, sorter: new DepthSorter(packed.streams.centers.data) };
-    const records = packed.streams.records.data.buffer as ArrayBuffer;
-    const shRest = (packed.streams.shRest?.data.buffer ?? null) as ArrayBuffer | null;
+    const records = wholeBuffer(packed.streams.records.data);
+    const shRest = packed.streams.shRest ? wholeBuffer(packed.streams.shRest.data) : null;
     const scene: LoadedScene = {
       kind: packed.kind,
       format: facts.format,
@@ -210,4 +210,16 @@ export class LoaderWorkerCore {
       [indices],
     );
   }
+}
+
+/**
+ * The buffer a stream's words fill exactly, to transfer: the stream itself where it spans its whole buffer, else a
+ * copy. A file of unknown length (no Content-Length: a compressed or chunked response) packs into buffers grown by
+ * blocks, which the in-place reorder keeps, so the stream is then a view of a larger buffer.
+ */
+function wholeBuffer(words: Uint32Array): ArrayBuffer {
+  const buffer = words.buffer as ArrayBuffer;
+  return words.byteOffset === 0 && words.byteLength === buffer.byteLength
+    ? buffer
+    : (words.slice().buffer as ArrayBuffer);
 }
