@@ -155,7 +155,8 @@ async function startLoad(opened: OpenedPage, src: string): Promise<number> {
 async function startEnvironment(opened: OpenedPage, path: string): Promise<boolean> {
   return opened.page.evaluate(async (p) => {
     const soak = (window as unknown as { __soak: Soak }).__soak;
-    const prefix = `url:${p}|`;
+    // The element names environments by their URL resolved against the document (its <base href>).
+    const prefix = `url:${new URL(p, document.baseURI).href}|`;
     document.getElementById('viewer')!.setAttribute('environment-image', p);
     for (let i = 0; i < 2000; i++) {
       const { keys, built } = await soak.environmentCache();
