@@ -1,10 +1,8 @@
 // Every splat format the repo reads, ours against the peers' readers of the same file: bytes per splat on the wire,
 // load time and peak load memory per splat, on a real capture and a generated SH3 scene.
-import { execFileSync } from 'node:child_process';
-import { mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { build } from 'esbuild';
+import { withMemoryProbe } from './lib/memory-probe.ts';
 import { bytesPerSplat } from '../src/format/splat-layout.ts';
 import {
   BENCH_FORMATS,
@@ -171,20 +169,7 @@ async function loadMemory(
   warm: FormatSource,
   runs: number,
 ): Promise<MemoryRow[]> {
-  const cache = join(root, 'node_modules/.cache');
-  mkdirSync(cache, { recursive: true });
-  const dir = mkdtempSync(join(cache, 'relight-format-memory-'));
-  try {
-    const script = join(dir, 'format-load-memory.mjs');
-    await build({
-      entryPoints: [fileURLToPath(new URL('./lib/format-load-memory.ts', import.meta.url))],
-      bundle: true,
-      platform: 'node',
-      format: 'esm',
-      packages: 'external',
-      outfile: script,
-      logLevel: 'warning',
-    });
+  return withMemoryProbe(root, new URL('./lib/format-load-memory.ts', import.meta.url), (run) => {
     const rows: MemoryRow[] = [];
     for (const source of sources) {
       for (const file of source.files) {
@@ -193,9 +178,7 @@ async function loadMemory(
         for (const loader of loaders) {
           const samples: FormatLoadMemory[] = [];
           for (let r = 0; r < runs; r++) {
-            const args = ['--expose-gc', script, loader, file.format, file.path, warmFile.path];
-            const out = execFileSync(process.execPath, args, { encoding: 'utf8', cwd: root });
-            samples.push(JSON.parse(out) as FormatLoadMemory);
+            samples.push(run<FormatLoadMemory>([loader, file.format, file.path, warmFile.path]));
           }
           const peer = FORMAT_PEERS.find((p) => p.id === loader);
           rows.push({
@@ -210,9 +193,7 @@ async function loadMemory(
       }
     }
     return rows;
-  } finally {
-    rmSync(dir, { recursive: true, force: true });
-  }
+  });
 }
 
 const ratio = (peer: Sample | null, ours: Sample) => (peer ? fmt(peer.median / ours.median, 2) : '–');

@@ -1,11 +1,8 @@
 // The loader bench's per-format peak memory: every format of bench/lib/loader-memory-files.ts loaded through the
 // loader worker's own code, each load in a fresh Node process (bench/lib/loader-peak-memory.ts, bundled by esbuild),
 // against the goal of issue 18: a peak of at most 1.5 × the packed scene plus the file's own bytes.
-import { execFileSync } from 'node:child_process';
-import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
 import { join } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { build } from 'esbuild';
+import { withMemoryProbe } from './memory-probe.ts';
 import type { LoaderPeakMemory } from './loader-peak-memory.ts';
 import { MEMORY_FORMATS, prepareMemorySources, type MemoryFormat } from './loader-memory-files.ts';
 import { fmt, summarize, table } from './stats.ts';
@@ -43,21 +40,7 @@ export async function measureFormatMemory(
   extra: readonly ExtraMemoryFile[] = [],
 ): Promise<FormatMemoryRow[]> {
   const { guitar, warm } = await prepareMemorySources(root, guitarPath);
-  // Under node_modules/.cache so that the packages left external resolve (the WebP decoder finds its WebAssembly).
-  const cache = join(root, 'node_modules/.cache');
-  mkdirSync(cache, { recursive: true });
-  const dir = mkdtempSync(join(cache, 'relight-loader-peak-'));
-  try {
-    const script = join(dir, 'loader-peak-memory.mjs');
-    await build({
-      entryPoints: [fileURLToPath(new URL('./loader-peak-memory.ts', import.meta.url))],
-      bundle: true,
-      platform: 'node',
-      format: 'esm',
-      packages: 'external',
-      outfile: script,
-      logLevel: 'warning',
-    });
+  return withMemoryProbe(root, new URL('./loader-peak-memory.ts', import.meta.url), (run) => {
     const jobs = [
       ...MEMORY_FORMATS.map((f) => ({
         scene: guitar.label,
@@ -74,8 +57,8 @@ export async function measureFormatMemory(
       const samples = { live: [] as LoaderPeakMemory[], 'as-collected': [] as LoaderPeakMemory[] };
       for (let r = 0; r < runs; r++) {
         for (const mode of ['live', 'as-collected'] as const) {
-          const args = ['--expose-gc', script, mode, job.path, job.warmPath, ...(job.siblings ? ['--siblings'] : [])];
-          samples[mode].push(JSON.parse(execFileSync(process.execPath, args, { encoding: 'utf8', cwd: root })));
+          const args = [mode, job.path, job.warmPath, ...(job.siblings ? ['--siblings'] : [])];
+          samples[mode].push(run<LoaderPeakMemory>(args));
         }
       }
       const first = samples.live[0];
@@ -98,9 +81,7 @@ export async function measureFormatMemory(
       });
     }
     return rows;
-  } finally {
-    rmSync(dir, { recursive: true, force: true });
-  }
+  });
 }
 
 /** The table bench/README.md and docs/RELIABILITY.md carry. */
